@@ -1,1 +1,1 @@
-"""vavlab.io."""
+"""Result files (atomic writes) and run metadata."""

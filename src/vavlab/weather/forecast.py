@@ -1,0 +1,89 @@
+"""Outdoor temperature forecasts from the weather file (perfect or with seeded noise).
+
+The paper's DRL agent sees the outdoor dry-bulb temperature 1, 2, 3 and 4 h ahead, from a
+perfect forecast. EnergyPlus interpolates hourly weather data linearly between the hourly
+values (each EPW value belongs to the end of its hour); the forecast does the same, so a
+perfect forecast equals what EnergyPlus will use at that time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from vavlab.weather.epw import Weather
+
+_DAYS_BEFORE_MONTH = np.cumsum([0, 31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
+
+
+def hour_of_year(month: int, day: int, hour: float) -> float:
+    """Time since 1 January 00:00 of a non-leap year [h].
+
+    Parameters
+    ----------
+    month, day : int
+        Calendar date.
+    hour : float
+        Hour of day [h], 0–24.
+    """
+    if not 1 <= month <= 12:
+        raise ValueError(f"month must be 1..12, got {month}")
+    return float((_DAYS_BEFORE_MONTH[month - 1] + day - 1) * 24 + hour)
+
+
+class OutdoorForecast:
+    """Outdoor dry-bulb forecasts at fixed horizons.
+
+    Parameters
+    ----------
+    weather : Weather
+        Source of the "true" future temperatures.
+    horizons_h : sequence of float
+        Forecast horizons [h]. Default (1, 2, 3, 4) as in the paper.
+    noise_std : float
+        Standard deviation of the forecast error at a 1 h horizon [K]; the error of horizon
+        ``h`` has standard deviation ``noise_std * sqrt(h)`` (a random-walk error growth).
+        0 gives a perfect forecast.
+    seed : int or None
+        Seed of the noise generator (same seed, same forecasts for the same calls).
+    """
+
+    def __init__(
+        self,
+        weather: Weather,
+        horizons_h: Sequence[float] = (1.0, 2.0, 3.0, 4.0),
+        noise_std: float = 0.0,
+        seed: int | None = None,
+    ) -> None:
+        if noise_std < 0 or not np.isfinite(noise_std):
+            raise ValueError(f"noise_std must be a finite value >= 0 K, got {noise_std}")
+        horizons = np.asarray(horizons_h, dtype=float)
+        if horizons.ndim != 1 or horizons.size == 0 or np.any(horizons <= 0):
+            raise ValueError(f"horizons_h must be positive hours, got {list(horizons_h)}")
+        self.weather = weather
+        self.horizons_h = horizons
+        self.noise_std = float(noise_std)
+        self._rng = np.random.default_rng(seed)
+        drybulb = weather.data["drybulb"].to_numpy(dtype=float)
+        # Value k (0-based) belongs to hour-of-year k + 1; prepend the last value for t in [0, 1).
+        self._t = np.arange(0, drybulb.size + 1, dtype=float)
+        self._y = np.concatenate([[drybulb[-1]], drybulb])
+        self._period = float(drybulb.size)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Restart the noise sequence (same seed, same forecasts)."""
+        self._rng = np.random.default_rng(seed)
+
+    def temperature_at(self, t_hours: np.ndarray | float) -> np.ndarray:
+        """Outdoor dry-bulb at time ``t_hours`` since 1 January 00:00 [°C], wrapping at year end."""
+        t = np.mod(np.asarray(t_hours, dtype=float), self._period)
+        return np.interp(t, self._t, self._y)
+
+    def __call__(self, month: int, day: int, hour: float) -> np.ndarray:
+        """Forecast for the instant (month, day, hour) at every horizon [°C]."""
+        t0 = hour_of_year(month, day, hour)
+        values = self.temperature_at(t0 + self.horizons_h)
+        if self.noise_std > 0:
+            values = values + self._rng.normal(0.0, self.noise_std * np.sqrt(self.horizons_h))
+        return values

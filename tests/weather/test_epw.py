@@ -1,0 +1,98 @@
+import numpy as np
+import pytest
+
+from vavlab.energyplus.install import default_weather_path
+from vavlab.weather import OutdoorForecast, WeatherFileError, hour_of_year, read_epw
+
+
+@pytest.fixture(scope="module")
+def chicago():
+    return read_epw()
+
+
+def test_default_is_chicago_tmy3(chicago):
+    assert chicago.path == default_weather_path()
+    assert chicago.location.wmo == "725300"
+    assert chicago.location.latitude == pytest.approx(41.98)
+    assert len(chicago.data) == 8760
+
+
+def test_july_statistics_match_spec(chicago):
+    # system.md §3: July monthly mean ≈ 23 °C, daily highs ≈ 29 °C (tolerance 1.5 K)
+    july = chicago.data[chicago.data["month"] == 7]
+    assert july["drybulb"].mean() == pytest.approx(23.0, abs=1.5)
+    assert july.groupby("day")["drybulb"].max().mean() == pytest.approx(29.0, abs=1.5)
+
+
+def test_perfect_forecast_equals_file_values(chicago):
+    f = OutdoorForecast(chicago)
+    # At 12:00 on 1 July the 1..4 h forecasts are the EPW values of hours 13..16 of that day.
+    day = chicago.data[(chicago.data["month"] == 7) & (chicago.data["day"] == 1)]["drybulb"].to_numpy()
+    np.testing.assert_allclose(f(7, 1, 12.0), day[12:16])
+    # Half way between hourly values: linear interpolation (as EnergyPlus does).
+    np.testing.assert_allclose(f(7, 1, 11.5)[0], 0.5 * (day[11] + day[12]))
+
+
+def test_noisy_forecast_is_seeded(chicago):
+    a = OutdoorForecast(chicago, noise_std=0.5, seed=7)
+    b = OutdoorForecast(chicago, noise_std=0.5, seed=7)
+    c = OutdoorForecast(chicago, noise_std=0.5, seed=8)
+    xa, xb, xc = a(7, 3, 9.0), b(7, 3, 9.0), c(7, 3, 9.0)
+    np.testing.assert_array_equal(xa, xb)
+    assert not np.array_equal(xa, xc)
+    assert np.all(np.abs(xa - OutdoorForecast(chicago)(7, 3, 9.0)) < 0.5 * 5 * 2)
+
+
+def test_hour_of_year():
+    assert hour_of_year(1, 1, 0.0) == 0.0
+    assert hour_of_year(7, 1, 0.0) == 181 * 24
+
+
+def test_missing_file():
+    with pytest.raises(FileNotFoundError, match="weather file not found: .*nope.epw.*Fix"):
+        read_epw("nope.epw")
+
+
+def _write(tmp_path, lines):
+    path = tmp_path / "bad.epw"
+    path.write_text("\n".join(lines) + "\n", encoding="latin-1")
+    return path
+
+
+def _good_lines():
+    return default_weather_path().read_text(encoding="latin-1").splitlines()
+
+
+def test_malformed_header(tmp_path):
+    lines = _good_lines()
+    lines[0] = "NOT A LOCATION,x"
+    with pytest.raises(WeatherFileError, match="header line 1 should start with 'LOCATION'"):
+        read_epw(_write(tmp_path, lines))
+
+
+def test_truncated_data(tmp_path):
+    lines = _good_lines()[:-5]
+    with pytest.raises(WeatherFileError, match="not a whole number of days"):
+        read_epw(_write(tmp_path, lines))
+
+
+def test_non_numeric_and_out_of_range(tmp_path):
+    lines = _good_lines()
+    fields = lines[100].split(",")
+    fields[6] = "abc"
+    lines[100] = ",".join(fields)
+    with pytest.raises(WeatherFileError, match="data line 101: drybulb is not a number"):
+        read_epw(_write(tmp_path, lines))
+    lines = _good_lines()
+    fields = lines[100].split(",")
+    fields[6] = "99.9"
+    lines[100] = ",".join(fields)
+    with pytest.raises(WeatherFileError, match="drybulb = 99.9 °C outside the plausible range"):
+        read_epw(_write(tmp_path, lines))
+
+
+def test_not_an_epw(tmp_path):
+    path = tmp_path / "x.epw"
+    path.write_text("hello\n")
+    with pytest.raises(WeatherFileError, match="only 1 lines"):
+        read_epw(path)
