@@ -1,1 +1,5 @@
-"""vavlab.kpi."""
+"""Key performance indicators (energy, comfort, COP, dampers)."""
+
+from vavlab.kpi.metrics import COMFORT_BAND, band_deviation, compute_kpis, cop_30min, energy_kwh, tdis, zat_violation
+
+__all__ = ["COMFORT_BAND", "band_deviation", "compute_kpis", "cop_30min", "energy_kwh", "tdis", "zat_violation"]

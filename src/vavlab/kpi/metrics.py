@@ -1,0 +1,122 @@
+"""Key performance indicators of a simulated period.
+
+Definitions (all over the simulated period, warm-up excluded):
+
+``energy_fan_kWh``, ``energy_chiller_kWh``, ``energy_total_kWh``
+    Electric energy [kWh]: the sum of power [W] x record length [s] / 3.6e6.
+``zat_violation_degC``
+    The paper's ZAT violation [°C] (§3.2: "deviation of the zone air temperatures from the
+    acceptable range of 23 °C to 25 °C"). vavlab's exact definition: each zone's temperature is
+    averaged per clock hour; for every occupied hour (08:00–19:00 weekdays) the distance outside
+    [23, 25] °C of that hourly mean is taken; the distances are summed over hours and zones.
+    The paper gives no formula; hourly averaging makes the number independent of the
+    simulation step (a sum over 5-min steps would be 12 times larger). It has units of K·h.
+``tdis_Kh_per_zone``
+    BOPTEST thermal discomfort ``tdis_tot`` [K·h/zone]:
+    (1/N) Σ_zones ∫ (max(T_low − T, 0) + max(T − T_up, 0)) dt / 3600 over occupied time,
+    with the 23–25 °C band.
+``energy_kWh_per_m2``
+    Total electric energy per conditioned floor area [kWh/m²].
+``chiller_cop_*``
+    Distribution of the 30-min chiller COP (Σ evaporator load / Σ electric energy in each
+    30-min interval with the chiller on): median, 25th and 75th percentiles, mean.
+``mean_vav_damper``
+    Mean VAV damper position over zones and HVAC-on time [-].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+#: Comfort band of the study [°C].
+COMFORT_BAND = (23.0, 25.0)
+
+J_PER_KWH = 3.6e6
+
+
+def band_deviation(temperature: np.ndarray, low: float = COMFORT_BAND[0], high: float = COMFORT_BAND[1]) -> np.ndarray:
+    """Distance of ``temperature`` outside ``[low, high]`` [K] (0 inside the band)."""
+    t = np.asarray(temperature, dtype=float)
+    return np.maximum(low - t, 0.0) + np.maximum(t - high, 0.0)
+
+
+def energy_kwh(power_w: np.ndarray, dt_s: np.ndarray | float) -> float:
+    """Energy [kWh] from average power per record [W] and record length [s]."""
+    return float(np.sum(np.asarray(power_w, dtype=float) * dt_s) / J_PER_KWH)
+
+
+def zat_violation(ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COMFORT_BAND) -> float:
+    """Paper ZAT violation [°C·h summed over zones]; see the module docstring."""
+    occ = ts[ts["occupied"]]
+    if occ.empty:
+        return 0.0
+    cols = [f"zat:{z}" for z in zones]
+    # Clock hour that each record belongs to (records are stamped at their end).
+    hour_key = (occ.index - pd.Timedelta(seconds=1)).floor("h")
+    hourly = occ[cols].groupby(hour_key).mean()
+    return float(band_deviation(hourly.to_numpy(), *band).sum())
+
+
+def tdis(ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COMFORT_BAND) -> float:
+    """BOPTEST thermal discomfort [K·h/zone] over occupied time."""
+    occ = ts[ts["occupied"]]
+    if occ.empty:
+        return 0.0
+    dev = band_deviation(occ[[f"zat:{z}" for z in zones]].to_numpy(), *band)
+    return float((dev * occ["dt_s"].to_numpy()[:, None]).sum() / 3600.0 / len(zones))
+
+
+def cop_30min(ts: pd.DataFrame) -> pd.Series:
+    """Chiller COP per 30-min interval with the chiller on [-]."""
+    energy = pd.DataFrame(
+        {
+            "load": ts["chiller_load"] * ts["dt_s"],
+            "power": ts["chiller_power"] * ts["dt_s"],
+        },
+        index=ts.index,
+    )
+    key = (ts.index - pd.Timedelta(seconds=1)).floor("30min")
+    sums = energy.groupby(key).sum()
+    on = sums["power"] > 1.0  # at least 1 J: the chiller ran in that interval
+    return (sums["load"][on] / sums["power"][on]).rename("chiller_cop_30min")
+
+
+def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float) -> dict[str, float]:
+    """All KPIs of a simulated period.
+
+    Parameters
+    ----------
+    ts : pandas.DataFrame
+        Time series written by :func:`vavlab.env.loop.evaluate`: columns ``dt_s``,
+        ``occupied``, ``hvac_on``, ``fan_power``, ``chiller_power``, ``chiller_load``,
+        ``zat:<zone>`` and ``vav_damper:<zone>``; index = end of each record.
+    zones : sequence of str
+        Conditioned zones.
+    floor_area : float
+        Total conditioned floor area [m²].
+    """
+    if floor_area <= 0:
+        raise ValueError(f"floor_area must be > 0 m², got {floor_area}")
+    dt = ts["dt_s"].to_numpy()
+    fan = energy_kwh(ts["fan_power"].to_numpy(), dt)
+    chiller = energy_kwh(ts["chiller_power"].to_numpy(), dt)
+    cop = cop_30min(ts)
+    on = ts[ts["hvac_on"]]
+    dampers = on[[f"vav_damper:{z}" for z in zones]].to_numpy()
+    return {
+        "energy_fan_kWh": fan,
+        "energy_chiller_kWh": chiller,
+        "energy_total_kWh": fan + chiller,
+        "zat_violation_degC": zat_violation(ts, zones),
+        "tdis_Kh_per_zone": tdis(ts, zones),
+        "energy_kWh_per_m2": (fan + chiller) / floor_area,
+        "chiller_cop_median": float(cop.median()) if len(cop) else float("nan"),
+        "chiller_cop_p25": float(cop.quantile(0.25)) if len(cop) else float("nan"),
+        "chiller_cop_p75": float(cop.quantile(0.75)) if len(cop) else float("nan"),
+        "chiller_cop_mean": float(cop.mean()) if len(cop) else float("nan"),
+        "mean_vav_damper": float(dampers.mean()) if dampers.size else float("nan"),
+        "occupied_hours": float(ts.loc[ts["occupied"], "dt_s"].sum() / 3600.0),
+    }
