@@ -1,1 +1,1 @@
-"""vavlab.report."""
+"""Reports and figures."""

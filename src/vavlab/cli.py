@@ -1,0 +1,72 @@
+"""Command-line interface: ``vavlab <command> ...`` (thin: parses, then calls the library)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+
+def _building(args: argparse.Namespace) -> int:
+    from vavlab.building import write_small_office
+
+    path = write_small_office(args.out)
+    print(f"wrote {path}")
+    return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from vavlab.env.run import simulate
+
+    result = simulate(
+        args.controller,
+        args.out,
+        weather=args.weather,
+        building=args.building,
+        start=args.start,
+        end=args.end,
+        hvac_step_s=args.hvac_step,
+        timesteps_per_hour=args.timesteps_per_hour,
+        seed=args.seed,
+        progress=not args.quiet,
+    )
+    print(json.dumps({"controller": result.controller, **result.kpis}, indent=2))
+    print(f"results in {args.out} ({result.wall_time_s:.1f} s)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="vavlab", description="Supervisory control of multi-zone VAV AHUs.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("building", help="write the generated DOE small office EnergyPlus model")
+    p.add_argument("--out", required=True, help="IDF file to write")
+    p.set_defaults(func=_building)
+
+    p = sub.add_parser("simulate", help="simulate one controller over a period")
+    p.add_argument("--controller", default="a2006", help="a2006 or g36")
+    p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
+    p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
+    p.add_argument("--start", default="07-01", help="first day MM-DD (default 07-01)")
+    p.add_argument("--end", default="07-31", help="last day MM-DD (default 07-31)")
+    p.add_argument("--hvac-step", type=float, default=60.0, help="plant/controller step [s] (default 60)")
+    p.add_argument("--timesteps-per-hour", type=int, default=12, help="EnergyPlus zone steps per hour")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=_simulate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, FileNotFoundError, RuntimeError) as exc:
+        print(f"vavlab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,197 @@
+"""One evaluation loop for every controller.
+
+:func:`evaluate` runs a :class:`~vavlab.control.base.Controller` on an
+:class:`~vavlab.env.system.HVACSystem` over the model's run period and returns the time series
+(one record per EnergyPlus zone step, warm-up excluded) and the KPIs.
+
+Record conventions: the index is the *end* of each zone step; powers and loads are averages
+over the zone step's HVAC steps; plant states are those of the last HVAC step of the zone
+step; zone temperatures (``zat:<zone>``) are EnergyPlus's at the end of the zone step.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from vavlab.control.base import Controller
+from vavlab.env.system import HVACSystem
+from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
+from vavlab.kpi import compute_kpis
+
+#: PlantState fields averaged over a zone step (powers and loads); the others are sampled.
+AVERAGED = (
+    "fan_power",
+    "chiller_power",
+    "chiller_load",
+    "coil_sensible_load",
+    "coil_latent_load",
+    "coil_total_load",
+    "coil_water_side_load",
+)
+
+
+@dataclass
+class SimulationResult:
+    """Outcome of :func:`evaluate`.
+
+    Attributes
+    ----------
+    timeseries : pandas.DataFrame
+    kpis : dict
+    design : PlantDesign
+    controller : str
+    wall_time_s : float
+    """
+
+    timeseries: pd.DataFrame
+    kpis: dict[str, float]
+    design: PlantDesign
+    controller: str
+    wall_time_s: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _timestamp(year: int, month: int, day: int, hour: float) -> pd.Timestamp:
+    return pd.Timestamp(year=year, month=month, day=day) + pd.Timedelta(seconds=round(hour * 3600.0))
+
+
+class _Recorder:
+    """Collects one record per zone step with little per-step overhead."""
+
+    def __init__(self, zones: tuple[str, ...]) -> None:
+        self.zones = zones
+        self.rows: list[dict[str, Any]] = []
+        self.scalar_fields = [f.name for f in fields(PlantState) if f.name not in AVERAGED]
+        self._sums = dict.fromkeys(AVERAGED, 0.0)
+        self._n = 0
+
+    def add_step(self, state: PlantState) -> None:
+        for name in AVERAGED:
+            self._sums[name] += getattr(state, name)
+        self._n += 1
+
+    def close_zone_step(self, row: dict[str, Any], state: PlantState | None) -> None:
+        if state is not None:
+            for name in self.scalar_fields:
+                value = getattr(state, name)
+                if isinstance(value, np.ndarray):
+                    for zone, v in zip(self.zones, value):
+                        row[f"{name}:{zone}"] = float(v)
+                else:
+                    row[name] = float(value)
+        for name in AVERAGED:
+            row[name] = self._sums[name] / self._n if self._n else 0.0
+            self._sums[name] = 0.0
+        self._n = 0
+        self.rows.append(row)
+
+
+def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...]) -> None:
+    row["cmd_fan_on"] = bool(cmd.fan_on)
+    row["cmd_duct_sp"] = float(cmd.duct_static_pressure_setpoint)
+    row["cmd_oa_damper"] = float(cmd.oa_damper)
+    row["cmd_return_damper"] = float(cmd.return_damper)
+    row["cmd_cooling_valve"] = float(cmd.cooling_valve)
+    row["cmd_chw_setpoint"] = float(cmd.chw_supply_setpoint)
+    for zone, v in zip(zones, cmd.zone_flow_setpoint):
+        row[f"cmd_zone_flow:{zone}"] = float(v)
+
+
+def evaluate(
+    controller: Controller,
+    system: HVACSystem,
+    *,
+    year: int,
+    progress: bool = False,
+    description: str | None = None,
+) -> SimulationResult:
+    """Run ``controller`` in closed loop over the whole run period.
+
+    Parameters
+    ----------
+    controller : Controller
+    system : HVACSystem
+        Not yet reset; it is reset here and closed at the end (also on error).
+    year : int
+        Calendar year of the model's run period (for the time stamps).
+    progress : bool
+        Show a progress bar (simulated days).
+    description : str, optional
+        Progress bar label.
+    """
+    from tqdm.auto import tqdm
+
+    t0 = time.perf_counter()
+    zones = system.zones
+    bar = None
+    try:
+        obs = system.reset()
+        assert system.design is not None
+        design = system.design
+        controller.reset(design, system.dt)
+        recorder = _Recorder(zones)
+        bar = tqdm(desc=description or controller.name, unit="day", disable=not progress, leave=False)
+        last_day: tuple[int, int] | None = None
+        while obs is not None:
+            warmup = obs.warmup
+            substep = system.substep
+            cmd = controller.predict(obs)
+            zstate = system.zone_state
+            nxt = system.step(cmd)
+            state = system.plant_state
+            if warmup:
+                obs = nxt
+                continue
+            assert state is not None
+            recorder.add_step(state)
+            if substep == system.steps_per_zone_step - 1:  # this HVAC step closed a zone step
+                row: dict[str, Any] = {
+                    "time": _timestamp(year, zstate.month, zstate.day, zstate.hour),
+                    "dt_s": zstate.timestep_s,
+                    "month": zstate.month,
+                    "day": zstate.day,
+                    "hour": zstate.hour,
+                    "day_of_week": zstate.day_of_week,
+                    "holiday": zstate.holiday,
+                    "hvac_on": bool(cmd.fan_on),
+                    "outdoor_drybulb": zstate.outdoor_drybulb,
+                    "outdoor_humidity_ratio": zstate.outdoor_humidity_ratio,
+                }
+                hour_start = zstate.hour - zstate.timestep_s / 3600.0
+                row["occupied"] = system.schedule.is_occupied(hour_start, zstate.day_of_week, zstate.holiday)
+                row["occupancy"] = obs.occupancy
+                for k, v in enumerate(obs.outdoor_forecast):
+                    row[f"outdoor_forecast_{k + 1}h"] = float(v)
+                ends = system.zone_state if nxt is not None else zstate
+                for i, zone in enumerate(zones):
+                    row[f"zat:{zone}"] = float(ends.zone_temperature[i])
+                    row[f"zone_w:{zone}"] = float(ends.zone_humidity_ratio[i])
+                _commands_row(row, cmd, zones)
+                for key, value in controller.info().items():
+                    row[f"ctrl:{key}"] = value
+                recorder.close_zone_step(row, state)
+                if (zstate.month, zstate.day) != last_day:
+                    if last_day is not None:
+                        bar.update(1)
+                    last_day = (zstate.month, zstate.day)
+            obs = nxt
+        if last_day is not None:
+            bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+        system.close()
+    ts = pd.DataFrame.from_records(recorder.rows).set_index("time")
+    kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)))
+    return SimulationResult(
+        timeseries=ts,
+        kpis=kpis,
+        design=design,
+        controller=controller.name,
+        wall_time_s=time.perf_counter() - t0,
+    )
