@@ -1,0 +1,210 @@
+"""Moist-air psychrometrics in SI units, thin wrappers over :mod:`psychrolib`.
+
+:mod:`psychrolib` implements the ASHRAE Handbook—Fundamentals (2017) ch. 1 formulae
+(Hyland–Wexler saturation pressure, ideal-gas mixture). It is set to SI once, here, at import.
+
+The closed-form relations (enthalpy, temperature from enthalpy, cp) are written out with
+numpy arithmetic, identical to psychrolib's equations (ASHRAE HoF 2017 ch. 1 eq. 30–32), so
+they vectorise and cost no function-call overhead inside the plant step. Functions that need
+the saturation pressure call psychrolib (scalar) and vectorise through :func:`numpy.vectorize`
+when given arrays.
+
+Units: temperature [°C], humidity ratio w [kg water / kg dry air], enthalpy [J/kg dry air],
+pressure [Pa].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import psychrolib
+
+psychrolib.SetUnitSystem(psychrolib.SI)
+
+#: Standard atmospheric pressure [Pa].
+P_ATM = 101325.0
+#: Specific heat of dry air used by the ASHRAE enthalpy equation [J/(kg K)].
+CP_DRY_AIR = 1006.0
+#: Specific heat of water vapour used by the ASHRAE enthalpy equation [J/(kg K)].
+CP_VAPOUR = 1860.0
+#: Latent heat of vaporisation at 0 °C used by the ASHRAE enthalpy equation [J/kg].
+H_FG0 = 2501000.0
+
+# Scalar psychrolib entry points, bound once (used in hot loops).
+_sat_hum_ratio = psychrolib.GetSatHumRatio
+_sat_vap_pres = psychrolib.GetSatVapPres
+
+
+def _vectorised(fun):
+    vfun = np.vectorize(fun, otypes=[float])
+
+    def call(*args):
+        if all(np.ndim(a) == 0 for a in args):
+            return fun(*(float(a) for a in args))
+        return vfun(*args)
+
+    call.__name__ = fun.__name__
+    call.__doc__ = fun.__doc__
+    return call
+
+
+def enthalpy(t, w):
+    """Moist-air specific enthalpy per kg dry air.
+
+    h = 1006 t + w (2 501 000 + 1860 t)  (ASHRAE HoF 2017 ch. 1 eq. 32).
+
+    Parameters
+    ----------
+    t : float or array
+        Dry-bulb temperature [°C].
+    w : float or array
+        Humidity ratio [kg/kg].
+
+    Returns
+    -------
+    float or array
+        Enthalpy [J/kg dry air].
+    """
+    return CP_DRY_AIR * t + w * (H_FG0 + CP_VAPOUR * t)
+
+
+def temperature_from_enthalpy(h, w):
+    """Dry-bulb temperature from enthalpy and humidity ratio (inverse of :func:`enthalpy`).
+
+    Parameters
+    ----------
+    h : float or array
+        Enthalpy [J/kg dry air].
+    w : float or array
+        Humidity ratio [kg/kg].
+
+    Returns
+    -------
+    float or array
+        Dry-bulb temperature [°C].
+    """
+    return (h - H_FG0 * w) / (CP_DRY_AIR + CP_VAPOUR * w)
+
+
+def humidity_ratio_from_enthalpy(h, t):
+    """Humidity ratio from enthalpy and dry-bulb temperature (inverse of :func:`enthalpy`).
+
+    Parameters
+    ----------
+    h : float or array
+        Enthalpy [J/kg dry air].
+    t : float or array
+        Dry-bulb temperature [°C].
+
+    Returns
+    -------
+    float or array
+        Humidity ratio [kg/kg] (not bounded: may be negative for inconsistent inputs).
+    """
+    return (h - CP_DRY_AIR * t) / (H_FG0 + CP_VAPOUR * t)
+
+
+def cp_moist_air(w):
+    """Specific heat of moist air per kg dry air, cp = 1006 + 1860 w [J/(kg K)].
+
+    Consistent with :func:`enthalpy`: dh/dt at constant w.
+
+    Parameters
+    ----------
+    w : float or array
+        Humidity ratio [kg/kg].
+    """
+    return CP_DRY_AIR + CP_VAPOUR * w
+
+
+def _sat_humidity_ratio(t: float, pressure: float = P_ATM) -> float:
+    """Saturation humidity ratio [kg/kg] at dry-bulb ``t`` [°C] and ``pressure`` [Pa]
+    (ASHRAE HoF 2017 ch. 1 eq. 5–6 and 36, via psychrolib)."""
+    return _sat_hum_ratio(t, pressure)
+
+
+def _humidity_ratio_from_rh(t: float, rh: float, pressure: float = P_ATM) -> float:
+    """Humidity ratio [kg/kg] from dry-bulb ``t`` [°C], relative humidity ``rh`` [0–1]
+    and ``pressure`` [Pa] (ASHRAE HoF 2017 ch. 1 eq. 12, 20, via psychrolib)."""
+    return psychrolib.GetHumRatioFromRelHum(t, rh, pressure)
+
+
+def _humidity_ratio_from_dew_point(t_dew: float, pressure: float = P_ATM) -> float:
+    """Humidity ratio [kg/kg] of air with dew point ``t_dew`` [°C] at ``pressure`` [Pa]
+    (ASHRAE HoF 2017 ch. 1 eq. 5–6, 20, via psychrolib)."""
+    return psychrolib.GetHumRatioFromVapPres(_sat_vap_pres(t_dew), pressure)
+
+
+def _dew_point(t: float, w: float, pressure: float = P_ATM) -> float:
+    """Dew-point temperature [°C] of air at dry-bulb ``t`` [°C], humidity ratio ``w`` [kg/kg]
+    and ``pressure`` [Pa] (ASHRAE HoF 2017 ch. 1, via psychrolib)."""
+    return psychrolib.GetTDewPointFromHumRatio(t, w, pressure)
+
+
+def _relative_humidity(t: float, w: float, pressure: float = P_ATM) -> float:
+    """Relative humidity [0–1] of air at ``t`` [°C], ``w`` [kg/kg], ``pressure`` [Pa]
+    (via psychrolib)."""
+    return psychrolib.GetRelHumFromHumRatio(t, w, pressure)
+
+
+def _density(t: float, w: float, pressure: float = P_ATM) -> float:
+    """Moist-air density [kg moist air / m³] at ``t`` [°C], ``w`` [kg/kg], ``pressure`` [Pa]
+    (ASHRAE HoF 2017 ch. 1 eq. 11, via psychrolib)."""
+    return psychrolib.GetMoistAirDensity(t, w, pressure)
+
+
+def _sat_air_enthalpy(t: float, pressure: float = P_ATM) -> float:
+    """Enthalpy [J/kg dry air] of saturated air at ``t`` [°C] and ``pressure`` [Pa]."""
+    ws = _sat_hum_ratio(t, pressure)
+    return CP_DRY_AIR * t + ws * (H_FG0 + CP_VAPOUR * t)
+
+
+def _sat_temperature_from_enthalpy(h: float, pressure: float = P_ATM) -> float:
+    """Temperature [°C] of saturated air with enthalpy ``h`` [J/kg dry air].
+
+    Newton iteration on :func:`sat_air_enthalpy` (monotone, convex in t); converges to
+    1e-6 K in 2–4 iterations from the start value below.
+    """
+    # Start: an inverse fit of h_sat(t) good to ~1 K between 0 and 40 °C.
+    t = 6.4 + (h - 21000.0) / 2400.0 if h < 60000.0 else 18.0 + (h - 51000.0) / 3600.0
+    t = min(max(t, -50.0), 90.0)
+    for _ in range(30):
+        ws = _sat_hum_ratio(t, pressure)
+        f = CP_DRY_AIR * t + ws * (H_FG0 + CP_VAPOUR * t) - h
+        # dws/dt from Clausius–Clapeyron: d ln(p_ws)/dT ≈ h_fg/(R_v T²) = 5417/T², and
+        # d ln(ws)/d ln(p_ws) = 1 + ws/0.622. Only the step length depends on it.
+        dws = ws * 5417.0 / (t + 273.15) ** 2 * (1.0 + ws / 0.621945)
+        dfdt = CP_DRY_AIR + CP_VAPOUR * ws + (H_FG0 + CP_VAPOUR * t) * dws
+        step = f / dfdt
+        t -= step
+        if abs(step) < 1e-6:
+            break
+    return t
+
+
+sat_humidity_ratio = _vectorised(_sat_humidity_ratio)
+humidity_ratio_from_rh = _vectorised(_humidity_ratio_from_rh)
+humidity_ratio_from_dew_point = _vectorised(_humidity_ratio_from_dew_point)
+dew_point = _vectorised(_dew_point)
+relative_humidity = _vectorised(_relative_humidity)
+density = _vectorised(_density)
+sat_air_enthalpy = _vectorised(_sat_air_enthalpy)
+sat_temperature_from_enthalpy = _vectorised(_sat_temperature_from_enthalpy)
+
+__all__ = [
+    "P_ATM",
+    "CP_DRY_AIR",
+    "CP_VAPOUR",
+    "H_FG0",
+    "enthalpy",
+    "temperature_from_enthalpy",
+    "humidity_ratio_from_enthalpy",
+    "cp_moist_air",
+    "sat_humidity_ratio",
+    "humidity_ratio_from_rh",
+    "humidity_ratio_from_dew_point",
+    "dew_point",
+    "relative_humidity",
+    "density",
+    "sat_air_enthalpy",
+    "sat_temperature_from_enthalpy",
+]
