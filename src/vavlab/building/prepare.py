@@ -42,6 +42,7 @@ from datetime import date
 from pathlib import Path
 
 from vavlab.building.idf import Idf, IdfObject, IdfSyntaxError, parse_idf, write_text_atomic
+from vavlab.energyplus.cosim import ideal_loads_name
 from vavlab.energyplus.install import ENERGYPLUS_VERSION
 
 #: Year of the run period (see the module docstring).
@@ -93,11 +94,6 @@ OUTPUT_VARIABLES = (
 )
 
 _UNCONDITIONED_NAME = re.compile(r"attic|plenum|crawl|unconditioned|shaft", re.IGNORECASE)
-
-
-def ideal_loads_name(zone: str) -> str:
-    """Name of the ideal-loads object of ``zone`` (the co-simulation actuator key)."""
-    return f"{zone} Ideal Loads"
 
 
 class BuildingModelError(ValueError):
