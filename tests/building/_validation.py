@@ -42,8 +42,8 @@ def read_series(sql: Path, variable: str) -> dict[str, dict[str, np.ndarray]]:
     out: dict[str, dict[str, list]] = {}
     for key, month, day, hour, minute, day_type, value in rows:
         s = out.setdefault(key.upper(), {"hour": [], "weekday": [], "value": []})
-        # EnergyPlus stamps a step by its end: hour h, minute m -> (h - 1) + m / 60.
-        s["hour"].append(hour - 1 + minute / 60.0)
+        # EnergyPlus stamps a step by its end, hour + minute / 60 (00:05 is 0, 5; 01:00 is 1, 0).
+        s["hour"].append(hour + minute / 60.0)
         s["weekday"].append(day_type not in ("Saturday", "Sunday", "Holiday"))
         s["value"].append(value)
     return {k: {n: np.asarray(v) for n, v in s.items()} for k, s in out.items()}
