@@ -16,7 +16,7 @@ from vavlab.building.small_office import (
     write_small_office,
 )
 
-from conftest import polygon_area, polygon_normal, run_plain_energyplus, surface_vertices
+from building_testutils import polygon_area, polygon_normal, run_plain_energyplus, surface_vertices
 
 #: system.md §2, Table 1: floor area [m²] and volume [m³] per zone.
 ZONES = {

@@ -21,8 +21,13 @@ from vavlab.energyplus.cosim import CoSimulation
 from vavlab.energyplus.install import default_weather_path
 from vavlab.energyplus.runner import run_energyplus
 
-from _validation import SUPPLY_FLOW, SUPPLY_T, read_series, scheduled_supply
-from conftest import REFERENCE_IDF
+from building_testutils import (
+    REFERENCE_IDF,
+    SUPPLY_FLOW,
+    SUPPLY_T,
+    read_series,
+    scheduled_supply,
+)
 
 pytestmark = pytest.mark.slow
 
