@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import threading
 from os import PathLike
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -60,6 +60,14 @@ OUTDOOR_VARIABLES = (
 ZONE_VARIABLES = ("Zone Mean Air Temperature", "Zone Air Humidity Ratio")
 
 _STOP = object()  # command telling the worker to end the run
+
+
+class _Advance(NamedTuple):
+    """Command telling the worker to run a controller itself until a condition holds."""
+
+    controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None]
+    until: Callable[[ZoneStepState], bool] | None
+    steps: int | None
 
 
 def ideal_loads_name(zone: str) -> str:
@@ -171,7 +179,10 @@ class _Episode:
         self.finished = False  # energyplus() has returned
         self.exit_code: int | None = None
         self.ready = False
+        # controller called in EnergyPlus's thread (run(), advance()), and when to hand back
         self.controller: Callable[[ZoneStepState], object] | None = None
+        self.until: Callable[[ZoneStepState], bool] | None = None
+        self.remaining: int | None = None
         # hand-off: the worker releases to_caller and waits on to_worker, and vice versa
         self.to_caller = threading.Lock()
         self.to_caller.acquire()
@@ -273,10 +284,11 @@ class _Episode:
                 )
                 return
             obs = self._observe()
+            if self.controller is not None and self._handoff_due(obs):
+                self.controller = None
             if self.controller is not None:
-                supply = self.controller(obs)
                 values = supply_vector(
-                    supply, self.zones, obs.zone_temperature, obs.zone_humidity_ratio
+                    self.controller(obs), self.zones, obs.zone_temperature, obs.zone_humidity_ratio
                 )
             else:
                 self.msg = obs
@@ -286,11 +298,29 @@ class _Episode:
                 if values is _STOP:
                     self._halt()
                     return
+                if isinstance(values, _Advance):
+                    self.controller, self.until, self.remaining = values
+                    values = supply_vector(
+                        self.controller(obs), self.zones, obs.zone_temperature,
+                        obs.zone_humidity_ratio,
+                    )
             self._apply_values(values)
         except BaseException as exc:  # noqa: BLE001 - must not cross into C
             if self.error is None:
                 self.error = exc
             self._halt()
+
+    def _handoff_due(self, obs: ZoneStepState) -> bool:
+        """While advancing in this thread: has the caller's stopping condition been reached?"""
+        due = False
+        if self.remaining is not None:
+            self.remaining -= 1
+            due = self.remaining <= 0
+        if not due and self.until is not None:
+            due = bool(self.until(obs))
+        if due:
+            self.until = self.remaining = None
+        return due
 
     def _halt(self) -> None:
         self.stopping = True
@@ -592,12 +622,19 @@ class CoSimulation:
         EnergyPlusRunError, EnergyPlusError
             When EnergyPlus fails during the step.
         """
-        cur, ep = self._current, self._episode
-        if cur is None or ep is None:
+        cur = self._current
+        if cur is None:
             raise RuntimeError("no run in progress: call reset() first (the last run ended)")
-        values = supply_vector(supply, cur.zones, cur.zone_temperature, cur.zone_humidity_ratio)
+        return self._exchange(
+            supply_vector(supply, cur.zones, cur.zone_temperature, cur.zone_humidity_ratio)
+        )
+
+    def _exchange(self, cmd: object) -> ZoneStepState | None:
+        ep = self._episode
+        if self._current is None or ep is None:
+            raise RuntimeError("no run in progress: call reset() first (the last run ended)")
         try:
-            nxt = ep.exchange(values)
+            nxt = ep.exchange(cmd)
         except BaseException:
             self.close()
             raise
@@ -607,24 +644,51 @@ class CoSimulation:
         self._current = nxt
         return nxt
 
+    def advance(
+        self,
+        controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None],
+        *,
+        until: Callable[[ZoneStepState], bool] | None = None,
+        steps: int | None = None,
+    ) -> ZoneStepState | None:
+        """Step with ``controller`` called in EnergyPlus's thread, without hand-offs.
+
+        Equivalent to ``while ...: state = self.step(controller(state))``, but the
+        controller runs in the worker thread, which saves the two thread wake-ups of every
+        :meth:`step` (about 0.2 ms per zone step on a 2-core VM). The caller's thread waits.
+
+        Parameters
+        ----------
+        controller : callable
+            ``controller(state) -> supply``, first called with the current state.
+        until : callable, optional
+            ``until(state) -> bool``, checked on every new state; the first state for which
+            it is True is returned, before any supply is applied for it.
+        steps : int, optional
+            Return after this many zone steps at the latest (``steps=1`` is one step).
+            With neither ``until`` nor ``steps`` the run continues to its end.
+
+        Returns
+        -------
+        ZoneStepState or None
+            The state at which control came back, or None when the run ended.
+        """
+        if steps is not None and int(steps) < 1:
+            raise ValueError(f"steps = {steps}; expected an integer >= 1 (or None)")
+        return self._exchange(_Advance(controller, until, None if steps is None else int(steps)))
+
     def run(self, controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None]) -> None:
         """Run the whole period, calling ``controller(state) -> supply`` at every zone step.
 
         If a step-by-step run is in progress (after :meth:`reset`), it is continued to the
-        end, starting with the current state. Otherwise a new run starts, with EnergyPlus in
-        the calling thread (no thread hand-off).
+        end, starting with the current state (see :meth:`advance`). Otherwise a new run
+        starts, with EnergyPlus and the controller in the calling thread (no hand-off).
 
         An exception raised by the controller stops EnergyPlus, and is re-raised here with
         its traceback.
         """
         if self._current is not None:
-            obs: ZoneStepState | None = self._current
-            try:
-                while obs is not None:
-                    obs = self.step(controller(obs))
-            except BaseException:
-                self.close()
-                raise
+            self.advance(controller)
             return
         self.close()
         ep = _Episode(self._setup)
