@@ -1,0 +1,353 @@
+"""ASHRAE 2006 baseline (VAV 2A2-21232) as in the Buildings library ``VAVReheat`` examples.
+
+sequences.md §2: A.1 mode state machine, A.2 zone setpoints, A.3 fixed SAT setpoint, A.4 SAT
+PI with split-range maps, A.5 economizer with differential dry-bulb lockout, minimum-OA and
+freeze PIs, A.6 duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9
+cooling valve through ``SystemHysteresis``; SWT from :mod:`vavlab.control.swt`.
+
+The fan-speed PI (A.7) and the box damper PI (A.8 ``yDam``) are inside the plant, which holds
+the duct static pressure and the box airflows at their setpoints within one HVAC step.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+import numpy as np
+
+from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
+from vavlab.control.schedule import StudySchedule
+from vavlab.control.swt import ChilledWaterReset
+from vavlab.hvac.types import PlantCommands, PlantDesign
+
+AIR_DENSITY = 1.2  # [kg/m³] standard air, the sequences' volume-flow convention
+
+
+class A2006Mode(IntEnum):
+    """Operating modes of ``Ctl/OperationModes`` (the integer on the control bus)."""
+
+    OCCUPIED = 1
+    UNOCCUPIED_OFF = 2
+    NIGHT_SETBACK = 3
+    WARM_UP = 4
+    PRE_COOL = 5
+    SAFETY = 6
+
+
+_OCC, _OFF, _NSB, _WUP, _PRE = 1, 2, 3, 4, 5
+_FAN_MODES = (_OCC, _NSB, _WUP, _PRE)
+
+
+class ASHRAE2006Controller(Controller):
+    """ASHRAE 2006 sequences (sequences.md §2) for one VAV AHU serving n zones.
+
+    All parameters default to the sequences.md values; temperatures [°C], times [s].
+
+    Parameters
+    ----------
+    schedule : StudySchedule, optional
+        HVAC availability (``occupied`` input of the mode selector); default 06:00–19:00 weekdays.
+    cooling_setpoint_occupied, cooling_setpoint_unoccupied : float
+        TCooOn / TCooOff (24 / 30 °C). ``cooling_setpoint_occupied`` may be changed between steps.
+    heating_setpoint_occupied, heating_setpoint_unoccupied : float
+        THeaOn / THeaOff (20 / 12 °C), used by the mode logic and the box heating state.
+    mode_cooling_setpoint, mode_heating_setpoint : float
+        TRooSetCooOcc / TRooSetHeaOcc of the mode selector (26 / 20 °C).
+    delta_t_room_onoff : float
+        delTRooOnOff [K]; transitions use half of it (0.5 K).
+    precool_outdoor_limit : float
+        TOutLim, pre-cool only below this outdoor temperature (13 °C).
+    start_lead_time : float
+        tNexOcc threshold for warm-up, pre-cool and the end of occupied mode (1800 s).
+    nsb_on_delay, nsb_off_delay, warmup_delay : float
+        Transition wait times (60, 1800, 60 s).
+    sat_setpoint_cooling, sat_setpoint_heating : float
+        A.3 SAT setpoints: occupied/off/pre-cool 12 °C; night set-back/warm-up 35 °C.
+    sat_k, sat_Ti, sat_reset : float
+        A.4 SAT PI (0.01 /K, 120 s, reset to -0.5 on enable).
+    sat_cooling_only : bool
+        Limit the SAT PI output to [0, 1] instead of [-1, 1].
+    lockout_low, lockout_high : float
+        Differential dry-bulb lockout hysteresis on TRet - TOut (0 / 1 K).
+    min_oa_flow : float, optional
+        VOut_flow_min [m³/s]; default ``design.oa_design_total`` (V_ot).
+    min_oa_k, min_oa_Ti : float
+        Minimum-OA PI (0.05, 120 s) on VOut / VOut_flow_min.
+    freeze_setpoint, freeze_k, freeze_Ti : float
+        Mixed-air freeze PI (4 °C, 0.05 /K, 120 s).
+    freeze_stat_threshold, freeze_stat_hysteresis, freeze_stat_release : float
+        Freeze stat: trips at TMix <= 3 - 0.5 °C, releases after 900 s above 3 °C.
+    duct_damper_setpoint, duct_k, duct_Ti : float
+        A.6 static pressure reset PI on the most-open damper (0.9, 0.1, 60 s).
+    duct_pressure_min, duct_pressure_max : float, optional
+        pMin / pMax [Pa]; default ``design.duct_pressure_min/max`` (50 / 410 Pa).
+    zone_k, zone_Ti : float
+        A.8 zone cooling PI (0.1 /K, 120 s).
+    zone_heating_flow_ratio : float
+        ratVFloHea (0.3).
+    zone_min_flow_ratio, zone_oa_factor : float
+        ratVFloMin = max(zone_oa_factor * V_oz / V_nominal, zone_min_flow_ratio) (1.5, 0.15).
+    valve_threshold, valve_hysteresis, valve_delay, valve_min_on : float
+        SystemHysteresis (0.1, 0.09, 30 s, 14 400 s).
+    swt : ChilledWaterReset, optional
+        SWT reset; default the sequences.md §4 Strategy A curve.
+    """
+
+    name = "a2006"
+
+    def __init__(self, *, schedule: StudySchedule | None = None,
+                 cooling_setpoint_occupied: float = 24.0,
+                 cooling_setpoint_unoccupied: float = 30.0,
+                 heating_setpoint_occupied: float = 20.0,
+                 heating_setpoint_unoccupied: float = 12.0,
+                 mode_cooling_setpoint: float = 26.0, mode_heating_setpoint: float = 20.0,
+                 delta_t_room_onoff: float = 1.0, precool_outdoor_limit: float = 13.0,
+                 start_lead_time: float = 1800.0, nsb_on_delay: float = 60.0,
+                 nsb_off_delay: float = 1800.0, warmup_delay: float = 60.0,
+                 sat_setpoint_cooling: float = 12.0, sat_setpoint_heating: float = 35.0,
+                 sat_k: float = 0.01, sat_Ti: float = 120.0, sat_reset: float = -0.5,
+                 sat_cooling_only: bool = False,
+                 lockout_low: float = 0.0, lockout_high: float = 1.0,
+                 min_oa_flow: float | None = None, min_oa_k: float = 0.05,
+                 min_oa_Ti: float = 120.0,
+                 freeze_setpoint: float = 4.0, freeze_k: float = 0.05, freeze_Ti: float = 120.0,
+                 freeze_stat_threshold: float = 3.0, freeze_stat_hysteresis: float = 0.5,
+                 freeze_stat_release: float = 900.0,
+                 duct_damper_setpoint: float = 0.9, duct_k: float = 0.1, duct_Ti: float = 60.0,
+                 duct_pressure_min: float | None = None, duct_pressure_max: float | None = None,
+                 zone_k: float = 0.1, zone_Ti: float = 120.0,
+                 zone_heating_flow_ratio: float = 0.3, zone_min_flow_ratio: float = 0.15,
+                 zone_oa_factor: float = 1.5,
+                 valve_threshold: float = 0.1, valve_hysteresis: float = 0.09,
+                 valve_delay: float = 30.0, valve_min_on: float = 14400.0,
+                 swt: ChilledWaterReset | None = None) -> None:
+        if cooling_setpoint_occupied - heating_setpoint_occupied <= 0.5:
+            raise ValueError("cooling minus heating setpoint must exceed 0.5 K (RoomVAV assertion),"
+                             f" got {cooling_setpoint_occupied} and {heating_setpoint_occupied}")
+        self.schedule = schedule if schedule is not None else StudySchedule()
+        self.cooling_setpoint_occupied = float(cooling_setpoint_occupied)
+        self.cooling_setpoint_unoccupied = float(cooling_setpoint_unoccupied)
+        self.heating_setpoint_occupied = float(heating_setpoint_occupied)
+        self.heating_setpoint_unoccupied = float(heating_setpoint_unoccupied)
+        self.mode_cooling_setpoint = float(mode_cooling_setpoint)
+        self.mode_heating_setpoint = float(mode_heating_setpoint)
+        self.delta_t_room_onoff = float(delta_t_room_onoff)
+        self.precool_outdoor_limit = float(precool_outdoor_limit)
+        self.start_lead_time = float(start_lead_time)
+        self.nsb_on_delay, self.nsb_off_delay = float(nsb_on_delay), float(nsb_off_delay)
+        self.warmup_delay = float(warmup_delay)
+        self.sat_setpoint_cooling = float(sat_setpoint_cooling)
+        self.sat_setpoint_heating = float(sat_setpoint_heating)
+        self.sat_k, self.sat_Ti, self.sat_reset = float(sat_k), float(sat_Ti), float(sat_reset)
+        self.sat_cooling_only = bool(sat_cooling_only)
+        self.lockout_low, self.lockout_high = float(lockout_low), float(lockout_high)
+        self.min_oa_flow = min_oa_flow
+        self.min_oa_k, self.min_oa_Ti = float(min_oa_k), float(min_oa_Ti)
+        self.freeze_setpoint, self.freeze_k = float(freeze_setpoint), float(freeze_k)
+        self.freeze_Ti = float(freeze_Ti)
+        self.freeze_stat_threshold = float(freeze_stat_threshold)
+        self.freeze_stat_hysteresis = float(freeze_stat_hysteresis)
+        self.freeze_stat_release = float(freeze_stat_release)
+        self.duct_damper_setpoint, self.duct_k = float(duct_damper_setpoint), float(duct_k)
+        self.duct_Ti = float(duct_Ti)
+        self.duct_pressure_min, self.duct_pressure_max = duct_pressure_min, duct_pressure_max
+        self.zone_k, self.zone_Ti = float(zone_k), float(zone_Ti)
+        self.zone_heating_flow_ratio = float(zone_heating_flow_ratio)
+        self.zone_min_flow_ratio = float(zone_min_flow_ratio)
+        self.zone_oa_factor = float(zone_oa_factor)
+        self.valve_threshold, self.valve_hysteresis = float(valve_threshold), float(valve_hysteresis)
+        self.valve_delay, self.valve_min_on = float(valve_delay), float(valve_min_on)
+        self.swt = swt if swt is not None else ChilledWaterReset()
+        self.design: PlantDesign | None = None
+        self._info: dict[str, float] = {}
+
+    # ------------------------------------------------------------------ set-up
+    def reset(self, design: PlantDesign, dt: float) -> None:
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0 s, got {dt!r}")
+        n = design.n_zones
+        if n < 1:
+            raise ValueError("design has no zones")
+        self.design, self.dt = design, float(dt)
+        self.v_nominal = [float(m) / AIR_DENSITY for m in design.zone_design_mass_flow]
+        self.ratio_min = [max(self.zone_oa_factor * float(voz) / vn, self.zone_min_flow_ratio)
+                          for voz, vn in zip(design.zone_min_oa, self.v_nominal)]
+        if any(r >= 1.0 for r in self.ratio_min):
+            raise ValueError(f"ratVFloMin must be < 1, got {self.ratio_min}: zone outdoor air "
+                             "exceeds the box design flow; check design.zone_min_oa")
+        vmin = design.oa_design_total if self.min_oa_flow is None else self.min_oa_flow
+        if not vmin > 0:
+            raise ValueError(f"minimum outdoor air flow must be > 0 m³/s, got {vmin}")
+        self._v_oa_min = float(vmin)
+        self._p_min = float(design.duct_pressure_min if self.duct_pressure_min is None
+                            else self.duct_pressure_min)
+        self._p_max = float(design.duct_pressure_max if self.duct_pressure_max is None
+                            else self.duct_pressure_max)
+        if not 0 <= self._p_min < self._p_max:
+            raise ValueError(f"duct pressure range needs 0 <= min < max, got {self._p_min}, "
+                             f"{self._p_max} Pa")
+
+        self.mode = _OFF
+        half = 0.5 * self.delta_t_room_onoff
+        self._half = half
+        self._nsb_on = TrueDelay(self.nsb_on_delay)
+        self._nsb_off = TrueDelay(self.nsb_off_delay)
+        self._wup_on = TrueDelay(self.warmup_delay)
+        lo = -1.0 if not self.sat_cooling_only else 0.0
+        self._pi_sat = PI(self.sat_k, self.sat_Ti, lo, 1.0, reverse_acting=False,
+                          y_reset=max(self.sat_reset, lo))
+        self._lockout = Hysteresis(self.lockout_low, self.lockout_high)
+        self._pi_min_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True)
+        self._pi_fre = PI(self.freeze_k, self.freeze_Ti, 0.0, 1.0, reverse_acting=False,
+                          y_start=1.0)
+        self._fre_release = TrueDelay(self.freeze_stat_release)
+        self._freeze = False
+        self._pi_duct = PI(self.duct_k, self.duct_Ti, 0.0, 1.0, reverse_acting=False)
+        self._pi_zone = [PI(self.zone_k, self.zone_Ti, 0.0, 1.0, reverse_acting=False)
+                         for _ in range(n)]
+        self._hea_state = [Hysteresis(-0.5, 0.0) for _ in range(n)]
+        self._valve = SystemHysteresis(self.valve_threshold, self.valve_hysteresis,
+                                       self.valve_delay, self.valve_min_on)
+        self.swt.reset()
+        self._info = {}
+
+    # ------------------------------------------------------------------ A.1
+    def _update_mode(self, occupied: bool, t_next: float, t_min: float, t_ave: float,
+                     t_out: float, t_hea_set: float, dt: float) -> int:
+        """One transition at most per step, from the mode of the previous step."""
+        m0, half, lead = self.mode, self._half, self.start_lead_time
+        wup_cond = t_next <= lead and t_ave < self.mode_heating_setpoint
+        nsb_on = self._nsb_on.update(m0 == _OFF and t_hea_set - t_min > half, dt)
+        wup_on = self._wup_on.update(m0 == _OFF and wup_cond, dt)
+        nsb_off = self._nsb_off.update(m0 == _NSB and t_min - t_hea_set > half, dt)
+        m = m0
+        if m0 == _OFF:
+            if occupied:
+                m = _OCC
+            elif (t_ave > self.mode_cooling_setpoint and t_out < self.precool_outdoor_limit
+                  and t_next < lead):
+                m = _PRE
+            elif wup_on:
+                m = _WUP
+            elif nsb_on:
+                m = _NSB
+        elif m0 == _NSB:
+            if wup_cond:
+                m = _WUP
+            elif nsb_off:
+                m = _OFF
+        elif m0 == _WUP:
+            if t_min + half > self.mode_heating_setpoint or occupied:
+                m = _OCC
+        elif m0 == _PRE:
+            if t_min - half < self.mode_cooling_setpoint or occupied:
+                m = _OCC
+        elif m0 == _OCC and not occupied and t_next > lead:
+            m = _OFF
+        self.mode = m
+        return m
+
+    # ------------------------------------------------------------------ step
+    def predict(self, obs: ControlObservation) -> PlantCommands:
+        if self.design is None:
+            raise RuntimeError("call reset(design, dt) before predict()")
+        dt = obs.dt
+        tz = obs.zone_temperature.tolist()
+        n = len(tz)
+        if n != len(self.v_nominal):
+            raise ValueError(f"zone_temperature has {n} values, design has "
+                             f"{len(self.v_nominal)} zones")
+        t_out = obs.outdoor_drybulb
+        sched = self.schedule
+        occupied = sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
+        t_next = sched.time_to_next_hvac_start(obs.hour, obs.day_of_week, obs.holiday)
+        t_min = min(tz)
+        t_ave = sum(tz) / n
+
+        pl = obs.plant
+        fan_running = pl is not None and pl.fan_speed > 0.0
+        if pl is not None:
+            t_sup, t_mix = pl.supply_air_temperature, pl.mixed_air_temperature
+            t_ret, v_out = pl.return_air_temperature, pl.outdoor_air_volume_flow
+        else:
+            t_sup = t_ret = t_ave
+            t_mix, v_out = t_out, 0.0
+
+        # A.1 / A.2: mode from the previous step's heating setpoint, then this step's setpoints
+        t_hea_prev = (self.heating_setpoint_occupied if self.mode in (_OCC, _WUP)
+                      else self.heating_setpoint_unoccupied)
+        mode = self._update_mode(occupied, t_next, t_min, t_ave, t_out, t_hea_prev, dt)
+        t_hea = (self.heating_setpoint_occupied if mode in (_OCC, _WUP)
+                 else self.heating_setpoint_unoccupied)
+        t_coo = (self.cooling_setpoint_occupied if mode in (_OCC, _PRE)
+                 else self.cooling_setpoint_unoccupied)
+        if t_coo - t_hea <= 0.5:
+            raise ValueError(f"cooling setpoint {t_coo} °C must exceed the heating setpoint "
+                             f"{t_hea} °C by more than 0.5 K")
+        y_fan = mode in _FAN_MODES
+        y_eco = y_fan and mode in (_OCC, _PRE)
+
+        # freeze stat (FreezeStat.mo): trips at TMix <= 2.5 °C, releases after 900 s above 3 °C
+        if t_mix <= self.freeze_stat_threshold - self.freeze_stat_hysteresis:
+            self._freeze = True
+        if self._fre_release.update(self._freeze and t_mix > self.freeze_stat_threshold, dt):
+            self._freeze = False
+            self._fre_release.reset()
+
+        # A.3 / A.4 SAT loop and split range
+        t_sup_set = self.sat_setpoint_heating if mode in (_NSB, _WUP) else self.sat_setpoint_cooling
+        ena = y_fan or self._freeze
+        if ena:
+            u = self._pi_sat.update(t_sup_set, t_sup, dt, trigger=True)
+            y_oa_t = linear_map(u, 0.0, 0.5, 0.0, 1.0)
+            y_coo = linear_map(u, 0.5, 1.0, 0.0, 1.0)
+        else:
+            self._pi_sat.reset()  # the next enable is a rising edge: reset to sat_reset
+            u = y_oa_t = y_coo = 0.0
+
+        # A.5 economizer
+        allowed = self._lockout.update(t_ret - t_out)
+        if not allowed:
+            y_oa_t = 0.0
+        y_min_oa = self._pi_min_oa.update(1.0, v_out / self._v_oa_min, dt)
+        y_fre = self._pi_fre.update(self.freeze_setpoint, t_mix, dt)
+        y_oa = min(y_fre, max(y_oa_t, y_min_oa)) if y_eco else 0.0
+
+        # A.6 duct static pressure reset; with no airflow the library's box damper loops
+        # saturate open, so the most-open damper reads 1
+        y_max = max(pl.vav_damper.tolist()) if fan_running else 1.0
+        y_dp = self._pi_duct.update(self.duct_damper_setpoint, y_max, dt)
+        p_set = self._p_min + y_dp * (self._p_max - self._p_min)
+
+        # A.8 boxes: cooling PI -> flow setpoint between ratVFloMin (or ratVFloHea) and 1
+        vset = [0.0] * n
+        u_coo_sum = 0.0
+        for i in range(n):
+            uc = self._pi_zone[i].update(t_coo, tz[i], dt)
+            heat = self._hea_state[i].update(t_hea - tz[i])
+            rmin = self.zone_heating_flow_ratio if heat else self.ratio_min[i]
+            vset[i] = (rmin + uc * (1.0 - rmin)) * self.v_nominal[i]
+            u_coo_sum += uc
+
+        # A.9 valve and SWT
+        valve = self._valve.update(y_coo, y_fan, dt)
+        t_chws = self.swt.update(t_out, y_fan, dt)
+
+        self._last = (mode, t_coo, t_hea, t_sup_set, u, y_oa_t, y_min_oa, y_fre, y_oa, y_coo,
+                      valve, y_max, y_dp, p_set, t_chws, u_coo_sum / n, occupied, t_next)
+        return PlantCommands(fan_on=y_fan, duct_static_pressure_setpoint=p_set,
+                             zone_flow_setpoint=np.array(vset), oa_damper=y_oa,
+                             return_damper=1.0 - y_oa, cooling_valve=valve,
+                             chw_supply_setpoint=t_chws)
+
+    def info(self) -> dict[str, float]:
+        """Mode, setpoints and loop outputs of the last step."""
+        if not hasattr(self, "_last"):
+            return {}
+        keys = ("mode", "cooling_setpoint", "heating_setpoint", "sat_setpoint", "u_sat",
+                "y_oa_temperature", "y_min_oa", "y_freeze", "oa_damper", "y_cooling",
+                "cooling_valve", "max_damper", "y_duct_pressure", "duct_pressure_setpoint",
+                "chw_setpoint", "mean_zone_cooling_loop", "hvac_available",
+                "time_to_next_start")
+        return {k: float(v) for k, v in zip(keys, self._last)}

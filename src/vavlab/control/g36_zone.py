@@ -1,0 +1,182 @@
+"""Guideline 36 VAV terminal logic for a cooling-only box (sequences.md B.3–B.5).
+
+B.3 zone cooling loop with enable hysteresis and reset, B.4 active airflow limits per mode and
+the cooling airflow setpoint, B.4 (62.1) zone outdoor air, B.5 zone requests to the AHU
+(cooling SAT reset and static pressure reset) from inputs sampled every 120 s. The box damper
+PI is inside the plant (the damper holds the airflow setpoint within one HVAC step).
+
+References
+----------
+ASHRAE Guideline 36-2021 §5.6 (VAV cooling-only terminal unit) and §5.1.20; Buildings library
+``G36/ThermalZones/ControlLoops.mo``, ``G36/TerminalUnits/Reheat/Subsequences/ActiveAirFlow.mo``,
+``.../SystemRequests.mo``, ``G36/VentilationZones/ASHRAE62_1/Setpoints.mo``.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+from vavlab.control.blocks import (PI, GreaterThreshold, Hysteresis, TimeSuppression,
+                                   TrueDelay, TrueHold)
+
+
+class G36Mode(IntEnum):
+    """Zone-group operating modes (``G36/Types/OperationModes``)."""
+
+    OCCUPIED = 1
+    COOL_DOWN = 2
+    SET_UP = 3
+    WARM_UP = 4
+    SET_BACK = 5
+    FREEZE_PROTECTION = 6
+    UNOCCUPIED = 7
+
+
+_OCC, _CD, _SU = 1, 2, 3
+
+
+class G36Zone:
+    """Cooling-only terminal unit of one zone.
+
+    Parameters
+    ----------
+    v_cool_max : float
+        VCooMax, zone design (maximum cooling) airflow [m³/s].
+    v_min : float
+        VMin, occupied minimum airflow [m³/s].
+    v_area_oa, v_people_oa : float
+        Breathing-zone outdoor air, area and people components [m³/s].
+    k, Ti : float
+        Cooling loop PI (0.1 /K, 120 s).
+    enable_hysteresis : float
+        The loop stays enabled until TZon < TCooSet - this [K] (0.25).
+    loop_hysteresis, loop_check_time : float
+        Output forced to 0 when disabled and below ``loop_hysteresis`` for ``loop_check_time`` [s]
+        (0.01, 30 s).
+    cooling_threshold, cooling_threshold_h, cooling_hold : float
+        Cooling state: loop > 0.01 (h 0.005), held >= 600 s.
+    sat_above_zone, sat_above_zone_h : float
+        Airflow at minimum when TSup - TZon > 0.25 K (h 0.125 K).
+    flow_hysteresis : float
+        floHys [m³/s] (0.01).
+    temp_request_3, temp_request_2, temp_request_h, temp_request_delay : float
+        Cooling SAT requests: TZon - TCooSet > 3 / 2 K (h 0.25) for 120 s.
+    loop_request, loop_request_h : float
+        1 request when the loop > 0.95 (released below 0.94).
+    damper_request, damper_request_h, damper_request_delay : float
+        Pressure requests: damper > 0.95 (h 0.005), 60 s for the 2/3 levels.
+    flow_ratio_3, flow_ratio_2 : float
+        3 / 2 pressure requests when VDis < 0.5 / 0.7 of VSet.
+    suppression_rate, suppression_max : float
+        Time suppression after setpoint changes (540 s/K, at most 1800 s).
+    sample_period : float
+        Request input sample period [s] (120 s).
+    """
+
+    def __init__(self, v_cool_max: float, v_min: float, v_area_oa: float, v_people_oa: float, *,
+                 k: float = 0.1, Ti: float = 120.0, enable_hysteresis: float = 0.25,
+                 loop_hysteresis: float = 0.01, loop_check_time: float = 30.0,
+                 cooling_threshold: float = 0.01, cooling_threshold_h: float = 0.005,
+                 cooling_hold: float = 600.0, sat_above_zone: float = 0.25,
+                 sat_above_zone_h: float = 0.125, flow_hysteresis: float = 0.01,
+                 temp_request_3: float = 3.0, temp_request_2: float = 2.0,
+                 temp_request_h: float = 0.25, temp_request_delay: float = 120.0,
+                 loop_request: float = 0.95, loop_request_h: float = 0.01,
+                 damper_request: float = 0.95, damper_request_h: float = 0.005,
+                 damper_request_delay: float = 60.0, flow_ratio_3: float = 0.5,
+                 flow_ratio_2: float = 0.7, suppression_rate: float = 540.0,
+                 suppression_max: float = 1800.0, sample_period: float = 120.0) -> None:
+        if not 0.0 <= v_min <= v_cool_max or not v_cool_max > 0:
+            raise ValueError(f"need 0 <= v_min <= v_cool_max and v_cool_max > 0, got v_min={v_min},"
+                             f" v_cool_max={v_cool_max} m³/s")
+        self.v_cool_max, self.v_min = float(v_cool_max), float(v_min)
+        self.v_area_oa, self.v_people_oa = float(v_area_oa), float(v_people_oa)
+        self.flow_hysteresis = float(flow_hysteresis)
+        self.flow_ratio_3, self.flow_ratio_2 = float(flow_ratio_3), float(flow_ratio_2)
+        self._pi = PI(k, Ti, 0.0, 1.0, reverse_acting=False, y_reset=0.0)
+        self._ena = Hysteresis(-enable_hysteresis, 0.0)
+        self._loop_hys = float(loop_hysteresis)
+        self._low = TrueDelay(loop_check_time)
+        self._coo_gt = GreaterThreshold(cooling_threshold, cooling_threshold_h)
+        self._coo_hold = TrueHold(cooling_hold)
+        self._sat_gt = GreaterThreshold(sat_above_zone, sat_above_zone_h)
+        self._gt3 = GreaterThreshold(temp_request_3, temp_request_h)
+        self._gt2 = GreaterThreshold(temp_request_2, temp_request_h)
+        self._d3 = TrueDelay(temp_request_delay)
+        self._d2 = TrueDelay(temp_request_delay)
+        self._loop_req = GreaterThreshold(loop_request, loop_request_h)
+        self._dam_gt = GreaterThreshold(damper_request, damper_request_h)
+        self._dam_del = TrueDelay(damper_request_delay)
+        self._f3 = GreaterThreshold(0.0, flow_hysteresis)
+        self._f2 = GreaterThreshold(0.0, flow_hysteresis)
+        self._sup = TimeSuppression(suppression_rate, suppression_max, sample_period)
+        self._blocks = (self._ena, self._low, self._coo_gt, self._coo_hold, self._sat_gt,
+                        self._gt3, self._gt2, self._d3, self._d2, self._loop_req, self._dam_gt,
+                        self._dam_del, self._f3, self._f2, self._sup)
+        self.reset()
+
+    def reset(self) -> None:
+        self._pi.reset()
+        for b in self._blocks:
+            b.reset()
+        self.u_cool = 0.0
+        self.v_set = 0.0
+        self.sat_requests = 0
+        self.pressure_requests = 0
+
+    def cooling_loop(self, t_zone: float, t_cool_set: float, dt: float) -> float:
+        """B.3: cooling loop output uCoo [0–1]."""
+        ena = self._ena.update(t_zone - t_cool_set)
+        y = self._pi.update(t_cool_set, t_zone, dt, trigger=ena)
+        low = self._low.update(y < self._loop_hys, dt)
+        self.u_cool = 0.0 if (not ena and low) else y
+        return self.u_cool
+
+    def airflow_setpoint(self, mode: int, t_supply: float, t_zone: float, dt: float) -> float:
+        """B.4: active limits for ``mode`` and the cooling airflow setpoint [m³/s]."""
+        u = self.u_cool
+        cooling = self._coo_hold.update(self._coo_gt.update(u), dt)
+        sat_high = self._sat_gt.update(t_supply - t_zone)
+        if mode == _OCC:
+            v_max, v_coo_min, v_act_min = self.v_cool_max, self.v_min, self.v_min
+        elif mode == _CD or mode == _SU:
+            v_max, v_coo_min, v_act_min = self.v_cool_max, 0.0, 0.0
+        else:  # warm-up, set-back (no heating here), freeze protection, unoccupied
+            self.v_set = 0.0
+            return 0.0
+        if cooling and not sat_high:
+            self.v_set = v_coo_min + u * (v_max - v_coo_min)
+        else:
+            self.v_set = v_act_min
+        return self.v_set
+
+    def outdoor_air(self, mode: int, t_discharge: float, t_zone: float) -> tuple[float, float]:
+        """B.4 (62.1): (Voz, Vpop + Varea) [m³/s]; Ez = 1.0 when TDis <= TZon else 0.8."""
+        if mode != _OCC:
+            return 0.0, 0.0
+        v = self.v_area_oa + self.v_people_oa
+        return (v if t_discharge <= t_zone else v / 0.8), v
+
+    def suppression(self, t_cool_set: float, t_zone: float, dt: float) -> bool:
+        """Time suppression of the temperature requests (True: requests allowed)."""
+        return self._sup.update(t_cool_set, t_zone, dt)
+
+    def requests(self, t_zone: float, t_cool_set: float, u_cool: float, v_set: float,
+                 v_dis: float, damper: float, dt_sample: float) -> tuple[int, int]:
+        """B.5 at a sample instant: (cooling SAT requests, static pressure requests).
+
+        ``dt_sample`` is the time since the previous sample [s]; inputs are the sampled values.
+        """
+        d = t_zone - t_cool_set
+        r3 = self._d3.update(self._gt3.update(d), dt_sample)
+        r2 = self._d2.update(self._gt2.update(d), dt_sample)
+        r1 = self._loop_req.update(u_cool)
+        ok = self._sup.y
+        self.sat_requests = 3 if (r3 and ok) else (2 if (r2 and ok) else (1 if r1 else 0))
+        dam = self._dam_gt.update(damper)
+        dam_long = self._dam_del.update(dam, dt_sample)
+        f3 = self._f3.update(self.flow_ratio_3 * v_set - v_dis)
+        f2 = self._f2.update(self.flow_ratio_2 * v_set - v_dis)
+        big = v_set > self.flow_hysteresis and dam_long
+        self.pressure_requests = 3 if (big and f3) else (2 if (big and f2) else (1 if dam else 0))
+        return self.sat_requests, self.pressure_requests
