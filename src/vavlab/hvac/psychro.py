@@ -15,6 +15,8 @@ pressure [Pa].
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import psychrolib
 
@@ -162,10 +164,12 @@ def _sat_temperature_from_enthalpy(h: float, pressure: float = P_ATM) -> float:
     """Temperature [°C] of saturated air with enthalpy ``h`` [J/kg dry air].
 
     Newton iteration on :func:`sat_air_enthalpy` (monotone, convex in t); converges to
-    1e-6 K in 2–4 iterations from the start value below.
+    ~1e-5 K in 2 iterations from the start value below.
     """
-    # Start: an inverse fit of h_sat(t) good to ~1 K between 0 and 40 °C.
-    t = 6.4 + (h - 21000.0) / 2400.0 if h < 60000.0 else 18.0 + (h - 51000.0) / 3600.0
+    # Start: a cubic fit of t(ln(h/1e4 + 2)) on -5…45 °C (max error 0.12 K at 101 325 Pa),
+    # so that two Newton steps reach ~1e-5 K.
+    x = math.log(max(h / 1e4 + 2.0, 0.05))
+    t = ((-1.21566502 * x + 8.60484452) * x + 2.86571304) * x - 11.52986507
     t = min(max(t, -50.0), 90.0)
     for _ in range(30):
         ws = _sat_hum_ratio(t, pressure)
@@ -176,7 +180,7 @@ def _sat_temperature_from_enthalpy(h: float, pressure: float = P_ATM) -> float:
         dfdt = CP_DRY_AIR + CP_VAPOUR * ws + (H_FG0 + CP_VAPOUR * t) * dws
         step = f / dfdt
         t -= step
-        if abs(step) < 1e-6:
+        if abs(step) < 1e-3:  # near-quadratic convergence: < 1e-4 K left
             break
     return t
 

@@ -1,0 +1,307 @@
+"""Air-cooled electric chiller, EnergyPlus ``Chiller:Electric:EIR`` model.
+
+Model (EnergyPlus Engineering Reference, "Electric Chiller Model Based on Condenser Entering
+Temperature", object ``Chiller:Electric:EIR``), with x = leaving chilled-water temperature and
+y = entering condenser air temperature (outdoor dry bulb for an air-cooled chiller):
+
+- available capacity   Q_avail = Q_ref · CAPFT(x, y)
+- part-load ratio      PLR = max(0, min(Q_evap / Q_avail, PLR_max))
+- cycling below PLR_min: FRAC = min(1, PLR / PLR_min)
+- false loading below the minimum unloading ratio: PLR_e = max(PLR, PLR_unload)
+- electric power       P = Q_avail / COP_ref · EIRFT(x, y) · EIRFPLR(PLR_e) · FRAC
+
+with CAPFT, EIRFT biquadratic and EIRFPLR quadratic. EnergyPlus clamps each curve's inputs to
+the curve's limits and its output to the curve's output limits; so does this module, except
+that the leaving-water input x is clamped to 4–15 °C (:data:`X_RANGE`), the SWT range of the
+study, instead of the catalogue range 5.56–10 °C of the fit: clamping at 10 °C would remove
+the efficiency gain of a high SWT that the study is about. The biquadratic is smooth there and
+the extrapolated COP gain (≈ 3 %/K at 30 °C outdoor) is in line with catalogue data of
+air-cooled scroll chillers.
+
+Curve set (design choice): ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP`` of the EnergyPlus
+DataSet ``AirCooledChiller.idf`` (objects ``Chiller:Electric:EIR`` of that name and its curves
+``... CAPFT``, ``... EIRFT`` (Curve:Biquadratic), ``... EIRFPLR`` (Curve:Quadratic)): an
+air-cooled scroll chiller with a part-load curve that is not flat (many sets in the file have
+EIRFPLR = PLR). Its coefficients are embedded in :data:`TRANE_CGAM20` (values as in the file;
+:func:`read_chiller_from_idf` parses any set from the file, and the tests check that the
+embedded values match the shipped file). The reference capacity is rescaled to the plant's
+design (the coil design duty); the reference COP (2.96), reference conditions (6.67 °C
+leaving water, 35 °C entering air) and the curves are kept.
+
+When the load exceeds the available capacity at the SWT setpoint, the leaving water
+temperature floats up until load = capacity; :class:`vavlab.hvac.plant.Plant` solves that
+together with the coil.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+#: Clamp range of the leaving chilled-water input of CAPFT and EIRFT [°C] (see docstring).
+X_RANGE = (4.0, 15.0)
+
+
+@dataclass(frozen=True)
+class Biquadratic:
+    """EnergyPlus ``Curve:Biquadratic``: c1 + c2 x + c3 x² + c4 y + c5 y² + c6 x y, with input
+    and output limits."""
+
+    c: tuple[float, float, float, float, float, float]
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+    out_min: float = -math.inf
+    out_max: float = math.inf
+
+    def __call__(self, x: float, y: float) -> float:
+        # conditionals rather than min/max: this runs several times per plant step
+        x = self.x_min if x < self.x_min else (self.x_max if x > self.x_max else x)
+        y = self.y_min if y < self.y_min else (self.y_max if y > self.y_max else y)
+        c0, c1, c2, c3, c4, c5 = self.c
+        v = c0 + x * (c1 + c2 * x + c5 * y) + y * (c3 + c4 * y)
+        return self.out_min if v < self.out_min else (self.out_max if v > self.out_max else v)
+
+
+@dataclass(frozen=True)
+class Quadratic:
+    """EnergyPlus ``Curve:Quadratic``: c1 + c2 x + c3 x², with input (and output) limits."""
+
+    c: tuple[float, float, float]
+    x_min: float
+    x_max: float
+    out_min: float = -math.inf
+    out_max: float = math.inf
+
+    def __call__(self, x: float) -> float:
+        x = self.x_min if x < self.x_min else (self.x_max if x > self.x_max else x)
+        c0, c1, c2 = self.c
+        v = c0 + x * (c1 + c2 * x)
+        return self.out_min if v < self.out_min else (self.out_max if v > self.out_max else v)
+
+
+@dataclass(frozen=True)
+class ChillerCurveSet:
+    """A ``Chiller:Electric:EIR`` object's performance data.
+
+    Attributes
+    ----------
+    name : str
+    reference_capacity : float
+        [W]
+    reference_cop : float
+        [-]
+    reference_leaving_chw : float
+        [°C]
+    reference_entering_condenser : float
+        [°C]
+    capft, eirft : Biquadratic
+    eirfplr : Quadratic
+    min_plr, max_plr, min_unloading : float
+        [-]
+    """
+
+    name: str
+    reference_capacity: float
+    reference_cop: float
+    reference_leaving_chw: float
+    reference_entering_condenser: float
+    capft: Biquadratic
+    eirft: Biquadratic
+    eirfplr: Quadratic
+    min_plr: float
+    max_plr: float
+    min_unloading: float
+
+
+#: ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP`` from EnergyPlus ``DataSets/AirCooledChiller.idf``
+#: (EnergyPlus 25.2), coefficients and limits as in the file.
+TRANE_CGAM20 = ChillerCurveSet(
+    name="ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP",
+    reference_capacity=68930.0,
+    reference_cop=2.96,
+    reference_leaving_chw=6.67,
+    reference_entering_condenser=35.0,
+    capft=Biquadratic(
+        (1.0020652868, 0.0290829382, 0.0004981323, 0.0009088235, -0.0001680612, -0.0001752731),
+        5.56, 10.0, 4.44, 46.11, 0.8316, 1.3367),
+    eirft=Biquadratic(
+        (0.609429307, -0.0010745365, -0.0000580474, -0.0003768051, 0.0004576827, -0.0005942491),
+        5.56, 10.0, 4.44, 46.11, 0.5449, 1.4201),
+    eirfplr=Quadratic((0.0546, 0.7604, 0.1871), 0.25, 1.0),
+    min_plr=0.15,
+    max_plr=1.0,
+    min_unloading=0.25,
+)
+
+
+def _idf_objects(text: str) -> dict[tuple[str, str], list[str]]:
+    """(class, name) -> fields of every object in an IDF text (comments stripped)."""
+    text = re.sub(r"!.*", "", text)
+    objs = {}
+    for raw in text.split(";"):
+        fields = [f.strip() for f in raw.split(",")]
+        if len(fields) >= 2 and fields[0]:
+            objs[(fields[0].lower(), fields[1])] = fields[1:]
+    return objs
+
+
+def _num(s: str, default: float = math.nan) -> float:
+    return float(s) if s.strip() else default
+
+
+def read_chiller_from_idf(path: str | Path, name: str) -> ChillerCurveSet:
+    """Parse a ``Chiller:Electric:EIR`` object and its three curves from an IDF file.
+
+    Parameters
+    ----------
+    path : str or Path
+        IDF file, e.g. ``vavlab.energyplus.install.datasets_dir() / "AirCooledChiller.idf"``.
+    name : str
+        Chiller object name.
+
+    Returns
+    -------
+    ChillerCurveSet
+        With the file's curve limits (no :data:`X_RANGE` widening).
+    """
+    objs = _idf_objects(Path(path).read_text(encoding="latin-1"))
+    key = ("chiller:electric:eir", name)
+    if key not in objs:
+        raise ValueError(f"no Chiller:Electric:EIR named {name!r} in {path}")
+    f = objs[key]
+
+    def curve(cls: str, cname: str) -> list[str]:
+        if (cls, cname) not in objs:
+            raise ValueError(f"curve {cname!r} ({cls}) of chiller {name!r} not found in {path}")
+        return objs[(cls, cname)]
+
+    cap = curve("curve:biquadratic", f[7])
+    eir = curve("curve:biquadratic", f[8])
+    plr = curve("curve:quadratic", f[9])
+
+    def biq(v: list[str]) -> Biquadratic:
+        vals = [_num(s) for s in v[1:11]]
+        lo = _num(v[11], -math.inf) if len(v) > 11 else -math.inf
+        hi = _num(v[12], math.inf) if len(v) > 12 else math.inf
+        return Biquadratic(tuple(vals[:6]), *vals[6:10], lo, hi)
+
+    def quad(v: list[str]) -> Quadratic:
+        vals = [_num(s) for s in v[1:6]]
+        lo = _num(v[6], -math.inf) if len(v) > 6 else -math.inf
+        hi = _num(v[7], math.inf) if len(v) > 7 else math.inf
+        return Quadratic(tuple(vals[:3]), vals[3], vals[4], lo, hi)
+
+    return ChillerCurveSet(
+        name=name,
+        reference_capacity=_num(f[1]),
+        reference_cop=_num(f[2]),
+        reference_leaving_chw=_num(f[3]),
+        reference_entering_condenser=_num(f[4]),
+        capft=biq(cap),
+        eirft=biq(eir),
+        eirfplr=quad(plr),
+        min_plr=_num(f[10]),
+        max_plr=_num(f[11]),
+        min_unloading=_num(f[13]),
+    )
+
+
+def widen_chw_range(curves: ChillerCurveSet, x_range: tuple[float, float] = X_RANGE
+                    ) -> ChillerCurveSet:
+    """Copy of ``curves`` with the leaving-water input range of CAPFT and EIRFT set to ``x_range``."""
+    return replace(
+        curves,
+        capft=replace(curves.capft, x_min=x_range[0], x_max=x_range[1]),
+        eirft=replace(curves.eirft, x_min=x_range[0], x_max=x_range[1]),
+    )
+
+
+def chiller_available_capacity(t_chw_leaving, t_condenser_in, reference_capacity,
+                               curves: ChillerCurveSet):
+    """Q_avail = Q_ref · CAPFT [W].
+
+    Parameters
+    ----------
+    t_chw_leaving : float
+        Leaving chilled water [°C].
+    t_condenser_in : float
+        Entering condenser air (outdoor dry bulb) [°C].
+    reference_capacity : float
+        [W]
+    curves : ChillerCurveSet
+    """
+    return reference_capacity * curves.capft(t_chw_leaving, t_condenser_in)
+
+
+def chiller_power(load: float, t_chw_leaving: float, t_condenser_in: float,
+                  reference_capacity: float, reference_cop: float,
+                  curves: ChillerCurveSet) -> tuple[float, float, float]:
+    """Electric power of a ``Chiller:Electric:EIR`` at an evaporator load.
+
+    Parameters
+    ----------
+    load : float
+        Evaporator load [W]; values <= 0 mean off.
+    t_chw_leaving : float
+        [°C]
+    t_condenser_in : float
+        [°C]
+    reference_capacity : float
+        [W]
+    reference_cop : float
+        [-]
+    curves : ChillerCurveSet
+
+    Returns
+    -------
+    (power, plr, cycling_ratio) : tuple of float
+        Electric power [W], part-load ratio PLR = min(load/Q_avail, PLR_max) [-] and the
+        cycling fraction FRAC [-]. A load above PLR_max · Q_avail is not met (the caller lets
+        the leaving water float).
+    """
+    if load <= 0.0:
+        return 0.0, 0.0, 0.0
+    cap = reference_capacity * curves.capft(t_chw_leaving, t_condenser_in)
+    plr = min(load / cap, curves.max_plr)
+    frac = min(1.0, plr / curves.min_plr)
+    plr_e = max(plr, curves.min_unloading)
+    power = (cap / reference_cop * curves.eirft(t_chw_leaving, t_condenser_in)
+             * curves.eirfplr(plr_e) * frac)
+    return power, plr, frac
+
+
+class Chiller:
+    """Air-cooled chiller: an EIR curve set scaled to ``capacity`` [W]."""
+
+    def __init__(self, capacity: float, curves: ChillerCurveSet = TRANE_CGAM20,
+                 x_range: tuple[float, float] | None = X_RANGE) -> None:
+        if not capacity > 0:
+            raise ValueError(f"chiller capacity must be > 0 W, got {capacity}")
+        self.capacity = float(capacity)
+        self.curves = widen_chw_range(curves, x_range) if x_range is not None else curves
+        self.cop = curves.reference_cop
+
+    def available_capacity(self, t_chw_leaving: float, t_outdoor: float) -> float:
+        """Maximum deliverable load PLR_max · Q_avail [W]."""
+        return self.capacity * self.curves.capft(t_chw_leaving, t_outdoor) * self.curves.max_plr
+
+    def power(self, load: float, t_chw_leaving: float, t_outdoor: float,
+              capacity: float | None = None) -> tuple[float, float, float]:
+        """(power [W], PLR [-], cycling ratio [-]), see :func:`chiller_power`.
+
+        ``capacity`` may pass Q_avail [W] = capacity · CAPFT already computed for these
+        temperatures (saves a curve evaluation).
+        """
+        if load <= 0.0:
+            return 0.0, 0.0, 0.0
+        cv = self.curves
+        cap = self.capacity * cv.capft(t_chw_leaving, t_outdoor) if capacity is None else capacity
+        plr = min(load / cap, cv.max_plr)
+        frac = min(1.0, plr / cv.min_plr)
+        plr_e = max(plr, cv.min_unloading)
+        power = cap / self.cop * cv.eirft(t_chw_leaving, t_outdoor) * cv.eirfplr(plr_e) * frac
+        return power, plr, frac

@@ -1,0 +1,131 @@
+"""Economizer mixing box: outdoor and return dampers in parallel, barometric relief.
+
+Flow paths (no return fan; the return plenum is held near ambient pressure by barometric
+relief, as the Buildings G36 variant):
+
+- outdoor path: ambient → intake louvre (fixed resistance) → OA damper → mixing plenum;
+- return path: zones (≈ ambient) → return duct (fixed resistance) → return damper → plenum.
+
+Both paths see the same pressure difference −p_mix. With c = 1/√R of each path
+(Δp = R V², R = R_damper(y) + R_fixed) the flows are V_j = c_j √(−p_mix), so
+
+    OA fraction = c_oa / (c_oa + c_ret),    Δp_mix = V² / (c_oa + c_ret)²
+
+and the plenum drop acts upstream of the fan as one resistance 1/(c_oa + c_ret)². The
+exponential damper characteristic (:mod:`vavlab.hvac.damper`) makes the OA flow a smooth,
+strictly increasing function of the OA damper position, which the controllers' minimum-OA
+PI loop needs.
+
+Design choices (:func:`size_mixing_box`): each path alone, fully open, passes the fan
+nominal flow with a 40 Pa drop, of which 10 Pa are the damper fully open and 30 Pa the
+fixed louvre / return duct (damper authority 0.25). With both dampers fully open the drop at
+nominal flow is 10 Pa.
+
+Mixed-air state from steady mass and enthalpy balances of dry air and water (ASHRAE
+HoF 2017 ch. 1, adiabatic mixing), with the ASHRAE moist-air enthalpy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from vavlab.hvac.damper import DEFAULT_DAMPER, Damper, DamperCharacteristic
+from vavlab.hvac.psychro import CP_DRY_AIR, CP_VAPOUR, H_FG0
+
+
+def mix_air(m1, t1, w1, m2, t2, w2):
+    """Adiabatic mixing of two moist-air streams.
+
+    Parameters
+    ----------
+    m1, m2 : float or array
+        Dry-air mass flows [kg/s], m1 + m2 > 0.
+    t1, t2 : float or array
+        Dry-bulb temperatures [°C].
+    w1, w2 : float or array
+        Humidity ratios [kg/kg].
+
+    Returns
+    -------
+    (t, w) : tuple
+        Mixed temperature [°C] and humidity ratio [kg/kg].
+    """
+    m = m1 + m2
+    w = (m1 * w1 + m2 * w2) / m
+    h = (m1 * (CP_DRY_AIR * t1 + w1 * (H_FG0 + CP_VAPOUR * t1))
+         + m2 * (CP_DRY_AIR * t2 + w2 * (H_FG0 + CP_VAPOUR * t2))) / m
+    t = (h - H_FG0 * w) / (CP_DRY_AIR + CP_VAPOUR * w)
+    return t, w
+
+
+def parallel_paths(r_oa, r_ret):
+    """OA fraction and equivalent resistance of two parallel paths.
+
+    Parameters
+    ----------
+    r_oa, r_ret : float or array
+        Path resistances R [Pa/(m³/s)²], Δp = R V².
+
+    Returns
+    -------
+    (fraction, r_eq) : tuple
+        OA volume fraction [-] and equivalent resistance [Pa/(m³/s)²].
+    """
+    c_oa = 1.0 / r_oa**0.5
+    c_ret = 1.0 / r_ret**0.5
+    c = c_oa + c_ret
+    return c_oa / c, 1.0 / (c * c)
+
+
+@dataclass
+class MixingBox:
+    """OA and return paths, each a damper in series with a fixed resistance.
+
+    Attributes
+    ----------
+    oa_damper, return_damper : Damper
+    r_oa_fixed, r_ret_fixed : float
+        Louvre and return-duct resistances [Pa/(m³/s)²].
+    """
+
+    oa_damper: Damper
+    return_damper: Damper
+    r_oa_fixed: float
+    r_ret_fixed: float
+
+    def split(self, y_oa: float, y_ret: float) -> tuple[float, float]:
+        """(OA fraction [-], plenum resistance [Pa/(m³/s)²]) at damper positions [0–1]."""
+        c_oa = 1.0 / math.sqrt(self.oa_damper.resistance(y_oa) + self.r_oa_fixed)
+        c_ret = 1.0 / math.sqrt(self.return_damper.resistance(y_ret) + self.r_ret_fixed)
+        c = c_oa + c_ret
+        return c_oa / c, 1.0 / (c * c)
+
+
+def size_mixing_box(nominal_flow: float, dp_damper_open: float = 10.0,
+                    dp_fixed: float = 30.0,
+                    characteristic: DamperCharacteristic = DEFAULT_DAMPER) -> MixingBox:
+    """Mixing box whose paths each pass ``nominal_flow`` alone at ``dp_damper_open + dp_fixed``.
+
+    Parameters
+    ----------
+    nominal_flow : float
+        Fan nominal flow [m³/s].
+    dp_damper_open : float
+        Damper drop fully open at nominal flow [Pa].
+    dp_fixed : float
+        Louvre / return-duct drop at nominal flow [Pa].
+    characteristic : DamperCharacteristic
+    """
+    if not (nominal_flow > 0 and dp_damper_open > 0 and dp_fixed >= 0):
+        raise ValueError(
+            f"mixing box needs nominal_flow > 0, dp_damper_open > 0, dp_fixed >= 0; got "
+            f"{nominal_flow}, {dp_damper_open}, {dp_fixed}"
+        )
+    r_fix = dp_fixed / nominal_flow**2
+    return MixingBox(
+        oa_damper=Damper(dp_damper_open, nominal_flow, characteristic),
+        return_damper=Damper(dp_damper_open, nominal_flow, characteristic),
+        r_oa_fixed=r_fix,
+        r_ret_fixed=r_fix,
+    )

@@ -1,0 +1,341 @@
+"""The assembled AHU + VAV + chilled-water plant, solved quasi-steadily at each HVAC step.
+
+Order of solution at one step (all inner loops converged, :mod:`vavlab.hvac.types`):
+
+1. mixing box: OA fraction and plenum resistance from the OA / return damper positions
+   (:mod:`vavlab.hvac.mixing`);
+2. supply network: fan speed, discharge static pressure, VAV damper positions and branch flows
+   (:mod:`vavlab.hvac.network`);
+3. return air: zone conditions weighted by the zone supply flows (no return-path gains);
+   mixed air from OA and return by mass and enthalpy balance;
+4. valve: chilled water flow = design flow × installed flow fraction (:mod:`vavlab.hvac.valve`);
+5. coil at the chiller leaving-water setpoint (:mod:`vavlab.hvac.coil`); if the coil duty
+   exceeds the chiller's available capacity there, the leaving water floats up until
+   coil duty = capacity (1-D Illinois solve of coil + chiller);
+6. chiller: electric power from the EIR model at the evaporator load = water-side coil duty,
+   no piping losses or pump heat (:mod:`vavlab.hvac.chiller`);
+7. fan heat: SAT = T_coil,out + P_fan / (ṁ c_p) (draw-through fan after the coil);
+   supply humidity ratio min(w_coil,out, w_sat(SAT)).
+
+Flows: mass flow ṁ = 1.2 kg/m³ × V for all standard volume flows (the sequences' convention),
+taken as dry-air mass flow in the balances. Heating is not modelled (cooling season).
+
+With the fan off there is no airflow, the valve is closed and the chiller off; SAT and the
+mixed air equal the return air (zone conditions weighted by the zone design flows), the chilled
+water temperatures equal the setpoint, all powers are zero and the COP is NaN.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vavlab.energyplus.types import ZoneSupply
+from vavlab.hvac.chiller import TRANE_CGAM20, Chiller, ChillerCurveSet
+from vavlab.hvac.coil import CP_WATER, size_coil
+from vavlab.hvac.mixing import mix_air, size_mixing_box
+from vavlab.hvac.network import illinois, size_network
+from vavlab.hvac.psychro import CP_DRY_AIR, CP_VAPOUR, _sat_hum_ratio
+from vavlab.hvac.sizing import RHO_AIR
+from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
+from vavlab.hvac.valve import Valve
+
+#: Accepted chilled water supply setpoint range [°C] (chiller lower limit 2 °C).
+CHW_SETPOINT_RANGE = (2.0, 20.0)
+
+
+def _check(name: str, value, lo: float, hi: float) -> float:
+    v = float(value)
+    if not (lo <= v <= hi):  # also rejects NaN
+        raise ValueError(f"{name} = {value!r} is out of range [{lo}, {hi}]")
+    return v
+
+
+def _as_list(a, name: str, n: int) -> list:
+    out = a.tolist() if isinstance(a, np.ndarray) else list(a)
+    if len(out) != n or (out and not isinstance(out[0], (int, float))):
+        raise ValueError(f"{name} must hold {n} numbers (one per zone), got {a!r}")
+    return out
+
+
+class Plant:
+    """AHU with economizer, chilled-water coil, variable-speed fan, VAV boxes and chiller.
+
+    Parameters
+    ----------
+    design : PlantDesign
+        From :func:`vavlab.hvac.sizing.size_plant`.
+    dt : float
+        HVAC step [s] (used by callers that integrate energy; the solution is quasi-steady).
+    chiller_curves : ChillerCurveSet
+        EIR curve set (default Trane CGAM20 from the EnergyPlus DataSets).
+    """
+
+    def __init__(self, design: PlantDesign, dt: float = 60.0,
+                 chiller_curves: ChillerCurveSet = TRANE_CGAM20) -> None:
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        self.design = design
+        self.dt = float(dt)
+        n = design.n_zones
+        self.v_zone_design = [float(m) / RHO_AIR for m in design.zone_design_mass_flow]
+        if len(self.v_zone_design) != n:
+            raise ValueError(
+                f"design has {n} zones but {len(self.v_zone_design)} zone design flows"
+            )
+        self.v_fan_nominal = design.fan_nominal_mass_flow / RHO_AIR
+        self.network = size_network(
+            self.v_zone_design, self.v_fan_nominal, design.fan_design_pressure,
+            design.fan_min_speed, design.duct_pressure_max,
+        )
+        self.mixing = size_mixing_box(self.v_fan_nominal)
+        self.valve = Valve()
+        self.coil = size_coil(design.coil_design_duty, design.fan_nominal_mass_flow,
+                              design.coil_design_water_flow, design.coil_design_water_inlet)
+        self.chiller = Chiller(design.chiller_capacity, chiller_curves)
+        self.chiller.cop = design.chiller_cop
+        self._w_design = [float(m) for m in design.zone_design_mass_flow]
+        self._p_max = self.network.fan.c0  # shut-off head at full speed
+        self._v_max = [3.0 * v for v in self.v_zone_design]
+        self._last_dampers = [0.0] * n
+
+    # ----------------------------------------------------------------------------------
+    def _validate(self, inputs: PlantInputs, c: PlantCommands) -> tuple[list, list, list]:
+        """Check commands and inputs (NaN fails every comparison); return zone lists."""
+        n = self.design.n_zones
+        p = c.duct_static_pressure_setpoint
+        if not (0.0 <= p <= self._p_max):
+            _check("commands.duct_static_pressure_setpoint", p, 0.0, self._p_max)
+        if not (0.0 <= c.oa_damper <= 1.0 and 0.0 <= c.return_damper <= 1.0
+                and 0.0 <= c.cooling_valve <= 1.0):
+            for name in ("oa_damper", "return_damper", "cooling_valve"):
+                _check(f"commands.{name}", getattr(c, name), 0.0, 1.0)
+        t = c.chw_supply_setpoint
+        if not (CHW_SETPOINT_RANGE[0] <= t <= CHW_SETPOINT_RANGE[1]):
+            _check("commands.chw_supply_setpoint", t, *CHW_SETPOINT_RANGE)
+        v_set = _as_list(c.zone_flow_setpoint, "commands.zone_flow_setpoint", n)
+        if not all(0.0 <= v <= vmax for v, vmax in zip(v_set, self._v_max)):
+            for i, (v, vmax) in enumerate(zip(v_set, self._v_max)):
+                if not (0.0 <= v <= vmax):
+                    raise ValueError(
+                        f"commands.zone_flow_setpoint[{i}] ({self.design.zones[i]}) = {v!r} m3/s "
+                        f"is out of range [0, {vmax:.4g}] (3 x zone design flow)"
+                    )
+        if not (-60.0 <= inputs.outdoor_drybulb <= 70.0
+                and 0.0 <= inputs.outdoor_humidity_ratio <= 0.1
+                and 50000.0 <= inputs.pressure <= 120000.0):
+            _check("inputs.outdoor_drybulb", inputs.outdoor_drybulb, -60.0, 70.0)
+            _check("inputs.outdoor_humidity_ratio", inputs.outdoor_humidity_ratio, 0.0, 0.1)
+            _check("inputs.pressure", inputs.pressure, 50000.0, 120000.0)
+        tz = _as_list(inputs.zone_temperature, "inputs.zone_temperature", n)
+        wz = _as_list(inputs.zone_humidity_ratio, "inputs.zone_humidity_ratio", n)
+        if not (all(-30.0 <= x <= 70.0 for x in tz) and all(0.0 <= x <= 0.1 for x in wz)):
+            for i in range(n):
+                _check(f"inputs.zone_temperature[{i}]", tz[i], -30.0, 70.0)
+                _check(f"inputs.zone_humidity_ratio[{i}]", wz[i], 0.0, 0.1)
+        return v_set, tz, wz
+
+    # ----------------------------------------------------------------------------------
+    def step(self, inputs: PlantInputs, commands: PlantCommands) -> PlantState:
+        """Solve the plant for one HVAC step (see module docstring)."""
+        v_set, tz, wz = self._validate(inputs, commands)
+        fan_on = bool(commands.fan_on)
+        p_atm = float(inputs.pressure)
+        t_oa = float(inputs.outdoor_drybulb)
+        w_oa = float(inputs.outdoor_humidity_ratio)
+        t_sp = float(commands.chw_supply_setpoint)
+        y_oa = float(commands.oa_damper)
+        y_ret = float(commands.return_damper)
+        if not fan_on:
+            return self._off_state(tz, wz, y_oa, y_ret, t_sp)
+
+        oa_frac, r_mix = self.mixing.split(y_oa, y_ret)
+        net = self.network.solve(float(commands.duct_static_pressure_setpoint), v_set, r_mix)
+        v_tot = net.total_flow
+        m_air = RHO_AIR * v_tot
+        m_zone = [RHO_AIR * v for v in net.branch_flow]
+        t_ret = sum(m * t for m, t in zip(m_zone, tz)) / m_air
+        w_ret = sum(m * w for m, w in zip(m_zone, wz)) / m_air
+        m_oa = oa_frac * m_air
+        t_mix, w_mix = mix_air(m_oa, t_oa, w_oa, m_air - m_oa, t_ret, w_ret)
+
+        y_valve = float(commands.cooling_valve)
+        m_w = self.design.coil_design_water_flow * self.valve.flow_fraction(y_valve)
+        coil = self.coil.solve(t_mix, w_mix, m_air, t_sp, m_w, p_atm)
+        t_sw = t_sp
+        chiller = self.chiller
+        q_avail = chiller.capacity * chiller.curves.capft(t_sp, t_oa)
+        if coil.total > q_avail * chiller.curves.max_plr:
+            # The chiller cannot hold its setpoint: SWT floats to coil duty = capacity.
+            def gap(t: float) -> float:
+                return self.coil.solve(t_mix, w_mix, m_air, t, m_w, p_atm).total - \
+                    chiller.available_capacity(t, t_oa)
+
+            g_lo = coil.total - q_avail * chiller.curves.max_plr
+            hi = max(t_mix, t_sp + 1e-3)
+            t_sw = illinois(gap, t_sp, g_lo, hi, gap(hi), xtol=1e-4)
+            coil = self.coil.solve(t_mix, w_mix, m_air, t_sw, m_w, p_atm)
+            q_avail = chiller.capacity * chiller.curves.capft(t_sw, t_oa)
+        load = coil.total if coil.total > 0.0 else 0.0
+        power, plr, _ = chiller.power(load, t_sw, t_oa, q_avail)
+        cop = load / power if power > 0.0 else math.nan
+
+        t_cl = coil.air_temperature_out
+        w_cl = coil.air_humidity_ratio_out
+        sat = t_cl + net.fan_power / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
+        w_sup = min(w_cl, _sat_hum_ratio(sat, p_atm))
+        self._last_dampers = net.damper_position
+        return PlantState(
+            supply_air_temperature=sat,
+            supply_air_humidity_ratio=w_sup,
+            supply_air_mass_flow=m_air,
+            supply_air_volume_flow=v_tot,
+            outdoor_air_volume_flow=oa_frac * v_tot,
+            mixed_air_temperature=t_mix,
+            mixed_air_humidity_ratio=w_mix,
+            return_air_temperature=t_ret,
+            coil_leaving_temperature=t_cl,
+            duct_static_pressure=net.duct_static_pressure,
+            fan_speed=net.fan_speed,
+            fan_pressure_rise=net.fan_pressure_rise,
+            fan_efficiency=net.fan_efficiency,
+            fan_power=net.fan_power,
+            zone_mass_flow=np.array(m_zone),
+            zone_volume_flow=np.array(net.branch_flow),
+            vav_damper=np.array(net.damper_position),
+            oa_damper=y_oa,
+            return_damper=y_ret,
+            cooling_valve=y_valve,
+            chw_volume_flow=m_w / 1000.0,
+            chw_mass_flow=m_w,
+            chw_supply_temperature=t_sw,
+            chw_return_temperature=coil.water_temperature_out,
+            chw_supply_setpoint=t_sp,
+            coil_sensible_load=coil.sensible,
+            coil_latent_load=coil.latent,
+            coil_total_load=coil.total,
+            coil_water_side_load=m_w * CP_WATER * (coil.water_temperature_out - t_sw),
+            chiller_load=load,
+            chiller_power=power,
+            chiller_cop=cop,
+            chiller_plr=plr,
+        )
+
+    def _off_state(self, tz: list, wz: list, y_oa: float, y_ret: float, t_sp: float
+                   ) -> PlantState:
+        n = self.design.n_zones
+        mw = self._w_design
+        s = sum(mw)
+        t_ret = sum(m * t for m, t in zip(mw, tz)) / s
+        w_ret = sum(m * w for m, w in zip(mw, wz)) / s
+        zeros = np.zeros(n)
+        return PlantState(
+            supply_air_temperature=t_ret,
+            supply_air_humidity_ratio=w_ret,
+            supply_air_mass_flow=0.0,
+            supply_air_volume_flow=0.0,
+            outdoor_air_volume_flow=0.0,
+            mixed_air_temperature=t_ret,
+            mixed_air_humidity_ratio=w_ret,
+            return_air_temperature=t_ret,
+            coil_leaving_temperature=t_ret,
+            duct_static_pressure=0.0,
+            fan_speed=0.0,
+            fan_pressure_rise=0.0,
+            fan_efficiency=0.0,
+            fan_power=0.0,
+            zone_mass_flow=zeros,
+            zone_volume_flow=zeros.copy(),
+            vav_damper=np.array(self._last_dampers),
+            oa_damper=y_oa,
+            return_damper=y_ret,
+            cooling_valve=0.0,
+            chw_volume_flow=0.0,
+            chw_mass_flow=0.0,
+            chw_supply_temperature=t_sp,
+            chw_return_temperature=t_sp,
+            chw_supply_setpoint=t_sp,
+            coil_sensible_load=0.0,
+            coil_latent_load=0.0,
+            coil_total_load=0.0,
+            coil_water_side_load=0.0,
+            chiller_load=0.0,
+            chiller_power=0.0,
+            chiller_cop=math.nan,
+            chiller_plr=0.0,
+        )
+
+
+def supply_for_zones(state: PlantState) -> list[ZoneSupply]:
+    """Supply air to each zone for the co-simulation coupling (one :class:`ZoneSupply` per zone).
+
+    All zones get the AHU supply air (no reheat): temperature SAT and humidity ratio
+    ``supply_air_humidity_ratio`` (already at or below saturation at SAT).
+    """
+    t = float(state.supply_air_temperature)
+    w = float(state.supply_air_humidity_ratio)
+    return [ZoneSupply(float(m), t, w) for m in np.asarray(state.zone_mass_flow).tolist()]
+
+
+class EnergyMeter:
+    """Integrates plant energy over HVAC steps [kWh].
+
+    Attributes
+    ----------
+    fan, chiller : float
+        Electric energy [kWh].
+    coil_sensible, coil_latent, coil_total : float
+        Air-side coil energy [kWh].
+    water_side : float
+        Water-side coil energy [kWh].
+    chiller_load : float
+        Chiller evaporator energy [kWh].
+    hours : float
+        Time integrated [h]; ``fan_on_hours`` the part with the fan on.
+    """
+
+    FIELDS = ("fan", "chiller", "coil_sensible", "coil_latent", "coil_total", "water_side",
+              "chiller_load")
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero all meters."""
+        for f in self.FIELDS:
+            setattr(self, f, 0.0)
+        self.hours = 0.0
+        self.fan_on_hours = 0.0
+
+    def add(self, state: PlantState, dt: float) -> None:
+        """Add one step of length ``dt`` [s] with the step-average powers of ``state``."""
+        k = dt / 3.6e6
+        self.fan += state.fan_power * k
+        self.chiller += state.chiller_power * k
+        self.coil_sensible += state.coil_sensible_load * k
+        self.coil_latent += state.coil_latent_load * k
+        self.coil_total += state.coil_total_load * k
+        self.water_side += state.coil_water_side_load * k
+        self.chiller_load += state.chiller_load * k
+        self.hours += dt / 3600.0
+        if state.supply_air_mass_flow > 0.0:
+            self.fan_on_hours += dt / 3600.0
+
+    @property
+    def electric(self) -> float:
+        """Fan + chiller electric energy [kWh]."""
+        return self.fan + self.chiller
+
+    @property
+    def mean_cop(self) -> float:
+        """Chiller evaporator energy / chiller electric energy [-] (NaN if no chiller energy)."""
+        return self.chiller_load / self.chiller if self.chiller > 0 else math.nan
+
+    def as_dict(self) -> dict[str, float]:
+        """All meters, plus ``electric`` [kWh] and ``hours`` [h]."""
+        out = {f: getattr(self, f) for f in self.FIELDS}
+        out["electric"] = self.electric
+        out["hours"] = self.hours
+        out["fan_on_hours"] = self.fan_on_hours
+        return out
