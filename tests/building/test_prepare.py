@@ -145,6 +145,8 @@ def test_error_no_zones_and_old_version(tmp_path):
     with pytest.raises(BuildingModelError, match=r"is EnergyPlus 8\.9; vavlab reads 9\.6 and newer "
                                                  r"\(fix: convert it with EnergyPlus's IDFVersionUpdater"):
         prepare_model(BARE.replace("9.6", "8.9"), tmp_path / "m.idf")
+    with pytest.raises(BuildingModelError, match=r"is EnergyPlus 26\.1, newer than the EnergyPlus 25\.2"):
+        prepare_model(BARE.replace("9.6", "26.1"), tmp_path / "m.idf")
 
 
 @pytest.mark.parametrize(

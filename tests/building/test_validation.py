@@ -64,6 +64,7 @@ def results(tmp_path_factory):
             "m": read_series(sql, "Zone Ideal Loads Supply Air Mass Flow Rate"),
             "w": read_series(sql, "Zone Air Humidity Ratio"),
             "T_free": read_series(free, "Zone Mean Air Temperature"),
+            "Q_free": read_series(free, "Zone Ideal Loads Supply Air Total Cooling Energy"),
         }
     return models["reference"].zones, out
 
@@ -115,8 +116,10 @@ def test_generated_model_matches_the_reference(results):
     assert not failures, "; ".join(failures)
 
 
-def test_results_cover_the_month(results):
+def test_free_floating_runs_cover_the_month_without_supply(results):
+    """Without actuators the ideal loads (no thermostat) supply nothing."""
     zones, out = results
     for res in out.values():
-        t = res["T_free"][zones[0].upper()]
-        assert len(t["value"]) == 31 * 24 * 12
+        assert len(res["T_free"][zones[0].upper()]["value"]) == 31 * 24 * 12
+        for zone in zones:
+            assert np.all(res["Q_free"][f"{zone} Ideal Loads".upper()]["value"] == 0.0)

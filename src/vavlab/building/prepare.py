@@ -84,6 +84,8 @@ OUTPUT_VARIABLES = (
     "Zone Air Humidity Ratio",
     "Zone Ideal Loads Supply Air Mass Flow Rate",
     "Zone Ideal Loads Supply Air Temperature",
+    "Zone Ideal Loads Supply Air Sensible Cooling Rate",
+    "Zone Ideal Loads Supply Air Total Cooling Rate",
     "Zone Ideal Loads Supply Air Sensible Cooling Energy",
     "Zone Ideal Loads Supply Air Latent Cooling Energy",
     "Zone Ideal Loads Supply Air Total Cooling Energy",
@@ -273,6 +275,13 @@ def fix_version(idf: Idf, source: str) -> None:
         raise BuildingModelError(
             f"building model {source} is EnergyPlus {version[0]}.{version[1]}; vavlab reads 9.6 "
             "and newer (fix: convert it with EnergyPlus's IDFVersionUpdater first)"
+        )
+    newest = tuple(int(x) for x in ENERGYPLUS_VERSION.split("."))
+    if version > newest:
+        raise BuildingModelError(
+            f"building model {source} is EnergyPlus {version[0]}.{version[1]}, newer than the "
+            f"EnergyPlus {ENERGYPLUS_VERSION} vavlab runs (fix: save it as version "
+            f"{ENERGYPLUS_VERSION} or older)"
         )
     if version < (22, 0):
         # 9.6 -> 22.1 transition: 'Units of Measure' and 'Energy per Unit Factor' went away.
