@@ -63,15 +63,17 @@ class Clock:
     """Walks calendar time step by step (EnergyPlus day-of-week convention)."""
 
     def __init__(self, day_of_week: int, hour: float, dt: float = 60.0) -> None:
-        self.dow, self.hour, self.dt, self.t = day_of_week, hour, dt, 0.0
+        self.dow0, self.hour0, self.dt, self.k = day_of_week, hour, dt, 0
+        self.dow, self.hour, self.t = day_of_week, hour, 0.0
 
     def advance(self) -> None:
+        # accumulate like EnergyPlus does (sums of step fractions), so boundaries are inexact
+        self.k += 1
         self.t += self.dt
         self.hour += self.dt / 3600.0
         if self.hour >= 24.0 - 1e-9:
-            self.hour -= 24.0
+            self.hour = max(self.hour - 24.0, 0.0)
             self.dow = self.dow % 7 + 1
-        self.hour = round(self.hour, 9)
 
 
 @pytest.fixture

@@ -16,6 +16,10 @@ WEEKDAY_OCCUPANCY: tuple[tuple[float, float, float], ...] = (
     (13.0, 17.0, 0.95), (17.0, 18.0, 0.3), (18.0, 20.0, 0.1), (20.0, 24.0, 0.05),
 )
 
+# Hour tolerance [h] (3.6 ms): step start times summed from fractions of an hour may land
+# a hair before a schedule boundary (5.9999999 h must count as 06:00).
+_EPS_H = 1e-6
+
 #: EnergyPlus day-of-week numbers of Monday ... Friday.
 WEEKDAYS: tuple[int, ...] = (2, 3, 4, 5, 6)
 
@@ -77,22 +81,24 @@ class StudySchedule:
     def hvac_available(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """HVAC schedule on (the 'occupied' input of both sequences)."""
         _check_hour(hour, day_of_week)
-        return (self.is_working_day(day_of_week, holiday)
-                and self.hvac_start <= hour < self.hvac_stop)
+        h = hour + _EPS_H
+        return self.is_working_day(day_of_week, holiday) and self.hvac_start <= h < self.hvac_stop
 
     def occupied(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """Building occupied (drives internal gains only)."""
         _check_hour(hour, day_of_week)
+        h = hour + _EPS_H
         return (self.is_working_day(day_of_week, holiday)
-                and self.occupied_start <= hour < self.occupied_stop)
+                and self.occupied_start <= h < self.occupied_stop)
 
     def occupancy_fraction(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
         """Occupancy fraction of the people schedule [-]."""
         _check_hour(hour, day_of_week)
         if not self.is_working_day(day_of_week, holiday):
             return 0.0
+        h = hour + _EPS_H
         for a, b, f in self.occupancy_profile:
-            if a <= hour < b:
+            if a <= h < b:
                 return f
         return self.occupancy_profile[-1][2]
 
@@ -108,6 +114,6 @@ class StudySchedule:
             dow = (day_of_week - 1 + k) % 7 + 1
             working = self.is_working_day(dow, holiday) if k == 0 else dow in self.working_days
             start = 24.0 * k + self.hvac_start
-            if working and start > hour:
+            if working and start > hour + _EPS_H:
                 return (start - hour) * 3600.0
         raise RuntimeError("no HVAC start within a week")  # unreachable: working_days non-empty
