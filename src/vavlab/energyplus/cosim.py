@@ -342,8 +342,16 @@ class _Episode:
         def il_name(z: str) -> str:
             return setup.ideal_loads.get(z.upper(), ideal_loads_name(z))
 
+        for z in setup.ideal_loads:
+            if z not in by_upper:
+                raise UnknownZoneError(z, model_zones, hint="(a key of ideal_loads)")
         if setup.requested_zones is None:
-            zones = tuple(z for z in model_zones if il_name(z).upper() in il_keys)
+            # zones mapped explicitly are always included (and their actuators checked)
+            zones = tuple(
+                z
+                for z in model_zones
+                if z.upper() in setup.ideal_loads or il_name(z).upper() in il_keys
+            )
             if not zones:
                 raise UnknownActuatorError(
                     f"{IDEAL_LOADS_COMPONENT} for any of the zones {tuple(model_zones)}",
@@ -490,9 +498,10 @@ class CoSimulation:
     out_dir : path
         Output folder (created); each run overwrites ``eplusout.*`` there.
     zones : sequence of str, optional
-        Conditioned zones, in the order of all arrays. Default: every zone that has an
-        ideal-loads system named per ``ideal_loads`` / :func:`ideal_loads_name`, in input
-        order.
+        Conditioned zones, in the order of all arrays (names matched case-insensitively,
+        reported in the model's spelling). Default: every zone that is a key of
+        ``ideal_loads`` or has an ideal-loads system named :func:`ideal_loads_name`, in
+        EnergyPlus's order (``getObjectNames("Zone")``: the epJSON order, sorted by name).
     ideal_loads : mapping, optional
         Zone name -> ideal-loads object name, where it differs from ``"<zone> Ideal Loads"``.
     extra_variables : sequence of (name, key)
