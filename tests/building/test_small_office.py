@@ -101,9 +101,16 @@ def test_window_to_wall_ratio_is_a_parameter(wwr):
     idf = parse_idf(small_office_idf(SmallOfficeParameters(window_to_wall_ratio=wwr)))
     glazing, gross = _glazing_and_walls(idf)
     assert glazing / gross == pytest.approx(wwr, rel=0.01)
+    spans: dict[str, list[tuple[float, float]]] = {}
     for f in idf.by_class("FenestrationSurface:Detailed"):  # every window inside its wall
         pts = surface_vertices(f.fields, 8)
         assert pts[:, 2].min() >= 0.0 and pts[:, 2].max() <= 3.05
+        horizontal = pts[:, 0] if np.ptp(pts[:, 0]) > 0 else pts[:, 1]
+        spans.setdefault(f.get(3), []).append((horizontal.min(), horizontal.max()))
+    for wall, intervals in spans.items():  # no window overlaps another or the door
+        intervals.sort()
+        assert all(a[1] < b[0] for a, b in zip(intervals, intervals[1:])), wall
+        assert intervals[0][0] > -1e-9
 
 
 def _u_from_layers(idf, construction: str) -> float:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -227,7 +227,7 @@ class Idf:
                 return
         raise KeyError(f"{obj.cls} {obj.name!r} is not in this model")
 
-    def remove_where(self, predicate) -> list[IdfObject]:
+    def remove_where(self, predicate: Callable[[IdfObject], bool]) -> list[IdfObject]:
         """Remove every object for which ``predicate(obj)`` is true; return them."""
         kept, removed = [], []
         for obj in self.objects:

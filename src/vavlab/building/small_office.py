@@ -213,11 +213,15 @@ def _compass(dx: float, dy: float) -> str:
     return names[int(((angle + 22.5) % 360.0) // 45.0)]
 
 
-def _vertices(points: Sequence[tuple[float, float, float]]) -> list[float]:
+def _vertices(points: Sequence[Point3]) -> list[float]:
     return [round(c, 4) for p in points for c in p]
 
 
-def _surface(idf: Idf, name, kind, construction, zone, boundary, boundary_obj, points) -> None:
+Point3 = tuple[float, float, float]
+
+
+def _surface(idf: Idf, name: str, kind: str, construction: str, zone: str, boundary: str,
+             boundary_obj: str, points: Sequence[Point3]) -> None:
     outdoors = boundary == "Outdoors"
     sun = "SunExposed" if outdoors and kind in ("Wall", "Roof") else "NoSun"
     wind = "WindExposed" if outdoors else "NoWind"
@@ -225,12 +229,13 @@ def _surface(idf: Idf, name, kind, construction, zone, boundary, boundary_obj, p
             boundary_obj, sun, wind, "AutoCalculate", len(points), *_vertices(points))
 
 
-def _window(idf: Idf, name, kind, wall, p, q, s0, s1, z0, z1) -> None:
+def _window(idf: Idf, name: str, kind: str, wall: str, p: Point2, q: Point2, s0: float,
+            s1: float, z0: float, z1: float) -> None:
     """A rectangle on the wall p->q from s0 to s1 along it and z0 to z1 in height."""
     length = math.dist(p, q)
     ux, uy = (q[0] - p[0]) / length, (q[1] - p[1]) / length
 
-    def at(s: float, z: float) -> tuple[float, float, float]:
+    def at(s: float, z: float) -> Point3:
         return (p[0] + s * ux, p[1] + s * uy, z)
 
     pts = [at(s0, z1), at(s0, z0), at(s1, z0), at(s1, z1)]
@@ -346,7 +351,8 @@ def _add_constructions(idf: Idf, params: SmallOfficeParameters) -> None:
 # --- schedules and gains ----------------------------------------------------------------------
 
 
-def _compact(idf: Idf, name: str, limits: str, weekday, other) -> None:
+def _compact(idf: Idf, name: str, limits: str, weekday: Sequence[tuple[int, float]],
+             other: Sequence[tuple[int, float]]) -> None:
     fields_: list[object] = [name, limits, "Through: 12/31", "For: Weekdays"]
     for until, value in weekday:
         fields_ += [f"Until: {until:02d}:00", value]
