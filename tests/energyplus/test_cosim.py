@@ -11,6 +11,7 @@ import pytest
 
 from vavlab.energyplus import (
     CoSimulation,
+    EnergyPlusRunError,
     UnknownActuatorError,
     UnknownVariableError,
     UnknownZoneError,
@@ -179,12 +180,18 @@ def test_run_step_and_advance_give_identical_trajectories(tmp_path, reference):
     by_run = record(run_all(c, proportional))
     np.testing.assert_array_equal(by_run, reference)
 
+    # advance(): the controller runs in EnergyPlus's thread, 7 steps per hand-off
     seen = []
+
+    def recording(st):
+        if not seen or st is not seen[-1]:
+            seen.append(st)
+        return proportional(st)
+
     s = c.reset()
     while s is not None:
         seen.append(s)
-        s = c.advance(lambda st: (seen.append(st) if st is not seen[-1] else None) or proportional(st),
-                      steps=7)
+        s = c.advance(recording, steps=7)
     np.testing.assert_array_equal(record(seen), reference)
 
     # reset() then run(): continues the step-by-step run in the worker thread
@@ -360,6 +367,52 @@ def test_model_without_ideal_loads(tmp_path):
     c = CoSimulation(bare, EPW, tmp_path / "out")
     with pytest.raises(UnknownActuatorError, match="Ideal Loads"):
         c.reset()
+
+
+def test_run_error_from_cosimulation(tmp_path):
+    bad = tmp_path / "bad.idf"
+    bad.write_text(
+        MODEL.read_text().replace("Lights,\n  West Zone Lights,        !- Name\n  West Zone,",
+                                  "Lights,\n  West Zone Lights,        !- Name\n  Nowhere Zone,")
+    )
+    c = CoSimulation(bad, EPW, tmp_path / "out")
+    with pytest.raises(EnergyPlusRunError, match="NOWHERE ZONE") as info:
+        c.reset()
+    assert info.value.err_path == (tmp_path / "out" / "eplusout.err").resolve()
+    with pytest.raises(EnergyPlusRunError):
+        c.run(lambda s: None)
+
+
+def test_sizing_periods_run_free_floating_and_are_not_exposed(tmp_path, reference):
+    """A model with a weather-file sizing period before the run period (kindOfSim 2)."""
+    model = tmp_path / "sizing.idf"
+    text = MODEL.read_text().replace(
+        "  No,                      !- Run Simulation for Sizing Periods",
+        "  Yes,                     !- Run Simulation for Sizing Periods",
+    )
+    text += "\nSizingPeriod:WeatherFileDays, Early July, 7, 3, 7, 4, Monday, No, Yes;\n"
+    model.write_text(text)
+    c = CoSimulation(model, EPW, tmp_path / "out")
+    states = step_all(c, proportional)
+    assert (states[0].month, states[0].day) == (7, 10)  # nothing from 3-4 July
+    assert {(s.month, s.day) for s in states} == {(7, 10), (7, 11), (7, 12)}
+    # the run period itself is simulated as without the sizing period
+    run = slice(-RUN_DAYS * STEPS_PER_DAY, None)
+    np.testing.assert_allclose(record(states)[run], reference[run], atol=0.05)
+
+
+def test_close_from_inside_run(tmp_path):
+    c = CoSimulation(MODEL, EPW, tmp_path)
+    n = [0]
+
+    def ctl(s):
+        n[0] += 1
+        if n[0] == 20:
+            c.close()
+        return None
+
+    c.run(ctl)
+    assert n[0] == 20 and c.done
 
 
 def test_missing_weather_file(tmp_path):

@@ -191,6 +191,7 @@ class _Episode:
         self.msg: ZoneStepState | None = None
         self.cmd: object = None
         self.thread: threading.Thread | None = None
+        self.running_here = False
 
         st = self.state
         st.set_console_output(not setup.quiet)
@@ -209,9 +210,11 @@ class _Episode:
 
     # ----- run in the calling thread or in a worker ----------------------------------
     def run_here(self) -> None:
+        self.running_here = True
         try:
             self.exit_code = self.state.run(self._args())
         finally:
+            self.running_here = False
             self.finished = True
             self.state.delete()
 
@@ -261,9 +264,11 @@ class _Episode:
             except RuntimeError:
                 pass
             self.thread.join()
-        elif self.thread is None and not self.finished:
+        elif self.thread is None and not self.finished and not self.running_here:
             self.state.delete()  # never started
             self.finished = True
+        # running in the caller's thread (close() from inside run()'s controller): the
+        # callback stops EnergyPlus at its next call and run() cleans up
 
     # ----- the EnergyPlus callback (EnergyPlus's thread) -------------------------------
     def _on_zone_step(self, _ptr: int) -> None:
