@@ -117,8 +117,8 @@ class ChillerCurveSet:
     min_unloading: float
 
 
-#: ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP`` from EnergyPlus ``DataSets/AirCooledChiller.idf``
-#: (EnergyPlus 25.2), coefficients and limits as in the file.
+#: ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP`` from the EnergyPlus 25.2
+#: ``DataSets/AirCooledChiller.idf``, coefficients and limits as in the file.
 TRANE_CGAM20 = ChillerCurveSet(
     name="ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP",
     reference_capacity=68930.0,
@@ -212,7 +212,8 @@ def read_chiller_from_idf(path: str | Path, name: str) -> ChillerCurveSet:
 
 def widen_chw_range(curves: ChillerCurveSet, x_range: tuple[float, float] = X_RANGE
                     ) -> ChillerCurveSet:
-    """Copy of ``curves`` with the leaving-water input range of CAPFT and EIRFT set to ``x_range``."""
+    """Copy of ``curves`` with the leaving-water input range of CAPFT and EIRFT set to
+    ``x_range`` [°C]."""
     return replace(
         curves,
         capft=replace(curves.capft, x_min=x_range[0], x_max=x_range[1]),

@@ -183,6 +183,8 @@ def coil_performance(t_air_in: float, w_air_in: float, m_air: float, t_water_in:
         w_out = _sat_hum_ratio(t_out, pressure)
         # restore h exactly (the saturation inverse is converged to ~1e-5 K)
         t_out = (h_out - H_FG0 * w_out) / (CP_DRY_AIR + CP_VAPOUR * w_out)
+    if w_out == w_air_in:  # no condensation: all sensible (exactly, no round-off latent)
+        return CoilResult(q, q, 0.0, t_out, w_out, t_water_in + q / cw, wet)
     sensible = m_air * (CP_DRY_AIR + CP_VAPOUR * w_out) * (t_air_in - t_out)
     return CoilResult(q, sensible, q - sensible, t_out, w_out, t_water_in + q / cw, wet)
 

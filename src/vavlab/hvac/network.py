@@ -3,8 +3,8 @@
 Topology (standard-density volume flows, ρ = 1.2 kg/m³; density variations of a few
 per cent are neglected in the pressure drops)::
 
-    ambient ─ mixing box ─ filter ─ coils ─ FAN ─┬─ [p_dis sensor] ─┬─ VAV damper_i ─ duct_i ─ zone_i
-    (OA / return paths)                          │                  └─ ... (n branches)
+    ambient ─ mixing box ─ filter ─ coils ─ FAN ─ [p_dis] ─┬─ VAV damper_i ─ duct_i ─ zone_i
+    (OA / return paths)                                    └─ ... (n branches)
 
 with every zone, the return plenum and the relief at ambient pressure. The discharge static
 pressure is p_dis = dp_fan(V, N) − (R_mix + R_up) V², and each branch takes
@@ -158,8 +158,7 @@ class SupplyNetwork:
         fan = self.fan
         r_up = r_mix + self.r_upstream
         p = p_set if p_set > 0.0 else 0.0
-        flows = self.branch_flows(p, v_set)
-        v = sum(flows)
+        v = sum(self.branch_flows(p, v_set))
         n = fan.speed_for(v, p + r_up * v * v)
         if n > 1.0 or n < fan.min_speed:
             n = 1.0 if n > 1.0 else fan.min_speed
@@ -188,11 +187,23 @@ class SupplyNetwork:
                 else:  # too much fan at minimum speed: the pressure rises above the setpoint
                     hi = c0n2
                     p = illinois(f, p, f_p, hi, f(hi))
-            flows = self.branch_flows(p, v_set)
-            v = sum(flows)
+        # Final flows and positions; a saturated damper is exactly at its end stop.
+        sp = math.sqrt(p)
+        flows = []
         positions = []
-        for vi, dam, rd in zip(flows, self.dampers, self.r_duct):
-            positions.append(dam.position_for_resistance(p / (vi * vi) - rd) if vi > 0 else 0.0)
+        for vs, a, b, dam, rd in zip(v_set, self._c_max, self._c_min, self.dampers, self.r_duct):
+            hi = sp * b
+            lo = sp * a
+            if vs >= hi:
+                flows.append(hi)
+                positions.append(1.0)
+            elif vs <= lo:
+                flows.append(lo)
+                positions.append(0.0)
+            else:
+                flows.append(vs)
+                positions.append(dam.position_for_resistance(p / (vs * vs) - rd))
+        v = sum(flows)
         dp_fan = p + r_up * v * v
         eta, power = fan.efficiency_power(v, n)
         return NetworkSolution(p, n, v, flows, positions, dp_fan, eta, power)

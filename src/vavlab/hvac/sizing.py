@@ -43,7 +43,9 @@ def _ach_for(zones: Sequence[str], ach) -> np.ndarray:
     elif isinstance(ach, Mapping):
         unknown = set(ach) - set(zones)
         if unknown:
-            raise ValueError(f"ach given for unknown zones {sorted(unknown)}; zones are {list(zones)}")
+            raise ValueError(
+                f"ach given for unknown zones {sorted(unknown)}; zones are {list(zones)}"
+            )
         vals = [float(ach[z]) if z in ach else default(z) for z in zones]
     else:
         vals = [float(ach)] * len(zones)

@@ -1,0 +1,97 @@
+import math
+
+import pytest
+
+from vavlab.hvac.chiller import (
+    TRANE_CGAM20,
+    X_RANGE,
+    Chiller,
+    chiller_available_capacity,
+    chiller_power,
+    read_chiller_from_idf,
+)
+
+CAP = 38763.7
+
+
+def _datasets_file():
+    try:
+        from vavlab.energyplus.install import datasets_dir
+
+        path = datasets_dir() / "AirCooledChiller.idf"
+    except Exception:  # EnergyPlus wheel missing
+        return None
+    return path if path.is_file() else None
+
+
+def test_embedded_curves_match_the_energyplus_dataset():
+    path = _datasets_file()
+    if path is None:
+        pytest.skip("EnergyPlus DataSets/AirCooledChiller.idf not available")
+    parsed = read_chiller_from_idf(path, TRANE_CGAM20.name)
+    assert parsed == TRANE_CGAM20
+    # another set parses too (catalogue numbers from the file's summary table)
+    york = read_chiller_from_idf(path, "ElectricEIRChiller York YCAL0019EE 54.2kW/2.9COP")
+    assert york.reference_capacity == 54160.0 and york.reference_cop == 2.9
+    with pytest.raises(ValueError, match="no Chiller"):
+        read_chiller_from_idf(path, "no such chiller")
+
+
+def test_curves_are_normalised_at_reference_conditions():
+    c = TRANE_CGAM20
+    x, y = c.reference_leaving_chw, c.reference_entering_condenser
+    assert c.capft(x, y) == pytest.approx(1.0, abs=0.02)
+    assert c.eirft(x, y) == pytest.approx(1.0, abs=0.02)
+    assert c.eirfplr(1.0) == pytest.approx(1.0, abs=0.02)
+    ch = Chiller(CAP)
+    cap = ch.available_capacity(x, y)
+    assert cap == pytest.approx(CAP, rel=0.02)
+    power, plr, frac = ch.power(cap, x, y)
+    assert plr == pytest.approx(1.0) and frac == 1.0
+    assert cap / power == pytest.approx(2.96, rel=0.02)
+
+
+def test_hand_calculation_of_one_point():
+    # SWT 8 °C, OAT 30 °C, load 20 kW, by hand from the file's coefficients.
+    c = TRANE_CGAM20
+    x, y = 8.0, 30.0
+    capft = (1.0020652868 + 0.0290829382 * x + 0.0004981323 * x * x + 0.0009088235 * y
+             - 0.0001680612 * y * y - 0.0001752731 * x * y)
+    eirft = (0.609429307 - 0.0010745365 * x - 0.0000580474 * x * x - 0.0003768051 * y
+             + 0.0004576827 * y * y - 0.0005942491 * x * y)
+    plr = 20000.0 / (CAP * capft)
+    eirfplr = 0.0546 + 0.7604 * plr + 0.1871 * plr * plr
+    expected = CAP * capft / 2.96 * eirft * eirfplr
+    power, p, _ = chiller_power(20000.0, x, y, CAP, 2.96, c)
+    assert p == pytest.approx(plr, rel=1e-12)
+    assert power == pytest.approx(expected, rel=1e-12)
+    assert chiller_available_capacity(x, y, CAP, c) == pytest.approx(CAP * capft, rel=1e-12)
+
+
+def test_cop_trends():
+    ch = Chiller(CAP)
+    cops = [ch.available_capacity(t, 30.0) / ch.power(ch.available_capacity(t, 30.0), t, 30.0)[0]
+            for t in (4.0, 6.0, 10.0, 14.0, 15.0)]
+    assert all(b > a for a, b in zip(cops, cops[1:]))  # COP rises with SWT (extended range)
+    by_oat = [ch.available_capacity(8.0, t) / ch.power(ch.available_capacity(8.0, t), 8.0, t)[0]
+              for t in (20.0, 25.0, 30.0, 35.0, 40.0)]
+    assert all(b < a for a, b in zip(by_oat, by_oat[1:]))  # and falls with outdoor temperature
+    # beyond the widened range the curve input is clamped (EnergyPlus behaviour)
+    assert ch.available_capacity(18.0, 30.0) == ch.available_capacity(X_RANGE[1], 30.0)
+
+
+def test_false_loading_and_cycling():
+    ch = Chiller(CAP)
+    cap = ch.available_capacity(7.0, 30.0)
+    p_unload = ch.power(0.25 * cap, 7.0, 30.0)[0]
+    # between min PLR 0.15 and min unloading 0.25: false loading, same power as at 0.25
+    assert ch.power(0.2 * cap, 7.0, 30.0)[0] == pytest.approx(p_unload, rel=1e-12)
+    # below min PLR: cycling, power proportional to the load
+    p1 = ch.power(0.10 * cap, 7.0, 30.0)
+    p2 = ch.power(0.05 * cap, 7.0, 30.0)
+    assert p1[2] == pytest.approx(0.10 / 0.15) and p2[0] == pytest.approx(p1[0] / 2, rel=1e-12)
+    assert p1[0] == pytest.approx(p_unload * 0.10 / 0.15, rel=1e-12)
+    assert ch.power(0.0, 7.0, 30.0) == (0.0, 0.0, 0.0)
+    # a load above capacity is capped at PLR_max
+    assert ch.power(2 * cap, 7.0, 30.0)[1] == 1.0
+    assert math.isfinite(ch.power(2 * cap, 7.0, 30.0)[0])

@@ -1,0 +1,184 @@
+import math
+
+import numpy as np
+import psychrolib
+import pytest
+
+from vavlab.energyplus.types import ZoneSupply
+from vavlab.hvac.coil import CP_WATER
+from vavlab.hvac.plant import EnergyMeter, Plant, supply_for_zones
+from vavlab.hvac.types import PlantCommands, PlantInputs
+
+psychrolib.SetUnitSystem(psychrolib.SI)
+
+
+def _inputs(t_oa=30.0, w_oa=0.012, tz=25.0, wz=0.0105, p=99500.0):
+    return PlantInputs(t_oa, w_oa, p, np.full(5, tz), np.full(5, wz))
+
+
+def _commands(design, frac=0.5, p_set=300.0, y_oa=0.3, valve=0.6, swt=8.0, fan_on=True,
+              y_ret=None):
+    return PlantCommands(fan_on, p_set, design.zone_design_mass_flow / 1.2 * frac, y_oa,
+                         1.0 - y_oa if y_ret is None else y_ret, valve, swt)
+
+
+def test_step_is_consistent(plant, design):
+    inp = _inputs()
+    s = plant.step(inp, _commands(design))
+    # airflow, pressure and mass balance
+    assert s.supply_air_mass_flow == pytest.approx(1.2 * s.supply_air_volume_flow)
+    assert s.zone_mass_flow.sum() == pytest.approx(s.supply_air_mass_flow)
+    assert np.allclose(s.zone_volume_flow, design.zone_design_mass_flow / 1.2 * 0.5)
+    assert s.duct_static_pressure == pytest.approx(300.0)
+    assert 0.1 <= s.fan_speed <= 1.0 and s.fan_power > 0
+    # mixed air lies between outdoor and return
+    assert 25.0 < s.mixed_air_temperature < 30.0 and s.return_air_temperature == pytest.approx(25)
+    # fan heat: SAT = coil leaving + P / (m cp)
+    cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
+    assert s.supply_air_temperature == pytest.approx(
+        s.coil_leaving_temperature + s.fan_power / (s.supply_air_mass_flow * cp), rel=1e-9)
+    assert s.supply_air_humidity_ratio <= psychrolib.GetSatHumRatio(s.supply_air_temperature,
+                                                                    99500.0)
+    # air side = water side = chiller load, per step
+    air = s.supply_air_mass_flow * (
+        psychrolib.GetMoistAirEnthalpy(s.mixed_air_temperature, s.mixed_air_humidity_ratio)
+        - psychrolib.GetMoistAirEnthalpy(s.coil_leaving_temperature, s.supply_air_humidity_ratio))
+    water = s.chw_mass_flow * CP_WATER * (s.chw_return_temperature - s.chw_supply_temperature)
+    assert air == pytest.approx(water, rel=1e-3) and air == pytest.approx(s.coil_total_load, 1e-3)
+    assert s.chiller_load == pytest.approx(s.coil_water_side_load, rel=1e-9)
+    assert s.chiller_cop == pytest.approx(s.chiller_load / s.chiller_power)
+    assert s.chw_volume_flow == pytest.approx(s.chw_mass_flow / 1000.0)
+    assert s.chw_supply_temperature == 8.0 and s.chw_supply_setpoint == 8.0
+    assert s.coil_sensible_load + s.coil_latent_load == pytest.approx(s.coil_total_load)
+    sup = supply_for_zones(s)
+    assert len(sup) == 5 and all(isinstance(z, ZoneSupply) for z in sup)
+    assert sup[0].mass_flow == pytest.approx(s.zone_mass_flow[0])
+    assert sup[0].temperature == s.supply_air_temperature
+
+
+def test_fan_off(plant, design):
+    s = plant.step(_inputs(tz=27.0, wz=0.011), _commands(design, fan_on=False, valve=1.0))
+    assert s.supply_air_mass_flow == 0.0 and s.fan_power == 0.0 and s.chiller_power == 0.0
+    assert s.cooling_valve == 0.0 and s.chw_mass_flow == 0.0 and s.fan_speed == 0.0
+    assert s.supply_air_temperature == pytest.approx(27.0)
+    assert s.mixed_air_temperature == pytest.approx(27.0)
+    assert math.isnan(s.chiller_cop)
+    values = [v for k, v in vars(s).items() if k != "chiller_cop"]
+    assert all(np.all(np.isfinite(v)) for v in values)
+    assert all(z.mass_flow == 0.0 for z in supply_for_zones(s))
+
+
+def test_lower_static_pressure_saves_fan_power(plant, design):
+    inp = _inputs()
+    lo = plant.step(inp, _commands(design, p_set=150.0))
+    hi = plant.step(inp, _commands(design, p_set=400.0))
+    assert np.allclose(lo.zone_volume_flow, hi.zone_volume_flow)
+    assert np.all(lo.vav_damper > hi.vav_damper)
+    assert lo.fan_power < hi.fan_power
+
+
+def test_higher_swt_setpoint_lowers_chiller_power(plant, design):
+    # Same coil load at 7 and 12 °C water: the valve of the cold case is throttled (bisection)
+    # to match the load of the warm case with the valve fully open.
+    from scipy.optimize import brentq
+
+    inp = _inputs(t_oa=29.0, w_oa=0.008, wz=0.008)
+    warm = plant.step(inp, _commands(design, swt=12.0, valve=1.0))
+
+    def gap(y):
+        return plant.step(inp, _commands(design, swt=7.0, valve=y)).chiller_load - warm.chiller_load
+
+    y = brentq(gap, 0.0, 1.0, xtol=1e-10)
+    cold = plant.step(inp, _commands(design, swt=7.0, valve=y))
+    assert cold.chiller_load == pytest.approx(warm.chiller_load, rel=1e-6)
+    assert warm.chiller_power < 0.95 * cold.chiller_power  # ≈ 3 %/K of SWT
+    assert warm.chiller_cop > cold.chiller_cop
+    # the chiller model alone at the same load and outdoor temperature
+    p6 = plant.chiller.power(20e3, 6.0, 30.0)[0]
+    p10 = plant.chiller.power(20e3, 10.0, 30.0)[0]
+    p14 = plant.chiller.power(20e3, 14.0, 30.0)[0]
+    assert p6 > p10 > p14
+
+
+def test_saturated_coil_and_swt_float(plant, design):
+    inp = _inputs(t_oa=35.0, w_oa=0.018, tz=27.0, wz=0.012)
+    s = plant.step(inp, _commands(design, frac=0.7, p_set=410.0, y_oa=1.0, y_ret=0.0,
+                                  valve=1.0, swt=6.0))
+    cap = plant.chiller.available_capacity(s.chw_supply_temperature, 35.0)
+    assert s.chw_supply_temperature > 6.5  # floated above the setpoint
+    assert s.chiller_load == pytest.approx(cap, rel=1e-3)  # load = capacity
+    assert s.chiller_plr == pytest.approx(1.0)
+    assert s.supply_air_temperature > 14.0  # well above a 12 °C SAT setpoint
+    assert s.coil_water_side_load == pytest.approx(s.coil_total_load, rel=1e-9)
+
+
+def test_command_and_input_validation(plant, design):
+    inp = _inputs()
+    bad = [
+        ("oa_damper", 1.2), ("return_damper", -0.1), ("cooling_valve", math.nan),
+        ("chw_supply_setpoint", 30.0), ("duct_static_pressure_setpoint", -5.0),
+    ]
+    for field, value in bad:
+        c = _commands(design)
+        setattr(c, field, value)
+        with pytest.raises(ValueError, match=field):
+            plant.step(inp, c)
+    c = _commands(design)
+    c.zone_flow_setpoint = np.array([0.1, 0.1, -0.1, 0.1, 0.1])
+    with pytest.raises(ValueError, match=r"zone_flow_setpoint\[2\] \(Perimeter_ZN_2\)"):
+        plant.step(inp, c)
+    c.zone_flow_setpoint = np.array([0.1, 0.1])
+    with pytest.raises(ValueError, match="5 numbers"):
+        plant.step(inp, c)
+    with pytest.raises(ValueError, match="outdoor_drybulb"):
+        plant.step(_inputs(t_oa=math.nan), _commands(design))
+    with pytest.raises(ValueError, match="zone_temperature"):
+        plant.step(PlantInputs(30.0, 0.01, 99500.0, np.array([25, 25, 25, 25, np.nan]),
+                               np.full(5, 0.01)), _commands(design))
+    with pytest.raises(ValueError, match="dt"):
+        Plant(design, dt=0.0)
+
+
+def test_energy_balance_over_a_synthetic_month(design):
+    """31 days x 13 h of 60 s steps, seeded: air side = water side = chiller load within 1 %."""
+    plant = Plant(design, dt=60.0)
+    meter = EnergyMeter()
+    rng = np.random.default_rng(31)
+    v_design = design.zone_design_mass_flow / 1.2
+    air_side = 0.0
+    state = None
+    frac = np.full(5, 0.5)
+    y_oa, valve, swt, p_set = 0.3, 0.5, 8.0, 250.0
+    for day in range(31):
+        t_mean = rng.uniform(20.0, 26.0)
+        for k in range(13 * 60):
+            hour = 6.0 + k / 60.0
+            t_oa = t_mean + 6.0 * math.sin(math.pi * (hour - 9.0) / 12.0) + rng.normal(0, 0.3)
+            if k % 15 == 0:  # commands change every 15 min, random walk within ranges
+                frac = np.clip(frac + rng.normal(0, 0.08, 5), 0.15, 0.95)
+                y_oa = float(np.clip(y_oa + rng.normal(0, 0.1), 0.15, 1.0))
+                valve = float(np.clip(valve + rng.normal(0, 0.15), 0.0, 1.0))
+                swt = float(np.clip(swt + rng.normal(0, 1.0), 5.0, 13.0))
+                p_set = float(np.clip(p_set + rng.normal(0, 40.0), 50.0, 410.0))
+            inp = PlantInputs(t_oa, rng.uniform(0.008, 0.014), 99500.0,
+                              rng.uniform(23.0, 26.5, 5), rng.uniform(0.008, 0.011, 5))
+            cmd = PlantCommands(True, p_set, v_design * frac, y_oa, 1.0 - y_oa, valve, swt)
+            state = plant.step(inp, cmd)
+            meter.add(state, 60.0)
+            air_side += state.supply_air_mass_flow * (
+                psychrolib.GetMoistAirEnthalpy(state.mixed_air_temperature,
+                                               state.mixed_air_humidity_ratio)
+                - psychrolib.GetMoistAirEnthalpy(state.coil_leaving_temperature,
+                                                 state.supply_air_humidity_ratio)) * 60 / 3.6e6
+    assert meter.hours == pytest.approx(31 * 13)
+    assert meter.coil_total > 1000.0  # a real cooling month [kWh]
+    assert air_side == pytest.approx(meter.water_side, rel=0.01)
+    assert meter.coil_total == pytest.approx(meter.water_side, rel=0.01)
+    assert meter.chiller_load == pytest.approx(meter.water_side, rel=0.01)
+    assert meter.coil_sensible + meter.coil_latent == pytest.approx(meter.coil_total, rel=1e-9)
+    assert meter.electric == pytest.approx(meter.fan + meter.chiller)
+    assert 2.0 < meter.mean_cop < 5.0
+    d = meter.as_dict()
+    assert d["fan"] == meter.fan and d["electric"] == meter.electric
+    meter.reset()
+    assert meter.fan == 0.0 and meter.hours == 0.0
