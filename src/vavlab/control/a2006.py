@@ -156,7 +156,8 @@ class ASHRAE2006Controller(Controller):
         self.zone_heating_flow_ratio = float(zone_heating_flow_ratio)
         self.zone_min_flow_ratio = float(zone_min_flow_ratio)
         self.zone_oa_factor = float(zone_oa_factor)
-        self.valve_threshold, self.valve_hysteresis = float(valve_threshold), float(valve_hysteresis)
+        self.valve_threshold = float(valve_threshold)
+        self.valve_hysteresis = float(valve_hysteresis)
         self.valve_delay, self.valve_min_on = float(valve_delay), float(valve_min_on)
         self.swt = swt if swt is not None else ChilledWaterReset()
         self.design: PlantDesign | None = None

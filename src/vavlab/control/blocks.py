@@ -217,7 +217,7 @@ class Hysteresis:
 
 
 class GreaterThreshold:
-    """True when ``u > t``; with ``h > 0`` stays true until ``u <= t - h`` (CDL ``GreaterThreshold``)."""
+    """True when ``u > t``; stays true until ``u <= t - h`` (CDL ``GreaterThreshold``)."""
 
     __slots__ = ("t", "h", "y0", "y")
 
@@ -238,7 +238,7 @@ class GreaterThreshold:
 
 
 class TrueDelay:
-    """True once the input has been true without interruption for ``delay`` [s] (CDL ``TrueDelay``)."""
+    """True once the input has been true without a break for ``delay`` [s] (CDL ``TrueDelay``)."""
 
     __slots__ = ("delay", "_t", "_u", "y")
 
@@ -421,7 +421,7 @@ class FirstOrderHold:
 
 
 class TimeSuppression:
-    """Time-based suppression after a setpoint change (G36 §5.1.20, ``G36.Generic.TimeSuppression``).
+    """Time-based suppression after a setpoint change (G36 §5.1.20, ``Generic.TimeSuppression``).
 
     The setpoint is sampled every ``period`` [s]; a change larger than ``dT_hys`` between two
     samples starts a suppression of ``min(rate*|TZon - TSet_new|, max_time)`` seconds.

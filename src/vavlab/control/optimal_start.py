@@ -1,4 +1,4 @@
-"""Self-tuning optimal start time (``Buildings.Controls.OBC.Utilities.OptimalStart``), all zones at once.
+"""Self-tuning optimal start time (``Buildings.Controls.OBC.Utilities.OptimalStart``), n zones.
 
 For each zone the block learns the temperature slope of past start-ups,
 ``slope = |T_set,occ - T_start| / Δt`` (Δt = time to reach the setpoint, capped at ``t_opt_max``),
@@ -54,7 +54,8 @@ class OptimalStart:
                              f"{t_opt_max}")
         self.n, self.sign = int(n_zones), (-1.0 if heating else 1.0)
         self.t_opt_max, self.n_day = float(t_opt_max), int(n_day)
-        self.u_low, self.u_high, self.t_opt_default = float(u_low), float(u_high), float(t_opt_default)
+        self.u_low, self.u_high = float(u_low), float(u_high)
+        self.t_opt_default = float(t_opt_default)
         self.reset()
 
     def reset(self) -> None:

@@ -1,4 +1,4 @@
-"""Study schedule: HVAC availability, occupancy and occupancy fraction (system.md §2, sequences.md §5).
+"""Study schedule: HVAC availability, occupancy, occupancy fraction (system.md §2, sequences.md §5).
 
 HVAC is available 06:00–19:00 on weekdays (the Buildings library's daily {6, 19} h schedule with
 weekends removed); the building is occupied 08:00–19:00 on weekdays; holidays count as weekend

@@ -1,4 +1,4 @@
-"""Chilled-water supply temperature (SWT) reset shared by both baselines (sequences.md §4, Strategy A).
+"""Chilled-water supply temperature (SWT) reset shared by both baselines (sequences.md §4, A).
 
 The paper regulates the SWT "according to the same strategies for both A2006 and G36" with a
 weather-compensated curve. The curve here is the sequences.md proposal: 6 °C at OAT >= 27 °C,
