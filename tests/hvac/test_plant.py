@@ -182,3 +182,17 @@ def test_energy_balance_over_a_synthetic_month(design):
     assert d["fan"] == meter.fan and d["electric"] == meter.electric
     meter.reset()
     assert meter.fan == 0.0 and meter.hours == 0.0
+    m60 = EnergyMeter(dt=60.0)
+    m60.add(state)
+    assert m60.fan == pytest.approx(state.fan_power * 60 / 3.6e6)
+    with pytest.raises(ValueError, match="needs dt"):
+        meter.add(state)
+
+
+def test_summary_reports_the_sizing(plant, design):
+    s = plant.summary()
+    assert s["upstream_fixed_drop_at_nominal_Pa"] + s["mixing_path_open_drop_at_nominal_Pa"] \
+        == pytest.approx(802.0 - 410.0)
+    assert s["vav_damper_open_drop_at_design_Pa"] + s["branch_duct_drop_at_design_Pa"] \
+        == pytest.approx(410.0)
+    assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)

@@ -100,6 +100,27 @@ class Plant:
         self._v_max = [3.0 * v for v in self.v_zone_design]
         self._last_dampers = [0.0] * n
 
+    def summary(self) -> dict[str, float | str]:
+        """Derived component parameters (for documentation and logs)."""
+        net, box, fan = self.network, self.mixing, self.network.fan
+        v = self.v_fan_nominal
+        return {
+            "fan_nominal_volume_flow_m3s": v,
+            "fan_shutoff_pressure_Pa": fan.c0,
+            "fan_design_power_W": fan.efficiency_power(v, 1.0)[1],
+            "fan_peak_efficiency": fan.curve.eta_max,
+            "upstream_fixed_drop_at_nominal_Pa": net.r_upstream * v * v,
+            "mixing_path_open_drop_at_nominal_Pa": (box.oa_damper.r_open + box.r_oa_fixed) * v * v,
+            "vav_damper_open_drop_at_design_Pa": net.dampers[0].r_open * self.v_zone_design[0]**2,
+            "branch_duct_drop_at_design_Pa": net.r_duct[0] * self.v_zone_design[0] ** 2,
+            "coil_ua_air_design_W_K": self.coil.ua_air_design,
+            "coil_ua_water_design_W_K": self.coil.ua_water_design,
+            "valve_authority": self.valve.authority,
+            "chiller_curve_set": self.chiller.curves.name,
+            "chiller_reference_capacity_W": self.chiller.capacity,
+            "chiller_reference_cop": self.chiller.cop,
+        }
+
     # ----------------------------------------------------------------------------------
     def _validate(self, inputs: PlantInputs, c: PlantCommands) -> tuple[list, list, list]:
         """Check commands and inputs (NaN fails every comparison); return zone lists."""
@@ -184,7 +205,9 @@ class Plant:
         t_cl = coil.air_temperature_out
         w_cl = coil.air_humidity_ratio_out
         sat = t_cl + net.fan_power / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
-        w_sup = min(w_cl, _sat_hum_ratio(sat, p_atm))
+        # min(w_coil, w_sat(SAT)): the coil leaves w_cl <= w_sat(T_cl) and SAT >= T_cl, so the
+        # saturation bound can only bind if the fan heat were negative; skip the call then.
+        w_sup = w_cl if sat >= t_cl else min(w_cl, _sat_hum_ratio(sat, p_atm))
         self._last_dampers = net.damper_position
         return PlantState(
             supply_air_temperature=sat,
@@ -298,7 +321,10 @@ class EnergyMeter:
     FIELDS = ("fan", "chiller", "coil_sensible", "coil_latent", "coil_total", "water_side",
               "chiller_load")
 
-    def __init__(self) -> None:
+    def __init__(self, dt: float | None = None) -> None:
+        if dt is not None and not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"EnergyMeter dt must be a positive number of seconds, got {dt}")
+        self.dt = dt
         self.reset()
 
     def reset(self) -> None:
@@ -308,8 +334,13 @@ class EnergyMeter:
         self.hours = 0.0
         self.fan_on_hours = 0.0
 
-    def add(self, state: PlantState, dt: float) -> None:
-        """Add one step of length ``dt`` [s] with the step-average powers of ``state``."""
+    def add(self, state: PlantState, dt: float | None = None) -> None:
+        """Add one step of length ``dt`` [s] (default: the meter's ``dt``) with the
+        step-average powers of ``state``."""
+        if dt is None:
+            if self.dt is None:
+                raise ValueError("EnergyMeter.add needs dt: pass it or give EnergyMeter(dt=...)")
+            dt = self.dt
         k = dt / 3.6e6
         self.fan += state.fan_power * k
         self.chiller += state.chiller_power * k
