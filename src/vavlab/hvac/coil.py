@@ -18,7 +18,9 @@ The coil is taken as dry whenever the inlet dew point is at or below the water i
 temperature (no surface can then be below it). Heat exchanger: counterflow (multi-row coil).
 
 Conductances vary with flow as UA_a ∝ ṁ_a^0.8 and UA_w ∝ ṁ_w^0.85 (the exponents of the
-Buildings library's ``HADryCoil``), UA_a/UA_w = 2/3 at design (Buildings ``r_nominal``).
+Buildings library's ``HADryCoil``), with UA_a/UA_w = 2/3 at design (the Buildings default
+``r_nominal``, "ratio between air-side and water-side convective heat transfer at nominal
+condition"); fin and wall resistances are lumped into these two.
 
 Energy closes exactly: the leaving air enthalpy is h_in − Q/ṁ_a and the leaving water
 temperature T_w,in + Q/(ṁ_w c_p,w) for the same Q; a supersaturated leaving state (fog) is

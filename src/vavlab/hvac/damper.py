@@ -1,15 +1,17 @@
 """Exponential air damper with leakage: loss coefficient, flow and inverse.
 
-Characteristic (ASHRAE Handbook—Fundamentals 2017 ch. 21 "Duct design", damper loss
-coefficients; the same form as the Modelica Buildings library's
-``Buildings.Fluid.Actuators.Dampers.Exponential``, whose default parameters are used):
+Characteristic of ASHRAE research project 825-RP (Haves, Norford, DeSimone & Mei, "A standard
+simulation testbed for the evaluation of control algorithms and strategies", ASHRAE 1998), as
+used by the Modelica Buildings library's ``Buildings.Fluid.Actuators.Dampers.Exponential``,
+whose default parameters (opposed-blade damper) are used:
 
 - mid range yL <= y <= yU: ln k(y) = a + b (1 − y), with a = −1.51, b = 0.105·90 = 9.45
   (opposed-blade damper, 90° full stroke), yL = 15/90, yU = 55/90;
 - y < yL: a quadratic in y for ln k with value and slope matched at yL and ln k(0) = ln k0;
 - y > yU: a quadratic with value and slope matched at yU and ln k(1) = ln k1;
 - k1 = 0.45 (fully open), k0 = k1 / l² with leakage l = 1e-4 (flow at y = 0 is l times the
-  fully-open flow at the same pressure difference).
+  fully-open flow at the same pressure difference; k0 = 4.5e7, tighter than the 1e6 that
+  825-RP lists as typical, as in the Buildings library).
 
 k is the ASHRAE dimensionless loss coefficient, Δp = k ρ v² / 2. A damper is scaled by the
 pressure drop it takes fully open at a given flow, ``dp_open`` at ``v_open``; then
