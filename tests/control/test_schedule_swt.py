@@ -82,3 +82,11 @@ def test_swt_works_at_30s():
     assert ys[59] == 6.0 and ys[60] == pytest.approx(6.5)  # t = 1800 s
     assert ys[80] == pytest.approx(7.5)  # t = 2400 s: third evaluation
     assert ys[120] == pytest.approx(8.0)  # the curve value, reached at the 4th (t = 2700 s)
+
+
+def test_hour_round_off_tolerated():
+    s = StudySchedule()
+    assert s.hvac_available(5.9999999999, MON)  # sums of step fractions
+    assert s.occupancy_fraction(-1e-12, MON) == 0.0
+    with pytest.raises(ValueError, match="hour"):
+        s.hvac_available(24.5, MON)

@@ -24,11 +24,13 @@ _EPS_H = 1e-6
 WEEKDAYS: tuple[int, ...] = (2, 3, 4, 5, 6)
 
 
-def _check_hour(hour: float, day_of_week: int) -> None:
-    if not 0.0 <= hour < 24.0:
+def _check_hour(hour: float, day_of_week: int) -> float:
+    """Validate; return the hour with round-off just outside [0, 24) pulled back inside."""
+    if not -_EPS_H < hour < 24.0 + _EPS_H:
         raise ValueError(f"hour must be in [0, 24), got {hour!r}")
     if day_of_week not in (1, 2, 3, 4, 5, 6, 7):
         raise ValueError(f"day_of_week must be 1 (Sunday) ... 7 (Saturday), got {day_of_week!r}")
+    return 0.0 if hour < 0.0 else (24.0 - _EPS_H if hour >= 24.0 else hour)
 
 
 @dataclass(frozen=True)
@@ -80,20 +82,20 @@ class StudySchedule:
 
     def hvac_available(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """HVAC schedule on (the 'occupied' input of both sequences)."""
-        _check_hour(hour, day_of_week)
+        hour = _check_hour(hour, day_of_week)
         h = hour + _EPS_H
         return self.is_working_day(day_of_week, holiday) and self.hvac_start <= h < self.hvac_stop
 
     def occupied(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """Building occupied (drives internal gains only)."""
-        _check_hour(hour, day_of_week)
+        hour = _check_hour(hour, day_of_week)
         h = hour + _EPS_H
         return (self.is_working_day(day_of_week, holiday)
                 and self.occupied_start <= h < self.occupied_stop)
 
     def occupancy_fraction(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
         """Occupancy fraction of the people schedule [-]."""
-        _check_hour(hour, day_of_week)
+        hour = _check_hour(hour, day_of_week)
         if not self.is_working_day(day_of_week, holiday):
             return 0.0
         h = hour + _EPS_H
@@ -109,7 +111,7 @@ class StudySchedule:
         While the HVAC is available this is the time to the next day's start, as in the
         library's ``OccupancySchedule``. Future days are assumed not to be holidays.
         """
-        _check_hour(hour, day_of_week)
+        hour = _check_hour(hour, day_of_week)
         for k in range(8):
             dow = (day_of_week - 1 + k) % 7 + 1
             working = self.is_working_day(dow, holiday) if k == 0 else dow in self.working_days
