@@ -56,6 +56,15 @@ def test_step_is_consistent(plant, design):
     assert sup[0].temperature == s.supply_air_temperature
 
 
+def test_fan_against_closed_dampers(plant, design):
+    # all boxes at zero flow with the fan on: leakage only, sensible SAT and no NaN
+    c = _commands(design, frac=0.0, p_set=300.0)
+    s = plant.step(_inputs(), c)
+    assert s.supply_air_volume_flow < 1e-3 and np.all(s.vav_damper == 0.0)
+    assert s.supply_air_temperature <= s.coil_leaving_temperature + 10.0 + 1e-9
+    assert s.fan_power > 0 and np.isfinite(s.chiller_power)
+
+
 def test_fan_off(plant, design):
     s = plant.step(_inputs(tz=27.0, wz=0.011), _commands(design, fan_on=False, valve=1.0))
     assert s.supply_air_mass_flow == 0.0 and s.fan_power == 0.0 and s.chiller_power == 0.0

@@ -14,7 +14,8 @@ Order of solution at one step (all inner loops converged, :mod:`vavlab.hvac.type
    coil duty = capacity (1-D Illinois solve of coil + chiller);
 6. chiller: electric power from the EIR model at the evaporator load = water-side coil duty,
    no piping losses or pump heat (:mod:`vavlab.hvac.chiller`);
-7. fan heat: SAT = T_coil,out + P_fan / (ṁ c_p) (draw-through fan after the coil);
+7. fan heat: SAT = T_coil,out + P_fan / (ṁ c_p) (draw-through fan after the coil; the rise is
+   bounded at :data:`MAX_FAN_TEMPERATURE_RISE`, which only binds near zero airflow);
    supply humidity ratio min(w_coil,out, w_sat(SAT)).
 
 Flows: mass flow ṁ = 1.2 kg/m³ × V for all standard volume flows (the sequences' convention),
@@ -40,6 +41,12 @@ from vavlab.hvac.psychro import CP_DRY_AIR, CP_VAPOUR, _sat_hum_ratio
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
 from vavlab.hvac.valve import Valve
+
+#: Upper bound of the air temperature rise across the fan [K]. It binds only when the fan runs
+#: against nearly closed dampers (airflow of a few L/s): the motor heat that the trickle of air
+#: cannot carry is then lost through the fan casing instead of heating the supply to absurd
+#: temperatures. At any real airflow the rise is P/(ṁ c_p) ≈ 1 K.
+MAX_FAN_TEMPERATURE_RISE = 10.0
 
 #: Accepted chilled water supply setpoint range [°C] (chiller lower limit 2 °C).
 CHW_SETPOINT_RANGE = (2.0, 20.0)
@@ -204,7 +211,8 @@ class Plant:
 
         t_cl = coil.air_temperature_out
         w_cl = coil.air_humidity_ratio_out
-        sat = t_cl + net.fan_power / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
+        dt_fan = net.fan_power / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
+        sat = t_cl + (dt_fan if dt_fan < MAX_FAN_TEMPERATURE_RISE else MAX_FAN_TEMPERATURE_RISE)
         # min(w_coil, w_sat(SAT)): the coil leaves w_cl <= w_sat(T_cl) and SAT >= T_cl, so the
         # saturation bound can only bind if the fan heat were negative; skip the call then.
         w_sup = w_cl if sat >= t_cl else min(w_cl, _sat_hum_ratio(sat, p_atm))
