@@ -77,3 +77,25 @@ def test_closed_loop_day_holds_zones(controller, design, make_obs, make_state, c
     assert np.abs(sat[:, 0] - sat[:, 1]).mean() < 1.0  # SAT tracks its setpoint
     # the static pressure setpoint is reset below its maximum at part load
     assert min(p_occ) < 410.0
+
+
+@pytest.mark.parametrize("controller", [ASHRAE2006Controller, Guideline36Controller])
+def test_reset_gives_identical_runs(controller, design, make_obs, make_state, clock_factory):
+    c = controller()
+
+    def one_run():
+        c.reset(design, 60.0)
+        plant = ToyPlant(design, make_state)
+        clk = clock_factory(2, 4.0, 60.0)
+        state, out = None, []
+        for _ in range(600):
+            t_out = 24.0 + 6.0 * math.sin(2 * math.pi * (clk.hour - 9.0) / 24.0)
+            cmd = c.predict(make_obs(hour=clk.hour, day_of_week=clk.dow,
+                                     t_zone=plant.tz.copy(), t_out=t_out, plant=state))
+            state = plant.step(cmd, t_out, 8.0 <= clk.hour < 19.0, 60.0)
+            out.append((cmd.duct_static_pressure_setpoint, cmd.oa_damper, cmd.cooling_valve,
+                        cmd.chw_supply_setpoint, *cmd.zone_flow_setpoint.tolist()))
+            clk.advance()
+        return np.array(out)
+
+    np.testing.assert_array_equal(one_run(), one_run())

@@ -90,3 +90,12 @@ def test_hour_round_off_tolerated():
     assert s.occupancy_fraction(-1e-12, MON) == 0.0
     with pytest.raises(ValueError, match="hour"):
         s.hvac_available(24.5, MON)
+
+
+def test_hvac_status_matches_separate_calls():
+    s = StudySchedule()
+    for dow in range(1, 8):
+        for hour in np.arange(0.0, 24.0, 0.25):
+            for hol in (False, True):
+                assert s.hvac_status(hour, dow, hol) == (
+                    s.hvac_available(hour, dow, hol), s.time_to_next_hvac_start(hour, dow, hol))

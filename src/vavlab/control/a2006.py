@@ -261,8 +261,7 @@ class ASHRAE2006Controller(Controller):
                              f"{len(self.v_nominal)} zones")
         t_out = obs.outdoor_drybulb
         sched = self.schedule
-        occupied = sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
-        t_next = sched.time_to_next_hvac_start(obs.hour, obs.day_of_week, obs.holiday)
+        occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
         t_min = min(tz)
         t_ave = sum(tz) / n
 

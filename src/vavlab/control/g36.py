@@ -292,8 +292,7 @@ class Guideline36Controller(Controller):
             raise ValueError(f"zone_temperature has {n} values, design has {len(zones)} zones")
         t_out = obs.outdoor_drybulb
         sched = self.schedule
-        occupied = sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
-        t_next = sched.time_to_next_hvac_start(obs.hour, obs.day_of_week, obs.holiday)
+        occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
         pl = obs.plant
         if pl is not None:
             fan_proven = pl.fan_speed > 0.0

@@ -104,6 +104,17 @@ class StudySchedule:
                 return f
         return self.occupancy_profile[-1][2]
 
+    def hvac_status(self, hour: float, day_of_week: int,
+                    holiday: bool = False) -> tuple[bool, float]:
+        """(``hvac_available``, ``time_to_next_hvac_start``) in one call, for the controllers."""
+        hour = _check_hour(hour, day_of_week)
+        working = self.is_working_day(day_of_week, holiday)
+        h = hour + _EPS_H
+        if h < self.hvac_start and working:
+            return False, (self.hvac_start - hour) * 3600.0
+        return (working and self.hvac_start <= h < self.hvac_stop,
+                self.time_to_next_hvac_start(hour, day_of_week, holiday))
+
     def time_to_next_hvac_start(self, hour: float, day_of_week: int,
                                 holiday: bool = False) -> float:
         """Time until the next HVAC start [s] (``tNexOcc``), strictly after ``hour``.
