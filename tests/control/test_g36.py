@@ -253,3 +253,17 @@ def test_runs_a_day_at_both_steps(design, make_obs, make_state, clock_factory, d
     for x in cmds:
         assert 0.0 <= x.oa_damper <= 1.0 and 0.0 <= x.return_damper <= 1.0
         assert 0.0 <= x.cooling_valve <= 1.0 and 25.0 <= x.duct_static_pressure_setpoint <= 410.0
+
+
+def test_requests_suppressed_after_cool_down_setpoint_change(design, make_obs, make_state,
+                                                              clock_factory):
+    c = Guideline36Controller()
+    c.reset(design, 60.0)
+    clk = clock_factory(MON, 4.9, 60.0)
+    # zones 28 °C: cool-down from ~05:01 changes TCooSet 30 -> 24 °C, 4 K x 540 s/K > 1800 s
+    modes, _, infos = run(c, clk, make_obs, 60, t_zone=28.0, plant=make_state())
+    start = modes.index(G36Mode.COOL_DOWN)
+    req = [i["sat_requests"] for i in infos]
+    # during suppression only the loop level (1 per zone) can be sent
+    assert max(req[start:start + 29]) <= 5
+    assert req[start + 34] == 15  # 3 per zone once 1800 s have passed

@@ -320,9 +320,11 @@ class Guideline36Controller(Controller):
         for i in range(n):
             z, t = zones[i], tz[i]
             uc = z.cooling_loop(t, t_coo, dt)
-            z.suppression(t_coo, t, dt)
             vset[i] = z.airflow_setpoint(mode, t_sup, t, dt)
             if sample:
+                # the suppression samples the setpoint on the same 120 s clock and is only
+                # read here, so it is advanced at the sample instants only
+                z.suppression(t_coo, t, self._t_since_sample)
                 z.requests(t, t_coo, uc, vset_prev[i], v_dis[i], dampers[i],
                            self._t_since_sample)
             n_sat += z.sat_requests
