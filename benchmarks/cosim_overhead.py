@@ -6,6 +6,7 @@ zone. Timed, interleaved, ``--repeat`` times (median):
 - ``plain``: :func:`vavlab.energyplus.run_energyplus` (no callback);
 - ``run``: :meth:`CoSimulation.run` with a no-op controller (supply None every zone step);
 - ``step``: ``reset()`` then ``step(None)`` until the end (one thread hand-off per step);
+- ``step_pin``: as ``step`` with ``pin_cpu=True`` (both threads on one CPU);
 - ``advance6``: ``reset()`` then ``advance(no-op, steps=6)`` (one hand-off per 30 min).
 
 Usage::
@@ -66,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             idf, label = july_model(tmpd)
         cosim = CoSimulation(idf, args.epw, tmpd / "cosim")
+        pinned = CoSimulation(idf, args.epw, tmpd / "pinned", pin_cpu=True)
 
         def noop(_state):
             return None
@@ -80,12 +82,15 @@ def main(argv: list[str] | None = None) -> int:
             cosim.run(noop)
             return time.perf_counter() - t0
 
-        def t_step() -> float:
+        def t_step(c: CoSimulation = cosim) -> float:
             t0 = time.perf_counter()
-            s = cosim.reset()
+            s = c.reset()
             while s is not None:
-                s = cosim.step(None)
+                s = c.step(None)
             return time.perf_counter() - t0
+
+        def t_step_pin() -> float:
+            return t_step(pinned)
 
         def t_advance() -> float:
             t0 = time.perf_counter()
@@ -94,8 +99,23 @@ def main(argv: list[str] | None = None) -> int:
                 s = cosim.advance(noop, steps=6)
             return time.perf_counter() - t0
 
-        cases = {"plain": t_plain, "run": t_run, "step": t_step, "advance6": t_advance}
+        def timed(fn):
+            def wrapper() -> tuple[float, float]:
+                c0 = time.process_time()
+                wall = fn()
+                return wall, time.process_time() - c0
+
+            return wrapper
+
+        cases = {
+            "plain": t_plain,
+            "run": t_run,
+            "step": t_step,
+            "step_pin": t_step_pin,
+            "advance6": t_advance,
+        }
         times: dict[str, list[float]] = {k: [] for k in cases}
+        cpu: dict[str, list[float]] = {k: [] for k in cases}
         n_steps = [0]
 
         def count(_s):
@@ -104,16 +124,21 @@ def main(argv: list[str] | None = None) -> int:
         cosim.run(count)  # warm the library and the file cache; count zone steps
         for _ in range(args.repeat):
             for name, fn in cases.items():
-                times[name].append(fn())
+                wall, proc = timed(fn)()
+                times[name].append(wall)
+                cpu[name].append(proc)
         cosim.close()
 
     med = {k: statistics.median(v) for k, v in times.items()}
+    med_cpu = {k: statistics.median(v) for k, v in cpu.items()}
     print(f"model: {label}; {n_steps[0]} zone steps (warm-up included), zones {cosim.zones}")
-    print(f"repetitions: {args.repeat} (median wall time)")
+    print(f"repetitions: {args.repeat} (medians; process CPU time is less disturbed by a noisy host)")
     for name in cases:
-        extra = "" if name == "plain" else f"  ratio {med[name] / med['plain']:.2f}"
+        extra = "" if name == "plain" else (
+            f"  ratio {med[name] / med['plain']:.2f} (CPU {med_cpu[name] / med_cpu['plain']:.2f})"
+        )
         spread = f"[{min(times[name]):.3f} .. {max(times[name]):.3f}]"
-        print(f"  {name:9s} {med[name]:.3f} s {spread}{extra}")
+        print(f"  {name:9s} wall {med[name]:.3f} s {spread} CPU {med_cpu[name]:.3f} s{extra}")
     per_step = (med["step"] - med["run"]) / n_steps[0] * 1e6
     print(f"  thread hand-off cost ≈ {per_step:.0f} µs per step()")
     print(f"target run/plain <= 1.5: {'met' if med['run'] / med['plain'] <= 1.5 else 'NOT met'}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import traceback
 from pathlib import Path
@@ -394,11 +395,25 @@ def test_sizing_periods_run_free_floating_and_are_not_exposed(tmp_path, referenc
     model.write_text(text)
     c = CoSimulation(model, EPW, tmp_path / "out")
     states = step_all(c, proportional)
+    eio = (tmp_path / "out" / "eplusout.eio").read_text()
+    assert "EARLY JULY,User Selected WeatherFile RunPeriod (Design)" in eio  # it did run
     assert (states[0].month, states[0].day) == (7, 10)  # nothing from 3-4 July
     assert {(s.month, s.day) for s in states} == {(7, 10), (7, 11), (7, 12)}
     # the run period itself is simulated as without the sizing period
     run = slice(-RUN_DAYS * STEPS_PER_DAY, None)
     np.testing.assert_allclose(record(states)[run], reference[run], atol=0.05)
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="Linux CPU affinity")
+def test_pin_cpu_same_results_and_affinity_restored(tmp_path, reference):
+    before = os.sched_getaffinity(0)
+    c = CoSimulation(MODEL, EPW, tmp_path, pin_cpu=True)
+    s = c.reset()
+    assert len(os.sched_getaffinity(0)) == 1
+    c.close()
+    assert os.sched_getaffinity(0) == before
+    np.testing.assert_array_equal(record(step_all(c, proportional)), reference)
+    assert os.sched_getaffinity(0) == before and s is not None
 
 
 def test_close_from_inside_run(tmp_path):

@@ -20,7 +20,6 @@ import threading
 from ctypes import POINTER, c_char_p, c_double, c_int, c_uint, c_void_p
 from dataclasses import dataclass
 from os import PathLike
-from pathlib import Path
 from typing import Callable, Sequence
 
 from vavlab.energyplus.install import library_path

@@ -15,9 +15,18 @@ EnergyPlus owns the time loop and calls Python back. Two ways to drive it:
   thread that stops in the callback and hands control back and forth with the caller
   through two locks, so the caller drives the run step by step (a gymnasium ``step``).
 
-Both use the same callback, so they give identical trajectories. Every :meth:`reset`
+- :meth:`CoSimulation.advance`: step-by-step, but the caller's controller is run in the
+  worker thread for several steps (until a condition holds) before control comes back.
+
+All use the same callback, so they give identical trajectories. Every :meth:`reset`
 creates a fresh EnergyPlus state (``stateNewPython``), so many episodes can run in one
 process.
+
+Cost (2-core VM, two-zone box, July at 12 steps/h, CPU time): reading the states and
+writing the actuators costs ~40 µs per zone step in the callback (``getVariableValue`` is
+~2 µs a call); :meth:`~CoSimulation.step` adds two thread wake-ups, ~0.05-0.3 ms per step
+on a VM where waking an idle vCPU is slow. ``pin_cpu=True``, :meth:`~CoSimulation.advance`
+or pinning the process to one CPU (``taskset -c 0``) reduce that.
 
 Environments: warm-up days of the run period are exposed (``warmup=True``); the supply
 given there is applied. Sizing environments (design days, ``kindOfSim() != 3``) are not
@@ -27,47 +36,31 @@ runs switched off.
 
 from __future__ import annotations
 
-import math
-import threading
 from os import PathLike
-from typing import Callable, Mapping, NamedTuple, Sequence
+from typing import Callable, Mapping, Sequence
 
-import numpy as np
-
-from vavlab.energyplus.api import KIND_RUN_PERIOD_WEATHER, State
-from vavlab.energyplus.errors import (
-    EnergyPlusError,
-    EnergyPlusRunError,
-    UnknownActuatorError,
-    UnknownVariableError,
-    UnknownZoneError,
+from vavlab.energyplus.episode import (
+    IDEAL_LOADS_COMPONENT,
+    IDEAL_LOADS_CONTROLS,
+    OUTDOOR_VARIABLES,
+    ZONE_VARIABLES,
+    AdvanceCommand,
+    Episode,
+    EpisodeSetup,
+    supply_vector,
 )
-from vavlab.energyplus.runner import energyplus_args, prepare_run
+from vavlab.energyplus.errors import EnergyPlusError, EnergyPlusRunError
 from vavlab.energyplus.types import ZoneGeometry, ZoneStepState, ZoneSupply
 
-#: EMS component type of ``ZoneHVAC:IdealLoadsAirSystem`` actuators.
-IDEAL_LOADS_COMPONENT = "Ideal Loads Air System"
-#: Its control types, in the order of one zone's actuator triple: [kg/s], [°C], [kg/kg].
-IDEAL_LOADS_CONTROLS = ("Air Mass Flow Rate", "Air Temperature", "Air Humidity Ratio")
-
-#: Outdoor conditions read at every zone step: [°C], [kg/kg], [Pa].
-OUTDOOR_VARIABLES = (
-    ("Site Outdoor Air Drybulb Temperature", "Environment"),
-    ("Site Outdoor Air Humidity Ratio", "Environment"),
-    ("Site Outdoor Air Barometric Pressure", "Environment"),
-)
-#: Zone conditions read at every zone step: [°C], [kg/kg].
-ZONE_VARIABLES = ("Zone Mean Air Temperature", "Zone Air Humidity Ratio")
-
-_STOP = object()  # command telling the worker to end the run
-
-
-class _Advance(NamedTuple):
-    """Command telling the worker to run a controller itself until a condition holds."""
-
-    controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None]
-    until: Callable[[ZoneStepState], bool] | None
-    steps: int | None
+__all__ = [
+    "IDEAL_LOADS_COMPONENT",
+    "IDEAL_LOADS_CONTROLS",
+    "OUTDOOR_VARIABLES",
+    "ZONE_VARIABLES",
+    "CoSimulation",
+    "ideal_loads_name",
+    "supply_vector",
+]
 
 
 def ideal_loads_name(zone: str) -> str:
@@ -85,409 +78,6 @@ def ideal_loads_name(zone: str) -> str:
     """
     return f"{zone} Ideal Loads"
 
-
-def supply_vector(
-    supply: Sequence[ZoneSupply | None] | None,
-    zones: Sequence[str],
-    zone_temperature: Sequence[float],
-    zone_humidity_ratio: Sequence[float],
-) -> list[float]:
-    """Check the supply of every zone and flatten it to actuator values.
-
-    Parameters
-    ----------
-    supply : sequence of ZoneSupply or None, or None
-        One entry per zone in ``zones`` order; ``None`` (for all or one zone) = no supply.
-    zones : sequence of str
-        Zone names (for error messages).
-    zone_temperature, zone_humidity_ratio : sequence of float
-        Current zone air temperature [°C] and humidity ratio [kg/kg], used as the supply
-        state when there is no flow.
-
-    Returns
-    -------
-    list of float
-        ``[m_1, T_1, w_1, m_2, ...]``: mass flow [kg/s], temperature [°C], humidity ratio
-        [kg/kg] per zone.
-
-    Raises
-    ------
-    ValueError
-        Wrong number of entries, a non-finite value, a negative flow or humidity ratio.
-    """
-    n = len(zones)
-    out: list[float] = []
-    if supply is None:
-        for i in range(n):
-            out += (0.0, float(zone_temperature[i]), float(zone_humidity_ratio[i]))
-        return out
-    if len(supply) != n:
-        raise ValueError(
-            f"supply has {len(supply)} entries, expected {n} (one per zone, in the order "
-            f"{tuple(zones)}; use None for a zone without supply)"
-        )
-    for i, s in enumerate(supply):
-        if s is None:
-            out += (0.0, float(zone_temperature[i]), float(zone_humidity_ratio[i]))
-            continue
-        m, t, w = float(s.mass_flow), float(s.temperature), float(s.humidity_ratio)
-        for field, value in (("mass_flow", m), ("temperature", t), ("humidity_ratio", w)):
-            if not math.isfinite(value):
-                raise ValueError(
-                    f"supply to zone {zones[i]!r}: {field} = {value} is not finite; "
-                    "give a finite number"
-                )
-        if m < 0.0:
-            raise ValueError(
-                f"supply to zone {zones[i]!r}: mass_flow = {m} kg/s is negative; expected >= 0"
-            )
-        if w < 0.0:
-            raise ValueError(
-                f"supply to zone {zones[i]!r}: humidity_ratio = {w} kg/kg is negative; "
-                "expected >= 0"
-            )
-        if m == 0.0:
-            t, w = float(zone_temperature[i]), float(zone_humidity_ratio[i])
-        out += (m, t, w)
-    return out
-
-
-class _Setup:
-    """Inputs of a co-simulation, shared by all its episodes (read-only)."""
-
-    def __init__(self, idf, epw, out_dir, zones, ideal_loads, extra_variables, quiet):
-        self.idf, self.epw, self.out_dir = prepare_run(idf, epw, out_dir)
-        self.requested_zones = None if zones is None else tuple(str(z) for z in zones)
-        self.ideal_loads = {str(k).upper(): str(v) for k, v in (ideal_loads or {}).items()}
-        self.extra_variables = tuple((str(n), str(k)) for n, k in extra_variables)
-        self.quiet = quiet
-
-
-class _Episode:
-    """One EnergyPlus run: its state, handles, callback and the hand-off with the caller.
-
-    Kept separate from :class:`CoSimulation` so that the worker thread holds no reference
-    to the driver (the driver can then be garbage-collected and close the run).
-    """
-
-    def __init__(self, setup: _Setup) -> None:
-        self.setup = setup
-        self.state = State()
-        self.error: BaseException | None = None
-        self.stopping = False  # set by the callback: EnergyPlus is being stopped
-        self.stop_requested = False  # set by the caller: stop at the next callback
-        self.finished = False  # energyplus() has returned
-        self.exit_code: int | None = None
-        self.ready = False
-        # controller called in EnergyPlus's thread (run(), advance()), and when to hand back
-        self.controller: Callable[[ZoneStepState], object] | None = None
-        self.until: Callable[[ZoneStepState], bool] | None = None
-        self.remaining: int | None = None
-        # hand-off: the worker releases to_caller and waits on to_worker, and vice versa
-        self.to_caller = threading.Lock()
-        self.to_caller.acquire()
-        self.to_worker = threading.Lock()
-        self.to_worker.acquire()
-        self.msg: ZoneStepState | None = None
-        self.cmd: object = None
-        self.thread: threading.Thread | None = None
-        self.running_here = False
-
-        st = self.state
-        st.set_console_output(not setup.quiet)
-        for name, key in OUTDOOR_VARIABLES:
-            st.request_variable(name, key)
-        for name, key in setup.extra_variables:
-            st.request_variable(name, key)
-        if setup.requested_zones is not None:
-            for z in setup.requested_zones:
-                for name in ZONE_VARIABLES:
-                    st.request_variable(name, z)
-        else:
-            for name in ZONE_VARIABLES:
-                st.request_variable(name, "*")
-        st.on_begin_zone_timestep_after_init_heat_balance(self._on_zone_step)
-
-    # ----- run in the calling thread or in a worker ----------------------------------
-    def run_here(self) -> None:
-        self.running_here = True
-        try:
-            self.exit_code = self.state.run(self._args())
-        finally:
-            self.running_here = False
-            self.finished = True
-            self.state.delete()
-
-    def start_thread(self) -> None:
-        self.thread = threading.Thread(
-            target=self._worker, name="vavlab-energyplus", daemon=True
-        )
-        self.thread.start()
-
-    def _args(self) -> list[str]:
-        s = self.setup
-        return energyplus_args(s.idf, s.epw, s.out_dir)
-
-    def _worker(self) -> None:
-        try:
-            self.exit_code = self.state.run(self._args())
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
-            if self.error is None:
-                self.error = exc
-        finally:
-            self.state.delete()
-            self.finished = True
-            self.msg = None
-            try:
-                self.to_caller.release()
-            except RuntimeError:  # already released: the caller has stopped listening
-                pass
-
-    def exchange(self, cmd: object) -> ZoneStepState | None:
-        """Caller side: hand ``cmd`` to the worker, wait for the next state (None = ended)."""
-        self.cmd = cmd
-        self.to_worker.release()
-        self.to_caller.acquire()
-        return self.msg
-
-    def wait_first(self) -> ZoneStepState | None:
-        self.to_caller.acquire()
-        return self.msg
-
-    def stop(self) -> None:
-        """Caller side: end the run (if any) and wait for the worker to finish."""
-        self.stop_requested = True
-        if self.thread is not None and self.thread.is_alive():
-            self.cmd = _STOP
-            try:
-                self.to_worker.release()
-            except RuntimeError:
-                pass
-            self.thread.join()
-        elif self.thread is None and not self.finished and not self.running_here:
-            self.state.delete()  # never started
-            self.finished = True
-        # running in the caller's thread (close() from inside run()'s controller): the
-        # callback stops EnergyPlus at its next call and run() cleans up
-
-    # ----- the EnergyPlus callback (EnergyPlus's thread) -------------------------------
-    def _on_zone_step(self, _ptr: int) -> None:
-        if self.stopping:
-            return
-        if self.stop_requested:
-            self._halt()
-            return
-        try:
-            lib, s = self.lib_ptr if self.ready else (self.state.lib, self.state.ptr)
-            if not self.ready:
-                if not lib.apiDataFullyReady(s):
-                    return
-                self._resolve()
-            if lib.kindOfSim(s) != KIND_RUN_PERIOD_WEATHER:
-                self._apply_values(
-                    [v for i in range(self.n) for v in (0.0, 20.0, 0.008)]
-                )
-                return
-            obs = self._observe()
-            if self.controller is not None and self._handoff_due(obs):
-                self.controller = None
-            if self.controller is not None:
-                values = supply_vector(
-                    self.controller(obs), self.zones, obs.zone_temperature, obs.zone_humidity_ratio
-                )
-            else:
-                self.msg = obs
-                self.to_caller.release()
-                self.to_worker.acquire()
-                values = self.cmd
-                if values is _STOP:
-                    self._halt()
-                    return
-                if isinstance(values, _Advance):
-                    self.controller, self.until, self.remaining = values
-                    values = supply_vector(
-                        self.controller(obs), self.zones, obs.zone_temperature,
-                        obs.zone_humidity_ratio,
-                    )
-            self._apply_values(values)
-        except BaseException as exc:  # noqa: BLE001 - must not cross into C
-            if self.error is None:
-                self.error = exc
-            self._halt()
-
-    def _handoff_due(self, obs: ZoneStepState) -> bool:
-        """While advancing in this thread: has the caller's stopping condition been reached?"""
-        due = False
-        if self.remaining is not None:
-            self.remaining -= 1
-            due = self.remaining <= 0
-        if not due and self.until is not None:
-            due = bool(self.until(obs))
-        if due:
-            self.until = self.remaining = None
-        return due
-
-    def _halt(self) -> None:
-        self.stopping = True
-        self.state.stop()
-
-    def _resolve(self) -> None:
-        """Resolve all handles once the API data is ready; validate zones and actuators."""
-        st = self.state
-        setup = self.setup
-        model_zones = st.object_names("Zone")
-        by_upper = {z.upper(): z for z in model_zones}
-        data = st.api_data()
-        il_keys = {
-            e.key.upper()
-            for e in data
-            if e.what == "Actuator" and e.name == IDEAL_LOADS_COMPONENT
-        }
-
-        def il_name(z: str) -> str:
-            return setup.ideal_loads.get(z.upper(), ideal_loads_name(z))
-
-        for z in setup.ideal_loads:
-            if z not in by_upper:
-                raise UnknownZoneError(z, model_zones, hint="(a key of ideal_loads)")
-        if setup.requested_zones is None:
-            # zones mapped explicitly are always included (and their actuators checked)
-            zones = tuple(
-                z
-                for z in model_zones
-                if z.upper() in setup.ideal_loads or il_name(z).upper() in il_keys
-            )
-            if not zones:
-                raise UnknownActuatorError(
-                    f"{IDEAL_LOADS_COMPONENT} for any of the zones {tuple(model_zones)}",
-                    sorted(il_keys),
-                    hint="each conditioned zone needs a ZoneHVAC:IdealLoadsAirSystem named "
-                    "'<zone> Ideal Loads' (vavlab.building prepares models this way), "
-                    "or pass ideal_loads={zone: name} or zones=[...]",
-                )
-        else:
-            zones_l = []
-            for z in setup.requested_zones:
-                if z.upper() not in by_upper:
-                    raise UnknownZoneError(z, model_zones, hint=f"model: {setup.idf}")
-                zones_l.append(by_upper[z.upper()])
-            zones = tuple(zones_l)
-
-        act = []
-        for z in zones:
-            name = il_name(z)
-            for ctrl in IDEAL_LOADS_CONTROLS:
-                h = st.actuator_handle(IDEAL_LOADS_COMPONENT, ctrl, name)
-                if h < 0:
-                    raise UnknownActuatorError(
-                        f"{IDEAL_LOADS_COMPONENT} / {ctrl} / {name}",
-                        [
-                            f"{e.name} / {e.type} / {e.key}"
-                            for e in data
-                            if e.what == "Actuator" and e.name == IDEAL_LOADS_COMPONENT
-                        ],
-                        hint=f"zone {z!r} needs a ZoneHVAC:IdealLoadsAirSystem named {name!r}, "
-                        "or pass ideal_loads={zone: name}",
-                    )
-                act.append(h)
-
-        out_vars = [(e.name, e.key) for e in data if e.what == "OutputVariable"]
-
-        def var_handle(name: str, key: str) -> int:
-            h = st.variable_handle(name, key)
-            if h < 0:
-                names = {n for n, _ in out_vars}
-                if name.upper() in {n.upper() for n in names}:
-                    raise UnknownVariableError(
-                        f"{name} [{key}]",
-                        [f"{n} [{k}]" for n, k in out_vars if n.upper() == name.upper()],
-                    )
-                raise UnknownVariableError(
-                    name,
-                    names,
-                    hint="EnergyPlus only lists variables the model reports or that were "
-                    "requested; Output:VariableDictionary writes them all to eplusout.rdd",
-                )
-            return h
-
-        geometry = []
-        for z in zones:
-            vals = []
-            for name in ("Zone Floor Area", "Zone Air Volume"):
-                h = st.internal_variable_handle(name, z)
-                if h < 0:
-                    raise UnknownVariableError(f"{name} [{z}]", [])
-                vals.append(st.internal_variable_value(h))
-            geometry.append(ZoneGeometry(z, vals[0], vals[1]))
-
-        self.zones = zones
-        self.n = len(zones)
-        self.geometry = tuple(geometry)
-        self.steps_per_hour = st.num_time_steps_in_hour()
-        self.timestep_s = 3600.0 / self.steps_per_hour
-        self.h_zone_t = [var_handle(ZONE_VARIABLES[0], z) for z in zones]
-        self.h_zone_w = [var_handle(ZONE_VARIABLES[1], z) for z in zones]
-        self.h_out = [var_handle(n, k) for n, k in OUTDOOR_VARIABLES]
-        self.h_extra = [(nk, var_handle(*nk)) for nk in setup.extra_variables]
-        self.h_act = act
-        self.last_set = [math.nan] * len(act)  # values written, to skip unchanged ones
-        self.date: tuple[int, int, int, bool, bool] | None = None
-        self.lib_ptr = (st.lib, st.ptr)
-        self.ready = True
-
-    def _observe(self) -> ZoneStepState:
-        lib, s = self.lib_ptr
-        hour = lib.hour(s)
-        step = lib.zoneTimeStepNum(s)
-        if self.date is None or (hour == 0 and step == 1):
-            # date, day type and warm-up only change at the start of a day
-            self.date = (
-                lib.month(s),
-                lib.dayOfMonth(s),
-                lib.dayOfWeek(s),
-                lib.holidayIndex(s) > 0,
-                lib.warmupFlag(s) != 0,
-            )
-        month, day, dow, holiday, warmup = self.date
-        get = lib.getVariableValue
-        h_out = self.h_out
-        return ZoneStepState(
-            zones=self.zones,
-            month=month,
-            day=day,
-            hour=hour + step / self.steps_per_hour,
-            day_of_week=dow,
-            holiday=holiday,
-            warmup=warmup,
-            timestep_s=self.timestep_s,
-            zone_temperature=np.array([get(s, h) for h in self.h_zone_t]),
-            zone_humidity_ratio=np.array([get(s, h) for h in self.h_zone_w]),
-            outdoor_drybulb=get(s, h_out[0]),
-            outdoor_humidity_ratio=get(s, h_out[1]),
-            outdoor_pressure=get(s, h_out[2]),
-            extra={nk: get(s, h) for nk, h in self.h_extra},
-        )
-
-    def _apply_values(self, values: list[float]) -> None:
-        lib, s = self.lib_ptr
-        put = lib.setActuatorValue
-        last = self.last_set
-        h = self.h_act
-        for j in range(0, len(h), 3):
-            m = values[j]
-            if m != last[j]:
-                put(s, h[j], m)
-                prev_flow = last[j]
-                last[j] = m
-            else:
-                prev_flow = m
-            # with no flow the supply state is irrelevant: write it only when there is
-            # flow, or once when the flow drops to zero (so reports show a sane value)
-            if m > 0.0 or prev_flow != 0.0:
-                for k in (j + 1, j + 2):
-                    if values[k] != last[k]:
-                        put(s, h[k], values[k])
-                        last[k] = values[k]
 
 
 class CoSimulation:
@@ -513,6 +103,12 @@ class CoSimulation:
         Further output variables to read at every step, in :attr:`ZoneStepState.extra`.
     quiet : bool
         Suppress EnergyPlus's console output.
+    pin_cpu : bool
+        Step-by-step runs only (Linux): keep the calling thread and EnergyPlus's worker
+        thread on one CPU from :meth:`reset` to the end of the run, which makes
+        :meth:`step` hand-offs several times cheaper on virtual machines. The caller
+        thread's CPU affinity is restored afterwards; threads it starts meanwhile inherit
+        the single CPU. Alternatives: :meth:`advance`, or pin the process (``taskset``).
 
     Notes
     -----
@@ -531,9 +127,12 @@ class CoSimulation:
         ideal_loads: Mapping[str, str] | None = None,
         extra_variables: Sequence[tuple[str, str]] = (),
         quiet: bool = True,
+        pin_cpu: bool = False,
     ) -> None:
-        self._setup = _Setup(idf, epw, out_dir, zones, ideal_loads, extra_variables, quiet)
-        self._episode: _Episode | None = None
+        self._setup = EpisodeSetup(
+            idf, epw, out_dir, zones, ideal_loads, extra_variables, quiet, pin_cpu, ideal_loads_name
+        )
+        self._episode: Episode | None = None
         self._current: ZoneStepState | None = None
         self._zones: tuple[str, ...] | None = None
         self._geometry: tuple[ZoneGeometry, ...] | None = None
@@ -571,11 +170,11 @@ class CoSimulation:
         return self._current
 
     # ----- episode control ------------------------------------------------------------
-    def _learn(self, ep: _Episode) -> None:
+    def _learn(self, ep: Episode) -> None:
         if ep.ready:
             self._zones, self._geometry, self._timestep_s = ep.zones, ep.geometry, ep.timestep_s
 
-    def _raise_if_failed(self, ep: _Episode, context: str) -> None:
+    def _raise_if_failed(self, ep: Episode, context: str) -> None:
         if ep.error is not None:
             raise ep.error
         if ep.finished and ep.exit_code not in (0, None):
@@ -596,7 +195,7 @@ class CoSimulation:
             When the model lacks a requested zone, an ideal-loads actuator or a variable.
         """
         self.close()
-        ep = _Episode(self._setup)
+        ep = Episode(self._setup)
         self._episode = ep
         ep.start_thread()
         try:
@@ -689,7 +288,7 @@ class CoSimulation:
         """
         if steps is not None and int(steps) < 1:
             raise ValueError(f"steps = {steps}; expected an integer >= 1 (or None)")
-        return self._exchange(_Advance(controller, until, None if steps is None else int(steps)))
+        return self._exchange(AdvanceCommand(controller, until, None if steps is None else int(steps)))
 
     def run(self, controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None]) -> None:
         """Run the whole period, calling ``controller(state) -> supply`` at every zone step.
@@ -705,7 +304,7 @@ class CoSimulation:
             self.advance(controller)
             return
         self.close()
-        ep = _Episode(self._setup)
+        ep = Episode(self._setup)
         ep.controller = controller
         self._episode = ep
         try:
@@ -721,8 +320,8 @@ class CoSimulation:
 
     def _finish(self) -> None:
         ep = self._episode
-        if ep is not None and ep.thread is not None:
-            ep.thread.join()
+        if ep is not None:
+            ep.stop()  # the run has ended: joins the worker, restores CPU affinity
         self._episode = None
         self._current = None
 
