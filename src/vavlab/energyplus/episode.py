@@ -436,6 +436,9 @@ class Episode:
         self.h_zone_w = [var_handle(ZONE_VARIABLES[1], z) for z in zones]
         self.h_out = [var_handle(n, k) for n, k in OUTDOOR_VARIABLES]
         self.h_extra = [(nk, var_handle(*nk)) for nk in setup.extra_variables]
+        self.h_all = self.h_zone_t + self.h_zone_w + self.h_out + [h for _, h in self.h_extra]
+        first_extra = 2 * len(zones) + len(self.h_out)
+        self.extra_index = [(first_extra + j, nk) for j, (nk, _) in enumerate(self.h_extra)]
         self.h_act = act
         self.last_set = [math.nan] * len(act)  # values written, to skip unchanged ones
         self.date: tuple[int, int, int, bool, bool] | None = None
@@ -457,22 +460,26 @@ class Episode:
             )
         month, day, dow, holiday, warmup = self.date
         get = lib.getVariableValue
-        h_out = self.h_out
+        # all values in one pass: zone T (n), zone w (n), outdoor (3), extras
+        vals = [get(s, h) for h in self.h_all]
+        n = self.n
+        zone = np.array(vals[: 2 * n])
+        extra = {nk: vals[j] for j, nk in self.extra_index} if self.extra_index else {}
         return ZoneStepState(
-            zones=self.zones,
-            month=month,
-            day=day,
-            hour=hour + step / self.steps_per_hour,
-            day_of_week=dow,
-            holiday=holiday,
-            warmup=warmup,
-            timestep_s=self.timestep_s,
-            zone_temperature=np.array([get(s, h) for h in self.h_zone_t]),
-            zone_humidity_ratio=np.array([get(s, h) for h in self.h_zone_w]),
-            outdoor_drybulb=get(s, h_out[0]),
-            outdoor_humidity_ratio=get(s, h_out[1]),
-            outdoor_pressure=get(s, h_out[2]),
-            extra={nk: get(s, h) for nk, h in self.h_extra},
+            self.zones,
+            month,
+            day,
+            hour + step / self.steps_per_hour,
+            dow,
+            holiday,
+            warmup,
+            self.timestep_s,
+            zone[:n],
+            zone[n:],
+            vals[2 * n],
+            vals[2 * n + 1],
+            vals[2 * n + 2],
+            extra,
         )
 
     def _apply_values(self, values: list[float]) -> None:
