@@ -253,13 +253,13 @@ class ASHRAE2006Controller(Controller):
     def predict(self, obs: ControlObservation) -> PlantCommands:
         if self.design is None:
             raise RuntimeError("call reset(design, dt) before predict()")
-        dt = obs.dt
+        dt = float(obs.dt)  # plain floats keep the block arithmetic fast (no numpy scalars)
         tz = obs.zone_temperature.tolist()
         n = len(tz)
         if n != len(self.v_nominal):
             raise ValueError(f"zone_temperature has {n} values, design has "
                              f"{len(self.v_nominal)} zones")
-        t_out = obs.outdoor_drybulb
+        t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
         occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
         t_min = min(tz)
@@ -268,8 +268,9 @@ class ASHRAE2006Controller(Controller):
         pl = obs.plant
         fan_running = pl is not None and pl.fan_speed > 0.0
         if pl is not None:
-            t_sup, t_mix = pl.supply_air_temperature, pl.mixed_air_temperature
-            t_ret, v_out = pl.return_air_temperature, pl.outdoor_air_volume_flow
+            t_sup, t_mix = float(pl.supply_air_temperature), float(pl.mixed_air_temperature)
+            t_ret = float(pl.return_air_temperature)
+            v_out = float(pl.outdoor_air_volume_flow)
         else:
             t_sup = t_ret = t_ave
             t_mix, v_out = t_out, 0.0

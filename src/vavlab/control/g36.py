@@ -31,7 +31,10 @@ _FAN_MODES = (_OCC, _CD, _SU, _WU, _SB)  # have_perZonRehBox = true: set-back an
 class Guideline36Controller(Controller):
     """Guideline 36 sequences (sequences.md §3) for one VAV AHU serving n zones.
 
-    Parameters (temperatures [°C], times [s], flows [m³/s], pressures [Pa])
+    All parameters default to the sequences.md values; temperatures [°C], times [s],
+    flows [m³/s], pressures [Pa].
+
+    Parameters
     ----------
     schedule : StudySchedule, optional
         HVAC availability (the zone-group occupancy schedule).
@@ -284,19 +287,19 @@ class Guideline36Controller(Controller):
     def predict(self, obs: ControlObservation) -> PlantCommands:
         if self.design is None:
             raise RuntimeError("call reset(design, dt) before predict()")
-        dt = obs.dt
+        dt = float(obs.dt)  # plain floats keep the block arithmetic fast (no numpy scalars)
         tz = obs.zone_temperature.tolist()
         n = len(tz)
         zones = self.zones
         if n != len(zones):
             raise ValueError(f"zone_temperature has {n} values, design has {len(zones)} zones")
-        t_out = obs.outdoor_drybulb
+        t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
         occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
         pl = obs.plant
         if pl is not None:
             fan_proven = pl.fan_speed > 0.0
-            t_sup, v_out = pl.supply_air_temperature, pl.outdoor_air_volume_flow
+            t_sup, v_out = float(pl.supply_air_temperature), float(pl.outdoor_air_volume_flow)
             v_dis = pl.zone_volume_flow.tolist()
             dampers = pl.vav_damper.tolist()
         else:
