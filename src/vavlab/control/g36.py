@@ -316,7 +316,7 @@ class Guideline36Controller(Controller):
         sample = self._req_clock.tick(dt)
         self._t_since_sample += dt
         n_sat = n_p = 0
-        v_oz_sum = v_oa_sum = v_pz_sum = 0.0
+        v_oa_sum = v_pz_sum = 0.0
         z_max = 0.0
         vset = [0.0] * n
         vset_prev = self._vset
@@ -335,7 +335,6 @@ class Guideline36Controller(Controller):
             voz, voa = z.outdoor_air(mode, t_sup, t)
             if voz > 0.0:
                 vpz = max(v_dis[i], 1e-3 * self._v_unc)
-                v_oz_sum += voz
                 v_oa_sum += voa
                 v_pz_sum += vpz
                 if voz / vpz > z_max:
