@@ -95,3 +95,51 @@ def test_state_life_cycle_is_idempotent():
     s.delete()
     with pytest.raises(RuntimeError, match="deleted"):
         s.hour()
+
+
+def test_binding_callbacks_clock_and_inventory(tmp_path):
+    """Raw binding: calling points fire, the clock is consistent, the inventory lists actuators."""
+    s = State()
+    s.set_console_output(False)
+    s.request_variable("Zone Mean Air Temperature", "West Zone")
+    seen = {"zone": 0, "hvac": 0, "after": 0, "csv": "", "data": [], "hours": set()}
+
+    def zone_step(_p):
+        if not s.api_data_fully_ready():
+            return
+        seen["zone"] += 1
+        assert s.num_time_steps_in_hour() == 12
+        assert 1 <= s.zone_time_step_num() <= 12 and 0 <= s.hour() <= 23
+        assert s.zone_time_step() == pytest.approx(1 / 12)
+        seen["hours"].add(s.hour())
+        if seen["zone"] == 1:
+            seen["csv"] = s.list_all_api_data_csv()
+            seen["data"] = s.api_data()
+            seen["zones"] = s.object_names("Zone")
+            h = s.internal_variable_handle("Zone Floor Area", "West Zone")
+            seen["area"] = s.internal_variable_value(h)
+            seen["kind"] = s.kind_of_sim()
+            seen["t_handle"] = s.variable_handle("Zone Mean Air Temperature", "West Zone")
+            seen["bad_handle"] = s.variable_handle("No Such Variable", "West Zone")
+            a = s.actuator_handle("Ideal Loads Air System", "Air Mass Flow Rate", "West Zone Ideal Loads")
+            seen["actuator"] = a
+            s.set_actuator(a, 0.0)
+            s.reset_actuator(a)
+        if seen["zone"] == 300:
+            s.stop()
+
+    s.on_begin_zone_timestep_after_init_heat_balance(zone_step)
+    s.on_begin_timestep_before_predictor(lambda _p: seen.__setitem__("hvac", seen["hvac"] + 1))
+    s.on_after_predictor_after_hvac_managers(lambda _p: seen.__setitem__("after", seen["after"] + 1))
+    code = s.run(["-w", default_weather_path(), "-d", tmp_path, MODEL])
+    s.delete()
+    assert code == 0
+    assert 300 <= seen["zone"] <= 302  # stopSimulation ends the run within a step or so
+    assert seen["hvac"] >= seen["zone"] and seen["after"] >= seen["zone"]
+    assert seen["hours"] == set(range(24))  # 300 steps > one day
+    assert "Actuator,Ideal Loads Air System,Air Mass Flow Rate,WEST ZONE IDEAL LOADS" in seen["csv"]
+    assert any(e.what == "InternalVariable" and e.name == "Zone Air Volume" for e in seen["data"])
+    assert sorted(seen["zones"]) == ["East Zone", "West Zone"]
+    assert seen["area"] == pytest.approx(25.0)
+    assert seen["kind"] == 3  # weather-file run period (sizing off)
+    assert seen["t_handle"] >= 0 and seen["bad_handle"] == -1 and seen["actuator"] >= 0

@@ -12,7 +12,8 @@ import ctypes
 import math
 import os
 import threading
-from typing import Callable, NamedTuple, Sequence
+from os import PathLike
+from typing import Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -149,8 +150,17 @@ class EpisodeSetup:
     """Inputs of a co-simulation, shared by all its episodes (read-only)."""
 
     def __init__(
-        self, idf, epw, out_dir, zones, ideal_loads, extra_variables, quiet, pin, naming
-    ):
+        self,
+        idf: str | PathLike[str],
+        epw: str | PathLike[str],
+        out_dir: str | PathLike[str],
+        zones: Sequence[str] | None,
+        ideal_loads: Mapping[str, str] | None,
+        extra_variables: Sequence[tuple[str, str]],
+        quiet: bool,
+        pin: bool,
+        naming: Callable[[str], str],
+    ) -> None:
         self.idf, self.epw, self.out_dir = prepare_run(idf, epw, out_dir)
         self.requested_zones = None if zones is None else tuple(str(z) for z in zones)
         self.ideal_loads = {str(k).upper(): str(v) for k, v in (ideal_loads or {}).items()}
@@ -450,7 +460,9 @@ class Episode:
         hour = lib.hour(s)
         step = lib.zoneTimeStepNum(s)
         if self.date is None or (hour == 0 and step == 1):
-            # date, day type and warm-up only change at the start of a day
+            # date, day type and warm-up only change at the start of a day; write every
+            # actuator again then, in case a new environment has reset them
+            self.last_set = [math.nan] * len(self.h_act)
             self.date = (
                 lib.month(s),
                 lib.dayOfMonth(s),
