@@ -174,6 +174,10 @@ def test_supply_moves_zone_temperature(tmp_path):
     assert np.all(t_heat.mean(axis=0) > t_free.mean(axis=0) + 3.0)
     # steady state: supply at 13 °C keeps the zone above 13 °C (no overshoot)
     assert t_cool.min() > 13.0
+    # the supply humidity ratio is applied: no infiltration, so the zone tends to 0.008
+    w_free, w_cool = free[run, 4:6], cooled[run, 4:6]
+    assert np.all(w_free.mean(axis=0) > 0.011)
+    assert np.all(np.abs(w_cool[-1] - 0.008) < 0.0005)
 
 
 def test_run_step_and_advance_give_identical_trajectories(tmp_path, reference):
@@ -206,15 +210,16 @@ def test_run_step_and_advance_give_identical_trajectories(tmp_path, reference):
 def test_advance_until_returns_before_supplying(tmp_path):
     c = CoSimulation(MODEL, EPW, tmp_path)
     s = c.reset()
-    calls = []
+    given = []
 
     def ctl(st):
-        calls.append(st.hour)
+        given.append(st)
         return None
 
     s = c.advance(ctl, until=lambda st: not st.warmup)
     assert not s.warmup and s.day == 10 and s.hour == pytest.approx(1 / 12)
-    assert s.hour not in calls[-1:]  # the returned state has not been given to ctl
+    assert all(g.warmup for g in given)  # the first run-period state was not supplied yet
+    assert len(given) % STEPS_PER_DAY == 0  # whole warm-up days
     s = c.advance(ctl, steps=3)
     assert s.hour == pytest.approx(4 / 12)
     with pytest.raises(ValueError, match="steps"):
