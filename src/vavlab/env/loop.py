@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from vavlab.control.base import Controller
+from vavlab.control.base import ControlObservation, Controller
 from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 from vavlab.kpi import compute_kpis
@@ -129,59 +129,66 @@ def evaluate(
     t0 = time.perf_counter()
     zones = system.zones
     bar = None
+    recorder = _Recorder(zones)
+    pending: list[dict[str, Any]] = []  # the closed zone step waiting for its end temperatures
     try:
         obs = system.reset()
         assert system.design is not None
         design = system.design
         controller.reset(design, system.dt)
-        recorder = _Recorder(zones)
+        n_sub = system.steps_per_zone_step
         bar = tqdm(desc=description or controller.name, unit="day", disable=not progress, leave=False)
-        last_day: tuple[int, int] | None = None
-        while obs is not None:
-            warmup = obs.warmup
-            substep = system.substep
-            cmd = controller.predict(obs)
-            zstate = system.zone_state
-            nxt = system.step(cmd)
-            state = system.plant_state
-            if warmup:
-                obs = nxt
-                continue
-            assert state is not None
+        last_day: list[tuple[int, int] | None] = [None]
+
+        def finish_pending(temps: np.ndarray, w: np.ndarray) -> None:
+            row = pending.pop()
+            for i, zone in enumerate(zones):
+                row[f"zat:{zone}"] = float(temps[i])
+                row[f"zone_w:{zone}"] = float(w[i])
+
+        def on_hvac_step(o: ControlObservation, cmd: PlantCommands, state: PlantState) -> None:
+            if o.warmup:
+                return
+            sub = system.substep
+            if sub == 0 and pending:
+                # the zone step just begun starts with the previous one's end temperatures
+                finish_pending(o.zone_temperature, o.zone_humidity_ratio)
             recorder.add_step(state)
-            if substep == system.steps_per_zone_step - 1:  # this HVAC step closed a zone step
-                row: dict[str, Any] = {
-                    "time": _timestamp(year, zstate.month, zstate.day, zstate.hour),
-                    "dt_s": zstate.timestep_s,
-                    "month": zstate.month,
-                    "day": zstate.day,
-                    "hour": zstate.hour,
-                    "day_of_week": zstate.day_of_week,
-                    "holiday": zstate.holiday,
-                    "hvac_on": bool(cmd.fan_on),
-                    "outdoor_drybulb": zstate.outdoor_drybulb,
-                    "outdoor_humidity_ratio": zstate.outdoor_humidity_ratio,
-                }
-                hour_start = zstate.hour - zstate.timestep_s / 3600.0
-                row["occupied"] = system.schedule.is_occupied(hour_start, zstate.day_of_week, zstate.holiday)
-                row["occupancy"] = obs.occupancy
-                for k, v in enumerate(obs.outdoor_forecast):
-                    row[f"outdoor_forecast_{k + 1}h"] = float(v)
-                ends = system.zone_state if nxt is not None else zstate
-                for i, zone in enumerate(zones):
-                    row[f"zat:{zone}"] = float(ends.zone_temperature[i])
-                    row[f"zone_w:{zone}"] = float(ends.zone_humidity_ratio[i])
-                _commands_row(row, cmd, zones)
-                for key, value in controller.info().items():
-                    row[f"ctrl:{key}"] = value
-                recorder.close_zone_step(row, state)
-                if (zstate.month, zstate.day) != last_day:
-                    if last_day is not None:
-                        bar.update(1)
-                    last_day = (zstate.month, zstate.day)
-            obs = nxt
-        if last_day is not None:
-            bar.update(1)
+            if sub != n_sub - 1:
+                return
+            z = system.zone_state
+            row: dict[str, Any] = {
+                "time": _timestamp(year, z.month, z.day, z.hour),
+                "dt_s": z.timestep_s,
+                "month": z.month,
+                "day": z.day,
+                "hour": z.hour,
+                "day_of_week": z.day_of_week,
+                "holiday": z.holiday,
+                "hvac_on": bool(cmd.fan_on),
+                "outdoor_drybulb": z.outdoor_drybulb,
+                "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
+                "occupied": system.schedule.occupied(z.hour - z.timestep_s / 3600.0, z.day_of_week, z.holiday),
+                "occupancy": o.occupancy,
+            }
+            for k, v in enumerate(o.outdoor_forecast):
+                row[f"outdoor_forecast_{k + 1}h"] = float(v)
+            _commands_row(row, cmd, zones)
+            for key, value in controller.info().items():
+                row[f"ctrl:{key}"] = value
+            recorder.close_zone_step(row, state)
+            pending.append(row)
+            if (z.month, z.day) != last_day[0]:
+                if last_day[0] is not None:
+                    bar.update(1)
+                last_day[0] = (z.month, z.day)
+
+        system.advance(controller, on_hvac_step=on_hvac_step)
+        if pending:  # EnergyPlus reports no state after the last step: keep its start values
+            z = system.last_zone_state
+            assert z is not None
+            finish_pending(z.zone_temperature, z.zone_humidity_ratio)
+        bar.update(1)
     finally:
         if bar is not None:
             bar.close()

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.building import prepare_model, write_small_office
-from vavlab.control import make_controller
+from vavlab.control.registry import make_controller
 from vavlab.control.base import Controller
 from vavlab.env.loop import SimulationResult, evaluate
 from vavlab.env.system import HVACSystem, SystemConfig
@@ -102,7 +102,8 @@ def simulate(
     model_dir = out / "model"
     source = Path(building) if building is not None else write_small_office(model_dir / "small_office.idf")
     prepared = prepare_model(
-        source, model_dir / "model.idf", run_period=(start, end), timesteps_per_hour=timesteps_per_hour
+        source, model_dir / "model.idf", run_period=(start, end), timesteps_per_hour=timesteps_per_hour,
+        output_frequency="Hourly",  # vavlab records its own time series at every zone step
     )
     system = HVACSystem(
         prepared.idf_path,

@@ -10,13 +10,13 @@ so the energy delivered to each zone is the energy the plant produced.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation
+from vavlab.control.base import ControlObservation, Controller
 from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
 from vavlab.energyplus.types import ZoneStepState, ZoneSupply
@@ -83,11 +83,19 @@ class HVACSystem:
         self.plant: Plant | None = None
         self.plant_state: PlantState | None = None
         self._zstate: ZoneStepState | None = None
+        #: The last zone step's state once the run has ended.
+        self.last_zone_state: ZoneStepState | None = None
         self._n_sub = 0
         self._sub = 0
         self._time_s = 0.0
         self._was_warmup = True
         self._acc = np.zeros((3, len(self.zones)))  # Σm, Σm·T, Σm·w over the zone step
+        self._cache_zone: ZoneStepState | None = None
+        self._inputs: PlantInputs | None = None
+        self._occupancy = 0.0
+        self._forecast = np.zeros(4)
+        self._off_key: tuple | None = None
+        self._off_state: PlantState | None = None
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -112,12 +120,25 @@ class HVACSystem:
 
     def _observation(self) -> ControlObservation:
         z = self.zone_state
-        hour = z.hour - z.timestep_s / 3600.0 + self._sub * self.dt / 3600.0
+        hour0 = z.hour - z.timestep_s / 3600.0
+        if self._cache_zone is not z:
+            # Per zone step: the plant inputs, the occupancy (a zone step never spans two
+            # clock hours) and the forecasts (refreshed every zone step).
+            self._cache_zone = z
+            self._inputs = PlantInputs(
+                outdoor_drybulb=z.outdoor_drybulb,
+                outdoor_humidity_ratio=z.outdoor_humidity_ratio,
+                pressure=z.outdoor_pressure,
+                zone_temperature=z.zone_temperature,
+                zone_humidity_ratio=z.zone_humidity_ratio,
+            )
+            self._occupancy = self.schedule.occupancy_fraction(hour0, z.day_of_week, z.holiday)
+            self._forecast = self.forecast(z.month, z.day, hour0)
         return ControlObservation(
             time_s=self._time_s,
             month=z.month,
             day=z.day,
-            hour=hour,
+            hour=hour0 + self._sub * self.dt / 3600.0,
             day_of_week=z.day_of_week,
             holiday=z.holiday,
             warmup=z.warmup,
@@ -126,15 +147,15 @@ class HVACSystem:
             outdoor_humidity_ratio=z.outdoor_humidity_ratio,
             zone_temperature=z.zone_temperature,
             zone_humidity_ratio=z.zone_humidity_ratio,
-            occupancy=self.schedule.occupancy_fraction(hour, z.day_of_week, z.holiday),
-            outdoor_forecast=self.forecast(z.month, z.day, hour),
+            occupancy=self._occupancy,
+            outdoor_forecast=self._forecast,
             plant=self.plant_state,
         )
 
     # ------------------------------------------------------------------ API
     def reset(self) -> ControlObservation:
         """Start a new run; return the observation of the first HVAC step (warm-up included)."""
-        self._zstate = self.cosim.reset()
+        first = self.cosim.reset()
         geometry = self.cosim.geometry
         self.design = size_plant(
             self.zones,
@@ -142,56 +163,120 @@ class HVACSystem:
             np.array([g.volume for g in geometry]),
             ach=self.config.ach,
         )
-        ratio = self._zstate.timestep_s / self.dt
+        ratio = first.timestep_s / self.dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            self.cosim.close()
             raise ValueError(
                 f"hvac_step_s = {self.dt:g} s must divide the EnergyPlus zone step "
-                f"({self._zstate.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
+                f"({first.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
             )
         self._n_sub = int(round(ratio))
         self.plant = Plant(self.design, dt=self.dt)
         self.plant_state = None
+        self.last_zone_state = None
         self._sub = 0
         self._time_s = 0.0
-        self._was_warmup = self._zstate.warmup
         self._acc[:] = 0.0
+        self._zstate = None
+        self._off_key = None
+        self._begin(first)
+        self._was_warmup = first.warmup
         return self._observation()
 
-    def step(self, commands: PlantCommands) -> ControlObservation | None:
-        """Apply ``commands`` for one HVAC step; return the next observation, or None at the end."""
-        if self.plant is None or self._zstate is None:
-            raise RuntimeError("HVACSystem.step() called before reset()")
+    def _begin(self, z: ZoneStepState) -> None:
+        """Make ``z`` the current zone step (idempotent for the same state)."""
+        if z is self._zstate:
+            return
+        if self._zstate is not None and self._was_warmup and not z.warmup:
+            self._time_s = 0.0  # the run period proper starts
+        self._was_warmup = z.warmup
+        self._zstate = z
+
+    def _plant_step(self, commands: PlantCommands) -> PlantState:
+        assert self.plant is not None and self._zstate is not None
         z = self._zstate
-        inputs = PlantInputs(
-            outdoor_drybulb=z.outdoor_drybulb,
-            outdoor_humidity_ratio=z.outdoor_humidity_ratio,
-            pressure=z.outdoor_pressure,
-            zone_temperature=z.zone_temperature,
-            zone_humidity_ratio=z.zone_humidity_ratio,
-        )
-        state = self.plant.step(inputs, commands)
+        if commands.fan_on:
+            state = self.plant.step(self._inputs, commands)
+        else:
+            # With the fan off the plant state depends only on the zone step's inputs and
+            # these three commands: reuse it within the zone step (NaN never matches, so bad
+            # commands still reach the plant's validation).
+            key = (z, commands.oa_damper, commands.return_damper, commands.chw_supply_setpoint)
+            if self._off_key is not None and self._off_key[0] is z and key[1:] == self._off_key[1:]:
+                state = self._off_state
+            else:
+                state = self.plant.step(self._inputs, commands)
+                self._off_key, self._off_state = key, state
         self.plant_state = state
-        m = state.zone_mass_flow
-        self._acc[0] += m
-        self._acc[1] += m * state.supply_air_temperature
-        self._acc[2] += m * state.supply_air_humidity_ratio
-        self._sub += 1
+        if state.supply_air_mass_flow > 0.0:
+            m = state.zone_mass_flow
+            self._acc[0] += m
+            self._acc[1] += m * state.supply_air_temperature
+            self._acc[2] += m * state.supply_air_humidity_ratio
         if not z.warmup:
             self._time_s += self.dt
-        if self._sub < self._n_sub:
-            return self._observation()
-        # Zone step complete: hand the averaged supply to EnergyPlus.
-        supply = self._averaged_supply(z)
-        self._acc[:] = 0.0
-        self._sub = 0
-        nxt = self.cosim.step(supply)
+        return state
+
+    def advance(
+        self,
+        controller: Controller,
+        *,
+        until: Callable[[ControlObservation], bool] | None = None,
+        zone_steps: int | None = None,
+        on_hvac_step: Callable[[ControlObservation, PlantCommands, PlantState], None] | None = None,
+    ) -> ControlObservation | None:
+        """Run the closed loop with ``controller`` from the current zone step on.
+
+        EnergyPlus calls back into Python once per zone step; the HVAC steps of that zone
+        step (controller, then plant) run inside the callback, so there is no thread
+        hand-off per step.
+
+        Parameters
+        ----------
+        controller : Controller
+            Called at every HVAC step.
+        until : callable, optional
+            ``until(obs) -> bool`` checked at the start of every new zone step; control
+            returns at the first one for which it is True (before it is simulated).
+        zone_steps : int, optional
+            Return after at most this many zone steps.
+        on_hvac_step : callable, optional
+            ``on_hvac_step(obs, commands, state)`` after every HVAC step (for recording).
+
+        Returns
+        -------
+        ControlObservation or None
+            The observation at which control came back, or None at the end of the run.
+        """
+        if self.plant is None or self._zstate is None:
+            raise RuntimeError("HVACSystem.advance() called before reset() or after the run ended")
+        n_sub = self._n_sub
+
+        def zone_step(z: ZoneStepState) -> list[ZoneSupply]:
+            self._begin(z)
+            for sub in range(n_sub):
+                self._sub = sub
+                obs = self._observation()
+                cmd = controller.predict(obs)
+                state = self._plant_step(cmd)
+                if on_hvac_step is not None:
+                    on_hvac_step(obs, cmd, state)
+            self._sub = 0
+            supply = self._averaged_supply(z)
+            self._acc[:] = 0.0
+            return supply
+
+        def stop(z: ZoneStepState) -> bool:
+            self._begin(z)
+            return bool(until(self._observation()))  # type: ignore[misc]
+
+        last = self._zstate
+        nxt = self.cosim.advance(zone_step, until=stop if until is not None else None, steps=zone_steps)
         if nxt is None:
+            self.last_zone_state = self._zstate or last
             self._zstate = None
             return None
-        if self._was_warmup and not nxt.warmup:
-            self._time_s = 0.0  # the run period proper starts
-        self._was_warmup = nxt.warmup
-        self._zstate = nxt
+        self._begin(nxt)
         return self._observation()
 
     def _averaged_supply(self, z: ZoneStepState) -> list[ZoneSupply]:

@@ -1,0 +1,93 @@
+"""Wall time of one July simulation per controller, and its ratio to the plain EnergyPlus run.
+
+Usage: python benchmarks/simulate_month.py [--repeat 3] [--controllers a2006 g36]
+
+Prints, per controller, the median wall time of the closed-loop month (EnergyPlus + plant +
+controller, no plots), the split between EnergyPlus (time the Python side waits for it),
+plant, controller and the rest, and the ratio to a plain EnergyPlus API run of the same
+prepared model (median of the same number of runs), all measured in this one process.
+Target: <= 10 s per month on the 2-core CI machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from vavlab.building import prepare_model, write_small_office
+from vavlab.control.registry import make_controller
+from vavlab.energyplus.install import default_weather_path
+from vavlab.energyplus.runner import run_energyplus
+from vavlab.env.loop import evaluate
+from vavlab.env.system import HVACSystem
+from vavlab.weather import OutdoorForecast, read_epw
+
+
+class _Timed:
+    """Wrap a bound method and accumulate its wall time."""
+
+    def __init__(self, fn):
+        self.fn, self.total = fn, 0.0
+
+    def __call__(self, *args, **kwargs):
+        t = time.perf_counter()
+        try:
+            return self.fn(*args, **kwargs)
+        finally:
+            self.total += time.perf_counter() - t
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--controllers", nargs="+", default=["a2006", "g36"])
+    args = parser.parse_args()
+    work = Path(tempfile.mkdtemp(prefix="vavlab-bench-"))
+    wx = read_epw()
+    src = write_small_office(work / "small_office.idf")
+    model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
+
+    plain = []
+    for i in range(args.repeat):
+        t = time.perf_counter()
+        run_energyplus(model.idf_path, default_weather_path(), work / f"plain{i}")
+        plain.append(time.perf_counter() - t)
+    plain_med = statistics.median(plain)
+    print(f"plain EnergyPlus API run, July: median {plain_med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in plain)})")
+
+    for name in args.controllers:
+        walls, splits = [], []
+        for i in range(args.repeat):
+            system = HVACSystem(model.idf_path, wx.path, work / f"{name}{i}", model.zones, OutdoorForecast(wx))
+            ctrl = make_controller(name)
+            ctrl.predict = _Timed(ctrl.predict)  # type: ignore[method-assign]
+            system.cosim.step = _Timed(system.cosim.step)  # type: ignore[method-assign]
+            t = time.perf_counter()
+            orig_reset = system.reset
+
+            def reset_and_time_plant(orig_reset=orig_reset, system=system):
+                obs = orig_reset()
+                system.plant.step = _Timed(system.plant.step)  # type: ignore[method-assign,union-attr]
+                return obs
+
+            system.reset = reset_and_time_plant  # type: ignore[method-assign]
+            result = evaluate(ctrl, system, year=model.year)
+            wall = time.perf_counter() - t
+            walls.append(wall)
+            splits.append((system.cosim.step.total, system.plant.step.total, ctrl.predict.total))
+            kpi = result.kpis
+        med = statistics.median(walls)
+        ep, pl, co = (statistics.median(s[k] for s in splits) for k in range(3))
+        print(
+            f"{name}: July closed loop median {med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in walls)}); "
+            f"ratio to plain EnergyPlus {med / plain_med:.1f}x; split: EnergyPlus+handoff {ep:.2f} s, "
+            f"plant {pl:.2f} s, controller {co:.2f} s, loop/recording {med - ep - pl - co:.2f} s; "
+            f"total energy {kpi['energy_total_kWh']:.1f} kWh"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,126 @@
+"""Hybrid supervisory control: ASHRAE 2006 fan and VAV logic, AHU actions from a policy.
+
+The paper's DRL agent (and the rules extracted from it) set three AHU actions every 30 min
+during HVAC operating hours: the economizer (outdoor air) damper position, the cooling valve
+position and the chilled-water supply temperature (SWT) setpoint; the supply fan and the VAV
+boxes keep following ASHRAE 2006 (Table 2). :class:`HybridController` runs the A2006
+controller at every HVAC step and replaces those three commands while an action is held.
+
+Action conventions (physical units):
+
+- ``swt`` [°C], 4–15;
+- ``damper`` [-], from the minimum-outdoor-air position to 1. The applied position is never
+  below the A2006 minimum-OA loop's output at that step, so ventilation is always met;
+- ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth).
+When the fan is off (outside operating hours) the A2006 commands apply unchanged (valve
+closed, dampers closed): the expert schedule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from vavlab.control.a2006 import ASHRAE2006Controller
+from vavlab.control.base import ControlObservation, Controller
+from vavlab.hvac.types import PlantCommands, PlantDesign
+
+#: Physical bounds of the three supervisory actions (order: SWT, damper, valve).
+SWT_RANGE = (4.0, 15.0)
+VALVE_STEP = 0.1
+
+
+@dataclass(frozen=True)
+class SupervisoryAction:
+    """One held supervisory action (physical units, already within range)."""
+
+    swt: float
+    damper: float
+    valve: float
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.swt, self.damper, self.valve])
+
+
+def quantize_valve(valve: float, step: float = VALVE_STEP) -> float:
+    """Valve position rounded to the nearest multiple of ``step`` [-]."""
+    return float(np.clip(np.round(valve / step) * step, 0.0, 1.0))
+
+
+class HybridController(Controller):
+    """A2006 for fan and boxes; OA damper, cooling valve and SWT from a supervisory action.
+
+    Parameters
+    ----------
+    base : ASHRAE2006Controller, optional
+        The low-level controller (default: A2006 with its defaults).
+    policy : callable, optional
+        ``policy(controller, obs) -> SupervisoryAction`` called every ``control_step_s`` of
+        operating time (fan on); used for deployment of learned or extracted controllers.
+        Without a policy, actions are set from outside with :meth:`hold`.
+    control_step_s : float
+        Control step of the policy [s] (30 min in the paper).
+    name : str
+        Name in tables and file names.
+    """
+
+    def __init__(
+        self,
+        base: ASHRAE2006Controller | None = None,
+        policy: Callable[["HybridController", ControlObservation], SupervisoryAction] | None = None,
+        control_step_s: float = 1800.0,
+        name: str = "hybrid",
+    ) -> None:
+        if control_step_s <= 0:
+            raise ValueError(f"control_step_s must be > 0 s, got {control_step_s}")
+        self.base = base if base is not None else ASHRAE2006Controller()
+        self.policy = policy
+        self.control_step_s = float(control_step_s)
+        self.name = name
+        self.action: SupervisoryAction | None = None
+        self._since_action = 0.0
+        self._last_applied: tuple[float, float, float] = (float("nan"),) * 3
+
+    def reset(self, design: PlantDesign, dt: float) -> None:
+        self.base.reset(design, dt)
+        self.design = design
+        self.action = None
+        self._since_action = float("inf")
+        self._last_applied = (float("nan"),) * 3
+
+    def hold(self, action: SupervisoryAction | None) -> None:
+        """Hold ``action`` from the next step on (None: plain A2006)."""
+        self.action = action
+
+    def predict(self, obs: ControlObservation) -> PlantCommands:
+        cmd = self.base.predict(obs)
+        if not cmd.fan_on:
+            self._since_action = float("inf")  # next operating step starts a new control step
+            self._last_applied = (cmd.chw_supply_setpoint, cmd.oa_damper, cmd.cooling_valve)
+            return cmd
+        if self.policy is not None and self._since_action >= self.control_step_s - 1e-9:
+            self.action = self.policy(self, obs)
+            self._since_action = 0.0
+        self._since_action += obs.dt
+        if self.action is not None:
+            y_min = self.base.info().get("y_min_oa", 0.0)
+            oa = float(min(max(self.action.damper, y_min), 1.0))
+            cmd.oa_damper = oa
+            cmd.return_damper = 1.0 - oa
+            cmd.cooling_valve = quantize_valve(self.action.valve)
+            cmd.chw_supply_setpoint = float(np.clip(self.action.swt, *SWT_RANGE))
+        self._last_applied = (cmd.chw_supply_setpoint, cmd.oa_damper, cmd.cooling_valve)
+        return cmd
+
+    @property
+    def applied(self) -> tuple[float, float, float]:
+        """(SWT setpoint, OA damper, cooling valve) applied at the last step."""
+        return self._last_applied
+
+    def info(self) -> dict[str, float]:
+        out = {f"a2006_{k}": v for k, v in self.base.info().items()}
+        if self.action is not None:
+            out.update(action_swt=self.action.swt, action_damper=self.action.damper, action_valve=self.action.valve)
+        return out

@@ -1,0 +1,279 @@
+"""Gymnasium environment of the paper's DRL supervisory controller (``vavlab/AHUSupervisory-v0``).
+
+One ``step`` = 30 min of HVAC operating time. The agent's three actions (SWT setpoint, OA
+damper, cooling valve; physical units, see :mod:`vavlab.control.hybrid`) are held while the
+plant runs at its HVAC step with the hybrid controller (A2006 fan and VAV logic). Time
+outside operating hours (nights, weekends, EnergyPlus warm-up) runs with the expert schedule
+(A2006, system off) and is skipped over: the next observation is that of the next operating
+instant. An episode is the whole run period (default July); ``terminated`` is True at its end.
+
+Reward: Eq. 2 of the paper (:mod:`vavlab.env.reward`), every term in ``info``:
+``energy_fan_kWh``, ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``.
+Actions outside the action space are clipped (``info["clipped"]`` counts the clipped
+components, ``info["clipped_total"]`` the episode total); NaN or infinite actions raise
+ValueError.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from vavlab.building import prepare_model, write_small_office
+from vavlab.control.a2006 import ASHRAE2006Controller
+from vavlab.control.base import ControlObservation
+from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
+from vavlab.env.observation import observation_names, observation_space, observation_vector
+from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
+from vavlab.env.run import check_period
+from vavlab.env.system import HVACSystem, SystemConfig
+from vavlab.hvac.types import PlantDesign
+from vavlab.weather import OutdoorForecast, read_epw
+
+from vavlab.env import ENV_ID  # noqa: E402  (registered there)
+
+
+def min_oa_damper_position(design: PlantDesign) -> float:
+    """Lower bound of the damper action: the OA fraction for V_ot at the fan's nominal flow [-].
+
+    The mixing box maps position to OA fraction nearly one to one at mid range, so the design
+    ratio V_ot / V_fan,nominal is used as the documented bound; at every step the applied
+    position is also kept at or above the A2006 minimum-OA loop output.
+    """
+    return float(np.clip(design.oa_design_total / (design.fan_nominal_mass_flow / 1.2), 0.0, 1.0))
+
+
+class AHUSupervisoryEnv(gym.Env):
+    """The DRL supervisory control environment.
+
+    Parameters
+    ----------
+    weather : path, optional
+        EPW file (default Chicago O'Hare TMY3).
+    building : path, optional
+        EnergyPlus model (default: the generated small office).
+    start, end : str
+        Episode period ``MM-DD`` (default July).
+    control_step_s : float
+        Agent step [s] (1800).
+    hvac_step_s : float
+        Plant step [s] (60).
+    timesteps_per_hour : int
+        EnergyPlus zone steps per hour (12).
+    forecast_noise_std : float
+        Forecast error at 1 h [K] (0 = perfect forecast, as in the paper).
+    cooling_setpoint : float
+        T_set of the reward's ZAT term and of A2006 [°C].
+    work_dir : path, optional
+        Folder for the prepared model and EnergyPlus output (default: a temporary folder).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        weather: str | Path | None = None,
+        building: str | Path | None = None,
+        start: str = "07-01",
+        end: str = "07-31",
+        control_step_s: float = 1800.0,
+        hvac_step_s: float = 60.0,
+        timesteps_per_hour: int = 12,
+        forecast_noise_std: float = 0.0,
+        cooling_setpoint: float = 24.0,
+        work_dir: str | Path | None = None,
+    ) -> None:
+        super().__init__()
+        if control_step_s < hvac_step_s:
+            raise ValueError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({hvac_step_s} s)")
+        self.weather = read_epw(weather)
+        check_period(self.weather, start, end)
+        self._tmp = None
+        if work_dir is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="vavlab-env-")
+            work_dir = self._tmp.name
+        self.work_dir = Path(work_dir)
+        model_dir = self.work_dir / "model"
+        source = Path(building) if building is not None else write_small_office(model_dir / "small_office.idf")
+        self.model = prepare_model(source, model_dir / "model.idf", run_period=(start, end),
+                                   timesteps_per_hour=timesteps_per_hour, output_frequency="Hourly")
+        self.control_step_s = float(control_step_s)
+        self.hvac_step_s = float(hvac_step_s)
+        self.forecast_noise_std = float(forecast_noise_std)
+        self.cooling_setpoint = float(cooling_setpoint)
+        self._system: HVACSystem | None = None
+        self.controller: HybridController | None = None
+        self._obs: ControlObservation | None = None
+        # Spaces need the plant design, which comes from EnergyPlus's zone geometry: size once.
+        self.design = self._probe_design()
+        self.observation_space = observation_space(self.design)
+        self.names = observation_names(self.design)
+        self.action_space = spaces.Box(
+            low=np.array([SWT_RANGE[0], min_oa_damper_position(self.design), 0.0], dtype=np.float32),
+            high=np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32),
+            dtype=np.float32,
+        )
+        self._clipped_total = 0
+
+    # ------------------------------------------------------------------ internals
+    def _new_system(self, seed: int | None) -> HVACSystem:
+        return HVACSystem(
+            self.model.idf_path,
+            self.weather.path,
+            self.work_dir / "eplus",
+            self.model.zones,
+            forecast=OutdoorForecast(self.weather, noise_std=self.forecast_noise_std, seed=seed),
+            config=SystemConfig(hvac_step_s=self.hvac_step_s),
+        )
+
+    def _probe_design(self) -> PlantDesign:
+        system = self._new_system(seed=0)
+        try:
+            system.reset()
+            assert system.design is not None
+            return system.design
+        finally:
+            system.close()
+
+    def _operating(self, obs: ControlObservation) -> bool:
+        assert self.controller is not None
+        sched = self.controller.base.schedule
+        return (not obs.warmup) and sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
+
+    def _skip_to_operating(self) -> None:
+        """Run the expert schedule until the next operating instant (or the end)."""
+        assert self._system is not None and self.controller is not None
+        if self._obs is None or self._operating(self._obs):
+            return
+        self.controller.hold(None)
+        self._obs = self._system.advance(self.controller, until=self._operating)
+
+    def _advance(self, action: SupervisoryAction | None) -> dict[str, Any]:
+        """Hold ``action`` (None = A2006 decides) for one control step of operating time."""
+        assert self._system is not None and self.controller is not None and self._obs is not None
+        system, ctrl = self._system, self.controller
+        ctrl.hold(action)
+        dt = system.dt
+        n_sub = system.steps_per_zone_step
+        acc = {"fan": 0.0, "chiller": 0.0, "n": 0}
+        applied = np.zeros(3)
+        zat_samples: list[np.ndarray] = []
+        sat_samples: list[float] = []
+
+        def on_hvac_step(o: ControlObservation, _cmd: Any, state: Any) -> None:
+            sub = system.substep
+            if sub == 0 and acc["n"]:
+                zat_samples.append(o.zone_temperature)  # end of the previous zone step
+            acc["fan"] += state.fan_power * dt
+            acc["chiller"] += state.chiller_power * dt
+            acc["n"] += 1
+            applied[:] += ctrl.applied
+            if sub == n_sub - 1:
+                sat_samples.append(state.supply_air_temperature)
+
+        zone_steps = max(int(round(self.control_step_s / system.zone_state.timestep_s)), 1)
+        self._obs = system.advance(ctrl, until=lambda o: not self._operating(o), zone_steps=zone_steps,
+                                   on_hvac_step=on_hvac_step)
+        end = self._obs.zone_temperature if self._obs is not None else system.last_zone_state.zone_temperature
+        if acc["n"]:
+            zat_samples.append(end)
+        e_fan, e_ch = acc["fan"] / 3.6e6, acc["chiller"] / 3.6e6
+        zat = zat_violation_term(np.array(zat_samples), self.cooling_setpoint) if zat_samples else 0.0
+        sat = sat_violation_term(np.array(sat_samples)) if sat_samples else 0.0
+        return {
+            "energy_fan_kWh": e_fan,
+            "energy_chiller_kWh": e_ch,
+            "zat_violation": zat,
+            "sat_violation": sat,
+            "reward": reward(e_fan, e_ch, zat, sat),
+            "applied_action": applied / max(acc["n"], 1),
+            "hvac_steps": acc["n"],
+        }
+
+    def _vector(self) -> np.ndarray:
+        if self._obs is None:  # episode over: a terminal observation inside the space
+            return np.clip(self._last_vector, self.observation_space.low, self.observation_space.high)
+        self._last_vector = observation_vector(self._obs, self.design)
+        return self._last_vector
+
+    def _time_info(self) -> dict[str, Any]:
+        if self._obs is None:
+            return {}
+        o = self._obs
+        return {"month": o.month, "day": o.day, "hour": o.hour, "day_of_week": o.day_of_week}
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.close_system()
+        noise_seed = int(self.np_random.integers(0, 2**31 - 1))
+        self._system = self._new_system(seed=noise_seed)
+        self.controller = HybridController(ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint),
+                                           control_step_s=self.control_step_s, name="drl")
+        self._obs = self._system.reset()
+        assert self._system.design is not None
+        self.controller.reset(self._system.design, self._system.dt)
+        self._clipped_total = 0
+        self._last_vector = observation_vector(self._obs, self.design)
+        self._skip_to_operating()
+        return self._vector(), self._time_info()
+
+    def _check_action(self, action: np.ndarray) -> tuple[SupervisoryAction, int]:
+        a = np.asarray(action, dtype=float).reshape(-1)
+        if a.shape != (3,):
+            raise ValueError(f"action must have 3 values (SWT [°C], damper [-], valve [-]), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
+                             f"in [{self.action_space.low.tolist()}, {self.action_space.high.tolist()}]")
+        clipped = np.clip(a, self.action_space.low, self.action_space.high)
+        n_clipped = int(np.sum(np.abs(clipped - a) > 1e-6))
+        return SupervisoryAction(float(clipped[0]), float(clipped[1]), quantize_valve(float(clipped[2]))), n_clipped
+
+    def step(self, action: np.ndarray):
+        if self._system is None or self._obs is None:
+            raise RuntimeError("step() called before reset() or after the episode ended; call reset()")
+        act, n_clipped = self._check_action(action)
+        self._clipped_total += n_clipped
+        info = self._advance(act)
+        self._skip_to_operating()
+        info.update(clipped=n_clipped, clipped_total=self._clipped_total, **self._time_info())
+        terminated = self._obs is None
+        obs = self._vector()
+        if terminated:
+            self.close_system()
+        return obs, float(info["reward"]), terminated, False, info
+
+    def expert_step(self):
+        """One control step with A2006 deciding all actions (for the imitation warm start).
+
+        Returns the same tuple as :meth:`step`; ``info["applied_action"]`` holds the mean SWT
+        setpoint, OA damper and cooling valve that A2006 applied during the step.
+        """
+        if self._system is None or self._obs is None:
+            raise RuntimeError("expert_step() called before reset() or after the episode ended; call reset()")
+        info = self._advance(None)
+        self._skip_to_operating()
+        info.update(clipped=0, clipped_total=self._clipped_total, **self._time_info())
+        terminated = self._obs is None
+        obs = self._vector()
+        if terminated:
+            self.close_system()
+        return obs, float(info["reward"]), terminated, False, info
+
+    def close_system(self) -> None:
+        if self._system is not None:
+            self._system.close()
+            self._system = None
+        self._obs = None
+
+    def close(self) -> None:
+        self.close_system()
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+        super().close()
