@@ -80,6 +80,11 @@ class HybridController(Controller):
         self.control_step_s = float(control_step_s)
         self.name = name
         self.action: SupervisoryAction | None = None
+        #: Decision log of the policy (one dict per call outside warm-up), see :meth:`decision_table`.
+        self.decisions: list[dict] = []
+        self.log_decisions = True
+        #: The policy may store the observation vector it acted on here (logged with the decision).
+        self.last_observation: np.ndarray | None = None
         self._since_action = 0.0
         self._last_applied: tuple[float, float, float] = (float("nan"),) * 3
 
@@ -87,8 +92,31 @@ class HybridController(Controller):
         self.base.reset(design, dt)
         self.design = design
         self.action = None
+        self.decisions = []
+        self.last_observation = None
         self._since_action = float("inf")
         self._last_applied = (float("nan"),) * 3
+
+    def decision_table(self, names: list[str] | None = None):
+        """The policy's decisions as a DataFrame: time, the observation vector, the action.
+
+        Parameters
+        ----------
+        names : list of str, optional
+            Column names of the observation vector entries (e.g.
+            :func:`vavlab.env.observation.observation_names`).
+        """
+        import pandas as pd
+
+        rows = []
+        for d in self.decisions:
+            row = {k: v for k, v in d.items() if k != "observation"}
+            vec = d.get("observation")
+            if vec is not None:
+                labels = names or [f"obs_{i}" for i in range(len(vec))]
+                row.update({label: float(v) for label, v in zip(labels, vec)})
+            rows.append(row)
+        return pd.DataFrame(rows)
 
     def hold(self, action: SupervisoryAction | None) -> None:
         """Hold ``action`` from the next step on (None: plain A2006)."""
@@ -103,6 +131,11 @@ class HybridController(Controller):
         if self.policy is not None and self._since_action >= self.control_step_s - 1e-9:
             self.action = self.policy(self, obs)
             self._since_action = 0.0
+            if self.log_decisions and not obs.warmup:
+                self.decisions.append({"month": obs.month, "day": obs.day, "hour": obs.hour,
+                                       "day_of_week": obs.day_of_week, "swt": self.action.swt,
+                                       "damper": self.action.damper, "valve": self.action.valve,
+                                       "observation": self.last_observation})
         self._since_action += obs.dt
         if self.action is not None:
             y_min = self.base.info().get("y_min_oa", 0.0)

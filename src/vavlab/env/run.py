@@ -19,7 +19,9 @@ from typing import Any
 from vavlab.building import prepare_model, write_small_office
 from vavlab.control.registry import make_controller
 from vavlab.control.base import Controller
+from vavlab.control.hybrid import HybridController
 from vavlab.env.loop import SimulationResult, evaluate
+from vavlab.env.observation import observation_names
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.io.results import run_metadata, write_json_atomic, write_parquet_atomic
 from vavlab.report.plots import plot_cumulative_energy, plot_week_temperatures
@@ -115,6 +117,10 @@ def simulate(
     )
     result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
     write_parquet_atomic(out / "timeseries.parquet", result.timeseries)
+    if isinstance(ctrl, HybridController) and ctrl.decisions:
+        # decision instants of a supervisory policy: Table 3 observation + action
+        table = ctrl.decision_table(observation_names(result.design))
+        write_parquet_atomic(out / "decisions.parquet", table)
     write_json_atomic(out / "kpis.json", {"controller": ctrl.name, **result.kpis})
     inputs = {
         "controller": ctrl.name,
