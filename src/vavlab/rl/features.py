@@ -1,0 +1,54 @@
+"""Fixed observation standardisation inside the SAC networks (an optional training setting).
+
+The Table 3 vector mixes magnitudes (flows of ~0.001–1 m³/s, temperatures of ~10–35 °C, the
+hour 0–24). :class:`StandardizedObservation` subtracts a fixed mean and divides by a fixed
+scale — both taken from the A2006 warm-start episode — as the first layer of the policy and
+critics. Being part of the model's state, it travels in ``model.zip``: a deployed model needs
+no separate statistics file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+
+class StandardizedObservation(BaseFeaturesExtractor):
+    """Features ``(obs - mean) / scale`` of a flat Box observation.
+
+    Parameters
+    ----------
+    observation_space : gymnasium.spaces.Box
+    mean, scale : sequence of float
+        Per-entry offset and (positive) scale, same length as the observation.
+    """
+
+    def __init__(self, observation_space: spaces.Box, mean: Sequence[float], scale: Sequence[float]) -> None:
+        n = int(np.prod(observation_space.shape))
+        super().__init__(observation_space, features_dim=n)
+        mean_a, scale_a = np.asarray(mean, dtype=np.float32), np.asarray(scale, dtype=np.float32)
+        if mean_a.shape != (n,) or scale_a.shape != (n,):
+            raise ValueError(f"mean and scale need {n} values each, got {mean_a.shape} and {scale_a.shape}")
+        if not np.all(scale_a > 0):
+            raise ValueError("every scale must be > 0")
+        self.register_buffer("mean", torch.as_tensor(mean_a))
+        self.register_buffer("scale", torch.as_tensor(scale_a))
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return (observations.flatten(1) - self.mean) / self.scale
+
+
+def standardization_from(observations: np.ndarray, floor: float = 1e-3) -> tuple[list[float], list[float]]:
+    """Mean and scale per entry of ``observations`` (samples x entries), scale >= ``floor``.
+
+    The floor keeps entries that hardly vary in the sample (e.g. a closed valve's flow) from
+    being blown up.
+    """
+    x = np.asarray(observations, dtype=np.float64)
+    mean = x.mean(axis=0)
+    scale = np.maximum(x.std(axis=0), floor)
+    return mean.tolist(), scale.tolist()

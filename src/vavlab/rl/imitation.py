@@ -1,0 +1,129 @@
+"""Imitation-learning warm start (paper §3.1.1): A2006 transitions in SAC's replay buffer.
+
+The paper pre-fills the replay buffer with (observation, action, reward, next observation)
+tuples of a simulation of the baseline A2006 controller, so SAC can start learning at once
+(``learning_starts = 0``). :func:`record_expert_episode` runs the environment's
+:meth:`~vavlab.env.gym_env.AHUSupervisoryEnv.expert_step` over one episode: A2006 decides
+every action and ``info["applied_action"]`` (the mean SWT setpoint, OA damper and valve it
+applied over the 30-min step) is taken as the expert's action. :func:`prefill_replay_buffer`
+clips those actions into the action space, scales them to [-1, 1] (what SAC stores for the
+rescaled environment) and adds the transitions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from stable_baselines3.common.buffers import ReplayBuffer
+
+from vavlab.rl.spaces import scale_action
+
+#: Reward components kept per transition (keys of the environment's ``info``).
+COMPONENTS = ("energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward")
+
+
+@dataclass
+class ExpertEpisode:
+    """One episode of A2006 transitions in the environment's spaces.
+
+    Attributes
+    ----------
+    observations, next_observations : ndarray, shape (n, n_obs)
+        Table 3 vectors before and after each control step.
+    actions : ndarray, shape (n, 3)
+        Physical actions A2006 applied (mean over the step, *not* clipped).
+    rewards : ndarray, shape (n,)
+    terminated : ndarray of bool, shape (n,)
+    components : dict of ndarray
+        The reward's terms per step (:data:`COMPONENTS`).
+    """
+
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_observations: np.ndarray
+    terminated: np.ndarray
+    components: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.rewards)
+
+    def totals(self) -> dict[str, float]:
+        """Sum of every reward component over the episode."""
+        return {k: float(np.sum(v)) for k, v in self.components.items()}
+
+
+def record_expert_episode(env, seed: int | None = None) -> ExpertEpisode:
+    """Run one episode of ``env`` (an :class:`AHUSupervisoryEnv`) with A2006 deciding.
+
+    Parameters
+    ----------
+    env : AHUSupervisoryEnv
+        The unwrapped environment (it needs ``expert_step``).
+    seed : int, optional
+        Seed of the reset.
+    """
+    base = getattr(env, "unwrapped", env)
+    if not hasattr(base, "expert_step"):
+        raise TypeError(f"{type(base).__name__} has no expert_step(); pass a vavlab AHUSupervisoryEnv")
+    obs, _ = base.reset(seed=seed)
+    rows_o, rows_a, rows_r, rows_n, rows_t = [], [], [], [], []
+    comps: dict[str, list[float]] = {k: [] for k in COMPONENTS}
+    terminated = False
+    while not terminated:
+        nxt, r, terminated, truncated, info = base.expert_step()
+        rows_o.append(obs)
+        rows_a.append(np.asarray(info["applied_action"], dtype=np.float64))
+        rows_r.append(r)
+        rows_n.append(nxt)
+        rows_t.append(terminated)
+        for k in COMPONENTS:
+            comps[k].append(float(info[k]))
+        obs = nxt
+        if truncated:  # the environment never truncates; guard against a wrapper that does
+            break
+    return ExpertEpisode(
+        observations=np.array(rows_o, dtype=np.float32),
+        actions=np.array(rows_a),
+        rewards=np.array(rows_r, dtype=np.float64),
+        next_observations=np.array(rows_n, dtype=np.float32),
+        terminated=np.array(rows_t, dtype=bool),
+        components={k: np.array(v) for k, v in comps.items()},
+    )
+
+
+def prefill_replay_buffer(buffer: ReplayBuffer, episode: ExpertEpisode, action_space,
+                          *, reward_scale: float = 1.0) -> int:
+    """Add ``episode``'s transitions to ``buffer``; return how many were added.
+
+    Parameters
+    ----------
+    buffer : stable_baselines3 ReplayBuffer
+        Buffer of a SAC model on the rescaled environment (one environment).
+    episode : ExpertEpisode
+    action_space : gymnasium.spaces.Box
+        The environment's *physical* action space: actions are clipped into it, then scaled
+        to [-1, 1].
+    reward_scale : float
+        Factor applied to the rewards stored (the same as the learning environment's).
+    """
+    if buffer.n_envs != 1:
+        raise ValueError(f"the warm start fills a single-environment buffer, got n_envs={buffer.n_envs}")
+    n_obs = buffer.obs_shape
+    if episode.observations.shape[1:] != tuple(n_obs):
+        raise ValueError(f"expert observations have shape {episode.observations.shape[1:]}, "
+                         f"the buffer expects {tuple(n_obs)}")
+    if len(episode) > buffer.buffer_size:
+        raise ValueError(f"{len(episode)} expert transitions do not fit a buffer of {buffer.buffer_size}")
+    scaled = scale_action(episode.actions, action_space.low, action_space.high)
+    for i in range(len(episode)):
+        buffer.add(
+            episode.observations[i][None],
+            episode.next_observations[i][None],
+            scaled[i][None],
+            np.array([episode.rewards[i] * reward_scale], dtype=np.float32),
+            np.array([episode.terminated[i]]),
+            [{}],
+        )
+    return len(episode)

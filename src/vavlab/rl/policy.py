@@ -1,0 +1,177 @@
+"""Deployment of a trained SAC agent through the common controller interface.
+
+:func:`drl_controller` wraps a stable-baselines3 SAC model zip in a
+:class:`~vavlab.control.hybrid.HybridController`: every 30 min of HVAC operating time the
+policy builds the Table 3 vector (:func:`vavlab.env.observation.observation_vector`), asks the
+model for its deterministic action in [-1, 1] and maps it to the physical (SWT, OA damper,
+valve) bounds of the training environment. Outside operating hours (and during EnergyPlus
+warm-up) A2006 decides alone, exactly as in :class:`~vavlab.env.gym_env.AHUSupervisoryEnv`,
+so ``vavlab.env.run.simulate(controller=drl_controller(path))`` replays the environment's
+deployment episode and writes the same files as the baselines (plus ``decisions.parquet``).
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from vavlab.control.a2006 import ASHRAE2006Controller
+from vavlab.control.base import ControlObservation
+from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
+from vavlab.env.observation import observation_vector
+from vavlab.hvac.types import PlantCommands, PlantDesign
+from vavlab.rl.spaces import unscale_action
+
+N_ACTIONS = 3
+
+
+def physical_action_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of the physical actions (SWT [°C], OA damper [-], valve [-]) for ``design``.
+
+    The same bounds as the environment's action space.
+    """
+    from vavlab.env.gym_env import min_oa_damper_position
+
+    low = np.array([SWT_RANGE[0], min_oa_damper_position(design), 0.0], dtype=np.float32)
+    high = np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32)
+    return low, high
+
+
+def _policy_class_module(path: Path) -> str:
+    """Module of the policy class recorded in an SB3 zip ('' when absent)."""
+    with zipfile.ZipFile(path) as zf:
+        if "data" not in zf.namelist():
+            return ""
+        data = json.loads(zf.read("data").decode("utf-8"))
+    entry = data.get("policy_class", {})
+    return str(entry.get("__module__", "")) if isinstance(entry, dict) else ""
+
+
+def load_model(model_path: str | Path, *, n_observations: int | None = None):
+    """Load a SAC model zip and check it fits the supervisory environment.
+
+    Parameters
+    ----------
+    model_path : path
+        ``model.zip`` written by :func:`vavlab.rl.train.train` (or ``SAC.save``).
+    n_observations : int, optional
+        Expected length of the observation vector (15 + 2 x zones; 25 for the small office).
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    ValueError
+        Not a stable-baselines3 SAC zip, or observation/action shapes that do not fit.
+    """
+    from stable_baselines3 import SAC
+
+    path = Path(model_path)
+    if not path.is_file():
+        raise FileNotFoundError(f"DRL model file {path} does not exist. Fix: train one with "
+                                "`vavlab train --out DIR` and pass DIR/model.zip")
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path} is not a stable-baselines3 model zip (not a zip archive). "
+                         "Fix: pass the model.zip written by `vavlab train`")
+    module = _policy_class_module(path)
+    if "stable_baselines3.sac" not in module:
+        found = module or "no SB3 'data' entry"
+        raise ValueError(f"{path} is not a stable-baselines3 SAC model (policy class from '{found}'); "
+                         "expected a SAC zip with a stable_baselines3.sac policy")
+    try:
+        model = SAC.load(path, device="cpu")
+    except Exception as exc:  # SB3 raises many kinds on corrupt archives
+        raise ValueError(f"{path} could not be loaded as a SAC model: {exc}") from exc
+    obs_shape = tuple(model.observation_space.shape or ())
+    act_shape = tuple(model.action_space.shape or ())
+    if act_shape != (N_ACTIONS,):
+        raise ValueError(f"model {path} has action shape {act_shape}, expected ({N_ACTIONS},) "
+                         "(SWT, OA damper, cooling valve)")
+    low, high = model.action_space.low, model.action_space.high
+    if not (np.allclose(low, -1.0) and np.allclose(high, 1.0)):
+        raise ValueError(f"model {path} acts in [{low.tolist()}, {high.tolist()}]; expected the "
+                         "rescaled [-1, 1] action space used by vavlab training")
+    if len(obs_shape) != 1 or (n_observations is not None and obs_shape != (n_observations,)):
+        expected = f"({n_observations},)" if n_observations is not None else "a 1-D vector"
+        raise ValueError(f"model {path} has observation shape {obs_shape}, expected {expected} "
+                         "(Table 3 vector: 15 + 2 x number of zones)")
+    return model
+
+
+class DRLController(HybridController):
+    """Hybrid controller whose supervisory actions come from a SAC model (see module doc).
+
+    Parameters
+    ----------
+    model : stable_baselines3.SAC
+        Trained on the rescaled environment (actions in [-1, 1]).
+    base : ASHRAE2006Controller, optional
+        Low-level controller (default: A2006 defaults, as in the environment).
+    control_step_s : float
+        Decision interval [s].
+    name : str
+    """
+
+    def __init__(self, model, base: ASHRAE2006Controller | None = None, control_step_s: float = 1800.0,
+                 name: str = "drl") -> None:
+        super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name)
+        self.model = model
+        self.action_low: np.ndarray | None = None
+        self.action_high: np.ndarray | None = None
+
+    def reset(self, design: PlantDesign, dt: float) -> None:
+        n_obs = 15 + 2 * design.n_zones
+        shape = tuple(self.model.observation_space.shape)
+        if shape != (n_obs,):
+            raise ValueError(f"the DRL model expects observations of shape {shape}, this building "
+                             f"({design.n_zones} zones) gives ({n_obs},). Fix: use a model trained "
+                             "on this building")
+        super().reset(design, dt)
+        self.action_low, self.action_high = physical_action_bounds(design)
+
+    @staticmethod
+    def _act(ctrl: "DRLController", obs: ControlObservation) -> SupervisoryAction:
+        vec = observation_vector(obs, ctrl.design)
+        ctrl.last_observation = vec
+        scaled, _ = ctrl.model.predict(vec, deterministic=True)
+        swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.action_low,
+                                            ctrl.action_high)
+        return SupervisoryAction(float(swt), float(damper), quantize_valve(float(valve)))
+
+    def predict(self, obs: ControlObservation) -> PlantCommands:
+        sched = self.base.schedule
+        if obs.warmup or not sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday):
+            # The environment's expert schedule: A2006 alone; the next operating step decides anew.
+            self.hold(None)
+            policy, self.policy = self.policy, None
+            try:
+                cmd = super().predict(obs)
+            finally:
+                self.policy = policy
+            self._since_action = float("inf")
+            return cmd
+        return super().predict(obs)
+
+
+def drl_controller(model_path: str | Path, *, base: ASHRAE2006Controller | None = None,
+                   name: str = "drl") -> HybridController:
+    """A :class:`HybridController` driven by the SAC model at ``model_path``.
+
+    Parameters
+    ----------
+    model_path : path
+        SAC model zip (``DIR/model.zip`` of ``vavlab train``).
+    base : ASHRAE2006Controller, optional
+        Low-level controller for fan and VAV boxes (default: A2006 defaults).
+    name : str
+        Controller name in result files.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        See :func:`load_model`.
+    """
+    return DRLController(load_model(model_path), base=base, name=name)

@@ -1,0 +1,438 @@
+"""Training of the SAC supervisory agent (paper §3.1.1), with checkpoints and resume.
+
+:func:`train` follows the paper's recipe: stable-baselines3 SAC (MLP 2 x 64, batch 128,
+learning rate 1e-4, ``learning_starts = 0``) on the environment with its actions rescaled to
+[-1, 1]; the replay buffer pre-filled with one A2006 episode (:mod:`vavlab.rl.imitation`);
+100 gradient steps once before the first environment step, then 1 per step; ``episodes``
+episodes of the period, the last one a deterministic deployment of the learned policy with
+no learning.
+
+Outputs in ``out_dir``:
+
+- ``episodes.csv``: per episode the sums of the reward terms (``energy_fan_kWh``,
+  ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``, ``reward``) and the wall time
+  split into simulation and learning (the data of the paper's Fig. 9). Episode 0 is the A2006
+  warm-start episode, the last one the deployment;
+- ``checkpoints/ep_NNN/``: model zip, replay buffer and ``state.json`` (episodes done, RNG
+  states) after every training episode, written atomically; ``checkpoints/latest.json``
+  names the last complete one. Only the newest keeps its replay buffer;
+- ``tb/``: TensorBoard logs; ``model.zip``: the final model;
+- ``deployment/``: :func:`vavlab.env.run.simulate` outputs of the deployment with
+  :func:`vavlab.rl.policy.drl_controller`; ``summary.json``.
+
+Resume: with ``resume=True`` a run restarts from the last complete checkpoint. The model,
+optimiser states, replay buffer and the Python/NumPy/torch RNG states are restored and every
+environment reset is seeded by its episode index, so an interrupted and resumed run gives
+the same episodes as an uninterrupted one (on the same machine and torch thread count).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import random
+import shutil
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+from vavlab.io.results import write_csv_atomic, write_json_atomic
+from vavlab.rl.imitation import COMPONENTS, ExpertEpisode, prefill_replay_buffer, record_expert_episode
+from vavlab.rl.spaces import rescaled, unscale_action
+
+#: Columns of ``episodes.csv``.
+EPISODE_COLUMNS = ("episode", "kind", "steps", "energy_fan_kWh", "energy_chiller_kWh", "energy_total_kWh",
+                   "zat_violation", "sat_violation", "reward", "simulation_s", "learning_s", "wall_s")
+
+
+@dataclass
+class TrainConfig:
+    """Settings of one training run (defaults: the paper's, July, Chicago TMY3).
+
+    Attributes
+    ----------
+    episodes : int
+        Episodes of the period in all, the last one the deterministic deployment (20).
+    start, end : str
+        Period ``MM-DD`` of one episode (July).
+    weather, building : str, optional
+        EPW file and EnergyPlus model (defaults: Chicago O'Hare TMY3, generated small office).
+    seed : int
+        Seed of SB3/torch/NumPy and of the environment resets.
+    net_arch : tuple of int
+        Hidden layers of actor and critics (2 x 64).
+    batch_size, learning_rate, learning_starts : int, float, int
+        128, 1e-4, 0 (the buffer is pre-filled).
+    initial_gradient_steps, gradient_steps : int
+        Gradient steps before the first environment step (100), then per step (1).
+    gamma, tau : float
+        Discount factor and target smoothing (SB3 defaults 0.99, 0.005; the paper is silent).
+    ent_coef : str or float
+        Entropy coefficient (SB3 default "auto").
+    buffer_size : int
+        Replay buffer capacity [transitions]; 50 000 holds 20 July episodes plus the warm start.
+    warm_start : bool
+        Pre-fill the buffer with an A2006 episode (the paper's imitation learning).
+    reward_scale : float
+        Factor on the rewards SAC learns from (1 = the paper's Eq. 2 as is); the recorded
+        components are always unscaled.
+    normalize_observations : bool
+        Standardise observations inside the networks with the A2006 episode's statistics
+        (:mod:`vavlab.rl.features`); off in the paper's setting.
+    forecast_noise_std : float
+        Outdoor-temperature forecast error at 1 h [K] (0: perfect forecast, as in the paper).
+    hvac_step_s, timesteps_per_hour : float, int
+        Plant step [s] and EnergyPlus zone steps per hour.
+    torch_threads : int
+        torch intra-op threads (1: EnergyPlus needs the other core; also deterministic).
+    """
+
+    episodes: int = 20
+    start: str = "07-01"
+    end: str = "07-31"
+    weather: str | None = None
+    building: str | None = None
+    seed: int = 0
+    net_arch: tuple[int, ...] = (64, 64)
+    batch_size: int = 128
+    learning_rate: float = 1e-4
+    learning_starts: int = 0
+    initial_gradient_steps: int = 100
+    gradient_steps: int = 1
+    gamma: float = 0.99
+    tau: float = 0.005
+    ent_coef: str | float = "auto"
+    buffer_size: int = 50_000
+    warm_start: bool = True
+    reward_scale: float = 1.0
+    normalize_observations: bool = False
+    forecast_noise_std: float = 0.0
+    hvac_step_s: float = 60.0
+    timesteps_per_hour: int = 12
+    torch_threads: int = 1
+
+    def __post_init__(self) -> None:
+        self.net_arch = tuple(int(n) for n in self.net_arch)
+        if self.episodes < 2:
+            raise ValueError(f"episodes must be >= 2 (training episodes + the final deployment), got {self.episodes}")
+        for name in ("batch_size", "buffer_size", "torch_threads"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("initial_gradient_steps", "gradient_steps", "learning_starts"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
+            raise ValueError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["net_arch"] = list(self.net_arch)
+        return d
+
+
+@dataclass
+class TrainResult:
+    """Outcome of :func:`train`."""
+
+    out_dir: Path
+    model_path: Path
+    episodes: pd.DataFrame
+    deployment_kpis: dict[str, float]
+    wall_time_s: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class EpisodeLog(gym.Wrapper):
+    """Seeds every reset by its index and sums the reward terms of each episode.
+
+    Also times the simulation (``reset`` and ``step``) so learning time can be told apart.
+    """
+
+    def __init__(self, env: gym.Env, seed: int) -> None:
+        super().__init__(env)
+        self.base_seed = int(seed)
+        self.resets = 0
+        self.simulation_s = 0.0
+        self.completed: list[dict[str, float]] = []
+        self._sums = dict.fromkeys(COMPONENTS, 0.0)
+        self._steps = 0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        # The incoming seed (SB3's) is ignored: the episode index fixes it, so a resumed run
+        # resets exactly like an uninterrupted one.
+        t0 = time.perf_counter()
+        out = self.env.reset(seed=episode_seed(self.base_seed, self.resets), options=options)
+        self.resets += 1
+        self._sums = dict.fromkeys(COMPONENTS, 0.0)
+        self._steps = 0
+        self.simulation_s += time.perf_counter() - t0
+        return out
+
+    def step(self, action):
+        t0 = time.perf_counter()
+        obs, r, terminated, truncated, info = self.env.step(action)
+        self.simulation_s += time.perf_counter() - t0
+        for k in COMPONENTS:
+            self._sums[k] += float(info[k])
+        self._steps += 1
+        if terminated or truncated:
+            self.completed.append({"steps": self._steps, **self._sums})
+        return obs, r, terminated, truncated, info
+
+
+def episode_seed(seed: int, index: int) -> int:
+    """Reset seed of the environment's ``index``-th learning episode."""
+    return int(seed) * 1000 + 1 + int(index)
+
+
+def make_env(config: TrainConfig):
+    """The physical-action environment for ``config``."""
+    from vavlab.env.gym_env import AHUSupervisoryEnv
+
+    return AHUSupervisoryEnv(weather=config.weather, building=config.building, start=config.start, end=config.end,
+                             hvac_step_s=config.hvac_step_s, timesteps_per_hour=config.timesteps_per_hour,
+                             forecast_noise_std=config.forecast_noise_std)
+
+
+def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
+    log = EpisodeLog(base, config.seed)
+    env: gym.Env = rescaled(log)
+    if config.reward_scale != 1.0:
+        scale = float(config.reward_scale)
+        env = gym.wrappers.TransformReward(env, lambda r: scale * r)
+    return env, log
+
+
+def _rng_state() -> dict[str, Any]:
+    import torch
+
+    np_state = np.random.get_state()
+    py_state = random.getstate()
+    return {
+        "numpy": [np_state[0], np_state[1].tolist(), int(np_state[2]), int(np_state[3]), float(np_state[4])],
+        "python": [py_state[0], list(py_state[1]), py_state[2]],
+        "torch": base64.b64encode(torch.get_rng_state().numpy().tobytes()).decode("ascii"),
+    }
+
+
+def _set_rng_state(state: dict[str, Any]) -> None:
+    import torch
+
+    n = state["numpy"]
+    np.random.set_state((n[0], np.array(n[1], dtype=np.uint32), n[2], n[3], n[4]))
+    p = state["python"]
+    random.setstate((p[0], tuple(p[1]), p[2]))
+    raw = np.frombuffer(base64.b64decode(state["torch"]), dtype=np.uint8).copy()
+    torch.set_rng_state(torch.from_numpy(raw))
+
+
+def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
+    from stable_baselines3 import SAC
+
+    policy_kwargs: dict[str, Any] = {"net_arch": list(config.net_arch)}
+    if config.normalize_observations:
+        from vavlab.rl.features import StandardizedObservation, standardization_from
+
+        mean, scale = standardization_from(expert.observations)
+        policy_kwargs.update(features_extractor_class=StandardizedObservation,
+                             features_extractor_kwargs={"mean": mean, "scale": scale})
+    return SAC("MlpPolicy", env, learning_rate=config.learning_rate, buffer_size=config.buffer_size,
+               learning_starts=config.learning_starts, batch_size=config.batch_size, tau=config.tau,
+               gamma=config.gamma, train_freq=(1, "step"), gradient_steps=config.gradient_steps,
+               ent_coef=config.ent_coef, policy_kwargs=policy_kwargs, seed=config.seed, device="cpu", verbose=0)
+
+
+def _row(episode: int, kind: str, sums: dict[str, float], sim_s: float, learn_s: float) -> dict[str, Any]:
+    return {"episode": episode, "kind": kind, "steps": int(sums["steps"]),
+            "energy_fan_kWh": sums["energy_fan_kWh"], "energy_chiller_kWh": sums["energy_chiller_kWh"],
+            "energy_total_kWh": sums["energy_fan_kWh"] + sums["energy_chiller_kWh"],
+            "zat_violation": sums["zat_violation"], "sat_violation": sums["sat_violation"],
+            "reward": sums["reward"], "simulation_s": sim_s, "learning_s": learn_s, "wall_s": sim_s + learn_s}
+
+
+def _write_checkpoint(ck_root: Path, model, state: dict[str, Any]) -> Path:
+    """Write checkpoint ``ep_NNN`` atomically (temp folder, then rename) and point latest.json to it."""
+    name = f"ep_{state['episodes_done']:03d}"
+    final = ck_root / name
+    tmp = ck_root / f".{name}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    model.save(tmp / "model.zip")
+    model.save_replay_buffer(tmp / "replay_buffer.pkl")
+    write_json_atomic(tmp / "state.json", state)
+    shutil.rmtree(final, ignore_errors=True)
+    os.replace(tmp, final)
+    write_json_atomic(ck_root / "latest.json", {"checkpoint": name, "episodes_done": state["episodes_done"]})
+    for old in ck_root.glob("ep_*"):  # only the newest keeps its (large) replay buffer
+        if old != final and (old / "replay_buffer.pkl").exists():
+            (old / "replay_buffer.pkl").unlink()
+    return final
+
+
+def latest_checkpoint(ck_root: str | Path) -> tuple[Path, dict[str, Any]] | None:
+    """(folder, state) of the last complete checkpoint under ``ck_root``, or None."""
+    root = Path(ck_root)
+    pointer = root / "latest.json"
+    if not pointer.is_file():
+        return None
+    folder = root / json.loads(pointer.read_text())["checkpoint"]
+    needed = [folder / n for n in ("model.zip", "replay_buffer.pkl", "state.json")]
+    if not all(p.is_file() for p in needed):
+        return None
+    return folder, json.loads((folder / "state.json").read_text())
+
+
+def _deploy_in_env(base, model, seed: int) -> tuple[dict[str, float], float]:
+    """Deterministic episode of ``model`` in the physical environment (no learning)."""
+    t0 = time.perf_counter()
+    obs, _ = base.reset(seed=seed)
+    low, high = base.action_space.low, base.action_space.high
+    sums: dict[str, float] = dict.fromkeys(COMPONENTS, 0.0)
+    steps = 0
+    terminated = False
+    while not terminated:
+        scaled, _ = model.predict(obs, deterministic=True)
+        obs, _r, terminated, truncated, info = base.step(unscale_action(scaled, low, high))
+        for k in COMPONENTS:
+            sums[k] += float(info[k])
+        steps += 1
+        if truncated:
+            break
+    return {"steps": steps, **sums}, time.perf_counter() - t0
+
+
+def train(config: TrainConfig | None = None, out_dir: str | Path = "results/train", *, resume: bool = True,
+          progress: bool = True) -> TrainResult:
+    """Train the SAC agent, deploy it, and write the outputs listed in the module docstring.
+
+    Parameters
+    ----------
+    config : TrainConfig, optional
+        Settings (default: the paper's).
+    out_dir : path
+        Output folder.
+    resume : bool
+        Continue from the last complete checkpoint in ``out_dir`` if there is one (its
+        settings must equal ``config``); False starts afresh, deleting earlier checkpoints.
+    progress : bool
+        tqdm progress bar over episodes.
+    """
+    import torch
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.utils import set_random_seed
+    from tqdm.auto import tqdm
+
+    from vavlab.env.run import simulate
+    from vavlab.rl.policy import drl_controller
+
+    config = config or TrainConfig()
+    t_start = time.perf_counter()
+    out = Path(out_dir)
+    ck_root = out / "checkpoints"
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(config.torch_threads)
+    found = latest_checkpoint(ck_root) if resume else None
+    if found is not None and found[1]["config"] != config.as_dict():
+        diff = {k: (v, config.as_dict().get(k)) for k, v in found[1]["config"].items() if config.as_dict().get(k) != v}
+        raise ValueError(f"the checkpoint in {ck_root} was made with other settings (checkpoint vs now: {diff}). "
+                         "Fix: use the same settings, or resume=False (--no-resume) to start afresh")
+    if not resume:
+        shutil.rmtree(ck_root, ignore_errors=True)
+        for name in ("episodes.csv", "summary.json", "model.zip"):
+            (out / name).unlink(missing_ok=True)
+        shutil.rmtree(out / "tb", ignore_errors=True)
+
+    base = make_env(config)
+    env, log = _learning_env(base, config)
+    try:
+        if found is None:
+            set_random_seed(config.seed)
+            t0 = time.perf_counter()
+            expert = record_expert_episode(base, seed=episode_seed(config.seed, -1))
+            expert_s = time.perf_counter() - t0
+            rows = [_row(0, "expert_a2006", {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
+            n_steps = len(expert)
+            model = _make_model(env, config, expert)
+            model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
+            t0 = time.perf_counter()
+            if config.warm_start:
+                prefill_replay_buffer(model.replay_buffer, expert, base.action_space, reward_scale=config.reward_scale)
+                if config.initial_gradient_steps:
+                    model.train(gradient_steps=config.initial_gradient_steps, batch_size=config.batch_size)
+            rows[0]["learning_s"] = time.perf_counter() - t0
+            rows[0]["wall_s"] = rows[0]["simulation_s"] + rows[0]["learning_s"]
+            done = 0
+        else:
+            folder, state = found
+            model = SAC.load(folder / "model.zip", env=env, device="cpu")
+            model.load_replay_buffer(folder / "replay_buffer.pkl")
+            model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
+            _set_rng_state(state["rng"])  # after load: SAC.load re-seeds from the saved seed
+            log.resets = int(state["env_resets"])
+            rows, n_steps, done = state["rows"], int(state["steps_per_episode"]), int(state["episodes_done"])
+
+        n_train = config.episodes - 1
+        bar = tqdm(total=config.episodes, initial=done, desc="train SAC", unit="episode", disable=not progress)
+        try:
+            for k in range(done + 1, n_train + 1):
+                sim0, t0 = log.simulation_s, time.perf_counter()
+                n_done = len(log.completed)
+                model.learn(total_timesteps=n_steps, reset_num_timesteps=False, log_interval=1, progress_bar=False)
+                wall = time.perf_counter() - t0
+                if len(log.completed) != n_done + 1 or log.completed[-1]["steps"] != n_steps:
+                    raise RuntimeError(f"episode {k} did not end after {n_steps} steps as the warm-start episode did")
+                sim = log.simulation_s - sim0
+                row = _row(k, "train", log.completed[-1], sim, wall - sim)
+                rows.append(row)
+                for key in ("energy_total_kWh", "zat_violation", "sat_violation", "reward"):
+                    model.logger.record(f"episode/{key}", row[key])
+                model.logger.dump(step=model.num_timesteps)
+                state = {"episodes_done": k, "steps_per_episode": n_steps, "env_resets": log.resets,
+                         "num_timesteps": int(model.num_timesteps), "config": config.as_dict(),
+                         "rng": _rng_state(), "rows": rows}
+                _write_checkpoint(ck_root, model, state)
+                write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
+                bar.update(1)
+                bar.set_postfix(reward=f"{row['reward']:.0f}", kWh=f"{row['energy_total_kWh']:.0f}")
+
+            # Final episode: deterministic deployment, no learning.
+            model_path = out / "model.zip"
+            model.save(out / ".model.zip.tmp.zip")
+            os.replace(out / ".model.zip.tmp.zip", model_path)
+            sums, env_s = _deploy_in_env(base, model, seed=episode_seed(config.seed, n_train))
+            t0 = time.perf_counter()
+            sim_result = simulate(drl_controller(model_path), out / "deployment", weather=config.weather,
+                                  building=config.building, start=config.start, end=config.end,
+                                  hvac_step_s=config.hvac_step_s, timesteps_per_hour=config.timesteps_per_hour,
+                                  forecast_noise_std=config.forecast_noise_std, seed=config.seed)
+            deploy_s = time.perf_counter() - t0
+            rows = [r for r in rows if r["kind"] != "deployment"]
+            rows.append(_row(config.episodes, "deployment", sums, env_s + deploy_s, 0.0))
+            episodes = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
+            write_csv_atomic(out / "episodes.csv", episodes, index=False)
+            bar.update(1)
+        finally:
+            bar.close()
+    finally:
+        env.close()
+
+    wall = time.perf_counter() - t_start
+    summary = {
+        "config": config.as_dict(),
+        "wall_time_s_this_call": wall,
+        "simulation_s": float(episodes["simulation_s"].sum()),
+        "learning_s": float(episodes["learning_s"].sum()),
+        "deployment_kpis": sim_result.kpis,
+        "deployment_env_components": sums,
+        "resumed_from_episode": done,
+    }
+    write_json_atomic(out / "summary.json", summary)
+    return TrainResult(out_dir=out, model_path=model_path, episodes=episodes, deployment_kpis=sim_result.kpis,
+                       wall_time_s=wall, extra=summary)
