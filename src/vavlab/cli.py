@@ -19,6 +19,13 @@ def _building(args: argparse.Namespace) -> int:
 def _simulate(args: argparse.Namespace) -> int:
     from vavlab.env.run import simulate
 
+    kwargs = {}
+    if args.controller.strip().lower() == "drl":
+        if args.model is None:
+            raise ValueError("--controller drl needs --model DIR/model.zip (from `vavlab train --out DIR`)")
+        kwargs["model"] = args.model
+    elif args.model is not None:
+        raise ValueError(f"--model is only used with --controller drl, not '{args.controller}'")
     result = simulate(
         args.controller,
         args.out,
@@ -29,10 +36,24 @@ def _simulate(args: argparse.Namespace) -> int:
         hvac_step_s=args.hvac_step,
         timesteps_per_hour=args.timesteps_per_hour,
         seed=args.seed,
+        controller_kwargs=kwargs,
         progress=not args.quiet,
     )
     print(json.dumps({"controller": result.controller, **result.kpis}, indent=2))
     print(f"results in {args.out} ({result.wall_time_s:.1f} s)")
+    return 0
+
+
+def _train(args: argparse.Namespace) -> int:
+    from vavlab.rl.train import TrainConfig, train
+
+    config = TrainConfig(episodes=args.episodes, start=args.start, end=args.end, weather=args.weather,
+                         building=args.building, seed=args.seed)
+    result = train(config, args.out, resume=args.resume, progress=not args.quiet)
+    cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
+    print(result.episodes[cols].to_string(index=False, float_format=lambda v: f"{v:.1f}"))
+    print(json.dumps({"controller": "drl", **result.deployment_kpis}, indent=2))
+    print(f"model {result.model_path}; deployment in {result.out_dir / 'deployment'} ({result.wall_time_s:.0f} s)")
     return 0
 
 
@@ -45,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_building)
 
     p = sub.add_parser("simulate", help="simulate one controller over a period")
-    p.add_argument("--controller", default="a2006", help="a2006 or g36")
+    p.add_argument("--controller", default="a2006", help="a2006, g36 or drl (with --model)")
+    p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
     p.add_argument("--start", default="07-01", help="first day MM-DD (default 07-01)")
@@ -56,6 +78,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser("train", help="train the SAC supervisory agent (A2006 warm start), then deploy it")
+    p.add_argument("--episodes", type=int, default=20, help="episodes incl. the final deployment (default 20)")
+    p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
+    p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
+    p.add_argument("--start", default="07-01", help="first day of an episode MM-DD (default 07-01)")
+    p.add_argument("--end", default="07-31", help="last day of an episode MM-DD (default 07-31)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
+                   help="continue from the last checkpoint in --out (default) or start afresh")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", required=True, help="output folder (model.zip, episodes.csv, checkpoints/, tb/, "
+                   "deployment/)")
+    p.set_defaults(func=_train)
     return parser
 
 

@@ -94,6 +94,8 @@ def test_energy_balance_closes_over_the_month(july, name):
 @pytest.mark.parametrize("name", CONTROLLERS)
 def test_step_size_convergence(july, name, tmp_path):
     base = july[name][0].kpis["energy_total_kWh"]
-    fine = simulate(name, tmp_path, hvac_step_s=30.0, timesteps_per_hour=24, plots=False).kpis
-    print(f"{name}: July total {base:.1f} kWh at 60 s / 5 min, {fine['energy_total_kWh']:.1f} kWh at 30 s / 2.5 min")
+    # EnergyPlus allows only divisors of 60 steps per hour, so the zone step cannot be 2.5 min:
+    # the finer run uses 2 min zone steps (more than halved) and a 30 s HVAC step (halved).
+    fine = simulate(name, tmp_path, hvac_step_s=30.0, timesteps_per_hour=30, plots=False).kpis
+    print(f"{name}: July total {base:.1f} kWh at 60 s / 5 min, {fine['energy_total_kWh']:.1f} kWh at 30 s / 2 min")
     assert fine["energy_total_kWh"] == pytest.approx(base, rel=0.02)

@@ -15,16 +15,33 @@ BASELINES: dict[str, type[Controller]] = {
 }
 
 
+#: Controllers that need a trained model file (``model=PATH``).
+LEARNED = ("drl",)
+
+
 def make_controller(name: str, **kwargs: Any) -> Controller:
-    """Make a controller by name (``"a2006"`` or ``"g36"``), passing ``kwargs`` to it.
+    """Make a controller by name, passing ``kwargs`` to it.
+
+    ``"a2006"`` and ``"g36"`` take their own keyword arguments; ``"drl"`` needs
+    ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=`` (see
+    :func:`vavlab.rl.policy.drl_controller`).
 
     Raises
     ------
     ValueError
-        Unknown name; the message lists the known ones.
+        Unknown name (the message lists the known ones), or ``drl`` without ``model``.
     """
     key = name.strip().lower()
+    if key == "drl":
+        model = kwargs.pop("model", None)
+        if model is None:
+            raise ValueError("controller 'drl' needs a trained model. Fix: pass model=PATH "
+                             "(--model DIR/model.zip), e.g. from `vavlab train --out DIR`")
+        from vavlab.rl.policy import drl_controller  # torch is imported only when needed
+
+        return drl_controller(model, **kwargs)
     if key not in BASELINES:
         known = ", ".join(sorted(BASELINES))
-        raise ValueError(f"unknown controller '{name}'. Fix: choose one of {known}")
+        raise ValueError(f"unknown controller '{name}'. Fix: choose one of {known} "
+                         "(or drl with model=PATH)")
     return BASELINES[key](**kwargs)

@@ -1,0 +1,215 @@
+"""The rule-based (RE) controller and its rule-usage analysis (paper §4.2, Fig. 11).
+
+:func:`rules_controller` deploys a :class:`~vavlab.extract.rules.RuleBook` through the common
+hybrid controller: every 30 min of operating time the Table 3 observation vector is built,
+mapped to the rules' features, and the three rule sets set SWT, economizer damper and
+cooling valve together. The fired rule numbers are logged with each decision (columns
+``swt_rule``, ``damper_rule``, ``valve_rule`` of ``decision_table`` / ``decisions.parquet``).
+
+:func:`teacher_controller` deploys a *teacher* — any ``Callable[[np.ndarray], np.ndarray]``
+from the observation vector to the physical action [SWT °C, damper -, valve -] — the same way
+(used for labelling and for the teacher's own deployment KPIs in :mod:`vavlab.extract.refine`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vavlab.control.a2006 import ASHRAE2006Controller
+from vavlab.control.base import ControlObservation
+from vavlab.control.hybrid import HybridController, SupervisoryAction
+from vavlab.env.observation import observation_names, observation_vector
+from vavlab.extract.rules import ACTION_LABELS, ACTIONS, RuleBook, load_rules
+from vavlab.hvac.types import PlantCommands, PlantDesign
+
+#: A teacher policy: observation vector (Table 3 order) -> [swt °C, damper -, valve -].
+Teacher = Callable[[np.ndarray], np.ndarray]
+
+
+class RulesController(HybridController):
+    """Hybrid controller whose supervisory actions come from a rule book (see module docstring)."""
+
+    def __init__(self, rules: RuleBook, base: ASHRAE2006Controller | None = None, name: str = "rules",
+                 shadow: HybridController | None = None) -> None:
+        super().__init__(base=base, policy=_apply_rules, name=name)
+        self.rules = rules
+        self.shadow = shadow
+        self.fired: dict[str, int] = {}
+        self._names: list[str] = []
+
+    def reset(self, design: PlantDesign, dt: float) -> None:
+        super().reset(design, dt)
+        if self.shadow is not None:
+            self.shadow.reset(design, dt)
+        self._names = observation_names(design)
+        missing = [f for f in self.rules.features if f not in self._names]
+        if missing:
+            raise ValueError(f"the rules use features {missing} that this building's observation vector lacks "
+                             f"(zones {list(design.zones)}). Fix: extract rules from a run of the same building")
+        self._index = [self._names.index(f) for f in self.rules.features]
+        self.fired = {}
+
+    def predict(self, obs: ControlObservation) -> PlantCommands:
+        n = len(self.decisions)
+        if self.shadow is not None:
+            self.shadow.base.predict(obs)  # keeps the shadow's A2006 signals (min-OA loop) current
+        cmd = super().predict(obs)
+        if len(self.decisions) > n:  # a decision was logged at this step: add the fired rules
+            row = self.decisions[-1]
+            row.update({f"{a}_rule": self.fired[a] for a in ACTIONS})
+            if self.shadow is not None and self.shadow.policy is not None:
+                # label the visited state with the teacher's action (DAgger), same instant and inputs
+                t = self.shadow.policy(self.shadow, obs)
+                row.update(teacher_swt=t.swt, teacher_damper=t.damper, teacher_valve=t.valve)
+        return cmd
+
+    def info(self) -> dict[str, float]:
+        out = super().info()
+        out.update({f"{a}_rule": float(v) for a, v in self.fired.items()})
+        return out
+
+
+def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryAction:
+    vec = observation_vector(obs, ctrl.design)
+    ctrl.last_observation = vec
+    feats = {f: float(vec[i]) for f, i in zip(ctrl.rules.features, ctrl._index)}
+    out = ctrl.rules.decide(feats)
+    ctrl.fired = {a: int(out[f"{a}_rule"]) for a in ACTIONS}
+    return SupervisoryAction(swt=float(out["swt"]), damper=float(out["damper"]), valve=float(out["valve"]))
+
+
+def rules_controller(rules: RuleBook | str | Path, *, base: ASHRAE2006Controller | None = None,
+                     name: str = "rules", shadow: HybridController | None = None) -> RulesController:
+    """The RE controller of a rule book (or of a ``rules.json`` path).
+
+    Parameters
+    ----------
+    rules : RuleBook or path
+        Rules; a path is read with :func:`vavlab.extract.rules.load_rules` (a folder means
+        its ``rules.json``).
+    base : ASHRAE2006Controller, optional
+        Low-level fan/VAV controller (default A2006 defaults).
+    name : str
+        Controller name in result files.
+    shadow : HybridController, optional
+        A teacher run alongside (its commands are discarded): at every decision its policy is
+        asked for its action on the same observation, logged as ``teacher_swt``,
+        ``teacher_damper``, ``teacher_valve`` (closed-loop labelling, :mod:`vavlab.extract.refine`).
+    """
+    book = rules if isinstance(rules, RuleBook) else load_rules(rules)
+    return RulesController(book, base=base, name=name, shadow=shadow)
+
+
+def teacher_controller(teacher: Teacher, *, base: ASHRAE2006Controller | None = None,
+                       name: str = "teacher") -> HybridController:
+    """A hybrid controller whose actions come from ``teacher(observation_vector)``."""
+
+    def policy(ctrl: HybridController, obs: ControlObservation) -> SupervisoryAction:
+        vec = observation_vector(obs, ctrl.design)
+        ctrl.last_observation = vec
+        a = np.asarray(teacher(vec.astype(float)), dtype=float).reshape(-1)
+        if a.shape != (3,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"teacher returned {a!r}; expected 3 finite values [swt °C, damper -, valve -]")
+        return SupervisoryAction(swt=float(a[0]), damper=float(a[1]), valve=float(a[2]))
+
+    return HybridController(base=base, policy=policy, name=name)
+
+
+# ---------------------------------------------------------------------------------------------
+# Rule usage (Fig. 11)
+# ---------------------------------------------------------------------------------------------
+
+def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5,
+                    first_hour: float = 6.0, last_hour: float = 19.0) -> pd.DataFrame:
+    """Day × time-of-day grid of the fired rule (0 = no control / outside operating hours).
+
+    Parameters
+    ----------
+    decisions : DataFrame
+        Decision table of a :class:`RulesController` (month, day, hour, ``<action>_rule``).
+    action : str
+    slot_h : float
+        Grid resolution [h] (the 30-min control step).
+    first_hour, last_hour : float
+        Time-of-day span [h]; widened to cover every decision.
+
+    Returns
+    -------
+    DataFrame
+        Index: every calendar day from the first to the last decision (``MM-DD``); columns:
+        slot start times ``HH:MM``; values: rule numbers (int).
+    """
+    col = f"{action}_rule"
+    if col not in decisions.columns:
+        raise ValueError(f"decisions lack the column '{col}'. Fix: use the decisions of a rules controller")
+    if decisions.empty:
+        raise ValueError("no decisions to grid (the controller never acted)")
+    hours = decisions["hour"].to_numpy(dtype=float)
+    lo = min(first_hour, np.floor(hours.min() / slot_h) * slot_h)
+    hi = max(last_hour, (np.floor(hours.max() / slot_h) + 1) * slot_h)
+    n_slots = int(round((hi - lo) / slot_h))
+    dates = pd.to_datetime({"year": 2001, "month": decisions["month"], "day": decisions["day"]})
+    days = pd.date_range(dates.min(), dates.max(), freq="D")
+    grid = np.zeros((len(days), n_slots), dtype=int)
+    row = ((dates - days[0]).dt.days).to_numpy()
+    slot = np.floor((hours - lo) / slot_h + 1e-9).astype(int)
+    grid[row, slot] = decisions[col].to_numpy(dtype=int)
+    cols = [f"{int(h):02d}:{int(round((h % 1) * 60)):02d}" for h in lo + slot_h * np.arange(n_slots)]
+    return pd.DataFrame(grid, index=[d.strftime("%m-%d") for d in days], columns=cols)
+
+
+def plot_rule_usage(grid: pd.DataFrame, action: str, n_rules: int, path: str | Path, *,
+                    title: str | None = None) -> Path:
+    """Fig. 11: the rule-usage grid as a PNG (grey = rule 0, one colour per rule, colour bar)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    from vavlab.io.results import atomic_path
+
+    base = plt.get_cmap("tab20" if n_rules > 10 else "tab10")
+    colours = ["#b0b0b0"] + [base(i % base.N) for i in range(n_rules)]
+    cmap = ListedColormap(colours)
+    norm = BoundaryNorm(np.arange(-0.5, n_rules + 1.5), cmap.N)
+    fig, ax = plt.subplots(figsize=(max(7.0, 0.32 * grid.shape[1] + 2.5), max(4.0, 0.28 * grid.shape[0] + 1.5)))
+    im = ax.imshow(grid.to_numpy(), cmap=cmap, norm=norm, aspect="auto", interpolation="nearest")
+    step = max(1, grid.shape[1] // 14)
+    ax.set_xticks(range(0, grid.shape[1], step), grid.columns[::step], rotation=45, ha="right")
+    ax.set_yticks(range(grid.shape[0]), grid.index)
+    ax.set_xlabel("time of day (start of the 30-min control step)")
+    ax.set_ylabel("date (MM-DD)")
+    ax.set_title(title or f"{ACTION_LABELS[action]} rules fired by the RE controller")
+    cbar = fig.colorbar(im, ax=ax, ticks=range(n_rules + 1))
+    cbar.set_label("rule number (0 = no control)")
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    plt.close(fig)
+    return path
+
+
+def rules_never_fired(book: RuleBook, decisions: pd.DataFrame) -> dict[str, list[int]]:
+    """Rule numbers of each action that no logged decision fired."""
+    out = {}
+    for a, rs in book.rulesets.items():
+        used = set(decisions[f"{a}_rule"].astype(int)) if f"{a}_rule" in decisions.columns else set()
+        out[a] = [r.number for r in rs.rules if r.number not in used]
+    return out
+
+
+def rule_usage_report(book: RuleBook, decisions: pd.DataFrame) -> pd.DataFrame:
+    """Per action and rule: how many decisions fired it and their share (rule 0 included)."""
+    rows = []
+    n = max(len(decisions), 1)
+    for a, rs in book.rulesets.items():
+        counts: Mapping[int, int] = decisions[f"{a}_rule"].astype(int).value_counts().to_dict()
+        for number in [0] + [r.number for r in rs.rules]:
+            c = int(counts.get(number, 0))
+            rows.append({"action": a, "rule": number, "decisions": c, "share": c / n, "never_fired": c == 0})
+    return pd.DataFrame(rows)

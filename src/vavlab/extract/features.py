@@ -1,0 +1,135 @@
+"""Tree inputs: which Table 3 observations the rules may use, their units and identifiers.
+
+The paper (§3.1.2) fits the trees on "a subset of DRL observations reported in Table 3,
+including supply air conditions from AHU, supply water conditions from the chiller, air
+temperatures of zones, current and predicted values of outdoor air temperature, and the
+positions of valves and dampers of VAV boxes". vavlab reads that as exactly these Table 3
+entries (names of :func:`vavlab.env.observation.observation_names`):
+
+- supply air: ``sat [°C]``, ``supply_air_flow [m3/s]``;
+- supply water: ``swt [°C]``, ``rwt [°C]``, ``chw_flow [m3/s]``;
+- zones: ``zat:<zone> [°C]`` for every zone;
+- outdoor: ``outdoor_drybulb [°C]``, ``outdoor_forecast_{1,2,3,4}h [°C]``;
+- VAV boxes: ``vav_damper:<zone> [-]`` for every zone (the boxes have no reheat valves here).
+
+Left out: the outdoor air flow, the fan speed and the mixed air temperature (direct
+consequences of the damper action being predicted, through the mixing box and the A2006 fan
+loop), and the hour of day and occupancy (not in the paper's list; with them the trees learn
+a clock schedule instead of a response to the plant state).
+
+Identifiers: each feature also gets an upper-case identifier valid in Python and in IEC 61131-3
+Structured Text (``zat:Core_ZN [°C]`` -> ``ZAT_CORE_ZN``), used by the code exports and kept
+in the JSON rules file.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+
+#: Fixed (zone-independent) feature names, in Table 3 order.
+FIXED_FEATURES = (
+    "sat [°C]",
+    "supply_air_flow [m3/s]",
+    "outdoor_drybulb [°C]",
+    "chw_flow [m3/s]",
+    "swt [°C]",
+    "rwt [°C]",
+    "outdoor_forecast_1h [°C]",
+    "outdoor_forecast_2h [°C]",
+    "outdoor_forecast_3h [°C]",
+    "outdoor_forecast_4h [°C]",
+)
+#: Per-zone feature name patterns.
+ZONE_PREFIXES = ("zat:", "vav_damper:")
+
+#: Every Table 3 name vavlab knows (regular expression), for validating rules files.
+TABLE3_NAME = re.compile(
+    r"^(sat \[°C\]|supply_air_flow \[m3/s\]|outdoor_air_flow \[m3/s\]|outdoor_drybulb \[°C\]"
+    r"|fan_speed \[-\]|mixed_air_temperature \[°C\]|chw_flow \[m3/s\]|swt \[°C\]|rwt \[°C\]"
+    r"|hour \[h\]|occupancy \[-\]|outdoor_forecast_[1-4]h \[°C\]"
+    r"|zat:[^\[\]]+ \[°C\]|vav_damper:[^\[\]]+ \[-\])$"
+)
+
+_UNIT = re.compile(r"^(?P<base>.*?)\s*\[(?P<unit>[^\]]*)\]$")
+
+# Reserved words of IEC 61131-3 ST (and Python) that an identifier must not equal.
+_RESERVED = {
+    "AND", "OR", "XOR", "NOT", "MOD", "IF", "THEN", "ELSIF", "ELSE", "END_IF", "CASE", "OF", "FOR",
+    "TO", "BY", "DO", "WHILE", "REPEAT", "UNTIL", "RETURN", "EXIT", "TRUE", "FALSE", "REAL", "INT",
+    "BOOL", "VAR", "VAR_INPUT", "VAR_OUTPUT", "END_VAR", "FUNCTION_BLOCK", "END_FUNCTION_BLOCK",
+    "NONE", "IS", "IN", "DEF", "CLASS", "LAMBDA", "PASS", "TIME", "DATE",
+}
+
+
+def split_unit(name: str) -> tuple[str, str]:
+    """``"zat:Core_ZN [°C]"`` -> ``("zat:Core_ZN", "°C")``; no bracket -> unit ``""``."""
+    m = _UNIT.match(name.strip())
+    if not m:
+        return name.strip(), ""
+    return m.group("base"), m.group("unit")
+
+
+def identifier(name: str) -> str:
+    """Upper-case identifier of a feature name, valid in Python and Structured Text.
+
+    Non-alphanumeric runs become one underscore; the unit is dropped; a leading digit gets an
+    ``F_`` prefix; reserved words get an ``_IN`` suffix.
+
+    Examples
+    --------
+    >>> identifier("zat:Core_ZN [°C]")
+    'ZAT_CORE_ZN'
+    >>> identifier("outdoor_forecast_2h [°C]")
+    'OUTDOOR_FORECAST_2H'
+    """
+    base, _ = split_unit(name)
+    ident = re.sub(r"[^0-9A-Za-z]+", "_", base).strip("_").upper()
+    if not ident:
+        raise ValueError(f"feature name '{name}' has no letters or digits to build an identifier from")
+    if ident[0].isdigit():
+        ident = "F_" + ident
+    if ident in _RESERVED:
+        ident += "_IN"
+    return ident
+
+
+def identifiers(names: Sequence[str]) -> dict[str, str]:
+    """Identifier of every name; raises ValueError when two names collide."""
+    out: dict[str, str] = {}
+    seen: dict[str, str] = {}
+    for name in names:
+        ident = identifier(name)
+        if ident in seen:
+            raise ValueError(
+                f"features '{seen[ident]}' and '{name}' map to the same identifier {ident}. "
+                "Fix: rename one of them (zone names must differ in more than case/punctuation)"
+            )
+        seen[ident] = name
+        out[name] = ident
+    return out
+
+
+def display_name(name: str) -> str:
+    """Short label for rule text: ``"sat [°C]"`` -> ``"SAT"``, ``"zat:Core_ZN [°C]"`` -> ``"zat:Core_ZN"``."""
+    base, _ = split_unit(name)
+    return base.upper() if base in ("sat", "swt", "rwt") else base
+
+
+def tree_features(observation_names: Sequence[str]) -> list[str]:
+    """The tree inputs (module docstring) among ``observation_names``, in Table 3 order.
+
+    Raises
+    ------
+    ValueError
+        A fixed feature is missing from ``observation_names`` (not a Table 3 vector).
+    """
+    names = list(observation_names)
+    missing = [f for f in FIXED_FEATURES if f not in names]
+    if missing:
+        raise ValueError(
+            f"observation names lack {missing}. Fix: use the Table 3 names of "
+            "vavlab.env.observation.observation_names(design) (decisions.parquet columns)"
+        )
+    keep = set(FIXED_FEATURES)
+    return [n for n in names if n in keep or n.startswith(ZONE_PREFIXES)]

@@ -1,0 +1,261 @@
+"""One entry point: from a DRL deployment folder to rules, exports, figures (``vavlab extract``).
+
+:func:`extract` reads ``from_dir/decisions.parquet`` (and ``kpis.json``, ``metadata.json``)
+written by :func:`vavlab.env.run.simulate` for a hybrid (DRL) controller, fits the three trees
+(:mod:`vavlab.extract.trees`), builds the rules (:mod:`vavlab.extract.rules`), optionally
+refines them in closed loop (:mod:`vavlab.extract.refine`) and writes, atomically, to ``out_dir``:
+
+- ``rules.json`` (schema ``vavlab.rules/1``), ``rules.md``, ``rules.py``, ``rules.st``;
+- ``tree_metrics.csv`` (Table 4: MAE/MSE/RMSE on the fitting data, out of fold, and on the
+  teacher's own deployment decisions), ``tree_tradeoff.csv`` (CV error per tree size),
+  ``tree_swt.png``, ``tree_damper.png``, ``tree_valve.png`` (Fig. 10);
+- with ``refine > 0``: ``refine/refinement.csv`` (also copied to ``refinement.csv``), ``refine/iter_<k>/``;
+- with a deployment of the kept rules (``refine > 0`` or ``deploy=True``):
+  ``rule_usage_<action>.png`` (Fig. 11), ``rule_usage.csv``, ``rules_never_fired.json``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from vavlab.control.hybrid import HybridController
+from vavlab.extract.controller import (plot_rule_usage, rule_usage_grid, rule_usage_report, rules_controller,
+                                       rules_never_fired, teacher_controller)
+from vavlab.extract.export import to_markdown, to_python, to_structured_text
+from vavlab.extract.features import tree_features
+from vavlab.extract.refine import RefineResult, refine_rules
+from vavlab.extract.rules import ACTIONS, RuleBook, action_specs, build_rulebook, save_rules
+from vavlab.extract.trees import TreeFit, fit_trees, metrics_table, operating_decisions, plot_trees, tradeoff_table
+from vavlab.hvac.types import PlantDesign
+from vavlab.io.results import write_csv_atomic, write_json_atomic, write_text_atomic
+
+
+@dataclass
+class ExtractResult:
+    """Outcome of :func:`extract`.
+
+    Attributes
+    ----------
+    rules : RuleBook
+        The kept rule set (refined when ``refine > 0``).
+    fits : dict
+        Its trees.
+    metrics, tradeoff : DataFrame
+        ``tree_metrics.csv`` and ``tree_tradeoff.csv``.
+    refinement : RefineResult or None
+    usage : DataFrame or None
+        Rule usage of the kept rules' deployment.
+    never_fired : dict or None
+    paths : dict
+        Written files by role.
+    """
+
+    rules: RuleBook
+    fits: dict[str, TreeFit]
+    metrics: pd.DataFrame
+    tradeoff: pd.DataFrame
+    refinement: RefineResult | None = None
+    usage: pd.DataFrame | None = None
+    never_fired: dict[str, list[int]] | None = None
+    paths: dict[str, Path] = field(default_factory=dict)
+
+
+def read_deployment(from_dir: str | Path) -> tuple[pd.DataFrame, dict[str, Any], dict[str, Any]]:
+    """``(decisions, kpis, metadata)`` of a deployment folder (kpis/metadata may be empty).
+
+    Raises
+    ------
+    FileNotFoundError
+        The folder or its ``decisions.parquet`` is missing.
+    """
+    d = Path(from_dir)
+    if not d.is_dir():
+        raise FileNotFoundError(f"deployment folder {d} does not exist. Fix: give the --out folder of "
+                                "`vavlab simulate` run with the DRL controller")
+    path = d / "decisions.parquet"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"{d} has no decisions.parquet (the policy's decisions). Fix: give the output folder of a DRL "
+            "deployment (`vavlab simulate` with a hybrid/DRL controller writes decisions.parquet); "
+            "baseline runs (a2006, g36) have no decisions"
+        )
+    decisions = pd.read_parquet(path)
+    kpis = json.loads((d / "kpis.json").read_text()) if (d / "kpis.json").is_file() else {}
+    meta = json.loads((d / "metadata.json").read_text()) if (d / "metadata.json").is_file() else {}
+    return decisions, kpis, meta
+
+
+def design_from_metadata(meta: dict[str, Any]) -> PlantDesign | None:
+    """The plant design stored in ``metadata.json`` (None when absent or incomplete)."""
+    raw = meta.get("design")
+    if not isinstance(raw, dict):
+        return None
+    try:
+        kw = {}
+        for f in fields(PlantDesign):
+            v = raw[f.name]
+            kw[f.name] = tuple(v) if f.name == "zones" else (np.asarray(v, dtype=float) if isinstance(v, list) else v)
+        return PlantDesign(**kw)
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def _teacher(teacher: Any, from_dir: Path) -> HybridController | None:
+    if isinstance(teacher, HybridController):
+        return teacher
+    if callable(teacher):
+        return teacher_controller(teacher)
+    if teacher is not None:
+        raise TypeError(f"teacher must be a callable obs -> action or a HybridController, got {type(teacher).__name__}")
+    model = from_dir / "model.zip"
+    if model.is_file():
+        try:
+            from vavlab.rl.policy import drl_controller
+        except ImportError:
+            return None
+        return drl_controller(model)
+    return None
+
+
+def extract(
+    from_dir: str | Path,
+    out_dir: str | Path,
+    *,
+    teacher: Callable[[np.ndarray], np.ndarray] | HybridController | None = None,
+    refine: int = 0,
+    weather: str | Path | None = None,
+    start: str | None = None,
+    end: str | None = None,
+    seed: int = 0,
+    deploy: bool = False,
+    n_splits: int = 5,
+    margin_abs: float = 1.0,
+    margin_rel: float = 0.05,
+    figures: bool = True,
+) -> ExtractResult:
+    """Extract rules from a DRL deployment (module docstring lists the outputs).
+
+    Parameters
+    ----------
+    from_dir : path
+        Output folder of the DRL deployment (decisions.parquet, kpis.json, metadata.json,
+        optionally model.zip).
+    out_dir : path
+        Output folder (created).
+    teacher : callable or HybridController, optional
+        The DRL policy for refinement: ``teacher(observation_vector) -> [swt, damper, valve]``
+        or a hybrid controller with a policy. Default: ``from_dir/model.zip`` through
+        :func:`vavlab.rl.policy.drl_controller` when that module is available.
+    refine : int
+        DAgger iterations (0 = the paper's one-shot extraction).
+    weather, start, end : optional
+        Deployment period of refinement (and ``deploy``); default: the DRL deployment's.
+    seed : int
+        CV fold shuffle and simulation seed.
+    deploy : bool
+        Deploy the kept rules once (usage figures) even without refinement.
+    n_splits : int
+        CV folds (whole days).
+    margin_abs, margin_rel : float
+        ZAT violation margin of the refinement's selection.
+    figures : bool
+        Write the PNG figures.
+    """
+    src = Path(from_dir)
+    out = Path(out_dir)
+    decisions, kpis, meta = read_deployment(src)
+    if refine < 0:
+        raise ValueError(f"refine must be >= 0, got {refine}")
+    features = tree_features(decisions.columns)
+    data = operating_decisions(decisions, features)
+    design = design_from_metadata(meta)
+    if design is not None:
+        from vavlab.env.gym_env import min_oa_damper_position
+
+        min_oa = min_oa_damper_position(design)
+    else:
+        min_oa = 0.0  # the hybrid controller still keeps the damper at or above the A2006 min-OA loop
+    specs = action_specs(min_oa)
+    inputs = meta.get("inputs", {})
+    run_start = start or inputs.get("start") or "07-01"
+    run_end = end or inputs.get("end") or "07-31"
+    run_weather = weather if weather is not None else inputs.get("weather")
+    if run_weather is not None and not Path(run_weather).is_file():
+        run_weather = None if weather is None else run_weather  # a recorded path from another machine
+    sim_kw = {k: inputs[k] for k in ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std") if k in inputs}
+    same_period = (run_start, run_end) == (inputs.get("start"), inputs.get("end")) and \
+        (weather is None or str(weather) == str(inputs.get("weather")))
+    base_meta = {"source": str(src), "seed": seed, "min_oa_damper": min_oa,
+                 "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis}}
+    paths: dict[str, Path] = {}
+    refinement = None
+    if refine > 0:
+        tctrl = _teacher(teacher, src)
+        if tctrl is None:
+            raise ValueError("refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
+                             "teacher=..., or put the policy's model.zip in the deployment folder "
+                             "(with vavlab.rl installed)")
+        refinement = refine_rules(
+            data, tctrl, specs=specs, features=features, iterations=refine, out_dir=out / "refine",
+            weather=run_weather, start=run_start, end=run_end, seed=seed,
+            teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
+            margin_abs=margin_abs, margin_rel=margin_rel, metadata=base_meta,
+            fit_kwargs={"n_splits": n_splits}, simulate_kwargs=sim_kw,
+        )
+        k = refinement.selected
+        book, fits = refinement.books[k], refinement.fits[k]
+        paths["refinement"] = write_csv_atomic(out / "refinement.csv", refinement.table, index=False)
+        deployed = refinement.decisions[k]
+    else:
+        fits = fit_trees(data, specs, features=features, seed=seed, n_splits=n_splits)
+        book = build_rulebook({a: f.tree for a, f in fits.items()}, features, specs,
+                              {**base_meta, "n_samples": int(len(data)), "iteration": 0})
+        deployed = None
+        if deploy:
+            from vavlab.env.run import simulate
+            from vavlab.env.observation import observation_names
+
+            ctrl = rules_controller(book)
+            res = simulate(ctrl, out / "deploy", weather=run_weather, start=run_start, end=run_end, seed=seed,
+                           plots=False, **sim_kw)
+            deployed = ctrl.decision_table(observation_names(res.design))
+    metrics = metrics_table(fits)
+    # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
+    x = data[features]
+    pred = book.predict({f: x[f].to_numpy(np.float32).astype(float) for f in features})
+    for i, a in enumerate(ACTIONS):
+        err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
+        mse = float(np.mean(err**2))
+        metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
+            float(np.mean(np.abs(err))), mse, float(np.sqrt(mse)))
+    tradeoff = tradeoff_table(fits)
+    book = RuleBook(book.features, book.identifiers, book.rulesets,
+                    {**book.metadata, "metrics": metrics.set_index("action").to_dict(orient="index")})
+    paths["rules_json"] = save_rules(book, out / "rules.json")
+    paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
+    paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))
+    paths["rules_st"] = write_text_atomic(out / "rules.st", to_structured_text(book))
+    paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
+    paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
+    if figures:
+        for a, p in zip(ACTIONS, plot_trees(fits, out)):
+            paths[f"tree_{a}"] = p
+    usage = never = None
+    if deployed is not None and len(deployed):
+        usage = rule_usage_report(book, deployed)
+        never = rules_never_fired(book, deployed)
+        paths["rule_usage"] = write_csv_atomic(out / "rule_usage.csv", usage, index=False)
+        paths["never_fired"] = write_json_atomic(out / "rules_never_fired.json", never)
+        if figures:
+            for a in ACTIONS:
+                grid = rule_usage_grid(deployed, a)
+                paths[f"rule_usage_{a}"] = plot_rule_usage(grid, a, len(book.rulesets[a].rules),
+                                                           out / f"rule_usage_{a}.png")
+    return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)
