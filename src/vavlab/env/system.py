@@ -156,6 +156,9 @@ class HVACSystem:
     def reset(self) -> ControlObservation:
         """Start a new run; return the observation of the first HVAC step (warm-up included)."""
         first = self.cosim.reset()
+        if tuple(self.cosim.zones) != self.zones:  # arrays must follow the plant's zone order
+            self.cosim.close()
+            raise RuntimeError(f"co-simulation zone order {self.cosim.zones} differs from {self.zones}")
         geometry = self.cosim.geometry
         self.design = size_plant(
             self.zones,
