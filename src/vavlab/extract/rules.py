@@ -66,7 +66,8 @@ class ActionSpec:
         """``value`` limited to ``[low, high]`` and rounded to ``step`` (valve)."""
         v = np.clip(np.asarray(value, dtype=float), self.low, self.high)
         if self.step is not None:
-            v = np.clip(np.round(v / self.step) * self.step, self.low, self.high)
+            # round(…, 12) drops the binary residue of k × 0.1 (0.6000000000000001 -> 0.6)
+            v = np.clip(np.round(np.round(v / self.step) * self.step, 12), self.low, self.high)
         return float(v) if v.ndim == 0 else v
 
 
