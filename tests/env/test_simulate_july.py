@@ -74,9 +74,9 @@ def test_sat_tracks_setpoint_when_coil_not_saturated(july, name):
     assert len(on) > 1000
     err = on["supply_air_temperature"] - on["ctrl:sat_setpoint"]
     print(f"{name}: SAT - setpoint over {len(on)} records: mean {err.mean():+.3f} K, MAE {err.abs().mean():.3f} K")
-    # mean tracking error 0.3 K; mean absolute error 1.0 K (G36's loop oscillates around its setpoint)
+    # tolerances: mean tracking error 0.3 K, mean absolute error 0.3 K
     assert abs(err.mean()) < 0.3
-    assert err.abs().mean() < 1.0
+    assert err.abs().mean() < 0.3
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)

@@ -205,3 +205,30 @@ def test_summary_reports_the_sizing(plant, design):
     assert s["vav_damper_open_drop_at_design_Pa"] + s["branch_duct_drop_at_design_Pa"] \
         == pytest.approx(410.0)
     assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)
+
+
+def test_sat_sensor_is_a_first_order_lag():
+    """Measured SAT follows the true SAT with exp(-dt/tau) per step (ZOH-exact first order)."""
+    import math
+
+    from vavlab.hvac.plant import Plant
+    from vavlab.hvac.sizing import size_plant
+    from vavlab.hvac.types import PlantCommands, PlantInputs
+
+    design = size_plant(("a",), np.array([100.0]), np.array([300.0]))
+    plant = Plant(design, dt=60.0, sat_sensor_time_constant=90.0)
+    inputs = PlantInputs(28.0, 0.012, 101325.0, np.array([24.0]), np.array([0.009]))
+
+    def cmd(valve):
+        return PlantCommands(True, 200.0, np.array([0.08]), 0.3, 0.7, valve, 7.0)
+
+    s0 = plant.step(inputs, cmd(0.0))
+    assert s0.supply_air_temperature_measured == s0.supply_air_temperature  # first reading: no history
+    s1 = plant.step(inputs, cmd(1.0))
+    s2 = plant.step(inputs, cmd(1.0))
+    a = math.exp(-60.0 / 90.0)
+    expect1 = s1.supply_air_temperature + (s0.supply_air_temperature_measured - s1.supply_air_temperature) * a
+    assert s1.supply_air_temperature_measured == pytest.approx(expect1, rel=1e-12)
+    expect2 = s2.supply_air_temperature + (expect1 - s2.supply_air_temperature) * a
+    assert s2.supply_air_temperature_measured == pytest.approx(expect2, rel=1e-12)
+    assert s1.supply_air_temperature < s1.supply_air_temperature_measured < s0.supply_air_temperature

@@ -15,7 +15,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import ControlObservation, Controller, measured_sat
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
@@ -268,7 +268,7 @@ class ASHRAE2006Controller(Controller):
         pl = obs.plant
         fan_running = pl is not None and pl.fan_speed > 0.0
         if pl is not None:
-            t_sup, t_mix = float(pl.supply_air_temperature), float(pl.mixed_air_temperature)
+            t_sup, t_mix = measured_sat(pl), float(pl.mixed_air_temperature)
             t_ret = float(pl.return_air_temperature)
             v_out = float(pl.outdoor_air_volume_flow)
         else:

@@ -69,6 +69,12 @@ class ControlObservation:
     plant: PlantState | None
 
 
+def measured_sat(plant: PlantState) -> float:
+    """The SAT a controller sees: the sensor reading, or the true SAT when there is none [°C]."""
+    t = plant.supply_air_temperature_measured
+    return float(plant.supply_air_temperature if t != t else t)  # t != t: NaN, no sensor value
+
+
 class Controller(ABC):
     """Supervisory controller: observations in, plant commands out, once per HVAC step."""
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import ControlObservation, Controller, measured_sat
 from vavlab.control.blocks import (PI, FirstOrderHold, Hysteresis, SystemHysteresis,
                                    TrimAndRespond, TrueFalseHold, ZeroOrderHold, linear_map)
 from vavlab.control.g36_zone import G36Mode, G36Zone
@@ -299,7 +299,7 @@ class Guideline36Controller(Controller):
         pl = obs.plant
         if pl is not None:
             fan_proven = pl.fan_speed > 0.0
-            t_sup, v_out = float(pl.supply_air_temperature), float(pl.outdoor_air_volume_flow)
+            t_sup, v_out = measured_sat(pl), float(pl.outdoor_air_volume_flow)
             v_dis = pl.zone_volume_flow.tolist()
             dampers = pl.vav_damper.tolist()
         else:

@@ -4,7 +4,7 @@ For a building with N zones the vector has 15 + 2N values (25 for the 5-zone sma
 in this order (units):
 
 ====  =========================================  =======
- 0    SAT, supply air temperature                [°C]
+ 0    SAT, supply air temperature (sensor)       [°C]
  1    supply air volume flow                     [m³/s]
  2    outdoor air volume flow                    [m³/s]
  3…   zone air temperatures (N, design order)    [°C]
@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from vavlab.control.base import ControlObservation
+from vavlab.control.base import ControlObservation, measured_sat
 from vavlab.hvac.types import PlantDesign
 
 T_BOUNDS = (-40.0, 60.0)
@@ -76,7 +76,7 @@ def observation_vector(obs: ControlObservation, design: PlantDesign) -> np.ndarr
         dampers = np.zeros(design.n_zones)
         tail = [0.0, obs.outdoor_drybulb, 0.0, t_ret, t_ret]
     else:
-        plant_part = [p.supply_air_temperature, p.supply_air_volume_flow, p.outdoor_air_volume_flow]
+        plant_part = [measured_sat(p), p.supply_air_volume_flow, p.outdoor_air_volume_flow]
         dampers = p.vav_damper
         tail = [p.fan_speed, p.mixed_air_temperature, p.chw_volume_flow, p.chw_supply_temperature,
                 p.chw_return_temperature]

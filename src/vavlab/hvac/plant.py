@@ -48,6 +48,15 @@ from vavlab.hvac.valve import Valve
 #: temperatures. At any real airflow the rise is P/(ṁ c_p) ≈ 1 K.
 MAX_FAN_TEMPERATURE_RISE = 10.0
 
+#: Time constant of the measured supply air temperature [s]. The plant is quasi-steady, but
+#: the real coil (metal and water content), the duct and the sensor well make the measured SAT
+#: lag the coil's steady response by one to a few minutes. Without any lag, a sampled PI with
+#: a one-step measurement delay on this static, high-gain path (equal-percentage valve near
+#: full flow) rings at the HVAC step: G36's SAT loop (k = 0.05/K) alternated ±0.5–1 K step to
+#: step at 60 s. 90 s is a typical duct sensor + coil response; it affects only what the
+#: controllers see, not the air delivered or the energy balance.
+SAT_SENSOR_TIME_CONSTANT = 90.0
+
 #: Accepted chilled water supply setpoint range [°C] (chiller lower limit 2 °C).
 CHW_SETPOINT_RANGE = (2.0, 20.0)
 
@@ -80,9 +89,15 @@ class Plant:
     """
 
     def __init__(self, design: PlantDesign, dt: float = 60.0,
-                 chiller_curves: ChillerCurveSet = TRANE_CGAM20) -> None:
+                 chiller_curves: ChillerCurveSet = TRANE_CGAM20,
+                 sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        if not (math.isfinite(sat_sensor_time_constant) and sat_sensor_time_constant >= 0):
+            raise ValueError(f"sat_sensor_time_constant must be >= 0 s, got {sat_sensor_time_constant}")
+        # ZOH-exact first-order lag: y_k = x_k + (y_(k-1) - x_k) * exp(-dt / tau)
+        self._sat_lag = math.exp(-dt / sat_sensor_time_constant) if sat_sensor_time_constant > 0 else 0.0
+        self._sat_measured: float | None = None
         self.design = design
         self.dt = float(dt)
         n = design.n_zones
@@ -106,6 +121,13 @@ class Plant:
         self._p_max = self.network.fan.c0  # shut-off head at full speed
         self._v_max = [3.0 * v for v in self.v_zone_design]
         self._last_dampers = [0.0] * n
+
+    def _measure(self, sat: float) -> float:
+        """Advance the SAT sensor lag by one step and return the measured SAT [°C]."""
+        prev = self._sat_measured
+        meas = sat if prev is None else sat + (prev - sat) * self._sat_lag
+        self._sat_measured = meas
+        return meas
 
     def summary(self) -> dict[str, float | str]:
         """Derived component parameters (for documentation and logs)."""
@@ -219,6 +241,7 @@ class Plant:
         self._last_dampers = net.damper_position
         return PlantState(
             supply_air_temperature=sat,
+            supply_air_temperature_measured=self._measure(sat),
             supply_air_humidity_ratio=w_sup,
             supply_air_mass_flow=m_air,
             supply_air_volume_flow=v_tot,
@@ -263,6 +286,7 @@ class Plant:
         zeros = np.zeros(n)
         return PlantState(
             supply_air_temperature=t_ret,
+            supply_air_temperature_measured=self._measure(t_ret),
             supply_air_humidity_ratio=w_ret,
             supply_air_mass_flow=0.0,
             supply_air_volume_flow=0.0,

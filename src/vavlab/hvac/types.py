@@ -206,6 +206,8 @@ class PlantState:
         chiller_load / chiller_power (nan when off).
     chiller_plr : float
         Part-load ratio [-].
+    supply_air_temperature_measured : float
+        SAT seen by the controllers through the coil/sensor thermal lag [°C].
     """
 
     supply_air_temperature: float
@@ -241,3 +243,6 @@ class PlantState:
     chiller_power: float
     chiller_cop: float
     chiller_plr: float
+    #: SAT as the supply air temperature sensor reports it [°C]: first-order lag of
+    #: ``supply_air_temperature`` (see :class:`vavlab.hvac.plant.Plant`); controllers use this.
+    supply_air_temperature_measured: float = float("nan")

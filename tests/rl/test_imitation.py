@@ -1,0 +1,76 @@
+"""Imitation warm start: the pre-filled replay buffer reproduces the A2006 trajectory."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from stable_baselines3 import SAC
+
+from vavlab.control.schedule import StudySchedule
+from vavlab.env.gym_env import AHUSupervisoryEnv
+from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
+from vavlab.env.run import simulate
+from vavlab.rl.imitation import prefill_replay_buffer, record_expert_episode
+from vavlab.rl.spaces import rescaled, scale_action, unscale_action
+
+DAY = {"start": "07-03", "end": "07-03"}
+
+
+def test_scale_unscale_round_trip():
+    low, high = np.array([4.0, 0.2, 0.0]), np.array([15.0, 1.0, 1.0])
+    phys = np.array([[4.0, 0.2, 0.0], [15.0, 1.0, 1.0], [9.5, 0.6, 0.5]])
+    s = scale_action(phys, low, high)
+    np.testing.assert_allclose(s, [[-1, -1, -1], [1, 1, 1], [0, 0, 0]], atol=1e-6)  # affine ends and midpoint
+    np.testing.assert_allclose(unscale_action(s, low, high), phys, atol=1e-5)
+    # out of the box: clipped first
+    np.testing.assert_allclose(scale_action([20.0, 0.0, 0.5], low, high), [1.0, -1.0, 0.0], atol=1e-6)
+
+
+def _a2006_reward_sum(tmp_path) -> float:
+    """Eq. 2 summed over the operating zone steps of a plain ``simulate('a2006')`` run."""
+    ts = simulate("a2006", tmp_path, plots=False, **DAY).timeseries
+    sched = StudySchedule()
+    start = ts["hour"] - ts["dt_s"] / 3600.0
+    on = np.array([sched.hvac_available(h, int(d), bool(hol))
+                   for h, d, hol in zip(start, ts["day_of_week"], ts["holiday"])])
+    op = ts[on]
+    zat = op[[c for c in op.columns if c.startswith("zat:")]].to_numpy()
+    return reward(float((op["fan_power"] * op["dt_s"]).sum() / 3.6e6),
+                  float((op["chiller_power"] * op["dt_s"]).sum() / 3.6e6),
+                  zat_violation_term(zat, 24.0), sat_violation_term(op["supply_air_temperature"].to_numpy()))
+
+
+def test_prefilled_buffer_reproduces_a2006(tmp_path):
+    env = AHUSupervisoryEnv(**DAY)
+    try:
+        episode = record_expert_episode(env, seed=0)
+        n = len(episode)
+        assert n == 26 and episode.terminated[-1] and not episode.terminated[:-1].any()
+        # transitions chain: each next observation is the following step's observation
+        np.testing.assert_array_equal(episode.next_observations[:-1], episode.observations[1:])
+        model = SAC("MlpPolicy", rescaled(env), buffer_size=1000, seed=0, device="cpu")
+        added = prefill_replay_buffer(model.replay_buffer, episode, env.action_space)
+        buf = model.replay_buffer
+        assert added == n and buf.pos == n
+        np.testing.assert_array_equal(buf.observations[:n, 0], episode.observations)
+        np.testing.assert_array_equal(buf.next_observations[:n, 0], episode.next_observations)
+        np.testing.assert_allclose(buf.rewards[:n, 0], episode.rewards, rtol=1e-6)  # float32 storage
+        assert buf.dones[:n, 0].tolist() == episode.terminated.tolist()
+        # actions: in [-1, 1], and they map back to the clipped physical A2006 actions
+        a = buf.actions[:n, 0]
+        assert np.all(np.abs(a) <= 1.0)
+        clipped = np.clip(episode.actions, env.action_space.low, env.action_space.high)
+        np.testing.assert_allclose(unscale_action(a, env.action_space.low, env.action_space.high), clipped,
+                                   atol=1e-5)
+        # what SB3 would store for these physical actions on the rescaled env
+        np.testing.assert_allclose(a, model.policy.scale_action(
+            scale_action(clipped, env.action_space.low, env.action_space.high)), atol=1e-6)
+        # the expert episode is the A2006 closed loop: same reward sum as an independent run
+        # (round-off only; float32 buffer storage: rel 1e-6)
+        assert float(buf.rewards[:n, 0].sum()) == pytest.approx(_a2006_reward_sum(tmp_path), rel=1e-6)
+        assert episode.totals()["reward"] == pytest.approx(float(episode.rewards.sum()), rel=1e-12)
+        with pytest.raises(ValueError, match="do not fit"):
+            prefill_replay_buffer(SAC("MlpPolicy", rescaled(env), buffer_size=10, device="cpu").replay_buffer,
+                                  episode, env.action_space)
+    finally:
+        env.close()

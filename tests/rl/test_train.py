@@ -1,0 +1,159 @@
+"""Training smoke test, resume after an interruption, deployment through simulate, bad model files.
+
+Two weekdays (07-03, 07-04: 52 control steps per episode) and 3 episodes (2 of training and
+the deployment) keep a run at ~15 s.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import zipfile
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+import pytest
+from stable_baselines3 import PPO, SAC
+
+import vavlab.rl.train as train_mod
+from vavlab.control.registry import make_controller
+from vavlab.env.run import simulate
+from vavlab.rl import TrainConfig, drl_controller, load_model, train
+
+CONFIG = TrainConfig(episodes=3, start="07-03", end="07-04", seed=7)
+TERMS = ["steps", "energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward"]
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("train")
+    return train(CONFIG, out, progress=False)
+
+
+def test_smoke_training_outputs(trained):
+    out = trained.out_dir
+    for path in ("model.zip", "episodes.csv", "summary.json", "checkpoints/latest.json",
+                 "deployment/kpis.json", "deployment/timeseries.parquet", "deployment/decisions.parquet"):
+        assert (out / path).is_file(), path
+    assert any((out / "tb").iterdir())  # TensorBoard event file
+    ep = pd.read_csv(out / "episodes.csv")
+    assert ep["kind"].tolist() == ["expert_a2006", "train", "train", "deployment"]
+    assert (ep["steps"] == 52).all()  # 2 days x 26 half hours
+    terms = ep[["energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation"]]
+    assert np.isfinite(terms.to_numpy()).all() and (terms.to_numpy() >= 0).all()
+    np.testing.assert_allclose(ep["reward"], -terms.sum(axis=1), rtol=1e-9)  # Eq. 2 per episode
+    np.testing.assert_allclose(ep["energy_total_kWh"], ep["energy_fan_kWh"] + ep["energy_chiller_kWh"])
+    # the checkpoint holds the training episodes
+    latest = json.loads((out / "checkpoints/latest.json").read_text())
+    assert latest == {"checkpoint": "ep_002", "episodes_done": 2}
+
+
+def test_deployment_kpis_consistent_with_timeseries(trained):
+    out = trained.out_dir
+    kpis = json.loads((out / "deployment/kpis.json").read_text())
+    ts = pd.read_parquet(out / "deployment/timeseries.parquet")
+    fan = float((ts["fan_power"] * ts["dt_s"]).sum() / 3.6e6)
+    chiller = float((ts["chiller_power"] * ts["dt_s"]).sum() / 3.6e6)
+    assert all(math.isfinite(v) for v in kpis.values() if isinstance(v, float))
+    assert kpis["energy_fan_kWh"] == pytest.approx(fan, rel=1e-9)
+    assert kpis["energy_chiller_kWh"] == pytest.approx(chiller, rel=1e-9)
+    assert kpis["energy_total_kWh"] == pytest.approx(fan + chiller, rel=1e-9)
+    # the deployment through simulate replays the environment's deterministic episode:
+    # one decision per control step, the same energy as the env's own bookkeeping (the
+    # HVAC runs only in operating hours here, so nothing is outside the env's steps)
+    dec = pd.read_parquet(out / "deployment/decisions.parquet")
+    dep = pd.read_csv(out / "episodes.csv").iloc[-1]
+    assert len(dec) == dep["steps"]
+    assert kpis["energy_total_kWh"] == pytest.approx(dep["energy_total_kWh"], rel=1e-6)
+    assert dec["valve"].apply(lambda v: abs(v * 10 - round(v * 10)) < 1e-9).all()  # 0.1 steps
+    assert dec["swt"].between(4, 15).all()
+
+
+def test_saved_model_loads_and_redeploys(trained, tmp_path):
+    model = load_model(trained.model_path, n_observations=25)
+    assert model.observation_space.shape == (25,) and model.action_space.shape == (3,)
+    ctrl = make_controller("drl", model=trained.model_path)
+    res = simulate(ctrl, tmp_path, start="07-03", end="07-03", plots=False)
+    first = pd.read_parquet(trained.out_dir / "deployment/decisions.parquet").iloc[:26]
+    again = pd.read_parquet(tmp_path / "decisions.parquet")
+    # deterministic policy, same day (the first of the deployment period): same decisions
+    np.testing.assert_allclose(again[["swt", "damper", "valve"]].to_numpy(),
+                               first[["swt", "damper", "valve"]].to_numpy(), atol=1e-9)
+    np.testing.assert_allclose(ctrl.decision_table().filter(like="obs_").to_numpy(),
+                               again.iloc[:, -25:].to_numpy(), atol=1e-6)
+    assert res.kpis["energy_total_kWh"] > 0
+
+
+def test_resume_after_interruption_matches_uninterrupted(trained, tmp_path, monkeypatch):
+    real = train_mod.write_csv_atomic
+
+    def interrupt(*args, **kwargs):  # right after the checkpoint of episode 1 is written
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(train_mod, "write_csv_atomic", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        train(CONFIG, tmp_path, progress=False)
+    assert json.loads((tmp_path / "checkpoints/latest.json").read_text())["episodes_done"] == 1
+    monkeypatch.setattr(train_mod, "write_csv_atomic", real)
+    resumed = train(CONFIG, tmp_path, progress=False)
+    assert resumed.extra["resumed_from_episode"] == 1
+    a = pd.read_csv(trained.out_dir / "episodes.csv")
+    b = pd.read_csv(tmp_path / "episodes.csv")
+    # same seed, same machine, one torch thread: the same episodes to the last digit
+    pd.testing.assert_frame_equal(a[TERMS], b[TERMS], check_exact=True)
+    pa = SAC.load(trained.model_path, device="cpu").policy.state_dict()
+    pb = SAC.load(resumed.model_path, device="cpu").policy.state_dict()
+    for key in pa:
+        assert np.array_equal(pa[key].numpy(), pb[key].numpy()), key
+    # a checkpoint made with other settings is refused
+    with pytest.raises(ValueError, match="other settings"):
+        train(TrainConfig(episodes=3, start="07-03", end="07-04", seed=8), tmp_path, progress=False)
+
+
+class _Toy(gym.Env):
+    def __init__(self, n_obs: int, n_act: int, bound: float = 1.0) -> None:
+        self.observation_space = gym.spaces.Box(-1, 1, (n_obs,), np.float32)
+        self.action_space = gym.spaces.Box(-bound, bound, (n_act,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.zeros(self.observation_space.shape, np.float32), {}
+
+    def step(self, action):
+        return np.zeros(self.observation_space.shape, np.float32), 0.0, True, False, {}
+
+
+def test_bad_model_files(tmp_path):
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        drl_controller(tmp_path / "missing.zip")
+    text = tmp_path / "notes.zip"
+    text.write_text("not a model")
+    with pytest.raises(ValueError, match="not a zip archive"):
+        drl_controller(text)
+    empty = tmp_path / "empty.zip"
+    with zipfile.ZipFile(empty, "w") as zf:
+        zf.writestr("readme.txt", "x")
+    with pytest.raises(ValueError, match="not a stable-baselines3 SAC model"):
+        drl_controller(empty)
+    ppo = tmp_path / "ppo.zip"
+    PPO("MlpPolicy", _Toy(25, 3), n_steps=8, batch_size=8, device="cpu").save(ppo)
+    with pytest.raises(ValueError, match="not a stable-baselines3 SAC model.*stable_baselines3.common.policies"):
+        drl_controller(ppo)
+    sac_act = tmp_path / "sac_act.zip"
+    SAC("MlpPolicy", _Toy(25, 1), device="cpu").save(sac_act)
+    with pytest.raises(ValueError, match=r"action shape \(1,\), expected \(3,\)"):
+        drl_controller(sac_act)
+    sac_phys = tmp_path / "sac_phys.zip"
+    SAC("MlpPolicy", _Toy(25, 3, bound=5.0), device="cpu").save(sac_phys)
+    with pytest.raises(ValueError, match=r"expected the rescaled \[-1, 1\]"):
+        drl_controller(sac_phys)
+    sac_obs = tmp_path / "sac_obs.zip"
+    SAC("MlpPolicy", _Toy(7, 3), device="cpu").save(sac_obs)
+    with pytest.raises(ValueError, match=r"observation shape \(7,\), expected \(25,\)"):
+        load_model(sac_obs, n_observations=25)
+    # without the expected size at load time, the building's size is checked at reset
+    with pytest.raises(ValueError, match=r"expects observations of shape \(7,\).*gives \(25,\)"):
+        simulate(make_controller("drl", model=sac_obs), tmp_path / "sim", start="07-03", end="07-03", plots=False)
+    with pytest.raises(ValueError, match="needs a trained model"):
+        make_controller("drl")
