@@ -74,10 +74,11 @@ def test_saved_model_loads_and_redeploys(trained, tmp_path):
     model = load_model(trained.model_path, n_observations=25)
     assert model.observation_space.shape == (25,) and model.action_space.shape == (3,)
     ctrl = make_controller("drl", model=trained.model_path)
-    res = simulate(ctrl, tmp_path, start="07-03", end="07-03", plots=False)
-    first = pd.read_parquet(trained.out_dir / "deployment/decisions.parquet").iloc[:26]
+    res = simulate(ctrl, tmp_path, start=CONFIG.start, end=CONFIG.end, plots=False)
+    first = pd.read_parquet(trained.out_dir / "deployment/decisions.parquet")
     again = pd.read_parquet(tmp_path / "decisions.parquet")
-    # deterministic policy, same day (the first of the deployment period): same decisions
+    # deterministic policy, same period: the same decisions (a shorter period would differ by
+    # ~1e-4 K through EnergyPlus's own run-period dependence)
     np.testing.assert_allclose(again[["swt", "damper", "valve"]].to_numpy(),
                                first[["swt", "damper", "valve"]].to_numpy(), atol=1e-9)
     np.testing.assert_allclose(ctrl.decision_table().filter(like="obs_").to_numpy(),
