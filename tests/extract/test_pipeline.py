@@ -139,3 +139,30 @@ def test_bad_inputs(tmp_path, teacher_run):
     src, _ = teacher_run
     with pytest.raises(ValueError, match=r"refine > 0 needs the teacher \(DRL\) policy"):
         extract(src, tmp_path / "out", refine=1)
+
+
+def test_drl_model_zip_is_the_default_teacher(tmp_path):
+    # An untrained SAC (seeded) stands in for a trained one: the wiring, not the policy, is under test.
+    policy = pytest.importorskip("vavlab.rl.policy")
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    class Shapes(gym.Env):
+        observation_space = gym.spaces.Box(-100.0, 100.0, (25,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+    drl = tmp_path / "drl"
+    drl.mkdir()
+    SAC("MlpPolicy", Shapes(), seed=0, policy_kwargs={"net_arch": [16, 16]}).save(drl / "model.zip")
+    simulate(policy.drl_controller(drl / "model.zip"), drl, start="07-03", end="07-03", plots=False)
+    res = extract(drl, tmp_path / "out", refine=1, figures=False)
+    table = res.refinement.table
+    assert len(table) == 2 and table["selected"].sum() == 1
+    # same period as the deployment: the teacher's KPIs are its kpis.json (no extra teacher run)
+    assert not (tmp_path / "out" / "refine" / "teacher").exists()
+    kpis = json.loads((drl / "kpis.json").read_text())
+    assert table["teacher_energy_total_kWh"].iloc[0] == pytest.approx(kpis["energy_total_kWh"])
+    # the shadow DRL controller labels states with the action the DRL deployment itself logged
+    deployed = pd.read_parquet(drl / "decisions.parquet")
+    first = res.refinement.decisions[0]
+    assert first["teacher_swt"].iloc[0] == pytest.approx(deployed["swt"].iloc[0], abs=1e-6)

@@ -299,7 +299,8 @@ def load_rules(path: str | Path) -> RuleBook:
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
-        raise RulesFileError(f"rules file {p} is not valid JSON ({exc}). Fix: re-export it with `vavlab extract`") from exc
+        raise RulesFileError(f"rules file {p} is not valid JSON ({exc}). "
+                             "Fix: re-export it with `vavlab extract`") from exc
     return rules_from_dict(data, source=str(p))
 
 

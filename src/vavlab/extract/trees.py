@@ -161,8 +161,10 @@ def fit_tree(
     folds = day_folds(np.asarray(days), n_splits, seed)
     rows = []
     for d in depths:
+        saturated = False
         for leaves in leaf_counts:
-            if leaves > 2**d:
+            # more leaves than depth d or the data allow give the same full-data tree: skip them
+            if leaves > 2**d or leaves > n // msl or saturated:
                 continue
             params = dict(max_depth=d, max_leaf_nodes=leaves, min_samples_leaf=msl, random_state=seed)
             fold_mse, fold_mae, oof = [], [], np.empty(n)
@@ -173,6 +175,7 @@ def fit_tree(
                 fold_mse.append(np.mean((pred - y[test]) ** 2))
                 fold_mae.append(np.mean(np.abs(pred - y[test])))
             full = DecisionTreeRegressor(**params).fit(x, y)
+            saturated = full.get_n_leaves() < leaves
             rows.append({"max_depth": d, "max_leaf_nodes": leaves, "depth": full.get_depth(),
                          "n_leaves": full.get_n_leaves(), "cv_mse": float(np.mean(fold_mse)),
                          "cv_mse_se": float(np.std(fold_mse, ddof=1) / np.sqrt(len(folds))) if len(folds) > 1 else 0.0,
