@@ -12,6 +12,7 @@ from vavlab.extract.controller import (
     rules_controller,
     rules_never_fired,
     teacher_controller,
+    write_rule_usage,
 )
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.pipeline import ExtractResult, extract
@@ -37,5 +38,5 @@ __all__ = [
     "RulesController", "RulesFileError", "Teacher", "TreeFit", "action_specs", "build_rulebook", "extract",
     "fit_trees", "load_rules", "metrics_table", "plot_rule_usage", "refine_rules", "rule_usage_grid",
     "rule_usage_report", "rules_controller", "rules_from_dict", "rules_never_fired", "save_rules",
-    "teacher_controller", "to_markdown", "to_python", "to_structured_text", "tradeoff_table",
+    "teacher_controller", "to_markdown", "to_python", "to_structured_text", "tradeoff_table", "write_rule_usage",
 ]

@@ -236,3 +236,19 @@ def rule_usage_report(book: RuleBook, decisions: pd.DataFrame) -> pd.DataFrame:
             c = int(counts.get(number, 0))
             rows.append({"action": a, "rule": number, "decisions": c, "share": c / n, "never_fired": c == 0})
     return pd.DataFrame(rows)
+
+
+def write_rule_usage(book: RuleBook, decisions: pd.DataFrame, out_dir: str | Path, *,
+                     figures: bool = True) -> dict[str, Path]:
+    """Rule usage of a deployment: ``rule_usage.csv``, ``rules_never_fired.json`` and, with
+    ``figures``, ``rule_usage_<action>.png`` (Fig. 11) in ``out_dir``; returns the paths by role."""
+    from vavlab.io.results import write_csv_atomic, write_json_atomic
+
+    out = Path(out_dir)
+    paths = {"rule_usage": write_csv_atomic(out / "rule_usage.csv", rule_usage_report(book, decisions), index=False),
+             "never_fired": write_json_atomic(out / "rules_never_fired.json", rules_never_fired(book, decisions))}
+    if figures:
+        for a in ACTIONS:
+            paths[f"rule_usage_{a}"] = plot_rule_usage(rule_usage_grid(decisions, a), a,
+                                                       len(book.rulesets[a].rules), out / f"rule_usage_{a}.png")
+    return paths

@@ -26,15 +26,15 @@ import numpy as np
 import pandas as pd
 
 from vavlab.control.hybrid import HybridController
-from vavlab.extract.controller import (plot_rule_usage, rule_usage_grid, rule_usage_report, rules_controller,
-                                       rules_never_fired, teacher_controller)
+from vavlab.extract.controller import (rule_usage_report, rules_controller, rules_never_fired, teacher_controller,
+                                       write_rule_usage)
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.features import tree_features
 from vavlab.extract.refine import RefineResult, refine_rules
 from vavlab.extract.rules import ACTIONS, RuleBook, action_specs, build_rulebook, save_rules
 from vavlab.extract.trees import TreeFit, fit_trees, metrics_table, operating_decisions, plot_trees, tradeoff_table
 from vavlab.hvac.types import PlantDesign
-from vavlab.io.results import write_csv_atomic, write_json_atomic, write_text_atomic
+from vavlab.io.results import write_csv_atomic, write_text_atomic
 
 
 @dataclass
@@ -251,11 +251,5 @@ def extract(
     if deployed is not None and len(deployed):
         usage = rule_usage_report(book, deployed)
         never = rules_never_fired(book, deployed)
-        paths["rule_usage"] = write_csv_atomic(out / "rule_usage.csv", usage, index=False)
-        paths["never_fired"] = write_json_atomic(out / "rules_never_fired.json", never)
-        if figures:
-            for a in ACTIONS:
-                grid = rule_usage_grid(deployed, a)
-                paths[f"rule_usage_{a}"] = plot_rule_usage(grid, a, len(book.rulesets[a].rules),
-                                                           out / f"rule_usage_{a}.png")
+        paths.update(write_rule_usage(book, deployed, out, figures=figures))
     return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)
