@@ -12,11 +12,11 @@ This is what ``vavlab simulate`` runs. Outputs in ``out_dir``:
 from __future__ import annotations
 
 import re
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from vavlab.building import prepare_model, write_small_office
+from vavlab.building import PreparedModel, prepare_model, write_small_office
 from vavlab.control.registry import make_controller
 from vavlab.control.base import Controller
 from vavlab.control.hybrid import HybridController
@@ -54,6 +54,28 @@ def check_period(weather: Weather, start: str, end: str) -> tuple[tuple[int, int
                 "Fix: choose dates the file covers, or another weather file"
             )
     return s, e
+
+
+@dataclass(frozen=True)
+class StudyModel:
+    """A prepared EnergyPlus model and where it came from."""
+
+    source: Path
+    prepared: PreparedModel
+
+
+def prepare_building(
+    building: str | Path | None, model_dir: str | Path, start: str, end: str, timesteps_per_hour: int = 12
+) -> StudyModel:
+    """Prepare ``building`` (default: the generated small office) for a run from ``start`` to ``end``.
+
+    EnergyPlus reports hourly only: vavlab records its own time series at every zone step.
+    """
+    model_dir = Path(model_dir)
+    source = Path(building) if building is not None else write_small_office(model_dir / "small_office.idf")
+    prepared = prepare_model(source, model_dir / "model.idf", run_period=(start, end),
+                             timesteps_per_hour=timesteps_per_hour, output_frequency="Hourly")
+    return StudyModel(source, prepared)
 
 
 def simulate(
@@ -101,12 +123,8 @@ def simulate(
     wx = read_epw(weather)
     check_period(wx, start, end)
     ctrl = make_controller(controller, **(controller_kwargs or {})) if isinstance(controller, str) else controller
-    model_dir = out / "model"
-    source = Path(building) if building is not None else write_small_office(model_dir / "small_office.idf")
-    prepared = prepare_model(
-        source, model_dir / "model.idf", run_period=(start, end), timesteps_per_hour=timesteps_per_hour,
-        output_frequency="Hourly",  # vavlab records its own time series at every zone step
-    )
+    model = prepare_building(building, out / "model", start, end, timesteps_per_hour)
+    source, prepared = model.source, model.prepared
     system = HVACSystem(
         prepared.idf_path,
         wx.path,
