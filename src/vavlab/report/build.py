@@ -1,0 +1,368 @@
+"""The study report: tables, figures, rules, metadata and discussion, as Markdown and HTML.
+
+:func:`build_report` reads a study folder laid out as :func:`vavlab.study.reproduce` writes it
+
+- ``a2006/``, ``g36/``, ``drl/``, ``re/``, ``refined/``: :func:`vavlab.env.run.simulate`
+  outputs (``timeseries.parquet``, ``kpis.json``, ``metadata.json``; ``decisions.parquet``
+  for the hybrid controllers; ``re/`` may hold ``rule_usage_swt.png``);
+- ``train/episodes.csv`` (reward terms per episode), ``extract/`` (``tree_metrics.csv``,
+  ``tree_swt.png``, ``rules.md``, ``rules.json``),
+
+and writes into ``out_dir``: ``report.md``, ``report.html`` (self-contained: figures as base64
+PNG, tables as HTML), ``figures/fig09_….png`` … ``fig16_….png``, ``tables/table{4,5,6}.{csv,md}``,
+``rules.md``. Missing inputs (e.g. no refined rules) leave their rows or figures out and are
+listed under "Missing inputs" in the report.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import re
+import shutil
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
+from vavlab.report import figures as F
+from vavlab.report.discussion import Discussion, discuss
+from vavlab.report.paper import CITATION
+from vavlab.report.tables import LABELS, table4, table5, table6, to_html, to_markdown
+
+#: Result folder of each controller inside a study folder.
+CONTROLLER_FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "re": "re", "re_refined": "refined"}
+
+#: Figure file names and captions.
+FIGURES = {
+    "fig09": ("fig09_reward_components.png", "Fig. 9 — reward components (Eq. 2) per training episode."),
+    "fig10": ("fig10_swt_tree.png", "Fig. 10 — regression tree for the SWT setpoint (extracted from the DRL deployment)."),
+    "fig11": ("fig11_rule_usage_swt.png", "Fig. 11 — SWT rule fired at each 30-min step of the RE deployment "
+              "(0 = no control)."),
+    "fig12": ("fig12_cumulative_energy.png", "Fig. 12 — cumulative electric energy per controller."),
+    "fig13": ("fig13_hourly_energy.png", "Fig. 13 — hourly electric energy per controller (day × hour)."),
+    "fig14": ("fig14_week_temperatures.png", "Fig. 14 — zone temperatures with the comfort band and SAT over "
+              "one week, per controller."),
+    "fig15": ("fig15_cop_damper.png", "Fig. 15 — chiller COP (30-min) and mean VAV damper position."),
+    "fig16": ("fig16_sat_flow_swt.png", "Fig. 16 — SAT vs supply airflow coloured by the SWT setpoint, DRL vs RE."),
+}
+
+
+@dataclass
+class ControllerRun:
+    """One controller's simulated results."""
+
+    key: str
+    folder: Path
+    timeseries: pd.DataFrame
+    kpis: dict[str, float]
+    metadata: dict[str, Any]
+    decisions: pd.DataFrame | None = None
+
+
+@dataclass
+class ReportResult:
+    """Outcome of :func:`build_report`."""
+
+    out_dir: Path
+    markdown_path: Path
+    html_path: Path
+    tables: dict[str, pd.DataFrame]
+    figures: dict[str, Path]
+    discussion: Discussion
+    energy_check: dict[str, float]
+    missing: list[str] = field(default_factory=list)
+
+
+def load_run(folder: str | Path, key: str) -> ControllerRun:
+    """Read a :func:`vavlab.env.run.simulate` output folder.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``timeseries.parquet`` or ``kpis.json`` missing.
+    """
+    d = Path(folder)
+    for name in ("timeseries.parquet", "kpis.json"):
+        if not (d / name).is_file():
+            raise FileNotFoundError(f"{d / name} is missing. Fix: rerun the simulation of '{key}' "
+                                    "(vavlab simulate or vavlab reproduce)")
+    ts = pd.read_parquet(d / "timeseries.parquet")
+    kpis = json.loads((d / "kpis.json").read_text(encoding="utf-8"))
+    meta = json.loads((d / "metadata.json").read_text(encoding="utf-8")) if (d / "metadata.json").is_file() else {}
+    dec = pd.read_parquet(d / "decisions.parquet") if (d / "decisions.parquet").is_file() else None
+    kpis = {k: (math.nan if v is None else v) for k, v in kpis.items() if k != "controller"}
+    return ControllerRun(key, d, ts, kpis, meta, dec)
+
+
+def energy_integral_kwh(ts: pd.DataFrame) -> float:
+    """∫ (fan + chiller power) dt over the time series [kWh] (records: mean power × length)."""
+    return float(((ts["fan_power"] + ts["chiller_power"]) * ts["dt_s"]).sum() / 3.6e6)
+
+
+def _png(path: Path) -> bool:
+    with open(path, "rb") as f:
+        return f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def _rule_usage_figure(study: Path, re_run: ControllerRun | None, path: Path) -> Path | None:
+    src = study / "re" / "rule_usage_swt.png"
+    if src.is_file():
+        shutil.copyfile(src, path)
+        return path
+    if re_run is None or re_run.decisions is None or "swt_rule" not in re_run.decisions.columns:
+        return None
+    from vavlab.extract import load_rules, plot_rule_usage, rule_usage_grid
+
+    rules_path = study / "extract" / "rules.json"
+    n = len(load_rules(rules_path).rulesets["swt"].rules) if rules_path.is_file() \
+        else int(re_run.decisions["swt_rule"].max())
+    return plot_rule_usage(rule_usage_grid(re_run.decisions, "swt"), "swt", n, path)
+
+
+def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str, Any]) -> dict[str, Any]:
+    ctx: dict[str, Any] = {}
+    ref = runs.get("a2006") or next(iter(runs.values()), None)
+    if ref is not None:
+        ts = ref.timeseries
+        inputs = ref.metadata.get("inputs", {})
+        ctx.update(start=inputs.get("start", ts.index[0].strftime("%m-%d")),
+                   end=inputs.get("end", ts.index[-1].strftime("%m-%d")),
+                   weather=Path(str(inputs.get("weather", "unknown"))).name,
+                   n_days=int((ts.index - pd.Timedelta(seconds=1)).normalize().nunique()),
+                   outdoor_mean_C=float(np.average(ts["outdoor_drybulb"], weights=ts["dt_s"])),
+                   outdoor_max_C=float(ts["outdoor_drybulb"].max()))
+    never = study / "re" / "rules_never_fired.json"
+    if never.is_file():
+        ctx["never_fired"] = json.loads(never.read_text(encoding="utf-8"))
+    ctx.update(extra)
+    return ctx
+
+
+def _md_figure(name: str, caption: str, prefix: str) -> str:
+    return f"![{caption}]({prefix}{name})\n\n*{caption}*\n"
+
+
+def _md_to_html(text: str) -> str:
+    """Minimal Markdown for generated paragraphs and rules.md (headings, bullets, bold, code)."""
+    out, in_list = [], False
+    for line in text.splitlines():
+        s = html.escape(line)
+        s = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", s)
+        s = re.sub(r"`(.+?)`", r"<code>\1</code>", s)
+        if s.startswith("- "):
+            if not in_list:
+                out.append("<ul>")
+                in_list = True
+            out.append(f"<li>{s[2:]}</li>")
+            continue
+        if in_list:
+            out.append("</ul>")
+            in_list = False
+        m = re.match(r"^(#+) (.*)$", s)
+        if m:
+            level = min(len(m.group(1)) + 2, 6)
+            out.append(f"<h{level}>{m.group(2)}</h{level}>")
+        elif s.strip():
+            out.append(f"<p>{s}</p>")
+    if in_list:
+        out.append("</ul>")
+    return "\n".join(out)
+
+
+def build_report(
+    study_dir: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    context: Mapping[str, Any] | None = None,
+    stages: Mapping[str, Any] | None = None,
+    controllers: Sequence[str] | None = None,
+) -> ReportResult:
+    """Build the report of a study folder (layout in the module docstring).
+
+    Parameters
+    ----------
+    study_dir : path
+        The study folder.
+    out_dir : path, optional
+        Where the report goes (default ``study_dir/report``).
+    context : mapping, optional
+        Extra facts for the discussion and metadata (``quick``, ``episodes``, ``refine``,
+        ``seed``, ``refined_iteration``).
+    stages : mapping, optional
+        Stage name -> wall time [s] and status (``stages.json`` of the pipeline).
+    controllers : sequence, optional
+        Controller keys to include (default: every folder of :data:`CONTROLLER_FOLDERS` present).
+    """
+    study = Path(study_dir)
+    out = Path(out_dir) if out_dir is not None else study / "report"
+    fig_dir, tab_dir = out / "figures", out / "tables"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    tab_dir.mkdir(parents=True, exist_ok=True)
+    missing: list[str] = []
+    runs: dict[str, ControllerRun] = {}
+    for key in controllers or CONTROLLER_FOLDERS:
+        folder = study / CONTROLLER_FOLDERS.get(key, key)
+        if (folder / "timeseries.parquet").is_file():
+            runs[key] = load_run(folder, key)
+        else:
+            missing.append(f"{LABELS.get(key, key)} results ({folder.name}/timeseries.parquet)")
+    if not runs:
+        raise FileNotFoundError(f"no controller results under {study} (expected e.g. a2006/timeseries.parquet). "
+                                "Fix: run `vavlab reproduce --out DIR` first")
+    labels = {k: LABELS.get(k, k) for k in runs}
+    kpis = {k: r.kpis for k, r in runs.items()}
+    series = {k: r.timeseries for k, r in runs.items()}
+
+    # -- tables -------------------------------------------------------------------------------
+    tables: dict[str, pd.DataFrame] = {"table5": table5(kpis), "table6": table6(kpis)}
+    metrics_csv = study / "extract" / "tree_metrics.csv"
+    if metrics_csv.is_file():
+        tables["table4"] = table4(pd.read_csv(metrics_csv))
+    else:
+        missing.append("tree metrics (extract/tree_metrics.csv)")
+    digits = {"table4": 3, "table5": 1, "table6": 2}
+    for name, frame in tables.items():
+        write_csv_atomic(tab_dir / f"{name}.csv", frame.drop(columns=["key"]), index=False)
+        write_text_atomic(tab_dir / f"{name}.md", to_markdown(frame, digits[name]))
+
+    # -- figures ------------------------------------------------------------------------------
+    figs: dict[str, Path] = {}
+    episodes_csv = study / "train" / "episodes.csv"
+    if episodes_csv.is_file():
+        figs["fig09"] = F.plot_reward_components(pd.read_csv(episodes_csv), fig_dir / FIGURES["fig09"][0])
+    else:
+        missing.append("training episodes (train/episodes.csv)")
+    tree_png = study / "extract" / "tree_swt.png"
+    if tree_png.is_file():
+        shutil.copyfile(tree_png, fig_dir / FIGURES["fig10"][0])
+        figs["fig10"] = fig_dir / FIGURES["fig10"][0]
+    else:
+        missing.append("SWT tree figure (extract/tree_swt.png)")
+    p = _rule_usage_figure(study, runs.get("re"), fig_dir / FIGURES["fig11"][0])
+    if p is not None:
+        figs["fig11"] = p
+    else:
+        missing.append("RE rule usage (re/decisions.parquet)")
+    figs["fig12"] = F.plot_cumulative_total(series, labels, fig_dir / FIGURES["fig12"][0])
+    figs["fig13"] = F.plot_hourly_heatmaps(series, labels, fig_dir / FIGURES["fig13"][0])
+    figs["fig14"] = F.plot_week_all(series, labels, fig_dir / FIGURES["fig14"][0])
+    figs["fig15"] = F.plot_cop_damper_boxes(series, labels, fig_dir / FIGURES["fig15"][0])
+    pair = {k: series[k] for k in ("drl", "re") if k in series}
+    if pair:
+        figs["fig16"] = F.plot_sat_flow_swt(pair, labels, fig_dir / FIGURES["fig16"][0])
+    else:
+        missing.append("DRL/RE results for Fig. 16")
+    for name, path in figs.items():
+        if not _png(path):
+            raise RuntimeError(f"figure {path} is not a PNG file")
+
+    # -- rules, checks, discussion ------------------------------------------------------------
+    rules_md = study / "extract" / "rules.md"
+    rules_text = rules_md.read_text(encoding="utf-8") if rules_md.is_file() else ""
+    if rules_text:
+        write_text_atomic(out / "rules.md", rules_text)
+    else:
+        missing.append("extracted rules (extract/rules.md)")
+    refined_md = study / "refined" / "rules.md"
+    refined_text = refined_md.read_text(encoding="utf-8") if refined_md.is_file() else ""
+    check = {k: energy_integral_kwh(ts) for k, ts in series.items()}
+    ctx = _context(runs, study, context or {})
+    disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
+    meta = run_metadata({k: v for k, v in ctx.items() if k != "never_fired"}, seed=ctx.get("seed"))
+
+    md = _markdown(tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing,
+                   prefix="figures/")
+    md_path = write_text_atomic(out / "report.md", md)
+    html_path = write_text_atomic(out / "report.html", _html(tables, figs, disc, rules_text, refined_text, meta,
+                                                             stages or {}, kpis, check, missing))
+    return ReportResult(out, md_path, html_path, tables, figs, disc, check, missing)
+
+
+def _meta_lines(meta: Mapping[str, Any], stages: Mapping[str, Any]) -> list[str]:
+    inp = meta.get("inputs", {})
+    lines = [f"- created (UTC): {meta['created_utc']}; Python {meta['python']}; {meta['platform']}",
+             "- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v),
+             f"- weather: {inp.get('weather', '?')}; period {inp.get('start', '?')}–{inp.get('end', '?')} "
+             f"({inp.get('n_days', '?')} days); seed {meta.get('seed')}; quick mode: {bool(inp.get('quick', False))}",
+             f"- SAC episodes: {inp.get('episodes', '?')} (last = deployment); refinement iterations: "
+             f"{inp.get('refine', '?')}"]
+    if stages:
+        lines.append("- wall time per stage [s]: " + ", ".join(
+            f"{name} {float(s.get('wall_time_s', math.nan)):.1f}{' (resumed: skipped)' if s.get('skipped') else ''}"
+            for name, s in stages.items()))
+    return lines
+
+
+def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, float]) -> list[str]:
+    out = []
+    for k, e in check.items():
+        kp = float(kpis[k]["energy_total_kWh"])
+        rel = abs(kp - e) / max(abs(e), 1e-12)
+        out.append(f"- {LABELS.get(k, k)}: kpis.json {kp:.4f} kWh, ∫(fan + chiller) dt of timeseries.parquet "
+                   f"{e:.4f} kWh (relative difference {rel:.1e})")
+    return out
+
+
+def _markdown(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, prefix) -> str:
+    L = ["# vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)", "",
+         f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*).", "",
+         "## Discussion", "", disc.markdown(),
+         "## Table 4 — decision-tree accuracy", "",
+         "MAE/MSE/RMSE of the rules on the DRL deployment decisions (as the paper); CV_RMSE: out-of-fold "
+         "(whole days left out).", ""]
+    L.append(to_markdown(tables["table4"], 3) if "table4" in tables else "*not available*\n")
+    L += ["## Table 5 — electric energy per controller [kWh]", "", to_markdown(tables["table5"], 1),
+          "## Table 6 — comfort and energy intensity", "",
+          "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
+          "kWh/m² (511.16 m²).", "", to_markdown(tables["table6"], 2),
+          "Energy check (KPI vs time series):", "", *_check_lines(kpis, check), "",
+          "## Figures", ""]
+    for key, (name, caption) in FIGURES.items():
+        if key in figs:
+            L.append(_md_figure(name, caption, prefix))
+    L += ["## Extracted rules", "", rules_text or "*not available*", ""]
+    if refined_text:
+        L += ["## Refined rules (closed-loop, DAgger)", "", refined_text, ""]
+    L += ["## Run metadata", "", *_meta_lines(meta, stages), ""]
+    if missing:
+        L += ["## Missing inputs", "", *[f"- {m}" for m in missing], ""]
+    return "\n".join(L)
+
+
+_CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
+        "table.kpi{border-collapse:collapse;margin:1em 0;font-size:90%}"
+        "table.kpi td,table.kpi th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+        "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}")
+
+
+def _html(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing) -> str:
+    H = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
+         f"<style>{_CSS}</style></head><body>",
+         "<h1>vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)</h1>",
+         f"<p>Reference values: {html.escape(CITATION)}.</p>", "<h2>Discussion</h2>", _md_to_html(disc.markdown()),
+         "<h2>Table 4 — decision-tree accuracy</h2>",
+         tables["table4"].pipe(to_html, 3) if "table4" in tables else "<p>not available</p>",
+         "<h2>Table 5 — electric energy per controller [kWh]</h2>", to_html(tables["table5"], 1),
+         "<h2>Table 6 — comfort and energy intensity</h2>", to_html(tables["table6"], 2),
+         "<p>Energy check (KPI vs time series):</p>", _md_to_html("\n".join(_check_lines(kpis, check))),
+         "<h2>Figures</h2>"]
+    for key, (name, caption) in FIGURES.items():
+        if key in figs:
+            data = base64.b64encode(Path(figs[key]).read_bytes()).decode("ascii")
+            H.append(f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,{data}'>"
+                     f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+    H += ["<h2>Extracted rules</h2>", _md_to_html(rules_text) if rules_text else "<p>not available</p>"]
+    if refined_text:
+        H += ["<h2>Refined rules (closed-loop, DAgger)</h2>", _md_to_html(refined_text)]
+    H += ["<h2>Run metadata</h2>", _md_to_html("\n".join(_meta_lines(meta, stages)))]
+    if missing:
+        H += ["<h2>Missing inputs</h2>", _md_to_html("\n".join(f"- {m}" for m in missing))]
+    H.append("</body></html>")
+    return "\n".join(H)

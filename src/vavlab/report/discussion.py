@@ -1,0 +1,237 @@
+"""The report's discussion, written from the computed numbers (no conclusion is fixed in advance).
+
+:func:`discuss` compares the simulated KPIs with the paper's (Tables 4–6): the ordering of
+the controllers, the savings in %, the fan/chiller split, comfort, the rule set, and the
+reasons the absolute numbers differ. Every number it states is also returned in
+``Discussion.numbers`` so that tests can check the text against the data.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from vavlab.report.paper import PAPER_KPIS, PAPER_RULE_COUNTS, PAPER_TREE_METRICS
+from vavlab.report.tables import LABELS
+
+#: The paper's energy ordering, lowest first (§4.3).
+PAPER_ORDER = ("drl", "re", "g36", "a2006")
+
+#: Turin's July monthly mean outdoor temperature as given in the project spec §3 [°C].
+TURIN_JULY_MEAN_C = 23.0
+
+
+def pct_saving(reference: float, value: float) -> float:
+    """Saving of ``value`` relative to ``reference`` [%] (positive = less energy)."""
+    return 100.0 * (reference - value) / reference if reference else math.nan
+
+
+def _label(key: str) -> str:
+    return LABELS.get(key, key)
+
+
+def _order_text(keys: Sequence[str]) -> str:
+    return " < ".join(_label(k) for k in keys)
+
+
+@dataclass
+class Discussion:
+    """Paragraphs of the discussion and the numbers they state."""
+
+    paragraphs: list[str]
+    numbers: dict[str, Any] = field(default_factory=dict)
+
+    def markdown(self) -> str:
+        return "\n\n".join(self.paragraphs) + "\n"
+
+
+def _inversions(order: Sequence[str]) -> list[tuple[str, str]]:
+    """Pairs (a, b) the paper has a < b in energy but the simulation has b < a (or equal)."""
+    pos = {k: i for i, k in enumerate(order)}
+    out = []
+    ref = [k for k in PAPER_ORDER if k in pos]
+    for i, a in enumerate(ref):
+        for b in ref[i + 1:]:
+            if pos[a] > pos[b]:
+                out.append((a, b))
+    return out
+
+
+def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame | None = None,
+            context: Mapping[str, Any] | None = None) -> Discussion:
+    """Write the discussion.
+
+    Parameters
+    ----------
+    kpis : mapping
+        Controller key (``a2006``, ``g36``, ``drl``, ``re``, ``re_refined``) -> its KPIs
+        (:func:`vavlab.kpi.compute_kpis`).
+    tree_table : DataFrame, optional
+        :func:`vavlab.report.tables.table4`.
+    context : mapping, optional
+        ``start``, ``end``, ``n_days``, ``weather`` (file name), ``outdoor_mean_C``,
+        ``outdoor_max_C``, ``quick`` (bool), ``episodes``, ``refine``, ``never_fired``
+        (action -> rule numbers never fired by the RE deployment), ``refined_iteration``.
+    """
+    ctx = dict(context or {})
+    num: dict[str, Any] = {}
+    paras: list[str] = []
+    energy = {k: float(v["energy_total_kWh"]) for k, v in kpis.items()}
+    four = [k for k in PAPER_ORDER if k in energy]
+
+    # -- ordering ------------------------------------------------------------------------------
+    order = sorted(four, key=lambda k: energy[k])
+    num["order"] = order
+    inv = _inversions(order)
+    num["paper_order_holds"] = not inv and len(four) == len(PAPER_ORDER)
+    totals = ", ".join(f"{_label(k)} {energy[k]:.1f} kWh" for k in order)
+    if num["paper_order_holds"]:
+        paras.append(f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
+                     f"{_order_text(PAPER_ORDER)} holds in this simulation.")
+    else:
+        swapped = "; ".join(f"{_label(a)} uses {energy[a]:.1f} kWh, {'more than' if energy[a] > energy[b] else 'as much as'} "
+                            f"{_label(b)} ({energy[b]:.1f} kWh)" for a, b in inv)
+        paras.append(f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
+                     f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
+                     + (f": {swapped}." if swapped else " (not all four controllers were simulated)."))
+
+    # -- savings -------------------------------------------------------------------------------
+    lines = []
+    for who in ("drl", "re", "re_refined"):
+        for ref in ("a2006", "g36"):
+            if who in energy and ref in energy:
+                s = pct_saving(energy[ref], energy[who])
+                num[f"saving_{who}_vs_{ref}_pct"] = s
+                p = (pct_saving(PAPER_KPIS[ref]["energy_total_kWh"], PAPER_KPIS[who]["energy_total_kWh"])
+                     if who in PAPER_KPIS else math.nan)
+                num[f"paper_saving_{who}_vs_{ref}_pct"] = p
+                word = "less" if s >= 0 else "more"
+                ptxt = f" (paper: {p:.1f} % less)" if math.isfinite(p) else ""
+                lines.append(f"{_label(who)} used {abs(s):.1f} % {word} energy than {_label(ref)}{ptxt}")
+    if "g36" in energy and "a2006" in energy:
+        s = pct_saving(energy["a2006"], energy["g36"])
+        num["saving_g36_vs_a2006_pct"] = s
+        p = pct_saving(PAPER_KPIS["a2006"]["energy_total_kWh"], PAPER_KPIS["g36"]["energy_total_kWh"])
+        lines.append(f"G36 used {abs(s):.1f} % {'less' if s >= 0 else 'more'} than A2006 (paper: {p:.1f} % less)")
+    if lines:
+        text = "**Savings.** " + "; ".join(lines) + "."
+        if "saving_drl_vs_a2006_pct" in num and "saving_drl_vs_g36_pct" in num:
+            lo = min(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
+            hi = max(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
+            within = 17.0 <= lo and hi <= 21.5
+            num["drl_saving_in_paper_range"] = within
+            text += (f" The paper's claim that DRL saves about 18–20 % against both baselines "
+                     f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f}–{hi:.1f} %).")
+        if "re" in energy and "drl" in energy:
+            gap = 100.0 * (energy["re"] - energy["drl"]) / energy["drl"]
+            num["re_vs_drl_pct"] = gap
+            p_gap = 100.0 * (PAPER_KPIS["re"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"]) \
+                / PAPER_KPIS["drl"]["energy_total_kWh"]
+            num["paper_re_vs_drl_pct"] = p_gap
+            close = abs(gap) <= 3.5
+            num["re_within_3pct_of_drl"] = close
+            text += (f" RE is {gap:+.1f} % from DRL (paper {p_gap:+.1f} %): the extracted rules "
+                     f"{'do' if close else 'do not'} stay within about 3 % of the policy they imitate.")
+        if "re_refined" in energy and "re" in energy:
+            d = pct_saving(energy["re"], energy["re_refined"])
+            num["saving_re_refined_vs_re_pct"] = d
+            text += (f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
+                     f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than the one-shot rules"
+                     + (f" and are {100.0 * (energy['re_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
+                        if "drl" in energy else "."))
+        paras.append(text)
+
+    # -- fan / chiller split -------------------------------------------------------------------
+    if "drl" in kpis and "a2006" in kpis:
+        fan_s = float(kpis["a2006"]["energy_fan_kWh"]) - float(kpis["drl"]["energy_fan_kWh"])
+        ch_s = float(kpis["a2006"]["energy_chiller_kWh"]) - float(kpis["drl"]["energy_chiller_kWh"])
+        num["drl_fan_saving_kWh"], num["drl_chiller_saving_kWh"] = fan_s, ch_s
+        num["drl_fan_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_fan_kWh"]), float(kpis["drl"]["energy_fan_kWh"]))
+        num["drl_chiller_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_chiller_kWh"]),
+                                                   float(kpis["drl"]["energy_chiller_kWh"]))
+        p_fan = pct_saving(213.0, 71.0)
+        p_ch = pct_saving(966.0, 867.0)
+        cop_a, cop_d = kpis["a2006"].get("chiller_cop_median", math.nan), kpis["drl"].get("chiller_cop_median", math.nan)
+        dmp_a, dmp_d = kpis["a2006"].get("mean_vav_damper", math.nan), kpis["drl"].get("mean_vav_damper", math.nan)
+        num["cop_median_a2006"], num["cop_median_drl"] = cop_a, cop_d
+        paras.append(
+            f"**Fan and chiller.** Against A2006, DRL changed fan energy by {-num['drl_fan_saving_pct']:+.1f} % "
+            f"({-fan_s:+.1f} kWh; paper −{p_fan:.1f} %) and chiller energy by {-num['drl_chiller_saving_pct']:+.1f} % "
+            f"({-ch_s:+.1f} kWh; paper −{p_ch:.1f} %). The median 30-min chiller COP is {cop_d:.2f} with DRL and "
+            f"{cop_a:.2f} with A2006 (paper: DRL has the highest median COP — "
+            f"{'the same here' if cop_d >= cop_a else 'not the case here'}); the mean VAV damper position is "
+            f"{dmp_d:.2f} vs {dmp_a:.2f} (paper: DRL keeps the dampers more open than A2006 — "
+            f"{'the same here' if dmp_d > dmp_a else 'not the case here'}).")
+
+    # -- comfort -------------------------------------------------------------------------------
+    viol = {k: float(v["zat_violation_degC"]) for k, v in kpis.items()}
+    if viol:
+        num["zat_violation"] = viol
+        base_min = min(viol[k] for k in ("a2006", "g36") if k in viol) if any(k in viol for k in ("a2006", "g36")) \
+            else math.nan
+        parts = ", ".join(f"{_label(k)} {viol[k]:.2f}" for k in kpis)
+        ppts = ", ".join(f"{_label(k)} {PAPER_KPIS[k]['zat_violation_degC']:.1f}" for k in PAPER_ORDER[::-1])
+        claims = []
+        for who in ("drl", "re"):
+            if who in viol and math.isfinite(base_min):
+                fewer = viol[who] < base_min
+                num[f"{who}_fewer_violations_than_baselines"] = fewer
+                claims.append(f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both baselines")
+        paras.append(f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} (paper, °C: {ppts}). "
+                     + ("; ".join(claims) + "." if claims else "")
+                     + " The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
+                       "zone's hourly mean temperature outside 23–25 °C over occupied hours, so the two columns "
+                       "compare in ranking rather than in magnitude (tdis in Table 6 is the BOPTEST definition).")
+
+    # -- rules -----------------------------------------------------------------------------------
+    if tree_table is not None and len(tree_table):
+        t = tree_table.set_index("key")
+        bits = []
+        for a in ("swt", "damper", "valve"):
+            if a in t.index:
+                num[f"tree_{a}_mae"] = float(t.loc[a, "MAE"])
+                num[f"tree_{a}_rules"] = int(t.loc[a, "rules"])
+                bits.append(f"{a.upper() if a == 'swt' else a} MAE {t.loc[a, 'MAE']:.3f} with {int(t.loc[a, 'rules'])} rules "
+                            f"(paper {PAPER_TREE_METRICS[a]['mae']:.3f}, {PAPER_RULE_COUNTS[a]} rules)")
+        text = "**Rules.** Tree accuracy on the DRL deployment data: " + "; ".join(bits) + "."
+        never = ctx.get("never_fired")
+        if isinstance(never, Mapping):
+            n_never = sum(len(v) for v in never.values())
+            num["n_rules_never_fired"] = n_never
+            detail = ", ".join(f"{a}: {', '.join(map(str, v))}" for a, v in never.items() if v) or "none"
+            text += (f" In the RE deployment {n_never} rule(s) never fired ({detail}); the paper reports one "
+                     "(SWT rule 7) — the trees are fitted on the DRL's own states and the RE controller visits "
+                     "others.")
+        paras.append(text)
+
+    # -- why absolute numbers differ -------------------------------------------------------------
+    why = ["**Why the absolute numbers differ.**"]
+    if "outdoor_mean_C" in ctx:
+        why.append(f"Weather: {ctx.get('weather', 'the weather file')} over {ctx.get('start')}–{ctx.get('end')} has a mean "
+                   f"outdoor dry-bulb of {ctx['outdoor_mean_C']:.1f} °C (maximum {ctx.get('outdoor_max_C', math.nan):.1f} °C) "
+                   f"against ≈{TURIN_JULY_MEAN_C:.0f} °C for Turin's July in the paper; solar gains and humidity "
+                   "(latent load on the wet coil) differ too.")
+    why.append("Plant: vavlab's AHU, duct network, coil and chiller are Python component models (EIR chiller curves "
+               "of the EnergyPlus DataSets, damper–duct–fan network solved together), not the paper's Modelica "
+               "Buildings models in Spawn; fan and chiller sizing, part-load curves and the controllers' tuning "
+               "differ accordingly.")
+    if "a2006" in energy:
+        p_share = PAPER_KPIS["a2006"]["energy_fan_kWh"] / PAPER_KPIS["a2006"]["energy_total_kWh"]
+        share = float(kpis["a2006"]["energy_fan_kWh"]) / energy["a2006"] if energy["a2006"] else math.nan
+        num["fan_share_a2006"] = share
+        why.append(f"The fan's share of A2006's energy is {100 * share:.1f} % here vs {100 * p_share:.1f} % in the "
+                   "paper, which bounds how much a supervisory policy can save on the fan.")
+    if ctx.get("quick"):
+        why.append(f"This is a QUICK run ({ctx.get('n_days', '?')} days, {ctx.get('episodes', '?')} SAC episodes): "
+                   "the energy covers only those days and the agent is barely trained, so neither the magnitudes "
+                   "nor the DRL/RE results are comparable with the paper's month and 20 episodes; it demonstrates "
+                   "the pipeline.")
+    elif "episodes" in ctx:
+        why.append(f"Training: {ctx['episodes']} SAC episodes (paper: 20), seed {ctx.get('seed', 0)}; a single seed "
+                   "of an off-policy learner can land far from the paper's policy.")
+    paras.append(" ".join(why))
+    return Discussion(paras, num)

@@ -1,0 +1,127 @@
+"""Tables 4–6 of the study beside the paper's values, as DataFrames, Markdown and HTML.
+
+- Table 4: accuracy of the three trees on the DRL deployment data (MAE, MSE, RMSE per action).
+- Table 5: electric energy per controller (fan, chiller, total) [kWh].
+- Table 6: ZAT violations [°C·h], BOPTEST ``tdis`` [K·h/zone] and energy per floor area [kWh/m²].
+
+Paper columns are prefixed ``paper_``; a controller the paper does not have (the refined
+rules) has NaN there.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from vavlab.report.paper import PAPER_FLOOR_AREA_M2, PAPER_KPIS, PAPER_RULE_COUNTS, PAPER_TREE_METRICS
+
+#: Display names of the controllers (keys of the study's result folders).
+LABELS = {"a2006": "A2006", "g36": "G36", "drl": "DRL", "re": "RE", "re_refined": "RE (refined)"}
+
+ACTION_NAMES = {"swt": "Supply water temperature [°C]", "damper": "Economizer damper position [-]",
+                "valve": "Chiller (cooling) valve position [-]"}
+
+
+def table4(metrics: pd.DataFrame) -> pd.DataFrame:
+    """Table 4 from extract's ``tree_metrics.csv`` (one row per action).
+
+    vavlab's MAE/MSE/RMSE are those of the rules on the DRL deployment decisions they were
+    fitted on (``teacher_data_*``, else ``fit_*``) — what the paper's Table 4 reports; the
+    out-of-fold ``cv_rmse`` (whole days left out) is added as the honest generalisation error.
+    """
+    need = {"action", "depth", "n_leaves"}
+    if not need <= set(metrics.columns):
+        raise ValueError(f"tree metrics lack columns {sorted(need - set(metrics.columns))}. "
+                         "Fix: pass the tree_metrics.csv written by vavlab.extract.extract")
+    rows = []
+    for _, m in metrics.iterrows():
+        a = str(m["action"])
+        src = "teacher_data" if f"teacher_data_mae" in metrics.columns and not pd.isna(m.get("teacher_data_mae")) \
+            else "fit"
+        p = PAPER_TREE_METRICS.get(a, {})
+        rows.append({
+            "action": ACTION_NAMES.get(a, a),
+            "key": a,
+            "depth": int(m["depth"]),
+            "rules": int(m["n_leaves"]),
+            "MAE": float(m[f"{src}_mae"]),
+            "MSE": float(m[f"{src}_mse"]),
+            "RMSE": float(m[f"{src}_rmse"]),
+            "CV_RMSE": float(m["cv_rmse"]) if "cv_rmse" in m else math.nan,
+            "paper_rules": PAPER_RULE_COUNTS.get(a, math.nan),
+            "paper_MAE": p.get("mae", math.nan),
+            "paper_MSE": p.get("mse", math.nan),
+            "paper_RMSE": p.get("rmse", math.nan),
+        })
+    return pd.DataFrame(rows)
+
+
+def _paper(key: str, name: str) -> float:
+    return PAPER_KPIS.get(key, {}).get(name, math.nan)
+
+
+def table5(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
+    """Table 5: energy per controller [kWh] beside the paper's, and the change vs A2006 [%]."""
+    base = kpis.get("a2006", {}).get("energy_total_kWh", math.nan)
+    rows = []
+    for key, k in kpis.items():
+        total = float(k["energy_total_kWh"])
+        p_total = _paper(key, "energy_total_kWh")
+        rows.append({
+            "controller": LABELS.get(key, key),
+            "key": key,
+            "fan_kWh": float(k["energy_fan_kWh"]),
+            "chiller_kWh": float(k["energy_chiller_kWh"]),
+            "total_kWh": total,
+            "vs_A2006_pct": 100.0 * (total - base) / base if base and math.isfinite(base) else math.nan,
+            "paper_fan_kWh": _paper(key, "energy_fan_kWh"),
+            "paper_chiller_kWh": _paper(key, "energy_chiller_kWh"),
+            "paper_total_kWh": p_total,
+            "paper_vs_A2006_pct": 100.0 * (p_total - PAPER_KPIS["a2006"]["energy_total_kWh"])
+            / PAPER_KPIS["a2006"]["energy_total_kWh"] if math.isfinite(p_total) else math.nan,
+        })
+    return pd.DataFrame(rows)
+
+
+def table6(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
+    """Table 6: ZAT violations [°C·h], tdis [K·h/zone], energy per floor area [kWh/m²] beside the paper's."""
+    rows = []
+    for key, k in kpis.items():
+        p_total = _paper(key, "energy_total_kWh")
+        rows.append({
+            "controller": LABELS.get(key, key),
+            "key": key,
+            "zat_violation_degC": float(k["zat_violation_degC"]),
+            "tdis_Kh_per_zone": float(k["tdis_Kh_per_zone"]),
+            "kWh_per_m2": float(k["energy_kWh_per_m2"]),
+            "chiller_cop_median": float(k.get("chiller_cop_median", math.nan)),
+            "mean_vav_damper": float(k.get("mean_vav_damper", math.nan)),
+            "paper_zat_violation_degC": _paper(key, "zat_violation_degC"),
+            "paper_kWh_per_m2": p_total / PAPER_FLOOR_AREA_M2 if math.isfinite(p_total) else math.nan,
+        })
+    return pd.DataFrame(rows)
+
+
+def _fmt(value: object, digits: int) -> str:
+    if isinstance(value, (float, np.floating)):
+        return "–" if not math.isfinite(float(value)) else f"{float(value):.{digits}f}"
+    return str(value)
+
+
+def to_markdown(frame: pd.DataFrame, digits: int = 2, drop: tuple[str, ...] = ("key",)) -> str:
+    """GitHub Markdown table (no extra dependency); NaN as an en dash."""
+    df = frame.drop(columns=[c for c in drop if c in frame.columns])
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    sep = "|" + "|".join("---" for _ in df.columns) + "|"
+    body = ["| " + " | ".join(_fmt(v, digits) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join([head, sep, *body]) + "\n"
+
+
+def to_html(frame: pd.DataFrame, digits: int = 2, drop: tuple[str, ...] = ("key",)) -> str:
+    """HTML table; NaN as an en dash."""
+    df = frame.drop(columns=[c for c in drop if c in frame.columns])
+    return df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.{digits}f}", border=0,
+                      classes="kpi")

@@ -1,0 +1,7 @@
+"""The whole study in one command (``vavlab reproduce``): resumable stages, then the report."""
+
+from vavlab.study.pipeline import STAGES, StudyConfig, StudyResult, reproduce
+from vavlab.study.stages import StageRecord, inputs_hash, read_marker, run_stage
+
+__all__ = ["STAGES", "StageRecord", "StudyConfig", "StudyResult", "inputs_hash", "read_marker", "reproduce",
+           "run_stage"]

@@ -1,0 +1,202 @@
+"""The report builder on small synthetic result folders (no simulation)."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vavlab.kpi import compute_kpis
+from vavlab.report.build import FIGURES, build_report, energy_integral_kwh
+from vavlab.report.discussion import discuss, pct_saving
+from vavlab.report.paper import PAPER_KPIS, PAPER_TREE_METRICS
+from vavlab.report.tables import table4, table5, table6
+
+ZONES = ("Core_ZN", "Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimeter_ZN_4")
+AREA = 511.16
+
+
+def synthetic_timeseries(fan_w: float, chiller_w: float, zat_offset: float, swt: float, seed: int) -> pd.DataFrame:
+    """Two weekdays at 5-min records: HVAC 06–19 h with constant powers, zone temperatures 24 °C + offset."""
+    rng = np.random.default_rng(seed)
+    idx = pd.date_range("2017-07-03 00:05", "2017-07-05 00:00", freq="5min")
+    hour = ((idx - pd.Timedelta(minutes=5)).hour + (idx - pd.Timedelta(minutes=5)).minute / 60.0).to_numpy()
+    on = (hour >= 6) & (hour < 19)
+    occ = (hour >= 8) & (hour < 19)
+    n = len(idx)
+    ts = pd.DataFrame(index=pd.DatetimeIndex(idx, name="time"))
+    ts["dt_s"] = 300.0
+    ts["hvac_on"] = on
+    ts["occupied"] = occ
+    ts["fan_power"] = np.where(on, fan_w, 0.0)
+    ts["chiller_power"] = np.where(on, chiller_w, 0.0)
+    ts["chiller_load"] = ts["chiller_power"] * 3.5
+    ts["outdoor_drybulb"] = 22.0 + 6.0 * np.sin(2 * np.pi * (hour - 9) / 24)
+    ts["supply_air_temperature"] = np.where(on, 13.0 + rng.normal(0, 0.3, n), 24.0)
+    ts["supply_air_volume_flow"] = np.where(on, 0.8 + rng.normal(0, 0.05, n), 0.0)
+    ts["chw_supply_setpoint"] = swt
+    for k, z in enumerate(ZONES):
+        ts[f"zat:{z}"] = 24.0 + zat_offset + 0.1 * k + rng.normal(0, 0.05, n)
+        ts[f"vav_damper:{z}"] = np.where(on, 0.5 + 0.05 * k, 0.0)
+    return ts
+
+
+def write_run(folder, key, ts):
+    folder.mkdir(parents=True)
+    ts.to_parquet(folder / "timeseries.parquet")
+    kpis = compute_kpis(ts, ZONES, AREA)
+    (folder / "kpis.json").write_text(json.dumps({"controller": key, **kpis}))
+    (folder / "metadata.json").write_text(json.dumps({"inputs": {"start": "07-03", "end": "07-04",
+                                                                 "weather": "/x/Chicago_TMY3.epw"}}))
+    return kpis
+
+
+# (fan W, chiller W, ZAT offset K, SWT °C); energy ordering DRL < RE < G36 < A2006 as in the paper
+SPECS = {"a2006": (900.0, 6000.0, 1.5, 7.0), "g36": (800.0, 5900.0, 1.8, 7.0), "drl": (300.0, 5000.0, 0.2, 11.0),
+         "re": (320.0, 5100.0, 0.6, 10.5), "re_refined": (310.0, 5050.0, 0.4, 10.8)}
+FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "re": "re", "re_refined": "refined"}
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    root = tmp_path_factory.mktemp("study")
+    kpis = {}
+    for i, (key, (fan, ch, off, swt)) in enumerate(SPECS.items()):
+        kpis[key] = write_run(root / FOLDERS[key], key, synthetic_timeseries(fan, ch, off, swt, seed=i))
+    dec = pd.DataFrame({"month": 7, "day": np.repeat([3, 4], 26), "hour": np.tile(np.arange(6, 19, 0.5), 2),
+                        "swt_rule": np.tile(np.arange(26) % 4 + 1, 2)})
+    dec.to_parquet(root / "re" / "decisions.parquet")
+    (root / "re" / "rules_never_fired.json").write_text(json.dumps({"swt": [5], "damper": [], "valve": []}))
+    (root / "train").mkdir()
+    pd.DataFrame({"episode": [0, 1, 2], "kind": ["expert_a2006", "train", "deployment"],
+                  "energy_fan_kWh": [20.0, 15.0, 8.0], "energy_chiller_kWh": [140.0, 130.0, 120.0],
+                  "zat_violation": [300.0, 900.0, 50.0], "sat_violation": [100.0, 400.0, 20.0],
+                  "reward": [-560.0, -1445.0, -198.0]}).to_csv(root / "train" / "episodes.csv", index=False)
+    ex = root / "extract"
+    ex.mkdir()
+    pd.DataFrame({"action": ["swt", "damper", "valve"], "depth": [3, 2, 3], "n_leaves": [5, 4, 6],
+                  "fit_mae": [0.5, 0.02, 0.05], "fit_mse": [0.4, 0.001, 0.01], "fit_rmse": [0.63, 0.03, 0.1],
+                  "cv_rmse": [0.9, 0.05, 0.2], "teacher_data_mae": [0.5, 0.02, 0.05],
+                  "teacher_data_mse": [0.4, 0.001, 0.01], "teacher_data_rmse": [0.63, 0.03, 0.1]}
+                 ).to_csv(ex / "tree_metrics.csv", index=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.text(0.5, 0.5, "SWT tree")
+    fig.savefig(ex / "tree_swt.png")
+    plt.close(fig)
+    (ex / "rules.md").write_text("# Extracted supervisory rules\n\n- **Rule 1:** IF SAT <= 13 °C THEN set SWT to 11 °C\n")
+    rep = build_report(root, context={"quick": True, "episodes": 3, "seed": 0, "refined_iteration": 1},
+                       stages={"a2006": {"wall_time_s": 1.0, "skipped": False}})
+    return root, rep, kpis
+
+
+def test_tables_rows_columns_and_paper_values(study):
+    root, rep, kpis = study
+    t5 = rep.tables["table5"]
+    assert list(t5["key"]) == list(SPECS)
+    for col in ("fan_kWh", "chiller_kWh", "total_kWh", "paper_fan_kWh", "paper_chiller_kWh", "paper_total_kWh"):
+        assert col in t5.columns
+    row = t5.set_index("key").loc["drl"]
+    assert row["total_kWh"] == pytest.approx(kpis["drl"]["energy_total_kWh"], rel=1e-12)
+    assert row["paper_total_kWh"] == PAPER_KPIS["drl"]["energy_total_kWh"] == 938.0
+    assert math.isnan(t5.set_index("key").loc["re_refined", "paper_total_kWh"])  # not in the paper
+    t6 = rep.tables["table6"].set_index("key")
+    assert t6.loc["g36", "paper_zat_violation_degC"] == 14.8
+    assert t6.loc["a2006", "paper_kWh_per_m2"] == pytest.approx(1179.0 / 511.16)
+    assert t6.loc["re", "tdis_Kh_per_zone"] == pytest.approx(kpis["re"]["tdis_Kh_per_zone"])
+    t4 = rep.tables["table4"].set_index("key")
+    assert list(t4.index) == ["swt", "damper", "valve"]
+    assert t4.loc["swt", "paper_RMSE"] == PAPER_TREE_METRICS["swt"]["rmse"] == 1.064
+    assert t4.loc["valve", "MAE"] == 0.05 and t4.loc["valve", "rules"] == 6
+    for name in ("table4", "table5", "table6"):
+        csv = pd.read_csv(rep.out_dir / "tables" / f"{name}.csv")
+        assert len(csv) == len(rep.tables[name])
+        md = (rep.out_dir / "tables" / f"{name}.md").read_text()
+        assert md.count("\n") == len(rep.tables[name]) + 2
+
+
+def test_energy_check_equals_hand_integral(study):
+    _, rep, kpis = study
+    # hand: (fan + chiller) W x 13 h/day x 2 days / 1000
+    for key, (fan, ch, _, _) in SPECS.items():
+        assert rep.energy_check[key] == pytest.approx((fan + ch) * 13 * 2 / 1000.0, rel=1e-9)
+        assert kpis[key]["energy_total_kWh"] == pytest.approx(rep.energy_check[key], rel=1e-9)
+
+
+def test_discussion_numbers_are_the_computed_ones(study):
+    _, rep, kpis = study
+    num = rep.discussion.numbers
+    e = {k: v["energy_total_kWh"] for k, v in kpis.items()}
+    s = 100 * (e["a2006"] - e["drl"]) / e["a2006"]
+    assert num["saving_drl_vs_a2006_pct"] == pytest.approx(s)
+    text = rep.discussion.markdown()
+    assert f"DRL used {s:.1f} % less energy than A2006" in text
+    assert num["re_vs_drl_pct"] == pytest.approx(100 * (e["re"] - e["drl"]) / e["drl"])
+    assert num["order"] == ["drl", "re", "g36", "a2006"] and num["paper_order_holds"]
+    assert "holds in this simulation" in text
+    assert num["drl_fewer_violations_than_baselines"] is True
+    assert num["n_rules_never_fired"] == 1
+    assert "QUICK run" in text
+
+
+def test_discussion_says_when_the_ordering_fails():
+    k = {"a2006": {"energy_total_kWh": 100.0, "energy_fan_kWh": 10.0, "energy_chiller_kWh": 90.0,
+                   "zat_violation_degC": 1.0},
+         "g36": {"energy_total_kWh": 110.0, "energy_fan_kWh": 12.0, "energy_chiller_kWh": 98.0,
+                 "zat_violation_degC": 2.0},
+         "drl": {"energy_total_kWh": 105.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 97.0,
+                 "zat_violation_degC": 3.0},
+         "re": {"energy_total_kWh": 95.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 87.0,
+                "zat_violation_degC": 0.5}}
+    d = discuss(k)
+    assert not d.numbers["paper_order_holds"] and d.numbers["order"] == ["re", "a2006", "drl", "g36"]
+    text = d.markdown()
+    assert "does not hold" in text and "DRL uses 105.0 kWh, more than RE (95.0 kWh)" in text
+    assert "A2006 uses 100.0 kWh, more than" not in text  # A2006 < G36 is an inversion of the paper too
+    assert "G36 uses 110.0 kWh, more than A2006 (100.0 kWh)" in text
+    assert d.numbers["saving_drl_vs_a2006_pct"] == pytest.approx(pct_saving(100.0, 105.0)) == pytest.approx(-5.0)
+    assert "DRL used 5.0 % more energy than A2006" in text
+    assert d.numbers["drl_saving_in_paper_range"] is False and "is not reproduced" in text
+
+
+def test_figures_exist_and_are_png(study):
+    root, rep, _ = study
+    assert set(rep.figures) == set(FIGURES)
+    for key, path in rep.figures.items():
+        assert path.name == FIGURES[key][0]
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert rep.missing == []
+
+
+def test_html_is_self_contained(study):
+    _, rep, _ = study
+    html = rep.html_path.read_text()
+    assert html.count("data:image/png;base64,") == len(FIGURES)
+    assert not re.search(r"src=['\"](?!data:)", html)  # no external image references
+    for title in ("Table 4", "Table 5", "Table 6", "Discussion", "Extracted rules", "Run metadata"):
+        assert title in html
+    md = rep.markdown_path.read_text()
+    for name, _ in FIGURES.values():
+        assert f"(figures/{name})" in md
+
+
+def test_table4_rejects_other_csv():
+    with pytest.raises(ValueError, match="tree_metrics.csv"):
+        table4(pd.DataFrame({"x": [1]}))
+
+
+def test_missing_results_raise(tmp_path):
+    with pytest.raises(FileNotFoundError, match="vavlab reproduce"):
+        build_report(tmp_path)
+
+
+def test_table6_and_5_handle_a_partial_study():
+    k = {"g36": {"energy_total_kWh": 10.0, "energy_fan_kWh": 1.0, "energy_chiller_kWh": 9.0,
+                 "zat_violation_degC": 0.0, "tdis_Kh_per_zone": 0.0, "energy_kWh_per_m2": 0.02}}
+    assert math.isnan(table5(k).loc[0, "vs_A2006_pct"])
+    assert table6(k).loc[0, "paper_zat_violation_degC"] == 14.8
