@@ -166,3 +166,11 @@ def test_drl_model_zip_is_the_default_teacher(tmp_path):
     deployed = pd.read_parquet(drl / "decisions.parquet")
     first = res.refinement.decisions[0]
     assert first["teacher_swt"].iloc[0] == pytest.approx(deployed["swt"].iloc[0], abs=1e-6)
+
+
+def test_max_leaves_caps_the_rule_count(teacher_run, tmp_path):
+    src, _ = teacher_run
+    res = extract(src, tmp_path / "small", max_leaves=4, figures=False)
+    assert all(1 <= n <= 4 for n in res.rules.n_rules.values())
+    with pytest.raises(ValueError, match="max_leaves must be >= 2"):
+        extract(src, tmp_path / "bad", max_leaves=1)

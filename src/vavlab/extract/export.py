@@ -87,7 +87,7 @@ def to_python(book: RuleBook) -> str:
         "FEATURES = {",
     ]
     lines += [f"    {f!r}: {ids[f]!r}," for f in book.features]
-    lines += ["}", ""]
+    lines += ["}", "", ""]
     for action, rs in book.rulesets.items():
         lines += [f"def {action}(x):",
                   f'    """{ACTION_LABELS[action]} [{ACTION_UNITS[action]}] and the fired rule number; '

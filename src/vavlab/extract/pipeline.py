@@ -32,7 +32,8 @@ from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.features import tree_features
 from vavlab.extract.refine import RefineResult, refine_rules
 from vavlab.extract.rules import ACTIONS, RuleBook, action_specs, build_rulebook, save_rules
-from vavlab.extract.trees import TreeFit, fit_trees, metrics_table, operating_decisions, plot_trees, tradeoff_table
+from vavlab.extract.trees import (LEAF_COUNTS, TreeFit, fit_trees, metrics_table, operating_decisions, plot_trees,
+                                  tradeoff_table)
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import write_csv_atomic, write_text_atomic
 
@@ -136,6 +137,7 @@ def extract(
     seed: int = 0,
     deploy: bool = False,
     n_splits: int = 5,
+    max_leaves: int | None = None,
     margin_abs: float = 1.0,
     margin_rel: float = 0.05,
     figures: bool = True,
@@ -163,6 +165,9 @@ def extract(
         Deploy the kept rules once (usage figures) even without refinement.
     n_splits : int
         CV folds (whole days).
+    max_leaves : int, optional
+        Cap on the rules per action (tree leaves) for the size search; default: the full
+        grid (up to 32).
     margin_abs, margin_rel : float
         ZAT violation margin of the refinement's selection.
     figures : bool
@@ -183,6 +188,11 @@ def extract(
     else:
         min_oa = 0.0  # the hybrid controller still keeps the damper at or above the A2006 min-OA loop
     specs = action_specs(min_oa)
+    fit_kw: dict[str, Any] = {"n_splits": n_splits}
+    if max_leaves is not None:
+        if max_leaves < 2:
+            raise ValueError(f"max_leaves must be >= 2, got {max_leaves}")
+        fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
     inputs = meta.get("inputs", {})
     run_start = start or inputs.get("start") or "07-01"
     run_end = end or inputs.get("end") or "07-31"
@@ -207,14 +217,14 @@ def extract(
             weather=run_weather, start=run_start, end=run_end, seed=seed,
             teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
             margin_abs=margin_abs, margin_rel=margin_rel, metadata=base_meta,
-            fit_kwargs={"n_splits": n_splits}, simulate_kwargs=sim_kw,
+            fit_kwargs=fit_kw, simulate_kwargs=sim_kw,
         )
         k = refinement.selected
         book, fits = refinement.books[k], refinement.fits[k]
         paths["refinement"] = write_csv_atomic(out / "refinement.csv", refinement.table, index=False)
         deployed = refinement.decisions[k]
     else:
-        fits = fit_trees(data, specs, features=features, seed=seed, n_splits=n_splits)
+        fits = fit_trees(data, specs, features=features, seed=seed, **fit_kw)
         book = build_rulebook({a: f.tree for a, f in fits.items()}, features, specs,
                               {**base_meta, "n_samples": int(len(data)), "iteration": 0})
         deployed = None
