@@ -57,6 +57,22 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    from vavlab.study import reproduce
+
+    def stage_line(rec) -> None:
+        state = "skipped (done before)" if rec.skipped else "done"
+        print(f"stage {rec.name:<8} {state:<21} {rec.wall_time_s:8.1f} s  -> {rec.folder}", flush=True)
+
+    result = reproduce(args.out, quick=args.quick, weather=args.weather, seed=args.seed, force=args.force,
+                       progress=not args.quiet, on_stage=stage_line)
+    for key, k in result.kpis.items():
+        print(f"{key:<11} total {k['energy_total_kWh']:8.1f} kWh  fan {k['energy_fan_kWh']:7.1f}  "
+              f"chiller {k['energy_chiller_kWh']:8.1f}  ZAT violation {k['zat_violation_degC']:7.2f} °C·h")
+    print(f"report: {result.report_md} and {result.report_html} ({result.wall_time_s:.0f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vavlab", description="Supervisory control of multi-zone VAV AHUs.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -92,6 +108,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder (model.zip, episodes.csv, checkpoints/, tb/, "
                    "deployment/)")
     p.set_defaults(func=_train)
+
+    p = sub.add_parser("reproduce", help="the whole study: baselines, SAC, DRL, rules, refined rules, report")
+    p.add_argument("--out", required=True, help="study folder (one subfolder per stage; report.md, report.html)")
+    p.add_argument("--quick", action="store_true", help="short demo: 07-03..07-05, 2 SAC episodes, 1 refinement")
+    p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--force", action="store_true", help="redo every stage (default: resume, skip finished stages)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_reproduce)
     return parser
 
 

@@ -1,0 +1,36 @@
+"""`vavlab reproduce` parses its options and hands them to vavlab.study.reproduce."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import vavlab.study
+from vavlab.cli import main
+from vavlab.study.pipeline import StudyConfig, StudyResult
+from vavlab.study.stages import StageRecord
+
+
+def test_cli_forwards_options_and_prints_stage_lines(monkeypatch, tmp_path, capsys):
+    calls = {}
+
+    def fake_reproduce(out, **kw):
+        calls.update(out=out, **kw)
+        rec = StageRecord("a2006", Path(out) / "a2006", "abc", False, 1.25)
+        kw["on_stage"](rec)
+        k = {"energy_total_kWh": 3.0, "energy_fan_kWh": 1.0, "energy_chiller_kWh": 2.0, "zat_violation_degC": 0.5}
+        return StudyResult(Path(out), StudyConfig.make(quick=True), {"a2006": rec}, {"a2006": k},
+                           Path(out) / "report.md", Path(out) / "report.html", 2.0)
+
+    monkeypatch.setattr(vavlab.study, "reproduce", fake_reproduce)
+    rc = main(["reproduce", "--out", str(tmp_path), "--quick", "--seed", "3", "--force", "--quiet"])
+    assert rc == 0
+    assert calls["quick"] is True and calls["seed"] == 3 and calls["force"] is True and calls["progress"] is False
+    assert calls["weather"] is None
+    out = capsys.readouterr().out
+    assert "stage a2006" in out and "1.2 s" in out and "report:" in out
+
+
+def test_cli_bad_weather_is_a_clear_error(tmp_path, capsys):
+    rc = main(["reproduce", "--out", str(tmp_path / "s"), "--weather", str(tmp_path / "missing.epw")])
+    assert rc == 2
+    assert "missing.epw does not exist" in capsys.readouterr().err
