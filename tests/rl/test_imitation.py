@@ -10,7 +10,7 @@ from vavlab.control.schedule import StudySchedule
 from vavlab.env.gym_env import AHUSupervisoryEnv
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import simulate
-from vavlab.rl.imitation import prefill_replay_buffer, record_expert_episode
+from vavlab.rl.imitation import behavior_cloning, prefill_replay_buffer, record_expert_episode
 from vavlab.rl.spaces import rescaled, scale_action, unscale_action
 
 DAY = {"start": "07-03", "end": "07-03"}
@@ -69,6 +69,12 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
         # (round-off only; float32 buffer storage: rel 1e-6)
         assert float(buf.rewards[:n, 0].sum()) == pytest.approx(_a2006_reward_sum(tmp_path), rel=1e-6)
         assert episode.totals()["reward"] == pytest.approx(float(episode.rewards.sum()), rel=1e-12)
+        # optional behaviour cloning: the deterministic policy moves towards the expert's actions
+        target = np.clip(scale_action(episode.actions, env.action_space.low, env.action_space.high), -0.99, 0.99)
+        before = np.abs(model.predict(episode.observations, deterministic=True)[0] - target).mean()
+        losses = behavior_cloning(model, episode, env.action_space, steps=300, seed=0)
+        after = np.abs(model.predict(episode.observations, deterministic=True)[0] - target).mean()
+        assert losses[-1] < losses[0] and after < 0.5 * before, (before, after)
         with pytest.raises(ValueError, match="do not fit"):
             prefill_replay_buffer(SAC("MlpPolicy", rescaled(env), buffer_size=10, device="cpu").replay_buffer,
                                   episode, env.action_space)

@@ -6,6 +6,7 @@ the deployment) keep a run at ~15 s.
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import zipfile
@@ -16,11 +17,11 @@ import pandas as pd
 import pytest
 from stable_baselines3 import PPO, SAC
 
-import vavlab.rl.train as train_mod
 from vavlab.control.registry import make_controller
 from vavlab.env.run import simulate
 from vavlab.rl import TrainConfig, drl_controller, load_model, train
 
+train_mod = importlib.import_module("vavlab.rl.train")  # the package re-exports train()
 CONFIG = TrainConfig(episodes=3, start="07-03", end="07-04", seed=7)
 TERMS = ["steps", "energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward"]
 

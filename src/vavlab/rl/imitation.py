@@ -127,3 +127,49 @@ def prefill_replay_buffer(buffer: ReplayBuffer, episode: ExpertEpisode, action_s
             [{}],
         )
     return len(episode)
+
+
+def behavior_cloning(model, episode: ExpertEpisode, action_space, *, steps: int, batch_size: int = 128,
+                     seed: int = 0, clip: float = 0.99) -> list[float]:
+    """Fit SAC's actor to the expert's actions by maximum likelihood; return the loss per step.
+
+    An optional, stronger imitation warm start than the buffer pre-fill alone: SAC's 100
+    initial gradient steps barely move the actor towards A2006 (its objective is the
+    critic's Q, not the expert's actions), so early episodes explore from a random policy.
+    Here the squashed-Gaussian policy's log-likelihood of the expert actions (scaled to
+    [-1, 1] and kept within ±``clip`` so the tanh inverse stays finite) is maximised with the
+    actor's own optimiser; both the mean and the spread of the policy are fitted.
+
+    Parameters
+    ----------
+    model : stable_baselines3.SAC
+    episode : ExpertEpisode
+    action_space : gymnasium.spaces.Box
+        The environment's physical action space.
+    steps, batch_size : int
+        Optimiser steps and minibatch size.
+    seed : int
+        Seed of the minibatch sampling.
+    """
+    import torch
+
+    if steps <= 0:
+        return []
+    rng = np.random.default_rng(seed)
+    obs = torch.as_tensor(episode.observations, dtype=torch.float32)
+    act = scale_action(episode.actions, action_space.low, action_space.high)
+    act_t = torch.as_tensor(np.clip(act, -clip, clip), dtype=torch.float32)
+    actor = model.actor
+    actor.set_training_mode(True)
+    losses = []
+    for _ in range(steps):
+        idx = torch.as_tensor(rng.integers(0, len(episode), size=min(batch_size, len(episode))))
+        mean, log_std, kwargs = actor.get_action_dist_params(obs[idx])
+        dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
+        loss = -dist.log_prob(act_t[idx]).mean()
+        actor.optimizer.zero_grad()
+        loss.backward()
+        actor.optimizer.step()
+        losses.append(float(loss.detach()))
+    actor.set_training_mode(False)
+    return losses

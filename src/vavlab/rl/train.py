@@ -43,7 +43,8 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io.results import write_csv_atomic, write_json_atomic
-from vavlab.rl.imitation import COMPONENTS, ExpertEpisode, prefill_replay_buffer, record_expert_episode
+from vavlab.rl.imitation import (COMPONENTS, ExpertEpisode, behavior_cloning, prefill_replay_buffer,
+                                 record_expert_episode)
 from vavlab.rl.spaces import rescaled, unscale_action
 
 #: Columns of ``episodes.csv``.
@@ -79,6 +80,9 @@ class TrainConfig:
         Replay buffer capacity [transitions]; 50 000 holds 20 July episodes plus the warm start.
     warm_start : bool
         Pre-fill the buffer with an A2006 episode (the paper's imitation learning).
+    behavior_cloning_steps : int
+        Optimiser steps fitting the actor to the A2006 actions before SAC starts
+        (:func:`vavlab.rl.imitation.behavior_cloning`); 0 in the paper's setting.
     reward_scale : float
         Factor on the rewards SAC learns from (1 = the paper's Eq. 2 as is); the recorded
         components are always unscaled.
@@ -110,6 +114,7 @@ class TrainConfig:
     ent_coef: str | float = "auto"
     buffer_size: int = 50_000
     warm_start: bool = True
+    behavior_cloning_steps: int = 0
     reward_scale: float = 1.0
     normalize_observations: bool = False
     forecast_noise_std: float = 0.0
@@ -124,7 +129,7 @@ class TrainConfig:
         for name in ("batch_size", "buffer_size", "torch_threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        for name in ("initial_gradient_steps", "gradient_steps", "learning_starts"):
+        for name in ("initial_gradient_steps", "gradient_steps", "learning_starts", "behavior_cloning_steps"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
@@ -364,6 +369,8 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
             t0 = time.perf_counter()
             if config.warm_start:
                 prefill_replay_buffer(model.replay_buffer, expert, base.action_space, reward_scale=config.reward_scale)
+                behavior_cloning(model, expert, base.action_space, steps=config.behavior_cloning_steps,
+                                 batch_size=config.batch_size, seed=config.seed)
                 if config.initial_gradient_steps:
                     model.train(gradient_steps=config.initial_gradient_steps, batch_size=config.batch_size)
             rows[0]["learning_s"] = time.perf_counter() - t0
