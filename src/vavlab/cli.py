@@ -58,11 +58,13 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
+    from tqdm.auto import tqdm
+
     from vavlab.study import reproduce
 
     def stage_line(rec) -> None:
         state = "skipped (done before)" if rec.skipped else "done"
-        print(f"stage {rec.name:<8} {state:<21} {rec.wall_time_s:8.1f} s  -> {rec.folder}", flush=True)
+        tqdm.write(f"stage {rec.name:<8} {state:<21} {rec.wall_time_s:8.1f} s  -> {rec.folder}")
 
     result = reproduce(args.out, quick=args.quick, weather=args.weather, seed=args.seed, force=args.force,
                        progress=not args.quiet, on_stage=stage_line)

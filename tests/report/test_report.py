@@ -89,7 +89,8 @@ def study(tmp_path_factory):
     ax.text(0.5, 0.5, "SWT tree")
     fig.savefig(ex / "tree_swt.png")
     plt.close(fig)
-    (ex / "rules.md").write_text("# Extracted supervisory rules\n\n- **Rule 1:** IF SAT <= 13 °C THEN set SWT to 11 °C\n")
+    (ex / "rules.md").write_text("# Extracted supervisory rules\n\n"
+                                 "- **Rule 1:** IF SAT <= 13 °C THEN set SWT to 11 °C\n")
     rep = build_report(root, context={"quick": True, "episodes": 3, "seed": 0, "refined_iteration": 1},
                        stages={"a2006": {"wall_time_s": 1.0, "skipped": False}})
     return root, rep, kpis
@@ -200,3 +201,17 @@ def test_table6_and_5_handle_a_partial_study():
                  "zat_violation_degC": 0.0, "tdis_Kh_per_zone": 0.0, "energy_kWh_per_m2": 0.02}}
     assert math.isnan(table5(k).loc[0, "vs_A2006_pct"])
     assert table6(k).loc[0, "paper_zat_violation_degC"] == 14.8
+
+
+def test_discussion_reports_computing_time_from_context():
+    k = {"a2006": {"energy_total_kWh": 100.0, "energy_fan_kWh": 10.0, "energy_chiller_kWh": 90.0,
+                   "zat_violation_degC": 1.0}}
+    d = discuss(k, context={"train_wall_s": 150.0, "episodes": 3, "deployment_wall_s": 12.5})
+    text = d.markdown()
+    assert "took 2.5 min here" in text and "took 12.5 s" in text and d.numbers["train_wall_s"] == 150.0
+
+
+def test_energy_integral_hand_value():
+    # 1 kW fan + 2 kW chiller for two 30-min records = 3 kWh
+    ts = pd.DataFrame({"fan_power": [1000.0, 1000.0], "chiller_power": [2000.0, 2000.0], "dt_s": [1800.0, 1800.0]})
+    assert energy_integral_kwh(ts) == pytest.approx(3.0, rel=1e-12)

@@ -42,7 +42,8 @@ CONTROLLER_FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "re": "re", 
 #: Figure file names and captions.
 FIGURES = {
     "fig09": ("fig09_reward_components.png", "Fig. 9 — reward components (Eq. 2) per training episode."),
-    "fig10": ("fig10_swt_tree.png", "Fig. 10 — regression tree for the SWT setpoint (extracted from the DRL deployment)."),
+    "fig10": ("fig10_swt_tree.png",
+              "Fig. 10 — regression tree for the SWT setpoint (extracted from the DRL deployment)."),
     "fig11": ("fig11_rule_usage_swt.png", "Fig. 11 — SWT rule fired at each 30-min step of the RE deployment "
               "(0 = no control)."),
     "fig12": ("fig12_cumulative_energy.png", "Fig. 12 — cumulative electric energy per controller."),

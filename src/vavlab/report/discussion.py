@@ -15,7 +15,7 @@ from typing import Any
 
 import pandas as pd
 
-from vavlab.report.paper import PAPER_KPIS, PAPER_RULE_COUNTS, PAPER_TREE_METRICS
+from vavlab.report.paper import PAPER_DEPLOYMENT_S, PAPER_KPIS, PAPER_RULE_COUNTS, PAPER_TRAINING_S, PAPER_TREE_METRICS
 from vavlab.report.tables import LABELS
 
 #: The paper's energy ordering, lowest first (§4.3).
@@ -93,8 +93,11 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
         paras.append(f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
                      f"{_order_text(PAPER_ORDER)} holds in this simulation.")
     else:
-        swapped = "; ".join(f"{_label(a)} uses {energy[a]:.1f} kWh, {'more than' if energy[a] > energy[b] else 'as much as'} "
-                            f"{_label(b)} ({energy[b]:.1f} kWh)" for a, b in inv)
+        def cmp(a: str, b: str) -> str:
+            return "more than" if energy[a] > energy[b] else "as much as"
+
+        swapped = "; ".join(f"{_label(a)} uses {energy[a]:.1f} kWh, {cmp(a, b)} {_label(b)} ({energy[b]:.1f} kWh)"
+                            for a, b in inv)
         paras.append(f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
                      f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
                      + (f": {swapped}." if swapped else " (not all four controllers were simulated)."))
@@ -139,8 +142,10 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
         if "re_refined" in energy and "re" in energy:
             d = pct_saving(energy["re"], energy["re_refined"])
             num["saving_re_refined_vs_re_pct"] = d
+            change = ("the same energy as" if abs(d) < 0.05
+                      else f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than")
             text += (f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
-                     f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than the one-shot rules"
+                     f"{change} the one-shot rules"
                      + (f" and are {100.0 * (energy['re_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
                         if "drl" in energy else "."))
         paras.append(text)
@@ -150,17 +155,20 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
         fan_s = float(kpis["a2006"]["energy_fan_kWh"]) - float(kpis["drl"]["energy_fan_kWh"])
         ch_s = float(kpis["a2006"]["energy_chiller_kWh"]) - float(kpis["drl"]["energy_chiller_kWh"])
         num["drl_fan_saving_kWh"], num["drl_chiller_saving_kWh"] = fan_s, ch_s
-        num["drl_fan_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_fan_kWh"]), float(kpis["drl"]["energy_fan_kWh"]))
+        num["drl_fan_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_fan_kWh"]),
+                                               float(kpis["drl"]["energy_fan_kWh"]))
         num["drl_chiller_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_chiller_kWh"]),
                                                    float(kpis["drl"]["energy_chiller_kWh"]))
         p_fan = pct_saving(213.0, 71.0)
         p_ch = pct_saving(966.0, 867.0)
-        cop_a, cop_d = kpis["a2006"].get("chiller_cop_median", math.nan), kpis["drl"].get("chiller_cop_median", math.nan)
+        cop_a = kpis["a2006"].get("chiller_cop_median", math.nan)
+        cop_d = kpis["drl"].get("chiller_cop_median", math.nan)
         dmp_a, dmp_d = kpis["a2006"].get("mean_vav_damper", math.nan), kpis["drl"].get("mean_vav_damper", math.nan)
         num["cop_median_a2006"], num["cop_median_drl"] = cop_a, cop_d
         paras.append(
             f"**Fan and chiller.** Against A2006, DRL changed fan energy by {-num['drl_fan_saving_pct']:+.1f} % "
-            f"({-fan_s:+.1f} kWh; paper −{p_fan:.1f} %) and chiller energy by {-num['drl_chiller_saving_pct']:+.1f} % "
+            f"({-fan_s:+.1f} kWh; paper −{p_fan:.1f} %) and chiller energy by "
+            f"{-num['drl_chiller_saving_pct']:+.1f} % "
             f"({-ch_s:+.1f} kWh; paper −{p_ch:.1f} %). The median 30-min chiller COP is {cop_d:.2f} with DRL and "
             f"{cop_a:.2f} with A2006 (paper: DRL has the highest median COP — "
             f"{'the same here' if cop_d >= cop_a else 'not the case here'}); the mean VAV damper position is "
@@ -180,8 +188,10 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             if who in viol and math.isfinite(base_min):
                 fewer = viol[who] < base_min
                 num[f"{who}_fewer_violations_than_baselines"] = fewer
-                claims.append(f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both baselines")
-        paras.append(f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} (paper, °C: {ppts}). "
+                claims.append(f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both "
+                              "baselines")
+        paras.append(f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} "
+                     f"(paper, °C: {ppts}). "
                      + ("; ".join(claims) + "." if claims else "")
                      + " The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
                        "zone's hourly mean temperature outside 23–25 °C over occupied hours, so the two columns "
@@ -195,7 +205,8 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             if a in t.index:
                 num[f"tree_{a}_mae"] = float(t.loc[a, "MAE"])
                 num[f"tree_{a}_rules"] = int(t.loc[a, "rules"])
-                bits.append(f"{a.upper() if a == 'swt' else a} MAE {t.loc[a, 'MAE']:.3f} with {int(t.loc[a, 'rules'])} rules "
+                bits.append(f"{a.upper() if a == 'swt' else a} MAE {t.loc[a, 'MAE']:.3f} with "
+                            f"{int(t.loc[a, 'rules'])} rules "
                             f"(paper {PAPER_TREE_METRICS[a]['mae']:.3f}, {PAPER_RULE_COUNTS[a]} rules)")
         text = "**Rules.** Tree accuracy on the DRL deployment data: " + "; ".join(bits) + "."
         never = ctx.get("never_fired")
@@ -211,8 +222,9 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
     # -- why absolute numbers differ -------------------------------------------------------------
     why = ["**Why the absolute numbers differ.**"]
     if "outdoor_mean_C" in ctx:
-        why.append(f"Weather: {ctx.get('weather', 'the weather file')} over {ctx.get('start')}–{ctx.get('end')} has a mean "
-                   f"outdoor dry-bulb of {ctx['outdoor_mean_C']:.1f} °C (maximum {ctx.get('outdoor_max_C', math.nan):.1f} °C) "
+        why.append(f"Weather: {ctx.get('weather', 'the weather file')} over {ctx.get('start')}–{ctx.get('end')} "
+                   f"has a mean outdoor dry-bulb of {ctx['outdoor_mean_C']:.1f} °C "
+                   f"(maximum {ctx.get('outdoor_max_C', math.nan):.1f} °C) "
                    f"against ≈{TURIN_JULY_MEAN_C:.0f} °C for Turin's July in the paper; solar gains and humidity "
                    "(latent load on the wet coil) differ too.")
     why.append("Plant: vavlab's AHU, duct network, coil and chiller are Python component models (EIR chiller curves "
@@ -234,4 +246,17 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
         why.append(f"Training: {ctx['episodes']} SAC episodes (paper: 20), seed {ctx.get('seed', 0)}; a single seed "
                    "of an off-policy learner can land far from the paper's policy.")
     paras.append(" ".join(why))
+
+    # -- computing time ------------------------------------------------------------------------
+    if "train_wall_s" in ctx:
+        tw = float(ctx["train_wall_s"])
+        num["train_wall_s"] = tw
+        t = (f"**Computing time.** Training ({ctx.get('episodes', '?')} episodes incl. the deployment) took "
+             f"{tw / 60.0:.1f} min here (paper: ≈{PAPER_TRAINING_S / 3600.0:.0f} h for 20 episodes on an i9 "
+             "workstation)")
+        if "deployment_wall_s" in ctx:
+            num["deployment_wall_s"] = float(ctx["deployment_wall_s"])
+            t += (f"; one deployment episode took {float(ctx['deployment_wall_s']):.1f} s "
+                  f"(paper: ≈{PAPER_DEPLOYMENT_S / 60.0:.0f} min with Spawn)")
+        paras.append(t + ".")
     return Discussion(paras, num)

@@ -105,8 +105,8 @@ def plot_cumulative_total(results: Mapping[str, pd.DataFrame], labels: Mapping[s
     for k, (key, ts) in enumerate(results.items()):
         h = ts["dt_s"] / 3.6e6
         total = ((ts["fan_power"] + ts["chiller_power"]) * h).cumsum()
-        axes[0].plot(ts.index, total, color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.6, label=f"{labels.get(key, key)} "
-                     f"({total.iloc[-1]:.0f} kWh)")
+        axes[0].plot(ts.index, total, color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.6,
+                     label=f"{labels.get(key, key)} ({total.iloc[-1]:.0f} kWh)")
         axes[1].plot(ts.index, (ts["fan_power"] * h).cumsum(), color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.2,
                      label=labels.get(key, key))
     axes[0].set_ylabel("Cumulative fan + chiller energy [kWh]")

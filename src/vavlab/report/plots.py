@@ -27,7 +27,7 @@ def _save(fig: plt.Figure, path: str | Path) -> Path:
 def first_full_week(ts: pd.DataFrame) -> tuple[pd.Timestamp, pd.Timestamp]:
     """Monday 00:00 to the next Monday of the first complete week in ``ts`` (else the first 7 days)."""
     start = ts.index[0].normalize()
-    monday = start + pd.Timedelta(days=(7 - start.dayofweek) % 7)
+    monday = start + pd.Timedelta(days=(7 - start.day_of_week) % 7)
     if monday + pd.Timedelta(days=7) > ts.index[-1]:
         monday = start
     return monday, monday + pd.Timedelta(days=7)

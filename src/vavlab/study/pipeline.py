@@ -250,8 +250,16 @@ def _report(out: Path, config: StudyConfig, stages: dict[str, StageRecord]) -> C
         from vavlab.report.build import build_report
 
         refined = stages.get("refined")
-        ctx = {"quick": config.quick, "episodes": config.episodes, "refine": config.refine, "seed": config.seed,
-               "refined_iteration": refined.summary.get("selected_iteration") if refined else None}
+        ctx: dict[str, Any] = {"quick": config.quick, "episodes": config.episodes, "refine": config.refine,
+                               "seed": config.seed,
+                               "refined_iteration": refined.summary.get("selected_iteration") if refined else None}
+        if "train" in stages:
+            ctx["train_wall_s"] = stages["train"].wall_time_s
+        meta = out / "drl" / "metadata.json"
+        if meta.is_file():
+            wall = json.loads(meta.read_text(encoding="utf-8")).get("wall_time_s")
+            if wall is not None:
+                ctx["deployment_wall_s"] = float(wall)
         timing = {n: {"wall_time_s": r.wall_time_s, "skipped": r.skipped} for n, r in stages.items()}
         rep = build_report(out, folder, context=ctx, stages=timing)
         return {"missing": rep.missing, "discussion_numbers": rep.discussion.numbers,
@@ -301,25 +309,33 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     common = _common_inputs(cfg)
     records: dict[str, StageRecord] = {}
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(STAGES), desc="vavlab reproduce", unit="stage", disable=not progress)
 
     def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
+        bar.set_postfix_str(name)
         rec = run_stage(name, out / name, inputs, fn, force=force)
         records[name] = rec
         _write_stages(out, cfg, records)
+        bar.update(1)
         if on_stage is not None:
             on_stage(rec)
         return rec
 
-    a = stage("a2006", {**common}, _baseline("a2006", cfg, progress))
-    g = stage("g36", {**common}, _baseline("g36", cfg, progress))
-    tr = stage("train", {**common, "episodes": cfg.episodes}, _train(cfg, progress))
-    drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
-    ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
-    re_ = stage("re", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress))
-    rf = stage("refined", {"drl": drl.inputs_hash, "refine": cfg.refine},
-               _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine)
-    upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, re_, rf)}
-    stage("report", {"upstream": upstream, "quick": cfg.quick}, _report(out, cfg, records))
+    try:
+        a = stage("a2006", {**common}, _baseline("a2006", cfg, progress))
+        g = stage("g36", {**common}, _baseline("g36", cfg, progress))
+        tr = stage("train", {**common, "episodes": cfg.episodes}, _train(cfg, progress))
+        drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
+        ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
+        re_ = stage("re", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress))
+        rf = stage("refined", {"drl": drl.inputs_hash, "refine": cfg.refine},
+                   _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine)
+        upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, re_, rf)}
+        stage("report", {"upstream": upstream, "quick": cfg.quick}, _report(out, cfg, records))
+    finally:
+        bar.close()
     for name in ("report.md", "report.html"):
         src = out / "report" / name
         text = src.read_text(encoding="utf-8")
