@@ -146,34 +146,63 @@ def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str,
     return ctx
 
 
+def demote_headings(text: str, levels: int = 2) -> str:
+    """Markdown with every ``#`` heading moved down ``levels`` levels (to nest a document in the report)."""
+    return re.sub(r"^(#+) ", lambda m: "#" * min(len(m.group(1)) + levels, 6) + " ", text, flags=re.M)
+
+
+def _refined_title(ctx: Mapping[str, Any]) -> str:
+    k = ctx.get("refined_iteration")
+    if k is None:
+        return "Refined rules (closed-loop, DAgger)"
+    note = " = the one-shot rules" if k == 0 else ""
+    return f"Refined rules (closed-loop, DAgger; iteration {k}{note} kept)"
+
+
 def _md_figure(name: str, caption: str, prefix: str) -> str:
     return f"![{caption}]({prefix}{name})\n\n*{caption}*\n"
 
 
 def _md_to_html(text: str) -> str:
-    """Minimal Markdown for generated paragraphs and rules.md (headings, bullets, bold, code)."""
-    out, in_list = [], False
+    """Minimal Markdown for generated paragraphs and rules.md (headings, bullets, tables, bold, code)."""
+    out: list[str] = []
+    block: str | None = None  # "ul" or "table" while inside one
+
+    def close() -> None:
+        nonlocal block
+        if block is not None:
+            out.append(f"</{block}>")
+            block = None
+
     for line in text.splitlines():
         s = html.escape(line)
         s = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", s)
         s = re.sub(r"`(.+?)`", r"<code>\1</code>", s)
         if s.startswith("- "):
-            if not in_list:
+            if block != "ul":
+                close()
                 out.append("<ul>")
-                in_list = True
+                block = "ul"
             out.append(f"<li>{s[2:]}</li>")
             continue
-        if in_list:
-            out.append("</ul>")
-            in_list = False
+        if s.startswith("|"):
+            cells = [c.strip() for c in s.strip().strip("|").split("|")]
+            if all(re.fullmatch(r":?-+:?", c) for c in cells):
+                continue  # the header separator row
+            if block != "table":
+                close()
+                out.append("<table class='kpi'>")
+                block = "table"
+            out.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+            continue
+        close()
         m = re.match(r"^(#+) (.*)$", s)
         if m:
             level = min(len(m.group(1)) + 2, 6)
             out.append(f"<h{level}>{m.group(2)}</h{level}>")
         elif s.strip():
             out.append(f"<p>{s}</p>")
-    if in_list:
-        out.append("</ul>")
+    close()
     return "\n".join(out)
 
 
@@ -279,10 +308,10 @@ def build_report(
     meta = run_metadata({k: v for k, v in ctx.items() if k != "never_fired"}, seed=ctx.get("seed"))
 
     md = _markdown(tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing,
-                   prefix="figures/")
+                   prefix="figures/", refined_title=_refined_title(ctx))
     md_path = write_text_atomic(out / "report.md", md)
     html_path = write_text_atomic(out / "report.html", _html(tables, figs, disc, rules_text, refined_text, meta,
-                                                             stages or {}, kpis, check, missing))
+                                                             stages or {}, kpis, check, missing, _refined_title(ctx)))
     return ReportResult(out, md_path, html_path, tables, figs, disc, check, missing)
 
 
@@ -311,7 +340,8 @@ def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, fl
     return out
 
 
-def _markdown(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, prefix) -> str:
+def _markdown(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, prefix,
+              refined_title) -> str:
     L = ["# vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)", "",
          f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*).", "",
          "## Discussion", "", disc.markdown(),
@@ -328,9 +358,9 @@ def _markdown(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, 
     for key, (name, caption) in FIGURES.items():
         if key in figs:
             L.append(_md_figure(name, caption, prefix))
-    L += ["## Extracted rules", "", rules_text or "*not available*", ""]
+    L += ["## Extracted rules", "", demote_headings(rules_text) or "*not available*", ""]
     if refined_text:
-        L += ["## Refined rules (closed-loop, DAgger)", "", refined_text, ""]
+        L += [f"## {refined_title}", "", demote_headings(refined_text), ""]
     L += ["## Run metadata", "", *_meta_lines(meta, stages), ""]
     if missing:
         L += ["## Missing inputs", "", *[f"- {m}" for m in missing], ""]
@@ -343,7 +373,7 @@ _CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-heigh
         "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}")
 
 
-def _html(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing) -> str:
+def _html(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title) -> str:
     H = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
          f"<style>{_CSS}</style></head><body>",
          "<h1>vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)</h1>",
@@ -361,7 +391,7 @@ def _html(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, chec
                      f"<figcaption>{html.escape(caption)}</figcaption></figure>")
     H += ["<h2>Extracted rules</h2>", _md_to_html(rules_text) if rules_text else "<p>not available</p>"]
     if refined_text:
-        H += ["<h2>Refined rules (closed-loop, DAgger)</h2>", _md_to_html(refined_text)]
+        H += [f"<h2>{html.escape(refined_title)}</h2>", _md_to_html(refined_text)]
     H += ["<h2>Run metadata</h2>", _md_to_html("\n".join(_meta_lines(meta, stages)))]
     if missing:
         H += ["<h2>Missing inputs</h2>", _md_to_html("\n".join(f"- {m}" for m in missing))]

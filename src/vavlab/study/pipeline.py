@@ -172,14 +172,20 @@ def _baseline(name: str, config: StudyConfig, progress: bool) -> Callable[[Path]
     return run
 
 
+def train_config(config: StudyConfig):
+    """The :class:`vavlab.rl.train.TrainConfig` of a study (the paper's SAC settings, the study's period)."""
+    from vavlab.rl.train import TrainConfig
+
+    return TrainConfig(episodes=config.episodes, start=config.start, end=config.end, weather=config.weather,
+                       seed=config.seed, hvac_step_s=config.hvac_step_s, timesteps_per_hour=config.timesteps_per_hour)
+
+
 def _train(config: StudyConfig, progress: bool) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
-        from vavlab.rl.train import TrainConfig, train
+        from vavlab.rl.train import train
 
-        tc = TrainConfig(episodes=config.episodes, start=config.start, end=config.end, weather=config.weather,
-                         seed=config.seed, hvac_step_s=config.hvac_step_s,
-                         timesteps_per_hour=config.timesteps_per_hour)
-        res = train(tc, folder, resume=True, progress=progress)
+        # resume=True: an interrupted training continues from its last checkpoint
+        res = train(train_config(config), folder, resume=True, progress=progress)
         return {"deployment_kpis": res.deployment_kpis, "episodes": int(len(res.episodes)),
                 "train_call_wall_s": res.wall_time_s}
     return run
@@ -326,7 +332,8 @@ def reproduce(
     try:
         a = stage("a2006", {**common}, _baseline("a2006", cfg, progress))
         g = stage("g36", {**common}, _baseline("g36", cfg, progress))
-        tr = stage("train", {**common, "episodes": cfg.episodes}, _train(cfg, progress))
+        # every SAC setting is part of the inputs: other defaults never resume an old checkpoint
+        tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
         drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
         ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
         re_ = stage("re", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress))
