@@ -17,7 +17,8 @@ re         deployment of the extracted rules (RE controller), rule usage (Fig. 1
 refined    closed-loop (DAgger) refinement, ``refine`` iterations; the best rule set's
            deployment is copied to the folder's top level
 report     tables, figures, discussion (:func:`vavlab.report.build.build_report`);
-           ``report.md`` and ``report.html`` are also copied to ``out_dir``
+           ``report.md`` and ``report.html`` are also copied to ``out_dir``; rebuilt when
+           an upstream stage or the report package's code changed
 ========== ==================================================================================
 
 ``out_dir/stages.json`` records each stage's wall time, whether it was skipped, and its
@@ -152,6 +153,19 @@ def copy_result(src: Path, dst: Path, names: tuple[str, ...] = RESULT_FILES) -> 
                 shutil.copyfile(src / name, tmp)
             copied.append(name)
     return copied
+
+
+def report_code_digest() -> str:
+    """Digest of the report package's sources: a changed report builder rebuilds the (cheap) report stage."""
+    import hashlib
+
+    import vavlab.report
+
+    h = hashlib.sha256()
+    for path in sorted(Path(vavlab.report.__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def _kpis(folder: Path) -> dict[str, float]:
@@ -340,7 +354,8 @@ def reproduce(
         rf = stage("refined", {"drl": drl.inputs_hash, "refine": cfg.refine},
                    _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine)
         upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, re_, rf)}
-        stage("report", {"upstream": upstream, "quick": cfg.quick}, _report(out, cfg, records))
+        stage("report", {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
+              _report(out, cfg, records))
     finally:
         bar.close()
     for name in ("report.md", "report.html"):
