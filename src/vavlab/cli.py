@@ -48,7 +48,9 @@ def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
     config = TrainConfig(episodes=args.episodes, start=args.start, end=args.end, weather=args.weather,
-                         building=args.building, seed=args.seed)
+                         building=args.building, seed=args.seed, reward_scale=args.reward_scale,
+                         normalize_observations=args.normalize_observations,
+                         behavior_cloning_steps=args.bc_steps)
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
     print(result.episodes[cols].to_string(index=False, float_format=lambda v: f"{v:.1f}"))
@@ -104,6 +106,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", default="07-01", help="first day of an episode MM-DD (default 07-01)")
     p.add_argument("--end", default="07-31", help="last day of an episode MM-DD (default 07-31)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--reward-scale", type=float, default=1.0,
+                   help="factor on the rewards SAC learns from (default 1: the paper's Eq. 2 as is)")
+    p.add_argument("--normalize-observations", action="store_true",
+                   help="standardise observations with the A2006 episode's statistics (not in the paper)")
+    p.add_argument("--bc-steps", type=int, default=0,
+                   help="behaviour-cloning steps of the actor on the A2006 actions (default 0, as in the paper)")
     p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
                    help="continue from the last checkpoint in --out (default) or start afresh")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

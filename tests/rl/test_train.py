@@ -87,6 +87,7 @@ def test_saved_model_loads_and_redeploys(trained, tmp_path):
     assert res.kpis["energy_total_kWh"] > 0
 
 
+@pytest.mark.slow  # two more training runs (~40 s on the 2-core machine)
 def test_resume_after_interruption_matches_uninterrupted(trained, tmp_path, monkeypatch):
     real = train_mod.write_csv_atomic
 
@@ -159,3 +160,14 @@ def test_bad_model_files(tmp_path):
         simulate(make_controller("drl", model=sac_obs), tmp_path / "sim", start="07-03", end="07-03", plots=False)
     with pytest.raises(ValueError, match="needs a trained model"):
         make_controller("drl")
+
+
+def test_cli_errors(tmp_path, capsys):
+    from vavlab.cli import main
+
+    assert main(["simulate", "--controller", "drl", "--out", str(tmp_path)]) == 2
+    assert "needs --model" in capsys.readouterr().err
+    assert main(["simulate", "--controller", "g36", "--model", "m.zip", "--out", str(tmp_path)]) == 2
+    assert "only used with --controller drl" in capsys.readouterr().err
+    assert main(["train", "--episodes", "1", "--out", str(tmp_path)]) == 2
+    assert "episodes must be >= 2" in capsys.readouterr().err
