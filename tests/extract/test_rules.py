@@ -10,6 +10,7 @@ import pytest
 from sklearn.tree import DecisionTreeRegressor
 
 from extract_st import STSyntaxError, evaluate, parse
+from extract_testutils import names
 from vavlab.extract import (SCHEMA, RulesFileError, action_specs, build_rulebook, fit_trees, load_rules,
                             save_rules, to_markdown, to_python, to_structured_text)
 from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
@@ -50,7 +51,7 @@ def test_identifiers():
 
 
 def test_feature_subset_is_documented_list():
-    feats = tree_features(list(__import__("conftest").names()))
+    feats = tree_features(names())
     assert "hour [h]" not in feats and "fan_speed [-]" not in feats and "outdoor_air_flow [m3/s]" not in feats
     assert len(feats) == 10 + 2 * 5  # 10 fixed + zone temperatures + VAV dampers
 
