@@ -147,7 +147,8 @@ def teacher_controller(teacher: Teacher, *, base: ASHRAE2006Controller | None = 
 # ---------------------------------------------------------------------------------------------
 
 def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5,
-                    first_hour: float = 6.0, last_hour: float = 19.0) -> pd.DataFrame:
+                    first_hour: float = 6.0, last_hour: float = 19.0, start: str | None = None,
+                    end: str | None = None) -> pd.DataFrame:
     """Day × time-of-day grid of the fired rule (0 = no control / outside operating hours).
 
     Parameters
@@ -159,6 +160,8 @@ def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5
         Grid resolution [h] (the 30-min control step).
     first_hour, last_hour : float
         Time-of-day span [h]; widened to cover every decision.
+    start, end : str, optional
+        ``MM-DD`` days to include (e.g. the run period); default the first and last decision's.
 
     Returns
     -------
@@ -176,7 +179,12 @@ def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5
     hi = max(last_hour, (np.floor(hours.max() / slot_h) + 1) * slot_h)
     n_slots = int(round((hi - lo) / slot_h))
     dates = pd.to_datetime({"year": 2001, "month": decisions["month"], "day": decisions["day"]})
-    days = pd.date_range(dates.min(), dates.max(), freq="D")
+    first, last = dates.min(), dates.max()
+    if start is not None:
+        first = min(first, pd.Timestamp(f"2001-{start}"))
+    if end is not None:
+        last = max(last, pd.Timestamp(f"2001-{end}"))
+    days = pd.date_range(first, last, freq="D")
     grid = np.zeros((len(days), n_slots), dtype=int)
     row = ((dates - days[0]).dt.days).to_numpy()
     slot = np.floor((hours - lo) / slot_h + 1e-9).astype(int)
@@ -196,8 +204,10 @@ def plot_rule_usage(grid: pd.DataFrame, action: str, n_rules: int, path: str | P
 
     from vavlab.io.results import atomic_path
 
-    base = plt.get_cmap("tab20" if n_rules > 10 else "tab10")
-    colours = ["#b0b0b0"] + [base(i % base.N) for i in range(n_rules)]
+    # distinct colours without the greys of tab10/tab20 (grey is rule 0)
+    palette = [c for i, c in enumerate(plt.get_cmap("tab20").colors) if i not in (14, 15)]
+    palette += list(plt.get_cmap("tab20b").colors)
+    colours = ["#b0b0b0"] + [palette[i % len(palette)] for i in range(n_rules)]
     cmap = ListedColormap(colours)
     norm = BoundaryNorm(np.arange(-0.5, n_rules + 1.5), cmap.N)
     fig, ax = plt.subplots(figsize=(max(7.0, 0.32 * grid.shape[1] + 2.5), max(4.0, 0.28 * grid.shape[0] + 1.5)))
@@ -239,9 +249,10 @@ def rule_usage_report(book: RuleBook, decisions: pd.DataFrame) -> pd.DataFrame:
 
 
 def write_rule_usage(book: RuleBook, decisions: pd.DataFrame, out_dir: str | Path, *,
-                     figures: bool = True) -> dict[str, Path]:
+                     figures: bool = True, start: str | None = None, end: str | None = None) -> dict[str, Path]:
     """Rule usage of a deployment: ``rule_usage.csv``, ``rules_never_fired.json`` and, with
-    ``figures``, ``rule_usage_<action>.png`` (Fig. 11) in ``out_dir``; returns the paths by role."""
+    ``figures``, ``rule_usage_<action>.png`` (Fig. 11; days ``start``–``end`` ``MM-DD``) in
+    ``out_dir``; returns the paths by role."""
     from vavlab.io.results import write_csv_atomic, write_json_atomic
 
     out = Path(out_dir)
@@ -249,6 +260,6 @@ def write_rule_usage(book: RuleBook, decisions: pd.DataFrame, out_dir: str | Pat
              "never_fired": write_json_atomic(out / "rules_never_fired.json", rules_never_fired(book, decisions))}
     if figures:
         for a in ACTIONS:
-            paths[f"rule_usage_{a}"] = plot_rule_usage(rule_usage_grid(decisions, a), a,
+            paths[f"rule_usage_{a}"] = plot_rule_usage(rule_usage_grid(decisions, a, start=start, end=end), a,
                                                        len(book.rulesets[a].rules), out / f"rule_usage_{a}.png")
     return paths

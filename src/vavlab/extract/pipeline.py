@@ -261,5 +261,5 @@ def extract(
     if deployed is not None and len(deployed):
         usage = rule_usage_report(book, deployed)
         never = rules_never_fired(book, deployed)
-        paths.update(write_rule_usage(book, deployed, out, figures=figures))
+        paths.update(write_rule_usage(book, deployed, out, figures=figures, start=run_start, end=run_end))
     return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)
