@@ -14,6 +14,7 @@ def _series(hours=2, step_min=5):
     ts = pd.DataFrame(index=index)
     ts["dt_s"] = step_min * 60.0
     ts["occupied"] = True
+    ts["operating"] = True
     ts["hvac_on"] = True
     ts["fan_power"] = 1000.0
     ts["chiller_power"] = 2000.0
@@ -59,3 +60,11 @@ def test_zat_violation_independent_of_step():
 def test_bad_floor_area():
     with pytest.raises(ValueError, match="floor_area must be > 0"):
         compute_kpis(_series(), ZONES, floor_area=0.0)
+
+
+def test_operating_hours_violation_counts_start_up():
+    ts = _series()
+    ts["occupied"] = False  # e.g. 06:00-08:00: HVAC on, nobody in
+    k = compute_kpis(ts, ZONES, floor_area=100.0)
+    assert k["zat_violation_degC"] == 0.0
+    assert k["zat_violation_operating_degC"] == pytest.approx(2.0)

@@ -169,6 +169,8 @@ def evaluate(
                 "outdoor_drybulb": z.outdoor_drybulb,
                 "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
                 "occupied": system.schedule.occupied(z.hour - z.timestep_s / 3600.0, z.day_of_week, z.holiday),
+                "operating": system.schedule.hvac_available(z.hour - z.timestep_s / 3600.0, z.day_of_week,
+                                                            z.holiday),
                 "occupancy": o.occupancy,
             }
             for k, v in enumerate(o.outdoor_forecast):

@@ -11,6 +11,9 @@ Definitions (all over the simulated period, warm-up excluded):
     [23, 25] °C of that hourly mean is taken; the distances are summed over hours and zones.
     The paper gives no formula; hourly averaging makes the number independent of the
     simulation step (a sum over 5-min steps would be 12 times larger). It has units of K·h.
+``zat_violation_operating_degC``
+    The same over the HVAC operating hours (06:00–19:00 weekdays), which adds the morning
+    start-up (06:00–08:00), where the paper saw most baseline violations (§4.3, Fig. 14).
 ``tdis_Kh_per_zone``
     BOPTEST thermal discomfort ``tdis_tot`` [K·h/zone]:
     (1/N) Σ_zones ∫ (max(T_low − T, 0) + max(T − T_up, 0)) dt / 3600 over occupied time,
@@ -48,9 +51,15 @@ def energy_kwh(power_w: np.ndarray, dt_s: np.ndarray | float) -> float:
     return float(np.sum(np.asarray(power_w, dtype=float) * dt_s) / J_PER_KWH)
 
 
-def zat_violation(ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COMFORT_BAND) -> float:
-    """Paper ZAT violation [°C·h summed over zones]; see the module docstring."""
-    occ = ts[ts["occupied"]]
+def zat_violation(
+    ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COMFORT_BAND, period: str = "occupied"
+) -> float:
+    """Paper ZAT violation [°C·h summed over zones]; see the module docstring.
+
+    ``period`` is the boolean column selecting the time that counts (``"occupied"`` or
+    ``"operating"``).
+    """
+    occ = ts[ts[period]]
     if occ.empty:
         return 0.0
     cols = [f"zat:{z}" for z in zones]
@@ -111,6 +120,8 @@ def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float) -> d
         "energy_chiller_kWh": chiller,
         "energy_total_kWh": fan + chiller,
         "zat_violation_degC": zat_violation(ts, zones),
+        "zat_violation_operating_degC": (zat_violation(ts, zones, period="operating")
+                                         if "operating" in ts.columns else float("nan")),
         "tdis_Kh_per_zone": tdis(ts, zones),
         "energy_kWh_per_m2": (fan + chiller) / floor_area,
         "chiller_cop_median": float(cop.median()) if len(cop) else float("nan"),
