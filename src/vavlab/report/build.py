@@ -139,6 +139,13 @@ def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str,
                    n_days=int((ts.index - pd.Timedelta(seconds=1)).normalize().nunique()),
                    outdoor_mean_C=float(np.average(ts["outdoor_drybulb"], weights=ts["dt_s"])),
                    outdoor_max_C=float(ts["outdoor_drybulb"].max()))
+    episodes = study / "train" / "episodes.csv"
+    if episodes.is_file():
+        ep = pd.read_csv(episodes)
+        expert, deploy = ep[ep["kind"].astype(str).str.startswith("expert")], ep[ep["kind"] == "deployment"]
+        if len(expert) and len(deploy):
+            ctx["reward_expert"] = float(expert["reward"].iloc[0])
+            ctx["reward_deployment"] = float(deploy["reward"].iloc[-1])
     never = study / "re" / "rules_never_fired.json"
     if never.is_file():
         ctx["never_fired"] = json.loads(never.read_text(encoding="utf-8"))

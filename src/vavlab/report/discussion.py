@@ -128,7 +128,7 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             within = 17.0 <= lo and hi <= 21.5
             num["drl_saving_in_paper_range"] = within
             text += (f" The paper's claim that DRL saves about 18–20 % against both baselines "
-                     f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f}–{hi:.1f} %).")
+                     f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f} % to {hi:.1f} %).")
         if "re" in energy and "drl" in energy:
             gap = 100.0 * (energy["re"] - energy["drl"]) / energy["drl"]
             num["re_vs_drl_pct"] = gap
@@ -205,8 +205,9 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             if a in t.index:
                 num[f"tree_{a}_mae"] = float(t.loc[a, "MAE"])
                 num[f"tree_{a}_rules"] = int(t.loc[a, "rules"])
+                n_r = int(t.loc[a, "rules"])
                 bits.append(f"{a.upper() if a == 'swt' else a} MAE {t.loc[a, 'MAE']:.3f} with "
-                            f"{int(t.loc[a, 'rules'])} rules "
+                            f"{n_r} rule{'s' if n_r != 1 else ''} "
                             f"(paper {PAPER_TREE_METRICS[a]['mae']:.3f}, {PAPER_RULE_COUNTS[a]} rules)")
         text = "**Rules.** Tree accuracy on the DRL deployment data: " + "; ".join(bits) + "."
         never = ctx.get("never_fired")
@@ -245,6 +246,15 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
     elif "episodes" in ctx:
         why.append(f"Training: {ctx['episodes']} SAC episodes (paper: 20), seed {ctx.get('seed', 0)}; a single seed "
                    "of an off-policy learner can land far from the paper's policy.")
+    if "reward_expert" in ctx and "reward_deployment" in ctx:
+        r0, rd = float(ctx["reward_expert"]), float(ctx["reward_deployment"])
+        num["reward_expert"], num["reward_deployment"] = r0, rd
+        better = rd > r0
+        num["drl_beats_teacher_reward"] = better
+        why.append(f"Learning: the deployment episode's reward (Eq. 2) is {rd:.0f} against {r0:.0f} for the A2006 "
+                   f"episode the agent was warm-started from, so the learned policy "
+                   f"{'scores better than' if better else 'has not yet surpassed'} its teacher on the paper's own "
+                   "objective" + ("." if better else "; the paper's agent did, and its savings follow from that."))
     paras.append(" ".join(why))
 
     # -- computing time ------------------------------------------------------------------------
