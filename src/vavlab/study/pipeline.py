@@ -35,6 +35,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tqdm.auto import tqdm
+
 from vavlab.io.results import atomic_path, write_json_atomic
 from vavlab.study.stages import StageRecord, file_digest, run_stage
 
@@ -329,8 +331,6 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     common = _common_inputs(cfg)
     records: dict[str, StageRecord] = {}
-    from tqdm.auto import tqdm
-
     bar = tqdm(total=len(STAGES), desc="vavlab reproduce", unit="stage", disable=not progress)
 
     def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
