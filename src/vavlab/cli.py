@@ -44,13 +44,25 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _ent_coef(text: str) -> str | float:
+    """SB3 entropy coefficient: 'auto', 'auto_<initial>' or a number."""
+    value = text.strip()
+    if value == "auto" or value.startswith("auto_"):
+        return value
+    try:
+        return float(value)
+    except ValueError:
+        raise ValueError(f"--ent-coef '{text}' must be 'auto', 'auto_<initial value>' (e.g. auto_0.01) "
+                         "or a number") from None
+
+
 def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
     config = TrainConfig(episodes=args.episodes, start=args.start, end=args.end, weather=args.weather,
                          building=args.building, seed=args.seed, reward_scale=args.reward_scale,
                          normalize_observations=args.normalize_observations,
-                         behavior_cloning_steps=args.bc_steps)
+                         behavior_cloning_steps=args.bc_steps, ent_coef=_ent_coef(args.ent_coef))
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
     print(result.episodes[cols].to_string(index=False, float_format=lambda v: f"{v:.1f}"))
@@ -112,6 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="standardise observations with the A2006 episode's statistics (not in the paper)")
     p.add_argument("--bc-steps", type=int, default=0,
                    help="behaviour-cloning steps of the actor on the A2006 actions (default 0, as in the paper)")
+    p.add_argument("--ent-coef", default="auto",
+                   help="SAC entropy coefficient: auto (default), auto_<initial> (e.g. auto_0.01) or a number")
     p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
                    help="continue from the last checkpoint in --out (default) or start afresh")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
