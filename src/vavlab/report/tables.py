@@ -2,7 +2,8 @@
 
 - Table 4: accuracy of the three trees on the DRL deployment data (MAE, MSE, RMSE per action).
 - Table 5: electric energy per controller (fan, chiller, total) [kWh].
-- Table 6: ZAT violations [°C·h], BOPTEST ``tdis`` [K·h/zone] and energy per floor area [kWh/m²].
+- Table 6: ZAT violations [°C·h] (occupied hours; also HVAC operating hours), BOPTEST ``tdis``
+  [K·h/zone] and energy per floor area [kWh/m²].
 
 Paper columns are prefixed ``paper_``; a controller the paper does not have (the refined
 rules) has NaN there.
@@ -95,6 +96,8 @@ def table6(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
             "controller": LABELS.get(key, key),
             "key": key,
             "zat_violation_degC": float(k["zat_violation_degC"]),
+            # the same over HVAC operating hours (06–19 h, with the start-up), when the KPI exists
+            "zat_violation_operating_degC": float(k.get("zat_violation_operating_degC", math.nan)),
             "tdis_Kh_per_zone": float(k["tdis_Kh_per_zone"]),
             "kWh_per_m2": float(k["energy_kWh_per_m2"]),
             "chiller_cop_median": float(k.get("chiller_cop_median", math.nan)),
