@@ -32,6 +32,7 @@ def synthetic_timeseries(fan_w: float, chiller_w: float, zat_offset: float, swt:
     ts["dt_s"] = 300.0
     ts["hvac_on"] = on
     ts["occupied"] = occ
+    ts["operating"] = on  # HVAC operating hours (06–19 h), as vavlab.env.loop records them
     ts["fan_power"] = np.where(on, fan_w, 0.0)
     ts["chiller_power"] = np.where(on, chiller_w, 0.0)
     ts["chiller_load"] = ts["chiller_power"] * 3.5
@@ -110,8 +111,8 @@ def test_tables_rows_columns_and_paper_values(study):
     assert t6.loc["g36", "paper_zat_violation_degC"] == 14.8
     assert t6.loc["a2006", "paper_kWh_per_m2"] == pytest.approx(1179.0 / 511.16)
     assert t6.loc["re", "tdis_Kh_per_zone"] == pytest.approx(kpis["re"]["tdis_Kh_per_zone"])
-    if "zat_violation_operating_degC" in kpis["re"]:
-        assert t6.loc["re", "zat_violation_operating_degC"] == pytest.approx(kpis["re"]["zat_violation_operating_degC"])
+    op = kpis["re"]["zat_violation_operating_degC"]
+    assert math.isfinite(op) and t6.loc["re", "zat_violation_operating_degC"] == pytest.approx(op)
     t4 = rep.tables["table4"].set_index("key")
     assert list(t4.index) == ["swt", "damper", "valve"]
     assert t4.loc["swt", "paper_RMSE"] == PAPER_TREE_METRICS["swt"]["rmse"] == 1.064
