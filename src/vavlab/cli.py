@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 
 def _building(args: argparse.Namespace) -> int:
@@ -20,12 +21,19 @@ def _simulate(args: argparse.Namespace) -> int:
     from vavlab.env.run import simulate
 
     kwargs = {}
-    if args.controller.strip().lower() == "drl":
+    name = args.controller.strip().lower()
+    if name == "drl":
         if args.model is None:
             raise ValueError("--controller drl needs --model DIR/model.zip (from `vavlab train --out DIR`)")
         kwargs["model"] = args.model
     elif args.model is not None:
         raise ValueError(f"--model is only used with --controller drl, not '{args.controller}'")
+    if name == "rules":
+        if args.rules is None:
+            raise ValueError("--controller rules needs --rules DIR/rules.json (from `vavlab extract --out DIR`)")
+        kwargs["rules"] = args.rules
+    elif args.rules is not None:
+        raise ValueError(f"--rules is only used with --controller rules, not '{args.controller}'")
     result = simulate(
         args.controller,
         args.out,
@@ -39,8 +47,29 @@ def _simulate(args: argparse.Namespace) -> int:
         controller_kwargs=kwargs,
         progress=not args.quiet,
     )
+    if name == "rules":
+        import pandas as pd
+
+        from vavlab.extract import load_rules, write_rule_usage
+
+        decisions = pd.read_parquet(Path(args.out) / "decisions.parquet")
+        write_rule_usage(load_rules(args.rules), decisions, args.out, start=args.start, end=args.end)
     print(json.dumps({"controller": result.controller, **result.kpis}, indent=2))
     print(f"results in {args.out} ({result.wall_time_s:.1f} s)")
+    return 0
+
+
+def _extract(args: argparse.Namespace) -> int:
+    from vavlab.extract import extract
+
+    result = extract(args.from_dir, args.out, refine=args.refine, weather=args.weather, start=args.start,
+                     end=args.end, seed=args.seed, max_leaves=args.max_leaves, deploy=args.deploy)
+    print(result.metrics.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    for action, rule_set in result.rules.rulesets.items():
+        print(f"{action}: {len(rule_set.rules)} rules")
+    if result.never_fired is not None:
+        print(f"rules that never fired in deployment: {result.never_fired}")
+    print(f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv)")
     return 0
 
 
@@ -98,8 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_building)
 
     p = sub.add_parser("simulate", help="simulate one controller over a period")
-    p.add_argument("--controller", default="a2006", help="a2006, g36 or drl (with --model)")
+    p.add_argument("--controller", default="a2006", help="a2006, g36, drl (with --model) or rules (with --rules)")
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
+    p.add_argument("--rules", default=None, help="rules.json for --controller rules (from vavlab extract)")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
     p.add_argument("--start", default="07-01", help="first day MM-DD (default 07-01)")
@@ -132,6 +162,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder (model.zip, episodes.csv, checkpoints/, tb/, "
                    "deployment/)")
     p.set_defaults(func=_train)
+
+    p = sub.add_parser("extract", help="extract IF-THEN rules from a DRL deployment (regression trees)")
+    p.add_argument("--from", dest="from_dir", required=True,
+                   help="DRL deployment folder (decisions.parquet; model.zip for --refine)")
+    p.add_argument("--refine", type=int, default=0, help="closed-loop (DAgger) refinement iterations (default 0)")
+    p.add_argument("--deploy", action="store_true", help="deploy the rules once and report rule usage")
+    p.add_argument("--max-leaves", type=int, default=None, help="upper bound on the rules per action")
+    p.add_argument("--weather", default=None, help="EPW for refinement runs (default: the deployment's)")
+    p.add_argument("--start", default=None, help="refinement period start MM-DD (default: the deployment's)")
+    p.add_argument("--end", default=None, help="refinement period end MM-DD (default: the deployment's)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=_extract)
 
     p = sub.add_parser("reproduce", help="the whole study: baselines, SAC, DRL, rules, refined rules, report")
     p.add_argument("--out", required=True, help="study folder (one subfolder per stage; report.md, report.html)")

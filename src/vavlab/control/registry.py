@@ -16,7 +16,7 @@ BASELINES: dict[str, type[Controller]] = {
 
 
 #: Controllers that need a trained model file (``model=PATH``).
-LEARNED = ("drl",)
+LEARNED = ("drl", "rules")
 
 
 def make_controller(name: str, **kwargs: Any) -> Controller:
@@ -40,8 +40,16 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
         from vavlab.rl.policy import drl_controller  # torch is imported only when needed
 
         return drl_controller(model, **kwargs)
+    if key == "rules":
+        rules = kwargs.pop("rules", None)
+        if rules is None:
+            raise ValueError("controller 'rules' needs a rules file. Fix: pass rules=PATH "
+                             "(--rules DIR/rules.json), e.g. from `vavlab extract --out DIR`")
+        from vavlab.extract import rules_controller
+
+        return rules_controller(rules, **kwargs)
     if key not in BASELINES:
         known = ", ".join(sorted(BASELINES))
         raise ValueError(f"unknown controller '{name}'. Fix: choose one of {known} "
-                         "(or drl with model=PATH)")
+                         "(or drl with model=PATH, rules with rules=PATH)")
     return BASELINES[key](**kwargs)
