@@ -12,8 +12,9 @@ Action conventions (physical units):
 - ``damper`` [-], from the minimum-outdoor-air position to 1. The applied position is never
   below the A2006 minimum-OA loop's output at that step, so ventilation is always met;
 - ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth).
-When the fan is off (outside operating hours) the A2006 commands apply unchanged (valve
-closed, dampers closed): the expert schedule.
+Outside HVAC operating hours (the A2006 schedule: 06:00–19:00 weekdays), during EnergyPlus
+warm-up and whenever the fan is off, the A2006 commands apply unchanged: the expert schedule,
+exactly as in the gymnasium environment.
 """
 
 from __future__ import annotations
@@ -122,16 +123,23 @@ class HybridController(Controller):
         """Hold ``action`` from the next step on (None: plain A2006)."""
         self.action = action
 
+    def operating(self, obs: ControlObservation) -> bool:
+        """True at HVAC operating instants (schedule available, not warm-up): where actions apply."""
+        return (not obs.warmup) and self.base.schedule.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
+
     def predict(self, obs: ControlObservation) -> PlantCommands:
         cmd = self.base.predict(obs)
-        if not cmd.fan_on:
-            self._since_action = float("inf")  # next operating step starts a new control step
+        if not (cmd.fan_on and self.operating(obs)):
+            # Expert schedule (as in the environment): A2006 alone outside operating hours and
+            # during warm-up (e.g. a night or optimal-start run); the next operating step starts a
+            # new control step, where a policy decides anew.
+            self._since_action = float("inf")
             self._last_applied = (cmd.chw_supply_setpoint, cmd.oa_damper, cmd.cooling_valve)
             return cmd
         if self.policy is not None and self._since_action >= self.control_step_s - 1e-9:
             self.action = self.policy(self, obs)
             self._since_action = 0.0
-            if self.log_decisions and not obs.warmup:
+            if self.log_decisions:
                 self.decisions.append({"month": obs.month, "day": obs.day, "hour": obs.hour,
                                        "day_of_week": obs.day_of_week, "swt": self.action.swt,
                                        "damper": self.action.damper, "valve": self.action.valve,

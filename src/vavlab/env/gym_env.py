@@ -35,7 +35,6 @@ from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.hvac.types import PlantDesign
 from vavlab.weather import OutdoorForecast, read_epw
 
-from vavlab.env import ENV_ID  # noqa: E402  (registered there)
 
 
 def min_oa_damper_position(design: PlantDesign) -> float:

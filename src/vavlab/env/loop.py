@@ -132,7 +132,7 @@ def evaluate(
     recorder = _Recorder(zones)
     pending: list[dict[str, Any]] = []  # the closed zone step waiting for its end temperatures
     try:
-        obs = system.reset()
+        system.reset()
         assert system.design is not None
         design = system.design
         controller.reset(design, system.dt)

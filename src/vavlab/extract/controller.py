@@ -30,30 +30,7 @@ from vavlab.hvac.types import PlantCommands, PlantDesign
 Teacher = Callable[[np.ndarray], np.ndarray]
 
 
-class ScheduledHybridController(HybridController):
-    """Hybrid controller that acts only within the HVAC availability schedule (06:00–19:00 weekdays).
-
-    As in the DRL environment and :class:`vavlab.rl.policy.DRLController`: outside the schedule
-    (and during warm-up) the expert schedule applies (A2006 alone, e.g. an optimal start) and
-    the next scheduled operating step decides anew, so the rules act on the states the DRL
-    policy acted on.
-    """
-
-    def predict(self, obs: ControlObservation) -> PlantCommands:
-        sched = self.base.schedule
-        if obs.warmup or not sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday):
-            self.hold(None)
-            policy, self.policy = self.policy, None
-            try:
-                cmd = super().predict(obs)
-            finally:
-                self.policy = policy
-            self._since_action = float("inf")
-            return cmd
-        return super().predict(obs)
-
-
-class RulesController(ScheduledHybridController):
+class RulesController(HybridController):
     """Hybrid controller whose supervisory actions come from a rule book (see module docstring)."""
 
     def __init__(self, rules: RuleBook, base: ASHRAE2006Controller | None = None, name: str = "rules",
@@ -139,7 +116,7 @@ def teacher_controller(teacher: Teacher, *, base: ASHRAE2006Controller | None = 
             raise ValueError(f"teacher returned {a!r}; expected 3 finite values [swt °C, damper -, valve -]")
         return SupervisoryAction(swt=float(a[0]), damper=float(a[1]), valve=float(a[2]))
 
-    return ScheduledHybridController(base=base, policy=policy, name=name)
+    return HybridController(base=base, policy=policy, name=name)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -318,7 +318,7 @@ def rules_from_dict(data: Any, source: str = "<dict>") -> RuleBook:
     """Validate the JSON form of a rule book and build it (see :func:`load_rules`)."""
     if not isinstance(data, dict):
         raise _fail(source, f"top level is a {type(data).__name__}, not an object", "write a JSON object with "
-                    f"'schema', 'features' and 'actions'")
+                    "'schema', 'features' and 'actions'")
     schema = data.get("schema")
     if schema != SCHEMA:
         raise _fail(source, f"schema is {schema!r}, this vavlab reads {SCHEMA!r}",

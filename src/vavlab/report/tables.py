@@ -40,7 +40,7 @@ def table4(metrics: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for _, m in metrics.iterrows():
         a = str(m["action"])
-        src = "teacher_data" if f"teacher_data_mae" in metrics.columns and not pd.isna(m.get("teacher_data_mae")) \
+        src = "teacher_data" if "teacher_data_mae" in metrics.columns and not pd.isna(m.get("teacher_data_mae")) \
             else "fit"
         p = PAPER_TREE_METRICS.get(a, {})
         rows.append({

@@ -22,7 +22,7 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
 from vavlab.env.observation import observation_vector
-from vavlab.hvac.types import PlantCommands, PlantDesign
+from vavlab.hvac.types import PlantDesign
 from vavlab.rl.spaces import unscale_action
 
 N_ACTIONS = 3
@@ -140,20 +140,6 @@ class DRLController(HybridController):
         swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.action_low,
                                             ctrl.action_high)
         return SupervisoryAction(float(swt), float(damper), quantize_valve(float(valve)))
-
-    def predict(self, obs: ControlObservation) -> PlantCommands:
-        sched = self.base.schedule
-        if obs.warmup or not sched.hvac_available(obs.hour, obs.day_of_week, obs.holiday):
-            # The environment's expert schedule: A2006 alone; the next operating step decides anew.
-            self.hold(None)
-            policy, self.policy = self.policy, None
-            try:
-                cmd = super().predict(obs)
-            finally:
-                self.policy = policy
-            self._since_action = float("inf")
-            return cmd
-        return super().predict(obs)
 
 
 def drl_controller(model_path: str | Path, *, base: ASHRAE2006Controller | None = None,
