@@ -149,6 +149,7 @@ def simulate(
         "hvac_step_s": hvac_step_s,
         "timesteps_per_hour": timesteps_per_hour,
         "forecast_noise_std": forecast_noise_std,
+        "controller_kwargs": {k: str(v) for k, v in (controller_kwargs or {}).items()},  # e.g. the model file
     }
     meta = run_metadata(inputs, seed=seed)
     meta["wall_time_s"] = result.wall_time_s
