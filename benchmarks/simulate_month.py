@@ -3,9 +3,10 @@
 Usage: python benchmarks/simulate_month.py [--repeat 3] [--controllers a2006 g36]
 
 Prints, per controller, the median wall time of the closed-loop month (EnergyPlus + plant +
-controller, no plots), the split between EnergyPlus (time the Python side waits for it),
-plant, controller and the rest, and the ratio to a plain EnergyPlus API run of the same
-prepared model (median of the same number of runs), all measured in this one process.
+controller + recording, no plots), the time spent in the plant and in the controller (the
+rest is EnergyPlus, the coupling and the recording of the time series), and the ratio to a
+plain EnergyPlus API run of the same prepared model (median of the same number of runs), all
+measured in this one process.
 Target: <= 10 s per month on the 2-core CI machine.
 """
 
@@ -64,7 +65,6 @@ def main() -> None:
             system = HVACSystem(model.idf_path, wx.path, work / f"{name}{i}", model.zones, OutdoorForecast(wx))
             ctrl = make_controller(name)
             ctrl.predict = _Timed(ctrl.predict)  # type: ignore[method-assign]
-            system.cosim.step = _Timed(system.cosim.step)  # type: ignore[method-assign]
             t = time.perf_counter()
             orig_reset = system.reset
 
@@ -77,14 +77,14 @@ def main() -> None:
             result = evaluate(ctrl, system, year=model.year)
             wall = time.perf_counter() - t
             walls.append(wall)
-            splits.append((system.cosim.step.total, system.plant.step.total, ctrl.predict.total))
+            splits.append((system.plant.step.total, ctrl.predict.total))
             kpi = result.kpis
         med = statistics.median(walls)
-        ep, pl, co = (statistics.median(s[k] for s in splits) for k in range(3))
+        pl, co = (statistics.median(s[k] for s in splits) for k in range(2))
         print(
             f"{name}: July closed loop median {med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in walls)}); "
-            f"ratio to plain EnergyPlus {med / plain_med:.1f}x; split: EnergyPlus+handoff {ep:.2f} s, "
-            f"plant {pl:.2f} s, controller {co:.2f} s, loop/recording {med - ep - pl - co:.2f} s; "
+            f"ratio to plain EnergyPlus {med / plain_med:.1f}x; plant {pl:.2f} s, controller {co:.2f} s, "
+            f"EnergyPlus + coupling + recording {med - pl - co:.2f} s; "
             f"total energy {kpi['energy_total_kWh']:.1f} kWh"
         )
 
