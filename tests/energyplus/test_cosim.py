@@ -279,7 +279,7 @@ def test_close_mid_run_then_reset(tmp_path, reference):
     c = CoSimulation(MODEL, EPW, tmp_path)
     s = c.reset()
     for _ in range(100):
-        s = c.step(None)
+        c.step(None)
     assert threading.active_count() == threads + 1
     c.close()
     c.close()  # idempotent
