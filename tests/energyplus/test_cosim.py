@@ -277,7 +277,7 @@ def test_controller_exception_in_worker_thread_propagates(tmp_path):
 def test_close_mid_run_then_reset(tmp_path, reference):
     threads = threading.active_count()
     c = CoSimulation(MODEL, EPW, tmp_path)
-    s = c.reset()
+    c.reset()
     for _ in range(100):
         c.step(None)
     assert threading.active_count() == threads + 1
