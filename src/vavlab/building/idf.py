@@ -11,10 +11,11 @@ which carry the description and any metadata written by :mod:`vavlab.building`.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from vavlab.io.results import write_text_atomic  # noqa: F401  (re-exported)
 
 
 class IdfSyntaxError(ValueError):
@@ -251,21 +252,3 @@ class Idf:
     def write(self, path: str | os.PathLike[str]) -> Path:
         """Write the model atomically (temporary file in the same folder, then rename)."""
         return write_text_atomic(path, self.to_text())
-
-
-def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file and :func:`os.replace`.
-
-    A reader never sees a half-written model, and a crash leaves the old file intact.
-    """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return target
