@@ -24,17 +24,15 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from vavlab.building import prepare_model, write_small_office
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
 from vavlab.env.observation import observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
-from vavlab.env.run import check_period
+from vavlab.env.run import check_period, prepare_building
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.hvac.types import PlantDesign
 from vavlab.weather import OutdoorForecast, read_epw
-
 
 
 def min_oa_damper_position(design: PlantDesign) -> float:
@@ -97,10 +95,7 @@ class AHUSupervisoryEnv(gym.Env):
             self._tmp = tempfile.TemporaryDirectory(prefix="vavlab-env-")
             work_dir = self._tmp.name
         self.work_dir = Path(work_dir)
-        model_dir = self.work_dir / "model"
-        source = Path(building) if building is not None else write_small_office(model_dir / "small_office.idf")
-        self.model = prepare_model(source, model_dir / "model.idf", run_period=(start, end),
-                                   timesteps_per_hour=timesteps_per_hour, output_frequency="Hourly")
+        self.model = prepare_building(building, self.work_dir / "model", start, end, timesteps_per_hour).prepared
         self.control_step_s = float(control_step_s)
         self.hvac_step_s = float(hvac_step_s)
         self.forecast_noise_std = float(forecast_noise_std)
