@@ -113,6 +113,44 @@ class PI:
         return y
 
 
+class OnTimeSampler:
+    """Sample instants counted from the moment a device turns on.
+
+    The first instant is ``first`` seconds after the rising edge of ``device_on``, the next
+    ones every ``period`` seconds; the clock stops and restarts with the device. Shared by
+    trim & respond (first = Td + T) and the SWT reset (first = end of the start-up forcing).
+    """
+
+    __slots__ = ("first", "period", "on", "started", "_t_on", "_next")
+
+    def __init__(self, first: float, period: float) -> None:
+        self.first, self.period = float(first), float(period)
+        self.reset()
+
+    def reset(self) -> None:
+        self.on = False
+        self.started = False
+        self._t_on = 0.0
+        self._next = self.first
+
+    def update(self, device_on: bool, dt: float) -> bool:
+        """Advance one step; True at a sample instant. ``started``: the device turned on now."""
+        if not device_on:
+            self.on = self.started = False
+            return False
+        if self.on:
+            self._t_on += dt
+            self.started = False
+        else:
+            self.on = self.started = True
+            self._t_on = 0.0
+            self._next = self.first
+        if self._t_on >= self._next - _EPS_T:
+            self._next += self.period
+            return True
+        return False
+
+
 class TrimAndRespond:
     """Trim & respond setpoint reset (G36 §5.1.14; CDL ``G36.Generic.TrimAndRespond``).
 
@@ -142,7 +180,7 @@ class TrimAndRespond:
     """
 
     __slots__ = ("sp0", "sp_min", "sp_max", "delay", "period", "n_ignore", "trim", "respond",
-                 "max_respond", "_on", "_t_on", "_next", "y")
+                 "max_respond", "_clock", "y")
 
     def __init__(self, sp0: float, sp_min: float, sp_max: float, delay: float, period: float,
                  n_ignore: int, trim: float, respond: float, max_respond: float) -> None:
@@ -164,26 +202,15 @@ class TrimAndRespond:
         self.reset()
 
     def reset(self) -> None:
-        self._on = False
-        self._t_on = 0.0
-        self._next = self.delay + self.period
+        self._clock = OnTimeSampler(self.delay + self.period, self.period)
         self.y = self.sp0
 
     def update(self, n_requests: int, device_on: bool, dt: float) -> float:
         """Advance one step; ``n_requests`` is the current request count R."""
-        if not device_on:
-            self._on = False
+        tick = self._clock.update(device_on, dt)
+        if not device_on or self._clock.started:
             self.y = self.sp0
-            return self.y
-        if self._on:
-            self._t_on += dt
-        else:
-            self._on = True
-            self._t_on = 0.0
-            self._next = self.delay + self.period
-            self.y = self.sp0
-        if self._t_on >= self._next - _EPS_T:
-            self._next += self.period
+        if tick:
             d = self.trim
             if n_requests > self.n_ignore:
                 res = abs(self.respond) * (n_requests - self.n_ignore)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vavlab.control.blocks import OnTimeSampler
+
 
 def chw_setpoint_curve(outdoor_drybulb, t_chws_low: float = 6.0, t_chws_high: float = 10.0,
                        oat_high: float = 27.0, oat_low: float = 16.0):
@@ -57,7 +59,7 @@ class ChilledWaterReset:
     """
 
     __slots__ = ("t_chws_low", "t_chws_high", "oat_high", "oat_low", "period", "max_step",
-                 "start_duration", "t_start", "_on", "_t_on", "_next", "y")
+                 "start_duration", "t_start", "_clock", "y")
 
     def __init__(self, t_chws_low: float = 6.0, t_chws_high: float = 10.0, oat_high: float = 27.0,
                  oat_low: float = 16.0, period: float = 300.0, max_step: float = 0.5,
@@ -74,9 +76,7 @@ class ChilledWaterReset:
         self.reset()
 
     def reset(self) -> None:
-        self._on = False
-        self._t_on = 0.0
-        self._next = 0.0
+        self._clock = OnTimeSampler(self.start_duration, self.period)
         self.y = self.t_start
 
     def target(self, outdoor_drybulb: float) -> float:
@@ -87,19 +87,10 @@ class ChilledWaterReset:
 
     def update(self, outdoor_drybulb: float, ahu_on: bool, dt: float) -> float:
         """Advance one step; return the SWT setpoint [°C]."""
-        if not ahu_on:
-            self._on = False
+        tick = self._clock.update(ahu_on, dt)
+        if not ahu_on or self._clock.started:
             self.y = self.t_start
-            return self.y
-        if self._on:
-            self._t_on += dt
-        else:
-            self._on = True
-            self._t_on = 0.0
-            self._next = self.start_duration
-            self.y = self.t_start
-        if self._t_on >= self._next - 1e-6:
-            self._next += self.period
+        if tick:
             d = self.target(outdoor_drybulb) - self.y
             m = self.max_step
             self.y += m if d > m else (-m if d < -m else d)
