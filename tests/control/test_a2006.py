@@ -6,20 +6,9 @@ import numpy as np
 import pytest
 
 from vavlab.control.a2006 import A2006Mode, ASHRAE2006Controller
+from control_testutils import run
 
 MON, FRI, SAT, SUN = 2, 6, 7, 1
-
-
-def run(ctrl, clock, make_obs, n, **obs_kw):
-    """Run n steps; return (modes, commands, infos) per step."""
-    modes, cmds, infos = [], [], []
-    for _ in range(n):
-        cmds.append(ctrl.predict(make_obs(hour=clock.hour, day_of_week=clock.dow,
-                                          dt=clock.dt, **obs_kw)))
-        infos.append(ctrl.info())
-        modes.append(ctrl.mode)
-        clock.advance()
-    return modes, cmds, infos
 
 
 @pytest.mark.parametrize("dt", [60.0, 30.0])

@@ -8,19 +8,9 @@ import pytest
 from vavlab.control.g36 import G36Mode, Guideline36Controller
 from vavlab.control.g36_zone import G36Zone
 from vavlab.control.optimal_start import OptimalStart
+from control_testutils import run
 
 MON, TUE, SAT = 2, 3, 7
-
-
-def run(ctrl, clock, make_obs, n, **obs_kw):
-    modes, cmds, infos = [], [], []
-    for _ in range(n):
-        cmds.append(ctrl.predict(make_obs(hour=clock.hour, day_of_week=clock.dow,
-                                          dt=clock.dt, **obs_kw)))
-        infos.append(ctrl.info())
-        modes.append(ctrl.mode)
-        clock.advance()
-    return modes, cmds, infos
 
 
 def south_zone() -> G36Zone:
