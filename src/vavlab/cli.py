@@ -69,7 +69,8 @@ def _extract(args: argparse.Namespace) -> int:
         print(f"{action}: {len(rule_set.rules)} rules")
     if result.never_fired is not None:
         print(f"rules that never fired in deployment: {result.never_fired}")
-    print(f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv)")
+    print(f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv; for a BAS: "
+          "rules_testvectors.csv, rules.cxf.jsonld, VavlabRules.mo, points_ede.csv, points.ttl)")
     return 0
 
 

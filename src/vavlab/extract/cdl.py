@@ -289,6 +289,11 @@ def _one_or_list(items: list[dict[str, str]]) -> dict[str, str] | list[dict[str,
     return items[0] if len(items) == 1 else items
 
 
+def _refs(key: str, ids: list[str]) -> dict[str, Any]:
+    """``{key: one id or a list}``; nothing for no ids (a JSON-LD list of none is left out)."""
+    return {key: _one_or_list([{"@id": i} for i in ids])} if ids else {}
+
+
 def cxf_nodes(block: CompositeBlock, prefix: str) -> list[dict[str, Any]]:
     """JSON-LD nodes of one composite block (the shape modelica-json writes), ids ``<prefix>.<name>...``."""
     base = f"vl:{prefix}.{block.name}"
@@ -304,9 +309,9 @@ def cxf_nodes(block: CompositeBlock, prefix: str) -> list[dict[str, Any]]:
     nodes.append({
         "@id": base, "@type": "S231:Block", "S231:label": block.name, "S231:description": block.description,
         "S231:containsBlock": [{"@id": f"{base}.{b.name}"} for b in block.blocks],
-        "S231:hasInput": _one_or_list([{"@id": f"{base}.{c.name}"} for c in block.inputs]),
-        "S231:hasOutput": _one_or_list([{"@id": f"{base}.{c.name}"} for c in block.outputs]),
-        "S231:hasParameter": _one_or_list([{"@id": f"{base}.{p.name}"} for p in block.parameters]),
+        **_refs("S231:hasInput", [f"{base}.{c.name}" for c in block.inputs]),
+        **_refs("S231:hasOutput", [f"{base}.{c.name}" for c in block.outputs]),
+        **_refs("S231:hasParameter", [f"{base}.{p.name}" for p in block.parameters]),
     })
     for c in block.inputs + block.outputs:
         nodes.append({"@id": f"{base}.{c.name}", "@type": f"S231:{c.kind}", "S231:accessSpecifier": "public",

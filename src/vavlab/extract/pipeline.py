@@ -6,6 +6,8 @@ written by :func:`vavlab.env.run.simulate` for a hybrid (DRL) controller, fits t
 refines them in closed loop (:mod:`vavlab.extract.refine`) and writes, atomically, to ``out_dir``:
 
 - ``rules.json`` (schema ``vavlab.rules/1``), ``rules.md``, ``rules.py``, ``rules.st``;
+- for a building automation system (:mod:`vavlab.extract.bas`): ``rules_testvectors.csv``,
+  ``rules.cxf.jsonld``, ``VavlabRules.mo``, ``points_ede.csv``, ``points.ttl``;
 - ``tree_metrics.csv`` (Table 4: MAE/MSE/RMSE on the fitting data, out of fold, and on the
   teacher's own deployment decisions), ``tree_tradeoff.csv`` (CV error per tree size),
   ``tree_swt.png``, ``tree_damper.png``, ``tree_valve.png`` (Fig. 10);
@@ -26,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.control.hybrid import HybridController
+from vavlab.extract.bas import write_bas_exports
 from vavlab.extract.controller import (rule_usage_report, rules_controller, rules_never_fired, teacher_controller,
                                        write_rule_usage)
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
@@ -252,6 +255,7 @@ def extract(
     paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
     paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))
     paths["rules_st"] = write_text_atomic(out / "rules.st", to_structured_text(book))
+    paths.update(write_bas_exports(book, out, ranges={f: (float(x[f].min()), float(x[f].max())) for f in features}))
     paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
     paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
     if figures:
