@@ -28,7 +28,8 @@ def deployment(tmp_path_factory):
 def test_extract_then_simulate_rules(deployment, tmp_path, capsys):
     rules_dir = tmp_path / "rules"
     assert main(["extract", "--from", str(deployment), "--out", str(rules_dir)]) == 0
-    for name in ("rules.json", "rules.md", "rules.py", "rules.st", "tree_metrics.csv"):
+    for name in ("rules.json", "rules.md", "rules.py", "rules.st", "tree_metrics.csv", "rules_testvectors.csv",
+                 "rules.cxf.jsonld", "VavlabRules.mo", "points_ede.csv", "points.ttl"):
         assert (rules_dir / name).is_file(), name
     # the damper and valve teacher actions are constants: one rule each, exact (MAE 0)
     metrics = pd.read_csv(rules_dir / "tree_metrics.csv")

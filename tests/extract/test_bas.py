@@ -48,10 +48,16 @@ def fitted(synthetic):
 
 
 @pytest.fixture(scope="module")
-def vectors(fitted, tmp_path_factory):
+def ranges(fitted, synthetic):
+    _, book, _ = fitted
+    return {f: (float(synthetic[f].min()), float(synthetic[f].max())) for f in book.features}
+
+
+@pytest.fixture(scope="module")
+def vectors(fitted, ranges, tmp_path_factory):
     _, book, _ = fitted
     path = tmp_path_factory.mktemp("tv") / "rules_testvectors.csv"
-    path.write_text(to_csv(build_test_vectors(book)), encoding="utf-8")
+    path.write_text(to_csv(build_test_vectors(book, ranges)), encoding="utf-8")
     return read_test_vectors(str(path))
 
 
@@ -89,9 +95,12 @@ def _states(vectors, book):
 # test vectors
 # ---------------------------------------------------------------------------------------------
 
-def test_vectors_cover_rules_thresholds_and_missing(fitted, vectors):
+def test_vectors_cover_rules_thresholds_and_missing(fitted, vectors, ranges):
     fits, book, specs = fitted
     cols = set(vectors.columns)
+    for f, (lo, hi) in ranges.items():  # states a commissioning test can set: inside the training range
+        v = vectors[book.identifiers[f]].dropna()
+        assert v.between(lo, hi).all(), f
     assert {"case", "kind", "action", "target_rule"} <= cols and set(book.identifiers.values()) <= cols
     for a, rs in book.rulesets.items():
         # every rule fires at least once, and each 'rule' row fires the rule it was built for
@@ -336,9 +345,8 @@ BACNET_ANALOG = {0: "analog-input", 1: "analog-output", 2: "analog-value"}
 BACNET_UNIT = {"°C": 62, "m3/s": 85, "-": 95}  # degrees-celsius, cubic-meters-per-second, no-units
 
 
-def test_ede_layout(fitted, synthetic):
+def test_ede_layout(fitted, ranges):
     _, book, specs = fitted
-    ranges = {f: (float(synthetic[f].min()), float(synthetic[f].max())) for f in book.features}
     text = to_ede(book, ranges)
     lines = text.splitlines()
     assert lines[0].startswith("#Engineering-Data-Exchange")
@@ -405,3 +413,26 @@ def test_brick_model_validates(fitted, synthetic):
         cls = g.value(bldg[p.key], RDF.type)
         assert g.query("ASK { ?c rdfs:subClassOf* brick:Point }", initBindings={"c": cls},
                        initNs={"brick": brick, "rdfs": "http://www.w3.org/2000/01/rdf-schema#"}).askAnswer, (p.key, cls)
+
+
+@needs_shared
+def test_rule_set_without_conditions(synthetic):
+    """A constant teacher action gives one unconditional rule: a block with no inputs that still evaluates."""
+    from sklearn.tree import DecisionTreeRegressor
+
+    specs = action_specs(MIN_OA)
+    feats = ["sat [°C]", "outdoor_forecast_2h [°C]"]
+    x = synthetic[feats].to_numpy(np.float32)
+    trees = {"swt": DecisionTreeRegressor(max_leaf_nodes=4, random_state=0).fit(x, synthetic["swt"]),
+             "damper": DecisionTreeRegressor(max_depth=2).fit(x, np.full(len(x), 0.4)),
+             "valve": DecisionTreeRegressor(max_depth=2).fit(x, np.full(len(x), 0.8))}
+    book = build_rulebook(trees, feats, specs)
+    assert [len(book.rulesets[a].rules[0].conditions) for a in ("damper", "valve")] == [0, 0]
+    vec = build_test_vectors(book)
+    graphs = cdl_eval.read_cxf(to_cxf(rules_blocks(book)))
+    assert graphs[BLOCK_NAMES["damper"]].inputs == {}
+    core = cdl_eval.load_core(SHARED_CDL / "CXF-Core.jsonld")
+    assert all(cdl_eval.cdl_class(t) in core for g in graphs.values() for t in g.instances.values())
+    _check_cdl(graphs, book, {f: vec[book.identifiers[f]].to_numpy(float) for f in feats},
+               {c: vec[c].to_numpy() for c in vec.columns})
+    assert set(vec["damper_rule"]) == {1} and set(vec["valve"]) == {0.8}

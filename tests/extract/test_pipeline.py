@@ -40,8 +40,10 @@ def test_teacher_run_has_decisions(teacher_run):
 def test_extract_writes_everything(extracted, teacher_run):
     res, out = extracted
     for name in ("rules.json", "rules.md", "rules.py", "rules.st", "tree_metrics.csv", "tree_tradeoff.csv",
-                 "rule_usage.csv", "rules_never_fired.json"):
+                 "rule_usage.csv", "rules_never_fired.json", "rules_testvectors.csv", "rules.cxf.jsonld",
+                 "VavlabRules.mo", "points_ede.csv", "points.ttl"):
         assert (out / name).is_file(), name
+        assert name in {p.name for p in res.paths.values()}, name
     for a in ACTIONS:
         assert _is_png(out / f"tree_{a}.png") and _is_png(out / f"rule_usage_{a}.png")
     book = load_rules(out / "rules.json")

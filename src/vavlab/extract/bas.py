@@ -41,7 +41,7 @@ def write_bas_exports(book: RuleBook, out_dir: str | Path, *,
     out = Path(out_dir)
     blocks = rules_blocks(book, sample_period_s)
     texts = {
-        "rules_testvectors": test_vectors_csv(build_test_vectors(book)),
+        "rules_testvectors": test_vectors_csv(build_test_vectors(book, ranges)),
         "rules_cxf": to_cxf(blocks),
         "rules_mo": to_modelica(blocks),
         "points_ede": to_ede(book, ranges),

@@ -26,8 +26,8 @@ import pandas as pd
 from vavlab.extract.features import split_unit
 from vavlab.extract.rules import Rule, RuleBook
 
-#: Value of a feature that no rule of the state's origin constrains, by unit (inside the
-#: operating range of a VAV AHU: 22 °C, 1 m3/s, half open).
+#: Value of a feature that no rule tests when its training range is unknown, by unit (22 °C,
+#: 1 m3/s, half open).
 NOMINAL = {"°C": 22.0, "m3/s": 1.0, "-": 0.5}
 
 
@@ -41,12 +41,16 @@ def previous_float32(value: float) -> float:
     return float(np.nextafter(np.float32(value), np.float32(-np.inf), dtype=np.float32))
 
 
-def _nominal(book: RuleBook, feature: str) -> float:
-    """A value for an unconstrained feature: the median of its thresholds in ``book``, else NOMINAL."""
+def _nominal(book: RuleBook, feature: str, ranges: Mapping[str, tuple[float, float]] | None = None) -> float:
+    """A value for an unconstrained feature: the median of its thresholds in ``book``, else the middle
+    of its training range (``ranges``), else :data:`NOMINAL` (float32)."""
     thr = sorted(c.threshold for rs in book.rulesets.values() for r in rs.rules for c in r.conditions
                  if c.feature == feature)
     if thr:
         return float(np.float32(thr[len(thr) // 2]))
+    if ranges and feature in ranges:
+        lo, hi = ranges[feature]
+        return float(np.float32(0.5 * (lo + hi)))
     return float(np.float32(NOMINAL.get(split_unit(feature)[1], 0.0)))
 
 
@@ -71,8 +75,10 @@ def witness(book: RuleBook, rule: Rule, base: Mapping[str, float] | None = None)
     return state
 
 
-def build_test_vectors(book: RuleBook) -> pd.DataFrame:
+def build_test_vectors(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None = None) -> pd.DataFrame:
     """The test-vector table (module docstring).
+
+    ``ranges`` (feature -> training (min, max)) gives the values of the features no rule tests.
 
     Columns: ``case``, ``kind``, ``action`` (the action the row targets), ``target_rule``
     (the rule it is built to fire, -1 for threshold rows), ``description``, one column per
@@ -80,7 +86,8 @@ def build_test_vectors(book: RuleBook) -> pd.DataFrame:
     """
     rows: list[tuple[str, str, int, str, dict[str, float]]] = []
     for action, rs in book.rulesets.items():
-        witnesses = {r.number: witness(book, r) for r in rs.rules}
+        base = {f: _nominal(book, f, ranges) for f in book.features}
+        witnesses = {r.number: witness(book, r, base) for r in rs.rules}
         for r in rs.rules:
             rows.append(("rule", action, r.number, f"{action} rule {r.number}", witnesses[r.number]))
         seen: set[tuple[str, float]] = set()
