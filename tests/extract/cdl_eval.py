@@ -74,7 +74,8 @@ def load_core(path: str | Path) -> dict[str, dict]:
 
 def read_cxf(text: str) -> dict[str, Graph]:
     """Composite blocks of a CXF document (``S231:Block`` nodes), by label."""
-    from rdflib import RDF, Graph as RDFGraph, Literal, Namespace
+    from rdflib import RDF, Literal, Namespace
+    from rdflib import Graph as RDFGraph
 
     s = Namespace(S231)
     qudt = Namespace(QUDT)
@@ -129,13 +130,13 @@ def cdl_class(iri: str) -> str | None:
 # Modelica (CDL subset)
 # ---------------------------------------------------------------------------------------------
 
-_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
-_BLOCK = re.compile(r"\bblock\s+(\w+)\b(.*?)\bend\s+\1\s*;", re.S)
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.DOTALL)
+_BLOCK = re.compile(r"\bblock\s+(\w+)\b(.*?)\bend\s+\1\s*;", re.DOTALL)
 _PARAM = re.compile(r"^parameter\s+Real\s+(\w+)\s*(\((?P<mods>[^)]*)\))?\s*=\s*(?P<value>[-+0-9.eE]+)\s*(\"(?:[^\"\\]|\\.)*\")?"
-                    r"\s*(annotation\s*\(.*\))?$", re.S)
+                    r"\s*(annotation\s*\(.*\))?$", re.DOTALL)
 _COMP = re.compile(r"^Buildings\.Controls\.OBC\.CDL\.(?P<cls>[\w.]+)\s+(?P<name>\w+)\s*(\((?P<mods>.*?)\))?\s*"
-                   r"(\"(?:[^\"\\]|\\.)*\")?\s*(annotation\s*\(.*\))?$", re.S)
-_CONNECT = re.compile(r"^connect\s*\(\s*([\w.]+)\s*,\s*([\w.]+)\s*\)\s*(annotation\s*\(.*\))?$", re.S)
+                   r"(\"(?:[^\"\\]|\\.)*\")?\s*(annotation\s*\(.*\))?$", re.DOTALL)
+_CONNECT = re.compile(r"^connect\s*\(\s*([\w.]+)\s*,\s*([\w.]+)\s*\)\s*(annotation\s*\(.*\))?$", re.DOTALL)
 
 
 def _statements(body: str) -> list[str]:

@@ -14,22 +14,52 @@ import io
 import json
 from pathlib import Path
 
+import cdl_eval
 import numpy as np
 import pandas as pd
 import pytest
-
-import cdl_eval
 from extract_st import evaluate as st_evaluate
 from extract_st import parse as st_parse
-from vavlab.extract import action_specs, build_rulebook, fit_trees, load_rules, save_rules, to_python
+
+from vavlab.extract import (
+    action_specs,
+    build_rulebook,
+    fit_trees,
+    load_rules,
+    save_rules,
+    to_python,
+)
 from vavlab.extract.bas import BAS_FILES, write_bas_exports
-from vavlab.extract.cdl import (AVAILABLE_SUFFIX, BLOCK_NAMES, OUTPUTS, RULE_OUTPUTS, Block, CompositeBlock,
-                                Connector, Parameter, rules_blocks, to_cxf, to_modelica)
+from vavlab.extract.cdl import (
+    AVAILABLE_SUFFIX,
+    BLOCK_NAMES,
+    OUTPUTS,
+    RULE_OUTPUTS,
+    Block,
+    CompositeBlock,
+    Connector,
+    Parameter,
+    rules_blocks,
+    to_cxf,
+    to_modelica,
+)
 from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS, to_structured_text
 from vavlab.extract.features import split_unit
-from vavlab.extract.points import BUILDING_NS, EDE_HEADER, rule_points, to_brick_turtle, to_ede
+from vavlab.extract.points import (
+    BUILDING_NS,
+    EDE_HEADER,
+    rule_points,
+    to_brick_turtle,
+    to_ede,
+)
 from vavlab.extract.rules import ACTIONS
-from vavlab.extract.testvectors import build_test_vectors, next_float32, previous_float32, read_test_vectors, to_csv
+from vavlab.extract.testvectors import (
+    build_test_vectors,
+    next_float32,
+    previous_float32,
+    read_test_vectors,
+    to_csv,
+)
 
 SHARED_CDL = Path(__file__).resolve().parents[2] / ".." / "shared" / "cdl"
 needs_shared = pytest.mark.skipif(not (SHARED_CDL / "CXF-Core.jsonld").is_file(),
@@ -96,7 +126,7 @@ def _states(vectors, book):
 # ---------------------------------------------------------------------------------------------
 
 def test_vectors_cover_rules_thresholds_and_missing(fitted, vectors, ranges):
-    fits, book, specs = fitted
+    _, book, _ = fitted
     cols = set(vectors.columns)
     for f, (lo, hi) in ranges.items():  # states a commissioning test can set: inside the training range
         v = vectors[book.identifiers[f]].dropna()
@@ -187,7 +217,7 @@ def test_cxf_uses_elementary_blocks_and_connects_every_input_once(fitted, cxf):
         for out in gr.outputs:
             assert dest_count.get(out) == 1
         # connections join existing connectors of matching signal type
-        def kind(ref):
+        def kind(ref, gr=gr):
             if ref in gr.inputs:
                 return gr.inputs[ref]["kind"]
             if ref in gr.outputs:
@@ -394,7 +424,7 @@ def test_brick_model_validates(fitted, synthetic):
     ttl = to_brick_turtle(book)
     g = brickschema.Graph(load_brick=True)  # the Brick version shipped in the wheel, no network
     g.parse(data=ttl, format="turtle")
-    _, results, report = g.validate()
+    _, results, _ = g.validate()
     sh = Namespace("http://www.w3.org/ns/shacl#")
     ours = [(str(results.value(r, sh.focusNode)), str(results.value(r, sh.resultMessage)))
             for r in results.subjects(RDF.type, sh.ValidationResult)
