@@ -35,6 +35,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
 from vavlab.extract.features import split_unit
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook, RuleSet
 
@@ -45,9 +46,9 @@ VAVLAB_NS = "urn:vavlab:rules#"
 PACKAGE = "VavlabRules"
 #: Modelica class name of each action's composite block.
 BLOCK_NAMES = {"swt": "SupplyWaterTemperature", "damper": "EconomizerDamper", "valve": "CoolingValve"}
-#: Output connector names (as the Structured Text export's).
-OUTPUTS = {"swt": "SWT_SETPOINT", "damper": "DAMPER_POSITION", "valve": "VALVE_POSITION"}
-RULE_OUTPUTS = {"swt": "SWT_RULE", "damper": "DAMPER_RULE", "valve": "VALVE_RULE"}
+#: Output connector names (the Structured Text export's).
+OUTPUTS = ST_OUTPUTS
+RULE_OUTPUTS = ST_RULE_OUTPUTS
 #: The control step [s] (paper §3.1: one supervisory decision every 30 min).
 SAMPLE_PERIOD_S = 1800.0
 AVAILABLE_SUFFIX = "_AVA"

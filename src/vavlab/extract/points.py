@@ -26,6 +26,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
 from vavlab.extract.features import split_unit
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook
 
@@ -49,7 +50,7 @@ EDE_HEADER = ("keyname", "device obj.-instance", "object-name", "object-type", "
 EDE_LAYOUT_VERSION = "2.3"
 
 #: Point names of the action outputs (the Structured Text / CDL output names).
-ACTION_POINTS = {"swt": "SWT_SETPOINT", "damper": "DAMPER_POSITION", "valve": "VALVE_POSITION"}
+ACTION_POINTS = ST_OUTPUTS
 
 
 @dataclass(frozen=True)
@@ -108,7 +109,7 @@ def rule_points(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
         points.append(Point(f"VAVLAB_{name}", name, kind, nxt(kind), f"{ACTION_LABELS[action]} from the rules",
                             unit, settable=True, default=rs.default, low=rs.spec.low, high=rs.spec.high,
                             action=action))
-        rname = f"{action.upper()}_RULE"
+        rname = ST_RULE_OUTPUTS[action]
         points.append(Point(f"VAVLAB_{rname}", rname, "analog-value", nxt("analog-value"),
                             f"fired {ACTION_LABELS[action]} rule (0 = input missing)", "-", settable=False,
                             default=0.0, low=0.0, high=float(len(rs.rules)), action=action, rule_number=True))
