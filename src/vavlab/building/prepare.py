@@ -42,6 +42,7 @@ from datetime import date
 from pathlib import Path
 
 from vavlab.building.idf import Idf, IdfObject, IdfSyntaxError, parse_idf, write_text_atomic
+from vavlab.building.orphans import RemovedReference, remove_orphans
 from vavlab.energyplus.cosim import ideal_loads_name
 from vavlab.energyplus.install import ENERGYPLUS_VERSION
 
@@ -122,6 +123,10 @@ class PreparedModel:
         Zone time steps per hour.
     keep_holidays : bool
         Whether the model's special days (holidays) were kept.
+    orphans : tuple of RemovedReference
+        EMS objects and output requests removed because they referred to the removed
+        HVAC (:mod:`vavlab.building.orphans`); also listed, with the HVAC objects, in
+        ``removed_objects.csv`` beside the prepared model.
     """
 
     idf_path: Path
@@ -131,6 +136,25 @@ class PreparedModel:
     run_period: tuple[str, str] = DEFAULT_RUN_PERIOD
     timesteps_per_hour: int = 12
     keep_holidays: bool = False
+    orphans: tuple[RemovedReference, ...] = ()
+
+
+#: File written beside the prepared model: every object preparation removed, with why.
+REMOVED_OBJECTS_FILE = "removed_objects.csv"
+
+
+def _removed_csv(hvac: Sequence[IdfObject], orphans: Sequence[RemovedReference]) -> str:
+    import csv
+    import io
+
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["class", "name", "reason"])
+    for obj in hvac:
+        writer.writerow([obj.cls, obj.name, "HVAC, plant, control, sizing or run-control object"])
+    for ref in orphans:
+        writer.writerow([ref.cls, ref.name, ref.reason])
+    return buf.getvalue()
 
 
 def parse_month_day(text: str, year: int) -> date:
@@ -389,7 +413,10 @@ def prepare_model(
 ) -> PreparedModel:
     """Reduce a building model to envelope and loads with one ideal-loads system per zone.
 
-    Idempotent: preparing a prepared (or generated) model gives the same model.
+    Idempotent: preparing a prepared (or generated) model gives the same model. EMS code
+    and output requests that refer to the removed HVAC are removed too
+    (:func:`vavlab.building.orphans.remove_orphans`); every removed object is listed, with
+    the reason, in ``removed_objects.csv`` beside ``out_path``.
 
     Parameters
     ----------
@@ -460,6 +487,7 @@ def prepare_model(
     fix_version(idf, label)
     prefixes = tuple(p.lower() for p in REMOVED_PREFIXES)
     removed = idf.remove_where(lambda o: o.key.startswith(prefixes))
+    orphans = remove_orphans(idf, removed)
     removed += set_run_control(
         idf, run_period=run_period, year=year, timesteps_per_hour=timesteps_per_hour,
         keep_holidays=keep_holidays,
@@ -467,9 +495,11 @@ def prepare_model(
     add_ideal_loads(idf, chosen)
     add_outputs(idf, output_frequency)
     out = write_text_atomic(out_path, idf.to_text())
+    write_text_atomic(out.with_name(REMOVED_OBJECTS_FILE), _removed_csv(removed, orphans))
     counts = Counter(o.cls for o in removed)
     return PreparedModel(
         idf_path=out, zones=chosen, removed=dict(sorted(counts.items())), year=year,
         run_period=(str(run_period[0]), str(run_period[1])),
         timesteps_per_hour=timesteps_per_hour, keep_holidays=keep_holidays,
+        orphans=tuple(orphans),
     )
