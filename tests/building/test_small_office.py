@@ -165,6 +165,8 @@ def test_gains_schedules_and_orientation():
     assert occ["Weekdays"] == [(6, 0.0), (7, 0.1), (8, 0.2), (12, 0.95), (13, 0.5),
                                (17, 0.95), (18, 0.3), (20, 0.1), (24, 0.05)]
     assert occ["AllOtherDays"] == [(24, 0.0)]
+    # Summer design day (zone sizing only): the DOE prototypes' full-gain profile.
+    assert occ["SummerDesignDay"] == [(6, 0.0), (22, 1.0), (24, 0.05)]
     activity = idf.find("Schedule:Compact", people[0].get(9))
     assert float(activity.fields[-1]) == 120.0
     # Infiltration follows the study's HVAC hours (06-19 weekdays), not the DOE 06-22.

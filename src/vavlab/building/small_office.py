@@ -351,9 +351,24 @@ def _add_constructions(idf: Idf, params: SmallOfficeParameters) -> None:
 # --- schedules and gains ----------------------------------------------------------------------
 
 
+#: Summer design-day profiles (zone sizing only; no effect on weather-file runs), the DOE
+#: prototypes' convention: occupancy 1.0 from 06:00 to 22:00, lights and plug loads at 1.0
+#: all day (``BLDG_OCC_SCH``, ``BLDG_LIGHT_SCH``, ``BLDG_EQUIP_SCH`` of the DOE small office).
+OCCUPANCY_DESIGN_DAY = ((6, 0.0), (22, 1.0), (24, 0.05))
+FULL_DESIGN_DAY = ((24, 1.0),)
+
+
 def _compact(idf: Idf, name: str, limits: str, weekday: Sequence[tuple[int, float]],
-             other: Sequence[tuple[int, float]]) -> None:
-    fields_: list[object] = [name, limits, "Through: 12/31", "For: Weekdays"]
+             other: Sequence[tuple[int, float]],
+             design_day: Sequence[tuple[int, float]] | None = None) -> None:
+    """A yearly compact schedule: weekdays, all other days, and the summer design day.
+
+    ``design_day`` defaults to the weekday profile.
+    """
+    fields_: list[object] = [name, limits, "Through: 12/31", "For: SummerDesignDay"]
+    for until, value in (weekday if design_day is None else design_day):
+        fields_ += [f"Until: {until:02d}:00", value]
+    fields_ += ["For: Weekdays"]
     for until, value in weekday:
         fields_ += [f"Until: {until:02d}:00", value]
     fields_ += ["For: AllOtherDays"]
@@ -366,9 +381,9 @@ def _add_schedules(idf: Idf, params: SmallOfficeParameters) -> None:
     idf.add("ScheduleTypeLimits", "Fraction", 0.0, 1.0, "Continuous")
     idf.add("ScheduleTypeLimits", "Any Number")
     _compact(idf, "Always On", "Fraction", [(24, 1.0)], [(24, 1.0)])
-    _compact(idf, "Occupancy", "Fraction", OCCUPANCY_WEEKDAY, [(24, 0.0)])
-    _compact(idf, "Lights", "Fraction", LIGHTS_WEEKDAY, [(24, LIGHTS_OFF)])
-    _compact(idf, "Plug Loads", "Fraction", PLUGS_WEEKDAY, [(24, PLUGS_OFF)])
+    _compact(idf, "Occupancy", "Fraction", OCCUPANCY_WEEKDAY, [(24, 0.0)], OCCUPANCY_DESIGN_DAY)
+    _compact(idf, "Lights", "Fraction", LIGHTS_WEEKDAY, [(24, LIGHTS_OFF)], FULL_DESIGN_DAY)
+    _compact(idf, "Plug Loads", "Fraction", PLUGS_WEEKDAY, [(24, PLUGS_OFF)], FULL_DESIGN_DAY)
     _compact(idf, "Activity", "Any Number", [(24, params.activity_level)],
              [(24, params.activity_level)])
     start, stop = HVAC_HOURS

@@ -1,0 +1,247 @@
+"""Zone design cooling loads and airflows from EnergyPlus's own zone sizing on design days.
+
+A plant sized by air changes per hour fits only the building it was tuned for. Sizing from
+loads asks EnergyPlus, which already holds the envelope, the gains and the weather, for each
+zone's peak sensible cooling load on the summer design days, the standard procedure of
+ASHRAE Handbook—Fundamentals, ch. 18 (nonresidential cooling and heating load calculations),
+as EnergyPlus implements it (Engineering Reference, "Zone Design Loads and Air Flow Rates").
+
+:func:`zone_design_cooling` does this in a separate EnergyPlus run:
+
+1. the model is prepared as for co-simulation (:func:`vavlab.building.prepare.prepare_model`:
+   HVAC removed, one ideal-loads system per conditioned zone);
+2. each conditioned zone gets a cooling-only thermostat at the design zone temperature and a
+   ``Sizing:Zone`` object (design supply air temperature, ``DesignDay`` air flow method);
+3. the cooling design days come from the model itself if it has any
+   (``SizingPeriod:DesignDay`` objects whose day type is ``SummerDesignDay``), otherwise from
+   the weather file's ``.ddy`` beside it (the annual 0.4 % dry-bulb cooling day, as ASHRAE
+   90.1 Appendix G prescribes for cooling design days);
+4. EnergyPlus runs the zone sizing calculation only (no weather-file run period), and the
+   sizing results are read from its SQLite output (table ``ZoneSizes``).
+
+The design air flow is EnergyPlus's ``CalcDesFlow`` [m³/s] (peak sensible load divided by
+ρ·c_p·(T_zone − T_supply), at the design day's peak), times the cooling sizing factor; the
+mass flow uses the standard air density of :mod:`vavlab.hvac.sizing` (1.2 kg/m³).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sqlite3
+from dataclasses import dataclass
+from pathlib import Path
+
+from vavlab.building.idf import Idf, IdfObject, parse_idf
+from vavlab.building.prepare import BuildingModelError, load_model, prepare_model
+from vavlab.energyplus.runner import run_energyplus
+
+#: Standard air density used for volume -> mass conversions [kg/m³] (as in hvac.sizing).
+RHO_AIR_STANDARD = 1.2
+
+#: Default design zone temperature [°C]: the study's cooling setpoint.
+DESIGN_ZONE_TEMPERATURE = 24.0
+
+#: Default design supply air temperature [°C]: the plant's lowest SAT setpoint (the coil's
+#: design leaving air, 30 → 12 °C, system.md §5 / sequences.md §1).
+DESIGN_SUPPLY_AIR_TEMPERATURE = 12.0
+
+#: Default cooling sizing factor: the DOE small office reference model's own
+#: ``Sizing:Parameters`` (1.2; ASHRAE 90.1 Appendix G uses 1.15 for cooling).
+COOLING_SIZING_FACTOR = 1.2
+
+_DDY_PICK = re.compile(r"clg\s*\.?0?\.4\s*%.*condns\s+db", re.IGNORECASE)
+
+
+class DesignLoadError(BuildingModelError):
+    """The design-day sizing run cannot be set up or gave no result; the message says why."""
+
+
+@dataclass(frozen=True)
+class ZoneDesignCooling:
+    """EnergyPlus zone sizing results for the conditioned zones, in model-preparation order.
+
+    Attributes
+    ----------
+    zones : tuple of str
+    peak_sensible_load_W : tuple of float
+        Calculated peak sensible cooling load [W] (before the sizing factor).
+    design_volume_flow_m3_s : tuple of float
+        Design cooling air flow [m³/s], sizing factor included.
+    design_mass_flow_kg_s : tuple of float
+        ``design_volume_flow_m3_s`` × 1.2 kg/m³.
+    peak_time : tuple of str
+        Design day and time of each zone's peak, as EnergyPlus reports them.
+    design_days : tuple of str
+        Names of the cooling design days used.
+    zone_temperature, supply_air_temperature, sizing_factor : float
+        The design conditions [°C, °C, -].
+    """
+
+    zones: tuple[str, ...]
+    peak_sensible_load_W: tuple[float, ...]
+    design_volume_flow_m3_s: tuple[float, ...]
+    design_mass_flow_kg_s: tuple[float, ...]
+    peak_time: tuple[str, ...]
+    design_days: tuple[str, ...]
+    zone_temperature: float
+    supply_air_temperature: float
+    sizing_factor: float
+
+
+def ddy_path(weather: str | os.PathLike[str]) -> Path:
+    """The ``.ddy`` design-day file beside an ``.epw`` (same stem)."""
+    return Path(weather).with_suffix(".ddy")
+
+
+def cooling_design_days(source: Idf, weather: str | os.PathLike[str], *, prefer: str = "model") -> list[IdfObject]:
+    """Summer design days of the model, else the 0.4 % dry-bulb cooling day of the ``.ddy``.
+
+    ``prefer="weather"`` takes the ``.ddy`` day even when the model has its own.
+    """
+    if prefer not in ("model", "weather"):
+        raise DesignLoadError(f"design days must come from 'model' or 'weather', got {prefer!r}")
+    own = [o for o in source.by_class("SizingPeriod:DesignDay") if o.get(3).lower() == "summerdesignday"]
+    if own and prefer == "model":
+        return own
+    ddy = ddy_path(weather)
+    if not ddy.is_file():
+        raise DesignLoadError(
+            f"no cooling design day: the model has no SummerDesignDay and there is no design-day "
+            f"file {ddy} beside the weather file (fix: put the weather file's .ddy beside it, add "
+            "a SizingPeriod:DesignDay to the model, or use --sizing ach)"
+        )
+    days = [o for o in Idf.read(ddy).by_class("SizingPeriod:DesignDay") if o.get(3).lower() == "summerdesignday"]
+    picked = [o for o in days if _DDY_PICK.search(o.name)]
+    if not (picked or days):
+        raise DesignLoadError(
+            f"design-day file {ddy} has no SummerDesignDay (fix: use a complete .ddy, or --sizing ach)"
+        )
+    return picked[:1] or days[:1]
+
+
+def _add_sizing(idf: Idf, zones: tuple[str, ...], design_days: list[IdfObject], *, zone_temperature: float,
+                supply_air_temperature: float, sizing_factor: float) -> None:
+    idf.remove_classes("SimulationControl", "SizingPeriod:DesignDay", "Sizing:Parameters")
+    idf.add("SimulationControl", "Yes", "No", "No", "Yes", "No", "No", 1,
+            notes=("Do Zone Sizing Calculation", "Do System Sizing Calculation",
+                   "Do Plant Sizing Calculation", "Run Simulation for Sizing Periods",
+                   "Run Simulation for Weather File Run Periods",
+                   "Do HVAC Sizing Simulation for Sizing Periods",
+                   "Maximum Number of HVAC Sizing Simulation Passes"))
+    idf.add("Sizing:Parameters", 1.0, sizing_factor, "",
+            notes=("Heating Sizing Factor", "Cooling Sizing Factor", "Timesteps in Averaging Window"))
+    for day in design_days:
+        idf.objects.append(IdfObject(day.cls, list(day.fields), list(day.notes)))
+    idf.add("Schedule:Constant", "vavlab sizing control type", "", 2)
+    idf.add("Schedule:Constant", "vavlab sizing cooling setpoint", "", zone_temperature)
+    idf.add("ThermostatSetpoint:SingleCooling", "vavlab sizing cooling", "vavlab sizing cooling setpoint")
+    for zone in zones:
+        idf.add("ZoneControl:Thermostat", f"{zone} vavlab sizing thermostat", zone,
+                "vavlab sizing control type", "ThermostatSetpoint:SingleCooling", "vavlab sizing cooling")
+        idf.add(
+            "Sizing:Zone", zone, "SupplyAirTemperature", supply_air_temperature, "",
+            "SupplyAirTemperature", 40.0, "", 0.0085, 0.008, "", "", "", "DesignDay",
+            notes=("Zone or ZoneList Name", "Zone Cooling Design Supply Air Temperature Input Method",
+                   "Zone Cooling Design Supply Air Temperature {C}",
+                   "Zone Cooling Design Supply Air Temperature Difference {deltaC}",
+                   "Zone Heating Design Supply Air Temperature Input Method",
+                   "Zone Heating Design Supply Air Temperature {C}",
+                   "Zone Heating Design Supply Air Temperature Difference {deltaC}",
+                   "Zone Cooling Design Supply Air Humidity Ratio {kgWater/kgDryAir}",
+                   "Zone Heating Design Supply Air Humidity Ratio {kgWater/kgDryAir}",
+                   "Design Specification Outdoor Air Object Name", "Zone Heating Sizing Factor",
+                   "Zone Cooling Sizing Factor", "Cooling Design Air Flow Method"),
+        )
+
+
+def _read_zone_sizes(sql: Path, zones: tuple[str, ...]) -> dict[str, tuple[float, float, str, str]]:
+    if not sql.is_file():
+        raise DesignLoadError(f"the sizing run wrote no SQLite output ({sql})")
+    with sqlite3.connect(sql) as con:
+        rows = con.execute(
+            "SELECT ZoneName, CalcDesLoad, UserDesFlow, DesDayName, PeakHrMin FROM ZoneSizes "
+            "WHERE LoadType = 'Cooling'"
+        ).fetchall()
+    got = {str(r[0]).lower(): (float(r[1]), float(r[2]), str(r[3]), str(r[4])) for r in rows}
+    missing = [z for z in zones if z.lower() not in got]
+    if missing:
+        raise DesignLoadError(
+            f"EnergyPlus's zone sizing gave no cooling result for {', '.join(missing)} "
+            "(fix: check the zones' thermostats and gains, or use --sizing ach)"
+        )
+    return {z: got[z.lower()] for z in zones}
+
+
+def zone_design_cooling(
+    src: str | os.PathLike[str],
+    weather: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    zones: tuple[str, ...] | None = None,
+    zone_temperature: float = DESIGN_ZONE_TEMPERATURE,
+    supply_air_temperature: float = DESIGN_SUPPLY_AIR_TEMPERATURE,
+    sizing_factor: float = COOLING_SIZING_FACTOR,
+    design_days: str = "model",
+) -> ZoneDesignCooling:
+    """Each conditioned zone's design cooling load and air flow from EnergyPlus zone sizing.
+
+    Parameters
+    ----------
+    src : path or str
+        The user's building model (as for :func:`prepare_model`).
+    weather : path
+        EPW file; its ``.ddy`` (same stem) gives the design day when the model has none.
+    out_dir : path
+        Folder of the sizing run (``model.idf``, EnergyPlus's ``eplus/`` output).
+    zones : tuple of str, optional
+        Zones to condition (default: detected, as in :func:`prepare_model`).
+    zone_temperature : float
+        Design zone (cooling setpoint) temperature [°C].
+    supply_air_temperature : float
+        Design supply air temperature [°C]; must be below ``zone_temperature``.
+    sizing_factor : float
+        Cooling sizing factor applied to the design flow [-], > 0.
+    design_days : {"model", "weather"}
+        Where the cooling design days come from: the model's own summer design days when it
+        has any (else the weather file's ``.ddy``), or always the ``.ddy``.
+
+    Returns
+    -------
+    ZoneDesignCooling
+
+    Raises
+    ------
+    DesignLoadError
+        No design day, bad design conditions, or no sizing result for a zone.
+    """
+    if not (supply_air_temperature < zone_temperature):
+        raise DesignLoadError(
+            f"design supply air temperature {supply_air_temperature} °C must be below the design "
+            f"zone temperature {zone_temperature} °C"
+        )
+    if not (sizing_factor > 0):
+        raise DesignLoadError(f"cooling sizing factor must be > 0, got {sizing_factor}")
+    out = Path(out_dir)
+    source, _ = load_model(src)
+    days = cooling_design_days(source, weather, prefer=design_days)
+    prepared = prepare_model(src, out / "model.idf", zones=zones, output_frequency="Hourly")
+    idf = parse_idf(prepared.idf_path.read_text())
+    _add_sizing(idf, prepared.zones, days, zone_temperature=zone_temperature,
+                supply_air_temperature=supply_air_temperature, sizing_factor=sizing_factor)
+    idf.write(prepared.idf_path)
+    run_energyplus(prepared.idf_path, weather, out / "eplus")
+    sizes = _read_zone_sizes(out / "eplus" / "eplusout.sql", prepared.zones)
+    loads = tuple(sizes[z][0] for z in prepared.zones)
+    flows = tuple(sizes[z][1] for z in prepared.zones)
+    return ZoneDesignCooling(
+        zones=prepared.zones,
+        peak_sensible_load_W=loads,
+        design_volume_flow_m3_s=flows,
+        design_mass_flow_kg_s=tuple(RHO_AIR_STANDARD * f for f in flows),
+        peak_time=tuple(f"{sizes[z][2]} {sizes[z][3]}" for z in prepared.zones),
+        design_days=tuple(d.name for d in days),
+        zone_temperature=zone_temperature,
+        supply_air_temperature=supply_air_temperature,
+        sizing_factor=sizing_factor,
+    )
