@@ -66,3 +66,16 @@ def test_bad_input():
         size_plant(["a"], [10.0], [30.0], ach={"b": 3.0})
     with pytest.raises(ValueError, match="air changes"):
         size_plant(["a"], [10.0], [30.0], ach=-2.0)
+
+
+def test_zone_flows_from_loads_replace_air_changes():
+    flows = [0.40, 0.35, 0.30, 0.35, 0.30]  # kg/s, as a load-based design pass gives
+    d = size_plant(ZONES, AREA, VOLUME, zone_design_mass_flow=flows)
+    assert d.zone_design_mass_flow == pytest.approx(flows)
+    # Downstream rules unchanged (module docstring): fan 0.7 Σ, coil 1.3 · ṁ_fan · 1006 · 18 K.
+    assert d.fan_nominal_mass_flow == pytest.approx(0.7 * 1.70)
+    assert d.coil_design_duty == pytest.approx(1.3 * 0.7 * 1.70 * 1006.0 * 18.0)
+    with pytest.raises(ValueError, match="give either ach or zone_design_mass_flow, not both"):
+        size_plant(ZONES, AREA, VOLUME, ach=4.0, zone_design_mass_flow=flows)
+    with pytest.raises(ValueError, match=r"zone_design_mass_flow must hold 5 finite flows > 0 kg/s"):
+        size_plant(ZONES, AREA, VOLUME, zone_design_mass_flow=flows[:4])

@@ -36,10 +36,14 @@ class SystemConfig:
         Plant/controller step [s]; must divide the EnergyPlus zone step. Default 60 s.
     ach : float or mapping, optional
         Air changes per hour for zone design airflow (see :func:`vavlab.hvac.sizing.size_plant`).
+    zone_design_mass_flow : tuple of float, optional
+        Zone design air flows [kg/s] in zone order (e.g. from the building's loads,
+        :func:`vavlab.building.design_loads.zone_design_cooling`); replaces ``ach``.
     """
 
     hvac_step_s: float = 60.0
     ach: float | Mapping[str, float] | None = None
+    zone_design_mass_flow: tuple[float, ...] | None = None
 
 
 class HVACSystem:
@@ -165,6 +169,7 @@ class HVACSystem:
             np.array([g.floor_area for g in geometry]),
             np.array([g.volume for g in geometry]),
             ach=self.config.ach,
+            zone_design_mass_flow=self.config.zone_design_mass_flow,
         )
         ratio = first.timestep_s / self.dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:

@@ -63,7 +63,8 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
                fan_min_speed: float = 0.1, duct_pressure_min: float = 50.0,
                duct_pressure_max: float = 410.0, chw_supply_temperature: float = 6.0,
                chw_delta_t: float = 6.0, coil_latent_factor: float = 1.3,
-               coil_design_delta_t: float = 18.0) -> PlantDesign:
+               coil_design_delta_t: float = 18.0,
+               zone_design_mass_flow=None) -> PlantDesign:
     """Design values of the AHU, VAV boxes, coil and chiller (see module docstring).
 
     Parameters
@@ -96,6 +97,10 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         Design chilled water temperature rise [K].
     coil_latent_factor, coil_design_delta_t : float
         Coil duty = factor · ṁ_fan · 1006 · ΔT [-, K].
+    zone_design_mass_flow : array-like, optional
+        Zone design (maximum cooling) air flows [kg/s], one per zone, e.g. from the
+        building's loads (:func:`vavlab.building.design_loads.zone_design_cooling`); when
+        given, ``ach`` is not used.
 
     Returns
     -------
@@ -136,7 +141,17 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
             "need 0 <= duct_pressure_min < duct_pressure_max < fan_design_pressure, got "
             f"{duct_pressure_min}, {duct_pressure_max}, {fan_design_pressure} Pa"
         )
-    m_zone = RHO_AIR * _ach_for(zones, ach) * vol / 3600.0
+    if zone_design_mass_flow is not None:
+        if ach is not None:
+            raise ValueError("give either ach or zone_design_mass_flow, not both")
+        m_zone = np.asarray(zone_design_mass_flow, dtype=float).reshape(-1)
+        if m_zone.size != len(zones) or not np.all(np.isfinite(m_zone) & (m_zone > 0)):
+            raise ValueError(
+                f"zone_design_mass_flow must hold {len(zones)} finite flows > 0 kg/s (one per "
+                f"zone), got {m_zone.tolist()}"
+            )
+    else:
+        m_zone = RHO_AIR * _ach_for(zones, ach) * vol / 3600.0
     m_fan = fan_flow_fraction * float(m_zone.sum())
     v_oz = (people_oa_rate * people_per_m2 + area_oa_rate) * area / zone_effectiveness
     v_ou = (occupant_diversity * people_oa_rate * people_per_m2 + area_oa_rate) * float(area.sum())
