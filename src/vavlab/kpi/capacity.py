@@ -1,0 +1,102 @@
+"""Is the plant big enough for the building? Saturation shares from a run's time series.
+
+A sized plant that cannot meet the load shows it in two ways, whatever the controller:
+
+* the supply fan runs at full speed (it cannot raise the flow further), or
+* a VAV box is fully open and still delivers less than its flow setpoint (the duct
+  pressure cannot push the requested air through it: the box is starved).
+
+Both are counted over occupied time (the ``occupied`` column, i.e. when comfort is judged).
+When either exceeds :data:`UNDERSIZED_SHARE` the run is flagged ``undersized``: comfort
+failures are then the plant's, not the controller's, and the fix is the sizing (e.g.
+``--sizing loads`` or a larger ``--ach``), not the sequence.
+
+Definitions (``ts`` as written by :func:`vavlab.env.loop.evaluate`):
+
+``fan_at_max_share``
+    Share of occupied time with ``fan_speed`` ≥ :data:`FULL_SPEED` [-].
+``box_starved_share:<zone>``
+    Share of occupied time with the zone's ``vav_damper`` ≥ :data:`FULLY_OPEN` and its
+    ``zone_volume_flow`` below :data:`FLOW_SHORTFALL` × its flow setpoint ``cmd_zone_flow`` [-].
+``undersized``
+    ``fan_at_max_share`` or any ``box_starved_share`` above :data:`UNDERSIZED_SHARE`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+#: Fan speed counted as full speed [-] (the speed signal is 0-1).
+FULL_SPEED = 0.99
+#: Damper position counted as fully open [-].
+FULLY_OPEN = 0.99
+#: Delivered / setpoint flow below which a fully open box is starved [-].
+FLOW_SHORTFALL = 0.95
+#: Share of occupied time above which the plant is flagged undersized [-].
+UNDERSIZED_SHARE = 0.10
+
+
+def capacity_shares(
+    ts: pd.DataFrame, zones: Sequence[str], *, undersized_share: float = UNDERSIZED_SHARE
+) -> dict[str, Any]:
+    """Fan and box saturation shares over occupied time and the ``undersized`` flag.
+
+    Parameters
+    ----------
+    ts : DataFrame
+        Run time series with ``occupied``, ``dt_s``, ``fan_speed`` and, per zone,
+        ``vav_damper:<zone>``, ``zone_volume_flow:<zone>`` and ``cmd_zone_flow:<zone>``.
+    zones : sequence of str
+    undersized_share : float
+        Threshold of the flag [-], in (0, 1).
+
+    Returns
+    -------
+    dict
+        ``fan_at_max_share``, ``box_starved_share`` (zone → share), ``worst_zone``,
+        ``undersized`` (bool) and ``undersized_share`` (the threshold used).
+    """
+    if not 0.0 < undersized_share < 1.0:
+        raise ValueError(f"undersized_share must be in (0, 1), got {undersized_share}")
+    occ = ts["occupied"].to_numpy(dtype=bool)
+    w = ts["dt_s"].to_numpy(dtype=float) * occ
+    total = float(w.sum())
+
+    def share(mask: np.ndarray) -> float:
+        return float((w * mask).sum() / total) if total > 0 else 0.0
+
+    fan = share(ts["fan_speed"].to_numpy(dtype=float) >= FULL_SPEED)
+    boxes: dict[str, float] = {}
+    for z in zones:
+        damper = ts[f"vav_damper:{z}"].to_numpy(dtype=float)
+        flow = ts[f"zone_volume_flow:{z}"].to_numpy(dtype=float)
+        setpoint = ts[f"cmd_zone_flow:{z}"].to_numpy(dtype=float)
+        boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint))
+    worst = max(boxes, key=lambda z: boxes[z]) if boxes else None
+    flagged = fan > undersized_share or any(s > undersized_share for s in boxes.values())
+    return {
+        "fan_at_max_share": fan,
+        "box_starved_share": boxes,
+        "worst_zone": worst,
+        "undersized": bool(flagged),
+        "undersized_share": float(undersized_share),
+    }
+
+
+def undersized_message(shares: dict[str, Any]) -> str | None:
+    """One line for the user when the plant is flagged undersized, else None."""
+    if not shares.get("undersized"):
+        return None
+    worst = shares["worst_zone"]
+    box = shares["box_starved_share"].get(worst, 0.0) if worst else 0.0
+    return (
+        f"warning: the plant looks undersized for this building: fan at full speed "
+        f"{shares['fan_at_max_share']:.0%} of occupied time, box {worst} fully open below its "
+        f"flow setpoint {box:.0%} (threshold {shares['undersized_share']:.0%}). Comfort "
+        "failures are then the plant's, not the controller's. Fix: size from the building's "
+        "loads (--sizing loads) or give a larger --ach"
+    )

@@ -1,0 +1,43 @@
+"""Fan and box saturation shares, worked by hand on a small series."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from vavlab.kpi.capacity import capacity_shares, undersized_message
+
+
+def _series() -> pd.DataFrame:
+    # 10 records of 300 s; 8 occupied (records 2-9).
+    occupied = [False, False] + [True] * 8
+    fan = [1.0, 1.0, 1.0, 0.995, 0.8, 0.7, 0.6, 0.6, 0.6, 0.6]  # full speed: records 0-3
+    # Zone A: fully open and short of its setpoint in records 4, 5, 6 (0.90 < 0.95 x 1.0);
+    # record 7 fully open but delivering 0.96 (not starved); record 8 short but only 0.5 open.
+    damper_a = [1.0, 1.0, 0.5, 0.5, 1.0, 0.995, 1.0, 1.0, 0.5, 0.5]
+    flow_a = [0.5, 0.5, 1.0, 1.0, 0.90, 0.90, 0.90, 0.96, 0.5, 1.0]
+    return pd.DataFrame({
+        "dt_s": 300.0, "occupied": occupied, "fan_speed": fan,
+        "vav_damper:A": damper_a, "zone_volume_flow:A": flow_a, "cmd_zone_flow:A": 1.0,
+        "vav_damper:B": 0.4, "zone_volume_flow:B": 0.2, "cmd_zone_flow:B": 0.2,
+    })
+
+
+def test_shares_by_hand():
+    s = capacity_shares(_series(), ["A", "B"])
+    assert s["fan_at_max_share"] == pytest.approx(2 / 8)  # occupied records 2 and 3
+    assert s["box_starved_share"] == {"A": pytest.approx(3 / 8), "B": 0.0}
+    assert s["worst_zone"] == "A" and s["undersized"] is True
+
+
+def test_threshold_and_message():
+    s = capacity_shares(_series(), ["A", "B"], undersized_share=0.5)
+    assert s["undersized"] is False and undersized_message(s) is None
+    s = capacity_shares(_series(), ["A", "B"])
+    assert undersized_message(s) == (
+        "warning: the plant looks undersized for this building: fan at full speed 25% of occupied "
+        "time, box A fully open below its flow setpoint 38% (threshold 10%). Comfort failures are "
+        "then the plant's, not the controller's. Fix: size from the building's loads "
+        "(--sizing loads) or give a larger --ach")
+    with pytest.raises(ValueError, match=r"undersized_share must be in \(0, 1\), got 1.5"):
+        capacity_shares(_series(), ["A"], undersized_share=1.5)
