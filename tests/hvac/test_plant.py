@@ -232,3 +232,26 @@ def test_sat_sensor_is_a_first_order_lag():
     expect2 = s2.supply_air_temperature + (expect1 - s2.supply_air_temperature) * a
     assert s2.supply_air_temperature_measured == pytest.approx(expect2, rel=1e-12)
     assert s1.supply_air_temperature < s1.supply_air_temperature_measured < s0.supply_air_temperature
+
+
+def test_hot_zone_is_clipped_and_counted_not_an_error(design):
+    """A zone at 75 °C (uncooled, far too hot) must not abort a run (issue 15)."""
+    commands = _commands(design)
+    tz = np.array([25.0, 25.0, 25.0, 25.0, 75.0])
+    hot = Plant(design, dt=60.0)
+    state = hot.step(PlantInputs(30.0, 0.012, 99500.0, tz, np.full(5, 0.0105)), commands)
+    assert hot.zone_temperature_clipped_steps == 1
+    # Its return air is computed as if the zone were at the 70 °C limit:
+    ref = Plant(design, dt=60.0)
+    at_limit = ref.step(PlantInputs(30.0, 0.012, 99500.0, np.array([25.0] * 4 + [70.0]),
+                                    np.full(5, 0.0105)), commands)
+    assert ref.zone_temperature_clipped_steps == 0
+    assert state.return_air_temperature == pytest.approx(at_limit.return_air_temperature, abs=1e-12)
+    assert 25.0 < state.return_air_temperature < 70.0
+
+
+def test_kpi_counts_the_range_the_plant_clips():
+    from vavlab.hvac.plant import ZONE_T_RANGE
+    from vavlab.kpi import capacity
+
+    assert capacity.ZONE_T_RANGE == ZONE_T_RANGE

@@ -20,6 +20,7 @@ def _series() -> pd.DataFrame:
         "dt_s": 300.0, "occupied": occupied, "fan_speed": fan,
         "vav_damper:A": damper_a, "zone_volume_flow:A": flow_a, "cmd_zone_flow:A": 1.0,
         "vav_damper:B": 0.4, "zone_volume_flow:B": 0.2, "cmd_zone_flow:B": 0.2,
+        "zat:A": 24.0, "zat:B": [24.0] * 7 + [71.0, 72.0, 69.0],  # 2 records above 70 °C
     })
 
 
@@ -28,6 +29,7 @@ def test_shares_by_hand():
     assert s["fan_at_max_share"] == pytest.approx(2 / 8)  # occupied records 2 and 3
     assert s["box_starved_share"] == {"A": pytest.approx(3 / 8), "B": 0.0}
     assert s["worst_zone"] == "A" and s["undersized"] is True
+    assert s["zone_hours_out_of_plant_range"] == pytest.approx(2 * 300 / 3600)
 
 
 def test_threshold_and_message():

@@ -57,6 +57,10 @@ MAX_FAN_TEMPERATURE_RISE = 10.0
 #: controllers see, not the air delivered or the energy balance.
 SAT_SENSOR_TIME_CONSTANT = 90.0
 
+#: Zone temperatures the plant's return-air calculation accepts [°C]; beyond, it uses the
+#: nearest limit and counts the step (``Plant.zone_temperature_clipped_steps``).
+ZONE_T_RANGE = (-30.0, 70.0)
+
 #: Accepted chilled water supply setpoint range [°C] (chiller lower limit 2 °C).
 CHW_SETPOINT_RANGE = (2.0, 20.0)
 
@@ -121,6 +125,8 @@ class Plant:
         self._p_max = self.network.fan.c0  # shut-off head at full speed
         self._v_max = [3.0 * v for v in self.v_zone_design]
         self._last_dampers = [0.0] * n
+        #: HVAC steps at which a zone temperature outside :data:`ZONE_T_RANGE` was clipped.
+        self.zone_temperature_clipped_steps = 0
 
     def _measure(self, sat: float) -> float:
         """Advance the SAT sensor lag by one step and return the measured SAT [°C]."""
@@ -180,10 +186,19 @@ class Plant:
             _check("inputs.pressure", inputs.pressure, 50000.0, 120000.0)
         tz = _as_list(inputs.zone_temperature, "inputs.zone_temperature", n)
         wz = _as_list(inputs.zone_humidity_ratio, "inputs.zone_humidity_ratio", n)
-        if not (all(-30.0 <= x <= 70.0 for x in tz) and all(0.0 <= x <= 0.1 for x in wz)):
+        if not (all(ZONE_T_RANGE[0] <= x <= ZONE_T_RANGE[1] for x in tz) and all(0.0 <= x <= 0.1 for x in wz)):
+            # A zone outside the plant's range (e.g. an uncooled zone at 70 °C) is a result,
+            # not an input error: the return air is computed with the clipped value, the
+            # step is counted, and the KPIs report it. NaN still fails.
             for i in range(n):
-                _check(f"inputs.zone_temperature[{i}]", tz[i], -30.0, 70.0)
-                _check(f"inputs.zone_humidity_ratio[{i}]", wz[i], 0.0, 0.1)
+                if not (math.isfinite(tz[i]) and math.isfinite(wz[i])):
+                    _check(f"inputs.zone_temperature[{i}]", tz[i], *ZONE_T_RANGE)
+                    _check(f"inputs.zone_humidity_ratio[{i}]", wz[i], 0.0, 0.1)
+            clipped = [min(max(x, ZONE_T_RANGE[0]), ZONE_T_RANGE[1]) for x in tz]
+            wz = [min(max(x, 0.0), 0.1) for x in wz]
+            if clipped != tz:
+                self.zone_temperature_clipped_steps += 1
+            tz = clipped
         return v_set, tz, wz
 
     # ----------------------------------------------------------------------------------

@@ -20,6 +20,10 @@ Definitions (``ts`` as written by :func:`vavlab.env.loop.evaluate`):
     ``zone_volume_flow`` below :data:`FLOW_SHORTFALL` × its flow setpoint ``cmd_zone_flow`` [-].
 ``undersized``
     ``fan_at_max_share`` or any ``box_starved_share`` above :data:`UNDERSIZED_SHARE`.
+``zone_hours_out_of_plant_range``
+    Zone-hours (all time) with a zone temperature outside the range the plant's return-air
+    calculation accepts (:data:`ZONE_T_RANGE`, −30 to 70 °C); the plant
+    clips such values instead of aborting, and this counts them [h].
 """
 
 from __future__ import annotations
@@ -29,6 +33,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+#: Zone temperatures the plant's return-air calculation accepts [°C]; the same numbers as
+#: ``vavlab.hvac.plant.ZONE_T_RANGE`` (kpi sits below hvac; a test checks they agree).
+ZONE_T_RANGE = (-30.0, 70.0)
 
 #: Fan speed counted as full speed [-] (the speed signal is 0-1).
 FULL_SPEED = 0.99
@@ -78,7 +86,13 @@ def capacity_shares(
         boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint))
     worst = max(boxes, key=lambda z: boxes[z]) if boxes else None
     flagged = fan > undersized_share or any(s > undersized_share for s in boxes.values())
+    dt_h = ts["dt_s"].to_numpy(dtype=float) / 3600.0
+    out_of_range = sum(
+        float((dt_h * ((t < ZONE_T_RANGE[0]) | (t > ZONE_T_RANGE[1]))).sum())
+        for t in (ts[f"zat:{z}"].to_numpy(dtype=float) for z in zones if f"zat:{z}" in ts)
+    )
     return {
+        "zone_hours_out_of_plant_range": out_of_range,
         "fan_at_max_share": fan,
         "box_starved_share": boxes,
         "worst_zone": worst,
