@@ -1,0 +1,157 @@
+"""``vavlab sweep``: expand a spec into trials, run those not done, write the summary.
+
+Layout of ``out_dir``:
+
+- ``sweep.json``: the spec's name and the trials (their inputs and folder names);
+- ``trials/<trial_id>/``: one folder per trial: ``trial.json``, the run's own outputs
+  (``simulate`` files, or ``train/`` for drl), ``STARTED.json``, then ``DONE.json`` (written last:
+  the trial is complete) or ``FAILED.json`` (error and traceback);
+- ``trials.parquet``, ``summary.parquet``, ``summary.md`` (:mod:`vavlab.sweep.summary`).
+
+Resume: a rerun skips every trial whose ``DONE.json`` matches its inputs; failed, interrupted
+and new trials run. A trial folder is named by a hash of the trial's inputs (file contents
+included), so changing a setting makes a new trial instead of reusing old results.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from vavlab.io.results import write_json_atomic
+from vavlab.sweep.engines import ENGINES, available_cpus, run_local, run_ray, run_serial
+from vavlab.sweep.spec import SweepSpec, Trial, load_spec
+from vavlab.sweep.summary import write_summary
+from vavlab.sweep.trial import completed
+
+
+@dataclass
+class SweepResult:
+    """Outcome of :func:`run_sweep`.
+
+    Attributes
+    ----------
+    out_dir : Path
+    trials : list of Trial
+    skipped : list of str
+        Trial ids found complete and not rerun.
+    outcomes : dict
+        Trial id -> outcome of the trials run now (see :func:`vavlab.sweep.trial.execute_trial`).
+    table, stats : DataFrame
+        trials.parquet and summary.parquet.
+    wall_time_s : float
+    """
+
+    out_dir: Path
+    trials: list[Trial]
+    skipped: list[str]
+    outcomes: dict[str, dict[str, Any]]
+    table: pd.DataFrame
+    stats: pd.DataFrame
+    wall_time_s: float
+    failed: list[str] = field(default_factory=list)
+
+    @property
+    def summary_md(self) -> Path:
+        return self.out_dir / "summary.md"
+
+
+class _Progress:
+    """tqdm bar over trials: done / running / failed."""
+
+    def __init__(self, total: int, skipped: int, enabled: bool) -> None:
+        from tqdm.auto import tqdm
+
+        self.bar = tqdm(total=total, initial=skipped, desc="vavlab sweep", unit="trial", disable=not enabled)
+        self.running = 0
+        self.failed = 0
+        self._show()
+
+    def _show(self) -> None:
+        self.bar.set_postfix_str(f"running {self.running}, failed {self.failed}")
+
+    def start(self, trial: Trial) -> None:
+        self.running += 1
+        self._show()
+
+    def done(self, trial: Trial, outcome: dict[str, Any]) -> None:
+        self.running = max(0, self.running - 1)
+        if outcome.get("status") != "done":
+            self.failed += 1
+            self.bar.write(f"trial {trial.trial_id} failed: {outcome.get('error')}")
+        self.bar.update(1)
+        self._show()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def run_sweep(
+    spec: SweepSpec | str | Path,
+    out_dir: str | Path,
+    *,
+    jobs: int | None = None,
+    engine: str = "local",
+    address: str | None = None,
+    progress: bool = True,
+) -> SweepResult:
+    """Run (or resume) a sweep into ``out_dir``; see the module docstring.
+
+    Parameters
+    ----------
+    spec : SweepSpec or path
+        The spec or its TOML file (:func:`vavlab.sweep.spec.load_spec`).
+    out_dir : path
+        Sweep folder (created).
+    jobs : int, optional
+        Trials at once (default: the CPUs this process may use). Ray with ``address``: the
+        cluster's CPUs decide.
+    engine : str
+        ``local`` (process pool, default), ``ray`` or ``serial`` (in this process).
+    address : str, optional
+        Ray cluster address (``--engine ray`` only).
+    progress : bool
+        Progress bar over trials.
+    """
+    t0 = time.perf_counter()
+    if engine not in ENGINES:
+        raise ValueError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+    if address is not None and engine != "ray":
+        raise ValueError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
+    jobs = available_cpus() if jobs is None else int(jobs)
+    if jobs < 1:
+        raise ValueError(f"--jobs must be >= 1, got {jobs}")
+    spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    trials = spec.trials()
+    folders = [out / "trials" / t.trial_id for t in trials]
+    write_json_atomic(out / "sweep.json", {"name": spec.name, "n_trials": len(trials),
+                                           "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trials]})
+    todo = [(t, f) for t, f in zip(trials, folders) if completed(t, f) is None]
+    skipped = [t.trial_id for t, f in zip(trials, folders) if completed(t, f) is not None]
+    outcomes: dict[str, dict[str, Any]] = {}
+    bar = _Progress(len(trials), len(skipped), progress)
+
+    def on_done(trial: Trial, outcome: dict[str, Any]) -> None:
+        outcomes[trial.trial_id] = outcome
+        bar.done(trial, outcome)
+
+    try:
+        run_trials = [t for t, _ in todo]
+        run_folders = [f for _, f in todo]
+        if engine == "serial":
+            run_serial(run_trials, run_folders, on_start=bar.start, on_done=on_done)
+        elif engine == "local":
+            run_local(run_trials, run_folders, jobs=jobs, on_start=bar.start, on_done=on_done)
+        else:
+            run_ray(run_trials, run_folders, jobs=jobs, address=address, on_start=bar.start, on_done=on_done)
+    finally:
+        bar.close()
+    table, stats = write_summary(out, spec.name, trials, folders)
+    failed = table.loc[table["status"] != "done", "trial_id"].tolist()
+    return SweepResult(out, trials, skipped, outcomes, table, stats, time.perf_counter() - t0, failed)

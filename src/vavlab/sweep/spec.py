@@ -1,0 +1,305 @@
+"""Sweep specification (TOML) and its expansion into trials.
+
+A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian product), the
+*fixed* settings (one value each) and, for ``controller = "drl"``, named training *presets*::
+
+    name = "quick"                      # optional, shown in summary.md
+
+    [axes]
+    controller = ["a2006", "g36"]       # a2006, g36, drl
+    weather = ["default", "USA_FL_Tampa.Intl.AP.722110_TMY3.epw"]
+    seed = [0, 1, 2, 3, 4]
+
+    [fixed]
+    period = "07-03..07-05"             # MM-DD..MM-DD, both days included
+    hvac_step_s = 60.0
+
+    [presets.short]                     # TrainConfig fields (vavlab.rl.train), drl only
+    episodes = 3
+
+Axes (in ``[axes]`` as lists, or in ``[fixed]`` as one value): ``controller``, ``preset``,
+``seed``, ``weather``, ``building``, ``period``. Fixed-only settings: ``hvac_step_s``,
+``timesteps_per_hour``, ``forecast_noise_std``. Defaults: controller a2006, seed 0, the
+default weather and building, period 07-01..07-31.
+
+Files: ``weather`` is ``"default"`` (Chicago O'Hare TMY3), a path (relative paths are taken
+from the spec file's folder) or the name of a file in EnergyPlus's ``WeatherData`` folder;
+``building`` is ``"default"`` (the generated DOE small office) or a path to an IDF.
+Baselines ignore training presets: a2006/g36 trials are not repeated per preset.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vavlab.study.stages import file_digest, inputs_hash
+
+AXES = ("controller", "preset", "seed", "weather", "building", "period")
+FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std")
+CONTROLLERS = ("a2006", "g36", "drl")
+BASELINES = ("a2006", "g36")
+#: The built-in training preset: the paper's SAC settings (vavlab.rl.train.TrainConfig defaults).
+PAPER_PRESET = "paper"
+#: Columns that identify a group of trials that differ only by seed.
+GROUP_COLUMNS = ("controller", "preset", "weather", "building", "period")
+
+_PERIOD = re.compile(r"^\s*(\d{2}-\d{2})\s*\.\.\s*(\d{2}-\d{2})\s*$")
+_SLUG = re.compile(r"[^A-Za-z0-9_.-]+")
+
+
+class SweepSpecError(ValueError):
+    """A sweep spec that cannot be run; the message names the problem and the fix."""
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One run of a sweep: everything its results depend on.
+
+    Attributes
+    ----------
+    controller : str
+        ``a2006``, ``g36`` or ``drl`` (SAC training then its deployment).
+    preset : str or None
+        Training preset name (drl only; None for baselines).
+    train : dict
+        The preset's :class:`vavlab.rl.train.TrainConfig` overrides (empty for baselines).
+    seed : int
+    weather, building : str or None
+        Absolute file paths; None = the default (Chicago O'Hare TMY3; generated small office).
+    weather_label, building_label : str
+        Short names for tables and folder names.
+    start, end : str
+        Period ``MM-DD``, both days included.
+    hvac_step_s : float
+        Plant/controller step [s].
+    timesteps_per_hour : int
+        EnergyPlus zone steps per hour.
+    forecast_noise_std : float
+        Outdoor-temperature forecast error at 1 h [K].
+    digests : dict
+        SHA-256 (16 hex) of the weather and building files (part of the trial's identity).
+    """
+
+    controller: str
+    preset: str | None
+    seed: int
+    weather: str | None
+    building: str | None
+    weather_label: str
+    building_label: str
+    start: str
+    end: str
+    hvac_step_s: float = 60.0
+    timesteps_per_hour: int = 12
+    forecast_noise_std: float = 0.0
+    train: Mapping[str, Any] = field(default_factory=dict)
+    digests: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def period(self) -> str:
+        return f"{self.start}..{self.end}"
+
+    def inputs(self) -> dict[str, Any]:
+        """JSON-able inputs: the trial's identity (its hash names its folder)."""
+        d = asdict(self)
+        d["train"] = dict(self.train)
+        d["digests"] = dict(self.digests)
+        # the absolute paths do not matter, the file contents do (a sweep folder can move)
+        d.pop("weather")
+        d.pop("building")
+        return d
+
+    @property
+    def trial_id(self) -> str:
+        """Folder name: readable fields and a hash of all inputs."""
+        parts = [self.controller] + ([self.preset] if self.preset else []) + [
+            self.weather_label, self.building_label, f"{self.start}_{self.end}", f"s{self.seed}"]
+        slug = _SLUG.sub("_", "-".join(parts))
+        return f"{slug}-{inputs_hash(self.inputs())[:8]}"
+
+    def group(self) -> tuple[str, ...]:
+        """The trial's group: every axis but the seed."""
+        return (self.controller, self.preset or "-", self.weather_label, self.building_label, self.period)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed sweep spec.
+
+    Attributes
+    ----------
+    name : str
+    axes : dict
+        Axis name -> tuple of values (the raw values of the spec, validated).
+    fixed : dict
+        Fixed settings.
+    presets : dict
+        Preset name -> TrainConfig overrides.
+    base_dir : Path
+        Folder that relative file paths are taken from (the spec file's).
+    """
+
+    name: str
+    axes: Mapping[str, tuple[Any, ...]]
+    fixed: Mapping[str, Any]
+    presets: Mapping[str, Mapping[str, Any]]
+    base_dir: Path
+
+    def trials(self) -> list[Trial]:
+        """All trials of the sweep, in spec order, without duplicates (see :func:`expand`)."""
+        return expand(self)
+
+
+def _as_list(name: str, value: Any) -> list[Any]:
+    if not isinstance(value, list) or not value:
+        raise SweepSpecError(f"axis '{name}' must be a non-empty list, got {value!r}. "
+                             f"Fix: e.g. {name} = [{value!r}], or move it to [fixed]")
+    return value
+
+
+def _period(value: Any) -> tuple[str, str]:
+    m = _PERIOD.match(value) if isinstance(value, str) else None
+    if m is None:
+        raise SweepSpecError(f"period {value!r} is not 'MM-DD..MM-DD'. Fix: e.g. period = \"07-03..07-05\"")
+    from vavlab.sweep.trial import check_period_text
+
+    try:
+        check_period_text(m.group(1), m.group(2))
+    except ValueError as exc:
+        raise SweepSpecError(f"period {value!r}: {exc}") from None
+    return m.group(1), m.group(2)
+
+
+def _resolve_file(kind: str, value: Any, base: Path) -> tuple[str | None, str]:
+    """(absolute path or None for the default, label)."""
+    if not isinstance(value, str) or not value.strip():
+        raise SweepSpecError(f"{kind} {value!r} must be a file path or \"default\"")
+    if value.strip().lower() == "default":
+        return None, "default"
+    path = Path(value).expanduser()
+    candidates = [path if path.is_absolute() else base / path]
+    if kind == "weather" and len(path.parts) == 1:
+        from vavlab.energyplus.install import weather_dir
+
+        candidates.append(weather_dir() / path.name)
+    for cand in candidates:
+        if cand.is_file():
+            return str(cand.resolve()), cand.stem
+    looked = " and ".join(str(c.parent) for c in candidates)
+    raise SweepSpecError(f"{kind} file '{value}' not found (looked in {looked}). Fix: give an existing file "
+                         "(relative paths are taken from the spec's folder) or \"default\"")
+
+
+def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec:
+    """Validate a spec given as a mapping (the parsed TOML); see the module docstring."""
+    base = Path(base_dir).resolve()
+    unknown = set(data) - {"name", "axes", "fixed", "presets"}
+    if unknown:
+        raise SweepSpecError(f"unknown top-level key(s) {sorted(unknown)} in the sweep spec. "
+                             "Fix: use name, [axes], [fixed] and [presets.NAME]")
+    axes_in = dict(data.get("axes", {}))
+    fixed_in = dict(data.get("fixed", {}))
+    for table, allowed in (("axes", AXES), ("fixed", AXES + FIXED_ONLY)):
+        bad = set(data.get(table, {})) - set(allowed)
+        if bad:
+            raise SweepSpecError(f"unknown key(s) {sorted(bad)} in [{table}]. Fix: use {', '.join(allowed)}")
+    both = set(axes_in) & set(fixed_in)
+    if both:
+        raise SweepSpecError(f"{sorted(both)} given both in [axes] and [fixed]. Fix: keep one")
+    presets_in = data.get("presets", {})
+    if not isinstance(presets_in, Mapping) or not all(isinstance(v, Mapping) for v in presets_in.values()):
+        raise SweepSpecError("[presets] must hold tables, e.g. [presets.short] with episodes = 3")
+    presets = {PAPER_PRESET: {}, **{str(k): dict(v) for k, v in presets_in.items()}}
+    from vavlab.sweep.trial import check_preset
+
+    for pname, overrides in presets.items():
+        try:
+            check_preset(overrides)
+        except (TypeError, ValueError) as exc:
+            raise SweepSpecError(f"preset '{pname}': {exc}") from None
+
+    values: dict[str, list[Any]] = {name: _as_list(name, v) for name, v in axes_in.items()}
+    for name in AXES:
+        if name not in values:
+            default = {"controller": "a2006", "preset": None, "seed": 0, "weather": "default",
+                       "building": "default", "period": "07-01..07-31"}[name]
+            values[name] = [fixed_in.get(name, default)]
+    for c in values["controller"]:
+        if c not in CONTROLLERS:
+            raise SweepSpecError(f"controller {c!r} is not one a sweep runs. Fix: use {', '.join(CONTROLLERS)}")
+    for s in values["seed"]:
+        if not isinstance(s, int) or isinstance(s, bool) or s < 0:
+            raise SweepSpecError(f"seed {s!r} must be a non-negative integer")
+    for p in values["preset"]:
+        if p is not None and p not in presets:
+            raise SweepSpecError(f"preset {p!r} is not defined. Fix: add a [presets.{p}] table "
+                                 f"(defined: {', '.join(presets)})")
+    if any(p is not None for p in values["preset"]) and "drl" not in values["controller"]:
+        raise SweepSpecError("presets are training settings: they need controller \"drl\" in the sweep")
+    for v in values["period"]:
+        _period(v)
+    for kind in ("weather", "building"):
+        for v in values[kind]:
+            _resolve_file(kind, v, base)
+    fixed = {k: fixed_in[k] for k in FIXED_ONLY if k in fixed_in}
+    if not (isinstance(fixed.get("hvac_step_s", 60.0), (int, float)) and fixed.get("hvac_step_s", 60.0) > 0):
+        raise SweepSpecError("hvac_step_s must be a number of seconds > 0")
+    tph = fixed.get("timesteps_per_hour", 12)
+    if not isinstance(tph, int) or tph < 1:
+        raise SweepSpecError("timesteps_per_hour must be an integer >= 1")
+    return SweepSpec(str(data.get("name", "sweep")), {k: tuple(v) for k, v in values.items()}, fixed, presets, base)
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep spec TOML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"sweep spec {path} does not exist. Fix: give a TOML file "
+                                "(see examples/sweep_quick.toml)")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise SweepSpecError(f"sweep spec {path} is not valid TOML: {exc}") from None
+    return parse_spec(data, path.parent)
+
+
+def expand(spec: SweepSpec) -> list[Trial]:
+    """The Cartesian product of the axes as trials (baselines once, whatever the presets)."""
+    digest_cache: dict[str, str] = {}
+
+    def digest(path: str | None) -> str:
+        if path is None:
+            return "default"
+        if path not in digest_cache:
+            digest_cache[path] = file_digest(path)
+        return digest_cache[path]
+
+    trials: list[Trial] = []
+    seen: set[str] = set()
+    ax = spec.axes
+    for controller, preset, weather, building, period, seed in itertools.product(
+            ax["controller"], ax["preset"], ax["weather"], ax["building"], ax["period"], ax["seed"]):
+        if controller in BASELINES:
+            preset = None
+        elif preset is None:
+            preset = PAPER_PRESET
+        wpath, wlabel = _resolve_file("weather", weather, spec.base_dir)
+        bpath, blabel = _resolve_file("building", building, spec.base_dir)
+        start, end = _period(period)
+        trial = Trial(controller=controller, preset=preset, seed=int(seed), weather=wpath, building=bpath,
+                      weather_label=wlabel, building_label=blabel, start=start, end=end,
+                      hvac_step_s=float(spec.fixed.get("hvac_step_s", 60.0)),
+                      timesteps_per_hour=int(spec.fixed.get("timesteps_per_hour", 12)),
+                      forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),
+                      train=dict(spec.presets[preset]) if preset else {},
+                      digests={"weather": digest(wpath), "building": digest(bpath)})
+        if trial.trial_id not in seen:
+            seen.add(trial.trial_id)
+            trials.append(trial)
+    return trials

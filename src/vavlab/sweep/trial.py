@@ -1,0 +1,143 @@
+"""One trial of a sweep: the only place where the sweep calls the rest of vavlab.
+
+:func:`run_trial` runs a :class:`~vavlab.sweep.spec.Trial` into its folder and returns its
+KPIs; :func:`check_preset` and :func:`check_period_text` validate spec values with the same
+code the runs use. :func:`execute_trial` is what a worker process runs: the resumable stage
+of :mod:`vavlab.study.stages` around :func:`run_trial` (``DONE.json`` written last), a
+``FAILED.json`` with the error when it raises, and facts about the worker (process id, the
+thread count of every BLAS/OpenMP pool loaded, via threadpoolctl).
+
+Worker processes must run one BLAS/OpenMP thread: the thread pools read their size once,
+when the library loads, so the engines set :data:`SINGLE_THREAD_ENV` in the environment a
+worker *starts* with (the spawn start method execs a fresh interpreter with it; Ray takes it
+as the task's ``runtime_env``), not inside the worker where numpy may already be loaded.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from vavlab.sweep.spec import Trial
+
+#: Environment of a worker process: one thread in every BLAS/OpenMP pool (bit-reproducible
+#: results, and N workers on N cores do not oversubscribe them).
+SINGLE_THREAD_ENV = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                                              "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")}
+
+TRIAL_STAGE = "trial"
+FAILED = "FAILED.json"
+TRIAL_FILE = "trial.json"
+
+#: Fields of a preset that come from the sweep's axes, not from the preset.
+_FROM_AXES = ("start", "end", "weather", "building", "seed", "hvac_step_s", "timesteps_per_hour",
+              "forecast_noise_std")
+
+
+def check_period_text(start: str, end: str) -> None:
+    """Raise ValueError unless ``start``/``end`` are calendar dates ``MM-DD`` with end >= start."""
+    from vavlab.env.run import parse_date
+
+    if parse_date(end, "end") < parse_date(start, "start"):
+        raise ValueError(f"end {end} is before start {start}")
+
+
+def check_preset(overrides: dict[str, Any]) -> None:
+    """Raise TypeError/ValueError unless ``overrides`` are valid TrainConfig fields."""
+    if not overrides:
+        return
+    from dataclasses import fields
+
+    from vavlab.rl.train import TrainConfig
+
+    names = {f.name for f in fields(TrainConfig)} - set(_FROM_AXES)
+    bad = sorted(set(overrides) - names)
+    if bad:
+        taken = sorted(set(bad) & set(_FROM_AXES))
+        hint = f" ({', '.join(taken)} come from the sweep's axes/fixed settings)" if taken else ""
+        raise ValueError(f"unknown training setting(s) {bad}{hint}. Fix: use TrainConfig fields: "
+                         f"{', '.join(sorted(names))}")
+    TrainConfig(**overrides)  # its own checks
+
+
+def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
+    """Run one trial into ``out_dir``; returns ``{"kpis": {...}, ...}`` (JSON-able).
+
+    Baselines: :func:`vavlab.env.run.simulate`. ``drl``: :func:`vavlab.rl.train.train` with the
+    preset's settings on the trial's period, weather, building and seed (it resumes from its
+    checkpoints when an interrupted trial is rerun), KPIs of its deterministic deployment.
+    """
+    out = Path(out_dir)
+    common = dict(weather=trial.weather, building=trial.building, start=trial.start, end=trial.end,
+                  hvac_step_s=trial.hvac_step_s, timesteps_per_hour=trial.timesteps_per_hour,
+                  forecast_noise_std=trial.forecast_noise_std, seed=trial.seed)
+    if trial.controller == "drl":
+        from vavlab.rl.train import TrainConfig, train
+
+        res = train(TrainConfig(**common, **dict(trial.train)), out / "train", resume=True, progress=False)
+        return {"kpis": dict(res.deployment_kpis), "episodes": int(len(res.episodes))}
+    from vavlab.env.run import simulate
+
+    res = simulate(trial.controller, out, progress=False, plots=False, **common)
+    return {"kpis": dict(res.kpis), "simulation_wall_s": res.wall_time_s}
+
+
+def thread_pools() -> list[dict[str, Any]]:
+    """The BLAS/OpenMP thread pools loaded in this process and their thread counts (threadpoolctl)."""
+    from threadpoolctl import threadpool_info
+
+    return [{"api": i.get("internal_api"), "library": Path(i.get("filepath", "")).name,
+             "num_threads": int(i.get("num_threads", 0))} for i in threadpool_info()]
+
+
+def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
+    """Run a trial as a resumable stage; never raises for a failing trial (KeyboardInterrupt passes).
+
+    Returns ``{"trial_id", "status": "done" | "failed", "kpis" | "error", "pid", "thread_pools",
+    "wall_time_s"}``; the same facts are in ``folder/DONE.json`` (summary) or ``folder/FAILED.json``.
+    """
+    from vavlab.io.results import write_json_atomic
+    from vavlab.study.stages import run_stage
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / FAILED).unlink(missing_ok=True)
+    write_json_atomic(folder / TRIAL_FILE, {"trial_id": trial.trial_id, **trial.inputs(),
+                                            "weather_path": trial.weather, "building_path": trial.building})
+    t0 = time.perf_counter()
+
+    def body(f: Path) -> dict[str, Any]:
+        out = run_trial(trial, f)
+        return {**out, "pid": os.getpid(), "thread_pools": thread_pools()}
+
+    try:
+        rec = run_stage(TRIAL_STAGE, folder, trial.inputs(), body)
+    except Exception as exc:  # a failing trial is recorded, the sweep goes on
+        failure = {"trial_id": trial.trial_id, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
+                   "traceback": traceback.format_exc(), "pid": os.getpid(), "thread_pools": thread_pools(),
+                   "wall_time_s": time.perf_counter() - t0,
+                   "failed_utc": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+        write_json_atomic(folder / FAILED, failure)
+        return failure
+    return {"trial_id": trial.trial_id, "status": "done", "wall_time_s": rec.wall_time_s, **rec.summary}
+
+
+def completed(trial: Trial, folder: str | Path) -> dict[str, Any] | None:
+    """The ``DONE.json`` marker of a trial folder when it holds this trial's complete results, else None."""
+    from vavlab.study.stages import inputs_hash, read_marker
+
+    marker = read_marker(folder)
+    if marker is None or marker.get("stage") != TRIAL_STAGE:
+        return None
+    return marker if marker.get("inputs_hash") == inputs_hash({"stage": TRIAL_STAGE, **trial.inputs()}) else None
+
+
+def failure(folder: str | Path) -> dict[str, Any] | None:
+    """The ``FAILED.json`` record of a trial folder, or None."""
+    from vavlab.study.stages import read_marker
+
+    return read_marker(folder, FAILED)
