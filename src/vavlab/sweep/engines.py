@@ -86,17 +86,18 @@ def run_serial(trials: Sequence[Trial], folders: Sequence[Path], *, on_start: On
 
 
 def _stop_workers(executor: ProcessPoolExecutor) -> None:
-    """Cancel queued trials and terminate running workers (Python 3.14 has terminate_workers())."""
-    executor.shutdown(wait=False, cancel_futures=True)
+    """Terminate running workers, cancel queued trials (Python 3.14 has terminate_workers())."""
     terminate = getattr(executor, "terminate_workers", None)
     if terminate is not None:  # pragma: no cover - Python >= 3.14
         terminate()
         return
-    for proc in list((getattr(executor, "_processes", None) or {}).values()):
+    procs = list((getattr(executor, "_processes", None) or {}).values())
+    for proc in procs:
         if proc.is_alive():
             proc.terminate()
-    for proc in list((getattr(executor, "_processes", None) or {}).values()):
+    for proc in procs:
         proc.join(timeout=10)
+    executor.shutdown(wait=True, cancel_futures=True)
 
 
 def run_local(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, on_start: OnStart,
