@@ -91,7 +91,7 @@ def ray_local():
     ray.shutdown()
 
 
-def test_ray_matches_serial_bit_for_bit(serial, ray_local, tmp_path):
+def test_ray_matches_serial_bit_for_bit(ray_local, serial, tmp_path):
     result = run_sweep(parse_spec(SPEC), tmp_path / "ray", engine="ray", progress=False)
     assert not result.failed
     check_workers(serial, result)

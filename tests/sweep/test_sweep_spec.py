@@ -93,3 +93,18 @@ def test_median_ci_matches_the_exact_bootstrap_distribution():
     assert median_ci(x) == (low, high)
     assert all(np.isnan(median_ci(x[:4])))  # fewer than 5 seeds: no CI
     assert median_ci(np.full(5, 3.5)) == (3.5, 3.5)
+
+
+def test_progress_counts_done_running_failed():
+    from vavlab.sweep.run import _Progress
+
+    trials = parse_spec({"axes": {"seed": [0, 1, 2]}}).trials()
+    bar = _Progress(total=4, skipped=1, enabled=True)
+    bar.start(trials[0])
+    bar.start(trials[1])
+    assert (bar.bar.n, bar.running, bar.failed) == (1, 2, 0)
+    bar.done(trials[0], {"status": "done"})
+    bar.done(trials[1], {"status": "failed", "error": "boom"})
+    assert (bar.bar.n, bar.running, bar.failed) == (3, 0, 1)
+    assert "running 0, failed 1" in str(bar.bar)
+    bar.close()

@@ -185,9 +185,9 @@ def _resolve_file(kind: str, value: Any, base: Path) -> tuple[str | None, str]:
     path = Path(value).expanduser()
     candidates = [path if path.is_absolute() else base / path]
     if kind == "weather" and len(path.parts) == 1:
-        from vavlab.energyplus.install import weather_dir
+        from vavlab.sweep.trial import weather_search_dir
 
-        candidates.append(weather_dir() / path.name)
+        candidates.append(weather_search_dir() / path.name)
     for cand in candidates:
         if cand.is_file():
             return str(cand.resolve()), cand.stem

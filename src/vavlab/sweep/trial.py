@@ -1,8 +1,9 @@
-"""One trial of a sweep: the only place where the sweep calls the rest of vavlab.
+"""One trial of a sweep: the only place where the sweep calls the simulation side of vavlab.
 
 :func:`run_trial` runs a :class:`~vavlab.sweep.spec.Trial` into its folder and returns its
-KPIs; :func:`check_preset` and :func:`check_period_text` validate spec values with the same
-code the runs use. :func:`execute_trial` is what a worker process runs: the resumable stage
+KPIs; :func:`check_preset`, :func:`check_period_text` and :func:`weather_search_dir` serve the
+spec with the same code the runs use. (Besides this module, the sweep uses only the result
+helpers of :mod:`vavlab.io.results` and the markers and hashes of :mod:`vavlab.study.stages`.) :func:`execute_trial` is what a worker process runs: the resumable stage
 of :mod:`vavlab.study.stages` around :func:`run_trial` (``DONE.json`` written last), a
 ``FAILED.json`` with the error when it raises, and facts about the worker (process id, the
 thread count of every BLAS/OpenMP pool loaded, via threadpoolctl).
@@ -36,6 +37,13 @@ TRIAL_FILE = "trial.json"
 #: Fields of a preset that come from the sweep's axes, not from the preset.
 _FROM_AXES = ("start", "end", "weather", "building", "seed", "hvac_step_s", "timesteps_per_hour",
               "forecast_noise_std")
+
+
+def weather_search_dir() -> Path:
+    """Folder where a bare weather file name of a spec is looked up: EnergyPlus's WeatherData."""
+    from vavlab.energyplus.install import weather_dir
+
+    return weather_dir()
 
 
 def check_period_text(start: str, end: str) -> None:
