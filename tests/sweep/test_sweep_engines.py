@@ -109,12 +109,14 @@ def test_sigint_then_resume_gives_the_uninterrupted_summary(pool, tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC_TOML)
     out = tmp_path / "sweep"
-    cmd = [sys.executable, "-m", "vavlab.cli", "sweep", str(spec), "--out", str(out), "--jobs", "1", "--quiet"]
-    # a session of its own (its process group gets the SIGINT, as a terminal's Ctrl-C), SIGINT
-    # handled as in a terminal even when this test runs where it is ignored (a background job)
+    # `python -m vavlab.cli sweep ...` with SIGINT handled as in a terminal, also where this test
+    # runs with SIGINT ignored (a background job), in a session of its own: its process group
+    # (the driver and its workers) gets the SIGINT, as from a terminal's Ctrl-C
+    boot = ("import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            "sys.argv = ['vavlab'] + sys.argv[1:]; runpy.run_module('vavlab.cli', run_name='__main__', alter_sys=True)")
+    cmd = [sys.executable, "-c", boot, "sweep", str(spec), "--out", str(out), "--jobs", "1", "--quiet"]
     proc = subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                            stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:
         if len(list(out.glob("trials/*/DONE.json"))) >= 1:

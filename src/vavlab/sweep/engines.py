@@ -68,12 +68,13 @@ def single_thread_environment() -> Iterator[None]:
                 os.environ[k] = v
 
 
-def _crash_outcome(trial: Trial, folder: Path, exc: BaseException) -> dict[str, Any]:
-    """Record a trial whose worker died (no outcome came back) as failed."""
+def _crash_outcome(trial: Trial, folder: Path, exc: BaseException,
+                   what: str = "worker process died") -> dict[str, Any]:
+    """Record a trial that brought back no outcome (its worker died, or it could not start) as failed."""
     from vavlab.io.results import write_json_atomic
 
     outcome = {"trial_id": trial.trial_id, "status": "failed",
-               "error": f"worker process died: {type(exc).__name__}: {exc}", "pid": None}
+               "error": f"{what}: {type(exc).__name__}: {exc}", "pid": None}
     write_json_atomic(folder / FAILED, outcome)
     return outcome
 
@@ -133,6 +134,8 @@ def run_local(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, on
                         outcome = fut.result()
                     except BrokenProcessPool as exc:  # a worker died (e.g. a crash in native code)
                         outcome = _crash_outcome(trial, folder, exc)
+                    except Exception as exc:  # noqa: BLE001 - raised outside the trial's own error recording
+                        outcome = _crash_outcome(trial, folder, exc, what="trial could not run")
                     on_done(trial, outcome)
         except BaseException:
             _stop_workers(executor)

@@ -95,7 +95,7 @@ def aggregate(table: pd.DataFrame) -> pd.DataFrame:
             vals = ok[kpi].dropna().to_numpy(dtype=float)
             lo, hi = median_ci(vals)
             rows.append({**dict(zip(GROUP_COLUMNS, key)), "kpi": kpi, "n": int(vals.size), "n_failed": n_failed,
-                         "n_trials": int(len(group)), "seeds": ",".join(str(s) for s in sorted(group["seed"])),
+                         "n_trials": len(group), "seeds": ",".join(str(s) for s in sorted(group["seed"])),
                          "median": float(np.median(vals)) if vals.size else np.nan,
                          "min": float(vals.min()) if vals.size else np.nan,
                          "max": float(vals.max()) if vals.size else np.nan, "ci_low": lo, "ci_high": hi})
@@ -117,10 +117,10 @@ def markdown(name: str, table: pd.DataFrame, stats: pd.DataFrame) -> str:
     """summary.md: counts, one row per group, the failed trials."""
     counts = table["status"].value_counts()
     lines = [f"# Sweep: {name}", "",
-             f"{len(table)} trials: {int(counts.get('done', 0))} done, {int(counts.get('failed', 0))} failed, "
-             f"{int(counts.get('not run', 0))} not run.", "",
-             f"Each cell: median over seeds [min–max] and, where a group has ≥ {MIN_SEEDS_FOR_CI} seeds, "
-             f"the {CONFIDENCE:.0%} percentile-bootstrap CI of the median ({N_RESAMPLES} resamples).", ""]
+             (f"{len(table)} trials: {int(counts.get('done', 0))} done, {int(counts.get('failed', 0))} failed, "
+              f"{int(counts.get('not run', 0))} not run."), "",
+             (f"Each cell: median over seeds [min–max] and, where a group has ≥ {MIN_SEEDS_FOR_CI} seeds, "
+              f"the {CONFIDENCE:.0%} percentile-bootstrap CI of the median ({N_RESAMPLES} resamples)."), ""]
     header = [*GROUP_COLUMNS, "seeds done", *(KPIS[k] for k in MD_KPIS)]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for key, group in stats.groupby(list(GROUP_COLUMNS), sort=False, dropna=False):

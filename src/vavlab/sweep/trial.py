@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 import time
 import traceback
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -80,14 +80,15 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
     checkpoints when an interrupted trial is rerun), KPIs of its deterministic deployment.
     """
     out = Path(out_dir)
-    common = dict(weather=trial.weather, building=trial.building, start=trial.start, end=trial.end,
-                  hvac_step_s=trial.hvac_step_s, timesteps_per_hour=trial.timesteps_per_hour,
-                  forecast_noise_std=trial.forecast_noise_std, seed=trial.seed)
+    common: dict[str, Any] = {
+        "weather": trial.weather, "building": trial.building, "start": trial.start, "end": trial.end,
+        "hvac_step_s": trial.hvac_step_s, "timesteps_per_hour": trial.timesteps_per_hour,
+        "forecast_noise_std": trial.forecast_noise_std, "seed": trial.seed}
     if trial.controller == "drl":
         from vavlab.rl.train import TrainConfig, train
 
         res = train(TrainConfig(**common, **dict(trial.train)), out / "train", resume=True, progress=False)
-        return {"kpis": dict(res.deployment_kpis), "episodes": int(len(res.episodes))}
+        return {"kpis": dict(res.deployment_kpis), "episodes": len(res.episodes)}
     from vavlab.env.run import simulate
 
     res = simulate(trial.controller, out, progress=False, plots=False, **common)
@@ -124,11 +125,11 @@ def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
 
     try:
         rec = run_stage(TRIAL_STAGE, folder, trial.inputs(), body)
-    except Exception as exc:  # a failing trial is recorded, the sweep goes on
+    except Exception as exc:  # noqa: BLE001 - a failing trial is recorded, the sweep goes on
         failure = {"trial_id": trial.trial_id, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
                    "traceback": traceback.format_exc(), "pid": os.getpid(), "thread_pools": thread_pools(),
                    "wall_time_s": time.perf_counter() - t0,
-                   "failed_utc": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+                   "failed_utc": datetime.now(UTC).isoformat(timespec="seconds")}
         write_json_atomic(folder / FAILED, failure)
         return failure
     return {"trial_id": trial.trial_id, "status": "done", "wall_time_s": rec.wall_time_s, **rec.summary}
