@@ -232,3 +232,24 @@ def test_sat_sensor_is_a_first_order_lag():
     expect2 = s2.supply_air_temperature + (expect1 - s2.supply_air_temperature) * a
     assert s2.supply_air_temperature_measured == pytest.approx(expect2, rel=1e-12)
     assert s1.supply_air_temperature < s1.supply_air_temperature_measured < s0.supply_air_temperature
+
+
+def test_coil_never_supplies_free_heat(plant, design):
+    # 3 July 06:10 style case: SWT 15 °C, cool outdoor and zone air (mixed air ≈ 13 °C, below
+    # the water). The signed coil model would warm the air (dry counterflow: Q < 0, a hand
+    # check of the sign: Q = ε C_min (T_a,in − T_w,in) < 0); the chiller cannot supply that
+    # heat, so no water flows, the air passes the coil unchanged and every meter reads zero.
+    inp = _inputs(t_oa=12.0, w_oa=0.007, tz=14.0, wz=0.008)
+    s = plant.step(inp, _commands(design, y_oa=1.0, y_ret=0.0, valve=1.0, swt=15.0))
+    assert s.mixed_air_temperature < 15.0
+    signed = plant.coil.solve(s.mixed_air_temperature, s.mixed_air_humidity_ratio,
+                              s.supply_air_mass_flow, 15.0, design.coil_design_water_flow,
+                              99500.0)
+    assert signed.total < -100.0  # the coil alone would heat by more than 100 W
+    assert s.coil_leaving_temperature == pytest.approx(s.mixed_air_temperature, abs=1e-12)
+    assert s.coil_total_load == 0.0 and s.coil_water_side_load == 0.0
+    assert s.chiller_load == 0.0 and s.chiller_power == 0.0 and s.chw_mass_flow == 0.0
+    # the air is warmed by the fan only
+    cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
+    assert s.supply_air_temperature == pytest.approx(
+        s.mixed_air_temperature + s.fan_power / (s.supply_air_mass_flow * cp), rel=1e-9)

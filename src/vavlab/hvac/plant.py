@@ -9,6 +9,8 @@ Order of solution at one step (all inner loops converged, :mod:`vavlab.hvac.type
 3. return air: zone conditions weighted by the zone supply flows (no return-path gains);
    mixed air from OA and return by mass and enthalpy balance;
 4. valve: chilled water flow = design flow × installed flow fraction (:mod:`vavlab.hvac.valve`);
+   no flow when the coil would warm the air (signed coil duty < 0 at the setpoint: mixed air
+   colder than the chilled water), since the chiller cannot supply that heat;
 5. coil at the chiller leaving-water setpoint (:mod:`vavlab.hvac.coil`); if the coil duty
    exceeds the chiller's available capacity there, the leaving water floats up until
    coil duty = capacity (1-D Illinois solve of coil + chiller);
@@ -213,6 +215,12 @@ class Plant:
         y_valve = float(commands.cooling_valve)
         m_w = self.design.coil_design_water_flow * self.valve.flow_fraction(y_valve)
         coil = self.coil.solve(t_mix, w_mix, m_air, t_sp, m_w, p_atm)
+        if coil.total < 0.0:
+            # The coil would warm the air (mixed air colder than the chilled water). A chiller
+            # only removes heat, so that heat has no source: the chilled-water plant does not
+            # circulate water through a coil that would heat (no flow, the air passes unchanged).
+            m_w = 0.0
+            coil = self.coil.solve(t_mix, w_mix, m_air, t_sp, m_w, p_atm)
         t_sw = t_sp
         chiller = self.chiller
         q_avail = chiller.capacity * chiller.curves.capft(t_sp, t_oa)
