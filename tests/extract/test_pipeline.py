@@ -17,6 +17,7 @@ from vavlab.env.run import simulate
 from vavlab.extract import extract, load_rules, rule_usage_grid, rules_controller
 from vavlab.extract.pipeline import design_from_metadata
 from vavlab.extract.rules import ACTIONS, RuleBook, rules_from_dict
+from vavlab.hvac.mixing import size_mixing_box
 
 
 @pytest.fixture(scope="module")
@@ -52,11 +53,13 @@ def test_extract_writes_everything(extracted, teacher_run):
     np.testing.assert_allclose(m["cv_rmse"] ** 2, m["cv_mse"], rtol=1e-12)
     # no refinement: the teacher's data are the fitting data
     np.testing.assert_allclose(m["teacher_data_mae"], m["fit_mae"], rtol=1e-12)
-    # damper lower bound = design min-OA position V_ot / V_fan,nominal (gym_env.min_oa_damper_position)
+    # damper lower bound = design min-OA position (mixing box passes V_ot at the fan nominal flow)
     src, _ = teacher_run
     design = design_from_metadata(json.loads((src / "metadata.json").read_text()))
-    assert book.rulesets["damper"].spec.low == pytest.approx(design.oa_design_total
-                                                             / (design.fan_nominal_mass_flow / 1.2), rel=1e-12)
+    box = size_mixing_box(design.fan_nominal_mass_flow / 1.2)
+    y = book.rulesets["damper"].spec.low
+    assert box.split(y, 1.0 - y)[0] == pytest.approx(design.oa_design_total
+                                                     / (design.fan_nominal_mass_flow / 1.2), rel=1e-6)
 
 
 def test_rules_controller_applies_and_logs_rules(extracted, tmp_path):

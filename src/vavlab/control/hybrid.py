@@ -9,8 +9,12 @@ controller at every HVAC step and replaces those three commands while an action 
 Action conventions (physical units):
 
 - ``swt`` [°C], 4–15;
-- ``damper`` [-], from the minimum-outdoor-air position to 1. The applied position is never
-  below the A2006 minimum-OA loop's output at that step, so ventilation is always met;
+- ``damper`` [-], from the design minimum-outdoor-air position to 1. The applied position is
+  never below that design position (:func:`vavlab.hvac.sizing.design_min_oa_position`: the
+  position at which the mixing box passes the 62.1 V_ot at the fan nominal flow). The floor is
+  *not* A2006's minimum-OA PI output: that loop winds up to 1 overnight (fan off, no OA flow)
+  and would force 100 % OA at every morning start whatever the supervisor commands. A2006
+  alone keeps the library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
 - ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth).
 Outside HVAC operating hours (the A2006 schedule: 06:00–19:00 weekdays), during EnergyPlus
 warm-up and whenever the fan is off, the A2006 commands apply unchanged: the expert schedule,
@@ -26,6 +30,7 @@ import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation, Controller
+from vavlab.hvac.sizing import design_min_oa_position
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
 #: Physical bounds of the three supervisory actions (order: SWT, damper, valve).
@@ -92,6 +97,8 @@ class HybridController(Controller):
     def reset(self, design: PlantDesign, dt: float) -> None:
         self.base.reset(design, dt)
         self.design = design
+        #: Floor of the applied OA damper position: the design minimum-OA position [-].
+        self._y_min_oa = design_min_oa_position(design)
         self.action = None
         self.decisions = []
         self.last_observation = None
@@ -146,8 +153,7 @@ class HybridController(Controller):
                                        "observation": self.last_observation})
         self._since_action += obs.dt
         if self.action is not None:
-            y_min = self.base.info().get("y_min_oa", 0.0)
-            oa = float(min(max(self.action.damper, y_min), 1.0))
+            oa = float(min(max(self.action.damper, self._y_min_oa), 1.0))
             cmd.oa_damper = oa
             cmd.return_damper = 1.0 - oa
             cmd.cooling_valve = quantize_valve(self.action.valve)

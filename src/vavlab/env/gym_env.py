@@ -31,18 +31,17 @@ from vavlab.env.observation import observation_names, observation_space, observa
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building
 from vavlab.env.system import HVACSystem, SystemConfig
+from vavlab.hvac.sizing import design_min_oa_position
 from vavlab.hvac.types import PlantDesign
 from vavlab.weather import OutdoorForecast, read_epw
 
 
 def min_oa_damper_position(design: PlantDesign) -> float:
-    """Lower bound of the damper action: the OA fraction for V_ot at the fan's nominal flow [-].
-
-    The mixing box maps position to OA fraction nearly one to one at mid range, so the design
-    ratio V_ot / V_fan,nominal is used as the documented bound; at every step the applied
-    position is also kept at or above the A2006 minimum-OA loop output.
-    """
-    return float(np.clip(design.oa_design_total / (design.fan_nominal_mass_flow / 1.2), 0.0, 1.0))
+    """Lower bound of the damper action: the design minimum-OA position [-]
+    (:func:`vavlab.hvac.sizing.design_min_oa_position`, the position at which the mixing box
+    passes V_ot at the fan nominal flow); the hybrid controller floors the applied position
+    at the same value."""
+    return design_min_oa_position(design)
 
 
 class AHUSupervisoryEnv(gym.Env):

@@ -30,6 +30,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from scipy.optimize import brentq
+
 from vavlab.hvac.damper import DEFAULT_DAMPER, Damper, DamperCharacteristic
 from vavlab.hvac.psychro import CP_DRY_AIR, CP_VAPOUR, H_FG0
 
@@ -129,3 +131,31 @@ def size_mixing_box(nominal_flow: float, dp_damper_open: float = 10.0,
         r_oa_fixed=r_fix,
         r_ret_fixed=r_fix,
     )
+
+
+def oa_position_for_fraction(box: MixingBox, oa_fraction: float) -> float:
+    """OA damper position y (return damper at 1 − y, as A2006 and the supervisor couple them)
+    at which the mixing box passes the OA fraction ``oa_fraction`` [-].
+
+    The OA fraction c_oa / (c_oa + c_ret) of :meth:`MixingBox.split` depends on the positions
+    only (not on the airflow) and rises strictly with y, so the root is unique.
+
+    Parameters
+    ----------
+    box : MixingBox
+    oa_fraction : float
+        Wanted OA fraction [-], between the fractions at y = 0 and y = 1 (leakage bounds).
+
+    Returns
+    -------
+    float
+        y [0–1].
+    """
+    lo, hi = box.split(0.0, 1.0)[0], box.split(1.0, 0.0)[0]
+    if not (lo <= oa_fraction <= hi):
+        raise ValueError(
+            f"OA fraction {oa_fraction!r} is outside what the mixing box can pass "
+            f"[{lo:.4g}, {hi:.4g}] with coupled dampers; check the outdoor-air and fan flows"
+        )
+    return float(brentq(lambda y: box.split(y, 1.0 - y)[0] - oa_fraction, 0.0, 1.0, xtol=1e-12))
+

@@ -26,6 +26,7 @@ import numpy as np
 
 from vavlab.hvac.chiller import TRANE_CGAM20
 from vavlab.hvac.coil import CP_WATER
+from vavlab.hvac.mixing import oa_position_for_fraction, size_mixing_box
 from vavlab.hvac.types import PlantDesign
 
 #: Standard air density used for all volume <-> mass conversions [kg/m³].
@@ -168,3 +169,23 @@ def size_plant_from_geometry(geometry, **kwargs) -> PlantDesign:
     geometry = list(geometry)
     return size_plant([g.name for g in geometry], [g.floor_area for g in geometry],
                       [g.volume for g in geometry], **kwargs)
+
+
+def design_min_oa_position(design: PlantDesign) -> float:
+    """Design minimum-OA damper position [-]: the OA damper position (return damper 1 − y) at
+    which the mixing box (:func:`vavlab.hvac.mixing.size_mixing_box` at the fan nominal flow, as
+    the plant builds it) passes the 62.1 design outdoor air V_ot at the fan nominal flow.
+
+    The OA fraction of the box model depends on the damper positions only, so at part flow the
+    same position passes proportionally less outdoor air (the ventilation KPIs show it).
+    Small office: V_ot / V_nom = 0.264 / 1.372 = 0.192 → y ≈ 0.33.
+    """
+    v_nom = design.fan_nominal_mass_flow / RHO_AIR
+    frac = design.oa_design_total / v_nom
+    if not 0.0 < frac < 1.0:
+        raise ValueError(
+            f"design outdoor air {design.oa_design_total:.4g} m3/s must be below the fan nominal "
+            f"flow {v_nom:.4g} m3/s for a minimum-OA damper position to exist"
+        )
+    return oa_position_for_fraction(size_mixing_box(v_nom), frac)
+
