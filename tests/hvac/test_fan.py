@@ -5,6 +5,8 @@ from vavlab.hvac.fan import (
     DEFAULT_CURVE,
     Fan,
     FanCurve,
+    FanDrive,
+    drive_power,
     fan_efficiency,
     fan_heat_temperature_rise,
     fan_power,
@@ -75,3 +77,40 @@ def test_bad_curves_and_fans_rejected():
         FanCurve(s0=0.9, s1=0.2, s2=-0.1)
     with pytest.raises(ValueError, match="min_speed"):
         Fan(V_NOM, DP_D, min_speed=0.0)
+
+
+# Shaft-load fraction -> (normalised motor efficiency, VFD efficiency), evaluated by hand from the
+# EnergyPlus I/O Reference Curve:RectangularHyperbola2 examples MotorPartLoad and VFDPartLoad
+# (y = c1 x/(c2 + x) + c3 x); the VFD input x is the motor input / (motor rated / 0.865).
+PUBLISHED_PART_LOAD = {1.0: (0.99366, 0.96636), 0.5: (0.98881, 0.95497),
+                       0.25: (0.92464, 0.93215), 0.1: (0.74803, 0.88381)}
+
+
+@pytest.mark.parametrize("fraction", sorted(PUBLISHED_PART_LOAD))
+def test_electric_power_follows_published_part_load_curves(fraction):
+    rated = 1618.437
+    motor, vfd = PUBLISHED_PART_LOAD[fraction]
+    shaft = fraction * rated
+    elec, to_air = drive_power(shaft, rated)
+    assert elec == pytest.approx(shaft / (0.865 * motor * vfd), rel=2e-5)
+    # motor in the air stream (default): shaft + motor losses heat the air, VFD losses do not
+    assert to_air == pytest.approx(shaft / (0.865 * motor), rel=2e-5)
+    assert shaft < to_air < elec
+    # motor outside the air stream: only the shaft power reaches the air
+    assert drive_power(shaft, rated, FanDrive(motor_in_airstream_fraction=0.0))[1] == \
+        pytest.approx(shaft, rel=1e-12)
+
+
+def test_part_load_chain_loses_more_at_low_load():
+    fan = Fan(V_NOM, DP_D)
+    # design: impeller 0.68 x motor 0.865 x 0.99366 x VFD 0.96636
+    eta_d, p_d, shaft_d, _ = fan.electric_power(V_NOM, 1.0)
+    assert shaft_d == pytest.approx(V_NOM * DP_D / 0.68, rel=1e-9)
+    assert eta_d == pytest.approx(0.68 * 0.865 * 0.99366 * 0.96636, rel=1e-4)
+    # 30 % flow at 30 % speed: shaft power 2.7 % of design, electric / shaft > 2
+    eta, p, shaft, _ = fan.electric_power(0.3 * V_NOM, 0.3)
+    assert shaft == pytest.approx(0.027 * shaft_d, rel=1e-9)
+    assert p / shaft > 2.0 and eta < 0.5 * eta_d
+    assert drive_power(0.0, 1000.0) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="motor_max_efficiency"):
+        FanDrive(motor_max_efficiency=1.2)

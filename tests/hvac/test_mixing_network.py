@@ -73,7 +73,12 @@ def test_network_sizing_design_point(net):
     assert sol.duct_static_pressure == pytest.approx(410.0)
     assert sol.fan_speed == pytest.approx(1.0, rel=1e-9)
     assert sol.total_flow == pytest.approx(V_NOM)
-    assert sol.fan_power == pytest.approx(V_NOM * 802.0 / 0.68, rel=1e-9)
+    assert sol.fan_shaft_power == pytest.approx(V_NOM * 802.0 / 0.68, rel=1e-9)
+    # electric: shaft / (0.865 x MotorPartLoad(1) = 0.99366) / VFDPartLoad(1) = 0.96636 (hand
+    # evaluation of the EnergyPlus example curves)
+    assert sol.fan_power == pytest.approx(V_NOM * 802.0 / 0.68 / (0.865 * 0.99366 * 0.96636),
+                                          rel=1e-4)
+    assert sol.fan_efficiency == pytest.approx(V_NOM * 802.0 / sol.fan_power, rel=1e-9)
 
 
 def _consistent(net, sol, r_mix):

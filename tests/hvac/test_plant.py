@@ -33,10 +33,11 @@ def test_step_is_consistent(plant, design):
     assert 0.1 <= s.fan_speed <= 1.0 and s.fan_power > 0
     # mixed air lies between outdoor and return
     assert 25.0 < s.mixed_air_temperature < 30.0 and s.return_air_temperature == pytest.approx(25)
-    # fan heat: SAT = coil leaving + P / (m cp)
+    # fan heat: SAT = coil leaving + Q_air / (m cp); Q_air = shaft + motor losses < electric
     cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
     assert s.supply_air_temperature == pytest.approx(
-        s.coil_leaving_temperature + s.fan_power / (s.supply_air_mass_flow * cp), rel=1e-9)
+        s.coil_leaving_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9)
+    assert s.fan_shaft_power < s.fan_heat_to_air < s.fan_power
     assert s.supply_air_humidity_ratio <= psychrolib.GetSatHumRatio(s.supply_air_temperature,
                                                                     99500.0)
     # air side = water side = chiller load, per step
@@ -204,7 +205,9 @@ def test_summary_reports_the_sizing(plant, design):
         == pytest.approx(802.0 - 410.0)
     assert s["vav_damper_open_drop_at_design_Pa"] + s["branch_duct_drop_at_design_Pa"] \
         == pytest.approx(410.0)
-    assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)
+    assert s["fan_design_shaft_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)
+    # + motor 0.865 x 0.99366 and VFD 0.96636 at full load (EnergyPlus example curves)
+    assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68 / 0.83058, rel=5e-3)
 
 
 def test_sat_sensor_is_a_first_order_lag():
@@ -252,4 +255,4 @@ def test_coil_never_supplies_free_heat(plant, design):
     # the air is warmed by the fan only
     cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
     assert s.supply_air_temperature == pytest.approx(
-        s.mixed_air_temperature + s.fan_power / (s.supply_air_mass_flow * cp), rel=1e-9)
+        s.mixed_air_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9)

@@ -15,7 +15,7 @@ typically shuts off at 1.2–1.5 × its design pressure); s1 = −0.1, s2 = −0
 monotonically and gets steeper beyond nominal (slope −0.7 dp_d per V_nom at x = 1), free
 delivery at x ≈ 2.0. A monotone falling curve keeps the network solution unique.
 
-Efficiency (total, impeller × motor × drive) as a function of the flow coefficient
+Impeller efficiency as a function of the flow coefficient
 φ = x / N, a parabola through zero flow and peaking at the best-efficiency point φ_b:
 
     η(φ) = η_max · (φ/φ_b) · (2 − φ/φ_b)
@@ -28,9 +28,28 @@ Equipment 2020 ch. 21, Fig. "conventional fan performance curve"). This particul
 N = 1 with the curve above), as real fans draw power at shut-off. Defaults: η_max = 0.68 at
 φ_b = 1 (the fan is selected at its best-efficiency point at nominal flow).
 
-All the fan power ends up in the air stream (motor in the air stream, draw-through fan after
-the coil): T_out = T_in + P / (ṁ·cp) (EnergyPlus Engineering Reference, "Fan:VariableVolume",
-motor in air-stream fraction = 1).
+The efficiency above is the impeller (shaft) efficiency: P_shaft = V·dp/η. The electrical
+chain follows EnergyPlus ``Fan:ComponentModel`` (direct drive, no belt), :class:`FanDrive`:
+
+    η_motor = η_motor,max · MotorPartLoad(x_m),   x_m = P_shaft / P_motor,rated
+    P_motor,in = P_shaft / η_motor
+    η_VFD = VFDPartLoad(x_v),                     x_v = P_motor,in / P_VFD,rated  ("Power" type)
+    P_elec = P_motor,in / η_VFD
+
+with the EnergyPlus Input Output Reference's ``Curve:RectangularHyperbola2`` examples
+(Group – Performance Curves) ``MotorPartLoad`` (an average-efficiency 4-pole motor:
+y = 1.137209 x/(0.0502359 + x) − 0.0891503 x) and ``VFDPartLoad`` (y = 0.987405 x/(0.0155361 + x)
+− 0.0059365 x), x clamped to [0, 1] and y to [0.01, 1] as there. Rated powers: motor rated
+output = design shaft power × motor sizing factor (EnergyPlus default 1.0), VFD rated output
+= motor rated output / η_motor,max. η_motor,max = 0.865: NEMA Premium full-load efficiency of a
+2 hp (1.5 kW) 4-pole enclosed motor (NEMA MG 1 Table 12-12; the minimum of ASHRAE 90.1
+Table 10.8-1), the size class of this fan's ≈ 1.6 kW design shaft power.
+
+Heat to the air stream (EnergyPlus Engineering Reference, "Fan:VariableVolume" / component
+model): the shaft power plus the motor losses times the motor-in-air-stream fraction (default 1,
+draw-through fan with its motor in the air stream); the VFD sits in the electrical room, so
+its losses never reach the air: Q_air = P_shaft + f_mot (P_motor,in − P_shaft), and the plant
+adds T_out = T_in + Q_air / (ṁ·cp).
 """
 
 from __future__ import annotations
@@ -50,7 +69,7 @@ class FanCurve:
     s0, s1, s2 : float
         Pressure coefficients, dp/dp_d = s0 N² + s1 N x + s2 x² [-]; s0 + s1 + s2 = 1.
     eta_max : float
-        Peak total efficiency [-].
+        Peak impeller (shaft) efficiency [-]; the motor and VFD are in :class:`FanDrive`.
     phi_best : float
         Flow coefficient x/N at peak efficiency [-].
     """
@@ -81,6 +100,85 @@ class FanCurve:
 DEFAULT_CURVE = FanCurve()
 
 
+def rectangular_hyperbola2(x: float, c1: float, c2: float, c3: float, x_min: float = 0.0,
+                           x_max: float = 1.0, out_min: float = 0.01, out_max: float = 1.0
+                           ) -> float:
+    """EnergyPlus ``Curve:RectangularHyperbola2``: y = c1 x / (c2 + x) + c3 x, with the input
+    clamped to [x_min, x_max] and the output to [out_min, out_max] [-]."""
+    x = x_min if x < x_min else (x_max if x > x_max else x)
+    y = c1 * x / (c2 + x) + c3 * x
+    return out_min if y < out_min else (out_max if y > out_max else y)
+
+
+#: EnergyPlus I/O Reference example ``MotorPartLoad`` (Curve:RectangularHyperbola2).
+MOTOR_PART_LOAD = (1.137209, 0.0502359, -0.0891503)
+#: EnergyPlus I/O Reference example ``VFDPartLoad`` (Curve:RectangularHyperbola2).
+VFD_PART_LOAD = (0.987405, 0.0155361, -0.0059365)
+
+
+@dataclass(frozen=True)
+class FanDrive:
+    """Motor and variable-frequency drive of the fan (see module docstring).
+
+    Attributes
+    ----------
+    motor_max_efficiency : float
+        Full-load motor efficiency η_motor,max [-].
+    motor_sizing_factor : float
+        Motor rated output / design shaft power [-].
+    motor_in_airstream_fraction : float
+        Share of the motor losses that heats the supply air [0–1].
+    motor_part_load, vfd_part_load : tuple of 3 floats
+        ``Curve:RectangularHyperbola2`` coefficients of the normalised motor efficiency
+        (of motor load fraction) and the VFD efficiency (of VFD load fraction).
+    """
+
+    motor_max_efficiency: float = 0.865
+    motor_sizing_factor: float = 1.0
+    motor_in_airstream_fraction: float = 1.0
+    motor_part_load: tuple[float, float, float] = MOTOR_PART_LOAD
+    vfd_part_load: tuple[float, float, float] = VFD_PART_LOAD
+
+    def __post_init__(self) -> None:
+        if not (0 < self.motor_max_efficiency <= 1 and self.motor_sizing_factor > 0
+                and 0 <= self.motor_in_airstream_fraction <= 1):
+            raise ValueError(
+                "fan drive needs 0 < motor_max_efficiency <= 1, motor_sizing_factor > 0 and "
+                f"0 <= motor_in_airstream_fraction <= 1; got {self.motor_max_efficiency}, "
+                f"{self.motor_sizing_factor}, {self.motor_in_airstream_fraction}"
+            )
+
+
+DEFAULT_DRIVE = FanDrive()
+
+
+def drive_power(shaft_power: float, motor_rated_output: float, drive: FanDrive = DEFAULT_DRIVE
+                ) -> tuple[float, float]:
+    """Electric input and heat to the air stream of a fan motor + VFD.
+
+    Parameters
+    ----------
+    shaft_power : float
+        Fan shaft power [W], >= 0.
+    motor_rated_output : float
+        Motor rated output [W], > 0.
+    drive : FanDrive
+
+    Returns
+    -------
+    (electric, to_air) : tuple of float
+        Electric power drawn by the VFD [W]; heat to the air stream [W].
+    """
+    if shaft_power <= 0.0:
+        return 0.0, 0.0
+    eta_m = drive.motor_max_efficiency * rectangular_hyperbola2(
+        shaft_power / motor_rated_output, *drive.motor_part_load)
+    p_motor = shaft_power / eta_m
+    vfd_rated = motor_rated_output / drive.motor_max_efficiency
+    p_elec = p_motor / rectangular_hyperbola2(p_motor / vfd_rated, *drive.vfd_part_load)
+    return p_elec, shaft_power + drive.motor_in_airstream_fraction * (p_motor - shaft_power)
+
+
 def fan_pressure_rise(volume_flow, speed, nominal_flow, design_pressure, curve=DEFAULT_CURVE):
     """Fan total pressure rise.
 
@@ -106,7 +204,7 @@ def fan_pressure_rise(volume_flow, speed, nominal_flow, design_pressure, curve=D
 
 
 def fan_efficiency(volume_flow, speed, nominal_flow, curve=DEFAULT_CURVE):
-    """Total fan efficiency at the operating point.
+    """Impeller (shaft) efficiency at the operating point.
 
     Parameters
     ----------
@@ -128,7 +226,8 @@ def fan_efficiency(volume_flow, speed, nominal_flow, curve=DEFAULT_CURVE):
 
 
 def fan_power(volume_flow, speed, nominal_flow, design_pressure, curve=DEFAULT_CURVE):
-    """Fan electric power P = V dp / η.
+    """Fan shaft power P = V dp / η (impeller efficiency; the motor and VFD follow in
+    :func:`drive_power`).
 
     Written as P = N V_nom φ_b dp / (η_max (2 − φ/φ_b)) so that it stays finite at zero flow.
     Beyond twice the best-efficiency flow (past free delivery for the default curve) the
@@ -208,7 +307,7 @@ class Fan:
     """Supply fan of given nominal flow and design pressure (thin wrapper, scalar, fast)."""
 
     def __init__(self, nominal_flow: float, design_pressure: float, min_speed: float = 0.1,
-                 curve: FanCurve = DEFAULT_CURVE) -> None:
+                 curve: FanCurve = DEFAULT_CURVE, drive: FanDrive = DEFAULT_DRIVE) -> None:
         if not (nominal_flow > 0 and design_pressure > 0):
             raise ValueError(
                 f"fan needs nominal_flow > 0 and design_pressure > 0, got {nominal_flow} m3/s, "
@@ -224,6 +323,10 @@ class Fan:
         self.c0 = design_pressure * curve.s0
         self.c1 = design_pressure * curve.s1 / nominal_flow
         self.c2 = design_pressure * curve.s2 / nominal_flow**2
+        self.drive = drive
+        #: Motor rated output [W]: design shaft power x motor sizing factor.
+        self.motor_rated_output = (drive.motor_sizing_factor * nominal_flow * design_pressure
+                                   / curve.eta_max)
 
     def pressure_rise(self, volume_flow: float, speed: float) -> float:
         """[Pa] at ``volume_flow`` [m³/s] and ``speed`` [-]."""
@@ -236,8 +339,15 @@ class Fan:
         disc = b * b - 4.0 * self.c0 * c
         return (-b + math.sqrt(max(disc, 0.0))) / (2.0 * self.c0)
 
+    def electric_power(self, volume_flow: float, speed: float) -> tuple[float, float, float, float]:
+        """(η_total [-], P_elec [W], P_shaft [W], heat to air [W]) at the operating point;
+        η_total = V·dp / P_elec (impeller × motor × VFD)."""
+        eta, shaft = self.efficiency_power(volume_flow, speed)
+        elec, to_air = drive_power(shaft, self.motor_rated_output, self.drive)
+        return (eta * shaft / elec if elec > 0.0 else 0.0), elec, shaft, to_air
+
     def efficiency_power(self, volume_flow: float, speed: float) -> tuple[float, float]:
-        """(η [-], P [W]) at the operating point."""
+        """(impeller η [-], shaft power P_shaft [W]) at the operating point."""
         cv = self.curve
         q = speed * self.nominal_flow * cv.phi_best
         r = volume_flow / q

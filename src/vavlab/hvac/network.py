@@ -58,9 +58,13 @@ class NetworkSolution:
     fan_pressure_rise : float
         [Pa]
     fan_efficiency : float
-        [-]
+        Total efficiency V·dp / P_elec (impeller × motor × VFD) [-]
     fan_power : float
+        Electric power [W]
+    fan_shaft_power : float
         [W]
+    fan_heat_to_air : float
+        Shaft power plus the motor losses in the air stream [W]
     """
 
     duct_static_pressure: float
@@ -71,6 +75,8 @@ class NetworkSolution:
     fan_pressure_rise: float
     fan_efficiency: float
     fan_power: float
+    fan_shaft_power: float
+    fan_heat_to_air: float
 
 
 def illinois(f, lo: float, f_lo: float, hi: float, f_hi: float, xtol: float = 1e-5,
@@ -205,8 +211,8 @@ class SupplyNetwork:
                 positions.append(dam.position_for_resistance(p / (vs * vs) - rd))
         v = sum(flows)
         dp_fan = p + r_up * v * v
-        eta, power = fan.efficiency_power(v, n)
-        return NetworkSolution(p, n, v, flows, positions, dp_fan, eta, power)
+        eta, power, shaft, to_air = fan.electric_power(v, n)
+        return NetworkSolution(p, n, v, flows, positions, dp_fan, eta, power, shaft, to_air)
 
 
 def size_network(zone_design_flow: list[float], fan_nominal_flow: float,

@@ -16,7 +16,8 @@ Order of solution at one step (all inner loops converged, :mod:`vavlab.hvac.type
    coil duty = capacity (1-D Illinois solve of coil + chiller);
 6. chiller: electric power from the EIR model at the evaporator load = water-side coil duty,
    no piping losses or pump heat (:mod:`vavlab.hvac.chiller`);
-7. fan heat: SAT = T_coil,out + P_fan / (ṁ c_p) (draw-through fan after the coil; the rise is
+7. fan heat: SAT = T_coil,out + Q_fan,air / (ṁ c_p), Q_fan,air = shaft power + motor losses in
+   the air stream (:func:`vavlab.hvac.fan.drive_power`; draw-through fan after the coil; the rise is
    bounded at :data:`MAX_FAN_TEMPERATURE_RISE`, which only binds near zero airflow);
    supply humidity ratio min(w_coil,out, w_sat(SAT)).
 
@@ -138,8 +139,10 @@ class Plant:
         return {
             "fan_nominal_volume_flow_m3s": v,
             "fan_shutoff_pressure_Pa": fan.c0,
-            "fan_design_power_W": fan.efficiency_power(v, 1.0)[1],
-            "fan_peak_efficiency": fan.curve.eta_max,
+            "fan_design_power_W": fan.electric_power(v, 1.0)[1],
+            "fan_design_shaft_power_W": fan.electric_power(v, 1.0)[2],
+            "fan_peak_impeller_efficiency": fan.curve.eta_max,
+            "fan_motor_rated_output_W": fan.motor_rated_output,
             "upstream_fixed_drop_at_nominal_Pa": net.r_upstream * v * v,
             "mixing_path_open_drop_at_nominal_Pa": (box.oa_damper.r_open + box.r_oa_fixed) * v * v,
             "vav_damper_open_drop_at_design_Pa": net.dampers[0].r_open * self.v_zone_design[0]**2,
@@ -241,7 +244,7 @@ class Plant:
 
         t_cl = coil.air_temperature_out
         w_cl = coil.air_humidity_ratio_out
-        dt_fan = net.fan_power / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
+        dt_fan = net.fan_heat_to_air / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
         sat = t_cl + (dt_fan if dt_fan < MAX_FAN_TEMPERATURE_RISE else MAX_FAN_TEMPERATURE_RISE)
         # min(w_coil, w_sat(SAT)): the coil leaves w_cl <= w_sat(T_cl) and SAT >= T_cl, so the
         # saturation bound can only bind if the fan heat were negative; skip the call then.
@@ -263,6 +266,8 @@ class Plant:
             fan_pressure_rise=net.fan_pressure_rise,
             fan_efficiency=net.fan_efficiency,
             fan_power=net.fan_power,
+            fan_shaft_power=net.fan_shaft_power,
+            fan_heat_to_air=net.fan_heat_to_air,
             zone_mass_flow=np.array(m_zone),
             zone_volume_flow=np.array(net.branch_flow),
             vav_damper=np.array(net.damper_position),

@@ -173,9 +173,9 @@ class PlantState:
     fan_pressure_rise : float
         [Pa]
     fan_efficiency : float
-        Total (motor x impeller) efficiency [-].
+        Total (impeller x motor x VFD) efficiency V·dp / P_elec [-].
     fan_power : float
-        Fan electric power [W].
+        Fan electric power (VFD input) [W].
     zone_mass_flow : np.ndarray
         Supply air to each zone [kg/s].
     zone_volume_flow : np.ndarray
@@ -246,3 +246,7 @@ class PlantState:
     #: SAT as the supply air temperature sensor reports it [°C]: first-order lag of
     #: ``supply_air_temperature`` (see :class:`vavlab.hvac.plant.Plant`); controllers use this.
     supply_air_temperature_measured: float = float("nan")
+    #: Fan shaft power [W] (impeller only; :mod:`vavlab.hvac.fan`).
+    fan_shaft_power: float = 0.0
+    #: Fan heat to the supply air [W]: shaft power + motor losses in the air stream.
+    fan_heat_to_air: float = 0.0
