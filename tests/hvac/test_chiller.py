@@ -95,3 +95,41 @@ def test_false_loading_and_cycling():
     # a load above capacity is capped at PLR_max
     assert ch.power(2 * cap, 7.0, 30.0)[1] == 1.0
     assert math.isfinite(ch.power(2 * cap, 7.0, 30.0)[0])
+
+
+def test_clamped_vs_extrapolated_at_swt_12():
+    """SWT 12 °C, 30 °C outdoor: extrapolated = the file's biquadratics evaluated at x = 12 (hand
+    calculation CAPFT = 1.23570, EIRFT = 0.77486); clamped (EnergyPlus) = the values at the data
+    limit x = 10 °C (CAPFT = 1.16614, EIRFT = 0.81521)."""
+    from vavlab.hvac.chiller import CLAMPED, X_RANGE, Chiller
+
+    ext = Chiller(38.8e3, TRANE_CGAM20, x_range=X_RANGE)
+    clamp = Chiller(38.8e3, TRANE_CGAM20, x_range=CLAMPED)
+    assert ext.available_capacity(12.0, 30.0) == pytest.approx(38.8e3 * 1.23570, rel=1e-5)
+    assert clamp.available_capacity(12.0, 30.0) == pytest.approx(38.8e3 * 1.16614, rel=1e-5)
+    assert clamp.available_capacity(12.0, 30.0) == clamp.available_capacity(10.0, 30.0)
+    # full load: P = Q_avail / COP_ref · EIRFT · EIRFPLR(1) (EIRFPLR(1) = 1.0021)
+    p_ext, _, _ = ext.power(38.8e3 * 1.23570, 12.0, 30.0)
+    p_clamp, _, _ = clamp.power(38.8e3 * 1.16614, 12.0, 30.0)
+    assert p_ext == pytest.approx(38.8e3 * 1.23570 / 2.96 * 0.77486 * 1.0021, rel=1e-4)
+    assert p_clamp == pytest.approx(38.8e3 * 1.16614 / 2.96 * 0.81521 * 1.0021, rel=1e-4)
+    # same 30 kW load: extrapolation credits SWT 12 °C with a higher COP than the data allow
+    cop_ext = 30e3 / ext.power(30e3, 12.0, 30.0)[0]
+    cop_clamp = 30e3 / clamp.power(30e3, 12.0, 30.0)[0]
+    assert cop_ext > 1.02 * cop_clamp
+    assert cop_clamp == pytest.approx(30e3 / clamp.power(30e3, 10.0, 30.0)[0], rel=1e-12)
+
+
+def test_chiller_sizing_factor_and_plant_clamp_option():
+    from vavlab.hvac.plant import Plant
+    from vavlab.hvac.sizing import size_plant
+
+    zones, area, vol = ("a", "b"), [100.0, 50.0], [300.0, 150.0]
+    d1 = size_plant(zones, area, vol)
+    d65 = size_plant(zones, area, vol, chiller_sizing_factor=0.65)
+    assert d1.chiller_capacity == pytest.approx(d1.coil_design_duty)
+    assert d65.chiller_capacity == pytest.approx(0.65 * d1.coil_design_duty)
+    with pytest.raises(ValueError, match="chiller_sizing_factor"):
+        size_plant(zones, area, vol, chiller_sizing_factor=0.0)
+    assert Plant(d1).summary()["chiller_chw_input_range_C"] == "4-15"
+    assert Plant(d1, chiller_clamp_to_data=True).summary()["chiller_chw_input_range_C"] == "5.56-10"

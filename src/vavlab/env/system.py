@@ -36,10 +36,17 @@ class SystemConfig:
         Plant/controller step [s]; must divide the EnergyPlus zone step. Default 60 s.
     ach : float or mapping, optional
         Air changes per hour for zone design airflow (see :func:`vavlab.hvac.sizing.size_plant`).
+    chiller_sizing_factor : float
+        Chiller reference capacity / coil design duty (:func:`vavlab.hvac.sizing.size_plant`).
+    chiller_clamp_to_data : bool
+        Clamp the chiller curves to their data range (EnergyPlus) instead of extrapolating
+        (:class:`vavlab.hvac.plant.Plant`).
     """
 
     hvac_step_s: float = 60.0
     ach: float | Mapping[str, float] | None = None
+    chiller_sizing_factor: float = 1.0
+    chiller_clamp_to_data: bool = False
 
 
 class HVACSystem:
@@ -165,6 +172,7 @@ class HVACSystem:
             np.array([g.floor_area for g in geometry]),
             np.array([g.volume for g in geometry]),
             ach=self.config.ach,
+            chiller_sizing_factor=self.config.chiller_sizing_factor,
         )
         ratio = first.timestep_s / self.dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -174,7 +182,8 @@ class HVACSystem:
                 f"({first.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
             )
         self._n_sub = int(round(ratio))
-        self.plant = Plant(self.design, dt=self.dt)
+        self.plant = Plant(self.design, dt=self.dt,
+                           chiller_clamp_to_data=self.config.chiller_clamp_to_data)
         self.plant_state = None
         self.last_zone_state = None
         self._sub = 0

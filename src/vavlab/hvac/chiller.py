@@ -11,12 +11,30 @@ y = entering condenser air temperature (outdoor dry bulb for an air-cooled chill
 - electric power       P = Q_avail / COP_ref · EIRFT(x, y) · EIRFPLR(PLR_e) · FRAC
 
 with CAPFT, EIRFT biquadratic and EIRFPLR quadratic. EnergyPlus clamps each curve's inputs to
-the curve's limits and its output to the curve's output limits; so does this module, except
-that the leaving-water input x is clamped to 4–15 °C (:data:`X_RANGE`), the SWT range of the
-study, instead of the catalogue range 5.56–10 °C of the fit: clamping at 10 °C would remove
-the efficiency gain of a high SWT that the study is about. The biquadratic is smooth there and
-the extrapolated COP gain (≈ 3 %/K at 30 °C outdoor) is in line with catalogue data of
-air-cooled scroll chillers.
+the curve's limits and its output to the curve's output limits (EnergyPlus I/O Reference,
+"Group – Performance Curves": "the curve manager uses the minimum value if an independent
+variable is less than the minimum, and the maximum if a variable exceeds the maximum").
+
+Extrapolation (documented default, ``Chiller(x_range=X_RANGE)``): the leaving-water input x is
+clamped to 4–15 °C (:data:`X_RANGE`), the SWT range of the study, instead of the data range
+5.56–10 °C of the fit: clamping at 10 °C would remove the efficiency gain of a high SWT that
+the study is about. Outside the data both curves are extrapolated; at 30 °C outdoor:
+
+==========  =======  =======  =================
+SWT [°C]    CAPFT    EIRFT    COP at PLR 1
+==========  =======  =======  =================
+6           1.0390   0.8945   3.30
+10 (data)   1.1661   0.8152   3.62
+12          1.2357   0.7749   3.81
+14          1.3093   0.7340   4.02
+15          1.3367*  0.7135   4.14
+==========  =======  =======  =================
+
+(* CAPFT output limit of the file.) Capacity rises about 3 %/K and COP about 2.6 %/K above
+10 °C, in line with catalogue data of air-cooled scroll chillers but not backed by this data
+set. ``Chiller(x_range=None)`` (:data:`CLAMPED`; :class:`vavlab.hvac.plant.Plant`
+``chiller_clamp_to_data=True``) clamps both curves to the data range as EnergyPlus does: no
+capacity or COP gain from SWT above 10 °C.
 
 Curve set (design choice): ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP`` of the EnergyPlus
 DataSet ``AirCooledChiller.idf`` (objects ``Chiller:Electric:EIR`` of that name and its curves
@@ -25,7 +43,9 @@ air-cooled scroll chiller with a part-load curve that is not flat (many sets in 
 EIRFPLR = PLR). Its coefficients are embedded in :data:`TRANE_CGAM20` (values as in the file;
 :func:`read_chiller_from_idf` parses any set from the file, and the tests check that the
 embedded values match the shipped file). The reference capacity is rescaled to the plant's
-design (the coil design duty); the reference COP (2.96), reference conditions (6.67 °C
+design (chiller sizing factor × coil design duty, :func:`vavlab.hvac.sizing.size_plant`,
+default factor 1.0 as EnergyPlus's ``Sizing Factor``); the reference COP (2.96), reference
+conditions (6.67 °C
 leaving water, 35 °C entering air) and the curves are kept.
 
 When the load exceeds the available capacity at the SWT setpoint, the leaving water
@@ -42,6 +62,8 @@ from pathlib import Path
 
 #: Clamp range of the leaving chilled-water input of CAPFT and EIRFT [°C] (see docstring).
 X_RANGE = (4.0, 15.0)
+#: ``x_range`` value of :class:`Chiller` that keeps the data set's own limits (EnergyPlus clamp).
+CLAMPED = None
 
 
 @dataclass(frozen=True)

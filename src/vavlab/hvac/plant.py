@@ -36,7 +36,7 @@ import math
 import numpy as np
 
 from vavlab.energyplus.types import ZoneSupply
-from vavlab.hvac.chiller import TRANE_CGAM20, Chiller, ChillerCurveSet
+from vavlab.hvac.chiller import CLAMPED, TRANE_CGAM20, X_RANGE, Chiller, ChillerCurveSet
 from vavlab.hvac.coil import CP_WATER, size_coil
 from vavlab.hvac.mixing import mix_air, size_mixing_box
 from vavlab.hvac.network import illinois, size_network
@@ -89,11 +89,18 @@ class Plant:
         HVAC step [s] (used by callers that integrate energy; the solution is quasi-steady).
     chiller_curves : ChillerCurveSet
         EIR curve set (default Trane CGAM20 from the EnergyPlus DataSets).
+    sat_sensor_time_constant : float
+        [s], see :data:`SAT_SENSOR_TIME_CONSTANT`.
+    chiller_clamp_to_data : bool
+        False (default): the chiller curves are extrapolated over the leaving water range
+        4–15 °C; True: clamped to the data range of the curve set as EnergyPlus does
+        (:mod:`vavlab.hvac.chiller`).
     """
 
     def __init__(self, design: PlantDesign, dt: float = 60.0,
                  chiller_curves: ChillerCurveSet = TRANE_CGAM20,
-                 sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT) -> None:
+                 sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT,
+                 chiller_clamp_to_data: bool = False) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         if not (math.isfinite(sat_sensor_time_constant) and sat_sensor_time_constant >= 0):
@@ -118,7 +125,8 @@ class Plant:
         self.valve = Valve()
         self.coil = size_coil(design.coil_design_duty, design.fan_nominal_mass_flow,
                               design.coil_design_water_flow, design.coil_design_water_inlet)
-        self.chiller = Chiller(design.chiller_capacity, chiller_curves)
+        self.chiller = Chiller(design.chiller_capacity, chiller_curves,
+                               x_range=CLAMPED if chiller_clamp_to_data else X_RANGE)
         self.chiller.cop = design.chiller_cop
         self._w_design = [float(m) for m in design.zone_design_mass_flow]
         self._p_max = self.network.fan.c0  # shut-off head at full speed
@@ -153,6 +161,8 @@ class Plant:
             "chiller_curve_set": self.chiller.curves.name,
             "chiller_reference_capacity_W": self.chiller.capacity,
             "chiller_reference_cop": self.chiller.cop,
+            "chiller_chw_input_range_C": f"{self.chiller.curves.capft.x_min:g}-"
+                                         f"{self.chiller.curves.capft.x_max:g}",
         }
 
     # ----------------------------------------------------------------------------------

@@ -13,7 +13,9 @@ examples):
 - cooling coil design duty 1.3 · ṁ_fan · 1006 J/(kg K) · 18 K (Buildings sizing: 30 → 12 °C
   sensible plus 30 % latent), design water 6 °C with a 6 K rise,
   ṁ_w = Q / (4184 J/(kg K) · 6 K);
-- chiller reference capacity = coil design duty, reference COP of the curve set
+- chiller reference capacity = sizing factor × coil design duty (factor 1.0 by default, as
+  EnergyPlus's chiller ``Sizing Factor``; a factor below 1 gives a smaller chiller that runs
+  at higher part-load ratios), reference COP of the curve set
   (:data:`vavlab.hvac.chiller.TRANE_CGAM20`);
 - duct static pressure setpoint range 50–410 Pa.
 """
@@ -64,7 +66,8 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
                fan_min_speed: float = 0.1, duct_pressure_min: float = 50.0,
                duct_pressure_max: float = 410.0, chw_supply_temperature: float = 6.0,
                chw_delta_t: float = 6.0, coil_latent_factor: float = 1.3,
-               coil_design_delta_t: float = 18.0) -> PlantDesign:
+               coil_design_delta_t: float = 18.0,
+               chiller_sizing_factor: float = 1.0) -> PlantDesign:
     """Design values of the AHU, VAV boxes, coil and chiller (see module docstring).
 
     Parameters
@@ -97,6 +100,8 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         Design chilled water temperature rise [K].
     coil_latent_factor, coil_design_delta_t : float
         Coil duty = factor · ṁ_fan · 1006 · ΔT [-, K].
+    chiller_sizing_factor : float
+        Chiller reference capacity / coil design duty [-].
 
     Returns
     -------
@@ -126,6 +131,7 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         "system_efficiency": system_efficiency, "fan_flow_fraction": fan_flow_fraction,
         "fan_design_pressure": fan_design_pressure, "chw_delta_t": chw_delta_t,
         "coil_latent_factor": coil_latent_factor, "coil_design_delta_t": coil_design_delta_t,
+        "chiller_sizing_factor": chiller_sizing_factor,
     }
     for k, v in positive.items():
         if not (np.isfinite(v) and v > 0):
@@ -159,7 +165,7 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         coil_design_duty=duty,
         coil_design_water_flow=m_w,
         coil_design_water_inlet=float(chw_supply_temperature),
-        chiller_capacity=duty,
+        chiller_capacity=chiller_sizing_factor * duty,
         chiller_cop=TRANE_CGAM20.reference_cop,
     )
 
