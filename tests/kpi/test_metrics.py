@@ -68,3 +68,30 @@ def test_operating_hours_violation_counts_start_up():
     k = compute_kpis(ts, ZONES, floor_area=100.0)
     assert k["zat_violation_degC"] == 0.0
     assert k["zat_violation_operating_degC"] == pytest.approx(2.0)
+
+
+def test_fan_share_humidity_and_ventilation_kpis_hand_calculation():
+    ts = _series()  # 2 h occupied, 24 records of 5 min
+    ts["outdoor_pressure"] = 101325.0
+    ts["zone_w:A"] = 0.0105  # at 24 °C: p_w = 101325 x 0.0105/0.632445 = 1682.2 Pa
+    ts["zone_w:B"] = np.where(np.arange(len(ts)) < 6, 0.0140, 0.0090)  # 26 °C: humid for 30 min
+    # V_ot = 0.2 m³/s; first hour at 0.1 m³/s, second at 0.199 (within the 2 % tolerance)
+    ts["outdoor_air_volume_flow"] = np.where(np.arange(len(ts)) < 12, 0.1, 0.199)
+    k = compute_kpis(ts, ZONES, floor_area=100.0, oa_requirement_m3s=0.2)
+    assert k["fan_share"] == pytest.approx(1.0 / 3.0, rel=1e-12)
+    # ASHRAE HoF 2017 ch. 1 Table 3: p_ws = 2.9852 kPa at 24 °C, 3.3629 kPa at 26 °C
+    rh_a = 100 * 1682.22 / 2985.2
+    rh_b_humid = 100 * 101325 * 0.014 / 0.635945 / 3362.9
+    rh_b_dry = 100 * 101325 * 0.009 / 0.630945 / 3362.9
+    assert k["occupied_rh_max_pct"] == pytest.approx(rh_b_humid, abs=0.05)
+    assert k["occupied_rh_mean_pct"] == pytest.approx(
+        (24 * rh_a + 6 * rh_b_humid + 18 * rh_b_dry) / 48, abs=0.05)
+    # only zone B is above 60 % (66 %), for 0.5 h: 0.25 h per zone
+    assert rh_b_humid > 60 > max(rh_a, rh_b_dry)
+    assert k["rh_above_60_h_per_zone"] == pytest.approx(0.25, rel=1e-12)
+    # 1 h of 2 below V_ot; deficit 0.1 m³/s x 3600 s + 0.001 x 3600
+    assert k["ventilation_deficit_share"] == pytest.approx(0.5, rel=1e-12)
+    assert k["ventilation_deficit_m3"] == pytest.approx(360.0 + 3.6, rel=1e-9)
+    # without a requirement or humidity columns the KPIs are NaN, not invented
+    k0 = compute_kpis(_series(), ZONES, floor_area=100.0)
+    assert np.isnan(k0["ventilation_deficit_share"]) and np.isnan(k0["occupied_rh_mean_pct"])

@@ -204,6 +204,14 @@ def test_table6_and_5_handle_a_partial_study():
                  "zat_violation_degC": 0.0, "tdis_Kh_per_zone": 0.0, "energy_kWh_per_m2": 0.02}}
     assert math.isnan(table5(k).loc[0, "vs_A2006_pct"])
     assert table6(k).loc[0, "paper_zat_violation_degC"] == 14.8
+    # KPIs a result lacks stay NaN (an older kpis.json); present ones map to the percent columns
+    assert math.isnan(table6(k).loc[0, "rh_mean_pct"]) and math.isnan(table6(k).loc[0, "oa_deficit_m3"])
+    k["g36"].update(fan_share=0.1, occupied_rh_mean_pct=52.0, occupied_rh_max_pct=61.0,
+                    rh_above_60_h_per_zone=1.5, ventilation_deficit_share=0.88,
+                    ventilation_deficit_m3=1234.0)
+    row = table6(k).loc[0]
+    assert row["fan_share_pct"] == pytest.approx(10.0) and row["rh_max_pct"] == 61.0
+    assert row["oa_below_Vot_pct"] == pytest.approx(88.0) and row["oa_deficit_m3"] == 1234.0
 
 
 def test_discussion_reports_computing_time_from_context():

@@ -168,6 +168,7 @@ def evaluate(
                 "hvac_on": bool(cmd.fan_on),
                 "outdoor_drybulb": z.outdoor_drybulb,
                 "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
+                "outdoor_pressure": z.outdoor_pressure,
                 "occupied": system.schedule.occupied(z.hour - z.timestep_s / 3600.0, z.day_of_week, z.holiday),
                 "operating": system.schedule.hvac_available(z.hour - z.timestep_s / 3600.0, z.day_of_week,
                                                             z.holiday),
@@ -196,7 +197,8 @@ def evaluate(
             bar.close()
         system.close()
     ts = pd.DataFrame.from_records(recorder.rows).set_index("time")
-    kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)))
+    kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)),
+                        oa_requirement_m3s=float(design.oa_design_total))
     return SimulationResult(
         timeseries=ts,
         kpis=kpis,

@@ -25,6 +25,24 @@ Definitions (all over the simulated period, warm-up excluded):
     30-min interval with the chiller on): median, 25th and 75th percentiles, mean.
 ``mean_vav_damper``
     Mean VAV damper position over zones and HVAC-on time [-].
+``fan_share``
+    Fan electric energy / (fan + chiller) electric energy [-].
+``occupied_rh_mean_pct``, ``occupied_rh_max_pct``
+    Zone relative humidity over occupied records and zones [%], from the zone air temperature
+    and humidity ratio at the site pressure (column ``outdoor_pressure``; 101325 Pa where the
+    column is absent): p_w = p w / (0.621945 + w), RH = p_w / p_ws(T) with the saturation
+    pressure of ASHRAE HoF 2017 ch. 1 (psychrolib ``GetSatVapPres``).
+``rh_above_60_h_per_zone``
+    Occupied hours with zone RH above 60 % (the ASHRAE 62.1 §5.9 upper humidity limit for
+    dehumidification design), summed over zones and divided by the number of zones [h/zone].
+``ventilation_deficit_share``
+    Share of occupied time with the AHU outdoor airflow below the 62.1 system requirement
+    V_ot (``oa_requirement_m3s``), with a 2 % tolerance (a flow reading within 2 % of V_ot
+    counts as meeting it) [-]. NaN when no requirement is given.
+``ventilation_deficit_m3``
+    ∫ max(V_ot − V_oa, 0) dt over occupied time [m³] (no tolerance).
+
+Where a needed column is missing (synthetic series), the humidity and ventilation KPIs are NaN.
 """
 
 from __future__ import annotations
@@ -33,11 +51,28 @@ from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
+import psychrolib
 
 #: Comfort band of the study [°C].
 COMFORT_BAND = (23.0, 25.0)
 
 J_PER_KWH = 3.6e6
+#: Upper zone humidity limit of the RH KPI [%] (ASHRAE 62.1 §5.9).
+RH_LIMIT_PCT = 60.0
+#: Tolerance of the ventilation share KPI: V_oa >= (1 − tol) V_ot counts as met [-].
+VENTILATION_TOLERANCE = 0.02
+
+_sat_vap_pres = np.vectorize(psychrolib.GetSatVapPres, otypes=[float])
+
+
+def relative_humidity(temperature, humidity_ratio, pressure=101325.0) -> np.ndarray:
+    """Relative humidity [%] of moist air at dry bulb [°C], humidity ratio [kg/kg], pressure [Pa]
+    (ASHRAE HoF 2017 ch. 1: p_w = p w / (0.621945 + w), RH = p_w / p_ws(T))."""
+    psychrolib.SetUnitSystem(psychrolib.SI)  # the whole package works in SI
+    t = np.asarray(temperature, dtype=float)
+    w = np.asarray(humidity_ratio, dtype=float)
+    p_w = np.asarray(pressure, dtype=float) * w / (0.621945 + w)
+    return 100.0 * p_w / _sat_vap_pres(t)
 
 
 def band_deviation(temperature: np.ndarray, low: float = COMFORT_BAND[0], high: float = COMFORT_BAND[1]) -> np.ndarray:
@@ -93,7 +128,37 @@ def cop_30min(ts: pd.DataFrame) -> pd.Series:
     return (sums["load"][on] / sums["power"][on]).rename("chiller_cop_30min")
 
 
-def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float) -> dict[str, float]:
+def humidity_kpis(ts: pd.DataFrame, zones: Sequence[str]) -> dict[str, float]:
+    """Occupied zone RH mean and maximum [%] and hours above 60 % RH [h/zone]."""
+    cols = [f"zone_w:{z}" for z in zones]
+    occ = ts[ts["occupied"]]
+    nan = {"occupied_rh_mean_pct": float("nan"), "occupied_rh_max_pct": float("nan"),
+           "rh_above_60_h_per_zone": float("nan")}
+    if occ.empty or not set(cols) <= set(ts.columns):
+        return nan
+    p = occ["outdoor_pressure"].to_numpy()[:, None] if "outdoor_pressure" in occ else 101325.0
+    rh = relative_humidity(occ[[f"zat:{z}" for z in zones]].to_numpy(), occ[cols].to_numpy(), p)
+    above = (rh > RH_LIMIT_PCT) * occ["dt_s"].to_numpy()[:, None]
+    return {"occupied_rh_mean_pct": float(rh.mean()), "occupied_rh_max_pct": float(rh.max()),
+            "rh_above_60_h_per_zone": float(above.sum() / 3600.0 / len(zones))}
+
+
+def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict[str, float]:
+    """Share of occupied time below V_ot [-] and the outdoor-air deficit [m³]."""
+    occ = ts[ts["occupied"]]
+    if oa_requirement_m3s is None or occ.empty or "outdoor_air_volume_flow" not in ts.columns:
+        return {"ventilation_deficit_share": float("nan"), "ventilation_deficit_m3": float("nan")}
+    if not oa_requirement_m3s > 0:
+        raise ValueError(f"oa_requirement_m3s must be > 0 m³/s, got {oa_requirement_m3s}")
+    v = occ["outdoor_air_volume_flow"].to_numpy()
+    dt = occ["dt_s"].to_numpy()
+    short = v < (1.0 - VENTILATION_TOLERANCE) * oa_requirement_m3s
+    return {"ventilation_deficit_share": float(dt[short].sum() / dt.sum()),
+            "ventilation_deficit_m3": float((np.maximum(oa_requirement_m3s - v, 0.0) * dt).sum())}
+
+
+def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float, *,
+                 oa_requirement_m3s: float | None = None) -> dict[str, float]:
     """All KPIs of a simulated period.
 
     Parameters
@@ -106,6 +171,8 @@ def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float) -> d
         Conditioned zones.
     floor_area : float
         Total conditioned floor area [m²].
+    oa_requirement_m3s : float, optional
+        62.1 system outdoor-air requirement V_ot [m³/s] for the ventilation KPIs.
     """
     if floor_area <= 0:
         raise ValueError(f"floor_area must be > 0 m², got {floor_area}")
@@ -130,4 +197,7 @@ def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float) -> d
         "chiller_cop_mean": float(cop.mean()) if len(cop) else float("nan"),
         "mean_vav_damper": float(dampers.mean()) if dampers.size else float("nan"),
         "occupied_hours": float(ts.loc[ts["occupied"], "dt_s"].sum() / 3600.0),
+        "fan_share": fan / (fan + chiller) if fan + chiller > 0 else float("nan"),
+        **humidity_kpis(ts, zones),
+        **ventilation_kpis(ts, oa_requirement_m3s),
     }

@@ -359,7 +359,9 @@ def _markdown(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, 
     L += ["## Table 5 — electric energy per controller [kWh]", "", to_markdown(tables["table5"], 1),
           "## Table 6 — comfort and energy intensity", "",
           "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
-          "kWh/m² (511.16 m²).", "", to_markdown(tables["table6"], 2),
+          "kWh/m² (511.16 m²); the price of a saving: fan share of HVAC electricity [%], occupied "
+          "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with outdoor "
+          "air below the 62.1 V_ot [%] and the deficit [m³].", "", to_markdown(tables["table6"], 2),
           "Energy check (KPI vs time series):", "", *_check_lines(kpis, check), "",
           "## Figures", ""]
     for key, (name, caption) in FIGURES.items():

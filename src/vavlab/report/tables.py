@@ -3,7 +3,9 @@
 - Table 4: accuracy of the three trees on the DRL deployment data (MAE, MSE, RMSE per action).
 - Table 5: electric energy per controller (fan, chiller, total) [kWh].
 - Table 6: ZAT violations [°C·h] (occupied hours; also HVAC operating hours), BOPTEST ``tdis``
-  [K·h/zone] and energy per floor area [kWh/m²].
+  [K·h/zone], energy per floor area [kWh/m²], fan share of HVAC electricity [%], occupied zone
+  RH mean / maximum [%] and hours above 60 % RH [h/zone], share of occupied time with outdoor
+  air below the 62.1 V_ot [%] and the deficit [m³] (:mod:`vavlab.kpi.metrics`).
 
 Paper columns are prefixed ``paper_``; a controller the paper does not have (the refined
 rules) has NaN there.
@@ -88,7 +90,8 @@ def table5(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
 
 
 def table6(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
-    """Table 6: ZAT violations [°C·h], tdis [K·h/zone], energy per floor area [kWh/m²] beside the paper's."""
+    """Table 6: ZAT violations [°C·h], tdis [K·h/zone], energy per floor area [kWh/m²] beside the
+    paper's, and the humidity, ventilation and fan-share KPIs (module docstring)."""
     rows = []
     for key, k in kpis.items():
         p_total = _paper(key, "energy_total_kWh")
@@ -102,6 +105,13 @@ def table6(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
             "kWh_per_m2": float(k["energy_kWh_per_m2"]),
             "chiller_cop_median": float(k.get("chiller_cop_median", math.nan)),
             "mean_vav_damper": float(k.get("mean_vav_damper", math.nan)),
+            # the price of a saving: fan share, indoor humidity and ventilation (NaN when absent)
+            "fan_share_pct": 100.0 * float(k.get("fan_share", math.nan)),
+            "rh_mean_pct": float(k.get("occupied_rh_mean_pct", math.nan)),
+            "rh_max_pct": float(k.get("occupied_rh_max_pct", math.nan)),
+            "rh_above_60_h_per_zone": float(k.get("rh_above_60_h_per_zone", math.nan)),
+            "oa_below_Vot_pct": 100.0 * float(k.get("ventilation_deficit_share", math.nan)),
+            "oa_deficit_m3": float(k.get("ventilation_deficit_m3", math.nan)),
             "paper_zat_violation_degC": _paper(key, "zat_violation_degC"),
             "paper_kWh_per_m2": p_total / PAPER_FLOOR_AREA_M2 if math.isfinite(p_total) else math.nan,
         })
