@@ -257,3 +257,30 @@ def test_requests_suppressed_after_cool_down_setpoint_change(design, make_obs, m
     # during suppression only the loop level (1 per zone) can be sent
     assert max(req[start:start + 29]) <= 5
     assert req[start + 34] == 15  # 3 per zone once 1800 s have passed
+
+
+def test_zone_cooling_loop_is_not_reset_while_it_runs():
+    """G36 §5.3.4: the loop is disabled only when TZon is below the setpoint AND its output has
+    been ~0 for 30 s; crossing the setpoint upwards while the loop still runs must not reset it
+    (the reset threw the zone from its balancing airflow to the minimum: the limit cycle)."""
+    from vavlab.control.g36_zone import G36Zone
+
+    z = G36Zone(0.3, 0.05, 0.02, 0.01)
+    for _ in range(20):  # 20 min 0.5 K above the 24 °C setpoint: the loop winds up
+        u_hot = z.cooling_loop(24.5, 24.0, 60.0)
+    # PI by hand, k = 0.1 /K, Ti = 120 s; the enabling step resets the output to 0 (I = -0.05),
+    # the 19 later steps integrate 0.1 x 0.5 x 60/120 each: I = 0.425, u = I + 0.1 x 0.5 = 0.475
+    assert u_hot == pytest.approx(0.475, rel=1e-9)
+    for _ in range(3):  # 3 min 0.3 K below: past the 0.25 K hysteresis, output still > 0.01
+        u_cold = z.cooling_loop(23.7, 24.0, 60.0)
+    # I = 0.425 - 0.1 x 0.3 x 3 x 60/120 = 0.38, u = 0.38 - 0.03
+    assert u_cold == pytest.approx(0.35, rel=1e-9)
+    u_back = z.cooling_loop(24.05, 24.0, 60.0)  # the setpoint is crossed upwards again
+    # not reset: I = 0.38 + 0.1 x 0.05 x 0.5 = 0.3825, u = 0.3825 + 0.005
+    assert u_back == pytest.approx(0.3875, rel=1e-9)
+    # a loop that really was disabled (output ~0 for 30 s, zone below the setpoint) restarts at 0
+    for _ in range(30):
+        z.cooling_loop(23.0, 24.0, 60.0)
+    assert z.u_cool == 0.0
+    assert z.cooling_loop(24.2, 24.0, 60.0) == 0.0  # reset: output = y_reset = 0
+    assert z.cooling_loop(24.2, 24.0, 60.0) == pytest.approx(0.1 * 0.2 * 60 / 120, rel=1e-9)

@@ -119,17 +119,33 @@ class G36Zone:
         self._pi.reset()
         for b in self._blocks:
             b.reset()
+        self._active = False  # cooling loop enabled (see cooling_loop)
         self.u_cool = 0.0
         self.v_set = 0.0
         self.sat_requests = 0
         self.pressure_requests = 0
 
     def cooling_loop(self, t_zone: float, t_cool_set: float, dt: float) -> float:
-        """B.3: cooling loop output uCoo [0–1]."""
-        ena = self._ena.update(t_zone - t_cool_set)
-        y = self._pi.update(t_cool_set, t_zone, dt, trigger=ena)
+        """B.3: cooling loop output uCoo [0–1].
+
+        Guideline 36-2021 §5.3.4: the loop is enabled whenever TZon > TCooSet and disabled when
+        TZon is below the setpoint (here by more than ``enable_hysteresis``) *and* the loop
+        output has been zero (< ``loop_hysteresis``) for ``loop_check_time``. The integrator
+        resets to 0 when a disabled loop is enabled again. The Buildings library's
+        ``ControlLoops`` also resets it whenever TZon crosses the setpoint upwards while the loop
+        is still running (its PI trigger is the temperature comparison alone): that throws a
+        zone from its balancing airflow to the minimum and was the source of the G36
+        ±0.5–0.8 K zone limit cycle; a loop that was never disabled is not reset here.
+        """
+        above = self._ena.update(t_zone - t_cool_set)
+        start = above and not self._active
+        if start:
+            self._active = True
+        y = self._pi.update(t_cool_set, t_zone, dt, trigger=start)
         low = self._low.update(y < self._loop_hys, dt)
-        self.u_cool = 0.0 if (not ena and low) else y
+        if self._active and not above and low:
+            self._active = False
+        self.u_cool = y if self._active else 0.0
         return self.u_cool
 
     def airflow_setpoint(self, mode: int, t_supply: float, t_zone: float, dt: float) -> float:
