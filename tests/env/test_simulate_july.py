@@ -99,3 +99,20 @@ def test_step_size_convergence(july, name, tmp_path):
     fine = simulate(name, tmp_path, hvac_step_s=30.0, timesteps_per_hour=30, plots=False).kpis
     print(f"{name}: July total {base:.1f} kWh at 60 s / 5 min, {fine['energy_total_kWh']:.1f} kWh at 30 s / 2 min")
     assert fine["energy_total_kWh"] == pytest.approx(base, rel=0.02)
+
+
+def test_g36_zones_hold_without_limit_cycle(july):
+    """Issue 11: before the zone-loop reset fix Perimeter_ZN_2 cycled about ±0.8 K hourly
+    (42 zone-hours above 0.3 K in that zone alone). Amplitude = (max − min)/2 of the 5-min zone
+    temperature within each occupied clock hour from 09:00. Two zone-hours (Perimeter_ZN_2 at
+    09:00 on 17 July, 0.31 K; Perimeter_ZN_4 at 17:00 on 11 July, 0.38 K) remain above 0.3 K;
+    both are starving-box episodes (damper fully open, flow below setpoint, static pressure
+    trimmed by the T&R; docs/sequences.md), not the loop cycle."""
+    ts = july["g36"][0].timeseries
+    occ = ts[ts["occupied"] & (ts["hour"] > 9.0 + 1e-6)]
+    key = (occ.index - pd.Timedelta(seconds=1)).floor("h")
+    g = occ[_zone_cols(ts)].groupby(key)
+    amp = (g.max() - g.min()) / 2.0
+    print(f"G36 zone-hours above 0.3 K: {int((amp > 0.3).to_numpy().sum())}, max {amp.to_numpy().max():.3f} K")
+    assert (amp > 0.3).to_numpy().sum() <= 3
+    assert amp.to_numpy().max() < 0.45
