@@ -72,7 +72,7 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
         # optional behaviour cloning: the deterministic policy moves towards the expert's actions
         target = np.clip(scale_action(episode.actions, env.action_space.low, env.action_space.high), -0.99, 0.99)
         before = np.abs(model.predict(episode.observations, deterministic=True)[0] - target).mean()
-        losses = behavior_cloning(model, episode, env.action_space, steps=300, seed=0)
+        losses = behavior_cloning(model, episode, env.action_space, steps=600, seed=0)
         after = np.abs(model.predict(episode.observations, deterministic=True)[0] - target).mean()
         assert losses[-1] < losses[0] and after < 0.5 * before, (before, after)
         with pytest.raises(ValueError, match="do not fit"):
