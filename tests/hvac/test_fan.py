@@ -104,7 +104,7 @@ def test_electric_power_follows_published_part_load_curves(fraction):
 def test_part_load_chain_loses_more_at_low_load():
     fan = Fan(V_NOM, DP_D)
     # design: impeller 0.68 x motor 0.865 x 0.99366 x VFD 0.96636
-    eta_d, p_d, shaft_d, _ = fan.electric_power(V_NOM, 1.0)
+    eta_d, _, shaft_d, _ = fan.electric_power(V_NOM, 1.0)
     assert shaft_d == pytest.approx(V_NOM * DP_D / 0.68, rel=1e-9)
     assert eta_d == pytest.approx(0.68 * 0.865 * 0.99366 * 0.96636, rel=1e-4)
     # 30 % flow at 30 % speed: shaft power 2.7 % of design, electric / shaft > 2

@@ -105,9 +105,9 @@ def rectangular_hyperbola2(x: float, c1: float, c2: float, c3: float, x_min: flo
                            ) -> float:
     """EnergyPlus ``Curve:RectangularHyperbola2``: y = c1 x / (c2 + x) + c3 x, with the input
     clamped to [x_min, x_max] and the output to [out_min, out_max] [-]."""
-    x = x_min if x < x_min else (x_max if x > x_max else x)
+    x = max(x_min, min(x, x_max))
     y = c1 * x / (c2 + x) + c3 * x
-    return out_min if y < out_min else (out_max if y > out_max else y)
+    return max(out_min, min(y, out_max))
 
 
 #: EnergyPlus I/O Reference example ``MotorPartLoad`` (Curve:RectangularHyperbola2).
