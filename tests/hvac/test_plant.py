@@ -33,10 +33,11 @@ def test_step_is_consistent(plant, design):
     assert 0.1 <= s.fan_speed <= 1.0 and s.fan_power > 0
     # mixed air lies between outdoor and return
     assert 25.0 < s.mixed_air_temperature < 30.0 and s.return_air_temperature == pytest.approx(25)
-    # fan heat: SAT = coil leaving + P / (m cp)
+    # fan heat: SAT = coil leaving + Q_air / (m cp); Q_air = shaft + motor losses < electric
     cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
     assert s.supply_air_temperature == pytest.approx(
-        s.coil_leaving_temperature + s.fan_power / (s.supply_air_mass_flow * cp), rel=1e-9)
+        s.coil_leaving_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9)
+    assert s.fan_shaft_power < s.fan_heat_to_air < s.fan_power
     assert s.supply_air_humidity_ratio <= psychrolib.GetSatHumRatio(s.supply_air_temperature,
                                                                     99500.0)
     # air side = water side = chiller load, per step
@@ -204,7 +205,9 @@ def test_summary_reports_the_sizing(plant, design):
         == pytest.approx(802.0 - 410.0)
     assert s["vav_damper_open_drop_at_design_Pa"] + s["branch_duct_drop_at_design_Pa"] \
         == pytest.approx(410.0)
-    assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)
+    assert s["fan_design_shaft_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)
+    # + motor 0.865 x 0.99366 and VFD 0.96636 at full load (EnergyPlus example curves)
+    assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68 / 0.83058, rel=5e-3)
 
 
 def test_sat_sensor_is_a_first_order_lag():
@@ -232,6 +235,27 @@ def test_sat_sensor_is_a_first_order_lag():
     expect2 = s2.supply_air_temperature + (expect1 - s2.supply_air_temperature) * a
     assert s2.supply_air_temperature_measured == pytest.approx(expect2, rel=1e-12)
     assert s1.supply_air_temperature < s1.supply_air_temperature_measured < s0.supply_air_temperature
+
+
+def test_coil_never_supplies_free_heat(plant, design):
+    # 3 July 06:10 style case: SWT 15 °C, cool outdoor and zone air (mixed air ≈ 13 °C, below
+    # the water). The signed coil model would warm the air (dry counterflow: Q < 0, a hand
+    # check of the sign: Q = ε C_min (T_a,in − T_w,in) < 0); the chiller cannot supply that
+    # heat, so no water flows, the air passes the coil unchanged and every meter reads zero.
+    inp = _inputs(t_oa=12.0, w_oa=0.007, tz=14.0, wz=0.008)
+    s = plant.step(inp, _commands(design, y_oa=1.0, y_ret=0.0, valve=1.0, swt=15.0))
+    assert s.mixed_air_temperature < 15.0
+    signed = plant.coil.solve(s.mixed_air_temperature, s.mixed_air_humidity_ratio,
+                              s.supply_air_mass_flow, 15.0, design.coil_design_water_flow,
+                              99500.0)
+    assert signed.total < -100.0  # the coil alone would heat by more than 100 W
+    assert s.coil_leaving_temperature == pytest.approx(s.mixed_air_temperature, abs=1e-12)
+    assert s.coil_total_load == 0.0 and s.coil_water_side_load == 0.0
+    assert s.chiller_load == 0.0 and s.chiller_power == 0.0 and s.chw_mass_flow == 0.0
+    # the air is warmed by the fan only
+    cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
+    assert s.supply_air_temperature == pytest.approx(
+        s.mixed_air_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9)
 
 
 def test_hot_zone_is_clipped_and_counted_not_an_error(design):

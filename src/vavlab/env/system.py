@@ -39,11 +39,18 @@ class SystemConfig:
     zone_design_mass_flow : tuple of float, optional
         Zone design air flows [kg/s] in zone order (e.g. from the building's loads,
         :func:`vavlab.building.design_loads.zone_design_cooling`); replaces ``ach``.
+    chiller_sizing_factor : float
+        Chiller reference capacity / coil design duty (:func:`vavlab.hvac.sizing.size_plant`).
+    chiller_clamp_to_data : bool
+        Clamp the chiller curves to their data range (EnergyPlus) instead of extrapolating
+        (:class:`vavlab.hvac.plant.Plant`).
     """
 
     hvac_step_s: float = 60.0
     ach: float | Mapping[str, float] | None = None
     zone_design_mass_flow: tuple[float, ...] | None = None
+    chiller_sizing_factor: float = 1.0
+    chiller_clamp_to_data: bool = False
 
 
 class HVACSystem:
@@ -170,6 +177,7 @@ class HVACSystem:
             np.array([g.volume for g in geometry]),
             ach=self.config.ach,
             zone_design_mass_flow=self.config.zone_design_mass_flow,
+            chiller_sizing_factor=self.config.chiller_sizing_factor,
         )
         ratio = first.timestep_s / self.dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -179,7 +187,8 @@ class HVACSystem:
                 f"({first.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
             )
         self._n_sub = int(round(ratio))
-        self.plant = Plant(self.design, dt=self.dt)
+        self.plant = Plant(self.design, dt=self.dt,
+                           chiller_clamp_to_data=self.config.chiller_clamp_to_data)
         self.plant_state = None
         self.last_zone_state = None
         self._sub = 0

@@ -9,12 +9,15 @@ Order of solution at one step (all inner loops converged, :mod:`vavlab.hvac.type
 3. return air: zone conditions weighted by the zone supply flows (no return-path gains);
    mixed air from OA and return by mass and enthalpy balance;
 4. valve: chilled water flow = design flow × installed flow fraction (:mod:`vavlab.hvac.valve`);
+   no flow when the coil would warm the air (signed coil duty < 0 at the setpoint: mixed air
+   colder than the chilled water), since the chiller cannot supply that heat;
 5. coil at the chiller leaving-water setpoint (:mod:`vavlab.hvac.coil`); if the coil duty
    exceeds the chiller's available capacity there, the leaving water floats up until
    coil duty = capacity (1-D Illinois solve of coil + chiller);
 6. chiller: electric power from the EIR model at the evaporator load = water-side coil duty,
    no piping losses or pump heat (:mod:`vavlab.hvac.chiller`);
-7. fan heat: SAT = T_coil,out + P_fan / (ṁ c_p) (draw-through fan after the coil; the rise is
+7. fan heat: SAT = T_coil,out + Q_fan,air / (ṁ c_p), Q_fan,air = shaft power + motor losses in
+   the air stream (:func:`vavlab.hvac.fan.drive_power`; draw-through fan after the coil; the rise is
    bounded at :data:`MAX_FAN_TEMPERATURE_RISE`, which only binds near zero airflow);
    supply humidity ratio min(w_coil,out, w_sat(SAT)).
 
@@ -33,7 +36,7 @@ import math
 import numpy as np
 
 from vavlab.energyplus.types import ZoneSupply
-from vavlab.hvac.chiller import TRANE_CGAM20, Chiller, ChillerCurveSet
+from vavlab.hvac.chiller import CLAMPED, TRANE_CGAM20, X_RANGE, Chiller, ChillerCurveSet
 from vavlab.hvac.coil import CP_WATER, size_coil
 from vavlab.hvac.mixing import mix_air, size_mixing_box
 from vavlab.hvac.network import illinois, size_network
@@ -90,11 +93,18 @@ class Plant:
         HVAC step [s] (used by callers that integrate energy; the solution is quasi-steady).
     chiller_curves : ChillerCurveSet
         EIR curve set (default Trane CGAM20 from the EnergyPlus DataSets).
+    sat_sensor_time_constant : float
+        [s], see :data:`SAT_SENSOR_TIME_CONSTANT`.
+    chiller_clamp_to_data : bool
+        False (default): the chiller curves are extrapolated over the leaving water range
+        4–15 °C; True: clamped to the data range of the curve set as EnergyPlus does
+        (:mod:`vavlab.hvac.chiller`).
     """
 
     def __init__(self, design: PlantDesign, dt: float = 60.0,
                  chiller_curves: ChillerCurveSet = TRANE_CGAM20,
-                 sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT) -> None:
+                 sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT,
+                 chiller_clamp_to_data: bool = False) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         if not (math.isfinite(sat_sensor_time_constant) and sat_sensor_time_constant >= 0):
@@ -119,7 +129,8 @@ class Plant:
         self.valve = Valve()
         self.coil = size_coil(design.coil_design_duty, design.fan_nominal_mass_flow,
                               design.coil_design_water_flow, design.coil_design_water_inlet)
-        self.chiller = Chiller(design.chiller_capacity, chiller_curves)
+        self.chiller = Chiller(design.chiller_capacity, chiller_curves,
+                               x_range=CLAMPED if chiller_clamp_to_data else X_RANGE)
         self.chiller.cop = design.chiller_cop
         self._w_design = [float(m) for m in design.zone_design_mass_flow]
         self._p_max = self.network.fan.c0  # shut-off head at full speed
@@ -142,8 +153,10 @@ class Plant:
         return {
             "fan_nominal_volume_flow_m3s": v,
             "fan_shutoff_pressure_Pa": fan.c0,
-            "fan_design_power_W": fan.efficiency_power(v, 1.0)[1],
-            "fan_peak_efficiency": fan.curve.eta_max,
+            "fan_design_power_W": fan.electric_power(v, 1.0)[1],
+            "fan_design_shaft_power_W": fan.electric_power(v, 1.0)[2],
+            "fan_peak_impeller_efficiency": fan.curve.eta_max,
+            "fan_motor_rated_output_W": fan.motor_rated_output,
             "upstream_fixed_drop_at_nominal_Pa": net.r_upstream * v * v,
             "mixing_path_open_drop_at_nominal_Pa": (box.oa_damper.r_open + box.r_oa_fixed) * v * v,
             "vav_damper_open_drop_at_design_Pa": net.dampers[0].r_open * self.v_zone_design[0]**2,
@@ -154,6 +167,8 @@ class Plant:
             "chiller_curve_set": self.chiller.curves.name,
             "chiller_reference_capacity_W": self.chiller.capacity,
             "chiller_reference_cop": self.chiller.cop,
+            "chiller_chw_input_range_C": f"{self.chiller.curves.capft.x_min:g}-"
+                                         f"{self.chiller.curves.capft.x_max:g}",
         }
 
     # ----------------------------------------------------------------------------------
@@ -228,6 +243,12 @@ class Plant:
         y_valve = float(commands.cooling_valve)
         m_w = self.design.coil_design_water_flow * self.valve.flow_fraction(y_valve)
         coil = self.coil.solve(t_mix, w_mix, m_air, t_sp, m_w, p_atm)
+        if coil.total < 0.0:
+            # The coil would warm the air (mixed air colder than the chilled water). A chiller
+            # only removes heat, so that heat has no source: the chilled-water plant does not
+            # circulate water through a coil that would heat (no flow, the air passes unchanged).
+            m_w = 0.0
+            coil = self.coil.solve(t_mix, w_mix, m_air, t_sp, m_w, p_atm)
         t_sw = t_sp
         chiller = self.chiller
         q_avail = chiller.capacity * chiller.curves.capft(t_sp, t_oa)
@@ -248,7 +269,7 @@ class Plant:
 
         t_cl = coil.air_temperature_out
         w_cl = coil.air_humidity_ratio_out
-        dt_fan = net.fan_power / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
+        dt_fan = net.fan_heat_to_air / (m_air * (CP_DRY_AIR + CP_VAPOUR * w_cl))
         sat = t_cl + (dt_fan if dt_fan < MAX_FAN_TEMPERATURE_RISE else MAX_FAN_TEMPERATURE_RISE)
         # min(w_coil, w_sat(SAT)): the coil leaves w_cl <= w_sat(T_cl) and SAT >= T_cl, so the
         # saturation bound can only bind if the fan heat were negative; skip the call then.
@@ -270,6 +291,8 @@ class Plant:
             fan_pressure_rise=net.fan_pressure_rise,
             fan_efficiency=net.fan_efficiency,
             fan_power=net.fan_power,
+            fan_shaft_power=net.fan_shaft_power,
+            fan_heat_to_air=net.fan_heat_to_air,
             zone_mass_flow=np.array(m_zone),
             zone_volume_flow=np.array(net.branch_flow),
             vav_damper=np.array(net.damper_position),

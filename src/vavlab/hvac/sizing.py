@@ -13,7 +13,9 @@ examples):
 - cooling coil design duty 1.3 · ṁ_fan · 1006 J/(kg K) · 18 K (Buildings sizing: 30 → 12 °C
   sensible plus 30 % latent), design water 6 °C with a 6 K rise,
   ṁ_w = Q / (4184 J/(kg K) · 6 K);
-- chiller reference capacity = coil design duty, reference COP of the curve set
+- chiller reference capacity = sizing factor × coil design duty (factor 1.0 by default, as
+  EnergyPlus's chiller ``Sizing Factor``; a factor below 1 gives a smaller chiller that runs
+  at higher part-load ratios), reference COP of the curve set
   (:data:`vavlab.hvac.chiller.TRANE_CGAM20`);
 - duct static pressure setpoint range 50–410 Pa.
 """
@@ -26,6 +28,7 @@ import numpy as np
 
 from vavlab.hvac.chiller import TRANE_CGAM20
 from vavlab.hvac.coil import CP_WATER
+from vavlab.hvac.mixing import oa_position_for_fraction, size_mixing_box
 from vavlab.hvac.types import PlantDesign
 
 #: Standard air density used for all volume <-> mass conversions [kg/m³].
@@ -64,6 +67,7 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
                duct_pressure_max: float = 410.0, chw_supply_temperature: float = 6.0,
                chw_delta_t: float = 6.0, coil_latent_factor: float = 1.3,
                coil_design_delta_t: float = 18.0,
+               chiller_sizing_factor: float = 1.0,
                zone_design_mass_flow=None) -> PlantDesign:
     """Design values of the AHU, VAV boxes, coil and chiller (see module docstring).
 
@@ -97,6 +101,8 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         Design chilled water temperature rise [K].
     coil_latent_factor, coil_design_delta_t : float
         Coil duty = factor · ṁ_fan · 1006 · ΔT [-, K].
+    chiller_sizing_factor : float
+        Chiller reference capacity / coil design duty [-].
     zone_design_mass_flow : array-like, optional
         Zone design (maximum cooling) air flows [kg/s], one per zone, e.g. from the
         building's loads (:func:`vavlab.building.design_loads.zone_design_cooling`); when
@@ -130,6 +136,7 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         "system_efficiency": system_efficiency, "fan_flow_fraction": fan_flow_fraction,
         "fan_design_pressure": fan_design_pressure, "chw_delta_t": chw_delta_t,
         "coil_latent_factor": coil_latent_factor, "coil_design_delta_t": coil_design_delta_t,
+        "chiller_sizing_factor": chiller_sizing_factor,
     }
     for k, v in positive.items():
         if not (np.isfinite(v) and v > 0):
@@ -173,7 +180,7 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
         coil_design_duty=duty,
         coil_design_water_flow=m_w,
         coil_design_water_inlet=float(chw_supply_temperature),
-        chiller_capacity=duty,
+        chiller_capacity=chiller_sizing_factor * duty,
         chiller_cop=TRANE_CGAM20.reference_cop,
     )
 
@@ -183,3 +190,23 @@ def size_plant_from_geometry(geometry, **kwargs) -> PlantDesign:
     geometry = list(geometry)
     return size_plant([g.name for g in geometry], [g.floor_area for g in geometry],
                       [g.volume for g in geometry], **kwargs)
+
+
+def design_min_oa_position(design: PlantDesign) -> float:
+    """Design minimum-OA damper position [-]: the OA damper position (return damper 1 − y) at
+    which the mixing box (:func:`vavlab.hvac.mixing.size_mixing_box` at the fan nominal flow, as
+    the plant builds it) passes the 62.1 design outdoor air V_ot at the fan nominal flow.
+
+    The OA fraction of the box model depends on the damper positions only, so at part flow the
+    same position passes proportionally less outdoor air (the ventilation KPIs show it).
+    Small office: V_ot / V_nom = 0.264 / 1.372 = 0.192 → y ≈ 0.33.
+    """
+    v_nom = design.fan_nominal_mass_flow / RHO_AIR
+    frac = design.oa_design_total / v_nom
+    if not 0.0 < frac < 1.0:
+        raise ValueError(
+            f"design outdoor air {design.oa_design_total:.4g} m3/s must be below the fan nominal "
+            f"flow {v_nom:.4g} m3/s for a minimum-OA damper position to exist"
+        )
+    return oa_position_for_fraction(size_mixing_box(v_nom), frac)
+
