@@ -12,10 +12,10 @@ import psychrolib
 from vavlab.energyplus.install import binary_path, default_weather_path
 from vavlab.energyplus.types import ZoneStepState, ZoneSupply
 
+from shared_testutils import SHARED
+
 psychrolib.SetUnitSystem(psychrolib.SI)
 
-#: <repo>/../shared (reference data; absent in CI-only checkouts).
-SHARED = Path(__file__).resolve().parents[3] / "shared"
 REFERENCE_IDF = SHARED / "reference" / "RefBldgSmallOfficeNew2004_Chicago.idf"
 
 

@@ -7,11 +7,10 @@ from pathlib import Path
 import pytest
 
 from building_testutils import REFERENCE_IDF
+from shared_testutils import require_file
 
 
 @pytest.fixture
 def reference_idf() -> Path:
-    """The DOE reference model, or skip when <repo>/../shared is absent."""
-    if not REFERENCE_IDF.is_file():
-        pytest.skip(f"reference model {REFERENCE_IDF} not available")
-    return REFERENCE_IDF
+    """The DOE reference model; skip when <repo>/../shared is absent (fail in CI)."""
+    return require_file(REFERENCE_IDF, "reference model")

@@ -28,6 +28,7 @@ from building_testutils import (
     read_series,
     scheduled_supply,
 )
+from shared_testutils import require_file
 
 pytestmark = pytest.mark.slow
 
@@ -40,8 +41,7 @@ def cp_moist_air(w):
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
-    if not REFERENCE_IDF.is_file():
-        pytest.skip(f"reference model {REFERENCE_IDF} not available")
+    require_file(REFERENCE_IDF, "reference model")  # skip without ../shared; fail in CI
     root = tmp_path_factory.mktemp("validation")
     models = {
         "reference": prepare_model(REFERENCE_IDF, root / "reference.idf"),

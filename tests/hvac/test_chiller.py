@@ -1,4 +1,5 @@
 import math
+from pathlib import Path
 
 import pytest
 
@@ -10,6 +11,8 @@ from vavlab.hvac.chiller import (
     chiller_power,
     read_chiller_from_idf,
 )
+
+from shared_testutils import require_file
 
 CAP = 38763.7
 
@@ -26,8 +29,8 @@ def _datasets_file():
 
 def test_embedded_curves_match_the_energyplus_dataset():
     path = _datasets_file()
-    if path is None:
-        pytest.skip("EnergyPlus DataSets/AirCooledChiller.idf not available")
+    # skip where the EnergyPlus wheel lacks its DataSets; fail in CI
+    require_file(path if path is not None else Path("DataSets/AirCooledChiller.idf"), "EnergyPlus data set")
     parsed = read_chiller_from_idf(path, TRANE_CGAM20.name)
     assert parsed == TRANE_CGAM20
     # another set parses too (catalogue numbers from the file's summary table)
