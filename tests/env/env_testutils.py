@@ -15,7 +15,8 @@ import numpy as np
 
 from vavlab.control.base import ControlObservation, Controller
 from vavlab.control.registry import make_controller
-from vavlab.env.run import prepare_building
+from vavlab.env.loop import SimulationResult
+from vavlab.env.run import prepare_building, simulate
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 from vavlab.weather import OutdoorForecast, read_epw
@@ -27,6 +28,22 @@ DAY = ("07-03", "07-03")
 def controller(name: str) -> Controller:
     """A baseline controller by name (``"a2006"`` or ``"g36"``)."""
     return make_controller(name)
+
+
+def constant_teacher_controller(action=(8.0, 0.5, 0.7)) -> Controller:
+    """A supervisory (hybrid) controller whose policy always asks for ``action`` [SWT °C, damper, valve].
+
+    It logs its Table 3 observation at every decision (``decisions.parquet``).
+    """
+    from vavlab.extract import teacher_controller
+
+    a = np.asarray(action, dtype=float)
+    return teacher_controller(lambda vec: a, name="constant")
+
+
+def simulate_day(ctrl: Controller, out_dir: Path, *, start: str = DAY[0], end: str = DAY[1]) -> SimulationResult:
+    """``simulate`` one day (no plots): result files in ``out_dir``."""
+    return simulate(ctrl, out_dir, start=start, end=end, plots=False)
 
 
 @dataclass
