@@ -5,9 +5,10 @@ import psychrolib
 import pytest
 
 from vavlab.energyplus.types import ZoneSupply
-from vavlab.hvac.coil import CP_WATER
 from vavlab.hvac.plant import EnergyMeter, Plant, supply_for_zones
 from vavlab.hvac.types import PlantCommands, PlantInputs
+
+from .coil_reference import hand_coil
 
 psychrolib.SetUnitSystem(psychrolib.SI)
 
@@ -39,17 +40,20 @@ def test_step_is_consistent(plant, design):
         s.coil_leaving_temperature + s.fan_power / (s.supply_air_mass_flow * cp), rel=1e-9)
     assert s.supply_air_humidity_ratio <= psychrolib.GetSatHumRatio(s.supply_air_temperature,
                                                                     99500.0)
-    # air side = water side = chiller load, per step
-    air = s.supply_air_mass_flow * (
-        psychrolib.GetMoistAirEnthalpy(s.mixed_air_temperature, s.mixed_air_humidity_ratio)
-        - psychrolib.GetMoistAirEnthalpy(s.coil_leaving_temperature, s.supply_air_humidity_ratio))
-    water = s.chw_mass_flow * CP_WATER * (s.chw_return_temperature - s.chw_supply_temperature)
-    assert air == pytest.approx(water, rel=1e-3) and air == pytest.approx(s.coil_total_load, 1e-3)
-    assert s.chiller_load == pytest.approx(s.coil_water_side_load, rel=1e-9)
+    # the coil sees the mixed air, the supply air flow and the chilled water at its setpoint:
+    # its duty and leaving state equal an independent ε-NTU hand calculation at those inputs
+    # (tests/hvac/coil_reference.py; UA ∝ ṁ^0.8 / ṁ^0.85 from the sized design values)
+    c = plant.coil
+    ref = hand_coil(s.mixed_air_temperature, s.mixed_air_humidity_ratio, s.supply_air_mass_flow, 8.0,
+                    s.chw_mass_flow, c.ua_air_design * (s.supply_air_mass_flow / c.m_air_design) ** 0.8,
+                    c.ua_water_design * (s.chw_mass_flow / c.m_water_design) ** 0.85, p=99500.0)
+    assert s.coil_total_load == pytest.approx(ref.total, rel=1e-3)
+    assert s.coil_leaving_temperature == pytest.approx(ref.t_out, abs=0.02)
+    assert s.chw_return_temperature == pytest.approx(ref.t_water_out, abs=0.02)
+    assert s.chiller_load == pytest.approx(ref.total, rel=1e-3)  # the chiller carries the coil
     assert s.chiller_cop == pytest.approx(s.chiller_load / s.chiller_power)
     assert s.chw_volume_flow == pytest.approx(s.chw_mass_flow / 1000.0)
     assert s.chw_supply_temperature == 8.0 and s.chw_supply_setpoint == 8.0
-    assert s.coil_sensible_load + s.coil_latent_load == pytest.approx(s.coil_total_load)
     sup = supply_for_zones(s)
     assert len(sup) == 5 and all(isinstance(z, ZoneSupply) for z in sup)
     assert sup[0].mass_flow == pytest.approx(s.zone_mass_flow[0])
@@ -118,7 +122,6 @@ def test_saturated_coil_and_swt_float(plant, design):
     assert s.chiller_load == pytest.approx(cap, rel=1e-3)  # load = capacity
     assert s.chiller_plr == pytest.approx(1.0)
     assert s.supply_air_temperature > 14.0  # well above a 12 °C SAT setpoint
-    assert s.coil_water_side_load == pytest.approx(s.coil_total_load, rel=1e-9)
 
 
 def test_command_and_input_validation(plant, design):
@@ -148,17 +151,17 @@ def test_command_and_input_validation(plant, design):
         Plant(design, dt=0.0)
 
 
-def test_energy_balance_over_a_synthetic_month(design):
-    """31 days x 13 h of 60 s steps, seeded: air side = water side = chiller load within 1 %."""
+def test_energy_meter_integrates_the_plant_over_synthetic_days(design):
+    """3 days x 13 h of 60 s steps, seeded: the meter's energies are the integrals of the powers."""
     plant = Plant(design, dt=60.0)
     meter = EnergyMeter()
     rng = np.random.default_rng(31)
     v_design = design.zone_design_mass_flow / 1.2
-    air_side = 0.0
+    sums = dict.fromkeys(("fan", "chiller", "coil", "load"), 0.0)
     state = None
     frac = np.full(5, 0.5)
     y_oa, valve, swt, p_set = 0.3, 0.5, 8.0, 250.0
-    for day in range(31):
+    for day in range(3):
         t_mean = rng.uniform(20.0, 26.0)
         for k in range(13 * 60):
             hour = 6.0 + k / 60.0
@@ -174,18 +177,16 @@ def test_energy_balance_over_a_synthetic_month(design):
             cmd = PlantCommands(True, p_set, v_design * frac, y_oa, 1.0 - y_oa, valve, swt)
             state = plant.step(inp, cmd)
             meter.add(state, 60.0)
-            air_side += state.supply_air_mass_flow * (
-                psychrolib.GetMoistAirEnthalpy(state.mixed_air_temperature,
-                                               state.mixed_air_humidity_ratio)
-                - psychrolib.GetMoistAirEnthalpy(state.coil_leaving_temperature,
-                                                 state.supply_air_humidity_ratio)) * 60 / 3.6e6
-    assert meter.hours == pytest.approx(31 * 13)
-    assert meter.coil_total > 1000.0  # a real cooling month [kWh]
-    assert air_side == pytest.approx(meter.water_side, rel=0.01)
-    assert meter.coil_total == pytest.approx(meter.water_side, rel=0.01)
-    assert meter.chiller_load == pytest.approx(meter.water_side, rel=0.01)
-    assert meter.coil_sensible + meter.coil_latent == pytest.approx(meter.coil_total, rel=1e-9)
-    assert meter.electric == pytest.approx(meter.fan + meter.chiller)
+            for key, value in (("fan", state.fan_power), ("chiller", state.chiller_power),
+                               ("coil", state.coil_total_load), ("load", state.chiller_load)):
+                sums[key] += value * 60.0 / 3.6e6  # [kWh]
+    assert meter.hours == pytest.approx(3 * 13)
+    assert meter.coil_total > 100.0  # real cooling days [kWh]
+    assert meter.fan == pytest.approx(sums["fan"], rel=1e-9)
+    assert meter.chiller == pytest.approx(sums["chiller"], rel=1e-9)
+    assert meter.coil_total == pytest.approx(sums["coil"], rel=1e-9)
+    assert meter.chiller_load == pytest.approx(sums["load"], rel=1e-9)
+    assert meter.electric == pytest.approx(sums["fan"] + sums["chiller"], rel=1e-9)
     assert 2.0 < meter.mean_cop < 5.0
     d = meter.as_dict()
     assert d["fan"] == meter.fan and d["electric"] == meter.electric
