@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -125,12 +127,12 @@ def test_first_step_without_plant_state(design, make_obs):
 
 def test_bad_inputs(design, make_obs):
     c = ASHRAE2006Controller()
-    with pytest.raises(RuntimeError, match="reset"):
+    with pytest.raises(RuntimeError, match=re.escape('call reset(design, dt) before predict()')):
         c.predict(make_obs())
     with pytest.raises(ValueError, match="0.5 K"):
         ASHRAE2006Controller(cooling_setpoint_occupied=20.2)
     c.reset(design, 60.0)
     obs = make_obs()
     obs.zone_temperature = np.array([24.0, 24.0])
-    with pytest.raises(ValueError, match="zones"):
+    with pytest.raises(ValueError, match=re.escape('zone_temperature has 2 values, design has 5 zones')):
         c.predict(obs)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -53,7 +54,7 @@ def test_pi_reset_on_rising_trigger_edge():
 
 
 def test_pi_rejects_bad_parameters():
-    with pytest.raises(ValueError, match="Ti"):
+    with pytest.raises(ValueError, match=re.escape('Ti must be > 0, got 0.0')):
         PI(0.1, 0.0)
     with pytest.raises(ValueError, match="y_min < y_max"):
         PI(0.1, 10.0, y_min=1.0, y_max=0.0)

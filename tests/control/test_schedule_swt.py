@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -48,7 +50,7 @@ def test_time_to_next_start(hour, dow, holiday, hours_to_start):
 
 
 def test_schedule_rejects_bad_input():
-    with pytest.raises(ValueError, match="day_of_week"):
+    with pytest.raises(ValueError, match=re.escape('day_of_week must be 1 (Sunday) ... 7 (Saturday), got 0')):
         StudySchedule().hvac_available(10.0, 0)
     with pytest.raises(ValueError, match="hvac window"):
         StudySchedule(hvac_start=19.0, hvac_stop=6.0)
@@ -88,7 +90,7 @@ def test_hour_round_off_tolerated():
     s = StudySchedule()
     assert s.hvac_available(5.9999999999, MON)  # sums of step fractions
     assert s.occupancy_fraction(-1e-12, MON) == 0.0
-    with pytest.raises(ValueError, match="hour"):
+    with pytest.raises(ValueError, match=re.escape('hour must be in [0, 24), got 24.5')):
         s.hvac_available(24.5, MON)
 
 

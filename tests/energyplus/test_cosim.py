@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import threading
 import traceback
 from pathlib import Path
@@ -222,7 +223,7 @@ def test_advance_until_returns_before_supplying(tmp_path):
     assert len(given) % STEPS_PER_DAY == 0  # whole warm-up days
     s = c.advance(ctl, steps=3)
     assert s.hour == pytest.approx(4 / 12)
-    with pytest.raises(ValueError, match="steps"):
+    with pytest.raises(ValueError, match=re.escape('steps = 0; expected an integer >= 1 (or None)')):
         c.advance(ctl, steps=0)
     c.close()
 
@@ -406,7 +407,12 @@ def test_sizing_periods_run_free_floating_and_are_not_exposed(tmp_path, referenc
     assert {(s.month, s.day) for s in states} == {(7, 10), (7, 11), (7, 12)}
     # the run period itself is simulated as without the sizing period
     run = slice(-RUN_DAYS * STEPS_PER_DAY, None)
-    np.testing.assert_allclose(record(states)[run], reference[run], atol=0.05)
+    got, ref = record(states)[run], reference[run]
+    n = (got.shape[1] - 2) // 2  # columns: hour, day, n zone temperatures, n humidity ratios
+    # per quantity (measured max differences 6e-11 K and 6e-15 kg/kg: the same simulation)
+    np.testing.assert_allclose(got[:, :2], ref[:, :2], atol=1e-9)  # same clock
+    np.testing.assert_allclose(got[:, 2:2 + n], ref[:, 2:2 + n], atol=1e-3)  # [°C]
+    np.testing.assert_allclose(got[:, 2 + n:], ref[:, 2 + n:], atol=1e-6)  # [kg/kg], 0.01 % of ~0.01
 
 
 @pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="Linux CPU affinity")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -93,7 +94,7 @@ def test_state_life_cycle_is_idempotent():
     s = State()
     s.delete()
     s.delete()
-    with pytest.raises(RuntimeError, match="deleted"):
+    with pytest.raises(RuntimeError, match=re.escape('this EnergyPlus state has been deleted; create a new State')):
         s.hour()
 
 

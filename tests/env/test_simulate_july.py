@@ -1,9 +1,10 @@
 """Closed loop over July, Chicago: both baselines on the generated small office.
 
-Checks (issue 3): occupied-hour zone temperatures inside 23–25 °C at least 90 % of the time;
-SAT tracking its setpoint when the coil is not saturated; energy balance closure (air side =
-water side = chiller load within 1 % over the month); step-size convergence (monthly energy
-within 2 % when the HVAC and zone steps are halved).
+Checks: occupied-hour zone temperatures inside 23–25 °C at least 90 % of the time; SAT
+tracking its setpoint when the coil is not saturated; the monthly coil load against
+EnergyPlus's zone loads plus the outdoor-air load plus the fan heat (1 %); the golden July
+KPIs of both baselines (0.1 %, tests/env/golden_july.py) and the paper's ordering G36 < A2006;
+step-size convergence (monthly energy within 2 % when the HVAC and zone steps are halved).
 """
 
 from __future__ import annotations
@@ -12,9 +13,13 @@ import json
 
 import numpy as np
 import pandas as pd
+import psychrolib
 import pytest
 
 from vavlab.env.run import simulate
+
+from env_testutils import ideal_loads_hourly
+from golden_july import ABS_TOL, JULY_KPIS, REL_TOL
 
 pytestmark = pytest.mark.slow
 
@@ -80,15 +85,51 @@ def test_sat_tracks_setpoint_when_coil_not_saturated(july, name):
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
-def test_energy_balance_closes_over_the_month(july, name):
-    ts = july[name][0].timeseries
-    dt = ts["dt_s"]
-    air = float((ts["coil_total_load"] * dt).sum())
-    water = float((ts["coil_water_side_load"] * dt).sum())
-    chiller = float((ts["chiller_load"] * dt).sum())
-    print(f"{name}: coil air side {air / 3.6e6:.1f} kWh, water side {water / 3.6e6:.1f}, chiller {chiller / 3.6e6:.1f}")
-    assert water == pytest.approx(air, rel=0.01)
-    assert chiller == pytest.approx(water, rel=0.01)
+def test_coil_load_equals_zone_loads_plus_outdoor_air_plus_fan_heat(july, name):
+    """Coil duty over July = EnergyPlus's zone total cooling + ṁ (h_mix − h_ret) + fan energy, within 1 %.
+
+    The zone loads are EnergyPlus's own (``Zone Ideal Loads Supply Air Total Cooling Energy``);
+    the outdoor-air load uses the recorded (last HVAC step) states of each zone step, the
+    return humidity the flow-weighted zone humidity at the start of the step; enthalpies by
+    psychrolib. Measured closure: −0.16 % (A2006), −0.12 % (G36).
+    """
+    result, d = july[name]
+    ts = result.timeseries
+    zones = tuple(result.design.zones)
+    dt = ts["dt_s"].to_numpy()
+    coil = float((ts["coil_total_load"] * dt).sum())
+    zones_total = float(ideal_loads_hourly(d / "eplus" / "eplusout.sql",
+                                           "Zone Ideal Loads Supply Air Total Cooling Energy", zones).sum())
+    m = ts["supply_air_mass_flow"].to_numpy()
+    m_zone = ts[[f"zone_mass_flow:{z}" for z in zones]].to_numpy()
+    w_zone = ts[[f"zone_w:{z}" for z in zones]].shift(1).bfill().to_numpy()  # start of the zone step
+    on = m > 0.0
+    w_ret = (m_zone * w_zone).sum(axis=1)[on] / m[on]
+    h = np.vectorize(psychrolib.GetMoistAirEnthalpy)
+    oa = float(np.sum(m[on] * (h(ts["mixed_air_temperature"].to_numpy()[on], ts["mixed_air_humidity_ratio"].to_numpy()[on])
+                               - h(ts["return_air_temperature"].to_numpy()[on], w_ret)) * dt[on]))
+    fan = float((ts["fan_power"] * dt).sum())
+    rhs = zones_total + oa + fan
+    print(f"{name}: coil {coil / 3.6e6:.1f} kWh; zones (EnergyPlus) {zones_total / 3.6e6:.1f} + outdoor air "
+          f"{oa / 3.6e6:.1f} + fan {fan / 3.6e6:.1f} = {rhs / 3.6e6:.1f} kWh ({rhs / coil - 1:+.2%})")
+    assert coil / 3.6e6 > 1000.0
+    assert rhs == pytest.approx(coil, rel=0.01)
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_golden_july_kpis(july, name):
+    kpis = july[name][0].kpis
+    print(f"{name}: " + ", ".join(f"{k} {kpis[k]:.5g}" for k in JULY_KPIS[name]))
+    for key, pinned in JULY_KPIS[name].items():
+        assert kpis[key] == pytest.approx(pinned, rel=REL_TOL, abs=ABS_TOL.get(key, 0.0)), (
+            f"{name} {key}: {kpis[key]:.6g}, pinned {pinned:.6g}. An intended change re-pins "
+            "tests/env/golden_july.py (see its docstring) with a CHANGELOG entry")
+
+
+def test_g36_uses_less_energy_than_a2006(july):
+    """The paper's baseline result that holds here (Table 5: G36 −2.8 % against A2006; here −5.4 %)."""
+    a2006, g36 = (july[n][0].kpis["energy_total_kWh"] for n in ("a2006", "g36"))
+    assert g36 < a2006
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)

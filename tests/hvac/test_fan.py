@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -71,7 +73,7 @@ def test_speed_inverse_and_heat():
 def test_bad_curves_and_fans_rejected():
     with pytest.raises(ValueError, match="design point"):
         FanCurve(s0=1.5, s1=-0.1, s2=-0.3)
-    with pytest.raises(ValueError, match="monotonically"):
+    with pytest.raises(ValueError, match=re.escape('fan curve must fall monotonically with flow: need s0 > 0, s1 <= 0, s2 < 0; got s0=0.9, s1=0.2, s2=-0.1')):
         FanCurve(s0=0.9, s1=0.2, s2=-0.1)
-    with pytest.raises(ValueError, match="min_speed"):
+    with pytest.raises(ValueError, match=re.escape('fan min_speed must be in (0, 1], got 0.0')):
         Fan(V_NOM, DP_D, min_speed=0.0)

@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import psychrolib
@@ -49,7 +50,7 @@ def test_mixing_box_oa_flow_smooth_and_reaches_minimum_oa():
 def test_illinois_root():
     x = illinois(lambda v: v**3 - 2.0, 0.0, -2.0, 2.0, 6.0, xtol=1e-12)
     assert x == pytest.approx(2 ** (1 / 3), rel=1e-10)
-    with pytest.raises(ValueError, match="bracketed"):
+    with pytest.raises(ValueError, match=re.escape('root not bracketed: f(1.0)=1.0, f(2.0)=2.0')):
         illinois(lambda v: v, 1.0, 1.0, 2.0, 2.0)
 
 
@@ -133,7 +134,7 @@ def test_fan_at_minimum_speed_throttles_dampers(net):
 
 
 def test_network_rejects_bad_sizing():
-    with pytest.raises(ValueError, match="upstream"):
+    with pytest.raises(ValueError, match=re.escape('design static pressure 700.0 Pa leaves 102.0 Pa upstream of the fan, less than mixing box + filter 165.0 Pa')):
         size_network(V_ZONE, V_NOM, 802.0, 0.1, 700.0)
     with pytest.raises(ValueError, match="zone design flows"):
         size_network([0.1, 0.0], V_NOM)

@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import psychrolib
@@ -142,12 +143,12 @@ def test_command_and_input_validation(plant, design):
     c.zone_flow_setpoint = np.array([0.1, 0.1])
     with pytest.raises(ValueError, match="5 numbers"):
         plant.step(inp, c)
-    with pytest.raises(ValueError, match="outdoor_drybulb"):
+    with pytest.raises(ValueError, match=re.escape('inputs.outdoor_drybulb = nan is out of range [-60.0, 70.0]')):
         plant.step(_inputs(t_oa=math.nan), _commands(design))
-    with pytest.raises(ValueError, match="zone_temperature"):
+    with pytest.raises(ValueError, match=re.escape('inputs.zone_temperature[4] = nan is out of range [-30.0, 70.0]')):
         plant.step(PlantInputs(30.0, 0.01, 99500.0, np.array([25, 25, 25, 25, np.nan]),
                                np.full(5, 0.01)), _commands(design))
-    with pytest.raises(ValueError, match="dt"):
+    with pytest.raises(ValueError, match=re.escape('dt must be a positive number of seconds, got 0.0')):
         Plant(design, dt=0.0)
 
 

@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -58,9 +60,9 @@ def test_bad_input():
         size_plant(["a", "b"], [10.0], [30.0, 30.0])
     with pytest.raises(ValueError, match="floor_area must be finite and > 0.*b=-1"):
         size_plant(["a", "b"], [10.0, -1.0], [30.0, 30.0])
-    with pytest.raises(ValueError, match="volume"):
+    with pytest.raises(ValueError, match=re.escape('volume must be finite and > 0 for every zone; bad values: a=0.0')):
         size_plant(["a"], [10.0], [0.0])
-    with pytest.raises(ValueError, match="unique"):
+    with pytest.raises(ValueError, match=re.escape("zone names must be unique, got ['a', 'a']")):
         size_plant(["a", "a"], [10.0, 10.0], [30.0, 30.0])
     with pytest.raises(ValueError, match="unknown zones"):
         size_plant(["a"], [10.0], [30.0], ach={"b": 3.0})
