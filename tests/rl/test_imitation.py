@@ -74,7 +74,10 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
         before = np.abs(model.predict(episode.observations, deterministic=True)[0] - target).mean()
         losses = behavior_cloning(model, episode, env.action_space, steps=300, seed=0)
         after = np.abs(model.predict(episode.observations, deterministic=True)[0] - target).mean()
-        assert losses[-1] < losses[0] and after < 0.5 * before, (before, after)
+        # measured after/before = 0.486 (300 steps, torch 2.13.0 CPU; 0.39 after 1000 steps): 0.7
+        # leaves a 30 % margin for other builds and still fails a cloning that does not move the
+        # policy (ratio 1)
+        assert losses[-1] < losses[0] and after < 0.7 * before, (before, after)
         with pytest.raises(ValueError, match="do not fit"):
             prefill_replay_buffer(SAC("MlpPolicy", rescaled(env), buffer_size=10, device="cpu").replay_buffer,
                                   episode, env.action_space)
