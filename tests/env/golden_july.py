@@ -2,8 +2,9 @@
 
 Run: ``vavlab simulate --controller {a2006,g36} --out DIR`` with the defaults (generated DOE
 small office, Chicago O'Hare TMY3, 1–31 July 2017, 60 s HVAC / 5 min zone steps, seed 0);
-the values are ``DIR/kpis.json``. Measured at main 8f4ebde (16 Dec 2026), rounded; they equal
-the README's results table.
+the values are ``DIR/kpis.json``. Re-pinned after the issue 11 plant changes (fan motor and
+VFD chain, G36 zone-loop reset; CHANGELOG.md "Unreleased"), 16 Dec 2026; first pinned at
+8f4ebde (A2006 1426.8374, G36 1349.7529 kWh).
 
 How to update (only for an *intended* change of the simulation results):
 
@@ -27,19 +28,19 @@ ABS_TOL = {"zat_violation_degC": 0.01, "zat_violation_operating_degC": 0.01, "td
 #: 08–19 h; operating 06–19 h), BOPTEST tdis [K·h per zone].
 JULY_KPIS: dict[str, dict[str, float]] = {
     "a2006": {
-        "energy_fan_kWh": 88.9780,
-        "energy_chiller_kWh": 1337.8594,
-        "energy_total_kWh": 1426.8374,
+        "energy_fan_kWh": 126.7732,
+        "energy_chiller_kWh": 1349.0123,
+        "energy_total_kWh": 1475.7855,
         "zat_violation_degC": 0.0,
-        "zat_violation_operating_degC": 4.8275,
-        "tdis_Kh_per_zone": 0.03873,
+        "zat_violation_operating_degC": 4.8470,
+        "tdis_Kh_per_zone": 0.03887,
     },
     "g36": {
-        "energy_fan_kWh": 63.8990,
-        "energy_chiller_kWh": 1285.8539,
-        "energy_total_kWh": 1349.7529,
+        "energy_fan_kWh": 100.3222,
+        "energy_chiller_kWh": 1295.6810,
+        "energy_total_kWh": 1396.0032,
         "zat_violation_degC": 0.0,
-        "zat_violation_operating_degC": 0.9197,
-        "tdis_Kh_per_zone": 0.04178,
+        "zat_violation_operating_degC": 0.9527,
+        "tdis_Kh_per_zone": 0.00112,
     },
 }
