@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from vavlab.building import prepare_model, write_small_office
-from vavlab.control.registry import make_controller
+from vavlab.controllers import make_controller
 from vavlab.energyplus.install import default_weather_path
 from vavlab.energyplus.runner import run_energyplus
 from vavlab.env.loop import evaluate

@@ -34,7 +34,7 @@ from pathlib import Path
 import pandas as pd
 
 HERE = Path(__file__).resolve().parent
-FOLDERS = {"A2006": "a2006", "G36": "g36", "DRL": "drl", "RE": "re", "RE (refined)": "refined"}
+FOLDERS = {"A2006": "a2006", "G36": "g36", "DRL": "drl", "RE": "rules", "RE (refined)": "refined"}
 
 
 def peak_rss_mib() -> tuple[float, float]:
@@ -74,6 +74,7 @@ def cosim_overhead(repeat: int = 3) -> pd.DataFrame:
     mod = importlib.util.module_from_spec(spec)
     assert spec.loader is not None
     spec.loader.exec_module(mod)
+    from vavlab.controllers import make_controller
     from vavlab.energyplus import CoSimulation, run_energyplus
     from vavlab.energyplus.install import default_weather_path
     from vavlab.env.run import simulate
@@ -92,7 +93,7 @@ def cosim_overhead(repeat: int = 3) -> pd.DataFrame:
             t0 = time.perf_counter()
             cosim.run(lambda _s: None)
             times["no-op callback (CoSimulation.run)"].append(time.perf_counter() - t0)
-        res = simulate("a2006", d / "a2006", plots=False)
+        res = simulate(make_controller("a2006"), d / "a2006", plots=False)
         times["closed-loop A2006 (simulate)"].append(res.wall_time_s)
     plain = statistics.median(times["plain EnergyPlus"])
     return pd.DataFrame([{"case": k, "median_wall_s": statistics.median(v), "x_plain": statistics.median(v) / plain}

@@ -16,18 +16,19 @@ import tempfile
 import time
 
 from vavlab.rl.train import TrainConfig, train
+from vavlab.spec import RunSpec
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--start", default="07-01")
-    parser.add_argument("--end", default="07-31")
+    parser.add_argument("--start", default=RunSpec.start)
+    parser.add_argument("--end", default=RunSpec.end)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     args = parser.parse_args()
     out = args.out or tempfile.mkdtemp(prefix="vavlab-bench-train-")
-    config = TrainConfig(episodes=args.episodes, start=args.start, end=args.end, seed=args.seed)
+    config = TrainConfig(episodes=args.episodes, run=RunSpec(start=args.start, end=args.end, seed=args.seed))
     t0 = time.perf_counter()
     result = train(config, out, resume=False, progress=False)
     wall = time.perf_counter() - t0

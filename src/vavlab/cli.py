@@ -7,6 +7,9 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
+
+from vavlab.errors import ConfigError, VavlabError
 
 
 def _building(args: argparse.Namespace) -> int:
@@ -17,53 +20,51 @@ def _building(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_spec(**fields: Any) -> Any:
+    from vavlab.spec import RunSpec
+
+    return RunSpec(**{k: v for k, v in fields.items() if v is not None})
+
+
 def _simulate(args: argparse.Namespace) -> int:
+    from vavlab.controllers import canonical_name, make_controller
     from vavlab.env.run import simulate
 
+    name = canonical_name(args.controller)
+    files = {"drl": ("model", args.model, "--model DIR/model.zip (from `vavlab train --out DIR`)"),
+             "rules": ("rules", args.rules, "--rules DIR/rules.json (from `vavlab extract --out DIR`)")}
     kwargs = {}
-    name = args.controller.strip().lower()
-    if name == "drl":
-        if args.model is None:
-            raise ValueError("--controller drl needs --model DIR/model.zip (from `vavlab train --out DIR`)")
-        kwargs["model"] = args.model
-    elif args.model is not None:
-        raise ValueError(f"--model is only used with --controller drl, not '{args.controller}'")
-    if name == "rules":
-        if args.rules is None:
-            raise ValueError("--controller rules needs --rules DIR/rules.json (from `vavlab extract --out DIR`)")
-        kwargs["rules"] = args.rules
-    elif args.rules is not None:
-        raise ValueError(f"--rules is only used with --controller rules, not '{args.controller}'")
-    result = simulate(
-        args.controller,
-        args.out,
-        weather=args.weather,
-        building=args.building,
-        start=args.start,
-        end=args.end,
-        hvac_step_s=args.hvac_step,
-        timesteps_per_hour=args.timesteps_per_hour,
-        seed=args.seed,
-        controller_kwargs=kwargs,
-        progress=not args.quiet,
-    )
+    for owner, (key, value, hint) in files.items():
+        if name == owner:
+            if value is None:
+                raise ConfigError(f"--controller {args.controller} needs {hint}")
+            kwargs[key] = value
+        elif value is not None:
+            raise ConfigError(f"--{key} is only used with --controller {owner}, not '{args.controller}'")
+    spec = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building,
+                     hvac_step_s=args.hvac_step, timesteps_per_hour=args.timesteps_per_hour, seed=args.seed)
+    ctrl = make_controller(name, **kwargs)
+    result = simulate(ctrl, args.out, spec=spec, controller_inputs=kwargs, progress=not args.quiet)
     if name == "rules":
         import pandas as pd
 
         from vavlab.extract import load_rules, write_rule_usage
 
         decisions = pd.read_parquet(Path(args.out) / "decisions.parquet")
-        write_rule_usage(load_rules(args.rules), decisions, args.out, start=args.start, end=args.end)
+        write_rule_usage(load_rules(args.rules), decisions, args.out, start=spec.start, end=spec.end)
     print(json.dumps({"controller": result.controller, **result.kpis}, indent=2))
     print(f"results in {args.out} ({result.wall_time_s:.1f} s)")
     return 0
 
 
 def _extract(args: argparse.Namespace) -> int:
+    from vavlab.controllers import deployment_teacher
     from vavlab.extract import extract
 
-    result = extract(args.from_dir, args.out, refine=args.refine, weather=args.weather, start=args.start,
-                     end=args.end, seed=args.seed, max_leaves=args.max_leaves, deploy=args.deploy)
+    teacher = deployment_teacher(args.from_dir) if args.refine > 0 else None
+    result = extract(args.from_dir, args.out, teacher=teacher, refine=args.refine, weather=args.weather,
+                     start=args.start, end=args.end, seed=args.seed, max_leaves=args.max_leaves,
+                     deploy=args.deploy)
     print(result.metrics.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     for action, rule_set in result.rules.rulesets.items():
         print(f"{action}: {len(rule_set.rules)} rules")
@@ -88,8 +89,9 @@ def _ent_coef(text: str) -> str | float:
 def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
-    config = TrainConfig(episodes=args.episodes, start=args.start, end=args.end, weather=args.weather,
-                         building=args.building, seed=args.seed, reward_scale=args.reward_scale,
+    run = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building,
+                    seed=args.seed)
+    config = TrainConfig(episodes=args.episodes, run=run, reward_scale=args.reward_scale,
                          normalize_observations=args.normalize_observations,
                          behavior_cloning_steps=args.bc_steps, ent_coef=_ent_coef(args.ent_coef))
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
@@ -119,6 +121,9 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from vavlab.spec import RunSpec
+
+    DEFAULT = RunSpec()  # noqa: N806 (the defaults shown in --help)
     parser = argparse.ArgumentParser(prog="vavlab", description="Supervisory control of multi-zone VAV AHUs.")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -127,15 +132,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_building)
 
     p = sub.add_parser("simulate", help="simulate one controller over a period")
-    p.add_argument("--controller", default="a2006", help="a2006, g36, drl (with --model) or rules (with --rules)")
+    p.add_argument("--controller", default="a2006",
+                   help="a2006, g36, drl (with --model) or rules (alias re; with --rules)")
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
     p.add_argument("--rules", default=None, help="rules.json for --controller rules (from vavlab extract)")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
-    p.add_argument("--start", default="07-01", help="first day MM-DD (default 07-01)")
-    p.add_argument("--end", default="07-31", help="last day MM-DD (default 07-31)")
-    p.add_argument("--hvac-step", type=float, default=60.0, help="plant/controller step [s] (default 60)")
-    p.add_argument("--timesteps-per-hour", type=int, default=12, help="EnergyPlus zone steps per hour")
+    p.add_argument("--start", default=None, help=f"first day MM-DD (default {DEFAULT.start})")
+    p.add_argument("--end", default=None, help=f"last day MM-DD (default {DEFAULT.end})")
+    p.add_argument("--hvac-step", type=float, default=None,
+                   help=f"plant/controller step [s] (default {DEFAULT.hvac_step_s:g})")
+    p.add_argument("--timesteps-per-hour", type=int, default=None,
+                   help=f"EnergyPlus zone steps per hour (default {DEFAULT.timesteps_per_hour})")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
@@ -145,8 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=20, help="episodes incl. the final deployment (default 20)")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
-    p.add_argument("--start", default="07-01", help="first day of an episode MM-DD (default 07-01)")
-    p.add_argument("--end", default="07-31", help="last day of an episode MM-DD (default 07-31)")
+    p.add_argument("--start", default=None, help=f"first day of an episode MM-DD (default {DEFAULT.start})")
+    p.add_argument("--end", default=None, help=f"last day of an episode MM-DD (default {DEFAULT.end})")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--reward-scale", type=float, default=1.0,
                    help="factor on the rewards SAC learns from (default 1: the paper's Eq. 2 as is)")
@@ -191,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError, RuntimeError) as exc:
+    except (VavlabError, ValueError, FileNotFoundError, RuntimeError) as exc:
         print(f"vavlab {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -152,8 +152,9 @@ def test_error_no_zones_and_old_version(tmp_path):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"run_period": ("7/1", "06-30")}, r"run_period ends \(06-30\) before it begins \(7/1\)"),
-        ({"run_period": ("July", "07-31")}, r"run_period day 'July' is not 'MM-DD'"),
+        ({"run_period": ("7-1", "06-30")}, r"run_period ends \(06-30\) before it begins \(7-1\)"),
+        ({"run_period": ("July", "07-31")}, r"run_period date 'July' is not in MM-DD form"),
+        ({"run_period": ("7/1", "07-31")}, r"run_period date '7/1' is not in MM-DD form"),
         ({"timesteps_per_hour": 7}, r"timesteps_per_hour must be one of \(1, 2, 3, 4, 5, 6, 10"),
         ({"year": 17}, r"year must be an integer in \[1900, 2200\], got 17"),
     ],

@@ -11,6 +11,7 @@ import pytest
 from vavlab.cli import main
 from vavlab.env.run import simulate
 from vavlab.extract import teacher_controller
+from vavlab.spec import RunSpec
 
 
 def _teacher(v: np.ndarray) -> np.ndarray:
@@ -21,7 +22,7 @@ def _teacher(v: np.ndarray) -> np.ndarray:
 @pytest.fixture(scope="module")
 def deployment(tmp_path_factory):
     d = tmp_path_factory.mktemp("teacher")
-    simulate(teacher_controller(_teacher), d, start="07-03", end="07-04", plots=False)
+    simulate(teacher_controller(_teacher), d, spec=RunSpec(start="07-03", end="07-04"), plots=False)
     return d
 
 
@@ -33,7 +34,7 @@ def test_extract_then_simulate_rules(deployment, tmp_path, capsys):
     # the damper and valve teacher actions are constants: one rule each, exact (MAE 0)
     metrics = pd.read_csv(rules_dir / "tree_metrics.csv")
     assert len(metrics) == 3
-    out = tmp_path / "re"
+    out = tmp_path / "rules"
     code = main(["simulate", "--controller", "rules", "--rules", str(rules_dir / "rules.json"),
                  "--start", "07-03", "--end", "07-04", "--quiet", "--out", str(out)])
     assert code == 0, capsys.readouterr().err

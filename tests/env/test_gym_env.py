@@ -11,19 +11,21 @@ import warnings
 import numpy as np
 import pytest
 
+from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.schedule import StudySchedule
 from vavlab.env.gym_env import AHUSupervisoryEnv
-from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
+from vavlab.env.reward import operating_reward_terms, reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import simulate
 from vavlab.rl.spaces import rescaled
+from vavlab.spec import RunSpec
 
-DAY = {"start": "07-03", "end": "07-03"}
+DAY = RunSpec(start="07-03", end="07-03")
 COMPONENTS = ("energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation")
 
 
 @pytest.fixture(scope="module")
 def env():
-    e = AHUSupervisoryEnv(**DAY)
+    e = AHUSupervisoryEnv(DAY)
     yield e
     e.close()
 
@@ -70,7 +72,8 @@ def test_sb3_check_env_raw_and_rescaled(env):
 def test_same_seed_same_trajectory():
     # forecast noise makes the seed matter (it seeds the forecast errors)
     rng = np.random.default_rng(3)
-    a, b = AHUSupervisoryEnv(forecast_noise_std=0.5, **DAY), AHUSupervisoryEnv(forecast_noise_std=0.5, **DAY)
+    noisy = DAY.replace(forecast_noise_std=0.5)
+    a, b = AHUSupervisoryEnv(noisy), AHUSupervisoryEnv(noisy)
     try:
         actions = np.column_stack([rng.uniform(4, 15, 30), rng.uniform(0.2, 1, 30), rng.uniform(0, 1, 30)])
         obs_a, r_a, _ = _rollout(a, actions, seed=11)
@@ -118,11 +121,14 @@ def test_expert_reward_terms_match_independent_a2006_run(env, tmp_path):
         for k in COMPONENTS:
             sums[k] += info[k]
         total += r
-    res = simulate("a2006", tmp_path, plots=False, **DAY)
+    res = simulate(ASHRAE2006Controller(), tmp_path, spec=DAY, plots=False)
     ref = _terms_from_timeseries(res.timeseries)
+    # the product's own sums of a run's time series (the training's deployment row)
+    product = operating_reward_terms(res.timeseries)
     # same deterministic A2006 loop, two bookkeepings: equal to round-off
     for k in COMPONENTS:
         assert sums[k] == pytest.approx(ref[k], rel=1e-9, abs=1e-9), k
+        assert product[k] == pytest.approx(sums[k], rel=1e-9, abs=1e-9), k
     assert total == pytest.approx(reward(*(ref[k] for k in COMPONENTS)), rel=1e-9)
     assert ref["energy_chiller_kWh"] > 1.0 and ref["energy_fan_kWh"] > 0.1  # a real cooling day
 

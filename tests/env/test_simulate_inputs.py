@@ -8,25 +8,30 @@ import numpy as np
 import pytest
 
 from vavlab.cli import main
+from vavlab.controllers import make_controller
 from vavlab.energyplus.install import default_weather_path
 from vavlab.env.run import simulate
+from vavlab.errors import ConfigError
+from vavlab.spec import RunSpec
 
 BOX = Path(__file__).parents[1] / "energyplus" / "data" / "two_zone_box.idf"
 
 
 def test_unknown_controller(tmp_path):
-    with pytest.raises(ValueError, match="unknown controller 'pid'. Fix: choose one of a2006, g36"):
-        simulate("pid", tmp_path)
+    with pytest.raises(ConfigError, match="unknown controller 'pid'. Fix: choose one of a2006, g36"):
+        make_controller("pid")
+    with pytest.raises(ConfigError, match="simulate\\(\\) needs a Controller object, got str 'a2006'"):
+        simulate("a2006", tmp_path)
 
 
 def test_end_before_start(tmp_path):
     with pytest.raises(ValueError, match="end date 07-02 is before start date 07-05"):
-        simulate("a2006", tmp_path, start="07-05", end="07-02")
+        simulate(make_controller("a2006"), tmp_path, spec=RunSpec(start="07-05", end="07-02"))
 
 
 def test_malformed_date(tmp_path):
     with pytest.raises(ValueError, match="start date '7/1' is not in MM-DD form"):
-        simulate("a2006", tmp_path, start="7/1")
+        simulate(make_controller("a2006"), tmp_path, spec=RunSpec(start="7/1"))
 
 
 def test_dates_outside_weather_file(tmp_path):
@@ -35,7 +40,7 @@ def test_dates_outside_weather_file(tmp_path):
     short = tmp_path / "one_week.epw"
     short.write_text("\n".join(lines[: 8 + 7 * 24]) + "\n", encoding="latin-1")
     with pytest.raises(ValueError, match="date 07-01 is outside the weather file one_week.epw"):
-        simulate("a2006", tmp_path / "out", weather=short)
+        simulate(make_controller("a2006"), tmp_path / "out", spec=RunSpec(weather=short))
 
 
 def test_building_without_conditioned_zones(tmp_path):
@@ -52,7 +57,7 @@ def test_building_without_conditioned_zones(tmp_path):
         zone.set(0, f"{zone.name}_Plenum")
     bare.write_text(idf.to_text())
     with pytest.raises(ValueError, match="no conditioned zones"):
-        simulate("a2006", tmp_path / "out", building=bare)
+        simulate(make_controller("a2006"), tmp_path / "out", spec=RunSpec(building=bare))
 
 
 def test_cli_reports_errors_with_exit_code(tmp_path, capsys):
@@ -68,7 +73,8 @@ def test_cli_building_writes_a_model(tmp_path):
 
 @pytest.mark.parametrize("name", ["a2006", "g36"])
 def test_two_zone_building_sizes_and_runs(tmp_path, name):
-    result = simulate(name, tmp_path, building=BOX, start="07-10", end="07-11", plots=False)
+    result = simulate(make_controller(name), tmp_path, spec=RunSpec(building=BOX, start="07-10", end="07-11"),
+                      plots=False)
     design = result.design
     assert len(design.zones) == 2
     # 4 ACH of each zone's volume at 1.2 kg/m³ (hand calculation from EnergyPlus's volumes)

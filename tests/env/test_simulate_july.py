@@ -14,7 +14,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from vavlab.controllers import make_controller
 from vavlab.env.run import simulate
+from vavlab.spec import RunSpec
 
 pytestmark = pytest.mark.slow
 
@@ -26,7 +28,7 @@ def july(tmp_path_factory):
     out = {}
     for name in CONTROLLERS:
         d = tmp_path_factory.mktemp(f"july_{name}")
-        out[name] = (simulate(name, d, plots=False), d)
+        out[name] = (simulate(make_controller(name), d, plots=False), d)
     return out
 
 
@@ -96,6 +98,7 @@ def test_step_size_convergence(july, name, tmp_path):
     base = july[name][0].kpis["energy_total_kWh"]
     # EnergyPlus allows only divisors of 60 steps per hour, so the zone step cannot be 2.5 min:
     # the finer run uses 2 min zone steps (more than halved) and a 30 s HVAC step (halved).
-    fine = simulate(name, tmp_path, hvac_step_s=30.0, timesteps_per_hour=30, plots=False).kpis
+    fine = simulate(make_controller(name), tmp_path, spec=RunSpec(hvac_step_s=30.0, timesteps_per_hour=30),
+                    plots=False).kpis
     print(f"{name}: July total {base:.1f} kWh at 60 s / 5 min, {fine['energy_total_kWh']:.1f} kWh at 30 s / 2 min")
     assert fine["energy_total_kWh"] == pytest.approx(base, rel=0.02)

@@ -18,7 +18,9 @@ def teacher_run(tmp_path_factory):
     """A closed-loop deployment of the analytic teacher, 07-03..07-05 (three weekdays), Chicago TMY3."""
     from vavlab.extract import teacher_controller
     from vavlab.env.run import simulate
+    from vavlab.spec import RunSpec
 
     out = tmp_path_factory.mktemp("teacher_run")
-    result = simulate(teacher_controller(analytic_teacher), out, start="07-03", end="07-05", plots=False)
+    result = simulate(teacher_controller(analytic_teacher), out, spec=RunSpec(start="07-03", end="07-05"),
+                      plots=False)
     return out, result

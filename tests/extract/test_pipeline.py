@@ -17,6 +17,7 @@ from vavlab.env.run import simulate
 from vavlab.extract import extract, load_rules, rule_usage_grid, rules_controller
 from vavlab.extract.pipeline import design_from_metadata
 from vavlab.extract.rules import ACTIONS, RuleBook, rules_from_dict
+from vavlab.spec import RunSpec
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,7 @@ def test_extract_writes_everything(extracted, teacher_run):
     np.testing.assert_allclose(m["cv_rmse"] ** 2, m["cv_mse"], rtol=1e-12)
     # no refinement: the teacher's data are the fitting data
     np.testing.assert_allclose(m["teacher_data_mae"], m["fit_mae"], rtol=1e-12)
-    # damper lower bound = design min-OA position V_ot / V_fan,nominal (gym_env.min_oa_damper_position)
+    # damper lower bound = design min-OA position V_ot / V_fan,nominal (control.hybrid.min_oa_damper_position)
     src, _ = teacher_run
     design = design_from_metadata(json.loads((src / "metadata.json").read_text()))
     assert book.rulesets["damper"].spec.low == pytest.approx(design.oa_design_total
@@ -63,10 +64,10 @@ def test_rules_controller_applies_and_logs_rules(extracted, tmp_path):
     res, out = extracted
     book: RuleBook = load_rules(out / "rules.json")
     ctrl = rules_controller(out / "rules.json")
-    result = simulate(ctrl, tmp_path / "re", start="07-03", end="07-05", plots=False)
+    result = simulate(ctrl, tmp_path / "rules", spec=RunSpec(start="07-03", end="07-05"), plots=False)
     d = ctrl.decision_table(observation_names(result.design))
     assert len(d) == 3 * 26 and d["hour"].between(6.0, 18.5).all()  # acts within the HVAC schedule only
-    written = pd.read_parquet(tmp_path / "re" / "decisions.parquet")
+    written = pd.read_parquet(tmp_path / "rules" / "decisions.parquet")
     assert {"swt_rule", "damper_rule", "valve_rule"} <= set(written.columns)
     # every logged action is what the rule book gives for the logged observation
     for _, row in d.iterrows():
@@ -141,7 +142,7 @@ def test_bad_inputs(tmp_path, teacher_run):
         extract(src, tmp_path / "out", refine=1)
 
 
-def test_drl_model_zip_is_the_default_teacher(tmp_path):
+def test_deployment_teacher_is_the_folders_drl_model(tmp_path):
     # An untrained SAC (seeded) stands in for a trained one: the wiring, not the policy, is under test.
     policy = pytest.importorskip("vavlab.rl.policy")
     import gymnasium as gym
@@ -154,8 +155,12 @@ def test_drl_model_zip_is_the_default_teacher(tmp_path):
     drl = tmp_path / "drl"
     drl.mkdir()
     SAC("MlpPolicy", Shapes(), seed=0, policy_kwargs={"net_arch": [16, 16]}).save(drl / "model.zip")
-    simulate(policy.drl_controller(drl / "model.zip"), drl, start="07-03", end="07-03", plots=False)
-    res = extract(drl, tmp_path / "out", refine=1, figures=False)
+    simulate(policy.drl_controller(drl / "model.zip"), drl, spec=RunSpec(start="07-03", end="07-03"),
+             plots=False)
+    from vavlab.controllers import deployment_teacher
+
+    assert deployment_teacher(tmp_path) is None  # no model.zip there
+    res = extract(drl, tmp_path / "out", teacher=deployment_teacher(drl), refine=1, figures=False)
     table = res.refinement.table
     assert len(table) == 2 and table["selected"].sum() == 1
     # same period as the deployment: the teacher's KPIs are its kpis.json (no extra teacher run)

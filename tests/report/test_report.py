@@ -58,8 +58,8 @@ def write_run(folder, key, ts):
 
 # (fan W, chiller W, ZAT offset K, SWT °C); energy ordering DRL < RE < G36 < A2006 as in the paper
 SPECS = {"a2006": (900.0, 6000.0, 1.5, 7.0), "g36": (800.0, 5900.0, 1.8, 7.0), "drl": (300.0, 5000.0, 0.2, 11.0),
-         "re": (320.0, 5100.0, 0.6, 10.5), "re_refined": (310.0, 5050.0, 0.4, 10.8)}
-FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "re": "re", "re_refined": "refined"}
+         "rules": (320.0, 5100.0, 0.6, 10.5), "rules_refined": (310.0, 5050.0, 0.4, 10.8)}
+FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "rules": "rules", "rules_refined": "refined"}
 
 
 @pytest.fixture(scope="module")
@@ -70,8 +70,8 @@ def study(tmp_path_factory):
         kpis[key] = write_run(root / FOLDERS[key], key, synthetic_timeseries(fan, ch, off, swt, seed=i))
     dec = pd.DataFrame({"month": 7, "day": np.repeat([3, 4], 26), "hour": np.tile(np.arange(6, 19, 0.5), 2),
                         "swt_rule": np.tile(np.arange(26) % 4 + 1, 2)})
-    dec.to_parquet(root / "re" / "decisions.parquet")
-    (root / "re" / "rules_never_fired.json").write_text(json.dumps({"swt": [5], "damper": [], "valve": []}))
+    dec.to_parquet(root / "rules" / "decisions.parquet")
+    (root / "rules" / "rules_never_fired.json").write_text(json.dumps({"swt": [5], "damper": [], "valve": []}))
     (root / "train").mkdir()
     pd.DataFrame({"episode": [0, 1, 2], "kind": ["expert_a2006", "train", "deployment"],
                   "energy_fan_kWh": [20.0, 15.0, 8.0], "energy_chiller_kWh": [140.0, 130.0, 120.0],
@@ -106,13 +106,13 @@ def test_tables_rows_columns_and_paper_values(study):
     row = t5.set_index("key").loc["drl"]
     assert row["total_kWh"] == pytest.approx(kpis["drl"]["energy_total_kWh"], rel=1e-12)
     assert row["paper_total_kWh"] == PAPER_KPIS["drl"]["energy_total_kWh"] == 938.0
-    assert math.isnan(t5.set_index("key").loc["re_refined", "paper_total_kWh"])  # not in the paper
+    assert math.isnan(t5.set_index("key").loc["rules_refined", "paper_total_kWh"])  # not in the paper
     t6 = rep.tables["table6"].set_index("key")
     assert t6.loc["g36", "paper_zat_violation_degC"] == 14.8
     assert t6.loc["a2006", "paper_kWh_per_m2"] == pytest.approx(1179.0 / 511.16)
-    assert t6.loc["re", "tdis_Kh_per_zone"] == pytest.approx(kpis["re"]["tdis_Kh_per_zone"])
-    op = kpis["re"]["zat_violation_operating_degC"]
-    assert math.isfinite(op) and t6.loc["re", "zat_violation_operating_degC"] == pytest.approx(op)
+    assert t6.loc["rules", "tdis_Kh_per_zone"] == pytest.approx(kpis["rules"]["tdis_Kh_per_zone"])
+    op = kpis["rules"]["zat_violation_operating_degC"]
+    assert math.isfinite(op) and t6.loc["rules", "zat_violation_operating_degC"] == pytest.approx(op)
     t4 = rep.tables["table4"].set_index("key")
     assert list(t4.index) == ["swt", "damper", "valve"]
     assert t4.loc["swt", "paper_RMSE"] == PAPER_TREE_METRICS["swt"]["rmse"] == 1.064
@@ -140,8 +140,8 @@ def test_discussion_numbers_are_the_computed_ones(study):
     assert num["saving_drl_vs_a2006_pct"] == pytest.approx(s)
     text = rep.discussion.markdown()
     assert f"DRL used {s:.1f} % less energy than A2006" in text
-    assert num["re_vs_drl_pct"] == pytest.approx(100 * (e["re"] - e["drl"]) / e["drl"])
-    assert num["order"] == ["drl", "re", "g36", "a2006"] and num["paper_order_holds"]
+    assert num["re_vs_drl_pct"] == pytest.approx(100 * (e["rules"] - e["drl"]) / e["drl"])
+    assert num["order"] == ["drl", "rules", "g36", "a2006"] and num["paper_order_holds"]
     assert "holds in this simulation" in text
     assert num["drl_fewer_violations_than_baselines"] is True
     assert num["n_rules_never_fired"] == 1
@@ -155,10 +155,10 @@ def test_discussion_says_when_the_ordering_fails():
                  "zat_violation_degC": 2.0},
          "drl": {"energy_total_kWh": 105.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 97.0,
                  "zat_violation_degC": 3.0},
-         "re": {"energy_total_kWh": 95.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 87.0,
+         "rules": {"energy_total_kWh": 95.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 87.0,
                 "zat_violation_degC": 0.5}}
     d = discuss(k)
-    assert not d.numbers["paper_order_holds"] and d.numbers["order"] == ["re", "a2006", "drl", "g36"]
+    assert not d.numbers["paper_order_holds"] and d.numbers["order"] == ["rules", "a2006", "drl", "g36"]
     text = d.markdown()
     assert "does not hold" in text and "DRL uses 105.0 kWh, more than RE (95.0 kWh)" in text
     assert "A2006 uses 100.0 kWh, more than" not in text  # A2006 < G36 is an inversion of the paper too

@@ -6,14 +6,16 @@ import numpy as np
 import pytest
 from stable_baselines3 import SAC
 
+from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.schedule import StudySchedule
 from vavlab.env.gym_env import AHUSupervisoryEnv
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import simulate
 from vavlab.rl.imitation import behavior_cloning, prefill_replay_buffer, record_expert_episode
 from vavlab.rl.spaces import rescaled, scale_action, unscale_action
+from vavlab.spec import RunSpec
 
-DAY = {"start": "07-03", "end": "07-03"}
+DAY = RunSpec(start="07-03", end="07-03")
 
 
 def test_scale_unscale_round_trip():
@@ -27,8 +29,8 @@ def test_scale_unscale_round_trip():
 
 
 def _a2006_reward_sum(tmp_path) -> float:
-    """Eq. 2 summed over the operating zone steps of a plain ``simulate('a2006')`` run."""
-    ts = simulate("a2006", tmp_path, plots=False, **DAY).timeseries
+    """Eq. 2 summed over the operating zone steps of a plain ``simulate(ASHRAE2006Controller())`` run."""
+    ts = simulate(ASHRAE2006Controller(), tmp_path, spec=DAY, plots=False).timeseries
     sched = StudySchedule()
     start = ts["hour"] - ts["dt_s"] / 3600.0
     on = np.array([sched.hvac_available(h, int(d), bool(hol))
@@ -41,7 +43,7 @@ def _a2006_reward_sum(tmp_path) -> float:
 
 
 def test_prefilled_buffer_reproduces_a2006(tmp_path):
-    env = AHUSupervisoryEnv(**DAY)
+    env = AHUSupervisoryEnv(DAY)
     try:
         episode = record_expert_episode(env, seed=0)
         n = len(episode)

@@ -17,12 +17,14 @@ import pandas as pd
 import pytest
 from stable_baselines3 import PPO, SAC
 
-from vavlab.control.registry import make_controller
+from vavlab.controllers import make_controller
 from vavlab.env.run import simulate
 from vavlab.rl import TrainConfig, drl_controller, load_model, train
+from vavlab.rl.spaces import unscale_action
+from vavlab.spec import RunSpec
 
 train_mod = importlib.import_module("vavlab.rl.train")  # the package re-exports train()
-CONFIG = TrainConfig(episodes=3, start="07-03", end="07-04", seed=7)
+CONFIG = TrainConfig(episodes=3, run=RunSpec(start="07-03", end="07-04", seed=7))
 TERMS = ["steps", "energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward"]
 
 
@@ -50,6 +52,28 @@ def test_smoke_training_outputs(trained):
     assert latest == {"checkpoint": "ep_002", "episodes_done": 2}
 
 
+def _deterministic_env_episode(model_path) -> dict[str, float]:
+    """Sums of the reward terms of the model's deterministic episode in the environment."""
+    from vavlab.env.gym_env import AHUSupervisoryEnv
+
+    model = SAC.load(model_path, device="cpu")
+    env = AHUSupervisoryEnv(CONFIG.run)
+    try:
+        obs, _ = env.reset(seed=0)
+        sums = dict.fromkeys(TERMS, 0.0)
+        terminated = False
+        while not terminated:
+            scaled, _ = model.predict(obs, deterministic=True)
+            obs, _r, terminated, _trunc, info = env.step(unscale_action(scaled, env.action_space.low,
+                                                                        env.action_space.high))
+            sums["steps"] += 1
+            for key in TERMS[1:]:
+                sums[key] += float(info[key])
+    finally:
+        env.close()
+    return sums
+
+
 def test_deployment_kpis_consistent_with_timeseries(trained):
     out = trained.out_dir
     kpis = json.loads((out / "deployment/kpis.json").read_text())
@@ -67,6 +91,11 @@ def test_deployment_kpis_consistent_with_timeseries(trained):
     dep = pd.read_csv(out / "episodes.csv").iloc[-1]
     assert len(dec) == dep["steps"]
     assert kpis["energy_total_kWh"] == pytest.approx(dep["energy_total_kWh"], rel=1e-6)
+    # the deployment runs once (simulate); its episode row equals the environment's own
+    # bookkeeping of the same deterministic episode, replayed here
+    env_terms = _deterministic_env_episode(trained.model_path)
+    for key in TERMS:
+        assert dep[key] == pytest.approx(env_terms[key], rel=1e-6, abs=1e-9), key
     assert dec["valve"].apply(lambda v: abs(v * 10 - round(v * 10)) < 1e-9).all()  # 0.1 steps
     assert dec["swt"].between(4, 15).all()
 
@@ -75,7 +104,7 @@ def test_saved_model_loads_and_redeploys(trained, tmp_path):
     model = load_model(trained.model_path, n_observations=25)
     assert model.observation_space.shape == (25,) and model.action_space.shape == (3,)
     ctrl = make_controller("drl", model=trained.model_path)
-    res = simulate(ctrl, tmp_path, start=CONFIG.start, end=CONFIG.end, plots=False)
+    res = simulate(ctrl, tmp_path, spec=CONFIG.run, plots=False)
     first = pd.read_parquet(trained.out_dir / "deployment/decisions.parquet")
     again = pd.read_parquet(tmp_path / "decisions.parquet")
     # deterministic policy, same period: the same decisions (a shorter period would differ by
@@ -111,7 +140,7 @@ def test_resume_after_interruption_matches_uninterrupted(trained, tmp_path, monk
         assert np.array_equal(pa[key].numpy(), pb[key].numpy()), key
     # a checkpoint made with other settings is refused
     with pytest.raises(ValueError, match="other settings"):
-        train(TrainConfig(episodes=3, start="07-03", end="07-04", seed=8), tmp_path, progress=False)
+        train(TrainConfig(episodes=3, run=RunSpec(start="07-03", end="07-04", seed=8)), tmp_path, progress=False)
 
 
 class _Toy(gym.Env):
@@ -157,7 +186,8 @@ def test_bad_model_files(tmp_path):
         load_model(sac_obs, n_observations=25)
     # without the expected size at load time, the building's size is checked at reset
     with pytest.raises(ValueError, match=r"expects observations of shape \(7,\).*gives \(25,\)"):
-        simulate(make_controller("drl", model=sac_obs), tmp_path / "sim", start="07-03", end="07-03", plots=False)
+        simulate(make_controller("drl", model=sac_obs), tmp_path / "sim", spec=RunSpec(start="07-03", end="07-03"),
+                 plots=False)
     with pytest.raises(ValueError, match="needs a trained model"):
         make_controller("drl")
 

@@ -15,10 +15,11 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vavlab.errors import VavlabError
 from vavlab.io.results import write_text_atomic  # noqa: F401  (re-exported)
 
 
-class IdfSyntaxError(ValueError):
+class IdfSyntaxError(VavlabError, ValueError):
     """The text is not valid IDF syntax (e.g. an object without its terminating ``;``)."""
 
 

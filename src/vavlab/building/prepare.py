@@ -44,18 +44,18 @@ from pathlib import Path
 from vavlab.building.idf import Idf, IdfObject, IdfSyntaxError, parse_idf, write_text_atomic
 from vavlab.energyplus.cosim import ideal_loads_name
 from vavlab.energyplus.install import ENERGYPLUS_VERSION
+from vavlab.errors import VavlabError
+from vavlab.spec import MODEL_YEAR, VALID_TIMESTEPS, RunSpec
+from vavlab.spec import parse_month_day as _parse_month_day
 
 #: Year of the run period (see the module docstring).
-DEFAULT_YEAR = 2017
+DEFAULT_YEAR = MODEL_YEAR
 
 #: Default run period: the study's cooling month.
-DEFAULT_RUN_PERIOD = ("07-01", "07-31")
+DEFAULT_RUN_PERIOD = (RunSpec.start, RunSpec.end)
 
 #: DOE small-office zone names, in the order the project uses for arrays.
 DOE_ZONE_ORDER = ("Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimeter_ZN_4", "Core_ZN")
-
-#: Time steps per hour that EnergyPlus accepts (they divide 60 min).
-VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 
 #: Class-name prefixes of HVAC, plant, control and sizing objects that are removed.
 REMOVED_PREFIXES = (
@@ -98,7 +98,7 @@ OUTPUT_VARIABLES = (
 _UNCONDITIONED_NAME = re.compile(r"attic|plenum|crawl|unconditioned|shaft", re.IGNORECASE)
 
 
-class BuildingModelError(ValueError):
+class BuildingModelError(VavlabError, ValueError):
     """A building model cannot be prepared; the message names the problem and the fix."""
 
 
@@ -134,14 +134,8 @@ class PreparedModel:
 
 
 def parse_month_day(text: str, year: int) -> date:
-    """Parse ``"MM-DD"`` into a date of ``year``; ValueError names the expected format."""
-    match = re.fullmatch(r"\s*(\d{1,2})[-/](\d{1,2})\s*", str(text))
-    if not match:
-        raise ValueError(f"run_period day {text!r} is not 'MM-DD' (e.g. '07-01')")
-    try:
-        return date(year, int(match.group(1)), int(match.group(2)))
-    except ValueError as exc:
-        raise ValueError(f"run_period day {text!r} is not a valid date in {year}: {exc}") from exc
+    """Parse ``"MM-DD"`` into a date of ``year`` (:func:`vavlab.spec.parse_month_day`)."""
+    return _parse_month_day(text, "run_period", year=year)
 
 
 def _check_run_settings(run_period: Sequence[str], year: int, timesteps_per_hour: int) -> tuple[date, date]:

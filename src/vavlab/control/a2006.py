@@ -19,9 +19,10 @@ from vavlab.control.base import ControlObservation, Controller, measured_sat
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
+from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
-AIR_DENSITY = 1.2  # [kg/m³] standard air, the sequences' volume-flow convention
+AIR_DENSITY = RHO_AIR  # [kg/m³] standard air (vavlab.hvac.sizing), the sequences' volume-flow convention
 
 
 class A2006Mode(IntEnum):

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vavlab.control.schedule import StudySchedule
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 
 
@@ -80,6 +81,11 @@ class Controller(ABC):
 
     #: Short name used in file names and tables (e.g. ``"a2006"``).
     name: str = "controller"
+
+    #: The occupancy / HVAC-availability schedule the controller follows; the simulation
+    #: records its ``occupied`` and ``operating`` flags and observations from the same object
+    #: (None: the system's default :class:`~vavlab.control.schedule.StudySchedule`).
+    schedule: StudySchedule | None = None
 
     @abstractmethod
     def reset(self, design: PlantDesign, dt: float) -> None:

@@ -20,9 +20,10 @@ from vavlab.control.g36_zone import G36Mode, G36Zone
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
+from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
-AIR_DENSITY = 1.2  # [kg/m³]
+AIR_DENSITY = RHO_AIR  # [kg/m³] standard air (vavlab.hvac.sizing), the sequences' volume-flow convention
 
 _OCC, _CD, _SU, _WU, _SB, _FRE, _UNO = 1, 2, 3, 4, 5, 6, 7
 _FAN_MODES = (_OCC, _CD, _SU, _WU, _SB)  # have_perZonRehBox = true: set-back and warm-up too

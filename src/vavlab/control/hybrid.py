@@ -26,11 +26,76 @@ import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.schedule import StudySchedule
+from vavlab.hvac.chiller import X_RANGE
+from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
-#: Physical bounds of the three supervisory actions (order: SWT, damper, valve).
-SWT_RANGE = (4.0, 15.0)
-VALVE_STEP = 0.1
+#: Names of the three supervisory actions, in array order.
+ACTION_NAMES = ("swt", "damper", "valve")
+
+
+def min_oa_damper_position(design: PlantDesign) -> float:
+    """Lower bound of the damper action: the OA fraction for V_ot at the fan's nominal flow [-].
+
+    The mixing box maps position to OA fraction nearly one to one at mid range, so the design
+    ratio V_ot / V_fan,nominal is used as the documented bound; at every step the applied
+    position is also kept at or above the A2006 minimum-OA loop output.
+    """
+    return float(np.clip(design.oa_design_total / (design.fan_nominal_mass_flow / RHO_AIR), 0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class SupervisoryActionSpace:
+    """Bounds of the three supervisory actions (SWT [°C], OA damper [-], cooling valve [-]).
+
+    The one definition used by the gymnasium environment, the DRL policy, rule extraction and
+    this controller. The SWT bounds are the chiller curves' leaving-water range
+    (:data:`vavlab.hvac.chiller.X_RANGE`, 4–15 °C).
+
+    Attributes
+    ----------
+    swt_low, swt_high : float
+        Chilled-water supply temperature setpoint bounds [°C].
+    min_oa_damper : float
+        Lowest damper action [-] (:func:`min_oa_damper_position` of the plant design).
+    valve_step : float
+        The valve is applied in multiples of this step [-].
+    """
+
+    swt_low: float = X_RANGE[0]
+    swt_high: float = X_RANGE[1]
+    min_oa_damper: float = 0.0
+    valve_step: float = 0.1
+
+    @classmethod
+    def for_design(cls, design: PlantDesign | None) -> SupervisoryActionSpace:
+        """The space of a plant ``design`` (None: damper down to 0; the A2006 min-OA loop still holds)."""
+        return cls(min_oa_damper=min_oa_damper_position(design) if design is not None else 0.0)
+
+    @property
+    def low(self) -> np.ndarray:
+        """Lower bounds, float32 (SWT, damper, valve)."""
+        return np.array([self.swt_low, self.min_oa_damper, 0.0], dtype=np.float32)
+
+    @property
+    def high(self) -> np.ndarray:
+        """Upper bounds, float32 (SWT, damper, valve)."""
+        return np.array([self.swt_high, 1.0, 1.0], dtype=np.float32)
+
+    def bounds(self) -> dict[str, tuple[float, float, float | None]]:
+        """Action name -> (low, high, step or None)."""
+        return {"swt": (self.swt_low, self.swt_high, None), "damper": (self.min_oa_damper, 1.0, None),
+                "valve": (0.0, 1.0, self.valve_step)}
+
+    def quantize_valve(self, valve: float) -> float:
+        """Valve position rounded to the nearest multiple of :attr:`valve_step` [-]."""
+        return quantize_valve(valve, self.valve_step)
+
+
+#: The default space's SWT bounds and valve step (module-level shorthands).
+SWT_RANGE = (SupervisoryActionSpace.swt_low, SupervisoryActionSpace.swt_high)
+VALVE_STEP = SupervisoryActionSpace.valve_step
 
 
 @dataclass(frozen=True)
@@ -97,6 +162,11 @@ class HybridController(Controller):
         self.last_observation = None
         self._since_action = float("inf")
         self._last_applied = (float("nan"),) * 3
+
+    @property
+    def schedule(self) -> StudySchedule | None:  # type: ignore[override]
+        """The base controller's schedule (the hybrid acts only when it says HVAC is available)."""
+        return self.base.schedule
 
     def decision_table(self, names: list[str] | None = None):
         """The policy's decisions as a DataFrame: time, the observation vector, the action.
@@ -165,3 +235,4 @@ class HybridController(Controller):
         if self.action is not None:
             out.update(action_swt=self.action.swt, action_damper=self.action.damper, action_valve=self.action.valve)
         return out
+

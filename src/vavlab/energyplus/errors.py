@@ -7,11 +7,13 @@ from os import PathLike
 from pathlib import Path
 from typing import Iterable, Sequence
 
+from vavlab.errors import VavlabError
+
 #: How many severe/fatal messages an :class:`EnergyPlusRunError` quotes at most.
 MAX_QUOTED_MESSAGES = 10
 
 
-class EnergyPlusError(Exception):
+class EnergyPlusError(VavlabError):
     """Base class of every error raised by :mod:`vavlab.energyplus`."""
 
 

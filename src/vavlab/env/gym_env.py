@@ -26,23 +26,19 @@ from gymnasium import spaces
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
+from vavlab.control.hybrid import (HybridController, SupervisoryAction, SupervisoryActionSpace,
+                                   min_oa_damper_position)
 from vavlab.env.observation import observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building
 from vavlab.env.system import HVACSystem, SystemConfig
+from vavlab.errors import ConfigError
 from vavlab.hvac.types import PlantDesign
+from vavlab.kpi.metrics import J_PER_KWH
+from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, read_epw
 
-
-def min_oa_damper_position(design: PlantDesign) -> float:
-    """Lower bound of the damper action: the OA fraction for V_ot at the fan's nominal flow [-].
-
-    The mixing box maps position to OA fraction nearly one to one at mid range, so the design
-    ratio V_ot / V_fan,nominal is used as the documented bound; at every step the applied
-    position is also kept at or above the A2006 minimum-OA loop output.
-    """
-    return float(np.clip(design.oa_design_total / (design.fan_nominal_mass_flow / 1.2), 0.0, 1.0))
+__all__ = ["AHUSupervisoryEnv", "min_oa_damper_position"]  # the bound lives in vavlab.control.hybrid
 
 
 class AHUSupervisoryEnv(gym.Env):
@@ -50,20 +46,12 @@ class AHUSupervisoryEnv(gym.Env):
 
     Parameters
     ----------
-    weather : path, optional
-        EPW file (default Chicago O'Hare TMY3).
-    building : path, optional
-        EnergyPlus model (default: the generated small office).
-    start, end : str
-        Episode period ``MM-DD`` (default July).
+    spec : RunSpec, optional
+        Episode period, weather, building, HVAC step, zone steps per hour and forecast error
+        (default ``RunSpec()``: July, Chicago O'Hare TMY3, the generated small office). The
+        forecast noise of an episode is seeded by ``reset(seed=...)``, not by ``spec.seed``.
     control_step_s : float
         Agent step [s] (1800).
-    hvac_step_s : float
-        Plant step [s] (60).
-    timesteps_per_hour : int
-        EnergyPlus zone steps per hour (12).
-    forecast_noise_std : float
-        Forecast error at 1 h [K] (0 = perfect forecast, as in the paper).
     cooling_setpoint : float
         T_set of the reward's ZAT term and of A2006 [°C].
     work_dir : path, optional
@@ -74,31 +62,27 @@ class AHUSupervisoryEnv(gym.Env):
 
     def __init__(
         self,
-        weather: str | Path | None = None,
-        building: str | Path | None = None,
-        start: str = "07-01",
-        end: str = "07-31",
+        spec: RunSpec | None = None,
+        *,
         control_step_s: float = 1800.0,
-        hvac_step_s: float = 60.0,
-        timesteps_per_hour: int = 12,
-        forecast_noise_std: float = 0.0,
         cooling_setpoint: float = 24.0,
         work_dir: str | Path | None = None,
     ) -> None:
         super().__init__()
-        if control_step_s < hvac_step_s:
-            raise ValueError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({hvac_step_s} s)")
-        self.weather = read_epw(weather)
-        check_period(self.weather, start, end)
+        self.spec = spec = spec or RunSpec()
+        if control_step_s < spec.hvac_step_s:
+            raise ConfigError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({spec.hvac_step_s} s)")
+        self.weather = read_epw(spec.weather)
+        check_period(self.weather, spec)
         self._tmp = None
         if work_dir is None:
             self._tmp = tempfile.TemporaryDirectory(prefix="vavlab-env-")
             work_dir = self._tmp.name
         self.work_dir = Path(work_dir)
-        self.model = prepare_building(building, self.work_dir / "model", start, end, timesteps_per_hour).prepared
+        self.model = prepare_building(spec, self.work_dir / "model").prepared
         self.control_step_s = float(control_step_s)
-        self.hvac_step_s = float(hvac_step_s)
-        self.forecast_noise_std = float(forecast_noise_std)
+        self.hvac_step_s = float(spec.hvac_step_s)
+        self.forecast_noise_std = float(spec.forecast_noise_std)
         self.cooling_setpoint = float(cooling_setpoint)
         self._system: HVACSystem | None = None
         self.controller: HybridController | None = None
@@ -107,11 +91,8 @@ class AHUSupervisoryEnv(gym.Env):
         self.design = self._probe_design()
         self.observation_space = observation_space(self.design)
         self.names = observation_names(self.design)
-        self.action_space = spaces.Box(
-            low=np.array([SWT_RANGE[0], min_oa_damper_position(self.design), 0.0], dtype=np.float32),
-            high=np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32),
-            dtype=np.float32,
-        )
+        self.actions = SupervisoryActionSpace.for_design(self.design)
+        self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
 
     # ------------------------------------------------------------------ internals
@@ -176,7 +157,7 @@ class AHUSupervisoryEnv(gym.Env):
         end = self._obs.zone_temperature if self._obs is not None else system.last_zone_state.zone_temperature
         if acc["n"]:
             zat_samples.append(end)
-        e_fan, e_ch = acc["fan"] / 3.6e6, acc["chiller"] / 3.6e6
+        e_fan, e_ch = acc["fan"] / J_PER_KWH, acc["chiller"] / J_PER_KWH
         zat = zat_violation_term(np.array(zat_samples), self.cooling_setpoint) if zat_samples else 0.0
         sat = sat_violation_term(np.array(sat_samples)) if sat_samples else 0.0
         return {
@@ -226,7 +207,8 @@ class AHUSupervisoryEnv(gym.Env):
                              f"in [{self.action_space.low.tolist()}, {self.action_space.high.tolist()}]")
         clipped = np.clip(a, self.action_space.low, self.action_space.high)
         n_clipped = int(np.sum(np.abs(clipped - a) > 1e-6))
-        return SupervisoryAction(float(clipped[0]), float(clipped[1]), quantize_valve(float(clipped[2]))), n_clipped
+        valve = self.actions.quantize_valve(float(clipped[2]))
+        return SupervisoryAction(float(clipped[0]), float(clipped[1]), valve), n_clipped
 
     def step(self, action: np.ndarray):
         if self._system is None or self._obs is None:

@@ -31,6 +31,7 @@ import numpy as np
 from gymnasium import spaces
 
 from vavlab.control.base import ControlObservation, measured_sat
+from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantDesign
 
 T_BOUNDS = (-40.0, 60.0)
@@ -53,7 +54,7 @@ def observation_names(design: PlantDesign) -> list[str]:
 def observation_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper bounds of the observation vector."""
     n = design.n_zones
-    v_air = 2.0 * design.fan_nominal_mass_flow / 1.2
+    v_air = 2.0 * design.fan_nominal_mass_flow / RHO_AIR
     v_water = 2.0 * design.coil_design_water_flow / 1000.0
     lo_t, hi_t = T_BOUNDS
     low = [lo_t, 0.0, 0.0] + [lo_t] * n + [lo_t] + [0.0] * n + [0.0, lo_t, 0.0, lo_t, lo_t, 0.0, 0.0] + [lo_t] * 4

@@ -18,6 +18,9 @@ unweighted, as in the paper.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
+
+from vavlab.kpi.metrics import J_PER_KWH
 
 SAT_LIMITS = (12.0, 18.0)
 
@@ -51,3 +54,25 @@ def sat_violation_term(supply_air_temperature: np.ndarray, limits: tuple[float, 
 def reward(energy_fan_kwh: float, energy_chiller_kwh: float, zat_term: float, sat_term: float) -> float:
     """Eq. 2: R = −(E_fan + E_chiller + ZAT_violation + SAT_violation)."""
     return -(energy_fan_kwh + energy_chiller_kwh + zat_term + sat_term)
+
+
+def operating_reward_terms(ts: pd.DataFrame, setpoint: float = 24.0) -> dict[str, float]:
+    """Eq. 2 terms summed over the operating zone steps of a run's time series.
+
+    The environment's episode sums, from the records of :func:`vavlab.env.loop.evaluate`
+    (energy from the zone-step mean powers x ``dt_s``; ZAT at the end of each zone step; SAT
+    of its last HVAC step), for the zone steps whose ``operating`` flag is set.
+
+    Returns
+    -------
+    dict
+        ``energy_fan_kWh``, ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``,
+        ``reward`` (Eq. 2, the sum of the steps' rewards: every term is additive).
+    """
+    op = ts[ts["operating"].astype(bool)]
+    fan = float((op["fan_power"] * op["dt_s"]).sum() / J_PER_KWH)
+    chiller = float((op["chiller_power"] * op["dt_s"]).sum() / J_PER_KWH)
+    zat = zat_violation_term(op[[c for c in op.columns if c.startswith("zat:")]].to_numpy(), setpoint)
+    sat = sat_violation_term(op["supply_air_temperature"].to_numpy())
+    return {"energy_fan_kWh": fan, "energy_chiller_kWh": chiller, "zat_violation": zat, "sat_violation": sat,
+            "reward": reward(fan, chiller, zat, sat)}

@@ -25,6 +25,7 @@ from vavlab.control.hybrid import HybridController, SupervisoryAction
 from vavlab.env.observation import observation_names, observation_vector
 from vavlab.extract.rules import ACTION_LABELS, ACTIONS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
+from vavlab.spec import MODEL_YEAR, parse_month_day
 
 #: A teacher policy: observation vector (Table 3 order) -> [swt °C, damper -, valve -].
 Teacher = Callable[[np.ndarray], np.ndarray]
@@ -155,12 +156,12 @@ def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5
     lo = min(first_hour, np.floor(hours.min() / slot_h) * slot_h)
     hi = max(last_hour, (np.floor(hours.max() / slot_h) + 1) * slot_h)
     n_slots = int(round((hi - lo) / slot_h))
-    dates = pd.to_datetime({"year": 2001, "month": decisions["month"], "day": decisions["day"]})
+    dates = pd.to_datetime({"year": MODEL_YEAR, "month": decisions["month"], "day": decisions["day"]})
     first, last = dates.min(), dates.max()
     if start is not None:
-        first = min(first, pd.Timestamp(f"2001-{start}"))
+        first = min(first, pd.Timestamp(parse_month_day(start, "start")))
     if end is not None:
-        last = max(last, pd.Timestamp(f"2001-{end}"))
+        last = max(last, pd.Timestamp(parse_month_day(end, "end")))
     days = pd.date_range(first, last, freq="D")
     grid = np.zeros((len(days), n_slots), dtype=int)
     row = ((dates - days[0]).dt.days).to_numpy()

@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from vavlab.control.hybrid import HybridController
+from vavlab.control.hybrid import HybridController, SupervisoryActionSpace
+from vavlab.errors import ConfigError
 from vavlab.extract.controller import (rule_usage_report, rules_controller, rules_never_fired, teacher_controller,
                                        write_rule_usage)
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
@@ -36,6 +37,7 @@ from vavlab.extract.trees import (LEAF_COUNTS, TreeFit, fit_trees, metrics_table
                                   tradeoff_table)
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import write_csv_atomic, write_text_atomic
+from vavlab.spec import RunSpec
 
 
 @dataclass
@@ -108,21 +110,27 @@ def design_from_metadata(meta: dict[str, Any]) -> PlantDesign | None:
         return None
 
 
-def _teacher(teacher: Any, from_dir: Path) -> HybridController | None:
-    if isinstance(teacher, HybridController):
+def run_spec_from_metadata(meta: dict[str, Any]) -> RunSpec:
+    """The :class:`~vavlab.spec.RunSpec` a run wrote whole into its ``metadata.json``.
+
+    Raises
+    ------
+    ConfigError
+        The metadata has no (complete) ``run_spec``: not written by this vavlab version.
+    """
+    raw = meta.get("run_spec")
+    if raw is None:
+        raise ConfigError("the deployment's metadata.json has no run_spec (period, weather, steps, seed). Fix: "
+                          "simulate the deployment again with this vavlab version")
+    return RunSpec.from_dict(raw)
+
+
+def _teacher(teacher: Any) -> HybridController | None:
+    if teacher is None or isinstance(teacher, HybridController):
         return teacher
     if callable(teacher):
         return teacher_controller(teacher)
-    if teacher is not None:
-        raise TypeError(f"teacher must be a callable obs -> action or a HybridController, got {type(teacher).__name__}")
-    model = from_dir / "model.zip"
-    if model.is_file():
-        try:
-            from vavlab.rl.policy import drl_controller
-        except ImportError:
-            return None
-        return drl_controller(model)
-    return None
+    raise ConfigError(f"teacher must be a callable obs -> action or a HybridController, got {type(teacher).__name__}")
 
 
 def extract(
@@ -153,14 +161,16 @@ def extract(
         Output folder (created).
     teacher : callable or HybridController, optional
         The DRL policy for refinement: ``teacher(observation_vector) -> [swt, damper, valve]``
-        or a hybrid controller with a policy. Default: ``from_dir/model.zip`` through
-        :func:`vavlab.rl.policy.drl_controller` when that module is available.
+        or a hybrid controller with a policy (for a DRL deployment folder:
+        :func:`vavlab.controllers.deployment_teacher`). Needed for ``refine > 0``.
     refine : int
         DAgger iterations (0 = the paper's one-shot extraction).
     weather, start, end : optional
-        Deployment period of refinement (and ``deploy``); default: the DRL deployment's.
+        Weather and period of refinement (and ``deploy``), replacing those of the DRL
+        deployment's :class:`~vavlab.spec.RunSpec` (read back whole from its metadata.json;
+        a recorded weather file missing on this machine falls back to the default).
     seed : int
-        CV fold shuffle and simulation seed.
+        CV fold shuffle and simulation seed (replaces the deployment's).
     deploy : bool
         Deploy the kept rules once (usage figures) even without refinement.
     n_splits : int
@@ -177,47 +187,36 @@ def extract(
     out = Path(out_dir)
     decisions, kpis, meta = read_deployment(src)
     if refine < 0:
-        raise ValueError(f"refine must be >= 0, got {refine}")
+        raise ConfigError(f"refine must be >= 0, got {refine}")
     features = tree_features(decisions.columns)
     data = operating_decisions(decisions, features)
     design = design_from_metadata(meta)
-    if design is not None:
-        from vavlab.env.gym_env import min_oa_damper_position
-
-        min_oa = min_oa_damper_position(design)
-    else:
-        min_oa = 0.0  # the hybrid controller still keeps the damper at or above the A2006 min-OA loop
-    specs = action_specs(min_oa)
+    specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper)
+    min_oa = specs["damper"].low
     fit_kw: dict[str, Any] = {"n_splits": n_splits}
     if max_leaves is not None:
         if max_leaves < 2:
-            raise ValueError(f"max_leaves must be >= 2, got {max_leaves}")
+            raise ConfigError(f"max_leaves must be >= 2, got {max_leaves}")
         fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
-    inputs = meta.get("inputs", {})
-    run_start = start or inputs.get("start") or "07-01"
-    run_end = end or inputs.get("end") or "07-31"
-    run_weather = weather if weather is not None else inputs.get("weather")
-    if run_weather is not None and not Path(run_weather).is_file():
-        run_weather = None if weather is None else run_weather  # a recorded path from another machine
-    sim_kw = {k: inputs[k] for k in ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std") if k in inputs}
-    same_period = (run_start, run_end) == (inputs.get("start"), inputs.get("end")) and \
-        (weather is None or str(weather) == str(inputs.get("weather")))
+    recorded = run_spec_from_metadata(meta)
+    run = (recorded.weather_available() if weather is None else recorded).replace(
+        weather=None if weather is None else str(weather), start=start, end=end, seed=seed)
+    same_period = (run.start, run.end) == (recorded.start, recorded.end) and \
+        (weather is None or str(weather) == str(recorded.weather))
     base_meta = {"source": str(src), "seed": seed, "min_oa_damper": min_oa,
                  "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis}}
     paths: dict[str, Path] = {}
     refinement = None
     if refine > 0:
-        tctrl = _teacher(teacher, src)
+        tctrl = _teacher(teacher)
         if tctrl is None:
-            raise ValueError("refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
-                             "teacher=..., or put the policy's model.zip in the deployment folder "
-                             "(with vavlab.rl installed)")
+            raise ConfigError("refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
+                              "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
+                              "policy's model.zip; the CLI does this)")
         refinement = refine_rules(
             data, tctrl, specs=specs, features=features, iterations=refine, out_dir=out / "refine",
-            weather=run_weather, start=run_start, end=run_end, seed=seed,
-            teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
-            margin_abs=margin_abs, margin_rel=margin_rel, metadata=base_meta,
-            fit_kwargs=fit_kw, simulate_kwargs=sim_kw,
+            spec=run, teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
+            margin_abs=margin_abs, margin_rel=margin_rel, metadata=base_meta, fit_kwargs=fit_kw,
         )
         k = refinement.selected
         book, fits = refinement.books[k], refinement.fits[k]
@@ -233,8 +232,7 @@ def extract(
             from vavlab.env.observation import observation_names
 
             ctrl = rules_controller(book)
-            res = simulate(ctrl, out / "deploy", weather=run_weather, start=run_start, end=run_end, seed=seed,
-                           plots=False, **sim_kw)
+            res = simulate(ctrl, out / "deploy", spec=run, plots=False)
             deployed = ctrl.decision_table(observation_names(res.design))
     metrics = metrics_table(fits)
     # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
@@ -261,5 +259,5 @@ def extract(
     if deployed is not None and len(deployed):
         usage = rule_usage_report(book, deployed)
         never = rules_never_fired(book, deployed)
-        paths.update(write_rule_usage(book, deployed, out, figures=figures, start=run_start, end=run_end))
+        paths.update(write_rule_usage(book, deployed, out, figures=figures, start=run.start, end=run.end))
     return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)

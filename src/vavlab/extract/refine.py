@@ -40,6 +40,7 @@ from vavlab.extract.controller import rules_controller, rules_never_fired
 from vavlab.extract.rules import ACTIONS, ActionSpec, RuleBook, build_rulebook, save_rules
 from vavlab.extract.trees import TreeFit, fit_trees
 from vavlab.io.results import write_csv_atomic
+from vavlab.spec import RunSpec
 
 
 @dataclass
@@ -96,16 +97,12 @@ def refine_rules(
     features: Sequence[str],
     iterations: int,
     out_dir: str | Path,
-    weather: str | Path | None = None,
-    start: str = "07-01",
-    end: str = "07-31",
-    seed: int = 0,
+    spec: RunSpec | None = None,
     teacher_kpis: Mapping[str, float] | None = None,
     margin_abs: float = 1.0,
     margin_rel: float = 0.05,
     metadata: Mapping[str, Any] | None = None,
     fit_kwargs: Mapping[str, Any] | None = None,
-    simulate_kwargs: Mapping[str, Any] | None = None,
 ) -> RefineResult:
     """DAgger refinement of the rules fitted on ``data`` (see the module docstring).
 
@@ -123,8 +120,9 @@ def refine_rules(
     out_dir : path
         ``refinement.csv`` and ``iter_<k>/`` (rules.json and the deployment's result files),
         ``teacher/`` (its deployment) go here.
-    weather, start, end, seed :
-        Deployment period of every iteration (see :func:`vavlab.env.run.simulate`).
+    spec : RunSpec, optional
+        Weather, period, steps and seed of every deployment (default ``RunSpec()``); its
+        seed also seeds the tree fits' fold shuffle.
     teacher_kpis : dict, optional
         The teacher's KPIs over the same weather and period (skips its deployment).
     margin_abs, margin_rel : float
@@ -137,7 +135,9 @@ def refine_rules(
     if teacher.policy is None:
         raise ValueError("the teacher controller has no policy. Fix: pass a HybridController with a policy")
     out = Path(out_dir)
-    sim_kw = dict(weather=weather, start=start, end=end, seed=seed, plots=False, **(simulate_kwargs or {}))
+    spec = spec or RunSpec()
+    seed = spec.seed
+    sim_kw: dict[str, Any] = dict(spec=spec, plots=False)
     fit_kw = dict(fit_kwargs or {})
     meta = dict(metadata or {})
     if teacher_kpis is None:

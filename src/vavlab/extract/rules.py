@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from vavlab.control.hybrid import SupervisoryActionSpace
+from vavlab.errors import ConfigError, VavlabError
 from vavlab.extract.features import TABLE3_NAME, identifiers, split_unit
 
 SCHEMA = "vavlab.rules/1"
@@ -42,7 +44,7 @@ OPERATORS = ("<=", ">")
 _IDENT = re.compile(r"^[A-Z_][A-Z0-9_]*$")
 
 
-class RulesFileError(ValueError):
+class RulesFileError(VavlabError, ValueError):
     """A rules file (or dict) that does not follow the ``vavlab.rules/1`` schema."""
 
 
@@ -72,11 +74,14 @@ class ActionSpec:
 
 
 def action_specs(min_oa_damper: float = 0.0) -> dict[str, ActionSpec]:
-    """The three action ranges of the paper (Table 2) for a damper lower bound [-]."""
+    """The three action ranges of the paper (Table 2) for a damper lower bound [-].
+
+    From the one :class:`~vavlab.control.hybrid.SupervisoryActionSpace`.
+    """
     if not 0.0 <= min_oa_damper <= 1.0:
-        raise ValueError(f"min_oa_damper must be in [0, 1], got {min_oa_damper}")
-    return {"swt": ActionSpec(4.0, 15.0), "damper": ActionSpec(float(min_oa_damper), 1.0),
-            "valve": ActionSpec(0.0, 1.0, 0.1)}
+        raise ConfigError(f"min_oa_damper must be in [0, 1], got {min_oa_damper}")
+    space = SupervisoryActionSpace(min_oa_damper=float(min_oa_damper))
+    return {name: ActionSpec(float(low), float(high), step) for name, (low, high, step) in space.bounds().items()}
 
 
 def float32_floor(value: float) -> float:

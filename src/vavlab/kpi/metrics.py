@@ -3,7 +3,7 @@
 Definitions (all over the simulated period, warm-up excluded):
 
 ``energy_fan_kWh``, ``energy_chiller_kWh``, ``energy_total_kWh``
-    Electric energy [kWh]: the sum of power [W] x record length [s] / 3.6e6.
+    Electric energy [kWh]: the sum of power [W] x record length [s] / J_PER_KWH (3.6e6 J/kWh).
 ``zat_violation_degC``
     The paper's ZAT violation [°C] (§3.2: "deviation of the zone air temperatures from the
     acceptable range of 23 °C to 25 °C"). vavlab's exact definition: each zone's temperature is
@@ -49,6 +49,16 @@ def band_deviation(temperature: np.ndarray, low: float = COMFORT_BAND[0], high: 
 def energy_kwh(power_w: np.ndarray, dt_s: np.ndarray | float) -> float:
     """Energy [kWh] from average power per record [W] and record length [s]."""
     return float(np.sum(np.asarray(power_w, dtype=float) * dt_s) / J_PER_KWH)
+
+
+def record_energy_kwh(ts: pd.DataFrame, columns: Sequence[str] = ("fan_power", "chiller_power")) -> pd.Series:
+    """Electric energy of each record of a run's time series [kWh].
+
+    The sum of the ``columns``' mean powers [W] times the record length ``dt_s`` [s], over
+    :data:`J_PER_KWH`; its ``sum()`` is the run's energy, its ``cumsum()`` the cumulative curve.
+    """
+    power = ts[columns[0]] if len(columns) == 1 else ts[list(columns)].sum(axis=1)
+    return power * ts["dt_s"] / J_PER_KWH
 
 
 def zat_violation(

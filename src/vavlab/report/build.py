@@ -2,9 +2,9 @@
 
 :func:`build_report` reads a study folder laid out as :func:`vavlab.study.reproduce` writes it
 
-- ``a2006/``, ``g36/``, ``drl/``, ``re/``, ``refined/``: :func:`vavlab.env.run.simulate`
+- ``a2006/``, ``g36/``, ``drl/``, ``rules/``, ``refined/``: :func:`vavlab.env.run.simulate`
   outputs (``timeseries.parquet``, ``kpis.json``, ``metadata.json``; ``decisions.parquet``
-  for the hybrid controllers; ``re/`` may hold ``rule_usage_swt.png``);
+  for the hybrid controllers; ``rules/`` may hold ``rule_usage_swt.png``);
 - ``train/episodes.csv`` (reward terms per episode), ``extract/`` (``tree_metrics.csv``,
   ``tree_swt.png``, ``rules.md``, ``rules.json``),
 
@@ -31,13 +31,14 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
+from vavlab.kpi.metrics import record_energy_kwh
 from vavlab.report import figures as F
 from vavlab.report.discussion import Discussion, discuss
 from vavlab.report.paper import CITATION
 from vavlab.report.tables import LABELS, table4, table5, table6, to_html, to_markdown
 
 #: Result folder of each controller inside a study folder.
-CONTROLLER_FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "re": "re", "re_refined": "refined"}
+CONTROLLER_FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "rules": "rules", "rules_refined": "refined"}
 
 #: Figure file names and captions.
 FIGURES = {
@@ -104,7 +105,7 @@ def load_run(folder: str | Path, key: str) -> ControllerRun:
 
 def energy_integral_kwh(ts: pd.DataFrame) -> float:
     """∫ (fan + chiller power) dt over the time series [kWh] (records: mean power × length)."""
-    return float(((ts["fan_power"] + ts["chiller_power"]) * ts["dt_s"]).sum() / 3.6e6)
+    return float(record_energy_kwh(ts).sum())
 
 
 def _png(path: Path) -> bool:
@@ -113,7 +114,7 @@ def _png(path: Path) -> bool:
 
 
 def _rule_usage_figure(study: Path, re_run: ControllerRun | None, path: Path) -> Path | None:
-    src = study / "re" / "rule_usage_swt.png"
+    src = study / "rules" / "rule_usage_swt.png"
     if src.is_file():
         shutil.copyfile(src, path)
         return path
@@ -132,7 +133,9 @@ def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str,
     ref = runs.get("a2006") or next(iter(runs.values()), None)
     if ref is not None:
         ts = ref.timeseries
-        inputs = ref.metadata.get("inputs", {})
+        # the run's period from its RunSpec (older folders: the loose inputs), weather as resolved
+        inputs = {**ref.metadata.get("inputs", {}), **{k: v for k, v in ref.metadata.get("run_spec", {}).items()
+                                                       if k in ("start", "end")}}
         ctx.update(start=inputs.get("start", ts.index[0].strftime("%m-%d")),
                    end=inputs.get("end", ts.index[-1].strftime("%m-%d")),
                    weather=Path(str(inputs.get("weather", "unknown"))).name,
@@ -146,7 +149,7 @@ def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str,
         if len(expert) and len(deploy):
             ctx["reward_expert"] = float(expert["reward"].iloc[0])
             ctx["reward_deployment"] = float(deploy["reward"].iloc[-1])
-    never = study / "re" / "rules_never_fired.json"
+    never = study / "rules" / "rules_never_fired.json"
     if never.is_file():
         ctx["never_fired"] = json.loads(never.read_text(encoding="utf-8"))
     ctx.update(extra)
@@ -282,16 +285,16 @@ def build_report(
         figs["fig10"] = fig_dir / FIGURES["fig10"][0]
     else:
         missing.append("SWT tree figure (extract/tree_swt.png)")
-    p = _rule_usage_figure(study, runs.get("re"), fig_dir / FIGURES["fig11"][0])
+    p = _rule_usage_figure(study, runs.get("rules"), fig_dir / FIGURES["fig11"][0])
     if p is not None:
         figs["fig11"] = p
     else:
-        missing.append("RE rule usage (re/decisions.parquet)")
+        missing.append("RE rule usage (rules/decisions.parquet)")
     figs["fig12"] = F.plot_cumulative_total(series, labels, fig_dir / FIGURES["fig12"][0])
     figs["fig13"] = F.plot_hourly_heatmaps(series, labels, fig_dir / FIGURES["fig13"][0])
     figs["fig14"] = F.plot_week_all(series, labels, fig_dir / FIGURES["fig14"][0])
     figs["fig15"] = F.plot_cop_damper_boxes(series, labels, fig_dir / FIGURES["fig15"][0])
-    pair = {k: series[k] for k in ("drl", "re") if k in series}
+    pair = {k: series[k] for k in ("drl", "rules") if k in series}
     if pair:
         figs["fig16"] = F.plot_sat_flow_swt(pair, labels, fig_dir / FIGURES["fig16"][0])
     else:

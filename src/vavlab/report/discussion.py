@@ -19,7 +19,7 @@ from vavlab.report.paper import PAPER_DEPLOYMENT_S, PAPER_KPIS, PAPER_RULE_COUNT
 from vavlab.report.tables import LABELS
 
 #: The paper's energy ordering, lowest first (§4.3).
-PAPER_ORDER = ("drl", "re", "g36", "a2006")
+PAPER_ORDER = ("drl", "rules", "g36", "a2006")
 
 #: Turin's July monthly mean outdoor temperature as given in the project spec §3 [°C].
 TURIN_JULY_MEAN_C = 23.0
@@ -68,7 +68,7 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
     Parameters
     ----------
     kpis : mapping
-        Controller key (``a2006``, ``g36``, ``drl``, ``re``, ``re_refined``) -> its KPIs
+        Controller key (``a2006``, ``g36``, ``drl``, ``rules``, ``rules_refined``) -> its KPIs
         (:func:`vavlab.kpi.compute_kpis`).
     tree_table : DataFrame, optional
         :func:`vavlab.report.tables.table4`.
@@ -104,7 +104,7 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
 
     # -- savings -------------------------------------------------------------------------------
     lines = []
-    for who in ("drl", "re", "re_refined"):
+    for who in ("drl", "rules", "rules_refined"):
         for ref in ("a2006", "g36"):
             if who in energy and ref in energy:
                 s = pct_saving(energy[ref], energy[who])
@@ -129,24 +129,24 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             num["drl_saving_in_paper_range"] = within
             text += (f" The paper's claim that DRL saves about 18–20 % against both baselines "
                      f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f} % to {hi:.1f} %).")
-        if "re" in energy and "drl" in energy:
-            gap = 100.0 * (energy["re"] - energy["drl"]) / energy["drl"]
+        if "rules" in energy and "drl" in energy:
+            gap = 100.0 * (energy["rules"] - energy["drl"]) / energy["drl"]
             num["re_vs_drl_pct"] = gap
-            p_gap = 100.0 * (PAPER_KPIS["re"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"]) \
+            p_gap = 100.0 * (PAPER_KPIS["rules"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"]) \
                 / PAPER_KPIS["drl"]["energy_total_kWh"]
             num["paper_re_vs_drl_pct"] = p_gap
             close = abs(gap) <= 3.5
             num["re_within_3pct_of_drl"] = close
             text += (f" RE is {gap:+.1f} % from DRL (paper {p_gap:+.1f} %): the extracted rules "
                      f"{'do' if close else 'do not'} stay within about 3 % of the policy they imitate.")
-        if "re_refined" in energy and "re" in energy:
-            d = pct_saving(energy["re"], energy["re_refined"])
-            num["saving_re_refined_vs_re_pct"] = d
+        if "rules_refined" in energy and "rules" in energy:
+            d = pct_saving(energy["rules"], energy["rules_refined"])
+            num["saving_rules_refined_vs_rules_pct"] = d
             change = ("the same energy as" if abs(d) < 0.05
                       else f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than")
             text += (f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
                      f"{change} the one-shot rules"
-                     + (f" and are {100.0 * (energy['re_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
+                     + (f" and are {100.0 * (energy['rules_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
                         if "drl" in energy else "."))
         paras.append(text)
 
@@ -184,7 +184,7 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
         parts = ", ".join(f"{_label(k)} {viol[k]:.2f}" for k in kpis)
         ppts = ", ".join(f"{_label(k)} {PAPER_KPIS[k]['zat_violation_degC']:.1f}" for k in PAPER_ORDER[::-1])
         claims = []
-        for who in ("drl", "re"):
+        for who in ("drl", "rules"):
             if who in viol and math.isfinite(base_min):
                 fewer = viol[who] < base_min
                 num[f"{who}_fewer_violations_than_baselines"] = fewer

@@ -19,18 +19,18 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from vavlab.kpi import COMFORT_BAND  # noqa: E402
-from vavlab.kpi.metrics import cop_30min  # noqa: E402
-from vavlab.report.plots import _save, _shade_occupied, first_full_week  # noqa: E402
+from vavlab.kpi.metrics import cop_30min, record_energy_kwh  # noqa: E402
+from vavlab.env.plots import _save, _shade_occupied, first_full_week  # noqa: E402
 
 #: Fixed colour per controller, so every figure reads the same way.
-COLORS = {"a2006": "tab:red", "g36": "tab:orange", "drl": "tab:blue", "re": "tab:green", "re_refined": "tab:purple"}
+COLORS = {"a2006": "tab:red", "g36": "tab:orange", "drl": "tab:blue", "rules": "tab:green", "rules_refined": "tab:purple"}
 
 #: SAT limits of the reward (Eq. 2) [°C].
 SAT_LIMITS = (12.0, 18.0)
 
 
 #: Line style per controller: the rule controllers dashed, so they stay visible over DRL.
-STYLES = {"re": "--", "re_refined": ":"}
+STYLES = {"rules": "--", "rules_refined": ":"}
 
 
 def _color(key: str, k: int) -> str:
@@ -52,7 +52,7 @@ def interval_means(ts: pd.DataFrame, columns: Sequence[str], freq: str = "30min"
 
 def hourly_energy(ts: pd.DataFrame) -> pd.DataFrame:
     """Electric energy (fan + chiller) per clock hour [kWh] as a day × hour-of-day table."""
-    e = (ts["fan_power"] + ts["chiller_power"]) * ts["dt_s"] / 3.6e6
+    e = record_energy_kwh(ts)
     key = (ts.index - pd.Timedelta(seconds=1)).floor("h")
     per_hour = e.groupby(key).sum()
     table = pd.DataFrame({"day": per_hour.index.strftime("%m-%d"), "hour": per_hour.index.hour,
@@ -103,11 +103,10 @@ def plot_cumulative_total(results: Mapping[str, pd.DataFrame], labels: Mapping[s
     """Fig. 12: cumulative total electric energy per controller [kWh] (fan dotted below)."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True, height_ratios=[2, 1])
     for k, (key, ts) in enumerate(results.items()):
-        h = ts["dt_s"] / 3.6e6
-        total = ((ts["fan_power"] + ts["chiller_power"]) * h).cumsum()
+        total = record_energy_kwh(ts).cumsum()
         axes[0].plot(ts.index, total, color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.6,
                      label=f"{labels.get(key, key)} ({total.iloc[-1]:.0f} kWh)")
-        axes[1].plot(ts.index, (ts["fan_power"] * h).cumsum(), color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.2,
+        axes[1].plot(ts.index, record_energy_kwh(ts, ["fan_power"]).cumsum(), color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.2,
                      label=labels.get(key, key))
     axes[0].set_ylabel("Cumulative fan + chiller energy [kWh]")
     axes[0].set_title(title or "Fig. 12 — cumulative electric energy per controller")

@@ -13,7 +13,7 @@ CITATION = ("paper Tables 4–6 (Turin, 1–31 July, Spawn of EnergyPlus; "
             "DRL: SAC, 20 episodes; RE: rules extracted from the DRL deployment)")
 
 #: Controllers of the paper, in its table order.
-PAPER_CONTROLLERS = ("a2006", "g36", "drl", "re")
+PAPER_CONTROLLERS = ("a2006", "g36", "drl", "rules")
 
 #: Table 5 / Table 6 [kWh] and ZAT violations [°C] per controller.
 PAPER_KPIS: dict[str, dict[str, float]] = {
@@ -23,7 +23,7 @@ PAPER_KPIS: dict[str, dict[str, float]] = {
             "zat_violation_degC": 14.8},
     "drl": {"energy_total_kWh": 938.0, "energy_fan_kWh": 71.0, "energy_chiller_kWh": 867.0,
             "zat_violation_degC": 0.6},
-    "re": {"energy_total_kWh": 967.0, "energy_fan_kWh": 73.0, "energy_chiller_kWh": 894.0,
+    "rules": {"energy_total_kWh": 967.0, "energy_fan_kWh": 73.0, "energy_chiller_kWh": 894.0,
            "zat_violation_degC": 4.1},
 }
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
+from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace
 from vavlab.env.observation import observation_vector
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.spaces import unscale_action
@@ -31,13 +31,10 @@ N_ACTIONS = 3
 def physical_action_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) of the physical actions (SWT [°C], OA damper [-], valve [-]) for ``design``.
 
-    The same bounds as the environment's action space.
+    The same bounds as the environment's action space (:class:`SupervisoryActionSpace`).
     """
-    from vavlab.env.gym_env import min_oa_damper_position
-
-    low = np.array([SWT_RANGE[0], min_oa_damper_position(design), 0.0], dtype=np.float32)
-    high = np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32)
-    return low, high
+    space = SupervisoryActionSpace.for_design(design)
+    return space.low, space.high
 
 
 def _policy_class_module(path: Path) -> str:
@@ -119,6 +116,7 @@ class DRLController(HybridController):
                  name: str = "drl") -> None:
         super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name)
         self.model = model
+        self.actions: SupervisoryActionSpace | None = None
         self.action_low: np.ndarray | None = None
         self.action_high: np.ndarray | None = None
 
@@ -130,7 +128,8 @@ class DRLController(HybridController):
                              f"({design.n_zones} zones) gives ({n_obs},). Fix: use a model trained "
                              "on this building")
         super().reset(design, dt)
-        self.action_low, self.action_high = physical_action_bounds(design)
+        self.actions = SupervisoryActionSpace.for_design(design)
+        self.action_low, self.action_high = self.actions.low, self.actions.high
 
     @staticmethod
     def _act(ctrl: "DRLController", obs: ControlObservation) -> SupervisoryAction:
@@ -139,7 +138,8 @@ class DRLController(HybridController):
         scaled, _ = ctrl.model.predict(vec, deterministic=True)
         swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.action_low,
                                             ctrl.action_high)
-        return SupervisoryAction(float(swt), float(damper), quantize_valve(float(valve)))
+        assert ctrl.actions is not None
+        return SupervisoryAction(float(swt), float(damper), ctrl.actions.quantize_valve(float(valve)))
 
 
 def drl_controller(model_path: str | Path, *, base: ASHRAE2006Controller | None = None,

@@ -42,10 +42,12 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import ConfigError
 from vavlab.io.results import write_csv_atomic, write_json_atomic
 from vavlab.rl.imitation import (COMPONENTS, ExpertEpisode, behavior_cloning, prefill_replay_buffer,
                                  record_expert_episode)
-from vavlab.rl.spaces import rescaled, unscale_action
+from vavlab.rl.spaces import rescaled
+from vavlab.spec import RunSpec
 
 #: Columns of ``episodes.csv``.
 EPISODE_COLUMNS = ("episode", "kind", "steps", "energy_fan_kWh", "energy_chiller_kWh", "energy_total_kWh",
@@ -60,12 +62,10 @@ class TrainConfig:
     ----------
     episodes : int
         Episodes of the period in all, the last one the deterministic deployment (20).
-    start, end : str
-        Period ``MM-DD`` of one episode (July).
-    weather, building : str, optional
-        EPW file and EnergyPlus model (defaults: Chicago O'Hare TMY3, generated small office).
-    seed : int
-        Seed of SB3/torch/NumPy and of the environment resets.
+    run : RunSpec
+        Period of one episode, weather, building, steps, forecast error (default July,
+        Chicago O'Hare TMY3, the generated small office); ``run.seed`` seeds SB3/torch/NumPy
+        and the environment resets.
     net_arch : tuple of int
         Hidden layers of actor and critics (2 x 64).
     batch_size, learning_rate, learning_starts : int, float, int
@@ -89,20 +89,12 @@ class TrainConfig:
     normalize_observations : bool
         Standardise observations inside the networks with the A2006 episode's statistics
         (:mod:`vavlab.rl.features`); off in the paper's setting.
-    forecast_noise_std : float
-        Outdoor-temperature forecast error at 1 h [K] (0: perfect forecast, as in the paper).
-    hvac_step_s, timesteps_per_hour : float, int
-        Plant step [s] and EnergyPlus zone steps per hour.
     torch_threads : int
         torch intra-op threads (1: EnergyPlus needs the other core; also deterministic).
     """
 
     episodes: int = 20
-    start: str = "07-01"
-    end: str = "07-31"
-    weather: str | None = None
-    building: str | None = None
-    seed: int = 0
+    run: RunSpec = field(default_factory=RunSpec)
     net_arch: tuple[int, ...] = (64, 64)
     batch_size: int = 128
     learning_rate: float = 1e-4
@@ -117,23 +109,27 @@ class TrainConfig:
     behavior_cloning_steps: int = 0
     reward_scale: float = 1.0
     normalize_observations: bool = False
-    forecast_noise_std: float = 0.0
-    hvac_step_s: float = 60.0
-    timesteps_per_hour: int = 12
     torch_threads: int = 1
 
     def __post_init__(self) -> None:
         self.net_arch = tuple(int(n) for n in self.net_arch)
+        if isinstance(self.run, dict):  # read back from a checkpoint or summary
+            self.run = RunSpec.from_dict(self.run)
         if self.episodes < 2:
-            raise ValueError(f"episodes must be >= 2 (training episodes + the final deployment), got {self.episodes}")
+            raise ConfigError(f"episodes must be >= 2 (training episodes + the final deployment), got {self.episodes}")
         for name in ("batch_size", "buffer_size", "torch_threads"):
             if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+                raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
         for name in ("initial_gradient_steps", "gradient_steps", "learning_starts", "behavior_cloning_steps"):
             if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+                raise ConfigError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
-            raise ValueError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
+            raise ConfigError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
+
+    @property
+    def seed(self) -> int:
+        """The run's seed (``run.seed``)."""
+        return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -200,9 +196,7 @@ def make_env(config: TrainConfig):
     """The physical-action environment for ``config``."""
     from vavlab.env.gym_env import AHUSupervisoryEnv
 
-    return AHUSupervisoryEnv(weather=config.weather, building=config.building, start=config.start, end=config.end,
-                             hvac_step_s=config.hvac_step_s, timesteps_per_hour=config.timesteps_per_hour,
-                             forecast_noise_std=config.forecast_noise_std)
+    return AHUSupervisoryEnv(config.run)
 
 
 def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
@@ -293,25 +287,6 @@ def latest_checkpoint(ck_root: str | Path) -> tuple[Path, dict[str, Any]] | None
     return folder, json.loads((folder / "state.json").read_text())
 
 
-def _deploy_in_env(base, model, seed: int) -> tuple[dict[str, float], float]:
-    """Deterministic episode of ``model`` in the physical environment (no learning)."""
-    t0 = time.perf_counter()
-    obs, _ = base.reset(seed=seed)
-    low, high = base.action_space.low, base.action_space.high
-    sums: dict[str, float] = dict.fromkeys(COMPONENTS, 0.0)
-    steps = 0
-    terminated = False
-    while not terminated:
-        scaled, _ = model.predict(obs, deterministic=True)
-        obs, _r, terminated, truncated, info = base.step(unscale_action(scaled, low, high))
-        for k in COMPONENTS:
-            sums[k] += float(info[k])
-        steps += 1
-        if truncated:
-            break
-    return {"steps": steps, **sums}, time.perf_counter() - t0
-
-
 def train(config: TrainConfig | None = None, out_dir: str | Path = "results/train", *, resume: bool = True,
           progress: bool = True) -> TrainResult:
     """Train the SAC agent, deploy it, and write the outputs listed in the module docstring.
@@ -334,6 +309,7 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
     from stable_baselines3.common.utils import set_random_seed
     from tqdm.auto import tqdm
 
+    from vavlab.env.reward import operating_reward_terms
     from vavlab.env.run import simulate
     from vavlab.rl.policy import drl_controller
 
@@ -413,15 +389,16 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
             model_path = out / "model.zip"
             model.save(out / ".model.zip.tmp.zip")
             os.replace(out / ".model.zip.tmp.zip", model_path)
-            sums, env_s = _deploy_in_env(base, model, seed=episode_seed(config.seed, n_train))
+            # once, through simulate (the result files of every controller); the episode row
+            # holds the same Eq. 2 sums the environment would have reported
             t0 = time.perf_counter()
-            sim_result = simulate(drl_controller(model_path), out / "deployment", weather=config.weather,
-                                  building=config.building, start=config.start, end=config.end,
-                                  hvac_step_s=config.hvac_step_s, timesteps_per_hour=config.timesteps_per_hour,
-                                  forecast_noise_std=config.forecast_noise_std, seed=config.seed)
+            drl = drl_controller(model_path)
+            sim_result = simulate(drl, out / "deployment", spec=config.run, controller_inputs={"model": model_path})
             deploy_s = time.perf_counter() - t0
+            sums = {"steps": len(drl.decisions),
+                    **operating_reward_terms(sim_result.timeseries, setpoint=base.cooling_setpoint)}
             rows = [r for r in rows if r["kind"] != "deployment"]
-            rows.append(_row(config.episodes, "deployment", sums, env_s + deploy_s, 0.0))
+            rows.append(_row(config.episodes, "deployment", sums, deploy_s, 0.0))
             episodes = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
             write_csv_atomic(out / "episodes.csv", episodes, index=False)
             bar.update(1)
@@ -437,7 +414,7 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
         "simulation_s": float(episodes["simulation_s"].sum()),
         "learning_s": float(episodes["learning_s"].sum()),
         "deployment_kpis": sim_result.kpis,
-        "deployment_env_components": sums,
+        "deployment_components": sums,
         "resumed_from_episode": done,
     }
     write_json_atomic(out / "summary.json", summary)

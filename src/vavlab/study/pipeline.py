@@ -13,7 +13,7 @@ drl        the DRL deployment: train's deployment outputs and ``model.zip`` (sim
            with :func:`vavlab.rl.policy.drl_controller` when train left none)
 extract    one regression tree per action from the DRL deployment, rules and exports
            (:func:`vavlab.extract.extract`, ``refine=0``: the paper's one-shot extraction)
-re         deployment of the extracted rules (RE controller), rule usage (Fig. 11)
+rules      deployment of the extracted rules (RE controller), rule usage (Fig. 11)
 refined    closed-loop (DAgger) refinement, ``refine`` iterations; the best rule set's
            deployment is copied to the folder's top level
 report     tables, figures, discussion (:func:`vavlab.report.build.build_report`);
@@ -37,11 +37,13 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
+from vavlab.errors import ConfigError, InputFileError
 from vavlab.io.results import atomic_path, write_json_atomic
+from vavlab.spec import RunSpec
 from vavlab.study.stages import StageRecord, file_digest, run_stage
 
 #: Stage names in execution order.
-STAGES = ("a2006", "g36", "train", "drl", "extract", "re", "refined", "report")
+STAGES = ("a2006", "g36", "train", "drl", "extract", "rules", "refined", "report")
 
 #: Files of a simulate() output folder that the later stages and the report read.
 RESULT_FILES = ("timeseries.parquet", "kpis.json", "metadata.json", "decisions.parquet",
@@ -54,47 +56,52 @@ class StudyConfig:
 
     Attributes
     ----------
-    start, end : str
-        Period ``MM-DD`` of every simulation and training episode.
+    run : RunSpec
+        Period, weather, steps and seed of every simulation and training episode.
     episodes : int
         SAC episodes in all, the last the deployment (paper: 20).
     refine : int
         DAgger refinement iterations of the rules (0 = none; the paper has none).
-    weather : str, optional
-        EPW file (default Chicago O'Hare TMY3).
-    seed : int
-    hvac_step_s, timesteps_per_hour : float, int
-        Plant step [s] and EnergyPlus zone steps per hour.
     quick : bool
         Whether this is the short demo configuration (recorded in the report).
     """
 
-    start: str = "07-01"
-    end: str = "07-31"
+    run: RunSpec = field(default_factory=RunSpec)
     episodes: int = 20
     refine: int = 2
-    weather: str | None = None
-    seed: int = 0
-    hvac_step_s: float = 60.0
-    timesteps_per_hour: int = 12
     quick: bool = False
+
+    #: The short demo's period.
+    QUICK_PERIOD = ("07-03", "07-05")
 
     @classmethod
     def make(cls, *, quick: bool = False, weather: str | Path | None = None, seed: int = 0,
-             **overrides: Any) -> "StudyConfig":
-        """The paper's month (July, 20 episodes) or, with ``quick``, three weekdays and 2 episodes."""
-        base: dict[str, Any] = dict(start="07-03", end="07-05", episodes=2, refine=1) if quick else {}
-        base.update(overrides)
-        return cls(weather=None if weather is None else str(weather), seed=int(seed), quick=quick, **base)
+             **overrides: Any) -> StudyConfig:
+        """The paper's month (July, 20 episodes) or, with ``quick``, three weekdays and 2 episodes.
+
+        ``overrides`` are StudyConfig fields or RunSpec fields.
+        """
+        base: dict[str, Any] = dict(episodes=2, refine=1) if quick else {}
+        run_fields: dict[str, Any] = dict(zip(("start", "end"), cls.QUICK_PERIOD)) if quick else {}
+        run_names = set(RunSpec.__dataclass_fields__)
+        for key, value in overrides.items():
+            (run_fields if key in run_names else base)[key] = value
+        run = RunSpec(weather=None if weather is None else str(weather), seed=int(seed), **run_fields)
+        return cls(run=run, quick=quick, **base)
 
     def __post_init__(self) -> None:
         if self.episodes < 2:
-            raise ValueError(f"episodes must be >= 2 (training + the deployment), got {self.episodes}")
+            raise ConfigError(f"episodes must be >= 2 (training + the deployment), got {self.episodes}")
         if self.refine < 0:
-            raise ValueError(f"refine must be >= 0, got {self.refine}")
-        if self.weather is not None and not Path(self.weather).is_file():
-            raise FileNotFoundError(f"weather file {self.weather} does not exist. Fix: give an EPW file path, "
-                                    "or leave it out for Chicago O'Hare TMY3")
+            raise ConfigError(f"refine must be >= 0, got {self.refine}")
+        if self.run.weather is not None and not Path(self.run.weather).is_file():
+            raise InputFileError(f"weather file {self.run.weather} does not exist. Fix: give an EPW file path, "
+                                 "or leave it out for Chicago O'Hare TMY3")
+
+    @property
+    def seed(self) -> int:
+        """The run's seed (``run.seed``)."""
+        return self.run.seed
 
 
 @dataclass
@@ -108,7 +115,7 @@ class StudyResult:
     stages : dict
         Stage name -> :class:`~vavlab.study.stages.StageRecord`.
     kpis : dict
-        Controller key -> KPIs (``a2006``, ``g36``, ``drl``, ``re``, ``re_refined``).
+        Controller key -> KPIs (``a2006``, ``g36``, ``drl``, ``rules``, ``rules_refined``).
     report_md, report_html : Path
     wall_time_s : float
     """
@@ -124,8 +131,8 @@ class StudyResult:
 
 
 def _weather_path(config: StudyConfig) -> Path:
-    if config.weather is not None:
-        return Path(config.weather)
+    if config.run.weather is not None:
+        return Path(config.run.weather)
     from vavlab.energyplus.install import default_weather_path
 
     return default_weather_path()
@@ -135,14 +142,8 @@ def _common_inputs(config: StudyConfig) -> dict[str, Any]:
     import vavlab
 
     wx = _weather_path(config)
-    return {"start": config.start, "end": config.end, "weather": wx.name, "weather_sha256": file_digest(wx),
-            "seed": config.seed, "hvac_step_s": config.hvac_step_s, "timesteps_per_hour": config.timesteps_per_hour,
-            "vavlab": getattr(vavlab, "__version__", "?")}
-
-
-def _sim_kwargs(config: StudyConfig) -> dict[str, Any]:
-    return dict(weather=config.weather, start=config.start, end=config.end, hvac_step_s=config.hvac_step_s,
-                timesteps_per_hour=config.timesteps_per_hour, seed=config.seed)
+    run = {k: v for k, v in config.run.to_dict().items() if k != "weather"}  # the file by name and content
+    return {**run, "weather": wx.name, "weather_sha256": file_digest(wx), "vavlab": getattr(vavlab, "__version__", "?")}
 
 
 def copy_result(src: Path, dst: Path, names: tuple[str, ...] = RESULT_FILES) -> list[str]:
@@ -181,9 +182,10 @@ def _kpis(folder: Path) -> dict[str, float]:
 
 def _baseline(name: str, config: StudyConfig, progress: bool) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
+        from vavlab.controllers import make_controller
         from vavlab.env.run import simulate
 
-        res = simulate(name, folder, progress=progress, **_sim_kwargs(config))
+        res = simulate(make_controller(name), folder, spec=config.run, progress=progress)
         return {"kpis": res.kpis, "simulation_wall_s": res.wall_time_s}
     return run
 
@@ -192,8 +194,7 @@ def train_config(config: StudyConfig):
     """The :class:`vavlab.rl.train.TrainConfig` of a study (the paper's SAC settings, the study's period)."""
     from vavlab.rl.train import TrainConfig
 
-    return TrainConfig(episodes=config.episodes, start=config.start, end=config.end, weather=config.weather,
-                       seed=config.seed, hvac_step_s=config.hvac_step_s, timesteps_per_hour=config.timesteps_per_hour)
+    return TrainConfig(episodes=config.episodes, run=config.run)
 
 
 def _train(config: StudyConfig, progress: bool) -> Callable[[Path], dict[str, Any]]:
@@ -217,10 +218,11 @@ def _drl(config: StudyConfig, train_dir: Path, progress: bool) -> Callable[[Path
             copied = copy_result(deployment, folder)
             source = "train/deployment"
         else:
+            from vavlab.controllers import make_controller
             from vavlab.env.run import simulate
-            from vavlab.rl.policy import drl_controller
 
-            simulate(drl_controller(folder / "model.zip"), folder, progress=progress, **_sim_kwargs(config))
+            simulate(make_controller("drl", model=folder / "model.zip"), folder, spec=config.run,
+                     controller_inputs={"model": folder / "model.zip"}, progress=progress)
             copied, source = list(RESULT_FILES), "simulated"
         return {"kpis": _kpis(folder), "source": source, "files": copied}
     return run
@@ -237,14 +239,16 @@ def _extract(drl_dir: Path) -> Callable[[Path], dict[str, Any]]:
 
 def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
+        from vavlab.controllers import make_controller
         from vavlab.env.observation import observation_names
         from vavlab.env.run import simulate
-        from vavlab.extract import load_rules, rules_controller, rules_never_fired
+        from vavlab.extract import load_rules, rules_never_fired
         from vavlab.extract.controller import write_rule_usage
 
         book = load_rules(extract_dir / "rules.json")
-        ctrl = rules_controller(book, name="re")
-        res = simulate(ctrl, folder, progress=progress, **_sim_kwargs(config))
+        ctrl = make_controller("rules", rules=book)
+        res = simulate(ctrl, folder, spec=config.run, controller_inputs={"rules": extract_dir / "rules.json"},
+                       progress=progress)
         dec = ctrl.decision_table(observation_names(res.design))
         never = rules_never_fired(book, dec)
         write_rule_usage(book, dec, folder)  # rule_usage.csv, rules_never_fired.json, Fig. 11 PNGs
@@ -254,11 +258,10 @@ def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) ->
 
 def _refined(config: StudyConfig, drl_dir: Path) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
+        from vavlab.controllers import deployment_teacher
         from vavlab.extract import extract
-        from vavlab.rl.policy import drl_controller
 
-        res = extract(drl_dir, folder, teacher=drl_controller(drl_dir / "model.zip"), refine=config.refine,
-                      seed=config.seed)
+        res = extract(drl_dir, folder, teacher=deployment_teacher(drl_dir), refine=config.refine, seed=config.seed)
         assert res.refinement is not None
         k = int(res.refinement.selected)
         copy_result(folder / "refine" / f"iter_{k}", folder)
@@ -350,10 +353,10 @@ def reproduce(
         tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
         drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
         ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
-        re_ = stage("re", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress))
+        rules_ = stage("rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress))
         rf = stage("refined", {"drl": drl.inputs_hash, "refine": cfg.refine},
                    _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine)
-        upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, re_, rf)}
+        upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, rules_, rf)}
         stage("report", {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
               _report(out, cfg, records))
     finally:
@@ -366,7 +369,7 @@ def reproduce(
         with atomic_path(out / name) as tmp:
             tmp.write_text(text, encoding="utf-8")
     kpis = {}
-    for key, folder in (("a2006", "a2006"), ("g36", "g36"), ("drl", "drl"), ("re", "re"), ("re_refined", "refined")):
+    for key, folder in (("a2006", "a2006"), ("g36", "g36"), ("drl", "drl"), ("rules", "rules"), ("rules_refined", "refined")):
         if (out / folder / "kpis.json").is_file():
             kpis[key] = _kpis(out / folder)
     wall = time.perf_counter() - t0

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.energyplus.install import default_weather_path
+from vavlab.errors import VavlabError
 
 _HEADER_KEYS = (
     "LOCATION",
@@ -45,7 +46,7 @@ _COLUMNS = (
 _N_FIELDS = 35
 
 
-class WeatherFileError(ValueError):
+class WeatherFileError(VavlabError, ValueError):
     """An EPW file that cannot be used, with the reason and the fix."""
 
 

@@ -14,6 +14,7 @@ import pandas as pd  # noqa: E402
 
 from vavlab.io.results import atomic_path  # noqa: E402
 from vavlab.kpi import COMFORT_BAND  # noqa: E402
+from vavlab.kpi.metrics import record_energy_kwh  # noqa: E402
 
 
 def _save(fig: plt.Figure, path: str | Path) -> Path:
@@ -74,11 +75,9 @@ def plot_cumulative_energy(results: Mapping[str, pd.DataFrame], path: str | Path
     fig, ax = plt.subplots(figsize=(10, 5))
     for k, (name, ts) in enumerate(results.items()):
         color = f"C{k}"
-        hours = ts["dt_s"] / 3.6e6
-        ax.plot(ts.index, (ts["fan_power"] * hours).cumsum(), color=color, ls=":", label=f"{name} fan")
-        ax.plot(ts.index, (ts["chiller_power"] * hours).cumsum(), color=color, ls="--", label=f"{name} chiller")
-        ax.plot(ts.index, ((ts["fan_power"] + ts["chiller_power"]) * hours).cumsum(), color=color, ls="-",
-                label=f"{name} total")
+        for columns, ls, what in ((["fan_power"], ":", "fan"), (["chiller_power"], "--", "chiller"),
+                                  (["fan_power", "chiller_power"], "-", "total")):
+            ax.plot(ts.index, record_energy_kwh(ts, columns).cumsum(), color=color, ls=ls, label=f"{name} {what}")
     ax.set_ylabel("Cumulative electric energy [kWh]")
     ax.set_xlabel("Time")
     ax.set_title(title or "Cumulative electric energy")

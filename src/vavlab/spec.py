@@ -1,0 +1,126 @@
+"""One run specification: what every simulation, training episode and study run shares.
+
+:class:`RunSpec` holds the period, weather, building, time steps, forecast error and seed of
+a run. It is written whole into each run's ``metadata.json`` (``"run_spec"``) and read back
+whole (:meth:`RunSpec.from_dict`) by rule extraction, refinement and the study.
+:func:`parse_month_day` is the one parser of the ``MM-DD`` dates it holds.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import asdict, dataclass, fields, replace
+from datetime import date
+from pathlib import Path
+from typing import Any
+
+from vavlab.errors import ConfigError
+
+#: Calendar year of every prepared model's run period (2017 starts on a Sunday, not a leap year).
+MODEL_YEAR = 2017
+
+#: EnergyPlus zone steps per hour it accepts (divisors of 60; EnergyPlus I/O reference, Timestep).
+VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
+
+_MONTH_DAY = re.compile(r"\s*(\d{1,2})-(\d{1,2})\s*")
+
+
+def parse_month_day(text: str, what: str = "date", *, year: int = MODEL_YEAR) -> date:
+    """Parse ``"MM-DD"`` (e.g. ``"07-01"``) into a date of ``year``.
+
+    Raises
+    ------
+    ConfigError
+        Not ``MM-DD``, or not a calendar date of ``year``; the message names ``what``.
+    """
+    match = _MONTH_DAY.fullmatch(str(text))
+    if not match:
+        raise ConfigError(f"{what} date '{text}' is not in MM-DD form. Fix: e.g. 07-01")
+    try:
+        return date(year, int(match.group(1)), int(match.group(2)))
+    except ValueError:
+        raise ConfigError(f"{what} date '{text}' is not a calendar date (month 1–12, day within the month)") from None
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Settings of one run (defaults: the paper's July in Chicago, the generated small office).
+
+    Attributes
+    ----------
+    start, end : str
+        First and last day ``MM-DD`` (inclusive).
+    weather : str, optional
+        EPW file (None: Chicago O'Hare TMY3 of the EnergyPlus install).
+    building : str, optional
+        EnergyPlus model (None: the generated DOE small office).
+    hvac_step_s : float
+        Plant and controller step [s].
+    timesteps_per_hour : int
+        EnergyPlus zone steps per hour.
+    forecast_noise_std : float
+        Outdoor-temperature forecast error at 1 h [K] (0: perfect forecast, as in the paper).
+    seed : int
+        Seed of every random generator of the run.
+    """
+
+    start: str = "07-01"
+    end: str = "07-31"
+    weather: str | None = None
+    building: str | None = None
+    hvac_step_s: float = 60.0
+    timesteps_per_hour: int = 12
+    forecast_noise_std: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("weather", "building"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, str):
+                object.__setattr__(self, name, str(value))
+        first, last = self.period
+        if last < first:
+            raise ConfigError(f"end date {self.end} is before start date {self.start}. Fix: give an end on or "
+                              "after the start")
+        if not self.hvac_step_s > 0:
+            raise ConfigError(f"hvac_step_s must be > 0 s, got {self.hvac_step_s}")
+        if self.timesteps_per_hour not in VALID_TIMESTEPS:
+            raise ConfigError(f"timesteps_per_hour must be one of {VALID_TIMESTEPS} (divisors of 60), "
+                              f"got {self.timesteps_per_hour!r}")
+        if not self.forecast_noise_std >= 0:
+            raise ConfigError(f"forecast_noise_std must be >= 0 K, got {self.forecast_noise_std}")
+
+    @property
+    def period(self) -> tuple[date, date]:
+        """(first day, last day) in :data:`MODEL_YEAR`."""
+        return parse_month_day(self.start, "start"), parse_month_day(self.end, "end")
+
+    def replace(self, **changes: Any) -> RunSpec:
+        """A copy with ``changes`` (``None`` values are ignored: "keep mine")."""
+        return replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict of every field (the ``"run_spec"`` entry of ``metadata.json``)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RunSpec:
+        """Read back a :meth:`to_dict` (every field present, none unknown).
+
+        Raises
+        ------
+        ConfigError
+            Missing or unknown keys.
+        """
+        names = {f.name for f in fields(cls)}
+        if not isinstance(data, dict) or set(data) != names:
+            got = sorted(data) if isinstance(data, dict) else type(data).__name__
+            raise ConfigError(f"run_spec {got} does not have exactly the fields {sorted(names)}. Fix: use the "
+                              "metadata.json of a run of this vavlab version")
+        return cls(**data)
+
+    def weather_available(self) -> RunSpec:
+        """This spec, with ``weather=None`` when the recorded file is not on this machine."""
+        if self.weather is not None and not Path(self.weather).is_file():
+            return replace(self, weather=None)
+        return self
