@@ -6,12 +6,11 @@ import re
 from datetime import date
 
 import pytest
+from building_testutils import run_plain_energyplus
 
 from vavlab.building.idf import Idf, parse_idf
 from vavlab.building.prepare import BuildingModelError, prepare_model
 from vavlab.building.small_office import small_office_idf
-
-from building_testutils import run_plain_energyplus
 
 DOE_ORDER = ("Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimeter_ZN_4", "Core_ZN")
 

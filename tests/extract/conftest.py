@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
-
 from extract_testutils import analytic_teacher, synthetic_decisions
 
 
@@ -16,8 +15,8 @@ def synthetic() -> pd.DataFrame:
 @pytest.fixture(scope="session")
 def teacher_run(tmp_path_factory):
     """A closed-loop deployment of the analytic teacher, 07-03..07-05 (three weekdays), Chicago TMY3."""
-    from vavlab.extract import teacher_controller
     from vavlab.env.run import simulate
+    from vavlab.extract import teacher_controller
     from vavlab.spec import RunSpec
 
     out = tmp_path_factory.mktemp("teacher_run")

@@ -10,8 +10,8 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-
 from extract_testutils import analytic_teacher
+
 from vavlab.env.observation import observation_names
 from vavlab.env.run import simulate
 from vavlab.extract import extract, load_rules, rule_usage_grid, rules_controller

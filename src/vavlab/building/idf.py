@@ -231,7 +231,8 @@ class Idf:
 
     def remove_where(self, predicate: Callable[[IdfObject], bool]) -> list[IdfObject]:
         """Remove every object for which ``predicate(obj)`` is true; return them."""
-        kept, removed = [], []
+        kept: list[IdfObject] = []
+        removed: list[IdfObject] = []
         for obj in self.objects:
             (removed if predicate(obj) else kept).append(obj)
         self.objects = kept

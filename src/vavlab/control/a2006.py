@@ -15,7 +15,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation, Controller, measured_sat
+from vavlab.control.base import Controller, ControlObservation, measured_sat
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset

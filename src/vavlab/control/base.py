@@ -82,10 +82,11 @@ class Controller(ABC):
     #: Short name used in file names and tables (e.g. ``"a2006"``).
     name: str = "controller"
 
-    #: The occupancy / HVAC-availability schedule the controller follows; the simulation
-    #: records its ``occupied`` and ``operating`` flags and observations from the same object
-    #: (None: the system's default :class:`~vavlab.control.schedule.StudySchedule`).
-    schedule: StudySchedule | None = None
+    #: The occupancy / HVAC-availability schedule the controller follows (frozen, so one
+    #: default instance is shared); :func:`vavlab.env.run.simulate` gives this same object to
+    #: the system, so the recorded ``occupied`` / ``operating`` flags and the observations
+    #: follow it too.
+    schedule: StudySchedule = StudySchedule()
 
     @abstractmethod
     def reset(self, design: PlantDesign, dt: float) -> None:

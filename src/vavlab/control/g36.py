@@ -13,9 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation, Controller, measured_sat
-from vavlab.control.blocks import (PI, FirstOrderHold, Hysteresis, SystemHysteresis,
-                                   TrimAndRespond, TrueFalseHold, ZeroOrderHold, linear_map)
+from vavlab.control.base import Controller, ControlObservation, measured_sat
+from vavlab.control.blocks import (
+    PI,
+    FirstOrderHold,
+    Hysteresis,
+    SystemHysteresis,
+    TrimAndRespond,
+    TrueFalseHold,
+    ZeroOrderHold,
+    linear_map,
+)
 from vavlab.control.g36_zone import G36Mode, G36Zone
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule

@@ -21,11 +21,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.hvac.chiller import X_RANGE
 from vavlab.hvac.sizing import RHO_AIR
@@ -135,7 +136,8 @@ class HybridController(Controller):
     def __init__(
         self,
         base: ASHRAE2006Controller | None = None,
-        policy: Callable[["HybridController", ControlObservation], SupervisoryAction] | None = None,
+        # Any: subclasses pass policies typed with themselves (e.g. DRLController)
+        policy: Callable[[Any, ControlObservation], SupervisoryAction] | None = None,
         control_step_s: float = 1800.0,
         name: str = "hybrid",
     ) -> None:
@@ -164,7 +166,7 @@ class HybridController(Controller):
         self._last_applied = (float("nan"),) * 3
 
     @property
-    def schedule(self) -> StudySchedule | None:  # type: ignore[override]
+    def schedule(self) -> StudySchedule:  # type: ignore[override]
         """The base controller's schedule (the hybrid acts only when it says HVAC is available)."""
         return self.base.schedule
 

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import difflib
+from collections.abc import Iterable, Sequence
 from os import PathLike
 from pathlib import Path
-from typing import Iterable, Sequence
 
 from vavlab.errors import VavlabError
 

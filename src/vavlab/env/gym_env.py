@@ -26,8 +26,8 @@ from gymnasium import spaces
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import (HybridController, SupervisoryAction, SupervisoryActionSpace,
-                                   min_oa_damper_position)
+from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace, min_oa_damper_position
+from vavlab.control.schedule import StudySchedule
 from vavlab.env.observation import observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building
@@ -54,6 +54,9 @@ class AHUSupervisoryEnv(gym.Env):
         Agent step [s] (1800).
     cooling_setpoint : float
         T_set of the reward's ZAT term and of A2006 [°C].
+    schedule : StudySchedule, optional
+        The one schedule of the A2006 controller, the observations and the operating
+        instants (default: :class:`~vavlab.control.schedule.StudySchedule`).
     work_dir : path, optional
         Folder for the prepared model and EnergyPlus output (default: a temporary folder).
     """
@@ -66,10 +69,12 @@ class AHUSupervisoryEnv(gym.Env):
         *,
         control_step_s: float = 1800.0,
         cooling_setpoint: float = 24.0,
+        schedule: StudySchedule | None = None,
         work_dir: str | Path | None = None,
     ) -> None:
         super().__init__()
-        self.spec = spec = spec or RunSpec()
+        # (not ``self.spec``: gymnasium's Env.spec is the registration EnvSpec)
+        self.run_spec = spec = spec or RunSpec()
         if control_step_s < spec.hvac_step_s:
             raise ConfigError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({spec.hvac_step_s} s)")
         self.weather = read_epw(spec.weather)
@@ -84,6 +89,7 @@ class AHUSupervisoryEnv(gym.Env):
         self.hvac_step_s = float(spec.hvac_step_s)
         self.forecast_noise_std = float(spec.forecast_noise_std)
         self.cooling_setpoint = float(cooling_setpoint)
+        self.schedule = schedule if schedule is not None else StudySchedule()
         self._system: HVACSystem | None = None
         self.controller: HybridController | None = None
         self._obs: ControlObservation | None = None
@@ -94,6 +100,7 @@ class AHUSupervisoryEnv(gym.Env):
         self.actions = SupervisoryActionSpace.for_design(self.design)
         self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
+        self._last_vector: np.ndarray = np.zeros(0, dtype=np.float32)
 
     # ------------------------------------------------------------------ internals
     def _new_system(self, seed: int | None) -> HVACSystem:
@@ -103,6 +110,7 @@ class AHUSupervisoryEnv(gym.Env):
             self.work_dir / "eplus",
             self.model.zones,
             forecast=OutdoorForecast(self.weather, noise_std=self.forecast_noise_std, seed=seed),
+            schedule=self.schedule,
             config=SystemConfig(hvac_step_s=self.hvac_step_s),
         )
 
@@ -154,7 +162,11 @@ class AHUSupervisoryEnv(gym.Env):
         zone_steps = max(int(round(self.control_step_s / system.zone_state.timestep_s)), 1)
         self._obs = system.advance(ctrl, until=lambda o: not self._operating(o), zone_steps=zone_steps,
                                    on_hvac_step=on_hvac_step)
-        end = self._obs.zone_temperature if self._obs is not None else system.last_zone_state.zone_temperature
+        if self._obs is not None:
+            end = self._obs.zone_temperature
+        else:
+            assert system.last_zone_state is not None
+            end = system.last_zone_state.zone_temperature
         if acc["n"]:
             zat_samples.append(end)
         e_fan, e_ch = acc["fan"] / J_PER_KWH, acc["chiller"] / J_PER_KWH
@@ -172,7 +184,9 @@ class AHUSupervisoryEnv(gym.Env):
 
     def _vector(self) -> np.ndarray:
         if self._obs is None:  # episode over: a terminal observation inside the space
-            return np.clip(self._last_vector, self.observation_space.low, self.observation_space.high)
+            box = self.observation_space
+            assert isinstance(box, spaces.Box)
+            return np.clip(self._last_vector, box.low, box.high)
         self._last_vector = observation_vector(self._obs, self.design)
         return self._last_vector
 
@@ -188,8 +202,8 @@ class AHUSupervisoryEnv(gym.Env):
         self.close_system()
         noise_seed = int(self.np_random.integers(0, 2**31 - 1))
         self._system = self._new_system(seed=noise_seed)
-        self.controller = HybridController(ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint),
-                                           control_step_s=self.control_step_s, name="drl")
+        base = ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)
+        self.controller = HybridController(base, control_step_s=self.control_step_s, name="drl")
         self._obs = self._system.reset()
         assert self._system.design is not None
         self.controller.reset(self._system.design, self._system.dt)
@@ -204,8 +218,8 @@ class AHUSupervisoryEnv(gym.Env):
             raise ValueError(f"action must have 3 values (SWT [°C], damper [-], valve [-]), got shape {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
-                             f"in [{self.action_space.low.tolist()}, {self.action_space.high.tolist()}]")
-        clipped = np.clip(a, self.action_space.low, self.action_space.high)
+                             f"in [{self.actions.low.tolist()}, {self.actions.high.tolist()}]")
+        clipped = np.clip(a, self.actions.low, self.actions.high)
         n_clipped = int(np.sum(np.abs(clipped - a) > 1e-6))
         valve = self.actions.quantize_valve(float(clipped[2]))
         return SupervisoryAction(float(clipped[0]), float(clipped[1]), valve), n_clipped

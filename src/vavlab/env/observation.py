@@ -58,7 +58,8 @@ def observation_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
     v_water = 2.0 * design.coil_design_water_flow / 1000.0
     lo_t, hi_t = T_BOUNDS
     low = [lo_t, 0.0, 0.0] + [lo_t] * n + [lo_t] + [0.0] * n + [0.0, lo_t, 0.0, lo_t, lo_t, 0.0, 0.0] + [lo_t] * 4
-    high = [hi_t, v_air, v_air] + [hi_t] * n + [hi_t] + [1.0] * n + [1.0, hi_t, v_water, hi_t, hi_t, 24.0, 1.0] + [hi_t] * 4
+    high = ([hi_t, v_air, v_air] + [hi_t] * n + [hi_t] + [1.0] * n + [1.0, hi_t, v_water, hi_t, hi_t, 24.0, 1.0]
+            + [hi_t] * 4)
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 

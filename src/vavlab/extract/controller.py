@@ -183,8 +183,8 @@ def plot_rule_usage(grid: pd.DataFrame, action: str, n_rules: int, path: str | P
     from vavlab.io.results import atomic_path
 
     # distinct colours without the greys of tab10/tab20 (grey is rule 0)
-    palette = [c for i, c in enumerate(plt.get_cmap("tab20").colors) if i not in (14, 15)]
-    palette += list(plt.get_cmap("tab20b").colors)
+    palette = [c for i, c in enumerate(plt.get_cmap("tab20").colors) if i not in (14, 15)]  # type: ignore[attr-defined]
+    palette += list(plt.get_cmap("tab20b").colors)  # type: ignore[attr-defined]
     colours = ["#b0b0b0"] + [palette[i % len(palette)] for i in range(n_rules)]
     cmap = ListedColormap(colours)
     norm = BoundaryNorm(np.arange(-0.5, n_rules + 1.5), cmap.N)

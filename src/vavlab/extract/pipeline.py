@@ -27,14 +27,26 @@ import pandas as pd
 
 from vavlab.control.hybrid import HybridController, SupervisoryActionSpace
 from vavlab.errors import ConfigError
-from vavlab.extract.controller import (rule_usage_report, rules_controller, rules_never_fired, teacher_controller,
-                                       write_rule_usage)
+from vavlab.extract.controller import (
+    rule_usage_report,
+    rules_controller,
+    rules_never_fired,
+    teacher_controller,
+    write_rule_usage,
+)
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.features import tree_features
 from vavlab.extract.refine import RefineResult, refine_rules
 from vavlab.extract.rules import ACTIONS, RuleBook, action_specs, build_rulebook, save_rules
-from vavlab.extract.trees import (LEAF_COUNTS, TreeFit, fit_trees, metrics_table, operating_decisions, plot_trees,
-                                  tradeoff_table)
+from vavlab.extract.trees import (
+    LEAF_COUNTS,
+    TreeFit,
+    fit_trees,
+    metrics_table,
+    operating_decisions,
+    plot_trees,
+    tradeoff_table,
+)
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import write_csv_atomic, write_text_atomic
 from vavlab.spec import RunSpec
@@ -101,7 +113,7 @@ def design_from_metadata(meta: dict[str, Any]) -> PlantDesign | None:
     if not isinstance(raw, dict):
         return None
     try:
-        kw = {}
+        kw: dict[str, Any] = {}
         for f in fields(PlantDesign):
             v = raw[f.name]
             kw[f.name] = tuple(v) if f.name == "zones" else (np.asarray(v, dtype=float) if isinstance(v, list) else v)
@@ -228,8 +240,8 @@ def extract(
                               {**base_meta, "n_samples": int(len(data)), "iteration": 0})
         deployed = None
         if deploy:
-            from vavlab.env.run import simulate
             from vavlab.env.observation import observation_names
+            from vavlab.env.run import simulate
 
             ctrl = rules_controller(book)
             res = simulate(ctrl, out / "deploy", spec=run, plots=False)

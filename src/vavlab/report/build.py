@@ -294,12 +294,12 @@ def build_report(
     figs["fig13"] = F.plot_hourly_heatmaps(series, labels, fig_dir / FIGURES["fig13"][0])
     figs["fig14"] = F.plot_week_all(series, labels, fig_dir / FIGURES["fig14"][0])
     figs["fig15"] = F.plot_cop_damper_boxes(series, labels, fig_dir / FIGURES["fig15"][0])
-    pair = {k: series[k] for k in ("drl", "rules") if k in series}
+    pair: dict[str, Any] = {k: series[k] for k in ("drl", "rules") if k in series}
     if pair:
         figs["fig16"] = F.plot_sat_flow_swt(pair, labels, fig_dir / FIGURES["fig16"][0])
     else:
         missing.append("DRL/RE results for Fig. 16")
-    for name, path in figs.items():
+    for path in figs.values():
         if not _png(path):
             raise RuntimeError(f"figure {path} is not a PNG file")
 
@@ -394,7 +394,7 @@ def _html(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, chec
          "<h2>Table 6 — comfort and energy intensity</h2>", to_html(tables["table6"], 2),
          "<p>Energy check (KPI vs time series):</p>", _md_to_html("\n".join(_check_lines(kpis, check))),
          "<h2>Figures</h2>"]
-    for key, (name, caption) in FIGURES.items():
+    for key, (_file, caption) in FIGURES.items():
         if key in figs:
             data = base64.b64encode(Path(figs[key]).read_bytes()).decode("ascii")
             H.append(f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,{data}'>"

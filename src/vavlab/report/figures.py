@@ -18,12 +18,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from vavlab.env.plots import _save, _shade_occupied, first_full_week  # noqa: E402
 from vavlab.kpi import COMFORT_BAND  # noqa: E402
 from vavlab.kpi.metrics import cop_30min, record_energy_kwh  # noqa: E402
-from vavlab.env.plots import _save, _shade_occupied, first_full_week  # noqa: E402
 
 #: Fixed colour per controller, so every figure reads the same way.
-COLORS = {"a2006": "tab:red", "g36": "tab:orange", "drl": "tab:blue", "rules": "tab:green", "rules_refined": "tab:purple"}
+COLORS = {"a2006": "tab:red", "g36": "tab:orange", "drl": "tab:blue", "rules": "tab:green",
+          "rules_refined": "tab:purple"}
 
 #: SAT limits of the reward (Eq. 2) [°C].
 SAT_LIMITS = (12.0, 18.0)
@@ -106,7 +107,8 @@ def plot_cumulative_total(results: Mapping[str, pd.DataFrame], labels: Mapping[s
         total = record_energy_kwh(ts).cumsum()
         axes[0].plot(ts.index, total, color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.6,
                      label=f"{labels.get(key, key)} ({total.iloc[-1]:.0f} kWh)")
-        axes[1].plot(ts.index, record_energy_kwh(ts, ["fan_power"]).cumsum(), color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.2,
+        axes[1].plot(ts.index, record_energy_kwh(ts, ["fan_power"]).cumsum(), color=_color(key, k),
+                     ls=STYLES.get(key, "-"), lw=1.2,
                      label=labels.get(key, key))
     axes[0].set_ylabel("Cumulative fan + chiller energy [kWh]")
     axes[0].set_title(title or "Fig. 12 — cumulative electric energy per controller")

@@ -87,7 +87,7 @@ def load_model(model_path: str | Path, *, n_observations: int | None = None):
     if act_shape != (N_ACTIONS,):
         raise ValueError(f"model {path} has action shape {act_shape}, expected ({N_ACTIONS},) "
                          "(SWT, OA damper, cooling valve)")
-    low, high = model.action_space.low, model.action_space.high
+    low, high = model.action_space.low, model.action_space.high  # type: ignore[attr-defined]  # a Box
     if not (np.allclose(low, -1.0) and np.allclose(high, 1.0)):
         raise ValueError(f"model {path} acts in [{low.tolist()}, {high.tolist()}]; expected the "
                          "rescaled [-1, 1] action space used by vavlab training")
@@ -132,13 +132,12 @@ class DRLController(HybridController):
         self.action_low, self.action_high = self.actions.low, self.actions.high
 
     @staticmethod
-    def _act(ctrl: "DRLController", obs: ControlObservation) -> SupervisoryAction:
+    def _act(ctrl: DRLController, obs: ControlObservation) -> SupervisoryAction:
         vec = observation_vector(obs, ctrl.design)
         ctrl.last_observation = vec
         scaled, _ = ctrl.model.predict(vec, deterministic=True)
-        swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.action_low,
-                                            ctrl.action_high)
-        assert ctrl.actions is not None
+        assert ctrl.actions is not None, "reset() first"
+        swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.actions.low, ctrl.actions.high)
         return SupervisoryAction(float(swt), float(damper), ctrl.actions.quantize_valve(float(valve)))
 
 

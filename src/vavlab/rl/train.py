@@ -44,8 +44,13 @@ import pandas as pd
 
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_csv_atomic, write_json_atomic
-from vavlab.rl.imitation import (COMPONENTS, ExpertEpisode, behavior_cloning, prefill_replay_buffer,
-                                 record_expert_episode)
+from vavlab.rl.imitation import (
+    COMPONENTS,
+    ExpertEpisode,
+    behavior_cloning,
+    prefill_replay_buffer,
+    record_expert_episode,
+)
 from vavlab.rl.spaces import rescaled
 from vavlab.spec import RunSpec
 
@@ -204,14 +209,14 @@ def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
     env: gym.Env = rescaled(log)
     if config.reward_scale != 1.0:
         scale = float(config.reward_scale)
-        env = gym.wrappers.TransformReward(env, lambda r: scale * r)
+        env = gym.wrappers.TransformReward(env, lambda r: scale * r)  # type: ignore[operator]
     return env, log
 
 
 def _rng_state() -> dict[str, Any]:
     import torch
 
-    np_state = np.random.get_state()
+    np_state: Any = np.random.get_state()  # the legacy tuple form (legacy=True)
     py_state = random.getstate()
     return {
         "numpy": [np_state[0], np_state[1].tolist(), int(np_state[2]), int(np_state[3]), float(np_state[4])],

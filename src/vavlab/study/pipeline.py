@@ -239,6 +239,7 @@ def _extract(drl_dir: Path) -> Callable[[Path], dict[str, Any]]:
 
 def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
+        from vavlab.control.hybrid import HybridController
         from vavlab.controllers import make_controller
         from vavlab.env.observation import observation_names
         from vavlab.env.run import simulate
@@ -247,6 +248,7 @@ def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) ->
 
         book = load_rules(extract_dir / "rules.json")
         ctrl = make_controller("rules", rules=book)
+        assert isinstance(ctrl, HybridController)
         res = simulate(ctrl, folder, spec=config.run, controller_inputs={"rules": extract_dir / "rules.json"},
                        progress=progress)
         dec = ctrl.decision_table(observation_names(res.design))
@@ -353,7 +355,8 @@ def reproduce(
         tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
         drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
         ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
-        rules_ = stage("rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress))
+        rules_ = stage("rules", {**common, "extract": ex.inputs_hash},
+                       _rules_deployment(cfg, out / "extract", progress))
         rf = stage("refined", {"drl": drl.inputs_hash, "refine": cfg.refine},
                    _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine)
         upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, rules_, rf)}
@@ -369,7 +372,8 @@ def reproduce(
         with atomic_path(out / name) as tmp:
             tmp.write_text(text, encoding="utf-8")
     kpis = {}
-    for key, folder in (("a2006", "a2006"), ("g36", "g36"), ("drl", "drl"), ("rules", "rules"), ("rules_refined", "refined")):
+    for key, folder in (("a2006", "a2006"), ("g36", "g36"), ("drl", "drl"), ("rules", "rules"),
+                        ("rules_refined", "refined")):
         if (out / folder / "kpis.json").is_file():
             kpis[key] = _kpis(out / folder)
     wall = time.perf_counter() - t0

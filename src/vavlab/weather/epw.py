@@ -107,7 +107,8 @@ class Weather:
         return bool(((d["month"] == month) & (d["day"] == day)).any())
 
 
-def _fail(path: Path, problem: str, fix: str = "use a complete EPW file (EnergyPlus weather format)") -> WeatherFileError:
+def _fail(path: Path, problem: str,
+          fix: str = "use a complete EPW file (EnergyPlus weather format)") -> WeatherFileError:
     return WeatherFileError(f"weather file {path}: {problem}. Fix: {fix}.")
 
 
