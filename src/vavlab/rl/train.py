@@ -28,10 +28,7 @@ the same episodes as an uninterrupted one (on the same machine and torch thread 
 
 from __future__ import annotations
 
-import base64
-import json
 import os
-import random
 import shutil
 import time
 from dataclasses import asdict, dataclass, field
@@ -39,11 +36,11 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 import pandas as pd
 
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_csv_atomic, write_json_atomic
+from vavlab.rl.checkpoints import latest_checkpoint, rng_state, set_rng_state, write_checkpoint
 from vavlab.rl.imitation import (
     COMPONENTS,
     ExpertEpisode,
@@ -213,29 +210,6 @@ def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
     return env, log
 
 
-def _rng_state() -> dict[str, Any]:
-    import torch
-
-    np_state: Any = np.random.get_state()  # the legacy tuple form (legacy=True)
-    py_state = random.getstate()
-    return {
-        "numpy": [np_state[0], np_state[1].tolist(), int(np_state[2]), int(np_state[3]), float(np_state[4])],
-        "python": [py_state[0], list(py_state[1]), py_state[2]],
-        "torch": base64.b64encode(torch.get_rng_state().numpy().tobytes()).decode("ascii"),
-    }
-
-
-def _set_rng_state(state: dict[str, Any]) -> None:
-    import torch
-
-    n = state["numpy"]
-    np.random.set_state((n[0], np.array(n[1], dtype=np.uint32), n[2], n[3], n[4]))
-    p = state["python"]
-    random.setstate((p[0], tuple(p[1]), p[2]))
-    raw = np.frombuffer(base64.b64decode(state["torch"]), dtype=np.uint8).copy()
-    torch.set_rng_state(torch.from_numpy(raw))
-
-
 def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
     from stable_baselines3 import SAC
 
@@ -260,36 +234,93 @@ def _row(episode: int, kind: str, sums: dict[str, float], sim_s: float, learn_s:
             "reward": sums["reward"], "simulation_s": sim_s, "learning_s": learn_s, "wall_s": sim_s + learn_s}
 
 
-def _write_checkpoint(ck_root: Path, model, state: dict[str, Any]) -> Path:
-    """Write checkpoint ``ep_NNN`` atomically (temp folder, then rename) and point latest.json to it."""
-    name = f"ep_{state['episodes_done']:03d}"
-    final = ck_root / name
-    tmp = ck_root / f".{name}.tmp"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    model.save(tmp / "model.zip")
-    model.save_replay_buffer(tmp / "replay_buffer.pkl")
-    write_json_atomic(tmp / "state.json", state)
-    shutil.rmtree(final, ignore_errors=True)
-    os.replace(tmp, final)
-    write_json_atomic(ck_root / "latest.json", {"checkpoint": name, "episodes_done": state["episodes_done"]})
-    for old in ck_root.glob("ep_*"):  # only the newest keeps its (large) replay buffer
-        if old != final and (old / "replay_buffer.pkl").exists():
-            (old / "replay_buffer.pkl").unlink()
-    return final
+def _check_or_clear(out: Path, ck_root: Path, config: TrainConfig, resume: bool) -> tuple[Path, dict] | None:
+    """The checkpoint to resume from (refused when made with other settings), or None; clears with ``resume=False``."""
+    found = latest_checkpoint(ck_root) if resume else None
+    if found is not None and found[1]["config"] != config.as_dict():
+        diff = {k: (v, config.as_dict().get(k)) for k, v in found[1]["config"].items() if config.as_dict().get(k) != v}
+        raise ConfigError(f"the checkpoint in {ck_root} was made with other settings (checkpoint vs now: {diff}). "
+                          "Fix: use the same settings, or resume=False (--no-resume) to start afresh")
+    if not resume:
+        shutil.rmtree(ck_root, ignore_errors=True)
+        for name in ("episodes.csv", "summary.json", "model.zip"):
+            (out / name).unlink(missing_ok=True)
+        shutil.rmtree(out / "tb", ignore_errors=True)
+    return found
 
 
-def latest_checkpoint(ck_root: str | Path) -> tuple[Path, dict[str, Any]] | None:
-    """(folder, state) of the last complete checkpoint under ``ck_root``, or None."""
-    root = Path(ck_root)
-    pointer = root / "latest.json"
-    if not pointer.is_file():
-        return None
-    folder = root / json.loads(pointer.read_text())["checkpoint"]
-    needed = [folder / n for n in ("model.zip", "replay_buffer.pkl", "state.json")]
-    if not all(p.is_file() for p in needed):
-        return None
-    return folder, json.loads((folder / "state.json").read_text())
+def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
+    """A new SAC model with the A2006 warm start; returns (model, episode rows, steps per episode)."""
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.utils import set_random_seed
+
+    set_random_seed(config.seed)
+    t0 = time.perf_counter()
+    expert = record_expert_episode(base, seed=episode_seed(config.seed, -1))
+    expert_s = time.perf_counter() - t0
+    rows = [_row(0, "expert_a2006", {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
+    model = _make_model(env, config, expert)
+    model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
+    t0 = time.perf_counter()
+    if config.warm_start:
+        prefill_replay_buffer(model.replay_buffer, expert, base.action_space, reward_scale=config.reward_scale)
+        behavior_cloning(model, expert, base.action_space, steps=config.behavior_cloning_steps,
+                         batch_size=config.batch_size, seed=config.seed)
+        if config.initial_gradient_steps:
+            model.train(gradient_steps=config.initial_gradient_steps, batch_size=config.batch_size)
+    rows[0]["learning_s"] = time.perf_counter() - t0
+    rows[0]["wall_s"] = rows[0]["simulation_s"] + rows[0]["learning_s"]
+    return model, rows, len(expert)
+
+
+def _resumed_model(found: tuple[Path, dict], env: gym.Env, log: EpisodeLog, out: Path):
+    """The SAC model, replay buffer, RNG states and rows of a checkpoint; returns (model, rows, steps, done)."""
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.logger import configure
+
+    folder, state = found
+    model = SAC.load(folder / "model.zip", env=env, device="cpu")
+    model.load_replay_buffer(folder / "replay_buffer.pkl")
+    model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
+    set_rng_state(state["rng"])  # after load: SAC.load re-seeds from the saved seed
+    log.resets = int(state["env_resets"])
+    return model, state["rows"], int(state["steps_per_episode"]), int(state["episodes_done"])
+
+
+def _train_episode(model, log: EpisodeLog, k: int, n_steps: int) -> dict[str, Any]:
+    """Learn over one episode (``n_steps`` environment steps); its row of ``episodes.csv``."""
+    sim0, t0 = log.simulation_s, time.perf_counter()
+    n_done = len(log.completed)
+    model.learn(total_timesteps=n_steps, reset_num_timesteps=False, log_interval=1, progress_bar=False)
+    wall = time.perf_counter() - t0
+    if len(log.completed) != n_done + 1 or log.completed[-1]["steps"] != n_steps:
+        raise RuntimeError(f"episode {k} did not end after {n_steps} steps as the warm-start episode did")
+    sim = log.simulation_s - sim0
+    row = _row(k, "train", log.completed[-1], sim, wall - sim)
+    for key in ("energy_total_kWh", "zat_violation", "sat_violation", "reward"):
+        model.logger.record(f"episode/{key}", row[key])
+    model.logger.dump(step=model.num_timesteps)
+    return row
+
+
+def _deploy(model, out: Path, config: TrainConfig, setpoint: float):
+    """Save ``model.zip`` and deploy it once through simulate; returns (path, result, Eq. 2 sums, wall [s]).
+
+    The sums are those the environment would report for the same deterministic episode
+    (:func:`vavlab.env.reward.operating_reward_terms` of the run's time series).
+    """
+    from vavlab.env.reward import operating_reward_terms
+    from vavlab.env.run import simulate
+    from vavlab.rl.policy import drl_controller
+
+    model_path = out / "model.zip"
+    model.save(out / ".model.zip.tmp.zip")
+    os.replace(out / ".model.zip.tmp.zip", model_path)
+    t0 = time.perf_counter()
+    drl = drl_controller(model_path)
+    result = simulate(drl, out / "deployment", spec=config.run, controller_inputs={"model": model_path})
+    sums = {"steps": len(drl.decisions), **operating_reward_terms(result.timeseries, setpoint=setpoint)}
+    return model_path, result, sums, time.perf_counter() - t0
 
 
 def train(config: TrainConfig | None = None, out_dir: str | Path = "results/train", *, resume: bool = True,
@@ -309,14 +340,7 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
         tqdm progress bar over episodes.
     """
     import torch
-    from stable_baselines3 import SAC
-    from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.utils import set_random_seed
     from tqdm.auto import tqdm
-
-    from vavlab.env.reward import operating_reward_terms
-    from vavlab.env.run import simulate
-    from vavlab.rl.policy import drl_controller
 
     config = config or TrainConfig()
     t_start = time.perf_counter()
@@ -324,84 +348,33 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
     ck_root = out / "checkpoints"
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(config.torch_threads)
-    found = latest_checkpoint(ck_root) if resume else None
-    if found is not None and found[1]["config"] != config.as_dict():
-        diff = {k: (v, config.as_dict().get(k)) for k, v in found[1]["config"].items() if config.as_dict().get(k) != v}
-        raise ValueError(f"the checkpoint in {ck_root} was made with other settings (checkpoint vs now: {diff}). "
-                         "Fix: use the same settings, or resume=False (--no-resume) to start afresh")
-    if not resume:
-        shutil.rmtree(ck_root, ignore_errors=True)
-        for name in ("episodes.csv", "summary.json", "model.zip"):
-            (out / name).unlink(missing_ok=True)
-        shutil.rmtree(out / "tb", ignore_errors=True)
+    found = _check_or_clear(out, ck_root, config, resume)
 
     base = make_env(config)
     env, log = _learning_env(base, config)
     try:
         if found is None:
-            set_random_seed(config.seed)
-            t0 = time.perf_counter()
-            expert = record_expert_episode(base, seed=episode_seed(config.seed, -1))
-            expert_s = time.perf_counter() - t0
-            rows = [_row(0, "expert_a2006", {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
-            n_steps = len(expert)
-            model = _make_model(env, config, expert)
-            model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
-            t0 = time.perf_counter()
-            if config.warm_start:
-                prefill_replay_buffer(model.replay_buffer, expert, base.action_space, reward_scale=config.reward_scale)
-                behavior_cloning(model, expert, base.action_space, steps=config.behavior_cloning_steps,
-                                 batch_size=config.batch_size, seed=config.seed)
-                if config.initial_gradient_steps:
-                    model.train(gradient_steps=config.initial_gradient_steps, batch_size=config.batch_size)
-            rows[0]["learning_s"] = time.perf_counter() - t0
-            rows[0]["wall_s"] = rows[0]["simulation_s"] + rows[0]["learning_s"]
+            model, rows, n_steps = _fresh_model(base, env, config, out)
             done = 0
         else:
-            folder, state = found
-            model = SAC.load(folder / "model.zip", env=env, device="cpu")
-            model.load_replay_buffer(folder / "replay_buffer.pkl")
-            model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
-            _set_rng_state(state["rng"])  # after load: SAC.load re-seeds from the saved seed
-            log.resets = int(state["env_resets"])
-            rows, n_steps, done = state["rows"], int(state["steps_per_episode"]), int(state["episodes_done"])
+            model, rows, n_steps, done = _resumed_model(found, env, log, out)
 
         n_train = config.episodes - 1
         bar = tqdm(total=config.episodes, initial=done, desc="train SAC", unit="episode", disable=not progress)
         try:
             for k in range(done + 1, n_train + 1):
-                sim0, t0 = log.simulation_s, time.perf_counter()
-                n_done = len(log.completed)
-                model.learn(total_timesteps=n_steps, reset_num_timesteps=False, log_interval=1, progress_bar=False)
-                wall = time.perf_counter() - t0
-                if len(log.completed) != n_done + 1 or log.completed[-1]["steps"] != n_steps:
-                    raise RuntimeError(f"episode {k} did not end after {n_steps} steps as the warm-start episode did")
-                sim = log.simulation_s - sim0
-                row = _row(k, "train", log.completed[-1], sim, wall - sim)
+                row = _train_episode(model, log, k, n_steps)
                 rows.append(row)
-                for key in ("energy_total_kWh", "zat_violation", "sat_violation", "reward"):
-                    model.logger.record(f"episode/{key}", row[key])
-                model.logger.dump(step=model.num_timesteps)
                 state = {"episodes_done": k, "steps_per_episode": n_steps, "env_resets": log.resets,
                          "num_timesteps": int(model.num_timesteps), "config": config.as_dict(),
-                         "rng": _rng_state(), "rows": rows}
-                _write_checkpoint(ck_root, model, state)
+                         "rng": rng_state(), "rows": rows}
+                write_checkpoint(ck_root, model, state)
                 write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
                 bar.update(1)
                 bar.set_postfix(reward=f"{row['reward']:.0f}", kWh=f"{row['energy_total_kWh']:.0f}")
 
-            # Final episode: deterministic deployment, no learning.
-            model_path = out / "model.zip"
-            model.save(out / ".model.zip.tmp.zip")
-            os.replace(out / ".model.zip.tmp.zip", model_path)
-            # once, through simulate (the result files of every controller); the episode row
-            # holds the same Eq. 2 sums the environment would have reported
-            t0 = time.perf_counter()
-            drl = drl_controller(model_path)
-            sim_result = simulate(drl, out / "deployment", spec=config.run, controller_inputs={"model": model_path})
-            deploy_s = time.perf_counter() - t0
-            sums = {"steps": len(drl.decisions),
-                    **operating_reward_terms(sim_result.timeseries, setpoint=base.cooling_setpoint)}
+            # Final episode: deterministic deployment, no learning, run once.
+            model_path, sim_result, sums, deploy_s = _deploy(model, out, config, base.cooling_setpoint)
             rows = [r for r in rows if r["kind"] != "deployment"]
             rows.append(_row(config.episodes, "deployment", sums, deploy_s, 0.0))
             episodes = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
