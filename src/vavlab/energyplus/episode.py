@@ -12,33 +12,25 @@ import ctypes
 import math
 import os
 import threading
+from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
-from typing import Callable, Mapping, NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from vavlab.energyplus.api import KIND_RUN_PERIOD_WEATHER, State
-from vavlab.energyplus.errors import (
-    UnknownActuatorError,
-    UnknownVariableError,
-    UnknownZoneError,
+from vavlab.energyplus.handles import (  # noqa: F401  (the constants are re-exported)
+    IDEAL_LOADS_COMPONENT,
+    IDEAL_LOADS_CONTROLS,
+    OUTDOOR_VARIABLES,
+    ZONE_VARIABLES,
+    actuator_handles,
+    select_zones,
+    variable_handle,
+    zone_geometry,
 )
 from vavlab.energyplus.runner import energyplus_args, prepare_run
-from vavlab.energyplus.types import ZoneGeometry, ZoneStepState, ZoneSupply
-
-#: EMS component type of ``ZoneHVAC:IdealLoadsAirSystem`` actuators.
-IDEAL_LOADS_COMPONENT = "Ideal Loads Air System"
-#: Its control types, in the order of one zone's actuator triple: [kg/s], [°C], [kg/kg].
-IDEAL_LOADS_CONTROLS = ("Air Mass Flow Rate", "Air Temperature", "Air Humidity Ratio")
-
-#: Outdoor conditions read at every zone step: [°C], [kg/kg], [Pa].
-OUTDOOR_VARIABLES = (
-    ("Site Outdoor Air Drybulb Temperature", "Environment"),
-    ("Site Outdoor Air Humidity Ratio", "Environment"),
-    ("Site Outdoor Air Barometric Pressure", "Environment"),
-)
-#: Zone conditions read at every zone step: [°C], [kg/kg].
-ZONE_VARIABLES = ("Zone Mean Air Temperature", "Zone Air Humidity Ratio")
+from vavlab.energyplus.types import ZoneStepState, ZoneSupply
 
 _STOP = object()  # command telling the worker to end the run
 
@@ -352,94 +344,17 @@ class Episode:
         """Resolve all handles once the API data is ready; validate zones and actuators."""
         st = self.state
         setup = self.setup
-        model_zones = st.object_names("Zone")
-        by_upper = {z.upper(): z for z in model_zones}
         data = st.api_data()
-        il_keys = {
-            e.key.upper()
-            for e in data
-            if e.what == "Actuator" and e.name == IDEAL_LOADS_COMPONENT
-        }
-
-        def il_name(z: str) -> str:
-            return setup.ideal_loads.get(z.upper(), setup.naming(z))
-
-        for z in setup.ideal_loads:
-            if z not in by_upper:
-                raise UnknownZoneError(z, model_zones, hint="(a key of ideal_loads)")
-        if setup.requested_zones is None:
-            # zones mapped explicitly are always included (and their actuators checked)
-            zones = tuple(
-                z
-                for z in model_zones
-                if z.upper() in setup.ideal_loads or il_name(z).upper() in il_keys
-            )
-            if not zones:
-                raise UnknownActuatorError(
-                    f"{IDEAL_LOADS_COMPONENT} for any of the zones {tuple(model_zones)}",
-                    sorted(il_keys),
-                    hint="each conditioned zone needs a ZoneHVAC:IdealLoadsAirSystem named "
-                    "'<zone> Ideal Loads' (cosim.ideal_loads_name) (vavlab.building prepares models this way), "
-                    "or pass ideal_loads={zone: name} or zones=[...]",
-                )
-        else:
-            zones_l = []
-            for z in setup.requested_zones:
-                if z.upper() not in by_upper:
-                    raise UnknownZoneError(z, model_zones, hint=f"model: {setup.idf}")
-                zones_l.append(by_upper[z.upper()])
-            zones = tuple(zones_l)
-
-        act = []
-        for z in zones:
-            name = il_name(z)
-            for ctrl in IDEAL_LOADS_CONTROLS:
-                h = st.actuator_handle(IDEAL_LOADS_COMPONENT, ctrl, name)
-                if h < 0:
-                    raise UnknownActuatorError(
-                        f"{IDEAL_LOADS_COMPONENT} / {ctrl} / {name}",
-                        [
-                            f"{e.name} / {e.type} / {e.key}"
-                            for e in data
-                            if e.what == "Actuator" and e.name == IDEAL_LOADS_COMPONENT
-                        ],
-                        hint=f"zone {z!r} needs a ZoneHVAC:IdealLoadsAirSystem named {name!r}, "
-                        "or pass ideal_loads={zone: name}",
-                    )
-                act.append(h)
-
+        zones = select_zones(st, data, setup.ideal_loads, setup.naming, setup.requested_zones, setup.idf)
+        act = actuator_handles(st, data, zones, setup.ideal_loads, setup.naming)
         out_vars = [(e.name, e.key) for e in data if e.what == "OutputVariable"]
 
         def var_handle(name: str, key: str) -> int:
-            h = st.variable_handle(name, key)
-            if h < 0:
-                names = {n for n, _ in out_vars}
-                if name.upper() in {n.upper() for n in names}:
-                    raise UnknownVariableError(
-                        f"{name} [{key}]",
-                        [f"{n} [{k}]" for n, k in out_vars if n.upper() == name.upper()],
-                    )
-                raise UnknownVariableError(
-                    name,
-                    names,
-                    hint="EnergyPlus only lists variables the model reports or that were "
-                    "requested; Output:VariableDictionary writes them all to eplusout.rdd",
-                )
-            return h
-
-        geometry = []
-        for z in zones:
-            vals = []
-            for name in ("Zone Floor Area", "Zone Air Volume"):
-                h = st.internal_variable_handle(name, z)
-                if h < 0:
-                    raise UnknownVariableError(f"{name} [{z}]", [])
-                vals.append(st.internal_variable_value(h))
-            geometry.append(ZoneGeometry(z, vals[0], vals[1]))
+            return variable_handle(st, out_vars, name, key)
 
         self.zones = zones
         self.n = len(zones)
-        self.geometry = tuple(geometry)
+        self.geometry = zone_geometry(st, zones)
         self.steps_per_hour = st.num_time_steps_in_hour()
         self.timestep_s = 3600.0 / self.steps_per_hour
         self.h_zone_t = [var_handle(ZONE_VARIABLES[0], z) for z in zones]
