@@ -61,36 +61,16 @@ def _inversions(order: Sequence[str]) -> list[tuple[str, str]]:
     return out
 
 
-def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame | None = None,
-            context: Mapping[str, Any] | None = None) -> Discussion:
-    """Write the discussion.
-
-    Parameters
-    ----------
-    kpis : mapping
-        Controller key (``a2006``, ``g36``, ``drl``, ``rules``, ``rules_refined``) -> its KPIs
-        (:func:`vavlab.kpi.compute_kpis`).
-    tree_table : DataFrame, optional
-        :func:`vavlab.report.tables.table4`.
-    context : mapping, optional
-        ``start``, ``end``, ``n_days``, ``weather`` (file name), ``outdoor_mean_C``,
-        ``outdoor_max_C``, ``quick`` (bool), ``episodes``, ``refine``, ``never_fired``
-        (action -> rule numbers never fired by the RE deployment), ``refined_iteration``.
-    """
-    ctx = dict(context or {})
-    num: dict[str, Any] = {}
-    paras: list[str] = []
-    energy = {k: float(v["energy_total_kWh"]) for k, v in kpis.items()}
+def _ordering(energy: dict[str, float], num: dict[str, Any]) -> str | None:
+    """The paper's energy ordering DRL < RE < G36 < A2006, and whether it holds."""
     four = [k for k in PAPER_ORDER if k in energy]
-
-    # -- ordering ------------------------------------------------------------------------------
     order = sorted(four, key=lambda k: energy[k])
     num["order"] = order
     inv = _inversions(order)
     num["paper_order_holds"] = not inv and len(four) == len(PAPER_ORDER)
     totals = ", ".join(f"{_label(k)} {energy[k]:.1f} kWh" for k in order)
     if num["paper_order_holds"]:
-        paras.append(f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
+        return (f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
                      f"{_order_text(PAPER_ORDER)} holds in this simulation.")
     else:
         def cmp(a: str, b: str) -> str:
@@ -98,11 +78,13 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
 
         swapped = "; ".join(f"{_label(a)} uses {energy[a]:.1f} kWh, {cmp(a, b)} {_label(b)} ({energy[b]:.1f} kWh)"
                             for a, b in inv)
-        paras.append(f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
+        return (f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
                      f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
                      + (f": {swapped}." if swapped else " (not all four controllers were simulated)."))
 
-    # -- savings -------------------------------------------------------------------------------
+
+def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
+    """Savings against the baselines, against the paper's, and the rules' gap to DRL."""
     lines = []
     for who in ("drl", "rules", "rules_refined"):
         for ref in ("a2006", "g36"):
@@ -148,9 +130,12 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
                      f"{change} the one-shot rules"
                      + (f" and are {100.0 * (energy['rules_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
                         if "drl" in energy else "."))
-        paras.append(text)
+        return text
+    return None
 
-    # -- fan / chiller split -------------------------------------------------------------------
+
+def _fan_chiller(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -> str | None:
+    """Where DRL saves against A2006: fan and chiller, COP and damper positions."""
     if "drl" in kpis and "a2006" in kpis:
         fan_s = float(kpis["a2006"]["energy_fan_kWh"]) - float(kpis["drl"]["energy_fan_kWh"])
         ch_s = float(kpis["a2006"]["energy_chiller_kWh"]) - float(kpis["drl"]["energy_chiller_kWh"])
@@ -165,7 +150,7 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
         cop_d = kpis["drl"].get("chiller_cop_median", math.nan)
         dmp_a, dmp_d = kpis["a2006"].get("mean_vav_damper", math.nan), kpis["drl"].get("mean_vav_damper", math.nan)
         num["cop_median_a2006"], num["cop_median_drl"] = cop_a, cop_d
-        paras.append(
+        return (
             f"**Fan and chiller.** Against A2006, DRL changed fan energy by {-num['drl_fan_saving_pct']:+.1f} % "
             f"({-fan_s:+.1f} kWh; paper −{p_fan:.1f} %) and chiller energy by "
             f"{-num['drl_chiller_saving_pct']:+.1f} % "
@@ -174,8 +159,11 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             f"{'the same here' if cop_d >= cop_a else 'not the case here'}); the mean VAV damper position is "
             f"{dmp_d:.2f} vs {dmp_a:.2f} (paper: DRL keeps the dampers more open than A2006 — "
             f"{'the same here' if dmp_d > dmp_a else 'not the case here'}).")
+    return None
 
-    # -- comfort -------------------------------------------------------------------------------
+
+def _comfort(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -> str | None:
+    """ZAT violations of every controller against the paper's."""
     viol = {k: float(v["zat_violation_degC"]) for k, v in kpis.items()}
     if viol:
         num["zat_violation"] = viol
@@ -190,14 +178,17 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
                 num[f"{who}_fewer_violations_than_baselines"] = fewer
                 claims.append(f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both "
                               "baselines")
-        paras.append(f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} "
+        return (f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} "
                      f"(paper, °C: {ppts}). "
                      + ("; ".join(claims) + "." if claims else "")
                      + " The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
                        "zone's hourly mean temperature outside 23–25 °C over occupied hours, so the two columns "
                        "compare in ranking rather than in magnitude (tdis in Table 6 is the BOPTEST definition).")
+    return None
 
-    # -- rules -----------------------------------------------------------------------------------
+
+def _rules(tree_table: pd.DataFrame | None, num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
+    """Tree accuracy and rule counts against the paper's; rules that never fired."""
     if tree_table is not None and len(tree_table):
         t = tree_table.set_index("key")
         bits = []
@@ -218,9 +209,13 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             text += (f" In the RE deployment {n_never} rule(s) never fired ({detail}); the paper reports one "
                      "(SWT rule 7) — the trees are fitted on the DRL's own states and the RE controller visits "
                      "others.")
-        paras.append(text)
+        return text
+    return None
 
-    # -- why absolute numbers differ -------------------------------------------------------------
+
+def _why(kpis: Mapping[str, Mapping[str, float]], energy: dict[str, float], num: dict[str, Any],
+         ctx: Mapping[str, Any]) -> str | None:
+    """Why the absolute numbers differ from the paper's: weather, plant, fan share, training."""
     why = ["**Why the absolute numbers differ.**"]
     if "outdoor_mean_C" in ctx:
         why.append(f"Weather: {ctx.get('weather', 'the weather file')} over {ctx.get('start')}–{ctx.get('end')} "
@@ -255,9 +250,11 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
                    f"episode the agent was warm-started from, so the learned policy "
                    f"{'scores better than' if better else 'has not yet surpassed'} its teacher on the paper's own "
                    "objective" + ("." if better else "; the paper's agent did, and its savings follow from that."))
-    paras.append(" ".join(why))
+    return " ".join(why)
 
-    # -- computing time ------------------------------------------------------------------------
+
+def _computing_time(num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
+    """Training and deployment wall time against the paper's."""
     if "train_wall_s" in ctx:
         tw = float(ctx["train_wall_s"])
         num["train_wall_s"] = tw
@@ -268,5 +265,30 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
             num["deployment_wall_s"] = float(ctx["deployment_wall_s"])
             t += (f"; one deployment episode took {float(ctx['deployment_wall_s']):.1f} s "
                   f"(paper: ≈{PAPER_DEPLOYMENT_S / 60.0:.0f} min with Spawn)")
-        paras.append(t + ".")
-    return Discussion(paras, num)
+        return t + "."
+    return None
+
+
+def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame | None = None,
+            context: Mapping[str, Any] | None = None) -> Discussion:
+    """Write the discussion.
+
+    Parameters
+    ----------
+    kpis : mapping
+        Controller key (``a2006``, ``g36``, ``drl``, ``rules``, ``rules_refined``) -> its KPIs
+        (:func:`vavlab.kpi.compute_kpis`).
+    tree_table : DataFrame, optional
+        :func:`vavlab.report.tables.table4`.
+    context : mapping, optional
+        ``start``, ``end``, ``n_days``, ``weather`` (file name), ``outdoor_mean_C``,
+        ``outdoor_max_C``, ``quick`` (bool), ``episodes``, ``refine``, ``never_fired``
+        (action -> rule numbers never fired by the RE deployment), ``refined_iteration``.
+    """
+    ctx = dict(context or {})
+    num: dict[str, Any] = {}
+    energy = {k: float(v["energy_total_kWh"]) for k, v in kpis.items()}
+    # one function per paragraph, in the report's order; each records its numbers in ``num``
+    texts = [_ordering(energy, num), _savings(energy, num, ctx), _fan_chiller(kpis, num), _comfort(kpis, num),
+             _rules(tree_table, num, ctx), _why(kpis, energy, num, ctx), _computing_time(num, ctx)]
+    return Discussion([t for t in texts if t], num)
