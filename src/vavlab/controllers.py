@@ -45,8 +45,9 @@ def canonical_name(name: str) -> str:
     key = ALIASES.get(key, key)
     if key not in BASELINES and key not in LEARNED:
         known = ", ".join([*sorted(BASELINES), *LEARNED])
-        raise ConfigError(f"unknown controller '{name}'. Fix: choose one of {known} "
-                          "(drl with model=PATH, rules with rules=PATH)")
+        raise ConfigError(
+            f"unknown controller '{name}'. Fix: choose one of {known} (drl with model=PATH, rules with rules=PATH)"
+        )
     return key
 
 
@@ -68,16 +69,20 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     if key == "drl":
         model = kwargs.pop("model", None)
         if model is None:
-            raise ConfigError("controller 'drl' needs a trained model. Fix: pass model=PATH "
-                              "(--model DIR/model.zip), e.g. from `vavlab train --out DIR`")
+            raise ConfigError(
+                "controller 'drl' needs a trained model. Fix: pass model=PATH "
+                "(--model DIR/model.zip), e.g. from `vavlab train --out DIR`"
+            )
         from vavlab.rl.policy import drl_controller  # torch is imported only when needed
 
         return drl_controller(model, **kwargs)
     if key == RULES:
         rules = kwargs.pop("rules", None)
         if rules is None:
-            raise ConfigError("controller 'rules' needs a rules file. Fix: pass rules=PATH "
-                              "(--rules DIR/rules.json), e.g. from `vavlab extract --out DIR`")
+            raise ConfigError(
+                "controller 'rules' needs a rules file. Fix: pass rules=PATH "
+                "(--rules DIR/rules.json), e.g. from `vavlab extract --out DIR`"
+            )
         from vavlab.extract import rules_controller
 
         return rules_controller(rules, **kwargs)

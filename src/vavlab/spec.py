@@ -80,13 +80,15 @@ class RunSpec:
                 object.__setattr__(self, name, str(value))
         first, last = self.period
         if last < first:
-            raise ConfigError(f"end date {self.end} is before start date {self.start}. Fix: give an end on or "
-                              "after the start")
+            raise ConfigError(
+                f"end date {self.end} is before start date {self.start}. Fix: give an end on or after the start"
+            )
         if not self.hvac_step_s > 0:
             raise ConfigError(f"hvac_step_s must be > 0 s, got {self.hvac_step_s}")
         if self.timesteps_per_hour not in VALID_TIMESTEPS:
-            raise ConfigError(f"timesteps_per_hour must be one of {VALID_TIMESTEPS} (divisors of 60), "
-                              f"got {self.timesteps_per_hour!r}")
+            raise ConfigError(
+                f"timesteps_per_hour must be one of {VALID_TIMESTEPS} (divisors of 60), got {self.timesteps_per_hour!r}"
+            )
         if not self.forecast_noise_std >= 0:
             raise ConfigError(f"forecast_noise_std must be >= 0 K, got {self.forecast_noise_std}")
 
@@ -115,8 +117,10 @@ class RunSpec:
         names = {f.name for f in fields(cls)}
         if not isinstance(data, dict) or set(data) != names:
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
-            raise ConfigError(f"run_spec {got} does not have exactly the fields {sorted(names)}. Fix: use the "
-                              "metadata.json of a run of this vavlab version")
+            raise ConfigError(
+                f"run_spec {got} does not have exactly the fields {sorted(names)}. Fix: use the "
+                "metadata.json of a run of this vavlab version"
+            )
         return cls(**data)
 
     def weather_available(self) -> RunSpec:

@@ -85,5 +85,7 @@ def test_imports_only_go_down(path):
             continue
         elif LEVEL.get(target, len(LAYERS)) >= LEVEL[own]:
             bad.append((line, module))
-    assert not bad, (f"{path.relative_to(SRC)} (layer {LEVEL.get(own)}: {own}) imports from its own or a higher "
-                     f"layer: {bad}. Layers, lowest first: {LAYERS}")
+    assert not bad, (
+        f"{path.relative_to(SRC)} (layer {LEVEL.get(own)}: {own}) imports from its own or a higher "
+        f"layer: {bad}. Layers, lowest first: {LAYERS}"
+    )

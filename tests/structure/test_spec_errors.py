@@ -30,8 +30,15 @@ def test_parse_month_day_one_grammar():
 
 
 def test_run_spec_round_trip_and_checks():
-    spec = RunSpec(start="07-03", end="07-05", weather="/x/w.epw", hvac_step_s=30.0, timesteps_per_hour=6,
-                   forecast_noise_std=0.5, seed=4)
+    spec = RunSpec(
+        start="07-03",
+        end="07-05",
+        weather="/x/w.epw",
+        hvac_step_s=30.0,
+        timesteps_per_hour=6,
+        forecast_noise_std=0.5,
+        seed=4,
+    )
     data = json.loads(json.dumps(spec.to_dict()))  # as metadata.json holds it
     assert RunSpec.from_dict(data) == spec
     with pytest.raises(ConfigError, match="does not have exactly the fields"):

@@ -64,8 +64,9 @@ def select_zones(
             zones.append(by_upper[z.upper()])
         return tuple(zones)
     # zones mapped explicitly are always included (and their actuators checked)
-    found = tuple(z for z in model_zones
-                  if z.upper() in ideal_loads or _ideal_loads(z, ideal_loads, naming).upper() in il_keys)
+    found = tuple(
+        z for z in model_zones if z.upper() in ideal_loads or _ideal_loads(z, ideal_loads, naming).upper() in il_keys
+    )
     if not found:
         raise UnknownActuatorError(
             f"{IDEAL_LOADS_COMPONENT} for any of the zones {tuple(model_zones)}",
@@ -89,8 +90,11 @@ def actuator_handles(
             if h < 0:
                 raise UnknownActuatorError(
                     f"{IDEAL_LOADS_COMPONENT} / {ctrl} / {name}",
-                    [f"{e.name} / {e.type} / {e.key}" for e in data
-                     if e.what == "Actuator" and e.name == IDEAL_LOADS_COMPONENT],
+                    [
+                        f"{e.name} / {e.type} / {e.key}"
+                        for e in data
+                        if e.what == "Actuator" and e.name == IDEAL_LOADS_COMPONENT
+                    ],
                     hint=f"zone {z!r} needs a ZoneHVAC:IdealLoadsAirSystem named {name!r}, "
                     "or pass ideal_loads={zone: name}",
                 )

@@ -18,7 +18,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.schedule import StudySchedule
+from vavlab.energyplus.types import ZoneStepState
 from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 from vavlab.kpi import compute_kpis
@@ -102,6 +104,35 @@ def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...
         row[f"cmd_zone_flow:{zone}"] = float(v)
 
 
+def _zone_step_row(z: ZoneStepState, o: ControlObservation, cmd: PlantCommands, schedule: StudySchedule,
+                   year: int, zones: tuple[str, ...]) -> dict[str, Any]:
+    """The record of a zone step that ends now: time, calendar, outdoor state, schedule flags, commands.
+
+    The ``occupied`` / ``operating`` flags are those of the zone step's start, from the one
+    schedule the controller also follows.
+    """
+    start_hour = z.hour - z.timestep_s / 3600.0
+    row: dict[str, Any] = {
+        "time": _timestamp(year, z.month, z.day, z.hour),
+        "dt_s": z.timestep_s,
+        "month": z.month,
+        "day": z.day,
+        "hour": z.hour,
+        "day_of_week": z.day_of_week,
+        "holiday": z.holiday,
+        "hvac_on": bool(cmd.fan_on),
+        "outdoor_drybulb": z.outdoor_drybulb,
+        "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
+        "occupied": schedule.occupied(start_hour, z.day_of_week, z.holiday),
+        "operating": schedule.hvac_available(start_hour, z.day_of_week, z.holiday),
+        "occupancy": o.occupancy,
+    }
+    for k, v in enumerate(o.outdoor_forecast):
+        row[f"outdoor_forecast_{k + 1}h"] = float(v)
+    _commands_row(row, cmd, zones)
+    return row
+
+
 def evaluate(
     controller: Controller,
     system: HVACSystem,
@@ -157,25 +188,7 @@ def evaluate(
             if sub != n_sub - 1:
                 return
             z = system.zone_state
-            row: dict[str, Any] = {
-                "time": _timestamp(year, z.month, z.day, z.hour),
-                "dt_s": z.timestep_s,
-                "month": z.month,
-                "day": z.day,
-                "hour": z.hour,
-                "day_of_week": z.day_of_week,
-                "holiday": z.holiday,
-                "hvac_on": bool(cmd.fan_on),
-                "outdoor_drybulb": z.outdoor_drybulb,
-                "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
-                "occupied": system.schedule.occupied(z.hour - z.timestep_s / 3600.0, z.day_of_week, z.holiday),
-                "operating": system.schedule.hvac_available(z.hour - z.timestep_s / 3600.0, z.day_of_week,
-                                                            z.holiday),
-                "occupancy": o.occupancy,
-            }
-            for k, v in enumerate(o.outdoor_forecast):
-                row[f"outdoor_forecast_{k + 1}h"] = float(v)
-            _commands_row(row, cmd, zones)
+            row = _zone_step_row(z, o, cmd, system.schedule, year, zones)
             for key, value in controller.info().items():
                 row[f"ctrl:{key}"] = value
             recorder.close_zone_step(row, state)

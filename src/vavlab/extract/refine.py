@@ -89,6 +89,32 @@ def _fit(data: pd.DataFrame, specs: Mapping[str, ActionSpec], features: Sequence
     return book, fits
 
 
+def _iteration_row(k: int, n_samples: int, book: RuleBook, dec: pd.DataFrame, specs: Mapping[str, ActionSpec],
+                   kp: Mapping[str, float], t_energy: float, t_viol: float) -> dict[str, Any]:
+    """One row of ``refinement.csv``: rule counts, never-fired rules, MAE to the teacher, KPIs and gaps."""
+    row: dict[str, Any] = {"iteration": k, "n_samples": int(n_samples), "n_visited": int(len(dec))}
+    never = rules_never_fired(book, dec) if len(dec) else {a: [] for a in ACTIONS}
+    for a in ACTIONS:
+        row[f"n_rules_{a}"] = len(book.rulesets[a].rules)
+    row["n_rules"] = sum(row[f"n_rules_{a}"] for a in ACTIONS)
+    for a in ACTIONS:
+        row[f"never_fired_{a}"] = " ".join(map(str, never[a]))
+    row["n_never_fired"] = sum(len(v) for v in never.values())
+    for a in ACTIONS:
+        if len(dec):
+            err = specs[a].clamp(dec[a].to_numpy(float)) - specs[a].clamp(dec[f"teacher_{a}"].to_numpy(float))
+            row[f"mae_{a}"] = float(np.mean(np.abs(err)))
+        else:
+            row[f"mae_{a}"] = float("nan")
+    row.update(energy_total_kWh=kp["energy_total_kWh"], energy_fan_kWh=kp["energy_fan_kWh"],
+               energy_chiller_kWh=kp["energy_chiller_kWh"], zat_violation_degC=kp["zat_violation_degC"],
+               tdis_Kh_per_zone=kp["tdis_Kh_per_zone"],
+               energy_gap_kWh=kp["energy_total_kWh"] - t_energy,
+               energy_gap_pct=100.0 * (kp["energy_total_kWh"] - t_energy) / t_energy if t_energy else float("nan"),
+               violation_gap_degC=kp["zat_violation_degC"] - t_viol)
+    return row
+
+
 def refine_rules(
     data: pd.DataFrame,
     teacher: HybridController,
@@ -157,28 +183,7 @@ def refine_rules(
         result = simulate(ctrl, run_dir, **sim_kw)
         dec = ctrl.decision_table(observation_names(result.design))
         tables.append(dec)
-        row: dict[str, Any] = {"iteration": k, "n_samples": int(len(agg)), "n_visited": int(len(dec))}
-        never = rules_never_fired(book, dec) if len(dec) else {a: [] for a in ACTIONS}
-        for a in ACTIONS:
-            row[f"n_rules_{a}"] = len(book.rulesets[a].rules)
-        row["n_rules"] = sum(row[f"n_rules_{a}"] for a in ACTIONS)
-        for a in ACTIONS:
-            row[f"never_fired_{a}"] = " ".join(map(str, never[a]))
-        row["n_never_fired"] = sum(len(v) for v in never.values())
-        for a in ACTIONS:
-            if len(dec):
-                err = specs[a].clamp(dec[a].to_numpy(float)) - specs[a].clamp(dec[f"teacher_{a}"].to_numpy(float))
-                row[f"mae_{a}"] = float(np.mean(np.abs(err)))
-            else:
-                row[f"mae_{a}"] = float("nan")
-        kp = result.kpis
-        row.update(energy_total_kWh=kp["energy_total_kWh"], energy_fan_kWh=kp["energy_fan_kWh"],
-                   energy_chiller_kWh=kp["energy_chiller_kWh"], zat_violation_degC=kp["zat_violation_degC"],
-                   tdis_Kh_per_zone=kp["tdis_Kh_per_zone"],
-                   energy_gap_kWh=kp["energy_total_kWh"] - t_energy,
-                   energy_gap_pct=100.0 * (kp["energy_total_kWh"] - t_energy) / t_energy if t_energy else float("nan"),
-                   violation_gap_degC=kp["zat_violation_degC"] - t_viol)
-        rows.append(row)
+        rows.append(_iteration_row(k, len(agg), book, dec, specs, result.kpis, t_energy, t_viol))
         if k < iterations and len(dec):
             visited = dec[["month", "day", *features]].copy()
             for a in ACTIONS:
