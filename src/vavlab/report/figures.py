@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from vavlab.control.hybrid import SWT_RANGE  # noqa: E402
 from vavlab.env.plots import _save, _shade_occupied, first_full_week  # noqa: E402
 from vavlab.kpi import COMFORT_BAND  # noqa: E402
 from vavlab.kpi.metrics import cop_30min, record_energy_kwh  # noqa: E402
@@ -234,7 +235,7 @@ def plot_sat_flow_swt(results: Mapping[str, pd.DataFrame], labels: Mapping[str, 
     data = {k: sat_flow_swt_30min(ts) for k, ts in results.items()}
     allv = pd.concat(list(data.values()))
     vmin, vmax = (float(allv["chw_supply_setpoint"].min()), float(allv["chw_supply_setpoint"].max())) \
-        if len(allv) else (4.0, 15.0)
+        if len(allv) else SWT_RANGE
     if vmax - vmin < 0.5:
         vmin, vmax = vmin - 0.5, vmax + 0.5
     n = len(data)
