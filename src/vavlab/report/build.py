@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
-from vavlab.kpi.metrics import record_energy_kwh
+from vavlab.kpi.metrics import energy_kwh
 from vavlab.report import figures as F
 from vavlab.report.discussion import Discussion, discuss
 from vavlab.report.paper import CITATION
@@ -105,7 +105,7 @@ def load_run(folder: str | Path, key: str) -> ControllerRun:
 
 def energy_integral_kwh(ts: pd.DataFrame) -> float:
     """∫ (fan + chiller power) dt over the time series [kWh] (records: mean power × length)."""
-    return float(record_energy_kwh(ts).sum())
+    return energy_kwh((ts["fan_power"] + ts["chiller_power"]).to_numpy(), ts["dt_s"].to_numpy())
 
 
 def _png(path: Path) -> bool:
@@ -174,46 +174,77 @@ def _md_figure(name: str, caption: str, prefix: str) -> str:
 
 
 def _md_to_html(text: str) -> str:
-    """Minimal Markdown for generated paragraphs and rules.md (headings, bullets, tables, bold, code)."""
-    out: list[str] = []
-    block: str | None = None  # "ul" or "table" while inside one
+    """Markdown (generated paragraphs, bullets, rules.md) as HTML.
 
-    def close() -> None:
-        nonlocal block
-        if block is not None:
-            out.append(f"</{block}>")
-            block = None
+    Python-Markdown with its ``tables`` extension; raw HTML in the text is escaped. Nested
+    documents arrive with their headings already moved down (:func:`demote_headings`).
+    """
+    import markdown
 
-    for line in text.splitlines():
-        s = html.escape(line)
-        s = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", s)
-        s = re.sub(r"`(.+?)`", r"<code>\1</code>", s)
-        if s.startswith("- "):
-            if block != "ul":
-                close()
-                out.append("<ul>")
-                block = "ul"
-            out.append(f"<li>{s[2:]}</li>")
-            continue
-        if s.startswith("|"):
-            cells = [c.strip() for c in s.strip().strip("|").split("|")]
-            if all(re.fullmatch(r":?-+:?", c) for c in cells):
-                continue  # the header separator row
-            if block != "table":
-                close()
-                out.append("<table class='kpi'>")
-                block = "table"
-            out.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-            continue
-        close()
-        m = re.match(r"^(#+) (.*)$", s)
-        if m:
-            level = min(len(m.group(1)) + 2, 6)
-            out.append(f"<h{level}>{m.group(2)}</h{level}>")
-        elif s.strip():
-            out.append(f"<p>{s}</p>")
-    close()
-    return "\n".join(out)
+    md = markdown.Markdown(extensions=["tables"])
+    md.preprocessors.deregister("html_block")
+    md.inlinePatterns.deregister("html")
+    return md.convert(text)
+
+
+@dataclass(frozen=True)
+class Block:
+    """One block of the report document, rendered to Markdown and to HTML alike.
+
+    ``kind``: ``"title"``, ``"heading"``, ``"text"`` (a Markdown paragraph), ``"markdown"``
+    (Markdown that brings its own blank lines), ``"table"`` (``frame`` with ``digits``) or
+    ``"figure"`` (``path`` with ``text`` as caption).
+    """
+
+    kind: str
+    text: str = ""
+    frame: pd.DataFrame | None = None
+    digits: int = 2
+    path: Path | None = None
+
+
+def _markdown_of(block: Block, prefix: str) -> list[str]:
+    if block.kind == "title":
+        return [f"# {block.text}", ""]
+    if block.kind == "heading":
+        return [f"## {block.text}", ""]
+    if block.kind == "text":
+        return [block.text, ""]
+    if block.kind == "markdown":
+        return [block.text]
+    if block.kind == "table":
+        assert block.frame is not None
+        return [to_markdown(block.frame, block.digits)]
+    assert block.path is not None
+    return [_md_figure(block.path.name, block.text, prefix)]
+
+
+def _html_of(block: Block) -> str:
+    if block.kind == "title":
+        return f"<h1>{html.escape(block.text)}</h1>"
+    if block.kind == "heading":
+        return f"<h2>{html.escape(block.text)}</h2>"
+    if block.kind in ("text", "markdown"):
+        return _md_to_html(block.text)
+    if block.kind == "table":
+        assert block.frame is not None
+        return to_html(block.frame, block.digits)
+    assert block.path is not None
+    data = base64.b64encode(block.path.read_bytes()).decode("ascii")
+    caption = html.escape(block.text)
+    return (f"<figure><img alt='{caption}' src='data:image/png;base64,{data}'>"
+            f"<figcaption>{caption}</figcaption></figure>")
+
+
+def render_markdown(doc: Sequence[Block], prefix: str = "figures/") -> str:
+    """The document as Markdown (figures linked under ``prefix``)."""
+    return "\n".join(line for block in doc for line in _markdown_of(block, prefix))
+
+
+def render_html(doc: Sequence[Block]) -> str:
+    """The document as one self-contained HTML page (figures embedded)."""
+    return "\n".join(["<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
+                      f"<style>{_CSS}</style></head><body>", *(_html_of(b) for b in doc), "</body></html>"])
 
 
 def build_report(
@@ -317,11 +348,10 @@ def build_report(
     disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
     meta = run_metadata({k: v for k, v in ctx.items() if k != "never_fired"}, seed=ctx.get("seed"))
 
-    md = _markdown(tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing,
-                   prefix="figures/", refined_title=_refined_title(ctx))
-    md_path = write_text_atomic(out / "report.md", md)
-    html_path = write_text_atomic(out / "report.html", _html(tables, figs, disc, rules_text, refined_text, meta,
-                                                             stages or {}, kpis, check, missing, _refined_title(ctx)))
+    doc = _document(tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing,
+                    _refined_title(ctx))
+    md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
+    html_path = write_text_atomic(out / "report.html", render_html(doc))
     return ReportResult(out, md_path, html_path, tables, figs, disc, check, missing)
 
 
@@ -350,60 +380,37 @@ def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, fl
     return out
 
 
-def _markdown(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, prefix,
-              refined_title) -> str:
-    L = ["# vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)", "",
-         f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*).", "",
-         "## Discussion", "", disc.markdown(),
-         "## Table 4 — decision-tree accuracy", "",
-         "MAE/MSE/RMSE of the rules on the DRL deployment decisions (as the paper); CV_RMSE: out-of-fold "
-         "(whole days left out).", ""]
-    L.append(to_markdown(tables["table4"], 3) if "table4" in tables else "*not available*\n")
-    L += ["## Table 5 — electric energy per controller [kWh]", "", to_markdown(tables["table5"], 1),
-          "## Table 6 — comfort and energy intensity", "",
-          "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
-          "kWh/m² (511.16 m²).", "", to_markdown(tables["table6"], 2),
-          "Energy check (KPI vs time series):", "", *_check_lines(kpis, check), "",
-          "## Figures", ""]
-    for key, (name, caption) in FIGURES.items():
-        if key in figs:
-            L.append(_md_figure(name, caption, prefix))
-    L += ["## Extracted rules", "", demote_headings(rules_text) or "*not available*", ""]
+def _document(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing,
+              refined_title) -> list[Block]:
+    """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
+    doc = [Block("title", "vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)"),
+           Block("text", f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*)."),
+           Block("heading", "Discussion"), Block("markdown", disc.markdown()),
+           Block("heading", "Table 4 — decision-tree accuracy"),
+           Block("text", "MAE/MSE/RMSE of the rules on the DRL deployment decisions (as the paper); CV_RMSE: "
+                         "out-of-fold (whole days left out).")]
+    doc.append(Block("table", frame=tables["table4"], digits=3) if "table4" in tables
+               else Block("markdown", "*not available*\n"))
+    doc += [Block("heading", "Table 5 — electric energy per controller [kWh]"),
+            Block("table", frame=tables["table5"], digits=1),
+            Block("heading", "Table 6 — comfort and energy intensity"),
+            Block("text", "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
+                          "kWh/m² (511.16 m²)."),
+            Block("table", frame=tables["table6"], digits=2),
+            Block("text", "Energy check (KPI vs time series):"),
+            Block("text", "\n".join(_check_lines(kpis, check))),
+            Block("heading", "Figures")]
+    doc += [Block("figure", caption, path=Path(figs[key])) for key, (_file, caption) in FIGURES.items() if key in figs]
+    doc += [Block("heading", "Extracted rules"), Block("text", demote_headings(rules_text) or "*not available*")]
     if refined_text:
-        L += [f"## {refined_title}", "", demote_headings(refined_text), ""]
-    L += ["## Run metadata", "", *_meta_lines(meta, stages), ""]
+        doc += [Block("heading", refined_title), Block("text", demote_headings(refined_text))]
+    doc += [Block("heading", "Run metadata"), Block("text", "\n".join(_meta_lines(meta, stages)))]
     if missing:
-        L += ["## Missing inputs", "", *[f"- {m}" for m in missing], ""]
-    return "\n".join(L)
+        doc += [Block("heading", "Missing inputs"), Block("text", "\n".join(f"- {m}" for m in missing))]
+    return doc
 
 
 _CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
-        "table.kpi{border-collapse:collapse;margin:1em 0;font-size:90%}"
-        "table.kpi td,table.kpi th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+        "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
+        "table td,table th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
         "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}")
-
-
-def _html(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title) -> str:
-    H = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
-         f"<style>{_CSS}</style></head><body>",
-         "<h1>vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)</h1>",
-         f"<p>Reference values: {html.escape(CITATION)}.</p>", "<h2>Discussion</h2>", _md_to_html(disc.markdown()),
-         "<h2>Table 4 — decision-tree accuracy</h2>",
-         tables["table4"].pipe(to_html, 3) if "table4" in tables else "<p>not available</p>",
-         "<h2>Table 5 — electric energy per controller [kWh]</h2>", to_html(tables["table5"], 1),
-         "<h2>Table 6 — comfort and energy intensity</h2>", to_html(tables["table6"], 2),
-         "<p>Energy check (KPI vs time series):</p>", _md_to_html("\n".join(_check_lines(kpis, check))),
-         "<h2>Figures</h2>"]
-    for key, (_file, caption) in FIGURES.items():
-        if key in figs:
-            data = base64.b64encode(Path(figs[key]).read_bytes()).decode("ascii")
-            H.append(f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,{data}'>"
-                     f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-    H += ["<h2>Extracted rules</h2>", _md_to_html(rules_text) if rules_text else "<p>not available</p>"]
-    if refined_text:
-        H += [f"<h2>{html.escape(refined_title)}</h2>", _md_to_html(refined_text)]
-    H += ["<h2>Run metadata</h2>", _md_to_html("\n".join(_meta_lines(meta, stages)))]
-    if missing:
-        H += ["<h2>Missing inputs</h2>", _md_to_html("\n".join(f"- {m}" for m in missing))]
-    H.append("</body></html>")
-    return "\n".join(H)
