@@ -7,6 +7,7 @@ import shutil
 import pytest
 
 from building_testutils import REFERENCE_IDF
+from shared_testutils import require_file
 from vavlab.building import write_small_office
 from vavlab.building.design_loads import DesignLoadError, zone_design_cooling
 from vavlab.energyplus.install import default_weather_path
@@ -35,9 +36,8 @@ def test_design_flow_is_the_peak_load_over_the_design_temperature_difference(gen
 
 def test_generated_office_loads_match_the_doe_reference_on_the_same_design_day(generated, tmp_path):
     """The generated model against the DOE model, both sized by EnergyPlus on one design day."""
-    if not REFERENCE_IDF.is_file():
-        pytest.skip(f"reference model {REFERENCE_IDF} not available")
-    ref = zone_design_cooling(REFERENCE_IDF, default_weather_path(), tmp_path / "ref", design_days="weather")
+    reference = require_file(REFERENCE_IDF, "DOE small office reference model")
+    ref = zone_design_cooling(reference, default_weather_path(), tmp_path / "ref", design_days="weather")
     assert ref.zones == generated.zones
     for zone, q_gen, q_ref in zip(ref.zones, generated.peak_sensible_load_W, ref.peak_sensible_load_W):
         assert q_gen == pytest.approx(q_ref, rel=0.05), zone  # measured: 0.0 % perimeter, +4.0 % core

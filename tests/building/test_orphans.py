@@ -6,7 +6,7 @@ import csv
 
 import pytest
 
-from building_testutils import SHARED
+from shared_testutils import SHARED, require_file
 from vavlab.building import prepare_model
 from vavlab.building.idf import parse_idf
 from vavlab.building.orphans import dangling_names, remove_orphans
@@ -87,9 +87,7 @@ PROTOTYPES = ("ASHRAE901_SchoolPrimary_STD2019_Denver.idf", "ASHRAE901_OfficeMed
 @pytest.mark.parametrize("name", PROTOTYPES)
 def test_prototypes_with_ems_on_removed_hvac_prepare_and_run(name, tmp_path):
     """Before orphan removal EnergyPlus rejected both (Severe: invalid Output:Variable names)."""
-    src = SHARED / "buildings" / name
-    if not src.is_file():
-        pytest.skip(f"{src} not available")
+    src = require_file(SHARED / "buildings" / name, "public test building")
     prepared = prepare_model(src, tmp_path / "model" / "model.idf", run_period=("07-03", "07-03"),
                              output_frequency="Hourly")
     run_energyplus(prepared.idf_path, default_weather_path(), tmp_path / "eplus")

@@ -14,11 +14,12 @@ from pathlib import Path
 import numpy as np
 
 from vavlab.control.base import ControlObservation, Controller
-from vavlab.control.registry import make_controller
+from vavlab.controllers import make_controller
 from vavlab.env.loop import SimulationResult
 from vavlab.env.run import prepare_building, simulate
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
+from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, read_epw
 
 #: The one weekday of the fast closed-loop tests: Monday 3 July 2017 (Chicago TMY3, warm).
@@ -43,7 +44,7 @@ def constant_teacher_controller(action=(8.0, 0.5, 0.7)) -> Controller:
 
 def simulate_day(ctrl: Controller, out_dir: Path, *, start: str = DAY[0], end: str = DAY[1]) -> SimulationResult:
     """``simulate`` one day (no plots): result files in ``out_dir``."""
-    return simulate(ctrl, out_dir, start=start, end=end, plots=False)
+    return simulate(ctrl, out_dir, spec=RunSpec(start=start, end=end), plots=False)
 
 
 @dataclass
@@ -68,7 +69,7 @@ def run_closed_loop(
     ``on_hvac_step(system, obs, commands, state)`` sees every HVAC step, warm-up included.
     """
     wx = read_epw(None)
-    model = prepare_building(None, out_dir / "model", start, end)
+    model = prepare_building(RunSpec(start=start, end=end), out_dir / "model")
     system = HVACSystem(model.prepared.idf_path, wx.path, out_dir / "eplus", model.prepared.zones,
                         forecast=OutdoorForecast(wx), config=SystemConfig())
     try:

@@ -12,30 +12,23 @@ mechanism changes (a fix of the request path, or a plant limit taking over).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from shared_testutils import SHARED, require_file
+from vavlab.controllers import make_controller
 from vavlab.env.run import simulate
+from vavlab.spec import RunSpec
 
 pytestmark = pytest.mark.slow
 
-BUILDING = (
-    Path(__file__).resolve().parents[2].parent
-    / "shared"
-    / "buildings"
-    / "5ZoneAirCooled.idf"
-)
+BUILDING = SHARED / "buildings" / "5ZoneAirCooled.idf"
 
 
-@pytest.mark.skipif(
-    not BUILDING.is_file(), reason="../shared/buildings/5ZoneAirCooled.idf absent"
-)
 def test_east_west_boxes_starve_because_requests_are_ignored(tmp_path):
-    ts = simulate(
-        "g36", tmp_path, building=BUILDING, start="07-17", end="07-19", plots=False
-    ).timeseries
+    building = require_file(BUILDING, "the EnergyPlus 5-zone test building")
+    spec = RunSpec(building=building, start="07-17", end="07-19")
+    ts = simulate(make_controller("g36"), tmp_path, spec=spec, plots=False).timeseries
     occ = ts[ts["occupied"]]
     starving = np.zeros(len(occ), dtype=bool)
     for z in ("SPACE2-1", "SPACE4-1"):

@@ -52,6 +52,7 @@ from vavlab.extract.points import (
     to_brick_turtle,
     to_ede,
 )
+from shared_testutils import SHARED, require_file
 from vavlab.extract.rules import ACTIONS
 from vavlab.extract.testvectors import (
     build_test_vectors,
@@ -61,9 +62,16 @@ from vavlab.extract.testvectors import (
     to_csv,
 )
 
-SHARED_CDL = Path(__file__).resolve().parents[2] / ".." / "shared" / "cdl"
-needs_shared = pytest.mark.skipif(not (SHARED_CDL / "CXF-Core.jsonld").is_file(),
-                                  reason="../shared/cdl (CXF-Core.jsonld, modelica-json reference) not available")
+SHARED_CDL = SHARED / "cdl"
+
+
+@pytest.fixture
+def _shared_cdl() -> Path:
+    """../shared/cdl (CXF-Core.jsonld, modelica-json reference): skips for a user, fails in CI."""
+    return require_file(SHARED_CDL / "CXF-Core.jsonld", "the ASHRAE 231P CXF vocabulary").parent
+
+
+needs_shared = pytest.mark.usefixtures("_shared_cdl")
 MIN_OA = 0.2
 KELVIN = 273.15
 

@@ -15,10 +15,11 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vavlab.errors import VavlabError
 from vavlab.io.results import write_text_atomic  # noqa: F401  (re-exported)
 
 
-class IdfSyntaxError(ValueError):
+class IdfSyntaxError(VavlabError, ValueError):
     """The text is not valid IDF syntax (e.g. an object without its terminating ``;``)."""
 
 
@@ -230,7 +231,8 @@ class Idf:
 
     def remove_where(self, predicate: Callable[[IdfObject], bool]) -> list[IdfObject]:
         """Remove every object for which ``predicate(obj)`` is true; return them."""
-        kept, removed = [], []
+        kept: list[IdfObject] = []
+        removed: list[IdfObject] = []
         for obj in self.objects:
             (removed if predicate(obj) else kept).append(obj)
         self.objects = kept

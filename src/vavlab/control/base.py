@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vavlab.control.schedule import StudySchedule
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 
 
@@ -80,6 +81,12 @@ class Controller(ABC):
 
     #: Short name used in file names and tables (e.g. ``"a2006"``).
     name: str = "controller"
+
+    #: The occupancy / HVAC-availability schedule the controller follows (frozen, so one
+    #: default instance is shared); :func:`vavlab.env.run.simulate` gives this same object to
+    #: the system, so the recorded ``occupied`` / ``operating`` flags and the observations
+    #: follow it too.
+    schedule: StudySchedule = StudySchedule()
 
     @abstractmethod
     def reset(self, design: PlantDesign, dt: float) -> None:

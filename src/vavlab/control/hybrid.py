@@ -25,17 +25,80 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.schedule import StudySchedule
+from vavlab.hvac.chiller import X_RANGE
 from vavlab.hvac.sizing import design_min_oa_position
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
-#: Physical bounds of the three supervisory actions (order: SWT, damper, valve).
-SWT_RANGE = (4.0, 15.0)
-VALVE_STEP = 0.1
+#: Names of the three supervisory actions, in array order.
+ACTION_NAMES = ("swt", "damper", "valve")
+
+
+def min_oa_damper_position(design: PlantDesign) -> float:
+    """Lower bound of the damper action: the design minimum-OA position [-]
+    (:func:`vavlab.hvac.sizing.design_min_oa_position`, the position at which the mixing box
+    passes V_ot at the fan nominal flow); the hybrid controller floors the applied position
+    at the same value."""
+    return design_min_oa_position(design)
+
+
+@dataclass(frozen=True)
+class SupervisoryActionSpace:
+    """Bounds of the three supervisory actions (SWT [°C], OA damper [-], cooling valve [-]).
+
+    The one definition used by the gymnasium environment, the DRL policy, rule extraction and
+    this controller. The SWT bounds are the chiller curves' leaving-water range
+    (:data:`vavlab.hvac.chiller.X_RANGE`, 4–15 °C).
+
+    Attributes
+    ----------
+    swt_low, swt_high : float
+        Chilled-water supply temperature setpoint bounds [°C].
+    min_oa_damper : float
+        Lowest damper action [-] (:func:`min_oa_damper_position` of the plant design).
+    valve_step : float
+        The valve is applied in multiples of this step [-].
+    """
+
+    swt_low: float = X_RANGE[0]
+    swt_high: float = X_RANGE[1]
+    min_oa_damper: float = 0.0
+    valve_step: float = 0.1
+
+    @classmethod
+    def for_design(cls, design: PlantDesign | None) -> SupervisoryActionSpace:
+        """The space of a plant ``design`` (None: damper down to 0; the A2006 min-OA loop still holds)."""
+        return cls(min_oa_damper=min_oa_damper_position(design) if design is not None else 0.0)
+
+    @property
+    def low(self) -> np.ndarray:
+        """Lower bounds, float32 (SWT, damper, valve)."""
+        return np.array([self.swt_low, self.min_oa_damper, 0.0], dtype=np.float32)
+
+    @property
+    def high(self) -> np.ndarray:
+        """Upper bounds, float32 (SWT, damper, valve)."""
+        return np.array([self.swt_high, 1.0, 1.0], dtype=np.float32)
+
+    def bounds(self) -> dict[str, tuple[float, float, float | None]]:
+        """Action name -> (low, high, step or None)."""
+        return {"swt": (self.swt_low, self.swt_high, None), "damper": (self.min_oa_damper, 1.0, None),
+                "valve": (0.0, 1.0, self.valve_step)}
+
+    def quantize_valve(self, valve: float) -> float:
+        """Valve position rounded to the nearest multiple of :attr:`valve_step` [-]."""
+        return quantize_valve(valve, self.valve_step)
+
+
+#: The default space's SWT bounds and valve step (module-level shorthands).
+SWT_RANGE = (SupervisoryActionSpace.swt_low, SupervisoryActionSpace.swt_high)
+VALVE_STEP = SupervisoryActionSpace.valve_step
 
 
 @dataclass(frozen=True)
@@ -75,7 +138,8 @@ class HybridController(Controller):
     def __init__(
         self,
         base: ASHRAE2006Controller | None = None,
-        policy: Callable[["HybridController", ControlObservation], SupervisoryAction] | None = None,
+        # Any: subclasses pass policies typed with themselves (e.g. DRLController)
+        policy: Callable[[Any, ControlObservation], SupervisoryAction] | None = None,
         control_step_s: float = 1800.0,
         name: str = "hybrid",
     ) -> None:
@@ -98,12 +162,17 @@ class HybridController(Controller):
         self.base.reset(design, dt)
         self.design = design
         #: Floor of the applied OA damper position: the design minimum-OA position [-].
-        self._y_min_oa = design_min_oa_position(design)
+        self._y_min_oa = min_oa_damper_position(design)
         self.action = None
         self.decisions = []
         self.last_observation = None
         self._since_action = float("inf")
         self._last_applied = (float("nan"),) * 3
+
+    @property
+    def schedule(self) -> StudySchedule:  # type: ignore[override]
+        """The base controller's schedule (the hybrid acts only when it says HVAC is available)."""
+        return self.base.schedule
 
     def decision_table(self, names: list[str] | None = None):
         """The policy's decisions as a DataFrame: time, the observation vector, the action.
@@ -171,3 +240,4 @@ class HybridController(Controller):
         if self.action is not None:
             out.update(action_swt=self.action.swt, action_damper=self.action.damper, action_valve=self.action.valve)
         return out
+

@@ -26,22 +26,19 @@ from gymnasium import spaces
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import SWT_RANGE, HybridController, SupervisoryAction, quantize_valve
+from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace, min_oa_damper_position
+from vavlab.control.schedule import StudySchedule
 from vavlab.env.observation import observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building
 from vavlab.env.system import HVACSystem, SystemConfig
-from vavlab.hvac.sizing import design_min_oa_position
+from vavlab.errors import ConfigError
 from vavlab.hvac.types import PlantDesign
+from vavlab.kpi.metrics import J_PER_KWH
+from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, read_epw
 
-
-def min_oa_damper_position(design: PlantDesign) -> float:
-    """Lower bound of the damper action: the design minimum-OA position [-]
-    (:func:`vavlab.hvac.sizing.design_min_oa_position`, the position at which the mixing box
-    passes V_ot at the fan nominal flow); the hybrid controller floors the applied position
-    at the same value."""
-    return design_min_oa_position(design)
+__all__ = ["AHUSupervisoryEnv", "min_oa_damper_position"]  # the bound lives in vavlab.control.hybrid
 
 
 class AHUSupervisoryEnv(gym.Env):
@@ -49,22 +46,17 @@ class AHUSupervisoryEnv(gym.Env):
 
     Parameters
     ----------
-    weather : path, optional
-        EPW file (default Chicago O'Hare TMY3).
-    building : path, optional
-        EnergyPlus model (default: the generated small office).
-    start, end : str
-        Episode period ``MM-DD`` (default July).
+    spec : RunSpec, optional
+        Episode period, weather, building, HVAC step, zone steps per hour and forecast error
+        (default ``RunSpec()``: July, Chicago O'Hare TMY3, the generated small office). The
+        forecast noise of an episode is seeded by ``reset(seed=...)``, not by ``spec.seed``.
     control_step_s : float
         Agent step [s] (1800).
-    hvac_step_s : float
-        Plant step [s] (60).
-    timesteps_per_hour : int
-        EnergyPlus zone steps per hour (12).
-    forecast_noise_std : float
-        Forecast error at 1 h [K] (0 = perfect forecast, as in the paper).
     cooling_setpoint : float
         T_set of the reward's ZAT term and of A2006 [°C].
+    schedule : StudySchedule, optional
+        The one schedule of the A2006 controller, the observations and the operating
+        instants (default: :class:`~vavlab.control.schedule.StudySchedule`).
     work_dir : path, optional
         Folder for the prepared model and EnergyPlus output (default: a temporary folder).
     """
@@ -73,32 +65,31 @@ class AHUSupervisoryEnv(gym.Env):
 
     def __init__(
         self,
-        weather: str | Path | None = None,
-        building: str | Path | None = None,
-        start: str = "07-01",
-        end: str = "07-31",
+        spec: RunSpec | None = None,
+        *,
         control_step_s: float = 1800.0,
-        hvac_step_s: float = 60.0,
-        timesteps_per_hour: int = 12,
-        forecast_noise_std: float = 0.0,
         cooling_setpoint: float = 24.0,
+        schedule: StudySchedule | None = None,
         work_dir: str | Path | None = None,
     ) -> None:
         super().__init__()
-        if control_step_s < hvac_step_s:
-            raise ValueError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({hvac_step_s} s)")
-        self.weather = read_epw(weather)
-        check_period(self.weather, start, end)
+        # (not ``self.spec``: gymnasium's Env.spec is the registration EnvSpec)
+        self.run_spec = spec = spec or RunSpec()
+        if control_step_s < spec.hvac_step_s:
+            raise ConfigError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({spec.hvac_step_s} s)")
+        self.weather = read_epw(spec.weather)
+        check_period(self.weather, spec)
         self._tmp = None
         if work_dir is None:
             self._tmp = tempfile.TemporaryDirectory(prefix="vavlab-env-")
             work_dir = self._tmp.name
         self.work_dir = Path(work_dir)
-        self.model = prepare_building(building, self.work_dir / "model", start, end, timesteps_per_hour).prepared
+        self.model = prepare_building(spec, self.work_dir / "model").prepared
         self.control_step_s = float(control_step_s)
-        self.hvac_step_s = float(hvac_step_s)
-        self.forecast_noise_std = float(forecast_noise_std)
+        self.hvac_step_s = float(spec.hvac_step_s)
+        self.forecast_noise_std = float(spec.forecast_noise_std)
         self.cooling_setpoint = float(cooling_setpoint)
+        self.schedule = schedule if schedule is not None else StudySchedule()
         self._system: HVACSystem | None = None
         self.controller: HybridController | None = None
         self._obs: ControlObservation | None = None
@@ -106,12 +97,10 @@ class AHUSupervisoryEnv(gym.Env):
         self.design = self._probe_design()
         self.observation_space = observation_space(self.design)
         self.names = observation_names(self.design)
-        self.action_space = spaces.Box(
-            low=np.array([SWT_RANGE[0], min_oa_damper_position(self.design), 0.0], dtype=np.float32),
-            high=np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32),
-            dtype=np.float32,
-        )
+        self.actions = SupervisoryActionSpace.for_design(self.design)
+        self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
+        self._last_vector: np.ndarray = np.zeros(0, dtype=np.float32)
 
     # ------------------------------------------------------------------ internals
     def _new_system(self, seed: int | None) -> HVACSystem:
@@ -121,6 +110,7 @@ class AHUSupervisoryEnv(gym.Env):
             self.work_dir / "eplus",
             self.model.zones,
             forecast=OutdoorForecast(self.weather, noise_std=self.forecast_noise_std, seed=seed),
+            schedule=self.schedule,
             config=SystemConfig(hvac_step_s=self.hvac_step_s),
         )
 
@@ -172,10 +162,14 @@ class AHUSupervisoryEnv(gym.Env):
         zone_steps = max(int(round(self.control_step_s / system.zone_state.timestep_s)), 1)
         self._obs = system.advance(ctrl, until=lambda o: not self._operating(o), zone_steps=zone_steps,
                                    on_hvac_step=on_hvac_step)
-        end = self._obs.zone_temperature if self._obs is not None else system.last_zone_state.zone_temperature
+        if self._obs is not None:
+            end = self._obs.zone_temperature
+        else:
+            assert system.last_zone_state is not None
+            end = system.last_zone_state.zone_temperature
         if acc["n"]:
             zat_samples.append(end)
-        e_fan, e_ch = acc["fan"] / 3.6e6, acc["chiller"] / 3.6e6
+        e_fan, e_ch = acc["fan"] / J_PER_KWH, acc["chiller"] / J_PER_KWH
         zat = zat_violation_term(np.array(zat_samples), self.cooling_setpoint) if zat_samples else 0.0
         sat = sat_violation_term(np.array(sat_samples)) if sat_samples else 0.0
         return {
@@ -190,7 +184,9 @@ class AHUSupervisoryEnv(gym.Env):
 
     def _vector(self) -> np.ndarray:
         if self._obs is None:  # episode over: a terminal observation inside the space
-            return np.clip(self._last_vector, self.observation_space.low, self.observation_space.high)
+            box = self.observation_space
+            assert isinstance(box, spaces.Box)
+            return np.clip(self._last_vector, box.low, box.high)
         self._last_vector = observation_vector(self._obs, self.design)
         return self._last_vector
 
@@ -206,8 +202,8 @@ class AHUSupervisoryEnv(gym.Env):
         self.close_system()
         noise_seed = int(self.np_random.integers(0, 2**31 - 1))
         self._system = self._new_system(seed=noise_seed)
-        self.controller = HybridController(ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint),
-                                           control_step_s=self.control_step_s, name="drl")
+        base = ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)
+        self.controller = HybridController(base, control_step_s=self.control_step_s, name="drl")
         self._obs = self._system.reset()
         assert self._system.design is not None
         self.controller.reset(self._system.design, self._system.dt)
@@ -222,10 +218,11 @@ class AHUSupervisoryEnv(gym.Env):
             raise ValueError(f"action must have 3 values (SWT [°C], damper [-], valve [-]), got shape {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
-                             f"in [{self.action_space.low.tolist()}, {self.action_space.high.tolist()}]")
-        clipped = np.clip(a, self.action_space.low, self.action_space.high)
+                             f"in [{self.actions.low.tolist()}, {self.actions.high.tolist()}]")
+        clipped = np.clip(a, self.actions.low, self.actions.high)
         n_clipped = int(np.sum(np.abs(clipped - a) > 1e-6))
-        return SupervisoryAction(float(clipped[0]), float(clipped[1]), quantize_valve(float(clipped[2]))), n_clipped
+        valve = self.actions.quantize_valve(float(clipped[2]))
+        return SupervisoryAction(float(clipped[0]), float(clipped[1]), valve), n_clipped
 
     def step(self, action: np.ndarray):
         if self._system is None or self._obs is None:

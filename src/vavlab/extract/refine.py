@@ -40,6 +40,7 @@ from vavlab.extract.controller import rules_controller, rules_never_fired
 from vavlab.extract.rules import ACTIONS, ActionSpec, RuleBook, build_rulebook, save_rules
 from vavlab.extract.trees import TreeFit, fit_trees
 from vavlab.io.results import write_csv_atomic
+from vavlab.spec import RunSpec
 
 
 @dataclass
@@ -88,6 +89,32 @@ def _fit(data: pd.DataFrame, specs: Mapping[str, ActionSpec], features: Sequence
     return book, fits
 
 
+def _iteration_row(k: int, n_samples: int, book: RuleBook, dec: pd.DataFrame, specs: Mapping[str, ActionSpec],
+                   kp: Mapping[str, float], t_energy: float, t_viol: float) -> dict[str, Any]:
+    """One row of ``refinement.csv``: rule counts, never-fired rules, MAE to the teacher, KPIs and gaps."""
+    row: dict[str, Any] = {"iteration": k, "n_samples": int(n_samples), "n_visited": int(len(dec))}
+    never = rules_never_fired(book, dec) if len(dec) else {a: [] for a in ACTIONS}
+    for a in ACTIONS:
+        row[f"n_rules_{a}"] = len(book.rulesets[a].rules)
+    row["n_rules"] = sum(row[f"n_rules_{a}"] for a in ACTIONS)
+    for a in ACTIONS:
+        row[f"never_fired_{a}"] = " ".join(map(str, never[a]))
+    row["n_never_fired"] = sum(len(v) for v in never.values())
+    for a in ACTIONS:
+        if len(dec):
+            err = specs[a].clamp(dec[a].to_numpy(float)) - specs[a].clamp(dec[f"teacher_{a}"].to_numpy(float))
+            row[f"mae_{a}"] = float(np.mean(np.abs(err)))
+        else:
+            row[f"mae_{a}"] = float("nan")
+    row.update(energy_total_kWh=kp["energy_total_kWh"], energy_fan_kWh=kp["energy_fan_kWh"],
+               energy_chiller_kWh=kp["energy_chiller_kWh"], zat_violation_degC=kp["zat_violation_degC"],
+               tdis_Kh_per_zone=kp["tdis_Kh_per_zone"],
+               energy_gap_kWh=kp["energy_total_kWh"] - t_energy,
+               energy_gap_pct=100.0 * (kp["energy_total_kWh"] - t_energy) / t_energy if t_energy else float("nan"),
+               violation_gap_degC=kp["zat_violation_degC"] - t_viol)
+    return row
+
+
 def refine_rules(
     data: pd.DataFrame,
     teacher: HybridController,
@@ -96,16 +123,12 @@ def refine_rules(
     features: Sequence[str],
     iterations: int,
     out_dir: str | Path,
-    weather: str | Path | None = None,
-    start: str = "07-01",
-    end: str = "07-31",
-    seed: int = 0,
+    spec: RunSpec | None = None,
     teacher_kpis: Mapping[str, float] | None = None,
     margin_abs: float = 1.0,
     margin_rel: float = 0.05,
     metadata: Mapping[str, Any] | None = None,
     fit_kwargs: Mapping[str, Any] | None = None,
-    simulate_kwargs: Mapping[str, Any] | None = None,
 ) -> RefineResult:
     """DAgger refinement of the rules fitted on ``data`` (see the module docstring).
 
@@ -123,8 +146,9 @@ def refine_rules(
     out_dir : path
         ``refinement.csv`` and ``iter_<k>/`` (rules.json and the deployment's result files),
         ``teacher/`` (its deployment) go here.
-    weather, start, end, seed :
-        Deployment period of every iteration (see :func:`vavlab.env.run.simulate`).
+    spec : RunSpec, optional
+        Weather, period, steps and seed of every deployment (default ``RunSpec()``); its
+        seed also seeds the tree fits' fold shuffle.
     teacher_kpis : dict, optional
         The teacher's KPIs over the same weather and period (skips its deployment).
     margin_abs, margin_rel : float
@@ -137,7 +161,9 @@ def refine_rules(
     if teacher.policy is None:
         raise ValueError("the teacher controller has no policy. Fix: pass a HybridController with a policy")
     out = Path(out_dir)
-    sim_kw = dict(weather=weather, start=start, end=end, seed=seed, plots=False, **(simulate_kwargs or {}))
+    spec = spec or RunSpec()
+    seed = spec.seed
+    sim_kw: dict[str, Any] = dict(spec=spec, plots=False)
     fit_kw = dict(fit_kwargs or {})
     meta = dict(metadata or {})
     if teacher_kpis is None:
@@ -157,28 +183,7 @@ def refine_rules(
         result = simulate(ctrl, run_dir, **sim_kw)
         dec = ctrl.decision_table(observation_names(result.design))
         tables.append(dec)
-        row: dict[str, Any] = {"iteration": k, "n_samples": int(len(agg)), "n_visited": int(len(dec))}
-        never = rules_never_fired(book, dec) if len(dec) else {a: [] for a in ACTIONS}
-        for a in ACTIONS:
-            row[f"n_rules_{a}"] = len(book.rulesets[a].rules)
-        row["n_rules"] = sum(row[f"n_rules_{a}"] for a in ACTIONS)
-        for a in ACTIONS:
-            row[f"never_fired_{a}"] = " ".join(map(str, never[a]))
-        row["n_never_fired"] = sum(len(v) for v in never.values())
-        for a in ACTIONS:
-            if len(dec):
-                err = specs[a].clamp(dec[a].to_numpy(float)) - specs[a].clamp(dec[f"teacher_{a}"].to_numpy(float))
-                row[f"mae_{a}"] = float(np.mean(np.abs(err)))
-            else:
-                row[f"mae_{a}"] = float("nan")
-        kp = result.kpis
-        row.update(energy_total_kWh=kp["energy_total_kWh"], energy_fan_kWh=kp["energy_fan_kWh"],
-                   energy_chiller_kWh=kp["energy_chiller_kWh"], zat_violation_degC=kp["zat_violation_degC"],
-                   tdis_Kh_per_zone=kp["tdis_Kh_per_zone"],
-                   energy_gap_kWh=kp["energy_total_kWh"] - t_energy,
-                   energy_gap_pct=100.0 * (kp["energy_total_kWh"] - t_energy) / t_energy if t_energy else float("nan"),
-                   violation_gap_degC=kp["zat_violation_degC"] - t_viol)
-        rows.append(row)
+        rows.append(_iteration_row(k, len(agg), book, dec, specs, result.kpis, t_energy, t_viol))
         if k < iterations and len(dec):
             visited = dec[["month", "day", *features]].copy()
             for a in ACTIONS:

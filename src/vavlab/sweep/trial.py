@@ -48,9 +48,9 @@ def weather_search_dir() -> Path:
 
 def check_period_text(start: str, end: str) -> None:
     """Raise ValueError unless ``start``/``end`` are calendar dates ``MM-DD`` with end >= start."""
-    from vavlab.env.run import parse_date
+    from vavlab.spec import parse_month_day
 
-    if parse_date(end, "end") < parse_date(start, "start"):
+    if parse_month_day(end, "end") < parse_month_day(start, "start"):
         raise ValueError(f"end {end} is before start {start}")
 
 
@@ -62,7 +62,7 @@ def check_preset(overrides: dict[str, Any]) -> None:
 
     from vavlab.rl.train import TrainConfig
 
-    names = {f.name for f in fields(TrainConfig)} - set(_FROM_AXES)
+    names = {f.name for f in fields(TrainConfig)} - set(_FROM_AXES) - {"run"}
     bad = sorted(set(overrides) - names)
     if bad:
         taken = sorted(set(bad) & set(_FROM_AXES))
@@ -79,19 +79,21 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
     preset's settings on the trial's period, weather, building and seed (it resumes from its
     checkpoints when an interrupted trial is rerun), KPIs of its deterministic deployment.
     """
+    from vavlab.spec import RunSpec
+
     out = Path(out_dir)
-    common: dict[str, Any] = {
-        "weather": trial.weather, "building": trial.building, "start": trial.start, "end": trial.end,
-        "hvac_step_s": trial.hvac_step_s, "timesteps_per_hour": trial.timesteps_per_hour,
-        "forecast_noise_std": trial.forecast_noise_std, "seed": trial.seed}
+    spec = RunSpec(start=trial.start, end=trial.end, weather=trial.weather, building=trial.building,
+                   hvac_step_s=trial.hvac_step_s, timesteps_per_hour=trial.timesteps_per_hour,
+                   forecast_noise_std=trial.forecast_noise_std, seed=trial.seed)
     if trial.controller == "drl":
         from vavlab.rl.train import TrainConfig, train
 
-        res = train(TrainConfig(**common, **dict(trial.train)), out / "train", resume=True, progress=False)
+        res = train(TrainConfig(run=spec, **dict(trial.train)), out / "train", resume=True, progress=False)
         return {"kpis": dict(res.deployment_kpis), "episodes": len(res.episodes)}
+    from vavlab.controllers import make_controller
     from vavlab.env.run import simulate
 
-    res = simulate(trial.controller, out, progress=False, plots=False, **common)
+    res = simulate(make_controller(trial.controller), out, spec=spec, progress=False, plots=False)
     return {"kpis": dict(res.kpis), "simulation_wall_s": res.wall_time_s}
 
 
