@@ -134,8 +134,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"model: {label}; {n_steps[0]} zone steps (warm-up included), zones {cosim.zones}")
     print(f"repetitions: {args.repeat} (medians; process CPU time is less disturbed by a noisy host)")
     for name in cases:
-        extra = "" if name == "plain" else (
-            f"  ratio {med[name] / med['plain']:.2f} (CPU {med_cpu[name] / med_cpu['plain']:.2f})"
+        extra = (
+            ""
+            if name == "plain"
+            else (f"  ratio {med[name] / med['plain']:.2f} (CPU {med_cpu[name] / med_cpu['plain']:.2f})")
         )
         spread = f"[{min(times[name]):.3f} .. {max(times[name]):.3f}]"
         print(f"  {name:9s} wall {med[name]:.3f} s {spread} CPU {med_cpu[name]:.3f} s{extra}")

@@ -62,8 +62,10 @@ def main(n: int = 5000) -> None:
         plant.step(inp, cmd)
         times[i] = clock() - t0
     us = times * 1e6
-    print(f"plant step over {n} seeded operating points: median {np.median(us):.1f} us, "
-          f"mean {us.mean():.1f} us, p90 {np.percentile(us, 90):.1f} us")
+    print(
+        f"plant step over {n} seeded operating points: median {np.median(us):.1f} us, "
+        f"mean {us.mean():.1f} us, p90 {np.percentile(us, 90):.1f} us"
+    )
 
 
 if __name__ == "__main__":

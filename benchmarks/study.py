@@ -63,8 +63,14 @@ def speed_table(study: Path) -> pd.DataFrame:
             continue
         wall = json.loads(meta_p.read_text()).get("wall_time_s")
         sim_s = float(pd.read_parquet(ts_p, columns=["dt_s"])["dt_s"].sum())
-        rows.append({"controller": label, "simulated_h": sim_s / 3600.0, "wall_s": wall,
-                     "speed_x_realtime": sim_s / wall if wall else float("nan")})
+        rows.append(
+            {
+                "controller": label,
+                "simulated_h": sim_s / 3600.0,
+                "wall_s": wall,
+                "speed_x_realtime": sim_s / wall if wall else float("nan"),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -80,8 +86,11 @@ def cosim_overhead(repeat: int = 3) -> pd.DataFrame:
     from vavlab.env.run import simulate
 
     epw = default_weather_path()
-    times: dict[str, list[float]] = {"plain EnergyPlus": [], "no-op callback (CoSimulation.run)": [],
-                                     "closed-loop A2006 (simulate)": []}
+    times: dict[str, list[float]] = {
+        "plain EnergyPlus": [],
+        "no-op callback (CoSimulation.run)": [],
+        "closed-loop A2006 (simulate)": [],
+    }
     with tempfile.TemporaryDirectory(prefix="vavlab-study-bench-") as tmp:
         d = Path(tmp)
         idf, _ = mod.july_model(d)
@@ -96,8 +105,12 @@ def cosim_overhead(repeat: int = 3) -> pd.DataFrame:
         res = simulate(make_controller("a2006"), d / "a2006", plots=False)
         times["closed-loop A2006 (simulate)"].append(res.wall_time_s)
     plain = statistics.median(times["plain EnergyPlus"])
-    return pd.DataFrame([{"case": k, "median_wall_s": statistics.median(v), "x_plain": statistics.median(v) / plain}
-                         for k, v in times.items()])
+    return pd.DataFrame(
+        [
+            {"case": k, "median_wall_s": statistics.median(v), "x_plain": statistics.median(v) / plain}
+            for k, v in times.items()
+        ]
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -127,8 +140,10 @@ def main(argv: list[str] | None = None) -> int:
     ep = args.study / "train" / "episodes.csv"
     if ep.is_file():
         e = pd.read_csv(ep)
-        print(f"\nTraining: {len(e)} episodes, simulation {e['simulation_s'].sum():.1f} s, "
-              f"learning {e['learning_s'].sum():.1f} s")
+        print(
+            f"\nTraining: {len(e)} episodes, simulation {e['simulation_s'].sum():.1f} s, "
+            f"learning {e['learning_s'].sum():.1f} s"
+        )
     if args.cosim:
         print("\nCo-simulation overhead (July, 12 zone steps/h)")
         print(cosim_overhead(args.repeat).to_string(index=False, float_format=fmt))

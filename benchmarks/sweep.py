@@ -27,8 +27,11 @@ def spec(climates: int, days: int) -> dict:
     weathers = sorted(p.name for p in weather_dir().glob("*.epw"))
     if not 1 <= climates <= len(weathers):
         raise SystemExit(f"--climates must be 1..{len(weathers)} (the weather files shipped with EnergyPlus)")
-    return {"name": "benchmark", "axes": {"controller": ["a2006", "g36"], "weather": weathers[:climates]},
-            "fixed": {"period": f"07-03..07-{2 + days:02d}"}}
+    return {
+        "name": "benchmark",
+        "axes": {"controller": ["a2006", "g36"], "weather": weathers[:climates]},
+        "fixed": {"period": f"07-03..07-{2 + days:02d}"},
+    }
 
 
 def main() -> None:

@@ -33,15 +33,22 @@ def main() -> None:
     result = train(config, out, resume=False, progress=False)
     wall = time.perf_counter() - t0
     ep = result.episodes
-    print(ep[["episode", "kind", "steps", "simulation_s", "learning_s", "wall_s"]].to_string(
-        index=False, float_format=lambda v: f"{v:.1f}"))
+    print(
+        ep[["episode", "kind", "steps", "simulation_s", "learning_s", "wall_s"]].to_string(
+            index=False, float_format=lambda v: f"{v:.1f}"
+        )
+    )
     sim, learn = float(ep["simulation_s"].sum()), float(ep["learning_s"].sum())
     train_rows = ep[ep["kind"] == "train"]
     print(f"\ntotal wall time {wall:.1f} s ({wall / 60:.1f} min) for {args.episodes} episodes {args.start}..{args.end}")
-    print(f"  simulation {sim:.1f} s ({100 * sim / wall:.0f} %), learning {learn:.1f} s ({100 * learn / wall:.0f} %), "
-          f"other (setup, model saving outside episodes) {wall - sim - learn:.1f} s")
-    print(f"  per training episode: simulation {train_rows['simulation_s'].mean():.1f} s, "
-          f"learning {train_rows['learning_s'].mean():.1f} s, {int(train_rows['steps'].mean())} steps")
+    print(
+        f"  simulation {sim:.1f} s ({100 * sim / wall:.0f} %), learning {learn:.1f} s ({100 * learn / wall:.0f} %), "
+        f"other (setup, model saving outside episodes) {wall - sim - learn:.1f} s"
+    )
+    print(
+        f"  per training episode: simulation {train_rows['simulation_s'].mean():.1f} s, "
+        f"learning {train_rows['learning_s'].mean():.1f} s, {int(train_rows['steps'].mean())} steps"
+    )
     print(f"  deployment (env episode + simulate): {ep.iloc[-1]['simulation_s']:.1f} s")
     print(f"outputs in {out}")
 

@@ -37,6 +37,9 @@ def require_file(path: Path, what: str) -> Path:
         return path
     message = f"{what} {path} not available"
     if in_ci():
-        pytest.fail(f"{message}, and CI=true: CI must provide it. Fix: check out shared/ next to the "
-                    "repository (or install the EnergyPlus wheel) before running the tests", pytrace=False)
+        pytest.fail(
+            f"{message}, and CI=true: CI must provide it. Fix: check out shared/ next to the "
+            "repository (or install the EnergyPlus wheel) before running the tests",
+            pytrace=False,
+        )
     pytest.skip(message)

@@ -19,8 +19,9 @@ def test_missing_file_skips_outside_ci(monkeypatch, tmp_path):
 @pytest.mark.parametrize("value", ["true", "TRUE", "1", "yes"])
 def test_missing_file_fails_in_ci(monkeypatch, tmp_path, value):
     monkeypatch.setenv("CI", value)
-    with pytest.raises(pytest.fail.Exception,
-                       match=r"reference model .*missing.idf not available, and CI=true: CI must provide it"):
+    with pytest.raises(
+        pytest.fail.Exception, match=r"reference model .*missing.idf not available, and CI=true: CI must provide it"
+    ):
         require_file(tmp_path / "missing.idf", "reference model")
 
 

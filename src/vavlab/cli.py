@@ -31,8 +31,10 @@ def _simulate(args: argparse.Namespace) -> int:
     from vavlab.env.run import simulate
 
     name = canonical_name(args.controller)
-    files = {"drl": ("model", args.model, "--model DIR/model.zip (from `vavlab train --out DIR`)"),
-             "rules": ("rules", args.rules, "--rules DIR/rules.json (from `vavlab extract --out DIR`)")}
+    files = {
+        "drl": ("model", args.model, "--model DIR/model.zip (from `vavlab train --out DIR`)"),
+        "rules": ("rules", args.rules, "--rules DIR/rules.json (from `vavlab extract --out DIR`)"),
+    }
     kwargs = {}
     for owner, (key, value, hint) in files.items():
         if name == owner:
@@ -41,8 +43,15 @@ def _simulate(args: argparse.Namespace) -> int:
             kwargs[key] = value
         elif value is not None:
             raise ConfigError(f"--{key} is only used with --controller {owner}, not '{args.controller}'")
-    spec = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building,
-                     hvac_step_s=args.hvac_step, timesteps_per_hour=args.timesteps_per_hour, seed=args.seed)
+    spec = _run_spec(
+        start=args.start,
+        end=args.end,
+        weather=args.weather,
+        building=args.building,
+        hvac_step_s=args.hvac_step,
+        timesteps_per_hour=args.timesteps_per_hour,
+        seed=args.seed,
+    )
     ctrl = make_controller(name, **kwargs)
     result = simulate(ctrl, args.out, spec=spec, controller_inputs=kwargs, progress=not args.quiet)
     if name == "rules":
@@ -62,16 +71,27 @@ def _extract(args: argparse.Namespace) -> int:
     from vavlab.extract import extract
 
     teacher = deployment_teacher(args.from_dir) if args.refine > 0 else None
-    result = extract(args.from_dir, args.out, teacher=teacher, refine=args.refine, weather=args.weather,
-                     start=args.start, end=args.end, seed=args.seed, max_leaves=args.max_leaves,
-                     deploy=args.deploy)
+    result = extract(
+        args.from_dir,
+        args.out,
+        teacher=teacher,
+        refine=args.refine,
+        weather=args.weather,
+        start=args.start,
+        end=args.end,
+        seed=args.seed,
+        max_leaves=args.max_leaves,
+        deploy=args.deploy,
+    )
     print(result.metrics.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     for action, rule_set in result.rules.rulesets.items():
         print(f"{action}: {len(rule_set.rules)} rules")
     if result.never_fired is not None:
         print(f"rules that never fired in deployment: {result.never_fired}")
-    print(f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv; for a BAS: "
-          "rules_testvectors.csv, rules.cxf.jsonld, VavlabRules.mo, points_ede.csv, points.ttl)")
+    print(
+        f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv; for a BAS: "
+        "rules_testvectors.csv, rules.cxf.jsonld, VavlabRules.mo, points_ede.csv, points.ttl)"
+    )
     return 0
 
 
@@ -83,18 +103,23 @@ def _ent_coef(text: str) -> str | float:
     try:
         return float(value)
     except ValueError:
-        raise ValueError(f"--ent-coef '{text}' must be 'auto', 'auto_<initial value>' (e.g. auto_0.01) "
-                         "or a number") from None
+        raise ValueError(
+            f"--ent-coef '{text}' must be 'auto', 'auto_<initial value>' (e.g. auto_0.01) or a number"
+        ) from None
 
 
 def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
-    run = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building,
-                    seed=args.seed)
-    config = TrainConfig(episodes=args.episodes, run=run, reward_scale=args.reward_scale,
-                         normalize_observations=args.normalize_observations,
-                         behavior_cloning_steps=args.bc_steps, ent_coef=_ent_coef(args.ent_coef))
+    run = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
+    config = TrainConfig(
+        episodes=args.episodes,
+        run=run,
+        reward_scale=args.reward_scale,
+        normalize_observations=args.normalize_observations,
+        behavior_cloning_steps=args.bc_steps,
+        ent_coef=_ent_coef(args.ent_coef),
+    )
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
     print(result.episodes[cols].to_string(index=False, float_format=lambda v: f"{v:.1f}"))
@@ -112,11 +137,20 @@ def _reproduce(args: argparse.Namespace) -> int:
         state = "skipped (done before)" if rec.skipped else "done"
         tqdm.write(f"stage {rec.name:<8} {state:<21} {rec.wall_time_s:8.1f} s  -> {rec.folder}")
 
-    result = reproduce(args.out, quick=args.quick, weather=args.weather, seed=args.seed, force=args.force,
-                       progress=not args.quiet, on_stage=stage_line)
+    result = reproduce(
+        args.out,
+        quick=args.quick,
+        weather=args.weather,
+        seed=args.seed,
+        force=args.force,
+        progress=not args.quiet,
+        on_stage=stage_line,
+    )
     for key, k in result.kpis.items():
-        print(f"{key:<11} total {k['energy_total_kWh']:8.1f} kWh  fan {k['energy_fan_kWh']:7.1f}  "
-              f"chiller {k['energy_chiller_kWh']:8.1f}  ZAT violation {k['zat_violation_degC']:7.2f} °C·h")
+        print(
+            f"{key:<11} total {k['energy_total_kWh']:8.1f} kWh  fan {k['energy_fan_kWh']:7.1f}  "
+            f"chiller {k['energy_chiller_kWh']:8.1f}  ZAT violation {k['zat_violation_degC']:7.2f} °C·h"
+        )
     print(f"report: {result.report_md} and {result.report_html} ({result.wall_time_s:.0f} s)")
     return 0
 
@@ -125,15 +159,20 @@ def _sweep(args: argparse.Namespace) -> int:
     from vavlab.sweep import run_sweep
 
     try:
-        result = run_sweep(args.spec, args.out, jobs=args.jobs, engine=args.engine, address=args.address,
-                           progress=not args.quiet)
+        result = run_sweep(
+            args.spec, args.out, jobs=args.jobs, engine=args.engine, address=args.address, progress=not args.quiet
+        )
     except KeyboardInterrupt:
-        print(f"vavlab sweep: interrupted; finished trials are kept in {args.out}. "
-              "Rerun the same command to resume.", file=sys.stderr)
+        print(
+            f"vavlab sweep: interrupted; finished trials are kept in {args.out}. Rerun the same command to resume.",
+            file=sys.stderr,
+        )
         return 130
     done = int((result.table["status"] == "done").sum())
-    print(f"{len(result.trials)} trials: {done} done ({len(result.skipped)} found done before), "
-          f"{len(result.failed)} failed or not run ({result.wall_time_s:.0f} s)")
+    print(
+        f"{len(result.trials)} trials: {done} done ({len(result.skipped)} found done before), "
+        f"{len(result.failed)} failed or not run ({result.wall_time_s:.0f} s)"
+    )
     for tid in result.failed:
         row = result.table.set_index("trial_id").loc[tid]
         print(f"  {row['status']}: {tid}: {row['error']}")
@@ -153,18 +192,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_building)
 
     p = sub.add_parser("simulate", help="simulate one controller over a period")
-    p.add_argument("--controller", default="a2006",
-                   help="a2006, g36, drl (with --model) or rules (alias re; with --rules)")
+    p.add_argument(
+        "--controller", default="a2006", help="a2006, g36, drl (with --model) or rules (alias re; with --rules)"
+    )
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
     p.add_argument("--rules", default=None, help="rules.json for --controller rules (from vavlab extract)")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
     p.add_argument("--start", default=None, help=f"first day MM-DD (default {DEFAULT.start})")
     p.add_argument("--end", default=None, help=f"last day MM-DD (default {DEFAULT.end})")
-    p.add_argument("--hvac-step", type=float, default=None,
-                   help=f"plant/controller step [s] (default {DEFAULT.hvac_step_s:g})")
-    p.add_argument("--timesteps-per-hour", type=int, default=None,
-                   help=f"EnergyPlus zone steps per hour (default {DEFAULT.timesteps_per_hour})")
+    p.add_argument(
+        "--hvac-step", type=float, default=None, help=f"plant/controller step [s] (default {DEFAULT.hvac_step_s:g})"
+    )
+    p.add_argument(
+        "--timesteps-per-hour",
+        type=int,
+        default=None,
+        help=f"EnergyPlus zone steps per hour (default {DEFAULT.timesteps_per_hour})",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
@@ -177,24 +222,47 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", default=None, help=f"first day of an episode MM-DD (default {DEFAULT.start})")
     p.add_argument("--end", default=None, help=f"last day of an episode MM-DD (default {DEFAULT.end})")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--reward-scale", type=float, default=1.0,
-                   help="factor on the rewards SAC learns from (default 1: the paper's Eq. 2 as is)")
-    p.add_argument("--normalize-observations", action="store_true",
-                   help="standardise observations with the A2006 episode's statistics (not in the paper)")
-    p.add_argument("--bc-steps", type=int, default=0,
-                   help="behaviour-cloning steps of the actor on the A2006 actions (default 0, as in the paper)")
-    p.add_argument("--ent-coef", default="auto",
-                   help="SAC entropy coefficient: auto (default), auto_<initial> (e.g. auto_0.01) or a number")
-    p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
-                   help="continue from the last checkpoint in --out (default) or start afresh")
+    p.add_argument(
+        "--reward-scale",
+        type=float,
+        default=1.0,
+        help="factor on the rewards SAC learns from (default 1: the paper's Eq. 2 as is)",
+    )
+    p.add_argument(
+        "--normalize-observations",
+        action="store_true",
+        help="standardise observations with the A2006 episode's statistics (not in the paper)",
+    )
+    p.add_argument(
+        "--bc-steps",
+        type=int,
+        default=0,
+        help="behaviour-cloning steps of the actor on the A2006 actions (default 0, as in the paper)",
+    )
+    p.add_argument(
+        "--ent-coef",
+        default="auto",
+        help="SAC entropy coefficient: auto (default), auto_<initial> (e.g. auto_0.01) or a number",
+    )
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="continue from the last checkpoint in --out (default) or start afresh",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--out", required=True, help="output folder (model.zip, episodes.csv, checkpoints/, tb/, "
-                   "deployment/)")
+    p.add_argument(
+        "--out", required=True, help="output folder (model.zip, episodes.csv, checkpoints/, tb/, deployment/)"
+    )
     p.set_defaults(func=_train)
 
     p = sub.add_parser("extract", help="extract IF-THEN rules from a DRL deployment (regression trees)")
-    p.add_argument("--from", dest="from_dir", required=True,
-                   help="DRL deployment folder (decisions.parquet; model.zip for --refine)")
+    p.add_argument(
+        "--from",
+        dest="from_dir",
+        required=True,
+        help="DRL deployment folder (decisions.parquet; model.zip for --refine)",
+    )
     p.add_argument("--refine", type=int, default=0, help="closed-loop (DAgger) refinement iterations (default 0)")
     p.add_argument("--deploy", action="store_true", help="deploy the rules once and report rule usage")
     p.add_argument("--max-leaves", type=int, default=None, help="upper bound on the rules per action")
@@ -214,14 +282,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_reproduce)
 
-    p = sub.add_parser("sweep", help="run many trials (controllers x presets x seeds x weather x buildings x "
-                       "periods) in parallel, resumable, with a summary per group")
+    p = sub.add_parser(
+        "sweep",
+        help="run many trials (controllers x presets x seeds x weather x buildings x "
+        "periods) in parallel, resumable, with a summary per group",
+    )
     p.add_argument("spec", help="sweep spec TOML (see examples/sweep_quick.toml)")
     p.add_argument("--out", required=True, help="sweep folder (trials/<id>/, summary.parquet, summary.md)")
     p.add_argument("--jobs", type=int, default=None, help="trials at once (default: the CPUs available)")
-    p.add_argument("--engine", choices=("local", "ray", "serial"), default="local",
-                   help="local: process pool (default); ray: Ray (pip install \"vavlab[ray]\"); "
-                   "serial: one after another in this process")
+    p.add_argument(
+        "--engine",
+        choices=("local", "ray", "serial"),
+        default="local",
+        help='local: process pool (default); ray: Ray (pip install "vavlab[ray]"); '
+        "serial: one after another in this process",
+    )
     p.add_argument("--address", default=None, help="Ray cluster address (--engine ray; default: start a local one)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_sweep)

@@ -9,10 +9,9 @@ from pathlib import Path
 import numpy as np
 import psychrolib
 
+from shared_testutils import SHARED
 from vavlab.energyplus.install import binary_path, default_weather_path
 from vavlab.energyplus.types import ZoneStepState, ZoneSupply
-
-from shared_testutils import SHARED
 
 psychrolib.SetUnitSystem(psychrolib.SI)
 
@@ -23,7 +22,9 @@ def run_plain_energyplus(idf: Path, out_dir: Path) -> tuple[int, str]:
     """Run the plain ``energyplus`` program; return its exit code and ``eplusout.err``."""
     proc = subprocess.run(
         [str(binary_path()), "-w", str(default_weather_path()), "-d", str(out_dir), str(idf)],
-        capture_output=True, text=True, timeout=300,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     err = out_dir / "eplusout.err"
     return proc.returncode, err.read_text() if err.exists() else proc.stdout + proc.stderr
@@ -43,7 +44,7 @@ def polygon_normal(points: np.ndarray) -> np.ndarray:
 def surface_vertices(fields: list[str], first: int) -> np.ndarray:
     """Vertices of a surface object whose vertex count is at field ``first``."""
     n = int(fields[first])
-    values = [float(v) for v in fields[first + 1:first + 1 + 3 * n]]
+    values = [float(v) for v in fields[first + 1 : first + 1 + 3 * n]]
     return np.array(values).reshape(n, 3)
 
 
@@ -58,8 +59,7 @@ def scheduled_supply(state: ZoneStepState) -> list[ZoneSupply] | None:
     if not (weekday and start >= SUPPLY_HOURS[0] - 1e-9 and state.hour <= SUPPLY_HOURS[1] + 1e-9):
         return None
     w_sat = psychrolib.GetSatHumRatio(SUPPLY_T, state.outdoor_pressure)
-    return [ZoneSupply(SUPPLY_FLOW, SUPPLY_T, min(float(w), w_sat))
-            for w in state.zone_humidity_ratio]
+    return [ZoneSupply(SUPPLY_FLOW, SUPPLY_T, min(float(w), w_sat)) for w in state.zone_humidity_ratio]
 
 
 def read_series(sql: Path, variable: str) -> dict[str, dict[str, np.ndarray]]:
@@ -75,7 +75,7 @@ def read_series(sql: Path, variable: str) -> dict[str, dict[str, np.ndarray]]:
     with sqlite3.connect(sql) as con:
         rows = con.execute(query, (variable,)).fetchall()
     out: dict[str, dict[str, list]] = {}
-    for key, month, day, hour, minute, day_type, value in rows:
+    for key, _month, _day, hour, minute, day_type, value in rows:
         s = out.setdefault(key.upper(), {"hour": [], "weekday": [], "value": []})
         # EnergyPlus stamps a step by its end, hour + minute / 60 (00:05 is 0, 5; 01:00 is 1, 0).
         s["hour"].append(hour + minute / 60.0)

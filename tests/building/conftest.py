@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
 from building_testutils import REFERENCE_IDF
+
 from shared_testutils import require_file
 
 

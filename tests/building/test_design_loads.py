@@ -5,8 +5,8 @@ from __future__ import annotations
 import shutil
 
 import pytest
-
 from building_testutils import REFERENCE_IDF
+
 from shared_testutils import require_file
 from vavlab.building import write_small_office
 from vavlab.building.design_loads import DesignLoadError, zone_design_cooling
@@ -48,8 +48,11 @@ def test_no_design_day_anywhere_is_a_clear_error(tmp_path):
     epw = tmp_path / "weather.epw"  # an EPW without its .ddy beside it
     shutil.copy(default_weather_path(), epw)
     src = write_small_office(tmp_path / "small_office.idf")
-    with pytest.raises(DesignLoadError, match=r"no cooling design day: the model has no SummerDesignDay "
-                                              r"and there is no design-day file .*weather\.ddy"):
+    with pytest.raises(
+        DesignLoadError,
+        match=r"no cooling design day: the model has no SummerDesignDay "
+        r"and there is no design-day file .*weather\.ddy",
+    ):
         zone_design_cooling(src, epw, tmp_path / "sizing")
 
 

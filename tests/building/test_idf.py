@@ -25,8 +25,7 @@ def test_parse_fields_comments_and_header():
     assert [o.cls for o in idf] == ["Version", "Zone", "zone", "Schedule:Compact", "Timestep"]
     assert idf.by_class("ZONE")[1].fields == ["Attic", "0"]
     sched = idf.find("schedule:compact", "always_on")
-    assert sched.fields == ["ALWAYS_ON", "On/Off", "Through: 12/31", "For: AllDays",
-                            "Until: 24:00", "1"]
+    assert sched.fields == ["ALWAYS_ON", "On/Off", "Through: 12/31", "For: AllDays", "Until: 24:00", "1"]
     assert idf.find("Zone", "missing") is None
 
 

@@ -60,14 +60,26 @@ def test_remove_orphans_follows_references_to_a_fixed_point():
     # program reading BoilerOut; the EMS output of the removed subroutine; the manager left
     # with no program.
     assert got == {
-        ("Sensor", "BoilerPLR"), ("Sensor", "BoilerOut"), ("Variable", "Boiler 1"),
-        ("Subroutine", "BoilerSub"), ("Program", "BoilerProg"), ("Program", "MixedProg"),
-        ("OutputVariable", "CurveOut"), ("ProgramCallingManager", "BoilerOnly"),
+        ("Sensor", "BoilerPLR"),
+        ("Sensor", "BoilerOut"),
+        ("Variable", "Boiler 1"),
+        ("Subroutine", "BoilerSub"),
+        ("Program", "BoilerProg"),
+        ("Program", "MixedProg"),
+        ("OutputVariable", "CurveOut"),
+        ("ProgramCallingManager", "BoilerOnly"),
     }
     kept = {(o.cls.split(":")[-1], o.name) for o in idf.objects}
-    for item in [("Sensor", "OfficeLights"), ("Sensor", "OAT"), ("Actuator", "LightAct"),
-                 ("InternalVariable", "OfficeArea"), ("Program", "LightProg"),
-                 ("OutputVariable", "LightsOut"), ("Variable", "Office"), ("Variable", "*")]:
+    for item in [
+        ("Sensor", "OfficeLights"),
+        ("Sensor", "OAT"),
+        ("Actuator", "LightAct"),
+        ("InternalVariable", "OfficeArea"),
+        ("Program", "LightProg"),
+        ("OutputVariable", "LightsOut"),
+        ("Variable", "Office"),
+        ("Variable", "*"),
+    ]:
         assert item in kept, item
     both = idf.find("EnergyManagementSystem:ProgramCallingManager", "Both")
     assert both is not None and both.fields[2:] == ["LightProg"]
@@ -88,8 +100,9 @@ PROTOTYPES = ("ASHRAE901_SchoolPrimary_STD2019_Denver.idf", "ASHRAE901_OfficeMed
 def test_prototypes_with_ems_on_removed_hvac_prepare_and_run(name, tmp_path):
     """Before orphan removal EnergyPlus rejected both (Severe: invalid Output:Variable names)."""
     src = require_file(SHARED / "buildings" / name, "public test building")
-    prepared = prepare_model(src, tmp_path / "model" / "model.idf", run_period=("07-03", "07-03"),
-                             output_frequency="Hourly")
+    prepared = prepare_model(
+        src, tmp_path / "model" / "model.idf", run_period=("07-03", "07-03"), output_frequency="Hourly"
+    )
     run_energyplus(prepared.idf_path, default_weather_path(), tmp_path / "eplus")
     with open(tmp_path / "model" / "removed_objects.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))

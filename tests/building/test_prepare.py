@@ -23,15 +23,26 @@ Zone,Store,0,0,0,0,1,1,,,autocalculate,,,No;
 
 
 def _hvac_left(idf: Idf) -> list[str]:
-    prefixes = ("airloophvac", "coil:", "fan:", "zonecontrol:", "thermostatsetpoint:", "sizing",
-                "plantloop", "branch", "setpointmanager:", "availabilitymanager", "controller:",
-                "utilitycost:", "runperiodcontrol:")
+    prefixes = (
+        "airloophvac",
+        "coil:",
+        "fan:",
+        "zonecontrol:",
+        "thermostatsetpoint:",
+        "sizing",
+        "plantloop",
+        "branch",
+        "setpointmanager:",
+        "availabilitymanager",
+        "controller:",
+        "utilitycost:",
+        "runperiodcontrol:",
+    )
     return [o.cls for o in idf if o.key.startswith(prefixes)]
 
 
 def test_reference_model_is_prepared_and_runs(reference_idf, tmp_path):
-    prepared = prepare_model(reference_idf, tmp_path / "ref.idf", run_period=("07-03", "07-05"),
-                             timesteps_per_hour=4)
+    prepared = prepare_model(reference_idf, tmp_path / "ref.idf", run_period=("07-03", "07-05"), timesteps_per_hour=4)
     assert prepared.zones == DOE_ORDER
     idf = Idf.read(prepared.idf_path)
     assert _hvac_left(idf) == []
@@ -66,10 +77,8 @@ def test_holidays_can_be_kept(reference_idf, tmp_path):
 
 def test_generated_model_is_a_fixed_point(tmp_path):
     text = small_office_idf(run_period=("07-01", "07-02"), timesteps_per_hour=6)
-    first = prepare_model(text, tmp_path / "a.idf", run_period=("07-01", "07-02"),
-                          timesteps_per_hour=6)
-    second = prepare_model(first.idf_path, tmp_path / "b.idf", run_period=("07-01", "07-02"),
-                           timesteps_per_hour=6)
+    first = prepare_model(text, tmp_path / "a.idf", run_period=("07-01", "07-02"), timesteps_per_hour=6)
+    second = prepare_model(first.idf_path, tmp_path / "b.idf", run_period=("07-01", "07-02"), timesteps_per_hour=6)
     assert first.zones == second.zones == DOE_ORDER
 
     def objects(idf: Idf):
@@ -133,16 +142,22 @@ def test_error_malformed_file(tmp_path):
 
 
 def test_error_unreadable_file(tmp_path):
-    with pytest.raises(BuildingModelError, match=r"cannot read building model .*: Is a directory "
-                                                 r"\(fix: give the path of a readable \.idf file\)"):
+    with pytest.raises(
+        BuildingModelError,
+        match=r"cannot read building model .*: Is a directory "
+        r"\(fix: give the path of a readable \.idf file\)",
+    ):
         prepare_model(tmp_path, tmp_path / "m.idf")
 
 
 def test_error_no_zones_and_old_version(tmp_path):
     with pytest.raises(BuildingModelError, match=r"has no Zone objects \(fix: give a building"):
         prepare_model("Version,9.6;\nTimestep,4;\n", tmp_path / "m.idf")
-    with pytest.raises(BuildingModelError, match=r"is EnergyPlus 8\.9; vavlab reads 9\.6 and newer "
-                                                 r"\(fix: convert it with EnergyPlus's IDFVersionUpdater"):
+    with pytest.raises(
+        BuildingModelError,
+        match=r"is EnergyPlus 8\.9; vavlab reads 9\.6 and newer "
+        r"\(fix: convert it with EnergyPlus's IDFVersionUpdater",
+    ):
         prepare_model(BARE.replace("9.6", "8.9"), tmp_path / "m.idf")
     with pytest.raises(BuildingModelError, match=r"is EnergyPlus 26\.1, newer than the EnergyPlus 25\.2"):
         prepare_model(BARE.replace("9.6", "26.1"), tmp_path / "m.idf")

@@ -7,6 +7,7 @@ import re
 
 import numpy as np
 import pytest
+from building_testutils import polygon_area, polygon_normal, run_plain_energyplus, surface_vertices
 
 from vavlab.building.idf import parse_idf
 from vavlab.building.small_office import (
@@ -15,8 +16,6 @@ from vavlab.building.small_office import (
     small_office_idf,
     write_small_office,
 )
-
-from building_testutils import polygon_area, polygon_normal, run_plain_energyplus, surface_vertices
 
 #: system.md §2, Table 1: floor area [m²] and volume [m³] per zone.
 ZONES = {
@@ -81,10 +80,16 @@ def test_surfaces_face_outwards_and_interzone_pairs_match(model):
 
 
 def _glazing_and_walls(idf):
-    walls = {s.name: polygon_area(surface_vertices(s.fields, 10)) for s in _surfaces(idf)
-             if s.get(1) == "Wall" and s.get(5) == "Outdoors"}
-    glazing = sum(polygon_area(surface_vertices(f.fields, 8))
-                  for f in idf.by_class("FenestrationSurface:Detailed") if f.get(3) in walls)
+    walls = {
+        s.name: polygon_area(surface_vertices(s.fields, 10))
+        for s in _surfaces(idf)
+        if s.get(1) == "Wall" and s.get(5) == "Outdoors"
+    }
+    glazing = sum(
+        polygon_area(surface_vertices(f.fields, 8))
+        for f in idf.by_class("FenestrationSurface:Detailed")
+        if f.get(3) in walls
+    )
     return glazing, sum(walls.values())
 
 
@@ -132,9 +137,9 @@ def _construction_of(idf, kind, boundary):
     return names.pop()
 
 
-@pytest.mark.parametrize("params", [SmallOfficeParameters(),
-                                    SmallOfficeParameters(wall_u=0.35, roof_u=0.12,
-                                                          window_u=1.8, window_shgc=0.25)])
+@pytest.mark.parametrize(
+    "params", [SmallOfficeParameters(), SmallOfficeParameters(wall_u=0.35, roof_u=0.12, window_u=1.8, window_shgc=0.25)]
+)
 def test_u_values_from_the_constructions(params):
     idf = parse_idf(small_office_idf(params))
     wall = _construction_of(idf, "Wall", "Outdoors")
@@ -152,8 +157,9 @@ def test_u_values_from_the_constructions(params):
 
 
 def test_gains_schedules_and_orientation():
-    params = SmallOfficeParameters(north_axis=30.0, floor_area_per_person=20.0,
-                                   lighting_power_density=8.0, plug_power_density=6.5)
+    params = SmallOfficeParameters(
+        north_axis=30.0, floor_area_per_person=20.0, lighting_power_density=8.0, plug_power_density=6.5
+    )
     idf = parse_idf(small_office_idf(params))
     assert float(idf.by_class("Building")[0].get(1)) == 30.0
     people = idf.by_class("People")
@@ -162,8 +168,17 @@ def test_gains_schedules_and_orientation():
     assert {float(e.get(5)) for e in idf.by_class("ElectricEquipment")} == {6.5}
     occ = _day_profiles(idf.find("Schedule:Compact", people[0].get(2)))
     # §2 weekday occupancy profile, hour by hour; weekends and holidays unoccupied.
-    assert occ["Weekdays"] == [(6, 0.0), (7, 0.1), (8, 0.2), (12, 0.95), (13, 0.5),
-                               (17, 0.95), (18, 0.3), (20, 0.1), (24, 0.05)]
+    assert occ["Weekdays"] == [
+        (6, 0.0),
+        (7, 0.1),
+        (8, 0.2),
+        (12, 0.95),
+        (13, 0.5),
+        (17, 0.95),
+        (18, 0.3),
+        (20, 0.1),
+        (24, 0.05),
+    ]
     assert occ["AllOtherDays"] == [(24, 0.0)]
     # Summer design day (zone sizing only): the DOE prototypes' full-gain profile.
     assert occ["SummerDesignDay"] == [(6, 0.0), (22, 1.0), (24, 0.05)]
@@ -209,16 +224,20 @@ def test_site_location_comes_from_the_weather_file(model):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"wall_u": 5.0}, "SmallOfficeParameters.wall_u = 5.0 is outside the allowed range "
-                          "[0.1, 3.0] W/m²K"),
-        ({"window_to_wall_ratio": 0.6}, "SmallOfficeParameters.window_to_wall_ratio = 0.6 is "
-                                        "outside the allowed range [0.05, 0.4] -"),
-        ({"north_axis": 360.0}, "SmallOfficeParameters.north_axis = 360.0 is outside the "
-                                "allowed range [0.0, 360.0) deg"),
-        ({"cooling_setpoint": float("nan")}, "SmallOfficeParameters.cooling_setpoint = nan is "
-                                             "outside the allowed range [18.0, 30.0] °C"),
-        ({"window_shgc": "0.4"}, "SmallOfficeParameters.window_shgc must be a number [-], "
-                                 "got '0.4'"),
+        ({"wall_u": 5.0}, "SmallOfficeParameters.wall_u = 5.0 is outside the allowed range [0.1, 3.0] W/m²K"),
+        (
+            {"window_to_wall_ratio": 0.6},
+            "SmallOfficeParameters.window_to_wall_ratio = 0.6 is outside the allowed range [0.05, 0.4] -",
+        ),
+        (
+            {"north_axis": 360.0},
+            "SmallOfficeParameters.north_axis = 360.0 is outside the allowed range [0.0, 360.0) deg",
+        ),
+        (
+            {"cooling_setpoint": float("nan")},
+            "SmallOfficeParameters.cooling_setpoint = nan is outside the allowed range [18.0, 30.0] °C",
+        ),
+        ({"window_shgc": "0.4"}, "SmallOfficeParameters.window_shgc must be a number [-], got '0.4'"),
         ({"ground_temperatures": (20.0,) * 11}, "SmallOfficeParameters.ground_temperatures = "),
     ],
 )
@@ -234,8 +253,7 @@ def test_parameters_are_recorded_in_the_model():
 
 
 def test_written_model_runs_in_plain_energyplus(tmp_path):
-    path = write_small_office(tmp_path / "office.idf", run_period=("07-10", "07-11"),
-                              timesteps_per_hour=4)
+    path = write_small_office(tmp_path / "office.idf", run_period=("07-10", "07-11"), timesteps_per_hour=4)
     assert path.is_file() and not list(tmp_path.glob("*.tmp"))
     rc, err = run_plain_energyplus(path, tmp_path / "out")
     assert rc == 0, err

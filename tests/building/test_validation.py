@@ -14,13 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from vavlab.building.prepare import prepare_model
-from vavlab.building.small_office import small_office_idf
-from vavlab.energyplus.cosim import CoSimulation
-from vavlab.energyplus.install import default_weather_path
-from vavlab.energyplus.runner import run_energyplus
-
 from building_testutils import (
     REFERENCE_IDF,
     SUPPLY_FLOW,
@@ -28,10 +21,15 @@ from building_testutils import (
     read_series,
     scheduled_supply,
 )
+
 from shared_testutils import require_file
+from vavlab.building.prepare import prepare_model
+from vavlab.building.small_office import small_office_idf
+from vavlab.energyplus.cosim import CoSimulation
+from vavlab.energyplus.install import default_weather_path
+from vavlab.energyplus.runner import run_energyplus
 
 pytestmark = pytest.mark.slow
-
 
 
 def cp_moist_air(w):
@@ -50,8 +48,7 @@ def results(tmp_path_factory):
     assert models["reference"].zones == models["generated"].zones
     out = {}
     for name, model in models.items():
-        sim = CoSimulation(model.idf_path, default_weather_path(), root / f"{name}_supplied",
-                           zones=model.zones)
+        sim = CoSimulation(model.idf_path, default_weather_path(), root / f"{name}_supplied", zones=model.zones)
         try:
             sim.run(scheduled_supply)
         finally:
@@ -94,8 +91,7 @@ def test_supply_was_delivered_as_scheduled(results):
 
 def test_generated_model_matches_the_reference(results):
     zones, out = results
-    print("\nzone            T_occ ref  gen   diff[K] | Q_sens ref   gen [kWh]  diff | "
-          "free-floating RMSE[K] bias[K]")
+    print("\nzone            T_occ ref  gen   diff[K] | Q_sens ref   gen [kWh]  diff | free-floating RMSE[K] bias[K]")
     failures = []
     for zone in zones:
         ref, gen = _metrics(out["reference"], zone), _metrics(out["generated"], zone)
@@ -104,9 +100,11 @@ def test_generated_model_matches_the_reference(results):
         rmse = float(np.sqrt(np.mean((t_gen - t_ref) ** 2)))
         d_t = gen["T_occ"] - ref["T_occ"]
         d_q = gen["Q_kWh"] / ref["Q_kWh"] - 1.0
-        print(f"{zone:15s} {ref['T_occ']:6.2f} {gen['T_occ']:6.2f} {d_t:+7.3f} | "
-              f"{ref['Q_kWh']:7.1f} {gen['Q_kWh']:7.1f} {100 * d_q:+6.2f}% | "
-              f"{rmse:6.3f} {np.mean(t_gen - t_ref):+6.3f}")
+        print(
+            f"{zone:15s} {ref['T_occ']:6.2f} {gen['T_occ']:6.2f} {d_t:+7.3f} | "
+            f"{ref['Q_kWh']:7.1f} {gen['Q_kWh']:7.1f} {100 * d_q:+6.2f}% | "
+            f"{rmse:6.3f} {np.mean(t_gen - t_ref):+6.3f}"
+        )
         if abs(d_t) > 0.3:
             failures.append(f"{zone}: occupied mean temperature differs by {d_t:+.3f} K (> 0.3)")
         if abs(d_q) > 0.05:

@@ -29,15 +29,39 @@ def deployment(tmp_path_factory):
 def test_extract_then_simulate_rules(deployment, tmp_path, capsys):
     rules_dir = tmp_path / "rules"
     assert main(["extract", "--from", str(deployment), "--out", str(rules_dir)]) == 0
-    for name in ("rules.json", "rules.md", "rules.py", "rules.st", "tree_metrics.csv", "rules_testvectors.csv",
-                 "rules.cxf.jsonld", "VavlabRules.mo", "points_ede.csv", "points.ttl"):
+    for name in (
+        "rules.json",
+        "rules.md",
+        "rules.py",
+        "rules.st",
+        "tree_metrics.csv",
+        "rules_testvectors.csv",
+        "rules.cxf.jsonld",
+        "VavlabRules.mo",
+        "points_ede.csv",
+        "points.ttl",
+    ):
         assert (rules_dir / name).is_file(), name
     # the damper and valve teacher actions are constants: one rule each, exact (MAE 0)
     metrics = pd.read_csv(rules_dir / "tree_metrics.csv")
     assert len(metrics) == 3
     out = tmp_path / "rules"
-    code = main(["simulate", "--controller", "rules", "--rules", str(rules_dir / "rules.json"),
-                 "--start", "07-03", "--end", "07-04", "--quiet", "--out", str(out)])
+    code = main(
+        [
+            "simulate",
+            "--controller",
+            "rules",
+            "--rules",
+            str(rules_dir / "rules.json"),
+            "--start",
+            "07-03",
+            "--end",
+            "07-04",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0, capsys.readouterr().err
     kpis = json.loads((out / "kpis.json").read_text())
     assert np.isfinite(kpis["energy_total_kWh"]) and kpis["energy_total_kWh"] > 0

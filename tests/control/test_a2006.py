@@ -6,9 +6,9 @@ import re
 
 import numpy as np
 import pytest
+from control_testutils import run
 
 from vavlab.control.a2006 import A2006Mode, ASHRAE2006Controller
-from control_testutils import run
 
 MON, FRI, SAT, SUN = 2, 6, 7, 1
 
@@ -19,13 +19,12 @@ def test_modes_weekday_off_occupied_off(design, make_obs, make_state, clock_fact
     c.reset(design, dt)
     clk = clock_factory(MON, 5.0, dt)
     per_h = int(3600 / dt)
-    modes, cmds, _ = run(c, clk, make_obs, 15 * per_h, t_zone=27.0, t_out=24.0,
-                         plant=make_state())
+    modes, cmds, _ = run(c, clk, make_obs, 15 * per_h, t_zone=27.0, t_out=24.0, plant=make_state())
     # 05:00-05:59 off, 06:00 occupied (same step), 19:00 off (tNexOcc = 11 h > 1800 s)
     assert set(modes[:per_h]) == {A2006Mode.UNOCCUPIED_OFF}
     assert modes[per_h] == A2006Mode.OCCUPIED and cmds[per_h].fan_on
     assert not cmds[per_h - 1].fan_on
-    assert set(modes[per_h:14 * per_h]) == {A2006Mode.OCCUPIED}
+    assert set(modes[per_h : 14 * per_h]) == {A2006Mode.OCCUPIED}
     assert modes[14 * per_h] == A2006Mode.UNOCCUPIED_OFF and not cmds[14 * per_h].fan_on
     assert cmds[14 * per_h].oa_damper == 0.0 and cmds[14 * per_h].cooling_valve == 0.0
 
@@ -35,13 +34,11 @@ def test_off_all_weekend(design, make_obs, make_state, clock_factory):
     c.reset(design, 60.0)
     clk = clock_factory(SAT, 0.0, 60.0)
     # hot weekend: no set-up mode in A2006; pre-cool needs TOut < 13 °C
-    modes, cmds, _ = run(c, clk, make_obs, 2 * 24 * 60, t_zone=31.0, t_out=30.0,
-                         plant=make_state(fan_speed=0.0))
+    modes, cmds, _ = run(c, clk, make_obs, 2 * 24 * 60, t_zone=31.0, t_out=30.0, plant=make_state(fan_speed=0.0))
     assert set(modes) == {A2006Mode.UNOCCUPIED_OFF}
     assert not any(cmd.fan_on for cmd in cmds)
     # Monday 06:00 starts
-    assert run(c, clk, make_obs, 6 * 60 + 1, t_zone=31.0, t_out=30.0,
-               plant=make_state())[0][-1] == A2006Mode.OCCUPIED
+    assert run(c, clk, make_obs, 6 * 60 + 1, t_zone=31.0, t_out=30.0, plant=make_state())[0][-1] == A2006Mode.OCCUPIED
 
 
 def test_sat_loop_oa_first_then_valve(design, make_obs, make_state, clock_factory):
@@ -66,8 +63,7 @@ def test_sat_loop_oa_first_then_valve(design, make_obs, make_state, clock_factor
     assert cmds[-1].cooling_valve == pytest.approx(1.0) and cmds[-1].return_damper == 0.0
 
 
-def test_sat_loop_economizer_locked_out_when_outdoor_warmer(design, make_obs, make_state,
-                                                            clock_factory):
+def test_sat_loop_economizer_locked_out_when_outdoor_warmer(design, make_obs, make_state, clock_factory):
     c = ASHRAE2006Controller()
     c.reset(design, 60.0)
     clk = clock_factory(MON, 6.0, 60.0)
@@ -87,8 +83,7 @@ def test_static_pressure_reset_between_bounds(design, make_obs, make_state, cloc
     # e = 1.0 - 0.9: integrates 0.1/60*0.1*60 = 0.01 per step -> 410 Pa within ~100 steps
     assert p[0] == pytest.approx(50.0 + 0.02 * 360.0)
     assert np.all(np.diff(p) >= 0) and p[-1] == pytest.approx(410.0)
-    _, cmds, _ = run(c, clk, make_obs, 100, plant=make_state(damper=np.array(
-        [0.5, 0.4, 0.5, 0.3, 0.5])))
+    _, cmds, _ = run(c, clk, make_obs, 100, plant=make_state(damper=np.array([0.5, 0.4, 0.5, 0.3, 0.5])))
     p = np.array([cmd.duct_static_pressure_setpoint for cmd in cmds])
     assert np.all(np.diff(p) <= 0) and p[-1] == pytest.approx(50.0)
 
@@ -127,12 +122,12 @@ def test_first_step_without_plant_state(design, make_obs):
 
 def test_bad_inputs(design, make_obs):
     c = ASHRAE2006Controller()
-    with pytest.raises(RuntimeError, match=re.escape('call reset(design, dt) before predict()')):
+    with pytest.raises(RuntimeError, match=re.escape("call reset(design, dt) before predict()")):
         c.predict(make_obs())
     with pytest.raises(ValueError, match="0.5 K"):
         ASHRAE2006Controller(cooling_setpoint_occupied=20.2)
     c.reset(design, 60.0)
     obs = make_obs()
     obs.zone_temperature = np.array([24.0, 24.0])
-    with pytest.raises(ValueError, match=re.escape('zone_temperature has 2 values, design has 5 zones')):
+    with pytest.raises(ValueError, match=re.escape("zone_temperature has 2 values, design has 5 zones")):
         c.predict(obs)

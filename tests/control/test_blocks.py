@@ -7,9 +7,21 @@ import re
 
 import pytest
 
-from vavlab.control.blocks import (PI, FirstOrderHold, GreaterThreshold, Hysteresis, RateLimiter,
-                                   SystemHysteresis, TimeSuppression, TrimAndRespond, TrueDelay,
-                                   TrueFalseHold, TrueHold, ZeroOrderHold, linear_map)
+from vavlab.control.blocks import (
+    PI,
+    FirstOrderHold,
+    GreaterThreshold,
+    Hysteresis,
+    RateLimiter,
+    SystemHysteresis,
+    TimeSuppression,
+    TrimAndRespond,
+    TrueDelay,
+    TrueFalseHold,
+    TrueHold,
+    ZeroOrderHold,
+    linear_map,
+)
 
 TOL = 1e-9  # exact arithmetic up to float round-off
 
@@ -54,7 +66,7 @@ def test_pi_reset_on_rising_trigger_edge():
 
 
 def test_pi_rejects_bad_parameters():
-    with pytest.raises(ValueError, match=re.escape('Ti must be > 0, got 0.0')):
+    with pytest.raises(ValueError, match=re.escape("Ti must be > 0, got 0.0")):
         PI(0.1, 0.0)
     with pytest.raises(ValueError, match="y_min < y_max"):
         PI(0.1, 10.0, y_min=1.0, y_max=0.0)
@@ -117,11 +129,9 @@ def test_tr_sat_signs():
 # ---------------------------------------------------------------- logic blocks
 def test_hysteresis_and_greater_threshold():
     h = Hysteresis(0.0, 1.0)
-    assert [h.update(u) for u in (0.5, 1.1, 0.5, 0.0, -0.1, 0.5)] == [
-        False, True, True, True, False, False]
+    assert [h.update(u) for u in (0.5, 1.1, 0.5, 0.0, -0.1, 0.5)] == [False, True, True, True, False, False]
     g = GreaterThreshold(0.1, 0.09)  # SystemHysteresis enable: on > 0.1, off <= 0.01
-    assert [g.update(u) for u in (0.1, 0.11, 0.02, 0.01, 0.05)] == [
-        False, True, True, False, False]
+    assert [g.update(u) for u in (0.1, 0.11, 0.02, 0.01, 0.05)] == [False, True, True, False, False]
 
 
 def test_true_delay_must_persist():

@@ -43,10 +43,18 @@ class ToyPlant:
         else:
             flow, damper, v, fan = np.zeros(5), np.zeros(5), 0.0, 0.0
             t_ret = t_mix = float(self.tz.mean())
-        self.tz = self.tz + dt / self.cap * (gains + self.ua * (t_out - self.tz)
-                                             + RHO * CP * flow * (self.t_sup - self.tz))
-        return self.make_state(sat=self.t_sup, fan_speed=fan, oa_flow=cmd.oa_damper * v,
-                               t_mix=t_mix, t_ret=t_ret, damper=damper, zone_flow=flow)
+        self.tz = self.tz + dt / self.cap * (
+            gains + self.ua * (t_out - self.tz) + RHO * CP * flow * (self.t_sup - self.tz)
+        )
+        return self.make_state(
+            sat=self.t_sup,
+            fan_speed=fan,
+            oa_flow=cmd.oa_damper * v,
+            t_mix=t_mix,
+            t_ret=t_ret,
+            damper=damper,
+            zone_flow=flow,
+        )
 
 
 @pytest.mark.parametrize("controller", [ASHRAE2006Controller, Guideline36Controller])
@@ -60,8 +68,7 @@ def test_closed_loop_day_holds_zones(controller, design, make_obs, make_state, c
     tz_occ, sat_occ, p_occ = [], [], []
     for _ in range(int(86400 / dt)):
         t_out = 24.0 + 6.0 * math.sin(2 * math.pi * (clk.hour - 9.0) / 24.0)  # 18-30 °C
-        obs = make_obs(hour=clk.hour, day_of_week=clk.dow, t_zone=plant.tz.copy(), t_out=t_out,
-                       plant=state, dt=dt)
+        obs = make_obs(hour=clk.hour, day_of_week=clk.dow, t_zone=plant.tz.copy(), t_out=t_out, plant=state, dt=dt)
         cmd = c.predict(obs)
         info = c.info()
         state = plant.step(cmd, t_out, 8.0 <= clk.hour < 19.0, dt)
@@ -90,11 +97,19 @@ def test_reset_gives_identical_runs(controller, design, make_obs, make_state, cl
         state, out = None, []
         for _ in range(600):
             t_out = 24.0 + 6.0 * math.sin(2 * math.pi * (clk.hour - 9.0) / 24.0)
-            cmd = c.predict(make_obs(hour=clk.hour, day_of_week=clk.dow,
-                                     t_zone=plant.tz.copy(), t_out=t_out, plant=state))
+            cmd = c.predict(
+                make_obs(hour=clk.hour, day_of_week=clk.dow, t_zone=plant.tz.copy(), t_out=t_out, plant=state)
+            )
             state = plant.step(cmd, t_out, 8.0 <= clk.hour < 19.0, 60.0)
-            out.append((cmd.duct_static_pressure_setpoint, cmd.oa_damper, cmd.cooling_valve,
-                        cmd.chw_supply_setpoint, *cmd.zone_flow_setpoint.tolist()))
+            out.append(
+                (
+                    cmd.duct_static_pressure_setpoint,
+                    cmd.oa_damper,
+                    cmd.cooling_valve,
+                    cmd.chw_supply_setpoint,
+                    *cmd.zone_flow_setpoint.tolist(),
+                )
+            )
             clk.advance()
         return np.array(out)
 

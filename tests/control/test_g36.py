@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from control_testutils import run
 
 from vavlab.control.g36 import G36Mode, Guideline36Controller
 from vavlab.control.g36_zone import G36Zone
 from vavlab.control.optimal_start import OptimalStart
-from control_testutils import run
 
 MON, TUE, SAT = 2, 3, 7
 
@@ -19,12 +19,10 @@ def south_zone() -> G36Zone:
 
 
 # ---------------------------------------------------------------- B.5 requests
-@pytest.mark.parametrize("d_t, u_cool, expected", [(3.5, 1.0, 3), (2.5, 1.0, 2), (0.0, 0.97, 1),
-                                                   (0.0, 0.0, 0)])
+@pytest.mark.parametrize("d_t, u_cool, expected", [(3.5, 1.0, 3), (2.5, 1.0, 2), (0.0, 0.97, 1), (0.0, 0.0, 0)])
 def test_zone_sat_request_levels_after_persistence(d_t, u_cool, expected):
     z = south_zone()
-    first, second = (z.requests(24.0 + d_t, 24.0, u_cool, 0.2, 0.2, 0.5, 120.0)[0]
-                     for _ in range(2))
+    first, second = (z.requests(24.0 + d_t, 24.0, u_cool, 0.2, 0.2, 0.5, 120.0)[0] for _ in range(2))
     # temperature levels need 120 s (one sample period); the loop level is immediate
     assert second == expected
     assert first == (expected if expected < 2 else 1)
@@ -42,8 +40,7 @@ def test_zone_sat_requests_suppressed_after_setpoint_change():
     assert [z2.requests(28.0, 24.0, 1.0, 0.2, 0.2, 0.5, 120.0)[0] for _ in range(3)] == [1, 1, 1]
 
 
-@pytest.mark.parametrize("v_dis, damper, expected", [(0.09, 0.99, 3), (0.13, 0.99, 2),
-                                                     (0.19, 0.99, 1), (0.19, 0.9, 0)])
+@pytest.mark.parametrize("v_dis, damper, expected", [(0.09, 0.99, 3), (0.13, 0.99, 2), (0.19, 0.99, 1), (0.19, 0.9, 0)])
 def test_zone_pressure_requests(v_dis, damper, expected):
     z = south_zone()
     # VSet 0.2 m³/s: 3 if VDis < 0.1, 2 if VDis < 0.14, 1 if the damper > 0.95
@@ -80,8 +77,7 @@ def test_zone_cooling_loop_enable_and_reset():
 def test_controller_min_flows_match_design_table(design):
     c = Guideline36Controller()
     c.reset(design, 60.0)
-    np.testing.assert_allclose([z.v_min for z in c.zones],
-                               [0.0904, 0.0536, 0.0904, 0.0536, 0.1193], atol=2e-4)
+    np.testing.assert_allclose([z.v_min for z in c.zones], [0.0904, 0.0536, 0.0904, 0.0536, 0.1193], atol=2e-4)
 
 
 # ---------------------------------------------------------------- B.2 modes
@@ -108,9 +104,9 @@ def test_cool_down_then_occupied(design, make_obs, make_state, clock_factory):
     clk = clock_factory(MON, 2.0, 60.0)
     modes, cmds, infos = run(c, clk, make_obs, 5 * 60, t_zone=27.0, plant=make_state())
     # default optimal start 3600 s: cool-down from 05:01 (tOpt - tNexOcc > 0), occupied 06:00
-    assert set(modes[:3 * 60]) == {G36Mode.UNOCCUPIED}
+    assert set(modes[: 3 * 60]) == {G36Mode.UNOCCUPIED}
     assert modes[3 * 60 - 2] == G36Mode.UNOCCUPIED and modes[3 * 60 + 2] == G36Mode.COOL_DOWN
-    assert set(modes[3 * 60 + 2:4 * 60]) == {G36Mode.COOL_DOWN}
+    assert set(modes[3 * 60 + 2 : 4 * 60]) == {G36Mode.COOL_DOWN}
     assert modes[4 * 60] == G36Mode.OCCUPIED
     cd = 3 * 60 + 10
     assert cmds[cd].fan_on and infos[cd]["cooling_setpoint"] == 24.0
@@ -141,8 +137,7 @@ def test_set_up_at_night(design, make_obs, make_state, clock_factory):
     modes, cmds, _ = run(c, clk, make_obs, 1, t_zone=28.9, plant=make_state())
     assert modes[-1] == G36Mode.UNOCCUPIED and not cmds[-1].fan_on
     # one warm zone is not enough (all 5 needed), nor is an average below 30 °C
-    modes, _, _ = run(c, clk, make_obs, 3, t_zone=[31.0, 29.0, 29.0, 29.0, 29.0],
-                      plant=make_state())
+    modes, _, _ = run(c, clk, make_obs, 3, t_zone=[31.0, 29.0, 29.0, 29.0, 29.0], plant=make_state())
     assert modes[-1] == G36Mode.UNOCCUPIED
 
 
@@ -155,8 +150,7 @@ def test_weekend_unoccupied(design, make_obs, make_state, clock_factory):
 
 
 # ---------------------------------------------------------------- B.7 SAT reset
-@pytest.mark.parametrize("t_out, expected", [(25.0, 12.0), (21.0, 12.0), (18.5, 15.0),
-                                             (16.0, 18.0), (10.0, 18.0)])
+@pytest.mark.parametrize("t_out, expected", [(25.0, 12.0), (21.0, 12.0), (18.5, 15.0), (16.0, 18.0), (10.0, 18.0)])
 def test_sat_reset_against_oat(design, make_obs, make_state, clock_factory, t_out, expected):
     c = Guideline36Controller()
     c.reset(design, 60.0)
@@ -245,8 +239,7 @@ def test_runs_a_day_at_both_steps(design, make_obs, make_state, clock_factory, d
         assert 0.0 <= x.cooling_valve <= 1.0 and 25.0 <= x.duct_static_pressure_setpoint <= 410.0
 
 
-def test_requests_suppressed_after_cool_down_setpoint_change(design, make_obs, make_state,
-                                                              clock_factory):
+def test_requests_suppressed_after_cool_down_setpoint_change(design, make_obs, make_state, clock_factory):
     c = Guideline36Controller()
     c.reset(design, 60.0)
     clk = clock_factory(MON, 4.9, 60.0)
@@ -255,7 +248,7 @@ def test_requests_suppressed_after_cool_down_setpoint_change(design, make_obs, m
     start = modes.index(G36Mode.COOL_DOWN)
     req = [i["sat_requests"] for i in infos]
     # during suppression only the loop level (1 per zone) can be sent
-    assert max(req[start:start + 29]) <= 5
+    assert max(req[start : start + 29]) <= 5
     assert req[start + 34] == 15  # 3 per zone once 1800 s have passed
 
 

@@ -15,18 +15,14 @@ def test_design_min_oa_position_passes_vot_at_nominal_flow(design):
     v_nom = design.fan_nominal_mass_flow / 1.2
     box = size_mixing_box(v_nom)
     # independent check through the mixing-box split: OA flow at nominal supply = V_ot
-    assert box.split(y, 1.0 - y)[0] * v_nom == pytest.approx(
-        design.oa_design_total, rel=1e-6
-    )
+    assert box.split(y, 1.0 - y)[0] * v_nom == pytest.approx(design.oa_design_total, rel=1e-6)
     # V_ot / V_nom = 0.264 / 1.3725 = 0.192; the exponential dampers with authority 0.25 need
     # the OA damper about a third open for that (the linear ratio 0.192 would pass only 7.5 %)
     assert 0.30 < y < 0.36
     assert box.split(0.192, 0.808)[0] < 0.08
 
 
-def test_supervisor_damper_below_wound_up_min_oa_loop_is_honoured(
-    design, make_obs, make_state
-):
+def test_supervisor_damper_below_wound_up_min_oa_loop_is_honoured(design, make_obs, make_state):
     ctrl = HybridController(ASHRAE2006Controller())
     ctrl.reset(design, 60.0)
     # no outdoor air measured for 45 min (e.g. just after the morning start): A2006's

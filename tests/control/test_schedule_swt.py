@@ -13,11 +13,18 @@ from vavlab.control.swt import ChilledWaterReset, chw_setpoint_curve
 MON, FRI, SAT, SUN = 2, 6, 7, 1
 
 
-@pytest.mark.parametrize("hour, dow, holiday, expected", [
-    (5.99, MON, False, False), (6.0, MON, False, True), (18.99, FRI, False, True),
-    (19.0, MON, False, False), (10.0, SAT, False, False), (10.0, SUN, False, False),
-    (10.0, MON, True, False),
-])
+@pytest.mark.parametrize(
+    "hour, dow, holiday, expected",
+    [
+        (5.99, MON, False, False),
+        (6.0, MON, False, True),
+        (18.99, FRI, False, True),
+        (19.0, MON, False, False),
+        (10.0, SAT, False, False),
+        (10.0, SUN, False, False),
+        (10.0, MON, True, False),
+    ],
+)
 def test_hvac_available(hour, dow, holiday, expected):
     assert StudySchedule().hvac_available(hour, dow, holiday) is expected
 
@@ -28,29 +35,43 @@ def test_holidays_configurable_and_occupied_window():
     assert not s.occupied(7.5, MON) and s.occupied(8.0, MON) and not s.occupied(19.0, MON)
 
 
-@pytest.mark.parametrize("hour, frac", [
-    (3.0, 0.0), (6.5, 0.1), (7.5, 0.2), (10.0, 0.95), (12.5, 0.5), (15.0, 0.95), (17.5, 0.3),
-    (19.0, 0.1), (22.0, 0.05)])
+@pytest.mark.parametrize(
+    "hour, frac",
+    [
+        (3.0, 0.0),
+        (6.5, 0.1),
+        (7.5, 0.2),
+        (10.0, 0.95),
+        (12.5, 0.5),
+        (15.0, 0.95),
+        (17.5, 0.3),
+        (19.0, 0.1),
+        (22.0, 0.05),
+    ],
+)
 def test_occupancy_fraction_weekday(hour, frac):
     s = StudySchedule()
     assert s.occupancy_fraction(hour, MON) == frac
     assert s.occupancy_fraction(hour, SAT) == 0.0
 
 
-@pytest.mark.parametrize("hour, dow, holiday, hours_to_start", [
-    (5.0, MON, False, 1.0),      # same morning
-    (6.0, MON, False, 24.0),     # during operation: the next day's start
-    (19.0, FRI, False, 59.0),    # Friday evening -> Monday 06:00
-    (10.0, SAT, False, 44.0),
-    (5.0, MON, True, 25.0),      # holiday Monday -> Tuesday
-])
+@pytest.mark.parametrize(
+    "hour, dow, holiday, hours_to_start",
+    [
+        (5.0, MON, False, 1.0),  # same morning
+        (6.0, MON, False, 24.0),  # during operation: the next day's start
+        (19.0, FRI, False, 59.0),  # Friday evening -> Monday 06:00
+        (10.0, SAT, False, 44.0),
+        (5.0, MON, True, 25.0),  # holiday Monday -> Tuesday
+    ],
+)
 def test_time_to_next_start(hour, dow, holiday, hours_to_start):
     t = StudySchedule().time_to_next_hvac_start(hour, dow, holiday)
     assert t == pytest.approx(hours_to_start * 3600.0)
 
 
 def test_schedule_rejects_bad_input():
-    with pytest.raises(ValueError, match=re.escape('day_of_week must be 1 (Sunday) ... 7 (Saturday), got 0')):
+    with pytest.raises(ValueError, match=re.escape("day_of_week must be 1 (Sunday) ... 7 (Saturday), got 0")):
         StudySchedule().hvac_available(10.0, 0)
     with pytest.raises(ValueError, match="hvac window"):
         StudySchedule(hvac_start=19.0, hvac_stop=6.0)
@@ -90,7 +111,7 @@ def test_hour_round_off_tolerated():
     s = StudySchedule()
     assert s.hvac_available(5.9999999999, MON)  # sums of step fractions
     assert s.occupancy_fraction(-1e-12, MON) == 0.0
-    with pytest.raises(ValueError, match=re.escape('hour must be in [0, 24), got 24.5')):
+    with pytest.raises(ValueError, match=re.escape("hour must be in [0, 24), got 24.5")):
         s.hvac_available(24.5, MON)
 
 
@@ -100,4 +121,6 @@ def test_hvac_status_matches_separate_calls():
         for hour in np.arange(0.0, 24.0, 0.25):
             for hol in (False, True):
                 assert s.hvac_status(hour, dow, hol) == (
-                    s.hvac_available(hour, dow, hol), s.time_to_next_hvac_start(hour, dow, hol))
+                    s.hvac_available(hour, dow, hol),
+                    s.time_to_next_hvac_start(hour, dow, hol),
+                )

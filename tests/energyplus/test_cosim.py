@@ -44,9 +44,7 @@ def proportional(state):
 
 
 def record(states):
-    return np.array(
-        [[s.hour, s.day, *s.zone_temperature, *s.zone_humidity_ratio] for s in states]
-    )
+    return np.array([[s.hour, s.day, *s.zone_temperature, *s.zone_humidity_ratio] for s in states])
 
 
 def step_all(cosim, controller):
@@ -88,7 +86,7 @@ def test_ideal_loads_naming_convention():
 
 def test_model_facts_after_reset(cosim):
     with pytest.raises(RuntimeError, match="reset"):
-        CoSimulation(MODEL, EPW, cosim._setup.out_dir).zones
+        _ = CoSimulation(MODEL, EPW, cosim._setup.out_dir).zones
     first = cosim.reset()
     # default zones: every zone with a '<zone> Ideal Loads' system, in EnergyPlus's order
     assert set(cosim.zones) == {"West Zone", "East Zone"}
@@ -223,7 +221,7 @@ def test_advance_until_returns_before_supplying(tmp_path):
     assert len(given) % STEPS_PER_DAY == 0  # whole warm-up days
     s = c.advance(ctl, steps=3)
     assert s.hour == pytest.approx(4 / 12)
-    with pytest.raises(ValueError, match=re.escape('steps = 0; expected an integer >= 1 (or None)')):
+    with pytest.raises(ValueError, match=re.escape("steps = 0; expected an integer >= 1 (or None)")):
         c.advance(ctl, steps=0)
     c.close()
 
@@ -379,8 +377,10 @@ def test_model_without_ideal_loads(tmp_path):
 def test_run_error_from_cosimulation(tmp_path):
     bad = tmp_path / "bad.idf"
     bad.write_text(
-        MODEL.read_text().replace("Lights,\n  West Zone Lights,        !- Name\n  West Zone,",
-                                  "Lights,\n  West Zone Lights,        !- Name\n  Nowhere Zone,")
+        MODEL.read_text().replace(
+            "Lights,\n  West Zone Lights,        !- Name\n  West Zone,",
+            "Lights,\n  West Zone Lights,        !- Name\n  Nowhere Zone,",
+        )
     )
     c = CoSimulation(bad, EPW, tmp_path / "out")
     with pytest.raises(EnergyPlusRunError, match="NOWHERE ZONE") as info:
@@ -411,8 +411,8 @@ def test_sizing_periods_run_free_floating_and_are_not_exposed(tmp_path, referenc
     n = (got.shape[1] - 2) // 2  # columns: hour, day, n zone temperatures, n humidity ratios
     # per quantity (measured max differences 6e-11 K and 6e-15 kg/kg: the same simulation)
     np.testing.assert_allclose(got[:, :2], ref[:, :2], atol=1e-9)  # same clock
-    np.testing.assert_allclose(got[:, 2:2 + n], ref[:, 2:2 + n], atol=1e-3)  # [°C]
-    np.testing.assert_allclose(got[:, 2 + n:], ref[:, 2 + n:], atol=1e-6)  # [kg/kg], 0.01 % of ~0.01
+    np.testing.assert_allclose(got[:, 2 : 2 + n], ref[:, 2 : 2 + n], atol=1e-3)  # [°C]
+    np.testing.assert_allclose(got[:, 2 + n :], ref[:, 2 + n :], atol=1e-6)  # [kg/kg], 0.01 % of ~0.01
 
 
 @pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="Linux CPU affinity")

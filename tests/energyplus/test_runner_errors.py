@@ -94,7 +94,7 @@ def test_state_life_cycle_is_idempotent():
     s = State()
     s.delete()
     s.delete()
-    with pytest.raises(RuntimeError, match=re.escape('this EnergyPlus state has been deleted; create a new State')):
+    with pytest.raises(RuntimeError, match=re.escape("this EnergyPlus state has been deleted; create a new State")):
         s.hour()
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import Controller, ControlObservation
 from vavlab.controllers import make_controller
 from vavlab.env.loop import SimulationResult
 from vavlab.env.run import prepare_building, simulate
@@ -70,8 +70,14 @@ def run_closed_loop(
     """
     wx = read_epw(None)
     model = prepare_building(RunSpec(start=start, end=end), out_dir / "model")
-    system = HVACSystem(model.prepared.idf_path, wx.path, out_dir / "eplus", model.prepared.zones,
-                        forecast=OutdoorForecast(wx), config=SystemConfig())
+    system = HVACSystem(
+        model.prepared.idf_path,
+        wx.path,
+        out_dir / "eplus",
+        model.prepared.zones,
+        forecast=OutdoorForecast(wx),
+        config=SystemConfig(),
+    )
     try:
         system.reset()
         ctrl.reset(system.design, system.dt)

@@ -33,19 +33,12 @@ def test_east_west_boxes_starve_because_requests_are_ignored(tmp_path):
     starving = np.zeros(len(occ), dtype=bool)
     for z in ("SPACE2-1", "SPACE4-1"):
         starving |= (
-            (occ[f"vav_damper:{z}"] >= 0.95)
-            & (occ[f"zone_volume_flow:{z}"] < 0.9 * occ[f"cmd_zone_flow:{z}"])
+            (occ[f"vav_damper:{z}"] >= 0.95) & (occ[f"zone_volume_flow:{z}"] < 0.9 * occ[f"cmd_zone_flow:{z}"])
         ).to_numpy()
     s = occ[starving]
-    print(
-        f"starving share {starving.mean():.2f}; requests {s['ctrl:pressure_requests'].value_counts().to_dict()}"
-    )
-    assert (
-        starving.mean() > 0.5
-    )  # an east or west box is fully open and short of air most of the day
+    print(f"starving share {starving.mean():.2f}; requests {s['ctrl:pressure_requests'].value_counts().to_dict()}")
+    assert starving.mean() > 0.5  # an east or west box is fully open and short of air most of the day
     # not a plant limit: pressure well below the 410 Pa maximum, fan below full speed
-    assert (s["duct_static_pressure"] < 400.0).mean() > 0.95 and (
-        s["fan_speed"] < 0.99
-    ).mean() > 0.95
+    assert (s["duct_static_pressure"] < 400.0).mean() > 0.95 and (s["fan_speed"] < 0.99).mean() > 0.95
     # the request path: at most I + 1 = 3 summed requests most of the time
     assert (s["ctrl:pressure_requests"] <= 3).mean() > 0.75

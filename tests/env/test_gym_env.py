@@ -97,8 +97,9 @@ def _terms_from_timeseries(ts, setpoint: float = 24.0) -> dict[str, float]:
     """
     sched = StudySchedule()
     start = ts["hour"] - ts["dt_s"] / 3600.0
-    on = np.array([sched.hvac_available(h, int(d), bool(hol))
-                   for h, d, hol in zip(start, ts["day_of_week"], ts["holiday"])])
+    on = np.array(
+        [sched.hvac_available(h, int(d), bool(hol)) for h, d, hol in zip(start, ts["day_of_week"], ts["holiday"])]
+    )
     op = ts[on]
     zat = op[[c for c in op.columns if c.startswith("zat:")]].to_numpy()
     return {

@@ -27,7 +27,6 @@ from __future__ import annotations
 import numpy as np
 import psychrolib
 import pytest
-
 from env_testutils import controller, ideal_loads_hourly, run_closed_loop
 
 psychrolib.SetUnitSystem(psychrolib.SI)
@@ -58,10 +57,17 @@ def day_run(tmp_path_factory):
         acc["sensible"][hour] += m * _cp_air(wz) * (tz - s.supply_air_temperature) * dt
         w_ret = float(np.dot(m, wz) / m_tot)
         acc["coil"] += s.coil_total_load * dt
-        acc["oa"] += m_tot * (h(s.mixed_air_temperature, s.mixed_air_humidity_ratio)
-                              - h(s.return_air_temperature, w_ret)) * dt
-        acc["fan"] += m_tot * (h(s.supply_air_temperature, s.supply_air_humidity_ratio)
-                               - h(s.coil_leaving_temperature, s.supply_air_humidity_ratio)) * dt
+        acc["oa"] += (
+            m_tot * (h(s.mixed_air_temperature, s.mixed_air_humidity_ratio) - h(s.return_air_temperature, w_ret)) * dt
+        )
+        acc["fan"] += (
+            m_tot
+            * (
+                h(s.supply_air_temperature, s.supply_air_humidity_ratio)
+                - h(s.coil_leaving_temperature, s.supply_air_humidity_ratio)
+            )
+            * dt
+        )
 
     run = run_closed_loop(controller("a2006"), out, on_hvac_step=on_hvac_step)
     return run, acc
@@ -70,8 +76,10 @@ def day_run(tmp_path_factory):
 def test_zone_sensible_cooling_equals_what_the_plant_delivered(day_run):
     run, acc = day_run
     sql = run.eplus_dir / "eplusout.sql"
-    ep = (ideal_loads_hourly(sql, "Zone Ideal Loads Supply Air Sensible Cooling Energy", run.zones)
-          - ideal_loads_hourly(sql, "Zone Ideal Loads Supply Air Sensible Heating Energy", run.zones)) / 3.6e6
+    ep = (
+        ideal_loads_hourly(sql, "Zone Ideal Loads Supply Air Sensible Cooling Energy", run.zones)
+        - ideal_loads_hourly(sql, "Zone Ideal Loads Supply Air Sensible Heating Energy", run.zones)
+    ) / 3.6e6
     plant = acc["sensible"] / 3.6e6  # [kWh] per hour and zone
     assert ep.shape == plant.shape == (24, 5)
     print("EnergyPlus sensible cooling [kWh/day]:", np.round(ep.sum(0), 3), " plant:", np.round(plant.sum(0), 3))
@@ -82,11 +90,14 @@ def test_zone_sensible_cooling_equals_what_the_plant_delivered(day_run):
 
 def test_coil_load_equals_zone_loads_plus_outdoor_air_plus_fan_heat(day_run):
     run, acc = day_run
-    zones_total = ideal_loads_hourly(run.eplus_dir / "eplusout.sql",
-                                     "Zone Ideal Loads Supply Air Total Cooling Energy", run.zones).sum()
+    zones_total = ideal_loads_hourly(
+        run.eplus_dir / "eplusout.sql", "Zone Ideal Loads Supply Air Total Cooling Energy", run.zones
+    ).sum()
     rhs = zones_total + acc["oa"] + acc["fan"]
-    print(f"coil {acc['coil'] / 3.6e6:.2f} kWh; zones (EnergyPlus) {zones_total / 3.6e6:.2f} + outdoor air "
-          f"{acc['oa'] / 3.6e6:.2f} + fan heat {acc['fan'] / 3.6e6:.2f} = {rhs / 3.6e6:.2f} kWh")
+    print(
+        f"coil {acc['coil'] / 3.6e6:.2f} kWh; zones (EnergyPlus) {zones_total / 3.6e6:.2f} + outdoor air "
+        f"{acc['oa'] / 3.6e6:.2f} + fan heat {acc['fan'] / 3.6e6:.2f} = {rhs / 3.6e6:.2f} kWh"
+    )
     assert acc["coil"] / 3.6e6 > 50.0
     assert acc["coil"] == pytest.approx(rhs, rel=0.01)
 

@@ -51,8 +51,9 @@ def test_building_without_conditioned_zones(tmp_path):
     from vavlab.building import parse_idf
 
     idf = parse_idf(text)
-    idf.remove_classes("ZoneHVAC:IdealLoadsAirSystem", "ZoneHVAC:EquipmentList", "ZoneHVAC:EquipmentConnections",
-                       "NodeList")
+    idf.remove_classes(
+        "ZoneHVAC:IdealLoadsAirSystem", "ZoneHVAC:EquipmentList", "ZoneHVAC:EquipmentConnections", "NodeList"
+    )
     for zone in idf.by_class("Zone"):
         zone.set(0, f"{zone.name}_Plenum")
     bare.write_text(idf.to_text())
@@ -73,8 +74,9 @@ def test_cli_building_writes_a_model(tmp_path):
 
 @pytest.mark.parametrize("name", ["a2006", "g36"])
 def test_two_zone_building_sizes_and_runs(tmp_path, name):
-    result = simulate(make_controller(name), tmp_path, spec=RunSpec(building=BOX, start="07-10", end="07-11"),
-                      plots=False)
+    result = simulate(
+        make_controller(name), tmp_path, spec=RunSpec(building=BOX, start="07-10", end="07-11"), plots=False
+    )
     design = result.design
     assert len(design.zones) == 2
     # 4 ACH of each zone's volume at 1.2 kg/m³ (hand calculation from EnergyPlus's volumes)

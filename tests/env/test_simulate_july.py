@@ -15,13 +15,12 @@ import numpy as np
 import pandas as pd
 import psychrolib
 import pytest
+from env_testutils import ideal_loads_hourly
+from golden_july import ABS_TOL, JULY_KPIS, REL_TOL
 
 from vavlab.controllers import make_controller
 from vavlab.env.run import simulate
 from vavlab.spec import RunSpec
-
-from env_testutils import ideal_loads_hourly
-from golden_july import ABS_TOL, JULY_KPIS, REL_TOL
 
 pytestmark = pytest.mark.slow
 
@@ -45,14 +44,30 @@ def _zone_cols(ts):
 def test_outputs_written(july, name):
     result, d = july[name]
     kpis = json.loads((d / "kpis.json").read_text())
-    for key in ("energy_fan_kWh", "energy_chiller_kWh", "energy_total_kWh", "zat_violation_degC",
-                "tdis_Kh_per_zone", "energy_kWh_per_m2"):
+    for key in (
+        "energy_fan_kWh",
+        "energy_chiller_kWh",
+        "energy_total_kWh",
+        "zat_violation_degC",
+        "tdis_Kh_per_zone",
+        "energy_kWh_per_m2",
+    ):
         assert np.isfinite(kpis[key]), key
     ts = pd.read_parquet(d / "timeseries.parquet")
     # every Table 3 observation of the plant is in the time series
-    for col in ("supply_air_temperature", "supply_air_volume_flow", "outdoor_air_volume_flow",
-                "outdoor_drybulb", "fan_speed", "mixed_air_temperature", "chw_volume_flow",
-                "chw_supply_temperature", "chw_return_temperature", "occupancy", "outdoor_forecast_4h"):
+    for col in (
+        "supply_air_temperature",
+        "supply_air_volume_flow",
+        "outdoor_air_volume_flow",
+        "outdoor_drybulb",
+        "fan_speed",
+        "mixed_air_temperature",
+        "chw_volume_flow",
+        "chw_supply_temperature",
+        "chw_return_temperature",
+        "occupancy",
+        "outdoor_forecast_4h",
+    ):
         assert col in ts.columns, col
     assert len([c for c in ts.columns if c.startswith("vav_damper:")]) == 5
     # July = 31 days of 5-min records
@@ -100,20 +115,33 @@ def test_coil_load_equals_zone_loads_plus_outdoor_air_plus_fan_heat(july, name):
     zones = tuple(result.design.zones)
     dt = ts["dt_s"].to_numpy()
     coil = float((ts["coil_total_load"] * dt).sum())
-    zones_total = float(ideal_loads_hourly(d / "eplus" / "eplusout.sql",
-                                           "Zone Ideal Loads Supply Air Total Cooling Energy", zones).sum())
+    zones_total = float(
+        ideal_loads_hourly(
+            d / "eplus" / "eplusout.sql", "Zone Ideal Loads Supply Air Total Cooling Energy", zones
+        ).sum()
+    )
     m = ts["supply_air_mass_flow"].to_numpy()
     m_zone = ts[[f"zone_mass_flow:{z}" for z in zones]].to_numpy()
     w_zone = ts[[f"zone_w:{z}" for z in zones]].shift(1).bfill().to_numpy()  # start of the zone step
     on = m > 0.0
     w_ret = (m_zone * w_zone).sum(axis=1)[on] / m[on]
     h = np.vectorize(psychrolib.GetMoistAirEnthalpy)
-    oa = float(np.sum(m[on] * (h(ts["mixed_air_temperature"].to_numpy()[on], ts["mixed_air_humidity_ratio"].to_numpy()[on])
-                               - h(ts["return_air_temperature"].to_numpy()[on], w_ret)) * dt[on]))
+    oa = float(
+        np.sum(
+            m[on]
+            * (
+                h(ts["mixed_air_temperature"].to_numpy()[on], ts["mixed_air_humidity_ratio"].to_numpy()[on])
+                - h(ts["return_air_temperature"].to_numpy()[on], w_ret)
+            )
+            * dt[on]
+        )
+    )
     fan = float((ts["fan_power"] * dt).sum())
     rhs = zones_total + oa + fan
-    print(f"{name}: coil {coil / 3.6e6:.1f} kWh; zones (EnergyPlus) {zones_total / 3.6e6:.1f} + outdoor air "
-          f"{oa / 3.6e6:.1f} + fan {fan / 3.6e6:.1f} = {rhs / 3.6e6:.1f} kWh ({rhs / coil - 1:+.2%})")
+    print(
+        f"{name}: coil {coil / 3.6e6:.1f} kWh; zones (EnergyPlus) {zones_total / 3.6e6:.1f} + outdoor air "
+        f"{oa / 3.6e6:.1f} + fan {fan / 3.6e6:.1f} = {rhs / 3.6e6:.1f} kWh ({rhs / coil - 1:+.2%})"
+    )
     assert coil / 3.6e6 > 1000.0
     assert rhs == pytest.approx(coil, rel=0.01)
 
@@ -125,7 +153,8 @@ def test_golden_july_kpis(july, name):
     for key, pinned in JULY_KPIS[name].items():
         assert kpis[key] == pytest.approx(pinned, rel=REL_TOL, abs=ABS_TOL.get(key, 0.0)), (
             f"{name} {key}: {kpis[key]:.6g}, pinned {pinned:.6g}. An intended change re-pins "
-            "tests/env/golden_july.py (see its docstring) with a CHANGELOG entry")
+            "tests/env/golden_july.py (see its docstring) with a CHANGELOG entry"
+        )
 
 
 def test_g36_uses_less_energy_than_a2006(july):
@@ -139,8 +168,9 @@ def test_step_size_convergence(july, name, tmp_path):
     base = july[name][0].kpis["energy_total_kWh"]
     # EnergyPlus allows only divisors of 60 steps per hour, so the zone step cannot be 2.5 min:
     # the finer run uses 2 min zone steps (more than halved) and a 30 s HVAC step (halved).
-    fine = simulate(make_controller(name), tmp_path, spec=RunSpec(hvac_step_s=30.0, timesteps_per_hour=30),
-                    plots=False).kpis
+    fine = simulate(
+        make_controller(name), tmp_path, spec=RunSpec(hvac_step_s=30.0, timesteps_per_hour=30), plots=False
+    ).kpis
     print(f"{name}: July total {base:.1f} kWh at 60 s / 5 min, {fine['energy_total_kWh']:.1f} kWh at 30 s / 2 min")
     assert fine["energy_total_kWh"] == pytest.approx(base, rel=0.02)
 

@@ -43,6 +43,7 @@ class Graph:
 # CXF-Core
 # ---------------------------------------------------------------------------------------------
 
+
 def load_core(path: str | Path) -> dict[str, dict]:
     """Elementary blocks of CXF-Core: class (``Reals.Switch``) -> {"inputs": {name: kind}, "outputs": ...,
     "parameters": set}."""
@@ -72,6 +73,7 @@ def load_core(path: str | Path) -> dict[str, dict]:
 # CXF (JSON-LD) through rdflib
 # ---------------------------------------------------------------------------------------------
 
+
 def read_cxf(text: str) -> dict[str, Graph]:
     """Composite blocks of a CXF document (``S231:Block`` nodes), by label."""
     from rdflib import RDF, Literal, Namespace
@@ -86,7 +88,7 @@ def read_cxf(text: str) -> dict[str, Graph]:
         text = str(node)
         if not text.startswith(base + "."):
             raise ValueError(f"{text} is not inside {base}")
-        return text[len(base) + 1:]
+        return text[len(base) + 1 :]
 
     out = {}
     for blk in g.subjects(RDF.type, s.Block):
@@ -96,9 +98,11 @@ def read_cxf(text: str) -> dict[str, Graph]:
             for c in g.objects(blk, pred):
                 unit = g.value(c, qudt.hasUnit)
                 disp = g.value(c, s.hasDisplayUnit)
-                slot[local(c, base)] = {"kind": str(g.value(c, RDF.type)).removeprefix(S231),
-                                        "unit": str(unit).rsplit("#", 1)[-1] if unit else None,
-                                        "display": str(disp).rsplit("#", 1)[-1] if disp else None}
+                slot[local(c, base)] = {
+                    "kind": str(g.value(c, RDF.type)).removeprefix(S231),
+                    "unit": str(unit).rsplit("#", 1)[-1] if unit else None,
+                    "display": str(disp).rsplit("#", 1)[-1] if disp else None,
+                }
         for p in g.objects(blk, s.hasParameter):
             gr.parameters[local(p, base)] = float(g.value(p, s.value).toPython())
         for inst in g.objects(blk, s.containsBlock):
@@ -111,7 +115,8 @@ def read_cxf(text: str) -> dict[str, Graph]:
                 v = g.value(sub, s.value)
                 if v is not None:
                     gr.bindings[(name, local(sub, base).split(".", 1)[1])] = (
-                        v.toPython() if isinstance(v, Literal) else str(v))
+                        v.toPython() if isinstance(v, Literal) else str(v)
+                    )
         for a, _, b in g.triples((None, s.isConnectedTo, None)):
             if str(a).startswith(base + ".") and str(b).startswith(base + "."):
                 gr.connections.add((local(a, base), local(b, base)))
@@ -122,7 +127,7 @@ def read_cxf(text: str) -> dict[str, Graph]:
 def cdl_class(iri: str) -> str | None:
     """``Reals.Switch`` for an instance type IRI in the S231 namespace (None otherwise)."""
     if iri.startswith(S231 + CDL):
-        return iri[len(S231 + CDL):]
+        return iri[len(S231 + CDL) :]
     return None
 
 
@@ -132,10 +137,16 @@ def cdl_class(iri: str) -> str | None:
 
 _COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.DOTALL)
 _BLOCK = re.compile(r"\bblock\s+(\w+)\b(.*?)\bend\s+\1\s*;", re.DOTALL)
-_PARAM = re.compile(r"^parameter\s+Real\s+(\w+)\s*(\((?P<mods>[^)]*)\))?\s*=\s*(?P<value>[-+0-9.eE]+)\s*(\"(?:[^\"\\]|\\.)*\")?"
-                    r"\s*(annotation\s*\(.*\))?$", re.DOTALL)
-_COMP = re.compile(r"^Buildings\.Controls\.OBC\.CDL\.(?P<cls>[\w.]+)\s+(?P<name>\w+)\s*(\((?P<mods>.*?)\))?\s*"
-                   r"(\"(?:[^\"\\]|\\.)*\")?\s*(annotation\s*\(.*\))?$", re.DOTALL)
+_PARAM = re.compile(
+    r"^parameter\s+Real\s+(\w+)\s*(\((?P<mods>[^)]*)\))?\s*=\s*(?P<value>[-+0-9.eE]+)\s*(\"(?:[^\"\\]|\\.)*\")?"
+    r"\s*(annotation\s*\(.*\))?$",
+    re.DOTALL,
+)
+_COMP = re.compile(
+    r"^Buildings\.Controls\.OBC\.CDL\.(?P<cls>[\w.]+)\s+(?P<name>\w+)\s*(\((?P<mods>.*?)\))?\s*"
+    r"(\"(?:[^\"\\]|\\.)*\")?\s*(annotation\s*\(.*\))?$",
+    re.DOTALL,
+)
 _CONNECT = re.compile(r"^connect\s*\(\s*([\w.]+)\s*,\s*([\w.]+)\s*\)\s*(annotation\s*\(.*\))?$", re.DOTALL)
 
 
@@ -204,7 +215,7 @@ def read_modelica(src: str) -> dict[str, Graph]:
         for st in stmts:
             st = st.strip()
             if st.startswith('"'):  # the class description string before the first declaration
-                st = st[st.index('"', 1) + 1:].strip()
+                st = st[st.index('"', 1) + 1 :].strip()
             if not st or st.startswith("annotation"):
                 continue
             pm = _PARAM.match(st)
@@ -237,6 +248,7 @@ def read_modelica(src: str) -> dict[str, Graph]:
 # ---------------------------------------------------------------------------------------------
 # Evaluation at a sample instant
 # ---------------------------------------------------------------------------------------------
+
 
 def evaluate(gr: Graph, inputs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Outputs of composite ``gr`` (instance types as CDL classes, e.g. ``Reals.Switch``) for arrays of inputs."""

@@ -20,6 +20,5 @@ def teacher_run(tmp_path_factory):
     from vavlab.spec import RunSpec
 
     out = tmp_path_factory.mktemp("teacher_run")
-    result = simulate(teacher_controller(analytic_teacher), out, spec=RunSpec(start="07-03", end="07-05"),
-                      plots=False)
+    result = simulate(teacher_controller(analytic_teacher), out, spec=RunSpec(start="07-03", end="07-05"), plots=False)
     return out, result

@@ -24,8 +24,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-KEYWORDS = {"FUNCTION_BLOCK", "END_FUNCTION_BLOCK", "VAR_INPUT", "VAR_OUTPUT", "END_VAR", "REAL", "INT", "IF",
-            "THEN", "ELSIF", "ELSE", "END_IF", "AND", "TRUE"}
+KEYWORDS = {
+    "FUNCTION_BLOCK",
+    "END_FUNCTION_BLOCK",
+    "VAR_INPUT",
+    "VAR_OUTPUT",
+    "END_VAR",
+    "REAL",
+    "INT",
+    "IF",
+    "THEN",
+    "ELSIF",
+    "ELSE",
+    "END_IF",
+    "AND",
+    "TRUE",
+}
 _TOKEN = re.compile(
     r"(?P<ws>\s+)|(?P<comment>\(\*.*?\*\))|(?P<real>\d+\.\d+(?:[eE][+-]?\d+)?)|(?P<int>\d+)"
     r"|(?P<ident>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>:=|<=|>=|<|>|=|:|;|-)",

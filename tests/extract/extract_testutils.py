@@ -10,11 +10,22 @@ ZONES = ("Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimeter_ZN_4",
 
 def names(zones=ZONES) -> list[str]:
     """Table 3 names (same order as vavlab.env.observation.observation_names)."""
-    return (["sat [°C]", "supply_air_flow [m3/s]", "outdoor_air_flow [m3/s]"]
-            + [f"zat:{z} [°C]" for z in zones] + ["outdoor_drybulb [°C]"]
-            + [f"vav_damper:{z} [-]" for z in zones]
-            + ["fan_speed [-]", "mixed_air_temperature [°C]", "chw_flow [m3/s]", "swt [°C]", "rwt [°C]",
-               "hour [h]", "occupancy [-]"] + [f"outdoor_forecast_{h}h [°C]" for h in (1, 2, 3, 4)])
+    return (
+        ["sat [°C]", "supply_air_flow [m3/s]", "outdoor_air_flow [m3/s]"]
+        + [f"zat:{z} [°C]" for z in zones]
+        + ["outdoor_drybulb [°C]"]
+        + [f"vav_damper:{z} [-]" for z in zones]
+        + [
+            "fan_speed [-]",
+            "mixed_air_temperature [°C]",
+            "chw_flow [m3/s]",
+            "swt [°C]",
+            "rwt [°C]",
+            "hour [h]",
+            "occupancy [-]",
+        ]
+        + [f"outdoor_forecast_{h}h [°C]" for h in (1, 2, 3, 4)]
+    )
 
 
 def analytic_teacher(v: np.ndarray) -> np.ndarray:
@@ -50,12 +61,27 @@ def synthetic_decisions(n_days: int = 12, seed: int = 1) -> pd.DataFrame:
             v[3:8] = zat
             v[8] = tout
             v[9:14] = rng.uniform(0.2, 1.0, 5)
-            v[14:19] = [rng.uniform(0.3, 1), rng.uniform(12, 18), rng.uniform(0, 2e-3), rng.uniform(5, 12),
-                        rng.uniform(10, 18)]
+            v[14:19] = [
+                rng.uniform(0.3, 1),
+                rng.uniform(12, 18),
+                rng.uniform(0, 2e-3),
+                rng.uniform(5, 12),
+                rng.uniform(10, 18),
+            ]
             v[19], v[20] = hour, 0.9
             v[21:25] = tout + np.array([0.8, 1.5, 2.0, 2.2]) + rng.normal(0, 0.2, 4)
             v = v.astype(np.float32).astype(float)
             a = analytic_teacher(v)
-            rows.append({"month": 7, "day": 3 + d, "hour": hour, "day_of_week": 2, "swt": a[0], "damper": a[1],
-                         "valve": a[2], **dict(zip(cols, v))})
+            rows.append(
+                {
+                    "month": 7,
+                    "day": 3 + d,
+                    "hour": hour,
+                    "day_of_week": 2,
+                    "swt": a[0],
+                    "damper": a[1],
+                    "valve": a[2],
+                    **dict(zip(cols, v)),
+                }
+            )
     return pd.DataFrame(rows)

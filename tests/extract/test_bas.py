@@ -21,6 +21,7 @@ import pytest
 from extract_st import evaluate as st_evaluate
 from extract_st import parse as st_parse
 
+from shared_testutils import SHARED, require_file
 from vavlab.extract import (
     action_specs,
     build_rulebook,
@@ -52,7 +53,6 @@ from vavlab.extract.points import (
     to_brick_turtle,
     to_ede,
 )
-from shared_testutils import SHARED, require_file
 from vavlab.extract.rules import ACTIONS
 from vavlab.extract.testvectors import (
     build_test_vectors,
@@ -133,6 +133,7 @@ def _states(vectors, book):
 # test vectors
 # ---------------------------------------------------------------------------------------------
 
+
 def test_vectors_cover_rules_thresholds_and_missing(fitted, vectors, ranges):
     _, book, _ = fitted
     cols = set(vectors.columns)
@@ -153,8 +154,9 @@ def test_vectors_cover_rules_thresholds_and_missing(fitted, vectors, ranges):
                 col = mine[book.identifiers[c.feature]].to_numpy(float)
                 at, above = mine[col == c.threshold], mine[col == next_float32(c.threshold)]
                 assert len(at) and len(above), (a, c)
-                assert next_float32(c.threshold) > c.threshold and np.float32(next_float32(c.threshold)) == \
+                assert next_float32(c.threshold) > c.threshold and np.float32(
                     next_float32(c.threshold)
+                ) == next_float32(c.threshold)
         # a missing input fires rule 0
         miss = mine[mine["kind"] == "missing"]
         assert len(miss) == 1 and miss[f"{a}_rule"].iloc[0] == 0 and miss[a].iloc[0] == rs.default
@@ -198,6 +200,7 @@ def test_python_json_and_st_give_the_vectors(fitted, vectors, tmp_path):
 # CXF / CDL
 # ---------------------------------------------------------------------------------------------
 
+
 @needs_shared
 def test_cxf_uses_elementary_blocks_and_connects_every_input_once(fitted, cxf):
     _, book, _ = fitted
@@ -210,20 +213,22 @@ def test_cxf_uses_elementary_blocks_and_connects_every_input_once(fitted, cxf):
         gr = graphs[name]
         rs = book.rulesets[action]
         dest_count: dict[str, int] = {}
-        for a, b in gr.connections:
+        for _a, b in gr.connections:
             dest_count[b] = dest_count.get(b, 0) + 1
         for inst, iri in gr.instances.items():
             cls = cdl_eval.cdl_class(iri)
             assert cls in core, f"{inst}: {iri} is not an elementary block of CXF-Core"
             kinds_seen.add(cls)
             for port in core[cls]["inputs"]:
-                assert dest_count.get(f"{inst}.{port}") == 1, f"{name}.{inst}.{port} connected " \
-                                                               f"{dest_count.get(f'{inst}.{port}', 0)} times"
-            for (i, p) in gr.bindings:
+                assert dest_count.get(f"{inst}.{port}") == 1, (
+                    f"{name}.{inst}.{port} connected {dest_count.get(f'{inst}.{port}', 0)} times"
+                )
+            for i, p in gr.bindings:
                 if i == inst:
                     assert p in core[cls]["parameters"], (cls, p)
         for out in gr.outputs:
             assert dest_count.get(out) == 1
+
         # connections join existing connectors of matching signal type
         def kind(ref, gr=gr):
             if ref in gr.inputs:
@@ -233,30 +238,46 @@ def test_cxf_uses_elementary_blocks_and_connects_every_input_once(fitted, cxf):
             inst, port = ref.split(".")
             ports = core[cdl_eval.cdl_class(gr.instances[inst])]
             return ports["inputs"].get(port) or ports["outputs"][port]
+
         for a, b in gr.connections:
             ka, kb = kind(a), kind(b)
             assert ka.endswith("Output") or a in gr.inputs, (a, ka)
             assert kb.endswith("Input") or b in gr.outputs, (b, kb)
-            assert ka.replace("Output", "").replace("Input", "") == kb.replace("Output", "").replace("Input", ""), \
-                (a, ka, b, kb)
+            assert ka.replace("Output", "").replace("Input", "") == kb.replace("Output", "").replace("Input", ""), (
+                a,
+                ka,
+                b,
+                kb,
+            )
         sources = {a for a, _ in gr.connections}
         assert set(gr.inputs) <= sources  # every composite input is used
         # inputs: a RealInput (SI unit) and an availability BooleanInput per feature the rule set reads
         feats = rs.features_used
-        assert set(gr.inputs) == {book.identifiers[f] for f in feats} | \
-            {book.identifiers[f] + AVAILABLE_SUFFIX for f in feats}
+        assert set(gr.inputs) == {book.identifiers[f] for f in feats} | {
+            book.identifiers[f] + AVAILABLE_SUFFIX for f in feats
+        }
         for f in feats:
             c = gr.inputs[book.identifiers[f]]
             assert c["kind"] == "RealInput"
-            assert (c["unit"], c["display"]) == {"°C": ("K", "DEG_C"), "m3/s": ("M3-PER-SEC", None),
-                                                 "-": ("UNITLESS", None)}[split_unit(f)[1]]
+            assert (c["unit"], c["display"]) == {
+                "°C": ("K", "DEG_C"),
+                "m3/s": ("M3-PER-SEC", None),
+                "-": ("UNITLESS", None),
+            }[split_unit(f)[1]]
         assert gr.outputs[OUTPUTS[action]]["kind"] == "RealOutput"
         assert gr.outputs[RULE_OUTPUTS[action]]["kind"] == "IntegerOutput"
         assert gr.parameters["samplePeriod"] == 1800.0
         zoh = [i for i, t in gr.instances.items() if t.endswith("Discrete.ZeroOrderHold")]
         assert len(zoh) == 2 and all(gr.bindings[(i, "samplePeriod")] == "samplePeriod" for i in zoh)
-    assert {"Reals.GreaterThreshold", "Logical.Not", "Logical.And", "Reals.Sources.Constant", "Reals.Switch",
-            "Discrete.ZeroOrderHold", "Conversions.RealToInteger"} <= kinds_seen
+    assert {
+        "Reals.GreaterThreshold",
+        "Logical.Not",
+        "Logical.And",
+        "Reals.Sources.Constant",
+        "Reals.Switch",
+        "Discrete.ZeroOrderHold",
+        "Conversions.RealToInteger",
+    } <= kinds_seen
 
 
 def _cdl_inputs(gr, book, columns):
@@ -299,8 +320,9 @@ def test_cxf_evaluator_on_random_and_threshold_states(fitted, synthetic, cxf):
     for f in book.features:
         lo, hi = synthetic[f].min(), synthetic[f].max()
         cols[f] = rng.uniform(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo), 10_000).astype(np.float32).astype(float)
-    thresholds = sorted({(c.feature, c.threshold) for rs in book.rulesets.values() for r in rs.rules
-                         for c in r.conditions})
+    thresholds = sorted(
+        {(c.feature, c.threshold) for rs in book.rulesets.values() for r in rs.rules for c in r.conditions}
+    )
     k = 0
     for f, t in thresholds:
         for x in (previous_float32(t), t, next_float32(t)):
@@ -328,8 +350,9 @@ def test_modelica_parses_into_the_cxf_graph(fitted, cxf):
         assert a.parameters == b.parameters  # float64 literals round-trip exactly
         assert a.bindings == b.bindings
         assert {k: v["kind"] for k, v in a.inputs.items()} == {k: v["kind"] for k, v in b.inputs.items()}
-        assert {k: (v["unit"], v["display"]) for k, v in (a.inputs | a.outputs).items()} == \
-            {k: (units[v["unit"]], units[v["display"]]) for k, v in (b.inputs | b.outputs).items()}
+        assert {k: (v["unit"], v["display"]) for k, v in (a.inputs | a.outputs).items()} == {
+            k: (units[v["unit"]], units[v["display"]]) for k, v in (b.inputs | b.outputs).items()
+        }
 
 
 @needs_shared
@@ -344,13 +367,20 @@ def test_reference_pair_structure():
         assert getattr(ref_js, attr) == getattr(ref_mo, attr), attr
     # the equivalent block written by vavlab's model
     block = CompositeBlock(
-        "CustomPWithLimiter", "Custom implementation of a P controller with variable output limiter",
-        (Connector("yMax", "RealInput", "Maximum value of output signal"), Connector("e", "RealInput", "Control error")),
+        "CustomPWithLimiter",
+        "Custom implementation of a P controller with variable output limiter",
+        (
+            Connector("yMax", "RealInput", "Maximum value of output signal"),
+            Connector("e", "RealInput", "Control error"),
+        ),
         (Connector("y", "RealOutput", "Control signal"),),
         (Parameter("k", 2.0, "Constant gain"),),
-        (Block("gain", "Reals.MultiplyByParameter", (("k", "k"),), "Constant gain"),
-         Block("minValue", "Reals.Min", (), "Outputs the minimum of its inputs")),
-        (("yMax", "minValue.u1"), ("e", "gain.u"), ("gain.y", "minValue.u2"), ("minValue.y", "y")))
+        (
+            Block("gain", "Reals.MultiplyByParameter", (("k", "k"),), "Constant gain"),
+            Block("minValue", "Reals.Min", (), "Outputs the minimum of its inputs"),
+        ),
+        (("yMax", "minValue.u1"), ("e", "gain.u"), ("gain.y", "minValue.u2"), ("minValue.y", "y")),
+    )
     ours_js = cdl_eval.read_cxf(to_cxf({"p": block}, package="FromModelica"))["CustomPWithLimiter"]
     ours_mo = cdl_eval.read_modelica(to_modelica({"p": block}, package="FromModelica"))["CustomPWithLimiter"]
     assert {k: cdl_eval.cdl_class(v) for k, v in ours_js.instances.items()} == ref_mo.instances
@@ -365,6 +395,7 @@ def test_reference_pair_structure():
 
     def shape(nodes, prefix):
         return {n["@id"].split(prefix, 1)[1]: sorted(k for k in n if k not in skip) for n in nodes}
+
     assert shape(ours, "FromModelica.") == shape(ref, "FromModelica.")
 
 
@@ -389,13 +420,30 @@ def test_ede_layout(fitted, ranges):
     lines = text.splitlines()
     assert lines[0].startswith("#Engineering-Data-Exchange")
     head = dict(line.split(";", 1) for line in lines[1:6])
-    assert set(head) == {"PROJECT_NAME", "VERSION_OF_REFERENCEFILE", "TIMESTAMP_OF_LAST_CHANGE",
-                         "AUTHOR_OF_LAST_CHANGE", "VERSION_OF_LAYOUT"} and head["VERSION_OF_LAYOUT"] == "2.3"
-    assert lines[7] == ("# keyname;device obj.-instance;object-name;object-type;object-instance;description;"
-                        "present-value-default;min-present-value;max-present-value;settable;supports COV;"
-                        "hi-limit;low-limit;state-text-reference;unit-code;vendor-specific-address")
-    rows = pd.read_csv(io.StringIO("\n".join(lines[8:])), sep=";", header=None, names=list(EDE_HEADER),
-                       keep_default_na=False, dtype=str)
+    assert (
+        set(head)
+        == {
+            "PROJECT_NAME",
+            "VERSION_OF_REFERENCEFILE",
+            "TIMESTAMP_OF_LAST_CHANGE",
+            "AUTHOR_OF_LAST_CHANGE",
+            "VERSION_OF_LAYOUT",
+        }
+        and head["VERSION_OF_LAYOUT"] == "2.3"
+    )
+    assert lines[7] == (
+        "# keyname;device obj.-instance;object-name;object-type;object-instance;description;"
+        "present-value-default;min-present-value;max-present-value;settable;supports COV;"
+        "hi-limit;low-limit;state-text-reference;unit-code;vendor-specific-address"
+    )
+    rows = pd.read_csv(
+        io.StringIO("\n".join(lines[8:])),
+        sep=";",
+        header=None,
+        names=list(EDE_HEADER),
+        keep_default_na=False,
+        dtype=str,
+    )
     assert len(rows) == len(book.features) + 2 * len(ACTIONS)
     assert rows["keyname"].is_unique and not (rows[["object-type", "object-instance"]].duplicated().any())
     assert set(rows["object-type"].astype(int)) <= set(BACNET_ANALOG)
@@ -434,9 +482,11 @@ def test_brick_model_validates(fitted, synthetic):
     g.parse(data=ttl, format="turtle")
     _, results, _ = g.validate()
     sh = Namespace("http://www.w3.org/ns/shacl#")
-    ours = [(str(results.value(r, sh.focusNode)), str(results.value(r, sh.resultMessage)))
-            for r in results.subjects(RDF.type, sh.ValidationResult)
-            if str(results.value(r, sh.focusNode)).startswith(BUILDING_NS)]
+    ours = [
+        (str(results.value(r, sh.focusNode)), str(results.value(r, sh.resultMessage)))
+        for r in results.subjects(RDF.type, sh.ValidationResult)
+        if str(results.value(r, sh.focusNode)).startswith(BUILDING_NS)
+    ]
     assert ours == [], ours
     brick = Namespace("https://brickschema.org/schema/Brick#")
     bldg = Namespace(BUILDING_NS)
@@ -449,8 +499,11 @@ def test_brick_model_validates(fitted, synthetic):
     # every point's class is a Brick Point class (through the Brick class hierarchy)
     for p in points:
         cls = g.value(bldg[p.key], RDF.type)
-        assert g.query("ASK { ?c rdfs:subClassOf* brick:Point }", initBindings={"c": cls},
-                       initNs={"brick": brick, "rdfs": "http://www.w3.org/2000/01/rdf-schema#"}).askAnswer, (p.key, cls)
+        assert g.query(
+            "ASK { ?c rdfs:subClassOf* brick:Point }",
+            initBindings={"c": cls},
+            initNs={"brick": brick, "rdfs": "http://www.w3.org/2000/01/rdf-schema#"},
+        ).askAnswer, (p.key, cls)
 
 
 @needs_shared
@@ -461,9 +514,11 @@ def test_rule_set_without_conditions(synthetic):
     specs = action_specs(MIN_OA)
     feats = ["sat [°C]", "outdoor_forecast_2h [°C]"]
     x = synthetic[feats].to_numpy(np.float32)
-    trees = {"swt": DecisionTreeRegressor(max_leaf_nodes=4, random_state=0).fit(x, synthetic["swt"]),
-             "damper": DecisionTreeRegressor(max_depth=2).fit(x, np.full(len(x), 0.4)),
-             "valve": DecisionTreeRegressor(max_depth=2).fit(x, np.full(len(x), 0.8))}
+    trees = {
+        "swt": DecisionTreeRegressor(max_leaf_nodes=4, random_state=0).fit(x, synthetic["swt"]),
+        "damper": DecisionTreeRegressor(max_depth=2).fit(x, np.full(len(x), 0.4)),
+        "valve": DecisionTreeRegressor(max_depth=2).fit(x, np.full(len(x), 0.8)),
+    }
     book = build_rulebook(trees, feats, specs)
     assert [len(book.rulesets[a].rules[0].conditions) for a in ("damper", "valve")] == [0, 0]
     vec = build_test_vectors(book)
@@ -471,6 +526,10 @@ def test_rule_set_without_conditions(synthetic):
     assert graphs[BLOCK_NAMES["damper"]].inputs == {}
     core = cdl_eval.load_core(SHARED_CDL / "CXF-Core.jsonld")
     assert all(cdl_eval.cdl_class(t) in core for g in graphs.values() for t in g.instances.values())
-    _check_cdl(graphs, book, {f: vec[book.identifiers[f]].to_numpy(float) for f in feats},
-               {c: vec[c].to_numpy() for c in vec.columns})
+    _check_cdl(
+        graphs,
+        book,
+        {f: vec[book.identifiers[f]].to_numpy(float) for f in feats},
+        {c: vec[c].to_numpy() for c in vec.columns},
+    )
     assert set(vec["damper_rule"]) == {1} and set(vec["valve"]) == {0.8}

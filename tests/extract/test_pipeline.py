@@ -41,9 +41,21 @@ def test_teacher_run_has_decisions(teacher_run):
 
 def test_extract_writes_everything(extracted, teacher_run):
     res, out = extracted
-    for name in ("rules.json", "rules.md", "rules.py", "rules.st", "tree_metrics.csv", "tree_tradeoff.csv",
-                 "rule_usage.csv", "rules_never_fired.json", "rules_testvectors.csv", "rules.cxf.jsonld",
-                 "VavlabRules.mo", "points_ede.csv", "points.ttl"):
+    for name in (
+        "rules.json",
+        "rules.md",
+        "rules.py",
+        "rules.st",
+        "tree_metrics.csv",
+        "tree_tradeoff.csv",
+        "rule_usage.csv",
+        "rules_never_fired.json",
+        "rules_testvectors.csv",
+        "rules.cxf.jsonld",
+        "VavlabRules.mo",
+        "points_ede.csv",
+        "points.ttl",
+    ):
         assert (out / name).is_file(), name
         assert name in {p.name for p in res.paths.values()}, name
     for a in ACTIONS:
@@ -61,8 +73,9 @@ def test_extract_writes_everything(extracted, teacher_run):
     design = design_from_metadata(json.loads((src / "metadata.json").read_text()))
     box = size_mixing_box(design.fan_nominal_mass_flow / 1.2)
     y = book.rulesets["damper"].spec.low
-    assert box.split(y, 1.0 - y)[0] == pytest.approx(design.oa_design_total
-                                                     / (design.fan_nominal_mass_flow / 1.2), rel=1e-6)
+    assert box.split(y, 1.0 - y)[0] == pytest.approx(
+        design.oa_design_total / (design.fan_nominal_mass_flow / 1.2), rel=1e-6
+    )
 
 
 def test_rules_controller_applies_and_logs_rules(extracted, tmp_path):
@@ -104,41 +117,61 @@ def test_rules_for_another_building_fail_at_reset(extracted, teacher_run):
                 if c["feature"] == res.rules.features[0]:
                     c["feature"] = "zat:Attic [°C]"
     ctrl = rules_controller(rules_from_dict(doc))
-    with pytest.raises(ValueError, match=r"the rules use features \['zat:Attic \[°C\]'\] that this building's "
-                                         r"observation vector lacks"):
+    with pytest.raises(
+        ValueError,
+        match=r"the rules use features \['zat:Attic \[°C\]'\] that this building's "
+        r"observation vector lacks",
+    ):
         ctrl.reset(result.design, 60.0)
 
 
 def test_refinement_tiny_period(teacher_run, tmp_path):
     src, _ = teacher_run
-    res = extract(src, tmp_path / "ref", teacher=analytic_teacher, refine=1, start="07-03", end="07-04",
-                  seed=0, figures=False)
+    res = extract(
+        src, tmp_path / "ref", teacher=analytic_teacher, refine=1, start="07-03", end="07-04", seed=0, figures=False
+    )
     table = pd.read_csv(tmp_path / "ref" / "refinement.csv")
     assert list(table["iteration"]) == [0, 1]
     n0 = len(pd.read_parquet(src / "decisions.parquet"))
     assert table.loc[0, "n_samples"] == n0 and table.loc[0, "n_visited"] == 2 * 26
     assert table.loc[1, "n_samples"] == n0 + table.loc[0, "n_visited"]  # DAgger aggregation
-    for col in ("mae_swt", "mae_damper", "mae_valve", "energy_total_kWh", "zat_violation_degC",
-                "energy_gap_kWh", "violation_gap_degC", "n_rules", "n_never_fired"):
+    for col in (
+        "mae_swt",
+        "mae_damper",
+        "mae_valve",
+        "energy_total_kWh",
+        "zat_violation_degC",
+        "energy_gap_kWh",
+        "violation_gap_degC",
+        "n_rules",
+        "n_never_fired",
+    ):
         assert np.isfinite(table[col]).all(), col
     assert table["selected"].sum() == 1
     # gaps are against the teacher's own deployment over the same two days
     teacher_kpis = json.loads((tmp_path / "ref" / "refine" / "teacher" / "kpis.json").read_text())
     assert table["energy_gap_kWh"].to_numpy() == pytest.approx(
-        table["energy_total_kWh"].to_numpy() - teacher_kpis["energy_total_kWh"])
+        table["energy_total_kWh"].to_numpy() - teacher_kpis["energy_total_kWh"]
+    )
     k = int(table.loc[table["selected"], "iteration"].iloc[0])
     assert load_rules(tmp_path / "ref" / "rules.json").rulesets == res.refinement.books[k].rulesets
     # fidelity: the teacher labels logged during deployment are the teacher's action on the logged state
     d = res.refinement.decisions[0]
     row = d.iloc[10]
     vec = row[observation_names(design_from_metadata(json.loads((src / "metadata.json").read_text())))]
-    np.testing.assert_allclose(row[["teacher_swt", "teacher_damper", "teacher_valve"]].to_numpy(float),
-                               analytic_teacher(vec.to_numpy(float)), rtol=1e-6)
+    np.testing.assert_allclose(
+        row[["teacher_swt", "teacher_damper", "teacher_valve"]].to_numpy(float),
+        analytic_teacher(vec.to_numpy(float)),
+        rtol=1e-6,
+    )
 
 
 def test_bad_inputs(tmp_path, teacher_run):
-    with pytest.raises(FileNotFoundError, match=r"has no decisions\.parquet \(the policy's decisions\)\. Fix: give "
-                                                r"the output folder of a DRL deployment"):
+    with pytest.raises(
+        FileNotFoundError,
+        match=r"has no decisions\.parquet \(the policy's decisions\)\. Fix: give "
+        r"the output folder of a DRL deployment",
+    ):
         extract(tmp_path, tmp_path / "out")
     with pytest.raises(FileNotFoundError, match="does not exist"):
         extract(tmp_path / "nowhere", tmp_path / "out")
@@ -160,8 +193,7 @@ def test_deployment_teacher_is_the_folders_drl_model(tmp_path):
     drl = tmp_path / "drl"
     drl.mkdir()
     SAC("MlpPolicy", Shapes(), seed=0, policy_kwargs={"net_arch": [16, 16]}).save(drl / "model.zip")
-    simulate(policy.drl_controller(drl / "model.zip"), drl, spec=RunSpec(start="07-03", end="07-03"),
-             plots=False)
+    simulate(policy.drl_controller(drl / "model.zip"), drl, spec=RunSpec(start="07-03", end="07-03"), plots=False)
     from vavlab.controllers import deployment_teacher
 
     assert deployment_teacher(tmp_path) is None  # no model.zip there

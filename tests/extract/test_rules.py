@@ -7,12 +7,22 @@ import json
 
 import numpy as np
 import pytest
-from sklearn.tree import DecisionTreeRegressor
-
 from extract_st import STSyntaxError, evaluate, parse
 from extract_testutils import names
-from vavlab.extract import (SCHEMA, RulesFileError, action_specs, build_rulebook, fit_trees, load_rules,
-                            save_rules, to_markdown, to_python, to_structured_text)
+from sklearn.tree import DecisionTreeRegressor
+
+from vavlab.extract import (
+    SCHEMA,
+    RulesFileError,
+    action_specs,
+    build_rulebook,
+    fit_trees,
+    load_rules,
+    save_rules,
+    to_markdown,
+    to_python,
+    to_structured_text,
+)
 from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
 from vavlab.extract.features import identifier, identifiers, tree_features
 from vavlab.extract.rules import ACTIONS, ActionSpec, float32_floor, rules_from_dict
@@ -83,8 +93,14 @@ def test_paper_style_rule_text():
     md = to_markdown(book)
     assert "- **Rule 1:** IF SAT <= 13.00 °C THEN set SWT to 11.00 °C" in md
     assert "- **Rule 2:** IF SAT > 13.00 °C THEN set SWT to 13.00 °C" in md
-    assert book.decide({"sat [°C]": 12.9}) == {"swt": 11.0, "swt_rule": 1, "damper": 0.55, "damper_rule": 1,
-                                               "valve": 0.6, "valve_rule": 1}  # 11/20 = 0.55; valve 0.55 -> 0.6
+    assert book.decide({"sat [°C]": 12.9}) == {
+        "swt": 11.0,
+        "swt_rule": 1,
+        "damper": 0.55,
+        "damper_rule": 1,
+        "valve": 0.6,
+        "valve_rule": 1,
+    }  # 11/20 = 0.55; valve 0.55 -> 0.6
 
 
 def test_one_rule_per_leaf_in_dfs_order(fitted, random_inputs):
@@ -146,8 +162,9 @@ def test_structured_text_parses_and_matches(fitted, random_inputs):
         rules = data["actions"][a]["rules"]
         assert len(chain.branches) == len(rules) + 1 and chain.branches[-1][0] is None
         for (conds, body), rule in zip(chain.branches, rules):
-            assert [(c.name, c.op) for c in conds] == [(book.identifiers[c["feature"]], c["op"])
-                                                       for c in rule["conditions"]]
+            assert [(c.name, c.op) for c in conds] == [
+                (book.identifiers[c["feature"]], c["op"]) for c in rule["conditions"]
+            ]
             for c, jc in zip(conds, rule["conditions"]):
                 assert np.float32(c.value) == np.float32(jc["threshold"])
             assert body[1].value == rule["number"]
@@ -160,11 +177,17 @@ def test_structured_text_parses_and_matches(fitted, random_inputs):
 
 
 def test_st_grammar_rejects_invalid():
-    good = ("FUNCTION_BLOCK F VAR_INPUT X : REAL; END_VAR VAR_OUTPUT Y : REAL; R : INT; END_VAR "
-            "IF X <= 1.5 THEN Y := 2.0; R := 1; ELSE Y := 0.0; R := 0; END_IF; END_FUNCTION_BLOCK")
+    good = (
+        "FUNCTION_BLOCK F VAR_INPUT X : REAL; END_VAR VAR_OUTPUT Y : REAL; R : INT; END_VAR "
+        "IF X <= 1.5 THEN Y := 2.0; R := 1; ELSE Y := 0.0; R := 0; END_IF; END_FUNCTION_BLOCK"
+    )
     assert evaluate(parse(good), {"X": 1.0}) == {"Y": 2.0, "R": 1}
-    for bad in (good.replace("END_IF;", "END_IF"), good.replace("Y := 2.0", "Y := 2"),
-                good.replace("X <= 1.5", "Z <= 1.5"), good.replace("END_FUNCTION_BLOCK", "")):
+    for bad in (
+        good.replace("END_IF;", "END_IF"),
+        good.replace("Y := 2.0", "Y := 2"),
+        good.replace("X <= 1.5", "Z <= 1.5"),
+        good.replace("END_FUNCTION_BLOCK", ""),
+    ):
         with pytest.raises(STSyntaxError):
             parse(bad)
 
@@ -179,18 +202,27 @@ def test_load_errors(tmp_path, fitted):
     doc["schema"] = "vavlab.rules/2"
     p = tmp_path / "r.json"
     p.write_text(json.dumps(doc))
-    with pytest.raises(RulesFileError, match=r"schema is 'vavlab\.rules/2', this vavlab reads 'vavlab\.rules/1'\. "
-                                             r"Fix: set \"schema\""):
+    with pytest.raises(
+        RulesFileError,
+        match=r"schema is 'vavlab\.rules/2', this vavlab reads 'vavlab\.rules/1'\. "
+        r"Fix: set \"schema\"",
+    ):
         load_rules(p)
     doc = _doc(book)
     doc["features"][0]["name"] = "sat_error [°C]"
-    with pytest.raises(RulesFileError, match=r"unknown feature 'sat_error \[°C\]' \(not a Table 3 observation "
-                                             r"name\)\. Fix: use a name of vavlab\.env\.observation"):
+    with pytest.raises(
+        RulesFileError,
+        match=r"unknown feature 'sat_error \[°C\]' \(not a Table 3 observation "
+        r"name\)\. Fix: use a name of vavlab\.env\.observation",
+    ):
         rules_from_dict(doc, "r.json")
     doc = _doc(book)
     doc["actions"]["swt"]["rules"][0]["conditions"][0]["feature"] = "zat:Attic [°C]"
-    with pytest.raises(RulesFileError, match=r"action 'swt' rule 1 uses unknown feature 'zat:Attic \[°C\]' "
-                                             r"\(not in 'features'\)"):
+    with pytest.raises(
+        RulesFileError,
+        match=r"action 'swt' rule 1 uses unknown feature 'zat:Attic \[°C\]' "
+        r"\(not in 'features'\)",
+    ):
         rules_from_dict(doc, "r.json")
     doc = _doc(book)
     del doc["actions"]["valve"]

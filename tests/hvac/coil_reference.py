@@ -59,8 +59,9 @@ def _t_sat_of_h(h: float, p: float) -> float:
     return brentq(lambda t: psychrolib.GetSatAirEnthalpy(t, p) - h, -20.0, 60.0, xtol=1e-9)
 
 
-def hand_coil(t_in: float, w_in: float, m_a: float, t_w_in: float, m_w: float, ua_a: float, ua_w: float,
-              p: float = 101325.0) -> HandCoil:
+def hand_coil(
+    t_in: float, w_in: float, m_a: float, t_w_in: float, m_w: float, ua_a: float, ua_w: float, p: float = 101325.0
+) -> HandCoil:
     """Coil leaving state by hand (module docstring). Flows [kg/s], UA [W/K], T [°C], w [kg/kg]."""
     cpa = _cp_air(t_in, w_in)
     c_a, c_w = m_a * cpa, m_w * CP_W

@@ -3,6 +3,7 @@ from pathlib import Path
 
 import pytest
 
+from shared_testutils import require_file
 from vavlab.hvac.chiller import (
     TRANE_CGAM20,
     X_RANGE,
@@ -11,8 +12,6 @@ from vavlab.hvac.chiller import (
     chiller_power,
     read_chiller_from_idf,
 )
-
-from shared_testutils import require_file
 
 CAP = 38763.7
 
@@ -58,10 +57,22 @@ def test_hand_calculation_of_one_point():
     # SWT 8 °C, OAT 30 °C, load 20 kW, by hand from the file's coefficients.
     c = TRANE_CGAM20
     x, y = 8.0, 30.0
-    capft = (1.0020652868 + 0.0290829382 * x + 0.0004981323 * x * x + 0.0009088235 * y
-             - 0.0001680612 * y * y - 0.0001752731 * x * y)
-    eirft = (0.609429307 - 0.0010745365 * x - 0.0000580474 * x * x - 0.0003768051 * y
-             + 0.0004576827 * y * y - 0.0005942491 * x * y)
+    capft = (
+        1.0020652868
+        + 0.0290829382 * x
+        + 0.0004981323 * x * x
+        + 0.0009088235 * y
+        - 0.0001680612 * y * y
+        - 0.0001752731 * x * y
+    )
+    eirft = (
+        0.609429307
+        - 0.0010745365 * x
+        - 0.0000580474 * x * x
+        - 0.0003768051 * y
+        + 0.0004576827 * y * y
+        - 0.0005942491 * x * y
+    )
     plr = 20000.0 / (CAP * capft)
     eirfplr = 0.0546 + 0.7604 * plr + 0.1871 * plr * plr
     expected = CAP * capft / 2.96 * eirft * eirfplr
@@ -73,11 +84,15 @@ def test_hand_calculation_of_one_point():
 
 def test_cop_trends():
     ch = Chiller(CAP)
-    cops = [ch.available_capacity(t, 30.0) / ch.power(ch.available_capacity(t, 30.0), t, 30.0)[0]
-            for t in (4.0, 6.0, 10.0, 14.0, 15.0)]
+    cops = [
+        ch.available_capacity(t, 30.0) / ch.power(ch.available_capacity(t, 30.0), t, 30.0)[0]
+        for t in (4.0, 6.0, 10.0, 14.0, 15.0)
+    ]
     assert all(b > a for a, b in zip(cops, cops[1:]))  # COP rises with SWT (extended range)
-    by_oat = [ch.available_capacity(8.0, t) / ch.power(ch.available_capacity(8.0, t), 8.0, t)[0]
-              for t in (20.0, 25.0, 30.0, 35.0, 40.0)]
+    by_oat = [
+        ch.available_capacity(8.0, t) / ch.power(ch.available_capacity(8.0, t), 8.0, t)[0]
+        for t in (20.0, 25.0, 30.0, 35.0, 40.0)
+    ]
     assert all(b < a for a, b in zip(by_oat, by_oat[1:]))  # and falls with outdoor temperature
     # beyond the widened range the curve input is clamped (EnergyPlus behaviour)
     assert ch.available_capacity(18.0, 30.0) == ch.available_capacity(X_RANGE[1], 30.0)

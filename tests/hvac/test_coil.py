@@ -71,19 +71,18 @@ def test_leaving_state_against_a_hand_calculation(coil, t_in, w_in, m_a, t_w, m_
     if ref.wet:
         # bypass-factor line: the leaving state between entering air and apparatus dew point
         assert ref.apparatus_dew_point < r.air_temperature_out < t_in
-        assert (r.air_temperature_out - ref.apparatus_dew_point) / (t_in - ref.apparatus_dew_point) \
-            == pytest.approx(ref.bypass_factor, abs=2e-3)
+        assert (r.air_temperature_out - ref.apparatus_dew_point) / (t_in - ref.apparatus_dew_point) == pytest.approx(
+            ref.bypass_factor, abs=2e-3
+        )
         assert r.latent > 0.0
 
 
-@pytest.mark.parametrize("t_in,w_in", [(30.0, 0.0106), (26.0, 0.0047), (24.0, 0.012),
-                                       (35.0, 0.018)])
+@pytest.mark.parametrize("t_in,w_in", [(30.0, 0.0106), (26.0, 0.0047), (24.0, 0.012), (35.0, 0.018)])
 def test_monotonicity_and_no_humidification(coil, t_in, w_in):
     duties = []
     for m_w in (0.1, 0.4, 0.8, 1.54):
         r = coil.solve(t_in, w_in, 1.3, 7.0, m_w)
-        assert r.air_humidity_ratio_out <= psychrolib.GetSatHumRatio(
-            r.air_temperature_out, 101325.0) + 1e-12
+        assert r.air_humidity_ratio_out <= psychrolib.GetSatHumRatio(r.air_temperature_out, 101325.0) + 1e-12
         assert r.air_humidity_ratio_out <= w_in
         duties.append(r.total)
     assert np.all(np.diff(duties) > 0)  # more water, more duty

@@ -52,5 +52,5 @@ def test_valve_characteristic_hand_values():
     f = np.array([v.flow_fraction(x) for x in y])
     assert f[-1] == pytest.approx(1.0) and np.all(np.diff(f) > 0)
     assert np.allclose(f, installed_flow_fraction(equal_percentage(y), 2 / 3), rtol=1e-12)
-    with pytest.raises(ValueError, match=re.escape('valve authority must be in (0, 1], got 0.0')):
+    with pytest.raises(ValueError, match=re.escape("valve authority must be in (0, 1], got 0.0")):
         Valve(authority=0.0)

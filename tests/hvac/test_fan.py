@@ -37,8 +37,7 @@ def test_design_point_and_curve_shape():
 def test_power_equals_flow_times_pressure_over_efficiency():
     for v, n in [(0.3, 0.5), (1.0, 0.9), (1.6, 1.0)]:
         p = fan_power(v, n, V_NOM, DP_D)
-        assert p == pytest.approx(v * fan_pressure_rise(v, n, V_NOM, DP_D)
-                                  / fan_efficiency(v, n, V_NOM), rel=1e-12)
+        assert p == pytest.approx(v * fan_pressure_rise(v, n, V_NOM, DP_D) / fan_efficiency(v, n, V_NOM), rel=1e-12)
     # finite at shut-off: N V_nom dp0 / (2 eta_max)
     assert fan_power(0.0, 1.0, V_NOM, DP_D) == pytest.approx(V_NOM * 1.4 * 802 / (2 * 0.68))
 
@@ -75,17 +74,26 @@ def test_speed_inverse_and_heat():
 def test_bad_curves_and_fans_rejected():
     with pytest.raises(ValueError, match="design point"):
         FanCurve(s0=1.5, s1=-0.1, s2=-0.3)
-    with pytest.raises(ValueError, match=re.escape('fan curve must fall monotonically with flow: need s0 > 0, s1 <= 0, s2 < 0; got s0=0.9, s1=0.2, s2=-0.1')):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "fan curve must fall monotonically with flow: need s0 > 0, s1 <= 0, s2 < 0; got s0=0.9, s1=0.2, s2=-0.1"
+        ),
+    ):
         FanCurve(s0=0.9, s1=0.2, s2=-0.1)
-    with pytest.raises(ValueError, match=re.escape('fan min_speed must be in (0, 1], got 0.0')):
+    with pytest.raises(ValueError, match=re.escape("fan min_speed must be in (0, 1], got 0.0")):
         Fan(V_NOM, DP_D, min_speed=0.0)
 
 
 # Shaft-load fraction -> (normalised motor efficiency, VFD efficiency), evaluated by hand from the
 # EnergyPlus I/O Reference Curve:RectangularHyperbola2 examples MotorPartLoad and VFDPartLoad
 # (y = c1 x/(c2 + x) + c3 x); the VFD input x is the motor input / (motor rated / 0.865).
-PUBLISHED_PART_LOAD = {1.0: (0.99366, 0.96636), 0.5: (0.98881, 0.95497),
-                       0.25: (0.92464, 0.93215), 0.1: (0.74803, 0.88381)}
+PUBLISHED_PART_LOAD = {
+    1.0: (0.99366, 0.96636),
+    0.5: (0.98881, 0.95497),
+    0.25: (0.92464, 0.93215),
+    0.1: (0.74803, 0.88381),
+}
 
 
 @pytest.mark.parametrize("fraction", sorted(PUBLISHED_PART_LOAD))
@@ -99,8 +107,7 @@ def test_electric_power_follows_published_part_load_curves(fraction):
     assert to_air == pytest.approx(shaft / (0.865 * motor), rel=2e-5)
     assert shaft < to_air < elec
     # motor outside the air stream: only the shaft power reaches the air
-    assert drive_power(shaft, rated, FanDrive(motor_in_airstream_fraction=0.0))[1] == \
-        pytest.approx(shaft, rel=1e-12)
+    assert drive_power(shaft, rated, FanDrive(motor_in_airstream_fraction=0.0))[1] == pytest.approx(shaft, rel=1e-12)
 
 
 def test_part_load_chain_loses_more_at_low_load():

@@ -17,8 +17,7 @@ V_ZONE = [0.60861 / 1.2, 0.46136 / 1.2, 0.41054 / 1.2, 0.46136 / 1.2, 0.41054 / 
 def test_mixing_balances():
     t, w = mix_air(0.3, 32.0, 0.015, 0.9, 24.0, 0.009)
     assert w == pytest.approx((0.3 * 0.015 + 0.9 * 0.009) / 1.2, rel=1e-12)
-    h = (0.3 * psychrolib.GetMoistAirEnthalpy(32.0, 0.015)
-         + 0.9 * psychrolib.GetMoistAirEnthalpy(24.0, 0.009)) / 1.2
+    h = (0.3 * psychrolib.GetMoistAirEnthalpy(32.0, 0.015) + 0.9 * psychrolib.GetMoistAirEnthalpy(24.0, 0.009)) / 1.2
     assert psychrolib.GetMoistAirEnthalpy(t, w) == pytest.approx(h, rel=1e-12)
     assert 24.0 < t < 32.0
 
@@ -50,7 +49,7 @@ def test_mixing_box_oa_flow_smooth_and_reaches_minimum_oa():
 def test_illinois_root():
     x = illinois(lambda v: v**3 - 2.0, 0.0, -2.0, 2.0, 6.0, xtol=1e-12)
     assert x == pytest.approx(2 ** (1 / 3), rel=1e-10)
-    with pytest.raises(ValueError, match=re.escape('root not bracketed: f(1.0)=1.0, f(2.0)=2.0')):
+    with pytest.raises(ValueError, match=re.escape("root not bracketed: f(1.0)=1.0, f(2.0)=2.0")):
         illinois(lambda v: v, 1.0, 1.0, 2.0, 2.0)
 
 
@@ -77,20 +76,18 @@ def test_network_sizing_design_point(net):
     assert sol.fan_shaft_power == pytest.approx(V_NOM * 802.0 / 0.68, rel=1e-9)
     # electric: shaft / (0.865 x MotorPartLoad(1) = 0.99366) / VFDPartLoad(1) = 0.96636 (hand
     # evaluation of the EnergyPlus example curves)
-    assert sol.fan_power == pytest.approx(V_NOM * 802.0 / 0.68 / (0.865 * 0.99366 * 0.96636),
-                                          rel=1e-4)
+    assert sol.fan_power == pytest.approx(V_NOM * 802.0 / 0.68 / (0.865 * 0.99366 * 0.96636), rel=1e-4)
     assert sol.fan_efficiency == pytest.approx(V_NOM * 802.0 / sol.fan_power, rel=1e-9)
 
 
 def _consistent(net, sol, r_mix):
     # fan curve minus upstream drop equals the discharge pressure; branch equations hold
     assert net.fan.pressure_rise(sol.total_flow, sol.fan_speed) - (
-        r_mix + net.r_upstream) * sol.total_flow**2 == pytest.approx(
-        sol.duct_static_pressure, abs=1e-3)
+        r_mix + net.r_upstream
+    ) * sol.total_flow**2 == pytest.approx(sol.duct_static_pressure, abs=1e-3)
     assert sum(sol.branch_flow) == pytest.approx(sol.total_flow, rel=1e-12)
     for v, y, dam, rd in zip(sol.branch_flow, sol.damper_position, net.dampers, net.r_duct):
-        assert (dam.resistance(y) + rd) * v * v == pytest.approx(sol.duct_static_pressure,
-                                                                 rel=1e-6)
+        assert (dam.resistance(y) + rd) * v * v == pytest.approx(sol.duct_static_pressure, rel=1e-6)
 
 
 def test_lower_static_pressure_opens_dampers_and_saves_fan_power(net):
@@ -139,7 +136,13 @@ def test_fan_at_minimum_speed_throttles_dampers(net):
 
 
 def test_network_rejects_bad_sizing():
-    with pytest.raises(ValueError, match=re.escape('design static pressure 700.0 Pa leaves 102.0 Pa upstream of the fan, less than mixing box + filter 165.0 Pa')):
+    with pytest.raises(
+        ValueError,
+        match=re.escape(
+            "design static pressure 700.0 Pa leaves 102.0 Pa upstream of the fan, "
+            "less than mixing box + filter 165.0 Pa"
+        ),
+    ):
         size_network(V_ZONE, V_NOM, 802.0, 0.1, 700.0)
     with pytest.raises(ValueError, match="zone design flows"):
         size_network([0.1, 0.0], V_NOM)

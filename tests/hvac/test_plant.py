@@ -18,10 +18,16 @@ def _inputs(t_oa=30.0, w_oa=0.012, tz=25.0, wz=0.0105, p=99500.0):
     return PlantInputs(t_oa, w_oa, p, np.full(5, tz), np.full(5, wz))
 
 
-def _commands(design, frac=0.5, p_set=300.0, y_oa=0.3, valve=0.6, swt=8.0, fan_on=True,
-              y_ret=None):
-    return PlantCommands(fan_on, p_set, design.zone_design_mass_flow / 1.2 * frac, y_oa,
-                         1.0 - y_oa if y_ret is None else y_ret, valve, swt)
+def _commands(design, frac=0.5, p_set=300.0, y_oa=0.3, valve=0.6, swt=8.0, fan_on=True, y_ret=None):
+    return PlantCommands(
+        fan_on,
+        p_set,
+        design.zone_design_mass_flow / 1.2 * frac,
+        y_oa,
+        1.0 - y_oa if y_ret is None else y_ret,
+        valve,
+        swt,
+    )
 
 
 def test_step_is_consistent(plant, design):
@@ -38,17 +44,24 @@ def test_step_is_consistent(plant, design):
     # fan heat: SAT = coil leaving + Q_air / (m cp); Q_air = shaft + motor losses < electric
     cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
     assert s.supply_air_temperature == pytest.approx(
-        s.coil_leaving_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9)
+        s.coil_leaving_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9
+    )
     assert s.fan_shaft_power < s.fan_heat_to_air < s.fan_power
-    assert s.supply_air_humidity_ratio <= psychrolib.GetSatHumRatio(s.supply_air_temperature,
-                                                                    99500.0)
+    assert s.supply_air_humidity_ratio <= psychrolib.GetSatHumRatio(s.supply_air_temperature, 99500.0)
     # the coil sees the mixed air, the supply air flow and the chilled water at its setpoint:
     # its duty and leaving state equal an independent ε-NTU hand calculation at those inputs
     # (tests/hvac/coil_reference.py; UA ∝ ṁ^0.8 / ṁ^0.85 from the sized design values)
     c = plant.coil
-    ref = hand_coil(s.mixed_air_temperature, s.mixed_air_humidity_ratio, s.supply_air_mass_flow, 8.0,
-                    s.chw_mass_flow, c.ua_air_design * (s.supply_air_mass_flow / c.m_air_design) ** 0.8,
-                    c.ua_water_design * (s.chw_mass_flow / c.m_water_design) ** 0.85, p=99500.0)
+    ref = hand_coil(
+        s.mixed_air_temperature,
+        s.mixed_air_humidity_ratio,
+        s.supply_air_mass_flow,
+        8.0,
+        s.chw_mass_flow,
+        c.ua_air_design * (s.supply_air_mass_flow / c.m_air_design) ** 0.8,
+        c.ua_water_design * (s.chw_mass_flow / c.m_water_design) ** 0.85,
+        p=99500.0,
+    )
     assert s.coil_total_load == pytest.approx(ref.total, rel=1e-3)
     assert s.coil_leaving_temperature == pytest.approx(ref.t_out, abs=0.02)
     assert s.chw_return_temperature == pytest.approx(ref.t_water_out, abs=0.02)
@@ -117,8 +130,7 @@ def test_higher_swt_setpoint_lowers_chiller_power(plant, design):
 
 def test_saturated_coil_and_swt_float(plant, design):
     inp = _inputs(t_oa=35.0, w_oa=0.018, tz=27.0, wz=0.012)
-    s = plant.step(inp, _commands(design, frac=0.7, p_set=410.0, y_oa=1.0, y_ret=0.0,
-                                  valve=1.0, swt=6.0))
+    s = plant.step(inp, _commands(design, frac=0.7, p_set=410.0, y_oa=1.0, y_ret=0.0, valve=1.0, swt=6.0))
     cap = plant.chiller.available_capacity(s.chw_supply_temperature, 35.0)
     assert s.chw_supply_temperature > 6.5  # floated above the setpoint
     assert s.chiller_load == pytest.approx(cap, rel=1e-3)  # load = capacity
@@ -129,8 +141,11 @@ def test_saturated_coil_and_swt_float(plant, design):
 def test_command_and_input_validation(plant, design):
     inp = _inputs()
     bad = [
-        ("oa_damper", 1.2), ("return_damper", -0.1), ("cooling_valve", math.nan),
-        ("chw_supply_setpoint", 30.0), ("duct_static_pressure_setpoint", -5.0),
+        ("oa_damper", 1.2),
+        ("return_damper", -0.1),
+        ("cooling_valve", math.nan),
+        ("chw_supply_setpoint", 30.0),
+        ("duct_static_pressure_setpoint", -5.0),
     ]
     for field, value in bad:
         c = _commands(design)
@@ -144,12 +159,13 @@ def test_command_and_input_validation(plant, design):
     c.zone_flow_setpoint = np.array([0.1, 0.1])
     with pytest.raises(ValueError, match="5 numbers"):
         plant.step(inp, c)
-    with pytest.raises(ValueError, match=re.escape('inputs.outdoor_drybulb = nan is out of range [-60.0, 70.0]')):
+    with pytest.raises(ValueError, match=re.escape("inputs.outdoor_drybulb = nan is out of range [-60.0, 70.0]")):
         plant.step(_inputs(t_oa=math.nan), _commands(design))
-    with pytest.raises(ValueError, match=re.escape('inputs.zone_temperature[4] = nan is out of range [-30.0, 70.0]')):
-        plant.step(PlantInputs(30.0, 0.01, 99500.0, np.array([25, 25, 25, 25, np.nan]),
-                               np.full(5, 0.01)), _commands(design))
-    with pytest.raises(ValueError, match=re.escape('dt must be a positive number of seconds, got 0.0')):
+    with pytest.raises(ValueError, match=re.escape("inputs.zone_temperature[4] = nan is out of range [-30.0, 70.0]")):
+        plant.step(
+            PlantInputs(30.0, 0.01, 99500.0, np.array([25, 25, 25, 25, np.nan]), np.full(5, 0.01)), _commands(design)
+        )
+    with pytest.raises(ValueError, match=re.escape("dt must be a positive number of seconds, got 0.0")):
         Plant(design, dt=0.0)
 
 
@@ -163,7 +179,7 @@ def test_energy_meter_integrates_the_plant_over_synthetic_days(design):
     state = None
     frac = np.full(5, 0.5)
     y_oa, valve, swt, p_set = 0.3, 0.5, 8.0, 250.0
-    for day in range(3):
+    for _day in range(3):
         t_mean = rng.uniform(20.0, 26.0)
         for k in range(13 * 60):
             hour = 6.0 + k / 60.0
@@ -174,13 +190,18 @@ def test_energy_meter_integrates_the_plant_over_synthetic_days(design):
                 valve = float(np.clip(valve + rng.normal(0, 0.15), 0.0, 1.0))
                 swt = float(np.clip(swt + rng.normal(0, 1.0), 5.0, 13.0))
                 p_set = float(np.clip(p_set + rng.normal(0, 40.0), 50.0, 410.0))
-            inp = PlantInputs(t_oa, rng.uniform(0.008, 0.014), 99500.0,
-                              rng.uniform(23.0, 26.5, 5), rng.uniform(0.008, 0.011, 5))
+            inp = PlantInputs(
+                t_oa, rng.uniform(0.008, 0.014), 99500.0, rng.uniform(23.0, 26.5, 5), rng.uniform(0.008, 0.011, 5)
+            )
             cmd = PlantCommands(True, p_set, v_design * frac, y_oa, 1.0 - y_oa, valve, swt)
             state = plant.step(inp, cmd)
             meter.add(state, 60.0)
-            for key, value in (("fan", state.fan_power), ("chiller", state.chiller_power),
-                               ("coil", state.coil_total_load), ("load", state.chiller_load)):
+            for key, value in (
+                ("fan", state.fan_power),
+                ("chiller", state.chiller_power),
+                ("coil", state.coil_total_load),
+                ("load", state.chiller_load),
+            ):
                 sums[key] += value * 60.0 / 3.6e6  # [kWh]
     assert meter.hours == pytest.approx(3 * 13)
     assert meter.coil_total > 100.0  # real cooling days [kWh]
@@ -203,10 +224,10 @@ def test_energy_meter_integrates_the_plant_over_synthetic_days(design):
 
 def test_summary_reports_the_sizing(plant, design):
     s = plant.summary()
-    assert s["upstream_fixed_drop_at_nominal_Pa"] + s["mixing_path_open_drop_at_nominal_Pa"] \
-        == pytest.approx(802.0 - 410.0)
-    assert s["vav_damper_open_drop_at_design_Pa"] + s["branch_duct_drop_at_design_Pa"] \
-        == pytest.approx(410.0)
+    assert s["upstream_fixed_drop_at_nominal_Pa"] + s["mixing_path_open_drop_at_nominal_Pa"] == pytest.approx(
+        802.0 - 410.0
+    )
+    assert s["vav_damper_open_drop_at_design_Pa"] + s["branch_duct_drop_at_design_Pa"] == pytest.approx(410.0)
     assert s["fan_design_shaft_power_W"] == pytest.approx(1.372 * 802 / 0.68, rel=5e-3)
     # + motor 0.865 x 0.99366 and VFD 0.96636 at full load (EnergyPlus example curves)
     assert s["fan_design_power_W"] == pytest.approx(1.372 * 802 / 0.68 / 0.83058, rel=5e-3)
@@ -247,9 +268,14 @@ def test_coil_never_supplies_free_heat(plant, design):
     inp = _inputs(t_oa=12.0, w_oa=0.007, tz=14.0, wz=0.008)
     s = plant.step(inp, _commands(design, y_oa=1.0, y_ret=0.0, valve=1.0, swt=15.0))
     assert s.mixed_air_temperature < 15.0
-    signed = plant.coil.solve(s.mixed_air_temperature, s.mixed_air_humidity_ratio,
-                              s.supply_air_mass_flow, 15.0, design.coil_design_water_flow,
-                              99500.0)
+    signed = plant.coil.solve(
+        s.mixed_air_temperature,
+        s.mixed_air_humidity_ratio,
+        s.supply_air_mass_flow,
+        15.0,
+        design.coil_design_water_flow,
+        99500.0,
+    )
     assert signed.total < -100.0  # the coil alone would heat by more than 100 W
     assert s.coil_leaving_temperature == pytest.approx(s.mixed_air_temperature, abs=1e-12)
     assert s.coil_total_load == 0.0 and s.coil_water_side_load == 0.0
@@ -257,7 +283,8 @@ def test_coil_never_supplies_free_heat(plant, design):
     # the air is warmed by the fan only
     cp = 1006.0 + 1860.0 * s.supply_air_humidity_ratio
     assert s.supply_air_temperature == pytest.approx(
-        s.mixed_air_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9)
+        s.mixed_air_temperature + s.fan_heat_to_air / (s.supply_air_mass_flow * cp), rel=1e-9
+    )
 
 
 def test_hot_zone_is_clipped_and_counted_not_an_error(design):
@@ -269,8 +296,7 @@ def test_hot_zone_is_clipped_and_counted_not_an_error(design):
     assert hot.zone_temperature_clipped_steps == 1
     # Its return air is computed as if the zone were at the 70 °C limit:
     ref = Plant(design, dt=60.0)
-    at_limit = ref.step(PlantInputs(30.0, 0.012, 99500.0, np.array([25.0] * 4 + [70.0]),
-                                    np.full(5, 0.0105)), commands)
+    at_limit = ref.step(PlantInputs(30.0, 0.012, 99500.0, np.array([25.0] * 4 + [70.0]), np.full(5, 0.0105)), commands)
     assert ref.zone_temperature_clipped_steps == 0
     assert state.return_air_temperature == pytest.approx(at_limit.return_air_temperature, abs=1e-12)
     assert 25.0 < state.return_air_temperature < 70.0

@@ -35,10 +35,10 @@ def test_saturation_temperature_inverse():
 def test_rh_dew_point_density_and_vectorisation():
     w = psychro.humidity_ratio_from_rh(30.0, 0.4, 101325.0)
     assert w == pytest.approx(psychrolib.GetHumRatioFromRelHum(30.0, 0.4, 101325.0))
-    assert psychro.dew_point(30.0, w, 101325.0) == pytest.approx(
-        psychrolib.GetTDewPointFromHumRatio(30.0, w, 101325.0))
+    assert psychro.dew_point(30.0, w, 101325.0) == pytest.approx(psychrolib.GetTDewPointFromHumRatio(30.0, w, 101325.0))
     assert psychro.humidity_ratio_from_dew_point(15.0, 101325.0) == pytest.approx(
-        psychro.sat_humidity_ratio(15.0, 101325.0), rel=1e-9)
+        psychro.sat_humidity_ratio(15.0, 101325.0), rel=1e-9
+    )
     assert psychro.relative_humidity(30.0, w, 101325.0) == pytest.approx(0.4, rel=1e-9)
     # dry air at 20 °C and 101.325 kPa: ρ = p/(R T) = 1.204 kg/m³
     assert psychro.density(20.0, 0.0, 101325.0) == pytest.approx(1.2041, rel=1e-3)

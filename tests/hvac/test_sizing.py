@@ -13,8 +13,7 @@ def test_small_office_design_values(design):
     # system.md §5 and sequences.md §1 (±0.5 %)
     rel = 5e-3
     assert design.zones == ZONES
-    assert design.zone_design_mass_flow == pytest.approx([0.609, 0.461, 0.411, 0.461, 0.411],
-                                                         rel=rel)
+    assert design.zone_design_mass_flow == pytest.approx([0.609, 0.461, 0.411, 0.461, 0.411], rel=rel)
     assert design.zone_design_mass_flow.sum() == pytest.approx(2.352, rel=rel)
     assert design.fan_nominal_mass_flow == pytest.approx(1.647, rel=rel)
     assert design.fan_nominal_mass_flow / 1.2 == pytest.approx(1.372, rel=rel)
@@ -28,8 +27,7 @@ def test_small_office_design_values(design):
     assert design.fan_design_pressure == 802.0 and design.fan_min_speed == 0.1
     assert (design.duct_pressure_min, design.duct_pressure_max) == (50.0, 410.0)
     # sequences.md §1 table: V_cool,max per zone in m³/s
-    assert design.zone_design_mass_flow / 1.2 == pytest.approx(
-        [0.5072, 0.3845, 0.3421, 0.3845, 0.3421], rel=rel)
+    assert design.zone_design_mass_flow / 1.2 == pytest.approx([0.5072, 0.3845, 0.3421, 0.3845, 0.3421], rel=rel)
 
 
 @pytest.mark.parametrize("n", [3, 8])
@@ -60,7 +58,7 @@ def test_bad_input():
         size_plant(["a", "b"], [10.0], [30.0, 30.0])
     with pytest.raises(ValueError, match="floor_area must be finite and > 0.*b=-1"):
         size_plant(["a", "b"], [10.0, -1.0], [30.0, 30.0])
-    with pytest.raises(ValueError, match=re.escape('volume must be finite and > 0 for every zone; bad values: a=0.0')):
+    with pytest.raises(ValueError, match=re.escape("volume must be finite and > 0 for every zone; bad values: a=0.0")):
         size_plant(["a"], [10.0], [0.0])
     with pytest.raises(ValueError, match=re.escape("zone names must be unique, got ['a', 'a']")):
         size_plant(["a", "a"], [10.0, 10.0], [30.0, 30.0])

@@ -16,12 +16,21 @@ def _series() -> pd.DataFrame:
     # record 7 fully open but delivering 0.96 (not starved); record 8 short but only 0.5 open.
     damper_a = [1.0, 1.0, 0.5, 0.5, 1.0, 0.995, 1.0, 1.0, 0.5, 0.5]
     flow_a = [0.5, 0.5, 1.0, 1.0, 0.90, 0.90, 0.90, 0.96, 0.5, 1.0]
-    return pd.DataFrame({
-        "dt_s": 300.0, "occupied": occupied, "fan_speed": fan,
-        "vav_damper:A": damper_a, "zone_volume_flow:A": flow_a, "cmd_zone_flow:A": 1.0,
-        "vav_damper:B": 0.4, "zone_volume_flow:B": 0.2, "cmd_zone_flow:B": 0.2,
-        "zat:A": 24.0, "zat:B": [24.0] * 7 + [71.0, 72.0, 69.0],  # 2 records above 70 °C
-    })
+    return pd.DataFrame(
+        {
+            "dt_s": 300.0,
+            "occupied": occupied,
+            "fan_speed": fan,
+            "vav_damper:A": damper_a,
+            "zone_volume_flow:A": flow_a,
+            "cmd_zone_flow:A": 1.0,
+            "vav_damper:B": 0.4,
+            "zone_volume_flow:B": 0.2,
+            "cmd_zone_flow:B": 0.2,
+            "zat:A": 24.0,
+            "zat:B": [24.0] * 7 + [71.0, 72.0, 69.0],  # 2 records above 70 °C
+        }
+    )
 
 
 def test_shares_by_hand():
@@ -40,6 +49,7 @@ def test_threshold_and_message():
         "warning: the plant looks undersized for this building: fan at full speed 25% of occupied "
         "time, box A fully open below its flow setpoint 38% (threshold 10%). Comfort failures are "
         "then the plant's, not the controller's. Fix: size from the building's loads "
-        "(--sizing loads) or give a larger --ach")
+        "(--sizing loads) or give a larger --ach"
+    )
     with pytest.raises(ValueError, match=r"undersized_share must be in \(0, 1\), got 1.5"):
         capacity_shares(_series(), ["A"], undersized_share=1.5)

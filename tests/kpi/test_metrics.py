@@ -84,8 +84,7 @@ def test_fan_share_humidity_and_ventilation_kpis_hand_calculation():
     rh_b_humid = 100 * 101325 * 0.014 / 0.635945 / 3362.9
     rh_b_dry = 100 * 101325 * 0.009 / 0.630945 / 3362.9
     assert k["occupied_rh_max_pct"] == pytest.approx(rh_b_humid, abs=0.05)
-    assert k["occupied_rh_mean_pct"] == pytest.approx(
-        (24 * rh_a + 6 * rh_b_humid + 18 * rh_b_dry) / 48, abs=0.05)
+    assert k["occupied_rh_mean_pct"] == pytest.approx((24 * rh_a + 6 * rh_b_humid + 18 * rh_b_dry) / 48, abs=0.05)
     # only zone B is above 60 % (66 %), for 0.5 h: 0.25 h per zone
     assert rh_b_humid > 60 > max(rh_a, rh_b_dry)
     assert k["rh_above_60_h_per_zone"] == pytest.approx(0.25, rel=1e-12)

@@ -51,14 +51,20 @@ def write_run(folder, key, ts):
     ts.to_parquet(folder / "timeseries.parquet")
     kpis = compute_kpis(ts, ZONES, AREA)
     (folder / "kpis.json").write_text(json.dumps({"controller": key, **kpis}))
-    (folder / "metadata.json").write_text(json.dumps({"inputs": {"start": "07-03", "end": "07-04",
-                                                                 "weather": "/x/Chicago_TMY3.epw"}}))
+    (folder / "metadata.json").write_text(
+        json.dumps({"inputs": {"start": "07-03", "end": "07-04", "weather": "/x/Chicago_TMY3.epw"}})
+    )
     return kpis
 
 
 # (fan W, chiller W, ZAT offset K, SWT °C); energy ordering DRL < RE < G36 < A2006 as in the paper
-SPECS = {"a2006": (900.0, 6000.0, 1.5, 7.0), "g36": (800.0, 5900.0, 1.8, 7.0), "drl": (300.0, 5000.0, 0.2, 11.0),
-         "rules": (320.0, 5100.0, 0.6, 10.5), "rules_refined": (310.0, 5050.0, 0.4, 10.8)}
+SPECS = {
+    "a2006": (900.0, 6000.0, 1.5, 7.0),
+    "g36": (800.0, 5900.0, 1.8, 7.0),
+    "drl": (300.0, 5000.0, 0.2, 11.0),
+    "rules": (320.0, 5100.0, 0.6, 10.5),
+    "rules_refined": (310.0, 5050.0, 0.4, 10.8),
+}
 FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "rules": "rules", "rules_refined": "refined"}
 
 
@@ -68,32 +74,58 @@ def study(tmp_path_factory):
     kpis = {}
     for i, (key, (fan, ch, off, swt)) in enumerate(SPECS.items()):
         kpis[key] = write_run(root / FOLDERS[key], key, synthetic_timeseries(fan, ch, off, swt, seed=i))
-    dec = pd.DataFrame({"month": 7, "day": np.repeat([3, 4], 26), "hour": np.tile(np.arange(6, 19, 0.5), 2),
-                        "swt_rule": np.tile(np.arange(26) % 4 + 1, 2)})
+    dec = pd.DataFrame(
+        {
+            "month": 7,
+            "day": np.repeat([3, 4], 26),
+            "hour": np.tile(np.arange(6, 19, 0.5), 2),
+            "swt_rule": np.tile(np.arange(26) % 4 + 1, 2),
+        }
+    )
     dec.to_parquet(root / "rules" / "decisions.parquet")
     (root / "rules" / "rules_never_fired.json").write_text(json.dumps({"swt": [5], "damper": [], "valve": []}))
     (root / "train").mkdir()
-    pd.DataFrame({"episode": [0, 1, 2], "kind": ["expert_a2006", "train", "deployment"],
-                  "energy_fan_kWh": [20.0, 15.0, 8.0], "energy_chiller_kWh": [140.0, 130.0, 120.0],
-                  "zat_violation": [300.0, 900.0, 50.0], "sat_violation": [100.0, 400.0, 20.0],
-                  "reward": [-560.0, -1445.0, -198.0]}).to_csv(root / "train" / "episodes.csv", index=False)
+    pd.DataFrame(
+        {
+            "episode": [0, 1, 2],
+            "kind": ["expert_a2006", "train", "deployment"],
+            "energy_fan_kWh": [20.0, 15.0, 8.0],
+            "energy_chiller_kWh": [140.0, 130.0, 120.0],
+            "zat_violation": [300.0, 900.0, 50.0],
+            "sat_violation": [100.0, 400.0, 20.0],
+            "reward": [-560.0, -1445.0, -198.0],
+        }
+    ).to_csv(root / "train" / "episodes.csv", index=False)
     ex = root / "extract"
     ex.mkdir()
-    pd.DataFrame({"action": ["swt", "damper", "valve"], "depth": [3, 2, 3], "n_leaves": [5, 4, 6],
-                  "fit_mae": [0.5, 0.02, 0.05], "fit_mse": [0.4, 0.001, 0.01], "fit_rmse": [0.63, 0.03, 0.1],
-                  "cv_rmse": [0.9, 0.05, 0.2], "teacher_data_mae": [0.5, 0.02, 0.05],
-                  "teacher_data_mse": [0.4, 0.001, 0.01], "teacher_data_rmse": [0.63, 0.03, 0.1]}
-                 ).to_csv(ex / "tree_metrics.csv", index=False)
+    pd.DataFrame(
+        {
+            "action": ["swt", "damper", "valve"],
+            "depth": [3, 2, 3],
+            "n_leaves": [5, 4, 6],
+            "fit_mae": [0.5, 0.02, 0.05],
+            "fit_mse": [0.4, 0.001, 0.01],
+            "fit_rmse": [0.63, 0.03, 0.1],
+            "cv_rmse": [0.9, 0.05, 0.2],
+            "teacher_data_mae": [0.5, 0.02, 0.05],
+            "teacher_data_mse": [0.4, 0.001, 0.01],
+            "teacher_data_rmse": [0.63, 0.03, 0.1],
+        }
+    ).to_csv(ex / "tree_metrics.csv", index=False)
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots()
     ax.text(0.5, 0.5, "SWT tree")
     fig.savefig(ex / "tree_swt.png")
     plt.close(fig)
-    (ex / "rules.md").write_text("# Extracted supervisory rules\n\n"
-                                 "- **Rule 1:** IF SAT <= 13 °C THEN set SWT to 11 °C\n")
-    rep = build_report(root, context={"quick": True, "episodes": 3, "seed": 0, "refined_iteration": 1},
-                       stages={"a2006": {"wall_time_s": 1.0, "skipped": False}})
+    (ex / "rules.md").write_text(
+        "# Extracted supervisory rules\n\n- **Rule 1:** IF SAT <= 13 °C THEN set SWT to 11 °C\n"
+    )
+    rep = build_report(
+        root,
+        context={"quick": True, "episodes": 3, "seed": 0, "refined_iteration": 1},
+        stages={"a2006": {"wall_time_s": 1.0, "skipped": False}},
+    )
     return root, rep, kpis
 
 
@@ -149,14 +181,32 @@ def test_discussion_numbers_are_the_computed_ones(study):
 
 
 def test_discussion_says_when_the_ordering_fails():
-    k = {"a2006": {"energy_total_kWh": 100.0, "energy_fan_kWh": 10.0, "energy_chiller_kWh": 90.0,
-                   "zat_violation_degC": 1.0},
-         "g36": {"energy_total_kWh": 110.0, "energy_fan_kWh": 12.0, "energy_chiller_kWh": 98.0,
-                 "zat_violation_degC": 2.0},
-         "drl": {"energy_total_kWh": 105.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 97.0,
-                 "zat_violation_degC": 3.0},
-         "rules": {"energy_total_kWh": 95.0, "energy_fan_kWh": 8.0, "energy_chiller_kWh": 87.0,
-                "zat_violation_degC": 0.5}}
+    k = {
+        "a2006": {
+            "energy_total_kWh": 100.0,
+            "energy_fan_kWh": 10.0,
+            "energy_chiller_kWh": 90.0,
+            "zat_violation_degC": 1.0,
+        },
+        "g36": {
+            "energy_total_kWh": 110.0,
+            "energy_fan_kWh": 12.0,
+            "energy_chiller_kWh": 98.0,
+            "zat_violation_degC": 2.0,
+        },
+        "drl": {
+            "energy_total_kWh": 105.0,
+            "energy_fan_kWh": 8.0,
+            "energy_chiller_kWh": 97.0,
+            "zat_violation_degC": 3.0,
+        },
+        "rules": {
+            "energy_total_kWh": 95.0,
+            "energy_fan_kWh": 8.0,
+            "energy_chiller_kWh": 87.0,
+            "zat_violation_degC": 0.5,
+        },
+    }
     d = discuss(k)
     assert not d.numbers["paper_order_holds"] and d.numbers["order"] == ["rules", "a2006", "drl", "g36"]
     text = d.markdown()
@@ -200,23 +250,42 @@ def test_missing_results_raise(tmp_path):
 
 
 def test_table6_and_5_handle_a_partial_study():
-    k = {"g36": {"energy_total_kWh": 10.0, "energy_fan_kWh": 1.0, "energy_chiller_kWh": 9.0,
-                 "zat_violation_degC": 0.0, "tdis_Kh_per_zone": 0.0, "energy_kWh_per_m2": 0.02}}
+    k = {
+        "g36": {
+            "energy_total_kWh": 10.0,
+            "energy_fan_kWh": 1.0,
+            "energy_chiller_kWh": 9.0,
+            "zat_violation_degC": 0.0,
+            "tdis_Kh_per_zone": 0.0,
+            "energy_kWh_per_m2": 0.02,
+        }
+    }
     assert math.isnan(table5(k).loc[0, "vs_A2006_pct"])
     assert table6(k).loc[0, "paper_zat_violation_degC"] == 14.8
     # KPIs a result lacks stay NaN (an older kpis.json); present ones map to the percent columns
     assert math.isnan(table6(k).loc[0, "rh_mean_pct"]) and math.isnan(table6(k).loc[0, "oa_deficit_m3"])
-    k["g36"].update(fan_share=0.1, occupied_rh_mean_pct=52.0, occupied_rh_max_pct=61.0,
-                    rh_above_60_h_per_zone=1.5, ventilation_deficit_share=0.88,
-                    ventilation_deficit_m3=1234.0)
+    k["g36"].update(
+        fan_share=0.1,
+        occupied_rh_mean_pct=52.0,
+        occupied_rh_max_pct=61.0,
+        rh_above_60_h_per_zone=1.5,
+        ventilation_deficit_share=0.88,
+        ventilation_deficit_m3=1234.0,
+    )
     row = table6(k).loc[0]
     assert row["fan_share_pct"] == pytest.approx(10.0) and row["rh_max_pct"] == 61.0
     assert row["oa_below_Vot_pct"] == pytest.approx(88.0) and row["oa_deficit_m3"] == 1234.0
 
 
 def test_discussion_reports_computing_time_from_context():
-    k = {"a2006": {"energy_total_kWh": 100.0, "energy_fan_kWh": 10.0, "energy_chiller_kWh": 90.0,
-                   "zat_violation_degC": 1.0}}
+    k = {
+        "a2006": {
+            "energy_total_kWh": 100.0,
+            "energy_fan_kWh": 10.0,
+            "energy_chiller_kWh": 90.0,
+            "zat_violation_degC": 1.0,
+        }
+    }
     d = discuss(k, context={"train_wall_s": 150.0, "episodes": 3, "deployment_wall_s": 12.5})
     text = d.markdown()
     assert "took 2.5 min here" in text and "took 12.5 s" in text and d.numbers["train_wall_s"] == 150.0

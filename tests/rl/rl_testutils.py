@@ -31,8 +31,11 @@ class BestActionBandit(gym.Env):
     def __init__(self, best=(9.0, 0.8, 0.3), seed: int = 0) -> None:
         self.design = size_plant(ZONES, AREA, VOLUME)
         self.observation_space = observation_space(self.design)
-        self.action_space = spaces.Box(low=np.array([SWT_RANGE[0], 0.2, 0.0], dtype=np.float32),
-                                       high=np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32), dtype=np.float32)
+        self.action_space = spaces.Box(
+            low=np.array([SWT_RANGE[0], 0.2, 0.0], dtype=np.float32),
+            high=np.array([SWT_RANGE[1], 1.0, 1.0], dtype=np.float32),
+            dtype=np.float32,
+        )
         self.best = np.asarray(best, dtype=np.float64)
         self.best_scaled = scale_action(self.best, self.action_space.low, self.action_space.high)
         self._rng = np.random.default_rng(seed)
@@ -42,10 +45,24 @@ class BestActionBandit(gym.Env):
         """A plausible Table 3 vector: temperatures near 24 °C, flows and positions mid-range."""
         n = self.design.n_zones
         r = self._rng
-        vec = np.concatenate([[r.uniform(11, 16), r.uniform(0.3, 1.2), r.uniform(0.1, 0.5)],
-                              r.uniform(22.5, 25.5, n), [r.uniform(18, 33)], r.uniform(0.2, 1.0, n),
-                              [r.uniform(0.2, 1.0), r.uniform(18, 30), r.uniform(0.0, 1.5e-3), r.uniform(5, 12),
-                               r.uniform(9, 16), r.uniform(6, 19), r.uniform(0, 1)], r.uniform(18, 33, 4)])
+        vec = np.concatenate(
+            [
+                [r.uniform(11, 16), r.uniform(0.3, 1.2), r.uniform(0.1, 0.5)],
+                r.uniform(22.5, 25.5, n),
+                [r.uniform(18, 33)],
+                r.uniform(0.2, 1.0, n),
+                [
+                    r.uniform(0.2, 1.0),
+                    r.uniform(18, 30),
+                    r.uniform(0.0, 1.5e-3),
+                    r.uniform(5, 12),
+                    r.uniform(9, 16),
+                    r.uniform(6, 19),
+                    r.uniform(0, 1),
+                ],
+                r.uniform(18, 33, 4),
+            ]
+        )
         return np.clip(vec, self._low, self._high).astype(np.float32)
 
     def reward(self, action) -> float:
@@ -65,8 +82,9 @@ class BestActionBandit(gym.Env):
         low, high = self.action_space.low, self.action_space.high
         actions = self._rng.uniform(low, high, size=(n, 3))
         rewards = np.array([self.reward(a) for a in actions])
-        return ExpertEpisode(obs, actions, rewards, np.array([self.sample_observation() for _ in range(n)]),
-                             np.ones(n, dtype=bool))
+        return ExpertEpisode(
+            obs, actions, rewards, np.array([self.sample_observation() for _ in range(n)]), np.ones(n, dtype=bool)
+        )
 
 
 def project_sac(base: gym.Env, expert: ExpertEpisode, **config):

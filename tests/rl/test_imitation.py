@@ -33,13 +33,17 @@ def _a2006_reward_sum(tmp_path) -> float:
     ts = simulate(ASHRAE2006Controller(), tmp_path, spec=DAY, plots=False).timeseries
     sched = StudySchedule()
     start = ts["hour"] - ts["dt_s"] / 3600.0
-    on = np.array([sched.hvac_available(h, int(d), bool(hol))
-                   for h, d, hol in zip(start, ts["day_of_week"], ts["holiday"])])
+    on = np.array(
+        [sched.hvac_available(h, int(d), bool(hol)) for h, d, hol in zip(start, ts["day_of_week"], ts["holiday"])]
+    )
     op = ts[on]
     zat = op[[c for c in op.columns if c.startswith("zat:")]].to_numpy()
-    return reward(float((op["fan_power"] * op["dt_s"]).sum() / 3.6e6),
-                  float((op["chiller_power"] * op["dt_s"]).sum() / 3.6e6),
-                  zat_violation_term(zat, 24.0), sat_violation_term(op["supply_air_temperature"].to_numpy()))
+    return reward(
+        float((op["fan_power"] * op["dt_s"]).sum() / 3.6e6),
+        float((op["chiller_power"] * op["dt_s"]).sum() / 3.6e6),
+        zat_violation_term(zat, 24.0),
+        sat_violation_term(op["supply_air_temperature"].to_numpy()),
+    )
 
 
 def test_prefilled_buffer_reproduces_a2006(tmp_path):
@@ -62,11 +66,11 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
         a = buf.actions[:n, 0]
         assert np.all(np.abs(a) <= 1.0)
         clipped = np.clip(episode.actions, env.action_space.low, env.action_space.high)
-        np.testing.assert_allclose(unscale_action(a, env.action_space.low, env.action_space.high), clipped,
-                                   atol=1e-5)
+        np.testing.assert_allclose(unscale_action(a, env.action_space.low, env.action_space.high), clipped, atol=1e-5)
         # what SB3 would store for these physical actions on the rescaled env
-        np.testing.assert_allclose(a, model.policy.scale_action(
-            scale_action(clipped, env.action_space.low, env.action_space.high)), atol=1e-6)
+        np.testing.assert_allclose(
+            a, model.policy.scale_action(scale_action(clipped, env.action_space.low, env.action_space.high)), atol=1e-6
+        )
         # the expert episode is the A2006 closed loop: same reward sum as an independent run
         # (round-off only; float32 buffer storage: rel 1e-6)
         assert float(buf.rewards[:n, 0].sum()) == pytest.approx(_a2006_reward_sum(tmp_path), rel=1e-6)
@@ -81,7 +85,8 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
         # policy (ratio 1)
         assert losses[-1] < losses[0] and after < 0.7 * before, (before, after)
         with pytest.raises(ValueError, match="do not fit"):
-            prefill_replay_buffer(SAC("MlpPolicy", rescaled(env), buffer_size=10, device="cpu").replay_buffer,
-                                  episode, env.action_space)
+            prefill_replay_buffer(
+                SAC("MlpPolicy", rescaled(env), buffer_size=10, device="cpu").replay_buffer, episode, env.action_space
+            )
     finally:
         env.close()

@@ -22,11 +22,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from rl_testutils import BestActionBandit, project_sac
 
 from vavlab.rl.imitation import prefill_replay_buffer
 from vavlab.rl.spaces import scale_action
-
-from rl_testutils import BestActionBandit, project_sac
 
 STEPS = 200
 
@@ -65,8 +64,10 @@ def learned():
         after = {"weights": _actor_weights(model), "critic": critic_loss(), "distance": distance()}
     finally:
         torch.set_num_threads(threads)
-    print(f"critic loss {before['critic']:.2f} -> {after['critic']:.2f}; "
-          f"distance to a* {before['distance']:.3f} -> {after['distance']:.3f}")
+    print(
+        f"critic loss {before['critic']:.2f} -> {after['critic']:.2f}; "
+        f"distance to a* {before['distance']:.3f} -> {after['distance']:.3f}"
+    )
     return before, after
 
 

@@ -36,8 +36,15 @@ def trained(tmp_path_factory):
 
 def test_smoke_training_outputs(trained):
     out = trained.out_dir
-    for path in ("model.zip", "episodes.csv", "summary.json", "checkpoints/latest.json",
-                 "deployment/kpis.json", "deployment/timeseries.parquet", "deployment/decisions.parquet"):
+    for path in (
+        "model.zip",
+        "episodes.csv",
+        "summary.json",
+        "checkpoints/latest.json",
+        "deployment/kpis.json",
+        "deployment/timeseries.parquet",
+        "deployment/decisions.parquet",
+    ):
         assert (out / path).is_file(), path
     assert any((out / "tb").iterdir())  # TensorBoard event file
     ep = pd.read_csv(out / "episodes.csv")
@@ -64,8 +71,9 @@ def _deterministic_env_episode(model_path) -> dict[str, float]:
         terminated = False
         while not terminated:
             scaled, _ = model.predict(obs, deterministic=True)
-            obs, _r, terminated, _trunc, info = env.step(unscale_action(scaled, env.action_space.low,
-                                                                        env.action_space.high))
+            obs, _r, terminated, _trunc, info = env.step(
+                unscale_action(scaled, env.action_space.low, env.action_space.high)
+            )
             sums["steps"] += 1
             for key in TERMS[1:]:
                 sums[key] += float(info[key])
@@ -109,10 +117,12 @@ def test_saved_model_loads_and_redeploys(trained, tmp_path):
     again = pd.read_parquet(tmp_path / "decisions.parquet")
     # deterministic policy, same period: the same decisions (a shorter period would differ by
     # ~1e-4 K through EnergyPlus's own run-period dependence)
-    np.testing.assert_allclose(again[["swt", "damper", "valve"]].to_numpy(),
-                               first[["swt", "damper", "valve"]].to_numpy(), atol=1e-9)
-    np.testing.assert_allclose(ctrl.decision_table().filter(like="obs_").to_numpy(),
-                               again.iloc[:, -25:].to_numpy(), atol=1e-6)
+    np.testing.assert_allclose(
+        again[["swt", "damper", "valve"]].to_numpy(), first[["swt", "damper", "valve"]].to_numpy(), atol=1e-9
+    )
+    np.testing.assert_allclose(
+        ctrl.decision_table().filter(like="obs_").to_numpy(), again.iloc[:, -25:].to_numpy(), atol=1e-6
+    )
     assert res.kpis["energy_total_kWh"] > 0
 
 
@@ -186,8 +196,12 @@ def test_bad_model_files(tmp_path):
         load_model(sac_obs, n_observations=25)
     # without the expected size at load time, the building's size is checked at reset
     with pytest.raises(ValueError, match=r"expects observations of shape \(7,\).*gives \(25,\)"):
-        simulate(make_controller("drl", model=sac_obs), tmp_path / "sim", spec=RunSpec(start="07-03", end="07-03"),
-                 plots=False)
+        simulate(
+            make_controller("drl", model=sac_obs),
+            tmp_path / "sim",
+            spec=RunSpec(start="07-03", end="07-03"),
+            plots=False,
+        )
     with pytest.raises(ValueError, match="needs a trained model"):
         make_controller("drl")
 

@@ -18,8 +18,15 @@ def test_cli_forwards_options_and_prints_stage_lines(monkeypatch, tmp_path, caps
         rec = StageRecord("a2006", Path(out) / "a2006", "abc", False, 1.25)
         kw["on_stage"](rec)
         k = {"energy_total_kWh": 3.0, "energy_fan_kWh": 1.0, "energy_chiller_kWh": 2.0, "zat_violation_degC": 0.5}
-        return StudyResult(Path(out), StudyConfig.make(quick=True), {"a2006": rec}, {"a2006": k},
-                           Path(out) / "report.md", Path(out) / "report.html", 2.0)
+        return StudyResult(
+            Path(out),
+            StudyConfig.make(quick=True),
+            {"a2006": rec},
+            {"a2006": k},
+            Path(out) / "report.md",
+            Path(out) / "report.html",
+            2.0,
+        )
 
     monkeypatch.setattr(vavlab.study, "reproduce", fake_reproduce)
     rc = main(["reproduce", "--out", str(tmp_path), "--quick", "--seed", "3", "--force", "--quiet"])

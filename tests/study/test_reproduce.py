@@ -37,11 +37,22 @@ def test_every_stage_ran_and_is_recorded(quick_study):
 def test_kpis_finite_and_equal_to_the_time_series_integral(quick_study):
     out, result, _ = quick_study
     assert set(result.kpis) == {"a2006", "g36", "drl", "rules", "rules_refined"}
-    for key, folder in (("a2006", "a2006"), ("g36", "g36"), ("drl", "drl"), ("rules", "rules"),
-                        ("rules_refined", "refined")):
+    for key, folder in (
+        ("a2006", "a2006"),
+        ("g36", "g36"),
+        ("drl", "drl"),
+        ("rules", "rules"),
+        ("rules_refined", "refined"),
+    ):
         k = result.kpis[key]
-        for name in ("energy_fan_kWh", "energy_chiller_kWh", "energy_total_kWh", "zat_violation_degC",
-                     "tdis_Kh_per_zone", "energy_kWh_per_m2"):
+        for name in (
+            "energy_fan_kWh",
+            "energy_chiller_kWh",
+            "energy_total_kWh",
+            "zat_violation_degC",
+            "tdis_Kh_per_zone",
+            "energy_kWh_per_m2",
+        ):
             assert math.isfinite(k[name]), (key, name)
         ts = pd.read_parquet(out / folder / "timeseries.parquet")
         # independent integral: mean power per record [W] x record length [s] -> kWh

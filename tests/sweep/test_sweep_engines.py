@@ -79,8 +79,9 @@ def test_pool_matches_serial_bit_for_bit(serial, pool):
     totals = sorted({s["kpis"]["energy_total_kWh"] for s in kpis(pool).values()})
     assert len(totals) == 4
     assert (pool.out_dir / "summary.md").read_text() == (serial.out_dir / "summary.md").read_text()
-    pd.testing.assert_frame_equal(pd.read_parquet(pool.out_dir / "summary.parquet"),
-                                  pd.read_parquet(serial.out_dir / "summary.parquet"))
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(pool.out_dir / "summary.parquet"), pd.read_parquet(serial.out_dir / "summary.parquet")
+    )
 
 
 @pytest.fixture
@@ -112,11 +113,14 @@ def test_sigint_then_resume_gives_the_uninterrupted_summary(pool, tmp_path):
     # `python -m vavlab.cli sweep ...` with SIGINT handled as in a terminal, also where this test
     # runs with SIGINT ignored (a background job), in a session of its own: its process group
     # (the driver and its workers) gets the SIGINT, as from a terminal's Ctrl-C
-    boot = ("import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
-            "sys.argv = ['vavlab'] + sys.argv[1:]; runpy.run_module('vavlab.cli', run_name='__main__', alter_sys=True)")
+    boot = (
+        "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "sys.argv = ['vavlab'] + sys.argv[1:]; runpy.run_module('vavlab.cli', run_name='__main__', alter_sys=True)"
+    )
     cmd = [sys.executable, "-c", boot, "sweep", str(spec), "--out", str(out), "--jobs", "1", "--quiet"]
-    proc = subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:
         if len(list(out.glob("trials/*/DONE.json"))) >= 1:
@@ -135,16 +139,18 @@ def test_sigint_then_resume_gives_the_uninterrupted_summary(pool, tmp_path):
     assert set(result.skipped) == done_before
     assert set(result.outcomes) == {t.trial_id for t in result.trials} - done_before
     assert (out / "summary.md").read_text() == (pool.out_dir / "summary.md").read_text()
-    pd.testing.assert_frame_equal(pd.read_parquet(out / "summary.parquet"),
-                                  pd.read_parquet(pool.out_dir / "summary.parquet"))
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(out / "summary.parquet"), pd.read_parquet(pool.out_dir / "summary.parquet")
+    )
 
 
 def test_a_bad_building_fails_alone(tmp_path, capsys):
     bad = tmp_path / "broken.idf"
     bad.write_text("this is not an EnergyPlus model\n")
     spec = tmp_path / "spec.toml"
-    spec.write_text('[axes]\ncontroller = ["a2006"]\nbuilding = ["default", "broken.idf"]\n'
-                    '[fixed]\nperiod = "07-03..07-03"\n')
+    spec.write_text(
+        '[axes]\ncontroller = ["a2006"]\nbuilding = ["default", "broken.idf"]\n[fixed]\nperiod = "07-03..07-03"\n'
+    )
     rc = main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--jobs", "2", "--quiet"])
     assert rc == 1
     table = pd.read_parquet(tmp_path / "out" / "trials.parquet").set_index("building")

@@ -13,10 +13,13 @@ from vavlab.sweep.summary import median_ci
 
 
 def test_axes_product_without_repeating_baselines_per_preset():
-    spec = parse_spec({"axes": {"controller": ["a2006", "g36", "drl"], "preset": ["short", "long"],
-                                "seed": [0, 1, 2]},
-                       "fixed": {"period": "07-03..07-04"},
-                       "presets": {"short": {"episodes": 2}, "long": {"episodes": 4}}})
+    spec = parse_spec(
+        {
+            "axes": {"controller": ["a2006", "g36", "drl"], "preset": ["short", "long"], "seed": [0, 1, 2]},
+            "fixed": {"period": "07-03..07-04"},
+            "presets": {"short": {"episodes": 2}, "long": {"episodes": 4}},
+        }
+    )
     trials = spec.trials()
     # 2 baselines x 3 seeds (presets do not apply) + drl x 2 presets x 3 seeds
     assert len(trials) == 2 * 3 + 2 * 3
@@ -44,23 +47,26 @@ def test_trial_identity_follows_the_file_contents(tmp_path):
     assert after.trial_id != before.trial_id
 
 
-@pytest.mark.parametrize("data, words", [
-    ({"axis": {}}, "unknown top-level key"),
-    ({"axes": {"colour": ["red"]}}, "unknown key(s) ['colour'] in [axes]"),
-    ({"axes": {"controller": ["pid"]}}, "controller 'pid'"),
-    ({"axes": {"controller": "a2006"}}, "must be a non-empty list"),
-    ({"axes": {"seed": [0]}, "fixed": {"seed": 1}}, "both in [axes] and [fixed]"),
-    ({"fixed": {"period": "07-05..07-03"}}, "before start"),
-    ({"fixed": {"period": "02-30..03-01"}}, "not a calendar date"),
-    ({"fixed": {"period": "July"}}, "MM-DD..MM-DD"),
-    ({"axes": {"weather": ["nowhere.epw"]}}, "weather file 'nowhere.epw' not found"),
-    ({"axes": {"building": ["nowhere.idf"]}}, "building file 'nowhere.idf' not found"),
-    ({"axes": {"controller": ["drl"], "preset": ["fast"]}}, "preset 'fast' is not defined"),
-    ({"axes": {"controller": ["a2006"], "preset": ["p"]}, "presets": {"p": {}}}, "need controller \"drl\""),
-    ({"axes": {"controller": ["drl"]}, "presets": {"p": {"start": "07-01"}}}, "come from the sweep's axes"),
-    ({"axes": {"controller": ["drl"]}, "presets": {"p": {"episodes": 1}}}, "episodes must be >= 2"),
-    ({"axes": {"seed": [-1]}}, "non-negative integer"),
-])
+@pytest.mark.parametrize(
+    "data, words",
+    [
+        ({"axis": {}}, "unknown top-level key"),
+        ({"axes": {"colour": ["red"]}}, "unknown key(s) ['colour'] in [axes]"),
+        ({"axes": {"controller": ["pid"]}}, "controller 'pid'"),
+        ({"axes": {"controller": "a2006"}}, "must be a non-empty list"),
+        ({"axes": {"seed": [0]}, "fixed": {"seed": 1}}, "both in [axes] and [fixed]"),
+        ({"fixed": {"period": "07-05..07-03"}}, "before start"),
+        ({"fixed": {"period": "02-30..03-01"}}, "not a calendar date"),
+        ({"fixed": {"period": "July"}}, "MM-DD..MM-DD"),
+        ({"axes": {"weather": ["nowhere.epw"]}}, "weather file 'nowhere.epw' not found"),
+        ({"axes": {"building": ["nowhere.idf"]}}, "building file 'nowhere.idf' not found"),
+        ({"axes": {"controller": ["drl"], "preset": ["fast"]}}, "preset 'fast' is not defined"),
+        ({"axes": {"controller": ["a2006"], "preset": ["p"]}, "presets": {"p": {}}}, 'need controller "drl"'),
+        ({"axes": {"controller": ["drl"]}, "presets": {"p": {"start": "07-01"}}}, "come from the sweep's axes"),
+        ({"axes": {"controller": ["drl"]}, "presets": {"p": {"episodes": 1}}}, "episodes must be >= 2"),
+        ({"axes": {"seed": [-1]}}, "non-negative integer"),
+    ],
+)
 def test_bad_specs_name_the_problem(data, words, tmp_path):
     with pytest.raises(SweepSpecError) as info:
         parse_spec(data, tmp_path)

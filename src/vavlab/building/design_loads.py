@@ -120,38 +120,86 @@ def cooling_design_days(source: Idf, weather: str | os.PathLike[str], *, prefer:
     return picked[:1] or days[:1]
 
 
-def _add_sizing(idf: Idf, zones: tuple[str, ...], design_days: list[IdfObject], *, zone_temperature: float,
-                supply_air_temperature: float, sizing_factor: float) -> None:
+def _add_sizing(
+    idf: Idf,
+    zones: tuple[str, ...],
+    design_days: list[IdfObject],
+    *,
+    zone_temperature: float,
+    supply_air_temperature: float,
+    sizing_factor: float,
+) -> None:
     idf.remove_classes("SimulationControl", "SizingPeriod:DesignDay", "Sizing:Parameters")
-    idf.add("SimulationControl", "Yes", "No", "No", "Yes", "No", "No", 1,
-            notes=("Do Zone Sizing Calculation", "Do System Sizing Calculation",
-                   "Do Plant Sizing Calculation", "Run Simulation for Sizing Periods",
-                   "Run Simulation for Weather File Run Periods",
-                   "Do HVAC Sizing Simulation for Sizing Periods",
-                   "Maximum Number of HVAC Sizing Simulation Passes"))
-    idf.add("Sizing:Parameters", 1.0, sizing_factor, "",
-            notes=("Heating Sizing Factor", "Cooling Sizing Factor", "Timesteps in Averaging Window"))
+    idf.add(
+        "SimulationControl",
+        "Yes",
+        "No",
+        "No",
+        "Yes",
+        "No",
+        "No",
+        1,
+        notes=(
+            "Do Zone Sizing Calculation",
+            "Do System Sizing Calculation",
+            "Do Plant Sizing Calculation",
+            "Run Simulation for Sizing Periods",
+            "Run Simulation for Weather File Run Periods",
+            "Do HVAC Sizing Simulation for Sizing Periods",
+            "Maximum Number of HVAC Sizing Simulation Passes",
+        ),
+    )
+    idf.add(
+        "Sizing:Parameters",
+        1.0,
+        sizing_factor,
+        "",
+        notes=("Heating Sizing Factor", "Cooling Sizing Factor", "Timesteps in Averaging Window"),
+    )
     for day in design_days:
         idf.objects.append(IdfObject(day.cls, list(day.fields), list(day.notes)))
     idf.add("Schedule:Constant", "vavlab sizing control type", "", 2)
     idf.add("Schedule:Constant", "vavlab sizing cooling setpoint", "", zone_temperature)
     idf.add("ThermostatSetpoint:SingleCooling", "vavlab sizing cooling", "vavlab sizing cooling setpoint")
     for zone in zones:
-        idf.add("ZoneControl:Thermostat", f"{zone} vavlab sizing thermostat", zone,
-                "vavlab sizing control type", "ThermostatSetpoint:SingleCooling", "vavlab sizing cooling")
         idf.add(
-            "Sizing:Zone", zone, "SupplyAirTemperature", supply_air_temperature, "",
-            "SupplyAirTemperature", 40.0, "", 0.0085, 0.008, "", "", "", "DesignDay",
-            notes=("Zone or ZoneList Name", "Zone Cooling Design Supply Air Temperature Input Method",
-                   "Zone Cooling Design Supply Air Temperature {C}",
-                   "Zone Cooling Design Supply Air Temperature Difference {deltaC}",
-                   "Zone Heating Design Supply Air Temperature Input Method",
-                   "Zone Heating Design Supply Air Temperature {C}",
-                   "Zone Heating Design Supply Air Temperature Difference {deltaC}",
-                   "Zone Cooling Design Supply Air Humidity Ratio {kgWater/kgDryAir}",
-                   "Zone Heating Design Supply Air Humidity Ratio {kgWater/kgDryAir}",
-                   "Design Specification Outdoor Air Object Name", "Zone Heating Sizing Factor",
-                   "Zone Cooling Sizing Factor", "Cooling Design Air Flow Method"),
+            "ZoneControl:Thermostat",
+            f"{zone} vavlab sizing thermostat",
+            zone,
+            "vavlab sizing control type",
+            "ThermostatSetpoint:SingleCooling",
+            "vavlab sizing cooling",
+        )
+        idf.add(
+            "Sizing:Zone",
+            zone,
+            "SupplyAirTemperature",
+            supply_air_temperature,
+            "",
+            "SupplyAirTemperature",
+            40.0,
+            "",
+            0.0085,
+            0.008,
+            "",
+            "",
+            "",
+            "DesignDay",
+            notes=(
+                "Zone or ZoneList Name",
+                "Zone Cooling Design Supply Air Temperature Input Method",
+                "Zone Cooling Design Supply Air Temperature {C}",
+                "Zone Cooling Design Supply Air Temperature Difference {deltaC}",
+                "Zone Heating Design Supply Air Temperature Input Method",
+                "Zone Heating Design Supply Air Temperature {C}",
+                "Zone Heating Design Supply Air Temperature Difference {deltaC}",
+                "Zone Cooling Design Supply Air Humidity Ratio {kgWater/kgDryAir}",
+                "Zone Heating Design Supply Air Humidity Ratio {kgWater/kgDryAir}",
+                "Design Specification Outdoor Air Object Name",
+                "Zone Heating Sizing Factor",
+                "Zone Cooling Sizing Factor",
+                "Cooling Design Air Flow Method",
+            ),
         )
 
 
@@ -160,8 +208,7 @@ def _read_zone_sizes(sql: Path, zones: tuple[str, ...]) -> dict[str, tuple[float
         raise DesignLoadError(f"the sizing run wrote no SQLite output ({sql})")
     with sqlite3.connect(sql) as con:
         rows = con.execute(
-            "SELECT ZoneName, CalcDesLoad, UserDesFlow, DesDayName, PeakHrMin FROM ZoneSizes "
-            "WHERE LoadType = 'Cooling'"
+            "SELECT ZoneName, CalcDesLoad, UserDesFlow, DesDayName, PeakHrMin FROM ZoneSizes WHERE LoadType = 'Cooling'"
         ).fetchall()
     got = {str(r[0]).lower(): (float(r[1]), float(r[2]), str(r[3]), str(r[4])) for r in rows}
     missing = [z for z in zones if z.lower() not in got]
@@ -227,8 +274,14 @@ def zone_design_cooling(
     days = cooling_design_days(source, weather, prefer=design_days)
     prepared = prepare_model(src, out / "model.idf", zones=zones, output_frequency="Hourly")
     idf = parse_idf(prepared.idf_path.read_text())
-    _add_sizing(idf, prepared.zones, days, zone_temperature=zone_temperature,
-                supply_air_temperature=supply_air_temperature, sizing_factor=sizing_factor)
+    _add_sizing(
+        idf,
+        prepared.zones,
+        days,
+        zone_temperature=zone_temperature,
+        supply_air_temperature=supply_air_temperature,
+        sizing_factor=sizing_factor,
+    )
     idf.write(prepared.idf_path)
     run_energyplus(prepared.idf_path, weather, out / "eplus")
     sizes = _read_zone_sizes(out / "eplus" / "eplusout.sql", prepared.zones)

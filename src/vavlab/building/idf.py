@@ -138,7 +138,7 @@ def parse_idf(text: str) -> Idf:
             buf.append(code[:cut])
             objects.append(_make_object("".join(buf), start_line))
             buf = []
-            code = code[cut + 1:]
+            code = code[cut + 1 :]
     rest = "".join(buf).strip()
     if rest:
         raise IdfSyntaxError(
@@ -154,9 +154,7 @@ def _make_object(body: str, line_no: int) -> IdfObject:
     parts = [p.strip() for p in body.replace("\n", " ").split(",")]
     cls = parts[0]
     if not cls:
-        raise IdfSyntaxError(
-            f"IDF object at line {line_no} has no class name (fix: remove the stray ',' or ';')"
-        )
+        raise IdfSyntaxError(f"IDF object at line {line_no} has no class name (fix: remove the stray ',' or ';')")
     if any(not (ch.isalnum() or ch in ":-_ ") for ch in cls):
         raise IdfSyntaxError(
             f"IDF object at line {line_no} has an invalid class name {cls[:40]!r} "

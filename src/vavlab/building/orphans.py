@@ -38,6 +38,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from functools import partial
 
 from vavlab.building.idf import Idf, IdfObject
 
@@ -88,6 +89,26 @@ def _identifiers(lines: Iterable[str]) -> set[str]:
     return {m.group(0).lower() for line in lines for m in _IDENT.finditer(line)}
 
 
+def _uses_removed(o: IdfObject, *, names: frozenset[str]) -> bool:
+    """An EMS program or subroutine that uses one of ``names`` (or RUNs it)."""
+    if o.key not in (_EMS + "program", _EMS + "subroutine"):
+        return False
+    lines = _program_lines(o)
+    if _identifiers(lines) & names:
+        return True
+    return any((m := _RUN.match(line)) and m.group(1).lower() in names for line in lines)
+
+
+def _output_on_removed(o: IdfObject, *, names: frozenset[str], programs: frozenset[str]) -> bool:
+    """An EMS output or trend variable of a removed EMS variable or program."""
+    if o.key in (_EMS + "outputvariable", _EMS + "meteredoutputvariable"):
+        program = o.get(4 if o.key == _EMS + "outputvariable" else 3)
+        return o.get(1).strip().lower() in names or program.strip().lower() in programs
+    if o.key == _EMS + "trendvariable":
+        return o.get(1).strip().lower() in names
+    return False
+
+
 def remove_orphans(idf: Idf, removed: Sequence[IdfObject]) -> list[RemovedReference]:
     """Remove EMS objects and output requests left dangling by ``removed`` (see module doc).
 
@@ -118,34 +139,23 @@ def remove_orphans(idf: Idf, removed: Sequence[IdfObject]) -> list[RemovedRefere
             return o.get(idx).strip().lower() in dangling
         return o.key == "output:variable" and o.get(0).strip().lower() in dangling
 
-    gone = drop(keyed_on_dangling, lambda o: f"refers to removed HVAC object or node {o.get(0 if o.key == 'output:variable' else 1)!r}")
+    gone = drop(
+        keyed_on_dangling,
+        lambda o: f"refers to removed HVAC object or node {o.get(0 if o.key == 'output:variable' else 1)!r}",
+    )
     removed_names = {o.name.strip().lower() for o in gone if o.key.startswith(_EMS)}
 
     # Step 3: code and outputs that use removed EMS names, to a fixed point.
     while True:
-        removed_programs: set[str] = set()
-
-        def uses_removed(o: IdfObject) -> bool:
-            if o.key not in (_EMS + "program", _EMS + "subroutine"):
-                return False
-            lines = _program_lines(o)
-            if _identifiers(lines) & removed_names:
-                return True
-            return any((m := _RUN.match(line)) and m.group(1).lower() in removed_names for line in lines)
-
-        code = drop(uses_removed, lambda o: "uses an EMS name that was removed")
-        removed_programs |= {o.name.strip().lower() for o in code}
+        code = drop(
+            partial(_uses_removed, names=frozenset(removed_names)), lambda o: "uses an EMS name that was removed"
+        )
+        removed_programs = {o.name.strip().lower() for o in code}
         removed_names |= removed_programs
-
-        def output_on_removed(o: IdfObject) -> bool:
-            if o.key in (_EMS + "outputvariable", _EMS + "meteredoutputvariable"):
-                program = o.get(4 if o.key == _EMS + "outputvariable" else 3)
-                return o.get(1).strip().lower() in removed_names or program.strip().lower() in removed_programs
-            if o.key == _EMS + "trendvariable":
-                return o.get(1).strip().lower() in removed_names
-            return False
-
-        outs = drop(output_on_removed, lambda o: "reports an EMS variable or program that was removed")
+        outs = drop(
+            partial(_output_on_removed, names=frozenset(removed_names), programs=frozenset(removed_programs)),
+            lambda o: "reports an EMS variable or program that was removed",
+        )
         removed_names |= {o.name.strip().lower() for o in outs}
 
         changed = bool(code or outs)

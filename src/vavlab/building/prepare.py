@@ -60,23 +60,72 @@ DOE_ZONE_ORDER = ("Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimet
 
 #: Class-name prefixes of HVAC, plant, control and sizing objects that are removed.
 REMOVED_PREFIXES = (
-    "AirLoopHVAC", "AirTerminal:", "ZoneHVAC:", "ZoneTerminalUnitList", "Coil:", "CoilSystem:",
-    "CoilPerformance:", "Fan:", "FanPerformance:", "Branch", "Connector:", "ConnectorList",
-    "Pipe:", "Duct", "Pump:", "HeaderedPumps:", "PlantLoop", "PlantEquipment", "PlantComponent:",
-    "CondenserLoop", "CondenserEquipment", "Sizing:", "SizingPeriod:", "DesignSpecification:",
-    "SetpointManager:", "AvailabilityManager", "Controller:", "ZoneControl:",
-    "ThermostatSetpoint:", "NodeList", "OutdoorAir:Node", "OutdoorAir:Mixer", "Chiller:",
-    "ChillerHeater:", "Boiler:", "WaterHeater:", "WaterUse:", "CoolingTower:", "FluidCooler:",
-    "EvaporativeFluidCooler:", "HeatExchanger:", "Humidifier:", "Dehumidifier:",
-    "EvaporativeCooler:", "HeatPump:", "AirConditioner:", "DistrictCooling", "DistrictHeating",
-    "ThermalStorage:", "GroundHeatExchanger:", "HVACTemplate:", "UtilityCost:", "Refrigeration:",
-    "SolarCollector:", "TemperingValve", "LoadProfile:Plant", "AirflowNetwork:Distribution:",
+    "AirLoopHVAC",
+    "AirTerminal:",
+    "ZoneHVAC:",
+    "ZoneTerminalUnitList",
+    "Coil:",
+    "CoilSystem:",
+    "CoilPerformance:",
+    "Fan:",
+    "FanPerformance:",
+    "Branch",
+    "Connector:",
+    "ConnectorList",
+    "Pipe:",
+    "Duct",
+    "Pump:",
+    "HeaderedPumps:",
+    "PlantLoop",
+    "PlantEquipment",
+    "PlantComponent:",
+    "CondenserLoop",
+    "CondenserEquipment",
+    "Sizing:",
+    "SizingPeriod:",
+    "DesignSpecification:",
+    "SetpointManager:",
+    "AvailabilityManager",
+    "Controller:",
+    "ZoneControl:",
+    "ThermostatSetpoint:",
+    "NodeList",
+    "OutdoorAir:Node",
+    "OutdoorAir:Mixer",
+    "Chiller:",
+    "ChillerHeater:",
+    "Boiler:",
+    "WaterHeater:",
+    "WaterUse:",
+    "CoolingTower:",
+    "FluidCooler:",
+    "EvaporativeFluidCooler:",
+    "HeatExchanger:",
+    "Humidifier:",
+    "Dehumidifier:",
+    "EvaporativeCooler:",
+    "HeatPump:",
+    "AirConditioner:",
+    "DistrictCooling",
+    "DistrictHeating",
+    "ThermalStorage:",
+    "GroundHeatExchanger:",
+    "HVACTemplate:",
+    "UtilityCost:",
+    "Refrigeration:",
+    "SolarCollector:",
+    "TemperingValve",
+    "LoadProfile:Plant",
+    "AirflowNetwork:Distribution:",
     "Output:Table:TimeBins",
 )
 
 #: Simulation-control objects replaced by :func:`set_run_control`.
 RUN_CONTROL_CLASSES = (
-    "SimulationControl", "RunPeriod", "RunPeriodControl:DaylightSavingTime", "Timestep",
+    "SimulationControl",
+    "RunPeriod",
+    "RunPeriodControl:DaylightSavingTime",
+    "Timestep",
 )
 
 #: Variables reported by every prepared model (key ``*``).
@@ -167,8 +216,7 @@ def _check_run_settings(run_period: Sequence[str], year: int, timesteps_per_hour
         raise ValueError(f"year must be an integer in [1900, 2200], got {year!r}")
     if timesteps_per_hour not in VALID_TIMESTEPS:
         raise ValueError(
-            f"timesteps_per_hour must be one of {VALID_TIMESTEPS} (divisors of 60), "
-            f"got {timesteps_per_hour!r}"
+            f"timesteps_per_hour must be one of {VALID_TIMESTEPS} (divisors of 60), got {timesteps_per_hour!r}"
         )
     if isinstance(run_period, str) or len(run_period) != 2:
         raise ValueError(f"run_period must be a pair ('MM-DD', 'MM-DD'), got {run_period!r}")
@@ -195,24 +243,57 @@ def set_run_control(
     if not keep_holidays:
         removed += idf.remove_classes("RunPeriodControl:SpecialDays")
     idf.add(
-        "SimulationControl", "No", "No", "No", "No", "Yes", "No", 1,
-        notes=("Do Zone Sizing Calculation", "Do System Sizing Calculation",
-               "Do Plant Sizing Calculation", "Run Simulation for Sizing Periods",
-               "Run Simulation for Weather File Run Periods",
-               "Do HVAC Sizing Simulation for Sizing Periods",
-               "Maximum Number of HVAC Sizing Simulation Passes"),
+        "SimulationControl",
+        "No",
+        "No",
+        "No",
+        "No",
+        "Yes",
+        "No",
+        1,
+        notes=(
+            "Do Zone Sizing Calculation",
+            "Do System Sizing Calculation",
+            "Do Plant Sizing Calculation",
+            "Run Simulation for Sizing Periods",
+            "Run Simulation for Weather File Run Periods",
+            "Do HVAC Sizing Simulation for Sizing Periods",
+            "Maximum Number of HVAC Sizing Simulation Passes",
+        ),
     )
     idf.add("Timestep", timesteps_per_hour, notes=("Number of Timesteps per Hour",))
     idf.add(
-        "RunPeriod", f"vavlab {begin:%m-%d} to {end:%m-%d}", begin.month, begin.day, year,
-        end.month, end.day, year, "", "Yes" if keep_holidays else "No", "No", "No", "Yes", "Yes",
+        "RunPeriod",
+        f"vavlab {begin:%m-%d} to {end:%m-%d}",
+        begin.month,
+        begin.day,
+        year,
+        end.month,
+        end.day,
+        year,
+        "",
+        "Yes" if keep_holidays else "No",
         "No",
-        notes=("Name", "Begin Month", "Begin Day of Month", "Begin Year", "End Month",
-               "End Day of Month", "End Year", "Day of Week for Start Day (from the year)",
-               "Use Weather File Holidays and Special Days",
-               "Use Weather File Daylight Saving Period", "Apply Weekend Holiday Rule",
-               "Use Weather File Rain Indicators", "Use Weather File Snow Indicators",
-               "Treat Weather as Actual"),
+        "No",
+        "Yes",
+        "Yes",
+        "No",
+        notes=(
+            "Name",
+            "Begin Month",
+            "Begin Day of Month",
+            "Begin Year",
+            "End Month",
+            "End Day of Month",
+            "End Year",
+            "Day of Week for Start Day (from the year)",
+            "Use Weather File Holidays and Special Days",
+            "Use Weather File Daylight Saving Period",
+            "Apply Weekend Holiday Rule",
+            "Use Weather File Rain Indicators",
+            "Use Weather File Snow Indicators",
+            "Treat Weather as Actual",
+        ),
     )
     return removed
 
@@ -228,35 +309,87 @@ def add_ideal_loads(idf: Idf, zones: Sequence[str]) -> None:
         name = ideal_loads_name(zone)
         supply = f"{zone} Ideal Loads Supply Node"
         idf.add(
-            "ZoneHVAC:IdealLoadsAirSystem", name, "", supply, "", "", 60.0, 5.0, 0.025, 0.002,
-            "NoLimit", "", "", "NoLimit", "", "", "", "", "None", "", "None",
-            notes=("Name", "Availability Schedule Name", "Zone Supply Air Node Name",
-                   "Zone Exhaust Air Node Name", "System Inlet Air Node Name",
-                   "Maximum Heating Supply Air Temperature {C}",
-                   "Minimum Cooling Supply Air Temperature {C}",
-                   "Maximum Heating Supply Air Humidity Ratio {kg/kg}",
-                   "Minimum Cooling Supply Air Humidity Ratio {kg/kg}", "Heating Limit",
-                   "Maximum Heating Air Flow Rate", "Maximum Sensible Heating Capacity",
-                   "Cooling Limit", "Maximum Cooling Air Flow Rate",
-                   "Maximum Total Cooling Capacity", "Heating Availability Schedule Name",
-                   "Cooling Availability Schedule Name", "Dehumidification Control Type",
-                   "Cooling Sensible Heat Ratio", "Humidification Control Type"),
+            "ZoneHVAC:IdealLoadsAirSystem",
+            name,
+            "",
+            supply,
+            "",
+            "",
+            60.0,
+            5.0,
+            0.025,
+            0.002,
+            "NoLimit",
+            "",
+            "",
+            "NoLimit",
+            "",
+            "",
+            "",
+            "",
+            "None",
+            "",
+            "None",
+            notes=(
+                "Name",
+                "Availability Schedule Name",
+                "Zone Supply Air Node Name",
+                "Zone Exhaust Air Node Name",
+                "System Inlet Air Node Name",
+                "Maximum Heating Supply Air Temperature {C}",
+                "Minimum Cooling Supply Air Temperature {C}",
+                "Maximum Heating Supply Air Humidity Ratio {kg/kg}",
+                "Minimum Cooling Supply Air Humidity Ratio {kg/kg}",
+                "Heating Limit",
+                "Maximum Heating Air Flow Rate",
+                "Maximum Sensible Heating Capacity",
+                "Cooling Limit",
+                "Maximum Cooling Air Flow Rate",
+                "Maximum Total Cooling Capacity",
+                "Heating Availability Schedule Name",
+                "Cooling Availability Schedule Name",
+                "Dehumidification Control Type",
+                "Cooling Sensible Heat Ratio",
+                "Humidification Control Type",
+            ),
         )
         idf.add(
-            "ZoneHVAC:EquipmentList", f"{zone} Equipment", "SequentialLoad",
-            "ZoneHVAC:IdealLoadsAirSystem", name, 1, 1, "", "",
-            notes=("Name", "Load Distribution Scheme", "Zone Equipment 1 Object Type",
-                   "Zone Equipment 1 Name", "Zone Equipment 1 Cooling Sequence",
-                   "Zone Equipment 1 Heating or No-Load Sequence",
-                   "Zone Equipment 1 Sequential Cooling Fraction Schedule Name",
-                   "Zone Equipment 1 Sequential Heating Fraction Schedule Name"),
+            "ZoneHVAC:EquipmentList",
+            f"{zone} Equipment",
+            "SequentialLoad",
+            "ZoneHVAC:IdealLoadsAirSystem",
+            name,
+            1,
+            1,
+            "",
+            "",
+            notes=(
+                "Name",
+                "Load Distribution Scheme",
+                "Zone Equipment 1 Object Type",
+                "Zone Equipment 1 Name",
+                "Zone Equipment 1 Cooling Sequence",
+                "Zone Equipment 1 Heating or No-Load Sequence",
+                "Zone Equipment 1 Sequential Cooling Fraction Schedule Name",
+                "Zone Equipment 1 Sequential Heating Fraction Schedule Name",
+            ),
         )
         idf.add(
-            "ZoneHVAC:EquipmentConnections", zone, f"{zone} Equipment", supply, "",
-            f"{zone} Air Node", f"{zone} Return Node",
-            notes=("Zone Name", "Zone Conditioning Equipment List Name",
-                   "Zone Air Inlet Node or NodeList Name", "Zone Air Exhaust Node or NodeList Name",
-                   "Zone Air Node Name", "Zone Return Air Node or NodeList Name"),
+            "ZoneHVAC:EquipmentConnections",
+            zone,
+            f"{zone} Equipment",
+            supply,
+            "",
+            f"{zone} Air Node",
+            f"{zone} Return Node",
+            notes=(
+                "Zone Name",
+                "Zone Conditioning Equipment List Name",
+                "Zone Air Inlet Node or NodeList Name",
+                "Zone Air Exhaust Node or NodeList Name",
+                "Zone Air Node Name",
+                "Zone Return Air Node or NodeList Name",
+            ),
         )
 
 
@@ -267,8 +400,7 @@ def add_outputs(idf: Idf, frequency: str = "Timestep") -> None:
     wanted = {v.lower() for v in OUTPUT_VARIABLES}
     idf.remove_where(lambda o: o.key == "output:variable" and o.get(1).lower() in wanted)
     for var in OUTPUT_VARIABLES:
-        idf.add("Output:Variable", "*", var, frequency,
-                notes=("Key Value", "Variable Name", "Reporting Frequency"))
+        idf.add("Output:Variable", "*", var, frequency, notes=("Key Value", "Variable Name", "Reporting Frequency"))
     if not idf.by_class("Output:SQLite"):
         idf.add("Output:SQLite", "SimpleAndTabular", notes=("Option Type",))
 
@@ -371,9 +503,7 @@ def load_model(src: str | os.PathLike[str]) -> tuple[Idf, str]:
         try:
             return parse_idf(src), label
         except IdfSyntaxError as exc:
-            raise BuildingModelError(
-                f"building model {label} is not valid EnergyPlus input: {exc}"
-            ) from exc
+            raise BuildingModelError(f"building model {label} is not valid EnergyPlus input: {exc}") from exc
     path = Path(src)
     if not path.exists():
         raise FileNotFoundError(
@@ -383,13 +513,10 @@ def load_model(src: str | os.PathLike[str]) -> tuple[Idf, str]:
     try:
         idf = Idf.read(path)
     except IdfSyntaxError as exc:
-        raise BuildingModelError(
-            f"building model {path} is not valid EnergyPlus input: {exc}"
-        ) from exc
+        raise BuildingModelError(f"building model {path} is not valid EnergyPlus input: {exc}") from exc
     except OSError as exc:
         raise BuildingModelError(
-            f"cannot read building model {path}: {exc.strerror or exc} "
-            "(fix: give the path of a readable .idf file)"
+            f"cannot read building model {path}: {exc.strerror or exc} (fix: give the path of a readable .idf file)"
         ) from exc
     return idf, str(path)
 
@@ -483,7 +610,10 @@ def prepare_model(
     removed = idf.remove_where(lambda o: o.key.startswith(prefixes))
     orphans = remove_orphans(idf, removed)
     removed += set_run_control(
-        idf, run_period=run_period, year=year, timesteps_per_hour=timesteps_per_hour,
+        idf,
+        run_period=run_period,
+        year=year,
+        timesteps_per_hour=timesteps_per_hour,
         keep_holidays=keep_holidays,
     )
     add_ideal_loads(idf, chosen)
@@ -492,8 +622,12 @@ def prepare_model(
     write_text_atomic(out.with_name(REMOVED_OBJECTS_FILE), _removed_csv(removed, orphans))
     counts = Counter(o.cls for o in removed)
     return PreparedModel(
-        idf_path=out, zones=chosen, removed=dict(sorted(counts.items())), year=year,
+        idf_path=out,
+        zones=chosen,
+        removed=dict(sorted(counts.items())),
+        year=year,
         run_period=(str(run_period[0]), str(run_period[1])),
-        timesteps_per_hour=timesteps_per_hour, keep_holidays=keep_holidays,
+        timesteps_per_hour=timesteps_per_hour,
+        keep_holidays=keep_holidays,
         orphans=tuple(orphans),
     )

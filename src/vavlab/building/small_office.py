@@ -60,16 +60,24 @@ HVAC_HOURS = (6, 19)
 
 #: Monthly ground temperatures under the slab, DOE Chicago model [°C].
 CHICAGO_GROUND_TEMPERATURES = (
-    19.527, 19.502, 19.536, 19.598, 20.002, 21.640,
-    22.225, 22.375, 21.449, 20.121, 19.802, 19.633,
+    19.527,
+    19.502,
+    19.536,
+    19.598,
+    20.002,
+    21.640,
+    22.225,
+    22.375,
+    21.449,
+    20.121,
+    19.802,
+    19.633,
 )
 
 #: Weekday occupancy fractions, (until hour, value) (system.md §2).
-OCCUPANCY_WEEKDAY = ((6, 0.0), (7, 0.1), (8, 0.2), (12, 0.95), (13, 0.5), (17, 0.95),
-                     (18, 0.3), (20, 0.1), (24, 0.05))
+OCCUPANCY_WEEKDAY = ((6, 0.0), (7, 0.1), (8, 0.2), (12, 0.95), (13, 0.5), (17, 0.95), (18, 0.3), (20, 0.1), (24, 0.05))
 #: Weekday lighting fractions (DOE small office).
-LIGHTS_WEEKDAY = ((5, 0.05), (7, 0.1), (8, 0.3), (17, 0.9), (18, 0.5), (20, 0.3), (22, 0.2),
-                  (23, 0.1), (24, 0.05))
+LIGHTS_WEEKDAY = ((5, 0.05), (7, 0.1), (8, 0.3), (17, 0.9), (18, 0.5), (20, 0.3), (22, 0.2), (23, 0.1), (24, 0.05))
 #: Weekday plug-load fractions (DOE small office).
 PLUGS_WEEKDAY = ((8, 0.40), (12, 0.90), (13, 0.80), (17, 0.90), (18, 0.50), (24, 0.40))
 #: Weekend/holiday base fractions of lights and plug loads (DOE unoccupied level).
@@ -171,8 +179,7 @@ class SmallOfficeParameters:
         for name, (low, high, unit) in _RANGES.items():
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"SmallOfficeParameters.{name} must be a number [{unit}], "
-                                 f"got {value!r}")
+                raise ValueError(f"SmallOfficeParameters.{name} must be a number [{unit}], got {value!r}")
             upper_ok = value < high if name == "north_axis" else value <= high
             if not (math.isfinite(value) and value >= low and upper_ok):
                 close = ")" if name == "north_axis" else "]"
@@ -181,11 +188,11 @@ class SmallOfficeParameters:
                     f"[{low}, {high}{close} {unit}"
                 )
         temps = self.ground_temperatures
-        if (len(temps) != 12 or any(isinstance(t, bool) or not isinstance(t, (int, float))
-                                    or not -30.0 <= t <= 40.0 for t in temps)):
+        if len(temps) != 12 or any(
+            isinstance(t, bool) or not isinstance(t, (int, float)) or not -30.0 <= t <= 40.0 for t in temps
+        ):
             raise ValueError(
-                f"SmallOfficeParameters.ground_temperatures = {temps!r} must be 12 monthly "
-                "values in [-30, 40] °C"
+                f"SmallOfficeParameters.ground_temperatures = {temps!r} must be 12 monthly values in [-30, 40] °C"
             )
 
 
@@ -220,17 +227,39 @@ def _vertices(points: Sequence[Point3]) -> list[float]:
 Point3 = tuple[float, float, float]
 
 
-def _surface(idf: Idf, name: str, kind: str, construction: str, zone: str, boundary: str,
-             boundary_obj: str, points: Sequence[Point3]) -> None:
+def _surface(
+    idf: Idf,
+    name: str,
+    kind: str,
+    construction: str,
+    zone: str,
+    boundary: str,
+    boundary_obj: str,
+    points: Sequence[Point3],
+) -> None:
     outdoors = boundary == "Outdoors"
     sun = "SunExposed" if outdoors and kind in ("Wall", "Roof") else "NoSun"
     wind = "WindExposed" if outdoors else "NoWind"
-    idf.add("BuildingSurface:Detailed", name, kind, construction, zone, "", boundary,
-            boundary_obj, sun, wind, "AutoCalculate", len(points), *_vertices(points))
+    idf.add(
+        "BuildingSurface:Detailed",
+        name,
+        kind,
+        construction,
+        zone,
+        "",
+        boundary,
+        boundary_obj,
+        sun,
+        wind,
+        "AutoCalculate",
+        len(points),
+        *_vertices(points),
+    )
 
 
-def _window(idf: Idf, name: str, kind: str, wall: str, p: Point2, q: Point2, s0: float,
-            s1: float, z0: float, z1: float) -> None:
+def _window(
+    idf: Idf, name: str, kind: str, wall: str, p: Point2, q: Point2, s0: float, s1: float, z0: float, z1: float
+) -> None:
     """A rectangle on the wall p->q from s0 to s1 along it and z0 to z1 in height."""
     length = math.dist(p, q)
     ux, uy = (q[0] - p[0]) / length, (q[1] - p[1]) / length
@@ -239,8 +268,7 @@ def _window(idf: Idf, name: str, kind: str, wall: str, p: Point2, q: Point2, s0:
         return (p[0] + s * ux, p[1] + s * uy, z)
 
     pts = [at(s0, z1), at(s0, z0), at(s1, z0), at(s1, z1)]
-    idf.add("FenestrationSurface:Detailed", name, kind, "Window", wall, "", "AutoCalculate",
-            "", 1, 4, *_vertices(pts))
+    idf.add("FenestrationSurface:Detailed", name, kind, "Window", wall, "", "AutoCalculate", "", 1, 4, *_vertices(pts))
 
 
 def window_scale(window_to_wall_ratio: float) -> float:
@@ -254,8 +282,7 @@ def window_scale(window_to_wall_ratio: float) -> float:
 def _add_geometry(idf: Idf, params: SmallOfficeParameters) -> None:
     H, o = CEILING_HEIGHT, EAVES_OVERHANG
     plans = zone_footprints()
-    edge_owner = {(a, b): zone for zone, pts in plans.items()
-                  for a, b in zip(pts, pts[1:] + pts[:1])}
+    edge_owner = {(a, b): zone for zone, pts in plans.items() for a, b in zip(pts, pts[1:] + pts[:1])}
     scale = window_scale(params.window_to_wall_ratio)
     w, h = WINDOW_WIDTH * scale, WINDOW_HEIGHT * scale
     z_mid = WINDOW_SILL + WINDOW_HEIGHT / 2.0
@@ -265,18 +292,43 @@ def _add_geometry(idf: Idf, params: SmallOfficeParameters) -> None:
     for zone in DOE_ZONE_ORDER:
         pts = plans[zone]
         ring = list(zip(pts, pts[1:] + pts[:1]))
-        _surface(idf, f"{zone}_floor", "Floor", "Slab on Grade", zone, "Ground", "",
-                 [(x, y, 0.0) for x, y in reversed(pts)])
-        _surface(idf, f"{zone}_ceiling", "Ceiling", "Attic Floor", zone, "Surface",
-                 f"Attic_floor_{zone}", [(x, y, H) for x, y in pts])
-        _surface(idf, f"Attic_floor_{zone}", "Floor", "Attic Floor", "Attic", "Surface",
-                 f"{zone}_ceiling", [(x, y, H) for x, y in reversed(pts)])
+        _surface(
+            idf, f"{zone}_floor", "Floor", "Slab on Grade", zone, "Ground", "", [(x, y, 0.0) for x, y in reversed(pts)]
+        )
+        _surface(
+            idf,
+            f"{zone}_ceiling",
+            "Ceiling",
+            "Attic Floor",
+            zone,
+            "Surface",
+            f"Attic_floor_{zone}",
+            [(x, y, H) for x, y in pts],
+        )
+        _surface(
+            idf,
+            f"Attic_floor_{zone}",
+            "Floor",
+            "Attic Floor",
+            "Attic",
+            "Surface",
+            f"{zone}_ceiling",
+            [(x, y, H) for x, y in reversed(pts)],
+        )
         for p, q in ring:
             wall_pts = [(p[0], p[1], H), (p[0], p[1], 0.0), (q[0], q[1], 0.0), (q[0], q[1], H)]
             partner = edge_owner.get((q, p))
             if partner is not None:
-                _surface(idf, f"{zone}_wall_{partner}", "Wall", "Interior Wall", zone,
-                         "Surface", f"{partner}_wall_{zone}", wall_pts)
+                _surface(
+                    idf,
+                    f"{zone}_wall_{partner}",
+                    "Wall",
+                    "Interior Wall",
+                    zone,
+                    "Surface",
+                    f"{partner}_wall_{zone}",
+                    wall_pts,
+                )
                 continue
             wall = f"{zone}_wall_{_compass(q[0] - p[0], q[1] - p[1])}"
             _surface(idf, wall, "Wall", "Exterior Wall", zone, "Outdoors", "", wall_pts)
@@ -285,12 +337,32 @@ def _add_geometry(idf: Idf, params: SmallOfficeParameters) -> None:
             bay = length / n
             for i in range(n):
                 c = (i + 0.5) * bay
-                _window(idf, f"{wall}_window_{i + 1}", "Window", wall, p, q,
-                        c - w / 2, c + w / 2, z_mid - h / 2, z_mid + h / 2)
+                _window(
+                    idf,
+                    f"{wall}_window_{i + 1}",
+                    "Window",
+                    wall,
+                    p,
+                    q,
+                    c - w / 2,
+                    c + w / 2,
+                    z_mid - h / 2,
+                    z_mid + h / 2,
+                )
             if zone == "Perimeter_ZN_1":
                 c = length / 2.0
-                _window(idf, f"{wall}_door", "GlassDoor", wall, p, q,
-                        c - DOOR_WIDTH / 2, c + DOOR_WIDTH / 2, 0.0, DOOR_HEIGHT)
+                _window(
+                    idf,
+                    f"{wall}_door",
+                    "GlassDoor",
+                    wall,
+                    p,
+                    q,
+                    c - DOOR_WIDTH / 2,
+                    c + DOOR_WIDTH / 2,
+                    0.0,
+                    DOOR_HEIGHT,
+                )
     # Hip roof over eaves that overhang the walls by `o`; equal slopes on all four sides.
     L, W = LENGTH, WIDTH
     zr = H + RIDGE_RISE
@@ -309,8 +381,16 @@ def _add_geometry(idf: Idf, params: SmallOfficeParameters) -> None:
         a, b = corners[i], corners[(i + 1) % 4]
         ea, eb = e[i], e[(i + 1) % 4]
         ring = [ea, eb, b, a]  # counter-clockwise from above; a floor faces down
-        _surface(idf, f"Attic_soffit_{side}", "Floor", "Attic Floor", "Attic",
-                 "Outdoors", "", [(x, y, H) for x, y in reversed(ring)])
+        _surface(
+            idf,
+            f"Attic_soffit_{side}",
+            "Floor",
+            "Attic Floor",
+            "Attic",
+            "Outdoors",
+            "",
+            [(x, y, H) for x, y in reversed(ring)],
+        )
 
 
 # --- constructions --------------------------------------------------------------------------
@@ -331,14 +411,14 @@ def insulation_thickness(u_value: float, other_layers: Sequence[str]) -> float:
 def _add_constructions(idf: Idf, params: SmallOfficeParameters) -> None:
     for name, (t, k, rho, cp, rough, a_th, a_sol, a_vis) in _MATERIALS.items():
         idf.add("Material", name, rough, t, k, rho, cp, a_th, a_sol, a_vis)
-    for name, u, layers in (("Wall Insulation", params.wall_u, WALL_LAYERS),
-                            ("Attic Floor Insulation", params.roof_u, ATTIC_FLOOR_LAYERS)):
+    for name, u, layers in (
+        ("Wall Insulation", params.wall_u, WALL_LAYERS),
+        ("Attic Floor Insulation", params.roof_u, ATTIC_FLOOR_LAYERS),
+    ):
         others = [m for m in layers if m in _MATERIALS]
-        idf.add("Material", name, "MediumRough", round(insulation_thickness(u, others), 6),
-                *_INSULATION, 0.9, 0.7, 0.7)
+        idf.add("Material", name, "MediumRough", round(insulation_thickness(u, others), 6), *_INSULATION, 0.9, 0.7, 0.7)
     idf.add("Material:NoMass", "Carpet Pad", "VeryRough", CARPET_RESISTANCE, 0.9, 0.7, 0.8)
-    idf.add("WindowMaterial:SimpleGlazingSystem", "Simple Glazing", params.window_u,
-            params.window_shgc, "")
+    idf.add("WindowMaterial:SimpleGlazingSystem", "Simple Glazing", params.window_u, params.window_shgc, "")
     idf.add("Construction", "Exterior Wall", *WALL_LAYERS)
     idf.add("Construction", "Attic Floor", *ATTIC_FLOOR_LAYERS)
     idf.add("Construction", "Attic Roof", "Roof Membrane 10mm", "Metal Deck 1.5mm")
@@ -358,15 +438,20 @@ OCCUPANCY_DESIGN_DAY = ((6, 0.0), (22, 1.0), (24, 0.05))
 FULL_DESIGN_DAY = ((24, 1.0),)
 
 
-def _compact(idf: Idf, name: str, limits: str, weekday: Sequence[tuple[int, float]],
-             other: Sequence[tuple[int, float]],
-             design_day: Sequence[tuple[int, float]] | None = None) -> None:
+def _compact(
+    idf: Idf,
+    name: str,
+    limits: str,
+    weekday: Sequence[tuple[int, float]],
+    other: Sequence[tuple[int, float]],
+    design_day: Sequence[tuple[int, float]] | None = None,
+) -> None:
     """A yearly compact schedule: weekdays, all other days, and the summer design day.
 
     ``design_day`` defaults to the weekday profile.
     """
     fields_: list[object] = [name, limits, "Through: 12/31", "For: SummerDesignDay"]
-    for until, value in (weekday if design_day is None else design_day):
+    for until, value in weekday if design_day is None else design_day:
         fields_ += [f"Until: {until:02d}:00", value]
     fields_ += ["For: Weekdays"]
     for until, value in weekday:
@@ -384,8 +469,7 @@ def _add_schedules(idf: Idf, params: SmallOfficeParameters) -> None:
     _compact(idf, "Occupancy", "Fraction", OCCUPANCY_WEEKDAY, [(24, 0.0)], OCCUPANCY_DESIGN_DAY)
     _compact(idf, "Lights", "Fraction", LIGHTS_WEEKDAY, [(24, LIGHTS_OFF)], FULL_DESIGN_DAY)
     _compact(idf, "Plug Loads", "Fraction", PLUGS_WEEKDAY, [(24, PLUGS_OFF)], FULL_DESIGN_DAY)
-    _compact(idf, "Activity", "Any Number", [(24, params.activity_level)],
-             [(24, params.activity_level)])
+    _compact(idf, "Activity", "Any Number", [(24, params.activity_level)], [(24, params.activity_level)])
     start, stop = HVAC_HOURS
     f_on = params.infiltration_hvac_on_fraction
     _compact(idf, "Infiltration", "Fraction", [(start, 1.0), (stop, f_on), (24, 1.0)], [(24, 1.0)])
@@ -394,26 +478,102 @@ def _add_schedules(idf: Idf, params: SmallOfficeParameters) -> None:
 def _add_gains(idf: Idf, params: SmallOfficeParameters) -> None:
     plans = zone_footprints()
     for zone in DOE_ZONE_ORDER:
-        idf.add("People", f"{zone} People", zone, "Occupancy", "Area/Person", "", "",
-                params.floor_area_per_person, 0.3, "AutoCalculate", "Activity", "", "No",
-                "EnclosureAveraged")
-        idf.add("Lights", f"{zone} Lights", zone, "Lights", "Watts/Area", "",
-                params.lighting_power_density, "", 0.0, 0.7, 0.2, 1.0, "General")
-        idf.add("ElectricEquipment", f"{zone} Plug Loads", zone, "Plug Loads", "Watts/Area", "",
-                params.plug_power_density, "", 0.0, 0.5, 0.0, "MiscPlug")
+        idf.add(
+            "People",
+            f"{zone} People",
+            zone,
+            "Occupancy",
+            "Area/Person",
+            "",
+            "",
+            params.floor_area_per_person,
+            0.3,
+            "AutoCalculate",
+            "Activity",
+            "",
+            "No",
+            "EnclosureAveraged",
+        )
+        idf.add(
+            "Lights",
+            f"{zone} Lights",
+            zone,
+            "Lights",
+            "Watts/Area",
+            "",
+            params.lighting_power_density,
+            "",
+            0.0,
+            0.7,
+            0.2,
+            1.0,
+            "General",
+        )
+        idf.add(
+            "ElectricEquipment",
+            f"{zone} Plug Loads",
+            zone,
+            "Plug Loads",
+            "Watts/Area",
+            "",
+            params.plug_power_density,
+            "",
+            0.0,
+            0.5,
+            0.0,
+            "MiscPlug",
+        )
         area = _plan_area(plans[zone])
-        idf.add("InternalMass", f"{zone} Furnishings", "Furnishings", zone, "",
-                round(INTERNAL_MASS_PER_FLOOR * area, 3))
+        idf.add(
+            "InternalMass", f"{zone} Furnishings", "Furnishings", zone, "", round(INTERNAL_MASS_PER_FLOOR * area, 3)
+        )
         if zone == "Core_ZN":
-            idf.add("ZoneInfiltration:DesignFlowRate", f"{zone} Infiltration", zone,
-                    "Infiltration", "AirChanges/Hour", "", "", "", params.core_infiltration_ach,
-                    1, 0, 0, 0)
+            idf.add(
+                "ZoneInfiltration:DesignFlowRate",
+                f"{zone} Infiltration",
+                zone,
+                "Infiltration",
+                "AirChanges/Hour",
+                "",
+                "",
+                "",
+                params.core_infiltration_ach,
+                1,
+                0,
+                0,
+                0,
+            )
         else:
-            idf.add("ZoneInfiltration:DesignFlowRate", f"{zone} Infiltration", zone,
-                    "Infiltration", "Flow/ExteriorArea", "", "", params.infiltration_rate, "",
-                    1, 0, 0, 0)
-    idf.add("ZoneInfiltration:DesignFlowRate", "Attic Ventilation", "Attic", "Always On",
-            "AirChanges/Hour", "", "", "", 1.0, 1, 0, 0, 0)
+            idf.add(
+                "ZoneInfiltration:DesignFlowRate",
+                f"{zone} Infiltration",
+                zone,
+                "Infiltration",
+                "Flow/ExteriorArea",
+                "",
+                "",
+                params.infiltration_rate,
+                "",
+                1,
+                0,
+                0,
+                0,
+            )
+    idf.add(
+        "ZoneInfiltration:DesignFlowRate",
+        "Attic Ventilation",
+        "Attic",
+        "Always On",
+        "AirChanges/Hour",
+        "",
+        "",
+        "",
+        1.0,
+        1,
+        0,
+        0,
+        0,
+    )
 
 
 def _plan_area(pts: Sequence[Point2]) -> float:
@@ -429,12 +589,14 @@ def epw_location(epw: str | os.PathLike[str]) -> tuple[str, float, float, float,
     try:
         first = path.read_text(encoding="latin-1").split("\n", 1)[0]
     except OSError as exc:
-        raise FileNotFoundError(f"weather file {path} cannot be read: {exc.strerror or exc} "
-                                "(fix: give the path of an .epw file)") from exc
+        raise FileNotFoundError(
+            f"weather file {path} cannot be read: {exc.strerror or exc} (fix: give the path of an .epw file)"
+        ) from exc
     parts = [p.strip() for p in first.split(",")]
     if len(parts) < 10 or parts[0].upper() != "LOCATION":
-        raise ValueError(f"weather file {path} has no EPW LOCATION header line "
-                         "(fix: give an EnergyPlus .epw weather file)")
+        raise ValueError(
+            f"weather file {path} has no EPW LOCATION header line (fix: give an EnergyPlus .epw weather file)"
+        )
     name = re.sub(r"[,;!]", " ", " ".join(p for p in parts[1:4] if p))
     lat, lon, tz, elev = (float(x) for x in parts[6:10])
     return name, lat, lon, tz, elev
@@ -479,10 +641,8 @@ def small_office_idf(
     ] + [f"! vavlab-parameter: {f.name} = {getattr(params, f.name)!r}" for f in fields(params)]
     idf = Idf(header=header)
     idf.add("Version", ENERGYPLUS_VERSION)
-    idf.add("Building", "DOE Small Office", params.north_axis, "City", 0.04, 0.2,
-            "FullInteriorAndExterior", 25, 6)
-    idf.add("GlobalGeometryRules", "UpperLeftCorner", "Counterclockwise", "Relative",
-            "Relative")
+    idf.add("Building", "DOE Small Office", params.north_axis, "City", 0.04, 0.2, "FullInteriorAndExterior", 25, 6)
+    idf.add("GlobalGeometryRules", "UpperLeftCorner", "Counterclockwise", "Relative", "Relative")
     idf.add("ShadowCalculation", "PolygonClipping", "Periodic", 7, 15000)
     idf.add("SurfaceConvectionAlgorithm:Inside", "TARP")
     idf.add("SurfaceConvectionAlgorithm:Outside", "DOE-2")
@@ -520,9 +680,12 @@ def read_parameters(text: str) -> SmallOfficeParameters:
     for match in re.finditer(r"^! vavlab-parameter: (\w+) = (.+)$", text, re.M):
         key, raw = match.group(1), match.group(2).strip()
         if key in known:
-            values[key] = (tuple(float(v) for v in re.findall(r"-?[\d.]+(?:e-?\d+)?", raw))
-                           if raw.startswith("(") else float(raw))
+            values[key] = (
+                tuple(float(v) for v in re.findall(r"-?[\d.]+(?:e-?\d+)?", raw)) if raw.startswith("(") else float(raw)
+            )
     if not values:
-        raise ValueError("the model has no vavlab-parameter header lines "
-                         "(fix: give a model written by vavlab.building.write_small_office)")
+        raise ValueError(
+            "the model has no vavlab-parameter header lines "
+            "(fix: give a model written by vavlab.building.write_small_office)"
+        )
     return SmallOfficeParameters(**values)

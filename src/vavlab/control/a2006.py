@@ -97,35 +97,60 @@ class ASHRAE2006Controller(Controller):
 
     name = "a2006"
 
-    def __init__(self, *, schedule: StudySchedule | None = None,
-                 cooling_setpoint_occupied: float = 24.0,
-                 cooling_setpoint_unoccupied: float = 30.0,
-                 heating_setpoint_occupied: float = 20.0,
-                 heating_setpoint_unoccupied: float = 12.0,
-                 mode_cooling_setpoint: float = 26.0, mode_heating_setpoint: float = 20.0,
-                 delta_t_room_onoff: float = 1.0, precool_outdoor_limit: float = 13.0,
-                 start_lead_time: float = 1800.0, nsb_on_delay: float = 60.0,
-                 nsb_off_delay: float = 1800.0, warmup_delay: float = 60.0,
-                 sat_setpoint_cooling: float = 12.0, sat_setpoint_heating: float = 35.0,
-                 sat_k: float = 0.01, sat_Ti: float = 120.0, sat_reset: float = -0.5,
-                 sat_cooling_only: bool = False,
-                 lockout_low: float = 0.0, lockout_high: float = 1.0,
-                 min_oa_flow: float | None = None, min_oa_k: float = 0.05,
-                 min_oa_Ti: float = 120.0,
-                 freeze_setpoint: float = 4.0, freeze_k: float = 0.05, freeze_Ti: float = 120.0,
-                 freeze_stat_threshold: float = 3.0, freeze_stat_hysteresis: float = 0.5,
-                 freeze_stat_release: float = 900.0,
-                 duct_damper_setpoint: float = 0.9, duct_k: float = 0.1, duct_Ti: float = 60.0,
-                 duct_pressure_min: float | None = None, duct_pressure_max: float | None = None,
-                 zone_k: float = 0.1, zone_Ti: float = 120.0,
-                 zone_heating_flow_ratio: float = 0.3, zone_min_flow_ratio: float = 0.15,
-                 zone_oa_factor: float = 1.5,
-                 valve_threshold: float = 0.1, valve_hysteresis: float = 0.09,
-                 valve_delay: float = 30.0, valve_min_on: float = 14400.0,
-                 swt: ChilledWaterReset | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        schedule: StudySchedule | None = None,
+        cooling_setpoint_occupied: float = 24.0,
+        cooling_setpoint_unoccupied: float = 30.0,
+        heating_setpoint_occupied: float = 20.0,
+        heating_setpoint_unoccupied: float = 12.0,
+        mode_cooling_setpoint: float = 26.0,
+        mode_heating_setpoint: float = 20.0,
+        delta_t_room_onoff: float = 1.0,
+        precool_outdoor_limit: float = 13.0,
+        start_lead_time: float = 1800.0,
+        nsb_on_delay: float = 60.0,
+        nsb_off_delay: float = 1800.0,
+        warmup_delay: float = 60.0,
+        sat_setpoint_cooling: float = 12.0,
+        sat_setpoint_heating: float = 35.0,
+        sat_k: float = 0.01,
+        sat_Ti: float = 120.0,
+        sat_reset: float = -0.5,
+        sat_cooling_only: bool = False,
+        lockout_low: float = 0.0,
+        lockout_high: float = 1.0,
+        min_oa_flow: float | None = None,
+        min_oa_k: float = 0.05,
+        min_oa_Ti: float = 120.0,
+        freeze_setpoint: float = 4.0,
+        freeze_k: float = 0.05,
+        freeze_Ti: float = 120.0,
+        freeze_stat_threshold: float = 3.0,
+        freeze_stat_hysteresis: float = 0.5,
+        freeze_stat_release: float = 900.0,
+        duct_damper_setpoint: float = 0.9,
+        duct_k: float = 0.1,
+        duct_Ti: float = 60.0,
+        duct_pressure_min: float | None = None,
+        duct_pressure_max: float | None = None,
+        zone_k: float = 0.1,
+        zone_Ti: float = 120.0,
+        zone_heating_flow_ratio: float = 0.3,
+        zone_min_flow_ratio: float = 0.15,
+        zone_oa_factor: float = 1.5,
+        valve_threshold: float = 0.1,
+        valve_hysteresis: float = 0.09,
+        valve_delay: float = 30.0,
+        valve_min_on: float = 14400.0,
+        swt: ChilledWaterReset | None = None,
+    ) -> None:
         if cooling_setpoint_occupied - heating_setpoint_occupied <= 0.5:
-            raise ValueError("cooling minus heating setpoint must exceed 0.5 K (RoomVAV assertion),"
-                             f" got {cooling_setpoint_occupied} and {heating_setpoint_occupied}")
+            raise ValueError(
+                "cooling minus heating setpoint must exceed 0.5 K (RoomVAV assertion),"
+                f" got {cooling_setpoint_occupied} and {heating_setpoint_occupied}"
+            )
         self.schedule = schedule if schedule is not None else StudySchedule()
         self.cooling_setpoint_occupied = float(cooling_setpoint_occupied)
         self.cooling_setpoint_unoccupied = float(cooling_setpoint_unoccupied)
@@ -173,22 +198,23 @@ class ASHRAE2006Controller(Controller):
             raise ValueError("design has no zones")
         self.design, self.dt = design, float(dt)
         self.v_nominal = [float(m) / AIR_DENSITY for m in design.zone_design_mass_flow]
-        self.ratio_min = [max(self.zone_oa_factor * float(voz) / vn, self.zone_min_flow_ratio)
-                          for voz, vn in zip(design.zone_min_oa, self.v_nominal)]
+        self.ratio_min = [
+            max(self.zone_oa_factor * float(voz) / vn, self.zone_min_flow_ratio)
+            for voz, vn in zip(design.zone_min_oa, self.v_nominal)
+        ]
         if any(r >= 1.0 for r in self.ratio_min):
-            raise ValueError(f"ratVFloMin must be < 1, got {self.ratio_min}: zone outdoor air "
-                             "exceeds the box design flow; check design.zone_min_oa")
+            raise ValueError(
+                f"ratVFloMin must be < 1, got {self.ratio_min}: zone outdoor air "
+                "exceeds the box design flow; check design.zone_min_oa"
+            )
         vmin = design.oa_design_total if self.min_oa_flow is None else self.min_oa_flow
         if not vmin > 0:
             raise ValueError(f"minimum outdoor air flow must be > 0 m³/s, got {vmin}")
         self._v_oa_min = float(vmin)
-        self._p_min = float(design.duct_pressure_min if self.duct_pressure_min is None
-                            else self.duct_pressure_min)
-        self._p_max = float(design.duct_pressure_max if self.duct_pressure_max is None
-                            else self.duct_pressure_max)
+        self._p_min = float(design.duct_pressure_min if self.duct_pressure_min is None else self.duct_pressure_min)
+        self._p_max = float(design.duct_pressure_max if self.duct_pressure_max is None else self.duct_pressure_max)
         if not 0 <= self._p_min < self._p_max:
-            raise ValueError(f"duct pressure range needs 0 <= min < max, got {self._p_min}, "
-                             f"{self._p_max} Pa")
+            raise ValueError(f"duct pressure range needs 0 <= min < max, got {self._p_min}, {self._p_max} Pa")
 
         self.mode = _OFF
         half = 0.5 * self.delta_t_room_onoff
@@ -197,26 +223,23 @@ class ASHRAE2006Controller(Controller):
         self._nsb_off = TrueDelay(self.nsb_off_delay)
         self._wup_on = TrueDelay(self.warmup_delay)
         lo = -1.0 if not self.sat_cooling_only else 0.0
-        self._pi_sat = PI(self.sat_k, self.sat_Ti, lo, 1.0, reverse_acting=False,
-                          y_reset=max(self.sat_reset, lo))
+        self._pi_sat = PI(self.sat_k, self.sat_Ti, lo, 1.0, reverse_acting=False, y_reset=max(self.sat_reset, lo))
         self._lockout = Hysteresis(self.lockout_low, self.lockout_high)
         self._pi_min_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True)
-        self._pi_fre = PI(self.freeze_k, self.freeze_Ti, 0.0, 1.0, reverse_acting=False,
-                          y_start=1.0)
+        self._pi_fre = PI(self.freeze_k, self.freeze_Ti, 0.0, 1.0, reverse_acting=False, y_start=1.0)
         self._fre_release = TrueDelay(self.freeze_stat_release)
         self._freeze = False
         self._pi_duct = PI(self.duct_k, self.duct_Ti, 0.0, 1.0, reverse_acting=False)
-        self._pi_zone = [PI(self.zone_k, self.zone_Ti, 0.0, 1.0, reverse_acting=False)
-                         for _ in range(n)]
+        self._pi_zone = [PI(self.zone_k, self.zone_Ti, 0.0, 1.0, reverse_acting=False) for _ in range(n)]
         self._hea_state = [Hysteresis(-0.5, 0.0) for _ in range(n)]
-        self._valve = SystemHysteresis(self.valve_threshold, self.valve_hysteresis,
-                                       self.valve_delay, self.valve_min_on)
+        self._valve = SystemHysteresis(self.valve_threshold, self.valve_hysteresis, self.valve_delay, self.valve_min_on)
         self.swt.reset()
         self._info = {}
 
     # ------------------------------------------------------------------ A.1
-    def _update_mode(self, occupied: bool, t_next: float, t_min: float, t_ave: float,
-                     t_out: float, t_hea_set: float, dt: float) -> int:
+    def _update_mode(
+        self, occupied: bool, t_next: float, t_min: float, t_ave: float, t_out: float, t_hea_set: float, dt: float
+    ) -> int:
         """One transition at most per step, from the mode of the previous step."""
         m0, half, lead = self.mode, self._half, self.start_lead_time
         wup_cond = t_next <= lead and t_ave < self.mode_heating_setpoint
@@ -227,8 +250,7 @@ class ASHRAE2006Controller(Controller):
         if m0 == _OFF:
             if occupied:
                 m = _OCC
-            elif (t_ave > self.mode_cooling_setpoint and t_out < self.precool_outdoor_limit
-                  and t_next < lead):
+            elif t_ave > self.mode_cooling_setpoint and t_out < self.precool_outdoor_limit and t_next < lead:
                 m = _PRE
             elif wup_on:
                 m = _WUP
@@ -258,8 +280,7 @@ class ASHRAE2006Controller(Controller):
         tz = obs.zone_temperature.tolist()
         n = len(tz)
         if n != len(self.v_nominal):
-            raise ValueError(f"zone_temperature has {n} values, design has "
-                             f"{len(self.v_nominal)} zones")
+            raise ValueError(f"zone_temperature has {n} values, design has {len(self.v_nominal)} zones")
         t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
         occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
@@ -277,16 +298,14 @@ class ASHRAE2006Controller(Controller):
             t_mix, v_out = t_out, 0.0
 
         # A.1 / A.2: mode from the previous step's heating setpoint, then this step's setpoints
-        t_hea_prev = (self.heating_setpoint_occupied if self.mode in (_OCC, _WUP)
-                      else self.heating_setpoint_unoccupied)
+        t_hea_prev = self.heating_setpoint_occupied if self.mode in (_OCC, _WUP) else self.heating_setpoint_unoccupied
         mode = self._update_mode(occupied, t_next, t_min, t_ave, t_out, t_hea_prev, dt)
-        t_hea = (self.heating_setpoint_occupied if mode in (_OCC, _WUP)
-                 else self.heating_setpoint_unoccupied)
-        t_coo = (self.cooling_setpoint_occupied if mode in (_OCC, _PRE)
-                 else self.cooling_setpoint_unoccupied)
+        t_hea = self.heating_setpoint_occupied if mode in (_OCC, _WUP) else self.heating_setpoint_unoccupied
+        t_coo = self.cooling_setpoint_occupied if mode in (_OCC, _PRE) else self.cooling_setpoint_unoccupied
         if t_coo - t_hea <= 0.5:
-            raise ValueError(f"cooling setpoint {t_coo} °C must exceed the heating setpoint "
-                             f"{t_hea} °C by more than 0.5 K")
+            raise ValueError(
+                f"cooling setpoint {t_coo} °C must exceed the heating setpoint {t_hea} °C by more than 0.5 K"
+            )
         y_fan = mode in _FAN_MODES
         y_eco = y_fan and mode in (_OCC, _PRE)
 
@@ -336,20 +355,58 @@ class ASHRAE2006Controller(Controller):
         valve = self._valve.update(y_coo, y_fan, dt)
         t_chws = self.swt.update(t_out, y_fan, dt)
 
-        self._last = (mode, t_coo, t_hea, t_sup_set, u, y_oa_t, y_min_oa, y_fre, y_oa, y_coo,
-                      valve, y_max, y_dp, p_set, t_chws, u_coo_sum / n, occupied, t_next)
-        return PlantCommands(fan_on=y_fan, duct_static_pressure_setpoint=p_set,
-                             zone_flow_setpoint=np.array(vset), oa_damper=y_oa,
-                             return_damper=1.0 - y_oa, cooling_valve=valve,
-                             chw_supply_setpoint=t_chws)
+        self._last = (
+            mode,
+            t_coo,
+            t_hea,
+            t_sup_set,
+            u,
+            y_oa_t,
+            y_min_oa,
+            y_fre,
+            y_oa,
+            y_coo,
+            valve,
+            y_max,
+            y_dp,
+            p_set,
+            t_chws,
+            u_coo_sum / n,
+            occupied,
+            t_next,
+        )
+        return PlantCommands(
+            fan_on=y_fan,
+            duct_static_pressure_setpoint=p_set,
+            zone_flow_setpoint=np.array(vset),
+            oa_damper=y_oa,
+            return_damper=1.0 - y_oa,
+            cooling_valve=valve,
+            chw_supply_setpoint=t_chws,
+        )
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints and loop outputs of the last step."""
         if not hasattr(self, "_last"):
             return {}
-        keys = ("mode", "cooling_setpoint", "heating_setpoint", "sat_setpoint", "u_sat",
-                "y_oa_temperature", "y_min_oa", "y_freeze", "oa_damper", "y_cooling",
-                "cooling_valve", "max_damper", "y_duct_pressure", "duct_pressure_setpoint",
-                "chw_setpoint", "mean_zone_cooling_loop", "hvac_available",
-                "time_to_next_start")
+        keys = (
+            "mode",
+            "cooling_setpoint",
+            "heating_setpoint",
+            "sat_setpoint",
+            "u_sat",
+            "y_oa_temperature",
+            "y_min_oa",
+            "y_freeze",
+            "oa_damper",
+            "y_cooling",
+            "cooling_valve",
+            "max_damper",
+            "y_duct_pressure",
+            "duct_pressure_setpoint",
+            "chw_setpoint",
+            "mean_zone_cooling_loop",
+            "hvac_available",
+            "time_to_next_start",
+        )
         return {k: float(v) for k, v in zip(keys, self._last)}

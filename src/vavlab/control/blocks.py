@@ -67,12 +67,35 @@ class PI:
         Initial integrator value.
     """
 
-    __slots__ = ("k", "Ti", "y_min", "y_max", "reverse_acting", "r", "Ni", "y_reset",
-                 "y_start", "_i", "_trig", "_dt", "_aw", "y")
+    __slots__ = (
+        "k",
+        "Ti",
+        "y_min",
+        "y_max",
+        "reverse_acting",
+        "r",
+        "Ni",
+        "y_reset",
+        "y_start",
+        "_i",
+        "_trig",
+        "_dt",
+        "_aw",
+        "y",
+    )
 
-    def __init__(self, k: float, Ti: float, y_min: float = 0.0, y_max: float = 1.0,
-                 reverse_acting: bool = True, r: float = 1.0, Ni: float = 0.9,
-                 y_reset: float = 0.0, y_start: float = 0.0) -> None:
+    def __init__(
+        self,
+        k: float,
+        Ti: float,
+        y_min: float = 0.0,
+        y_max: float = 1.0,
+        reverse_acting: bool = True,
+        r: float = 1.0,
+        Ni: float = 0.9,
+        y_reset: float = 0.0,
+        y_start: float = 0.0,
+    ) -> None:
         _check_positive("k", k)
         _check_positive("Ti", Ti)
         _check_positive("r", r)
@@ -179,11 +202,32 @@ class TrimAndRespond:
         SPres,max, same sign as ``respond``.
     """
 
-    __slots__ = ("sp0", "sp_min", "sp_max", "delay", "period", "n_ignore", "trim", "respond",
-                 "max_respond", "_clock", "y")
+    __slots__ = (
+        "sp0",
+        "sp_min",
+        "sp_max",
+        "delay",
+        "period",
+        "n_ignore",
+        "trim",
+        "respond",
+        "max_respond",
+        "_clock",
+        "y",
+    )
 
-    def __init__(self, sp0: float, sp_min: float, sp_max: float, delay: float, period: float,
-                 n_ignore: int, trim: float, respond: float, max_respond: float) -> None:
+    def __init__(
+        self,
+        sp0: float,
+        sp_min: float,
+        sp_max: float,
+        delay: float,
+        period: float,
+        n_ignore: int,
+        trim: float,
+        respond: float,
+        max_respond: float,
+    ) -> None:
         if not sp_min <= sp0 <= sp_max:
             raise ValueError(f"T&R needs sp_min <= sp0 <= sp_max, got {sp_min}, {sp0}, {sp_max}")
         _check_positive("delay", delay, allow_zero=True)
@@ -191,11 +235,11 @@ class TrimAndRespond:
         if n_ignore < 0:
             raise ValueError(f"n_ignore must be >= 0, got {n_ignore}")
         if respond == 0 or trim * respond >= 0:
-            raise ValueError(f"T&R trim and respond must have opposite signs and be non-zero, "
-                             f"got trim={trim}, respond={respond}")
+            raise ValueError(
+                f"T&R trim and respond must have opposite signs and be non-zero, got trim={trim}, respond={respond}"
+            )
         if max_respond * respond <= 0:
-            raise ValueError(f"max_respond must have the sign of respond, got {max_respond} "
-                             f"with respond={respond}")
+            raise ValueError(f"max_respond must have the sign of respond, got {max_respond} with respond={respond}")
         self.sp0, self.sp_min, self.sp_max = float(sp0), float(sp_min), float(sp_max)
         self.delay, self.period, self.n_ignore = float(delay), float(period), int(n_ignore)
         self.trim, self.respond, self.max_respond = float(trim), float(respond), float(max_respond)
@@ -466,11 +510,11 @@ class TimeSuppression:
         Setpoint change below which there is no change [K].
     """
 
-    __slots__ = ("rate", "max_time", "period", "dT_hys", "_zoh", "_prev", "_t", "_dur", "y",
-                 "duration")
+    __slots__ = ("rate", "max_time", "period", "dT_hys", "_zoh", "_prev", "_t", "_dur", "y", "duration")
 
-    def __init__(self, rate: float = 540.0, max_time: float = 1800.0, period: float = 120.0,
-                 dT_hys: float = 0.25) -> None:
+    def __init__(
+        self, rate: float = 540.0, max_time: float = 1800.0, period: float = 120.0, dT_hys: float = 0.25
+    ) -> None:
         _check_positive("rate", rate)
         _check_positive("max_time", max_time, allow_zero=True)
         _check_positive("dT_hys", dT_hys)
@@ -519,8 +563,9 @@ class SystemHysteresis:
 
     __slots__ = ("_gt", "_delay", "_hold", "pump_on", "y")
 
-    def __init__(self, on_threshold: float = 0.1, hysteresis: float = 0.09, delay: float = 30.0,
-                 min_on: float = 14400.0) -> None:
+    def __init__(
+        self, on_threshold: float = 0.1, hysteresis: float = 0.09, delay: float = 30.0, min_on: float = 14400.0
+    ) -> None:
         self._gt = GreaterThreshold(on_threshold, hysteresis)
         self._delay = TrueDelay(delay)
         self._hold = TrueHold(min_on)

@@ -103,40 +103,75 @@ class Guideline36Controller(Controller):
 
     name = "g36"
 
-    def __init__(self, *, schedule: StudySchedule | None = None,
-                 cooling_setpoint_occupied: float = 24.0,
-                 cooling_setpoint_unoccupied: float = 30.0,
-                 heating_setpoint_occupied: float = 20.0,
-                 heating_setpoint_unoccupied: float = 12.0,
-                 max_start_time: float = 10800.0, optimal_start_days: int = 3,
-                 optimal_start_default: float = 3600.0, setup_bound: float = 1.0,
-                 status_hysteresis: float = 0.1, freeze_on: float = 4.0, freeze_off: float = 7.0,
-                 zone_k: float = 0.1, zone_Ti: float = 120.0,
-                 zone_min_flow_ratio: float = 0.15, zone_oa_factor: float = 1.5,
-                 area_oa_rate: float = 0.3e-3, people_oa_rate: float = 2.5e-3,
-                 occupant_density: float = 0.05, request_period: float = 120.0,
-                 duct_sp0: float = 120.0, duct_sp_min: float = 25.0,
-                 duct_sp_max: float | None = None, duct_delay: float = 600.0,
-                 duct_period: float = 120.0, duct_ignore: int = 2, duct_trim: float = -12.0,
-                 duct_respond: float = 15.0, duct_max_respond: float = 32.0,
-                 sat_min: float = 12.0, sat_max: float = 18.0, sat_oat_min: float = 16.0,
-                 sat_oat_max: float = 21.0, sat_deadband: float = 26.0, sat_heating: float = 35.0,
-                 sat_delay: float = 600.0, sat_period: float = 120.0, sat_ignore: int = 2,
-                 sat_trim: float = 0.1, sat_respond: float = -0.2, sat_max_respond: float = -0.6,
-                 sat_guideline_modes: bool = True, sat_k: float = 0.05, sat_Ti: float = 600.0,
-                 u_heating_max: float = -0.25, u_cooling_min: float = 0.25,
-                 high_limit: float = 21.0, high_limit_hysteresis: float = 1.0,
-                 econ_hold: float = 600.0, return_full_open_time: float = 180.0,
-                 disable_delay: float = 15.0, min_oa_k: float = 0.03, min_oa_Ti: float = 120.0,
-                 valve_threshold: float = 0.1, valve_hysteresis: float = 0.09,
-                 valve_delay: float = 30.0, valve_min_on: float = 14400.0,
-                 swt: ChilledWaterReset | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        schedule: StudySchedule | None = None,
+        cooling_setpoint_occupied: float = 24.0,
+        cooling_setpoint_unoccupied: float = 30.0,
+        heating_setpoint_occupied: float = 20.0,
+        heating_setpoint_unoccupied: float = 12.0,
+        max_start_time: float = 10800.0,
+        optimal_start_days: int = 3,
+        optimal_start_default: float = 3600.0,
+        setup_bound: float = 1.0,
+        status_hysteresis: float = 0.1,
+        freeze_on: float = 4.0,
+        freeze_off: float = 7.0,
+        zone_k: float = 0.1,
+        zone_Ti: float = 120.0,
+        zone_min_flow_ratio: float = 0.15,
+        zone_oa_factor: float = 1.5,
+        area_oa_rate: float = 0.3e-3,
+        people_oa_rate: float = 2.5e-3,
+        occupant_density: float = 0.05,
+        request_period: float = 120.0,
+        duct_sp0: float = 120.0,
+        duct_sp_min: float = 25.0,
+        duct_sp_max: float | None = None,
+        duct_delay: float = 600.0,
+        duct_period: float = 120.0,
+        duct_ignore: int = 2,
+        duct_trim: float = -12.0,
+        duct_respond: float = 15.0,
+        duct_max_respond: float = 32.0,
+        sat_min: float = 12.0,
+        sat_max: float = 18.0,
+        sat_oat_min: float = 16.0,
+        sat_oat_max: float = 21.0,
+        sat_deadband: float = 26.0,
+        sat_heating: float = 35.0,
+        sat_delay: float = 600.0,
+        sat_period: float = 120.0,
+        sat_ignore: int = 2,
+        sat_trim: float = 0.1,
+        sat_respond: float = -0.2,
+        sat_max_respond: float = -0.6,
+        sat_guideline_modes: bool = True,
+        sat_k: float = 0.05,
+        sat_Ti: float = 600.0,
+        u_heating_max: float = -0.25,
+        u_cooling_min: float = 0.25,
+        high_limit: float = 21.0,
+        high_limit_hysteresis: float = 1.0,
+        econ_hold: float = 600.0,
+        return_full_open_time: float = 180.0,
+        disable_delay: float = 15.0,
+        min_oa_k: float = 0.03,
+        min_oa_Ti: float = 120.0,
+        valve_threshold: float = 0.1,
+        valve_hysteresis: float = 0.09,
+        valve_delay: float = 30.0,
+        valve_min_on: float = 14400.0,
+        swt: ChilledWaterReset | None = None,
+    ) -> None:
         if not u_heating_max < 0.0 < u_cooling_min:
-            raise ValueError(f"need u_heating_max < 0 < u_cooling_min, got {u_heating_max}, "
-                             f"{u_cooling_min}")
+            raise ValueError(f"need u_heating_max < 0 < u_cooling_min, got {u_heating_max}, {u_cooling_min}")
         if not sat_min < sat_max or not sat_oat_min < sat_oat_max:
-            raise ValueError(f"need sat_min < sat_max and sat_oat_min < sat_oat_max, got "
-                             f"{sat_min}, {sat_max}, {sat_oat_min}, {sat_oat_max}")
+            raise ValueError(
+                f"need sat_min < sat_max and sat_oat_min < sat_oat_max, got "
+                f"{sat_min}, {sat_max}, {sat_oat_min}, {sat_oat_max}"
+            )
         if not freeze_on < freeze_off:
             raise ValueError(f"need freeze_on < freeze_off, got {freeze_on}, {freeze_off}")
         self.schedule = schedule if schedule is not None else StudySchedule()
@@ -145,36 +180,49 @@ class Guideline36Controller(Controller):
         self.heating_setpoint_occupied = float(heating_setpoint_occupied)
         self.heating_setpoint_unoccupied = float(heating_setpoint_unoccupied)
         self.max_start_time = float(max_start_time)
-        self.optimal_start_days, self.optimal_start_default = int(optimal_start_days), float(
-            optimal_start_default)
+        self.optimal_start_days, self.optimal_start_default = int(optimal_start_days), float(optimal_start_default)
         self.setup_bound, self.status_hysteresis = float(setup_bound), float(status_hysteresis)
         self.freeze_on, self.freeze_off = float(freeze_on), float(freeze_off)
         self.zone_k, self.zone_Ti = float(zone_k), float(zone_Ti)
-        self.zone_min_flow_ratio, self.zone_oa_factor = float(zone_min_flow_ratio), float(
-            zone_oa_factor)
+        self.zone_min_flow_ratio, self.zone_oa_factor = float(zone_min_flow_ratio), float(zone_oa_factor)
         self.area_oa_rate, self.people_oa_rate = float(area_oa_rate), float(people_oa_rate)
         self.occupant_density = float(occupant_density)
         self.request_period = float(request_period)
-        self.duct = dict(sp0=duct_sp0, sp_min=duct_sp_min, sp_max=duct_sp_max, delay=duct_delay,
-                         period=duct_period, n_ignore=duct_ignore, trim=duct_trim,
-                         respond=duct_respond, max_respond=duct_max_respond)
-        self.sat_tr = dict(sp0=sat_max, sp_min=sat_min, sp_max=sat_max, delay=sat_delay,
-                           period=sat_period, n_ignore=sat_ignore, trim=sat_trim,
-                           respond=sat_respond, max_respond=sat_max_respond)
+        self.duct = dict(
+            sp0=duct_sp0,
+            sp_min=duct_sp_min,
+            sp_max=duct_sp_max,
+            delay=duct_delay,
+            period=duct_period,
+            n_ignore=duct_ignore,
+            trim=duct_trim,
+            respond=duct_respond,
+            max_respond=duct_max_respond,
+        )
+        self.sat_tr = dict(
+            sp0=sat_max,
+            sp_min=sat_min,
+            sp_max=sat_max,
+            delay=sat_delay,
+            period=sat_period,
+            n_ignore=sat_ignore,
+            trim=sat_trim,
+            respond=sat_respond,
+            max_respond=sat_max_respond,
+        )
         self.sat_min, self.sat_max = float(sat_min), float(sat_max)
         self.sat_oat_min, self.sat_oat_max = float(sat_oat_min), float(sat_oat_max)
         self.sat_deadband, self.sat_heating = float(sat_deadband), float(sat_heating)
         self.sat_guideline_modes = bool(sat_guideline_modes)
         self.sat_k, self.sat_Ti = float(sat_k), float(sat_Ti)
         self.u_heating_max, self.u_cooling_min = float(u_heating_max), float(u_cooling_min)
-        self.high_limit, self.high_limit_hysteresis = float(high_limit), float(
-            high_limit_hysteresis)
+        self.high_limit, self.high_limit_hysteresis = float(high_limit), float(high_limit_hysteresis)
         self.econ_hold = float(econ_hold)
-        self.return_full_open_time, self.disable_delay = float(return_full_open_time), float(
-            disable_delay)
+        self.return_full_open_time, self.disable_delay = float(return_full_open_time), float(disable_delay)
         self.min_oa_k, self.min_oa_Ti = float(min_oa_k), float(min_oa_Ti)
-        self.valve = dict(on_threshold=valve_threshold, hysteresis=valve_hysteresis,
-                          delay=valve_delay, min_on=valve_min_on)
+        self.valve = dict(
+            on_threshold=valve_threshold, hysteresis=valve_hysteresis, delay=valve_delay, min_on=valve_min_on
+        )
         self.swt = swt if swt is not None else ChilledWaterReset()
         self.design: PlantDesign | None = None
 
@@ -186,18 +234,26 @@ class Guideline36Controller(Controller):
         if n < 1:
             raise ValueError("design has no zones")
         if not design.oa_design_total > 0 or not design.oa_uncorrected > 0:
-            raise ValueError("design.oa_design_total and oa_uncorrected must be > 0 m³/s, got "
-                             f"{design.oa_design_total}, {design.oa_uncorrected}")
+            raise ValueError(
+                "design.oa_design_total and oa_uncorrected must be > 0 m³/s, got "
+                f"{design.oa_design_total}, {design.oa_uncorrected}"
+            )
         self.design, self.dt = design, float(dt)
         self.zones: list[G36Zone] = []
-        for m, voz, area in zip(design.zone_design_mass_flow, design.zone_min_oa,
-                                design.floor_area):
+        for m, voz, area in zip(design.zone_design_mass_flow, design.zone_min_oa, design.floor_area):
             v_max = float(m) / AIR_DENSITY
             v_min = max(self.zone_oa_factor * float(voz), self.zone_min_flow_ratio * v_max)
-            self.zones.append(G36Zone(
-                v_max, min(v_min, v_max), self.area_oa_rate * float(area),
-                self.people_oa_rate * self.occupant_density * float(area),
-                k=self.zone_k, Ti=self.zone_Ti, sample_period=self.request_period))
+            self.zones.append(
+                G36Zone(
+                    v_max,
+                    min(v_min, v_max),
+                    self.area_oa_rate * float(area),
+                    self.people_oa_rate * self.occupant_density * float(area),
+                    k=self.zone_k,
+                    Ti=self.zone_Ti,
+                    sample_period=self.request_period,
+                )
+            )
         self._v_unc = float(design.oa_uncorrected)
         self._v_tot = float(design.oa_design_total)
         duct = dict(self.duct)
@@ -209,10 +265,12 @@ class Guideline36Controller(Controller):
         self._tr_sat = TrimAndRespond(**self.sat_tr)
         self._req_clock = ZeroOrderHold(self.request_period)
         self._t_since_sample = 0.0
-        self._opt_coo = OptimalStart(n, False, self.max_start_time, self.optimal_start_days,
-                                     t_opt_default=self.optimal_start_default)
-        self._opt_hea = OptimalStart(n, True, self.max_start_time, self.optimal_start_days,
-                                     t_opt_default=self.optimal_start_default)
+        self._opt_coo = OptimalStart(
+            n, False, self.max_start_time, self.optimal_start_days, t_opt_default=self.optimal_start_default
+        )
+        self._opt_hea = OptimalStart(
+            n, True, self.max_start_time, self.optimal_start_days, t_opt_default=self.optimal_start_default
+        )
         h = self.status_hysteresis
         self._cd_hys = Hysteresis(-60.0, 0.0)
         self._wu_hys = Hysteresis(-60.0, 0.0)
@@ -223,8 +281,7 @@ class Guideline36Controller(Controller):
         self._setup = self._setback = self._freeze = False
         self.mode = _UNO
         self._pi_sat = PI(self.sat_k, self.sat_Ti, -1.0, 1.0, reverse_acting=False, y_reset=0.0)
-        self._pi_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True,
-                         y_reset=0.0)
+        self._pi_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True, y_reset=0.0)
         self._hi_lim = Hysteresis(-self.high_limit_hysteresis, 0.0)
         self._econ_hold = TrueFalseHold(self.econ_hold, self.econ_hold)
         self._econ_on = False
@@ -239,10 +296,8 @@ class Guideline36Controller(Controller):
         n = len(tz)
         sys_coo = self.mode in (_OCC, _CD)
         sys_hea = self.mode in (_OCC, _WU)
-        t_opt_c = self._opt_coo.update(tz, self.cooling_setpoint_occupied, t_next, occupied,
-                                       sys_coo, dt)
-        t_opt_h = self._opt_hea.update(tz, self.heating_setpoint_occupied, t_next, occupied,
-                                       sys_hea, dt)
+        t_opt_c = self._opt_coo.update(tz, self.cooling_setpoint_occupied, t_next, occupied, sys_coo, dt)
+        t_opt_h = self._opt_hea.update(tz, self.heating_setpoint_occupied, t_next, occupied, sys_hea, dt)
         early = t_next <= self.max_start_time and not occupied
         cool_down = self._cd_hys.update(t_opt_c - t_next) and t_opt_c > 0.0 and early
         warm_up = self._wu_hys.update(t_opt_h - t_next) and t_opt_h > 0.0 and early
@@ -337,8 +392,7 @@ class Guideline36Controller(Controller):
                 # the suppression samples the setpoint on the same 120 s clock and is only
                 # read here, so it is advanced at the sample instants only
                 z.suppression(t_coo, t, self._t_since_sample)
-                z.requests(t, t_coo, uc, vset_prev[i], v_dis[i], dampers[i],
-                           self._t_since_sample)
+                z.requests(t, t_coo, uc, vset_prev[i], v_dis[i], dampers[i], self._t_since_sample)
             n_sat += z.sat_requests
             n_p += z.pressure_requests
             voz, voa = z.outdoor_air(mode, t_sup, t)
@@ -355,8 +409,7 @@ class Guideline36Controller(Controller):
         # B.6 duct static pressure T&R and first-order hold
         p_tr = self._tr_duct.update(n_p, fan_on, dt)
         p_set = self._foh_duct.update(p_tr, dt)
-        p_set = self._duct_min if p_set < self._duct_min else (
-            self._duct_max if p_set > self._duct_max else p_set)
+        p_set = self._duct_min if p_set < self._duct_min else (self._duct_max if p_set > self._duct_max else p_set)
 
         # B.7 SAT setpoint
         t_max = self._tr_sat.update(n_sat, fan_on, dt)
@@ -425,20 +478,64 @@ class Guideline36Controller(Controller):
         valve = self._valve.update(y_coo, fan_on, dt)
         t_chws = self.swt.update(t_out, fan_on, dt)
 
-        self._last = (mode, t_coo, p_tr, p_set, n_p, t_max, t_sat_set, n_sat, u, v_eff,
-                      y_lim, oa_min, econ, oa, ret, y_coo, valve, t_chws, self._t_opt, occupied,
-                      t_next)
-        return PlantCommands(fan_on=fan_on, duct_static_pressure_setpoint=p_set,
-                             zone_flow_setpoint=np.array(vset), oa_damper=oa, return_damper=ret,
-                             cooling_valve=valve, chw_supply_setpoint=t_chws)
+        self._last = (
+            mode,
+            t_coo,
+            p_tr,
+            p_set,
+            n_p,
+            t_max,
+            t_sat_set,
+            n_sat,
+            u,
+            v_eff,
+            y_lim,
+            oa_min,
+            econ,
+            oa,
+            ret,
+            y_coo,
+            valve,
+            t_chws,
+            self._t_opt,
+            occupied,
+            t_next,
+        )
+        return PlantCommands(
+            fan_on=fan_on,
+            duct_static_pressure_setpoint=p_set,
+            zone_flow_setpoint=np.array(vset),
+            oa_damper=oa,
+            return_damper=ret,
+            cooling_valve=valve,
+            chw_supply_setpoint=t_chws,
+        )
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints, request counts and loop outputs of the last step."""
-        keys = ("mode", "cooling_setpoint", "duct_pressure_tr", "duct_pressure_setpoint",
-                "pressure_requests", "sat_t_max", "sat_setpoint", "sat_requests", "u_sat",
-                "min_oa_setpoint", "y_min_oa", "oa_damper_min", "economizer_enabled",
-                "oa_damper", "return_damper", "y_cooling", "cooling_valve", "chw_setpoint",
-                "optimal_start_time", "hvac_available", "time_to_next_start")
+        keys = (
+            "mode",
+            "cooling_setpoint",
+            "duct_pressure_tr",
+            "duct_pressure_setpoint",
+            "pressure_requests",
+            "sat_t_max",
+            "sat_setpoint",
+            "sat_requests",
+            "u_sat",
+            "min_oa_setpoint",
+            "y_min_oa",
+            "oa_damper_min",
+            "economizer_enabled",
+            "oa_damper",
+            "return_damper",
+            "y_cooling",
+            "cooling_valve",
+            "chw_setpoint",
+            "optimal_start_time",
+            "hvac_available",
+            "time_to_next_start",
+        )
         return {k: float(v) for k, v in zip(keys, self._last)}
 
 

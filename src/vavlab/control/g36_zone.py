@@ -16,8 +16,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 
-from vavlab.control.blocks import (PI, GreaterThreshold, Hysteresis, TimeSuppression,
-                                   TrueDelay, TrueHold)
+from vavlab.control.blocks import PI, GreaterThreshold, Hysteresis, TimeSuppression, TrueDelay, TrueHold
 
 
 class G36Mode(IntEnum):
@@ -73,22 +72,43 @@ class G36Zone:
         Request input sample period [s] (120 s).
     """
 
-    def __init__(self, v_cool_max: float, v_min: float, v_area_oa: float, v_people_oa: float, *,
-                 k: float = 0.1, Ti: float = 120.0, enable_hysteresis: float = 0.25,
-                 loop_hysteresis: float = 0.01, loop_check_time: float = 30.0,
-                 cooling_threshold: float = 0.01, cooling_threshold_h: float = 0.005,
-                 cooling_hold: float = 600.0, sat_above_zone: float = 0.25,
-                 sat_above_zone_h: float = 0.125, flow_hysteresis: float = 0.01,
-                 temp_request_3: float = 3.0, temp_request_2: float = 2.0,
-                 temp_request_h: float = 0.25, temp_request_delay: float = 120.0,
-                 loop_request: float = 0.95, loop_request_h: float = 0.01,
-                 damper_request: float = 0.95, damper_request_h: float = 0.005,
-                 damper_request_delay: float = 60.0, flow_ratio_3: float = 0.5,
-                 flow_ratio_2: float = 0.7, suppression_rate: float = 540.0,
-                 suppression_max: float = 1800.0, sample_period: float = 120.0) -> None:
+    def __init__(
+        self,
+        v_cool_max: float,
+        v_min: float,
+        v_area_oa: float,
+        v_people_oa: float,
+        *,
+        k: float = 0.1,
+        Ti: float = 120.0,
+        enable_hysteresis: float = 0.25,
+        loop_hysteresis: float = 0.01,
+        loop_check_time: float = 30.0,
+        cooling_threshold: float = 0.01,
+        cooling_threshold_h: float = 0.005,
+        cooling_hold: float = 600.0,
+        sat_above_zone: float = 0.25,
+        sat_above_zone_h: float = 0.125,
+        flow_hysteresis: float = 0.01,
+        temp_request_3: float = 3.0,
+        temp_request_2: float = 2.0,
+        temp_request_h: float = 0.25,
+        temp_request_delay: float = 120.0,
+        loop_request: float = 0.95,
+        loop_request_h: float = 0.01,
+        damper_request: float = 0.95,
+        damper_request_h: float = 0.005,
+        damper_request_delay: float = 60.0,
+        flow_ratio_3: float = 0.5,
+        flow_ratio_2: float = 0.7,
+        suppression_rate: float = 540.0,
+        suppression_max: float = 1800.0,
+        sample_period: float = 120.0,
+    ) -> None:
         if not 0.0 <= v_min <= v_cool_max or not v_cool_max > 0:
-            raise ValueError(f"need 0 <= v_min <= v_cool_max and v_cool_max > 0, got v_min={v_min},"
-                             f" v_cool_max={v_cool_max} m³/s")
+            raise ValueError(
+                f"need 0 <= v_min <= v_cool_max and v_cool_max > 0, got v_min={v_min}, v_cool_max={v_cool_max} m³/s"
+            )
         self.v_cool_max, self.v_min = float(v_cool_max), float(v_min)
         self.v_area_oa, self.v_people_oa = float(v_area_oa), float(v_people_oa)
         self.flow_hysteresis = float(flow_hysteresis)
@@ -110,9 +130,23 @@ class G36Zone:
         self._f3 = GreaterThreshold(0.0, flow_hysteresis)
         self._f2 = GreaterThreshold(0.0, flow_hysteresis)
         self._sup = TimeSuppression(suppression_rate, suppression_max, sample_period)
-        self._blocks = (self._ena, self._low, self._coo_gt, self._coo_hold, self._sat_gt,
-                        self._gt3, self._gt2, self._d3, self._d2, self._loop_req, self._dam_gt,
-                        self._dam_del, self._f3, self._f2, self._sup)
+        self._blocks = (
+            self._ena,
+            self._low,
+            self._coo_gt,
+            self._coo_hold,
+            self._sat_gt,
+            self._gt3,
+            self._gt2,
+            self._d3,
+            self._d2,
+            self._loop_req,
+            self._dam_gt,
+            self._dam_del,
+            self._f3,
+            self._f2,
+            self._sup,
+        )
         self.reset()
 
     def reset(self) -> None:
@@ -177,8 +211,16 @@ class G36Zone:
         """Time suppression of the temperature requests (True: requests allowed)."""
         return self._sup.update(t_cool_set, t_zone, dt)
 
-    def requests(self, t_zone: float, t_cool_set: float, u_cool: float, v_set: float,
-                 v_dis: float, damper: float, dt_sample: float) -> tuple[int, int]:
+    def requests(
+        self,
+        t_zone: float,
+        t_cool_set: float,
+        u_cool: float,
+        v_set: float,
+        v_dis: float,
+        damper: float,
+        dt_sample: float,
+    ) -> tuple[int, int]:
         """B.5 at a sample instant: (cooling SAT requests, static pressure requests).
 
         ``dt_sample`` is the time since the previous sample [s]; inputs are the sampled values.

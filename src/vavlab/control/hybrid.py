@@ -88,8 +88,11 @@ class SupervisoryActionSpace:
 
     def bounds(self) -> dict[str, tuple[float, float, float | None]]:
         """Action name -> (low, high, step or None)."""
-        return {"swt": (self.swt_low, self.swt_high, None), "damper": (self.min_oa_damper, 1.0, None),
-                "valve": (0.0, 1.0, self.valve_step)}
+        return {
+            "swt": (self.swt_low, self.swt_high, None),
+            "damper": (self.min_oa_damper, 1.0, None),
+            "valve": (0.0, 1.0, self.valve_step),
+        }
 
     def quantize_valve(self, valve: float) -> float:
         """Valve position rounded to the nearest multiple of :attr:`valve_step` [-]."""
@@ -216,10 +219,18 @@ class HybridController(Controller):
             self.action = self.policy(self, obs)
             self._since_action = 0.0
             if self.log_decisions:
-                self.decisions.append({"month": obs.month, "day": obs.day, "hour": obs.hour,
-                                       "day_of_week": obs.day_of_week, "swt": self.action.swt,
-                                       "damper": self.action.damper, "valve": self.action.valve,
-                                       "observation": self.last_observation})
+                self.decisions.append(
+                    {
+                        "month": obs.month,
+                        "day": obs.day,
+                        "hour": obs.hour,
+                        "day_of_week": obs.day_of_week,
+                        "swt": self.action.swt,
+                        "damper": self.action.damper,
+                        "valve": self.action.valve,
+                        "observation": self.last_observation,
+                    }
+                )
         self._since_action += obs.dt
         if self.action is not None:
             oa = float(min(max(self.action.damper, self._y_min_oa), 1.0))
@@ -240,4 +251,3 @@ class HybridController(Controller):
         if self.action is not None:
             out.update(action_swt=self.action.swt, action_damper=self.action.damper, action_valve=self.action.valve)
         return out
-

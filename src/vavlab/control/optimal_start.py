@@ -39,19 +39,39 @@ class OptimalStart:
         Optimal start time before any slope is learned [s] (3600 s).
     """
 
-    __slots__ = ("n", "sign", "t_opt_max", "n_day", "u_low", "u_high", "t_opt_default",
-                 "_slopes", "_sampled", "_meas", "_t_meas", "_d0", "_sys_on", "t_opt")
+    __slots__ = (
+        "n",
+        "sign",
+        "t_opt_max",
+        "n_day",
+        "u_low",
+        "u_high",
+        "t_opt_default",
+        "_slopes",
+        "_sampled",
+        "_meas",
+        "_t_meas",
+        "_d0",
+        "_sys_on",
+        "t_opt",
+    )
 
-    def __init__(self, n_zones: int, heating: bool = False, t_opt_max: float = 10800.0,
-                 n_day: int = 3, u_low: float = 0.0, u_high: float = 0.5,
-                 t_opt_default: float = 3600.0) -> None:
+    def __init__(
+        self,
+        n_zones: int,
+        heating: bool = False,
+        t_opt_max: float = 10800.0,
+        n_day: int = 3,
+        u_low: float = 0.0,
+        u_high: float = 0.5,
+        t_opt_default: float = 3600.0,
+    ) -> None:
         if n_zones < 1 or n_day < 1:
             raise ValueError(f"n_zones and n_day must be >= 1, got {n_zones}, {n_day}")
         if not 0.0 <= u_low < u_high:
             raise ValueError(f"OptimalStart needs 0 <= u_low < u_high, got {u_low}, {u_high}")
         if not 0.0 < t_opt_default <= t_opt_max:
-            raise ValueError(f"need 0 < t_opt_default <= t_opt_max, got {t_opt_default}, "
-                             f"{t_opt_max}")
+            raise ValueError(f"need 0 < t_opt_default <= t_opt_max, got {t_opt_default}, {t_opt_max}")
         self.n, self.sign = int(n_zones), (-1.0 if heating else 1.0)
         self.t_opt_max, self.n_day = float(t_opt_max), int(n_day)
         self.u_low, self.u_high = float(u_low), float(u_high)
@@ -73,8 +93,15 @@ class OptimalStart:
         s = self._slopes[i]
         return sum(s) / len(s) if s else float("nan")
 
-    def update(self, zone_temperature: list[float], setpoint_occupied: float, t_next: float,
-               occupied: bool, system_on: bool, dt: float) -> float:
+    def update(
+        self,
+        zone_temperature: list[float],
+        setpoint_occupied: float,
+        t_next: float,
+        occupied: bool,
+        system_on: bool,
+        dt: float,
+    ) -> float:
         """Advance one step; return the largest zone optimal start time [s].
 
         Parameters

@@ -12,8 +12,15 @@ from dataclasses import dataclass, field
 
 #: Weekday occupancy fraction of the study (system.md §2): (start hour, end hour, fraction).
 WEEKDAY_OCCUPANCY: tuple[tuple[float, float, float], ...] = (
-    (0.0, 6.0, 0.0), (6.0, 7.0, 0.1), (7.0, 8.0, 0.2), (8.0, 12.0, 0.95), (12.0, 13.0, 0.5),
-    (13.0, 17.0, 0.95), (17.0, 18.0, 0.3), (18.0, 20.0, 0.1), (20.0, 24.0, 0.05),
+    (0.0, 6.0, 0.0),
+    (6.0, 7.0, 0.1),
+    (7.0, 8.0, 0.2),
+    (8.0, 12.0, 0.95),
+    (12.0, 13.0, 0.5),
+    (13.0, 17.0, 0.95),
+    (17.0, 18.0, 0.3),
+    (18.0, 20.0, 0.1),
+    (20.0, 24.0, 0.05),
 )
 
 # Hour tolerance [h] (3.6 ms): step start times summed from fractions of an hour may land
@@ -57,12 +64,13 @@ class StudySchedule:
     occupied_stop: float = 19.0
     working_days: tuple[int, ...] = WEEKDAYS
     holidays_off: bool = True
-    occupancy_profile: tuple[tuple[float, float, float], ...] = field(
-        default=WEEKDAY_OCCUPANCY)
+    occupancy_profile: tuple[tuple[float, float, float], ...] = field(default=WEEKDAY_OCCUPANCY)
 
     def __post_init__(self) -> None:
-        for a, b, name in ((self.hvac_start, self.hvac_stop, "hvac"),
-                           (self.occupied_start, self.occupied_stop, "occupied")):
+        for a, b, name in (
+            (self.hvac_start, self.hvac_stop, "hvac"),
+            (self.occupied_start, self.occupied_stop, "occupied"),
+        ):
             if not 0.0 <= a < b <= 24.0:
                 raise ValueError(f"{name} window needs 0 <= start < stop <= 24 h, got {a}, {b}")
         if not self.working_days:
@@ -70,8 +78,10 @@ class StudySchedule:
         t = 0.0
         for a, b, f in self.occupancy_profile:
             if a != t or not b > a or not 0.0 <= f <= 1.0:
-                raise ValueError("occupancy_profile must be contiguous (start, end, fraction 0-1) "
-                                 f"rows from 0 to 24 h; bad row {(a, b, f)}")
+                raise ValueError(
+                    "occupancy_profile must be contiguous (start, end, fraction 0-1) "
+                    f"rows from 0 to 24 h; bad row {(a, b, f)}"
+                )
             t = b
         if t != 24.0:
             raise ValueError(f"occupancy_profile must end at 24 h, ends at {t}")
@@ -90,8 +100,7 @@ class StudySchedule:
         """Building occupied (drives internal gains only)."""
         hour = _check_hour(hour, day_of_week)
         h = hour + _EPS_H
-        return (self.is_working_day(day_of_week, holiday)
-                and self.occupied_start <= h < self.occupied_stop)
+        return self.is_working_day(day_of_week, holiday) and self.occupied_start <= h < self.occupied_stop
 
     def occupancy_fraction(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
         """Occupancy fraction of the people schedule [-]."""
@@ -104,19 +113,19 @@ class StudySchedule:
                 return f
         return self.occupancy_profile[-1][2]
 
-    def hvac_status(self, hour: float, day_of_week: int,
-                    holiday: bool = False) -> tuple[bool, float]:
+    def hvac_status(self, hour: float, day_of_week: int, holiday: bool = False) -> tuple[bool, float]:
         """(``hvac_available``, ``time_to_next_hvac_start``) in one call, for the controllers."""
         hour = _check_hour(hour, day_of_week)
         working = self.is_working_day(day_of_week, holiday)
         h = hour + _EPS_H
         if h < self.hvac_start and working:
             return False, (self.hvac_start - hour) * 3600.0
-        return (working and self.hvac_start <= h < self.hvac_stop,
-                self.time_to_next_hvac_start(hour, day_of_week, holiday))
+        return (
+            working and self.hvac_start <= h < self.hvac_stop,
+            self.time_to_next_hvac_start(hour, day_of_week, holiday),
+        )
 
-    def time_to_next_hvac_start(self, hour: float, day_of_week: int,
-                                holiday: bool = False) -> float:
+    def time_to_next_hvac_start(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
         """Time until the next HVAC start [s] (``tNexOcc``), strictly after ``hour``.
 
         While the HVAC is available this is the time to the next day's start, as in the

@@ -13,8 +13,9 @@ import numpy as np
 from vavlab.control.blocks import OnTimeSampler
 
 
-def chw_setpoint_curve(outdoor_drybulb, t_chws_low: float = 6.0, t_chws_high: float = 10.0,
-                       oat_high: float = 27.0, oat_low: float = 16.0):
+def chw_setpoint_curve(
+    outdoor_drybulb, t_chws_low: float = 6.0, t_chws_high: float = 10.0, oat_high: float = 27.0, oat_low: float = 16.0
+):
     """Weather-compensated chilled-water supply setpoint.
 
     Parameters
@@ -35,8 +36,7 @@ def chw_setpoint_curve(outdoor_drybulb, t_chws_low: float = 6.0, t_chws_high: fl
     """
     if not oat_low < oat_high:
         raise ValueError(f"oat_low must be below oat_high, got {oat_low} and {oat_high}")
-    frac = np.clip((np.asarray(outdoor_drybulb, dtype=float) - oat_low) / (oat_high - oat_low),
-                   0.0, 1.0)
+    frac = np.clip((np.asarray(outdoor_drybulb, dtype=float) - oat_low) / (oat_high - oat_low), 0.0, 1.0)
     out = t_chws_high + frac * (t_chws_low - t_chws_high)
     return float(out) if out.ndim == 0 else out
 
@@ -58,17 +58,36 @@ class ChilledWaterReset:
         Forced setpoint after start and while the AHU is off [°C].
     """
 
-    __slots__ = ("t_chws_low", "t_chws_high", "oat_high", "oat_low", "period", "max_step",
-                 "start_duration", "t_start", "_clock", "y")
+    __slots__ = (
+        "t_chws_low",
+        "t_chws_high",
+        "oat_high",
+        "oat_low",
+        "period",
+        "max_step",
+        "start_duration",
+        "t_start",
+        "_clock",
+        "y",
+    )
 
-    def __init__(self, t_chws_low: float = 6.0, t_chws_high: float = 10.0, oat_high: float = 27.0,
-                 oat_low: float = 16.0, period: float = 300.0, max_step: float = 0.5,
-                 start_duration: float = 1800.0, t_start: float = 6.0) -> None:
+    def __init__(
+        self,
+        t_chws_low: float = 6.0,
+        t_chws_high: float = 10.0,
+        oat_high: float = 27.0,
+        oat_low: float = 16.0,
+        period: float = 300.0,
+        max_step: float = 0.5,
+        start_duration: float = 1800.0,
+        t_start: float = 6.0,
+    ) -> None:
         if not oat_low < oat_high:
             raise ValueError(f"oat_low must be below oat_high, got {oat_low} and {oat_high}")
         if not period > 0 or not max_step > 0 or start_duration < 0:
-            raise ValueError("period and max_step must be > 0 and start_duration >= 0, got "
-                             f"{period}, {max_step}, {start_duration}")
+            raise ValueError(
+                f"period and max_step must be > 0 and start_duration >= 0, got {period}, {max_step}, {start_duration}"
+            )
         self.t_chws_low, self.t_chws_high = float(t_chws_low), float(t_chws_high)
         self.oat_high, self.oat_low = float(oat_high), float(oat_low)
         self.period, self.max_step = float(period), float(max_step)

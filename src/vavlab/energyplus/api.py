@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import ctypes
 import threading
+from collections.abc import Callable, Sequence
 from ctypes import POINTER, c_char_p, c_double, c_int, c_uint, c_void_p
 from dataclasses import dataclass
 from os import PathLike
-from typing import Callable, Sequence
 
 from vavlab.energyplus.install import library_path
 
@@ -267,10 +267,7 @@ class State:
         size = c_uint(0)
         arr = self.lib.getAPIData(self._p(), ctypes.byref(size))
         try:
-            return [
-                APIDataEntry(_s(e.what), _s(e.name), _s(e.key), _s(e.type), _s(e.unit))
-                for e in arr[: size.value]
-            ]
+            return [APIDataEntry(_s(e.what), _s(e.name), _s(e.key), _s(e.type), _s(e.unit)) for e in arr[: size.value]]
         finally:
             if arr:
                 self.lib.freeAPIData(arr, size)
@@ -330,11 +327,7 @@ class State:
 
     def actuator_handle(self, component_type: str, control_type: str, key: str) -> int:
         """Handle of an actuator, -1 when the model has none with these names."""
-        return int(
-            self.lib.getActuatorHandle(
-                self._p(), _b(component_type), _b(control_type), _b(key)
-            )
-        )
+        return int(self.lib.getActuatorHandle(self._p(), _b(component_type), _b(control_type), _b(key)))
 
     def set_actuator(self, handle: int, value: float) -> None:
         """Override the actuated value until :meth:`reset_actuator`."""

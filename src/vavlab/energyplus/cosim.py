@@ -36,8 +36,8 @@ runs switched off.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
-from typing import Callable, Mapping, Sequence
 
 from vavlab.energyplus.episode import (
     IDEAL_LOADS_COMPONENT,
@@ -77,7 +77,6 @@ def ideal_loads_name(zone: str) -> str:
         ``"<zone> Ideal Loads"``.
     """
     return f"{zone} Ideal Loads"
-
 
 
 class CoSimulation:
@@ -178,9 +177,7 @@ class CoSimulation:
         if ep.error is not None:
             raise ep.error
         if ep.finished and ep.exit_code not in (0, None):
-            raise EnergyPlusRunError(
-                ep.exit_code, self._setup.out_dir / "eplusout.err", context
-            )
+            raise EnergyPlusRunError(ep.exit_code, self._setup.out_dir / "eplusout.err", context)
 
     def reset(self) -> ZoneStepState:
         """Start a fresh EnergyPlus run; return the state at its first zone step.
@@ -238,9 +235,7 @@ class CoSimulation:
         cur = self._current
         if cur is None:
             raise RuntimeError("no run in progress: call reset() first (the last run ended)")
-        return self._exchange(
-            supply_vector(supply, cur.zones, cur.zone_temperature, cur.zone_humidity_ratio)
-        )
+        return self._exchange(supply_vector(supply, cur.zones, cur.zone_temperature, cur.zone_humidity_ratio))
 
     def _exchange(self, cmd: object) -> ZoneStepState | None:
         ep = self._episode
@@ -314,9 +309,7 @@ class CoSimulation:
             self._learn(ep)
         self._raise_if_failed(ep, f"running {self._setup.idf.name}")
         if not ep.ready:
-            raise EnergyPlusError(
-                f"EnergyPlus ran {self._setup.idf.name} without any zone step with API data"
-            )
+            raise EnergyPlusError(f"EnergyPlus ran {self._setup.idf.name} without any zone step with API data")
 
     def _finish(self) -> None:
         ep = self._episode

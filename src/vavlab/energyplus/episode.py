@@ -119,19 +119,11 @@ def supply_vector(
         m, t, w = float(s.mass_flow), float(s.temperature), float(s.humidity_ratio)
         for field, value in (("mass_flow", m), ("temperature", t), ("humidity_ratio", w)):
             if not math.isfinite(value):
-                raise ValueError(
-                    f"supply to zone {zones[i]!r}: {field} = {value} is not finite; "
-                    "give a finite number"
-                )
+                raise ValueError(f"supply to zone {zones[i]!r}: {field} = {value} is not finite; give a finite number")
         if m < 0.0:
-            raise ValueError(
-                f"supply to zone {zones[i]!r}: mass_flow = {m} kg/s is negative; expected >= 0"
-            )
+            raise ValueError(f"supply to zone {zones[i]!r}: mass_flow = {m} kg/s is negative; expected >= 0")
         if w < 0.0:
-            raise ValueError(
-                f"supply to zone {zones[i]!r}: humidity_ratio = {w} kg/kg is negative; "
-                "expected >= 0"
-            )
+            raise ValueError(f"supply to zone {zones[i]!r}: humidity_ratio = {w} kg/kg is negative; expected >= 0")
         if m == 0.0:
             t, w = float(zone_temperature[i]), float(zone_humidity_ratio[i])
         out += (m, t, w)
@@ -223,9 +215,7 @@ class Episode:
     def start_thread(self) -> None:
         if self.setup.pin:
             self.pin = CpuPin()
-        self.thread = threading.Thread(
-            target=self._worker, name="vavlab-energyplus", daemon=True
-        )
+        self.thread = threading.Thread(target=self._worker, name="vavlab-energyplus", daemon=True)
         self.thread.start()
 
     def _args(self) -> list[str]:
@@ -293,17 +283,13 @@ class Episode:
                     return
                 self._resolve()
             if lib.kindOfSim(s) != KIND_RUN_PERIOD_WEATHER:
-                self._apply_values(
-                    [v for i in range(self.n) for v in (0.0, 20.0, 0.008)]
-                )
+                self._apply_values([v for i in range(self.n) for v in (0.0, 20.0, 0.008)])
                 return
             obs = self._observe()
             if self.controller is not None and self._handoff_due(obs):
                 self.controller = None
             if self.controller is not None:
-                values = supply_vector(
-                    self.controller(obs), self.zones, obs.zone_temperature, obs.zone_humidity_ratio
-                )
+                values = supply_vector(self.controller(obs), self.zones, obs.zone_temperature, obs.zone_humidity_ratio)
             else:
                 self.msg = obs
                 self.to_caller.release()
@@ -315,7 +301,9 @@ class Episode:
                 if isinstance(values, AdvanceCommand):
                     self.controller, self.until, self.remaining = values
                     values = supply_vector(
-                        self.controller(obs), self.zones, obs.zone_temperature,
+                        self.controller(obs),
+                        self.zones,
+                        obs.zone_temperature,
                         obs.zone_humidity_ratio,
                     )
             self._apply_values(values)
@@ -429,5 +417,3 @@ class Episode:
                     if values[k] != last[k]:
                         put(s, h[k], values[k])
                         last[k] = values[k]
-
-

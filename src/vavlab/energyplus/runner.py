@@ -29,9 +29,7 @@ def prepare_run(
     MissingInputFileError
         When the IDF or the EPW file does not exist.
     """
-    idf_p = check_input_file(
-        "IDF", idf, "pass the path of an existing EnergyPlus 25.2 input file (.idf)"
-    )
+    idf_p = check_input_file("IDF", idf, "pass the path of an existing EnergyPlus 25.2 input file (.idf)")
     epw_p = check_input_file(
         "EPW weather",
         epw,

@@ -160,8 +160,9 @@ class AHUSupervisoryEnv(gym.Env):
                 sat_samples.append(state.supply_air_temperature)
 
         zone_steps = max(int(round(self.control_step_s / system.zone_state.timestep_s)), 1)
-        self._obs = system.advance(ctrl, until=lambda o: not self._operating(o), zone_steps=zone_steps,
-                                   on_hvac_step=on_hvac_step)
+        self._obs = system.advance(
+            ctrl, until=lambda o: not self._operating(o), zone_steps=zone_steps, on_hvac_step=on_hvac_step
+        )
         if self._obs is not None:
             end = self._obs.zone_temperature
         else:
@@ -217,8 +218,10 @@ class AHUSupervisoryEnv(gym.Env):
         if a.shape != (3,):
             raise ValueError(f"action must have 3 values (SWT [°C], damper [-], valve [-]), got shape {a.shape}")
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
-                             f"in [{self.actions.low.tolist()}, {self.actions.high.tolist()}]")
+            raise ValueError(
+                f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
+                f"in [{self.actions.low.tolist()}, {self.actions.high.tolist()}]"
+            )
         clipped = np.clip(a, self.actions.low, self.actions.high)
         n_clipped = int(np.sum(np.abs(clipped - a) > 1e-6))
         valve = self.actions.quantize_valve(float(clipped[2]))

@@ -104,8 +104,14 @@ def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...
         row[f"cmd_zone_flow:{zone}"] = float(v)
 
 
-def _zone_step_row(z: ZoneStepState, o: ControlObservation, cmd: PlantCommands, schedule: StudySchedule,
-                   year: int, zones: tuple[str, ...]) -> dict[str, Any]:
+def _zone_step_row(
+    z: ZoneStepState,
+    o: ControlObservation,
+    cmd: PlantCommands,
+    schedule: StudySchedule,
+    year: int,
+    zones: tuple[str, ...],
+) -> dict[str, Any]:
     """The record of a zone step that ends now: time, calendar, outdoor state, schedule flags, commands.
 
     The ``occupied`` / ``operating`` flags are those of the zone step's start, from the one
@@ -210,8 +216,7 @@ def evaluate(
             bar.close()
         system.close()
     ts = pd.DataFrame.from_records(recorder.rows).set_index("time")
-    kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)),
-                        oa_requirement_m3s=float(design.oa_design_total))
+    kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)), oa_requirement_m3s=float(design.oa_design_total))
     return SimulationResult(
         timeseries=ts,
         kpis=kpis,

@@ -45,8 +45,15 @@ def observation_names(design: PlantDesign) -> list[str]:
         + [f"zat:{name} [°C]" for name in z]
         + ["outdoor_drybulb [°C]"]
         + [f"vav_damper:{name} [-]" for name in z]
-        + ["fan_speed [-]", "mixed_air_temperature [°C]", "chw_flow [m3/s]", "swt [°C]", "rwt [°C]",
-           "hour [h]", "occupancy [-]"]
+        + [
+            "fan_speed [-]",
+            "mixed_air_temperature [°C]",
+            "chw_flow [m3/s]",
+            "swt [°C]",
+            "rwt [°C]",
+            "hour [h]",
+            "occupancy [-]",
+        ]
         + [f"outdoor_forecast_{h}h [°C]" for h in (1, 2, 3, 4)]
     )
 
@@ -58,8 +65,14 @@ def observation_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
     v_water = 2.0 * design.coil_design_water_flow / 1000.0
     lo_t, hi_t = T_BOUNDS
     low = [lo_t, 0.0, 0.0] + [lo_t] * n + [lo_t] + [0.0] * n + [0.0, lo_t, 0.0, lo_t, lo_t, 0.0, 0.0] + [lo_t] * 4
-    high = ([hi_t, v_air, v_air] + [hi_t] * n + [hi_t] + [1.0] * n + [1.0, hi_t, v_water, hi_t, hi_t, 24.0, 1.0]
-            + [hi_t] * 4)
+    high = (
+        [hi_t, v_air, v_air]
+        + [hi_t] * n
+        + [hi_t]
+        + [1.0] * n
+        + [1.0, hi_t, v_water, hi_t, hi_t, 24.0, 1.0]
+        + [hi_t] * 4
+    )
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 
@@ -80,8 +93,13 @@ def observation_vector(obs: ControlObservation, design: PlantDesign) -> np.ndarr
     else:
         plant_part = [measured_sat(p), p.supply_air_volume_flow, p.outdoor_air_volume_flow]
         dampers = p.vav_damper
-        tail = [p.fan_speed, p.mixed_air_temperature, p.chw_volume_flow, p.chw_supply_temperature,
-                p.chw_return_temperature]
+        tail = [
+            p.fan_speed,
+            p.mixed_air_temperature,
+            p.chw_volume_flow,
+            p.chw_supply_temperature,
+            p.chw_return_temperature,
+        ]
     vec = np.concatenate(
         [
             plant_part,

@@ -75,8 +75,11 @@ def plot_cumulative_energy(results: Mapping[str, pd.DataFrame], path: str | Path
     fig, ax = plt.subplots(figsize=(10, 5))
     for k, (name, ts) in enumerate(results.items()):
         color = f"C{k}"
-        for columns, ls, what in ((["fan_power"], ":", "fan"), (["chiller_power"], "--", "chiller"),
-                                  (["fan_power", "chiller_power"], "-", "total")):
+        for columns, ls, what in (
+            (["fan_power"], ":", "fan"),
+            (["chiller_power"], "--", "chiller"),
+            (["fan_power", "chiller_power"], "-", "total"),
+        ):
             ax.plot(ts.index, record_energy_kwh(ts, columns).cumsum(), color=color, ls=ls, label=f"{name} {what}")
     ax.set_ylabel("Cumulative electric energy [kWh]")
     ax.set_xlabel("Time")

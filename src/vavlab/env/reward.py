@@ -74,5 +74,10 @@ def operating_reward_terms(ts: pd.DataFrame, setpoint: float = 24.0) -> dict[str
     chiller = float((op["chiller_power"] * op["dt_s"]).sum() / J_PER_KWH)
     zat = zat_violation_term(op[[c for c in op.columns if c.startswith("zat:")]].to_numpy(), setpoint)
     sat = sat_violation_term(op["supply_air_temperature"].to_numpy())
-    return {"energy_fan_kWh": fan, "energy_chiller_kWh": chiller, "zat_violation": zat, "sat_violation": sat,
-            "reward": reward(fan, chiller, zat, sat)}
+    return {
+        "energy_fan_kWh": fan,
+        "energy_chiller_kWh": chiller,
+        "zat_violation": zat,
+        "sat_violation": sat,
+        "reward": reward(fan, chiller, zat, sat),
+    }

@@ -59,8 +59,13 @@ def prepare_building(spec: RunSpec, model_dir: str | Path) -> StudyModel:
     """
     model_dir = Path(model_dir)
     source = Path(spec.building) if spec.building is not None else write_small_office(model_dir / "small_office.idf")
-    prepared = prepare_model(source, model_dir / "model.idf", run_period=(spec.start, spec.end),
-                             timesteps_per_hour=spec.timesteps_per_hour, output_frequency="Hourly")
+    prepared = prepare_model(
+        source,
+        model_dir / "model.idf",
+        run_period=(spec.start, spec.end),
+        timesteps_per_hour=spec.timesteps_per_hour,
+        output_frequency="Hourly",
+    )
     return StudyModel(source, prepared)
 
 
@@ -92,8 +97,10 @@ def simulate(
         Write the two PNG figures.
     """
     if not isinstance(controller, Controller):
-        raise ConfigError(f"simulate() needs a Controller object, got {type(controller).__name__} {controller!r}. "
-                          "Fix: make one by name with vavlab.controllers.make_controller(name)")
+        raise ConfigError(
+            f"simulate() needs a Controller object, got {type(controller).__name__} {controller!r}. "
+            "Fix: make one by name with vavlab.controllers.make_controller(name)"
+        )
     spec = spec or RunSpec()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -130,8 +137,15 @@ def simulate(
     meta["design"] = asdict(result.design)
     write_json_atomic(out / "metadata.json", meta)
     if plots:
-        plot_week_temperatures(result.timeseries, prepared.zones, out / "zone_temperatures_week.png",
-                               title=f"{ctrl.name}: zone temperatures and SAT, one week")
-        plot_cumulative_energy({ctrl.name: result.timeseries}, out / "cumulative_energy.png",
-                               title=f"{ctrl.name}: cumulative electric energy")
+        plot_week_temperatures(
+            result.timeseries,
+            prepared.zones,
+            out / "zone_temperatures_week.png",
+            title=f"{ctrl.name}: zone temperatures and SAT, one week",
+        )
+        plot_cumulative_energy(
+            {ctrl.name: result.timeseries},
+            out / "cumulative_energy.png",
+            title=f"{ctrl.name}: cumulative electric energy",
+        )
     return result

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vavlab.control.base import ControlObservation, Controller
+from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
 from vavlab.energyplus.types import ZoneStepState, ZoneSupply
@@ -187,8 +187,7 @@ class HVACSystem:
                 f"({first.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
             )
         self._n_sub = int(round(ratio))
-        self.plant = Plant(self.design, dt=self.dt,
-                           chiller_clamp_to_data=self.config.chiller_clamp_to_data)
+        self.plant = Plant(self.design, dt=self.dt, chiller_clamp_to_data=self.config.chiller_clamp_to_data)
         self.plant_state = None
         self.last_zone_state = None
         self._sub = 0
@@ -310,7 +309,7 @@ class HVACSystem:
         """Stop EnergyPlus and release its state."""
         self.cosim.close()
 
-    def __enter__(self) -> "HVACSystem":
+    def __enter__(self) -> HVACSystem:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -22,13 +22,22 @@ from vavlab.extract.testvectors import to_csv as test_vectors_csv
 from vavlab.io.results import write_text_atomic
 
 #: File name of each export, by role (the keys of :func:`write_bas_exports`' result).
-BAS_FILES = {"rules_testvectors": "rules_testvectors.csv", "rules_cxf": "rules.cxf.jsonld",
-             "rules_mo": "VavlabRules.mo", "points_ede": "points_ede.csv", "points_ttl": "points.ttl"}
+BAS_FILES = {
+    "rules_testvectors": "rules_testvectors.csv",
+    "rules_cxf": "rules.cxf.jsonld",
+    "rules_mo": "VavlabRules.mo",
+    "points_ede": "points_ede.csv",
+    "points_ttl": "points.ttl",
+}
 
 
-def write_bas_exports(book: RuleBook, out_dir: str | Path, *,
-                      ranges: Mapping[str, tuple[float, float]] | None = None,
-                      sample_period_s: float = SAMPLE_PERIOD_S) -> dict[str, Path]:
+def write_bas_exports(
+    book: RuleBook,
+    out_dir: str | Path,
+    *,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    sample_period_s: float = SAMPLE_PERIOD_S,
+) -> dict[str, Path]:
     """Write the five BAS files of ``book`` to ``out_dir``; returns their paths by role.
 
     Parameters

@@ -76,8 +76,11 @@ SI_UNITS: dict[str, tuple[str, str | None, str, float]] = {
 }
 #: Modelica unit string -> QUDT unit (CXF's ``qudt:hasUnit``) and quantity kind.
 _QUDT = {"K": "unit:K", "degC": "unit:DEG_C", "m3/s": "unit:M3-PER-SEC", "1": "unit:UNITLESS", "s": "unit:SEC"}
-_QUANTITY = {"ThermodynamicTemperature": "q:ThermodynamicTemperature", "VolumeFlowRate": "q:VolumeFlowRate",
-             "Time": "q:Time"}
+_QUANTITY = {
+    "ThermodynamicTemperature": "q:ThermodynamicTemperature",
+    "VolumeFlowRate": "q:VolumeFlowRate",
+    "Time": "q:Time",
+}
 
 
 def si_unit(unit: str) -> tuple[str, str | None, str, float]:
@@ -162,13 +165,19 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
         unit = split_unit(f)[1]
         si, disp, qty, _ = si_unit(unit)
         inputs.append(Connector(ids[f], "RealInput", f"{f} (vavlab feature)", si, disp, qty or None))
-        inputs.append(Connector(ids[f] + AVAILABLE_SUFFIX, "BooleanInput", f"true: {ids[f]} is valid; "
-                                "false gives rule 0 (missing input)"))
+        inputs.append(
+            Connector(
+                ids[f] + AVAILABLE_SUFFIX,
+                "BooleanInput",
+                f"true: {ids[f]} is valid; false gives rule 0 (missing input)",
+            )
+        )
     au = ACTION_UNITS[action]
     a_si, a_disp, a_qty, _ = si_unit(au)
-    outputs = (Connector(OUTPUTS[action], "RealOutput", f"{ACTION_LABELS[action]} [{au}]", a_si, a_disp,
-                         a_qty or None),
-               Connector(RULE_OUTPUTS[action], "IntegerOutput", "number of the rule that fired (0 = input missing)"))
+    outputs = (
+        Connector(OUTPUTS[action], "RealOutput", f"{ACTION_LABELS[action]} [{au}]", a_si, a_disp, a_qty or None),
+        Connector(RULE_OUTPUTS[action], "IntegerOutput", "number of the rule that fired (0 = input missing)"),
+    )
     params: list[Parameter] = [Parameter("samplePeriod", float(sample_period_s), "Control step", "s", None, "Time")]
     blocks: list[Block] = []
     conns: list[tuple[str, str]] = []
@@ -185,12 +194,25 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
                 pname = f"t{k}"
                 unit = split_unit(c.feature)[1]
                 si, disp, qty, _ = si_unit(unit)
-                params.append(Parameter(pname, to_si(c.threshold, unit),
-                                        f"Threshold on {ids[c.feature]} ({_fmt_t(c.threshold, unit)})", si, disp,
-                                        qty or None))
+                params.append(
+                    Parameter(
+                        pname,
+                        to_si(c.threshold, unit),
+                        f"Threshold on {ids[c.feature]} ({_fmt_t(c.threshold, unit)})",
+                        si,
+                        disp,
+                        qty or None,
+                    )
+                )
                 name = f"gre{k}"
-                blocks.append(Block(name, "Reals.GreaterThreshold", (("t", pname), ("h", 0.0)),
-                                    f"{ids[c.feature]} > {_fmt_t(c.threshold, unit)}"))
+                blocks.append(
+                    Block(
+                        name,
+                        "Reals.GreaterThreshold",
+                        (("t", pname), ("h", 0.0)),
+                        f"{ids[c.feature]} > {_fmt_t(c.threshold, unit)}",
+                    )
+                )
                 conns.append((ids[c.feature], f"{name}.u"))
                 gt[key] = name
             ckey = (c.feature, c.op, c.threshold)
@@ -200,8 +222,14 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
             if c.op == "<=":
                 if gt[key] not in nots:
                     nname = "not" + gt[key][3:]
-                    blocks.append(Block(nname, "Logical.Not", (), f"{ids[c.feature]} <= "
-                                        f"{_fmt_t(c.threshold, split_unit(c.feature)[1])}"))
+                    blocks.append(
+                        Block(
+                            nname,
+                            "Logical.Not",
+                            (),
+                            f"{ids[c.feature]} <= {_fmt_t(c.threshold, split_unit(c.feature)[1])}",
+                        )
+                    )
                     conns.append((src, f"{nname}.u"))
                     nots[gt[key]] = nname
                 src = f"{nots[gt[key]]}.y"
@@ -215,8 +243,9 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
     for r in rs.rules:
         srcs = [cond_out[(c.feature, c.op, c.threshold)] for c in r.conditions]
         if not srcs:
-            blocks.append(Block(f"rul{r.number}", "Logical.Sources.Constant", (("k", True),),
-                                f"rule {r.number} (no condition)"))
+            blocks.append(
+                Block(f"rul{r.number}", "Logical.Sources.Constant", (("k", True),), f"rule {r.number} (no condition)")
+            )
             rule_out.append(f"rul{r.number}.y")
             continue
         acc = srcs[0]
@@ -229,30 +258,57 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
 
     # first-match chains of switches, built from the default upwards
     val_tail, num_tail = "valDef.y", "num0.y"
-    params.append(Parameter("yDef", to_si(rs.default, au), f"Rule 0 (input missing): {_fmt_t(rs.default, au)}",
-                            a_si, a_disp, a_qty or None))
-    blocks += [Block("valDef", "Reals.Sources.Constant", (("k", "yDef"),), "rule 0 value"),
-               Block("num0", "Reals.Sources.Constant", (("k", 0.0),), "rule 0")]
+    params.append(
+        Parameter(
+            "yDef",
+            to_si(rs.default, au),
+            f"Rule 0 (input missing): {_fmt_t(rs.default, au)}",
+            a_si,
+            a_disp,
+            a_qty or None,
+        )
+    )
+    blocks += [
+        Block("valDef", "Reals.Sources.Constant", (("k", "yDef"),), "rule 0 value"),
+        Block("num0", "Reals.Sources.Constant", (("k", 0.0),), "rule 0"),
+    ]
     for r, fired in reversed(list(zip(rs.rules, rule_out))):
         n = r.number
-        params.append(Parameter(f"y{n}", to_si(r.value, au), f"Rule {n}: {_fmt_t(r.value, au)}", a_si, a_disp,
-                                a_qty or None))
-        blocks += [Block(f"val{n}", "Reals.Sources.Constant", (("k", f"y{n}"),), f"rule {n} value"),
-                   Block(f"num{n}", "Reals.Sources.Constant", (("k", float(n)),), f"rule {n} number"),
-                   Block(f"swiVal{n}", "Reals.Switch", (), f"rule {n} fires: its value"),
-                   Block(f"swiNum{n}", "Reals.Switch", (), f"rule {n} fires: its number")]
-        conns += [(f"val{n}.y", f"swiVal{n}.u1"), (fired, f"swiVal{n}.u2"), (val_tail, f"swiVal{n}.u3"),
-                  (f"num{n}.y", f"swiNum{n}.u1"), (fired, f"swiNum{n}.u2"), (num_tail, f"swiNum{n}.u3")]
+        params.append(
+            Parameter(f"y{n}", to_si(r.value, au), f"Rule {n}: {_fmt_t(r.value, au)}", a_si, a_disp, a_qty or None)
+        )
+        blocks += [
+            Block(f"val{n}", "Reals.Sources.Constant", (("k", f"y{n}"),), f"rule {n} value"),
+            Block(f"num{n}", "Reals.Sources.Constant", (("k", float(n)),), f"rule {n} number"),
+            Block(f"swiVal{n}", "Reals.Switch", (), f"rule {n} fires: its value"),
+            Block(f"swiNum{n}", "Reals.Switch", (), f"rule {n} fires: its number"),
+        ]
+        conns += [
+            (f"val{n}.y", f"swiVal{n}.u1"),
+            (fired, f"swiVal{n}.u2"),
+            (val_tail, f"swiVal{n}.u3"),
+            (f"num{n}.y", f"swiNum{n}.u1"),
+            (fired, f"swiNum{n}.u2"),
+            (num_tail, f"swiNum{n}.u3"),
+        ]
         val_tail, num_tail = f"swiVal{n}.y", f"swiNum{n}.y"
-    blocks += [Block("zohVal", "Discrete.ZeroOrderHold", (("samplePeriod", "samplePeriod"),), "held setpoint"),
-               Block("zohNum", "Discrete.ZeroOrderHold", (("samplePeriod", "samplePeriod"),), "held rule number"),
-               Block("reaToInt", "Conversions.RealToInteger", (), "rule number as Integer")]
-    conns += [(val_tail, "zohVal.u"), ("zohVal.y", OUTPUTS[action]), (num_tail, "zohNum.u"),
-              ("zohNum.y", "reaToInt.u"), ("reaToInt.y", RULE_OUTPUTS[action])]
-    desc = (f"{ACTION_LABELS[action]}: {len(rs.rules)} IF-THEN rules extracted by vavlab; call every "
-            f"{sample_period_s:g} s of HVAC operating time")
-    return CompositeBlock(BLOCK_NAMES[action], desc, tuple(inputs), outputs, tuple(params), tuple(blocks),
-                          tuple(conns))
+    blocks += [
+        Block("zohVal", "Discrete.ZeroOrderHold", (("samplePeriod", "samplePeriod"),), "held setpoint"),
+        Block("zohNum", "Discrete.ZeroOrderHold", (("samplePeriod", "samplePeriod"),), "held rule number"),
+        Block("reaToInt", "Conversions.RealToInteger", (), "rule number as Integer"),
+    ]
+    conns += [
+        (val_tail, "zohVal.u"),
+        ("zohVal.y", OUTPUTS[action]),
+        (num_tail, "zohNum.u"),
+        ("zohNum.y", "reaToInt.u"),
+        ("reaToInt.y", RULE_OUTPUTS[action]),
+    ]
+    desc = (
+        f"{ACTION_LABELS[action]}: {len(rs.rules)} IF-THEN rules extracted by vavlab; call every "
+        f"{sample_period_s:g} s of HVAC operating time"
+    )
+    return CompositeBlock(BLOCK_NAMES[action], desc, tuple(inputs), outputs, tuple(params), tuple(blocks), tuple(conns))
 
 
 def rules_blocks(book: RuleBook, sample_period_s: float = SAMPLE_PERIOD_S) -> dict[str, CompositeBlock]:
@@ -267,6 +323,7 @@ def rules_blocks(book: RuleBook, sample_period_s: float = SAMPLE_PERIOD_S) -> di
 # ---------------------------------------------------------------------------------------------
 # CXF (JSON-LD)
 # ---------------------------------------------------------------------------------------------
+
 
 def _num(value: float | bool) -> float | int | bool:
     if isinstance(value, bool):
@@ -307,39 +364,73 @@ def cxf_nodes(block: CompositeBlock, prefix: str) -> list[dict[str, Any]]:
         dsts = sorted(targets.get(src, []))
         return {"S231:isConnectedTo": _one_or_list([{"@id": f"{base}.{d}"} for d in dsts])} if dsts else {}
 
-    nodes.append({
-        "@id": base, "@type": "S231:Block", "S231:label": block.name, "S231:description": block.description,
-        "S231:containsBlock": [{"@id": f"{base}.{b.name}"} for b in block.blocks],
-        **_refs("S231:hasInput", [f"{base}.{c.name}" for c in block.inputs]),
-        **_refs("S231:hasOutput", [f"{base}.{c.name}" for c in block.outputs]),
-        **_refs("S231:hasParameter", [f"{base}.{p.name}" for p in block.parameters]),
-    })
+    nodes.append(
+        {
+            "@id": base,
+            "@type": "S231:Block",
+            "S231:label": block.name,
+            "S231:description": block.description,
+            "S231:containsBlock": [{"@id": f"{base}.{b.name}"} for b in block.blocks],
+            **_refs("S231:hasInput", [f"{base}.{c.name}" for c in block.inputs]),
+            **_refs("S231:hasOutput", [f"{base}.{c.name}" for c in block.outputs]),
+            **_refs("S231:hasParameter", [f"{base}.{p.name}" for p in block.parameters]),
+        }
+    )
     for c in block.inputs + block.outputs:
-        nodes.append({"@id": f"{base}.{c.name}", "@type": f"S231:{c.kind}", "S231:accessSpecifier": "public",
-                      "S231:description": c.description, "S231:label": c.name,
-                      **_unit_props(c.unit, c.display_unit, c.quantity), **links(c.name)})
+        nodes.append(
+            {
+                "@id": f"{base}.{c.name}",
+                "@type": f"S231:{c.kind}",
+                "S231:accessSpecifier": "public",
+                "S231:description": c.description,
+                "S231:label": c.name,
+                **_unit_props(c.unit, c.display_unit, c.quantity),
+                **links(c.name),
+            }
+        )
     for p in block.parameters:
-        nodes.append({"@id": f"{base}.{p.name}", "@type": "S231:Parameter", "S231:accessSpecifier": "public",
-                      "S231:description": p.description, "S231:isOfDataType": {"@id": "S231:Real"},
-                      "S231:label": p.name, "S231:value": _num(p.value),
-                      **_unit_props(p.unit, p.display_unit, p.quantity)})
+        nodes.append(
+            {
+                "@id": f"{base}.{p.name}",
+                "@type": "S231:Parameter",
+                "S231:accessSpecifier": "public",
+                "S231:description": p.description,
+                "S231:isOfDataType": {"@id": "S231:Real"},
+                "S231:label": p.name,
+                "S231:value": _num(p.value),
+                **_unit_props(p.unit, p.display_unit, p.quantity),
+            }
+        )
     for b in block.blocks:
         ports = ELEMENTARY[b.type]
         inst = [name for name, _ in b.parameters] + list(ports)
-        nodes.append({"@id": f"{base}.{b.name}", "@type": f"S231:{b.cdl_class}", "S231:accessSpecifier": "public",
-                      "S231:description": b.description, "S231:label": b.name,
-                      "S231:hasInstance": [{"@id": f"{base}.{b.name}.{i}"} for i in inst]})
+        nodes.append(
+            {
+                "@id": f"{base}.{b.name}",
+                "@type": f"S231:{b.cdl_class}",
+                "S231:accessSpecifier": "public",
+                "S231:description": b.description,
+                "S231:label": b.name,
+                "S231:hasInstance": [{"@id": f"{base}.{b.name}.{i}"} for i in inst],
+            }
+        )
         for name, value in b.parameters:
-            nodes.append({"@id": f"{base}.{b.name}.{name}", "S231:isFinal": True,
-                          "S231:value": value if isinstance(value, str) else _num(value)})
+            nodes.append(
+                {
+                    "@id": f"{base}.{b.name}.{name}",
+                    "S231:isFinal": True,
+                    "S231:value": value if isinstance(value, str) else _num(value),
+                }
+            )
         for port, kind in ports.items():
             if kind.endswith("Output") and targets.get(f"{b.name}.{port}"):
                 nodes.append({"@id": f"{base}.{b.name}.{port}", **links(f"{b.name}.{port}")})
     return nodes
 
 
-def to_cxf(blocks: Mapping[str, CompositeBlock], package: str = PACKAGE,
-           metadata: Mapping[str, Any] | None = None) -> str:
+def to_cxf(
+    blocks: Mapping[str, CompositeBlock], package: str = PACKAGE, metadata: Mapping[str, Any] | None = None
+) -> str:
     """CXF JSON-LD text of the composite blocks (``rules.cxf.jsonld``).
 
     Elementary block instances are typed with the IRIs of ``CXF-Core.jsonld``
@@ -349,8 +440,13 @@ def to_cxf(blocks: Mapping[str, CompositeBlock], package: str = PACKAGE,
     for block in blocks.values():
         graph += cxf_nodes(block, package)
     doc: dict[str, Any] = {
-        "@context": {"S231": S231, "vl": VAVLAB_NS, "qudt": "http://qudt.org/schema/qudt/",
-                     "q": "http://qudt.org/vocab/quantitykind#", "unit": "http://qudt.org/vocab/unit#"},
+        "@context": {
+            "S231": S231,
+            "vl": VAVLAB_NS,
+            "qudt": "http://qudt.org/schema/qudt/",
+            "q": "http://qudt.org/vocab/quantitykind#",
+            "unit": "http://qudt.org/vocab/unit#",
+        },
         "@graph": graph,
     }
     if metadata:
@@ -361,6 +457,7 @@ def to_cxf(blocks: Mapping[str, CompositeBlock], package: str = PACKAGE,
 # ---------------------------------------------------------------------------------------------
 # Modelica (CDL source)
 # ---------------------------------------------------------------------------------------------
+
 
 def mo_real(value: float) -> str:
     """A Modelica Real literal: shortest round-trip float64 (``286.195``, ``1800.0``)."""

@@ -34,8 +34,13 @@ Teacher = Callable[[np.ndarray], np.ndarray]
 class RulesController(HybridController):
     """Hybrid controller whose supervisory actions come from a rule book (see module docstring)."""
 
-    def __init__(self, rules: RuleBook, base: ASHRAE2006Controller | None = None, name: str = "rules",
-                 shadow: HybridController | None = None) -> None:
+    def __init__(
+        self,
+        rules: RuleBook,
+        base: ASHRAE2006Controller | None = None,
+        name: str = "rules",
+        shadow: HybridController | None = None,
+    ) -> None:
         super().__init__(base=base, policy=_apply_rules, name=name)
         self.rules = rules
         self.shadow = shadow
@@ -49,8 +54,10 @@ class RulesController(HybridController):
         self._names = observation_names(design)
         missing = [f for f in self.rules.features if f not in self._names]
         if missing:
-            raise ValueError(f"the rules use features {missing} that this building's observation vector lacks "
-                             f"(zones {list(design.zones)}). Fix: extract rules from a run of the same building")
+            raise ValueError(
+                f"the rules use features {missing} that this building's observation vector lacks "
+                f"(zones {list(design.zones)}). Fix: extract rules from a run of the same building"
+            )
         self._index = [self._names.index(f) for f in self.rules.features]
         self.fired = {}
 
@@ -83,8 +90,13 @@ def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryA
     return SupervisoryAction(swt=float(out["swt"]), damper=float(out["damper"]), valve=float(out["valve"]))
 
 
-def rules_controller(rules: RuleBook | str | Path, *, base: ASHRAE2006Controller | None = None,
-                     name: str = "rules", shadow: HybridController | None = None) -> RulesController:
+def rules_controller(
+    rules: RuleBook | str | Path,
+    *,
+    base: ASHRAE2006Controller | None = None,
+    name: str = "rules",
+    shadow: HybridController | None = None,
+) -> RulesController:
     """The RE controller of a rule book (or of a ``rules.json`` path).
 
     Parameters
@@ -105,8 +117,9 @@ def rules_controller(rules: RuleBook | str | Path, *, base: ASHRAE2006Controller
     return RulesController(book, base=base, name=name, shadow=shadow)
 
 
-def teacher_controller(teacher: Teacher, *, base: ASHRAE2006Controller | None = None,
-                       name: str = "teacher") -> HybridController:
+def teacher_controller(
+    teacher: Teacher, *, base: ASHRAE2006Controller | None = None, name: str = "teacher"
+) -> HybridController:
     """A hybrid controller whose actions come from ``teacher(observation_vector)``."""
 
     def policy(ctrl: HybridController, obs: ControlObservation) -> SupervisoryAction:
@@ -124,9 +137,17 @@ def teacher_controller(teacher: Teacher, *, base: ASHRAE2006Controller | None = 
 # Rule usage (Fig. 11)
 # ---------------------------------------------------------------------------------------------
 
-def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5,
-                    first_hour: float = 6.0, last_hour: float = 19.0, start: str | None = None,
-                    end: str | None = None) -> pd.DataFrame:
+
+def rule_usage_grid(
+    decisions: pd.DataFrame,
+    action: str,
+    *,
+    slot_h: float = 0.5,
+    first_hour: float = 6.0,
+    last_hour: float = 19.0,
+    start: str | None = None,
+    end: str | None = None,
+) -> pd.DataFrame:
     """Day × time-of-day grid of the fired rule (0 = no control / outside operating hours).
 
     Parameters
@@ -171,8 +192,9 @@ def rule_usage_grid(decisions: pd.DataFrame, action: str, *, slot_h: float = 0.5
     return pd.DataFrame(grid, index=[d.strftime("%m-%d") for d in days], columns=cols)
 
 
-def plot_rule_usage(grid: pd.DataFrame, action: str, n_rules: int, path: str | Path, *,
-                    title: str | None = None) -> Path:
+def plot_rule_usage(
+    grid: pd.DataFrame, action: str, n_rules: int, path: str | Path, *, title: str | None = None
+) -> Path:
     """Fig. 11: the rule-usage grid as a PNG (grey = rule 0, one colour per rule, colour bar)."""
     import matplotlib
 
@@ -226,18 +248,31 @@ def rule_usage_report(book: RuleBook, decisions: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def write_rule_usage(book: RuleBook, decisions: pd.DataFrame, out_dir: str | Path, *,
-                     figures: bool = True, start: str | None = None, end: str | None = None) -> dict[str, Path]:
+def write_rule_usage(
+    book: RuleBook,
+    decisions: pd.DataFrame,
+    out_dir: str | Path,
+    *,
+    figures: bool = True,
+    start: str | None = None,
+    end: str | None = None,
+) -> dict[str, Path]:
     """Rule usage of a deployment: ``rule_usage.csv``, ``rules_never_fired.json`` and, with
     ``figures``, ``rule_usage_<action>.png`` (Fig. 11; days ``start``–``end`` ``MM-DD``) in
     ``out_dir``; returns the paths by role."""
     from vavlab.io.results import write_csv_atomic, write_json_atomic
 
     out = Path(out_dir)
-    paths = {"rule_usage": write_csv_atomic(out / "rule_usage.csv", rule_usage_report(book, decisions), index=False),
-             "never_fired": write_json_atomic(out / "rules_never_fired.json", rules_never_fired(book, decisions))}
+    paths = {
+        "rule_usage": write_csv_atomic(out / "rule_usage.csv", rule_usage_report(book, decisions), index=False),
+        "never_fired": write_json_atomic(out / "rules_never_fired.json", rules_never_fired(book, decisions)),
+    }
     if figures:
         for a in ACTIONS:
-            paths[f"rule_usage_{a}"] = plot_rule_usage(rule_usage_grid(decisions, a, start=start, end=end), a,
-                                                       len(book.rulesets[a].rules), out / f"rule_usage_{a}.png")
+            paths[f"rule_usage_{a}"] = plot_rule_usage(
+                rule_usage_grid(decisions, a, start=start, end=end),
+                a,
+                len(book.rulesets[a].rules),
+                out / f"rule_usage_{a}.png",
+            )
     return paths

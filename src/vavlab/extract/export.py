@@ -42,8 +42,9 @@ def ruleset_markdown(rs: RuleSet) -> list[str]:
     for r in rs.rules:
         cond = " AND ".join(f"{display_name(c.feature)} {c.op} {_fmt(c.threshold, c.unit)}" for c in r.conditions)
         head = f"IF {cond} THEN" if cond else "ALWAYS"
-        lines.append(f"- **Rule {r.number}:** {head} set {label} to {_fmt(r.value, unit)} "
-                     f"({r.n_samples} training decisions)")
+        lines.append(
+            f"- **Rule {r.number}:** {head} set {label} to {_fmt(r.value, unit)} ({r.n_samples} training decisions)"
+        )
     return lines
 
 
@@ -53,17 +54,22 @@ def to_markdown(book: RuleBook, title: str = "Extracted supervisory rules") -> s
     meta = book.metadata
     if meta.get("source"):
         out += [f"Extracted from `{meta['source']}` ({meta.get('n_samples', '?')} operating-hour decisions).", ""]
-    out += ["The three rule sets are applied together every 30 min of HVAC operating time. Thresholds "
-            "are rounded here; `rules.json` holds the exact values. Exactly one rule of each set "
-            "fires for any state; rule 0 (a missing input) sets the default.", ""]
+    out += [
+        "The three rule sets are applied together every 30 min of HVAC operating time. Thresholds "
+        "are rounded here; `rules.json` holds the exact values. Exactly one rule of each set "
+        "fires for any state; rule 0 (a missing input) sets the default.",
+        "",
+    ]
     for action, rs in book.rulesets.items():
         spec = rs.spec
         rng = f"{spec.low:g}–{spec.high:g} {ACTION_UNITS[action]}".replace(" -", "")
         step = f", steps of {spec.step:g}" if spec.step else ""
         out += [f"## {ACTION_LABELS[action]} ({len(rs.rules)} rules; range {rng}{step})", ""]
         out += ruleset_markdown(rs)
-        out += [f"- **Rule 0:** a missing input: set {ACTION_LABELS[action]} to "
-                f"{_fmt(rs.default, ACTION_UNITS[action])}", ""]
+        out += [
+            f"- **Rule 0:** a missing input: set {ACTION_LABELS[action]} to {_fmt(rs.default, ACTION_UNITS[action])}",
+            "",
+        ]
     out += ["## Inputs", "", "| feature | identifier |", "|---|---|"]
     out += [f"| `{f}` | `{book.identifiers[f]}` |" for f in book.features]
     return "\n".join(out) + "\n"
@@ -72,6 +78,7 @@ def to_markdown(book: RuleBook, title: str = "Extracted supervisory rules") -> s
 # ---------------------------------------------------------------------------------------------
 # Python
 # ---------------------------------------------------------------------------------------------
+
 
 def to_python(book: RuleBook) -> str:
     """Source of a standalone Python module applying the rules (no vavlab import)."""
@@ -89,9 +96,11 @@ def to_python(book: RuleBook) -> str:
     lines += [f"    {f!r}: {ids[f]!r}," for f in book.features]
     lines += ["}", "", ""]
     for action, rs in book.rulesets.items():
-        lines += [f"def {action}(x):",
-                  f'    """{ACTION_LABELS[action]} [{ACTION_UNITS[action]}] and the fired rule number; '
-                  'x keyed by identifier."""']
+        lines += [
+            f"def {action}(x):",
+            f'    """{ACTION_LABELS[action]} [{ACTION_UNITS[action]}] and the fired rule number; '
+            'x keyed by identifier."""',
+        ]
         for r in rs.rules:
             cond = " and ".join(f"x[{ids[c.feature]!r}] {c.op} {c.threshold!r}" for c in r.conditions) or "True"
             lines += [f"    if {cond}:", f"        return {r.value!r}, {r.number}"]
@@ -116,6 +125,7 @@ def to_python(book: RuleBook) -> str:
 # ---------------------------------------------------------------------------------------------
 # IEC 61131-3 Structured Text
 # ---------------------------------------------------------------------------------------------
+
 
 def st_real(value: float) -> str:
     """A REAL literal: the float32 value in shortest round-trip positional form (``13.045``)."""
@@ -147,7 +157,11 @@ def to_structured_text(book: RuleBook, name: str = ST_BLOCK_NAME) -> str:
             cond = " AND ".join(f"{ids[c.feature]} {c.op} {st_real(c.threshold)}" for c in r.conditions) or "TRUE"
             out.append(f"{'IF' if k == 0 else 'ELSIF'} {cond} THEN")
             out += [f"    {ST_OUTPUTS[action]} := {st_real(r.value)};", f"    {ST_RULE_OUTPUTS[action]} := {r.number};"]
-        out += ["ELSE", f"    {ST_OUTPUTS[action]} := {st_real(rs.default)};", f"    {ST_RULE_OUTPUTS[action]} := 0;",
-                "END_IF;"]
+        out += [
+            "ELSE",
+            f"    {ST_OUTPUTS[action]} := {st_real(rs.default)};",
+            f"    {ST_RULE_OUTPUTS[action]} := 0;",
+            "END_IF;",
+        ]
     out.append("END_FUNCTION_BLOCK")
     return "\n".join(out) + "\n"

@@ -95,8 +95,10 @@ def read_deployment(from_dir: str | Path) -> tuple[pd.DataFrame, dict[str, Any],
     """
     d = Path(from_dir)
     if not d.is_dir():
-        raise FileNotFoundError(f"deployment folder {d} does not exist. Fix: give the --out folder of "
-                                "`vavlab simulate` run with the DRL controller")
+        raise FileNotFoundError(
+            f"deployment folder {d} does not exist. Fix: give the --out folder of "
+            "`vavlab simulate` run with the DRL controller"
+        )
     path = d / "decisions.parquet"
     if not path.is_file():
         raise FileNotFoundError(
@@ -135,8 +137,10 @@ def run_spec_from_metadata(meta: dict[str, Any]) -> RunSpec:
     """
     raw = meta.get("run_spec")
     if raw is None:
-        raise ConfigError("the deployment's metadata.json has no run_spec (period, weather, steps, seed). Fix: "
-                          "simulate the deployment again with this vavlab version")
+        raise ConfigError(
+            "the deployment's metadata.json has no run_spec (period, weather, steps, seed). Fix: "
+            "simulate the deployment again with this vavlab version"
+        )
     return RunSpec.from_dict(raw)
 
 
@@ -215,23 +219,40 @@ def extract(
         fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
     recorded = run_spec_from_metadata(meta)
     run = (recorded.weather_available() if weather is None else recorded).replace(
-        weather=None if weather is None else str(weather), start=start, end=end, seed=seed)
-    same_period = (run.start, run.end) == (recorded.start, recorded.end) and \
-        (weather is None or str(weather) == str(recorded.weather))
-    base_meta = {"source": str(src), "seed": seed, "min_oa_damper": min_oa,
-                 "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis}}
+        weather=None if weather is None else str(weather), start=start, end=end, seed=seed
+    )
+    same_period = (run.start, run.end) == (recorded.start, recorded.end) and (
+        weather is None or str(weather) == str(recorded.weather)
+    )
+    base_meta = {
+        "source": str(src),
+        "seed": seed,
+        "min_oa_damper": min_oa,
+        "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis},
+    }
     paths: dict[str, Path] = {}
     refinement = None
     if refine > 0:
         tctrl = _teacher(teacher)
         if tctrl is None:
-            raise ConfigError("refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
-                              "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
-                              "policy's model.zip; the CLI does this)")
+            raise ConfigError(
+                "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
+                "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
+                "policy's model.zip; the CLI does this)"
+            )
         refinement = refine_rules(
-            data, tctrl, specs=specs, features=features, iterations=refine, out_dir=out / "refine",
-            spec=run, teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
-            margin_abs=margin_abs, margin_rel=margin_rel, metadata=base_meta, fit_kwargs=fit_kw,
+            data,
+            tctrl,
+            specs=specs,
+            features=features,
+            iterations=refine,
+            out_dir=out / "refine",
+            spec=run,
+            teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
+            margin_abs=margin_abs,
+            margin_rel=margin_rel,
+            metadata=base_meta,
+            fit_kwargs=fit_kw,
         )
         k = refinement.selected
         book, fits = refinement.books[k], refinement.fits[k]
@@ -239,8 +260,12 @@ def extract(
         deployed = refinement.decisions[k]
     else:
         fits = fit_trees(data, specs, features=features, seed=seed, **fit_kw)
-        book = build_rulebook({a: f.tree for a, f in fits.items()}, features, specs,
-                              {**base_meta, "n_samples": int(len(data)), "iteration": 0})
+        book = build_rulebook(
+            {a: f.tree for a, f in fits.items()},
+            features,
+            specs,
+            {**base_meta, "n_samples": int(len(data)), "iteration": 0},
+        )
         deployed = None
         if deploy:
             from vavlab.env.observation import observation_names
@@ -257,10 +282,17 @@ def extract(
         err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
         mse = float(np.mean(err**2))
         metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
-            float(np.mean(np.abs(err))), mse, float(np.sqrt(mse)))
+            float(np.mean(np.abs(err))),
+            mse,
+            float(np.sqrt(mse)),
+        )
     tradeoff = tradeoff_table(fits)
-    book = RuleBook(book.features, book.identifiers, book.rulesets,
-                    {**book.metadata, "metrics": metrics.set_index("action").to_dict(orient="index")})
+    book = RuleBook(
+        book.features,
+        book.identifiers,
+        book.rulesets,
+        {**book.metadata, "metrics": metrics.set_index("action").to_dict(orient="index")},
+    )
     paths["rules_json"] = save_rules(book, out / "rules.json")
     paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
     paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))

@@ -44,9 +44,24 @@ BACNET_UNITS = {"°C": 62, "m3/s": 85, "-": 95}
 #: vavlab unit -> QUDT unit local name.
 QUDT_UNITS = {"°C": "DEG_C", "m3/s": "M3-PER-SEC", "-": "UNITLESS"}
 
-EDE_HEADER = ("keyname", "device obj.-instance", "object-name", "object-type", "object-instance", "description",
-              "present-value-default", "min-present-value", "max-present-value", "settable", "supports COV",
-              "hi-limit", "low-limit", "state-text-reference", "unit-code", "vendor-specific-address")
+EDE_HEADER = (
+    "keyname",
+    "device obj.-instance",
+    "object-name",
+    "object-type",
+    "object-instance",
+    "description",
+    "present-value-default",
+    "min-present-value",
+    "max-present-value",
+    "settable",
+    "supports COV",
+    "hi-limit",
+    "low-limit",
+    "state-text-reference",
+    "unit-code",
+    "vendor-specific-address",
+)
 EDE_LAYOUT_VERSION = "2.3"
 
 #: Point names of the action outputs (the Structured Text / CDL output names).
@@ -95,24 +110,62 @@ def rule_points(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
     for f in book.features:
         unit = split_unit(f)[1]
         if unit not in BACNET_UNITS:
-            raise ValueError(f"feature '{f}' has unit '{unit}' with no BACnet unit. Fix: use one of "
-                             f"{sorted(BACNET_UNITS)}")
+            raise ValueError(
+                f"feature '{f}' has unit '{unit}' with no BACnet unit. Fix: use one of {sorted(BACNET_UNITS)}"
+            )
         kind = "analog-value" if _is_computed(f) else "analog-input"
         lo, hi = ranges.get(f, (None, None))
         ident = book.identifiers[f]
-        points.append(Point(f"VAVLAB_{ident}", ident, kind, nxt(kind), f"rule input {f}", unit,
-                            settable=kind == "analog-value", low=lo, high=hi, feature=f))
+        points.append(
+            Point(
+                f"VAVLAB_{ident}",
+                ident,
+                kind,
+                nxt(kind),
+                f"rule input {f}",
+                unit,
+                settable=kind == "analog-value",
+                low=lo,
+                high=hi,
+                feature=f,
+            )
+        )
     for action, rs in book.rulesets.items():
         unit = ACTION_UNITS[action]
         kind = "analog-value" if action == "swt" else "analog-output"
         name = ACTION_POINTS[action]
-        points.append(Point(f"VAVLAB_{name}", name, kind, nxt(kind), f"{ACTION_LABELS[action]} from the rules",
-                            unit, settable=True, default=rs.default, low=rs.spec.low, high=rs.spec.high,
-                            action=action))
+        points.append(
+            Point(
+                f"VAVLAB_{name}",
+                name,
+                kind,
+                nxt(kind),
+                f"{ACTION_LABELS[action]} from the rules",
+                unit,
+                settable=True,
+                default=rs.default,
+                low=rs.spec.low,
+                high=rs.spec.high,
+                action=action,
+            )
+        )
         rname = ST_RULE_OUTPUTS[action]
-        points.append(Point(f"VAVLAB_{rname}", rname, "analog-value", nxt("analog-value"),
-                            f"fired {ACTION_LABELS[action]} rule (0 = input missing)", "-", settable=False,
-                            default=0.0, low=0.0, high=float(len(rs.rules)), action=action, rule_number=True))
+        points.append(
+            Point(
+                f"VAVLAB_{rname}",
+                rname,
+                "analog-value",
+                nxt("analog-value"),
+                f"fired {ACTION_LABELS[action]} rule (0 = input missing)",
+                "-",
+                settable=False,
+                default=0.0,
+                low=0.0,
+                high=float(len(rs.rules)),
+                action=action,
+                rule_number=True,
+            )
+        )
     return points
 
 
@@ -126,9 +179,14 @@ def _cell(value: object) -> str:
     return str(value).replace(";", ",").replace("\n", " ")
 
 
-def to_ede(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None = None, *,
-           device_instance: int = 1001, project: str = "vavlab supervisory rules",
-           timestamp: str = "") -> str:
+def to_ede(
+    book: RuleBook,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    *,
+    device_instance: int = 1001,
+    project: str = "vavlab supervisory rules",
+    timestamp: str = "",
+) -> str:
     """``points_ede.csv``: the EDE file (layout 2.3) of the rules' points on BACnet device ``device_instance``.
 
     ``timestamp`` fills ``TIMESTAMP_OF_LAST_CHANGE`` (empty by default so that the same rules give
@@ -147,9 +205,24 @@ def to_ede(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None = No
         "# " + ";".join(EDE_HEADER),
     ]
     for p in rule_points(book, ranges):
-        row = [p.key, device_instance, p.name, OBJECT_TYPES[p.object_type], p.instance, p.description,
-               p.default, p.low, p.high, "Y" if p.settable else "N", "Y", None, None, None,
-               BACNET_UNITS[p.unit], None]
+        row = [
+            p.key,
+            device_instance,
+            p.name,
+            OBJECT_TYPES[p.object_type],
+            p.instance,
+            p.description,
+            p.default,
+            p.low,
+            p.high,
+            "Y" if p.settable else "N",
+            "Y",
+            None,
+            None,
+            None,
+            BACNET_UNITS[p.unit],
+            None,
+        ]
         lines.append(";".join(_cell(v) for v in row))
     return "\n".join(lines) + "\n"
 
@@ -171,9 +244,11 @@ _BRICK_FIXED = {
     "rwt": ("Entering_Chilled_Water_Temperature_Sensor", "chiller"),
     "occupancy": ("Occupancy_Sensor", "ahu"),
 }
-_BRICK_ACTIONS = {"swt": ("Leaving_Chilled_Water_Temperature_Setpoint", "chiller"),
-                  "damper": ("Damper_Position_Command", "economizer"),
-                  "valve": ("Valve_Position_Command", "valve")}
+_BRICK_ACTIONS = {
+    "swt": ("Leaving_Chilled_Water_Temperature_Setpoint", "chiller"),
+    "damper": ("Damper_Position_Command", "economizer"),
+    "valve": ("Valve_Position_Command", "valve"),
+}
 
 
 def _safe(text: str) -> str:
@@ -195,10 +270,13 @@ def brick_graph(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
     g.bind("bldg", bldg)
     g.bind("rec", rec)
     g.bind("qudt", qudt)
-    equip = {"ahu": (bldg.AHU_1, brick.AHU, "AHU"), "chiller": (bldg.Chiller_1, brick.Chiller, "chiller"),
-             "economizer": (bldg.Economizer_Damper_1, brick.Economizer_Damper, "economizer damper"),
-             "valve": (bldg.CHW_Valve_1, brick.Chilled_Water_Valve, "cooling coil chilled-water valve"),
-             "weather": (bldg.Weather_Station_1, brick.Weather_Station, "outdoor temperature forecast source")}
+    equip = {
+        "ahu": (bldg.AHU_1, brick.AHU, "AHU"),
+        "chiller": (bldg.Chiller_1, brick.Chiller, "chiller"),
+        "economizer": (bldg.Economizer_Damper_1, brick.Economizer_Damper, "economizer damper"),
+        "valve": (bldg.CHW_Valve_1, brick.Chilled_Water_Valve, "cooling coil chilled-water valve"),
+        "weather": (bldg.Weather_Station_1, brick.Weather_Station, "outdoor temperature forecast source"),
+    }
     used: set[str] = set()
 
     def entity(key: str):
@@ -245,7 +323,7 @@ def brick_graph(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
             else:
                 cls, owner = brick.Point, entity("ahu")
         else:
-            c, key = _BRICK_ACTIONS[p.action]
+            c, key = _BRICK_ACTIONS[str(p.action)]
             cls, owner = brick[c], entity(key)
         g.add((node, RDF.type, cls))
         g.add((node, RDFS.label, Literal(p.key)))

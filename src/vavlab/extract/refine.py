@@ -68,8 +68,9 @@ class RefineResult:
     decisions: list[pd.DataFrame] = field(default_factory=list)
 
 
-def select_iteration(table: pd.DataFrame, teacher_violation: float, *, margin_abs: float = 1.0,
-                     margin_rel: float = 0.05) -> tuple[int, np.ndarray]:
+def select_iteration(
+    table: pd.DataFrame, teacher_violation: float, *, margin_abs: float = 1.0, margin_rel: float = 0.05
+) -> tuple[int, np.ndarray]:
     """Index of the kept iteration and the feasibility mask (module docstring)."""
     margin = max(margin_abs, margin_rel * abs(teacher_violation))
     feasible = (table["zat_violation_degC"] <= teacher_violation + margin).to_numpy()
@@ -79,18 +80,40 @@ def select_iteration(table: pd.DataFrame, teacher_violation: float, *, margin_ab
     return int(np.argmin(table["zat_violation_degC"].to_numpy())), feasible
 
 
-def _fit(data: pd.DataFrame, specs: Mapping[str, ActionSpec], features: Sequence[str], seed: int,
-         metadata: Mapping[str, Any], fit_kwargs: Mapping[str, Any]) -> tuple[RuleBook, dict[str, TreeFit]]:
+def _fit(
+    data: pd.DataFrame,
+    specs: Mapping[str, ActionSpec],
+    features: Sequence[str],
+    seed: int,
+    metadata: Mapping[str, Any],
+    fit_kwargs: Mapping[str, Any],
+) -> tuple[RuleBook, dict[str, TreeFit]]:
     fits = fit_trees(data, specs, features=features, seed=seed, **fit_kwargs)
-    book = build_rulebook({a: f.tree for a, f in fits.items()}, features, specs,
-                          {**metadata, "n_samples": int(len(data)),
-                           "trees": {a: {k: f.metrics[k] for k in ("depth", "n_leaves", "cv_rmse", "fit_rmse")}
-                                     for a, f in fits.items()}})
+    book = build_rulebook(
+        {a: f.tree for a, f in fits.items()},
+        features,
+        specs,
+        {
+            **metadata,
+            "n_samples": int(len(data)),
+            "trees": {
+                a: {k: f.metrics[k] for k in ("depth", "n_leaves", "cv_rmse", "fit_rmse")} for a, f in fits.items()
+            },
+        },
+    )
     return book, fits
 
 
-def _iteration_row(k: int, n_samples: int, book: RuleBook, dec: pd.DataFrame, specs: Mapping[str, ActionSpec],
-                   kp: Mapping[str, float], t_energy: float, t_viol: float) -> dict[str, Any]:
+def _iteration_row(
+    k: int,
+    n_samples: int,
+    book: RuleBook,
+    dec: pd.DataFrame,
+    specs: Mapping[str, ActionSpec],
+    kp: Mapping[str, float],
+    t_energy: float,
+    t_viol: float,
+) -> dict[str, Any]:
     """One row of ``refinement.csv``: rule counts, never-fired rules, MAE to the teacher, KPIs and gaps."""
     row: dict[str, Any] = {"iteration": k, "n_samples": int(n_samples), "n_visited": int(len(dec))}
     never = rules_never_fired(book, dec) if len(dec) else {a: [] for a in ACTIONS}
@@ -106,12 +129,16 @@ def _iteration_row(k: int, n_samples: int, book: RuleBook, dec: pd.DataFrame, sp
             row[f"mae_{a}"] = float(np.mean(np.abs(err)))
         else:
             row[f"mae_{a}"] = float("nan")
-    row.update(energy_total_kWh=kp["energy_total_kWh"], energy_fan_kWh=kp["energy_fan_kWh"],
-               energy_chiller_kWh=kp["energy_chiller_kWh"], zat_violation_degC=kp["zat_violation_degC"],
-               tdis_Kh_per_zone=kp["tdis_Kh_per_zone"],
-               energy_gap_kWh=kp["energy_total_kWh"] - t_energy,
-               energy_gap_pct=100.0 * (kp["energy_total_kWh"] - t_energy) / t_energy if t_energy else float("nan"),
-               violation_gap_degC=kp["zat_violation_degC"] - t_viol)
+    row.update(
+        energy_total_kWh=kp["energy_total_kWh"],
+        energy_fan_kWh=kp["energy_fan_kWh"],
+        energy_chiller_kWh=kp["energy_chiller_kWh"],
+        zat_violation_degC=kp["zat_violation_degC"],
+        tdis_Kh_per_zone=kp["tdis_Kh_per_zone"],
+        energy_gap_kWh=kp["energy_total_kWh"] - t_energy,
+        energy_gap_pct=100.0 * (kp["energy_total_kWh"] - t_energy) / t_energy if t_energy else float("nan"),
+        violation_gap_degC=kp["zat_violation_degC"] - t_viol,
+    )
     return row
 
 

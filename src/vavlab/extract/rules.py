@@ -200,8 +200,9 @@ class RuleBook:
         """The JSON form (schema ``vavlab.rules/1``)."""
         return {
             "schema": SCHEMA,
-            "features": [{"name": f, "identifier": self.identifiers[f], "unit": split_unit(f)[1]}
-                         for f in self.features],
+            "features": [
+                {"name": f, "identifier": self.identifiers[f], "unit": split_unit(f)[1]} for f in self.features
+            ],
             "actions": {
                 a: {
                     "unit": ACTION_UNITS[a],
@@ -209,9 +210,15 @@ class RuleBook:
                     "step": rs.spec.step,
                     "default": rs.default,
                     "rules": [
-                        {"number": r.number, "value": r.value, "n_samples": r.n_samples,
-                         "conditions": [{"feature": c.feature, "op": c.op, "threshold": c.threshold,
-                                         "unit": c.unit} for c in r.conditions]}
+                        {
+                            "number": r.number,
+                            "value": r.value,
+                            "n_samples": r.n_samples,
+                            "conditions": [
+                                {"feature": c.feature, "op": c.op, "threshold": c.threshold, "unit": c.unit}
+                                for c in r.conditions
+                            ],
+                        }
                         for r in rs.rules
                     ],
                 }
@@ -241,8 +248,11 @@ def ruleset_from_tree(tree: Any, feature_names: Sequence[str], action: str, spec
     def walk(node: int, path: list[Condition]) -> None:
         left, right = t.children_left[node], t.children_right[node]
         if left == right:  # leaf
-            rules.append(Rule(len(rules) + 1, _tighten(path), float(spec.clamp(t.value[node][0][0])),
-                              int(t.n_node_samples[node])))
+            rules.append(
+                Rule(
+                    len(rules) + 1, _tighten(path), float(spec.clamp(t.value[node][0][0])), int(t.n_node_samples[node])
+                )
+            )
             return
         name = feature_names[t.feature[node]]
         thr = float32_floor(float(t.threshold[node]))
@@ -266,8 +276,12 @@ def _tighten(path: list[Condition]) -> tuple[Condition, ...]:
     return tuple(best[k] for k in order)
 
 
-def build_rulebook(trees: Mapping[str, Any], feature_names: Sequence[str], specs: Mapping[str, ActionSpec],
-                   metadata: Mapping[str, Any] | None = None) -> RuleBook:
+def build_rulebook(
+    trees: Mapping[str, Any],
+    feature_names: Sequence[str],
+    specs: Mapping[str, ActionSpec],
+    metadata: Mapping[str, Any] | None = None,
+) -> RuleBook:
     """A :class:`RuleBook` from one fitted tree per action (all on ``feature_names``)."""
     names = tuple(feature_names)
     sets = {a: ruleset_from_tree(trees[a], names, a, specs[a]) for a in ACTIONS}
@@ -277,6 +291,7 @@ def build_rulebook(trees: Mapping[str, Any], feature_names: Sequence[str], specs
 # ---------------------------------------------------------------------------------------------
 # JSON: save, load, validate
 # ---------------------------------------------------------------------------------------------
+
 
 def save_rules(book: RuleBook, path: str | Path) -> Path:
     """Write ``book`` as JSON (atomic)."""
@@ -304,8 +319,9 @@ def load_rules(path: str | Path) -> RuleBook:
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
-        raise RulesFileError(f"rules file {p} is not valid JSON ({exc}). "
-                             "Fix: re-export it with `vavlab extract`") from exc
+        raise RulesFileError(
+            f"rules file {p} is not valid JSON ({exc}). Fix: re-export it with `vavlab extract`"
+        ) from exc
     return rules_from_dict(data, source=str(p))
 
 
@@ -322,17 +338,26 @@ def _number(value: Any, source: str, where: str) -> float:
 def rules_from_dict(data: Any, source: str = "<dict>") -> RuleBook:
     """Validate the JSON form of a rule book and build it (see :func:`load_rules`)."""
     if not isinstance(data, dict):
-        raise _fail(source, f"top level is a {type(data).__name__}, not an object", "write a JSON object with "
-                    "'schema', 'features' and 'actions'")
+        raise _fail(
+            source,
+            f"top level is a {type(data).__name__}, not an object",
+            "write a JSON object with 'schema', 'features' and 'actions'",
+        )
     schema = data.get("schema")
     if schema != SCHEMA:
-        raise _fail(source, f"schema is {schema!r}, this vavlab reads {SCHEMA!r}",
-                    f"set \"schema\": \"{SCHEMA}\" if the content follows it, or re-export the rules with "
-                    "this vavlab's `vavlab extract`")
+        raise _fail(
+            source,
+            f"schema is {schema!r}, this vavlab reads {SCHEMA!r}",
+            f'set "schema": "{SCHEMA}" if the content follows it, or re-export the rules with '
+            "this vavlab's `vavlab extract`",
+        )
     feats = data.get("features")
     if not isinstance(feats, list) or not feats:
-        raise _fail(source, "'features' is missing or not a non-empty list",
-                    "list the inputs as {\"name\", \"identifier\", \"unit\"} objects")
+        raise _fail(
+            source,
+            "'features' is missing or not a non-empty list",
+            'list the inputs as {"name", "identifier", "unit"} objects',
+        )
     names: list[str] = []
     idents: dict[str, str] = {}
     for i, f in enumerate(feats):
@@ -340,13 +365,19 @@ def rules_from_dict(data: Any, source: str = "<dict>") -> RuleBook:
             raise _fail(source, f"features[{i}] has no 'name' string", "give every feature a 'name'")
         name = f["name"]
         if not TABLE3_NAME.match(name):
-            raise _fail(source, f"unknown feature '{name}' (not a Table 3 observation name)",
-                        "use a name of vavlab.env.observation.observation_names(design), e.g. 'sat [°C]', "
-                        "'zat:Core_ZN [°C]', 'outdoor_forecast_2h [°C]'")
+            raise _fail(
+                source,
+                f"unknown feature '{name}' (not a Table 3 observation name)",
+                "use a name of vavlab.env.observation.observation_names(design), e.g. 'sat [°C]', "
+                "'zat:Core_ZN [°C]', 'outdoor_forecast_2h [°C]'",
+            )
         ident = f.get("identifier")
         if not isinstance(ident, str) or not _IDENT.match(ident):
-            raise _fail(source, f"feature '{name}' has identifier {ident!r}, not an upper-case identifier",
-                        "use letters, digits and underscores (e.g. ZAT_CORE_ZN)")
+            raise _fail(
+                source,
+                f"feature '{name}' has identifier {ident!r}, not an upper-case identifier",
+                "use letters, digits and underscores (e.g. ZAT_CORE_ZN)",
+            )
         if name in idents or ident in idents.values():
             raise _fail(source, f"feature '{name}' or identifier '{ident}' is declared twice", "declare each once")
         names.append(name)
@@ -357,8 +388,11 @@ def rules_from_dict(data: Any, source: str = "<dict>") -> RuleBook:
     unknown = sorted(set(actions) - set(ACTIONS))
     missing = [a for a in ACTIONS if a not in actions]
     if unknown or missing:
-        raise _fail(source, f"actions {sorted(actions)} (unknown {unknown}, missing {missing})",
-                    f"give exactly the actions {list(ACTIONS)}")
+        raise _fail(
+            source,
+            f"actions {sorted(actions)} (unknown {unknown}, missing {missing})",
+            f"give exactly the actions {list(ACTIONS)}",
+        )
     sets = {a: _ruleset_from_dict(a, actions[a], set(names), source) for a in ACTIONS}
     meta = data.get("metadata", {})
     return RuleBook(tuple(names), idents, sets, dict(meta) if isinstance(meta, dict) else {})
@@ -393,20 +427,27 @@ def _ruleset_from_dict(action: str, d: Any, names: set[str], source: str) -> Rul
             raise _fail(source, f"{rw} has number {r.get('number')!r}", "number the rules 1, 2, 3… in order")
         value = _number(r.get("value"), source, f"{rw} value")
         if not low - 1e-9 <= value <= high + 1e-9:
-            raise _fail(source, f"{rw} value {value} is outside the range [{low}, {high}]",
-                        "clamp the value into the action range")
+            raise _fail(
+                source,
+                f"{rw} value {value} is outside the range [{low}, {high}]",
+                "clamp the value into the action range",
+            )
         conds = r.get("conditions")
         if not isinstance(conds, list):
             raise _fail(source, f"{rw} 'conditions' is not a list", "give a list (empty = always)")
         parsed = []
         for c in conds:
             if not isinstance(c, dict):
-                raise _fail(source, f"{rw} has a condition that is not an object",
-                            "give {\"feature\", \"op\", \"threshold\"}")
+                raise _fail(
+                    source, f"{rw} has a condition that is not an object", 'give {"feature", "op", "threshold"}'
+                )
             feat = c.get("feature")
             if feat not in names:
-                raise _fail(source, f"{rw} uses unknown feature {feat!r} (not in 'features')",
-                            "declare it in 'features' or use one of the declared features")
+                raise _fail(
+                    source,
+                    f"{rw} uses unknown feature {feat!r} (not in 'features')",
+                    "declare it in 'features' or use one of the declared features",
+                )
             if c.get("op") not in OPERATORS:
                 raise _fail(source, f"{rw} has operator {c.get('op')!r}", f"use one of {list(OPERATORS)}")
             thr = _number(c.get("threshold"), source, f"{rw} threshold")

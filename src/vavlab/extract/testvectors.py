@@ -44,8 +44,9 @@ def previous_float32(value: float) -> float:
 def _nominal(book: RuleBook, feature: str, ranges: Mapping[str, tuple[float, float]] | None = None) -> float:
     """A value for an unconstrained feature: the median of its thresholds in ``book``, else the middle
     of its training range (``ranges``), else :data:`NOMINAL` (float32)."""
-    thr = sorted(c.threshold for rs in book.rulesets.values() for r in rs.rules for c in r.conditions
-                 if c.feature == feature)
+    thr = sorted(
+        c.threshold for rs in book.rulesets.values() for r in rs.rules for c in r.conditions if c.feature == feature
+    )
     if thr:
         return float(np.float32(thr[len(thr) // 2]))
     if ranges and feature in ranges:
@@ -97,8 +98,10 @@ def build_test_vectors(book: RuleBook, ranges: Mapping[str, tuple[float, float]]
                     continue
                 seen.add((c.feature, c.threshold))
                 ident = book.identifiers[c.feature]
-                for kind, x, side in (("at_threshold", c.threshold, "<="),
-                                      ("above_threshold", next_float32(c.threshold), ">")):
+                for kind, x, side in (
+                    ("at_threshold", c.threshold, "<="),
+                    ("above_threshold", next_float32(c.threshold), ">"),
+                ):
                     state = dict(witnesses[r.number])
                     state[c.feature] = x
                     rows.append((kind, action, -1, f"{action}: {ident} {side} {c.threshold!r}", state))
@@ -110,8 +113,7 @@ def build_test_vectors(book: RuleBook, ranges: Mapping[str, tuple[float, float]]
     rows.append(("missing", "all", 0, "every input missing", {f: math.nan for f in book.features}))
     records = []
     for k, (kind, action, target, desc, state) in enumerate(rows, start=1):
-        rec: dict[str, object] = {"case": k, "kind": kind, "action": action, "target_rule": target,
-                                  "description": desc}
+        rec: dict[str, object] = {"case": k, "kind": kind, "action": action, "target_rule": target, "description": desc}
         rec.update({book.identifiers[f]: state[f] for f in book.features})
         rec.update(book.decide(state))
         records.append(rec)

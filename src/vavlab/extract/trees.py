@@ -76,21 +76,27 @@ def operating_decisions(decisions: pd.DataFrame, features: Sequence[str] | None 
     need = ["month", "day", *ACTIONS]
     missing = [c for c in need if c not in decisions.columns]
     if missing:
-        raise ValueError(f"decisions table lacks columns {missing}. Fix: use the decisions.parquet "
-                         "written by vavlab simulate for a hybrid (DRL) controller")
+        raise ValueError(
+            f"decisions table lacks columns {missing}. Fix: use the decisions.parquet "
+            "written by vavlab simulate for a hybrid (DRL) controller"
+        )
     feats = list(features) if features is not None else tree_features(decisions.columns)
     absent = [f for f in feats if f not in decisions.columns]
     if absent:
-        raise ValueError(f"decisions table lacks observation columns {absent}. Fix: the table must hold "
-                         "the Table 3 observation vector (HybridController.last_observation set by the policy)")
+        raise ValueError(
+            f"decisions table lacks observation columns {absent}. Fix: the table must hold "
+            "the Table 3 observation vector (HybridController.last_observation set by the policy)"
+        )
     d = decisions
     for flag in ("fan_on", "hvac_on"):
         if flag in d.columns:
             d = d[d[flag].astype(bool)]
     d = d.dropna(subset=feats + list(ACTIONS))
     if d.empty:
-        raise ValueError("decisions table has no operating-hour row with a complete observation. Fix: "
-                         "check that the policy stores controller.last_observation")
+        raise ValueError(
+            "decisions table has no operating-hour row with a complete observation. Fix: "
+            "check that the policy stores controller.last_observation"
+        )
     return d.reset_index(drop=True)
 
 
@@ -176,10 +182,19 @@ def fit_tree(
                 fold_mae.append(np.mean(np.abs(pred - y[test])))
             full = DecisionTreeRegressor(**params).fit(x, y)
             saturated = full.get_n_leaves() < leaves
-            rows.append({"max_depth": d, "max_leaf_nodes": leaves, "depth": full.get_depth(),
-                         "n_leaves": full.get_n_leaves(), "cv_mse": float(np.mean(fold_mse)),
-                         "cv_mse_se": float(np.std(fold_mse, ddof=1) / np.sqrt(len(folds))) if len(folds) > 1 else 0.0,
-                         "cv_mae": float(np.mean(fold_mae)), "_oof": oof, "_model": full})
+            rows.append(
+                {
+                    "max_depth": d,
+                    "max_leaf_nodes": leaves,
+                    "depth": full.get_depth(),
+                    "n_leaves": full.get_n_leaves(),
+                    "cv_mse": float(np.mean(fold_mse)),
+                    "cv_mse_se": float(np.std(fold_mse, ddof=1) / np.sqrt(len(folds))) if len(folds) > 1 else 0.0,
+                    "cv_mae": float(np.mean(fold_mae)),
+                    "_oof": oof,
+                    "_model": full,
+                }
+            )
     table = pd.DataFrame(rows)
     best = table["cv_mse"].idxmin()
     limit = table.at[best, "cv_mse"] + table.at[best, "cv_mse_se"]
@@ -217,8 +232,20 @@ def fit_trees(
     feats = list(features) if features is not None else tree_features(decisions.columns)
     x = d[feats].to_numpy(dtype=np.float32)
     days = d["month"].to_numpy() * 100 + d["day"].to_numpy()
-    return {a: fit_tree(x, specs[a].clamp(d[a].to_numpy(dtype=float)), days, action=a, spec=specs[a],
-                        features=feats, seed=seed, n_splits=n_splits, **kwargs) for a in ACTIONS}
+    return {
+        a: fit_tree(
+            x,
+            specs[a].clamp(d[a].to_numpy(dtype=float)),
+            days,
+            action=a,
+            spec=specs[a],
+            features=feats,
+            seed=seed,
+            n_splits=n_splits,
+            **kwargs,
+        )
+        for a in ACTIONS
+    }
 
 
 def metrics_table(fits: Mapping[str, TreeFit]) -> pd.DataFrame:
@@ -235,8 +262,22 @@ def tradeoff_table(fits: Mapping[str, TreeFit]) -> pd.DataFrame:
         t["cv_rmse"] = np.sqrt(t["cv_mse"])
         t["selected"] = t["n_leaves"] == chosen
         t.insert(0, "action", a)
-        parts.append(t[["action", "n_leaves", "depth", "max_depth", "max_leaf_nodes", "cv_mae", "cv_rmse",
-                        "cv_mse", "cv_mse_se", "selected"]])
+        parts.append(
+            t[
+                [
+                    "action",
+                    "n_leaves",
+                    "depth",
+                    "max_depth",
+                    "max_leaf_nodes",
+                    "cv_mae",
+                    "cv_rmse",
+                    "cv_mse",
+                    "cv_mse_se",
+                    "selected",
+                ]
+            ]
+        )
     return pd.concat(parts, ignore_index=True)
 
 
@@ -248,20 +289,29 @@ def plot_trees(fits: Mapping[str, TreeFit], out_dir, *, labels: Mapping[str, str
     import matplotlib
 
     matplotlib.use("Agg")
+    from pathlib import Path
+
     import matplotlib.pyplot as plt
     from sklearn.tree import plot_tree
 
     from vavlab.extract.features import display_name
     from vavlab.extract.rules import ACTION_LABELS
     from vavlab.io.results import atomic_path
-    from pathlib import Path
 
     paths = []
     for a, f in fits.items():
         n_leaves = f.tree.get_n_leaves()
         fig, ax = plt.subplots(figsize=(max(8.0, 2.4 * n_leaves), max(4.5, 1.9 * (f.tree.get_depth() + 1))))
-        anns = plot_tree(f.tree, feature_names=[display_name(n) for n in f.features], filled=True, rounded=True,
-                         precision=2, impurity=False, ax=ax, fontsize=9)
+        anns = plot_tree(
+            f.tree,
+            feature_names=[display_name(n) for n in f.features],
+            filled=True,
+            rounded=True,
+            precision=2,
+            impurity=False,
+            ax=ax,
+            fontsize=9,
+        )
         # plot_tree draws the nodes in preorder; number the leaves as the rules are numbered
         t = f.tree.tree_
         order: list[int] = []
@@ -278,8 +328,9 @@ def plot_trees(fits: Mapping[str, TreeFit], out_dir, *, labels: Mapping[str, str
                 rule += 1
                 ann.set_text(f"Rule {rule}\n" + ann.get_text())
         title = (labels or {}).get(a, ACTION_LABELS[a])
-        ax.set_title(f"{title} tree: depth {f.tree.get_depth()}, {n_leaves} leaves "
-                     f"(CV RMSE {f.metrics['cv_rmse']:.3g})")
+        ax.set_title(
+            f"{title} tree: depth {f.tree.get_depth()}, {n_leaves} leaves (CV RMSE {f.metrics['cv_rmse']:.3g})"
+        )
         path = Path(out_dir) / f"tree_{a}.png"
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")

@@ -149,10 +149,22 @@ TRANE_CGAM20 = ChillerCurveSet(
     reference_entering_condenser=35.0,
     capft=Biquadratic(
         (1.0020652868, 0.0290829382, 0.0004981323, 0.0009088235, -0.0001680612, -0.0001752731),
-        5.56, 10.0, 4.44, 46.11, 0.8316, 1.3367),
+        5.56,
+        10.0,
+        4.44,
+        46.11,
+        0.8316,
+        1.3367,
+    ),
     eirft=Biquadratic(
         (0.609429307, -0.0010745365, -0.0000580474, -0.0003768051, 0.0004576827, -0.0005942491),
-        5.56, 10.0, 4.44, 46.11, 0.5449, 1.4201),
+        5.56,
+        10.0,
+        4.44,
+        46.11,
+        0.5449,
+        1.4201,
+    ),
     eirfplr=Quadratic((0.0546, 0.7604, 0.1871), 0.25, 1.0),
     min_plr=0.15,
     max_plr=1.0,
@@ -232,8 +244,7 @@ def read_chiller_from_idf(path: str | Path, name: str) -> ChillerCurveSet:
     )
 
 
-def widen_chw_range(curves: ChillerCurveSet, x_range: tuple[float, float] = X_RANGE
-                    ) -> ChillerCurveSet:
+def widen_chw_range(curves: ChillerCurveSet, x_range: tuple[float, float] = X_RANGE) -> ChillerCurveSet:
     """Copy of ``curves`` with the leaving-water input range of CAPFT and EIRFT set to
     ``x_range`` [°C]."""
     return replace(
@@ -243,8 +254,7 @@ def widen_chw_range(curves: ChillerCurveSet, x_range: tuple[float, float] = X_RA
     )
 
 
-def chiller_available_capacity(t_chw_leaving, t_condenser_in, reference_capacity,
-                               curves: ChillerCurveSet):
+def chiller_available_capacity(t_chw_leaving, t_condenser_in, reference_capacity, curves: ChillerCurveSet):
     """Q_avail = Q_ref · CAPFT [W].
 
     Parameters
@@ -260,9 +270,14 @@ def chiller_available_capacity(t_chw_leaving, t_condenser_in, reference_capacity
     return reference_capacity * curves.capft(t_chw_leaving, t_condenser_in)
 
 
-def chiller_power(load: float, t_chw_leaving: float, t_condenser_in: float,
-                  reference_capacity: float, reference_cop: float,
-                  curves: ChillerCurveSet) -> tuple[float, float, float]:
+def chiller_power(
+    load: float,
+    t_chw_leaving: float,
+    t_condenser_in: float,
+    reference_capacity: float,
+    reference_cop: float,
+    curves: ChillerCurveSet,
+) -> tuple[float, float, float]:
     """Electric power of a ``Chiller:Electric:EIR`` at an evaporator load.
 
     Parameters
@@ -292,16 +307,16 @@ def chiller_power(load: float, t_chw_leaving: float, t_condenser_in: float,
     plr = min(load / cap, curves.max_plr)
     frac = min(1.0, plr / curves.min_plr)
     plr_e = max(plr, curves.min_unloading)
-    power = (cap / reference_cop * curves.eirft(t_chw_leaving, t_condenser_in)
-             * curves.eirfplr(plr_e) * frac)
+    power = cap / reference_cop * curves.eirft(t_chw_leaving, t_condenser_in) * curves.eirfplr(plr_e) * frac
     return power, plr, frac
 
 
 class Chiller:
     """Air-cooled chiller: an EIR curve set scaled to ``capacity`` [W]."""
 
-    def __init__(self, capacity: float, curves: ChillerCurveSet = TRANE_CGAM20,
-                 x_range: tuple[float, float] | None = X_RANGE) -> None:
+    def __init__(
+        self, capacity: float, curves: ChillerCurveSet = TRANE_CGAM20, x_range: tuple[float, float] | None = X_RANGE
+    ) -> None:
         if not capacity > 0:
             raise ValueError(f"chiller capacity must be > 0 W, got {capacity}")
         self.capacity = float(capacity)
@@ -312,8 +327,9 @@ class Chiller:
         """Maximum deliverable load PLR_max · Q_avail [W]."""
         return self.capacity * self.curves.capft(t_chw_leaving, t_outdoor) * self.curves.max_plr
 
-    def power(self, load: float, t_chw_leaving: float, t_outdoor: float,
-              capacity: float | None = None) -> tuple[float, float, float]:
+    def power(
+        self, load: float, t_chw_leaving: float, t_outdoor: float, capacity: float | None = None
+    ) -> tuple[float, float, float]:
         """(power [W], PLR [-], cycling ratio [-]), see :func:`chiller_power`.
 
         ``capacity`` may pass Q_avail [W] = capacity · CAPFT already computed for these

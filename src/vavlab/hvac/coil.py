@@ -109,9 +109,16 @@ def _h_sat(t: float, p: float) -> tuple[float, float]:
     return CP_DRY_AIR * t + ws * (H_FG0 + CP_VAPOUR * t), ws
 
 
-def coil_performance(t_air_in: float, w_air_in: float, m_air: float, t_water_in: float,
-                     m_water: float, ua_air: float, ua_water: float,
-                     pressure: float = P_ATM) -> CoilResult:
+def coil_performance(
+    t_air_in: float,
+    w_air_in: float,
+    m_air: float,
+    t_water_in: float,
+    m_water: float,
+    ua_air: float,
+    ua_water: float,
+    pressure: float = P_ATM,
+) -> CoilResult:
     """Dry / wet chilled-water coil (see module docstring).
 
     Parameters
@@ -157,8 +164,7 @@ def coil_performance(t_air_in: float, w_air_in: float, m_air: float, t_water_in:
             ua_s = 1.0 / (cs / ua_water + cpa / ua_air)
             cw_s = cw / cs
             cmin_s, cmax_s = (m_air, cw_s) if m_air < cw_s else (cw_s, m_air)
-            q_wet = effectiveness_counterflow(ua_s / cmin_s, cmin_s / cmax_s) * cmin_s * (
-                h_in - h_swi)
+            q_wet = effectiveness_counterflow(ua_s / cmin_s, cmin_s / cmax_s) * cmin_s * (h_in - h_swi)
             t_new = t_water_in + max(q_wet / cw, 0.01)
             if abs(t_new - t_wo) < 0.01:
                 break
@@ -204,8 +210,15 @@ class CoolingCoil:
         Flow exponents of the conductances [-].
     """
 
-    def __init__(self, ua_air_design: float, ua_water_design: float, m_air_design: float,
-                 m_water_design: float, n_air: float = 0.8, n_water: float = 0.85) -> None:
+    def __init__(
+        self,
+        ua_air_design: float,
+        ua_water_design: float,
+        m_air_design: float,
+        m_water_design: float,
+        n_air: float = 0.8,
+        n_water: float = 0.85,
+    ) -> None:
         if min(ua_air_design, ua_water_design, m_air_design, m_water_design) <= 0:
             raise ValueError("coil conductances and design flows must be > 0")
         self.ua_air_design = ua_air_design
@@ -217,23 +230,32 @@ class CoolingCoil:
 
     def conductances(self, m_air: float, m_water: float) -> tuple[float, float]:
         """(UA_a, UA_w) [W/K] at flows [kg/s]."""
-        return (self.ua_air_design * (m_air / self.m_air_design) ** self.n_air,
-                self.ua_water_design * (m_water / self.m_water_design) ** self.n_water)
+        return (
+            self.ua_air_design * (m_air / self.m_air_design) ** self.n_air,
+            self.ua_water_design * (m_water / self.m_water_design) ** self.n_water,
+        )
 
-    def solve(self, t_air_in: float, w_air_in: float, m_air: float, t_water_in: float,
-              m_water: float, pressure: float = P_ATM) -> CoilResult:
+    def solve(
+        self, t_air_in: float, w_air_in: float, m_air: float, t_water_in: float, m_water: float, pressure: float = P_ATM
+    ) -> CoilResult:
         """Operating point (see :func:`coil_performance`)."""
         if m_air <= 0.0 or m_water <= 0.0:
             return CoilResult(0.0, 0.0, 0.0, t_air_in, w_air_in, t_water_in, False)
         ua_a = self.ua_air_design * (m_air / self.m_air_design) ** self.n_air
         ua_w = self.ua_water_design * (m_water / self.m_water_design) ** self.n_water
-        return coil_performance(t_air_in, w_air_in, m_air, t_water_in, m_water, ua_a, ua_w,
-                                pressure)
+        return coil_performance(t_air_in, w_air_in, m_air, t_water_in, m_water, ua_a, ua_w, pressure)
 
 
-def size_coil(duty: float, m_air: float, m_water: float, t_water_in: float,
-              t_air_in: float = DESIGN_AIR_INLET[0], rh_air_in: float = DESIGN_AIR_INLET[1],
-              ua_ratio: float = 2.0 / 3.0, pressure: float = P_ATM) -> CoolingCoil:
+def size_coil(
+    duty: float,
+    m_air: float,
+    m_water: float,
+    t_water_in: float,
+    t_air_in: float = DESIGN_AIR_INLET[0],
+    rh_air_in: float = DESIGN_AIR_INLET[1],
+    ua_ratio: float = 2.0 / 3.0,
+    pressure: float = P_ATM,
+) -> CoolingCoil:
     """Size the coil conductances so that it delivers ``duty`` at the design point.
 
     Parameters
@@ -255,8 +277,7 @@ def size_coil(duty: float, m_air: float, m_water: float, t_water_in: float,
 
     def gap(ln_uaw: float) -> float:
         uaw = math.exp(ln_uaw)
-        return coil_performance(t_air_in, w_in, m_air, t_water_in, m_water, ua_ratio * uaw, uaw,
-                                pressure).total - duty
+        return coil_performance(t_air_in, w_in, m_air, t_water_in, m_water, ua_ratio * uaw, uaw, pressure).total - duty
 
     if not gap(math.log(1e7)) > 0:
         raise ValueError(

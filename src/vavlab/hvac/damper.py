@@ -174,8 +174,7 @@ class Damper:
     ``resistance(y)`` returns R [Pa/(m³/s)²] with Δp = R V².
     """
 
-    def __init__(self, dp_open: float, v_open: float,
-                 characteristic: DamperCharacteristic = DEFAULT_DAMPER) -> None:
+    def __init__(self, dp_open: float, v_open: float, characteristic: DamperCharacteristic = DEFAULT_DAMPER) -> None:
         if not (dp_open > 0 and v_open > 0):
             raise ValueError(f"damper needs dp_open > 0 and v_open > 0, got {dp_open}, {v_open}")
         self.characteristic = characteristic

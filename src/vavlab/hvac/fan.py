@@ -83,8 +83,7 @@ class FanCurve:
     def __post_init__(self) -> None:
         if abs(self.s0 + self.s1 + self.s2 - 1.0) > 1e-12:
             raise ValueError(
-                f"fan curve must pass the design point: s0 + s1 + s2 = "
-                f"{self.s0 + self.s1 + self.s2}, expected 1"
+                f"fan curve must pass the design point: s0 + s1 + s2 = {self.s0 + self.s1 + self.s2}, expected 1"
             )
         if not (self.s0 > 0 and self.s2 < 0 and self.s1 <= 0):
             raise ValueError(
@@ -92,17 +91,22 @@ class FanCurve:
                 f"got s0={self.s0}, s1={self.s1}, s2={self.s2}"
             )
         if not (0 < self.eta_max <= 1 and self.phi_best > 0):
-            raise ValueError(
-                f"need 0 < eta_max <= 1 and phi_best > 0, got {self.eta_max}, {self.phi_best}"
-            )
+            raise ValueError(f"need 0 < eta_max <= 1 and phi_best > 0, got {self.eta_max}, {self.phi_best}")
 
 
 DEFAULT_CURVE = FanCurve()
 
 
-def rectangular_hyperbola2(x: float, c1: float, c2: float, c3: float, x_min: float = 0.0,
-                           x_max: float = 1.0, out_min: float = 0.01, out_max: float = 1.0
-                           ) -> float:
+def rectangular_hyperbola2(
+    x: float,
+    c1: float,
+    c2: float,
+    c3: float,
+    x_min: float = 0.0,
+    x_max: float = 1.0,
+    out_min: float = 0.01,
+    out_max: float = 1.0,
+) -> float:
     """EnergyPlus ``Curve:RectangularHyperbola2``: y = c1 x / (c2 + x) + c3 x, with the input
     clamped to [x_min, x_max] and the output to [out_min, out_max] [-]."""
     x = max(x_min, min(x, x_max))
@@ -140,8 +144,11 @@ class FanDrive:
     vfd_part_load: tuple[float, float, float] = VFD_PART_LOAD
 
     def __post_init__(self) -> None:
-        if not (0 < self.motor_max_efficiency <= 1 and self.motor_sizing_factor > 0
-                and 0 <= self.motor_in_airstream_fraction <= 1):
+        if not (
+            0 < self.motor_max_efficiency <= 1
+            and self.motor_sizing_factor > 0
+            and 0 <= self.motor_in_airstream_fraction <= 1
+        ):
             raise ValueError(
                 "fan drive needs 0 < motor_max_efficiency <= 1, motor_sizing_factor > 0 and "
                 f"0 <= motor_in_airstream_fraction <= 1; got {self.motor_max_efficiency}, "
@@ -152,8 +159,7 @@ class FanDrive:
 DEFAULT_DRIVE = FanDrive()
 
 
-def drive_power(shaft_power: float, motor_rated_output: float, drive: FanDrive = DEFAULT_DRIVE
-                ) -> tuple[float, float]:
+def drive_power(shaft_power: float, motor_rated_output: float, drive: FanDrive = DEFAULT_DRIVE) -> tuple[float, float]:
     """Electric input and heat to the air stream of a fan motor + VFD.
 
     Parameters
@@ -172,7 +178,8 @@ def drive_power(shaft_power: float, motor_rated_output: float, drive: FanDrive =
     if shaft_power <= 0.0:
         return 0.0, 0.0
     eta_m = drive.motor_max_efficiency * rectangular_hyperbola2(
-        shaft_power / motor_rated_output, *drive.motor_part_load)
+        shaft_power / motor_rated_output, *drive.motor_part_load
+    )
     p_motor = shaft_power / eta_m
     vfd_rated = motor_rated_output / drive.motor_max_efficiency
     p_elec = p_motor / rectangular_hyperbola2(p_motor / vfd_rated, *drive.vfd_part_load)
@@ -256,8 +263,7 @@ def fan_power(volume_flow, speed, nominal_flow, design_pressure, curve=DEFAULT_C
     return np.maximum(p, 0.0)
 
 
-def fan_speed_for_pressure(volume_flow, pressure_rise, nominal_flow, design_pressure,
-                           curve=DEFAULT_CURVE):
+def fan_speed_for_pressure(volume_flow, pressure_rise, nominal_flow, design_pressure, curve=DEFAULT_CURVE):
     """Speed at which the fan delivers ``pressure_rise`` at ``volume_flow`` (inverse in N).
 
     Positive root of s0 N² + s1 x N + s2 x² − dp/dp_d = 0.
@@ -306,12 +312,17 @@ def fan_heat_temperature_rise(power, mass_flow, cp):
 class Fan:
     """Supply fan of given nominal flow and design pressure (thin wrapper, scalar, fast)."""
 
-    def __init__(self, nominal_flow: float, design_pressure: float, min_speed: float = 0.1,
-                 curve: FanCurve = DEFAULT_CURVE, drive: FanDrive = DEFAULT_DRIVE) -> None:
+    def __init__(
+        self,
+        nominal_flow: float,
+        design_pressure: float,
+        min_speed: float = 0.1,
+        curve: FanCurve = DEFAULT_CURVE,
+        drive: FanDrive = DEFAULT_DRIVE,
+    ) -> None:
         if not (nominal_flow > 0 and design_pressure > 0):
             raise ValueError(
-                f"fan needs nominal_flow > 0 and design_pressure > 0, got {nominal_flow} m3/s, "
-                f"{design_pressure} Pa"
+                f"fan needs nominal_flow > 0 and design_pressure > 0, got {nominal_flow} m3/s, {design_pressure} Pa"
             )
         if not (0 < min_speed <= 1):
             raise ValueError(f"fan min_speed must be in (0, 1], got {min_speed}")
@@ -325,8 +336,7 @@ class Fan:
         self.c2 = design_pressure * curve.s2 / nominal_flow**2
         self.drive = drive
         #: Motor rated output [W]: design shaft power x motor sizing factor.
-        self.motor_rated_output = (drive.motor_sizing_factor * nominal_flow * design_pressure
-                                   / curve.eta_max)
+        self.motor_rated_output = drive.motor_sizing_factor * nominal_flow * design_pressure / curve.eta_max
 
     def pressure_rise(self, volume_flow: float, speed: float) -> float:
         """[Pa] at ``volume_flow`` [m³/s] and ``speed`` [-]."""

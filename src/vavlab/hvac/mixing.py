@@ -55,8 +55,9 @@ def mix_air(m1, t1, w1, m2, t2, w2):
     """
     m = m1 + m2
     w = (m1 * w1 + m2 * w2) / m
-    h = (m1 * (CP_DRY_AIR * t1 + w1 * (H_FG0 + CP_VAPOUR * t1))
-         + m2 * (CP_DRY_AIR * t2 + w2 * (H_FG0 + CP_VAPOUR * t2))) / m
+    h = (
+        m1 * (CP_DRY_AIR * t1 + w1 * (H_FG0 + CP_VAPOUR * t1)) + m2 * (CP_DRY_AIR * t2 + w2 * (H_FG0 + CP_VAPOUR * t2))
+    ) / m
     t = (h - H_FG0 * w) / (CP_DRY_AIR + CP_VAPOUR * w)
     return t, w
 
@@ -104,9 +105,12 @@ class MixingBox:
         return c_oa / c, 1.0 / (c * c)
 
 
-def size_mixing_box(nominal_flow: float, dp_damper_open: float = 10.0,
-                    dp_fixed: float = 30.0,
-                    characteristic: DamperCharacteristic = DEFAULT_DAMPER) -> MixingBox:
+def size_mixing_box(
+    nominal_flow: float,
+    dp_damper_open: float = 10.0,
+    dp_fixed: float = 30.0,
+    characteristic: DamperCharacteristic = DEFAULT_DAMPER,
+) -> MixingBox:
     """Mixing box whose paths each pass ``nominal_flow`` alone at ``dp_damper_open + dp_fixed``.
 
     Parameters
@@ -158,4 +162,3 @@ def oa_position_for_fraction(box: MixingBox, oa_fraction: float) -> float:
             f"[{lo:.4g}, {hi:.4g}] with coupled dampers; check the outdoor-air and fan flows"
         )
     return float(brentq(lambda y: box.split(y, 1.0 - y)[0] - oa_fraction, 0.0, 1.0, xtol=1e-12))
-

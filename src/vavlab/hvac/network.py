@@ -79,8 +79,7 @@ class NetworkSolution:
     fan_heat_to_air: float
 
 
-def illinois(f, lo: float, f_lo: float, hi: float, f_hi: float, xtol: float = 1e-5,
-             maxiter: int = 100) -> float:
+def illinois(f, lo: float, f_lo: float, hi: float, f_hi: float, xtol: float = 1e-5, maxiter: int = 100) -> float:
     """Root of ``f`` in a bracket [lo, hi] with f(lo) and f(hi) of opposite signs.
 
     Illinois variant of regula falsi (Dowell & Jarratt, BIT 11 (1971) 168–174): superlinear,
@@ -117,8 +116,9 @@ def illinois(f, lo: float, f_lo: float, hi: float, f_hi: float, xtol: float = 1e
 class SupplyNetwork:
     """Fan + upstream resistance + n branches, solved quasi-steadily (see module docstring)."""
 
-    def __init__(self, fan: Fan, r_upstream: float, branch_dampers: list[Damper],
-                 branch_duct_resistance: list[float]) -> None:
+    def __init__(
+        self, fan: Fan, r_upstream: float, branch_dampers: list[Damper], branch_duct_resistance: list[float]
+    ) -> None:
         if len(branch_dampers) != len(branch_duct_resistance) or not branch_dampers:
             raise ValueError(
                 f"need one duct resistance per branch damper and at least one branch; got "
@@ -178,6 +178,7 @@ class SupplyNetwork:
             if p_try > 0.0 and self._tracking(p_try, v_set):
                 p = p_try
             else:
+
                 def f(pp: float) -> float:
                     vv = sum(self.branch_flows(pp, v_set))
                     return c0n2 + c1n * vv + c2r * vv * vv - pp
@@ -215,12 +216,18 @@ class SupplyNetwork:
         return NetworkSolution(p, n, v, flows, positions, dp_fan, eta, power, shaft, to_air)
 
 
-def size_network(zone_design_flow: list[float], fan_nominal_flow: float,
-                 fan_design_pressure: float = 802.0, fan_min_speed: float = 0.1,
-                 design_static_pressure: float = 410.0, dp_mixing_box: float = 40.0,
-                 dp_filter: float = 125.0, dp_vav_damper_open: float = 50.0,
-                 fan_curve: FanCurve = DEFAULT_CURVE,
-                 damper: DamperCharacteristic = DEFAULT_DAMPER) -> SupplyNetwork:
+def size_network(
+    zone_design_flow: list[float],
+    fan_nominal_flow: float,
+    fan_design_pressure: float = 802.0,
+    fan_min_speed: float = 0.1,
+    design_static_pressure: float = 410.0,
+    dp_mixing_box: float = 40.0,
+    dp_filter: float = 125.0,
+    dp_vav_damper_open: float = 50.0,
+    fan_curve: FanCurve = DEFAULT_CURVE,
+    damper: DamperCharacteristic = DEFAULT_DAMPER,
+) -> SupplyNetwork:
     """Size the network from design values (see module docstring).
 
     Parameters
@@ -250,10 +257,7 @@ def size_network(zone_design_flow: list[float], fan_nominal_flow: float,
             f"of the fan, less than mixing box + filter {dp_mixing_box + dp_filter} Pa"
         )
     if not 0 < dp_vav_damper_open < design_static_pressure:
-        raise ValueError(
-            f"dp_vav_damper_open must be in (0, {design_static_pressure}) Pa, got "
-            f"{dp_vav_damper_open}"
-        )
+        raise ValueError(f"dp_vav_damper_open must be in (0, {design_static_pressure}) Pa, got {dp_vav_damper_open}")
     if any(not (v > 0) for v in zone_design_flow):
         raise ValueError(f"zone design flows must be > 0, got {list(zone_design_flow)}")
     fan = Fan(fan_nominal_flow, fan_design_pressure, fan_min_speed, fan_curve)

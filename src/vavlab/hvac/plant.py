@@ -101,10 +101,14 @@ class Plant:
         (:mod:`vavlab.hvac.chiller`).
     """
 
-    def __init__(self, design: PlantDesign, dt: float = 60.0,
-                 chiller_curves: ChillerCurveSet = TRANE_CGAM20,
-                 sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT,
-                 chiller_clamp_to_data: bool = False) -> None:
+    def __init__(
+        self,
+        design: PlantDesign,
+        dt: float = 60.0,
+        chiller_curves: ChillerCurveSet = TRANE_CGAM20,
+        sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT,
+        chiller_clamp_to_data: bool = False,
+    ) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         if not (math.isfinite(sat_sensor_time_constant) and sat_sensor_time_constant >= 0):
@@ -117,20 +121,26 @@ class Plant:
         n = design.n_zones
         self.v_zone_design = [float(m) / RHO_AIR for m in design.zone_design_mass_flow]
         if len(self.v_zone_design) != n:
-            raise ValueError(
-                f"design has {n} zones but {len(self.v_zone_design)} zone design flows"
-            )
+            raise ValueError(f"design has {n} zones but {len(self.v_zone_design)} zone design flows")
         self.v_fan_nominal = design.fan_nominal_mass_flow / RHO_AIR
         self.network = size_network(
-            self.v_zone_design, self.v_fan_nominal, design.fan_design_pressure,
-            design.fan_min_speed, design.duct_pressure_max,
+            self.v_zone_design,
+            self.v_fan_nominal,
+            design.fan_design_pressure,
+            design.fan_min_speed,
+            design.duct_pressure_max,
         )
         self.mixing = size_mixing_box(self.v_fan_nominal)
         self.valve = Valve()
-        self.coil = size_coil(design.coil_design_duty, design.fan_nominal_mass_flow,
-                              design.coil_design_water_flow, design.coil_design_water_inlet)
-        self.chiller = Chiller(design.chiller_capacity, chiller_curves,
-                               x_range=CLAMPED if chiller_clamp_to_data else X_RANGE)
+        self.coil = size_coil(
+            design.coil_design_duty,
+            design.fan_nominal_mass_flow,
+            design.coil_design_water_flow,
+            design.coil_design_water_inlet,
+        )
+        self.chiller = Chiller(
+            design.chiller_capacity, chiller_curves, x_range=CLAMPED if chiller_clamp_to_data else X_RANGE
+        )
         self.chiller.cop = design.chiller_cop
         self._w_design = [float(m) for m in design.zone_design_mass_flow]
         self._p_max = self.network.fan.c0  # shut-off head at full speed
@@ -159,7 +169,7 @@ class Plant:
             "fan_motor_rated_output_W": fan.motor_rated_output,
             "upstream_fixed_drop_at_nominal_Pa": net.r_upstream * v * v,
             "mixing_path_open_drop_at_nominal_Pa": (box.oa_damper.r_open + box.r_oa_fixed) * v * v,
-            "vav_damper_open_drop_at_design_Pa": net.dampers[0].r_open * self.v_zone_design[0]**2,
+            "vav_damper_open_drop_at_design_Pa": net.dampers[0].r_open * self.v_zone_design[0] ** 2,
             "branch_duct_drop_at_design_Pa": net.r_duct[0] * self.v_zone_design[0] ** 2,
             "coil_ua_air_design_W_K": self.coil.ua_air_design,
             "coil_ua_water_design_W_K": self.coil.ua_water_design,
@@ -167,8 +177,7 @@ class Plant:
             "chiller_curve_set": self.chiller.curves.name,
             "chiller_reference_capacity_W": self.chiller.capacity,
             "chiller_reference_cop": self.chiller.cop,
-            "chiller_chw_input_range_C": f"{self.chiller.curves.capft.x_min:g}-"
-                                         f"{self.chiller.curves.capft.x_max:g}",
+            "chiller_chw_input_range_C": f"{self.chiller.curves.capft.x_min:g}-{self.chiller.curves.capft.x_max:g}",
         }
 
     # ----------------------------------------------------------------------------------
@@ -178,8 +187,7 @@ class Plant:
         p = c.duct_static_pressure_setpoint
         if not (0.0 <= p <= self._p_max):
             _check("commands.duct_static_pressure_setpoint", p, 0.0, self._p_max)
-        if not (0.0 <= c.oa_damper <= 1.0 and 0.0 <= c.return_damper <= 1.0
-                and 0.0 <= c.cooling_valve <= 1.0):
+        if not (0.0 <= c.oa_damper <= 1.0 and 0.0 <= c.return_damper <= 1.0 and 0.0 <= c.cooling_valve <= 1.0):
             for name in ("oa_damper", "return_damper", "cooling_valve"):
                 _check(f"commands.{name}", getattr(c, name), 0.0, 1.0)
         t = c.chw_supply_setpoint
@@ -193,9 +201,11 @@ class Plant:
                         f"commands.zone_flow_setpoint[{i}] ({self.design.zones[i]}) = {v!r} m3/s "
                         f"is out of range [0, {vmax:.4g}] (3 x zone design flow)"
                     )
-        if not (-60.0 <= inputs.outdoor_drybulb <= 70.0
-                and 0.0 <= inputs.outdoor_humidity_ratio <= 0.1
-                and 50000.0 <= inputs.pressure <= 120000.0):
+        if not (
+            -60.0 <= inputs.outdoor_drybulb <= 70.0
+            and 0.0 <= inputs.outdoor_humidity_ratio <= 0.1
+            and 50000.0 <= inputs.pressure <= 120000.0
+        ):
             _check("inputs.outdoor_drybulb", inputs.outdoor_drybulb, -60.0, 70.0)
             _check("inputs.outdoor_humidity_ratio", inputs.outdoor_humidity_ratio, 0.0, 0.1)
             _check("inputs.pressure", inputs.pressure, 50000.0, 120000.0)
@@ -255,8 +265,7 @@ class Plant:
         if coil.total > q_avail * chiller.curves.max_plr:
             # The chiller cannot hold its setpoint: SWT floats to coil duty = capacity.
             def gap(t: float) -> float:
-                return self.coil.solve(t_mix, w_mix, m_air, t, m_w, p_atm).total - \
-                    chiller.available_capacity(t, t_oa)
+                return self.coil.solve(t_mix, w_mix, m_air, t, m_w, p_atm).total - chiller.available_capacity(t, t_oa)
 
             g_lo = coil.total - q_avail * chiller.curves.max_plr
             hi = max(t_mix, t_sp + 1e-3)
@@ -314,8 +323,7 @@ class Plant:
             chiller_plr=plr,
         )
 
-    def _off_state(self, tz: list, wz: list, y_oa: float, y_ret: float, t_sp: float
-                   ) -> PlantState:
+    def _off_state(self, tz: list, wz: list, y_oa: float, y_ret: float, t_sp: float) -> PlantState:
         n = self.design.n_zones
         mw = self._w_design
         s = sum(mw)
@@ -388,8 +396,7 @@ class EnergyMeter:
         Time integrated [h]; ``fan_on_hours`` the part with the fan on.
     """
 
-    FIELDS = ("fan", "chiller", "coil_sensible", "coil_latent", "coil_total", "water_side",
-              "chiller_load")
+    FIELDS = ("fan", "chiller", "coil_sensible", "coil_latent", "coil_total", "water_side", "chiller_load")
 
     def __init__(self, dt: float | None = None) -> None:
         if dt is not None and not (math.isfinite(dt) and dt > 0):

@@ -46,9 +46,7 @@ def _ach_for(zones: Sequence[str], ach) -> np.ndarray:
     elif isinstance(ach, Mapping):
         unknown = set(ach) - set(zones)
         if unknown:
-            raise ValueError(
-                f"ach given for unknown zones {sorted(unknown)}; zones are {list(zones)}"
-            )
+            raise ValueError(f"ach given for unknown zones {sorted(unknown)}; zones are {list(zones)}")
         vals = [float(ach[z]) if z in ach else default(z) for z in zones]
     else:
         vals = [float(ach)] * len(zones)
@@ -58,17 +56,30 @@ def _ach_for(zones: Sequence[str], ach) -> np.ndarray:
     return out
 
 
-def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
-               people_per_m2: float = 0.05, area_oa_rate: float = 0.3e-3,
-               people_oa_rate: float = 2.5e-3, zone_effectiveness: float = 0.8,
-               occupant_diversity: float = 0.7, system_efficiency: float = 0.75,
-               fan_flow_fraction: float = 0.7, fan_design_pressure: float = 802.0,
-               fan_min_speed: float = 0.1, duct_pressure_min: float = 50.0,
-               duct_pressure_max: float = 410.0, chw_supply_temperature: float = 6.0,
-               chw_delta_t: float = 6.0, coil_latent_factor: float = 1.3,
-               coil_design_delta_t: float = 18.0,
-               chiller_sizing_factor: float = 1.0,
-               zone_design_mass_flow=None) -> PlantDesign:
+def size_plant(
+    zones: Sequence[str],
+    floor_area,
+    volume,
+    *,
+    ach=None,
+    people_per_m2: float = 0.05,
+    area_oa_rate: float = 0.3e-3,
+    people_oa_rate: float = 2.5e-3,
+    zone_effectiveness: float = 0.8,
+    occupant_diversity: float = 0.7,
+    system_efficiency: float = 0.75,
+    fan_flow_fraction: float = 0.7,
+    fan_design_pressure: float = 802.0,
+    fan_min_speed: float = 0.1,
+    duct_pressure_min: float = 50.0,
+    duct_pressure_max: float = 410.0,
+    chw_supply_temperature: float = 6.0,
+    chw_delta_t: float = 6.0,
+    coil_latent_factor: float = 1.3,
+    coil_design_delta_t: float = 18.0,
+    chiller_sizing_factor: float = 1.0,
+    zone_design_mass_flow=None,
+) -> PlantDesign:
     """Design values of the AHU, VAV boxes, coil and chiller (see module docstring).
 
     Parameters
@@ -121,8 +132,7 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
     vol = np.asarray(volume, dtype=float).reshape(-1)
     if area.size != len(zones) or vol.size != len(zones):
         raise ValueError(
-            f"need one floor area and one volume per zone: {len(zones)} zones, "
-            f"{area.size} areas, {vol.size} volumes"
+            f"need one floor area and one volume per zone: {len(zones)} zones, {area.size} areas, {vol.size} volumes"
         )
     for label, arr in (("floor_area", area), ("volume", vol)):
         bad = ~(np.isfinite(arr) & (arr > 0))
@@ -132,10 +142,14 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
                 + ", ".join(f"{z}={v}" for z, v, b in zip(zones, arr, bad) if b)
             )
     positive = {
-        "people_per_m2": people_per_m2, "zone_effectiveness": zone_effectiveness,
-        "system_efficiency": system_efficiency, "fan_flow_fraction": fan_flow_fraction,
-        "fan_design_pressure": fan_design_pressure, "chw_delta_t": chw_delta_t,
-        "coil_latent_factor": coil_latent_factor, "coil_design_delta_t": coil_design_delta_t,
+        "people_per_m2": people_per_m2,
+        "zone_effectiveness": zone_effectiveness,
+        "system_efficiency": system_efficiency,
+        "fan_flow_fraction": fan_flow_fraction,
+        "fan_design_pressure": fan_design_pressure,
+        "chw_delta_t": chw_delta_t,
+        "coil_latent_factor": coil_latent_factor,
+        "coil_design_delta_t": coil_design_delta_t,
         "chiller_sizing_factor": chiller_sizing_factor,
     }
     for k, v in positive.items():
@@ -188,8 +202,9 @@ def size_plant(zones: Sequence[str], floor_area, volume, *, ach=None,
 def size_plant_from_geometry(geometry, **kwargs) -> PlantDesign:
     """:func:`size_plant` from a sequence of :class:`vavlab.energyplus.types.ZoneGeometry`."""
     geometry = list(geometry)
-    return size_plant([g.name for g in geometry], [g.floor_area for g in geometry],
-                      [g.volume for g in geometry], **kwargs)
+    return size_plant(
+        [g.name for g in geometry], [g.floor_area for g in geometry], [g.volume for g in geometry], **kwargs
+    )
 
 
 def design_min_oa_position(design: PlantDesign) -> float:
@@ -209,4 +224,3 @@ def design_min_oa_position(design: PlantDesign) -> float:
             f"flow {v_nom:.4g} m3/s for a minimum-OA damper position to exist"
         )
     return oa_position_for_fraction(size_mixing_box(v_nom), frac)
-

@@ -78,8 +78,13 @@ def installed_flow_fraction(phi, authority=DEFAULT_AUTHORITY):
 class Valve:
     """Equal-percentage valve with authority; ``flow_fraction(y)`` is the installed V/V_max."""
 
-    def __init__(self, authority: float = DEFAULT_AUTHORITY, rangeability: float = RANGEABILITY,
-                 leakage: float = LEAKAGE, delta0: float = DELTA0) -> None:
+    def __init__(
+        self,
+        authority: float = DEFAULT_AUTHORITY,
+        rangeability: float = RANGEABILITY,
+        leakage: float = LEAKAGE,
+        delta0: float = DELTA0,
+    ) -> None:
         if not (0.0 < authority <= 1.0):
             raise ValueError(f"valve authority must be in (0, 1], got {authority}")
         if not (rangeability > 1.0 and 0.0 < leakage < rangeability ** (delta0 - 1.0)):

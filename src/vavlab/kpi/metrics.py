@@ -142,15 +142,21 @@ def humidity_kpis(ts: pd.DataFrame, zones: Sequence[str]) -> dict[str, float]:
     """Occupied zone RH mean and maximum [%] and hours above 60 % RH [h/zone]."""
     cols = [f"zone_w:{z}" for z in zones]
     occ = ts[ts["occupied"]]
-    nan = {"occupied_rh_mean_pct": float("nan"), "occupied_rh_max_pct": float("nan"),
-           "rh_above_60_h_per_zone": float("nan")}
+    nan = {
+        "occupied_rh_mean_pct": float("nan"),
+        "occupied_rh_max_pct": float("nan"),
+        "rh_above_60_h_per_zone": float("nan"),
+    }
     if occ.empty or not set(cols) <= set(ts.columns):
         return nan
     p = occ["outdoor_pressure"].to_numpy()[:, None] if "outdoor_pressure" in occ else 101325.0
     rh = relative_humidity(occ[[f"zat:{z}" for z in zones]].to_numpy(), occ[cols].to_numpy(), p)
     above = (rh > RH_LIMIT_PCT) * occ["dt_s"].to_numpy()[:, None]
-    return {"occupied_rh_mean_pct": float(rh.mean()), "occupied_rh_max_pct": float(rh.max()),
-            "rh_above_60_h_per_zone": float(above.sum() / 3600.0 / len(zones))}
+    return {
+        "occupied_rh_mean_pct": float(rh.mean()),
+        "occupied_rh_max_pct": float(rh.max()),
+        "rh_above_60_h_per_zone": float(above.sum() / 3600.0 / len(zones)),
+    }
 
 
 def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict[str, float]:
@@ -163,12 +169,15 @@ def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict
     v = occ["outdoor_air_volume_flow"].to_numpy()
     dt = occ["dt_s"].to_numpy()
     short = v < (1.0 - VENTILATION_TOLERANCE) * oa_requirement_m3s
-    return {"ventilation_deficit_share": float(dt[short].sum() / dt.sum()),
-            "ventilation_deficit_m3": float((np.maximum(oa_requirement_m3s - v, 0.0) * dt).sum())}
+    return {
+        "ventilation_deficit_share": float(dt[short].sum() / dt.sum()),
+        "ventilation_deficit_m3": float((np.maximum(oa_requirement_m3s - v, 0.0) * dt).sum()),
+    }
 
 
-def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float, *,
-                 oa_requirement_m3s: float | None = None) -> dict[str, float]:
+def compute_kpis(
+    ts: pd.DataFrame, zones: Sequence[str], floor_area: float, *, oa_requirement_m3s: float | None = None
+) -> dict[str, float]:
     """All KPIs of a simulated period.
 
     Parameters
@@ -197,8 +206,9 @@ def compute_kpis(ts: pd.DataFrame, zones: Sequence[str], floor_area: float, *,
         "energy_chiller_kWh": chiller,
         "energy_total_kWh": fan + chiller,
         "zat_violation_degC": zat_violation(ts, zones),
-        "zat_violation_operating_degC": (zat_violation(ts, zones, period="operating")
-                                         if "operating" in ts.columns else float("nan")),
+        "zat_violation_operating_degC": (
+            zat_violation(ts, zones, period="operating") if "operating" in ts.columns else float("nan")
+        ),
         "tdis_Kh_per_zone": tdis(ts, zones),
         "energy_kWh_per_m2": (fan + chiller) / floor_area,
         "chiller_cop_median": float(cop.median()) if len(cop) else float("nan"),

@@ -43,14 +43,20 @@ CONTROLLER_FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "rules": "ru
 #: Figure file names and captions.
 FIGURES = {
     "fig09": ("fig09_reward_components.png", "Fig. 9 — reward components (Eq. 2) per training episode."),
-    "fig10": ("fig10_swt_tree.png",
-              "Fig. 10 — regression tree for the SWT setpoint (extracted from the DRL deployment)."),
-    "fig11": ("fig11_rule_usage_swt.png", "Fig. 11 — SWT rule fired at each 30-min step of the RE deployment "
-              "(0 = no control)."),
+    "fig10": (
+        "fig10_swt_tree.png",
+        "Fig. 10 — regression tree for the SWT setpoint (extracted from the DRL deployment).",
+    ),
+    "fig11": (
+        "fig11_rule_usage_swt.png",
+        "Fig. 11 — SWT rule fired at each 30-min step of the RE deployment (0 = no control).",
+    ),
     "fig12": ("fig12_cumulative_energy.png", "Fig. 12 — cumulative electric energy per controller."),
     "fig13": ("fig13_hourly_energy.png", "Fig. 13 — hourly electric energy per controller (day × hour)."),
-    "fig14": ("fig14_week_temperatures.png", "Fig. 14 — zone temperatures with the comfort band and SAT over "
-              "one week, per controller."),
+    "fig14": (
+        "fig14_week_temperatures.png",
+        "Fig. 14 — zone temperatures with the comfort band and SAT over one week, per controller.",
+    ),
     "fig15": ("fig15_cop_damper.png", "Fig. 15 — chiller COP (30-min) and mean VAV damper position."),
     "fig16": ("fig16_sat_flow_swt.png", "Fig. 16 — SAT vs supply airflow coloured by the SWT setpoint, DRL vs RE."),
 }
@@ -93,8 +99,9 @@ def load_run(folder: str | Path, key: str) -> ControllerRun:
     d = Path(folder)
     for name in ("timeseries.parquet", "kpis.json"):
         if not (d / name).is_file():
-            raise FileNotFoundError(f"{d / name} is missing. Fix: rerun the simulation of '{key}' "
-                                    "(vavlab simulate or vavlab reproduce)")
+            raise FileNotFoundError(
+                f"{d / name} is missing. Fix: rerun the simulation of '{key}' (vavlab simulate or vavlab reproduce)"
+            )
     ts = pd.read_parquet(d / "timeseries.parquet")
     kpis = json.loads((d / "kpis.json").read_text(encoding="utf-8"))
     meta = json.loads((d / "metadata.json").read_text(encoding="utf-8")) if (d / "metadata.json").is_file() else {}
@@ -123,8 +130,11 @@ def _rule_usage_figure(study: Path, re_run: ControllerRun | None, path: Path) ->
     from vavlab.extract import load_rules, plot_rule_usage, rule_usage_grid
 
     rules_path = study / "extract" / "rules.json"
-    n = len(load_rules(rules_path).rulesets["swt"].rules) if rules_path.is_file() \
+    n = (
+        len(load_rules(rules_path).rulesets["swt"].rules)
+        if rules_path.is_file()
         else int(re_run.decisions["swt_rule"].max())
+    )
     return plot_rule_usage(rule_usage_grid(re_run.decisions, "swt"), "swt", n, path)
 
 
@@ -134,14 +144,18 @@ def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str,
     if ref is not None:
         ts = ref.timeseries
         # the run's period from its RunSpec (older folders: the loose inputs), weather as resolved
-        inputs = {**ref.metadata.get("inputs", {}), **{k: v for k, v in ref.metadata.get("run_spec", {}).items()
-                                                       if k in ("start", "end")}}
-        ctx.update(start=inputs.get("start", ts.index[0].strftime("%m-%d")),
-                   end=inputs.get("end", ts.index[-1].strftime("%m-%d")),
-                   weather=Path(str(inputs.get("weather", "unknown"))).name,
-                   n_days=int((ts.index - pd.Timedelta(seconds=1)).normalize().nunique()),
-                   outdoor_mean_C=float(np.average(ts["outdoor_drybulb"], weights=ts["dt_s"])),
-                   outdoor_max_C=float(ts["outdoor_drybulb"].max()))
+        inputs = {
+            **ref.metadata.get("inputs", {}),
+            **{k: v for k, v in ref.metadata.get("run_spec", {}).items() if k in ("start", "end")},
+        }
+        ctx.update(
+            start=inputs.get("start", ts.index[0].strftime("%m-%d")),
+            end=inputs.get("end", ts.index[-1].strftime("%m-%d")),
+            weather=Path(str(inputs.get("weather", "unknown"))).name,
+            n_days=int((ts.index - pd.Timedelta(seconds=1)).normalize().nunique()),
+            outdoor_mean_C=float(np.average(ts["outdoor_drybulb"], weights=ts["dt_s"])),
+            outdoor_max_C=float(ts["outdoor_drybulb"].max()),
+        )
     episodes = study / "train" / "episodes.csv"
     if episodes.is_file():
         ep = pd.read_csv(episodes)
@@ -232,8 +246,9 @@ def _html_of(block: Block) -> str:
     assert block.path is not None
     data = base64.b64encode(block.path.read_bytes()).decode("ascii")
     caption = html.escape(block.text)
-    return (f"<figure><img alt='{caption}' src='data:image/png;base64,{data}'>"
-            f"<figcaption>{caption}</figcaption></figure>")
+    return (
+        f"<figure><img alt='{caption}' src='data:image/png;base64,{data}'><figcaption>{caption}</figcaption></figure>"
+    )
 
 
 def render_markdown(doc: Sequence[Block], prefix: str = "figures/") -> str:
@@ -243,8 +258,14 @@ def render_markdown(doc: Sequence[Block], prefix: str = "figures/") -> str:
 
 def render_html(doc: Sequence[Block]) -> str:
     """The document as one self-contained HTML page (figures embedded)."""
-    return "\n".join(["<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
-                      f"<style>{_CSS}</style></head><body>", *(_html_of(b) for b in doc), "</body></html>"])
+    return "\n".join(
+        [
+            "<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
+            f"<style>{_CSS}</style></head><body>",
+            *(_html_of(b) for b in doc),
+            "</body></html>",
+        ]
+    )
 
 
 def build_report(
@@ -285,8 +306,10 @@ def build_report(
         else:
             missing.append(f"{LABELS.get(key, key)} results ({folder.name}/timeseries.parquet)")
     if not runs:
-        raise FileNotFoundError(f"no controller results under {study} (expected e.g. a2006/timeseries.parquet). "
-                                "Fix: run `vavlab reproduce --out DIR` first")
+        raise FileNotFoundError(
+            f"no controller results under {study} (expected e.g. a2006/timeseries.parquet). "
+            "Fix: run `vavlab reproduce --out DIR` first"
+        )
     labels = {k: LABELS.get(k, k) for k in runs}
     kpis = {k: r.kpis for k, r in runs.items()}
     series = {k: r.timeseries for k, r in runs.items()}
@@ -348,8 +371,9 @@ def build_report(
     disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
     meta = run_metadata({k: v for k, v in ctx.items() if k != "never_fired"}, seed=ctx.get("seed"))
 
-    doc = _document(tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing,
-                    _refined_title(ctx))
+    doc = _document(
+        tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing, _refined_title(ctx)
+    )
     md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
     html_path = write_text_atomic(out / "report.html", render_html(doc))
     return ReportResult(out, md_path, html_path, tables, figs, disc, check, missing)
@@ -357,16 +381,22 @@ def build_report(
 
 def _meta_lines(meta: Mapping[str, Any], stages: Mapping[str, Any]) -> list[str]:
     inp = meta.get("inputs", {})
-    lines = [f"- created (UTC): {meta['created_utc']}; Python {meta['python']}; {meta['platform']}",
-             "- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v),
-             f"- weather: {inp.get('weather', '?')}; period {inp.get('start', '?')}–{inp.get('end', '?')} "
-             f"({inp.get('n_days', '?')} days); seed {meta.get('seed')}; quick mode: {bool(inp.get('quick', False))}",
-             f"- SAC episodes: {inp.get('episodes', '?')} (last = deployment); refinement iterations: "
-             f"{inp.get('refine', '?')}"]
+    lines = [
+        f"- created (UTC): {meta['created_utc']}; Python {meta['python']}; {meta['platform']}",
+        "- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v),
+        f"- weather: {inp.get('weather', '?')}; period {inp.get('start', '?')}–{inp.get('end', '?')} "
+        f"({inp.get('n_days', '?')} days); seed {meta.get('seed')}; quick mode: {bool(inp.get('quick', False))}",
+        f"- SAC episodes: {inp.get('episodes', '?')} (last = deployment); refinement iterations: "
+        f"{inp.get('refine', '?')}",
+    ]
     if stages:
-        lines.append("- wall time per stage [s]: " + ", ".join(
-            f"{name} {float(s.get('wall_time_s', math.nan)):.1f}{' (resumed: skipped)' if s.get('skipped') else ''}"
-            for name, s in stages.items()))
+        lines.append(
+            "- wall time per stage [s]: "
+            + ", ".join(
+                f"{name} {float(s.get('wall_time_s', math.nan)):.1f}{' (resumed: skipped)' if s.get('skipped') else ''}"
+                for name, s in stages.items()
+            )
+        )
     return lines
 
 
@@ -375,33 +405,50 @@ def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, fl
     for k, e in check.items():
         kp = float(kpis[k]["energy_total_kWh"])
         rel = abs(kp - e) / max(abs(e), 1e-12)
-        out.append(f"- {LABELS.get(k, k)}: kpis.json {kp:.4f} kWh, ∫(fan + chiller) dt of timeseries.parquet "
-                   f"{e:.4f} kWh (relative difference {rel:.1e})")
+        out.append(
+            f"- {LABELS.get(k, k)}: kpis.json {kp:.4f} kWh, ∫(fan + chiller) dt of timeseries.parquet "
+            f"{e:.4f} kWh (relative difference {rel:.1e})"
+        )
     return out
 
 
-def _document(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing,
-              refined_title) -> list[Block]:
+def _document(
+    tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title
+) -> list[Block]:
     """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
-    doc = [Block("title", "vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)"),
-           Block("text", f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*)."),
-           Block("heading", "Discussion"), Block("markdown", disc.markdown()),
-           Block("heading", "Table 4 — decision-tree accuracy"),
-           Block("text", "MAE/MSE/RMSE of the rules on the DRL deployment decisions (as the paper); CV_RMSE: "
-                         "out-of-fold (whole days left out).")]
-    doc.append(Block("table", frame=tables["table4"], digits=3) if "table4" in tables
-               else Block("markdown", "*not available*\n"))
-    doc += [Block("heading", "Table 5 — electric energy per controller [kWh]"),
-            Block("table", frame=tables["table5"], digits=1),
-            Block("heading", "Table 6 — comfort and energy intensity"),
-            Block("text", "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
-                          "kWh/m² (511.16 m²); the price of a saving: fan share of HVAC electricity [%], occupied "
-                          "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with "
-                          "outdoor air below the 62.1 V_ot [%] and the deficit [m³]."),
-            Block("table", frame=tables["table6"], digits=2),
-            Block("text", "Energy check (KPI vs time series):"),
-            Block("text", "\n".join(_check_lines(kpis, check))),
-            Block("heading", "Figures")]
+    doc = [
+        Block("title", "vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)"),
+        Block("text", f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*)."),
+        Block("heading", "Discussion"),
+        Block("markdown", disc.markdown()),
+        Block("heading", "Table 4 — decision-tree accuracy"),
+        Block(
+            "text",
+            "MAE/MSE/RMSE of the rules on the DRL deployment decisions (as the paper); CV_RMSE: "
+            "out-of-fold (whole days left out).",
+        ),
+    ]
+    doc.append(
+        Block("table", frame=tables["table4"], digits=3)
+        if "table4" in tables
+        else Block("markdown", "*not available*\n")
+    )
+    doc += [
+        Block("heading", "Table 5 — electric energy per controller [kWh]"),
+        Block("table", frame=tables["table5"], digits=1),
+        Block("heading", "Table 6 — comfort and energy intensity"),
+        Block(
+            "text",
+            "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
+            "kWh/m² (511.16 m²); the price of a saving: fan share of HVAC electricity [%], occupied "
+            "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with "
+            "outdoor air below the 62.1 V_ot [%] and the deficit [m³].",
+        ),
+        Block("table", frame=tables["table6"], digits=2),
+        Block("text", "Energy check (KPI vs time series):"),
+        Block("text", "\n".join(_check_lines(kpis, check))),
+        Block("heading", "Figures"),
+    ]
     doc += [Block("figure", caption, path=Path(figs[key])) for key, (_file, caption) in FIGURES.items() if key in figs]
     doc += [Block("heading", "Extracted rules"), Block("text", demote_headings(rules_text) or "*not available*")]
     if refined_text:
@@ -412,7 +459,9 @@ def _document(tables, figs, disc, rules_text, refined_text, meta, stages, kpis, 
     return doc
 
 
-_CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
-        "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
-        "table td,table th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
-        "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}")
+_CSS = (
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
+    "table td,table th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+    "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}"
+)

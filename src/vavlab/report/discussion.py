@@ -55,7 +55,7 @@ def _inversions(order: Sequence[str]) -> list[tuple[str, str]]:
     out = []
     ref = [k for k in PAPER_ORDER if k in pos]
     for i, a in enumerate(ref):
-        for b in ref[i + 1:]:
+        for b in ref[i + 1 :]:
             if pos[a] > pos[b]:
                 out.append((a, b))
     return out
@@ -70,17 +70,23 @@ def _ordering(energy: dict[str, float], num: dict[str, Any]) -> str | None:
     num["paper_order_holds"] = not inv and len(four) == len(PAPER_ORDER)
     totals = ", ".join(f"{_label(k)} {energy[k]:.1f} kWh" for k in order)
     if num["paper_order_holds"]:
-        return (f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
-                     f"{_order_text(PAPER_ORDER)} holds in this simulation.")
+        return (
+            f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
+            f"{_order_text(PAPER_ORDER)} holds in this simulation."
+        )
     else:
+
         def cmp(a: str, b: str) -> str:
             return "more than" if energy[a] > energy[b] else "as much as"
 
-        swapped = "; ".join(f"{_label(a)} uses {energy[a]:.1f} kWh, {cmp(a, b)} {_label(b)} ({energy[b]:.1f} kWh)"
-                            for a, b in inv)
-        return (f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
-                     f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
-                     + (f": {swapped}." if swapped else " (not all four controllers were simulated)."))
+        swapped = "; ".join(
+            f"{_label(a)} uses {energy[a]:.1f} kWh, {cmp(a, b)} {_label(b)} ({energy[b]:.1f} kWh)" for a, b in inv
+        )
+        return (
+            f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
+            f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
+            + (f": {swapped}." if swapped else " (not all four controllers were simulated).")
+        )
 
 
 def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
@@ -91,8 +97,11 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
             if who in energy and ref in energy:
                 s = pct_saving(energy[ref], energy[who])
                 num[f"saving_{who}_vs_{ref}_pct"] = s
-                p = (pct_saving(PAPER_KPIS[ref]["energy_total_kWh"], PAPER_KPIS[who]["energy_total_kWh"])
-                     if who in PAPER_KPIS else math.nan)
+                p = (
+                    pct_saving(PAPER_KPIS[ref]["energy_total_kWh"], PAPER_KPIS[who]["energy_total_kWh"])
+                    if who in PAPER_KPIS
+                    else math.nan
+                )
                 num[f"paper_saving_{who}_vs_{ref}_pct"] = p
                 word = "less" if s >= 0 else "more"
                 ptxt = f" (paper: {p:.1f} % less)" if math.isfinite(p) else ""
@@ -109,27 +118,40 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
             hi = max(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
             within = 17.0 <= lo and hi <= 21.5
             num["drl_saving_in_paper_range"] = within
-            text += (f" The paper's claim that DRL saves about 18–20 % against both baselines "
-                     f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f} % to {hi:.1f} %).")
+            text += (
+                f" The paper's claim that DRL saves about 18–20 % against both baselines "
+                f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f} % to {hi:.1f} %)."
+            )
         if "rules" in energy and "drl" in energy:
             gap = 100.0 * (energy["rules"] - energy["drl"]) / energy["drl"]
             num["re_vs_drl_pct"] = gap
-            p_gap = 100.0 * (PAPER_KPIS["rules"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"]) \
+            p_gap = (
+                100.0
+                * (PAPER_KPIS["rules"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"])
                 / PAPER_KPIS["drl"]["energy_total_kWh"]
+            )
             num["paper_re_vs_drl_pct"] = p_gap
             close = abs(gap) <= 3.5
             num["re_within_3pct_of_drl"] = close
-            text += (f" RE is {gap:+.1f} % from DRL (paper {p_gap:+.1f} %): the extracted rules "
-                     f"{'do' if close else 'do not'} stay within about 3 % of the policy they imitate.")
+            text += (
+                f" RE is {gap:+.1f} % from DRL (paper {p_gap:+.1f} %): the extracted rules "
+                f"{'do' if close else 'do not'} stay within about 3 % of the policy they imitate."
+            )
         if "rules_refined" in energy and "rules" in energy:
             d = pct_saving(energy["rules"], energy["rules_refined"])
             num["saving_rules_refined_vs_rules_pct"] = d
-            change = ("the same energy as" if abs(d) < 0.05
-                      else f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than")
-            text += (f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
-                     f"{change} the one-shot rules"
-                     + (f" and are {100.0 * (energy['rules_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
-                        if "drl" in energy else "."))
+            change = (
+                "the same energy as" if abs(d) < 0.05 else f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than"
+            )
+            text += (
+                f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
+                f"{change} the one-shot rules"
+                + (
+                    f" and are {100.0 * (energy['rules_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
+                    if "drl" in energy
+                    else "."
+                )
+            )
         return text
     return None
 
@@ -140,10 +162,12 @@ def _fan_chiller(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -
         fan_s = float(kpis["a2006"]["energy_fan_kWh"]) - float(kpis["drl"]["energy_fan_kWh"])
         ch_s = float(kpis["a2006"]["energy_chiller_kWh"]) - float(kpis["drl"]["energy_chiller_kWh"])
         num["drl_fan_saving_kWh"], num["drl_chiller_saving_kWh"] = fan_s, ch_s
-        num["drl_fan_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_fan_kWh"]),
-                                               float(kpis["drl"]["energy_fan_kWh"]))
-        num["drl_chiller_saving_pct"] = pct_saving(float(kpis["a2006"]["energy_chiller_kWh"]),
-                                                   float(kpis["drl"]["energy_chiller_kWh"]))
+        num["drl_fan_saving_pct"] = pct_saving(
+            float(kpis["a2006"]["energy_fan_kWh"]), float(kpis["drl"]["energy_fan_kWh"])
+        )
+        num["drl_chiller_saving_pct"] = pct_saving(
+            float(kpis["a2006"]["energy_chiller_kWh"]), float(kpis["drl"]["energy_chiller_kWh"])
+        )
         p_fan = pct_saving(213.0, 71.0)
         p_ch = pct_saving(966.0, 867.0)
         cop_a = kpis["a2006"].get("chiller_cop_median", math.nan)
@@ -158,7 +182,8 @@ def _fan_chiller(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -
             f"{cop_a:.2f} with A2006 (paper: DRL has the highest median COP — "
             f"{'the same here' if cop_d >= cop_a else 'not the case here'}); the mean VAV damper position is "
             f"{dmp_d:.2f} vs {dmp_a:.2f} (paper: DRL keeps the dampers more open than A2006 — "
-            f"{'the same here' if dmp_d > dmp_a else 'not the case here'}).")
+            f"{'the same here' if dmp_d > dmp_a else 'not the case here'})."
+        )
     return None
 
 
@@ -167,8 +192,11 @@ def _comfort(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -> st
     viol = {k: float(v["zat_violation_degC"]) for k, v in kpis.items()}
     if viol:
         num["zat_violation"] = viol
-        base_min = min(viol[k] for k in ("a2006", "g36") if k in viol) if any(k in viol for k in ("a2006", "g36")) \
+        base_min = (
+            min(viol[k] for k in ("a2006", "g36") if k in viol)
+            if any(k in viol for k in ("a2006", "g36"))
             else math.nan
+        )
         parts = ", ".join(f"{_label(k)} {viol[k]:.2f}" for k in kpis)
         ppts = ", ".join(f"{_label(k)} {PAPER_KPIS[k]['zat_violation_degC']:.1f}" for k in PAPER_ORDER[::-1])
         claims = []
@@ -176,14 +204,17 @@ def _comfort(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -> st
             if who in viol and math.isfinite(base_min):
                 fewer = viol[who] < base_min
                 num[f"{who}_fewer_violations_than_baselines"] = fewer
-                claims.append(f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both "
-                              "baselines")
-        return (f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} "
-                     f"(paper, °C: {ppts}). "
-                     + ("; ".join(claims) + "." if claims else "")
-                     + " The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
-                       "zone's hourly mean temperature outside 23–25 °C over occupied hours, so the two columns "
-                       "compare in ranking rather than in magnitude (tdis in Table 6 is the BOPTEST definition).")
+                claims.append(
+                    f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both baselines"
+                )
+        return (
+            f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} "
+            f"(paper, °C: {ppts}). "
+            + ("; ".join(claims) + "." if claims else "")
+            + " The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
+            "zone's hourly mean temperature outside 23–25 °C over occupied hours, so the two columns "
+            "compare in ranking rather than in magnitude (tdis in Table 6 is the BOPTEST definition)."
+        )
     return None
 
 
@@ -197,59 +228,76 @@ def _rules(tree_table: pd.DataFrame | None, num: dict[str, Any], ctx: Mapping[st
                 num[f"tree_{a}_mae"] = float(t.loc[a, "MAE"])
                 num[f"tree_{a}_rules"] = int(t.loc[a, "rules"])
                 n_r = int(t.loc[a, "rules"])
-                bits.append(f"{a.upper() if a == 'swt' else a} MAE {t.loc[a, 'MAE']:.3f} with "
-                            f"{n_r} rule{'s' if n_r != 1 else ''} "
-                            f"(paper {PAPER_TREE_METRICS[a]['mae']:.3f}, {PAPER_RULE_COUNTS[a]} rules)")
+                bits.append(
+                    f"{a.upper() if a == 'swt' else a} MAE {t.loc[a, 'MAE']:.3f} with "
+                    f"{n_r} rule{'s' if n_r != 1 else ''} "
+                    f"(paper {PAPER_TREE_METRICS[a]['mae']:.3f}, {PAPER_RULE_COUNTS[a]} rules)"
+                )
         text = "**Rules.** Tree accuracy on the DRL deployment data: " + "; ".join(bits) + "."
         never = ctx.get("never_fired")
         if isinstance(never, Mapping):
             n_never = sum(len(v) for v in never.values())
             num["n_rules_never_fired"] = n_never
             detail = ", ".join(f"{a}: {', '.join(map(str, v))}" for a, v in never.items() if v) or "none"
-            text += (f" In the RE deployment {n_never} rule(s) never fired ({detail}); the paper reports one "
-                     "(SWT rule 7) — the trees are fitted on the DRL's own states and the RE controller visits "
-                     "others.")
+            text += (
+                f" In the RE deployment {n_never} rule(s) never fired ({detail}); the paper reports one "
+                "(SWT rule 7) — the trees are fitted on the DRL's own states and the RE controller visits "
+                "others."
+            )
         return text
     return None
 
 
-def _why(kpis: Mapping[str, Mapping[str, float]], energy: dict[str, float], num: dict[str, Any],
-         ctx: Mapping[str, Any]) -> str | None:
+def _why(
+    kpis: Mapping[str, Mapping[str, float]], energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]
+) -> str | None:
     """Why the absolute numbers differ from the paper's: weather, plant, fan share, training."""
     why = ["**Why the absolute numbers differ.**"]
     if "outdoor_mean_C" in ctx:
-        why.append(f"Weather: {ctx.get('weather', 'the weather file')} over {ctx.get('start')}–{ctx.get('end')} "
-                   f"has a mean outdoor dry-bulb of {ctx['outdoor_mean_C']:.1f} °C "
-                   f"(maximum {ctx.get('outdoor_max_C', math.nan):.1f} °C) "
-                   f"against ≈{TURIN_JULY_MEAN_C:.0f} °C for Turin's July in the paper; solar gains and humidity "
-                   "(latent load on the wet coil) differ too.")
-    why.append("Plant: vavlab's AHU, duct network, coil and chiller are Python component models (EIR chiller curves "
-               "of the EnergyPlus DataSets, damper–duct–fan network solved together), not the paper's Modelica "
-               "Buildings models in Spawn; fan and chiller sizing, part-load curves and the controllers' tuning "
-               "differ accordingly.")
+        why.append(
+            f"Weather: {ctx.get('weather', 'the weather file')} over {ctx.get('start')}–{ctx.get('end')} "
+            f"has a mean outdoor dry-bulb of {ctx['outdoor_mean_C']:.1f} °C "
+            f"(maximum {ctx.get('outdoor_max_C', math.nan):.1f} °C) "
+            f"against ≈{TURIN_JULY_MEAN_C:.0f} °C for Turin's July in the paper; solar gains and humidity "
+            "(latent load on the wet coil) differ too."
+        )
+    why.append(
+        "Plant: vavlab's AHU, duct network, coil and chiller are Python component models (EIR chiller curves "
+        "of the EnergyPlus DataSets, damper–duct–fan network solved together), not the paper's Modelica "
+        "Buildings models in Spawn; fan and chiller sizing, part-load curves and the controllers' tuning "
+        "differ accordingly."
+    )
     if "a2006" in energy:
         p_share = PAPER_KPIS["a2006"]["energy_fan_kWh"] / PAPER_KPIS["a2006"]["energy_total_kWh"]
         share = float(kpis["a2006"]["energy_fan_kWh"]) / energy["a2006"] if energy["a2006"] else math.nan
         num["fan_share_a2006"] = share
-        why.append(f"The fan's share of A2006's energy is {100 * share:.1f} % here vs {100 * p_share:.1f} % in the "
-                   "paper, which bounds how much a supervisory policy can save on the fan.")
+        why.append(
+            f"The fan's share of A2006's energy is {100 * share:.1f} % here vs {100 * p_share:.1f} % in the "
+            "paper, which bounds how much a supervisory policy can save on the fan."
+        )
     if ctx.get("quick"):
-        why.append(f"This is a QUICK run ({ctx.get('n_days', '?')} days, {ctx.get('episodes', '?')} SAC episodes): "
-                   "the energy covers only those days and the agent is barely trained, so neither the magnitudes "
-                   "nor the DRL/RE results are comparable with the paper's month and 20 episodes; it demonstrates "
-                   "the pipeline.")
+        why.append(
+            f"This is a QUICK run ({ctx.get('n_days', '?')} days, {ctx.get('episodes', '?')} SAC episodes): "
+            "the energy covers only those days and the agent is barely trained, so neither the magnitudes "
+            "nor the DRL/RE results are comparable with the paper's month and 20 episodes; it demonstrates "
+            "the pipeline."
+        )
     elif "episodes" in ctx:
-        why.append(f"Training: {ctx['episodes']} SAC episodes (paper: 20), seed {ctx.get('seed', 0)}; a single seed "
-                   "of an off-policy learner can land far from the paper's policy.")
+        why.append(
+            f"Training: {ctx['episodes']} SAC episodes (paper: 20), seed {ctx.get('seed', 0)}; a single seed "
+            "of an off-policy learner can land far from the paper's policy."
+        )
     if "reward_expert" in ctx and "reward_deployment" in ctx:
         r0, rd = float(ctx["reward_expert"]), float(ctx["reward_deployment"])
         num["reward_expert"], num["reward_deployment"] = r0, rd
         better = rd > r0
         num["drl_beats_teacher_reward"] = better
-        why.append(f"Learning: the deployment episode's reward (Eq. 2) is {rd:.0f} against {r0:.0f} for the A2006 "
-                   f"episode the agent was warm-started from, so the learned policy "
-                   f"{'scores better than' if better else 'has not yet surpassed'} its teacher on the paper's own "
-                   "objective" + ("." if better else "; the paper's agent did, and its savings follow from that."))
+        why.append(
+            f"Learning: the deployment episode's reward (Eq. 2) is {rd:.0f} against {r0:.0f} for the A2006 "
+            f"episode the agent was warm-started from, so the learned policy "
+            f"{'scores better than' if better else 'has not yet surpassed'} its teacher on the paper's own "
+            "objective" + ("." if better else "; the paper's agent did, and its savings follow from that.")
+        )
     return " ".join(why)
 
 
@@ -258,19 +306,27 @@ def _computing_time(num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
     if "train_wall_s" in ctx:
         tw = float(ctx["train_wall_s"])
         num["train_wall_s"] = tw
-        t = (f"**Computing time.** Training ({ctx.get('episodes', '?')} episodes incl. the deployment) took "
-             f"{tw / 60.0:.1f} min here (paper: ≈{PAPER_TRAINING_S / 3600.0:.0f} h for 20 episodes on an i9 "
-             "workstation)")
+        t = (
+            f"**Computing time.** Training ({ctx.get('episodes', '?')} episodes incl. the deployment) took "
+            f"{tw / 60.0:.1f} min here (paper: ≈{PAPER_TRAINING_S / 3600.0:.0f} h for 20 episodes on an i9 "
+            "workstation)"
+        )
         if "deployment_wall_s" in ctx:
             num["deployment_wall_s"] = float(ctx["deployment_wall_s"])
-            t += (f"; one deployment episode took {float(ctx['deployment_wall_s']):.1f} s "
-                  f"(paper: ≈{PAPER_DEPLOYMENT_S / 60.0:.0f} min with Spawn)")
+            t += (
+                f"; one deployment episode took {float(ctx['deployment_wall_s']):.1f} s "
+                f"(paper: ≈{PAPER_DEPLOYMENT_S / 60.0:.0f} min with Spawn)"
+            )
         return t + "."
     return None
 
 
-def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame | None = None,
-            context: Mapping[str, Any] | None = None) -> Discussion:
+def discuss(
+    kpis: Mapping[str, Mapping[str, float]],
+    *,
+    tree_table: pd.DataFrame | None = None,
+    context: Mapping[str, Any] | None = None,
+) -> Discussion:
     """Write the discussion.
 
     Parameters
@@ -289,6 +345,13 @@ def discuss(kpis: Mapping[str, Mapping[str, float]], *, tree_table: pd.DataFrame
     num: dict[str, Any] = {}
     energy = {k: float(v["energy_total_kWh"]) for k, v in kpis.items()}
     # one function per paragraph, in the report's order; each records its numbers in ``num``
-    texts = [_ordering(energy, num), _savings(energy, num, ctx), _fan_chiller(kpis, num), _comfort(kpis, num),
-             _rules(tree_table, num, ctx), _why(kpis, energy, num, ctx), _computing_time(num, ctx)]
+    texts = [
+        _ordering(energy, num),
+        _savings(energy, num, ctx),
+        _fan_chiller(kpis, num),
+        _comfort(kpis, num),
+        _rules(tree_table, num, ctx),
+        _why(kpis, energy, num, ctx),
+        _computing_time(num, ctx),
+    ]
     return Discussion([t for t in texts if t], num)

@@ -24,8 +24,13 @@ from vavlab.kpi import COMFORT_BAND  # noqa: E402
 from vavlab.kpi.metrics import cop_30min, record_energy_kwh  # noqa: E402
 
 #: Fixed colour per controller, so every figure reads the same way.
-COLORS = {"a2006": "tab:red", "g36": "tab:orange", "drl": "tab:blue", "rules": "tab:green",
-          "rules_refined": "tab:purple"}
+COLORS = {
+    "a2006": "tab:red",
+    "g36": "tab:orange",
+    "drl": "tab:blue",
+    "rules": "tab:green",
+    "rules_refined": "tab:purple",
+}
 
 #: SAT limits of the reward (Eq. 2) [°C].
 SAT_LIMITS = (12.0, 18.0)
@@ -57,8 +62,9 @@ def hourly_energy(ts: pd.DataFrame) -> pd.DataFrame:
     e = record_energy_kwh(ts)
     key = (ts.index - pd.Timedelta(seconds=1)).floor("h")
     per_hour = e.groupby(key).sum()
-    table = pd.DataFrame({"day": per_hour.index.strftime("%m-%d"), "hour": per_hour.index.hour,
-                          "kWh": per_hour.to_numpy()})
+    table = pd.DataFrame(
+        {"day": per_hour.index.strftime("%m-%d"), "hour": per_hour.index.hour, "kWh": per_hour.to_numpy()}
+    )
     grid = table.pivot_table(index="day", columns="hour", values="kWh", aggfunc="sum")
     return grid.reindex(columns=range(24))
 
@@ -100,17 +106,29 @@ def plot_reward_components(episodes: pd.DataFrame, path: str | Path, title: str 
     return _save(fig, path)
 
 
-def plot_cumulative_total(results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path,
-                          title: str = "") -> Path:
+def plot_cumulative_total(
+    results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path, title: str = ""
+) -> Path:
     """Fig. 12: cumulative total electric energy per controller [kWh] (fan dotted below)."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True, height_ratios=[2, 1])
     for k, (key, ts) in enumerate(results.items()):
         total = record_energy_kwh(ts).cumsum()
-        axes[0].plot(ts.index, total, color=_color(key, k), ls=STYLES.get(key, "-"), lw=1.6,
-                     label=f"{labels.get(key, key)} ({total.iloc[-1]:.0f} kWh)")
-        axes[1].plot(ts.index, record_energy_kwh(ts, ["fan_power"]).cumsum(), color=_color(key, k),
-                     ls=STYLES.get(key, "-"), lw=1.2,
-                     label=labels.get(key, key))
+        axes[0].plot(
+            ts.index,
+            total,
+            color=_color(key, k),
+            ls=STYLES.get(key, "-"),
+            lw=1.6,
+            label=f"{labels.get(key, key)} ({total.iloc[-1]:.0f} kWh)",
+        )
+        axes[1].plot(
+            ts.index,
+            record_energy_kwh(ts, ["fan_power"]).cumsum(),
+            color=_color(key, k),
+            ls=STYLES.get(key, "-"),
+            lw=1.2,
+            label=labels.get(key, key),
+        )
     axes[0].set_ylabel("Cumulative fan + chiller energy [kWh]")
     axes[0].set_title(title or "Fig. 12 — cumulative electric energy per controller")
     axes[0].legend(fontsize=8)
@@ -123,15 +141,17 @@ def plot_cumulative_total(results: Mapping[str, pd.DataFrame], labels: Mapping[s
     return _save(fig, path)
 
 
-def plot_hourly_heatmaps(results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path,
-                         title: str = "") -> Path:
+def plot_hourly_heatmaps(
+    results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path, title: str = ""
+) -> Path:
     """Fig. 13: hourly electric energy (fan + chiller) [kWh], day × hour of day, one panel per controller."""
     grids = {k: hourly_energy(ts) for k, ts in results.items()}
     vmax = max(float(np.nanmax(g.to_numpy())) if g.size else 0.0 for g in grids.values()) or 1.0
     n = len(grids)
     n_days = max(len(g) for g in grids.values())
-    fig, axes = plt.subplots(1, n, figsize=(3.2 * n + 1.5, max(3.5, 0.22 * n_days + 1.8)), sharey=True,
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        1, n, figsize=(3.2 * n + 1.5, max(3.5, 0.22 * n_days + 1.8)), sharey=True, squeeze=False, layout="constrained"
+    )
     im = None
     for ax, (key, g) in zip(axes[0], grids.items()):
         im = ax.imshow(g.to_numpy(), aspect="auto", cmap="viridis", vmin=0.0, vmax=vmax, interpolation="nearest")
@@ -146,12 +166,14 @@ def plot_hourly_heatmaps(results: Mapping[str, pd.DataFrame], labels: Mapping[st
     return _save(fig, path)
 
 
-def plot_week_all(results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path,
-                  title: str = "") -> Path:
+def plot_week_all(
+    results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path, title: str = ""
+) -> Path:
     """Fig. 14: zone temperatures (with the comfort band) and SAT over one week, per controller."""
     n = len(results)
-    fig, axes = plt.subplots(2 * n, 1, figsize=(11, 3.6 * n), sharex=True,
-                             height_ratios=[2, 1] * n, squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        2 * n, 1, figsize=(11, 3.6 * n), sharex=True, height_ratios=[2, 1] * n, squeeze=False, layout="constrained"
+    )
     axes = axes[:, 0]
     first = next(iter(results.values()))
     t0, t1 = first_full_week(first)
@@ -190,17 +212,19 @@ def mean_damper_30min(ts: pd.DataFrame) -> pd.Series:
     return interval_means(frame, ["mean"])["mean"].dropna()
 
 
-def plot_cop_damper_boxes(results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path,
-                          title: str = "") -> Path:
+def plot_cop_damper_boxes(
+    results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path, title: str = ""
+) -> Path:
     """Fig. 15: box plots of the 30-min chiller COP (a) and of the mean VAV damper position (b)."""
     keys = list(results)
     names = [labels.get(k, k) for k in keys]
     cops = [cop_30min(results[k]).to_numpy() for k in keys]
     dampers = [mean_damper_30min(results[k]).to_numpy() for k in keys]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), layout="constrained")
-    for ax, data, ylabel, sub in ((axes[0], cops, "Chiller COP, 30-min [-]", "(a) chiller COP"),
-                                  (axes[1], dampers, "Mean VAV damper position, 30-min [-]",
-                                   "(b) mean VAV damper position (5 zones, fan on)")):
+    for ax, data, ylabel, sub in (
+        (axes[0], cops, "Chiller COP, 30-min [-]", "(a) chiller COP"),
+        (axes[1], dampers, "Mean VAV damper position, 30-min [-]", "(b) mean VAV damper position (5 zones, fan on)"),
+    ):
         safe = [d if len(d) else np.array([np.nan]) for d in data]
         bp = ax.boxplot(safe, patch_artist=True, showfliers=True)
         for patch, key, k in zip(bp["boxes"], keys, range(len(keys))):
@@ -213,8 +237,14 @@ def plot_cop_damper_boxes(results: Mapping[str, pd.DataFrame], labels: Mapping[s
         ax.grid(alpha=0.3, axis="y")
         for i, d in enumerate(data, start=1):
             if len(d):
-                ax.annotate(f"median {np.median(d):.2f}", (i, np.median(d)), xytext=(0, 6),
-                            textcoords="offset points", ha="center", fontsize=7)
+                ax.annotate(
+                    f"median {np.median(d):.2f}",
+                    (i, np.median(d)),
+                    xytext=(0, 6),
+                    textcoords="offset points",
+                    ha="center",
+                    fontsize=7,
+                )
     axes[1].set_ylim(0.0, 1.05)
     fig.suptitle(title or "Fig. 15 — chiller COP and mean VAV damper position per controller")
     return _save(fig, path)
@@ -229,22 +259,33 @@ def sat_flow_swt_30min(ts: pd.DataFrame) -> pd.DataFrame:
     return interval_means(on, cols).dropna()
 
 
-def plot_sat_flow_swt(results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path,
-                      title: str = "") -> Path:
+def plot_sat_flow_swt(
+    results: Mapping[str, pd.DataFrame], labels: Mapping[str, str], path: str | Path, title: str = ""
+) -> Path:
     """Fig. 16: SAT vs supply airflow (30-min means, fan on), coloured by the SWT setpoint, side by side."""
     data = {k: sat_flow_swt_30min(ts) for k, ts in results.items()}
     allv = pd.concat(list(data.values()))
-    vmin, vmax = (float(allv["chw_supply_setpoint"].min()), float(allv["chw_supply_setpoint"].max())) \
-        if len(allv) else SWT_RANGE
+    vmin, vmax = (
+        (float(allv["chw_supply_setpoint"].min()), float(allv["chw_supply_setpoint"].max())) if len(allv) else SWT_RANGE
+    )
     if vmax - vmin < 0.5:
         vmin, vmax = vmin - 0.5, vmax + 0.5
     n = len(data)
-    fig, axes = plt.subplots(1, n, figsize=(5.5 * n + 1, 4.8), sharex=True, sharey=True, squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        1, n, figsize=(5.5 * n + 1, 4.8), sharex=True, sharey=True, squeeze=False, layout="constrained"
+    )
     sc = None
     for ax, (key, d), letter in zip(axes[0], data.items(), "abcdef"):
-        sc = ax.scatter(d["supply_air_volume_flow"], d["supply_air_temperature"], c=d["chw_supply_setpoint"],
-                        cmap="coolwarm", vmin=vmin, vmax=vmax, s=18, edgecolors="none")
+        sc = ax.scatter(
+            d["supply_air_volume_flow"],
+            d["supply_air_temperature"],
+            c=d["chw_supply_setpoint"],
+            cmap="coolwarm",
+            vmin=vmin,
+            vmax=vmax,
+            s=18,
+            edgecolors="none",
+        )
         ax.set_title(f"({letter}) {labels.get(key, key)} ({len(d)} intervals)")
         ax.set_xlabel("Supply airflow [m³/s]")
         ax.grid(alpha=0.3)

@@ -9,22 +9,35 @@ and loads, Modelica HVAC), SAC trained for 20 episodes.
 from __future__ import annotations
 
 #: Citation used in the report next to every paper value.
-CITATION = ("paper Tables 4–6 (Turin, 1–31 July, Spawn of EnergyPlus; "
-            "DRL: SAC, 20 episodes; RE: rules extracted from the DRL deployment)")
+CITATION = (
+    "paper Tables 4–6 (Turin, 1–31 July, Spawn of EnergyPlus; "
+    "DRL: SAC, 20 episodes; RE: rules extracted from the DRL deployment)"
+)
 
 #: Controllers of the paper, in its table order.
 PAPER_CONTROLLERS = ("a2006", "g36", "drl", "rules")
 
 #: Table 5 / Table 6 [kWh] and ZAT violations [°C] per controller.
 PAPER_KPIS: dict[str, dict[str, float]] = {
-    "a2006": {"energy_total_kWh": 1179.0, "energy_fan_kWh": 213.0, "energy_chiller_kWh": 966.0,
-              "zat_violation_degC": 9.9},
-    "g36": {"energy_total_kWh": 1146.0, "energy_fan_kWh": 179.0, "energy_chiller_kWh": 967.0,
-            "zat_violation_degC": 14.8},
-    "drl": {"energy_total_kWh": 938.0, "energy_fan_kWh": 71.0, "energy_chiller_kWh": 867.0,
-            "zat_violation_degC": 0.6},
-    "rules": {"energy_total_kWh": 967.0, "energy_fan_kWh": 73.0, "energy_chiller_kWh": 894.0,
-           "zat_violation_degC": 4.1},
+    "a2006": {
+        "energy_total_kWh": 1179.0,
+        "energy_fan_kWh": 213.0,
+        "energy_chiller_kWh": 966.0,
+        "zat_violation_degC": 9.9,
+    },
+    "g36": {
+        "energy_total_kWh": 1146.0,
+        "energy_fan_kWh": 179.0,
+        "energy_chiller_kWh": 967.0,
+        "zat_violation_degC": 14.8,
+    },
+    "drl": {"energy_total_kWh": 938.0, "energy_fan_kWh": 71.0, "energy_chiller_kWh": 867.0, "zat_violation_degC": 0.6},
+    "rules": {
+        "energy_total_kWh": 967.0,
+        "energy_fan_kWh": 73.0,
+        "energy_chiller_kWh": 894.0,
+        "zat_violation_degC": 4.1,
+    },
 }
 
 #: Table 4: accuracy of the three trees on the DRL deployment data (SWT in °C, the others in [-]).

@@ -24,8 +24,11 @@ from vavlab.report.paper import PAPER_FLOOR_AREA_M2, PAPER_KPIS, PAPER_RULE_COUN
 #: Display names of the controllers (keys of the study's result folders).
 LABELS = {"a2006": "A2006", "g36": "G36", "drl": "DRL", "rules": "RE", "rules_refined": "RE (refined)"}
 
-ACTION_NAMES = {"swt": "Supply water temperature [°C]", "damper": "Economizer damper position [-]",
-                "valve": "Chiller (cooling) valve position [-]"}
+ACTION_NAMES = {
+    "swt": "Supply water temperature [°C]",
+    "damper": "Economizer damper position [-]",
+    "valve": "Chiller (cooling) valve position [-]",
+}
 
 
 def table4(metrics: pd.DataFrame) -> pd.DataFrame:
@@ -37,28 +40,35 @@ def table4(metrics: pd.DataFrame) -> pd.DataFrame:
     """
     need = {"action", "depth", "n_leaves"}
     if not need <= set(metrics.columns):
-        raise ValueError(f"tree metrics lack columns {sorted(need - set(metrics.columns))}. "
-                         "Fix: pass the tree_metrics.csv written by vavlab.extract.extract")
+        raise ValueError(
+            f"tree metrics lack columns {sorted(need - set(metrics.columns))}. "
+            "Fix: pass the tree_metrics.csv written by vavlab.extract.extract"
+        )
     rows = []
     for _, m in metrics.iterrows():
         a = str(m["action"])
-        src = "teacher_data" if "teacher_data_mae" in metrics.columns and not pd.isna(m.get("teacher_data_mae")) \
+        src = (
+            "teacher_data"
+            if "teacher_data_mae" in metrics.columns and not pd.isna(m.get("teacher_data_mae"))
             else "fit"
+        )
         p = PAPER_TREE_METRICS.get(a, {})
-        rows.append({
-            "action": ACTION_NAMES.get(a, a),
-            "key": a,
-            "depth": int(m["depth"]),
-            "rules": int(m["n_leaves"]),
-            "MAE": float(m[f"{src}_mae"]),
-            "MSE": float(m[f"{src}_mse"]),
-            "RMSE": float(m[f"{src}_rmse"]),
-            "CV_RMSE": float(m["cv_rmse"]) if "cv_rmse" in m else math.nan,
-            "paper_rules": PAPER_RULE_COUNTS.get(a, math.nan),
-            "paper_MAE": p.get("mae", math.nan),
-            "paper_MSE": p.get("mse", math.nan),
-            "paper_RMSE": p.get("rmse", math.nan),
-        })
+        rows.append(
+            {
+                "action": ACTION_NAMES.get(a, a),
+                "key": a,
+                "depth": int(m["depth"]),
+                "rules": int(m["n_leaves"]),
+                "MAE": float(m[f"{src}_mae"]),
+                "MSE": float(m[f"{src}_mse"]),
+                "RMSE": float(m[f"{src}_rmse"]),
+                "CV_RMSE": float(m["cv_rmse"]) if "cv_rmse" in m else math.nan,
+                "paper_rules": PAPER_RULE_COUNTS.get(a, math.nan),
+                "paper_MAE": p.get("mae", math.nan),
+                "paper_MSE": p.get("mse", math.nan),
+                "paper_RMSE": p.get("rmse", math.nan),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -73,19 +83,24 @@ def table5(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
     for key, k in kpis.items():
         total = float(k["energy_total_kWh"])
         p_total = _paper(key, "energy_total_kWh")
-        rows.append({
-            "controller": LABELS.get(key, key),
-            "key": key,
-            "fan_kWh": float(k["energy_fan_kWh"]),
-            "chiller_kWh": float(k["energy_chiller_kWh"]),
-            "total_kWh": total,
-            "vs_A2006_pct": 100.0 * (total - base) / base if base and math.isfinite(base) else math.nan,
-            "paper_fan_kWh": _paper(key, "energy_fan_kWh"),
-            "paper_chiller_kWh": _paper(key, "energy_chiller_kWh"),
-            "paper_total_kWh": p_total,
-            "paper_vs_A2006_pct": 100.0 * (p_total - PAPER_KPIS["a2006"]["energy_total_kWh"])
-            / PAPER_KPIS["a2006"]["energy_total_kWh"] if math.isfinite(p_total) else math.nan,
-        })
+        rows.append(
+            {
+                "controller": LABELS.get(key, key),
+                "key": key,
+                "fan_kWh": float(k["energy_fan_kWh"]),
+                "chiller_kWh": float(k["energy_chiller_kWh"]),
+                "total_kWh": total,
+                "vs_A2006_pct": 100.0 * (total - base) / base if base and math.isfinite(base) else math.nan,
+                "paper_fan_kWh": _paper(key, "energy_fan_kWh"),
+                "paper_chiller_kWh": _paper(key, "energy_chiller_kWh"),
+                "paper_total_kWh": p_total,
+                "paper_vs_A2006_pct": 100.0
+                * (p_total - PAPER_KPIS["a2006"]["energy_total_kWh"])
+                / PAPER_KPIS["a2006"]["energy_total_kWh"]
+                if math.isfinite(p_total)
+                else math.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -95,26 +110,28 @@ def table6(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
     rows = []
     for key, k in kpis.items():
         p_total = _paper(key, "energy_total_kWh")
-        rows.append({
-            "controller": LABELS.get(key, key),
-            "key": key,
-            "zat_violation_degC": float(k["zat_violation_degC"]),
-            # the same over HVAC operating hours (06–19 h, with the start-up), when the KPI exists
-            "zat_violation_operating_degC": float(k.get("zat_violation_operating_degC", math.nan)),
-            "tdis_Kh_per_zone": float(k["tdis_Kh_per_zone"]),
-            "kWh_per_m2": float(k["energy_kWh_per_m2"]),
-            "chiller_cop_median": float(k.get("chiller_cop_median", math.nan)),
-            "mean_vav_damper": float(k.get("mean_vav_damper", math.nan)),
-            # the price of a saving: fan share, indoor humidity and ventilation (NaN when absent)
-            "fan_share_pct": 100.0 * float(k.get("fan_share", math.nan)),
-            "rh_mean_pct": float(k.get("occupied_rh_mean_pct", math.nan)),
-            "rh_max_pct": float(k.get("occupied_rh_max_pct", math.nan)),
-            "rh_above_60_h_per_zone": float(k.get("rh_above_60_h_per_zone", math.nan)),
-            "oa_below_Vot_pct": 100.0 * float(k.get("ventilation_deficit_share", math.nan)),
-            "oa_deficit_m3": float(k.get("ventilation_deficit_m3", math.nan)),
-            "paper_zat_violation_degC": _paper(key, "zat_violation_degC"),
-            "paper_kWh_per_m2": p_total / PAPER_FLOOR_AREA_M2 if math.isfinite(p_total) else math.nan,
-        })
+        rows.append(
+            {
+                "controller": LABELS.get(key, key),
+                "key": key,
+                "zat_violation_degC": float(k["zat_violation_degC"]),
+                # the same over HVAC operating hours (06–19 h, with the start-up), when the KPI exists
+                "zat_violation_operating_degC": float(k.get("zat_violation_operating_degC", math.nan)),
+                "tdis_Kh_per_zone": float(k["tdis_Kh_per_zone"]),
+                "kWh_per_m2": float(k["energy_kWh_per_m2"]),
+                "chiller_cop_median": float(k.get("chiller_cop_median", math.nan)),
+                "mean_vav_damper": float(k.get("mean_vav_damper", math.nan)),
+                # the price of a saving: fan share, indoor humidity and ventilation (NaN when absent)
+                "fan_share_pct": 100.0 * float(k.get("fan_share", math.nan)),
+                "rh_mean_pct": float(k.get("occupied_rh_mean_pct", math.nan)),
+                "rh_max_pct": float(k.get("occupied_rh_max_pct", math.nan)),
+                "rh_above_60_h_per_zone": float(k.get("rh_above_60_h_per_zone", math.nan)),
+                "oa_below_Vot_pct": 100.0 * float(k.get("ventilation_deficit_share", math.nan)),
+                "oa_deficit_m3": float(k.get("ventilation_deficit_m3", math.nan)),
+                "paper_zat_violation_degC": _paper(key, "zat_violation_degC"),
+                "paper_kWh_per_m2": p_total / PAPER_FLOOR_AREA_M2 if math.isfinite(p_total) else math.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -136,5 +153,4 @@ def to_markdown(frame: pd.DataFrame, digits: int = 2, drop: tuple[str, ...] = ("
 def to_html(frame: pd.DataFrame, digits: int = 2, drop: tuple[str, ...] = ("key",)) -> str:
     """HTML table; NaN as an en dash."""
     df = frame.drop(columns=[c for c in drop if c in frame.columns])
-    return df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.{digits}f}", border=0,
-                      classes="kpi")
+    return df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.{digits}f}", border=0, classes="kpi")

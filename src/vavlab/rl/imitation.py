@@ -93,8 +93,9 @@ def record_expert_episode(env, seed: int | None = None) -> ExpertEpisode:
     )
 
 
-def prefill_replay_buffer(buffer: ReplayBuffer, episode: ExpertEpisode, action_space,
-                          *, reward_scale: float = 1.0) -> int:
+def prefill_replay_buffer(
+    buffer: ReplayBuffer, episode: ExpertEpisode, action_space, *, reward_scale: float = 1.0
+) -> int:
     """Add ``episode``'s transitions to ``buffer``; return how many were added.
 
     Parameters
@@ -112,8 +113,9 @@ def prefill_replay_buffer(buffer: ReplayBuffer, episode: ExpertEpisode, action_s
         raise ValueError(f"the warm start fills a single-environment buffer, got n_envs={buffer.n_envs}")
     n_obs = buffer.obs_shape
     if episode.observations.shape[1:] != tuple(n_obs):
-        raise ValueError(f"expert observations have shape {episode.observations.shape[1:]}, "
-                         f"the buffer expects {tuple(n_obs)}")
+        raise ValueError(
+            f"expert observations have shape {episode.observations.shape[1:]}, the buffer expects {tuple(n_obs)}"
+        )
     if len(episode) > buffer.buffer_size:
         raise ValueError(f"{len(episode)} expert transitions do not fit a buffer of {buffer.buffer_size}")
     scaled = scale_action(episode.actions, action_space.low, action_space.high)
@@ -129,8 +131,9 @@ def prefill_replay_buffer(buffer: ReplayBuffer, episode: ExpertEpisode, action_s
     return len(episode)
 
 
-def behavior_cloning(model, episode: ExpertEpisode, action_space, *, steps: int, batch_size: int = 128,
-                     seed: int = 0, clip: float = 0.99) -> list[float]:
+def behavior_cloning(
+    model, episode: ExpertEpisode, action_space, *, steps: int, batch_size: int = 128, seed: int = 0, clip: float = 0.99
+) -> list[float]:
     """Fit SAC's actor to the expert's actions by maximum likelihood; return the loss per step.
 
     An optional, stronger imitation warm start than the buffer pre-fill alone: SAC's 100

@@ -68,16 +68,21 @@ def load_model(model_path: str | Path, *, n_observations: int | None = None):
 
     path = Path(model_path)
     if not path.is_file():
-        raise FileNotFoundError(f"DRL model file {path} does not exist. Fix: train one with "
-                                "`vavlab train --out DIR` and pass DIR/model.zip")
+        raise FileNotFoundError(
+            f"DRL model file {path} does not exist. Fix: train one with `vavlab train --out DIR` and pass DIR/model.zip"
+        )
     if not zipfile.is_zipfile(path):
-        raise ValueError(f"{path} is not a stable-baselines3 model zip (not a zip archive). "
-                         "Fix: pass the model.zip written by `vavlab train`")
+        raise ValueError(
+            f"{path} is not a stable-baselines3 model zip (not a zip archive). "
+            "Fix: pass the model.zip written by `vavlab train`"
+        )
     module = _policy_class_module(path)
     if "stable_baselines3.sac" not in module:
         found = module or "no SB3 'data' entry"
-        raise ValueError(f"{path} is not a stable-baselines3 SAC model (policy class from '{found}'); "
-                         "expected a SAC zip with a stable_baselines3.sac policy")
+        raise ValueError(
+            f"{path} is not a stable-baselines3 SAC model (policy class from '{found}'); "
+            "expected a SAC zip with a stable_baselines3.sac policy"
+        )
     try:
         model = SAC.load(path, device="cpu")
     except Exception as exc:  # SB3 raises many kinds on corrupt archives
@@ -85,16 +90,21 @@ def load_model(model_path: str | Path, *, n_observations: int | None = None):
     obs_shape = tuple(model.observation_space.shape or ())
     act_shape = tuple(model.action_space.shape or ())
     if act_shape != (N_ACTIONS,):
-        raise ValueError(f"model {path} has action shape {act_shape}, expected ({N_ACTIONS},) "
-                         "(SWT, OA damper, cooling valve)")
+        raise ValueError(
+            f"model {path} has action shape {act_shape}, expected ({N_ACTIONS},) (SWT, OA damper, cooling valve)"
+        )
     low, high = model.action_space.low, model.action_space.high  # type: ignore[attr-defined]  # a Box
     if not (np.allclose(low, -1.0) and np.allclose(high, 1.0)):
-        raise ValueError(f"model {path} acts in [{low.tolist()}, {high.tolist()}]; expected the "
-                         "rescaled [-1, 1] action space used by vavlab training")
+        raise ValueError(
+            f"model {path} acts in [{low.tolist()}, {high.tolist()}]; expected the "
+            "rescaled [-1, 1] action space used by vavlab training"
+        )
     if len(obs_shape) != 1 or (n_observations is not None and obs_shape != (n_observations,)):
         expected = f"({n_observations},)" if n_observations is not None else "a 1-D vector"
-        raise ValueError(f"model {path} has observation shape {obs_shape}, expected {expected} "
-                         "(Table 3 vector: 15 + 2 x number of zones)")
+        raise ValueError(
+            f"model {path} has observation shape {obs_shape}, expected {expected} "
+            "(Table 3 vector: 15 + 2 x number of zones)"
+        )
     return model
 
 
@@ -112,8 +122,9 @@ class DRLController(HybridController):
     name : str
     """
 
-    def __init__(self, model, base: ASHRAE2006Controller | None = None, control_step_s: float = 1800.0,
-                 name: str = "drl") -> None:
+    def __init__(
+        self, model, base: ASHRAE2006Controller | None = None, control_step_s: float = 1800.0, name: str = "drl"
+    ) -> None:
         super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name)
         self.model = model
         self.actions: SupervisoryActionSpace | None = None
@@ -124,9 +135,11 @@ class DRLController(HybridController):
         n_obs = 15 + 2 * design.n_zones
         shape = tuple(self.model.observation_space.shape)
         if shape != (n_obs,):
-            raise ValueError(f"the DRL model expects observations of shape {shape}, this building "
-                             f"({design.n_zones} zones) gives ({n_obs},). Fix: use a model trained "
-                             "on this building")
+            raise ValueError(
+                f"the DRL model expects observations of shape {shape}, this building "
+                f"({design.n_zones} zones) gives ({n_obs},). Fix: use a model trained "
+                "on this building"
+            )
         super().reset(design, dt)
         self.actions = SupervisoryActionSpace.for_design(design)
         self.action_low, self.action_high = self.actions.low, self.actions.high
@@ -141,8 +154,9 @@ class DRLController(HybridController):
         return SupervisoryAction(float(swt), float(damper), ctrl.actions.quantize_valve(float(valve)))
 
 
-def drl_controller(model_path: str | Path, *, base: ASHRAE2006Controller | None = None,
-                   name: str = "drl") -> HybridController:
+def drl_controller(
+    model_path: str | Path, *, base: ASHRAE2006Controller | None = None, name: str = "drl"
+) -> HybridController:
     """A :class:`HybridController` driven by the SAC model at ``model_path``.
 
     Parameters

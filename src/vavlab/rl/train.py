@@ -52,8 +52,20 @@ from vavlab.rl.spaces import rescaled
 from vavlab.spec import RunSpec
 
 #: Columns of ``episodes.csv``.
-EPISODE_COLUMNS = ("episode", "kind", "steps", "energy_fan_kWh", "energy_chiller_kWh", "energy_total_kWh",
-                   "zat_violation", "sat_violation", "reward", "simulation_s", "learning_s", "wall_s")
+EPISODE_COLUMNS = (
+    "episode",
+    "kind",
+    "steps",
+    "energy_fan_kWh",
+    "energy_chiller_kWh",
+    "energy_total_kWh",
+    "zat_violation",
+    "sat_violation",
+    "reward",
+    "simulation_s",
+    "learning_s",
+    "wall_s",
+)
 
 
 @dataclass
@@ -218,20 +230,43 @@ def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
         from vavlab.rl.features import StandardizedObservation, standardization_from
 
         mean, scale = standardization_from(expert.observations)
-        policy_kwargs.update(features_extractor_class=StandardizedObservation,
-                             features_extractor_kwargs={"mean": mean, "scale": scale})
-    return SAC("MlpPolicy", env, learning_rate=config.learning_rate, buffer_size=config.buffer_size,
-               learning_starts=config.learning_starts, batch_size=config.batch_size, tau=config.tau,
-               gamma=config.gamma, train_freq=(1, "step"), gradient_steps=config.gradient_steps,
-               ent_coef=config.ent_coef, policy_kwargs=policy_kwargs, seed=config.seed, device="cpu", verbose=0)
+        policy_kwargs.update(
+            features_extractor_class=StandardizedObservation, features_extractor_kwargs={"mean": mean, "scale": scale}
+        )
+    return SAC(
+        "MlpPolicy",
+        env,
+        learning_rate=config.learning_rate,
+        buffer_size=config.buffer_size,
+        learning_starts=config.learning_starts,
+        batch_size=config.batch_size,
+        tau=config.tau,
+        gamma=config.gamma,
+        train_freq=(1, "step"),
+        gradient_steps=config.gradient_steps,
+        ent_coef=config.ent_coef,
+        policy_kwargs=policy_kwargs,
+        seed=config.seed,
+        device="cpu",
+        verbose=0,
+    )
 
 
 def _row(episode: int, kind: str, sums: dict[str, float], sim_s: float, learn_s: float) -> dict[str, Any]:
-    return {"episode": episode, "kind": kind, "steps": int(sums["steps"]),
-            "energy_fan_kWh": sums["energy_fan_kWh"], "energy_chiller_kWh": sums["energy_chiller_kWh"],
-            "energy_total_kWh": sums["energy_fan_kWh"] + sums["energy_chiller_kWh"],
-            "zat_violation": sums["zat_violation"], "sat_violation": sums["sat_violation"],
-            "reward": sums["reward"], "simulation_s": sim_s, "learning_s": learn_s, "wall_s": sim_s + learn_s}
+    return {
+        "episode": episode,
+        "kind": kind,
+        "steps": int(sums["steps"]),
+        "energy_fan_kWh": sums["energy_fan_kWh"],
+        "energy_chiller_kWh": sums["energy_chiller_kWh"],
+        "energy_total_kWh": sums["energy_fan_kWh"] + sums["energy_chiller_kWh"],
+        "zat_violation": sums["zat_violation"],
+        "sat_violation": sums["sat_violation"],
+        "reward": sums["reward"],
+        "simulation_s": sim_s,
+        "learning_s": learn_s,
+        "wall_s": sim_s + learn_s,
+    }
 
 
 def _check_or_clear(out: Path, ck_root: Path, config: TrainConfig, resume: bool) -> tuple[Path, dict] | None:
@@ -239,8 +274,10 @@ def _check_or_clear(out: Path, ck_root: Path, config: TrainConfig, resume: bool)
     found = latest_checkpoint(ck_root) if resume else None
     if found is not None and found[1]["config"] != config.as_dict():
         diff = {k: (v, config.as_dict().get(k)) for k, v in found[1]["config"].items() if config.as_dict().get(k) != v}
-        raise ConfigError(f"the checkpoint in {ck_root} was made with other settings (checkpoint vs now: {diff}). "
-                          "Fix: use the same settings, or resume=False (--no-resume) to start afresh")
+        raise ConfigError(
+            f"the checkpoint in {ck_root} was made with other settings (checkpoint vs now: {diff}). "
+            "Fix: use the same settings, or resume=False (--no-resume) to start afresh"
+        )
     if not resume:
         shutil.rmtree(ck_root, ignore_errors=True)
         for name in ("episodes.csv", "summary.json", "model.zip"):
@@ -264,8 +301,14 @@ def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
     t0 = time.perf_counter()
     if config.warm_start:
         prefill_replay_buffer(model.replay_buffer, expert, base.action_space, reward_scale=config.reward_scale)
-        behavior_cloning(model, expert, base.action_space, steps=config.behavior_cloning_steps,
-                         batch_size=config.batch_size, seed=config.seed)
+        behavior_cloning(
+            model,
+            expert,
+            base.action_space,
+            steps=config.behavior_cloning_steps,
+            batch_size=config.batch_size,
+            seed=config.seed,
+        )
         if config.initial_gradient_steps:
             model.train(gradient_steps=config.initial_gradient_steps, batch_size=config.batch_size)
     rows[0]["learning_s"] = time.perf_counter() - t0
@@ -323,8 +366,13 @@ def _deploy(model, out: Path, config: TrainConfig, setpoint: float):
     return model_path, result, sums, time.perf_counter() - t0
 
 
-def train(config: TrainConfig | None = None, out_dir: str | Path = "results/train", *, resume: bool = True,
-          progress: bool = True) -> TrainResult:
+def train(
+    config: TrainConfig | None = None,
+    out_dir: str | Path = "results/train",
+    *,
+    resume: bool = True,
+    progress: bool = True,
+) -> TrainResult:
     """Train the SAC agent, deploy it, and write the outputs listed in the module docstring.
 
     Parameters
@@ -365,9 +413,15 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
             for k in range(done + 1, n_train + 1):
                 row = _train_episode(model, log, k, n_steps)
                 rows.append(row)
-                state = {"episodes_done": k, "steps_per_episode": n_steps, "env_resets": log.resets,
-                         "num_timesteps": int(model.num_timesteps), "config": config.as_dict(),
-                         "rng": rng_state(), "rows": rows}
+                state = {
+                    "episodes_done": k,
+                    "steps_per_episode": n_steps,
+                    "env_resets": log.resets,
+                    "num_timesteps": int(model.num_timesteps),
+                    "config": config.as_dict(),
+                    "rng": rng_state(),
+                    "rows": rows,
+                }
                 write_checkpoint(ck_root, model, state)
                 write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
                 bar.update(1)
@@ -396,5 +450,11 @@ def train(config: TrainConfig | None = None, out_dir: str | Path = "results/trai
         "resumed_from_episode": done,
     }
     write_json_atomic(out / "summary.json", summary)
-    return TrainResult(out_dir=out, model_path=model_path, episodes=episodes, deployment_kpis=sim_result.kpis,
-                       wall_time_s=wall, extra=summary)
+    return TrainResult(
+        out_dir=out,
+        model_path=model_path,
+        episodes=episodes,
+        deployment_kpis=sim_result.kpis,
+        wall_time_s=wall,
+        extra=summary,
+    )

@@ -3,5 +3,13 @@
 from vavlab.study.pipeline import STAGES, StudyConfig, StudyResult, reproduce
 from vavlab.study.stages import StageRecord, inputs_hash, read_marker, run_stage
 
-__all__ = ["STAGES", "StageRecord", "StudyConfig", "StudyResult", "inputs_hash", "read_marker", "reproduce",
-           "run_stage"]
+__all__ = [
+    "STAGES",
+    "StageRecord",
+    "StudyConfig",
+    "StudyResult",
+    "inputs_hash",
+    "read_marker",
+    "reproduce",
+    "run_stage",
+]

@@ -46,8 +46,14 @@ from vavlab.study.stages import StageRecord, file_digest, run_stage
 STAGES = ("a2006", "g36", "train", "drl", "extract", "rules", "refined", "report")
 
 #: Files of a simulate() output folder that the later stages and the report read.
-RESULT_FILES = ("timeseries.parquet", "kpis.json", "metadata.json", "decisions.parquet",
-                "zone_temperatures_week.png", "cumulative_energy.png")
+RESULT_FILES = (
+    "timeseries.parquet",
+    "kpis.json",
+    "metadata.json",
+    "decisions.parquet",
+    "zone_temperatures_week.png",
+    "cumulative_energy.png",
+)
 
 
 @dataclass(frozen=True)
@@ -75,8 +81,9 @@ class StudyConfig:
     QUICK_PERIOD = ("07-03", "07-05")
 
     @classmethod
-    def make(cls, *, quick: bool = False, weather: str | Path | None = None, seed: int = 0,
-             **overrides: Any) -> StudyConfig:
+    def make(
+        cls, *, quick: bool = False, weather: str | Path | None = None, seed: int = 0, **overrides: Any
+    ) -> StudyConfig:
         """The paper's month (July, 20 episodes) or, with ``quick``, three weekdays and 2 episodes.
 
         ``overrides`` are StudyConfig fields or RunSpec fields.
@@ -95,8 +102,10 @@ class StudyConfig:
         if self.refine < 0:
             raise ConfigError(f"refine must be >= 0, got {self.refine}")
         if self.run.weather is not None and not Path(self.run.weather).is_file():
-            raise InputFileError(f"weather file {self.run.weather} does not exist. Fix: give an EPW file path, "
-                                 "or leave it out for Chicago O'Hare TMY3")
+            raise InputFileError(
+                f"weather file {self.run.weather} does not exist. Fix: give an EPW file path, "
+                "or leave it out for Chicago O'Hare TMY3"
+            )
 
     @property
     def seed(self) -> int:
@@ -180,6 +189,7 @@ def _kpis(folder: Path) -> dict[str, float]:
 # stages
 # ---------------------------------------------------------------------------------------------
 
+
 def _baseline(name: str, config: StudyConfig, progress: bool) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
         from vavlab.controllers import make_controller
@@ -187,6 +197,7 @@ def _baseline(name: str, config: StudyConfig, progress: bool) -> Callable[[Path]
 
         res = simulate(make_controller(name), folder, spec=config.run, progress=progress)
         return {"kpis": res.kpis, "simulation_wall_s": res.wall_time_s}
+
     return run
 
 
@@ -203,8 +214,12 @@ def _train(config: StudyConfig, progress: bool) -> Callable[[Path], dict[str, An
 
         # resume=True: an interrupted training continues from its last checkpoint
         res = train(train_config(config), folder, resume=True, progress=progress)
-        return {"deployment_kpis": res.deployment_kpis, "episodes": int(len(res.episodes)),
-                "train_call_wall_s": res.wall_time_s}
+        return {
+            "deployment_kpis": res.deployment_kpis,
+            "episodes": int(len(res.episodes)),
+            "train_call_wall_s": res.wall_time_s,
+        }
+
     return run
 
 
@@ -221,10 +236,16 @@ def _drl(config: StudyConfig, train_dir: Path, progress: bool) -> Callable[[Path
             from vavlab.controllers import make_controller
             from vavlab.env.run import simulate
 
-            simulate(make_controller("drl", model=folder / "model.zip"), folder, spec=config.run,
-                     controller_inputs={"model": folder / "model.zip"}, progress=progress)
+            simulate(
+                make_controller("drl", model=folder / "model.zip"),
+                folder,
+                spec=config.run,
+                controller_inputs={"model": folder / "model.zip"},
+                progress=progress,
+            )
             copied, source = list(RESULT_FILES), "simulated"
         return {"kpis": _kpis(folder), "source": source, "files": copied}
+
     return run
 
 
@@ -234,6 +255,7 @@ def _extract(drl_dir: Path) -> Callable[[Path], dict[str, Any]]:
 
         res = extract(drl_dir, folder, refine=0)
         return {"n_rules": dict(res.rules.n_rules), "metrics": res.metrics.to_dict(orient="records")}
+
     return run
 
 
@@ -249,12 +271,14 @@ def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) ->
         book = load_rules(extract_dir / "rules.json")
         ctrl = make_controller("rules", rules=book)
         assert isinstance(ctrl, HybridController)
-        res = simulate(ctrl, folder, spec=config.run, controller_inputs={"rules": extract_dir / "rules.json"},
-                       progress=progress)
+        res = simulate(
+            ctrl, folder, spec=config.run, controller_inputs={"rules": extract_dir / "rules.json"}, progress=progress
+        )
         dec = ctrl.decision_table(observation_names(res.design))
         never = rules_never_fired(book, dec)
         write_rule_usage(book, dec, folder)  # rule_usage.csv, rules_never_fired.json, Fig. 11 PNGs
         return {"kpis": res.kpis, "never_fired": never}
+
     return run
 
 
@@ -267,8 +291,12 @@ def _refined(config: StudyConfig, drl_dir: Path) -> Callable[[Path], dict[str, A
         assert res.refinement is not None
         k = int(res.refinement.selected)
         copy_result(folder / "refine" / f"iter_{k}", folder)
-        return {"kpis": _kpis(folder), "selected_iteration": k,
-                "refinement": res.refinement.table.to_dict(orient="records")}
+        return {
+            "kpis": _kpis(folder),
+            "selected_iteration": k,
+            "refinement": res.refinement.table.to_dict(orient="records"),
+        }
+
     return run
 
 
@@ -277,9 +305,13 @@ def _report(out: Path, config: StudyConfig, stages: dict[str, StageRecord]) -> C
         from vavlab.report.build import build_report
 
         refined = stages.get("refined")
-        ctx: dict[str, Any] = {"quick": config.quick, "episodes": config.episodes, "refine": config.refine,
-                               "seed": config.seed,
-                               "refined_iteration": refined.summary.get("selected_iteration") if refined else None}
+        ctx: dict[str, Any] = {
+            "quick": config.quick,
+            "episodes": config.episodes,
+            "refine": config.refine,
+            "seed": config.seed,
+            "refined_iteration": refined.summary.get("selected_iteration") if refined else None,
+        }
         if "train" in stages:
             ctx["train_wall_s"] = stages["train"].wall_time_s
         meta = out / "drl" / "metadata.json"
@@ -289,8 +321,8 @@ def _report(out: Path, config: StudyConfig, stages: dict[str, StageRecord]) -> C
                 ctx["deployment_wall_s"] = float(wall)
         timing = {n: {"wall_time_s": r.wall_time_s, "skipped": r.skipped} for n, r in stages.items()}
         rep = build_report(out, folder, context=ctx, stages=timing)
-        return {"missing": rep.missing, "discussion_numbers": rep.discussion.numbers,
-                "figures": sorted(rep.figures)}
+        return {"missing": rep.missing, "discussion_numbers": rep.discussion.numbers, "figures": sorted(rep.figures)}
+
     return run
 
 
@@ -355,13 +387,20 @@ def reproduce(
         tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
         drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
         ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
-        rules_ = stage("rules", {**common, "extract": ex.inputs_hash},
-                       _rules_deployment(cfg, out / "extract", progress))
-        rf = stage("refined", {"drl": drl.inputs_hash, "refine": cfg.refine},
-                   _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine)
+        rules_ = stage(
+            "rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress)
+        )
+        rf = stage(
+            "refined",
+            {"drl": drl.inputs_hash, "refine": cfg.refine},
+            _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine,
+        )
         upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, rules_, rf)}
-        stage("report", {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
-              _report(out, cfg, records))
+        stage(
+            "report",
+            {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
+            _report(out, cfg, records),
+        )
     finally:
         bar.close()
     for name in ("report.md", "report.html"):
@@ -372,8 +411,13 @@ def reproduce(
         with atomic_path(out / name) as tmp:
             tmp.write_text(text, encoding="utf-8")
     kpis = {}
-    for key, folder in (("a2006", "a2006"), ("g36", "g36"), ("drl", "drl"), ("rules", "rules"),
-                        ("rules_refined", "refined")):
+    for key, folder in (
+        ("a2006", "a2006"),
+        ("g36", "g36"),
+        ("drl", "drl"),
+        ("rules", "rules"),
+        ("rules_refined", "refined"),
+    ):
         if (out / folder / "kpis.json").is_file():
             kpis[key] = _kpis(out / folder)
     wall = time.perf_counter() - t0
@@ -382,9 +426,18 @@ def reproduce(
 
 
 def _write_stages(out: Path, cfg: StudyConfig, records: dict[str, StageRecord], total: float | None = None) -> None:
-    data: dict[str, Any] = {"config": asdict(cfg), "stages": {
-        n: {"wall_time_s": r.wall_time_s, "skipped": r.skipped, "inputs_hash": r.inputs_hash, "folder": r.folder.name}
-        for n, r in records.items()}}
+    data: dict[str, Any] = {
+        "config": asdict(cfg),
+        "stages": {
+            n: {
+                "wall_time_s": r.wall_time_s,
+                "skipped": r.skipped,
+                "inputs_hash": r.inputs_hash,
+                "folder": r.folder.name,
+            }
+            for n, r in records.items()
+        },
+    }
     if total is not None:
         data["total_wall_time_s"] = total
     write_json_atomic(out / "stages.json", data)

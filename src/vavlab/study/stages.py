@@ -23,7 +23,7 @@ import shutil
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -117,14 +117,17 @@ def run_stage(
     digest = inputs_hash({"stage": name, **dict(inputs)})
     done = read_marker(folder)
     if not force and done is not None and done.get("inputs_hash") == digest and done.get("stage") == name:
-        return StageRecord(name, folder, digest, True, float(done.get("wall_time_s", 0.0)),
-                           dict(done.get("summary") or {}))
+        return StageRecord(
+            name, folder, digest, True, float(done.get("wall_time_s", 0.0)), dict(done.get("summary") or {})
+        )
     started = read_marker(folder, STARTED)
     if force or done is not None or (started is not None and started.get("inputs_hash") != digest):
         _clear(folder)  # outputs of other inputs (or a forced rerun): start from nothing
     folder.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(folder / STARTED, {"stage": name, "inputs_hash": digest,
-                                         "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+    write_json_atomic(
+        folder / STARTED,
+        {"stage": name, "inputs_hash": digest, "started_utc": datetime.now(UTC).isoformat(timespec="seconds")},
+    )
     t0 = time.perf_counter()
     summary = dict(run(folder) or {})
     wall = time.perf_counter() - t0
@@ -133,7 +136,7 @@ def run_stage(
         "inputs_hash": digest,
         "inputs": dict(inputs),
         "wall_time_s": wall,
-        "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
         "summary": summary,
     }
     write_json_atomic(folder / DONE, marker)  # last: its presence means the outputs are complete

@@ -68,13 +68,16 @@ def single_thread_environment() -> Iterator[None]:
                 os.environ[k] = v
 
 
-def _crash_outcome(trial: Trial, folder: Path, exc: BaseException,
-                   what: str = "worker process died") -> dict[str, Any]:
+def _crash_outcome(trial: Trial, folder: Path, exc: BaseException, what: str = "worker process died") -> dict[str, Any]:
     """Record a trial that brought back no outcome (its worker died, or it could not start) as failed."""
     from vavlab.io.results import write_json_atomic
 
-    outcome = {"trial_id": trial.trial_id, "status": "failed",
-               "error": f"{what}: {type(exc).__name__}: {exc}", "pid": None}
+    outcome = {
+        "trial_id": trial.trial_id,
+        "status": "failed",
+        "error": f"{what}: {type(exc).__name__}: {exc}",
+        "pid": None,
+    }
     write_json_atomic(folder / FAILED, outcome)
     return outcome
 
@@ -101,16 +104,18 @@ def _stop_workers(executor: ProcessPoolExecutor) -> None:
     executor.shutdown(wait=True, cancel_futures=True)
 
 
-def run_local(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, on_start: OnStart,
-              on_done: OnDone) -> None:
+def run_local(
+    trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, on_start: OnStart, on_done: OnDone
+) -> None:
     """Run the trials on a spawn process pool of ``jobs`` workers, one fresh process per trial."""
     if jobs < 1:
         raise ValueError(f"--jobs must be >= 1, got {jobs}")
     if not trials:
         return
     with single_thread_environment():
-        executor = ProcessPoolExecutor(max_workers=min(jobs, len(trials)),
-                                       mp_context=multiprocessing.get_context("spawn"), max_tasks_per_child=1)
+        executor = ProcessPoolExecutor(
+            max_workers=min(jobs, len(trials)), mp_context=multiprocessing.get_context("spawn"), max_tasks_per_child=1
+        )
         pending: dict[Future, tuple[Trial, Path]] = {}
         try:
             for trial, folder in zip(trials, folders):
@@ -143,8 +148,15 @@ def run_local(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, on
         executor.shutdown(wait=True)
 
 
-def run_ray(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, address: str | None,
-            on_start: OnStart, on_done: OnDone) -> None:
+def run_ray(
+    trials: Sequence[Trial],
+    folders: Sequence[Path],
+    *,
+    jobs: int,
+    address: str | None,
+    on_start: OnStart,
+    on_done: OnDone,
+) -> None:
     """Run the trials as Ray tasks (one CPU and one fresh worker process each).
 
     Uses the Ray session of the caller when one is initialised; otherwise connects to
@@ -155,7 +167,7 @@ def run_ray(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, addr
     try:
         import ray
     except ImportError:
-        raise RuntimeError("--engine ray needs Ray. Fix: pip install \"vavlab[ray]\"") from None
+        raise RuntimeError('--engine ray needs Ray. Fix: pip install "vavlab[ray]"') from None
     if not trials:
         return
     own = not ray.is_initialized()
@@ -165,8 +177,9 @@ def run_ray(trials: Sequence[Trial], folders: Sequence[Path], *, jobs: int, addr
         else:
             ray.init(address=address, log_to_driver=False)
     try:
-        task = ray.remote(num_cpus=1, max_calls=1, max_retries=0,
-                          runtime_env={"env_vars": dict(SINGLE_THREAD_ENV)})(execute_trial)
+        task = ray.remote(num_cpus=1, max_calls=1, max_retries=0, runtime_env={"env_vars": dict(SINGLE_THREAD_ENV)})(
+            execute_trial
+        )
         pending = {task.remote(trial, str(folder)): (trial, folder) for trial, folder in zip(trials, folders)}
         slots = max(1, int(ray.cluster_resources().get("CPU", jobs)))
         next_start = finished = 0

@@ -130,8 +130,14 @@ def run_sweep(
     out.mkdir(parents=True, exist_ok=True)
     trials = spec.trials()
     folders = [out / "trials" / t.trial_id for t in trials]
-    write_json_atomic(out / "sweep.json", {"name": spec.name, "n_trials": len(trials),
-                                           "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trials]})
+    write_json_atomic(
+        out / "sweep.json",
+        {
+            "name": spec.name,
+            "n_trials": len(trials),
+            "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trials],
+        },
+    )
     todo = [(t, f) for t, f in zip(trials, folders) if completed(t, f) is None]
     skipped = [t.trial_id for t, f in zip(trials, folders) if completed(t, f) is not None]
     outcomes: dict[str, dict[str, Any]] = {}

@@ -118,8 +118,11 @@ class Trial:
     @property
     def trial_id(self) -> str:
         """Folder name: readable fields and a hash of all inputs."""
-        parts = [self.controller] + ([self.preset] if self.preset else []) + [
-            self.weather_label, self.building_label, f"{self.start}_{self.end}", f"s{self.seed}"]
+        parts = (
+            [self.controller]
+            + ([self.preset] if self.preset else [])
+            + [self.weather_label, self.building_label, f"{self.start}_{self.end}", f"s{self.seed}"]
+        )
         slug = _SLUG.sub("_", "-".join(parts))
         return f"{slug}-{inputs_hash(self.inputs())[:8]}"
 
@@ -158,8 +161,10 @@ class SweepSpec:
 
 def _as_list(name: str, value: Any) -> list[Any]:
     if not isinstance(value, list) or not value:
-        raise SweepSpecError(f"axis '{name}' must be a non-empty list, got {value!r}. "
-                             f"Fix: e.g. {name} = [{value!r}], or move it to [fixed]")
+        raise SweepSpecError(
+            f"axis '{name}' must be a non-empty list, got {value!r}. "
+            f"Fix: e.g. {name} = [{value!r}], or move it to [fixed]"
+        )
     return value
 
 
@@ -179,7 +184,7 @@ def _period(value: Any) -> tuple[str, str]:
 def _resolve_file(kind: str, value: Any, base: Path) -> tuple[str | None, str]:
     """(absolute path or None for the default, label)."""
     if not isinstance(value, str) or not value.strip():
-        raise SweepSpecError(f"{kind} {value!r} must be a file path or \"default\"")
+        raise SweepSpecError(f'{kind} {value!r} must be a file path or "default"')
     if value.strip().lower() == "default":
         return None, "default"
     path = Path(value).expanduser()
@@ -192,8 +197,10 @@ def _resolve_file(kind: str, value: Any, base: Path) -> tuple[str | None, str]:
         if cand.is_file():
             return str(cand.resolve()), cand.stem
     looked = " and ".join(str(c.parent) for c in candidates)
-    raise SweepSpecError(f"{kind} file '{value}' not found (looked in {looked}). Fix: give an existing file "
-                         "(relative paths are taken from the spec's folder) or \"default\"")
+    raise SweepSpecError(
+        f"{kind} file '{value}' not found (looked in {looked}). Fix: give an existing file "
+        '(relative paths are taken from the spec\'s folder) or "default"'
+    )
 
 
 def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec:
@@ -201,8 +208,10 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
     base = Path(base_dir).resolve()
     unknown = set(data) - {"name", "axes", "fixed", "presets"}
     if unknown:
-        raise SweepSpecError(f"unknown top-level key(s) {sorted(unknown)} in the sweep spec. "
-                             "Fix: use name, [axes], [fixed] and [presets.NAME]")
+        raise SweepSpecError(
+            f"unknown top-level key(s) {sorted(unknown)} in the sweep spec. "
+            "Fix: use name, [axes], [fixed] and [presets.NAME]"
+        )
     axes_in = dict(data.get("axes", {}))
     fixed_in = dict(data.get("fixed", {}))
     for table, allowed in (("axes", AXES), ("fixed", AXES + FIXED_ONLY)):
@@ -227,8 +236,14 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
     values: dict[str, list[Any]] = {name: _as_list(name, v) for name, v in axes_in.items()}
     for name in AXES:
         if name not in values:
-            default = {"controller": "a2006", "preset": None, "seed": 0, "weather": "default",
-                       "building": "default", "period": "07-01..07-31"}[name]
+            default = {
+                "controller": "a2006",
+                "preset": None,
+                "seed": 0,
+                "weather": "default",
+                "building": "default",
+                "period": "07-01..07-31",
+            }[name]
             values[name] = [fixed_in.get(name, default)]
     for c in values["controller"]:
         if c not in CONTROLLERS:
@@ -238,10 +253,11 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
             raise SweepSpecError(f"seed {s!r} must be a non-negative integer")
     for p in values["preset"]:
         if p is not None and p not in presets:
-            raise SweepSpecError(f"preset {p!r} is not defined. Fix: add a [presets.{p}] table "
-                                 f"(defined: {', '.join(presets)})")
+            raise SweepSpecError(
+                f"preset {p!r} is not defined. Fix: add a [presets.{p}] table (defined: {', '.join(presets)})"
+            )
     if any(p is not None for p in values["preset"]) and "drl" not in values["controller"]:
-        raise SweepSpecError("presets are training settings: they need controller \"drl\" in the sweep")
+        raise SweepSpecError('presets are training settings: they need controller "drl" in the sweep')
     for v in values["period"]:
         _period(v)
     for kind in ("weather", "building"):
@@ -260,8 +276,9 @@ def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a sweep spec TOML file."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"sweep spec {path} does not exist. Fix: give a TOML file "
-                                "(see examples/sweep_quick.toml)")
+        raise FileNotFoundError(
+            f"sweep spec {path} does not exist. Fix: give a TOML file (see examples/sweep_quick.toml)"
+        )
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -284,7 +301,8 @@ def expand(spec: SweepSpec) -> list[Trial]:
     seen: set[str] = set()
     ax = spec.axes
     for controller, preset, weather, building, period, seed in itertools.product(
-            ax["controller"], ax["preset"], ax["weather"], ax["building"], ax["period"], ax["seed"]):
+        ax["controller"], ax["preset"], ax["weather"], ax["building"], ax["period"], ax["seed"]
+    ):
         if controller in BASELINES:
             preset = None
         elif preset is None:
@@ -292,13 +310,22 @@ def expand(spec: SweepSpec) -> list[Trial]:
         wpath, wlabel = _resolve_file("weather", weather, spec.base_dir)
         bpath, blabel = _resolve_file("building", building, spec.base_dir)
         start, end = _period(period)
-        trial = Trial(controller=controller, preset=preset, seed=int(seed), weather=wpath, building=bpath,
-                      weather_label=wlabel, building_label=blabel, start=start, end=end,
-                      hvac_step_s=float(spec.fixed.get("hvac_step_s", 60.0)),
-                      timesteps_per_hour=int(spec.fixed.get("timesteps_per_hour", 12)),
-                      forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),
-                      train=dict(spec.presets[preset]) if preset else {},
-                      digests={"weather": digest(wpath), "building": digest(bpath)})
+        trial = Trial(
+            controller=controller,
+            preset=preset,
+            seed=int(seed),
+            weather=wpath,
+            building=bpath,
+            weather_label=wlabel,
+            building_label=blabel,
+            start=start,
+            end=end,
+            hvac_step_s=float(spec.fixed.get("hvac_step_s", 60.0)),
+            timesteps_per_hour=int(spec.fixed.get("timesteps_per_hour", 12)),
+            forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),
+            train=dict(spec.presets[preset]) if preset else {},
+            digests={"weather": digest(wpath), "building": digest(bpath)},
+        )
         if trial.trial_id not in seen:
             seen.add(trial.trial_id)
             trials.append(trial)

@@ -47,8 +47,13 @@ def trial_table(trials: Sequence[Trial], folders: Sequence[Path]) -> pd.DataFram
     """One row per trial: axes, status, error, KPIs, wall time, worker pid."""
     rows: list[dict[str, Any]] = []
     for trial, folder in zip(trials, folders):
-        row: dict[str, Any] = {"trial_id": trial.trial_id, **dict(zip(GROUP_COLUMNS, trial.group())),
-                               "seed": trial.seed, "status": "not run", "error": None}
+        row: dict[str, Any] = {
+            "trial_id": trial.trial_id,
+            **dict(zip(GROUP_COLUMNS, trial.group())),
+            "seed": trial.seed,
+            "status": "not run",
+            "error": None,
+        }
         done = completed(trial, folder)
         failed = failure(folder) if done is None else None
         if done is not None:
@@ -56,8 +61,12 @@ def trial_table(trials: Sequence[Trial], folders: Sequence[Path]) -> pd.DataFram
             row.update(status="done", wall_time_s=float(done.get("wall_time_s", np.nan)), pid=summary.get("pid"))
             row.update({k: summary.get("kpis", {}).get(k, np.nan) for k in KPIS})
         elif failed is not None:
-            row.update(status="failed", error=str(failed.get("error")), wall_time_s=failed.get("wall_time_s"),
-                       pid=failed.get("pid"))
+            row.update(
+                status="failed",
+                error=str(failed.get("error")),
+                wall_time_s=failed.get("wall_time_s"),
+                pid=failed.get("pid"),
+            )
         rows.append(row)
     frame = pd.DataFrame(rows)
     for col in ("wall_time_s", *KPIS):
@@ -70,8 +79,9 @@ def trial_table(trials: Sequence[Trial], folders: Sequence[Path]) -> pd.DataFram
     return frame
 
 
-def median_ci(values: np.ndarray, *, confidence: float = CONFIDENCE, n_resamples: int = N_RESAMPLES,
-              seed: int = 0) -> tuple[float, float]:
+def median_ci(
+    values: np.ndarray, *, confidence: float = CONFIDENCE, n_resamples: int = N_RESAMPLES, seed: int = 0
+) -> tuple[float, float]:
     """Percentile-bootstrap confidence interval of the median (NaN, NaN below MIN_SEEDS_FOR_CI values)."""
     values = np.asarray(values, dtype=float)
     if values.size < MIN_SEEDS_FOR_CI:
@@ -80,8 +90,14 @@ def median_ci(values: np.ndarray, *, confidence: float = CONFIDENCE, n_resamples
         return float(values[0]), float(values[0])
     from scipy.stats import bootstrap
 
-    res = bootstrap((values,), np.median, confidence_level=confidence, n_resamples=n_resamples,
-                    method="percentile", rng=np.random.default_rng(seed))
+    res = bootstrap(
+        (values,),
+        np.median,
+        confidence_level=confidence,
+        n_resamples=n_resamples,
+        method="percentile",
+        rng=np.random.default_rng(seed),
+    )
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
@@ -94,11 +110,21 @@ def aggregate(table: pd.DataFrame) -> pd.DataFrame:
         for kpi in KPIS:
             vals = ok[kpi].dropna().to_numpy(dtype=float)
             lo, hi = median_ci(vals)
-            rows.append({**dict(zip(GROUP_COLUMNS, key)), "kpi": kpi, "n": int(vals.size), "n_failed": n_failed,
-                         "n_trials": len(group), "seeds": ",".join(str(s) for s in sorted(group["seed"])),
-                         "median": float(np.median(vals)) if vals.size else np.nan,
-                         "min": float(vals.min()) if vals.size else np.nan,
-                         "max": float(vals.max()) if vals.size else np.nan, "ci_low": lo, "ci_high": hi})
+            rows.append(
+                {
+                    **dict(zip(GROUP_COLUMNS, key)),
+                    "kpi": kpi,
+                    "n": int(vals.size),
+                    "n_failed": n_failed,
+                    "n_trials": len(group),
+                    "seeds": ",".join(str(s) for s in sorted(group["seed"])),
+                    "median": float(np.median(vals)) if vals.size else np.nan,
+                    "min": float(vals.min()) if vals.size else np.nan,
+                    "max": float(vals.max()) if vals.size else np.nan,
+                    "ci_low": lo,
+                    "ci_high": hi,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -116,11 +142,20 @@ def _cell(rec: pd.Series) -> str:
 def markdown(name: str, table: pd.DataFrame, stats: pd.DataFrame) -> str:
     """summary.md: counts, one row per group, the failed trials."""
     counts = table["status"].value_counts()
-    lines = [f"# Sweep: {name}", "",
-             (f"{len(table)} trials: {int(counts.get('done', 0))} done, {int(counts.get('failed', 0))} failed, "
-              f"{int(counts.get('not run', 0))} not run."), "",
-             (f"Each cell: median over seeds [min–max] and, where a group has ≥ {MIN_SEEDS_FOR_CI} seeds, "
-              f"the {CONFIDENCE:.0%} percentile-bootstrap CI of the median ({N_RESAMPLES} resamples)."), ""]
+    lines = [
+        f"# Sweep: {name}",
+        "",
+        (
+            f"{len(table)} trials: {int(counts.get('done', 0))} done, {int(counts.get('failed', 0))} failed, "
+            f"{int(counts.get('not run', 0))} not run."
+        ),
+        "",
+        (
+            f"Each cell: median over seeds [min–max] and, where a group has ≥ {MIN_SEEDS_FOR_CI} seeds, "
+            f"the {CONFIDENCE:.0%} percentile-bootstrap CI of the median ({N_RESAMPLES} resamples)."
+        ),
+        "",
+    ]
     header = [*GROUP_COLUMNS, "seeds done", *(KPIS[k] for k in MD_KPIS)]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for key, group in stats.groupby(list(GROUP_COLUMNS), sort=False, dropna=False):
@@ -140,8 +175,9 @@ def markdown(name: str, table: pd.DataFrame, stats: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_summary(out_dir: str | Path, name: str, trials: Sequence[Trial],
-                  folders: Sequence[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
+def write_summary(
+    out_dir: str | Path, name: str, trials: Sequence[Trial], folders: Sequence[Path]
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Write trials.parquet, summary.parquet and summary.md into ``out_dir``; returns (trials, stats)."""
     out = Path(out_dir)
     table = trial_table(trials, folders)

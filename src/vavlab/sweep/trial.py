@@ -3,7 +3,8 @@
 :func:`run_trial` runs a :class:`~vavlab.sweep.spec.Trial` into its folder and returns its
 KPIs; :func:`check_preset`, :func:`check_period_text` and :func:`weather_search_dir` serve the
 spec with the same code the runs use. (Besides this module, the sweep uses only the result
-helpers of :mod:`vavlab.io.results` and the markers and hashes of :mod:`vavlab.study.stages`.) :func:`execute_trial` is what a worker process runs: the resumable stage
+helpers of :mod:`vavlab.io.results` and the markers and hashes of :mod:`vavlab.study.stages`.)
+:func:`execute_trial` is what a worker process runs: the resumable stage
 of :mod:`vavlab.study.stages` around :func:`run_trial` (``DONE.json`` written last), a
 ``FAILED.json`` with the error when it raises, and facts about the worker (process id, the
 thread count of every BLAS/OpenMP pool loaded, via threadpoolctl).
@@ -27,16 +28,24 @@ from vavlab.sweep.spec import Trial
 
 #: Environment of a worker process: one thread in every BLAS/OpenMP pool (bit-reproducible
 #: results, and N workers on N cores do not oversubscribe them).
-SINGLE_THREAD_ENV = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-                                              "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")}
+SINGLE_THREAD_ENV = {
+    name: "1"
+    for name in (
+        "OMP_NUM_THREADS",
+        "OPENBLAS_NUM_THREADS",
+        "MKL_NUM_THREADS",
+        "BLIS_NUM_THREADS",
+        "VECLIB_MAXIMUM_THREADS",
+        "NUMEXPR_NUM_THREADS",
+    )
+}
 
 TRIAL_STAGE = "trial"
 FAILED = "FAILED.json"
 TRIAL_FILE = "trial.json"
 
 #: Fields of a preset that come from the sweep's axes, not from the preset.
-_FROM_AXES = ("start", "end", "weather", "building", "seed", "hvac_step_s", "timesteps_per_hour",
-              "forecast_noise_std")
+_FROM_AXES = ("start", "end", "weather", "building", "seed", "hvac_step_s", "timesteps_per_hour", "forecast_noise_std")
 
 
 def weather_search_dir() -> Path:
@@ -67,8 +76,9 @@ def check_preset(overrides: dict[str, Any]) -> None:
     if bad:
         taken = sorted(set(bad) & set(_FROM_AXES))
         hint = f" ({', '.join(taken)} come from the sweep's axes/fixed settings)" if taken else ""
-        raise ValueError(f"unknown training setting(s) {bad}{hint}. Fix: use TrainConfig fields: "
-                         f"{', '.join(sorted(names))}")
+        raise ValueError(
+            f"unknown training setting(s) {bad}{hint}. Fix: use TrainConfig fields: {', '.join(sorted(names))}"
+        )
     TrainConfig(**overrides)  # its own checks
 
 
@@ -82,14 +92,21 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
     from vavlab.spec import RunSpec
 
     out = Path(out_dir)
-    spec = RunSpec(start=trial.start, end=trial.end, weather=trial.weather, building=trial.building,
-                   hvac_step_s=trial.hvac_step_s, timesteps_per_hour=trial.timesteps_per_hour,
-                   forecast_noise_std=trial.forecast_noise_std, seed=trial.seed)
+    spec = RunSpec(
+        start=trial.start,
+        end=trial.end,
+        weather=trial.weather,
+        building=trial.building,
+        hvac_step_s=trial.hvac_step_s,
+        timesteps_per_hour=trial.timesteps_per_hour,
+        forecast_noise_std=trial.forecast_noise_std,
+        seed=trial.seed,
+    )
     if trial.controller == "drl":
         from vavlab.rl.train import TrainConfig, train
 
-        res = train(TrainConfig(run=spec, **dict(trial.train)), out / "train", resume=True, progress=False)
-        return {"kpis": dict(res.deployment_kpis), "episodes": len(res.episodes)}
+        trained = train(TrainConfig(run=spec, **dict(trial.train)), out / "train", resume=True, progress=False)
+        return {"kpis": dict(trained.deployment_kpis), "episodes": len(trained.episodes)}
     from vavlab.controllers import make_controller
     from vavlab.env.run import simulate
 
@@ -101,8 +118,14 @@ def thread_pools() -> list[dict[str, Any]]:
     """The BLAS/OpenMP thread pools loaded in this process and their thread counts (threadpoolctl)."""
     from threadpoolctl import threadpool_info
 
-    return [{"api": i.get("internal_api"), "library": Path(i.get("filepath", "")).name,
-             "num_threads": int(i.get("num_threads", 0))} for i in threadpool_info()]
+    return [
+        {
+            "api": i.get("internal_api"),
+            "library": Path(i.get("filepath", "")).name,
+            "num_threads": int(i.get("num_threads", 0)),
+        }
+        for i in threadpool_info()
+    ]
 
 
 def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
@@ -117,8 +140,10 @@ def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / FAILED).unlink(missing_ok=True)
-    write_json_atomic(folder / TRIAL_FILE, {"trial_id": trial.trial_id, **trial.inputs(),
-                                            "weather_path": trial.weather, "building_path": trial.building})
+    write_json_atomic(
+        folder / TRIAL_FILE,
+        {"trial_id": trial.trial_id, **trial.inputs(), "weather_path": trial.weather, "building_path": trial.building},
+    )
     t0 = time.perf_counter()
 
     def body(f: Path) -> dict[str, Any]:
@@ -128,10 +153,16 @@ def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
     try:
         rec = run_stage(TRIAL_STAGE, folder, trial.inputs(), body)
     except Exception as exc:  # noqa: BLE001 - a failing trial is recorded, the sweep goes on
-        failure = {"trial_id": trial.trial_id, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
-                   "traceback": traceback.format_exc(), "pid": os.getpid(), "thread_pools": thread_pools(),
-                   "wall_time_s": time.perf_counter() - t0,
-                   "failed_utc": datetime.now(UTC).isoformat(timespec="seconds")}
+        failure = {
+            "trial_id": trial.trial_id,
+            "status": "failed",
+            "error": f"{type(exc).__name__}: {exc}",
+            "traceback": traceback.format_exc(),
+            "pid": os.getpid(),
+            "thread_pools": thread_pools(),
+            "wall_time_s": time.perf_counter() - t0,
+            "failed_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        }
         write_json_atomic(folder / FAILED, failure)
         return failure
     return {"trial_id": trial.trial_id, "status": "done", "wall_time_s": rec.wall_time_s, **rec.summary}

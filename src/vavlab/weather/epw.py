@@ -107,8 +107,9 @@ class Weather:
         return bool(((d["month"] == month) & (d["day"] == day)).any())
 
 
-def _fail(path: Path, problem: str,
-          fix: str = "use a complete EPW file (EnergyPlus weather format)") -> WeatherFileError:
+def _fail(
+    path: Path, problem: str, fix: str = "use a complete EPW file (EnergyPlus weather format)"
+) -> WeatherFileError:
     return WeatherFileError(f"weather file {path}: {problem}. Fix: {fix}.")
 
 
@@ -168,7 +169,7 @@ def read_epw(path: str | Path | None = None) -> Weather:
     if not (-90 <= location.latitude <= 90 and -180 <= location.longitude <= 180 and -12 <= location.time_zone <= 14):
         raise _fail(path, "LOCATION latitude/longitude/time zone out of range")
 
-    rows = [ln for ln in lines[len(_HEADER_KEYS):] if ln.strip()]
+    rows = [ln for ln in lines[len(_HEADER_KEYS) :] if ln.strip()]
     if len(rows) % 24:
         raise _fail(path, f"{len(rows)} data lines is not a whole number of days (expected 8760 or 8784)")
     n_fields = np.fromiter((ln.count(",") + 1 for ln in rows), dtype=int, count=len(rows))
@@ -176,9 +177,7 @@ def read_epw(path: str | Path | None = None) -> Weather:
     if short.size:
         r = int(short[0])
         raise _fail(path, f"data line {r + 9} has {n_fields[r]} fields, expected at least {_N_FIELDS}")
-    table = pd.read_csv(
-        io.StringIO("\n".join(rows)), header=None, usecols=[c[0] for c in _COLUMNS], dtype=str
-    )
+    table = pd.read_csv(io.StringIO("\n".join(rows)), header=None, usecols=[c[0] for c in _COLUMNS], dtype=str)
     values = np.empty((len(rows), len(_COLUMNS)))
     for c, (idx, name, _unit, _rng) in enumerate(_COLUMNS):
         col = pd.to_numeric(table[idx].str.strip(), errors="coerce").to_numpy(dtype=float)
