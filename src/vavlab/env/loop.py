@@ -58,8 +58,39 @@ class SimulationResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def _timestamp(year: int, month: int, day: int, hour: float) -> pd.Timestamp:
-    return pd.Timestamp(year=year, month=month, day=day) + pd.Timedelta(seconds=round(hour * 3600.0))
+def _time_index(year: int, keys: list[tuple[int, int, int]]) -> pd.DatetimeIndex:
+    """The ``time`` index of the records: ``(month, day, seconds since midnight)`` per record.
+
+    The date at midnight plus whole seconds (hour 24 is the next midnight), as
+    ``pd.Timestamp(year, month, day) + pd.Timedelta(seconds=s)`` would give, built in one
+    vectorised call instead of one Timestamp per record.
+    """
+    if not keys:
+        return pd.DatetimeIndex([], dtype="datetime64[us]", name="time")
+    arr = np.array(keys, dtype=np.int64)
+    months = (np.int64(year - 1970) * 12 + arr[:, 0] - 1).astype("datetime64[M]")
+    days = months.astype("datetime64[D]") + (arr[:, 1] - 1).astype("timedelta64[D]")
+    return pd.DatetimeIndex(days.astype("datetime64[us]") + arr[:, 2].astype("timedelta64[s]"), name="time")
+
+
+def _frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
+    """Records to a DataFrame, as :meth:`pandas.DataFrame.from_records` builds it (columns in
+    order of first appearance, missing values NaN, types inferred per column), column-wise:
+    a column whose values all have one Python type (float, int, bool) becomes one numpy
+    array directly; any other column is left to pandas' inference."""
+    keys = list(dict.fromkeys(k for r in rows[:1] for k in r))
+    if any(len(r) != len(keys) for r in rows):
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+    data: dict[str, Any] = {}
+    nan = float("nan")
+    for k in keys:
+        vals = [r.get(k, nan) for r in rows]
+        t = type(vals[0]) if vals else float
+        if t in (float, int, bool) and all(type(v) is t for v in vals):
+            data[k] = np.array(vals, dtype={float: np.float64, int: np.int64, bool: np.bool_}[t])
+        else:
+            data[k] = pd.Series(vals, dtype=object).infer_objects().to_numpy()
+    return pd.DataFrame(data, index=pd.RangeIndex(len(rows)))
 
 
 class _Recorder:
@@ -68,29 +99,49 @@ class _Recorder:
     def __init__(self, zones: tuple[str, ...]) -> None:
         self.zones = zones
         self.rows: list[dict[str, Any]] = []
+        #: ``(month, day, seconds)`` of each record's time stamp (:func:`_time_index`).
+        self.times: list[tuple[int, int, int]] = []
         self.scalar_fields = [f.name for f in fields(PlantState) if f.name not in AVERAGED]
-        self._sums = dict.fromkeys(AVERAGED, 0.0)
+        self._array_fields: dict[str, list[str]] = {}
+        self._sums = [0.0] * len(AVERAGED)
         self._n = 0
 
     def add_step(self, state: PlantState) -> None:
-        for name in AVERAGED:
-            self._sums[name] += getattr(state, name)
+        s = self._sums
+        s[0] += state.fan_power
+        s[1] += state.chiller_power
+        s[2] += state.chiller_load
+        s[3] += state.coil_sensible_load
+        s[4] += state.coil_latent_load
+        s[5] += state.coil_total_load
+        s[6] += state.coil_water_side_load
         self._n += 1
 
     def close_zone_step(self, row: dict[str, Any], state: PlantState | None) -> None:
         if state is not None:
+            values = vars(state)
             for name in self.scalar_fields:
-                value = getattr(state, name)
+                value = values[name]
                 if isinstance(value, np.ndarray):
-                    for zone, v in zip(self.zones, value):
-                        row[f"{name}:{zone}"] = float(v)
+                    cols = self._array_fields.get(name)
+                    if cols is None:
+                        cols = self._array_fields[name] = [f"{name}:{zone}" for zone in self.zones]
+                    for col, v in zip(cols, value.tolist()):
+                        row[col] = float(v)
                 else:
                     row[name] = float(value)
-        for name in AVERAGED:
-            row[name] = self._sums[name] / self._n if self._n else 0.0
-            self._sums[name] = 0.0
+        n = self._n
+        for k, name in enumerate(AVERAGED):
+            row[name] = self._sums[k] / n if n else 0.0
+            self._sums[k] = 0.0
         self._n = 0
         self.rows.append(row)
+
+    def frame(self, year: int) -> pd.DataFrame:
+        """All records, indexed by ``time``."""
+        ts = _frame(self.rows)
+        ts.index = _time_index(year, self.times)
+        return ts
 
 
 def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...]) -> None:
@@ -102,6 +153,13 @@ def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...
     row["cmd_chw_setpoint"] = float(cmd.chw_supply_setpoint)
     for zone, v in zip(zones, cmd.zone_flow_setpoint):
         row[f"cmd_zone_flow:{zone}"] = float(v)
+
+
+def _forecast_keys(n: int) -> tuple[str, ...]:
+    return tuple(f"outdoor_forecast_{k + 1}h" for k in range(n))
+
+
+_FORECAST_KEYS = _forecast_keys(24)
 
 
 def _zone_step_row(
@@ -119,7 +177,6 @@ def _zone_step_row(
     """
     start_hour = z.hour - z.timestep_s / 3600.0
     row: dict[str, Any] = {
-        "time": _timestamp(year, z.month, z.day, z.hour),
         "dt_s": z.timestep_s,
         "month": z.month,
         "day": z.day,
@@ -134,8 +191,10 @@ def _zone_step_row(
         "operating": schedule.hvac_available(start_hour, z.day_of_week, z.holiday),
         "occupancy": o.occupancy,
     }
-    for k, v in enumerate(o.outdoor_forecast):
-        row[f"outdoor_forecast_{k + 1}h"] = float(v)
+    forecast = o.outdoor_forecast.tolist()
+    keys = _FORECAST_KEYS if len(forecast) <= len(_FORECAST_KEYS) else _forecast_keys(len(forecast))
+    for key, v in zip(keys, forecast):
+        row[key] = float(v)
     _commands_row(row, cmd, zones)
     return row
 
@@ -178,11 +237,13 @@ def evaluate(
         bar = tqdm(desc=description or controller.name, unit="day", disable=not progress, leave=False)
         last_day: list[tuple[int, int] | None] = [None]
 
+        zat_keys = [(f"zat:{zone}", f"zone_w:{zone}") for zone in zones]
+
         def finish_pending(temps: np.ndarray, w: np.ndarray) -> None:
             row = pending.pop()
-            for i, zone in enumerate(zones):
-                row[f"zat:{zone}"] = float(temps[i])
-                row[f"zone_w:{zone}"] = float(w[i])
+            for i, (k_t, k_w) in enumerate(zat_keys):
+                row[k_t] = float(temps[i])
+                row[k_w] = float(w[i])
 
         def on_hvac_step(o: ControlObservation, cmd: PlantCommands, state: PlantState) -> None:
             if o.warmup:
@@ -196,6 +257,7 @@ def evaluate(
                 return
             z = system.zone_state
             row = _zone_step_row(z, o, cmd, system.schedule, year, zones)
+            recorder.times.append((z.month, z.day, round(z.hour * 3600.0)))
             for key, value in controller.info().items():
                 row[f"ctrl:{key}"] = value
             recorder.close_zone_step(row, state)
@@ -215,7 +277,7 @@ def evaluate(
         if bar is not None:
             bar.close()
         system.close()
-    ts = pd.DataFrame.from_records(recorder.rows).set_index("time")
+    ts = recorder.frame(year)
     kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)), oa_requirement_m3s=float(design.oa_design_total))
     return SimulationResult(
         timeseries=ts,

@@ -100,7 +100,8 @@ class HVACSystem:
         self._sub = 0
         self._time_s = 0.0
         self._was_warmup = True
-        self._acc = np.zeros((3, len(self.zones)))  # Σm, Σm·T, Σm·w over the zone step
+        n = len(self.zones)
+        self._acc = ([0.0] * n, [0.0] * n, [0.0] * n)  # Σm, Σm·T, Σm·w over the zone step
         self._cache_zone: ZoneStepState | None = None
         self._inputs: PlantInputs | None = None
         self._occupancy = 0.0
@@ -192,7 +193,7 @@ class HVACSystem:
         self.last_zone_state = None
         self._sub = 0
         self._time_s = 0.0
-        self._acc[:] = 0.0
+        self._clear_acc()
         self._zstate = None
         self._off_key = None
         self._begin(first)
@@ -225,10 +226,12 @@ class HVACSystem:
                 self._off_key, self._off_state = key, state
         self.plant_state = state
         if state.supply_air_mass_flow > 0.0:
-            m = state.zone_mass_flow
-            self._acc[0] += m
-            self._acc[1] += m * state.supply_air_temperature
-            self._acc[2] += m * state.supply_air_humidity_ratio
+            msum, mt, mw = self._acc
+            t, w = state.supply_air_temperature, state.supply_air_humidity_ratio
+            for i, m in enumerate(state.zone_mass_flow.tolist()):
+                msum[i] += m
+                mt[i] += m * t
+                mw[i] += m * w
         if not z.warmup:
             self._time_s += self.dt
         return state
@@ -279,7 +282,7 @@ class HVACSystem:
                     on_hvac_step(obs, cmd, state)
             self._sub = 0
             supply = self._averaged_supply(z)
-            self._acc[:] = 0.0
+            self._clear_acc()
             return supply
 
         def stop(z: ZoneStepState) -> bool:
@@ -295,14 +298,19 @@ class HVACSystem:
         self._begin(nxt)
         return self._observation()
 
+    def _clear_acc(self) -> None:
+        for a in self._acc:
+            a[:] = [0.0] * len(a)
+
     def _averaged_supply(self, z: ZoneStepState) -> list[ZoneSupply]:
         msum, mt, mw = self._acc
         out = []
+        n_sub = self._n_sub
         for i in range(len(self.zones)):
             if msum[i] <= 0.0:
                 out.append(ZoneSupply(0.0, float(z.zone_temperature[i]), float(z.zone_humidity_ratio[i])))
             else:
-                out.append(ZoneSupply(float(msum[i] / self._n_sub), float(mt[i] / msum[i]), float(mw[i] / msum[i])))
+                out.append(ZoneSupply(msum[i] / n_sub, mt[i] / msum[i], mw[i] / msum[i]))
         return out
 
     def close(self) -> None:
