@@ -73,26 +73,6 @@ def _time_index(year: int, keys: list[tuple[int, int, int]]) -> pd.DatetimeIndex
     return pd.DatetimeIndex(days.astype("datetime64[us]") + arr[:, 2].astype("timedelta64[s]"), name="time")
 
 
-def _frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
-    """Records to a DataFrame, as :meth:`pandas.DataFrame.from_records` builds it (columns in
-    order of first appearance, missing values NaN, types inferred per column), column-wise:
-    a column whose values all have one Python type (float, int, bool) becomes one numpy
-    array directly; any other column is left to pandas' inference."""
-    keys = list(dict.fromkeys(k for r in rows[:1] for k in r))
-    if any(len(r) != len(keys) for r in rows):
-        keys = list(dict.fromkeys(k for r in rows for k in r))
-    data: dict[str, Any] = {}
-    nan = float("nan")
-    for k in keys:
-        vals = [r.get(k, nan) for r in rows]
-        t = type(vals[0]) if vals else float
-        if t in (float, int, bool) and all(type(v) is t for v in vals):
-            data[k] = np.array(vals, dtype={float: np.float64, int: np.int64, bool: np.bool_}[t])
-        else:
-            data[k] = pd.Series(vals, dtype=object).infer_objects().to_numpy()
-    return pd.DataFrame(data, index=pd.RangeIndex(len(rows)))
-
-
 class _Recorder:
     """Collects one record per zone step with little per-step overhead."""
 
@@ -139,7 +119,7 @@ class _Recorder:
 
     def frame(self, year: int) -> pd.DataFrame:
         """All records, indexed by ``time``."""
-        ts = _frame(self.rows)
+        ts = pd.DataFrame.from_records(self.rows)
         ts.index = _time_index(year, self.times)
         return ts
 
