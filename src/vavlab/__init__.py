@@ -5,6 +5,61 @@ forecasts), ``energyplus`` (C-API binding and co-simulation), ``hvac`` (AHU/VAV 
 physics), ``control`` (sequences and the controller interface), ``env`` (closed-loop
 simulation and the gymnasium environment), ``kpi``, ``extract`` (rule extraction) and
 ``report``.
+
+``import vavlab`` registers the gymnasium environment :data:`ENV_ID`
+(``gymnasium.make("vavlab/AHUSupervisory-v0", spec=RunSpec(...))``, see the README). It
+does so without importing gymnasium itself (about half a second): when gymnasium is
+already imported the environment is registered at once, otherwise as soon as gymnasium's
+import completes.
 """
 
+from __future__ import annotations
+
+import importlib.abc
+import importlib.machinery
+import sys
+from collections.abc import Sequence
+from types import ModuleType
+
 __version__ = "0.1.0"
+
+#: The gymnasium id of :class:`vavlab.env.gym_env.AHUSupervisoryEnv`.
+ENV_ID = "vavlab/AHUSupervisory-v0"
+
+
+def register_envs() -> None:
+    """Register :data:`ENV_ID` with gymnasium (imports gymnasium; nothing happens when registered)."""
+    from gymnasium.envs.registration import register, registry
+
+    if ENV_ID not in registry:
+        register(id=ENV_ID, entry_point="vavlab.env.gym_env:AHUSupervisoryEnv")
+
+
+class _RegisterAfterGymnasium(importlib.abc.MetaPathFinder):
+    """Finds nothing itself: wraps gymnasium's own loader so that :func:`register_envs` runs after it."""
+
+    def find_spec(
+        self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        if fullname != "gymnasium":
+            return None
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)  # once: the real finders locate gymnasium
+        spec = importlib.machinery.PathFinder.find_spec(fullname, path)
+        loader = spec.loader if spec is not None else None
+        exec_module = getattr(loader, "exec_module", None)
+        if spec is None or exec_module is None:
+            return spec
+
+        def exec_then_register(module: ModuleType) -> None:
+            exec_module(module)
+            register_envs()
+
+        loader.exec_module = exec_then_register  # type: ignore[union-attr, method-assign]
+        return spec
+
+
+if "gymnasium" in sys.modules:
+    register_envs()
+elif not any(isinstance(f, _RegisterAfterGymnasium) for f in sys.meta_path):
+    sys.meta_path.insert(0, _RegisterAfterGymnasium())

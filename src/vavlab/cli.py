@@ -26,10 +26,18 @@ def _run_spec(**fields: Any) -> Any:
     return RunSpec(**{k: v for k, v in fields.items() if v is not None})
 
 
+def _check_out(args: argparse.Namespace) -> None:
+    """``--out`` must be a folder that can be written: checked before any work."""
+    from vavlab.io.runfolder import check_out_dir
+
+    check_out_dir(args.out, create=False)
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from vavlab.controllers import canonical_name, make_controller
     from vavlab.env.run import simulate
 
+    _check_out(args)
     name = canonical_name(args.controller)
     files = {
         "drl": ("model", args.model, "--model DIR/model.zip (from `vavlab train --out DIR`)"),
@@ -43,6 +51,12 @@ def _simulate(args: argparse.Namespace) -> int:
             kwargs[key] = value
         elif value is not None:
             raise ConfigError(f"--{key} is only used with --controller {owner}, not '{args.controller}'")
+    if args.allow_other_building:
+        if name not in files:
+            raise ConfigError(
+                f"--allow-other-building is only used with --controller drl or rules, not '{args.controller}'"
+            )
+        kwargs["allow_other_building"] = True
     spec = _run_spec(
         start=args.start,
         end=args.end,
@@ -70,6 +84,7 @@ def _extract(args: argparse.Namespace) -> int:
     from vavlab.controllers import deployment_teacher
     from vavlab.extract import extract
 
+    _check_out(args)
     teacher = deployment_teacher(args.from_dir) if args.refine > 0 else None
     result = extract(
         args.from_dir,
@@ -111,6 +126,7 @@ def _ent_coef(text: str) -> str | float:
 def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
+    _check_out(args)
     run = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
     config = TrainConfig(
         episodes=args.episodes,
@@ -137,6 +153,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         state = "skipped (done before)" if rec.skipped else "done"
         tqdm.write(f"stage {rec.name:<8} {state:<21} {rec.wall_time_s:8.1f} s  -> {rec.folder}")
 
+    _check_out(args)
     result = reproduce(
         args.out,
         quick=args.quick,
@@ -211,6 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"EnergyPlus zone steps per hour (default {DEFAULT.timesteps_per_hour})",
     )
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--allow-other-building",
+        action="store_true",
+        help="run a --model/--rules made on another building, its zones mapped by order (with a warning)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_simulate)
@@ -261,7 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--from",
         dest="from_dir",
         required=True,
-        help="DRL deployment folder (decisions.parquet; model.zip for --refine)",
+        help="DRL deployment folder (decisions.parquet; model.zip for --refine), or the --out folder of "
+        "`vavlab train` (its deployment/ is read)",
     )
     p.add_argument("--refine", type=int, default=0, help="closed-loop (DAgger) refinement iterations (default 0)")
     p.add_argument("--deploy", action="store_true", help="deploy the rules once and report rule usage")
@@ -303,12 +326,40 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupted_line(args: argparse.Namespace) -> str:
+    from vavlab.io.runfolder import INCOMPLETE
+
+    out = getattr(args, "out", None)
+    where = ""
+    if out is not None and Path(out, INCOMPLETE).is_file():
+        where = f"; {out} is marked incomplete ({INCOMPLETE}), rerun the command to redo it"
+    return f"vavlab {args.command}: interrupted{where}"
+
+
+def _warning_line(message, category, filename, lineno, line=None) -> str:  # noqa: ANN001 - warnings' hook
+    return f"vavlab: warning: {message}\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    import warnings
+
     args = build_parser().parse_args(argv)
+    warnings.formatwarning = _warning_line  # one line per warning, no source line
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        print(_interrupted_line(args), file=sys.stderr)
+        return 130
     except (VavlabError, ValueError, FileNotFoundError, RuntimeError) as exc:
         print(f"vavlab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # permissions, full disk, ...: name the file and the fix
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(
+            f"vavlab {args.command}: error: {exc.strerror or exc}{where}. "
+            "Fix: check that the path exists and can be written, and that the disk has room",
+            file=sys.stderr,
+        )
         return 2
 
 

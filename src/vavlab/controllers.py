@@ -90,9 +90,12 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
 
 
 def deployment_teacher(from_dir: str | Path) -> HybridController | None:
-    """The DRL policy of a deployment folder (``from_dir/model.zip``) as a teacher for rule refinement.
+    """The DRL policy of a deployment folder (or a `vavlab train` folder) as a teacher for rule refinement.
 
-    None when the folder holds no ``model.zip``.
+    The model is ``from_dir/model.zip`` or the model file the deployment's metadata names
+    (:func:`vavlab.extract.pipeline.deployment_model`); None when there is none.
     """
-    model = Path(from_dir) / "model.zip"
-    return make_controller("drl", model=model) if model.is_file() else None  # type: ignore[return-value]
+    from vavlab.extract.pipeline import deployment_model
+
+    model = deployment_model(from_dir)
+    return make_controller("drl", model=model) if model is not None else None  # type: ignore[return-value]

@@ -36,11 +36,15 @@ class IdfObject:
     notes : list of str
         Optional per-field comments used when writing (e.g. IDD field names); not
         compared and not parsed back.
+    line : int
+        Line of the file the object starts on (1-based; 0 when not parsed from text); not
+        compared.
     """
 
     cls: str
     fields: list[str]
     notes: list[str] = field(default_factory=list, compare=False, repr=False)
+    line: int = field(default=0, compare=False, repr=False)
 
     @property
     def key(self) -> str:
@@ -160,7 +164,7 @@ def _make_object(body: str, line_no: int) -> IdfObject:
             f"IDF object at line {line_no} has an invalid class name {cls[:40]!r} "
             "(fix: check that the file is EnergyPlus input)"
         )
-    return IdfObject(cls, parts[1:])
+    return IdfObject(cls, parts[1:], line=line_no)
 
 
 class Idf:

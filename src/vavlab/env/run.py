@@ -16,14 +16,17 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.building import PreparedModel, prepare_model, write_small_office
+from vavlab.building.trace import traced_error
 from vavlab.control.base import Controller
 from vavlab.control.hybrid import HybridController
+from vavlab.energyplus.errors import EnergyPlusRunError
 from vavlab.env.loop import SimulationResult, evaluate
 from vavlab.env.observation import observation_names
 from vavlab.env.plots import plot_cumulative_energy, plot_week_temperatures
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.errors import ConfigError
 from vavlab.io.results import run_metadata, write_json_atomic, write_parquet_atomic
+from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, Weather, read_epw
 
@@ -102,50 +105,52 @@ def simulate(
             "Fix: make one by name with vavlab.controllers.make_controller(name)"
         )
     spec = spec or RunSpec()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    wx = read_epw(spec.weather)
-    check_period(wx, spec)
-    ctrl = controller
-    model = prepare_building(spec, out / "model")
-    source, prepared = model.source, model.prepared
-    system = HVACSystem(
-        prepared.idf_path,
-        wx.path,
-        out / "eplus",
-        prepared.zones,
-        forecast=OutdoorForecast(wx, noise_std=spec.forecast_noise_std, seed=spec.seed),
-        schedule=ctrl.schedule,
-        config=SystemConfig(hvac_step_s=spec.hvac_step_s),
-    )
-    result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
-    write_parquet_atomic(out / "timeseries.parquet", result.timeseries)
-    if isinstance(ctrl, HybridController) and ctrl.decisions:
-        # decision instants of a supervisory policy: Table 3 observation + action
-        table = ctrl.decision_table(observation_names(result.design))
-        write_parquet_atomic(out / "decisions.parquet", table)
-    write_json_atomic(out / "kpis.json", {"controller": ctrl.name, **result.kpis})
-    inputs = {
-        "controller": ctrl.name,
-        "weather": str(wx.path),
-        "building": str(source),
-        "controller_inputs": {k: str(v) for k, v in (controller_inputs or {}).items()},  # e.g. the model file
-    }
-    meta = run_metadata(inputs, seed=spec.seed)
-    meta["run_spec"] = spec.to_dict()
-    meta["wall_time_s"] = result.wall_time_s
-    meta["design"] = asdict(result.design)
-    write_json_atomic(out / "metadata.json", meta)
-    if plots:
-        plot_week_temperatures(
-            result.timeseries,
-            prepared.zones,
-            out / "zone_temperatures_week.png",
-            title=f"{ctrl.name}: zone temperatures and SAT, one week",
-        )
-        plot_cumulative_energy(
-            {ctrl.name: result.timeseries},
-            out / "cumulative_energy.png",
-            title=f"{ctrl.name}: cumulative electric energy",
-        )
+    with run_folder(out_dir, command=f"simulate {controller.name}") as out:
+        wx = read_epw(spec.weather)
+        check_period(wx, spec)
+        ctrl = controller
+        model = prepare_building(spec, out / "model")
+        source, prepared = model.source, model.prepared
+        try:
+            system = HVACSystem(
+                prepared.idf_path,
+                wx.path,
+                out / "eplus",
+                prepared.zones,
+                forecast=OutdoorForecast(wx, noise_std=spec.forecast_noise_std, seed=spec.seed),
+                schedule=ctrl.schedule,
+                config=SystemConfig(hvac_step_s=spec.hvac_step_s),
+            )
+            result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
+        except EnergyPlusRunError as exc:
+            raise traced_error(exc.messages, str(exc), prepared.idf_path, source) from None
+        write_parquet_atomic(out / "timeseries.parquet", result.timeseries)
+        if isinstance(ctrl, HybridController) and ctrl.decisions:
+            # decision instants of a supervisory policy: Table 3 observation + action
+            table = ctrl.decision_table(observation_names(result.design))
+            write_parquet_atomic(out / "decisions.parquet", table)
+        write_json_atomic(out / "kpis.json", {"controller": ctrl.name, **result.kpis})
+        inputs = {
+            "controller": ctrl.name,
+            "weather": str(wx.path),
+            "building": str(source),
+            "controller_inputs": {k: str(v) for k, v in (controller_inputs or {}).items()},  # e.g. the model file
+        }
+        meta = run_metadata(inputs, seed=spec.seed)
+        meta["run_spec"] = spec.to_dict()
+        meta["wall_time_s"] = result.wall_time_s
+        meta["design"] = asdict(result.design)
+        write_json_atomic(out / "metadata.json", meta)
+        if plots:
+            plot_week_temperatures(
+                result.timeseries,
+                prepared.zones,
+                out / "zone_temperatures_week.png",
+                title=f"{ctrl.name}: zone temperatures and SAT, one week",
+            )
+            plot_cumulative_energy(
+                {ctrl.name: result.timeseries},
+                out / "cumulative_energy.png",
+                title=f"{ctrl.name}: cumulative electric energy",
+            )
     return result

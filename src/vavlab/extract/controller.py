@@ -22,6 +22,7 @@ import pandas as pd
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction
+from vavlab.env.building_record import match_building, rename_zone_feature
 from vavlab.env.observation import observation_names, observation_vector
 from vavlab.extract.rules import ACTION_LABELS, ACTIONS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
@@ -40,9 +41,14 @@ class RulesController(HybridController):
         base: ASHRAE2006Controller | None = None,
         name: str = "rules",
         shadow: HybridController | None = None,
+        *,
+        allow_other_building: bool = False,
+        source: str = "",
     ) -> None:
         super().__init__(base=base, policy=_apply_rules, name=name)
         self.rules = rules
+        self.allow_other_building = bool(allow_other_building)
+        self.source = source
         self.shadow = shadow
         self.fired: dict[str, int] = {}
         self._names: list[str] = []
@@ -52,13 +58,20 @@ class RulesController(HybridController):
         if self.shadow is not None:
             self.shadow.reset(design, dt)
         self._names = observation_names(design)
-        missing = [f for f in self.rules.features if f not in self._names]
+        zone_map = match_building(
+            self.rules.metadata.get("building"),
+            design,
+            what=f"rule book {self.source}".rstrip(),
+            allow_other_building=self.allow_other_building,
+        )
+        mapped = [rename_zone_feature(f, zone_map) for f in self.rules.features]
+        missing = [f for f in mapped if f not in self._names]
         if missing:
             raise ValueError(
                 f"the rules use features {missing} that this building's observation vector lacks "
                 f"(zones {list(design.zones)}). Fix: extract rules from a run of the same building"
             )
-        self._index = [self._names.index(f) for f in self.rules.features]
+        self._index = [self._names.index(f) for f in mapped]
         self.fired = {}
 
     def predict(self, obs: ControlObservation) -> PlantCommands:
@@ -96,6 +109,7 @@ def rules_controller(
     base: ASHRAE2006Controller | None = None,
     name: str = "rules",
     shadow: HybridController | None = None,
+    allow_other_building: bool = False,
 ) -> RulesController:
     """The RE controller of a rule book (or of a ``rules.json`` path).
 
@@ -112,9 +126,16 @@ def rules_controller(
         A teacher run alongside (its commands are discarded): at every decision its policy is
         asked for its action on the same observation, logged as ``teacher_swt``,
         ``teacher_damper``, ``teacher_valve`` (closed-loop labelling, :mod:`vavlab.extract.refine`).
+    allow_other_building : bool
+        Deploy on a building whose zones differ from those recorded in the rules
+        (``metadata.building``), mapping zone features by zone order (same count), with a
+        warning; by default that is an error.
     """
     book = rules if isinstance(rules, RuleBook) else load_rules(rules)
-    return RulesController(book, base=base, name=name, shadow=shadow)
+    source = "" if isinstance(rules, RuleBook) else str(rules)
+    return RulesController(
+        book, base=base, name=name, shadow=shadow, allow_other_building=allow_other_building, source=source
+    )
 
 
 def teacher_controller(

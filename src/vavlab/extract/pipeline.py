@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.control.hybrid import HybridController, SupervisoryActionSpace
+from vavlab.env.building_record import building_record
 from vavlab.errors import ConfigError
 from vavlab.extract.bas import write_bas_exports
 from vavlab.extract.controller import (
@@ -52,6 +53,7 @@ from vavlab.extract.trees import (
 )
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import write_csv_atomic, write_text_atomic
+from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
 
 
@@ -85,15 +87,42 @@ class ExtractResult:
     paths: dict[str, Path] = field(default_factory=dict)
 
 
+def deployment_dir(from_dir: str | Path) -> Path:
+    """The deployment folder of ``from_dir``: itself, or its ``deployment/`` (a `vavlab train` folder)."""
+    d = Path(from_dir)
+    if not (d / "decisions.parquet").is_file() and (d / "deployment" / "decisions.parquet").is_file():
+        return d / "deployment"
+    return d
+
+
+def deployment_model(from_dir: str | Path) -> Path | None:
+    """The SAC ``model.zip`` behind a deployment (or `vavlab train`) folder, None when there is none.
+
+    Looked for in the deployment folder, then the model file its ``metadata.json`` names
+    (the training folder's ``model.zip`` for the deployment `vavlab train` writes).
+    """
+    d = deployment_dir(from_dir)
+    if (d / "model.zip").is_file():
+        return d / "model.zip"
+    try:
+        meta = json.loads((d / "metadata.json").read_text(encoding="utf-8"))
+        recorded = Path(meta["inputs"]["controller_inputs"]["model"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return recorded if recorded.is_file() else None
+
+
 def read_deployment(from_dir: str | Path) -> tuple[pd.DataFrame, dict[str, Any], dict[str, Any]]:
     """``(decisions, kpis, metadata)`` of a deployment folder (kpis/metadata may be empty).
+
+    ``from_dir`` may also be the folder `vavlab train` wrote (its ``deployment/`` is read).
 
     Raises
     ------
     FileNotFoundError
         The folder or its ``decisions.parquet`` is missing.
     """
-    d = Path(from_dir)
+    d = deployment_dir(from_dir)
     if not d.is_dir():
         raise FileNotFoundError(
             f"deployment folder {d} does not exist. Fix: give the --out folder of "
@@ -202,110 +231,113 @@ def extract(
     figures : bool
         Write the PNG figures.
     """
-    src = Path(from_dir)
-    out = Path(out_dir)
-    decisions, kpis, meta = read_deployment(src)
-    if refine < 0:
-        raise ConfigError(f"refine must be >= 0, got {refine}")
-    features = tree_features(decisions.columns)
-    data = operating_decisions(decisions, features)
-    design = design_from_metadata(meta)
-    specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper)
-    min_oa = specs["damper"].low
-    fit_kw: dict[str, Any] = {"n_splits": n_splits}
-    if max_leaves is not None:
-        if max_leaves < 2:
-            raise ConfigError(f"max_leaves must be >= 2, got {max_leaves}")
-        fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
-    recorded = run_spec_from_metadata(meta)
-    run = (recorded.weather_available() if weather is None else recorded).replace(
-        weather=None if weather is None else str(weather), start=start, end=end, seed=seed
-    )
-    same_period = (run.start, run.end) == (recorded.start, recorded.end) and (
-        weather is None or str(weather) == str(recorded.weather)
-    )
-    base_meta = {
-        "source": str(src),
-        "seed": seed,
-        "min_oa_damper": min_oa,
-        "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis},
-    }
-    paths: dict[str, Path] = {}
-    refinement = None
-    if refine > 0:
-        tctrl = _teacher(teacher)
-        if tctrl is None:
-            raise ConfigError(
-                "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
-                "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
-                "policy's model.zip; the CLI does this)"
+    src = deployment_dir(from_dir)
+    with run_folder(out_dir, command="extract") as out:
+        decisions, kpis, meta = read_deployment(src)
+        if refine < 0:
+            raise ConfigError(f"refine must be >= 0, got {refine}")
+        features = tree_features(decisions.columns)
+        data = operating_decisions(decisions, features)
+        design = design_from_metadata(meta)
+        specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper)
+        min_oa = specs["damper"].low
+        fit_kw: dict[str, Any] = {"n_splits": n_splits}
+        if max_leaves is not None:
+            if max_leaves < 2:
+                raise ConfigError(f"max_leaves must be >= 2, got {max_leaves}")
+            fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
+        recorded = run_spec_from_metadata(meta)
+        run = (recorded.weather_available() if weather is None else recorded).replace(
+            weather=None if weather is None else str(weather), start=start, end=end, seed=seed
+        )
+        same_period = (run.start, run.end) == (recorded.start, recorded.end) and (
+            weather is None or str(weather) == str(recorded.weather)
+        )
+        raw_inputs = meta.get("inputs")
+        inputs: dict[str, Any] = raw_inputs if isinstance(raw_inputs, dict) else {}
+        base_meta = {
+            "source": str(src),
+            "building": None if design is None else building_record(design, building=inputs.get("building")),
+            "seed": seed,
+            "min_oa_damper": min_oa,
+            "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis},
+        }
+        paths: dict[str, Path] = {}
+        refinement = None
+        if refine > 0:
+            tctrl = _teacher(teacher)
+            if tctrl is None:
+                raise ConfigError(
+                    "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
+                    "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
+                    "policy's model.zip; the CLI does this)"
+                )
+            refinement = refine_rules(
+                data,
+                tctrl,
+                specs=specs,
+                features=features,
+                iterations=refine,
+                out_dir=out / "refine",
+                spec=run,
+                teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
+                margin_abs=margin_abs,
+                margin_rel=margin_rel,
+                metadata=base_meta,
+                fit_kwargs=fit_kw,
             )
-        refinement = refine_rules(
-            data,
-            tctrl,
-            specs=specs,
-            features=features,
-            iterations=refine,
-            out_dir=out / "refine",
-            spec=run,
-            teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
-            margin_abs=margin_abs,
-            margin_rel=margin_rel,
-            metadata=base_meta,
-            fit_kwargs=fit_kw,
-        )
-        k = refinement.selected
-        book, fits = refinement.books[k], refinement.fits[k]
-        paths["refinement"] = write_csv_atomic(out / "refinement.csv", refinement.table, index=False)
-        deployed = refinement.decisions[k]
-    else:
-        fits = fit_trees(data, specs, features=features, seed=seed, **fit_kw)
-        book = build_rulebook(
-            {a: f.tree for a, f in fits.items()},
-            features,
-            specs,
-            {**base_meta, "n_samples": int(len(data)), "iteration": 0},
-        )
-        deployed = None
-        if deploy:
-            from vavlab.env.observation import observation_names
-            from vavlab.env.run import simulate
+            k = refinement.selected
+            book, fits = refinement.books[k], refinement.fits[k]
+            paths["refinement"] = write_csv_atomic(out / "refinement.csv", refinement.table, index=False)
+            deployed = refinement.decisions[k]
+        else:
+            fits = fit_trees(data, specs, features=features, seed=seed, **fit_kw)
+            book = build_rulebook(
+                {a: f.tree for a, f in fits.items()},
+                features,
+                specs,
+                {**base_meta, "n_samples": int(len(data)), "iteration": 0},
+            )
+            deployed = None
+            if deploy:
+                from vavlab.env.observation import observation_names
+                from vavlab.env.run import simulate
 
-            ctrl = rules_controller(book)
-            res = simulate(ctrl, out / "deploy", spec=run, plots=False)
-            deployed = ctrl.decision_table(observation_names(res.design))
-    metrics = metrics_table(fits)
-    # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
-    x = data[features]
-    pred = book.predict({f: x[f].to_numpy(np.float32).astype(float) for f in features})
-    for i, a in enumerate(ACTIONS):
-        err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
-        mse = float(np.mean(err**2))
-        metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
-            float(np.mean(np.abs(err))),
-            mse,
-            float(np.sqrt(mse)),
+                ctrl = rules_controller(book)
+                res = simulate(ctrl, out / "deploy", spec=run, plots=False)
+                deployed = ctrl.decision_table(observation_names(res.design))
+        metrics = metrics_table(fits)
+        # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
+        x = data[features]
+        pred = book.predict({f: x[f].to_numpy(np.float32).astype(float) for f in features})
+        for i, a in enumerate(ACTIONS):
+            err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
+            mse = float(np.mean(err**2))
+            metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
+                float(np.mean(np.abs(err))),
+                mse,
+                float(np.sqrt(mse)),
+            )
+        tradeoff = tradeoff_table(fits)
+        book = RuleBook(
+            book.features,
+            book.identifiers,
+            book.rulesets,
+            {**book.metadata, "metrics": metrics.set_index("action").to_dict(orient="index")},
         )
-    tradeoff = tradeoff_table(fits)
-    book = RuleBook(
-        book.features,
-        book.identifiers,
-        book.rulesets,
-        {**book.metadata, "metrics": metrics.set_index("action").to_dict(orient="index")},
-    )
-    paths["rules_json"] = save_rules(book, out / "rules.json")
-    paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
-    paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))
-    paths["rules_st"] = write_text_atomic(out / "rules.st", to_structured_text(book))
-    paths.update(write_bas_exports(book, out, ranges={f: (float(x[f].min()), float(x[f].max())) for f in features}))
-    paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
-    paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
-    if figures:
-        for a, p in zip(ACTIONS, plot_trees(fits, out)):
-            paths[f"tree_{a}"] = p
-    usage = never = None
-    if deployed is not None and len(deployed):
-        usage = rule_usage_report(book, deployed)
-        never = rules_never_fired(book, deployed)
-        paths.update(write_rule_usage(book, deployed, out, figures=figures, start=run.start, end=run.end))
-    return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)
+        paths["rules_json"] = save_rules(book, out / "rules.json")
+        paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
+        paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))
+        paths["rules_st"] = write_text_atomic(out / "rules.st", to_structured_text(book))
+        paths.update(write_bas_exports(book, out, ranges={f: (float(x[f].min()), float(x[f].max())) for f in features}))
+        paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
+        paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
+        if figures:
+            for a, p in zip(ACTIONS, plot_trees(fits, out)):
+                paths[f"tree_{a}"] = p
+        usage = never = None
+        if deployed is not None and len(deployed):
+            usage = rule_usage_report(book, deployed)
+            never = rules_never_fired(book, deployed)
+            paths.update(write_rule_usage(book, deployed, out, figures=figures, start=run.start, end=run.end))
+        return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)

@@ -21,6 +21,7 @@ import numpy as np
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace
+from vavlab.env.building_record import match_building, read_model_record
 from vavlab.env.observation import observation_vector
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.spaces import unscale_action
@@ -123,15 +124,28 @@ class DRLController(HybridController):
     """
 
     def __init__(
-        self, model, base: ASHRAE2006Controller | None = None, control_step_s: float = 1800.0, name: str = "drl"
+        self,
+        model,
+        base: ASHRAE2006Controller | None = None,
+        control_step_s: float = 1800.0,
+        name: str = "drl",
+        *,
+        building: dict | None = None,
+        allow_other_building: bool = False,
+        source: str = "",
     ) -> None:
         super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name)
         self.model = model
+        self.building = building
+        self.allow_other_building = bool(allow_other_building)
+        self.source = source
         self.actions: SupervisoryActionSpace | None = None
         self.action_low: np.ndarray | None = None
         self.action_high: np.ndarray | None = None
 
     def reset(self, design: PlantDesign, dt: float) -> None:
+        what = f"DRL model {self.source}".rstrip()
+        match_building(self.building, design, what=what, allow_other_building=self.allow_other_building)
         n_obs = 15 + 2 * design.n_zones
         shape = tuple(self.model.observation_space.shape)
         if shape != (n_obs,):
@@ -155,7 +169,11 @@ class DRLController(HybridController):
 
 
 def drl_controller(
-    model_path: str | Path, *, base: ASHRAE2006Controller | None = None, name: str = "drl"
+    model_path: str | Path,
+    *,
+    base: ASHRAE2006Controller | None = None,
+    name: str = "drl",
+    allow_other_building: bool = False,
 ) -> HybridController:
     """A :class:`HybridController` driven by the SAC model at ``model_path``.
 
@@ -167,10 +185,24 @@ def drl_controller(
         Low-level controller for fan and VAV boxes (default: A2006 defaults).
     name : str
         Controller name in result files.
+    allow_other_building : bool
+        Deploy on a building whose zones differ from those the model was trained on
+        (recorded in the zip, :mod:`vavlab.env.building_record`), mapping them by order
+        (same count), with a warning; by default that is an error.
 
     Raises
     ------
     FileNotFoundError, ValueError
         See :func:`load_model`.
+    OtherBuildingError
+        At reset, on a building with other zones (see ``allow_other_building``).
     """
-    return DRLController(load_model(model_path), base=base, name=name)
+    model = load_model(model_path)
+    return DRLController(
+        model,
+        base=base,
+        name=name,
+        building=read_model_record(model_path),
+        allow_other_building=allow_other_building,
+        source=str(model_path),
+    )

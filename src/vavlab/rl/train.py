@@ -16,7 +16,11 @@ Outputs in ``out_dir``:
 - ``checkpoints/ep_NNN/``: model zip, replay buffer and ``state.json`` (episodes done, RNG
   states) after every training episode, written atomically; ``checkpoints/latest.json``
   names the last complete one. Only the newest keeps its replay buffer;
-- ``tb/``: TensorBoard logs; ``model.zip``: the final model;
+- ``tb/``: TensorBoard logs; ``model.zip``: the final model, with the building it was
+  trained on (:mod:`vavlab.env.building_record`); written as ``model.partial.zip`` before
+  the deployment and renamed last, so a ``model.zip`` is always a finished training's;
+- ``INCOMPLETE`` while the run is not finished (:mod:`vavlab.io.runfolder`; a rerun keeps
+  ``checkpoints/``, ``tb/`` and ``episodes.csv`` when resuming and removes the rest);
 - ``deployment/``: :func:`vavlab.env.run.simulate` outputs of the deployment with
   :func:`vavlab.rl.policy.drl_controller`; ``summary.json``.
 
@@ -40,6 +44,7 @@ import pandas as pd
 
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_csv_atomic, write_json_atomic
+from vavlab.io.runfolder import run_folder
 from vavlab.rl.checkpoints import latest_checkpoint, rng_state, set_rng_state, write_checkpoint
 from vavlab.rl.imitation import (
     COMPONENTS,
@@ -346,23 +351,32 @@ def _train_episode(model, log: EpisodeLog, k: int, n_steps: int) -> dict[str, An
     return row
 
 
-def _deploy(model, out: Path, config: TrainConfig, setpoint: float):
-    """Save ``model.zip`` and deploy it once through simulate; returns (path, result, Eq. 2 sums, wall [s]).
+#: The final model while training has not completed (renamed to ``model.zip`` last).
+PARTIAL_MODEL = "model.partial.zip"
 
-    The sums are those the environment would report for the same deterministic episode
+
+def _deploy(model, out: Path, config: TrainConfig, base):
+    """Save the model (as :data:`PARTIAL_MODEL`) and deploy it once through simulate.
+
+    Returns (path the model will have, result, Eq. 2 sums, wall [s]). The zip carries the
+    building record (:mod:`vavlab.env.building_record`). The sums are those the environment
+    would report for the same deterministic episode
     (:func:`vavlab.env.reward.operating_reward_terms` of the run's time series).
     """
+    from vavlab.env.building_record import building_record, write_model_record
     from vavlab.env.reward import operating_reward_terms
     from vavlab.env.run import simulate
     from vavlab.rl.policy import drl_controller
 
     model_path = out / "model.zip"
+    partial = out / PARTIAL_MODEL
     model.save(out / ".model.zip.tmp.zip")
-    os.replace(out / ".model.zip.tmp.zip", model_path)
+    write_model_record(out / ".model.zip.tmp.zip", building_record(base.design, building=config.run.building))
+    os.replace(out / ".model.zip.tmp.zip", partial)
     t0 = time.perf_counter()
-    drl = drl_controller(model_path)
+    drl = drl_controller(partial)
     result = simulate(drl, out / "deployment", spec=config.run, controller_inputs={"model": model_path})
-    sums = {"steps": len(drl.decisions), **operating_reward_terms(result.timeseries, setpoint=setpoint)}
+    sums = {"steps": len(drl.decisions), **operating_reward_terms(result.timeseries, setpoint=base.cooling_setpoint)}
     return model_path, result, sums, time.perf_counter() - t0
 
 
@@ -387,14 +401,18 @@ def train(
     progress : bool
         tqdm progress bar over episodes.
     """
+    config = config or TrainConfig()
+    t_start = time.perf_counter()
+    keep = ("checkpoints", "tb", "episodes.csv") if resume else ()
+    with run_folder(out_dir, command="train", keep=keep) as out:
+        return _train_into(out, config, resume=resume, progress=progress, t_start=t_start)
+
+
+def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool, t_start: float) -> TrainResult:
     import torch
     from tqdm.auto import tqdm
 
-    config = config or TrainConfig()
-    t_start = time.perf_counter()
-    out = Path(out_dir)
     ck_root = out / "checkpoints"
-    out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(config.torch_threads)
     found = _check_or_clear(out, ck_root, config, resume)
 
@@ -428,7 +446,7 @@ def train(
                 bar.set_postfix(reward=f"{row['reward']:.0f}", kWh=f"{row['energy_total_kWh']:.0f}")
 
             # Final episode: deterministic deployment, no learning, run once.
-            model_path, sim_result, sums, deploy_s = _deploy(model, out, config, base.cooling_setpoint)
+            model_path, sim_result, sums, deploy_s = _deploy(model, out, config, base)
             rows = [r for r in rows if r["kind"] != "deployment"]
             rows.append(_row(config.episodes, "deployment", sums, deploy_s, 0.0))
             episodes = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
@@ -450,6 +468,7 @@ def train(
         "resumed_from_episode": done,
     }
     write_json_atomic(out / "summary.json", summary)
+    os.replace(out / PARTIAL_MODEL, model_path)  # last: a model.zip is a finished training's
     return TrainResult(
         out_dir=out,
         model_path=model_path,

@@ -39,6 +39,7 @@ from tqdm.auto import tqdm
 
 from vavlab.errors import ConfigError, InputFileError
 from vavlab.io.results import atomic_path, write_json_atomic
+from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
 from vavlab.study.stages import StageRecord, file_digest, run_stage
 
@@ -364,65 +365,65 @@ def reproduce(
     """
     t0 = time.perf_counter()
     cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    common = _common_inputs(cfg)
-    records: dict[str, StageRecord] = {}
-    bar = tqdm(total=len(STAGES), desc="vavlab reproduce", unit="stage", disable=not progress)
+    # the stages resume on their own (DONE.json markers): the study folder is locked and marked, not cleaned
+    with run_folder(out_dir, command="reproduce", clean=False) as out:
+        common = _common_inputs(cfg)
+        records: dict[str, StageRecord] = {}
+        bar = tqdm(total=len(STAGES), desc="vavlab reproduce", unit="stage", disable=not progress)
 
-    def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
-        bar.set_postfix_str(name)
-        rec = run_stage(name, out / name, inputs, fn, force=force)
-        records[name] = rec
-        _write_stages(out, cfg, records)
-        bar.update(1)
-        if on_stage is not None:
-            on_stage(rec)
-        return rec
+        def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
+            bar.set_postfix_str(name)
+            rec = run_stage(name, out / name, inputs, fn, force=force)
+            records[name] = rec
+            _write_stages(out, cfg, records)
+            bar.update(1)
+            if on_stage is not None:
+                on_stage(rec)
+            return rec
 
-    try:
-        a = stage("a2006", {**common}, _baseline("a2006", cfg, progress))
-        g = stage("g36", {**common}, _baseline("g36", cfg, progress))
-        # every SAC setting is part of the inputs: other defaults never resume an old checkpoint
-        tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
-        drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
-        ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
-        rules_ = stage(
-            "rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress)
-        )
-        rf = stage(
-            "refined",
-            {"drl": drl.inputs_hash, "refine": cfg.refine},
-            _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine,
-        )
-        upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, rules_, rf)}
-        stage(
-            "report",
-            {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
-            _report(out, cfg, records),
-        )
-    finally:
-        bar.close()
-    for name in ("report.md", "report.html"):
-        src = out / "report" / name
-        text = src.read_text(encoding="utf-8")
-        if name == "report.md":
-            text = text.replace("](figures/", "](report/figures/")
-        with atomic_path(out / name) as tmp:
-            tmp.write_text(text, encoding="utf-8")
-    kpis = {}
-    for key, folder in (
-        ("a2006", "a2006"),
-        ("g36", "g36"),
-        ("drl", "drl"),
-        ("rules", "rules"),
-        ("rules_refined", "refined"),
-    ):
-        if (out / folder / "kpis.json").is_file():
-            kpis[key] = _kpis(out / folder)
-    wall = time.perf_counter() - t0
-    _write_stages(out, cfg, records, total=wall)
-    return StudyResult(out, cfg, records, kpis, out / "report.md", out / "report.html", wall)
+        try:
+            a = stage("a2006", {**common}, _baseline("a2006", cfg, progress))
+            g = stage("g36", {**common}, _baseline("g36", cfg, progress))
+            # every SAC setting is part of the inputs: other defaults never resume an old checkpoint
+            tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
+            drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
+            ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
+            rules_ = stage(
+                "rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress)
+            )
+            rf = stage(
+                "refined",
+                {"drl": drl.inputs_hash, "refine": cfg.refine},
+                _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine,
+            )
+            upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, rules_, rf)}
+            stage(
+                "report",
+                {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
+                _report(out, cfg, records),
+            )
+        finally:
+            bar.close()
+        for name in ("report.md", "report.html"):
+            src = out / "report" / name
+            text = src.read_text(encoding="utf-8")
+            if name == "report.md":
+                text = text.replace("](figures/", "](report/figures/")
+            with atomic_path(out / name) as tmp:
+                tmp.write_text(text, encoding="utf-8")
+        kpis = {}
+        for key, folder in (
+            ("a2006", "a2006"),
+            ("g36", "g36"),
+            ("drl", "drl"),
+            ("rules", "rules"),
+            ("rules_refined", "refined"),
+        ):
+            if (out / folder / "kpis.json").is_file():
+                kpis[key] = _kpis(out / folder)
+        wall = time.perf_counter() - t0
+        _write_stages(out, cfg, records, total=wall)
+        return StudyResult(out, cfg, records, kpis, out / "report.md", out / "report.html", wall)
 
 
 def _write_stages(out: Path, cfg: StudyConfig, records: dict[str, StageRecord], total: float | None = None) -> None:
