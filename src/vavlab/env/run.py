@@ -105,7 +105,12 @@ def simulate(
             "Fix: make one by name with vavlab.controllers.make_controller(name)"
         )
     spec = spec or RunSpec()
-    with run_folder(out_dir, command=f"simulate {controller.name}") as out:
+    input_files = [
+        spec.building,
+        spec.weather,
+        *(v for v in (controller_inputs or {}).values() if isinstance(v, (str, Path))),
+    ]
+    with run_folder(out_dir, command=f"simulate {controller.name}", inputs=input_files) as out:
         wx = read_epw(spec.weather)
         check_period(wx, spec)
         ctrl = controller

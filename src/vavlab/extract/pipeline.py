@@ -232,7 +232,7 @@ def extract(
         Write the PNG figures.
     """
     src = deployment_dir(from_dir)
-    with run_folder(out_dir, command="extract") as out:
+    with run_folder(out_dir, command="extract", inputs=[src / "decisions.parquet"]) as out:
         decisions, kpis, meta = read_deployment(src)
         if refine < 0:
             raise ConfigError(f"refine must be >= 0, got {refine}")

@@ -162,6 +162,7 @@ def run_folder(
     command: str,
     clean: bool = True,
     keep: Sequence[str] = (),
+    inputs: Sequence[str | os.PathLike[str] | None] = (),
 ) -> Iterator[Path]:
     """Check, lock and mark the output folder ``path`` for one run (see the module docstring).
 
@@ -175,6 +176,10 @@ def run_folder(
         Remove what earlier vavlab runs wrote before this one starts.
     keep : sequence of str
         Entry names kept by ``clean`` (what a resumed run continues from).
+    inputs : sequence of paths
+        The run's input files: one that ``clean`` would remove (an earlier run's output in
+        this folder, e.g. the ``rules.json`` of ``vavlab extract --out`` the same folder) is
+        refused before anything is removed.
 
     Raises
     ------
@@ -193,6 +198,16 @@ def run_folder(
             foreign = [str(n) for n in state.get("foreign", [])]
         if clean:
             spare = set(foreign) | _OWN | set(keep)
+            root = out.resolve()
+            for item in inputs:
+                if item is None:
+                    continue
+                src = Path(item).resolve()
+                if src.is_relative_to(root) and src != root and src.relative_to(root).parts[0] not in spare:
+                    raise ConfigError(
+                        f"the input {item} is an earlier run's output inside the output folder {out}, which "
+                        "this run empties first. Fix: choose another --out (or move the input out of it)"
+                    )
             for name in os.listdir(out):
                 if name not in spare:
                     _remove(out / name)

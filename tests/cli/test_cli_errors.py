@@ -1,0 +1,121 @@
+"""Every CLI error path: one message that names the problem and the fix, exit code 2, no traceback."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from vavlab.building import write_small_office
+from vavlab.cli import main
+from vavlab.io.runfolder import INCOMPLETE, LOCK, STATE
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests" / "io"))
+from test_runfolder import readonly_parent  # noqa: E402
+
+
+def _error(capsys) -> str:
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return err
+
+
+@pytest.fixture(scope="module")
+def office(tmp_path_factory) -> Path:
+    return write_small_office(tmp_path_factory.mktemp("bldg") / "office.idf")
+
+
+def test_idf_syntax_error_names_the_users_file(tmp_path, capsys, office):
+    bad = tmp_path / "my_building.idf"
+    bad.write_text(office.read_text() + "\n  Zone,\n    Attic,\n    0\n")  # no terminating ';'
+    assert main(["simulate", "--building", str(bad), "--quiet", "--out", str(tmp_path / "o")]) == 2
+    err = _error(capsys)
+    assert f"building model {bad} is not valid EnergyPlus input" in err
+    assert "has no terminating ';'" in err and "fix: end every object with ';'" in err
+
+
+def test_energyplus_input_error_is_traced_to_the_users_object(tmp_path, capsys, office):
+    lines = office.read_text().split("\n")
+    first = lines.index("  Material,")  # 0-based; its name on the next line, thickness 2 lines below
+    name = lines[first + 1].strip().rstrip(",")
+    lines[first + 3] = "    thick,"
+    bad = tmp_path / "my_building.idf"
+    bad.write_text("\n".join(lines))
+    out = tmp_path / "o"
+    args = ["simulate", "--building", str(bad), "--start", "07-03", "--end", "07-03", "--quiet", "--out", str(out)]
+    assert main(args) == 2
+    err = _error(capsys)
+    assert f"<root>[Material][{name}][thickness]" in err  # EnergyPlus's own message, quoted
+    assert f"Fix: correct this object in your model:\n  {bad} line {first + 1}: Material '{name}'" in err
+    assert (out / INCOMPLETE).is_file()  # the failed run's folder is marked
+    assert json.loads((out / STATE).read_text())["status"] == "failed"
+
+
+def test_out_is_an_existing_file(tmp_path, capsys):
+    f = tmp_path / "results"
+    f.write_text("")
+    assert main(["simulate", "--quiet", "--out", str(f)]) == 2
+    assert f"vavlab simulate: error: --out {f} is an existing file, not a folder. Fix: " in _error(capsys)
+
+
+def test_out_in_a_read_only_folder_is_refused_before_any_work(tmp_path, capsys):
+    ro = readonly_parent(tmp_path)
+    # the controller's model file does not exist either: --out is checked first
+    args = ["simulate", "--controller", "drl", "--model", str(tmp_path / "none.zip"), "--out", str(ro / "run")]
+    assert main(args) == 2
+    err = _error(capsys)
+    assert f"--out {ro / 'run'} is not writable" in err and "Fix: choose a folder you can write to" in err
+    for cmd in (["train"], ["reproduce"], ["extract", "--from", str(tmp_path)]):
+        assert main([*cmd, "--out", str(ro / "run")]) == 2
+        assert "is not writable" in _error(capsys)
+
+
+def test_busy_folder(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        lock = {"pid": live.pid, "host": os.uname().nodename, "command": "simulate g36", "started_utc": "now"}
+        (out / LOCK).write_text(json.dumps(lock))
+        assert main(["simulate", "--quiet", "--out", str(out)]) == 2
+    finally:
+        live.kill()
+        live.wait()
+    err = _error(capsys)
+    assert f"{out} is in use by another vavlab run (simulate g36, pid {live.pid}" in err
+    assert "Fix: wait for it to finish, or choose another --out" in err
+    assert sorted(p.name for p in out.iterdir()) == [LOCK]  # nothing else touched
+
+
+def test_ctrl_c_one_line_then_a_clean_rerun(tmp_path):
+    out = tmp_path / "o"
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    cmd = [sys.executable, "-m", "vavlab.cli", "simulate", "--start", "07-03", "--end", "07-05", "--quiet"]
+    proc = subprocess.Popen(
+        [*cmd, "--out", str(out)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # as from a terminal
+    )
+    deadline = time.monotonic() + 120
+    while not (out / "eplus").is_dir() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(3.0)  # inside the simulation
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130
+    assert err.strip().splitlines() == [
+        f"vavlab simulate: interrupted; {out} is marked incomplete ({INCOMPLETE}), rerun the command to redo it"
+    ]
+    assert (out / INCOMPLETE).is_file() and not (out / "kpis.json").exists()
+    assert json.loads((out / STATE).read_text())["status"] == "interrupted"
+    assert not (out / LOCK).exists()
