@@ -10,6 +10,7 @@ import importlib
 import json
 import math
 import zipfile
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -17,11 +18,16 @@ import pandas as pd
 import pytest
 from stable_baselines3 import PPO, SAC
 
+from vavlab.cli import main
 from vavlab.controllers import make_controller
+from vavlab.env.building_record import read_model_record
 from vavlab.env.run import simulate
 from vavlab.rl import TrainConfig, drl_controller, load_model, train
 from vavlab.rl.spaces import unscale_action
+from vavlab.rl.train import PARTIAL_MODEL
 from vavlab.spec import RunSpec
+
+BOX = Path(__file__).parents[1] / "energyplus" / "data" / "two_zone_box.idf"
 
 train_mod = importlib.import_module("vavlab.rl.train")  # the package re-exports train()
 CONFIG = TrainConfig(episodes=3, run=RunSpec(start="07-03", end="07-04", seed=7))
@@ -137,6 +143,7 @@ def test_resume_after_interruption_matches_uninterrupted(trained, tmp_path, monk
     with pytest.raises(KeyboardInterrupt):
         train(CONFIG, tmp_path, progress=False)
     assert json.loads((tmp_path / "checkpoints/latest.json").read_text())["episodes_done"] == 1
+    assert (tmp_path / "INCOMPLETE").is_file() and not (tmp_path / "model.zip").exists()
     monkeypatch.setattr(train_mod, "write_csv_atomic", real)
     resumed = train(CONFIG, tmp_path, progress=False)
     assert resumed.extra["resumed_from_episode"] == 1
@@ -151,6 +158,46 @@ def test_resume_after_interruption_matches_uninterrupted(trained, tmp_path, monk
     # a checkpoint made with other settings is refused
     with pytest.raises(ValueError, match="other settings"):
         train(TrainConfig(episodes=3, run=RunSpec(start="07-03", end="07-04", seed=8)), tmp_path, progress=False)
+
+
+def test_model_records_its_building(trained):
+    record = read_model_record(trained.model_path)
+    meta = json.loads((trained.out_dir / "deployment/metadata.json").read_text())
+    assert record["zones"] == meta["design"]["zones"] and len(record["zones"]) == 5
+    assert len(record["observation"]) == 25 and record["observation"][0] == "sat [°C]"
+    assert not (trained.out_dir / "INCOMPLETE").exists() and not (trained.out_dir / PARTIAL_MODEL).exists()
+
+
+def test_model_on_another_building_is_refused(trained, tmp_path, capsys):
+    zones = read_model_record(trained.model_path)["zones"]
+    args = ["simulate", "--controller", "drl", "--model", str(trained.model_path), "--building", str(BOX)]
+    assert main([*args, "--start", "07-03", "--end", "07-03", "--quiet", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert f"the DRL model {trained.model_path} was made on a building" in err
+    assert f"with 5 zones {zones}; this building has 2 zones ['West Zone', 'East Zone']" in err
+    assert "Fix: use one made on this building" in err
+
+
+def test_interrupted_deployment_leaves_no_final_model(tmp_path, monkeypatch):
+    import vavlab.env.run
+
+    config = TrainConfig(episodes=2, run=RunSpec(start="07-03", end="07-03", seed=3))
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    real = vavlab.env.run.simulate
+    monkeypatch.setattr(vavlab.env.run, "simulate", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        train(config, tmp_path, progress=False)
+    assert not (tmp_path / "model.zip").exists() and (tmp_path / PARTIAL_MODEL).is_file()
+    assert (tmp_path / "INCOMPLETE").is_file()
+    monkeypatch.setattr(vavlab.env.run, "simulate", real)
+    result = train(config, tmp_path, progress=False)  # resumes after the training episode: deploys only
+    assert result.extra["resumed_from_episode"] == 1
+    assert (tmp_path / "model.zip").is_file() and not (tmp_path / PARTIAL_MODEL).exists()
+    assert not (tmp_path / "INCOMPLETE").exists()
 
 
 class _Toy(gym.Env):
