@@ -55,10 +55,10 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     """Make a controller by name, passing ``kwargs`` to it.
 
     ``"a2006"`` and ``"g36"`` take their own keyword arguments; ``"drl"`` needs
-    ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=`` and ``name=``
-    (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias ``"re"``) needs
-    ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts ``base=`` and
-    ``name=`` (:func:`vavlab.extract.rules_controller`).
+    ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=``, ``name=`` and
+    ``allow_other_building=`` (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias
+    ``"re"``) needs ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts
+    ``base=``, ``name=`` and ``allow_other_building=`` (:func:`vavlab.extract.rules_controller`).
 
     Raises
     ------
