@@ -58,6 +58,22 @@ def test_energyplus_input_error_is_traced_to_the_users_object(tmp_path, capsys, 
     assert json.loads((out / STATE).read_text())["status"] == "failed"
 
 
+def test_energyplus_line_error_is_traced_to_the_users_object(tmp_path, capsys, office):
+    lines = office.read_text().split("\n")
+    first = lines.index("  Zone,")
+    name = lines[first + 1].strip().rstrip(",")
+    lines[first] = "  Zonee,"  # a misspelt class: EnergyPlus cites a line of the prepared model.idf
+    lines[first:first] = ["  ! comments the prepared model drops, so its lines differ"] * 7
+    first += 7
+    bad = tmp_path / "my_building.idf"
+    bad.write_text("\n".join(lines))
+    args = ["simulate", "--building", str(bad), "--start", "07-03", "--end", "07-03", "--quiet"]
+    assert main([*args, "--out", str(tmp_path / "o")]) == 2
+    err = _error(capsys)
+    assert '"Zonee" is not a valid Object Type' in err
+    assert f"{bad} line {first + 1}: Zonee '{name}'" in err
+
+
 def test_out_is_an_existing_file(tmp_path, capsys):
     f = tmp_path / "results"
     f.write_text("")
