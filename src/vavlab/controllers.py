@@ -55,10 +55,10 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     """Make a controller by name, passing ``kwargs`` to it.
 
     ``"a2006"`` and ``"g36"`` take their own keyword arguments; ``"drl"`` needs
-    ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=`` and ``name=``
-    (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias ``"re"``) needs
-    ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts ``base=`` and
-    ``name=`` (:func:`vavlab.extract.rules_controller`).
+    ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=``, ``name=`` and
+    ``allow_other_building=`` (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias
+    ``"re"``) needs ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts
+    ``base=``, ``name=`` and ``allow_other_building=`` (:func:`vavlab.extract.rules_controller`).
 
     Raises
     ------
@@ -90,9 +90,12 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
 
 
 def deployment_teacher(from_dir: str | Path) -> HybridController | None:
-    """The DRL policy of a deployment folder (``from_dir/model.zip``) as a teacher for rule refinement.
+    """The DRL policy of a deployment folder (or a `vavlab train` folder) as a teacher for rule refinement.
 
-    None when the folder holds no ``model.zip``.
+    The model is ``from_dir/model.zip`` or the model file the deployment's metadata names
+    (:func:`vavlab.extract.pipeline.deployment_model`); None when there is none.
     """
-    model = Path(from_dir) / "model.zip"
-    return make_controller("drl", model=model) if model.is_file() else None  # type: ignore[return-value]
+    from vavlab.extract.pipeline import deployment_model
+
+    model = deployment_model(from_dir)
+    return make_controller("drl", model=model) if model is not None else None  # type: ignore[return-value]
