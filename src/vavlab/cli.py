@@ -137,15 +137,35 @@ def _reproduce(args: argparse.Namespace) -> int:
         state = "skipped (done before)" if rec.skipped else "done"
         tqdm.write(f"stage {rec.name:<8} {state:<21} {rec.wall_time_s:8.1f} s  -> {rec.folder}")
 
-    result = reproduce(
-        args.out,
-        quick=args.quick,
-        weather=args.weather,
-        seed=args.seed,
-        force=args.force,
-        progress=not args.quiet,
-        on_stage=stage_line,
-    )
+    try:
+        result = reproduce(
+            args.out,
+            quick=args.quick,
+            weather=args.weather,
+            seed=args.seed,
+            seeds=args.seeds,
+            jobs=args.jobs,
+            engine=args.engine,
+            address=args.address,
+            force=args.force,
+            progress=not args.quiet,
+            on_stage=stage_line,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"vavlab reproduce: interrupted; finished stages are kept in {args.out}. Rerun the same command to resume.",
+            file=sys.stderr,
+        )
+        return 130
+    per_seed = result.extra.get("seed_kpis", {})
+    if len(per_seed) > 1:
+        for seed, by_key in per_seed.items():
+            for key, k in by_key.items():
+                print(
+                    f"seed {seed:<4} {key:<13} total {k['energy_total_kWh']:8.1f} kWh  "
+                    f"ZAT violation {k['zat_violation_degC']:7.2f} °C·h"
+                )
+        print("medians over the seeds:")
     for key, k in result.kpis.items():
         print(
             f"{key:<11} total {k['energy_total_kWh']:8.1f} kWh  fan {k['energy_fan_kWh']:7.1f}  "
@@ -277,7 +297,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="study folder (one subfolder per stage; report.md, report.html)")
     p.add_argument("--quick", action="store_true", help="short demo: 07-03..07-05, 2 SAC episodes, 1 refinement")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the runs (the first training seed; default 0)")
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=1,
+        help="training seeds SEED, SEED+1, ... (default 1: as before); more: DIR/seeds/<seed>/, the report "
+        "shows every seed and the spread",
+    )
+    p.add_argument("--jobs", type=int, default=1, help="seeds at once (default 1: one after another here)")
+    p.add_argument(
+        "--engine",
+        choices=("local", "ray", "serial"),
+        default=None,
+        help="where the seeds run: serial (default for --jobs 1), local process pool (default for --jobs > 1), "
+        'ray (pip install "vavlab[ray]")',
+    )
+    p.add_argument("--address", default=None, help="Ray cluster address (--engine ray)")
     p.add_argument("--force", action="store_true", help="redo every stage (default: resume, skip finished stages)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_reproduce)

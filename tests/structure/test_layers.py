@@ -25,6 +25,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("env",),
     ("rl", "extract"),
     ("controllers", "report"),
+    ("parallel",),
     ("study",),
     ("sweep",),
     ("cli",),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 import vavlab.study
 from vavlab.cli import main
 from vavlab.study.pipeline import StudyConfig, StudyResult
@@ -33,6 +35,7 @@ def test_cli_forwards_options_and_prints_stage_lines(monkeypatch, tmp_path, caps
     assert rc == 0
     assert calls["quick"] is True and calls["seed"] == 3 and calls["force"] is True and calls["progress"] is False
     assert calls["weather"] is None
+    assert calls["seeds"] == 1 and calls["jobs"] == 1 and calls["engine"] is None  # default: one seed, serial
     out = capsys.readouterr().out
     assert "stage a2006" in out and "1.2 s" in out and "report:" in out
 
@@ -41,3 +44,28 @@ def test_cli_bad_weather_is_a_clear_error(tmp_path, capsys):
     rc = main(["reproduce", "--out", str(tmp_path / "s"), "--weather", str(tmp_path / "missing.epw")])
     assert rc == 2
     assert "missing.epw does not exist" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--seeds", "0"], "--seeds must be an integer >= 1"),
+        (["--seeds", "-2"], "--seeds must be an integer >= 1"),
+        (["--seeds", "2", "--jobs", "0"], "--jobs must be an integer >= 1"),
+        (["--seeds", "2", "--address", "ray://x:10001"], "--address is for --engine ray"),
+    ],
+)
+def test_cli_bad_seeds_or_jobs_is_a_clear_error(tmp_path, capsys, args, message):
+    out = tmp_path / "s"
+    rc = main(["reproduce", "--out", str(out), "--quick", *args])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not out.exists()  # nothing ran
+
+
+def test_cli_seeds_not_a_number(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "--out", str(tmp_path / "s"), "--seeds", "two"])
+    assert exc.value.code == 2
+    assert "--seeds: invalid int value: 'two'" in capsys.readouterr().err

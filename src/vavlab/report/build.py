@@ -32,6 +32,7 @@ import pandas as pd
 
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
 from vavlab.kpi.metrics import energy_kwh
+from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
 from vavlab.report import figures as F
 from vavlab.report.discussion import Discussion, discuss
 from vavlab.report.paper import CITATION
@@ -113,6 +114,98 @@ def load_run(folder: str | Path, key: str) -> ControllerRun:
 def energy_integral_kwh(ts: pd.DataFrame) -> float:
     """∫ (fan + chiller power) dt over the time series [kWh] (records: mean power × length)."""
     return energy_kwh((ts["fan_power"] + ts["chiller_power"]).to_numpy(), ts["dt_s"].to_numpy())
+
+
+#: The learned controllers: one result per training seed.
+LEARNED = ("drl", "rules", "rules_refined")
+
+#: KPIs of the seeds table, with their column suffixes.
+SEED_COLUMNS = {"energy_total_kWh": "total_kWh", "zat_violation_degC": "ZAT_violation_degC"}
+
+
+def seed_kpis(seed_dirs: Mapping[int, str | Path]) -> dict[int, dict[str, dict[str, float]]]:
+    """Seed -> learned controller key -> its KPIs (``kpis.json`` of each seed's result folders)."""
+    out: dict[int, dict[str, dict[str, float]]] = {}
+    for seed, folder in seed_dirs.items():
+        out[int(seed)] = {}
+        for key in LEARNED:
+            path = Path(folder) / CONTROLLER_FOLDERS[key] / "kpis.json"
+            if path.is_file():
+                data = json.loads(path.read_text(encoding="utf-8"))
+                out[int(seed)][key] = {
+                    k: (math.nan if v is None else float(v)) for k, v in data.items() if isinstance(v, (int, float))
+                }
+    return out
+
+
+def representative_seed(seed_dirs: Mapping[int, str | Path]) -> int:
+    """The seed whose DRL total energy is the median (for an even count the upper of the middle two).
+
+    Its folders give the report's figures, Table 4 and rules: a typical run, not the best one.
+    """
+    per = seed_kpis(seed_dirs)
+    ranked = sorted((k["drl"]["energy_total_kWh"], s) for s, k in per.items() if "drl" in k)
+    if not ranked:
+        return min(int(s) for s in seed_dirs)
+    return ranked[len(ranked) // 2][1]
+
+
+def median_kpis(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> dict[str, dict[str, float]]:
+    """Learned controller key -> the median over seeds of each of its KPIs."""
+    out: dict[str, dict[str, float]] = {}
+    for key in LEARNED:
+        runs = [k[key] for k in per_seed.values() if key in k]
+        if runs:
+            names = [n for n in runs[0] if all(n in r for r in runs)]
+            out[key] = {n: spread(r[n] for r in runs)["median"] for n in names}
+    return out
+
+
+def seeds_table(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> pd.DataFrame:
+    """Every seed's energy and comfort of the learned controllers, then median, min, max (and the CI).
+
+    Rows ``seed <s>``, ``median``, ``min``, ``max`` and, with at least
+    :data:`~vavlab.kpi.spread.MIN_SEEDS_FOR_CI` seeds, ``CI95 low`` / ``CI95 high`` (percentile
+    bootstrap of the median, :func:`vavlab.kpi.spread.median_ci`); columns
+    ``<controller> total_kWh`` and ``<controller> ZAT_violation_degC``.
+    """
+    cols = [
+        (key, kpi, f"{LABELS.get(key, key)} {suffix}")
+        for key in LEARNED
+        if any(key in k for k in per_seed.values())
+        for kpi, suffix in SEED_COLUMNS.items()
+    ]
+    rows: list[dict[str, Any]] = []
+    for seed in sorted(per_seed):
+        rows.append(
+            {"row": f"seed {seed}", **{c: per_seed[seed].get(key, {}).get(kpi, math.nan) for key, kpi, c in cols}}
+        )
+    stats = {c: spread(per_seed[s].get(key, {}).get(kpi, math.nan) for s in per_seed) for key, kpi, c in cols}
+    names = [("median", "median"), ("min", "min"), ("max", "max")]
+    if len(per_seed) >= MIN_SEEDS_FOR_CI:
+        names += [("CI95 low", "ci_low"), ("CI95 high", "ci_high")]
+    for label, field_ in names:
+        rows.append({"row": label, **{c: stats[c][field_] for _, _, c in cols}})
+    return pd.DataFrame(rows)
+
+
+def _seed_context(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]], rep: int) -> dict[str, Any]:
+    """What the discussion says about the seeds: their list, the figures' seed, per-seed energy and comfort."""
+    return {
+        "seeds": sorted(per_seed),
+        "n_seeds": len(per_seed),
+        "representative_seed": rep,
+        "seed_energy": {
+            key: {s: k[key]["energy_total_kWh"] for s, k in per_seed.items() if key in k}
+            for key in LEARNED
+            if any(key in k for k in per_seed.values())
+        },
+        "seed_zat": {
+            key: {s: k[key]["zat_violation_degC"] for s, k in per_seed.items() if key in k}
+            for key in LEARNED
+            if any(key in k for k in per_seed.values())
+        },
+    }
 
 
 def _png(path: Path) -> bool:
@@ -275,6 +368,7 @@ def build_report(
     context: Mapping[str, Any] | None = None,
     stages: Mapping[str, Any] | None = None,
     controllers: Sequence[str] | None = None,
+    seed_dirs: Mapping[int, str | Path] | None = None,
 ) -> ReportResult:
     """Build the report of a study folder (layout in the module docstring).
 
@@ -291,6 +385,13 @@ def build_report(
         Stage name -> wall time [s] and status (``stages.json`` of the pipeline).
     controllers : sequence, optional
         Controller keys to include (default: every folder of :data:`CONTROLLER_FOLDERS` present).
+    seed_dirs : mapping, optional
+        Seed -> folder holding that seed's ``train/``, ``drl/``, ``extract/``, ``rules/`` and
+        ``refined/`` (``vavlab reproduce --seeds N``). With two or more seeds the learned rows of
+        Tables 5–6 and the discussion are medians over the seeds, a seeds table lists every seed
+        with median, min–max (and a bootstrap CI from 5 seeds), and the figures, Table 4 and the
+        rules are those of :func:`representative_seed`. Default: the learned results are in
+        ``study_dir`` itself (one seed).
     """
     study = Path(study_dir)
     out = Path(out_dir) if out_dir is not None else study / "report"
@@ -298,9 +399,12 @@ def build_report(
     fig_dir.mkdir(parents=True, exist_ok=True)
     tab_dir.mkdir(parents=True, exist_ok=True)
     missing: list[str] = []
+    per_seed = seed_kpis(seed_dirs) if seed_dirs is not None and len(seed_dirs) > 1 else {}
+    rep = representative_seed(seed_dirs) if seed_dirs is not None and per_seed else None
+    learned = Path(seed_dirs[rep]) if seed_dirs is not None and rep is not None else study
     runs: dict[str, ControllerRun] = {}
     for key in controllers or CONTROLLER_FOLDERS:
-        folder = study / CONTROLLER_FOLDERS.get(key, key)
+        folder = (learned if key in LEARNED else study) / CONTROLLER_FOLDERS.get(key, key)
         if (folder / "timeseries.parquet").is_file():
             runs[key] = load_run(folder, key)
         else:
@@ -311,35 +415,40 @@ def build_report(
             "Fix: run `vavlab reproduce --out DIR` first"
         )
     labels = {k: LABELS.get(k, k) for k in runs}
-    kpis = {k: r.kpis for k, r in runs.items()}
+    run_kpis = {k: r.kpis for k, r in runs.items()}
+    # several seeds: the learned controllers' numbers are the medians over the seeds
+    medians = median_kpis(per_seed)
+    kpis = {k: medians.get(k, v) for k, v in run_kpis.items()}
     series = {k: r.timeseries for k, r in runs.items()}
 
     # -- tables -------------------------------------------------------------------------------
     tables: dict[str, pd.DataFrame] = {"table5": table5(kpis), "table6": table6(kpis)}
-    metrics_csv = study / "extract" / "tree_metrics.csv"
+    if per_seed:
+        tables["seeds"] = seeds_table(per_seed)
+    metrics_csv = learned / "extract" / "tree_metrics.csv"
     if metrics_csv.is_file():
         tables["table4"] = table4(pd.read_csv(metrics_csv))
     else:
         missing.append("tree metrics (extract/tree_metrics.csv)")
-    digits = {"table4": 3, "table5": 1, "table6": 2}
+    digits = {"table4": 3, "table5": 1, "table6": 2, "seeds": 2}
     for name, frame in tables.items():
-        write_csv_atomic(tab_dir / f"{name}.csv", frame.drop(columns=["key"]), index=False)
+        write_csv_atomic(tab_dir / f"{name}.csv", frame.drop(columns=["key"], errors="ignore"), index=False)
         write_text_atomic(tab_dir / f"{name}.md", to_markdown(frame, digits[name]))
 
     # -- figures ------------------------------------------------------------------------------
     figs: dict[str, Path] = {}
-    episodes_csv = study / "train" / "episodes.csv"
+    episodes_csv = learned / "train" / "episodes.csv"
     if episodes_csv.is_file():
         figs["fig09"] = F.plot_reward_components(pd.read_csv(episodes_csv), fig_dir / FIGURES["fig09"][0])
     else:
         missing.append("training episodes (train/episodes.csv)")
-    tree_png = study / "extract" / "tree_swt.png"
+    tree_png = learned / "extract" / "tree_swt.png"
     if tree_png.is_file():
         shutil.copyfile(tree_png, fig_dir / FIGURES["fig10"][0])
         figs["fig10"] = fig_dir / FIGURES["fig10"][0]
     else:
         missing.append("SWT tree figure (extract/tree_swt.png)")
-    p = _rule_usage_figure(study, runs.get("rules"), fig_dir / FIGURES["fig11"][0])
+    p = _rule_usage_figure(learned, runs.get("rules"), fig_dir / FIGURES["fig11"][0])
     if p is not None:
         figs["fig11"] = p
     else:
@@ -358,25 +467,49 @@ def build_report(
             raise RuntimeError(f"figure {path} is not a PNG file")
 
     # -- rules, checks, discussion ------------------------------------------------------------
-    rules_md = study / "extract" / "rules.md"
+    rules_md = learned / "extract" / "rules.md"
     rules_text = rules_md.read_text(encoding="utf-8") if rules_md.is_file() else ""
     if rules_text:
         write_text_atomic(out / "rules.md", rules_text)
     else:
         missing.append("extracted rules (extract/rules.md)")
-    refined_md = study / "refined" / "rules.md"
+    refined_md = learned / "refined" / "rules.md"
     refined_text = refined_md.read_text(encoding="utf-8") if refined_md.is_file() else ""
     check = {k: energy_integral_kwh(ts) for k, ts in series.items()}
-    ctx = _context(runs, study, context or {})
+    ctx = _context(runs, learned, {**(context or {}), **(_seed_context(per_seed, rep) if rep is not None else {})})
     disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
-    meta = run_metadata({k: v for k, v in ctx.items() if k != "never_fired"}, seed=ctx.get("seed"))
+    hidden = ("never_fired", "seed_energy", "seed_zat")
+    meta = run_metadata({k: v for k, v in ctx.items() if k not in hidden}, seed=ctx.get("seed"))
 
     doc = _document(
-        tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing, _refined_title(ctx)
+        tables,
+        figs,
+        disc,
+        rules_text,
+        refined_text,
+        meta,
+        stages or {},
+        run_kpis,
+        check,
+        missing,
+        _refined_title(ctx),
+        seeds_note=_seeds_note(ctx),
     )
     md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
     html_path = write_text_atomic(out / "report.html", render_html(doc))
     return ReportResult(out, md_path, html_path, tables, figs, disc, check, missing)
+
+
+def _seeds_note(ctx: Mapping[str, Any]) -> str:
+    """One sentence on where the learned numbers and figures come from ('' for one seed)."""
+    if not ctx.get("n_seeds"):
+        return ""
+    seeds = ", ".join(map(str, ctx["seeds"]))
+    return (
+        f"{ctx['n_seeds']} training seeds ({seeds}): the DRL and RE rows are medians over the seeds "
+        f"(every seed in the seeds table); figures, Table 4 and the rules are those of seed "
+        f"{ctx['representative_seed']}, the run with the median DRL energy."
+    )
 
 
 def _meta_lines(meta: Mapping[str, Any], stages: Mapping[str, Any]) -> list[str]:
@@ -413,7 +546,7 @@ def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, fl
 
 
 def _document(
-    tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title
+    tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title, seeds_note=""
 ) -> list[Block]:
     """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
     doc = [
@@ -435,6 +568,7 @@ def _document(
     )
     doc += [
         Block("heading", "Table 5 — electric energy per controller [kWh]"),
+        *([Block("text", seeds_note)] if seeds_note else []),
         Block("table", frame=tables["table5"], digits=1),
         Block("heading", "Table 6 — comfort and energy intensity"),
         Block(
@@ -445,9 +579,27 @@ def _document(
             "outdoor air below the 62.1 V_ot [%] and the deficit [m³].",
         ),
         Block("table", frame=tables["table6"], digits=2),
+    ]
+    if "seeds" in tables:
+        doc += [
+            Block("heading", "Seeds — every training seed and the spread"),
+            Block(
+                "text",
+                "Total electric energy [kWh] and ZAT violation [°C·h] of each seed's DRL, RE and refined RE "
+                "deployments; median, min and max over the seeds"
+                + (
+                    " and the 95 % percentile-bootstrap CI of the median (scipy.stats.bootstrap, fixed seed)."
+                    if "CI95 low" in set(tables["seeds"]["row"])
+                    else f" (a bootstrap CI of the median from {MIN_SEEDS_FOR_CI} seeds on)."
+                ),
+            ),
+            Block("table", frame=tables["seeds"], digits=2),
+        ]
+    doc += [
         Block("text", "Energy check (KPI vs time series):"),
         Block("text", "\n".join(_check_lines(kpis, check))),
         Block("heading", "Figures"),
+        *([Block("text", seeds_note)] if seeds_note else []),
     ]
     doc += [Block("figure", caption, path=Path(figs[key])) for key, (_file, caption) in FIGURES.items() if key in figs]
     doc += [Block("heading", "Extracted rules"), Block("text", demote_headings(rules_text) or "*not available*")]

@@ -61,14 +61,20 @@ def _inversions(order: Sequence[str]) -> list[tuple[str, str]]:
     return out
 
 
-def _ordering(energy: dict[str, float], num: dict[str, Any]) -> str | None:
+def _median_note(ctx: Mapping[str, Any]) -> str:
+    """' (DRL and RE: medians over N seeds)' when the study has several seeds, else ''."""
+    n = int(ctx.get("n_seeds") or 0)
+    return f" (DRL and RE: medians over {n} seeds)" if n > 1 else ""
+
+
+def _ordering(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
     """The paper's energy ordering DRL < RE < G36 < A2006, and whether it holds."""
     four = [k for k in PAPER_ORDER if k in energy]
     order = sorted(four, key=lambda k: energy[k])
     num["order"] = order
     inv = _inversions(order)
     num["paper_order_holds"] = not inv and len(four) == len(PAPER_ORDER)
-    totals = ", ".join(f"{_label(k)} {energy[k]:.1f} kWh" for k in order)
+    totals = ", ".join(f"{_label(k)} {energy[k]:.1f} kWh" for k in order) + _median_note(ctx)
     if num["paper_order_holds"]:
         return (
             f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
@@ -112,7 +118,7 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
         p = pct_saving(PAPER_KPIS["a2006"]["energy_total_kWh"], PAPER_KPIS["g36"]["energy_total_kWh"])
         lines.append(f"G36 used {abs(s):.1f} % {'less' if s >= 0 else 'more'} than A2006 (paper: {p:.1f} % less)")
     if lines:
-        text = "**Savings.** " + "; ".join(lines) + "."
+        text = "**Savings.**" + _median_note(ctx) + " " + "; ".join(lines) + "."
         if "saving_drl_vs_a2006_pct" in num and "saving_drl_vs_g36_pct" in num:
             lo = min(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
             hi = max(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
@@ -154,6 +160,47 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
             )
         return text
     return None
+
+
+def _range(values: Sequence[float], unit: str, digits: int = 1) -> tuple[str, dict[str, float]]:
+    """'median X unit (min–max a–b[, 95 % CI c–d])' of ``values`` and the numbers."""
+    from vavlab.kpi.spread import spread
+
+    st = spread(values)
+    text = f"{st['median']:.{digits}f} {unit} (min–max {st['min']:.{digits}f}–{st['max']:.{digits}f}"
+    if math.isfinite(st["ci_low"]):
+        text += f"; 95 % CI of the median {st['ci_low']:.{digits}f}–{st['ci_high']:.{digits}f}"
+    return text + ")", st
+
+
+def _seeds(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
+    """Several training seeds: the median of each learned controller with its spread, not the best run."""
+    n = int(ctx.get("n_seeds") or 0)
+    if n < 2:
+        return None
+    num["n_seeds"] = n
+    parts = []
+    for who, by_seed in ctx.get("seed_energy", {}).items():
+        vals = [float(v) for v in by_seed.values()]
+        e_txt, e_st = _range(vals, "kWh")
+        num[f"{who}_energy_spread"] = e_st
+        zat = [float(v) for v in ctx.get("seed_zat", {}).get(who, {}).values()]
+        z_txt, z_st = _range(zat, "°C·h", 2)
+        num[f"{who}_zat_spread"] = z_st
+        bit = f"{_label(who)} median {e_txt}, ZAT violation median {z_txt}"
+        if "a2006" in energy:
+            s_txt, s_st = _range([pct_saving(energy["a2006"], v) for v in vals], "%")
+            num[f"saving_{who}_vs_a2006_spread"] = s_st
+            bit += f", saving against A2006 median {s_txt}"
+        parts.append(bit)
+    seeds = ", ".join(map(str, ctx.get("seeds", [])))
+    return (
+        f"**Seeds.** {n} training seeds ({seeds}); every number of the learned controllers above and in "
+        "Tables 5–6 is the median over the seeds, here with its spread: "
+        + "; ".join(parts)
+        + f". The figures, Table 4 and the rules show seed {ctx.get('representative_seed')}, the run with the "
+        "median DRL energy, not the best one; the seeds table lists every seed."
+    )
 
 
 def _fan_chiller(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -> str | None:
@@ -282,6 +329,11 @@ def _why(
             "nor the DRL/RE results are comparable with the paper's month and 20 episodes; it demonstrates "
             "the pipeline."
         )
+    elif "episodes" in ctx and int(ctx.get("n_seeds") or 0) > 1:
+        why.append(
+            f"Training: {ctx['episodes']} SAC episodes (paper: 20) for each of {ctx['n_seeds']} seeds; the "
+            "spread between the seeds (Seeds paragraph) shows how far one off-policy run can land from another."
+        )
     elif "episodes" in ctx:
         why.append(
             f"Training: {ctx['episodes']} SAC episodes (paper: 20), seed {ctx.get('seed', 0)}; a single seed "
@@ -339,15 +391,19 @@ def discuss(
     context : mapping, optional
         ``start``, ``end``, ``n_days``, ``weather`` (file name), ``outdoor_mean_C``,
         ``outdoor_max_C``, ``quick`` (bool), ``episodes``, ``refine``, ``never_fired``
-        (action -> rule numbers never fired by the RE deployment), ``refined_iteration``.
+        (action -> rule numbers never fired by the RE deployment), ``refined_iteration``;
+        with several seeds ``n_seeds``, ``seeds``, ``representative_seed``, ``seed_energy`` and
+        ``seed_zat`` (learned controller key -> seed -> total energy [kWh] / ZAT violation
+        [°C·h]), when ``kpis`` holds the medians over the seeds.
     """
     ctx = dict(context or {})
     num: dict[str, Any] = {}
     energy = {k: float(v["energy_total_kWh"]) for k, v in kpis.items()}
     # one function per paragraph, in the report's order; each records its numbers in ``num``
     texts = [
-        _ordering(energy, num),
+        _ordering(energy, num, ctx),
         _savings(energy, num, ctx),
+        _seeds(energy, num, ctx),
         _fan_chiller(kpis, num),
         _comfort(kpis, num),
         _rules(tree_table, num, ctx),

@@ -23,15 +23,23 @@ report     tables, figures, discussion (:func:`vavlab.report.build.build_report`
 
 ``out_dir/stages.json`` records each stage's wall time, whether it was skipped, and its
 inputs hash. ``quick=True`` runs the same stages on a short period with few episodes.
+
+``seeds=N`` (N > 1) runs the per-seed stages (:data:`SEED_STAGES`: train, drl, extract,
+rules, refined) once per seed ``seed, seed + 1, …`` in ``out_dir/seeds/<seed>/<stage>/``,
+each seed a job of :mod:`vavlab.parallel` (``jobs`` at once; ``jobs=1``: one after another in
+this process with one BLAS thread, as in the workers, so the result of a seed does not
+depend on ``jobs``); the baselines run once, the report shows every seed and the spread
+(:mod:`vavlab.report.build`). Each seed resumes on its own stage markers.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -300,28 +308,35 @@ def _refined(config: StudyConfig, drl_dir: Path) -> Callable[[Path], dict[str, A
     return run
 
 
-def _report(out: Path, config: StudyConfig, stages: dict[str, StageRecord]) -> Callable[[Path], dict[str, Any]]:
+def _report(
+    out: Path, config: StudyConfig, stages: dict[str, StageRecord], seed_dirs: dict[int, Path] | None = None
+) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
-        from vavlab.report.build import build_report
+        from vavlab.report.build import build_report, representative_seed
 
-        refined = stages.get("refined")
+        learned = out
         ctx: dict[str, Any] = {
             "quick": config.quick,
             "episodes": config.episodes,
             "refine": config.refine,
             "seed": config.seed,
-            "refined_iteration": refined.summary.get("selected_iteration") if refined else None,
         }
-        if "train" in stages:
-            ctx["train_wall_s"] = stages["train"].wall_time_s
-        meta = out / "drl" / "metadata.json"
+        prefix = ""
+        if seed_dirs is not None and len(seed_dirs) > 1:
+            rep = representative_seed(seed_dirs)
+            learned, prefix = seed_dirs[rep], f"seeds/{rep}/"
+        refined = stages.get(f"{prefix}refined")
+        ctx["refined_iteration"] = refined.summary.get("selected_iteration") if refined else None
+        if f"{prefix}train" in stages:
+            ctx["train_wall_s"] = stages[f"{prefix}train"].wall_time_s
+        meta = learned / "drl" / "metadata.json"
         if meta.is_file():
             wall = json.loads(meta.read_text(encoding="utf-8")).get("wall_time_s")
             if wall is not None:
                 ctx["deployment_wall_s"] = float(wall)
         timing = {n: {"wall_time_s": r.wall_time_s, "skipped": r.skipped} for n, r in stages.items()}
-        rep = build_report(out, folder, context=ctx, stages=timing)
-        return {"missing": rep.missing, "discussion_numbers": rep.discussion.numbers, "figures": sorted(rep.figures)}
+        rep_ = build_report(out, folder, context=ctx, stages=timing, seed_dirs=seed_dirs)
+        return {"missing": rep_.missing, "discussion_numbers": rep_.discussion.numbers, "figures": sorted(rep_.figures)}
 
     return run
 
@@ -330,12 +345,84 @@ def _no_refine(folder: Path) -> dict[str, Any]:
     return {"selected_iteration": None, "skipped_reason": "refine = 0"}
 
 
+#: The stages run once per seed (the others, the baselines and the report, once per study).
+SEED_STAGES = ("train", "drl", "extract", "rules", "refined")
+
+
+def seed_config(config: StudyConfig, seed: int) -> StudyConfig:
+    """``config`` with ``seed`` as the seed of its runs (the baselines' and every other setting kept)."""
+    return replace(config, run=replace(config.run, seed=int(seed)))
+
+
+def run_seed_stages(
+    config: StudyConfig,
+    folder: str | Path,
+    *,
+    force: bool = False,
+    progress: bool = False,
+    single_thread: bool = False,
+    on_stage: Callable[[StageRecord], None] | None = None,
+) -> list[StageRecord]:
+    """The per-seed stages (:data:`SEED_STAGES`) of ``config`` (its ``run.seed``), resumable, in ``folder``.
+
+    What :func:`reproduce` runs once per seed, in this process or in a worker of
+    :mod:`vavlab.parallel` (a module-level function, so it pickles). ``single_thread`` limits
+    this process's BLAS/OpenMP pools to one thread, as in the workers, so a serial run gives
+    the workers' results bit for bit.
+    """
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    common = _common_inputs(config)
+    records: list[StageRecord] = []
+
+    def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
+        rec = run_stage(name, out / name, inputs, fn, force=force)
+        records.append(rec)
+        if on_stage is not None:
+            on_stage(rec)
+        return rec
+
+    limit = contextlib.nullcontext()
+    if single_thread:
+        from vavlab.parallel import single_thread_pools
+
+        limit = single_thread_pools()  # type: ignore[assignment]
+    with limit:
+        # every SAC setting is part of the inputs: other defaults never resume an old checkpoint
+        tr = stage("train", {**common, "train_config": train_config(config).as_dict()}, _train(config, progress))
+        drl = stage("drl", {"train": tr.inputs_hash}, _drl(config, out / "train", progress))
+        ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
+        stage("rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(config, out / "extract", progress))
+        stage(
+            "refined",
+            {"drl": drl.inputs_hash, "refine": config.refine},
+            _refined(config, out / "drl") if config.refine > 0 else _no_refine,
+        )
+    return records
+
+
+def _seed_job(config: StudyConfig, folder: str, force: bool) -> list[StageRecord]:
+    """A worker's job: one seed's stages, without progress bars (the engine's workers run one BLAS thread)."""
+    return run_seed_stages(config, folder, force=force, progress=False)
+
+
+def check_seeds(seeds: int) -> int:
+    """``seeds`` as an int; ConfigError unless it is >= 1."""
+    if isinstance(seeds, bool) or int(seeds) != seeds or seeds < 1:
+        raise ConfigError(f"--seeds must be an integer >= 1 (the number of training seeds), got {seeds}")
+    return int(seeds)
+
+
 def reproduce(
     out_dir: str | Path,
     *,
     quick: bool = False,
     weather: str | Path | None = None,
     seed: int = 0,
+    seeds: int = 1,
+    jobs: int = 1,
+    engine: str | None = None,
+    address: str | None = None,
     force: bool = False,
     progress: bool = True,
     config: StudyConfig | None = None,
@@ -352,55 +439,110 @@ def reproduce(
     weather : path, optional
         EPW file (default Chicago O'Hare TMY3).
     seed : int
-        Seed of every simulation and of training.
+        Seed of every simulation and of training (the first seed when ``seeds > 1``).
+    seeds : int
+        Training seeds ``seed, seed + 1, …``. 1 (default): the per-seed stages in ``out_dir``
+        itself, as always. More: seed ``s``'s stages (:data:`SEED_STAGES`) in
+        ``out_dir/seeds/<s>/``; the baselines run once (with ``seed``); the report shows every
+        seed and the spread.
+    jobs : int
+        Seeds at once (``seeds > 1``): 1 (default) one after another in this process.
+    engine : str, optional
+        :mod:`vavlab.parallel` engine of the seeds: ``serial`` (default for ``jobs=1``),
+        ``local`` (spawn process pool, default for ``jobs > 1``) or ``ray``.
+    address : str, optional
+        Ray cluster address (``engine="ray"``).
     force : bool
         Redo every stage even when its marker matches.
     progress : bool
-        tqdm progress bars inside the stages.
+        tqdm progress bars inside the stages (not inside worker processes).
     config : StudyConfig, optional
         Full settings (overrides ``quick``, ``weather`` and ``seed``).
     on_stage : callable, optional
-        Called with each :class:`StageRecord` when its stage is done or skipped.
+        Called with each :class:`StageRecord` when its stage is done or skipped (a worker's
+        stages when its seed is done).
     """
+    from vavlab.parallel import ENGINES, check_jobs, run_jobs
+
     t0 = time.perf_counter()
+    n_seeds = check_seeds(seeds)
+    jobs = check_jobs(jobs)
+    engine = engine or ("serial" if jobs == 1 else "local")
+    if engine not in ENGINES:
+        raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+    if address is not None and engine != "ray":
+        raise ConfigError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
     cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     common = _common_inputs(cfg)
     records: dict[str, StageRecord] = {}
-    bar = tqdm(total=len(STAGES), desc="vavlab reproduce", unit="stage", disable=not progress)
+    bar = tqdm(total=2 + n_seeds * len(SEED_STAGES) + 1, desc="vavlab reproduce", unit="stage", disable=not progress)
+    seed_list = [cfg.seed + k for k in range(n_seeds)]
+    seed_dirs = {s: out / "seeds" / str(s) for s in seed_list} if n_seeds > 1 else {cfg.seed: out}
+
+    def record(rec: StageRecord, prefix: str = "") -> None:
+        records[prefix + rec.name] = rec
+        _write_stages(out, cfg, records, seeds=seed_list)
+        bar.set_postfix_str(prefix + rec.name)
+        bar.update(1)
+        if on_stage is not None:
+            on_stage(rec)
 
     def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
         bar.set_postfix_str(name)
         rec = run_stage(name, out / name, inputs, fn, force=force)
-        records[name] = rec
-        _write_stages(out, cfg, records)
-        bar.update(1)
-        if on_stage is not None:
-            on_stage(rec)
+        record(rec)
         return rec
 
+    def prefix(s: int) -> str:
+        return f"seeds/{s}/" if n_seeds > 1 else ""
+
     try:
-        a = stage("a2006", {**common}, _baseline("a2006", cfg, progress))
-        g = stage("g36", {**common}, _baseline("g36", cfg, progress))
-        # every SAC setting is part of the inputs: other defaults never resume an old checkpoint
-        tr = stage("train", {**common, "train_config": train_config(cfg).as_dict()}, _train(cfg, progress))
-        drl = stage("drl", {"train": tr.inputs_hash}, _drl(cfg, out / "train", progress))
-        ex = stage("extract", {"drl": drl.inputs_hash}, _extract(out / "drl"))
-        rules_ = stage(
-            "rules", {**common, "extract": ex.inputs_hash}, _rules_deployment(cfg, out / "extract", progress)
-        )
-        rf = stage(
-            "refined",
-            {"drl": drl.inputs_hash, "refine": cfg.refine},
-            _refined(cfg, out / "drl") if cfg.refine > 0 else _no_refine,
-        )
-        upstream = {r.name: r.inputs_hash for r in (a, g, tr, drl, ex, rules_, rf)}
-        stage(
-            "report",
-            {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()},
-            _report(out, cfg, records),
-        )
+        stage("a2006", {**common}, _baseline("a2006", cfg, progress))
+        stage("g36", {**common}, _baseline("g36", cfg, progress))
+        configs = [seed_config(cfg, s) for s in seed_list]
+        if engine == "serial":
+
+            def one(k: int) -> list[StageRecord]:
+                return run_seed_stages(
+                    configs[k],
+                    seed_dirs[seed_list[k]],
+                    force=force,
+                    progress=progress,
+                    single_thread=n_seeds > 1,  # as in the workers; one seed: as it always ran
+                    on_stage=lambda rec: record(rec, prefix(seed_list[k])),
+                )
+
+            run_jobs(one, [(k,) for k in range(n_seeds)], engine="serial")
+        else:
+
+            def done(k: int, recs: list[StageRecord]) -> None:
+                for rec in recs:
+                    record(rec, prefix(seed_list[k]))
+
+            def crash(k: int, exc: BaseException, what: str) -> Any:
+                if what == "job could not run" and isinstance(exc, Exception):
+                    raise exc  # the seed's own error (e.g. a ConfigError), as in a serial run
+                raise RuntimeError(
+                    f"seed {seed_list[k]}: {what}: {type(exc).__name__}: {exc}. Fix: rerun the same command "
+                    f"to resume (finished stages are kept in {seed_dirs[seed_list[k]]})"
+                ) from exc
+
+            run_jobs(
+                _seed_job,
+                [(configs[k], str(seed_dirs[s]), force) for k, s in enumerate(seed_list)],
+                engine=engine,
+                jobs=jobs,
+                address=address,
+                on_done=done,
+                on_crash=crash,
+            )
+        upstream = {n: r.inputs_hash for n, r in records.items() if n != "report"}
+        report_inputs: dict[str, Any] = {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()}
+        if n_seeds > 1:
+            report_inputs["seeds"] = seed_list
+        stage("report", report_inputs, _report(out, cfg, records, seed_dirs if n_seeds > 1 else None))
     finally:
         bar.close()
     for name in ("report.md", "report.html"):
@@ -410,22 +552,35 @@ def reproduce(
             text = text.replace("](figures/", "](report/figures/")
         with atomic_path(out / name) as tmp:
             tmp.write_text(text, encoding="utf-8")
-    kpis = {}
-    for key, folder in (
-        ("a2006", "a2006"),
-        ("g36", "g36"),
-        ("drl", "drl"),
-        ("rules", "rules"),
-        ("rules_refined", "refined"),
-    ):
-        if (out / folder / "kpis.json").is_file():
-            kpis[key] = _kpis(out / folder)
+    kpis: dict[str, dict[str, float]] = {}
+    for key in ("a2006", "g36"):
+        if (out / key / "kpis.json").is_file():
+            kpis[key] = _kpis(out / key)
+    per_seed: dict[int, dict[str, dict[str, float]]] = {}
+    for s, folder in seed_dirs.items():
+        per_seed[s] = {
+            key: _kpis(folder / sub)
+            for key, sub in (("drl", "drl"), ("rules", "rules"), ("rules_refined", "refined"))
+            if (folder / sub / "kpis.json").is_file()
+        }
+    if n_seeds == 1:
+        kpis.update(per_seed[cfg.seed])
+    else:
+        from vavlab.report.build import median_kpis
+
+        kpis.update(median_kpis(per_seed))
     wall = time.perf_counter() - t0
-    _write_stages(out, cfg, records, total=wall)
-    return StudyResult(out, cfg, records, kpis, out / "report.md", out / "report.html", wall)
+    _write_stages(out, cfg, records, total=wall, seeds=seed_list)
+    return StudyResult(out, cfg, records, kpis, out / "report.md", out / "report.html", wall, {"seed_kpis": per_seed})
 
 
-def _write_stages(out: Path, cfg: StudyConfig, records: dict[str, StageRecord], total: float | None = None) -> None:
+def _write_stages(
+    out: Path,
+    cfg: StudyConfig,
+    records: dict[str, StageRecord],
+    total: float | None = None,
+    seeds: list[int] | None = None,
+) -> None:
     data: dict[str, Any] = {
         "config": asdict(cfg),
         "stages": {
@@ -433,11 +588,13 @@ def _write_stages(out: Path, cfg: StudyConfig, records: dict[str, StageRecord], 
                 "wall_time_s": r.wall_time_s,
                 "skipped": r.skipped,
                 "inputs_hash": r.inputs_hash,
-                "folder": r.folder.name,
+                "folder": r.folder.relative_to(out).as_posix() if r.folder.is_relative_to(out) else r.folder.name,
             }
             for n, r in records.items()
         },
     }
+    if seeds is not None and len(seeds) > 1:
+        data["seeds"] = seeds
     if total is not None:
         data["total_wall_time_s"] = total
     write_json_atomic(out / "stages.json", data)

@@ -23,7 +23,7 @@ from typing import Any
 import pandas as pd
 
 from vavlab.io.results import write_json_atomic
-from vavlab.sweep.engines import ENGINES, available_cpus, run_local, run_ray, run_serial
+from vavlab.sweep.engines import ENGINES, available_cpus, run_trials
 from vavlab.sweep.spec import SweepSpec, Trial, load_spec
 from vavlab.sweep.summary import write_summary
 from vavlab.sweep.trial import completed
@@ -148,14 +148,15 @@ def run_sweep(
         bar.done(trial, outcome)
 
     try:
-        run_trials = [t for t, _ in todo]
-        run_folders = [f for _, f in todo]
-        if engine == "serial":
-            run_serial(run_trials, run_folders, on_start=bar.start, on_done=on_done)
-        elif engine == "local":
-            run_local(run_trials, run_folders, jobs=jobs, on_start=bar.start, on_done=on_done)
-        else:
-            run_ray(run_trials, run_folders, jobs=jobs, address=address, on_start=bar.start, on_done=on_done)
+        run_trials(
+            [t for t, _ in todo],
+            [f for _, f in todo],
+            engine=engine,
+            jobs=jobs,
+            address=address,
+            on_start=bar.start,
+            on_done=on_done,
+        )
     finally:
         bar.close()
     table, stats = write_summary(out, spec.name, trials, folders)

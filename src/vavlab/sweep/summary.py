@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io.results import write_parquet_atomic, write_text_atomic
+from vavlab.kpi.spread import CONFIDENCE, MIN_SEEDS_FOR_CI, N_RESAMPLES, median_ci
 from vavlab.sweep.spec import GROUP_COLUMNS, Trial
 from vavlab.sweep.trial import completed, failure
 
@@ -38,9 +39,6 @@ KPIS = {
 }
 #: KPIs shown in summary.md.
 MD_KPIS = ("energy_total_kWh", "energy_fan_kWh", "energy_chiller_kWh", "zat_violation_degC")
-MIN_SEEDS_FOR_CI = 5
-CONFIDENCE = 0.95
-N_RESAMPLES = 9999
 
 
 def trial_table(trials: Sequence[Trial], folders: Sequence[Path]) -> pd.DataFrame:
@@ -77,28 +75,6 @@ def trial_table(trials: Sequence[Trial], folders: Sequence[Path]) -> pd.DataFram
         frame["pid"] = None
     frame["pid"] = frame["pid"].astype("Int64")
     return frame
-
-
-def median_ci(
-    values: np.ndarray, *, confidence: float = CONFIDENCE, n_resamples: int = N_RESAMPLES, seed: int = 0
-) -> tuple[float, float]:
-    """Percentile-bootstrap confidence interval of the median (NaN, NaN below MIN_SEEDS_FOR_CI values)."""
-    values = np.asarray(values, dtype=float)
-    if values.size < MIN_SEEDS_FOR_CI:
-        return float("nan"), float("nan")
-    if np.all(values == values[0]):  # no spread: the bootstrap distribution is one point
-        return float(values[0]), float(values[0])
-    from scipy.stats import bootstrap
-
-    res = bootstrap(
-        (values,),
-        np.median,
-        confidence_level=confidence,
-        n_resamples=n_resamples,
-        method="percentile",
-        rng=np.random.default_rng(seed),
-    )
-    return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
 def aggregate(table: pd.DataFrame) -> pd.DataFrame:

@@ -9,10 +9,8 @@ of :mod:`vavlab.study.stages` around :func:`run_trial` (``DONE.json`` written la
 ``FAILED.json`` with the error when it raises, and facts about the worker (process id, the
 thread count of every BLAS/OpenMP pool loaded, via threadpoolctl).
 
-Worker processes must run one BLAS/OpenMP thread: the thread pools read their size once,
-when the library loads, so the engines set :data:`SINGLE_THREAD_ENV` in the environment a
-worker *starts* with (the spawn start method execs a fresh interpreter with it; Ray takes it
-as the task's ``runtime_env``), not inside the worker where numpy may already be loaded.
+Worker processes run one BLAS/OpenMP thread: :data:`vavlab.parallel.SINGLE_THREAD_ENV` (set
+by the engines of :mod:`vavlab.parallel` in the environment a worker starts with).
 """
 
 from __future__ import annotations
@@ -24,21 +22,23 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from vavlab.parallel import SINGLE_THREAD_ENV, thread_pools
 from vavlab.sweep.spec import Trial
 
-#: Environment of a worker process: one thread in every BLAS/OpenMP pool (bit-reproducible
-#: results, and N workers on N cores do not oversubscribe them).
-SINGLE_THREAD_ENV = {
-    name: "1"
-    for name in (
-        "OMP_NUM_THREADS",
-        "OPENBLAS_NUM_THREADS",
-        "MKL_NUM_THREADS",
-        "BLIS_NUM_THREADS",
-        "VECLIB_MAXIMUM_THREADS",
-        "NUMEXPR_NUM_THREADS",
-    )
-}
+__all__ = [  # SINGLE_THREAD_ENV and thread_pools: re-exported from vavlab.parallel
+    "FAILED",
+    "SINGLE_THREAD_ENV",
+    "TRIAL_FILE",
+    "TRIAL_STAGE",
+    "check_period_text",
+    "check_preset",
+    "completed",
+    "execute_trial",
+    "failure",
+    "run_trial",
+    "thread_pools",
+    "weather_search_dir",
+]
 
 TRIAL_STAGE = "trial"
 FAILED = "FAILED.json"
@@ -112,20 +112,6 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
 
     res = simulate(make_controller(trial.controller), out, spec=spec, progress=False, plots=False)
     return {"kpis": dict(res.kpis), "simulation_wall_s": res.wall_time_s}
-
-
-def thread_pools() -> list[dict[str, Any]]:
-    """The BLAS/OpenMP thread pools loaded in this process and their thread counts (threadpoolctl)."""
-    from threadpoolctl import threadpool_info
-
-    return [
-        {
-            "api": i.get("internal_api"),
-            "library": Path(i.get("filepath", "")).name,
-            "num_threads": int(i.get("num_threads", 0)),
-        }
-        for i in threadpool_info()
-    ]
 
 
 def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
