@@ -70,7 +70,7 @@ def test_report_shows_every_seed_and_the_spread(runs):
         t5 = pd.read_csv(pool.out_dir / "report" / "tables" / "table5.csv").set_index("controller")
         assert t5.loc[label, "total_kWh"] == pytest.approx(np.median(vals), rel=1e-12)
         assert pool.kpis[key]["energy_total_kWh"] == pytest.approx(np.median(vals), rel=1e-12)
-        assert f"{label} median {np.median(vals):.1f} kWh (min–max {min(vals):.1f}–{max(vals):.1f}" in md
+        assert f"{label} median {np.median(vals):.1f} kWh (range {min(vals):.1f} to {max(vals):.1f}" in md
     assert "## Seeds — every training seed and the spread" in md
     assert "| seed 0 |" in md and "| seed 1 |" in md and "| median |" in md
     assert "medians over 2 seeds" in md

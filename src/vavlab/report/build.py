@@ -478,7 +478,7 @@ def build_report(
     check = {k: energy_integral_kwh(ts) for k, ts in series.items()}
     ctx = _context(runs, learned, {**(context or {}), **(_seed_context(per_seed, rep) if rep is not None else {})})
     disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
-    hidden = ("never_fired", "seed_energy", "seed_zat")
+    hidden = ("never_fired", "seed_energy", "seed_zat", "n_seeds")
     meta = run_metadata({k: v for k, v in ctx.items() if k not in hidden}, seed=ctx.get("seed"))
 
     doc = _document(
@@ -518,7 +518,13 @@ def _meta_lines(meta: Mapping[str, Any], stages: Mapping[str, Any]) -> list[str]
         f"- created (UTC): {meta['created_utc']}; Python {meta['python']}; {meta['platform']}",
         "- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v),
         f"- weather: {inp.get('weather', '?')}; period {inp.get('start', '?')}–{inp.get('end', '?')} "
-        f"({inp.get('n_days', '?')} days); seed {meta.get('seed')}; quick mode: {bool(inp.get('quick', False))}",
+        f"({inp.get('n_days', '?')} days); "
+        + (
+            f"seeds {', '.join(map(str, inp['seeds']))} (figures: seed {inp.get('representative_seed')}); "
+            if inp.get("seeds")
+            else f"seed {meta.get('seed')}; "
+        )
+        + f"quick mode: {bool(inp.get('quick', False))}",
         f"- SAC episodes: {inp.get('episodes', '?')} (last = deployment); refinement iterations: "
         f"{inp.get('refine', '?')}",
     ]

@@ -118,7 +118,9 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
         p = pct_saving(PAPER_KPIS["a2006"]["energy_total_kWh"], PAPER_KPIS["g36"]["energy_total_kWh"])
         lines.append(f"G36 used {abs(s):.1f} % {'less' if s >= 0 else 'more'} than A2006 (paper: {p:.1f} % less)")
     if lines:
-        text = "**Savings.**" + _median_note(ctx) + " " + "; ".join(lines) + "."
+        n = int(ctx.get("n_seeds") or 0)
+        note = f" DRL and RE: medians over {n} seeds." if n > 1 else ""
+        text = "**Savings.**" + note + " " + "; ".join(lines) + "."
         if "saving_drl_vs_a2006_pct" in num and "saving_drl_vs_g36_pct" in num:
             lo = min(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
             hi = max(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
@@ -163,13 +165,13 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
 
 
 def _range(values: Sequence[float], unit: str, digits: int = 1) -> tuple[str, dict[str, float]]:
-    """'median X unit (min–max a–b[, 95 % CI c–d])' of ``values`` and the numbers."""
+    """'X unit (range a to b[; 95 % CI of the median c to d])' of ``values`` (X: the median) and the numbers."""
     from vavlab.kpi.spread import spread
 
     st = spread(values)
-    text = f"{st['median']:.{digits}f} {unit} (min–max {st['min']:.{digits}f}–{st['max']:.{digits}f}"
+    text = f"{st['median']:.{digits}f} {unit} (range {st['min']:.{digits}f} to {st['max']:.{digits}f}"
     if math.isfinite(st["ci_low"]):
-        text += f"; 95 % CI of the median {st['ci_low']:.{digits}f}–{st['ci_high']:.{digits}f}"
+        text += f"; 95 % CI of the median {st['ci_low']:.{digits}f} to {st['ci_high']:.{digits}f}"
     return text + ")", st
 
 

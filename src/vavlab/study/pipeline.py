@@ -538,6 +538,9 @@ def reproduce(
                 on_done=done,
                 on_crash=crash,
             )
+        order = ["a2006", "g36", *(prefix(s) + n for s in seed_list for n in SEED_STAGES)]
+        ordered = {n: records.pop(n) for n in order if n in records}  # seed order, not finishing order
+        records.update(ordered)
         upstream = {n: r.inputs_hash for n, r in records.items() if n != "report"}
         report_inputs: dict[str, Any] = {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()}
         if n_seeds > 1:

@@ -2,7 +2,7 @@
 
 ``vavlab sweep SPEC.toml --out DIR``: :mod:`~vavlab.sweep.spec` (the TOML spec and its
 trials), :mod:`~vavlab.sweep.trial` (one trial: the only module that calls the rest of
-vavlab), :mod:`~vavlab.sweep.engines` (serial, a spawn process pool, Ray),
+vavlab), :mod:`~vavlab.sweep.engines` (the trials on the engines of :mod:`vavlab.parallel`),
 :mod:`~vavlab.sweep.summary` (per-group statistics), :mod:`~vavlab.sweep.run` (the whole sweep,
 resumable). Top layer beside :mod:`vavlab.study`: only the CLI imports it.
 """
