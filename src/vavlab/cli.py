@@ -112,13 +112,15 @@ def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
     run = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
-    config = TrainConfig(
+    # The preset's settings, with only the options given on the command line on top.
+    config = TrainConfig.from_preset(
+        args.preset,
         episodes=args.episodes,
         run=run,
         reward_scale=args.reward_scale,
-        normalize_observations=args.normalize_observations,
+        normalize_observations=True if args.normalize_observations else None,
         behavior_cloning_steps=args.bc_steps,
-        ent_coef=_ent_coef(args.ent_coef),
+        ent_coef=_ent_coef(args.ent_coef) if args.ent_coef is not None else None,
     )
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
@@ -193,7 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="simulate one controller over a period")
     p.add_argument(
-        "--controller", default="a2006", help="a2006, g36, drl (with --model) or rules (alias re; with --rules)"
+        "--controller",
+        default="a2006",
+        help="a2006, g36, reference, drl (with --model) or rules (alias re; with --rules)",
     )
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
     p.add_argument("--rules", default=None, help="rules.json for --controller rules (from vavlab extract)")
@@ -223,26 +227,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--end", default=None, help=f"last day of an episode MM-DD (default {DEFAULT.end})")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
+        "--preset",
+        choices=["paper", "vavlab"],
+        default="paper",
+        help="training settings: paper (Table 2 exactly, default) or vavlab (issue 14's fixes and "
+        "learning-signal changes; not yet shown to beat G36); the options below override it",
+    )
+    p.add_argument(
         "--reward-scale",
         type=float,
-        default=1.0,
-        help="factor on the rewards SAC learns from (default 1: the paper's Eq. 2 as is)",
+        default=None,
+        help="factor on the rewards SAC learns from (paper: 1, Eq. 2 as is; vavlab: 0.1)",
     )
     p.add_argument(
         "--normalize-observations",
         action="store_true",
-        help="standardise observations with the A2006 episode's statistics (not in the paper)",
+        help="scale observations by fixed physical ranges inside the networks (paper: off; vavlab: on)",
     )
     p.add_argument(
         "--bc-steps",
         type=int,
-        default=0,
-        help="behaviour-cloning steps of the actor on the A2006 actions (default 0, as in the paper)",
+        default=None,
+        help="behaviour-cloning steps of the actor on the demonstrations (default 0, as in the paper)",
     )
     p.add_argument(
         "--ent-coef",
-        default="auto",
-        help="SAC entropy coefficient: auto (default), auto_<initial> (e.g. auto_0.01) or a number",
+        default=None,
+        help="SAC entropy coefficient: auto, auto_<initial> (e.g. auto_0.01) or a number (paper: auto; vavlab: 0.003)",
     )
     p.add_argument(
         "--resume",

@@ -1,7 +1,7 @@
 """The composition root: controller names become controller objects here, and only here.
 
-The command line and the study name controllers by text (``"a2006"``, ``"g36"``, ``"drl"``,
-``"rules"``); every library function below this module takes a
+The command line and the study name controllers by text (``"a2006"``, ``"g36"``,
+``"reference"``, ``"drl"``, ``"rules"``); every library function below this module takes a
 :class:`~vavlab.control.base.Controller` object. This module sits above ``rl`` and
 ``extract`` (it builds their controllers) and below ``study`` and ``cli``.
 """
@@ -15,12 +15,15 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller
 from vavlab.control.g36 import Guideline36Controller
 from vavlab.control.hybrid import HybridController
+from vavlab.control.reference import ReferenceController
 from vavlab.errors import ConfigError
 
-#: Baseline controllers constructible from a name alone.
+#: Controllers constructible from a name alone: the two baselines and the ``reference``
+#: supervisory rule (:mod:`vavlab.control.reference`, issue 14).
 BASELINES: dict[str, type[Controller]] = {
     "a2006": ASHRAE2006Controller,
     "g36": Guideline36Controller,
+    "reference": ReferenceController,
 }
 
 #: The rules controller's one name; :data:`ALIASES` maps other accepted spellings to it.
@@ -54,7 +57,7 @@ def canonical_name(name: str) -> str:
 def make_controller(name: str, **kwargs: Any) -> Controller:
     """Make a controller by name, passing ``kwargs`` to it.
 
-    ``"a2006"`` and ``"g36"`` take their own keyword arguments; ``"drl"`` needs
+    ``"a2006"``, ``"g36"`` and ``"reference"`` take their own keyword arguments; ``"drl"`` needs
     ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=`` and ``name=``
     (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias ``"re"``) needs
     ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts ``base=`` and

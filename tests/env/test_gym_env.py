@@ -38,7 +38,7 @@ def _rollout(env: AHUSupervisoryEnv, actions: np.ndarray, seed: int):
         out_obs.append(obs)
         out_r.append(r)
         infos.append(info)
-        if terminated:
+        if terminated or truncated:
             break
     return np.array(out_obs), np.array(out_r), infos
 
@@ -114,9 +114,10 @@ def test_expert_reward_terms_match_independent_a2006_run(env, tmp_path):
     env.reset(seed=0)
     sums = dict.fromkeys(COMPONENTS, 0.0)
     total = 0.0
-    terminated = False
-    while not terminated:
-        _, r, terminated, _, info = env.expert_step()
+    done = False
+    while not done:
+        _, r, terminated, truncated, info = env.expert_step()
+        done = terminated or truncated
         # the reward is Eq. 2 of its own terms
         assert r == pytest.approx(reward(*(info[k] for k in COMPONENTS)), rel=1e-12)
         for k in COMPONENTS:

@@ -83,7 +83,12 @@ class BestActionBandit(gym.Env):
         actions = self._rng.uniform(low, high, size=(n, 3))
         rewards = np.array([self.reward(a) for a in actions])
         return ExpertEpisode(
-            obs, actions, rewards, np.array([self.sample_observation() for _ in range(n)]), np.ones(n, dtype=bool)
+            obs,
+            actions,
+            rewards,
+            np.array([self.sample_observation() for _ in range(n)]),
+            np.ones(n, dtype=bool),
+            np.zeros(n, dtype=bool),
         )
 
 

@@ -51,7 +51,9 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
     try:
         episode = record_expert_episode(env, seed=0)
         n = len(episode)
-        assert n == 26 and episode.terminated[-1] and not episode.terminated[:-1].any()
+        # the end of the period is a time limit (issue 14, defect 4), never a terminal state
+        assert n == 26 and episode.truncated[-1] and not episode.truncated[:-1].any()
+        assert not episode.terminated.any()
         # transitions chain: each next observation is the following step's observation
         np.testing.assert_array_equal(episode.next_observations[:-1], episode.observations[1:])
         model = SAC("MlpPolicy", rescaled(env), buffer_size=1000, seed=0, device="cpu")
@@ -61,7 +63,11 @@ def test_prefilled_buffer_reproduces_a2006(tmp_path):
         np.testing.assert_array_equal(buf.observations[:n, 0], episode.observations)
         np.testing.assert_array_equal(buf.next_observations[:n, 0], episode.next_observations)
         np.testing.assert_allclose(buf.rewards[:n, 0], episode.rewards, rtol=1e-6)  # float32 storage
-        assert buf.dones[:n, 0].tolist() == episode.terminated.tolist()
+        # stored as SB3 stores a time limit: done, flagged as a timeout, so that the sampled
+        # done (dones x (1 - timeouts)) is 0 everywhere and the target bootstraps
+        assert buf.dones[:n, 0].tolist() == episode.truncated.tolist()
+        assert buf.timeouts[:n, 0].tolist() == episode.truncated.tolist()
+        assert float(buf._get_samples(np.arange(n)).dones.sum()) == 0.0
         # actions: in [-1, 1], and they map back to the clipped physical A2006 actions
         a = buf.actions[:n, 0]
         assert np.all(np.abs(a) <= 1.0)

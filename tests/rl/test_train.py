@@ -68,12 +68,13 @@ def _deterministic_env_episode(model_path) -> dict[str, float]:
     try:
         obs, _ = env.reset(seed=0)
         sums = dict.fromkeys(TERMS, 0.0)
-        terminated = False
-        while not terminated:
+        done = False
+        while not done:
             scaled, _ = model.predict(obs, deterministic=True)
-            obs, _r, terminated, _trunc, info = env.step(
+            obs, _r, terminated, truncated, info = env.step(
                 unscale_action(scaled, env.action_space.low, env.action_space.high)
             )
+            done = terminated or truncated
             sums["steps"] += 1
             for key in TERMS[1:]:
                 sums[key] += float(info[key])
@@ -195,7 +196,7 @@ def test_bad_model_files(tmp_path):
     with pytest.raises(ValueError, match=r"observation shape \(7,\), expected \(25,\)"):
         load_model(sac_obs, n_observations=25)
     # without the expected size at load time, the building's size is checked at reset
-    with pytest.raises(ValueError, match=r"expects observations of shape \(7,\).*gives \(25,\)"):
+    with pytest.raises(ValueError, match=r"expects observations of shape \(7,\).*gives \(25 or 28,\)"):
         simulate(
             make_controller("drl", model=sac_obs),
             tmp_path / "sim",

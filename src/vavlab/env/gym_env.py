@@ -5,7 +5,16 @@ damper, cooling valve; physical units, see :mod:`vavlab.control.hybrid`) are hel
 plant runs at its HVAC step with the hybrid controller (A2006 fan and VAV logic). Time
 outside operating hours (nights, weekends, EnergyPlus warm-up) runs with the expert schedule
 (A2006, system off) and is skipped over: the next observation is that of the next operating
-instant. An episode is the whole run period (default July); ``terminated`` is True at its end.
+instant. An episode is the whole run period (default July). Its end is a time limit, not a
+terminal state of the plant: the last step returns ``terminated=False, truncated=True``, so a
+learner bootstraps through it (issue 14, defect 4; SB3 stores it as ``TimeLimit.truncated``).
+
+Every step's ``info`` also says what the skipped off-hours were: ``off_hours_h`` (hours of
+non-operating time between this step's end and the next observation: 0 inside a day, 11 h
+over an ordinary night, 59 h over a weekend) and ``day_end`` (True when it is > 0). The
+``"vavlab"`` observation variant (:mod:`vavlab.env.observation`) carries the day of week, the
+hours since today's start and the length of the last off period, so a night and a weekend
+transition do not alias; ``"paper"`` (default) is Table 3 exactly.
 
 Reward: Eq. 2 of the paper (:mod:`vavlab.env.reward`), every term in ``info``:
 ``energy_fan_kWh``, ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``.
@@ -28,7 +37,7 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace, min_oa_damper_position
 from vavlab.control.schedule import StudySchedule
-from vavlab.env.observation import observation_names, observation_space, observation_vector
+from vavlab.env.observation import check_variant, observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building
 from vavlab.env.system import HVACSystem, SystemConfig
@@ -59,6 +68,9 @@ class AHUSupervisoryEnv(gym.Env):
         instants (default: :class:`~vavlab.control.schedule.StudySchedule`).
     work_dir : path, optional
         Folder for the prepared model and EnergyPlus output (default: a temporary folder).
+    observation : str
+        Observation variant, ``"paper"`` (Table 3, 25 values) or ``"vavlab"`` (Table 3 and
+        three calendar features, 28 values); see :mod:`vavlab.env.observation`.
     """
 
     metadata = {"render_modes": []}
@@ -71,8 +83,10 @@ class AHUSupervisoryEnv(gym.Env):
         cooling_setpoint: float = 24.0,
         schedule: StudySchedule | None = None,
         work_dir: str | Path | None = None,
+        observation: str = "paper",
     ) -> None:
         super().__init__()
+        self.observation_variant = check_variant(observation)
         # (not ``self.spec``: gymnasium's Env.spec is the registration EnvSpec)
         self.run_spec = spec = spec or RunSpec()
         if control_step_s < spec.hvac_step_s:
@@ -95,8 +109,8 @@ class AHUSupervisoryEnv(gym.Env):
         self._obs: ControlObservation | None = None
         # Spaces need the plant design, which comes from EnergyPlus's zone geometry: size once.
         self.design = self._probe_design()
-        self.observation_space = observation_space(self.design)
-        self.names = observation_names(self.design)
+        self.observation_space = observation_space(self.design, self.observation_variant)
+        self.names = observation_names(self.design, self.observation_variant)
         self.actions = SupervisoryActionSpace.for_design(self.design)
         self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
@@ -188,8 +202,24 @@ class AHUSupervisoryEnv(gym.Env):
             box = self.observation_space
             assert isinstance(box, spaces.Box)
             return np.clip(self._last_vector, box.low, box.high)
-        self._last_vector = observation_vector(self._obs, self.design)
+        self._last_vector = self._observe(self._obs)
         return self._last_vector
+
+    def _observe(self, obs: ControlObservation) -> np.ndarray:
+        return observation_vector(obs, self.design, variant=self.observation_variant, schedule=self.schedule)
+
+    @property
+    def control_observation(self) -> ControlObservation | None:
+        """What a controller sees at the current decision (None after the episode's end)."""
+        return self._obs
+
+    def _skip_with_gap(self) -> float:
+        """:meth:`_skip_to_operating`; returns the skipped non-operating time [h]."""
+        before = self._obs
+        self._skip_to_operating()
+        if before is None or self._obs is None or self._obs is before:
+            return 0.0
+        return max(self._obs.time_s - before.time_s, 0.0) / 3600.0
 
     def _time_info(self) -> dict[str, Any]:
         if self._obs is None:
@@ -209,7 +239,7 @@ class AHUSupervisoryEnv(gym.Env):
         assert self._system.design is not None
         self.controller.reset(self._system.design, self._system.dt)
         self._clipped_total = 0
-        self._last_vector = observation_vector(self._obs, self.design)
+        self._last_vector = self._observe(self._obs)
         self._skip_to_operating()
         return self._vector(), self._time_info()
 
@@ -233,13 +263,24 @@ class AHUSupervisoryEnv(gym.Env):
         act, n_clipped = self._check_action(action)
         self._clipped_total += n_clipped
         info = self._advance(act)
-        self._skip_to_operating()
-        info.update(clipped=n_clipped, clipped_total=self._clipped_total, **self._time_info())
-        terminated = self._obs is None
+        info["held_action"] = act.as_array()
+        return self._finish_step(info, n_clipped)
+
+    def _finish_step(self, info: dict[str, Any], n_clipped: int):
+        gap = self._skip_with_gap()
+        info.update(
+            clipped=n_clipped,
+            clipped_total=self._clipped_total,
+            off_hours_h=gap,
+            day_end=gap > 0.0,
+            **self._time_info(),
+        )
+        # The end of the period is a time limit (truncated), never a terminal state.
+        truncated = self._obs is None
         obs = self._vector()
-        if terminated:
+        if truncated:
             self.close_system()
-        return obs, float(info["reward"]), terminated, False, info
+        return obs, float(info["reward"]), False, truncated, info
 
     def expert_step(self):
         """One control step with A2006 deciding all actions (for the imitation warm start).
@@ -250,13 +291,7 @@ class AHUSupervisoryEnv(gym.Env):
         if self._system is None or self._obs is None:
             raise RuntimeError("expert_step() called before reset() or after the episode ended; call reset()")
         info = self._advance(None)
-        self._skip_to_operating()
-        info.update(clipped=0, clipped_total=self._clipped_total, **self._time_info())
-        terminated = self._obs is None
-        obs = self._vector()
-        if terminated:
-            self.close_system()
-        return obs, float(info["reward"]), terminated, False, info
+        return self._finish_step(info, 0)
 
     def close_system(self) -> None:
         if self._system is not None:

@@ -23,6 +23,23 @@ in this order (units):
 The small office's design order is south, east, north, west, core (Perimeter_ZN_1…4,
 Core_ZN) for both the temperatures and the dampers. Values are clipped into the bounds of
 :func:`observation_space` (wide physical bounds), which never bind in normal operation.
+
+Two variants (``variant=``, :data:`VARIANTS`):
+
+- ``"paper"``: the 15 + 2N values above, exactly Table 3;
+- ``"vavlab"``: the same followed by three calendar features (:func:`time_features`), so that
+  the transition over a night and the one over a weekend no longer look alike (issue 14,
+  defect 5: the environment skips off-hours, so the next observation after 18:30 Friday is
+  06:00 Monday):
+
+  ====  =========================================  =======
+   .    day of week, 1 = Sunday … 7 = Saturday      [-]
+   .    hours of operation since today's start      [h]
+   .    length of the off period before today       [h]
+  ====  =========================================  =======
+
+:func:`observation_scaling` gives fixed, documented physical ranges per entry (not statistics
+of an episode) for the learner's input scaling.
 """
 
 from __future__ import annotations
@@ -31,15 +48,68 @@ import numpy as np
 from gymnasium import spaces
 
 from vavlab.control.base import ControlObservation, measured_sat
+from vavlab.control.schedule import StudySchedule
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantDesign
 
 T_BOUNDS = (-40.0, 60.0)
 
+#: Observation variants: the paper's Table 3 vector, and Table 3 plus calendar features.
+VARIANTS = ("paper", "vavlab")
 
-def observation_names(design: PlantDesign) -> list[str]:
+#: Names of the calendar features of the ``"vavlab"`` variant.
+TIME_FEATURE_NAMES = ("day_of_week [-]", "hours_since_start [h]", "off_hours_before_start [h]")
+
+
+def check_variant(variant: str) -> str:
+    """``variant`` if known, else ValueError naming the choices."""
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown observation variant '{variant}'. Fix: choose one of {', '.join(VARIANTS)}")
+    return variant
+
+
+def n_observations(design: PlantDesign, variant: str = "paper") -> int:
+    """Length of the observation vector: 15 + 2N (paper), + 3 (vavlab)."""
+    return n_observations_for(design.n_zones, variant)
+
+
+def variant_of_length(design: PlantDesign, n: int) -> str:
+    """The variant whose vectors have ``n`` values for ``design`` (ValueError if none)."""
+    for v in VARIANTS:
+        if n_observations(design, v) == n:
+            return v
+    sizes = {v: n_observations(design, v) for v in VARIANTS}
+    raise ValueError(f"no observation variant has {n} values for {design.n_zones} zones (expected one of {sizes})")
+
+
+def off_hours_before_start(schedule: StudySchedule, day_of_week: int) -> float:
+    """Hours the HVAC was off before its start on ``day_of_week`` [h].
+
+    From the previous working day's stop to today's start by the schedule: 11 h after an
+    ordinary weekday night (19:00→06:00), 59 h on a Monday after a weekend. Past holidays are
+    not known from an observation, so a day after a holiday reads as after an ordinary night.
+    """
+    off_days = 0
+    dow = day_of_week
+    for _ in range(7):
+        dow = 7 if dow == 1 else dow - 1
+        if schedule.is_working_day(dow):
+            break
+        off_days += 1
+    return float(24.0 * off_days + (24.0 - schedule.hvac_stop) + schedule.hvac_start)
+
+
+def time_features(obs: ControlObservation, schedule: StudySchedule) -> np.ndarray:
+    """Calendar features of the ``"vavlab"`` variant at ``obs``: day of week [-], hours since
+    today's HVAC start [h] (0 outside operating hours), off period before today's start [h]."""
+    since = obs.hour - schedule.hvac_start if schedule.hvac_available(obs.hour, obs.day_of_week, obs.holiday) else 0.0
+    return np.array([float(obs.day_of_week), max(since, 0.0), off_hours_before_start(schedule, obs.day_of_week)])
+
+
+def observation_names(design: PlantDesign, variant: str = "paper") -> list[str]:
     """Names of the observation vector's entries, with units."""
     z = design.zones
+    extra = list(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else []
     return (
         ["sat [°C]", "supply_air_flow [m3/s]", "outdoor_air_flow [m3/s]"]
         + [f"zat:{name} [°C]" for name in z]
@@ -55,11 +125,12 @@ def observation_names(design: PlantDesign) -> list[str]:
             "occupancy [-]",
         ]
         + [f"outdoor_forecast_{h}h [°C]" for h in (1, 2, 3, 4)]
+        + extra
     )
 
 
-def observation_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper bounds of the observation vector."""
+def observation_bounds(design: PlantDesign, variant: str = "paper") -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of the observation vector (the calendar features: 1–7, 0–24 h, 0–168 h)."""
     n = design.n_zones
     v_air = 2.0 * design.fan_nominal_mass_flow / RHO_AIR
     v_water = 2.0 * design.coil_design_water_flow / 1000.0
@@ -73,17 +144,83 @@ def observation_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
         + [1.0, hi_t, v_water, hi_t, hi_t, 24.0, 1.0]
         + [hi_t] * 4
     )
+    if check_variant(variant) == "vavlab":
+        low += [1.0, 0.0, 0.0]
+        high += [7.0, 24.0, 168.0]
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 
-def observation_space(design: PlantDesign) -> spaces.Box:
+def observation_scaling(design: PlantDesign, variant: str = "paper") -> tuple[np.ndarray, np.ndarray]:
+    """Fixed input scaling of the learner: (centre, half range) per entry, float32.
+
+    ``(x - centre) / half_range`` maps each entry's physical range below to [-1, 1]; the
+    ranges are fixed by physics and the plant design, never by the statistics of an episode
+    (issue 14, defect 7: standardising by the A2006 episode put SWT 12 °C at z = +7.4 and the
+    chilled-water flow's scale at its 1e-3 floor). Ranges [unit]:
+
+    - SAT 5–30, zone air 15–35, mixed air 5–40, RWT 4–25, outdoor dry-bulb and its forecasts
+      −20–40 [°C]; SWT 4–15 [°C] (the action's bounds, the chiller curves' range);
+    - supply and outdoor air flow 0 to the fan's nominal volume flow, chilled water 0 to the
+      coil's design water flow [m³/s];
+    - VAV dampers, fan speed, occupancy 0–1 [-]; hour 0–24 [h];
+    - calendar features: day of week 1–7, hours since start 0 to the HVAC window's length,
+      off period 0–84 h (a three-day weekend).
+    """
+    return _scaling(
+        design.n_zones, design.fan_nominal_mass_flow / RHO_AIR, design.coil_design_water_flow / 1000.0, variant
+    )
+
+
+def physical_scaling_for_space(space: spaces.Box, variant: str) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`observation_scaling` from an observation space of :func:`observation_space`.
+
+    The zone count comes from the length, the nominal air and water volume flows from the
+    bounds (:func:`observation_bounds` puts them at twice the nominal values).
+    """
+    n_values = int(np.prod(space.shape or ()))
+    n = (n_values - 15 - (len(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else 0)) // 2
+    if n < 1 or n_observations_for(n, variant) != n_values:
+        raise ValueError(f"an observation space of {n_values} values is not a '{variant}' vector")
+    high = np.asarray(space.high, dtype=np.float64)
+    return _scaling(n, float(high[1]) / 2.0, float(high[2 * n + 6]) / 2.0, variant)
+
+
+def n_observations_for(n_zones: int, variant: str) -> int:
+    """Length of the ``variant`` vector for ``n_zones`` zones."""
+    return 15 + 2 * n_zones + (len(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else 0)
+
+
+def _scaling(n: int, v_air: float, v_water: float, variant: str) -> tuple[np.ndarray, np.ndarray]:
+    ranges = (
+        [(5.0, 30.0), (0.0, v_air), (0.0, v_air)]
+        + [(15.0, 35.0)] * n
+        + [(-20.0, 40.0)]
+        + [(0.0, 1.0)] * n
+        + [(0.0, 1.0), (5.0, 40.0), (0.0, v_water), (4.0, 15.0), (4.0, 25.0), (0.0, 24.0), (0.0, 1.0)]
+        + [(-20.0, 40.0)] * 4
+    )
+    if check_variant(variant) == "vavlab":
+        window = StudySchedule().hvac_stop - StudySchedule().hvac_start
+        ranges += [(1.0, 7.0), (0.0, window), (0.0, 84.0)]
+    r = np.array(ranges, dtype=np.float64)
+    return (0.5 * (r[:, 0] + r[:, 1])).astype(np.float32), (0.5 * (r[:, 1] - r[:, 0])).astype(np.float32)
+
+
+def observation_space(design: PlantDesign, variant: str = "paper") -> spaces.Box:
     """The gymnasium Box of the observation vector."""
-    low, high = observation_bounds(design)
+    low, high = observation_bounds(design, variant)
     return spaces.Box(low=low, high=high, dtype=np.float32)
 
 
-def observation_vector(obs: ControlObservation, design: PlantDesign) -> np.ndarray:
-    """Table 3 observation of ``obs`` as float32, clipped into :func:`observation_bounds`."""
+def observation_vector(
+    obs: ControlObservation,
+    design: PlantDesign,
+    *,
+    variant: str = "paper",
+    schedule: StudySchedule | None = None,
+) -> np.ndarray:
+    """Observation of ``obs`` as float32 (Table 3, plus :func:`time_features` for ``"vavlab"``
+    by ``schedule``, default :class:`StudySchedule`), clipped into :func:`observation_bounds`."""
     p = obs.plant
     if p is None:  # before the first plant step: fan off, everything at ambient/zone values
         t_ret = float(np.mean(obs.zone_temperature))
@@ -110,6 +247,9 @@ def observation_vector(obs: ControlObservation, design: PlantDesign) -> np.ndarr
             [obs.hour, obs.occupancy],
             obs.outdoor_forecast[:4],
         ]
-    ).astype(np.float32)
-    low, high = observation_bounds(design)
+    )
+    if check_variant(variant) == "vavlab":
+        vec = np.concatenate([vec, time_features(obs, schedule if schedule is not None else StudySchedule())])
+    vec = vec.astype(np.float32)
+    low, high = observation_bounds(design, variant)
     return np.clip(vec, low, high)

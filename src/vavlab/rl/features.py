@@ -1,10 +1,14 @@
-"""Fixed observation standardisation inside the SAC networks (an optional training setting).
+"""Fixed observation scaling inside the SAC networks (an optional training setting).
 
 The Table 3 vector mixes magnitudes (flows of ~0.001–1 m³/s, temperatures of ~10–35 °C, the
-hour 0–24). :class:`StandardizedObservation` subtracts a fixed mean and divides by a fixed
-scale — both taken from the A2006 warm-start episode — as the first layer of the policy and
-critics. Being part of the model's state, it travels in ``model.zip``: a deployed model needs
-no separate statistics file.
+hour 0–24). :class:`StandardizedObservation` subtracts a fixed centre and divides by a fixed
+scale as the first layer of the policy and critics. Training uses the documented physical
+ranges of :func:`vavlab.env.observation.observation_scaling` (:func:`physical_scaling_kwargs`),
+not the statistics of an episode: the A2006 episode's standard deviations (SWT 0.74 K; the
+chilled-water flow at the 1e-3 floor) put actions the agent must explore far outside the
+range the networks saw (SWT 12 °C at z = +7.4; issue 14, defect 7). Being part of the
+model's state, the scaling travels in ``model.zip``: a deployed model needs no separate
+statistics file.
 """
 
 from __future__ import annotations
@@ -42,8 +46,26 @@ class StandardizedObservation(BaseFeaturesExtractor):
         return (observations.flatten(1) - self.mean) / self.scale
 
 
+def physical_scaling_kwargs(observation_space: spaces.Box, variant: str) -> dict:
+    """SB3 ``policy_kwargs`` entries for the fixed physical scaling of an observation ``variant``.
+
+    The plant design's flows are recovered from the space's bounds (twice the nominal values,
+    :func:`vavlab.env.observation.observation_bounds`), so the scaling depends on the space
+    alone.
+    """
+    from vavlab.env.observation import physical_scaling_for_space
+
+    centre, half = physical_scaling_for_space(observation_space, variant)
+    return {
+        "features_extractor_class": StandardizedObservation,
+        "features_extractor_kwargs": {"mean": centre.tolist(), "scale": half.tolist()},
+    }
+
+
 def standardization_from(observations: np.ndarray, floor: float = 1e-3) -> tuple[list[float], list[float]]:
     """Mean and scale per entry of ``observations`` (samples x entries), scale >= ``floor``.
+
+    Not used for training (see the module doc); kept for analyses of recorded episodes.
 
     The floor keeps entries that hardly vary in the sample (e.g. a closed valve's flow) from
     being blown up.

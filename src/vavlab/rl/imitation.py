@@ -7,7 +7,19 @@ tuples of a simulation of the baseline A2006 controller, so SAC can start learni
 every action and ``info["applied_action"]`` (the mean SWT setpoint, OA damper and valve it
 applied over the 30-min step) is taken as the expert's action. :func:`prefill_replay_buffer`
 clips those actions into the action space, scales them to [-1, 1] (what SAC stores for the
-rescaled environment) and adds the transitions.
+rescaled environment) and adds the transitions. That is the paper's warm start, kept for the
+``paper`` training preset.
+
+Its actions are not ones the agent can take (issue 14, defect 6): A2006's valve is a
+closed-loop PI output and its SWT a rate-limited reset, so their 30-min means credit an action
+with an outcome that *holding* it would not give. :func:`record_teacher_episode` records
+demonstrations the agent can reproduce exactly: a held-action teacher (e.g. the ``reference``
+rule, :class:`vavlab.control.reference.ReferenceRule`) acts through the environment's own
+:meth:`~vavlab.env.gym_env.AHUSupervisoryEnv.step`, and the stored action is the one the
+environment held (after clipping and valve rounding). The ``vavlab`` preset uses it.
+
+The end of the period is stored as a time limit (``TimeLimit.truncated``; SB3's
+``handle_timeout_termination`` then bootstraps through it), never as a terminal state.
 """
 
 from __future__ import annotations
@@ -35,6 +47,9 @@ class ExpertEpisode:
         Physical actions A2006 applied (mean over the step, *not* clipped).
     rewards : ndarray, shape (n,)
     terminated : ndarray of bool, shape (n,)
+        Terminal plant states (none in this environment).
+    truncated : ndarray of bool, shape (n,)
+        Time limits (the last step of the period).
     components : dict of ndarray
         The reward's terms per step (:data:`COMPONENTS`).
     """
@@ -44,6 +59,7 @@ class ExpertEpisode:
     rewards: np.ndarray
     next_observations: np.ndarray
     terminated: np.ndarray
+    truncated: np.ndarray
     components: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __len__(self) -> int:
@@ -54,8 +70,47 @@ class ExpertEpisode:
         return {k: float(np.sum(v)) for k, v in self.components.items()}
 
 
+def _record(base, seed: int | None, step) -> ExpertEpisode:
+    """Run ``step() -> (obs, r, terminated, truncated, info, action)`` from a reset to the episode's end."""
+    obs, _ = base.reset(seed=seed)
+    rows_o, rows_a, rows_r, rows_n, rows_t, rows_tr = [], [], [], [], [], []
+    comps: dict[str, list[float]] = {k: [] for k in COMPONENTS}
+    done = False
+    while not done:
+        nxt, r, terminated, truncated, info, action = step()
+        rows_o.append(obs)
+        rows_a.append(np.asarray(action, dtype=np.float64))
+        rows_r.append(r)
+        rows_n.append(nxt)
+        rows_t.append(terminated)
+        rows_tr.append(truncated and not terminated)
+        for k in COMPONENTS:
+            comps[k].append(float(info[k]))
+        obs = nxt
+        done = bool(terminated or truncated)
+    return ExpertEpisode(
+        observations=np.array(rows_o, dtype=np.float32),
+        actions=np.array(rows_a),
+        rewards=np.array(rows_r, dtype=np.float64),
+        next_observations=np.array(rows_n, dtype=np.float32),
+        terminated=np.array(rows_t, dtype=bool),
+        truncated=np.array(rows_tr, dtype=bool),
+        components={k: np.array(v) for k, v in comps.items()},
+    )
+
+
+def _unwrapped(env, method: str):
+    base = getattr(env, "unwrapped", env)
+    if not hasattr(base, method):
+        raise TypeError(f"{type(base).__name__} has no {method}; pass a vavlab AHUSupervisoryEnv")
+    return base
+
+
 def record_expert_episode(env, seed: int | None = None) -> ExpertEpisode:
     """Run one episode of ``env`` (an :class:`AHUSupervisoryEnv`) with A2006 deciding.
+
+    The actions are A2006's 30-min means (the paper's warm start; see the module doc for why
+    the agent cannot reproduce them).
 
     Parameters
     ----------
@@ -64,33 +119,45 @@ def record_expert_episode(env, seed: int | None = None) -> ExpertEpisode:
     seed : int, optional
         Seed of the reset.
     """
-    base = getattr(env, "unwrapped", env)
-    if not hasattr(base, "expert_step"):
-        raise TypeError(f"{type(base).__name__} has no expert_step(); pass a vavlab AHUSupervisoryEnv")
-    obs, _ = base.reset(seed=seed)
-    rows_o, rows_a, rows_r, rows_n, rows_t = [], [], [], [], []
-    comps: dict[str, list[float]] = {k: [] for k in COMPONENTS}
-    terminated = False
-    while not terminated:
+    base = _unwrapped(env, "expert_step")
+
+    def step():
         nxt, r, terminated, truncated, info = base.expert_step()
-        rows_o.append(obs)
-        rows_a.append(np.asarray(info["applied_action"], dtype=np.float64))
-        rows_r.append(r)
-        rows_n.append(nxt)
-        rows_t.append(terminated)
-        for k in COMPONENTS:
-            comps[k].append(float(info[k]))
-        obs = nxt
-        if truncated:  # the environment never truncates; guard against a wrapper that does
-            break
-    return ExpertEpisode(
-        observations=np.array(rows_o, dtype=np.float32),
-        actions=np.array(rows_a),
-        rewards=np.array(rows_r, dtype=np.float64),
-        next_observations=np.array(rows_n, dtype=np.float32),
-        terminated=np.array(rows_t, dtype=bool),
-        components={k: np.array(v) for k, v in comps.items()},
-    )
+        return nxt, r, terminated, truncated, info, info["applied_action"]
+
+    return _record(base, seed, step)
+
+
+def record_teacher_episode(env, teacher, seed: int | None = None) -> ExpertEpisode:
+    """Run one episode of ``env`` with a held-action ``teacher`` deciding through ``env.step``.
+
+    Parameters
+    ----------
+    env : AHUSupervisoryEnv
+        The unwrapped environment (it needs ``control_observation``).
+    teacher : object
+        ``teacher.reset(design)`` before the episode, then ``teacher(control_observation)``
+        -> :class:`~vavlab.control.hybrid.SupervisoryAction` at every decision (e.g.
+        :class:`vavlab.control.reference.ReferenceRule`).
+    seed : int, optional
+        Seed of the reset.
+
+    Returns
+    -------
+    ExpertEpisode
+        Actions are those the environment held (``info["held_action"]``): replaying them
+        through ``env.step`` from the same reset gives the same transitions.
+    """
+    base = _unwrapped(env, "control_observation")
+    teacher.reset(base.design)
+
+    def step():
+        obs = base.control_observation
+        action = teacher(obs).as_array()
+        nxt, r, terminated, truncated, info = base.step(action)
+        return nxt, r, terminated, truncated, info, info["held_action"]
+
+    return _record(base, seed, step)
 
 
 def prefill_replay_buffer(
@@ -120,13 +187,16 @@ def prefill_replay_buffer(
         raise ValueError(f"{len(episode)} expert transitions do not fit a buffer of {buffer.buffer_size}")
     scaled = scale_action(episode.actions, action_space.low, action_space.high)
     for i in range(len(episode)):
+        # As SB3's own collection stores them: done = terminated or truncated, and a time
+        # limit flagged in infos so the target still bootstraps (handle_timeout_termination).
+        truncated = bool(episode.truncated[i]) and not bool(episode.terminated[i])
         buffer.add(
             episode.observations[i][None],
             episode.next_observations[i][None],
             scaled[i][None],
             np.array([episode.rewards[i] * reward_scale], dtype=np.float32),
-            np.array([episode.terminated[i]]),
-            [{}],
+            np.array([bool(episode.terminated[i]) or truncated]),
+            [{"TimeLimit.truncated": truncated}],
         )
     return len(episode)
 

@@ -21,7 +21,8 @@ import numpy as np
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace
-from vavlab.env.observation import observation_vector
+from vavlab.env.observation import n_observations as observation_length
+from vavlab.env.observation import observation_vector, variant_of_length
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.spaces import unscale_action
 
@@ -103,7 +104,7 @@ def load_model(model_path: str | Path, *, n_observations: int | None = None):
         expected = f"({n_observations},)" if n_observations is not None else "a 1-D vector"
         raise ValueError(
             f"model {path} has observation shape {obs_shape}, expected {expected} "
-            "(Table 3 vector: 15 + 2 x number of zones)"
+            "(Table 3 vector: 15 + 2 x number of zones; + 3 calendar features for the vavlab preset)"
         )
     return model
 
@@ -130,23 +131,28 @@ class DRLController(HybridController):
         self.actions: SupervisoryActionSpace | None = None
         self.action_low: np.ndarray | None = None
         self.action_high: np.ndarray | None = None
+        self.observation_variant = "paper"
 
     def reset(self, design: PlantDesign, dt: float) -> None:
-        n_obs = 15 + 2 * design.n_zones
         shape = tuple(self.model.observation_space.shape)
-        if shape != (n_obs,):
+        try:
+            # The observation variant (paper: Table 3; vavlab: + calendar features) is the one
+            # whose length the model was trained on.
+            self.observation_variant = variant_of_length(design, int(shape[0]) if len(shape) == 1 else -1)
+        except ValueError:
+            sizes = f"{observation_length(design, 'paper')} or {observation_length(design, 'vavlab')}"
             raise ValueError(
                 f"the DRL model expects observations of shape {shape}, this building "
-                f"({design.n_zones} zones) gives ({n_obs},). Fix: use a model trained "
+                f"({design.n_zones} zones) gives ({sizes},). Fix: use a model trained "
                 "on this building"
-            )
+            ) from None
         super().reset(design, dt)
         self.actions = SupervisoryActionSpace.for_design(design)
         self.action_low, self.action_high = self.actions.low, self.actions.high
 
     @staticmethod
     def _act(ctrl: DRLController, obs: ControlObservation) -> SupervisoryAction:
-        vec = observation_vector(obs, ctrl.design)
+        vec = observation_vector(obs, ctrl.design, variant=ctrl.observation_variant, schedule=ctrl.base.schedule)
         ctrl.last_observation = vec
         scaled, _ = ctrl.model.predict(vec, deterministic=True)
         assert ctrl.actions is not None, "reset() first"

@@ -24,6 +24,21 @@ Resume: with ``resume=True`` a run restarts from the last complete checkpoint. T
 optimiser states, replay buffer and the Python/NumPy/torch RNG states are restored and every
 environment reset is seeded by its episode index, so an interrupted and resumed run gives
 the same episodes as an uninterrupted one (on the same machine and torch thread count).
+
+Presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``vavlab train
+--preset``):
+
+- ``paper``: Table 2 exactly (the defaults of :class:`TrainConfig`): the 25-value Table 3
+  observation, Eq. 2 unscaled, ``ent_coef="auto"``, γ 0.99, the A2006 30-min-mean warm start;
+- ``vavlab``: the place of the recipe of issue 14. For now the defect fixes and the
+  learning-signal changes the issue motivates: the calendar features
+  (``observation="vavlab"``), fixed physical input scaling (``normalize_observations``), held
+  demonstrations of the ``reference`` rule (``demonstrations="reference"``), the reward ×0.1
+  for learning (Eq. 2 still reported unscaled), a small fixed α 0.003, γ 0.95 and 3-step
+  returns (SB3's ``NStepReplayBuffer``). It is not yet shown to beat G36.
+
+Both presets store the end of the period as a time limit (``truncated``), not a terminal
+state (issue 14, defect 4).
 """
 
 from __future__ import annotations
@@ -31,8 +46,10 @@ from __future__ import annotations
 import os
 import shutil
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import gymnasium as gym
@@ -47,6 +64,7 @@ from vavlab.rl.imitation import (
     behavior_cloning,
     prefill_replay_buffer,
     record_expert_episode,
+    record_teacher_episode,
 )
 from vavlab.rl.spaces import rescaled
 from vavlab.spec import RunSpec
@@ -101,10 +119,22 @@ class TrainConfig:
         Factor on the rewards SAC learns from (1 = the paper's Eq. 2 as is); the recorded
         components are always unscaled.
     normalize_observations : bool
-        Standardise observations inside the networks with the A2006 episode's statistics
-        (:mod:`vavlab.rl.features`); off in the paper's setting.
+        Scale observations inside the networks by fixed physical ranges
+        (:func:`vavlab.env.observation.observation_scaling`, :mod:`vavlab.rl.features`); off
+        in the paper's setting. (Before issue 14 this used the A2006 episode's statistics.)
     torch_threads : int
         torch intra-op threads (1: EnergyPlus needs the other core; also deterministic).
+    observation : str
+        Observation variant, ``"paper"`` (Table 3) or ``"vavlab"`` (Table 3 and calendar
+        features; :mod:`vavlab.env.observation`).
+    demonstrations : str
+        Warm-start data: ``"a2006"`` (A2006's 30-min means, the paper's) or ``"reference"``
+        (the ``reference`` rule's held actions through ``env.step``, reproducible by the agent;
+        :func:`vavlab.rl.imitation.record_teacher_episode`).
+    n_steps : int
+        n-step returns of the critic target (1: plain SAC; >1: SB3's ``NStepReplayBuffer``).
+    preset : str
+        Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
 
     episodes: int = 20
@@ -124,6 +154,15 @@ class TrainConfig:
     reward_scale: float = 1.0
     normalize_observations: bool = False
     torch_threads: int = 1
+    observation: str = "paper"
+    demonstrations: str = "a2006"
+    n_steps: int = 1
+    preset: str = "paper"
+
+    @classmethod
+    def from_preset(cls, name: str = "paper", **overrides: Any) -> TrainConfig:
+        """The settings of preset ``name`` (:data:`PRESETS`), with ``overrides`` on top."""
+        return preset(name).config(**overrides)
 
     def __post_init__(self) -> None:
         self.net_arch = tuple(int(n) for n in self.net_arch)
@@ -139,6 +178,14 @@ class TrainConfig:
                 raise ConfigError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
             raise ConfigError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
+        choices = {"observation": ("paper", "vavlab"), "demonstrations": ("a2006", "reference")}
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
+        if self.n_steps < 1:
+            raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
+        if self.preset not in PRESETS:
+            raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
     @property
     def seed(self) -> int:
@@ -149,6 +196,66 @@ class TrainConfig:
         d = asdict(self)
         d["net_arch"] = list(self.net_arch)
         return d
+
+
+@dataclass(frozen=True)
+class TrainPreset:
+    """A named set of :class:`TrainConfig` settings (read-only).
+
+    Attributes
+    ----------
+    name : str
+    summary : str
+        One line on what the preset is for.
+    settings : Mapping
+        TrainConfig field -> value; fields not named keep the paper's defaults.
+    """
+
+    name: str
+    summary: str
+    settings: Mapping[str, Any]
+
+    def config(self, **overrides: Any) -> TrainConfig:
+        """A TrainConfig with this preset's settings and ``overrides`` (None values ignored)."""
+        given = {k: v for k, v in overrides.items() if v is not None}
+        if "preset" in given:
+            raise ConfigError("'preset' is set by the preset itself; pass the other settings as overrides")
+        return TrainConfig(**{**self.settings, **given, "preset": self.name})
+
+
+#: The training presets, by name.
+PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
+    {
+        "paper": TrainPreset(
+            "paper",
+            "Table 2 of the paper exactly: Table 3 observation, Eq. 2 unscaled, auto entropy, A2006 warm start",
+            MappingProxyType({}),
+        ),
+        "vavlab": TrainPreset(
+            "vavlab",
+            "issue 14's defect fixes and learning-signal changes (not yet shown to beat G36)",
+            MappingProxyType(
+                {
+                    "observation": "vavlab",
+                    "normalize_observations": True,
+                    "demonstrations": "reference",
+                    "reward_scale": 0.1,
+                    "ent_coef": 0.003,
+                    "gamma": 0.95,
+                    "n_steps": 3,
+                }
+            ),
+        ),
+    }
+)
+
+
+def preset(name: str) -> TrainPreset:
+    """The preset ``name`` (ConfigError naming the choices if unknown)."""
+    key = str(name).strip().lower()
+    if key not in PRESETS:
+        raise ConfigError(f"unknown training preset '{name}'. Fix: choose one of {', '.join(PRESETS)}")
+    return PRESETS[key]
 
 
 @dataclass
@@ -210,7 +317,17 @@ def make_env(config: TrainConfig):
     """The physical-action environment for ``config``."""
     from vavlab.env.gym_env import AHUSupervisoryEnv
 
-    return AHUSupervisoryEnv(config.run)
+    return AHUSupervisoryEnv(config.run, observation=config.observation)
+
+
+def record_demonstrations(base, config: TrainConfig) -> ExpertEpisode:
+    """The warm-start episode of ``config.demonstrations`` on the environment ``base``."""
+    seed = episode_seed(config.seed, -1)
+    if config.demonstrations == "reference":
+        from vavlab.control.reference import ReferenceRule
+
+        return record_teacher_episode(base, ReferenceRule(), seed=seed)
+    return record_expert_episode(base, seed=seed)
 
 
 def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
@@ -227,12 +344,19 @@ def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
 
     policy_kwargs: dict[str, Any] = {"net_arch": list(config.net_arch)}
     if config.normalize_observations:
-        from vavlab.rl.features import StandardizedObservation, standardization_from
+        from vavlab.rl.features import physical_scaling_kwargs
 
-        mean, scale = standardization_from(expert.observations)
-        policy_kwargs.update(
-            features_extractor_class=StandardizedObservation, features_extractor_kwargs={"mean": mean, "scale": scale}
-        )
+        box = env.observation_space
+        assert isinstance(box, gym.spaces.Box)
+        policy_kwargs.update(physical_scaling_kwargs(box, config.observation))
+    buffer_kwargs: dict[str, Any] = {}
+    if config.n_steps > 1:
+        from stable_baselines3.common.buffers import NStepReplayBuffer
+
+        buffer_kwargs = {
+            "replay_buffer_class": NStepReplayBuffer,
+            "replay_buffer_kwargs": {"n_steps": config.n_steps, "gamma": config.gamma},
+        }
     return SAC(
         "MlpPolicy",
         env,
@@ -247,6 +371,7 @@ def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
         ent_coef=config.ent_coef,
         policy_kwargs=policy_kwargs,
         seed=config.seed,
+        **buffer_kwargs,
         device="cpu",
         verbose=0,
     )
@@ -293,9 +418,9 @@ def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
 
     set_random_seed(config.seed)
     t0 = time.perf_counter()
-    expert = record_expert_episode(base, seed=episode_seed(config.seed, -1))
+    expert = record_demonstrations(base, config)
     expert_s = time.perf_counter() - t0
-    rows = [_row(0, "expert_a2006", {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
+    rows = [_row(0, f"expert_{config.demonstrations}", {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
     model = _make_model(env, config, expert)
     model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
     t0 = time.perf_counter()
