@@ -56,3 +56,26 @@ def test_cli_rejects_an_unknown_preset():
         timeout=60,
     )
     assert out.returncode == 2 and "invalid choice: 'fast'" in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.slow  # a 2-day training of 2 episodes and its deployment: ~40 s
+def test_vavlab_preset_trains_and_deploys(tmp_path):
+    import numpy as np
+
+    from vavlab.rl import train
+    from vavlab.spec import RunSpec
+
+    config = TrainConfig.from_preset("vavlab", episodes=2, run=RunSpec(start="07-03", end="07-04", seed=3))
+    result = train(config, tmp_path, progress=False)
+    kinds = result.episodes["kind"].tolist()
+    assert kinds == ["expert_reference", "train", "deployment"]
+    assert (result.episodes["steps"] == 52).all()
+    # the reference demonstrations are held actions: valve 1.0 (scaled +1) at every step
+    from stable_baselines3 import SAC
+
+    model = SAC.load(result.model_path, device="cpu")
+    assert model.observation_space.shape == (28,)  # Table 3 + 3 calendar features
+    assert hasattr(model.policy.actor.features_extractor, "scale")  # fixed physical scaling
+    # the deployment replays the environment's deterministic episode through simulate
+    dep = result.extra["deployment_components"]
+    assert dep["steps"] == 52 and np.isfinite(dep["reward"])
