@@ -95,5 +95,7 @@ class BestActionBandit(gym.Env):
 def project_sac(base: gym.Env, expert: ExpertEpisode, **config):
     """The SAC model ``vavlab.rl.train`` builds (its settings, ``TrainConfig(**config)``) on ``base``."""
     from vavlab.rl.train import TrainConfig, _make_model
+    from vavlab.spec import RunSpec
 
-    return _make_model(rescaled(base), TrainConfig(**config), expert)
+    seed = config.pop("seed", 0)
+    return _make_model(rescaled(base), TrainConfig(run=RunSpec(seed=seed), **config), expert)
