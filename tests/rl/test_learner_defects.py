@@ -44,15 +44,13 @@ def week_run():
     return np.array(observations), infos, flags, names
 
 
-@pytest.mark.slow  # the week's simulation: ~25 s
-def test_period_end_is_a_time_limit(week_run):
+def test_period_end_is_a_time_limit(week_run):  # the three-weekday run: ~10 s
     _, _, flags, _ = week_run
     assert len(flags) == 78  # Thu, Fri, Mon x 26 half hours
     assert not any(t for t, _ in flags)  # never terminal: the plant has no terminal state
     assert [tr for _, tr in flags] == [False] * 77 + [True]
 
 
-@pytest.mark.slow
 def test_off_hours_reported_and_observed(week_run):
     obs, infos, _, names = week_run
     gaps = np.array([i["off_hours_h"] for i in infos])
@@ -88,7 +86,7 @@ def _replay(env: AHUSupervisoryEnv, actions: np.ndarray, seed: int) -> np.ndarra
     return np.array(rewards)
 
 
-@pytest.mark.slow  # three one-day episodes: ~35 s
+@pytest.mark.slow  # three one-day episodes: ~25 s on a loaded machine
 def test_held_demonstrations_are_reproducible():
     env = AHUSupervisoryEnv(DAY)
     try:
