@@ -34,13 +34,14 @@ class OtherBuildingWarning(UserWarning):
     """A model or rule book deployed on another building, its zones mapped by order."""
 
 
-def building_record(design: PlantDesign, *, building: str | None = None) -> dict[str, Any]:
-    """The record of the building of ``design``: zones, observation layout, model file (``building``)."""
+def building_record(design: PlantDesign, *, building: str | None = None, observation: str = "paper") -> dict[str, Any]:
+    """The record of the building of ``design``: zones, observation layout (of the ``observation``
+    variant the model was trained with), model file (``building``)."""
     return {
         "schema": SCHEMA,
         "building": building,
         "zones": list(design.zones),
-        "observation": observation_names(design),
+        "observation": observation_names(design, observation),
     }
 
 
