@@ -26,6 +26,39 @@ def _run_spec(**fields: Any) -> Any:
     return RunSpec(**{k: v for k, v in fields.items() if v is not None})
 
 
+def _add_sizing_arguments(p: argparse.ArgumentParser) -> None:
+    """``--sizing`` and ``--ach`` (the plant sizing of :class:`vavlab.spec.RunSpec`)."""
+    p.add_argument(
+        "--sizing",
+        choices=("auto", "loads", "ach"),
+        default=None,
+        help="plant sizing: loads = from the building's design-day cooling loads (EnergyPlus zone "
+        "sizing), ach = air changes per hour (--ach), auto (default) = the documented 4/6 ACH "
+        "design for the generated small office, loads for any --building",
+    )
+    p.add_argument(
+        "--ach",
+        type=float,
+        default=None,
+        help="air changes per hour of every zone with --sizing ach (default: 4, 6 for the small office's east/west)",
+    )
+
+
+def _sizing_fields(args: argparse.Namespace) -> dict[str, Any]:
+    sizing = args.sizing
+    if args.ach is not None and sizing is None:
+        sizing = "ach"  # --ach alone means sizing by air changes
+    return {"sizing": sizing, "ach": args.ach}
+
+
+def _warn_undersized(capacity: dict[str, Any] | None) -> None:
+    from vavlab.kpi.capacity import undersized_message
+
+    message = undersized_message(capacity or {})
+    if message:
+        print(message, file=sys.stderr)
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from vavlab.controllers import canonical_name, make_controller
     from vavlab.env.run import simulate
@@ -51,6 +84,7 @@ def _simulate(args: argparse.Namespace) -> int:
         hvac_step_s=args.hvac_step,
         timesteps_per_hour=args.timesteps_per_hour,
         seed=args.seed,
+        **_sizing_fields(args),
     )
     ctrl = make_controller(name, **kwargs)
     result = simulate(ctrl, args.out, spec=spec, controller_inputs=kwargs, progress=not args.quiet)
@@ -62,6 +96,7 @@ def _simulate(args: argparse.Namespace) -> int:
         decisions = pd.read_parquet(Path(args.out) / "decisions.parquet")
         write_rule_usage(load_rules(args.rules), decisions, args.out, start=spec.start, end=spec.end)
     print(json.dumps({"controller": result.controller, **result.kpis}, indent=2))
+    _warn_undersized(result.extra.get("capacity"))
     print(f"results in {args.out} ({result.wall_time_s:.1f} s)")
     return 0
 
@@ -111,7 +146,14 @@ def _ent_coef(text: str) -> str | float:
 def _train(args: argparse.Namespace) -> int:
     from vavlab.rl.train import TrainConfig, train
 
-    run = _run_spec(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
+    run = _run_spec(
+        start=args.start,
+        end=args.end,
+        weather=args.weather,
+        building=args.building,
+        seed=args.seed,
+        **_sizing_fields(args),
+    )
     config = TrainConfig(
         episodes=args.episodes,
         run=run,
@@ -124,6 +166,9 @@ def _train(args: argparse.Namespace) -> int:
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
     print(result.episodes[cols].to_string(index=False, float_format=lambda v: f"{v:.1f}"))
     print(json.dumps({"controller": "drl", **result.deployment_kpis}, indent=2))
+    deployed = result.out_dir / "deployment" / "kpis.json"
+    if deployed.is_file():
+        _warn_undersized(json.loads(deployed.read_text(encoding="utf-8")).get("capacity"))
     print(f"model {result.model_path}; deployment in {result.out_dir / 'deployment'} ({result.wall_time_s:.0f} s)")
     return 0
 
@@ -143,6 +188,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         weather=args.weather,
         seed=args.seed,
         force=args.force,
+        **{k: v for k, v in _sizing_fields(args).items() if v is not None},
         progress=not args.quiet,
         on_stage=stage_line,
     )
@@ -211,6 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"EnergyPlus zone steps per hour (default {DEFAULT.timesteps_per_hour})",
     )
     p.add_argument("--seed", type=int, default=0)
+    _add_sizing_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_simulate)
@@ -222,6 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", default=None, help=f"first day of an episode MM-DD (default {DEFAULT.start})")
     p.add_argument("--end", default=None, help=f"last day of an episode MM-DD (default {DEFAULT.end})")
     p.add_argument("--seed", type=int, default=0)
+    _add_sizing_arguments(p)
     p.add_argument(
         "--reward-scale",
         type=float,
@@ -279,6 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--force", action="store_true", help="redo every stage (default: resume, skip finished stages)")
+    _add_sizing_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_reproduce)
 

@@ -22,6 +22,9 @@ MODEL_YEAR = 2017
 #: EnergyPlus zone steps per hour it accepts (divisors of 60; EnergyPlus I/O reference, Timestep).
 VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 
+#: Plant sizing methods of :attr:`RunSpec.sizing`.
+SIZING_METHODS = ("auto", "loads", "ach")
+
 _MONTH_DAY = re.compile(r"\s*(\d{1,2})-(\d{1,2})\s*")
 
 
@@ -62,6 +65,17 @@ class RunSpec:
         Outdoor-temperature forecast error at 1 h [K] (0: perfect forecast, as in the paper).
     seed : int
         Seed of every random generator of the run.
+    sizing : {"auto", "loads", "ach"}
+        How the zone design air flows are sized (:data:`SIZING_METHODS`): ``"loads"`` from
+        the building's own peak sensible cooling loads (EnergyPlus zone sizing on the summer
+        design day, :func:`vavlab.building.design_loads.zone_design_cooling`), ``"ach"`` from
+        air changes per hour, ``"auto"`` (default) = ``"ach"`` for the generated small office
+        (its documented design, system.md §5: 4 ACH, 6 ACH east/west) and ``"loads"`` for
+        any other building.
+    ach : float, optional
+        Air changes per hour of every zone [1/h] with ``sizing="ach"`` (None: the documented
+        4/6 ACH rule of :func:`vavlab.hvac.sizing.size_plant`). Only with ``"ach"``/``"auto"``
+        on the small office.
     """
 
     start: str = "07-01"
@@ -72,6 +86,8 @@ class RunSpec:
     timesteps_per_hour: int = 12
     forecast_noise_std: float = 0.0
     seed: int = 0
+    sizing: str = "auto"
+    ach: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("weather", "building"):
@@ -91,6 +107,24 @@ class RunSpec:
             )
         if not self.forecast_noise_std >= 0:
             raise ConfigError(f"forecast_noise_std must be >= 0 K, got {self.forecast_noise_std}")
+        if self.sizing not in SIZING_METHODS:
+            raise ConfigError(f"sizing must be one of {SIZING_METHODS}, got {self.sizing!r}")
+        if self.ach is not None:
+            if isinstance(self.ach, bool) or not isinstance(self.ach, (int, float)) or not self.ach > 0:
+                raise ConfigError(f"ach must be a number of air changes per hour > 0, got {self.ach!r}")
+            object.__setattr__(self, "ach", float(self.ach))
+            if self.sizing_method == "loads":
+                raise ConfigError(
+                    "ach is given but the plant is sized from the building's loads. Fix: add "
+                    "--sizing ach (sizing='ach') to size by air changes, or leave ach out"
+                )
+
+    @property
+    def sizing_method(self) -> str:
+        """``"loads"`` or ``"ach"``: :attr:`sizing` with ``"auto"`` resolved for :attr:`building`."""
+        if self.sizing != "auto":
+            return self.sizing
+        return "ach" if self.building is None else "loads"
 
     @property
     def period(self) -> tuple[date, date]:

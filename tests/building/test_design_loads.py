@@ -59,3 +59,29 @@ def test_no_design_day_anywhere_is_a_clear_error(tmp_path):
 def test_bad_design_conditions_are_refused(tmp_path):
     with pytest.raises(DesignLoadError, match=r"design supply air temperature 25.0 °C must be below"):
         zone_design_cooling("unused.idf", default_weather_path(), tmp_path, supply_air_temperature=25.0)
+
+
+def test_coincident_fraction_by_hand(tmp_path):
+    """max_t Σ zone flows / Σ zone peaks, per design day, the largest; peak rows ignored."""
+    from vavlab.building.design_loads import coincident_fraction
+
+    csv = tmp_path / "epluszsz.csv"
+    head = [
+        "Time",
+        "EAST:DAY A:Des Cool Mass Flow [kg/s]",
+        "EAST::Des Heat Mass Flow [kg/s]",
+        "WEST:DAY A:Des Cool Mass Flow [kg/s]",
+        "EAST:DAY B:Des Cool Mass Flow [kg/s]",
+        "WEST:DAY B:Des Cool Mass Flow [kg/s]",
+    ]
+    rows = [
+        ["10:00:00", 1.0, 9.0, 0.2, 0.5, 0.5],
+        ["15:00:00", 0.4, 9.0, 1.0, 0.6, 0.7],
+        ["Peak", 1.0, 9.0, 1.0, 0.6, 0.7],
+    ]
+    csv.write_text("\n".join(",".join(map(str, r)) for r in [head, *rows]) + "\n")
+    # zone peaks over both days: EAST 1.0, WEST 1.0 -> 2.0; block: day A max(1.2, 1.4) = 1.4,
+    # day B max(1.0, 1.3) = 1.3 -> 1.4 / 2.0 = 0.7
+    assert coincident_fraction(csv, ("East", "West")) == pytest.approx(0.7)
+    with pytest.raises(DesignLoadError, match="has no cooling flow for North"):
+        coincident_fraction(csv, ("East", "North"))

@@ -94,3 +94,20 @@ def test_fan_share_humidity_and_ventilation_kpis_hand_calculation():
     # without a requirement or humidity columns the KPIs are NaN, not invented
     k0 = compute_kpis(_series(), ZONES, floor_area=100.0)
     assert np.isnan(k0["ventilation_deficit_share"]) and np.isnan(k0["occupied_rh_mean_pct"])
+
+
+def test_occupied_in_band_share_by_hand():
+    from vavlab.kpi.metrics import in_band_share
+
+    # 4 records: 3 occupied (300 s, 300 s, 600 s), one unoccupied at 30 °C (does not count).
+    ts = pd.DataFrame(
+        {
+            "dt_s": [300.0, 300.0, 600.0, 300.0],
+            "occupied": [True, True, True, False],
+            "zat:A": [24.0, 25.0, 25.5, 30.0],  # in, in (the edge), out
+            "zat:B": [22.9, 23.0, 24.0, 30.0],  # out, in, in
+        }
+    )
+    # A: (300 + 300) / 1200 = 0.5; B: (300 + 600) / 1200 = 0.75; mean 0.625
+    assert in_band_share(ts, ["A", "B"]) == pytest.approx(0.625)
+    assert np.isnan(in_band_share(ts.assign(occupied=False), ["A", "B"]))

@@ -19,6 +19,12 @@ as EnergyPlus implements it (Engineering Reference, "Zone Design Loads and Air F
 4. EnergyPlus runs the zone sizing calculation only (no weather-file run period), and the
    sizing results are read from its SQLite output (table ``ZoneSizes``).
 
+The coincident fraction of the design flows (how much of Σ zone peaks flows at once, the
+"block" versus "sum of peaks" load of Handbook—Fundamentals ch. 18) comes from the same run's
+zone sizing time series (``epluszsz.csv``: each zone's design cooling mass flow at every zone
+step of each design day): max over the steps of Σ zone flows, divided by Σ of each zone's
+peak, the largest over the design days. It sizes the supply fan of a plant sized from loads.
+
 The design air flow is EnergyPlus's ``CalcDesFlow`` [m³/s] (peak sensible load divided by
 ρ·c_p·(T_zone − T_supply), at the design day's peak), times the cooling sizing factor; the
 mass flow uses the standard air density of :mod:`vavlab.hvac.sizing` (1.2 kg/m³).
@@ -31,6 +37,7 @@ import re
 import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from vavlab.building.idf import Idf, IdfObject, parse_idf
 from vavlab.building.prepare import BuildingModelError, load_model, prepare_model
@@ -76,6 +83,9 @@ class ZoneDesignCooling:
         Names of the cooling design days used.
     zone_temperature, supply_air_temperature, sizing_factor : float
         The design conditions [°C, °C, -].
+    coincident_fraction : float
+        max over the design-day steps of Σ zone design flows / Σ of each zone's peak flow
+        [-], in (0, 1] (:func:`coincident_fraction`).
     """
 
     zones: tuple[str, ...]
@@ -87,6 +97,57 @@ class ZoneDesignCooling:
     zone_temperature: float
     supply_air_temperature: float
     sizing_factor: float
+    coincident_fraction: float
+
+
+_FLOW_SUFFIX = ":des cool mass flow [kg/s]"
+
+
+def coincident_fraction(zsz_csv: str | os.PathLike[str], zones: tuple[str, ...]) -> float:
+    """Coincident share of the zone design flows from EnergyPlus's zone sizing time series.
+
+    Parameters
+    ----------
+    zsz_csv : path
+        ``epluszsz.csv`` of a zone sizing run: per zone and design day a column
+        ``<ZONE>:<DESIGN DAY>:Des Cool Mass Flow [kg/s]``, one row per zone step.
+    zones : tuple of str
+
+    Returns
+    -------
+    float
+        max over design days d of [max_t Σ_z ṁ_z,d(t)] / Σ_z max_d,t ṁ_z,d(t) [-].
+
+    Raises
+    ------
+    DesignLoadError
+        The file is missing, or lacks a zone's cooling flow.
+    """
+    path = Path(zsz_csv)
+    if not path.is_file():
+        raise DesignLoadError(f"the sizing run wrote no zone sizing time series ({path})")
+    import pandas as pd  # heavy; only here
+
+    table = pd.read_csv(path)
+    steps = table[table.iloc[:, 0].astype(str).str.match(r"^\s*\d{1,2}:\d\d:\d\d")]
+    by_zone: dict[str, dict[str, Any]] = {z.lower(): {} for z in zones}
+    for col in table.columns:
+        low = col.strip().lower()
+        if not low.endswith(_FLOW_SUFFIX):
+            continue
+        head = low[: -len(_FLOW_SUFFIX)]
+        zone = max((z for z in by_zone if head.startswith(z + ":")), key=len, default=None)
+        if zone is not None:
+            by_zone[zone][head[len(zone) + 1 :]] = steps[col].astype(float).to_numpy()
+    missing = [z for z in zones if not by_zone[z.lower()]]
+    if missing:
+        raise DesignLoadError(f"the zone sizing time series {path} has no cooling flow for {', '.join(missing)}")
+    peaks = sum(max(float(v.max()) for v in days.values()) for days in by_zone.values())
+    if not peaks > 0:
+        raise DesignLoadError(f"the zone sizing time series {path} has no cooling flow above zero")
+    day_names = set().union(*(set(d) for d in by_zone.values()))
+    block = max(float(sum(d[n] for d in by_zone.values() if n in d).max()) for n in day_names)
+    return min(1.0, block / peaks)
 
 
 def ddy_path(weather: str | os.PathLike[str]) -> Path:
@@ -297,4 +358,5 @@ def zone_design_cooling(
         zone_temperature=zone_temperature,
         supply_air_temperature=supply_air_temperature,
         sizing_factor=sizing_factor,
+        coincident_fraction=coincident_fraction(out / "eplus" / "epluszsz.csv", prepared.zones),
     )

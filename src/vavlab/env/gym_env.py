@@ -30,8 +30,8 @@ from vavlab.control.hybrid import HybridController, SupervisoryAction, Superviso
 from vavlab.control.schedule import StudySchedule
 from vavlab.env.observation import observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
-from vavlab.env.run import check_period, prepare_building
-from vavlab.env.system import HVACSystem, SystemConfig
+from vavlab.env.run import check_period, prepare_building, size_from_spec
+from vavlab.env.system import HVACSystem
 from vavlab.errors import ConfigError
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi.metrics import J_PER_KWH
@@ -84,7 +84,10 @@ class AHUSupervisoryEnv(gym.Env):
             self._tmp = tempfile.TemporaryDirectory(prefix="vavlab-env-")
             work_dir = self._tmp.name
         self.work_dir = Path(work_dir)
-        self.model = prepare_building(spec, self.work_dir / "model").prepared
+        study_model = prepare_building(spec, self.work_dir / "model", epw=self.weather.path)
+        self.model = study_model.prepared
+        # the plant sizing of the spec (loads: one EnergyPlus design-day run, here, once)
+        self.sizing = size_from_spec(spec, study_model, self.weather.path, self.work_dir / "sizing")
         self.control_step_s = float(control_step_s)
         self.hvac_step_s = float(spec.hvac_step_s)
         self.forecast_noise_std = float(spec.forecast_noise_std)
@@ -111,7 +114,7 @@ class AHUSupervisoryEnv(gym.Env):
             self.model.zones,
             forecast=OutdoorForecast(self.weather, noise_std=self.forecast_noise_std, seed=seed),
             schedule=self.schedule,
-            config=SystemConfig(hvac_step_s=self.hvac_step_s),
+            config=self.sizing.system_config(self.hvac_step_s),
         )
 
     def _probe_design(self) -> PlantDesign:

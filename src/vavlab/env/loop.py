@@ -24,6 +24,7 @@ from vavlab.energyplus.types import ZoneStepState
 from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 from vavlab.kpi import compute_kpis
+from vavlab.kpi.capacity import capacity_shares
 
 #: PlantState fields averaged over a zone step (powers and loads); the others are sampled.
 AVERAGED = (
@@ -48,6 +49,9 @@ class SimulationResult:
     design : PlantDesign
     controller : str
     wall_time_s : float
+    extra : dict
+        ``"capacity"``: fan/box saturation shares, the undersized flag and the zone-hours
+        outside the plant's temperature range (:func:`vavlab.kpi.capacity.capacity_shares`).
     """
 
     timeseries: pd.DataFrame
@@ -223,4 +227,5 @@ def evaluate(
         design=design,
         controller=controller.name,
         wall_time_s=time.perf_counter() - t0,
+        extra={"capacity": capacity_shares(ts, zones)},
     )

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.building import PreparedModel, prepare_model, write_small_office
+from vavlab.building.design_loads import zone_design_cooling
 from vavlab.control.base import Controller
 from vavlab.control.hybrid import HybridController
 from vavlab.env.loop import SimulationResult, evaluate
@@ -52,13 +53,19 @@ class StudyModel:
     prepared: PreparedModel
 
 
-def prepare_building(spec: RunSpec, model_dir: str | Path) -> StudyModel:
+def prepare_building(spec: RunSpec, model_dir: str | Path, *, epw: str | Path | None = None) -> StudyModel:
     """Prepare ``spec.building`` (default: the generated small office) for the run period of ``spec``.
 
-    EnergyPlus reports hourly only: vavlab records its own time series at every zone step.
+    The generated small office takes its ``Site:Location`` from ``epw`` (the run's weather
+    file; None: the Chicago O'Hare default of :func:`write_small_office`). EnergyPlus reports
+    hourly only: vavlab records its own time series at every zone step.
     """
     model_dir = Path(model_dir)
-    source = Path(spec.building) if spec.building is not None else write_small_office(model_dir / "small_office.idf")
+    source = (
+        Path(spec.building)
+        if spec.building is not None
+        else write_small_office(model_dir / "small_office.idf", epw=epw)
+    )
     prepared = prepare_model(
         source,
         model_dir / "model.idf",
@@ -67,6 +74,73 @@ def prepare_building(spec: RunSpec, model_dir: str | Path) -> StudyModel:
         output_frequency="Hourly",
     )
     return StudyModel(source, prepared)
+
+
+@dataclass(frozen=True)
+class PlantSizing:
+    """How the run's plant was sized: the :class:`SystemConfig` fields and the record of it.
+
+    Attributes
+    ----------
+    method : {"loads", "ach"}
+    ach : float, optional
+        Air changes per hour of every zone (``"ach"``; None: the documented 4/6 ACH rule).
+    zone_design_mass_flow : tuple of float, optional
+        Zone design flows from the building's loads [kg/s] (``"loads"``), in zone order.
+    fan_flow_fraction : float
+        Fan nominal flow / Σ zone design flows [-]: 0.7 with ``"ach"`` (system.md §5), the
+        design day's coincident fraction with ``"loads"``.
+    peak_sensible_load_W : tuple of float, optional
+        Zone peak sensible cooling loads [W] (``"loads"``).
+    design_days : tuple of str
+        Cooling design days used (``"loads"``).
+    """
+
+    method: str
+    ach: float | None = None
+    zone_design_mass_flow: tuple[float, ...] | None = None
+    fan_flow_fraction: float = 0.7
+    peak_sensible_load_W: tuple[float, ...] | None = None
+    design_days: tuple[str, ...] = ()
+
+    def system_config(self, hvac_step_s: float) -> SystemConfig:
+        """The closed loop's settings for this sizing."""
+        return SystemConfig(
+            hvac_step_s=hvac_step_s,
+            ach=self.ach,
+            zone_design_mass_flow=self.zone_design_mass_flow,
+            fan_flow_fraction=self.fan_flow_fraction,
+        )
+
+
+def size_from_spec(spec: RunSpec, model: StudyModel, weather: str | Path, work_dir: str | Path) -> PlantSizing:
+    """Size the plant as ``spec.sizing`` says (resolved by :attr:`RunSpec.sizing_method`).
+
+    ``"loads"`` runs EnergyPlus zone sizing on the summer design day in ``work_dir``
+    (:func:`vavlab.building.design_loads.zone_design_cooling`: design zone 24 °C, SAT 12 °C,
+    sizing factor 1.2) for the zones of ``model``; the fan is sized from the coincident
+    fraction of the zone design flows. ``"ach"`` uses ``spec.ach`` (None: 4/6 ACH).
+    """
+    if spec.sizing_method == "ach":
+        return PlantSizing("ach", ach=spec.ach)
+    zones = model.prepared.zones
+    design = zone_design_cooling(model.source, weather, work_dir, zones=zones)
+    flows = dict(zip(design.zones, design.design_mass_flow_kg_s))
+    loads = dict(zip(design.zones, design.peak_sensible_load_W))
+    bad = [z for z in zones if not flows.get(z, 0.0) > 0.0]
+    if bad:
+        raise ConfigError(
+            f"the building's design-day cooling load is zero for zone(s) {', '.join(bad)}, so no "
+            "air flow can be sized from loads. Fix: check those zones' gains and envelope, or use "
+            "--sizing ach"
+        )
+    return PlantSizing(
+        "loads",
+        zone_design_mass_flow=tuple(flows[z] for z in zones),
+        fan_flow_fraction=design.coincident_fraction,
+        peak_sensible_load_W=tuple(loads[z] for z in zones),
+        design_days=design.design_days,
+    )
 
 
 def simulate(
@@ -107,8 +181,9 @@ def simulate(
     wx = read_epw(spec.weather)
     check_period(wx, spec)
     ctrl = controller
-    model = prepare_building(spec, out / "model")
+    model = prepare_building(spec, out / "model", epw=wx.path)
     source, prepared = model.source, model.prepared
+    sizing = size_from_spec(spec, model, wx.path, out / "sizing")
     system = HVACSystem(
         prepared.idf_path,
         wx.path,
@@ -116,7 +191,7 @@ def simulate(
         prepared.zones,
         forecast=OutdoorForecast(wx, noise_std=spec.forecast_noise_std, seed=spec.seed),
         schedule=ctrl.schedule,
-        config=SystemConfig(hvac_step_s=spec.hvac_step_s),
+        config=sizing.system_config(spec.hvac_step_s),
     )
     result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
     write_parquet_atomic(out / "timeseries.parquet", result.timeseries)
@@ -124,7 +199,8 @@ def simulate(
         # decision instants of a supervisory policy: Table 3 observation + action
         table = ctrl.decision_table(observation_names(result.design))
         write_parquet_atomic(out / "decisions.parquet", table)
-    write_json_atomic(out / "kpis.json", {"controller": ctrl.name, **result.kpis})
+    # the plant-capacity figures and the undersized flag go with every run's KPIs
+    write_json_atomic(out / "kpis.json", {"controller": ctrl.name, **result.kpis, "capacity": result.extra["capacity"]})
     inputs = {
         "controller": ctrl.name,
         "weather": str(wx.path),
@@ -135,6 +211,7 @@ def simulate(
     meta["run_spec"] = spec.to_dict()
     meta["wall_time_s"] = result.wall_time_s
     meta["design"] = asdict(result.design)
+    meta["sizing"] = asdict(sizing)
     write_json_atomic(out / "metadata.json", meta)
     if plots:
         plot_week_temperatures(

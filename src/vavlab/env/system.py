@@ -39,6 +39,9 @@ class SystemConfig:
     zone_design_mass_flow : tuple of float, optional
         Zone design air flows [kg/s] in zone order (e.g. from the building's loads,
         :func:`vavlab.building.design_loads.zone_design_cooling`); replaces ``ach``.
+    fan_flow_fraction : float
+        Supply fan nominal flow / Σ zone design flows [-] (0.7: the documented small-office
+        diversity; a plant sized from loads uses the design day's coincident fraction).
     chiller_sizing_factor : float
         Chiller reference capacity / coil design duty (:func:`vavlab.hvac.sizing.size_plant`).
     chiller_clamp_to_data : bool
@@ -49,6 +52,7 @@ class SystemConfig:
     hvac_step_s: float = 60.0
     ach: float | Mapping[str, float] | None = None
     zone_design_mass_flow: tuple[float, ...] | None = None
+    fan_flow_fraction: float = 0.7
     chiller_sizing_factor: float = 1.0
     chiller_clamp_to_data: bool = False
 
@@ -177,6 +181,7 @@ class HVACSystem:
             np.array([g.volume for g in geometry]),
             ach=self.config.ach,
             zone_design_mass_flow=self.config.zone_design_mass_flow,
+            fan_flow_fraction=self.config.fan_flow_fraction,
             chiller_sizing_factor=self.config.chiller_sizing_factor,
         )
         ratio = first.timestep_s / self.dt

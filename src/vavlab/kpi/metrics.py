@@ -18,6 +18,9 @@ Definitions (all over the simulated period, warm-up excluded):
     BOPTEST thermal discomfort ``tdis_tot`` [K·h/zone]:
     (1/N) Σ_zones ∫ (max(T_low − T, 0) + max(T − T_up, 0)) dt / 3600 over occupied time,
     with the 23–25 °C band.
+``occupied_in_band_share``
+    Share of occupied zone-time with the zone temperature inside the 23–25 °C band [-]
+    (records weighted by their length, zones equally).
 ``energy_kWh_per_m2``
     Total electric energy per conditioned floor area [kWh/m²].
 ``chiller_cop_*``
@@ -123,6 +126,19 @@ def tdis(ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COM
     return float((dev * occ["dt_s"].to_numpy()[:, None]).sum() / 3600.0 / len(zones))
 
 
+def in_band_share(ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COMFORT_BAND) -> float:
+    """Share of occupied zone-time with the zone air temperature inside ``band`` [-].
+
+    Each record counts with its length ``dt_s``, each zone equally; NaN with no occupied time.
+    """
+    occ = ts[ts["occupied"]]
+    if occ.empty:
+        return float("nan")
+    inside = band_deviation(occ[[f"zat:{z}" for z in zones]].to_numpy(), *band) == 0.0
+    dt = occ["dt_s"].to_numpy(dtype=float)[:, None]
+    return float((inside * dt).sum() / (dt.sum() * len(zones)))
+
+
 def cop_30min(ts: pd.DataFrame) -> pd.Series:
     """Chiller COP per 30-min interval with the chiller on [-]."""
     energy = pd.DataFrame(
@@ -210,6 +226,7 @@ def compute_kpis(
             zat_violation(ts, zones, period="operating") if "operating" in ts.columns else float("nan")
         ),
         "tdis_Kh_per_zone": tdis(ts, zones),
+        "occupied_in_band_share": in_band_share(ts, zones),
         "energy_kWh_per_m2": (fan + chiller) / floor_area,
         "chiller_cop_median": float(cop.median()) if len(cop) else float("nan"),
         "chiller_cop_p25": float(cop.quantile(0.25)) if len(cop) else float("nan"),

@@ -69,7 +69,7 @@ class ControllerRun:
     key: str
     folder: Path
     timeseries: pd.DataFrame
-    kpis: dict[str, float]
+    kpis: dict[str, Any]
     metadata: dict[str, Any]
     decisions: pd.DataFrame | None = None
 
@@ -372,7 +372,18 @@ def build_report(
     meta = run_metadata({k: v for k, v in ctx.items() if k != "never_fired"}, seed=ctx.get("seed"))
 
     doc = _document(
-        tables, figs, disc, rules_text, refined_text, meta, stages or {}, kpis, check, missing, _refined_title(ctx)
+        tables,
+        figs,
+        disc,
+        rules_text,
+        refined_text,
+        meta,
+        stages or {},
+        kpis,
+        check,
+        missing,
+        _refined_title(ctx),
+        floor_area_m2(runs),
     )
     md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
     html_path = write_text_atomic(out / "report.html", render_html(doc))
@@ -412,8 +423,44 @@ def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, fl
     return out
 
 
+def floor_area_m2(runs: Mapping[str, ControllerRun]) -> float:
+    """The run's conditioned floor area [m²]: Σ zone floor areas of its plant design
+    (``metadata.json`` ``design.floor_area``), else total energy / energy intensity."""
+    for run in runs.values():
+        area = run.metadata.get("design", {}).get("floor_area")
+        if area:
+            return float(sum(area))
+    for run in runs.values():
+        e, i = run.kpis.get("energy_total_kWh"), run.kpis.get("energy_kWh_per_m2")
+        if isinstance(e, (int, float)) and isinstance(i, (int, float)) and i > 0:
+            return float(e) / float(i)
+    return math.nan
+
+
+def _capacity_lines(kpis: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    from vavlab.kpi.capacity import undersized_message
+
+    out = []
+    for k, kp in kpis.items():
+        cap = kp.get("capacity")
+        if not isinstance(cap, Mapping):
+            out.append(f"- {LABELS.get(k, k)}: not recorded (run of an older vavlab)")
+            continue
+        worst = cap.get("worst_zone")
+        box = cap.get("box_starved_share", {}).get(worst, 0.0) if worst else 0.0
+        line = (
+            f"- {LABELS.get(k, k)}: fan at full speed {cap['fan_at_max_share']:.1%} of occupied time; "
+            f"most starved box {worst} {box:.1%}; zone-hours outside the plant's −30..70 °C range "
+            f"{cap.get('zone_hours_out_of_plant_range', 0.0):.1f} h; undersized: "
+            f"{'**yes**' if cap.get('undersized') else 'no'} (threshold {cap['undersized_share']:.0%})"
+        )
+        message = undersized_message(dict(cap))
+        out.append(line + (f". {message}" if message else ""))
+    return out
+
+
 def _document(
-    tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title
+    tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title, area=math.nan
 ) -> list[Block]:
     """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
     doc = [
@@ -440,13 +487,22 @@ def _document(
         Block(
             "text",
             "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
-            "kWh/m² (511.16 m²); the price of a saving: fan share of HVAC electricity [%], occupied "
+            f"kWh/m² ({area:.2f} m² conditioned floor area of this run); the price of a saving: fan "
+            "share of HVAC electricity [%], occupied "
             "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with "
             "outdoor air below the 62.1 V_ot [%] and the deficit [m³].",
         ),
         Block("table", frame=tables["table6"], digits=2),
         Block("text", "Energy check (KPI vs time series):"),
         Block("text", "\n".join(_check_lines(kpis, check))),
+        Block("heading", "Plant capacity"),
+        Block(
+            "text",
+            "Whether the plant could meet the load (vavlab.kpi.capacity): a run is flagged undersized "
+            "when the fan runs at full speed, or a box is fully open below its flow setpoint, for more "
+            "than the threshold share of occupied time; comfort failures are then the plant's.",
+        ),
+        Block("text", "\n".join(_capacity_lines(kpis))),
         Block("heading", "Figures"),
     ]
     doc += [Block("figure", caption, path=Path(figs[key])) for key, (_file, caption) in FIGURES.items() if key in figs]

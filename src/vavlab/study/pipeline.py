@@ -340,6 +340,8 @@ def reproduce(
     progress: bool = True,
     config: StudyConfig | None = None,
     on_stage: Callable[[StageRecord], None] | None = None,
+    sizing: str = "auto",
+    ach: float | None = None,
 ) -> StudyResult:
     """Run (or resume) the whole study into ``out_dir`` (stages in the module docstring).
 
@@ -361,9 +363,12 @@ def reproduce(
         Full settings (overrides ``quick``, ``weather`` and ``seed``).
     on_stage : callable, optional
         Called with each :class:`StageRecord` when its stage is done or skipped.
+    sizing, ach
+        Plant sizing (:attr:`vavlab.spec.RunSpec.sizing`; default ``"auto"``: the small
+        office's documented 4/6 ACH design, as in the paper).
     """
     t0 = time.perf_counter()
-    cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed)
+    cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed, sizing=sizing, ach=ach)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     common = _common_inputs(cfg)

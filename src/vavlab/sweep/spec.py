@@ -19,7 +19,8 @@ A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian pr
 
 Axes (in ``[axes]`` as lists, or in ``[fixed]`` as one value): ``controller``, ``preset``,
 ``seed``, ``weather``, ``building``, ``period``. Fixed-only settings: ``hvac_step_s``,
-``timesteps_per_hour``, ``forecast_noise_std``. Defaults: controller a2006, seed 0, the
+``timesteps_per_hour``, ``forecast_noise_std``, ``sizing`` (``"auto"``, ``"loads"`` or
+``"ach"``, :attr:`vavlab.spec.RunSpec.sizing`) and ``ach``. Defaults: controller a2006, seed 0, the
 default weather and building, period 07-01..07-31.
 
 Files: ``weather`` is ``"default"`` (Chicago O'Hare TMY3), a path (relative paths are taken
@@ -41,7 +42,7 @@ from typing import Any
 from vavlab.study.stages import file_digest, inputs_hash
 
 AXES = ("controller", "preset", "seed", "weather", "building", "period")
-FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std")
+FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
 CONTROLLERS = ("a2006", "g36", "drl")
 BASELINES = ("a2006", "g36")
 #: The built-in training preset: the paper's SAC settings (vavlab.rl.train.TrainConfig defaults).
@@ -82,6 +83,10 @@ class Trial:
         EnergyPlus zone steps per hour.
     forecast_noise_std : float
         Outdoor-temperature forecast error at 1 h [K].
+    sizing : str
+        Plant sizing method (:attr:`vavlab.spec.RunSpec.sizing`).
+    ach : float, optional
+        Air changes per hour with ``sizing="ach"``.
     digests : dict
         SHA-256 (16 hex) of the weather and building files (part of the trial's identity).
     """
@@ -98,6 +103,8 @@ class Trial:
     hvac_step_s: float = 60.0
     timesteps_per_hour: int = 12
     forecast_noise_std: float = 0.0
+    sizing: str = "auto"
+    ach: float | None = None
     train: Mapping[str, Any] = field(default_factory=dict)
     digests: Mapping[str, str] = field(default_factory=dict)
 
@@ -113,6 +120,9 @@ class Trial:
         # the absolute paths do not matter, the file contents do (a sweep folder can move)
         d.pop("weather")
         d.pop("building")
+        if d["sizing"] == "auto" and d["ach"] is None:  # the default: same ids as before these fields
+            d.pop("sizing")
+            d.pop("ach")
         return d
 
     @property
@@ -269,6 +279,13 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
     tph = fixed.get("timesteps_per_hour", 12)
     if not isinstance(tph, int) or tph < 1:
         raise SweepSpecError("timesteps_per_hour must be an integer >= 1")
+    from vavlab.errors import ConfigError
+    from vavlab.spec import RunSpec
+
+    try:
+        RunSpec(sizing=fixed.get("sizing", "auto"), ach=fixed.get("ach"))
+    except ConfigError as exc:
+        raise SweepSpecError(f"[fixed] {exc}") from None
     return SweepSpec(str(data.get("name", "sweep")), {k: tuple(v) for k, v in values.items()}, fixed, presets, base)
 
 
@@ -323,6 +340,8 @@ def expand(spec: SweepSpec) -> list[Trial]:
             hvac_step_s=float(spec.fixed.get("hvac_step_s", 60.0)),
             timesteps_per_hour=int(spec.fixed.get("timesteps_per_hour", 12)),
             forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),
+            sizing=str(spec.fixed.get("sizing", "auto")),
+            ach=None if spec.fixed.get("ach") is None else float(spec.fixed["ach"]),
             train=dict(spec.presets[preset]) if preset else {},
             digests={"weather": digest(wpath), "building": digest(bpath)},
         )

@@ -101,6 +101,8 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
         timesteps_per_hour=trial.timesteps_per_hour,
         forecast_noise_std=trial.forecast_noise_std,
         seed=trial.seed,
+        sizing=trial.sizing,
+        ach=trial.ach,
     )
     if trial.controller == "drl":
         from vavlab.rl.train import TrainConfig, train
