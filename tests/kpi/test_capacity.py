@@ -53,3 +53,17 @@ def test_threshold_and_message():
     )
     with pytest.raises(ValueError, match=r"undersized_share must be in \(0, 1\), got 1.5"):
         capacity_shares(_series(), ["A"], undersized_share=1.5)
+
+
+def test_a_starved_box_counts_only_with_the_supply_at_its_limit():
+    """A box wide open at a low duct pressure setpoint is the reset's choice, not a plant limit."""
+    ts = _series()
+    # occupied records 2-9; zone A is starved in 4, 5, 6; setpoint at max (410 Pa) only in 5
+    # (and 406 Pa = 0.99 x 410 in 6 counts as at max); the fan is at full speed in 2, 3 only.
+    ts["cmd_duct_sp"] = [410.0, 410.0, 410.0, 200.0, 200.0, 410.0, 406.0, 410.0, 200.0, 200.0]
+    s = capacity_shares(ts, ["A", "B"], duct_pressure_max=410.0)
+    assert s["box_starved_share"]["A"] == pytest.approx(2 / 8)  # records 5 and 6
+    ts["cmd_duct_sp"] = 200.0
+    s = capacity_shares(ts, ["A", "B"], duct_pressure_max=410.0)
+    assert s["box_starved_share"]["A"] == 0.0  # fan not at full speed in 4-6 either
+    assert s["undersized"] is True  # the fan's 2/8 still flags it

@@ -17,7 +17,14 @@ Definitions (``ts`` as written by :func:`vavlab.env.loop.evaluate`):
     Share of occupied time with ``fan_speed`` ≥ :data:`FULL_SPEED` [-].
 ``box_starved_share:<zone>``
     Share of occupied time with the zone's ``vav_damper`` ≥ :data:`FULLY_OPEN` and its
-    ``zone_volume_flow`` below :data:`FLOW_SHORTFALL` × its flow setpoint ``cmd_zone_flow`` [-].
+    ``zone_volume_flow`` below :data:`FLOW_SHORTFALL` × its flow setpoint ``cmd_zone_flow`` [-],
+    and, when ``duct_pressure_max`` is given, the supply at its limit: the duct static
+    pressure setpoint ``cmd_duct_sp`` at its design maximum (within :data:`AT_MAX_PRESSURE`)
+    or the fan at full speed. A box that is wide open at a lower static pressure setpoint is
+    the controller's choice, not a plant limit: Guideline 36's trim-and-respond reset (§5.1.14)
+    lowers the setpoint until the most open box is nearly fully open, so on a well-sized plant
+    G36 keeps one box open and short for much of the day (measured: generated small office,
+    G36, 10–16 July: Perimeter_ZN_1 67 % of occupied time, comfort in band 99.9 %).
 ``undersized``
     ``fan_at_max_share`` or any ``box_starved_share`` above :data:`UNDERSIZED_SHARE`.
 ``zone_hours_out_of_plant_range``
@@ -44,12 +51,18 @@ FULL_SPEED = 0.99
 FULLY_OPEN = 0.99
 #: Delivered / setpoint flow below which a fully open box is starved [-].
 FLOW_SHORTFALL = 0.95
+#: Duct static pressure setpoint counted as at its maximum: ≥ this × the design maximum [-].
+AT_MAX_PRESSURE = 0.99
 #: Share of occupied time above which the plant is flagged undersized [-].
 UNDERSIZED_SHARE = 0.10
 
 
 def capacity_shares(
-    ts: pd.DataFrame, zones: Sequence[str], *, undersized_share: float = UNDERSIZED_SHARE
+    ts: pd.DataFrame,
+    zones: Sequence[str],
+    *,
+    undersized_share: float = UNDERSIZED_SHARE,
+    duct_pressure_max: float | None = None,
 ) -> dict[str, Any]:
     """Fan and box saturation shares over occupied time and the ``undersized`` flag.
 
@@ -61,6 +74,9 @@ def capacity_shares(
     zones : sequence of str
     undersized_share : float
         Threshold of the flag [-], in (0, 1).
+    duct_pressure_max : float, optional
+        Design maximum of the duct static pressure setpoint [Pa]; given, a box counts as
+        starved only while the supply is at its limit (``cmd_duct_sp`` column needed).
 
     Returns
     -------
@@ -77,13 +93,17 @@ def capacity_shares(
     def share(mask: np.ndarray) -> float:
         return float((w * mask).sum() / total) if total > 0 else 0.0
 
-    fan = share(ts["fan_speed"].to_numpy(dtype=float) >= FULL_SPEED)
+    fan_full = ts["fan_speed"].to_numpy(dtype=float) >= FULL_SPEED
+    fan = share(fan_full)
+    at_limit = np.ones(len(ts), dtype=bool)
+    if duct_pressure_max is not None:
+        at_limit = fan_full | (ts["cmd_duct_sp"].to_numpy(dtype=float) >= AT_MAX_PRESSURE * duct_pressure_max)
     boxes: dict[str, float] = {}
     for z in zones:
         damper = ts[f"vav_damper:{z}"].to_numpy(dtype=float)
         flow = ts[f"zone_volume_flow:{z}"].to_numpy(dtype=float)
         setpoint = ts[f"cmd_zone_flow:{z}"].to_numpy(dtype=float)
-        boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint))
+        boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint) & at_limit)
     worst = max(boxes, key=lambda z: boxes[z]) if boxes else None
     flagged = fan > undersized_share or any(s > undersized_share for s in boxes.values())
     dt_h = ts["dt_s"].to_numpy(dtype=float) / 3600.0
