@@ -52,11 +52,11 @@ def _sizing_fields(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _warn_undersized(capacity: dict[str, Any] | None) -> None:
-    from vavlab.kpi.capacity import undersized_message
+    from vavlab.kpi.capacity import overcooled_message, undersized_message
 
-    message = undersized_message(capacity or {})
-    if message:
-        print(message, file=sys.stderr)
+    for message in (undersized_message(capacity or {}), overcooled_message(capacity or {})):
+        if message:
+            print(message, file=sys.stderr)
 
 
 def _simulate(args: argparse.Namespace) -> int:

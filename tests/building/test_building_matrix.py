@@ -8,8 +8,9 @@ two days keep this test near a minute per model on CI's two cores (measured: the
 school is the longest).
 
 Pass: no exception, ``kpis.json`` with the capacity figures, and occupied zone-time in the
-23–25 °C band ≥ 90 %, unless the run is flagged undersized (then the flag is the
-explanation the user gets).
+23–25 °C band ≥ 90 %, unless the run is flagged undersized or overcooled (a zone below the
+band with its box at minimum flow: no reheat in the plant); the flag is then the explanation
+the user gets.
 """
 
 from __future__ import annotations
@@ -56,8 +57,8 @@ def test_building_runs_and_comfort_holds_or_is_explained(model, controller, tmp_
     cap = kpis["capacity"]
     assert set(cap["box_starved_share"]) == set(res.design.zones)
     in_band = kpis["occupied_in_band_share"]
-    assert in_band >= IN_BAND_MIN or cap["undersized"], (
+    assert in_band >= IN_BAND_MIN or cap["undersized"] or cap["overcooled"], (
         f"{model} {controller}: occupied in band {in_band:.1%} < {IN_BAND_MIN:.0%} and not flagged "
-        f"undersized (fan at max {cap['fan_at_max_share']:.1%}, worst box {cap['worst_zone']} "
+        f"undersized or overcooled (fan at max {cap['fan_at_max_share']:.1%}, worst box {cap['worst_zone']} "
         f"{cap['box_starved_share'][cap['worst_zone']]:.1%})"
     )

@@ -75,7 +75,10 @@ def test_cli_building_writes_a_model(tmp_path):
 @pytest.mark.parametrize("name", ["a2006", "g36"])
 def test_two_zone_building_sizes_and_runs(tmp_path, name):
     result = simulate(
-        make_controller(name), tmp_path, spec=RunSpec(building=BOX, start="07-10", end="07-11"), plots=False
+        make_controller(name),
+        tmp_path,
+        spec=RunSpec(building=BOX, start="07-10", end="07-11", sizing="ach"),
+        plots=False,
     )
     design = result.design
     assert len(design.zones) == 2
@@ -85,3 +88,21 @@ def test_two_zone_building_sizes_and_runs(tmp_path, name):
     k = result.kpis
     assert np.isfinite(k["energy_total_kWh"]) and k["energy_total_kWh"] > 0
     assert k["occupied_hours"] == pytest.approx(2 * 11.0)  # 10–11 July 2017 are Mon/Tue, 08–19 h
+
+
+def test_a_user_building_is_sized_from_its_design_day_loads_by_default(tmp_path):
+    import json
+
+    spec = RunSpec(building=BOX, start="07-10", end="07-10")
+    result = simulate(make_controller("a2006"), tmp_path, spec=spec, plots=False)
+    sizing = json.loads((tmp_path / "metadata.json").read_text())["sizing"]
+    assert sizing["method"] == "loads" and sizing["ach"] is None
+    design = result.design
+    # hand: ṁ = 1.2 (sizing factor) · Q_peak / (c_p (24 − 12 K)), EnergyPlus's moist-air c_p and
+    # density at the supply state differ from 1006 J/(kg K), 1.2 kg/m³ by a few % (5 % covers it)
+    hand = 1.2 * np.asarray(sizing["peak_sensible_load_W"]) / (1006.0 * 12.0)
+    np.testing.assert_allclose(design.zone_design_mass_flow, hand, rtol=0.05)
+    assert 0.0 < sizing["fan_flow_fraction"] <= 1.0
+    assert design.fan_nominal_mass_flow == pytest.approx(sizing["fan_flow_fraction"] * hand.sum(), rel=0.05)
+    kpis = json.loads((tmp_path / "kpis.json").read_text())
+    assert set(kpis["capacity"]["box_starved_share"]) == set(design.zones)

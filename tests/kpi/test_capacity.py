@@ -67,3 +67,20 @@ def test_a_starved_box_counts_only_with_the_supply_at_its_limit():
     s = capacity_shares(ts, ["A", "B"], duct_pressure_max=410.0)
     assert s["box_starved_share"]["A"] == 0.0  # fan not at full speed in 4-6 either
     assert s["undersized"] is True  # the fan's 2/8 still flags it
+
+
+def test_overcooled_at_box_minimum_by_hand():
+    from vavlab.kpi.capacity import overcooled_message
+
+    ts = _series()
+    # zone B: setpoint at its minimum 0.2 except record 9 (0.5); below 23 °C in records 3, 4, 9;
+    # occupied 2-9 -> at minimum and cold in 3, 4 only: 2/8; record 0 (unoccupied) does not count
+    ts["cmd_zone_flow:B"] = [0.1] + [0.2] * 8 + [0.5]
+    ts["zat:B"] = [20.0, 24.0, 24.0, 22.0, 22.9, 23.0, 24.0, 24.0, 24.0, 21.0]
+    s = capacity_shares(ts, ["A", "B"])
+    assert s["overcooled_share"] == {"A": 0.0, "B": pytest.approx(2 / 8)}
+    assert s["overcooled"] is True and s["overcooled_zone"] == "B"
+    assert "zone B is below 23 °C with its box at minimum flow 25% of occupied time" in overcooled_message(s)
+    ts["zat:B"] = 24.0
+    assert capacity_shares(ts, ["A", "B"])["overcooled"] is False
+    assert overcooled_message(capacity_shares(ts, ["A", "B"])) is None

@@ -27,6 +27,13 @@ Definitions (``ts`` as written by :func:`vavlab.env.loop.evaluate`):
     G36, 10–16 July: Perimeter_ZN_1 67 % of occupied time, comfort in band 99.9 %).
 ``undersized``
     ``fan_at_max_share`` or any ``box_starved_share`` above :data:`UNDERSIZED_SHARE`.
+``overcooled_share:<zone>``
+    Share of occupied time with the zone below the comfort band (23 °C) while its flow
+    setpoint is at its minimum (within 1 % of the smallest occupied ``cmd_zone_flow`` of the
+    run): the box cannot cool less and the plant has no reheat, so the minimum flow (at
+    least 15 % of design, or 1.5 V_oz) overcools a zone whose load fell far below its design
+    peak (e.g. a vestibule sized for its door infiltration). ``overcooled``: any above
+    :data:`UNDERSIZED_SHARE`. A plant limit too, not the controller's.
 ``zone_hours_out_of_plant_range``
     Zone-hours (all time) with a zone temperature outside the range the plant's return-air
     calculation accepts (:data:`ZONE_T_RANGE`, −30 to 70 °C); the plant
@@ -40,6 +47,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from vavlab.kpi.metrics import COMFORT_BAND
 
 #: Zone temperatures the plant's return-air calculation accepts [°C]; the same numbers as
 #: ``vavlab.hvac.plant.ZONE_T_RANGE`` (kpi sits below hvac; a test checks they agree).
@@ -106,6 +115,13 @@ def capacity_shares(
         boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint) & at_limit)
     worst = max(boxes, key=lambda z: boxes[z]) if boxes else None
     flagged = fan > undersized_share or any(s > undersized_share for s in boxes.values())
+    cold: dict[str, float] = {}
+    for z in zones:
+        setpoint = ts[f"cmd_zone_flow:{z}"].to_numpy(dtype=float)
+        positive = setpoint[occ & (setpoint > 0)]
+        at_min = setpoint <= 1.01 * float(positive.min()) if positive.size else np.zeros(len(ts), dtype=bool)
+        cold[z] = share(at_min & (ts[f"zat:{z}"].to_numpy(dtype=float) < COMFORT_BAND[0]))
+    coldest = max(cold, key=lambda z: cold[z]) if cold else None
     dt_h = ts["dt_s"].to_numpy(dtype=float) / 3600.0
     out_of_range = sum(
         float((dt_h * ((t < ZONE_T_RANGE[0]) | (t > ZONE_T_RANGE[1]))).sum())
@@ -118,7 +134,23 @@ def capacity_shares(
         "worst_zone": worst,
         "undersized": bool(flagged),
         "undersized_share": float(undersized_share),
+        "overcooled_share": cold,
+        "overcooled_zone": coldest,
+        "overcooled": bool(any(v > undersized_share for v in cold.values())),
     }
+
+
+def overcooled_message(shares: dict[str, Any]) -> str | None:
+    """One line for the user when a zone is overcooled at its box minimum, else None."""
+    if not shares.get("overcooled"):
+        return None
+    zone = shares["overcooled_zone"]
+    return (
+        f"warning: zone {zone} is below {COMFORT_BAND[0]:g} °C with its box at minimum flow "
+        f"{shares['overcooled_share'][zone]:.0%} of occupied time (threshold {shares['undersized_share']:.0%}): "
+        "the plant has no reheat, so the box minimum overcools it. Its design flow is large for its "
+        "usual load; comfort failures there are the plant's, not the controller's"
+    )
 
 
 def undersized_message(shares: dict[str, Any]) -> str | None:

@@ -438,7 +438,7 @@ def floor_area_m2(runs: Mapping[str, ControllerRun]) -> float:
 
 
 def _capacity_lines(kpis: Mapping[str, Mapping[str, Any]]) -> list[str]:
-    from vavlab.kpi.capacity import undersized_message
+    from vavlab.kpi.capacity import overcooled_message, undersized_message
 
     out = []
     for k, kp in kpis.items():
@@ -454,8 +454,14 @@ def _capacity_lines(kpis: Mapping[str, Mapping[str, Any]]) -> list[str]:
             f"{cap.get('zone_hours_out_of_plant_range', 0.0):.1f} h; undersized: "
             f"{'**yes**' if cap.get('undersized') else 'no'} (threshold {cap['undersized_share']:.0%})"
         )
-        message = undersized_message(dict(cap))
-        out.append(line + (f". {message}" if message else ""))
+        cold = cap.get("overcooled_zone")
+        if cold:
+            line += (
+                f"; overcooled at box minimum: {'**yes**' if cap.get('overcooled') else 'no'} "
+                f"({cold} {cap['overcooled_share'][cold]:.1%})"
+            )
+        messages = [m for m in (undersized_message(dict(cap)), overcooled_message(dict(cap))) if m]
+        out.append(line + "".join(f". {m}" for m in messages))
     return out
 
 
@@ -500,7 +506,8 @@ def _document(
             "text",
             "Whether the plant could meet the load (vavlab.kpi.capacity): a run is flagged undersized "
             "when the fan runs at full speed, or a box is fully open below its flow setpoint, for more "
-            "than the threshold share of occupied time; comfort failures are then the plant's.",
+            "than the threshold share of occupied time, and overcooled when a zone sits below the band with "
+            "its box at minimum flow (no reheat); comfort failures are then the plant's.",
         ),
         Block("text", "\n".join(_capacity_lines(kpis))),
         Block("heading", "Figures"),
