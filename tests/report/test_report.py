@@ -295,3 +295,31 @@ def test_energy_integral_hand_value():
     # 1 kW fan + 2 kW chiller for two 30-min records = 3 kWh
     ts = pd.DataFrame({"fan_power": [1000.0, 1000.0], "chiller_power": [2000.0, 2000.0], "dt_s": [1800.0, 1800.0]})
     assert energy_integral_kwh(ts) == pytest.approx(3.0, rel=1e-12)
+
+
+def test_report_uses_the_runs_floor_area_and_shows_plant_capacity(study, tmp_path):
+    root, rep, _ = study
+    text = rep.markdown_path.read_text()
+    # the fixture's runs have no design in metadata.json: area = total energy / intensity
+    assert f"kWh/m² ({AREA:.2f} m² conditioned floor area of this run)" in text
+    assert "## Plant capacity" in text and "not recorded (run of an older vavlab)" in text
+    # a run with capacity figures and a design: its own floor area and the flag's warning
+    from vavlab.report.build import _capacity_lines, floor_area_m2, load_run
+
+    run = load_run(root / "a2006", "a2006")
+    run.metadata["design"] = {"floor_area": [100.0, 50.5]}
+    assert floor_area_m2({"a2006": run}) == pytest.approx(150.5)
+    cap = {
+        "fan_at_max_share": 0.5,
+        "box_starved_share": {"Z": 0.2},
+        "worst_zone": "Z",
+        "undersized": True,
+        "undersized_share": 0.1,
+        "zone_hours_out_of_plant_range": 3.0,
+        "overcooled_share": {"Z": 0.0},
+        "overcooled_zone": "Z",
+        "overcooled": False,
+    }
+    (line,) = _capacity_lines({"a2006": {"capacity": cap}})
+    assert "fan at full speed 50.0% of occupied time" in line and "undersized: **yes**" in line
+    assert "3.0 h" in line and "warning: the plant looks undersized" in line
