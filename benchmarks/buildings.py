@@ -12,7 +12,7 @@ other building sized from its design-day loads), Chicago O'Hare TMY3, and prints
 Markdown table row per building × controller: conditioned zones, Σ zone design flows and fan
 nominal flow [kg/s], coil design duty and chiller capacity [kW], total electric energy [kWh],
 BOPTEST tdis [K·h/zone], share of occupied zone-time in the 23–25 °C band, fan-at-full-speed
-share and the undersized flag (``vavlab.kpi.capacity``), and the wall time of the simulation
+share, the undersized and overcooled flags (``vavlab.kpi.capacity``), and the wall time of the simulation
 (design-day sizing run and model preparation included) [s]. The table is also written to
 ``--out``/buildings.md.
 """
@@ -32,7 +32,7 @@ from vavlab.spec import RunSpec
 HEADER = (
     "| building | controller | sizing | zones | Σ zone design flow [kg/s] | fan [kg/s] | coil [kW] | "
     "chiller [kW] | energy [kWh] | tdis [K·h/zone] | occupied in band | fan at max | undersized | "
-    "wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    "overcooled (zone, share) | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -50,7 +50,8 @@ def row(label: str, controller: str, spec: RunSpec, out: Path) -> str:
         f"{float(d.zone_design_mass_flow.sum()):.3f} | {d.fan_nominal_mass_flow:.3f} | "
         f"{d.coil_design_duty / 1e3:.1f} | {d.chiller_capacity / 1e3:.1f} | {k['energy_total_kWh']:.1f} | "
         f"{k['tdis_Kh_per_zone']:.2f} | {k['occupied_in_band_share']:.1%} | {cap['fan_at_max_share']:.1%} | "
-        f"{'yes' if cap['undersized'] else 'no'} | {wall:.0f} |"
+        f"{'yes' if cap['undersized'] else 'no'} | {'yes' if cap['overcooled'] else 'no'} "
+        f"({cap['overcooled_zone']} {cap['overcooled_share'][cap['overcooled_zone']]:.0%}) | {wall:.0f} |"
     )
 
 
