@@ -4,8 +4,8 @@ Issue 15's matrix. Each model of ``../shared/buildings`` is prepared, sized from
 design-day loads (the default for a user's building), and simulated for two July weekdays
 (11–12 July 2017, Chicago O'Hare TMY3) with each baseline. The full week, with energy and
 sizing figures, is ``benchmarks/buildings.py`` (its table is in the issue's closing note);
-two days keep this test near a minute per model on CI's two cores (measured: the 25-zone
-school is the longest).
+two days keep the ten cases near 10 min on two shared cores (measured 589 s with another test
+run beside it; the 25-zone school is the longest, 95 s A2006 and 154 s G36).
 
 Pass: no exception, ``kpis.json`` with the capacity figures, and occupied zone-time in the
 23–25 °C band ≥ 90 %, unless the run is flagged undersized or overcooled (a zone below the
