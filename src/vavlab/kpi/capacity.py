@@ -17,9 +17,23 @@ Definitions (``ts`` as written by :func:`vavlab.env.loop.evaluate`):
     Share of occupied time with ``fan_speed`` ≥ :data:`FULL_SPEED` [-].
 ``box_starved_share:<zone>``
     Share of occupied time with the zone's ``vav_damper`` ≥ :data:`FULLY_OPEN` and its
-    ``zone_volume_flow`` below :data:`FLOW_SHORTFALL` × its flow setpoint ``cmd_zone_flow`` [-].
+    ``zone_volume_flow`` below :data:`FLOW_SHORTFALL` × its flow setpoint ``cmd_zone_flow`` [-],
+    and, when ``duct_pressure_max`` is given, the supply at its limit: the duct static
+    pressure setpoint ``cmd_duct_sp`` at its design maximum (within :data:`AT_MAX_PRESSURE`)
+    or the fan at full speed. A box that is wide open at a lower static pressure setpoint is
+    the controller's choice, not a plant limit: Guideline 36's trim-and-respond reset (§5.1.14)
+    lowers the setpoint until the most open box is nearly fully open, so on a well-sized plant
+    G36 keeps one box open and short for much of the day (measured: generated small office,
+    G36, 10–16 July: Perimeter_ZN_1 67 % of occupied time, comfort in band 99.9 %).
 ``undersized``
     ``fan_at_max_share`` or any ``box_starved_share`` above :data:`UNDERSIZED_SHARE`.
+``overcooled_share:<zone>``
+    Share of occupied time with the zone below the comfort band (23 °C) while its flow
+    setpoint is at its minimum (within 1 % of the smallest occupied ``cmd_zone_flow`` of the
+    run): the box cannot cool less and the plant has no reheat, so the minimum flow (at
+    least 15 % of design, or 1.5 V_oz) overcools a zone whose load fell far below its design
+    peak (e.g. a vestibule sized for its door infiltration). ``overcooled``: any above
+    :data:`UNDERSIZED_SHARE`. A plant limit too, not the controller's.
 ``zone_hours_out_of_plant_range``
     Zone-hours (all time) with a zone temperature outside the range the plant's return-air
     calculation accepts (:data:`ZONE_T_RANGE`, −30 to 70 °C); the plant
@@ -34,6 +48,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.kpi.metrics import COMFORT_BAND
+
 #: Zone temperatures the plant's return-air calculation accepts [°C]; the same numbers as
 #: ``vavlab.hvac.plant.ZONE_T_RANGE`` (kpi sits below hvac; a test checks they agree).
 ZONE_T_RANGE = (-30.0, 70.0)
@@ -44,12 +60,18 @@ FULL_SPEED = 0.99
 FULLY_OPEN = 0.99
 #: Delivered / setpoint flow below which a fully open box is starved [-].
 FLOW_SHORTFALL = 0.95
+#: Duct static pressure setpoint counted as at its maximum: ≥ this × the design maximum [-].
+AT_MAX_PRESSURE = 0.99
 #: Share of occupied time above which the plant is flagged undersized [-].
 UNDERSIZED_SHARE = 0.10
 
 
 def capacity_shares(
-    ts: pd.DataFrame, zones: Sequence[str], *, undersized_share: float = UNDERSIZED_SHARE
+    ts: pd.DataFrame,
+    zones: Sequence[str],
+    *,
+    undersized_share: float = UNDERSIZED_SHARE,
+    duct_pressure_max: float | None = None,
 ) -> dict[str, Any]:
     """Fan and box saturation shares over occupied time and the ``undersized`` flag.
 
@@ -61,6 +83,9 @@ def capacity_shares(
     zones : sequence of str
     undersized_share : float
         Threshold of the flag [-], in (0, 1).
+    duct_pressure_max : float, optional
+        Design maximum of the duct static pressure setpoint [Pa]; given, a box counts as
+        starved only while the supply is at its limit (``cmd_duct_sp`` column needed).
 
     Returns
     -------
@@ -77,15 +102,26 @@ def capacity_shares(
     def share(mask: np.ndarray) -> float:
         return float((w * mask).sum() / total) if total > 0 else 0.0
 
-    fan = share(ts["fan_speed"].to_numpy(dtype=float) >= FULL_SPEED)
+    fan_full = ts["fan_speed"].to_numpy(dtype=float) >= FULL_SPEED
+    fan = share(fan_full)
+    at_limit = np.ones(len(ts), dtype=bool)
+    if duct_pressure_max is not None:
+        at_limit = fan_full | (ts["cmd_duct_sp"].to_numpy(dtype=float) >= AT_MAX_PRESSURE * duct_pressure_max)
     boxes: dict[str, float] = {}
     for z in zones:
         damper = ts[f"vav_damper:{z}"].to_numpy(dtype=float)
         flow = ts[f"zone_volume_flow:{z}"].to_numpy(dtype=float)
         setpoint = ts[f"cmd_zone_flow:{z}"].to_numpy(dtype=float)
-        boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint))
+        boxes[z] = share((damper >= FULLY_OPEN) & (flow < FLOW_SHORTFALL * setpoint) & at_limit)
     worst = max(boxes, key=lambda z: boxes[z]) if boxes else None
     flagged = fan > undersized_share or any(s > undersized_share for s in boxes.values())
+    cold: dict[str, float] = {}
+    for z in zones:
+        setpoint = ts[f"cmd_zone_flow:{z}"].to_numpy(dtype=float)
+        positive = setpoint[occ & (setpoint > 0)]
+        at_min = setpoint <= 1.01 * float(positive.min()) if positive.size else np.zeros(len(ts), dtype=bool)
+        cold[z] = share(at_min & (ts[f"zat:{z}"].to_numpy(dtype=float) < COMFORT_BAND[0]))
+    coldest = max(cold, key=lambda z: cold[z]) if cold else None
     dt_h = ts["dt_s"].to_numpy(dtype=float) / 3600.0
     out_of_range = sum(
         float((dt_h * ((t < ZONE_T_RANGE[0]) | (t > ZONE_T_RANGE[1]))).sum())
@@ -98,7 +134,23 @@ def capacity_shares(
         "worst_zone": worst,
         "undersized": bool(flagged),
         "undersized_share": float(undersized_share),
+        "overcooled_share": cold,
+        "overcooled_zone": coldest,
+        "overcooled": bool(any(v > undersized_share for v in cold.values())),
     }
+
+
+def overcooled_message(shares: dict[str, Any]) -> str | None:
+    """One line for the user when a zone is overcooled at its box minimum, else None."""
+    if not shares.get("overcooled"):
+        return None
+    zone = shares["overcooled_zone"]
+    return (
+        f"warning: zone {zone} is below {COMFORT_BAND[0]:g} °C with its box at minimum flow "
+        f"{shares['overcooled_share'][zone]:.0%} of occupied time (threshold {shares['undersized_share']:.0%}): "
+        "the plant has no reheat, so the box minimum overcools it. Its design flow is large for its "
+        "usual load; comfort failures there are the plant's, not the controller's"
+    )
 
 
 def undersized_message(shares: dict[str, Any]) -> str | None:

@@ -70,7 +70,7 @@ class ControllerRun:
     key: str
     folder: Path
     timeseries: pd.DataFrame
-    kpis: dict[str, float]
+    kpis: dict[str, Any]
     metadata: dict[str, Any]
     decisions: pd.DataFrame | None = None
 
@@ -493,6 +493,7 @@ def build_report(
         check,
         missing,
         _refined_title(ctx),
+        area=floor_area_m2(runs),
         seeds_note=_seeds_note(ctx),
     )
     md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
@@ -551,8 +552,62 @@ def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, fl
     return out
 
 
+def floor_area_m2(runs: Mapping[str, ControllerRun]) -> float:
+    """The run's conditioned floor area [m²]: Σ zone floor areas of its plant design
+    (``metadata.json`` ``design.floor_area``), else total energy / energy intensity."""
+    for run in runs.values():
+        area = run.metadata.get("design", {}).get("floor_area")
+        if area:
+            return float(sum(area))
+    for run in runs.values():
+        e, i = run.kpis.get("energy_total_kWh"), run.kpis.get("energy_kWh_per_m2")
+        if isinstance(e, (int, float)) and isinstance(i, (int, float)) and i > 0:
+            return float(e) / float(i)
+    return math.nan
+
+
+def _capacity_lines(kpis: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    from vavlab.kpi.capacity import overcooled_message, undersized_message
+
+    out = []
+    for k, kp in kpis.items():
+        cap = kp.get("capacity")
+        if not isinstance(cap, Mapping):
+            out.append(f"- {LABELS.get(k, k)}: not recorded (run of an older vavlab)")
+            continue
+        worst = cap.get("worst_zone")
+        box = cap.get("box_starved_share", {}).get(worst, 0.0) if worst else 0.0
+        line = (
+            f"- {LABELS.get(k, k)}: fan at full speed {cap['fan_at_max_share']:.1%} of occupied time; "
+            f"most starved box {worst} {box:.1%}; zone-hours outside the plant's −30..70 °C range "
+            f"{cap.get('zone_hours_out_of_plant_range', 0.0):.1f} h; undersized: "
+            f"{'**yes**' if cap.get('undersized') else 'no'} (threshold {cap['undersized_share']:.0%})"
+        )
+        cold = cap.get("overcooled_zone")
+        if cold:
+            line += (
+                f"; overcooled at box minimum: {'**yes**' if cap.get('overcooled') else 'no'} "
+                f"({cold} {cap['overcooled_share'][cold]:.1%})"
+            )
+        messages = [m for m in (undersized_message(dict(cap)), overcooled_message(dict(cap))) if m]
+        out.append(line + "".join(f". {m}" for m in messages))
+    return out
+
+
 def _document(
-    tables, figs, disc, rules_text, refined_text, meta, stages, kpis, check, missing, refined_title, seeds_note=""
+    tables,
+    figs,
+    disc,
+    rules_text,
+    refined_text,
+    meta,
+    stages,
+    kpis,
+    check,
+    missing,
+    refined_title,
+    seeds_note="",
+    area=math.nan,
 ) -> list[Block]:
     """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
     doc = [
@@ -580,7 +635,8 @@ def _document(
         Block(
             "text",
             "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
-            "kWh/m² (511.16 m²); the price of a saving: fan share of HVAC electricity [%], occupied "
+            f"kWh/m² ({area:.2f} m² conditioned floor area of this run); the price of a saving: fan "
+            "share of HVAC electricity [%], occupied "
             "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with "
             "outdoor air below the 62.1 V_ot [%] and the deficit [m³].",
         ),
@@ -604,6 +660,15 @@ def _document(
     doc += [
         Block("text", "Energy check (KPI vs time series):"),
         Block("text", "\n".join(_check_lines(kpis, check))),
+        Block("heading", "Plant capacity"),
+        Block(
+            "text",
+            "Whether the plant could meet the load (vavlab.kpi.capacity): a run is flagged undersized "
+            "when the fan runs at full speed, or a box is fully open below its flow setpoint, for more "
+            "than the threshold share of occupied time, and overcooled when a zone sits below the band with "
+            "its box at minimum flow (no reheat); comfort failures are then the plant's.",
+        ),
+        Block("text", "\n".join(_capacity_lines(kpis))),
         Block("heading", "Figures"),
         *([Block("text", seeds_note)] if seeds_note else []),
     ]

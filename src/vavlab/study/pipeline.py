@@ -428,6 +428,8 @@ def reproduce(
     progress: bool = True,
     config: StudyConfig | None = None,
     on_stage: Callable[[StageRecord], None] | None = None,
+    sizing: str = "auto",
+    ach: float | None = None,
 ) -> StudyResult:
     """Run (or resume) the whole study into ``out_dir`` (stages in the module docstring).
 
@@ -462,6 +464,9 @@ def reproduce(
     on_stage : callable, optional
         Called with each :class:`StageRecord` when its stage is done or skipped (a worker's
         stages when its seed is done).
+    sizing, ach
+        Plant sizing (:attr:`vavlab.spec.RunSpec.sizing`; default ``"auto"``: the small
+        office's documented 4/6 ACH design, as in the paper).
     """
     from vavlab.parallel import ENGINES, check_jobs, run_jobs
 
@@ -473,7 +478,7 @@ def reproduce(
         raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
     if address is not None and engine != "ray":
         raise ConfigError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
-    cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed)
+    cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed, sizing=sizing, ach=ach)
     # the stages resume on their own (DONE.json markers): the study folder is locked and marked, not cleaned
     with run_folder(out_dir, command="reproduce", clean=False) as out:
         common = _common_inputs(cfg)
