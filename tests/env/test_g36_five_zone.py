@@ -27,7 +27,8 @@ BUILDING = SHARED / "buildings" / "5ZoneAirCooled.idf"
 
 def test_east_west_boxes_starve_because_requests_are_ignored(tmp_path):
     building = require_file(BUILDING, "the EnergyPlus 5-zone test building")
-    spec = RunSpec(building=building, start="07-17", end="07-19")
+    # the diagnosis is of the 4-ACH design the issue measured (sizing from loads changes the flows)
+    spec = RunSpec(building=building, start="07-17", end="07-19", sizing="ach")
     ts = simulate(make_controller("g36"), tmp_path, spec=spec, plots=False).timeseries
     occ = ts[ts["occupied"]]
     starving = np.zeros(len(occ), dtype=bool)
