@@ -156,7 +156,12 @@ def median_kpis(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> di
     for key in LEARNED:
         runs = [k[key] for k in per_seed.values() if key in k]
         if runs:
-            names = [n for n in runs[0] if all(n in r for r in runs)]
+            # numeric KPIs only (kpis.json also carries e.g. the plant-capacity block)
+            names = [
+                n
+                for n in runs[0]
+                if all(n in r and isinstance(r[n], (int, float)) and not isinstance(r[n], bool) for r in runs)
+            ]
             out[key] = {n: spread(r[n] for r in runs)["median"] for n in names}
     return out
 
