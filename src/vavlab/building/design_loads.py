@@ -40,7 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.building.idf import Idf, IdfObject, parse_idf
-from vavlab.building.prepare import BuildingModelError, load_model, prepare_model
+from vavlab.building.prepare import BuildingModelError, add_simulation_control, load_model, prepare_model
 from vavlab.energyplus.runner import run_energyplus
 
 #: Standard air density used for volume -> mass conversions [kg/m³] (as in hvac.sizing).
@@ -191,25 +191,7 @@ def _add_sizing(
     sizing_factor: float,
 ) -> None:
     idf.remove_classes("SimulationControl", "SizingPeriod:DesignDay", "Sizing:Parameters")
-    idf.add(
-        "SimulationControl",
-        "Yes",
-        "No",
-        "No",
-        "Yes",
-        "No",
-        "No",
-        1,
-        notes=(
-            "Do Zone Sizing Calculation",
-            "Do System Sizing Calculation",
-            "Do Plant Sizing Calculation",
-            "Run Simulation for Sizing Periods",
-            "Run Simulation for Weather File Run Periods",
-            "Do HVAC Sizing Simulation for Sizing Periods",
-            "Maximum Number of HVAC Sizing Simulation Passes",
-        ),
-    )
+    add_simulation_control(idf, zone_sizing=True, weather_file_run=False)
     idf.add(
         "Sizing:Parameters",
         1.0,

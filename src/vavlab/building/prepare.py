@@ -226,6 +226,39 @@ def _check_run_settings(run_period: Sequence[str], year: int, timesteps_per_hour
     return begin, end
 
 
+#: Field names of ``SimulationControl`` (EnergyPlus 25.2 IDD), written as notes.
+SIMULATION_CONTROL_FIELDS = (
+    "Do Zone Sizing Calculation",
+    "Do System Sizing Calculation",
+    "Do Plant Sizing Calculation",
+    "Run Simulation for Sizing Periods",
+    "Run Simulation for Weather File Run Periods",
+    "Do HVAC Sizing Simulation for Sizing Periods",
+    "Maximum Number of HVAC Sizing Simulation Passes",
+)
+
+
+def add_simulation_control(idf: Idf, *, zone_sizing: bool = False, weather_file_run: bool = True) -> IdfObject:
+    """Add ``SimulationControl``: no system/plant sizing; zone sizing on the sizing periods when
+    ``zone_sizing`` (the design-day pass of :mod:`vavlab.building.design_loads`), the weather-file
+    run period when ``weather_file_run`` (every co-simulation)."""
+
+    def yes(flag: bool) -> str:
+        return "Yes" if flag else "No"
+
+    return idf.add(
+        "SimulationControl",
+        yes(zone_sizing),
+        "No",
+        "No",
+        yes(zone_sizing),
+        yes(weather_file_run),
+        "No",
+        1,
+        notes=SIMULATION_CONTROL_FIELDS,
+    )
+
+
 def set_run_control(
     idf: Idf,
     *,
@@ -242,25 +275,7 @@ def set_run_control(
     removed = idf.remove_classes(*RUN_CONTROL_CLASSES)
     if not keep_holidays:
         removed += idf.remove_classes("RunPeriodControl:SpecialDays")
-    idf.add(
-        "SimulationControl",
-        "No",
-        "No",
-        "No",
-        "No",
-        "Yes",
-        "No",
-        1,
-        notes=(
-            "Do Zone Sizing Calculation",
-            "Do System Sizing Calculation",
-            "Do Plant Sizing Calculation",
-            "Run Simulation for Sizing Periods",
-            "Run Simulation for Weather File Run Periods",
-            "Do HVAC Sizing Simulation for Sizing Periods",
-            "Maximum Number of HVAC Sizing Simulation Passes",
-        ),
-    )
+    add_simulation_control(idf)
     idf.add("Timestep", timesteps_per_hour, notes=("Number of Timesteps per Hour",))
     idf.add(
         "RunPeriod",
