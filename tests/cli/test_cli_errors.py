@@ -113,7 +113,9 @@ def test_busy_folder(tmp_path, capsys):
 def test_ctrl_c_one_line_then_a_clean_rerun(tmp_path):
     out = tmp_path / "o"
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
-    cmd = [sys.executable, "-m", "vavlab.cli", "simulate", "--start", "07-03", "--end", "07-05", "--quiet"]
+    # three months: long enough that the signal lands inside the simulation on a fast machine too
+    # (a 3-day run finished within the 3 s wait on CI and wrote kpis.json before the signal)
+    cmd = [sys.executable, "-m", "vavlab.cli", "simulate", "--start", "06-01", "--end", "08-31", "--quiet"]
     proc = subprocess.Popen(
         [*cmd, "--out", str(out)],
         env=env,
@@ -125,7 +127,7 @@ def test_ctrl_c_one_line_then_a_clean_rerun(tmp_path):
     deadline = time.monotonic() + 120
     while not (out / "eplus").is_dir() and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(3.0)  # inside the simulation
+    time.sleep(2.0)  # inside the simulation
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
