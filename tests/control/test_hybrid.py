@@ -1,11 +1,11 @@
-"""Hybrid supervisory controller: the damper floor is the design minimum-OA position."""
+"""Hybrid supervisory controller: the damper floor passes V_ot at the measured supply flow."""
 
 from __future__ import annotations
 
 import pytest
 
 from vavlab.control.a2006 import ASHRAE2006Controller
-from vavlab.control.hybrid import HybridController, SupervisoryAction
+from vavlab.control.hybrid import HybridController, SupervisoryAction, VentilationFloor
 from vavlab.hvac.mixing import size_mixing_box
 from vavlab.hvac.sizing import design_min_oa_position
 
@@ -31,11 +31,14 @@ def test_supervisor_damper_below_wound_up_min_oa_loop_is_honoured(design, make_o
     for k in range(45):
         ctrl.predict(make_obs(hour=10.0 + k / 60.0, plant=state))
     assert ctrl.base.info()["y_min_oa"] == pytest.approx(1.0)
-    y_design = design_min_oa_position(design)
+    # supply flow 5 x 0.2 = 1.0 m³/s: the floor passes V_ot = 0.264 m³/s at that flow
+    y_floor = VentilationFloor(design)(1.0)
+    box = size_mixing_box(design.fan_nominal_mass_flow / 1.2)
+    assert box.split(y_floor, 1.0 - y_floor)[0] * 1.0 == pytest.approx(design.oa_design_total, rel=1e-3)
     for wanted, applied in (
-        (0.0, y_design),
-        (0.5 * y_design, y_design),
-        (y_design + 0.1, y_design + 0.1),
+        (0.0, y_floor),
+        (0.5 * y_floor, y_floor),
+        (y_floor + 0.1, y_floor + 0.1),
         (0.8, 0.8),
     ):
         ctrl.hold(SupervisoryAction(swt=10.0, damper=wanted, valve=0.5))
@@ -49,3 +52,21 @@ def test_supervisor_damper_below_wound_up_min_oa_loop_is_honoured(design, make_o
     for k in range(46):
         cmd = base.predict(make_obs(hour=10.0 + k / 60.0, plant=state))
     assert cmd.oa_damper == pytest.approx(1.0)
+
+
+def test_ventilation_floor_passes_vot_at_part_flow(design):
+    floor = VentilationFloor(design)
+    v_nom = design.fan_nominal_mass_flow / 1.2
+    box = size_mixing_box(v_nom)
+    # at the fan nominal flow the floor is the design minimum-OA position
+    assert floor(v_nom) == pytest.approx(design_min_oa_position(design), abs=1e-4)
+    for share in (0.3, 0.5, 0.8):
+        v = share * v_nom
+        y = floor(v)
+        # independent check through the box split: OA flow f(y)·V equals V_ot (0.1 %)
+        assert box.split(y, 1.0 - y)[0] * v == pytest.approx(design.oa_design_total, rel=1e-3)
+        assert y > design_min_oa_position(design)
+    # below V_ot itself the whole supply is outdoor air: damper fully open
+    assert floor(0.9 * design.oa_design_total) == pytest.approx(1.0, abs=1e-3)
+    # fan off / starting (no flow yet): the design position, not a fully open damper
+    assert floor(0.0) == pytest.approx(design_min_oa_position(design))

@@ -9,12 +9,17 @@ controller at every HVAC step and replaces those three commands while an action 
 Action conventions (physical units):
 
 - ``swt`` [°C], 4–15;
-- ``damper`` [-], from the design minimum-outdoor-air position to 1. The applied position is
-  never below that design position (:func:`vavlab.hvac.sizing.design_min_oa_position`: the
-  position at which the mixing box passes the 62.1 V_ot at the fan nominal flow). The floor is
-  *not* A2006's minimum-OA PI output: that loop winds up to 1 overnight (fan off, no OA flow)
-  and would force 100 % OA at every morning start whatever the supervisor commands. A2006
-  alone keeps the library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
+- ``damper`` [-], from the design minimum-outdoor-air position to 1 (the action's bound,
+  :func:`vavlab.hvac.sizing.design_min_oa_position`: the position at which the mixing box
+  passes the 62.1 V_ot at the fan nominal flow). The *applied* position is never below the
+  ventilation floor :func:`ventilation_floor`: the position at which the mixing box passes V_ot
+  at the supply flow of the previous HVAC step (the OA fraction of the box depends on the
+  positions only, so at part flow the design position alone passes proportionally less than
+  V_ot; a floor fixed at the design position under-ventilated 99.7 % of occupied July time).
+  This is a feed-forward form of the minimum-OA control of A2006 and G36, not A2006's
+  minimum-OA PI output: that loop winds up to 1 overnight (fan off, no OA flow) and would
+  force 100 % OA at every morning start whatever the supervisor commands. A2006 alone keeps the
+  library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
 - ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth).
 Outside HVAC operating hours (the A2006 schedule: 06:00–19:00 weekdays), during EnergyPlus
 warm-up and whenever the fan is off, the A2006 commands apply unchanged: the expert schedule,
@@ -33,7 +38,8 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.hvac.chiller import X_RANGE
-from vavlab.hvac.sizing import design_min_oa_position
+from vavlab.hvac.mixing import MixingBox, size_mixing_box
+from vavlab.hvac.sizing import RHO_AIR, design_min_oa_position
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
 #: Names of the three supervisory actions, in array order.
@@ -46,6 +52,41 @@ def min_oa_damper_position(design: PlantDesign) -> float:
     passes V_ot at the fan nominal flow); the hybrid controller floors the applied position
     at the same value."""
     return design_min_oa_position(design)
+
+
+class VentilationFloor:
+    """Lowest OA damper position that passes the 62.1 outdoor air V_ot at a supply flow.
+
+    The mixing box is the plant's (:func:`vavlab.hvac.mixing.size_mixing_box` at the fan
+    nominal flow), with the return damper at 1 − y as the supervisor couples them. Its OA
+    fraction depends on the positions only, so the OA flow at supply flow V and position y is
+    f(y)·V, and the floor is f⁻¹(min(V_ot / V, f(1))). The inverse is tabulated once (f rises
+    strictly with y; 2001 points, linear interpolation: position error < 1e-4).
+
+    Parameters
+    ----------
+    design : PlantDesign
+        Gives V_ot (``oa_design_total`` [m³/s]) and the fan nominal flow [kg/s].
+    """
+
+    def __init__(self, design: PlantDesign) -> None:
+        v_nom = design.fan_nominal_mass_flow / RHO_AIR
+        box: MixingBox = size_mixing_box(v_nom)
+        self.y = np.linspace(0.0, 1.0, 2001)
+        self.fraction = np.array([box.split(float(y), 1.0 - float(y))[0] for y in self.y])
+        self.v_ot = float(design.oa_design_total)
+        self.v_nominal = float(v_nom)
+        #: The design minimum-OA position (V_ot at the fan nominal flow) [-].
+        self.design_position = min_oa_damper_position(design)
+
+    def __call__(self, supply_volume_flow: float) -> float:
+        """Floor [-] at ``supply_volume_flow`` [m³/s]; the design position below 5 % of the
+        nominal flow (fan starting or off: no flow to measure yet)."""
+        v = float(supply_volume_flow)
+        if not v > 0.05 * self.v_nominal:
+            return self.design_position
+        frac = min(self.v_ot / v, float(self.fraction[-1]))
+        return float(np.interp(frac, self.fraction, self.y))
 
 
 @dataclass(frozen=True)
@@ -164,8 +205,8 @@ class HybridController(Controller):
     def reset(self, design: PlantDesign, dt: float) -> None:
         self.base.reset(design, dt)
         self.design = design
-        #: Floor of the applied OA damper position: the design minimum-OA position [-].
-        self._y_min_oa = min_oa_damper_position(design)
+        #: Floor of the applied OA damper position: V_ot at the last supply flow (:class:`VentilationFloor`).
+        self.ventilation_floor = VentilationFloor(design)
         self.action = None
         self.decisions = []
         self.last_observation = None
@@ -233,7 +274,8 @@ class HybridController(Controller):
                 )
         self._since_action += obs.dt
         if self.action is not None:
-            oa = float(min(max(self.action.damper, self._y_min_oa), 1.0))
+            floor = self.ventilation_floor(obs.plant.supply_air_volume_flow if obs.plant is not None else 0.0)
+            oa = float(min(max(self.action.damper, floor), 1.0))
             cmd.oa_damper = oa
             cmd.return_damper = 1.0 - oa
             cmd.cooling_valve = quantize_valve(self.action.valve)
