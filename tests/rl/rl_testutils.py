@@ -98,4 +98,4 @@ def project_sac(base: gym.Env, expert: ExpertEpisode, **config):
     from vavlab.spec import RunSpec
 
     seed = config.pop("seed", 0)
-    return _make_model(rescaled(base), TrainConfig(run=RunSpec(seed=seed), **config), expert)
+    return _make_model(rescaled(base), TrainConfig(run=RunSpec(seed=seed), **config))

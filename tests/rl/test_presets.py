@@ -31,6 +31,8 @@ def test_vavlab_preset_and_overrides():
     assert c.preset == "vavlab" and c.episodes == 4
     assert (c.gamma, c.ent_coef, c.reward_scale, c.n_steps) == (0.95, 0.003, 0.1, 3)
     assert (c.observation, c.demonstrations, c.normalize_observations) == ("vavlab", "reference", True)
+    assert c.residual and c.demonstration_noise == (0.3,) and c.residual_scale == (3.0, 0.5, 0.5)
+    assert (c.learning_rate, c.batch_size, c.gradient_steps) == (3e-4, 256, 2)
     assert TrainConfig.from_preset("vavlab", gamma=0.9, reward_scale=None).gamma == 0.9  # None: keep the preset's
     with pytest.raises(TypeError):
         PRESETS["vavlab"].settings["gamma"] = 0.5  # type: ignore[index]  # read-only
@@ -68,12 +70,15 @@ def test_vavlab_preset_trains_and_deploys(tmp_path):
     config = TrainConfig.from_preset("vavlab", episodes=2, run=RunSpec(start="07-03", end="07-04", seed=3))
     result = train(config, tmp_path, progress=False)
     kinds = result.episodes["kind"].tolist()
-    assert kinds == ["expert_reference", "train", "deployment"]
+    assert kinds == ["expert_prior", "train", "deployment"]
     assert (result.episodes["steps"] == 52).all()
-    # the reference demonstrations are held actions: valve 1.0 (scaled +1) at every step
     from stable_baselines3 import SAC
 
+    from vavlab.env.building_record import read_model_record
+
     model = SAC.load(result.model_path, device="cpu")
+    record = read_model_record(result.model_path)
+    assert record is not None and record["residual"]["prior"] == "reference"
     assert model.observation_space.shape == (28,)  # Table 3 + 3 calendar features
     assert hasattr(model.policy.actor.features_extractor, "scale")  # fixed physical scaling
     # the deployment replays the environment's deterministic episode through simulate

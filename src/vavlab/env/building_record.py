@@ -34,15 +34,25 @@ class OtherBuildingWarning(UserWarning):
     """A model or rule book deployed on another building, its zones mapped by order."""
 
 
-def building_record(design: PlantDesign, *, building: str | None = None, observation: str = "paper") -> dict[str, Any]:
+def building_record(
+    design: PlantDesign,
+    *,
+    building: str | None = None,
+    observation: str = "paper",
+    residual: dict[str, Any] | None = None,
+) -> dict[str, Any]:
     """The record of the building of ``design``: zones, observation layout (of the ``observation``
-    variant the model was trained with), model file (``building``)."""
-    return {
+    variant the model was trained with), model file (``building``) and, for a residual policy,
+    its prior and scales (``residual``, :meth:`vavlab.rl.residual.ResidualSpec.as_dict`)."""
+    record: dict[str, Any] = {
         "schema": SCHEMA,
         "building": building,
         "zones": list(design.zones),
         "observation": observation_names(design, observation),
     }
+    if residual is not None:
+        record["residual"] = residual
+    return record
 
 
 def write_model_record(model_zip: str | Path, record: dict[str, Any]) -> None:

@@ -8,6 +8,11 @@ valve) bounds of the training environment. Outside operating hours (and during E
 warm-up) A2006 decides alone, exactly as in :class:`~vavlab.env.gym_env.AHUSupervisoryEnv`,
 so ``vavlab.env.run.simulate(controller=drl_controller(path))`` replays the environment's
 deployment episode and writes the same files as the baselines (plus ``decisions.parquet``).
+
+A model trained with residual actions (:mod:`vavlab.rl.residual`, the ``vavlab`` preset)
+carries its prior and scales in its building record; its [-1, 1] output is then mapped by
+:func:`~vavlab.rl.residual.residual_to_physical` (prior + bounded correction), exactly as the
+training environment did.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from vavlab.env.building_record import match_building, read_model_record
 from vavlab.env.observation import n_observations as observation_length
 from vavlab.env.observation import observation_vector, variant_of_length
 from vavlab.hvac.types import PlantDesign
+from vavlab.rl.residual import ResidualSpec, residual_to_physical
 from vavlab.rl.spaces import unscale_action
 
 N_ACTIONS = 3
@@ -144,6 +150,8 @@ class DRLController(HybridController):
         self.action_low: np.ndarray | None = None
         self.action_high: np.ndarray | None = None
         self.observation_variant = "paper"
+        #: Residual map of the model (None: the action is the [-1, 1] rescaled physical action).
+        self.residual = ResidualSpec.from_dict(building["residual"]) if building and building.get("residual") else None
 
     def reset(self, design: PlantDesign, dt: float) -> None:
         what = f"DRL model {self.source}".rstrip()
@@ -170,7 +178,13 @@ class DRLController(HybridController):
         ctrl.last_observation = vec
         scaled, _ = ctrl.model.predict(vec, deterministic=True)
         assert ctrl.actions is not None, "reset() first"
-        swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.actions.low, ctrl.actions.high)
+        a = np.asarray(scaled).reshape(-1)
+        if ctrl.residual is not None:
+            swt, damper, valve = residual_to_physical(
+                a, vec, ctrl.design.n_zones, ctrl.actions, ctrl.residual, ctrl.base.schedule
+            )
+        else:
+            swt, damper, valve = unscale_action(a, ctrl.actions.low, ctrl.actions.high)
         return SupervisoryAction(float(swt), float(damper), ctrl.actions.quantize_valve(float(valve)))
 
 

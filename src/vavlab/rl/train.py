@@ -57,6 +57,7 @@ from types import MappingProxyType
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 import pandas as pd
 
 from vavlab.errors import ConfigError
@@ -138,6 +139,23 @@ class TrainConfig:
         :func:`vavlab.rl.imitation.record_teacher_episode`).
     n_steps : int
         n-step returns of the critic target (1: plain SAC; >1: SB3's ``NStepReplayBuffer``).
+    residual : bool
+        Learn residual actions around the reference prior (:mod:`vavlab.rl.residual`): the
+        agent's [-1, 1]³ action is a bounded correction of the prior's action, the actor starts
+        at the prior (zero mean head), and the demonstrations are the prior's own episode plus
+        ``demonstration_noise`` episodes of held random corrections. Off in the paper's setting.
+    residual_scale : tuple of float
+        Largest residual correction: SWT [K], OA damper [-], valve [-].
+    residual_prior : str
+        ``"reference"`` (the reference rule) or ``"search"`` (the rule with the parameters of
+        ``search_params``, a ``search.json`` written by ``vavlab search``).
+    search_params : str, optional
+        Path of the ``search.json`` of the ``search`` prior.
+    demonstration_noise : tuple of float
+        With ``residual``: one extra demonstration episode per value, with held random
+        residuals of that standard deviation (in [-1, 1] units), for coverage.
+    actor_log_std_init : float
+        With ``residual``: initial log standard deviation of the actor (before the tanh).
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -162,6 +180,12 @@ class TrainConfig:
     observation: str = "paper"
     demonstrations: str = "a2006"
     n_steps: int = 1
+    residual: bool = False
+    residual_scale: tuple[float, ...] = (3.0, 0.5, 0.5)
+    residual_prior: str = "reference"
+    search_params: str | None = None
+    demonstration_noise: tuple[float, ...] = ()
+    actor_log_std_init: float = -1.5
     preset: str = "paper"
 
     @classmethod
@@ -171,6 +195,21 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         self.net_arch = tuple(int(n) for n in self.net_arch)
+        self.residual_scale = tuple(float(v) for v in self.residual_scale)
+        self.demonstration_noise = tuple(float(v) for v in self.demonstration_noise)
+        if self.residual and (len(self.residual_scale) != 3 or not all(v > 0 for v in self.residual_scale)):
+            raise ConfigError(f"residual_scale must be 3 values > 0 (SWT K, damper, valve), got {self.residual_scale}")
+        if self.residual_prior not in ("reference", "search"):
+            raise ConfigError(f"residual_prior must be 'reference' or 'search', got '{self.residual_prior}'")
+        if self.residual and self.residual_prior == "search" and not self.search_params:
+            raise ConfigError(
+                "the 'search' residual prior needs search_params. Fix: run `vavlab search --out DIR` and "
+                "pass DIR/search.json (--search-params)"
+            )
+        if self.search_params is not None:
+            self.search_params = str(self.search_params)
+        if not all(0 < v <= 1 for v in self.demonstration_noise):
+            raise ConfigError(f"demonstration_noise values must be in (0, 1], got {self.demonstration_noise}")
         if isinstance(self.run, dict):  # read back from a checkpoint or summary
             self.run = RunSpec.from_dict(self.run)
         if self.episodes < 2:
@@ -199,8 +238,22 @@ class TrainConfig:
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
-        d["net_arch"] = list(self.net_arch)
+        for name in ("net_arch", "residual_scale", "demonstration_noise"):
+            d[name] = list(getattr(self, name))
         return d
+
+    def residual_spec(self):
+        """The :class:`vavlab.rl.residual.ResidualSpec` of a residual run (None otherwise)."""
+        if not self.residual:
+            return None
+        from vavlab.rl.residual import PriorSettings, ResidualSpec
+
+        if self.residual_prior == "search":
+            assert self.search_params is not None
+            settings = PriorSettings.from_search_file(self.search_params)
+        else:
+            settings = PriorSettings()
+        return ResidualSpec(prior=self.residual_prior, scale=self.residual_scale, settings=settings)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -248,6 +301,11 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
                     "ent_coef": 0.003,
                     "gamma": 0.95,
                     "n_steps": 3,
+                    "residual": True,
+                    "demonstration_noise": (0.3,),
+                    "learning_rate": 3e-4,
+                    "batch_size": 256,
+                    "gradient_steps": 2,
                 }
             ),
         ),
@@ -325,9 +383,29 @@ def make_env(config: TrainConfig):
     return AHUSupervisoryEnv(config.run, observation=config.observation)
 
 
-def record_demonstrations(base, config: TrainConfig) -> ExpertEpisode:
-    """The warm-start episode of ``config.demonstrations`` on the environment ``base``."""
+def record_demonstrations(base, config: TrainConfig) -> list[ExpertEpisode]:
+    """The warm-start episodes of ``config`` on the environment ``base`` (the first one is
+    reported as episode 0 of ``episodes.csv``).
+
+    Residual runs: the prior itself (residual 0), then one episode per ``demonstration_noise``
+    value with held random residuals; actions stored as residuals. Otherwise one episode of
+    ``config.demonstrations`` with physical actions.
+    """
     seed = episode_seed(config.seed, -1)
+    spec = config.residual_spec()
+    if spec is not None:
+        from vavlab.rl.residual import ResidualAction, held_noise_policy, record_residual_episode
+
+        env = ResidualAction(base, spec)
+        episodes = [record_residual_episode(env, lambda _o: np.zeros(3), seed=seed)]
+        for k, sigma in enumerate(config.demonstration_noise):
+            noise = held_noise_policy(sigma, seed=config.seed * 7919 + k)
+            episodes.append(record_residual_episode(env, noise, seed=episode_seed(config.seed, 500 + k)))
+        return episodes
+    return [_record_one_demonstration(base, config, seed)]
+
+
+def _record_one_demonstration(base, config: TrainConfig, seed: int) -> ExpertEpisode:
     if config.demonstrations == "reference":
         from vavlab.control.reference import ReferenceRule
 
@@ -337,14 +415,20 @@ def record_demonstrations(base, config: TrainConfig) -> ExpertEpisode:
 
 def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
     log = EpisodeLog(base, config.seed)
-    env: gym.Env = rescaled(log)
+    spec = config.residual_spec()
+    if spec is not None:
+        from vavlab.rl.residual import ResidualAction
+
+        env: gym.Env = ResidualAction(log, spec)
+    else:
+        env = rescaled(log)
     if config.reward_scale != 1.0:
         scale = float(config.reward_scale)
         env = gym.wrappers.TransformReward(env, lambda r: scale * r)  # type: ignore[operator]
     return env, log
 
 
-def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
+def _make_model(env: gym.Env, config: TrainConfig):
     from stable_baselines3 import SAC
 
     policy_kwargs: dict[str, Any] = {"net_arch": list(config.net_arch)}
@@ -362,7 +446,7 @@ def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
             "replay_buffer_class": NStepReplayBuffer,
             "replay_buffer_kwargs": {"n_steps": config.n_steps, "gamma": config.gamma},
         }
-    return SAC(
+    model = SAC(
         "MlpPolicy",
         env,
         learning_rate=config.learning_rate,
@@ -380,6 +464,11 @@ def _make_model(env: gym.Env, config: TrainConfig, expert: ExpertEpisode):
         device="cpu",
         verbose=0,
     )
+    if config.residual:
+        from vavlab.rl.residual import zero_residual_init
+
+        zero_residual_init(model, log_std=config.actor_log_std_init)
+    return model
 
 
 def _row(episode: int, kind: str, sums: dict[str, float], sim_s: float, learn_s: float) -> dict[str, Any]:
@@ -423,18 +512,23 @@ def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
 
     set_random_seed(config.seed)
     t0 = time.perf_counter()
-    expert = record_demonstrations(base, config)
+    demos = record_demonstrations(base, config)
+    expert = demos[0]
     expert_s = time.perf_counter() - t0
-    rows = [_row(0, f"expert_{config.demonstrations}", {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
-    model = _make_model(env, config, expert)
+    kind = "expert_prior" if config.residual else f"expert_{config.demonstrations}"
+    rows = [_row(0, kind, {"steps": len(expert), **expert.totals()}, expert_s, 0.0)]
+    model = _make_model(env, config)
     model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
+    # the space the stored actions are in: residuals are already in [-1, 1]
+    demo_space = env.action_space if config.residual else base.action_space
     t0 = time.perf_counter()
     if config.warm_start:
-        prefill_replay_buffer(model.replay_buffer, expert, base.action_space, reward_scale=config.reward_scale)
+        for demo in demos:
+            prefill_replay_buffer(model.replay_buffer, demo, demo_space, reward_scale=config.reward_scale)
         behavior_cloning(
             model,
             expert,
-            base.action_space,
+            demo_space,
             steps=config.behavior_cloning_steps,
             batch_size=config.batch_size,
             seed=config.seed,
@@ -498,7 +592,12 @@ def _deploy(model, out: Path, config: TrainConfig, base):
     model.save(out / ".model.zip.tmp.zip")
     write_model_record(
         out / ".model.zip.tmp.zip",
-        building_record(base.design, building=config.run.building, observation=config.observation),
+        building_record(
+            base.design,
+            building=config.run.building,
+            observation=config.observation,
+            residual=spec.as_dict() if (spec := config.residual_spec()) is not None else None,
+        ),
     )
     os.replace(out / ".model.zip.tmp.zip", partial)
     t0 = time.perf_counter()

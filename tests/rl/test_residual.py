@@ -1,0 +1,145 @@
+"""Residual actions around the reference prior (issue 14, the ``vavlab`` recipe).
+
+The prior on the observation vector is checked by hand against the reference rule's
+definition (``vavlab.control.reference``), the residual map by hand, and in closed loop: a
+residual SAC model that has not learned (zero mean head) deployed through ``drl_controller``
+must give the ``reference`` controller's energy (the independent, stateful implementation of
+the same rule) on 3–4 July, within 0.5 %.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from rl_testutils import AREA, VOLUME, ZONES
+
+from vavlab.control.hybrid import SupervisoryActionSpace
+from vavlab.errors import ConfigError
+from vavlab.hvac.sizing import size_plant
+from vavlab.rl.residual import (
+    PriorSettings,
+    ResidualSpec,
+    held_noise_policy,
+    observation_indices,
+    reference_prior,
+    residual_to_physical,
+)
+from vavlab.rl.train import TrainConfig
+
+N = 5
+
+
+@pytest.fixture(scope="module")
+def space():
+    return SupervisoryActionSpace.for_design(size_plant(ZONES, AREA, VOLUME))
+
+
+def vector(*, sat=15.0, swt=8.0, hour=10.0, zat=24.0, variant_extra=3):
+    """An observation vector with the entries the prior reads set (the rest arbitrary)."""
+    v = np.full(15 + 2 * N + variant_extra, 0.5)
+    ix = observation_indices(N)
+    v[ix["sat"]], v[ix["swt"]], v[ix["hour"]] = sat, swt, hour
+    v[ix["zat"]] = zat
+    return v
+
+
+def test_observation_indices_follow_table_3():
+    from vavlab.env.observation import observation_names
+
+    names = observation_names(size_plant(ZONES, AREA, VOLUME), "vavlab")
+    ix = observation_indices(N)
+    assert names[ix["sat"]] == "sat [°C]" and names[ix["swt"]] == "swt [°C]" and names[ix["hour"]] == "hour [h]"
+    assert [n.split(":")[0] for n in names[ix["zat"]]] == ["zat"] * N
+
+
+def test_prior_by_hand(space):
+    s = PriorSettings()
+    # 10:00, SAT 15 °C, zones at 24 °C: target 14.5 °C, SWT 8 − 1.0·(15 − 14.5) = 7.5 °C
+    np.testing.assert_allclose(reference_prior(vector(), N, space), [7.5, space.min_oa_damper, 1.0])
+    # one zone at 23.0 °C (< 23.3): target 16.5 °C, SWT 8 − (15 − 16.5) = 9.5 °C
+    zat = np.array([24.0, 23.0, 24.0, 24.0, 24.0])
+    assert reference_prior(vector(zat=zat), N, space)[0] == pytest.approx(9.5)
+    # 07:00 (before 08:00): target 17 °C: 8 − (15 − 17) = 10 °C
+    assert reference_prior(vector(hour=7.0), N, space)[0] == pytest.approx(10.0)
+    # first decision of the day (06:00, the HVAC start): SWT 12 °C whatever the SAT
+    assert reference_prior(vector(hour=6.0, sat=25.0), N, space)[0] == s.first_swt
+    # clipped to the action bounds: 5 − (25 − 14.5) = −5.5 → 4 °C
+    assert reference_prior(vector(swt=5.0, sat=25.0), N, space)[0] == pytest.approx(space.swt_low)
+    # economizer (search prior): outdoor 15 °C below the 18 °C limit and the zones: damper open
+    vec = vector()
+    vec[observation_indices(N)["outdoor"]] = 15.0
+    assert reference_prior(vec, N, space, PriorSettings(economizer_limit=18.0))[1] == 1.0
+    assert reference_prior(vec, N, space, PriorSettings(economizer_limit=14.0))[1] == space.min_oa_damper
+    assert reference_prior(vec, N, space)[1] == space.min_oa_damper  # reference: no economizer
+    # the paper variant (no calendar features) reads the same entries
+    assert reference_prior(vector(variant_extra=0), N, space)[0] == pytest.approx(7.5)
+
+
+def test_residual_map_by_hand(space):
+    spec = ResidualSpec()  # ±3 K, ±0.5, ±0.5
+    vec = vector()  # prior (7.5, y_min, 1.0)
+    np.testing.assert_allclose(residual_to_physical(np.zeros(3), vec, N, space, spec), [7.5, space.min_oa_damper, 1.0])
+    np.testing.assert_allclose(
+        residual_to_physical(np.array([1.0, 1.0, -1.0]), vec, N, space, spec),
+        [10.5, space.min_oa_damper + 0.5, 0.5],
+    )
+    # below the bounds: damper at its floor, SWT 7.5 − 3·(2/3) = 5.5; a residual beyond ±1 is clipped first
+    np.testing.assert_allclose(
+        residual_to_physical(np.array([-2 / 3, -1.0, 5.0]), vec, N, space, spec), [5.5, space.min_oa_damper, 1.0]
+    )
+    with pytest.raises(ValueError, match="3 values"):
+        residual_to_physical(np.zeros(4), vec, N, space, spec)
+
+
+def test_spec_round_trip_and_errors():
+    spec = ResidualSpec(scale=(2.0, 0.3, 0.4), settings=PriorSettings(target_day=15.0, economizer_limit=18.0))
+    assert ResidualSpec.from_dict(json.loads(json.dumps(spec.as_dict()))) == spec
+    with pytest.raises(ConfigError, match="unknown residual prior 'g36'"):
+        ResidualSpec(prior="g36")
+    with pytest.raises(ConfigError, match="residual scale must be 3 values > 0"):
+        ResidualSpec(scale=(1.0, 0.0, 1.0))
+    with pytest.raises(ConfigError, match="demonstration_noise"):
+        TrainConfig(demonstration_noise=(1.5,))
+
+
+def test_held_noise_changes_every_hold_decisions():
+    policy = held_noise_policy(0.3, seed=1, hold=4)
+    a = np.array([policy(np.zeros(3)) for _ in range(12)])
+    assert (a[0] == a[3]).all() and not (a[3] == a[4]).all() and (a[4] == a[7]).all()
+    assert np.abs(a).max() <= 1.0
+    b = np.array([held_noise_policy(0.3, seed=1, hold=4)(np.zeros(3)) for _ in range(1)])
+    np.testing.assert_array_equal(a[:1], b)  # same seed, same draws
+
+
+def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path):
+    """Zero mean head → residual 0 → the prior: the same closed loop as the ``reference`` controller."""
+    from vavlab.controllers import make_controller
+    from vavlab.env.building_record import building_record, write_model_record
+    from vavlab.env.gym_env import AHUSupervisoryEnv
+    from vavlab.env.run import simulate
+    from vavlab.rl.policy import drl_controller
+    from vavlab.rl.residual import ResidualAction
+    from vavlab.rl.train import EpisodeLog, _make_model
+    from vavlab.spec import RunSpec
+
+    run = RunSpec(start="07-03", end="07-04")
+    config = TrainConfig.from_preset("vavlab", run=run)
+    assert config.residual
+    base = AHUSupervisoryEnv(run, observation=config.observation)
+    try:
+        env = ResidualAction(EpisodeLog(base, 0), config.residual_spec())
+        model = _make_model(env, config)
+        path = tmp_path / "model.zip"
+        model.save(path)
+        spec = config.residual_spec()
+        assert spec is not None
+        write_model_record(path, building_record(base.design, observation="vavlab", residual=spec.as_dict()))
+    finally:
+        base.close()
+    drl = simulate(drl_controller(path), tmp_path / "drl", spec=run, plots=False)
+    ref = simulate(make_controller("reference"), tmp_path / "ref", spec=run, plots=False)
+    # measured: 94.51 kWh both (the prior reads the measured SWT, the rule its own setpoint)
+    assert drl.kpis["energy_total_kWh"] == pytest.approx(ref.kpis["energy_total_kWh"], rel=5e-3)
+    assert drl.kpis["zat_violation_degC"] <= 0.1
