@@ -75,6 +75,7 @@ def _simulate(args: argparse.Namespace) -> int:
     files = {
         "drl": ("model", args.model, "--model DIR/model.zip (from `vavlab train --out DIR`)"),
         "rules": ("rules", args.rules, "--rules DIR/rules.json (from `vavlab extract --out DIR`)"),
+        "search": ("params", args.params, "--params DIR/search.json (from `vavlab search --out DIR`)"),
     }
     kwargs = {}
     for owner, (key, value, hint) in files.items():
@@ -85,7 +86,7 @@ def _simulate(args: argparse.Namespace) -> int:
         elif value is not None:
             raise ConfigError(f"--{key} is only used with --controller {owner}, not '{args.controller}'")
     if args.allow_other_building:
-        if name not in files:
+        if name not in ("drl", "rules"):
             raise ConfigError(
                 f"--allow-other-building is only used with --controller drl or rules, not '{args.controller}'"
             )
@@ -240,6 +241,49 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _search(args: argparse.Namespace) -> int:
+    from vavlab.tuning import tune_search
+
+    _check_out(args)
+    spec = _run_spec(
+        start=args.start,
+        end=args.end,
+        weather=args.weather,
+        building=args.building,
+        seed=args.seed,
+        **_sizing_fields(args),
+    )
+    try:
+        result = tune_search(
+            args.out,
+            spec=spec,
+            budget=args.budget,
+            popsize=args.popsize,
+            jobs=args.jobs,
+            seed=args.seed,
+            resume=args.resume,
+            progress=not args.quiet,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"vavlab search: interrupted; evaluations done are kept in {args.out}. Rerun the same command to resume.",
+            file=sys.stderr,
+        )
+        return 130
+    print(json.dumps({"controller": "search", "parameters": result.settings.to_dict(), **result.kpis}, indent=2))
+    if not result.feasible:
+        print(
+            "vavlab search: warning: no candidate held the comfort limits on the validation period; "
+            "search.json holds the least penalised one. Fix: a larger --budget",
+            file=sys.stderr,
+        )
+    print(
+        f"{len(result.history)} evaluations ({result.reused} from an earlier run), objective "
+        f"{result.objective:.2f} kWh; {result.search_json} ({result.wall_time_s:.0f} s)"
+    )
+    return 0
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from vavlab.sweep import run_sweep
 
@@ -280,8 +324,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--controller",
         default="a2006",
-        help="a2006, g36, reference, drl (with --model) or rules (alias re; with --rules)",
+        help="a2006, g36, reference, search (with --params), drl (with --model) or rules (alias re; with --rules)",
     )
+    p.add_argument("--params", default=None, help="search.json for --controller search (from vavlab search)")
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
     p.add_argument("--rules", default=None, help="rules.json for --controller rules (from vavlab extract)")
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
@@ -400,6 +445,29 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sizing_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_reproduce)
+
+    p = sub.add_parser(
+        "search",
+        help="tune the search rule (8 parameters) by CMA-ES on the validation period (default June)",
+    )
+    p.add_argument("--out", required=True, help="output folder (search.json, history.parquet, history.csv)")
+    p.add_argument("--start", default="06-01", help="first validation day MM-DD (default 06-01)")
+    p.add_argument("--end", default="06-30", help="last validation day MM-DD (default 06-30)")
+    p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
+    p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
+    p.add_argument("--budget", type=int, default=48, help="evaluations at most, in whole generations (default 48)")
+    p.add_argument("--popsize", type=int, default=8, help="CMA-ES candidates per generation (default 8)")
+    p.add_argument("--jobs", type=int, default=1, help="evaluations at once, worker processes (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of CMA-ES and the runs (default 0)")
+    _add_sizing_arguments(p)
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="continue from the history in --out (default) or start afresh",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_search)
 
     p = sub.add_parser(
         "sweep",

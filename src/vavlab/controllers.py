@@ -1,7 +1,7 @@
 """The composition root: controller names become controller objects here, and only here.
 
 The command line and the study name controllers by text (``"a2006"``, ``"g36"``,
-``"reference"``, ``"drl"``, ``"rules"``); every library function below this module takes a
+``"reference"``, ``"search"``, ``"drl"``, ``"rules"``); every library function below this module takes a
 :class:`~vavlab.control.base.Controller` object. This module sits above ``rl`` and
 ``extract`` (it builds their controllers) and below ``study`` and ``cli``.
 """
@@ -16,6 +16,7 @@ from vavlab.control.base import Controller
 from vavlab.control.g36 import Guideline36Controller
 from vavlab.control.hybrid import HybridController
 from vavlab.control.reference import ReferenceController
+from vavlab.control.search import SearchController
 from vavlab.errors import ConfigError
 
 #: Controllers constructible from a name alone: the two baselines and the ``reference``
@@ -32,8 +33,9 @@ RULES = "rules"
 #: Accepted alternative names (``"re"``: the paper's "rule extraction" controller).
 ALIASES = {"re": RULES}
 
-#: Controllers that need a trained model file: name -> keyword of that file.
-LEARNED = {"drl": "model", RULES: "rules"}
+#: Controllers that need a trained model file: name -> keyword of that file (``search``: the
+#: tuned parameters of ``vavlab search``, :mod:`vavlab.control.search`).
+LEARNED = {"drl": "model", RULES: "rules", "search": "params"}
 
 
 def canonical_name(name: str) -> str:
@@ -49,7 +51,8 @@ def canonical_name(name: str) -> str:
     if key not in BASELINES and key not in LEARNED:
         known = ", ".join([*sorted(BASELINES), *LEARNED])
         raise ConfigError(
-            f"unknown controller '{name}'. Fix: choose one of {known} (drl with model=PATH, rules with rules=PATH)"
+            f"unknown controller '{name}'. Fix: choose one of {known} "
+            "(drl with model=PATH, rules with rules=PATH, search with params=PATH)"
         )
     return key
 
@@ -61,12 +64,15 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     ``model=PATH`` (a SAC zip from ``vavlab train``) and accepts ``base=``, ``name=`` and
     ``allow_other_building=`` (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias
     ``"re"``) needs ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts
-    ``base=``, ``name=`` and ``allow_other_building=`` (:func:`vavlab.extract.rules_controller`).
+    ``base=``, ``name=`` and ``allow_other_building=`` (:func:`vavlab.extract.rules_controller`);
+    ``"search"`` needs ``params=PATH`` (the ``search.json`` of ``vavlab search``) and accepts
+    ``base=``, ``name=`` and ``control_step_s=`` (:class:`vavlab.control.search.SearchController`).
 
     Raises
     ------
     ConfigError
-        Unknown name, or ``drl`` / ``rules`` without their file.
+        Unknown name, ``drl`` / ``rules`` / ``search`` without their file, or a ``search.json``
+        that is missing or malformed.
     """
     key = canonical_name(name)
     if key == "drl":
@@ -89,6 +95,14 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
         from vavlab.extract import rules_controller
 
         return rules_controller(rules, **kwargs)
+    if key == "search":
+        params = kwargs.pop("params", None)
+        if params is None:
+            raise ConfigError(
+                "controller 'search' needs its tuned parameters. Fix: run `vavlab search --out DIR` "
+                "first and pass params=DIR/search.json (--params DIR/search.json)"
+            )
+        return SearchController(params=params, **kwargs)
     return BASELINES[key](**kwargs)
 
 

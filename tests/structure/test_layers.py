@@ -26,6 +26,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("rl", "extract"),
     ("controllers", "report"),
     ("parallel",),
+    ("tuning",),
     ("study",),
     ("sweep",),
     ("cli",),

@@ -1,0 +1,476 @@
+"""``vavlab search``: tune the ``search`` rule's parameters by CMA-ES on the validation period.
+
+The search rule (:mod:`vavlab.control.search`, 8 parameters with physical bounds) is tuned by
+CMA-ES (the ``cma`` package: Hansen's reference implementation) over the unit cube of its
+parameters, starting from the reference rule's values (evaluated first, so the result is never
+worse than that start). Each candidate is one closed-loop :func:`vavlab.env.run.simulate` of the
+validation period (default 1–30 June, Chicago; never a test period); a generation's candidates
+run in parallel worker processes (:func:`vavlab.parallel.run_jobs`, one BLAS thread each).
+
+Objective (minimised) = validation ``energy_total_kWh`` + :class:`ComfortPenalty`: zero while
+occupied ``zat_violation_degC`` ≤ 0.5 °C·h and ``tdis_Kh_per_zone`` ≤ 0.1 K·h/zone, else a
+1000 kWh step (about a whole validation month's energy, so every candidate that holds comfort
+ranks above every one that does not) plus 10⁴ kWh per °C·h and 10⁵ kWh per K·h/zone beyond
+the limits (a slope that leads the search back to comfort).
+
+Outputs in ``out_dir``:
+
+- ``search.json``: best parameters, their validation KPIs and objective, the start point's,
+  settings, seed, budget, run spec (:func:`vavlab.control.search.load_search_settings` reads it);
+- ``history.parquet`` / ``history.csv``: every evaluation (generation, member, unit point,
+  parameters, KPIs, penalty, objective), written atomically after each one;
+- ``search_settings.json``: what the history belongs to (a rerun with other settings is refused).
+
+Determinism and resume: CMA-ES is seeded and replayed from the start on every run; a
+candidate already in the history (same generation, member and point) is not evaluated again,
+so an interrupted run continued gives the same result as one uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from vavlab.control.search import PARAMETER_NAMES, PARAMETERS, SearchController, SearchRuleSettings
+from vavlab.env.run import simulate
+from vavlab.errors import ConfigError
+from vavlab.io.results import run_metadata, write_csv_atomic, write_json_atomic, write_parquet_atomic
+from vavlab.io.runfolder import run_folder
+from vavlab.parallel import check_jobs, run_jobs
+from vavlab.spec import RunSpec
+
+#: The validation period of the evaluation protocol (tuning and selection only).
+VALIDATION = ("06-01", "06-30")
+
+#: KPIs recorded per evaluation.
+KPI_NAMES = ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone", "ventilation_deficit_share")
+
+SEARCH_JSON = "search.json"
+HISTORY_PARQUET = "history.parquet"
+HISTORY_CSV = "history.csv"
+SETTINGS_JSON = "search_settings.json"
+
+#: Point-match tolerance when a rerun replays the history (unit cube).
+_MATCH_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class ComfortPenalty:
+    """Steep comfort penalty added to the energy [kWh] (see the module doc).
+
+    Attributes
+    ----------
+    zat_limit : float
+        Largest allowed occupied ZAT violation [°C·h].
+    tdis_limit : float
+        Largest allowed thermal discomfort [K·h/zone].
+    step_kWh : float
+        Penalty of any breach of a limit [kWh].
+    zat_slope : float
+        Penalty per °C·h beyond ``zat_limit`` [kWh/(°C·h)].
+    tdis_slope : float
+        Penalty per K·h/zone beyond ``tdis_limit`` [kWh/(K·h/zone)].
+    """
+
+    zat_limit: float = 0.5
+    tdis_limit: float = 0.1
+    step_kWh: float = 1000.0
+    zat_slope: float = 1.0e4
+    tdis_slope: float = 1.0e5
+
+    def __call__(self, kpis: dict[str, Any]) -> float:
+        """Penalty [kWh] of the KPIs ``kpis`` (``zat_violation_degC``, ``tdis_Kh_per_zone``); NaN counts as a breach."""
+        zat = float(kpis["zat_violation_degC"])
+        tdis = float(kpis["tdis_Kh_per_zone"])
+        if not (math.isfinite(zat) and math.isfinite(tdis)):
+            return float("inf")
+        over_zat = max(0.0, zat - self.zat_limit)
+        over_tdis = max(0.0, tdis - self.tdis_limit)
+        if over_zat == 0.0 and over_tdis == 0.0:
+            return 0.0
+        return self.step_kWh + self.zat_slope * over_zat + self.tdis_slope * over_tdis
+
+    def objective(self, kpis: dict[str, Any]) -> float:
+        """Energy plus penalty [kWh]."""
+        return float(kpis["energy_total_kWh"]) + self(kpis)
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """Settings of one tuning (everything but the run spec and the budget, which may grow on resume).
+
+    Attributes
+    ----------
+    popsize : int
+        CMA-ES population (candidates per generation, >= 2).
+    sigma0 : float
+        Initial CMA-ES step size in the unit cube [-] (0.25: a quarter of each parameter's range).
+    seed : int
+        Seed of CMA-ES (and of the runs' :class:`RunSpec`).
+    penalty : ComfortPenalty
+    start : SearchRuleSettings
+        Start point (mean of the first generation, evaluated as its first member).
+    """
+
+    popsize: int = 8
+    sigma0: float = 0.25
+    seed: int = 0
+    penalty: ComfortPenalty = ComfortPenalty()
+    start: SearchRuleSettings = SearchRuleSettings()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.popsize, bool) or int(self.popsize) != self.popsize or self.popsize < 2:
+            raise ConfigError(f"popsize must be an integer >= 2 (CMA-ES needs two parents), got {self.popsize}")
+        if not 0.0 < self.sigma0 <= 1.0:
+            raise ConfigError(f"sigma0 must be in (0, 1] (unit cube), got {self.sigma0}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class SearchResult:
+    """Outcome of :func:`tune_search`.
+
+    Attributes
+    ----------
+    out_dir : Path
+    settings : SearchRuleSettings
+        The best parameters.
+    kpis : dict
+        Their validation KPIs.
+    objective : float
+        Their objective [kWh].
+    feasible : bool
+        They hold the comfort limits.
+    history : DataFrame
+        Every evaluation.
+    evaluated, reused : int
+        Evaluations run now / taken from an earlier run's history.
+    wall_time_s : float
+    """
+
+    out_dir: Path
+    settings: SearchRuleSettings
+    kpis: dict[str, float]
+    objective: float
+    feasible: bool
+    history: pd.DataFrame
+    evaluated: int
+    reused: int
+    wall_time_s: float
+
+    @property
+    def search_json(self) -> Path:
+        return self.out_dir / SEARCH_JSON
+
+
+def evaluate_candidate(params: dict[str, float], spec: dict[str, Any]) -> dict[str, Any]:
+    """Simulate the search rule with ``params`` over ``spec`` (a :meth:`RunSpec.to_dict`); its KPIs.
+
+    A module-level function (pickled to worker processes). The run's files go to a temporary
+    folder that is removed afterwards: only the KPIs and the wall time come back.
+    """
+    ctrl = SearchController(SearchRuleSettings(**params))
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="vavlab-search-") as tmp:
+        result = simulate(ctrl, Path(tmp) / "run", spec=RunSpec.from_dict(spec), plots=False)
+    return {**{k: float(result.kpis[k]) for k in KPI_NAMES}, "wall_s": time.perf_counter() - t0}
+
+
+# A batch evaluator: unit points of one generation -> one KPI dict per point.
+BatchEvaluator = Callable[[list[np.ndarray]], list[dict[str, Any]]]
+# Called with each new history record as soon as it exists.
+OnRecord = Callable[[dict[str, Any]], None]
+
+
+def cma_minimize(
+    evaluate: BatchEvaluator,
+    *,
+    settings: SearchSettings,
+    generations: int,
+    history: Sequence[dict[str, Any]] = (),
+    on_record: OnRecord | None = None,
+) -> list[dict[str, Any]]:
+    """Run ``generations`` CMA-ES generations over the unit cube of :data:`PARAMETERS`; the full history.
+
+    The strategy starts at ``settings.start`` (injected as the first member of generation 0)
+    with step ``settings.sigma0``, bounds [0, 1] per coordinate, seeded by ``settings.seed``.
+    Records of ``history`` (dicts with ``generation``, ``member``, ``x_<i>`` and the KPIs) are
+    reused where the replayed strategy asks the same point; the others are evaluated, one
+    generation's at a time, by ``evaluate``.
+
+    Raises
+    ------
+    ConfigError
+        ``history`` holds a different point at a (generation, member): it was made with other settings.
+    """
+    import cma
+
+    known = {(int(r["generation"]), int(r["member"])): r for r in history}
+    dim = len(PARAMETERS)
+    x0 = settings.start.to_unit()
+    opts = {
+        "bounds": [0.0, 1.0],
+        "popsize": int(settings.popsize),
+        "seed": int(settings.seed) + 1,  # cma: seed 0 means "from the clock"
+        "verbose": -9,
+        "verb_log": 0,
+        "verb_disp": 0,
+    }
+    saved = np.random.get_state()  # cma draws from numpy's global generator; keep it to itself
+    try:
+        es = cma.CMAEvolutionStrategy(x0, settings.sigma0, opts)
+        rng_state = np.random.get_state()
+    finally:
+        np.random.set_state(saved)
+    out: list[dict[str, Any]] = []
+    for g in range(generations):
+        saved = np.random.get_state()
+        np.random.set_state(rng_state)
+        try:
+            if g == 0:
+                es.inject([x0], force=True)
+            points = [np.asarray(x, dtype=float) for x in es.ask()]
+            rng_state = np.random.get_state()
+        finally:
+            np.random.set_state(saved)
+        todo = []
+        records: list[dict[str, Any] | None] = []
+        for k, x in enumerate(points):
+            rec = known.get((g, k))
+            if rec is not None:
+                old = np.array([float(rec[f"x_{i}"]) for i in range(dim)])
+                if not np.allclose(old, x, rtol=0.0, atol=_MATCH_TOL):
+                    raise ConfigError(
+                        f"the search history has another point at generation {g}, member {k}: it was made "
+                        "with other settings. Fix: use another --out, or --no-resume to start afresh"
+                    )
+                records.append(dict(rec))
+            else:
+                records.append(None)
+                todo.append(k)
+        if todo:
+            results = evaluate([points[k] for k in todo])
+            for k, kpis in zip(todo, results):
+                rec = _record(g, k, points[k], kpis, settings.penalty)
+                records[k] = rec
+                if on_record is not None:
+                    on_record(rec)
+        done = [r for r in records if r is not None]
+        assert len(done) == len(points)
+        out.extend(done)
+        saved = np.random.get_state()
+        np.random.set_state(rng_state)
+        try:
+            es.tell(points, [float(r["objective"]) for r in done])
+            rng_state = np.random.get_state()
+        finally:
+            np.random.set_state(saved)
+    return out
+
+
+def _record(generation: int, member: int, x: np.ndarray, kpis: dict[str, Any], penalty: ComfortPenalty) -> dict:
+    params = SearchRuleSettings.from_unit(x).to_dict()
+    pen = penalty(kpis)
+    return {
+        "generation": generation,
+        "member": member,
+        **{f"x_{i}": float(v) for i, v in enumerate(x)},
+        **params,
+        **{k: float(kpis[k]) for k in KPI_NAMES},
+        "penalty_kWh": pen,
+        "objective": float(kpis["energy_total_kWh"]) + pen,
+        "feasible": pen == 0.0,
+        "wall_s": float(kpis.get("wall_s", float("nan"))),
+    }
+
+
+def best_record(history: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The record of lowest objective (ties: the earliest generation and member)."""
+    if not history:
+        raise ValueError("no evaluations")
+    return min(history, key=lambda r: (float(r["objective"]), int(r["generation"]), int(r["member"])))
+
+
+def _settings_record(spec: RunSpec, settings: SearchSettings) -> dict[str, Any]:
+    return {"run_spec": spec.to_dict(), **settings.to_dict()}
+
+
+def _read_history(out: Path, expected: dict[str, Any]) -> list[dict[str, Any]]:
+    import json
+
+    path, meta = out / HISTORY_PARQUET, out / SETTINGS_JSON
+    if not path.is_file() or not meta.is_file():
+        return []
+    recorded = json.loads(meta.read_text(encoding="utf-8"))
+    if recorded != json.loads(json.dumps(expected)):
+        raise ConfigError(
+            f"{out} holds a search with other settings ({meta.name}: period, weather, seed, popsize, "
+            "sigma0, penalty or start differ). Fix: use another --out, or --no-resume to start afresh"
+        )
+    return list(pd.read_parquet(path).to_dict("records"))
+
+
+def tune_search(
+    out_dir: str | Path = "results/search",
+    *,
+    spec: RunSpec | None = None,
+    budget: int = 48,
+    popsize: int = 8,
+    jobs: int = 1,
+    seed: int = 0,
+    sigma0: float = 0.25,
+    penalty: ComfortPenalty | None = None,
+    resume: bool = True,
+    progress: bool = False,
+    engine: str | None = None,
+) -> SearchResult:
+    """Tune the search rule by CMA-ES on ``spec``'s period and write ``out_dir`` (see the module doc).
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder.
+    spec : RunSpec, optional
+        The validation runs (default: 1–30 June, Chicago, the small office; ``seed`` replaces its seed).
+    budget : int
+        Largest number of evaluations; whole generations of ``popsize`` are run
+        (``budget // popsize`` generations, at least 1).
+    popsize : int
+        Candidates per generation (>= 2).
+    jobs : int
+        Evaluations at once (worker processes; 1: in this process).
+    seed : int
+        Seed of CMA-ES and of the runs.
+    sigma0 : float
+        Initial step size in the unit cube.
+    penalty : ComfortPenalty, optional
+        Comfort penalty (default: 0.5 °C·h and 0.1 K·h/zone limits).
+    resume : bool
+        Continue from the history in ``out_dir`` (default); False starts afresh.
+    progress : bool
+        tqdm bar over the evaluations.
+    engine : str, optional
+        :func:`vavlab.parallel.run_jobs` engine (default: ``serial`` for one job, else ``local``).
+
+    Raises
+    ------
+    ConfigError
+        Bad budget, popsize, sigma0 or jobs, or a history made with other settings.
+    """
+    from tqdm.auto import tqdm
+
+    spec = (spec or RunSpec(start=VALIDATION[0], end=VALIDATION[1])).replace(seed=seed)
+    settings = SearchSettings(popsize=popsize, sigma0=sigma0, seed=seed, penalty=penalty or ComfortPenalty())
+    if isinstance(budget, bool) or int(budget) != budget or budget < popsize:
+        raise ConfigError(
+            f"budget must be an integer >= popsize ({popsize}): at least one generation, got {budget}. "
+            f"Fix: e.g. --budget {4 * popsize}"
+        )
+    try:
+        jobs = check_jobs(jobs)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    generations = max(1, int(budget) // int(popsize))
+    engine = engine or ("serial" if jobs == 1 else "local")
+    out_path = Path(out_dir)
+    kept = (HISTORY_PARQUET, HISTORY_CSV, SETTINGS_JSON) if resume else ()
+    t0 = time.perf_counter()
+    with run_folder(out_path, command="search", keep=kept, inputs=[spec.building, spec.weather]) as out:
+        expected = _settings_record(spec, settings)
+        previous = _read_history(out, expected)
+        write_json_atomic(out / SETTINGS_JSON, expected)
+        history: list[dict[str, Any]] = list(previous)
+        spec_dict = spec.to_dict()
+        total = generations * settings.popsize
+        reused = sum(1 for r in previous if int(r["generation"]) < generations)
+        bar = tqdm(total=total, initial=reused, desc="vavlab search", unit="run", disable=not progress)
+        evaluated = 0
+
+        def keep(rec: dict[str, Any]) -> None:
+            nonlocal evaluated
+            history.append(rec)
+            evaluated += 1
+            _write_history(out, history)
+            bar.update(1)
+            best = best_record(history)
+            bar.set_postfix_str(f"best {best['objective']:.1f} kWh")
+
+        def evaluate(points: list[np.ndarray]) -> list[dict[str, Any]]:
+            calls = [(SearchRuleSettings.from_unit(x).to_dict(), spec_dict) for x in points]
+            return run_jobs(evaluate_candidate, calls, engine=engine, jobs=jobs)
+
+        try:
+            full = cma_minimize(evaluate, settings=settings, generations=generations, history=previous, on_record=keep)
+        finally:
+            bar.close()
+        _write_history(out, history)
+        best = best_record(full)
+        start = next(r for r in full if int(r["generation"]) == 0 and int(r["member"]) == 0)
+        best_settings = SearchRuleSettings(**{n: float(best[n]) for n in PARAMETER_NAMES})
+        kpis = {k: float(best[k]) for k in KPI_NAMES}
+        wall = time.perf_counter() - t0
+        doc = {
+            "controller": "search",
+            "parameters": best_settings.to_dict(),
+            "unit_point": [float(best[f"x_{i}"]) for i in range(len(PARAMETERS))],
+            "validation_kpis": kpis,
+            "objective_kWh": float(best["objective"]),
+            "feasible": bool(best["feasible"]),
+            "best_evaluation": {"generation": int(best["generation"]), "member": int(best["member"])},
+            "start": {
+                # as evaluated: CMA-ES's bound handling moves start coordinates on a bound slightly inside
+                "parameters": {n: float(start[n]) for n in PARAMETER_NAMES},
+                "nominal": settings.start.to_dict(),
+                "validation_kpis": {k: float(start[k]) for k in KPI_NAMES},
+                "objective_kWh": float(start["objective"]),
+            },
+            "bounds": {p.name: {"low": p.low, "high": p.high, "unit": p.unit, "doc": p.doc} for p in PARAMETERS},
+            "optimizer": {"name": "CMA-ES", "package": "cma", "version": _cma_version()},
+            "seed": seed,
+            "budget": int(budget),
+            "popsize": settings.popsize,
+            "generations": generations,
+            "evaluations": len(full),
+            "evaluated_now": evaluated,
+            "settings": settings.to_dict(),
+            "run_spec": spec_dict,
+            "wall_time_s": wall,
+            "evaluation_wall_s_sum": float(sum(float(r["wall_s"]) for r in full)),
+            "metadata": run_metadata({"weather": spec.weather, "building": spec.building}, seed=seed),
+        }
+        write_json_atomic(out / SEARCH_JSON, doc)
+    return SearchResult(
+        out_dir=out_path,
+        settings=best_settings,
+        kpis=kpis,
+        objective=float(best["objective"]),
+        feasible=bool(best["feasible"]),
+        history=pd.DataFrame(full),
+        evaluated=evaluated,
+        reused=len(full) - evaluated,
+        wall_time_s=wall,
+    )
+
+
+def _write_history(out: Path, history: list[dict[str, Any]]) -> None:
+    frame = pd.DataFrame(history)
+    if not frame.empty:
+        frame = frame.sort_values(["generation", "member"], kind="stable").reset_index(drop=True)
+    write_parquet_atomic(out / HISTORY_PARQUET, frame)
+    write_csv_atomic(out / HISTORY_CSV, frame, index=False)
+
+
+def _cma_version() -> str:
+    import cma
+
+    return str(getattr(cma, "__version__", "unknown"))
