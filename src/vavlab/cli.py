@@ -180,6 +180,8 @@ def _train(args: argparse.Namespace) -> int:
         normalize_observations=True if args.normalize_observations else None,
         behavior_cloning_steps=args.bc_steps,
         ent_coef=_ent_coef(args.ent_coef) if args.ent_coef is not None else None,
+        residual_prior="search" if args.search_params else None,
+        search_params=args.search_params,
     )
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
@@ -365,8 +367,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--preset",
         choices=["paper", "vavlab"],
         default="paper",
-        help="training settings: paper (Table 2 exactly, default) or vavlab (issue 14's fixes and "
-        "learning-signal changes; not yet shown to beat G36); the options below override it",
+        help="training settings: paper (Table 2 exactly, default) or vavlab (residual actions around a "
+        "physics prior, KPI-aligned learning reward; see README 'Training presets'); the options below override it",
+    )
+    p.add_argument(
+        "--search-params",
+        default=None,
+        help="vavlab preset: learn residuals around the search rule tuned by `vavlab search` "
+        "(its search.json) instead of the reference rule",
     )
     p.add_argument(
         "--reward-scale",

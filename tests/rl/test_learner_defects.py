@@ -1,5 +1,9 @@
-"""Issue 14, defects 4–7 of the paper-setting learner, each with the test that would have caught it.
+"""Issue 14, defects 3–7 of the paper-setting learner, each with the test that would have caught it.
 
+3. the ``kpi`` learning reward measures comfort as the KPIs do: the sum of the steps'
+   ``comfort_Kh`` equals tdis × zones computed from the same run's recorded time series
+   (:mod:`vavlab.kpi.metrics`, independent code), while Eq. 2's ZAT term also counts the
+   unoccupied start-up hours and measures from the setpoint;
 4. the end of the period is a time limit (``truncated``), and the warm start stores it as one;
 5. off-hours: each step reports the skipped off time (hand values: 19:00→06:00 = 11 h, Friday
    19:00 → Monday 06:00 = 59 h), and the ``vavlab`` observation tells a night from a weekend;
@@ -125,3 +129,39 @@ def test_input_scaling_is_physical_not_from_an_episode():
     assert half[1] == pytest.approx(0.5 * v_air, rel=1e-3)
     # SWT 12 °C (the constant prior of the issue) sits inside [-1, 1], not at z = +7.4
     assert abs((12.0 - mean[swt]) / half[swt]) < 1.0
+
+
+def test_kpi_comfort_term_matches_the_kpis(tmp_path):
+    """A warm hold (SWT 15 °C, valve 0.2) overheats the zones; the env's comfort sums agree with tdis."""
+    from vavlab.control.hybrid import HybridController, SupervisoryAction
+    from vavlab.env.run import simulate
+    from vavlab.rl.train import TrainConfig, learning_reward
+
+    held = np.array([15.0, 0.4, 0.2])
+    env = AHUSupervisoryEnv(DAY)
+    try:
+        env.reset(seed=0)
+        infos = []
+        done = False
+        while not done:
+            _o, _r, terminated, truncated, info = env.step(held)
+            infos.append(info)
+            done = terminated or truncated
+        zones = env.design.n_zones
+    finally:
+        env.close()
+    comfort = sum(i["comfort_Kh"] for i in infos)
+    eq2_zat = sum(i["zat_violation"] for i in infos)
+    ctrl = HybridController(policy=lambda _c, _o: SupervisoryAction(*held), name="held")
+    kpis = simulate(ctrl, tmp_path, spec=DAY, plots=False).kpis
+    # measured: 92.18 K·h against tdis x 5 = 92.75 K·h (0.6 %); 2 % covers the sample instants
+    # (zone-step ends here, records in the KPIs); Eq. 2's ZAT term: 5169
+    assert kpis["tdis_Kh_per_zone"] * zones > 10.0  # the hold does overheat the zones
+    assert comfort == pytest.approx(kpis["tdis_Kh_per_zone"] * zones, rel=0.02)
+    assert eq2_zat > comfort  # Eq. 2 also charges the unoccupied 06:00-08:00 start-up, from the setpoint
+    # the learning reward: energy plus the weighted comfort term, by hand for one step
+    cfg = TrainConfig(learning_reward="kpi", comfort_weight=10.0)
+    i = max(infos, key=lambda x: x["comfort_Kh"])
+    expected = -(i["energy_fan_kWh"] + i["energy_chiller_kWh"]) - 10.0 * i["comfort_Kh"]
+    assert learning_reward(i, cfg) == pytest.approx(expected)
+    assert learning_reward(i, TrainConfig()) == i["reward"]  # eq2: the paper's reward

@@ -36,10 +36,12 @@ def test_every_stage_ran_and_is_recorded(quick_study):
 
 def test_kpis_finite_and_equal_to_the_time_series_integral(quick_study):
     out, result, _ = quick_study
-    assert set(result.kpis) == {"a2006", "g36", "drl", "rules", "rules_refined"}
+    assert set(result.kpis) == {"a2006", "g36", "reference", "search", "drl", "rules", "rules_refined"}
     for key, folder in (
         ("a2006", "a2006"),
         ("g36", "g36"),
+        ("reference", "reference"),
+        ("search", "search"),
         ("drl", "drl"),
         ("rules", "rules"),
         ("rules_refined", "refined"),
@@ -75,7 +77,15 @@ def test_report_has_all_tables_figures_and_discussion(quick_study):
     for t in ("table4", "table5", "table6"):
         assert (out / "report" / "tables" / f"{t}.csv").is_file()
     t5 = pd.read_csv(out / "report" / "tables" / "table5.csv")
-    assert list(t5["controller"]) == ["A2006", "G36", "DRL", "RE", "RE (refined)"]
+    assert list(t5["controller"]) == [
+        "A2006",
+        "G36",
+        "Reference rule",
+        "Search (CMA-ES rule)",
+        "DRL",
+        "RE",
+        "RE (refined)",
+    ]
     drl = t5.set_index("controller").loc["DRL", "total_kWh"]
     assert drl == pytest.approx(result.kpis["drl"]["energy_total_kWh"])
     a = result.kpis["a2006"]["energy_total_kWh"]

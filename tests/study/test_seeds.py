@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 from vavlab.study import reproduce
-from vavlab.study.pipeline import SEED_STAGES, StudyConfig
+from vavlab.study.pipeline import BASELINE_STAGES, SEED_STAGES, StudyConfig
 
 pytestmark = pytest.mark.slow
 
@@ -26,7 +26,7 @@ CONFIG = StudyConfig.make(quick=True, start="07-03", end="07-03", refine=0)
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("seeds")
     pool = reproduce(root / "j2", config=CONFIG, seeds=2, jobs=2, progress=False)
-    for name in ("a2006", "g36"):
+    for name in BASELINE_STAGES:
         shutil.copytree(root / "j2" / name, root / "j1" / name)
     serial = reproduce(root / "j1", config=CONFIG, seeds=2, jobs=1, progress=False)
     return pool, serial
@@ -38,7 +38,7 @@ def _kpis(path) -> dict:
 
 def test_same_seed_same_result_whatever_jobs(runs):
     pool, serial = runs
-    assert serial.stages["a2006"].skipped and serial.stages["g36"].skipped  # baselines once per study
+    assert all(serial.stages[n].skipped for n in BASELINE_STAGES)  # baselines once per study
     for seed in (0, 1):
         for stage in SEED_STAGES:
             done = json.loads((pool.out_dir / "seeds" / str(seed) / stage / "DONE.json").read_text())

@@ -17,7 +17,10 @@ hours since today's start and the length of the last off period, so a night and 
 transition do not alias; ``"paper"`` (default) is Table 3 exactly.
 
 Reward: Eq. 2 of the paper (:mod:`vavlab.env.reward`), every term in ``info``:
-``energy_fan_kWh``, ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``.
+``energy_fan_kWh``, ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``. ``info`` also
+has ``comfort_Kh``: the step's occupied zone-air deviation from the 23–25 °C band, summed over
+zones and zone steps [K·h] (the KPIs' measure: BOPTEST tdis × zones; not from the setpoint,
+not counting the unoccupied start-up hours), for learning rewards aligned with the KPIs.
 Actions outside the action space are clipped (``info["clipped"]`` counts the clipped
 components, ``info["clipped_total"]`` the episode total); NaN or infinite actions raise
 ValueError.
@@ -43,7 +46,7 @@ from vavlab.env.run import check_period, prepare_building, size_from_spec
 from vavlab.env.system import HVACSystem
 from vavlab.errors import ConfigError
 from vavlab.hvac.types import PlantDesign
-from vavlab.kpi.metrics import J_PER_KWH
+from vavlab.kpi.metrics import J_PER_KWH, band_deviation
 from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, read_epw
 
@@ -163,12 +166,15 @@ class AHUSupervisoryEnv(gym.Env):
         acc = {"fan": 0.0, "chiller": 0.0, "n": 0}
         applied = np.zeros(3)
         zat_samples: list[np.ndarray] = []
+        occupied: list[bool] = []
         sat_samples: list[float] = []
+        schedule = self.schedule
 
         def on_hvac_step(o: ControlObservation, _cmd: Any, state: Any) -> None:
             sub = system.substep
             if sub == 0 and acc["n"]:
                 zat_samples.append(o.zone_temperature)  # end of the previous zone step
+                occupied.append(schedule.occupied(o.hour, o.day_of_week, o.holiday))
             acc["fan"] += state.fan_power * dt
             acc["chiller"] += state.chiller_power * dt
             acc["n"] += 1
@@ -182,15 +188,25 @@ class AHUSupervisoryEnv(gym.Env):
         )
         if self._obs is not None:
             end = self._obs.zone_temperature
+            end_occupied = schedule.occupied(self._obs.hour, self._obs.day_of_week, self._obs.holiday)
         else:
             assert system.last_zone_state is not None
             end = system.last_zone_state.zone_temperature
+            end_occupied = bool(occupied[-1]) if occupied else False
         if acc["n"]:
             zat_samples.append(end)
+            occupied.append(end_occupied)
         e_fan, e_ch = acc["fan"] / J_PER_KWH, acc["chiller"] / J_PER_KWH
         zat = zat_violation_term(np.array(zat_samples), self.cooling_setpoint) if zat_samples else 0.0
         sat = sat_violation_term(np.array(sat_samples)) if sat_samples else 0.0
+        zone_step_h = system.zone_state.timestep_s / 3600.0
+        comfort = (
+            float(band_deviation(np.array(zat_samples)[np.array(occupied)]).sum()) * zone_step_h
+            if any(occupied)
+            else 0.0
+        )
         return {
+            "comfort_Kh": comfort,
             "energy_fan_kWh": e_fan,
             "energy_chiller_kWh": e_ch,
             "zat_violation": zat,

@@ -39,7 +39,15 @@ from vavlab.report.paper import CITATION
 from vavlab.report.tables import LABELS, table4, table5, table6, to_html, to_markdown
 
 #: Result folder of each controller inside a study folder.
-CONTROLLER_FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "rules": "rules", "rules_refined": "refined"}
+CONTROLLER_FOLDERS = {
+    "a2006": "a2006",
+    "g36": "g36",
+    "reference": "reference",
+    "search": "search",
+    "drl": "drl",
+    "rules": "rules",
+    "rules_refined": "refined",
+}
 
 #: Figure file names and captions.
 FIGURES = {

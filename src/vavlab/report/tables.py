@@ -22,7 +22,15 @@ import pandas as pd
 from vavlab.report.paper import PAPER_FLOOR_AREA_M2, PAPER_KPIS, PAPER_RULE_COUNTS, PAPER_TREE_METRICS
 
 #: Display names of the controllers (keys of the study's result folders).
-LABELS = {"a2006": "A2006", "g36": "G36", "drl": "DRL", "rules": "RE", "rules_refined": "RE (refined)"}
+LABELS = {
+    "a2006": "A2006",
+    "g36": "G36",
+    "reference": "Reference rule",
+    "search": "Search (CMA-ES rule)",
+    "drl": "DRL",
+    "rules": "RE",
+    "rules_refined": "RE (refined)",
+}
 
 ACTION_NAMES = {
     "swt": "Supply water temperature [°C]",

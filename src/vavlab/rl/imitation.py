@@ -32,7 +32,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from vavlab.rl.spaces import scale_action
 
 #: Reward components kept per transition (keys of the environment's ``info``).
-COMPONENTS = ("energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward")
+COMPONENTS = ("energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward", "comfort_Kh")
 
 
 @dataclass

@@ -51,7 +51,7 @@ import os
 import shutil
 import time
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -86,6 +86,7 @@ EPISODE_COLUMNS = (
     "zat_violation",
     "sat_violation",
     "reward",
+    "comfort_Kh",
     "simulation_s",
     "learning_s",
     "wall_s",
@@ -156,6 +157,14 @@ class TrainConfig:
         residuals of that standard deviation (in [-1, 1] units), for coverage.
     actor_log_std_init : float
         With ``residual``: initial log standard deviation of the actor (before the tanh).
+    learning_reward : str
+        What SAC learns from: ``"eq2"`` (the paper's Eq. 2) or ``"kpi"``: −(E_fan + E_chiller)
+        − ``comfort_weight`` × the step's occupied deviation from the 23–25 °C band [K·h]
+        (``info["comfort_Kh"]``), the KPIs' own measures (issue 14, defect 3: Eq. 2 is dominated
+        by the unoccupied start-up hours and measures the ZAT term from the setpoint). Eq. 2 is
+        recorded either way.
+    comfort_weight : float
+        [kWh per K·h] of the ``"kpi"`` learning reward.
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -186,6 +195,8 @@ class TrainConfig:
     search_params: str | None = None
     demonstration_noise: tuple[float, ...] = ()
     actor_log_std_init: float = -1.5
+    learning_reward: str = "eq2"
+    comfort_weight: float = 10.0
     preset: str = "paper"
 
     @classmethod
@@ -207,6 +218,11 @@ class TrainConfig:
                 "pass DIR/search.json (--search-params)"
             )
         if self.search_params is not None:
+            if not self.residual:
+                raise ConfigError(
+                    "search_params sets the prior of residual training. Fix: use the vavlab preset "
+                    "(--preset vavlab) or leave out --search-params"
+                )
             self.search_params = str(self.search_params)
         if not all(0 < v <= 1 for v in self.demonstration_noise):
             raise ConfigError(f"demonstration_noise values must be in (0, 1], got {self.demonstration_noise}")
@@ -220,9 +236,15 @@ class TrainConfig:
         for name in ("initial_gradient_steps", "gradient_steps", "learning_starts", "behavior_cloning_steps"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if not self.comfort_weight >= 0:
+            raise ConfigError(f"comfort_weight must be >= 0 kWh per K·h, got {self.comfort_weight}")
         if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
             raise ConfigError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
-        choices = {"observation": ("paper", "vavlab"), "demonstrations": ("a2006", "reference")}
+        choices = {
+            "observation": ("paper", "vavlab"),
+            "demonstrations": ("a2006", "reference"),
+            "learning_reward": LEARNING_REWARDS,
+        }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
@@ -306,6 +328,7 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
                     "learning_rate": 3e-4,
                     "batch_size": 256,
                     "gradient_steps": 2,
+                    "learning_reward": "kpi",
                 }
             ),
         ),
@@ -413,15 +436,51 @@ def _record_one_demonstration(base, config: TrainConfig, seed: int) -> ExpertEpi
     return record_expert_episode(base, seed=seed)
 
 
+#: Learning rewards (:attr:`TrainConfig.learning_reward`).
+LEARNING_REWARDS = ("eq2", "kpi")
+
+
+def learning_reward(components: Mapping[str, Any], config: TrainConfig) -> float:
+    """The reward SAC learns from for one step's ``components`` (the environment's ``info``), unscaled."""
+    if config.learning_reward == "kpi":
+        energy = float(components["energy_fan_kWh"]) + float(components["energy_chiller_kWh"])
+        return -energy - config.comfort_weight * float(components["comfort_Kh"])
+    return float(components["reward"])
+
+
+class LearningReward(gym.Wrapper):
+    """Replaces the environment's reward (Eq. 2) by :func:`learning_reward`; the info keeps Eq. 2."""
+
+    def __init__(self, env: gym.Env, config: TrainConfig) -> None:
+        super().__init__(env)
+        self.config = config
+
+    def step(self, action):
+        obs, _r, terminated, truncated, info = self.env.step(action)
+        return obs, learning_reward(info, self.config), terminated, truncated, info
+
+
+def learning_episode(episode: ExpertEpisode, config: TrainConfig) -> ExpertEpisode:
+    """``episode`` with its rewards replaced by the learning reward of ``config``."""
+    if config.learning_reward == "eq2":
+        return episode
+    comps = episode.components
+    rewards = np.array(
+        [learning_reward({k: comps[k][i] for k in comps}, config) for i in range(len(episode))], dtype=np.float64
+    )
+    return replace(episode, rewards=rewards)
+
+
 def _learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
     log = EpisodeLog(base, config.seed)
+    inner: gym.Env = LearningReward(log, config) if config.learning_reward != "eq2" else log
     spec = config.residual_spec()
     if spec is not None:
         from vavlab.rl.residual import ResidualAction
 
-        env: gym.Env = ResidualAction(log, spec)
+        env: gym.Env = ResidualAction(inner, spec)
     else:
-        env = rescaled(log)
+        env = rescaled(inner)
     if config.reward_scale != 1.0:
         scale = float(config.reward_scale)
         env = gym.wrappers.TransformReward(env, lambda r: scale * r)  # type: ignore[operator]
@@ -482,6 +541,7 @@ def _row(episode: int, kind: str, sums: dict[str, float], sim_s: float, learn_s:
         "zat_violation": sums["zat_violation"],
         "sat_violation": sums["sat_violation"],
         "reward": sums["reward"],
+        "comfort_Kh": sums.get("comfort_Kh", float("nan")),
         "simulation_s": sim_s,
         "learning_s": learn_s,
         "wall_s": sim_s + learn_s,
@@ -524,7 +584,9 @@ def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
     t0 = time.perf_counter()
     if config.warm_start:
         for demo in demos:
-            prefill_replay_buffer(model.replay_buffer, demo, demo_space, reward_scale=config.reward_scale)
+            prefill_replay_buffer(
+                model.replay_buffer, learning_episode(demo, config), demo_space, reward_scale=config.reward_scale
+            )
         behavior_cloning(
             model,
             expert,

@@ -7,6 +7,9 @@ the same inputs):
 ========== ==================================================================================
 a2006      ASHRAE 2006 baseline (:func:`vavlab.env.run.simulate`)
 g36        Guideline 36 baseline
+reference  the ``reference`` hand rule (:mod:`vavlab.control.reference`) in the DRL's action space
+search     the ``search`` rule tuned by CMA-ES on the validation period (:func:`vavlab.tuning.tune_search`,
+           ``tuning/``), then simulated on the study period: the best known policy in the action space
 train      SAC with the A2006 imitation warm start, ``episodes`` episodes, the last the
            deterministic deployment (:func:`vavlab.rl.train.train`; resumes from checkpoints)
 drl        the DRL deployment: train's deployment outputs and ``model.zip`` (simulated anew
@@ -52,7 +55,10 @@ from vavlab.spec import RunSpec
 from vavlab.study.stages import StageRecord, file_digest, run_stage
 
 #: Stage names in execution order.
-STAGES = ("a2006", "g36", "train", "drl", "extract", "rules", "refined", "report")
+STAGES = ("a2006", "g36", "reference", "search", "train", "drl", "extract", "rules", "refined", "report")
+
+#: The baseline stages (run once per study, before the learned ones).
+BASELINE_STAGES = ("a2006", "g36", "reference", "search")
 
 #: Files of a simulate() output folder that the later stages and the report read.
 RESULT_FILES = (
@@ -85,9 +91,15 @@ class StudyConfig:
     episodes: int = 20
     refine: int = 2
     quick: bool = False
+    validation: tuple[str, str] = ("06-01", "06-30")
+    search_budget: int = 48
+    search_popsize: int = 8
 
     #: The short demo's period.
     QUICK_PERIOD = ("07-03", "07-05")
+    #: The short demo's validation period (the search is tuned on it) and search budget.
+    QUICK_VALIDATION = ("06-05", "06-07")
+    QUICK_SEARCH = (4, 2)
 
     @classmethod
     def make(
@@ -97,7 +109,17 @@ class StudyConfig:
 
         ``overrides`` are StudyConfig fields or RunSpec fields.
         """
-        base: dict[str, Any] = dict(episodes=2, refine=1) if quick else {}
+        base: dict[str, Any] = (
+            dict(
+                episodes=2,
+                refine=1,
+                validation=cls.QUICK_VALIDATION,
+                search_budget=cls.QUICK_SEARCH[0],
+                search_popsize=cls.QUICK_SEARCH[1],
+            )
+            if quick
+            else {}
+        )
         run_fields: dict[str, Any] = dict(zip(("start", "end"), cls.QUICK_PERIOD)) if quick else {}
         run_names = set(RunSpec.__dataclass_fields__)
         for key, value in overrides.items():
@@ -110,6 +132,12 @@ class StudyConfig:
             raise ConfigError(f"episodes must be >= 2 (training + the deployment), got {self.episodes}")
         if self.refine < 0:
             raise ConfigError(f"refine must be >= 0, got {self.refine}")
+        if self.search_popsize < 2 or self.search_budget < self.search_popsize:
+            raise ConfigError(
+                f"search_popsize must be >= 2 and search_budget >= search_popsize, got "
+                f"{self.search_popsize} and {self.search_budget}"
+            )
+        object.__setattr__(self, "validation", tuple(self.validation))
         if self.run.weather is not None and not Path(self.run.weather).is_file():
             raise InputFileError(
                 f"weather file {self.run.weather} does not exist. Fix: give an EPW file path, "
@@ -206,6 +234,42 @@ def _baseline(name: str, config: StudyConfig, progress: bool) -> Callable[[Path]
 
         res = simulate(make_controller(name), folder, spec=config.run, progress=progress)
         return {"kpis": res.kpis, "simulation_wall_s": res.wall_time_s}
+
+    return run
+
+
+def validation_spec(config: StudyConfig) -> RunSpec:
+    """The validation runs of a study: its weather, building and steps over ``config.validation``."""
+    start, end = config.validation
+    return replace(config.run, start=start, end=end)
+
+
+def _search(config: StudyConfig, jobs: int, progress: bool) -> Callable[[Path], dict[str, Any]]:
+    def run(folder: Path) -> dict[str, Any]:
+        from vavlab.controllers import make_controller
+        from vavlab.env.run import simulate
+        from vavlab.tuning import tune_search
+
+        tuned = tune_search(
+            folder / "tuning",
+            spec=validation_spec(config),
+            budget=config.search_budget,
+            popsize=config.search_popsize,
+            jobs=jobs,
+            seed=config.seed,
+            progress=progress,
+        )
+        ctrl = make_controller("search", params=tuned.search_json)
+        res = simulate(
+            ctrl, folder, spec=config.run, controller_inputs={"params": tuned.search_json}, progress=progress
+        )
+        return {
+            "kpis": res.kpis,
+            "parameters": tuned.settings.to_dict(),
+            "validation_kpis": tuned.kpis,
+            "feasible": tuned.feasible,
+            "evaluations": int(len(tuned.history)),
+        }
 
     return run
 
@@ -484,7 +548,10 @@ def reproduce(
         common = _common_inputs(cfg)
         records: dict[str, StageRecord] = {}
         bar = tqdm(
-            total=2 + n_seeds * len(SEED_STAGES) + 1, desc="vavlab reproduce", unit="stage", disable=not progress
+            total=len(BASELINE_STAGES) + n_seeds * len(SEED_STAGES) + 1,
+            desc="vavlab reproduce",
+            unit="stage",
+            disable=not progress,
         )
         seed_list = [cfg.seed + k for k in range(n_seeds)]
         seed_dirs = {s: out / "seeds" / str(s) for s in seed_list} if n_seeds > 1 else {cfg.seed: out}
@@ -509,6 +576,14 @@ def reproduce(
         try:
             stage("a2006", {**common}, _baseline("a2006", cfg, progress))
             stage("g36", {**common}, _baseline("g36", cfg, progress))
+            stage("reference", {**common}, _baseline("reference", cfg, progress))
+            search_inputs = {
+                **common,
+                "validation": list(cfg.validation),
+                "budget": cfg.search_budget,
+                "popsize": cfg.search_popsize,
+            }
+            stage("search", search_inputs, _search(cfg, max(jobs, 2), progress))
             configs = [seed_config(cfg, s) for s in seed_list]
             if engine == "serial":
 
@@ -546,7 +621,7 @@ def reproduce(
                     on_done=done,
                     on_crash=crash,
                 )
-            order = ["a2006", "g36", *(prefix(s) + n for s in seed_list for n in SEED_STAGES)]
+            order = [*BASELINE_STAGES, *(prefix(s) + n for s in seed_list for n in SEED_STAGES)]
             ordered = {n: records.pop(n) for n in order if n in records}  # seed order, not finishing order
             records.update(ordered)
             upstream = {n: r.inputs_hash for n, r in records.items() if n != "report"}
@@ -564,7 +639,7 @@ def reproduce(
             with atomic_path(out / name) as tmp:
                 tmp.write_text(text, encoding="utf-8")
         kpis: dict[str, dict[str, float]] = {}
-        for key in ("a2006", "g36"):
+        for key in BASELINE_STAGES:
             if (out / key / "kpis.json").is_file():
                 kpis[key] = _kpis(out / key)
         per_seed: dict[int, dict[str, dict[str, float]]] = {}
