@@ -1,6 +1,6 @@
 """Wall time of the full SAC training (paper settings) and its split into simulation and learning.
 
-Usage: python benchmarks/train.py [--episodes 20] [--start 07-01] [--end 07-31] [--out DIR]
+Usage: python benchmarks/train.py [--preset paper|vavlab] [--episodes 20] [--start 07-01] [--end 07-31] [--out DIR]
 
 Runs :func:`vavlab.rl.train.train` afresh (no resume) and prints, per episode and in total,
 the simulation time (environment resets and steps: EnergyPlus + plant + A2006), the learning
@@ -21,6 +21,7 @@ from vavlab.spec import RunSpec
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--preset", default="paper", help="training preset (paper, vavlab)")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--start", default=RunSpec.start)
     parser.add_argument("--end", default=RunSpec.end)
@@ -28,7 +29,9 @@ def main() -> None:
     parser.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     args = parser.parse_args()
     out = args.out or tempfile.mkdtemp(prefix="vavlab-bench-train-")
-    config = TrainConfig(episodes=args.episodes, run=RunSpec(start=args.start, end=args.end, seed=args.seed))
+    config = TrainConfig.from_preset(
+        args.preset, episodes=args.episodes, run=RunSpec(start=args.start, end=args.end, seed=args.seed)
+    )
     t0 = time.perf_counter()
     result = train(config, out, resume=False, progress=False)
     wall = time.perf_counter() - t0

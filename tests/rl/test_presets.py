@@ -79,6 +79,8 @@ def test_vavlab_preset_trains_and_deploys(tmp_path):
     model = SAC.load(result.model_path, device="cpu")
     record = read_model_record(result.model_path)
     assert record is not None and record["residual"]["prior"] == "reference"
+    # a checkpoint deploys like the final model: its zip carries the same record (residual map)
+    assert read_model_record(tmp_path / "checkpoints" / "ep_001" / "model.zip") == record
     assert model.observation_space.shape == (28,)  # Table 3 + 3 calendar features
     assert hasattr(model.policy.actor.features_extractor, "scale")  # fixed physical scaling
     # the deployment replays the environment's deterministic episode through simulate

@@ -46,14 +46,23 @@ def set_rng_state(state: dict[str, Any]) -> None:
     torch.set_rng_state(torch.from_numpy(raw))
 
 
-def write_checkpoint(ck_root: Path, model, state: dict[str, Any]) -> Path:
-    """Write checkpoint ``ep_NNN`` atomically (temp folder, then rename) and point latest.json to it."""
+def write_checkpoint(ck_root: Path, model, state: dict[str, Any], record: dict[str, Any] | None = None) -> Path:
+    """Write checkpoint ``ep_NNN`` atomically (temp folder, then rename) and point latest.json to it.
+
+    ``record``: the building record (:mod:`vavlab.env.building_record`) written into the
+    checkpoint's model zip, so a checkpoint deploys like the final model (for a residual
+    policy the record carries its prior: without it the actions would be read as plain ones).
+    """
     name = f"ep_{state['episodes_done']:03d}"
     final = ck_root / name
     tmp = ck_root / f".{name}.tmp"
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     model.save(tmp / "model.zip")
+    if record is not None:
+        from vavlab.env.building_record import write_model_record
+
+        write_model_record(tmp / "model.zip", record)
     model.save_replay_buffer(tmp / "replay_buffer.pkl")
     write_json_atomic(tmp / "state.json", state)
     shutil.rmtree(final, ignore_errors=True)

@@ -632,6 +632,20 @@ def _train_episode(model, log: EpisodeLog, k: int, n_steps: int) -> dict[str, An
     return row
 
 
+def model_record(base, config: TrainConfig) -> dict[str, Any]:
+    """The building record of the models of this run (final and checkpoints): zones, observation
+    layout, and the residual map of a residual run."""
+    from vavlab.env.building_record import building_record
+
+    spec = config.residual_spec()
+    return building_record(
+        base.design,
+        building=config.run.building,
+        observation=config.observation,
+        residual=spec.as_dict() if spec is not None else None,
+    )
+
+
 #: The final model while training has not completed (renamed to ``model.zip`` last).
 PARTIAL_MODEL = "model.partial.zip"
 
@@ -644,7 +658,7 @@ def _deploy(model, out: Path, config: TrainConfig, base):
     would report for the same deterministic episode
     (:func:`vavlab.env.reward.operating_reward_terms` of the run's time series).
     """
-    from vavlab.env.building_record import building_record, write_model_record
+    from vavlab.env.building_record import write_model_record
     from vavlab.env.reward import operating_reward_terms
     from vavlab.env.run import simulate
     from vavlab.rl.policy import drl_controller
@@ -652,15 +666,7 @@ def _deploy(model, out: Path, config: TrainConfig, base):
     model_path = out / "model.zip"
     partial = out / PARTIAL_MODEL
     model.save(out / ".model.zip.tmp.zip")
-    write_model_record(
-        out / ".model.zip.tmp.zip",
-        building_record(
-            base.design,
-            building=config.run.building,
-            observation=config.observation,
-            residual=spec.as_dict() if (spec := config.residual_spec()) is not None else None,
-        ),
-    )
+    write_model_record(out / ".model.zip.tmp.zip", model_record(base, config))
     os.replace(out / ".model.zip.tmp.zip", partial)
     t0 = time.perf_counter()
     drl = drl_controller(partial)
@@ -715,6 +721,7 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
             model, rows, n_steps, done = _resumed_model(found, env, log, out)
 
         n_train = config.episodes - 1
+        record = model_record(base, config)
         bar = tqdm(total=config.episodes, initial=done, desc="train SAC", unit="episode", disable=not progress)
         try:
             for k in range(done + 1, n_train + 1):
@@ -729,7 +736,7 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
                     "rng": rng_state(),
                     "rows": rows,
                 }
-                write_checkpoint(ck_root, model, state)
+                write_checkpoint(ck_root, model, state, record=record)
                 write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
                 bar.update(1)
                 bar.set_postfix(reward=f"{row['reward']:.0f}", kWh=f"{row['energy_total_kWh']:.0f}")
