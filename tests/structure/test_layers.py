@@ -28,6 +28,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("parallel",),
     ("study",),
     ("sweep",),
+    ("protocol",),
     ("cli",),
 )
 

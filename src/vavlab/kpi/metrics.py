@@ -99,6 +99,18 @@ def record_energy_kwh(ts: pd.DataFrame, columns: Sequence[str] = ("fan_power", "
     return power * ts["dt_s"] / J_PER_KWH
 
 
+def daily_energy_kwh(ts: pd.DataFrame, columns: Sequence[str] = ("fan_power", "chiller_power")) -> pd.Series:
+    """Electric energy of each calendar day of a run's time series [kWh], indexed by ``"YYYY-MM-DD"``.
+
+    :func:`record_energy_kwh` summed per day; a record counts on the day it belongs to
+    (records are stamped at their end, so the one ending at 00:00 is the previous day's, as in
+    :func:`zat_violation`). The values add up to the run's ``energy_total_kWh``.
+    """
+    energy = record_energy_kwh(ts, columns)
+    day = (ts.index - pd.Timedelta(seconds=1)).floor("D").strftime("%Y-%m-%d")
+    return energy.groupby(day).sum().rename("energy_kWh")
+
+
 def zat_violation(
     ts: pd.DataFrame, zones: Sequence[str], band: tuple[float, float] = COMFORT_BAND, period: str = "occupied"
 ) -> float:

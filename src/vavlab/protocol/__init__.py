@@ -1,0 +1,44 @@
+"""The evaluation protocol of learned supervisors (issue 14): train, select on validation, test, statistics.
+
+``vavlab protocol --out DIR``: :mod:`~vavlab.protocol.run` (the whole protocol, resumable, on
+the engines of :mod:`vavlab.parallel`), :mod:`~vavlab.protocol.trials` (one trial: training,
+a validation or test deployment, a baseline run), :mod:`~vavlab.protocol.select` (checkpoint
+selection on the validation period), :mod:`~vavlab.protocol.stats` (median, IQM, bootstrap
+CIs, paired daily differences), :mod:`~vavlab.protocol.summary` (protocol.parquet,
+summary.parquet, summary.md). Its layer is between :mod:`vavlab.sweep` (whose trial-folder
+conventions it shares) and the CLI.
+"""
+
+from vavlab.protocol.run import (
+    DEFAULT_BASELINES,
+    DEFAULT_TESTS,
+    DEFAULT_TRAIN,
+    DEFAULT_VALIDATION,
+    QUICK_EPISODES,
+    QUICK_TESTS,
+    QUICK_TRAIN,
+    QUICK_VALIDATION,
+    TAMPA_EPW,
+    Baseline,
+    ProtocolResult,
+    run_protocol,
+)
+from vavlab.protocol.select import select_checkpoint
+from vavlab.protocol.stats import ComfortBounds
+
+__all__ = [
+    "DEFAULT_BASELINES",
+    "DEFAULT_TESTS",
+    "DEFAULT_TRAIN",
+    "DEFAULT_VALIDATION",
+    "QUICK_EPISODES",
+    "QUICK_TESTS",
+    "QUICK_TRAIN",
+    "QUICK_VALIDATION",
+    "TAMPA_EPW",
+    "Baseline",
+    "ComfortBounds",
+    "ProtocolResult",
+    "run_protocol",
+    "select_checkpoint",
+]

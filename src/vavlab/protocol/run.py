@@ -1,0 +1,670 @@
+"""``vavlab protocol``: train, select on validation, test; baselines on every period; the statistics.
+
+The protocol (issue 14), fixed before any test number is looked at:
+
+1. **train** every preset × seed on the training period (default 1–31 July, Chicago O'Hare
+   TMY3) with :func:`vavlab.rl.train.train` and the preset's settings
+   (:data:`vavlab.rl.train.PRESETS`; ``episodes`` overrides the preset's episode count);
+2. **validate**: deploy every checkpoint (``select_every=k``: every k-th, the last always) on
+   the validation period (default 1–30 June, Chicago), never used for testing, and **select**
+   the best one (:func:`vavlab.protocol.select.select_checkpoint`: lowest energy among those
+   with occupied ZAT violation <= 0.5 °C·h and tdis <= 0.1 K·h/zone);
+3. **test** the selected checkpoint on each test period (default: July, the paper's period and
+   the training period; August; July in Tampa, the TMY3 file shipped with EnergyPlus);
+4. run the **baselines** (default ``a2006``, ``g36``, ``reference``; extra ones as ``(name,
+   controller kwargs)``, e.g. ``("search", {"params": "search.json"})``) on the validation
+   period and every test period;
+5. the **statistics** (:mod:`vavlab.protocol.summary`): per test period and row the per-seed
+   values, median, IQM, bootstrap CIs, seeds beating G36 at the comfort bounds, the share of the
+   G36 → ``search`` gap captured, the paired daily energy difference against G36.
+
+Every run is a trial in ``trials/<trial_id>/`` (:mod:`vavlab.protocol.trials`), run on the
+engines of :mod:`vavlab.parallel` (a spawn process pool of ``jobs`` workers, one fresh process
+and one BLAS thread per trial) in three waves: training and baselines, then the validation
+deployments, then the test deployments. Resumable: a rerun skips every trial whose
+``DONE.json`` matches its inputs (an interrupted training resumes from its checkpoints); a
+failed trial is recorded (``FAILED.json``) and the others go on; the trials that depend on it
+are reported as not run. The deployments face the test period's own :class:`RunSpec` (its
+seed included), the same for every row, so the days are paired across controllers.
+
+Layout of ``out_dir``: ``protocol.json`` (the settings and the trials), ``trials/``,
+``selection.json``, ``protocol.parquet`` (one row per trial), ``summary.parquet``,
+``summary.md``.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import pandas as pd
+
+from vavlab.errors import ConfigError
+from vavlab.io.results import write_json_atomic
+from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
+from vavlab.protocol.stats import ComfortBounds
+from vavlab.protocol.trials import (
+    TRAIN_DIR,
+    ProtocolTrial,
+    checkpoint_model,
+    completed,
+    crash_outcome,
+    execute_trial,
+    kwarg_digest_key,
+)
+from vavlab.spec import RunSpec
+
+#: The second climate: Tampa International Airport TMY3 (shipped with EnergyPlus, WeatherData).
+TAMPA_EPW = "USA_FL_Tampa.Intl.AP.722110_TMY3.epw"
+DEFAULT_TRAIN = RunSpec(start="07-01", end="07-31")
+DEFAULT_VALIDATION = RunSpec(start="06-01", end="06-30")
+DEFAULT_TESTS: Mapping[str, RunSpec] = MappingProxyType(
+    {
+        "july": RunSpec(start="07-01", end="07-31"),
+        "august": RunSpec(start="08-01", end="08-31"),
+        "tampa_july": RunSpec(start="07-01", end="07-31", weather=TAMPA_EPW),
+    }
+)
+DEFAULT_BASELINES = ("a2006", "g36", "reference")
+#: The baseline every learned row is compared with (paired daily difference, seeds beating it).
+REFERENCE_ROW = "g36"
+#: The row whose energy is the lower end of the gap a learned row should capture.
+BEST_ROW = "search"
+#: Two-day periods of ``--quick`` (2017: 3–6 July, 5–6 June and 1–2 August are weekdays).
+QUICK_TRAIN = RunSpec(start="07-03", end="07-04")
+QUICK_VALIDATION = RunSpec(start="06-05", end="06-06")
+QUICK_TESTS: Mapping[str, RunSpec] = MappingProxyType(
+    {
+        "july": RunSpec(start="07-05", end="07-06"),
+        "august": RunSpec(start="08-01", end="08-02"),
+        "tampa_july": RunSpec(start="07-05", end="07-06", weather=TAMPA_EPW),
+    }
+)
+#: Episodes of ``--quick`` unless given: two training episodes, so two checkpoints to select from.
+QUICK_EPISODES = 3
+
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+_RESERVED_PERIODS = ("train", "validation")
+
+
+@dataclass(frozen=True)
+class Baseline:
+    """A controller run once per period: ``make_controller(name, **kwargs)``, shown as ``label``.
+
+    Attributes
+    ----------
+    name : str
+        Controller name (:func:`vavlab.controllers.make_controller`).
+    kwargs : mapping
+        Its keyword arguments (JSON-able; a string naming an existing file is a file input:
+        made absolute, its content part of the trial's identity).
+    label : str, optional
+        Row name (default: ``name``).
+    """
+
+    name: str
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+    label: str | None = None
+
+    @property
+    def row(self) -> str:
+        return self.label or self.name
+
+
+def as_baseline(item: str | Baseline | tuple[Any, ...]) -> Baseline:
+    """A :class:`Baseline` from a name, a ``(name, kwargs)`` or ``(label, name, kwargs)`` tuple, or a Baseline."""
+    if isinstance(item, Baseline):
+        return item
+    if isinstance(item, str):
+        return Baseline(item)
+    if isinstance(item, tuple) and len(item) == 2 and isinstance(item[1], Mapping):
+        return Baseline(str(item[0]), dict(item[1]))
+    if isinstance(item, tuple) and len(item) == 3 and isinstance(item[2], Mapping):
+        return Baseline(str(item[1]), dict(item[2]), label=str(item[0]))
+    raise ConfigError(
+        f"baseline {item!r} is not a name, (name, kwargs) or (label, name, kwargs). "
+        'Fix: e.g. "g36" or ("search", {"params": "search.json"})'
+    )
+
+
+@dataclass
+class ProtocolResult:
+    """Outcome of :func:`run_protocol`.
+
+    Attributes
+    ----------
+    out_dir : Path
+    trials : list of ProtocolTrial
+        Every trial of this run (those blocked by a failed dependency are not in it).
+    table : DataFrame
+        ``protocol.parquet``: one row per trial (also the blocked ones, status ``not run``).
+    summary : DataFrame
+        ``summary.parquet``: one row per controller row and period.
+    selection : dict
+        ``selection.json``: per ``preset/seed`` the selected checkpoint and its validation KPIs.
+    skipped : list of str
+        Trial ids found complete and not rerun.
+    failed : list of str
+        Trial ids that failed or were not run.
+    wall_time_s : float
+    """
+
+    out_dir: Path
+    trials: list[ProtocolTrial]
+    table: pd.DataFrame
+    summary: pd.DataFrame
+    selection: dict[str, Any]
+    skipped: list[str]
+    failed: list[str]
+    wall_time_s: float
+    outcomes: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def summary_md(self) -> Path:
+        return self.out_dir / "summary.md"
+
+
+def _weather_path(value: str | None, what: str) -> str | None:
+    """Absolute path of a weather file (a bare name is looked up in EnergyPlus's WeatherData)."""
+    if value is None:
+        return None
+    path = Path(value).expanduser()
+    if path.is_file():
+        return str(path.resolve())
+    if len(path.parts) == 1:
+        from vavlab.energyplus.install import weather_dir
+
+        cand = weather_dir() / path.name
+        if cand.is_file():
+            return str(cand.resolve())
+    raise ConfigError(
+        f"{what}: weather file '{value}' not found (nor in EnergyPlus's WeatherData). "
+        "Fix: give an existing .epw path or a file name of EnergyPlus's WeatherData"
+    )
+
+
+def _resolved(spec: RunSpec, what: str) -> RunSpec:
+    """``spec`` with absolute file paths, its weather read and checked (bad input: ConfigError before any work)."""
+    from vavlab.env.run import check_period
+    from vavlab.weather.epw import read_epw
+
+    if not isinstance(spec, RunSpec):
+        raise ConfigError(f"{what} must be a vavlab.spec.RunSpec, got {type(spec).__name__}")
+    weather = _weather_path(spec.weather, what)
+    building = spec.building
+    if building is not None:
+        bpath = Path(building).expanduser()
+        if not bpath.is_file():
+            raise ConfigError(f"{what}: building file '{building}' not found. Fix: give an existing IDF or None")
+        building = str(bpath.resolve())
+    out = RunSpec(**{**spec.to_dict(), "weather": weather, "building": building})
+    try:
+        check_period(read_epw(weather), out)
+    except (ValueError, OSError) as exc:
+        raise ConfigError(f"{what}: {exc}") from None
+    return out
+
+
+def _same_place(a: RunSpec, b: RunSpec) -> bool:
+    return a.weather == b.weather and a.building == b.building
+
+
+def _overlap(a: RunSpec, b: RunSpec) -> bool:
+    (a0, a1), (b0, b1) = a.period, b.period
+    return _same_place(a, b) and a0 <= b1 and b0 <= a1
+
+
+def _digests(spec: RunSpec) -> dict[str, str]:
+    from vavlab.study.stages import file_digest
+
+    return {
+        "weather": file_digest(spec.weather) if spec.weather else "default",
+        "building": file_digest(spec.building) if spec.building else "default",
+    }
+
+
+def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
+    out = []
+    for s in seeds:
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            raise ConfigError(f"seed {s!r} must be a non-negative integer. Fix: e.g. --seeds 0-4")
+        out.append(int(s))
+    if not out:
+        raise ConfigError("no seeds given. Fix: e.g. --seeds 0-4")
+    if len(set(out)) != len(out):
+        raise ConfigError(f"seeds {out} repeat a seed. Fix: give each seed once")
+    return tuple(out)
+
+
+def _prepare_baselines(baselines: Sequence[Any]) -> list[Baseline]:
+    """Baselines with file kwargs made absolute; each controller made once (bad name or kwargs: ConfigError)."""
+    from vavlab.controllers import canonical_name, make_controller
+
+    prepared = []
+    for item in baselines:
+        b = as_baseline(item)
+        canonical_name(b.name)  # unknown name: ConfigError listing the known ones
+        if not _NAME.match(b.row):
+            raise ConfigError(f"baseline label {b.row!r} must be letters, digits, '_', '.', '-'")
+        kwargs = {}
+        for k, v in b.kwargs.items():
+            if isinstance(v, (str, Path)) and Path(v).expanduser().is_file():
+                v = str(Path(v).expanduser().resolve())
+            kwargs[k] = str(v) if isinstance(v, Path) else v
+        try:
+            make_controller(b.name, **kwargs)
+        except (TypeError, ValueError, FileNotFoundError) as exc:
+            raise ConfigError(
+                f"baseline {b.row} ({b.name}, {kwargs}): {exc}. Fix: the controller's keyword arguments"
+            ) from None
+        prepared.append(Baseline(b.name, kwargs, label=b.label))
+    rows = [b.row for b in prepared]
+    if len(set(rows)) != len(rows):
+        raise ConfigError(f"baseline rows {rows} repeat a name. Fix: give repeated controllers a label")
+    if REFERENCE_ROW not in rows:
+        raise ConfigError(
+            f"the baselines {rows} leave out {REFERENCE_ROW}, the reference every learned row is compared "
+            f"with. Fix: add {REFERENCE_ROW}"
+        )
+    return prepared
+
+
+def _baseline_digests(b: Baseline) -> dict[str, str]:
+    from vavlab.study.stages import file_digest
+
+    return {
+        kwarg_digest_key(k): file_digest(v)
+        for k, v in b.kwargs.items()
+        if isinstance(v, str) and Path(v).is_absolute() and Path(v).is_file()
+    }
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The validated settings of one protocol run."""
+
+    presets: tuple[str, ...]
+    seeds: tuple[int, ...]
+    train_spec: RunSpec
+    validation: RunSpec
+    tests: Mapping[str, RunSpec]
+    baselines: tuple[Baseline, ...]
+    episodes: int | None
+    select_every: int
+    comfort: ComfortBounds
+
+    def periods(self) -> dict[str, RunSpec]:
+        return {"validation": self.validation, **self.tests}
+
+    def as_dict(self) -> dict[str, Any]:
+        from dataclasses import asdict
+
+        return {
+            "presets": list(self.presets),
+            "seeds": list(self.seeds),
+            "train": self.train_spec.to_dict(),
+            "validation": self.validation.to_dict(),
+            "tests": {k: v.to_dict() for k, v in self.tests.items()},
+            "baselines": [{"row": b.row, "name": b.name, "kwargs": dict(b.kwargs)} for b in self.baselines],
+            "episodes": self.episodes,
+            "select_every": self.select_every,
+            "comfort": asdict(self.comfort),
+        }
+
+
+def plan(
+    *,
+    presets: Sequence[str] = ("vavlab",),
+    seeds: Sequence[int] = (0, 1, 2, 3, 4),
+    train_spec: RunSpec = DEFAULT_TRAIN,
+    validation: RunSpec = DEFAULT_VALIDATION,
+    tests: Mapping[str, RunSpec] | None = None,
+    baselines: Sequence[Any] = DEFAULT_BASELINES,
+    episodes: int | None = None,
+    select_every: int = 1,
+    comfort: ComfortBounds | None = None,
+) -> _Plan:
+    """Validate the settings of :func:`run_protocol` (ConfigError naming the fix; nothing is run)."""
+    from vavlab.rl.train import TrainConfig, preset
+
+    names = tuple(preset(p).name for p in presets)  # unknown preset: ConfigError with the choices
+    if not names:
+        raise ConfigError("no training preset given. Fix: e.g. --preset vavlab")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"presets {list(names)} repeat a preset. Fix: give each once")
+    tests = DEFAULT_TESTS if tests is None else tests
+    if not tests:
+        raise ConfigError("no test period given. Fix: give at least one (name -> RunSpec)")
+    for name in tests:
+        if not _NAME.match(str(name)) or name in _RESERVED_PERIODS:
+            raise ConfigError(
+                f"test period name {name!r} must be letters, digits, '_', '.', '-' and not {_RESERVED_PERIODS}"
+            )
+    if episodes is not None:
+        TrainConfig(episodes=int(episodes))  # >= 2: ConfigError
+    if int(select_every) != select_every or select_every < 1:
+        raise ConfigError(f"select_every must be an integer >= 1, got {select_every}")
+    train_r = _resolved(train_spec, "training period")
+    val_r = _resolved(validation, "validation period")
+    tests_r = {str(k): _resolved(v, f"test period {k}") for k, v in tests.items()}
+    if _overlap(val_r, train_r):
+        raise ConfigError(
+            f"the validation period {val_r.start}..{val_r.end} overlaps the training period "
+            f"{train_r.start}..{train_r.end} (same weather and building). Fix: validate on other days"
+        )
+    for k, t in tests_r.items():
+        if _overlap(val_r, t):
+            raise ConfigError(
+                f"the validation period {val_r.start}..{val_r.end} overlaps test period {k} "
+                f"({t.start}..{t.end}, same weather and building): a period used for selection is never used "
+                "for testing. Fix: validate on other days"
+            )
+    return _Plan(
+        presets=names,
+        seeds=_check_seeds(seeds),
+        train_spec=train_r,
+        validation=val_r,
+        tests=MappingProxyType(tests_r),
+        baselines=tuple(_prepare_baselines(baselines)),
+        episodes=None if episodes is None else int(episodes),
+        select_every=int(select_every),
+        comfort=comfort or ComfortBounds(),
+    )
+
+
+def train_trials(p: _Plan) -> list[ProtocolTrial]:
+    """The training trials: one per preset and seed."""
+    from vavlab.rl.train import TrainConfig
+
+    out = []
+    for name in p.presets:
+        for seed in p.seeds:
+            run = p.train_spec.replace(seed=seed)
+            config = TrainConfig.from_preset(name, run=run, episodes=p.episodes)
+            out.append(
+                ProtocolTrial(
+                    kind="train",
+                    row=name,
+                    period="train",
+                    spec=run,
+                    seed=seed,
+                    train=config.as_dict(),
+                    digests=_digests(run),
+                )
+            )
+    return out
+
+
+def baseline_trials(p: _Plan) -> list[ProtocolTrial]:
+    """Every baseline on the validation period and on every test period."""
+    out = []
+    for b in p.baselines:
+        for period, spec in p.periods().items():
+            out.append(
+                ProtocolTrial(
+                    kind="baseline",
+                    row=b.row,
+                    period=period,
+                    spec=spec,
+                    controller=b.name,
+                    controller_kwargs=dict(b.kwargs),
+                    digests={**_digests(spec), **_baseline_digests(b)},
+                )
+            )
+    return out
+
+
+def deployment_trial(kind: str, train: ProtocolTrial, folder: Path, episode: int, period: str, spec: RunSpec):
+    """The deployment of checkpoint ``episode`` of training trial ``train`` (in ``folder``) on ``period``."""
+    return ProtocolTrial(
+        kind=kind,
+        row=train.row,
+        period=period,
+        spec=spec,
+        seed=train.seed,
+        source=train.trial_id,
+        checkpoint=int(episode),
+        model=str(checkpoint_model(folder / TRAIN_DIR, episode)),
+        digests=_digests(spec),
+    )
+
+
+def expected_checkpoints(train: ProtocolTrial) -> list[int]:
+    """Checkpoint episodes a training trial writes: 1 .. episodes − 1 (the last episode is the deployment)."""
+    return list(range(1, int(train.train["episodes"])))
+
+
+class _Progress:
+    """tqdm bar over every trial of the protocol: done / running / failed, and the wave."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        from tqdm.auto import tqdm
+
+        self.bar = tqdm(total=total, desc="vavlab protocol", unit="trial", disable=not enabled)
+        self.running = self.failed = 0
+        self.wave = ""
+
+    def _show(self) -> None:
+        self.bar.set_postfix_str(f"{self.wave}: running {self.running}, failed {self.failed}")
+
+    def set_wave(self, wave: str) -> None:
+        self.wave = wave
+        self._show()
+
+    def skip(self, n: int) -> None:
+        self.bar.update(n)
+
+    def start(self) -> None:
+        self.running += 1
+        self._show()
+
+    def done(self, trial: ProtocolTrial, outcome: dict[str, Any]) -> None:
+        self.running = max(0, self.running - 1)
+        if outcome.get("status") != "done":
+            self.failed += 1
+            self.bar.write(f"trial {trial.trial_id} failed: {outcome.get('error')}")
+        self.bar.update(1)
+        self._show()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _run_wave(
+    trials: Sequence[ProtocolTrial],
+    trials_dir: Path,
+    *,
+    engine: str,
+    jobs: int,
+    bar: _Progress,
+    skipped: list[str],
+    outcomes: dict[str, dict[str, Any]],
+) -> None:
+    """Run the trials not complete yet (:func:`vavlab.parallel.run_jobs`)."""
+    from vavlab import parallel
+
+    todo = []
+    for t in trials:
+        if completed(t, trials_dir / t.trial_id) is not None:
+            skipped.append(t.trial_id)
+        else:
+            todo.append(t)
+    bar.skip(len(trials) - len(todo))
+    if not todo:
+        return
+    folders = [trials_dir / t.trial_id for t in todo]
+
+    def on_done(i: int, outcome: dict[str, Any]) -> None:
+        outcomes[todo[i].trial_id] = outcome
+        bar.done(todo[i], outcome)
+
+    parallel.run_jobs(
+        execute_trial,
+        [(t, str(f) if engine == "ray" else f) for t, f in zip(todo, folders)],
+        engine=engine,
+        jobs=min(jobs, len(todo)),
+        on_start=lambda i: bar.start(),
+        on_done=on_done,
+        on_crash=lambda i, exc, what: crash_outcome(todo[i], folders[i], exc, what),
+    )
+
+
+def _select(
+    train: ProtocolTrial, validations: Sequence[ProtocolTrial], trials_dir: Path, p: _Plan
+) -> tuple[dict[str, Any], str]:
+    """(selection record of a training trial, why none was selected or ""); ``checkpoint`` None when none."""
+    key = f"{train.row}/s{train.seed}"
+    cands = []
+    for v in validations:
+        marker = completed(v, trials_dir / v.trial_id)
+        kpis = (marker or {}).get("summary", {}).get("kpis", {})
+        cands.append({"checkpoint": v.checkpoint, **kpis})
+    try:
+        chosen = select_checkpoint(cands, comfort=p.comfort)
+    except ValueError as exc:
+        trained = completed(train, trials_dir / train.trial_id) is not None
+        why = str(exc) if trained else f"training trial {train.trial_id} failed"
+        reason = f"no checkpoint selected for {key}: {why}"
+        return {"preset": train.row, "seed": train.seed, "checkpoint": None, "error": reason}, reason
+    return {"preset": train.row, "seed": train.seed, "train_trial": train.trial_id, **chosen}, ""
+
+
+def run_protocol(
+    out_dir: str | Path,
+    *,
+    presets: Sequence[str] = ("vavlab",),
+    seeds: Sequence[int] = (0, 1, 2, 3, 4),
+    train_spec: RunSpec = DEFAULT_TRAIN,
+    validation: RunSpec = DEFAULT_VALIDATION,
+    tests: Mapping[str, RunSpec] | None = None,
+    baselines: Sequence[Any] = DEFAULT_BASELINES,
+    episodes: int | None = None,
+    select_every: int = 1,
+    comfort: ComfortBounds | None = None,
+    jobs: int = 2,
+    engine: str = "local",
+    progress: bool = True,
+) -> ProtocolResult:
+    """Run (or resume) the evaluation protocol into ``out_dir``; see the module docstring.
+
+    Parameters
+    ----------
+    out_dir : path
+        Protocol folder (created; locked while running, ``INCOMPLETE`` until it ends).
+    presets : sequence of str
+        Training presets (:data:`vavlab.rl.train.PRESETS`), one learned row each.
+    seeds : sequence of int
+        Training seeds, the same for every preset.
+    train_spec, validation : RunSpec
+        Training period (July) and validation period (June), both Chicago by default.
+    tests : mapping of str to RunSpec, optional
+        Test periods by name (default :data:`DEFAULT_TESTS`: july, august, tampa_july). A bare
+        weather file name is looked up in EnergyPlus's WeatherData.
+    baselines : sequence
+        Names, ``(name, kwargs)`` or ``(label, name, kwargs)`` tuples, or :class:`Baseline`;
+        must include ``g36``.
+    episodes : int, optional
+        Episodes per training run (default: the preset's).
+    select_every : int
+        Validate every k-th checkpoint (the last always).
+    comfort : ComfortBounds, optional
+        Bounds of the selection and of "beats G36" (default 0.5 °C·h, 0.1 K·h/zone).
+    jobs : int
+        Trials at once.
+    engine : str
+        ``local`` (spawn process pool), ``serial`` (this process) or ``ray``.
+    progress : bool
+        Progress bar over the trials.
+    """
+    from vavlab.io.runfolder import run_folder
+    from vavlab.parallel import ENGINES, check_jobs
+    from vavlab.protocol.summary import write_outputs
+
+    t0 = time.perf_counter()
+    if engine not in ENGINES:
+        raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+    jobs = check_jobs(jobs)
+    p = plan(
+        presets=presets,
+        seeds=seeds,
+        train_spec=train_spec,
+        validation=validation,
+        tests=tests,
+        baselines=baselines,
+        episodes=episodes,
+        select_every=select_every,
+        comfort=comfort,
+    )
+    with run_folder(out_dir, command="protocol", keep=("trials",)) as out:
+        trials_dir = out / "trials"
+        trains = train_trials(p)
+        bases = baseline_trials(p)
+        n_val = sum(len(checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)) for t in trains)
+        total = len(trains) + len(bases) + n_val + len(trains) * len(p.tests)
+        write_json_atomic(
+            out / "protocol.json",
+            {"settings": p.as_dict(), "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trains + bases]},
+        )
+        skipped: list[str] = []
+        outcomes: dict[str, dict[str, Any]] = {}
+        blocked: dict[str, tuple[ProtocolTrial, str]] = {}
+        bar = _Progress(total, progress)
+        wave = {"engine": engine, "jobs": jobs, "bar": bar, "skipped": skipped, "outcomes": outcomes}
+        try:
+            bar.set_wave("training and baselines")
+            _run_wave(trains + bases, trials_dir, **wave)  # type: ignore[arg-type]
+
+            validations: list[ProtocolTrial] = []
+            for t in trains:
+                folder = trials_dir / t.trial_id
+                done = completed(t, folder)
+                eps = checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)
+                for ep in eps:
+                    v = deployment_trial("validation", t, folder, ep, "validation", p.validation)
+                    if done is None:
+                        blocked[v.trial_id] = (v, f"training trial {t.trial_id} failed")
+                    else:
+                        validations.append(v)
+            bar.skip(len(blocked))
+            bar.set_wave("validation")
+            _run_wave(validations, trials_dir, **wave)  # type: ignore[arg-type]
+
+            selection: dict[str, Any] = {}
+            tests_todo: list[ProtocolTrial] = []
+            for t in trains:
+                key = f"{t.row}/s{t.seed}"
+                selection[key], reason = _select(t, [v for v in validations if v.source == t.trial_id], trials_dir, p)
+                chosen = selection[key]["checkpoint"]
+                for period, spec in p.tests.items():
+                    folder = trials_dir / t.trial_id
+                    if chosen is None:
+                        # a placeholder of the test that could not run (checkpoint unknown)
+                        ph = ProtocolTrial(kind="test", row=t.row, period=period, spec=spec, seed=t.seed)
+                        blocked[ph.trial_id] = (ph, reason)
+                    else:
+                        tests_todo.append(deployment_trial("test", t, folder, chosen, period, spec))
+            write_json_atomic(out / "selection.json", selection)
+            bar.skip(len(trains) * len(p.tests) - len(tests_todo))
+            bar.set_wave("test")
+            _run_wave(tests_todo, trials_dir, **wave)  # type: ignore[arg-type]
+        finally:
+            bar.close()
+        all_trials = trains + bases + validations + tests_todo
+        table, summary = write_outputs(out, p, all_trials, list(blocked.values()), selection, trials_dir)
+    failed = table.loc[table["status"] != "done", "trial_id"].tolist()
+    return ProtocolResult(
+        out_dir=Path(out),
+        trials=all_trials,
+        table=table,
+        summary=summary,
+        selection=selection,
+        skipped=skipped,
+        failed=failed,
+        wall_time_s=time.perf_counter() - t0,
+        outcomes=outcomes,
+    )

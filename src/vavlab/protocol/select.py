@@ -1,0 +1,83 @@
+"""Checkpoint selection on the validation period (fixed before any test number is seen).
+
+Every checkpoint of a training run (``checkpoints/ep_NNN/model.zip``, one per training
+episode; or every k-th, the last always included) is deployed deterministically on the
+validation period. The selected checkpoint is
+
+1. among the checkpoints that meet the comfort bounds on validation (occupied ZAT violation
+   ``<= zat_max`` °C·h and ``tdis <= tdis_max`` K·h/zone, :class:`ComfortBounds`), the one
+   with the lowest validation energy (``energy_total_kWh``);
+2. if none meets them, the one with the smallest comfort excess (the larger of zat / zat_max
+   and tdis / tdis_max), then the lower energy; the selection is then marked infeasible.
+
+Ties go to the earlier checkpoint. Checkpoints whose validation failed (no KPIs) take no part.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from vavlab.protocol.stats import ComfortBounds
+
+ENERGY = "energy_total_kWh"
+ZAT = "zat_violation_degC"
+TDIS = "tdis_Kh_per_zone"
+
+
+def select_checkpoint(
+    candidates: Sequence[Mapping[str, Any]], *, comfort: ComfortBounds | None = None
+) -> dict[str, Any]:
+    """The validation-best checkpoint of ``candidates`` (see the module docstring).
+
+    Parameters
+    ----------
+    candidates : sequence of mappings
+        One per checkpoint: ``checkpoint`` (episode number) and its validation KPIs
+        ``energy_total_kWh``, ``zat_violation_degC``, ``tdis_Kh_per_zone`` (NaN or missing: failed).
+    comfort : ComfortBounds, optional
+        Default 0.5 °C·h and 0.1 K·h/zone.
+
+    Returns
+    -------
+    dict
+        ``checkpoint``, ``feasible`` (it meets the bounds), ``n_candidates`` (with KPIs),
+        ``n_feasible`` and its three validation KPIs.
+
+    Raises
+    ------
+    ValueError
+        No candidate has validation KPIs.
+    """
+    comfort = comfort or ComfortBounds()
+    usable = []
+    for c in candidates:
+        vals = [float(c.get(k, np.nan)) for k in (ENERGY, ZAT, TDIS)]
+        if all(np.isfinite(vals)):
+            usable.append((int(c["checkpoint"]), *vals))
+    if not usable:
+        raise ValueError("no checkpoint has validation KPIs (all validation runs failed)")
+    feasible = [u for u in usable if comfort.met(u[2], u[3])]
+    if feasible:
+        best = min(feasible, key=lambda u: (u[1], u[0]))
+    else:
+        best = min(usable, key=lambda u: (comfort.excess(u[2], u[3]), u[1], u[0]))
+    return {
+        "checkpoint": best[0],
+        "feasible": bool(feasible),
+        "n_candidates": len(usable),
+        "n_feasible": len(feasible),
+        ENERGY: best[1],
+        ZAT: best[2],
+        TDIS: best[3],
+    }
+
+
+def checkpoints_to_validate(episodes: Sequence[int], *, every: int = 1) -> list[int]:
+    """Every ``every``-th of the checkpoint ``episodes`` (sorted), counted from the last, which is always kept."""
+    if int(every) != every or every < 1:
+        raise ValueError(f"select_every must be an integer >= 1, got {every}")
+    eps = sorted(set(int(e) for e in episodes))
+    return sorted(eps[::-1][:: int(every)])

@@ -1,0 +1,369 @@
+"""The protocol's tables: one row per trial, the statistics per controller row and period, Markdown.
+
+Files (written atomically, results only: no wall times or paths in ``summary.*``, so a resumed
+protocol writes the same summary as an uninterrupted one):
+
+- ``protocol.parquet``: per trial its kind, row, period, seed, checkpoint, status (done /
+  failed / not run), error, KPIs, the paired daily energy difference against G36 on the same
+  period (deployments and baselines), ``selected`` (validation trials of the chosen checkpoint);
+- ``summary.parquet``: per row (preset or baseline) and period (``validation``: the selected
+  checkpoints' validation runs, then every test period) the statistics of
+  :func:`period_statistics`;
+- ``summary.md``: energy and comfort per row and period, the paired daily differences and
+  the G36 → search gap captured, every seed, the failures.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from vavlab.io.results import write_parquet_atomic, write_text_atomic
+from vavlab.kpi.spread import CONFIDENCE, N_RESAMPLES
+from vavlab.protocol.stats import (
+    MIN_VALUES_FOR_CI,
+    ComfortBounds,
+    gap_captured,
+    paired_daily_difference,
+    seed_statistics,
+)
+from vavlab.protocol.trials import ProtocolTrial, completed, failure
+
+if TYPE_CHECKING:
+    from vavlab.protocol.run import _Plan
+
+#: KPIs of every trial row (vavlab.kpi names).
+KPIS = (
+    "energy_total_kWh",
+    "energy_fan_kWh",
+    "energy_chiller_kWh",
+    "zat_violation_degC",
+    "zat_violation_operating_degC",
+    "tdis_Kh_per_zone",
+    "ventilation_deficit_share",
+)
+#: Short names of the KPIs with statistics in summary.parquet.
+STAT_KPIS = {"energy": "energy_total_kWh", "zat": "zat_violation_degC", "tdis": "tdis_Kh_per_zone"}
+
+_NAN = float("nan")
+
+
+def trial_table(
+    trials: Sequence[ProtocolTrial],
+    blocked: Sequence[tuple[ProtocolTrial, str]],
+    selection: Mapping[str, Any],
+    trials_dir: Path,
+) -> tuple[pd.DataFrame, dict[str, dict[str, float]]]:
+    """protocol.parquet without the paired columns, and the daily energy of each done trial (by id)."""
+    rows: list[dict[str, Any]] = []
+    daily: dict[str, dict[str, float]] = {}
+    chosen = {(s.get("train_trial"), s.get("checkpoint")) for s in selection.values()}
+    entries = [(t, None) for t in trials] + [(t, why) for t, why in blocked]
+    for trial, why in entries:
+        row: dict[str, Any] = {
+            "trial_id": trial.trial_id,
+            "kind": trial.kind,
+            "row": trial.row,
+            "period": trial.period,
+            "start": trial.spec.start,
+            "end": trial.spec.end,
+            "weather": Path(trial.spec.weather).stem if trial.spec.weather else "default",
+            "seed": trial.seed,
+            "checkpoint": trial.checkpoint,
+            "selected": trial.kind == "validation" and (trial.source, trial.checkpoint) in chosen,
+            "status": "not run",
+            "error": why,
+            "wall_time_s": _NAN,
+        }
+        folder = trials_dir / trial.trial_id
+        done = completed(trial, folder) if why is None else None
+        failed = failure(folder) if why is None and done is None else None
+        if done is not None:
+            summary = done.get("summary") or {}
+            row.update(status="done", wall_time_s=float(done.get("wall_time_s", _NAN)))
+            row.update({k: float(summary.get("kpis", {}).get(k, _NAN)) for k in KPIS})
+            if "daily_energy_kWh" in summary:
+                daily[trial.trial_id] = {str(k): float(v) for k, v in summary["daily_energy_kWh"].items()}
+        elif failed is not None:
+            row.update(status="failed", error=str(failed.get("error")), wall_time_s=failed.get("wall_time_s", _NAN))
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    for col in ("wall_time_s", *KPIS):
+        if col not in frame:
+            frame[col] = _NAN
+        frame[col] = frame[col].astype(float)
+    for col in ("seed", "checkpoint"):
+        frame[col] = frame[col].astype("Int64")
+    return frame, daily
+
+
+def _reference_row(table: pd.DataFrame, row: str, period: str) -> pd.Series | None:
+    ref = table[(table["kind"] == "baseline") & (table["row"] == row) & (table["period"] == period)]
+    ref = ref[ref["status"] == "done"]
+    return None if ref.empty else ref.iloc[0]
+
+
+def add_paired(table: pd.DataFrame, daily: Mapping[str, Mapping[str, float]], reference: str) -> pd.DataFrame:
+    """Columns ``daily_diff_vs_<ref>_kWh`` (mean over days of this run − the reference's), CI, ``n_days``."""
+    col = f"daily_diff_vs_{reference}_kWh"
+    out = table.copy()
+    for c in (col, f"{col}_ci_low", f"{col}_ci_high"):
+        out[c] = _NAN
+    out["n_days"] = pd.array([pd.NA] * len(out), dtype="Int64")
+    for i, rec in out.iterrows():
+        if rec["kind"] not in ("test", "baseline", "validation") or rec["trial_id"] not in daily:
+            continue
+        ref = _reference_row(out, reference, rec["period"])
+        if ref is None or ref["trial_id"] not in daily:
+            continue
+        d = paired_daily_difference(daily[rec["trial_id"]], daily[ref["trial_id"]])
+        out.loc[i, [col, f"{col}_ci_low", f"{col}_ci_high"]] = [d["mean"], d["ci_low"], d["ci_high"]]
+        out.loc[i, "n_days"] = d["n_days"]
+    return out
+
+
+def period_statistics(
+    values: pd.DataFrame,
+    *,
+    reference: pd.Series | None,
+    best: pd.Series | None,
+    daily: Sequence[Mapping[str, float]],
+    reference_daily: Mapping[str, float] | None,
+    comfort: ComfortBounds,
+) -> dict[str, Any]:
+    """Statistics of one row on one period from its per-seed ``values`` (one row per seed, KPI columns).
+
+    Keys: ``n`` (seeds with results), for ``energy``, ``zat``, ``tdis`` (:data:`STAT_KPIS`)
+    the :func:`vavlab.protocol.stats.seed_statistics` as ``<kpi>_<stat>``;
+    ``ventilation_deficit_share_median``; ``n_meet_comfort`` (seeds within the bounds);
+    ``n_beat_g36`` (seeds with less energy than the reference *and* within the bounds) and
+    ``share_beat_g36``; ``gap_captured`` (of the median energy, reference → best);
+    ``daily_diff_mean_kWh`` with ``daily_diff_ci_low``/``_high`` and ``n_days`` (paired over
+    days, the seeds' mean per day).
+    """
+    out: dict[str, Any] = {"n": len(values)}
+    for short, kpi in STAT_KPIS.items():
+        for stat, v in seed_statistics(values[kpi].to_numpy(dtype=float)).items():
+            if stat != "n":
+                out[f"{short}_{stat}"] = v
+    vent = values["ventilation_deficit_share"].to_numpy(dtype=float)
+    out["ventilation_deficit_share_median"] = float(np.nanmedian(vent)) if np.isfinite(vent).any() else _NAN
+    meets = [comfort.met(z, t) for z, t in zip(values["zat_violation_degC"], values["tdis_Kh_per_zone"])]
+    out["n_meet_comfort"] = int(sum(meets))
+    ref_e = float(reference["energy_total_kWh"]) if reference is not None else _NAN
+    if np.isfinite(ref_e):
+        beat = [m and e < ref_e for m, e in zip(meets, values["energy_total_kWh"])]
+        out["n_beat_g36"] = int(sum(beat))
+        out["share_beat_g36"] = float(np.mean(beat)) if len(beat) else _NAN
+    else:
+        out["n_beat_g36"], out["share_beat_g36"] = pd.NA, _NAN
+    best_e = float(best["energy_total_kWh"]) if best is not None else _NAN
+    out["gap_captured"] = gap_captured(ref_e, out["energy_median"], best_e)
+    if daily and reference_daily is not None:
+        d = paired_daily_difference(list(daily), reference_daily)
+        out.update(daily_diff_mean_kWh=d["mean"], daily_diff_ci_low=d["ci_low"], daily_diff_ci_high=d["ci_high"])
+        out["n_days"] = d["n_days"]
+    else:
+        out.update(daily_diff_mean_kWh=_NAN, daily_diff_ci_low=_NAN, daily_diff_ci_high=_NAN, n_days=0)
+    return out
+
+
+def summary_table(
+    table: pd.DataFrame,
+    daily: Mapping[str, Mapping[str, float]],
+    *,
+    presets: Sequence[str],
+    baselines: Sequence[str],
+    periods: Sequence[str],
+    comfort: ComfortBounds,
+    reference: str = "g36",
+    best: str = "search",
+) -> pd.DataFrame:
+    """summary.parquet: one row per (row, period); learned rows first, then the baselines."""
+    rows = []
+    for period in periods:
+        ref = _reference_row(table, reference, period)
+        ref_daily = daily.get(ref["trial_id"]) if ref is not None else None
+        best_rec = _reference_row(table, best, period)
+        for kind, names in (("learned", presets), ("baseline", baselines)):
+            for name in names:
+                if kind == "learned":
+                    sel = table[(table["row"] == name) & (table["period"] == period)]
+                    sel = sel[sel["kind"] == "validation"] if period == "validation" else sel[sel["kind"] == "test"]
+                    if period == "validation":
+                        sel = sel[sel["selected"]]
+                    n_seeds = int(table[(table["kind"] == "train") & (table["row"] == name)].shape[0])
+                else:
+                    sel = table[(table["kind"] == "baseline") & (table["row"] == name) & (table["period"] == period)]
+                    n_seeds = 1
+                ok = sel[sel["status"] == "done"].sort_values("seed")
+                stats = period_statistics(
+                    ok,
+                    reference=ref,
+                    best=best_rec,
+                    daily=[daily[t] for t in ok["trial_id"] if t in daily],
+                    reference_daily=ref_daily,
+                    comfort=comfort,
+                )
+                seeds = ",".join(str(int(s)) for s in ok["seed"].dropna())
+                rows.append(
+                    {"row": name, "kind": kind, "period": period, "n_expected": n_seeds, "seeds": seeds, **stats}
+                )
+    frame = pd.DataFrame(rows)
+    frame["n_beat_g36"] = frame["n_beat_g36"].astype("Int64")
+    return frame
+
+
+def _fmt(v: Any, digits: int = 1) -> str:
+    return "–" if v is None or v is pd.NA or not np.isfinite(float(v)) else f"{float(v):.{digits}f}"
+
+
+def _ci(lo: Any, hi: Any, digits: int = 1) -> str:
+    return "" if not np.isfinite(float(lo)) else f" [{_fmt(lo, digits)}, {_fmt(hi, digits)}]"
+
+
+def _cell(rec: pd.Series) -> str:
+    if rec["n"] == 0:
+        return "–"
+    if rec["kind"] == "baseline":
+        return f"{_fmt(rec['energy_median'])} kWh; zat {_fmt(rec['zat_median'], 2)}; tdis {_fmt(rec['tdis_median'], 3)}"
+    text = (
+        f"median {_fmt(rec['energy_median'])}{_ci(rec['energy_median_ci_low'], rec['energy_median_ci_high'])}, "
+        f"IQM {_fmt(rec['energy_iqm'])}{_ci(rec['energy_iqm_ci_low'], rec['energy_iqm_ci_high'])} kWh; "
+        f"zat {_fmt(rec['zat_median'], 2)}{_ci(rec['zat_median_ci_low'], rec['zat_median_ci_high'], 2)}; "
+        f"tdis {_fmt(rec['tdis_median'], 3)}{_ci(rec['tdis_median_ci_low'], rec['tdis_median_ci_high'], 3)}"
+    )
+    if rec["n_beat_g36"] is not pd.NA:
+        text += f"; {int(rec['n_beat_g36'])}/{int(rec['n'])} beat G36"
+    return text
+
+
+def _diff_cell(rec: pd.Series) -> str:
+    if not np.isfinite(float(rec["daily_diff_mean_kWh"])):
+        return "–"
+    text = f"{float(rec['daily_diff_mean_kWh']):+.2f}{_ci(rec['daily_diff_ci_low'], rec['daily_diff_ci_high'], 2)}"
+    text += f" ({int(rec['n_days'])} d)"
+    if np.isfinite(float(rec["gap_captured"])):
+        text += f"; gap {100 * float(rec['gap_captured']):.0f} %"
+    return text
+
+
+def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Mapping[str, Any]) -> str:
+    """summary.md: the settings, the two tables per row and period, every seed, the failures."""
+    periods = ["validation", *p.tests]
+
+    def where(spec) -> str:
+        wx = Path(spec.weather).stem if spec.weather else "Chicago O'Hare TMY3"
+        return f"{spec.start}..{spec.end}, {wx}"
+
+    counts = table["status"].value_counts()
+    c = p.comfort
+    every = "every checkpoint" if p.select_every == 1 else f"every {p.select_every}th checkpoint, the last always"
+    lines = [
+        "# Evaluation protocol",
+        "",
+        f"Trained on {where(p.train_spec)} (presets {', '.join(p.presets)}; seeds "
+        f"{', '.join(map(str, p.seeds))}; episodes: {p.episodes or 'the preset’s'}). Checkpoint selected on the "
+        f"validation period {where(p.validation)}: the lowest energy with ZAT violation ≤ {c.zat_max} °C·h and "
+        f"tdis ≤ {c.tdis_max} K·h/zone ({every}). Tested on: "
+        + "; ".join(f"{k} ({where(v)})" for k, v in p.tests.items())
+        + ".",
+        "",
+        f"{len(table)} trials: {int(counts.get('done', 0))} done, {int(counts.get('failed', 0))} failed, "
+        f"{int(counts.get('not run', 0))} not run.",
+        "",
+        "## Energy and comfort",
+        "",
+        (
+            "Learned rows: over the seeds, the median and the IQM of the electric energy [kWh] with "
+            f"{CONFIDENCE:.0%} percentile-bootstrap CIs ({N_RESAMPLES} resamples over the seeds; from "
+            f"{MIN_VALUES_FOR_CI} seeds), the median occupied ZAT violation [°C·h] and tdis [K·h/zone] with "
+            "their CIs, and the seeds with less energy than G36 on that period within the comfort bounds. "
+            "Baselines: one run. The validation column shows the selected checkpoints on the validation period."
+        ),
+        "",
+    ]
+    header = ["controller", *periods]
+    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for (row, kind), grp in summary.groupby(["row", "kind"], sort=False):
+        by_period = grp.set_index("period")
+        first = by_period.iloc[0]
+        n = int(first["n_expected"])
+        label = f"{row} ({n} seed{'s' if n != 1 else ''})" if kind == "learned" else row
+        lines.append("| " + " | ".join([label, *(_cell(by_period.loc[q]) for q in periods)]) + " |")
+    lines += [
+        "",
+        "## Paired daily energy difference against G36 and the G36 → search gap",
+        "",
+        (
+            "Per day of the period, this row's daily electric energy (learned: the seeds' mean) minus G36's on "
+            f"the same day [kWh/day]: the mean over the days and its {CONFIDENCE:.0%} percentile-bootstrap CI "
+            "over the days; negative = less than G36. gap: the share of the energy gap between G36 and the "
+            "search row captured by the median (where a search row ran)."
+        ),
+        "",
+    ]
+    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for (row, _kind), grp in summary.groupby(["row", "kind"], sort=False):
+        if row == "g36":
+            continue
+        by_period = grp.set_index("period")
+        lines.append("| " + " | ".join([row, *(_diff_cell(by_period.loc[q]) for q in periods)]) + " |")
+    lines += ["", "## Every seed", "", "Energy [kWh] / ZAT violation [°C·h] / tdis [K·h/zone] of each seed.", ""]
+    seed_header = ["preset", "seed", "checkpoint", *periods]
+    lines += ["| " + " | ".join(seed_header) + " |", "|" + "---|" * len(seed_header)]
+    for key in sorted(selection, key=lambda k: (selection[k]["preset"], selection[k]["seed"])):
+        s = selection[key]
+        ck = "–" if s.get("checkpoint") is None else f"ep {s['checkpoint']}" + ("" if s.get("feasible") else " (!)")
+        cells = []
+        for q in periods:
+            sel = table[(table["row"] == s["preset"]) & (table["seed"] == s["seed"]) & (table["period"] == q)]
+            sel = sel[sel["selected"]] if q == "validation" else sel[sel["kind"] == "test"]
+            sel = sel[sel["status"] == "done"]
+            if sel.empty:
+                cells.append("–")
+            else:
+                r = sel.iloc[0]
+                cells.append(
+                    f"{_fmt(r['energy_total_kWh'])} / {_fmt(r['zat_violation_degC'], 2)} / "
+                    f"{_fmt(r['tdis_Kh_per_zone'], 3)}"
+                )
+        lines.append("| " + " | ".join([s["preset"], str(s["seed"]), ck, *cells]) + " |")
+    if any(s.get("checkpoint") is not None and not s.get("feasible") for s in selection.values()):
+        lines += ["", "(!): no checkpoint met the comfort bounds on validation; the least violating one was taken."]
+    bad = table[table["status"] != "done"]
+    if len(bad):
+        lines += ["", "## Failed or not run", "", "| trial | status | error |", "|---|---|---|"]
+        for rec in bad.itertuples():
+            error = str(rec.error).replace("|", "\\|").replace("\n", " ")
+            lines.append(f"| {rec.trial_id} | {rec.status} | {error} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_outputs(
+    out: Path,
+    p: _Plan,
+    trials: Sequence[ProtocolTrial],
+    blocked: Sequence[tuple[ProtocolTrial, str]],
+    selection: Mapping[str, Any],
+    trials_dir: Path,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Write protocol.parquet, summary.parquet and summary.md into ``out``; returns (table, summary)."""
+    table, daily = trial_table(trials, blocked, selection, trials_dir)
+    table = add_paired(table, daily, "g36")
+    summary = summary_table(
+        table,
+        daily,
+        presets=p.presets,
+        baselines=[b.row for b in p.baselines],
+        periods=["validation", *p.tests],
+        comfort=p.comfort,
+    )
+    write_parquet_atomic(out / "protocol.parquet", table)
+    write_parquet_atomic(out / "summary.parquet", summary)
+    write_text_atomic(out / "summary.md", markdown(p, table, summary, selection))
+    return table, summary
