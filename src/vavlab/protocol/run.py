@@ -188,8 +188,11 @@ def _weather_path(value: str | None, what: str) -> str | None:
     )
 
 
-def _resolved(spec: RunSpec, what: str) -> RunSpec:
-    """``spec`` with absolute file paths, its weather read and checked (bad input: ConfigError before any work)."""
+def _resolved(spec: RunSpec, what: str, weathers: dict[str | None, Any]) -> RunSpec:
+    """``spec`` with absolute file paths, its weather read (once, into ``weathers``) and its period checked.
+
+    Bad input: ConfigError before any work.
+    """
     from vavlab.env.run import check_period
     from vavlab.weather.epw import read_epw
 
@@ -204,7 +207,9 @@ def _resolved(spec: RunSpec, what: str) -> RunSpec:
         building = str(bpath.resolve())
     out = RunSpec(**{**spec.to_dict(), "weather": weather, "building": building})
     try:
-        check_period(read_epw(weather), out)
+        if weather not in weathers:
+            weathers[weather] = read_epw(weather)
+        check_period(weathers[weather], out)
     except (ValueError, OSError) as exc:
         raise ConfigError(f"{what}: {exc}") from None
     return out
@@ -349,9 +354,12 @@ def plan(
         TrainConfig(episodes=int(episodes))  # >= 2: ConfigError
     if int(select_every) != select_every or select_every < 1:
         raise ConfigError(f"select_every must be an integer >= 1, got {select_every}")
-    train_r = _resolved(train_spec, "training period")
-    val_r = _resolved(validation, "validation period")
-    tests_r = {str(k): _resolved(v, f"test period {k}") for k, v in tests.items()}
+    seeds_ok = _check_seeds(seeds)
+    baselines_ok = tuple(_prepare_baselines(baselines))
+    weathers: dict[str | None, Any] = {}  # each weather file read once
+    train_r = _resolved(train_spec, "training period", weathers)
+    val_r = _resolved(validation, "validation period", weathers)
+    tests_r = {str(k): _resolved(v, f"test period {k}", weathers) for k, v in tests.items()}
     if _overlap(val_r, train_r):
         raise ConfigError(
             f"the validation period {val_r.start}..{val_r.end} overlaps the training period "
@@ -366,11 +374,11 @@ def plan(
             )
     return _Plan(
         presets=names,
-        seeds=_check_seeds(seeds),
+        seeds=seeds_ok,
         train_spec=train_r,
         validation=val_r,
         tests=MappingProxyType(tests_r),
-        baselines=tuple(_prepare_baselines(baselines)),
+        baselines=baselines_ok,
         episodes=None if episodes is None else int(episodes),
         select_every=int(select_every),
         comfort=comfort or ComfortBounds(),

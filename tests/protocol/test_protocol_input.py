@@ -1,0 +1,65 @@
+"""Bad protocol settings: a clear error naming the fix before any work (CLI exit code 2)."""
+
+from __future__ import annotations
+
+import pytest
+
+from vavlab.cli import main, parse_baseline, parse_seeds
+from vavlab.errors import ConfigError
+from vavlab.protocol.run import plan
+from vavlab.spec import RunSpec
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--preset", "nosuch"], "unknown training preset 'nosuch'"),
+        (["--seeds", "4-1"], "ends before it starts"),
+        (["--seeds", "a"], "is not a list of seeds"),
+        (["--seeds", "0,0"], "repeat a seed"),
+        (["--baseline", "a2006"], "leave out g36"),
+        (["--baseline", "g36", "--baseline", "nosuch"], "unknown controller 'nosuch'"),
+        (["--baseline", "g36:oops"], "is not KEY=VALUE"),
+        (["--baseline", "g36:bogus_kw=1"], "baseline g36"),
+        (["--episodes", "1"], "episodes must be >= 2"),
+        (["--select-every", "0"], "select_every"),
+        (["--jobs", "0"], "--jobs"),
+    ],
+)
+def test_bad_input_exits_2_without_work(tmp_path, capsys, argv, message):
+    out = tmp_path / "out"
+    rc = main(["protocol", "--out", str(out), "--quiet", *argv])
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert message in err and "Traceback" not in err
+    assert not (out / "trials").exists()
+
+
+def test_the_validation_period_is_never_a_test_period():
+    with pytest.raises(ConfigError, match="never used for testing"):
+        plan(validation=RunSpec(start="08-20", end="08-25"), baselines=("g36",))
+    with pytest.raises(ConfigError, match="overlaps the training period"):
+        plan(validation=RunSpec(start="06-25", end="07-02"), baselines=("g36",))
+    # the same days in another climate are another period
+    p = plan(
+        validation=RunSpec(start="06-01", end="06-30"),
+        tests={"tampa_june": RunSpec(start="06-01", end="06-30", weather="USA_FL_Tampa.Intl.AP.722110_TMY3.epw")},
+        baselines=("g36",),
+    )
+    assert p.tests["tampa_june"].weather.endswith("USA_FL_Tampa.Intl.AP.722110_TMY3.epw")
+
+
+def test_bad_periods_and_files():
+    with pytest.raises(ConfigError, match="weather file 'nosuch.epw' not found"):
+        plan(tests={"x": RunSpec(weather="nosuch.epw")}, baselines=("g36",))
+    with pytest.raises(ConfigError, match="must be letters"):
+        plan(tests={"validation": RunSpec()}, baselines=("g36",))
+    with pytest.raises(ConfigError, match="no test period"):
+        plan(tests={}, baselines=("g36",))
+
+
+def test_cli_parsers():
+    assert parse_seeds("0-4") == (0, 1, 2, 3, 4)
+    assert parse_seeds("0,2, 5") == (0, 2, 5)
+    assert parse_baseline("search:params=search.json, x=1") == ("search", {"params": "search.json", "x": "1"})
+    assert parse_baseline("g36") == ("g36", {})

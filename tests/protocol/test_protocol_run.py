@@ -1,0 +1,98 @@
+"""A tiny real protocol (2 seeds, 2-day periods, 2 episodes): failures recorded, resume, the tables.
+
+One test period runs on a building EnergyPlus cannot read: its baseline and test trials
+fail, the others finish, and a rerun skips every finished trial and retries only the failed
+ones, writing the same summary.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+from vavlab.protocol import Baseline, run_protocol
+from vavlab.protocol.select import select_checkpoint
+from vavlab.spec import RunSpec
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("protocol")
+    broken = root / "broken.idf"
+    broken.write_text("this is not an EnergyPlus model\n")
+    settings = {
+        "seeds": (0, 1),
+        "train_spec": RunSpec(start="07-03", end="07-04"),
+        "validation": RunSpec(start="06-05", end="06-06"),
+        "tests": {
+            "july": RunSpec(start="07-05", end="07-06"),
+            "broken": RunSpec(start="07-05", end="07-06", building=str(broken)),
+        },
+        "baselines": ("g36", Baseline("a2006", label="a2006_again")),
+        "episodes": 2,
+        "engine": "serial",
+        "progress": False,
+    }
+    first = run_protocol(root / "out", **settings)
+    md_first = (root / "out" / "summary.md").read_text()
+    parquet_first = pd.read_parquet(root / "out" / "summary.parquet")
+    second = run_protocol(root / "out", **settings)
+    return root / "out", first, second, md_first, parquet_first
+
+
+def test_failed_trials_are_recorded_and_the_rest_finish(tiny):
+    out, first, _, _, _ = tiny
+    t = first.table.set_index("trial_id")
+    broken = t[t["period"] == "broken"]
+    assert len(broken) == 4 and set(broken["status"]) == {"failed"}  # 2 baselines + 2 seeds' tests
+    assert all("broken" in str(e) or "IDF" in str(e) or "object" in str(e) for e in broken["error"]), broken["error"]
+    rest = t[t["period"] != "broken"]
+    # 2 trainings, 2 baselines x (validation, july), 2 validations (1 checkpoint each), 2 july tests
+    assert len(rest) == 10 and set(rest["status"]) == {"done"}
+    assert sorted(first.failed) == sorted(broken.index)
+    failed = json.loads((out / "trials" / broken.index[0] / "FAILED.json").read_text())
+    assert "Traceback" in failed["traceback"]
+    md = (out / "summary.md").read_text()
+    assert "## Failed or not run" in md and broken.index[0] in md
+
+
+def test_resume_skips_finished_trials_and_retries_failed_ones(tiny):
+    _, first, second, md_first, parquet_first = tiny
+    done = set(first.table.loc[first.table["status"] == "done", "trial_id"])
+    assert set(second.skipped) == done
+    assert set(second.outcomes) == set(first.failed)  # only the failed ones ran again (and failed again)
+    assert (second.out_dir / "summary.md").read_text() == md_first
+    pd.testing.assert_frame_equal(pd.read_parquet(second.out_dir / "summary.parquet"), parquet_first)
+
+
+def test_selection_tests_and_paired_difference(tiny):
+    out, first, _, _, _ = tiny
+    t = first.table
+    selection = json.loads((out / "selection.json").read_text())
+    assert set(selection) == {"vavlab/s0", "vavlab/s1"}
+    for s in selection.values():
+        val = t[(t["kind"] == "validation") & (t["seed"] == s["seed"])]
+        assert s["checkpoint"] == select_checkpoint(val.to_dict("records"))["checkpoint"] == 1  # 2 episodes: ep 1
+        test = t[(t["kind"] == "test") & (t["seed"] == s["seed"]) & (t["period"] == "july")].iloc[0]
+        assert test["checkpoint"] == s["checkpoint"] and test["status"] == "done"
+    # the two seeds learned different policies (the seed matters)
+    tests = t[(t["kind"] == "test") & (t["period"] == "july")]
+    assert tests["energy_total_kWh"].nunique() == 2
+    # paired daily difference over 2 complete days: the daily energies add up to the totals, so
+    # the mean daily difference is (E_learned - E_G36) / 2 (1e-9 relative: float sums)
+    g36 = t[(t["row"] == "g36") & (t["period"] == "july")].iloc[0]
+    for rec in tests.itertuples():
+        expected = (rec.energy_total_kWh - g36["energy_total_kWh"]) / 2
+        assert rec.daily_diff_vs_g36_kWh == pytest.approx(expected, rel=1e-9) and rec.n_days == 2
+    # summary: the learned row on july has both seeds, its median their median
+    s = first.summary.set_index(["row", "period"])
+    assert s.loc[("vavlab", "july"), "n"] == 2
+    assert s.loc[("vavlab", "july"), "energy_median"] == pytest.approx(tests["energy_total_kWh"].median())
+    assert s.loc[("vavlab", "july"), "daily_diff_mean_kWh"] == pytest.approx(
+        (tests["energy_total_kWh"].mean() - g36["energy_total_kWh"]) / 2, rel=1e-9
+    )
+    assert s.loc[("a2006_again", "july"), "n"] == 1 and s.loc[("vavlab", "broken"), "n"] == 0
