@@ -29,6 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("tuning",),
     ("study",),
     ("sweep",),
+    ("protocol",),
     ("cli",),
 )
 
