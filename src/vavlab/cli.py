@@ -365,6 +365,7 @@ def _protocol(args: argparse.Namespace) -> int:
             jobs=args.jobs,
             engine=args.engine,
             progress=not args.quiet,
+            search_params=args.search_params,
             **kwargs,
         )
     except KeyboardInterrupt:
@@ -591,6 +592,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME[:KEY=VALUE,...]",
         help="baseline controller with its keyword arguments, e.g. g36 or search:params=search.json "
         "(repeat; default a2006, g36, reference; g36 is required)",
+    )
+    p.add_argument(
+        "--search-params",
+        default=None,
+        help="search.json of `vavlab search` (tuned on the validation period): the vavlab preset learns its "
+        "residuals around this rule, and a search baseline row is added",
     )
     p.add_argument(
         "--select-every", type=int, default=1, help="validate every k-th checkpoint, the last always (default 1)"

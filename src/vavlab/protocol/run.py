@@ -289,6 +289,24 @@ def _baseline_digests(b: Baseline) -> dict[str, str]:
     }
 
 
+def _baseline_name(b: Any) -> str:
+    """Controller name of a baseline given as a name, (name, kwargs), (label, name, kwargs) or Baseline."""
+    if isinstance(b, Baseline):
+        return b.name
+    if isinstance(b, str):
+        return b
+    return str(b[1] if len(b) == 3 else b[0])
+
+
+def _search_digest(path: str | None) -> dict[str, str]:
+    """The content digest of a training's search prior file (part of the trial's identity)."""
+    if path is None:
+        return {}
+    from vavlab.study.stages import file_digest
+
+    return {"search_params_sha256": file_digest(Path(path))}
+
+
 @dataclass(frozen=True)
 class _Plan:
     """The validated settings of one protocol run."""
@@ -302,6 +320,7 @@ class _Plan:
     episodes: int | None
     select_every: int
     comfort: ComfortBounds
+    search_params: str | None = None
 
     def periods(self) -> dict[str, RunSpec]:
         return {"validation": self.validation, **self.tests}
@@ -319,6 +338,7 @@ class _Plan:
             "episodes": self.episodes,
             "select_every": self.select_every,
             "comfort": asdict(self.comfort),
+            "search_params": self.search_params,
         }
 
 
@@ -333,6 +353,7 @@ def plan(
     episodes: int | None = None,
     select_every: int = 1,
     comfort: ComfortBounds | None = None,
+    search_params: str | Path | None = None,
 ) -> _Plan:
     """Validate the settings of :func:`run_protocol` (ConfigError naming the fix; nothing is run)."""
     from vavlab.rl.train import TrainConfig, preset
@@ -355,6 +376,14 @@ def plan(
     if int(select_every) != select_every or select_every < 1:
         raise ConfigError(f"select_every must be an integer >= 1, got {select_every}")
     seeds_ok = _check_seeds(seeds)
+    search_file: str | None = None
+    if search_params is not None:
+        from vavlab.control.search import load_search_settings
+
+        load_search_settings(search_params)  # missing or malformed: ConfigError naming the fix
+        search_file = str(Path(search_params).resolve())
+        if not any(_baseline_name(b) == "search" for b in baselines):
+            baselines = [*baselines, ("search", {"params": search_file})]
     baselines_ok = tuple(_prepare_baselines(baselines))
     weathers: dict[str | None, Any] = {}  # each weather file read once
     train_r = _resolved(train_spec, "training period", weathers)
@@ -382,6 +411,7 @@ def plan(
         episodes=None if episodes is None else int(episodes),
         select_every=int(select_every),
         comfort=comfort or ComfortBounds(),
+        search_params=search_file,
     )
 
 
@@ -394,6 +424,11 @@ def train_trials(p: _Plan) -> list[ProtocolTrial]:
         for seed in p.seeds:
             run = p.train_spec.replace(seed=seed)
             config = TrainConfig.from_preset(name, run=run, episodes=p.episodes)
+            if p.search_params is not None and config.residual:
+                # the recipe's prior: the search rule tuned on the validation period
+                config = TrainConfig.from_preset(
+                    name, run=run, episodes=p.episodes, residual_prior="search", search_params=p.search_params
+                )
             out.append(
                 ProtocolTrial(
                     kind="train",
@@ -402,7 +437,7 @@ def train_trials(p: _Plan) -> list[ProtocolTrial]:
                     spec=run,
                     seed=seed,
                     train=config.as_dict(),
-                    digests=_digests(run),
+                    digests={**_digests(run), **_search_digest(config.search_params)},
                 )
             )
     return out
@@ -557,6 +592,7 @@ def run_protocol(
     jobs: int = 2,
     engine: str = "local",
     progress: bool = True,
+    search_params: str | Path | None = None,
 ) -> ProtocolResult:
     """Run (or resume) the evaluation protocol into ``out_dir``; see the module docstring.
 
@@ -588,6 +624,10 @@ def run_protocol(
         ``local`` (spawn process pool), ``serial`` (this process) or ``ray``.
     progress : bool
         Progress bar over the trials.
+    search_params : path, optional
+        A ``search.json`` of ``vavlab search`` (tuned on the validation period): the presets
+        that learn residual actions (``vavlab``) learn them around this tuned rule instead of
+        the reference rule, and a ``search`` baseline row is added unless one is given.
     """
     from vavlab.io.runfolder import run_folder
     from vavlab.parallel import ENGINES, check_jobs
@@ -607,6 +647,7 @@ def run_protocol(
         episodes=episodes,
         select_every=select_every,
         comfort=comfort,
+        search_params=search_params,
     )
     with run_folder(out_dir, command="protocol", keep=("trials",)) as out:
         trials_dir = out / "trials"
