@@ -431,7 +431,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_simulate)
 
     p = sub.add_parser("train", help="train the SAC supervisory agent (A2006 warm start), then deploy it")
-    p.add_argument("--episodes", type=int, default=20, help="episodes incl. the final deployment (default 20)")
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=None,
+        help="episodes incl. the final deployment (default: the preset's, paper 20, vavlab 10)",
+    )
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
     p.add_argument("--start", default=None, help=f"first day of an episode MM-DD (default {DEFAULT.start})")

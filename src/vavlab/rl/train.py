@@ -34,12 +34,15 @@ Presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``vavl
 
 - ``paper``: Table 2 exactly (the defaults of :class:`TrainConfig`): the 25-value Table 3
   observation, Eq. 2 unscaled, ``ent_coef="auto"``, γ 0.99, the A2006 30-min-mean warm start;
-- ``vavlab``: the place of the recipe of issue 14. For now the defect fixes and the
-  learning-signal changes the issue motivates: the calendar features
-  (``observation="vavlab"``), fixed physical input scaling (``normalize_observations``), held
-  demonstrations of the ``reference`` rule (``demonstrations="reference"``), the reward ×0.1
-  for learning (Eq. 2 still reported unscaled), a small fixed α 0.003, γ 0.95 and 3-step
-  returns (SB3's ``NStepReplayBuffer``). It is not yet shown to beat G36.
+- ``vavlab``: the recipe of issue 14: residual actions around a physics prior
+  (:mod:`vavlab.rl.residual`: the ``reference`` rule, or with ``search_params`` the rule tuned
+  by ``vavlab search``; the actor starts at the prior), demonstrations the agent can reproduce
+  (the prior's own episode and one of held random corrections), a learning reward aligned with
+  the KPIs (``learning_reward="kpi"``: energy plus 10 kWh per K·h of occupied deviation from
+  the 23–25 °C band; Eq. 2 is still recorded), the calendar features
+  (``observation="vavlab"``), fixed physical input scaling, the reward ×0.1, a small fixed α
+  0.003, γ 0.95, 3-step returns (SB3's ``NStepReplayBuffer``), learning rate 3e-4, batch 256,
+  2 gradient steps per step, 10 episodes. Its evaluation is :mod:`vavlab.protocol`.
 
 Both presets store the end of the period as a time limit (``truncated``), not a terminal
 state (issue 14, defect 4).
@@ -313,7 +316,7 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
         ),
         "vavlab": TrainPreset(
             "vavlab",
-            "issue 14's defect fixes and learning-signal changes (not yet shown to beat G36)",
+            "residual SAC around a physics prior with a KPI-aligned learning reward (issue 14's recipe)",
             MappingProxyType(
                 {
                     "observation": "vavlab",
@@ -329,6 +332,7 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
                     "batch_size": 256,
                     "gradient_steps": 2,
                     "learning_reward": "kpi",
+                    "episodes": 10,
                 }
             ),
         ),
