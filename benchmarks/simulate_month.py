@@ -6,7 +6,10 @@ Prints, per controller, the median wall time of the closed-loop month (EnergyPlu
 controller + recording, no plots), the time spent in the plant and in the controller (the
 rest is EnergyPlus, the coupling and the recording of the time series), and the ratio to a
 plain EnergyPlus API run of the same prepared model (median of the same number of runs), all
-measured in this one process.
+measured in this one process. The EnergyPlus library is loaded before the first timed run
+(its one-time load, ~1 s, used to fall into the first plain run). Each line also gives the
+process CPU time and its ratio ("CPU ratio"), which a loaded machine disturbs less than the
+wall time.
 Target: <= 10 s per month on the 2-core CI machine.
 """
 
@@ -20,6 +23,7 @@ from pathlib import Path
 
 from vavlab.building import prepare_model, write_small_office
 from vavlab.controllers import make_controller
+from vavlab.energyplus.api import library
 from vavlab.energyplus.install import default_weather_path
 from vavlab.energyplus.runner import run_energyplus
 from vavlab.env.loop import evaluate
@@ -51,21 +55,27 @@ def main() -> None:
     src = write_small_office(work / "small_office.idf")
     model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
 
-    plain = []
+    library()  # load the EnergyPlus library once, outside the timed runs
+    plain, plain_cpu = [], []
     for i in range(args.repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         run_energyplus(model.idf_path, default_weather_path(), work / f"plain{i}")
         plain.append(time.perf_counter() - t)
+        plain_cpu.append(time.process_time() - c)
     plain_med = statistics.median(plain)
-    print(f"plain EnergyPlus API run, July: median {plain_med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in plain)})")
+    plain_cpu_med = statistics.median(plain_cpu)
+    print(
+        f"plain EnergyPlus API run, July: median {plain_med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in plain)}); "
+        f"CPU {plain_cpu_med:.2f} s"
+    )
 
     for name in args.controllers:
-        walls, splits = [], []
+        walls, cpus, splits = [], [], []
         for i in range(args.repeat):
             system = HVACSystem(model.idf_path, wx.path, work / f"{name}{i}", model.zones, OutdoorForecast(wx))
             ctrl = make_controller(name)
             ctrl.predict = _Timed(ctrl.predict)  # type: ignore[method-assign]
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             orig_reset = system.reset
 
             def reset_and_time_plant(orig_reset=orig_reset, system=system):
@@ -76,6 +86,7 @@ def main() -> None:
             system.reset = reset_and_time_plant  # type: ignore[method-assign]
             result = evaluate(ctrl, system, year=model.year)
             wall = time.perf_counter() - t
+            cpus.append(time.process_time() - c)
             walls.append(wall)
             splits.append((system.plant.step.total, ctrl.predict.total))
             kpi = result.kpis
@@ -85,7 +96,8 @@ def main() -> None:
             f"{name}: July closed loop median {med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in walls)}); "
             f"ratio to plain EnergyPlus {med / plain_med:.1f}x; plant {pl:.2f} s, controller {co:.2f} s, "
             f"EnergyPlus + coupling + recording {med - pl - co:.2f} s; "
-            f"total energy {kpi['energy_total_kWh']:.1f} kWh"
+            f"total energy {kpi['energy_total_kWh']:.1f} kWh; "
+            f"CPU {statistics.median(cpus):.2f} s, CPU ratio {statistics.median(cpus) / plain_cpu_med:.1f}x"
         )
 
 

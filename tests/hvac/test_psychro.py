@@ -45,3 +45,22 @@ def test_rh_dew_point_density_and_vectorisation():
     arr = psychro.sat_humidity_ratio(np.array([6.0, 20.0]), 101325.0)
     assert arr.shape == (2,) and arr[1] == pytest.approx(0.014698, rel=1e-3)
     assert psychro.enthalpy(np.array([10.0, 20.0]), np.array([0.005, 0.01])).shape == (2,)
+
+
+def test_hot_path_saturation_is_bit_identical_to_psychrolib():
+    # psychro._sat_hum_ratio re-writes psychrolib's SI expressions for the plant's hot path; it
+    # must give exactly psychrolib.GetSatHumRatio (both branches of the triple point, the
+    # MIN_HUM_RATIO floor near the range ends, and low / high pressures).
+    import math
+
+    temps = np.concatenate([np.linspace(-100.0, 200.0, 3001), [0.0, 0.01, 0.0100001, -0.01, 6.7, 12.345678]])
+    for p in (50000.0, 99000.0, 101325.0, 120000.0):
+        for t in temps.tolist():
+            if psychrolib.GetSatVapPres(t) >= p:
+                continue  # boiling: both give a negative or infinite ratio, not a plant state
+            assert psychro._sat_hum_ratio(t, p) == psychrolib.GetSatHumRatio(t, p), (t, p)
+    assert math.isnan(psychro._sat_hum_ratio(math.nan, 101325.0))
+    assert math.isnan(psychrolib.GetSatHumRatio(math.nan, 101325.0))
+    for bad in (-100.5, 200.5):
+        with pytest.raises(ValueError, match="range"):
+            psychro._sat_hum_ratio(bad, 101325.0)

@@ -117,6 +117,9 @@ def supply_vector(
             out += (0.0, float(zone_temperature[i]), float(zone_humidity_ratio[i]))
             continue
         m, t, w = float(s.mass_flow), float(s.temperature), float(s.humidity_ratio)
+        if m > 0.0 and w >= 0.0 and math.isfinite(m) and math.isfinite(t) and math.isfinite(w):
+            out += (m, t, w)  # the common case, checked without building the error tables
+            continue
         for field, value in (("mass_flow", m), ("temperature", t), ("humidity_ratio", w)):
             if not math.isfinite(value):
                 raise ValueError(f"supply to zone {zones[i]!r}: {field} = {value} is not finite; give a finite number")

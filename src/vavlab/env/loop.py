@@ -11,6 +11,7 @@ step; zone temperatures (``zat:<zone>``) are EnergyPlus's at the end of the zone
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -128,6 +129,12 @@ class _Recorder:
         return ts
 
 
+@functools.lru_cache(maxsize=64)
+def _zone_columns(prefix: str, zones: tuple[str, ...]) -> tuple[str, ...]:
+    """``("<prefix>:<zone>", ...)``, built once per prefix and zone tuple, not per record."""
+    return tuple(f"{prefix}:{zone}" for zone in zones)
+
+
 def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...]) -> None:
     row["cmd_fan_on"] = bool(cmd.fan_on)
     row["cmd_duct_sp"] = float(cmd.duct_static_pressure_setpoint)
@@ -135,8 +142,8 @@ def _commands_row(row: dict[str, Any], cmd: PlantCommands, zones: tuple[str, ...
     row["cmd_return_damper"] = float(cmd.return_damper)
     row["cmd_cooling_valve"] = float(cmd.cooling_valve)
     row["cmd_chw_setpoint"] = float(cmd.chw_supply_setpoint)
-    for zone, v in zip(zones, cmd.zone_flow_setpoint):
-        row[f"cmd_zone_flow:{zone}"] = float(v)
+    for col, v in zip(_zone_columns("cmd_zone_flow", zones), cmd.zone_flow_setpoint):
+        row[col] = float(v)
 
 
 def _forecast_keys(n: int) -> tuple[str, ...]:
@@ -222,6 +229,7 @@ def evaluate(
         last_day: list[tuple[int, int] | None] = [None]
 
         zat_keys = [(f"zat:{zone}", f"zone_w:{zone}") for zone in zones]
+        ctrl_cols: dict[str, str] = {}  # info() key -> column name, built once per key
 
         def finish_pending(temps: np.ndarray, w: np.ndarray) -> None:
             row = pending.pop()
@@ -243,7 +251,10 @@ def evaluate(
             row = _zone_step_row(z, o, cmd, system.schedule, year, zones)
             recorder.times.append((z.month, z.day, round(z.hour * 3600.0)))
             for key, value in controller.info().items():
-                row[f"ctrl:{key}"] = value
+                col = ctrl_cols.get(key)
+                if col is None:
+                    col = ctrl_cols[key] = f"ctrl:{key}"
+                row[col] = value
             recorder.close_zone_step(row, state)
             pending.append(row)
             if (z.month, z.day) != last_day[0]:

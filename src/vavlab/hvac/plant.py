@@ -194,13 +194,9 @@ class Plant:
         if not (CHW_SETPOINT_RANGE[0] <= t <= CHW_SETPOINT_RANGE[1]):
             _check("commands.chw_supply_setpoint", t, *CHW_SETPOINT_RANGE)
         v_set = _as_list(c.zone_flow_setpoint, "commands.zone_flow_setpoint", n)
-        if not all(0.0 <= v <= vmax for v, vmax in zip(v_set, self._v_max)):
-            for i, (v, vmax) in enumerate(zip(v_set, self._v_max)):
-                if not (0.0 <= v <= vmax):
-                    raise ValueError(
-                        f"commands.zone_flow_setpoint[{i}] ({self.design.zones[i]}) = {v!r} m3/s "
-                        f"is out of range [0, {vmax:.4g}] (3 x zone design flow)"
-                    )
+        for v, vmax in zip(v_set, self._v_max):  # plain loops: no generator frame per step
+            if not (0.0 <= v <= vmax):
+                self._flow_setpoint_error(v_set)
         if not (
             -60.0 <= inputs.outdoor_drybulb <= 70.0
             and 0.0 <= inputs.outdoor_humidity_ratio <= 0.1
@@ -211,7 +207,13 @@ class Plant:
             _check("inputs.pressure", inputs.pressure, 50000.0, 120000.0)
         tz = _as_list(inputs.zone_temperature, "inputs.zone_temperature", n)
         wz = _as_list(inputs.zone_humidity_ratio, "inputs.zone_humidity_ratio", n)
-        if not (all(ZONE_T_RANGE[0] <= x <= ZONE_T_RANGE[1] for x in tz) and all(0.0 <= x <= 0.1 for x in wz)):
+        t_lo, t_hi = ZONE_T_RANGE
+        in_range = True
+        for x, w in zip(tz, wz):  # NaN fails both comparisons
+            if not (t_lo <= x <= t_hi and 0.0 <= w <= 0.1):
+                in_range = False
+                break
+        if not in_range:
             # A zone outside the plant's range (e.g. an uncooled zone at 70 °C) is a result,
             # not an input error: the return air is computed with the clipped value, the
             # step is counted, and the KPIs report it. NaN still fails.
@@ -225,6 +227,14 @@ class Plant:
                 self.zone_temperature_clipped_steps += 1
             tz = clipped
         return v_set, tz, wz
+
+    def _flow_setpoint_error(self, v_set: list) -> None:
+        for i, (v, vmax) in enumerate(zip(v_set, self._v_max)):
+            if not (0.0 <= v <= vmax):
+                raise ValueError(
+                    f"commands.zone_flow_setpoint[{i}] ({self.design.zones[i]}) = {v!r} m3/s "
+                    f"is out of range [0, {vmax:.4g}] (3 x zone design flow)"
+                )
 
     # ----------------------------------------------------------------------------------
     def step(self, inputs: PlantInputs, commands: PlantCommands) -> PlantState:

@@ -31,9 +31,50 @@ CP_VAPOUR = 1860.0
 #: Latent heat of vaporisation at 0 °C used by the ASHRAE enthalpy equation [J/kg].
 H_FG0 = 2501000.0
 
-# Scalar psychrolib entry points, bound once (used in hot loops).
-_sat_hum_ratio = psychrolib.GetSatHumRatio
+# Scalar psychrolib entry point, bound once.
 _sat_vap_pres = psychrolib.GetSatVapPres
+
+_T0 = psychrolib.ZERO_CELSIUS_AS_KELVIN  # 273.15 K
+_T_TRIPLE = psychrolib.TRIPLE_POINT_WATER_SI  # 0.01 °C
+_W_MIN = psychrolib.MIN_HUM_RATIO  # 1e-7 kg/kg
+_exp, _log, _pow = math.exp, math.log, math.pow
+
+
+def _sat_hum_ratio(t: float, pressure: float) -> float:
+    """Saturation humidity ratio [kg/kg] at dry bulb ``t`` [°C] and ``pressure`` [Pa].
+
+    The plant's hot path (4–10 calls per plant step). ASHRAE HoF 2017 ch. 1 eq. 5–6
+    (Hyland–Wexler saturation pressure over ice / liquid water, split at the triple point)
+    and eq. 36 solved for W, written with exactly psychrolib's SI expressions and the same
+    operation order, so the result is bit-identical to ``psychrolib.GetSatHumRatio`` (tested
+    over -100…200 °C in ``tests/hvac/test_psychro.py``); it only skips psychrolib's unit
+    system dispatch and its two nested calls.
+    """
+    if t < -100 or t > 200:  # as psychrolib: NaN passes and gives NaN
+        raise ValueError("Dry bulb temperature must be in range [-100, 200]°C")
+    T = t + _T0
+    if t <= _T_TRIPLE:
+        ln_pws = (
+            -5.6745359e03 / T
+            + 6.3925247
+            - 9.677843e-03 * T
+            + 6.2215701e-07 * T**2
+            + 2.0747825e-09 * _pow(T, 3)
+            - 9.484024e-13 * _pow(T, 4)
+            + 4.1635019 * _log(T)
+        )
+    else:
+        ln_pws = (
+            -5.8002206e03 / T
+            + 1.3914993
+            - 4.8640239e-02 * T
+            + 4.1764768e-05 * T**2
+            - 1.4452093e-08 * _pow(T, 3)
+            + 6.5459673 * _log(T)
+        )
+    p_ws = _exp(ln_pws)
+    w = 0.621945 * p_ws / (pressure - p_ws)
+    return _W_MIN if _W_MIN > w else w  # max(w, _W_MIN), NaN kept as max() keeps it
 
 
 def _vectorised(fun):
