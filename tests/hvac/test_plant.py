@@ -156,6 +156,14 @@ def test_command_and_input_validation(plant, design):
     c.zone_flow_setpoint = np.array([0.1, 0.1, -0.1, 0.1, 0.1])
     with pytest.raises(ValueError, match=r"zone_flow_setpoint\[2\] \(Perimeter_ZN_2\)"):
         plant.step(inp, c)
+    # the upper bound is 3 x the zone design flow (V = m / 1.2 kg/m3); NaN fails too
+    v_design = np.asarray(design.zone_design_mass_flow) / 1.2
+    c.zone_flow_setpoint = np.append(np.full(4, 0.1), 3.01 * v_design[4])
+    with pytest.raises(ValueError, match=r"zone_flow_setpoint\[4\] \(Perimeter_ZN_4\).*3 x zone design flow"):
+        plant.step(inp, c)
+    c.zone_flow_setpoint = np.array([0.1, math.nan, 0.1, 0.1, 0.1])
+    with pytest.raises(ValueError, match=r"zone_flow_setpoint\[1\]"):
+        plant.step(inp, c)
     c.zone_flow_setpoint = np.array([0.1, 0.1])
     with pytest.raises(ValueError, match="5 numbers"):
         plant.step(inp, c)
