@@ -478,8 +478,9 @@ def deployment_trial(kind: str, train: ProtocolTrial, folder: Path, episode: int
 
 
 def expected_checkpoints(train: ProtocolTrial) -> list[int]:
-    """Checkpoint episodes a training trial writes: 1 .. episodes − 1 (the last episode is the deployment)."""
-    return list(range(1, int(train.train["episodes"])))
+    """Checkpoint episodes a training trial writes: 0 (after the warm start, before any online
+    episode) .. episodes − 1 (the last episode is the deployment)."""
+    return list(range(0, int(train.train["episodes"])))
 
 
 class _Progress:

@@ -13,8 +13,9 @@ Outputs in ``out_dir``:
   ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``, ``reward``) and the wall time
   split into simulation and learning (the data of the paper's Fig. 9). Episode 0 is the A2006
   warm-start episode, the last one the deployment;
-- ``checkpoints/ep_NNN/``: model zip, replay buffer and ``state.json`` (episodes done, RNG
-  states) after every training episode, written atomically; ``checkpoints/latest.json``
+- ``checkpoints/ep_NNN/``: model zip (with the building record), replay buffer and
+  ``state.json`` (episodes done, RNG states) after the warm start (``ep_000``) and after every
+  training episode, written atomically; ``checkpoints/latest.json``
   names the last complete one. Only the newest keeps its replay buffer;
 - ``tb/``: TensorBoard logs; ``model.zip``: the final model, with the building it was
   trained on (:mod:`vavlab.env.building_record`); written as ``model.partial.zip`` before
@@ -707,6 +708,19 @@ def train(
         return _train_into(out, config, resume=resume, progress=progress, t_start=t_start)
 
 
+def _state(k: int, n_steps: int, log: EpisodeLog, model, config: TrainConfig, rows: list) -> dict[str, Any]:
+    """The ``state.json`` of the checkpoint after ``k`` training episodes."""
+    return {
+        "episodes_done": k,
+        "steps_per_episode": n_steps,
+        "env_resets": log.resets,
+        "num_timesteps": int(model.num_timesteps),
+        "config": config.as_dict(),
+        "rng": rng_state(),
+        "rows": list(rows),
+    }
+
+
 def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool, t_start: float) -> TrainResult:
     import torch
     from tqdm.auto import tqdm
@@ -718,29 +732,23 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
     base = make_env(config)
     env, log = _learning_env(base, config)
     try:
+        record = model_record(base, config)
         if found is None:
             model, rows, n_steps = _fresh_model(base, env, config, out)
             done = 0
+            # ep_000: the policy after the warm start, before any online episode (a residual
+            # policy: about its prior); a candidate of checkpoint selection like the others
+            write_checkpoint(ck_root, model, _state(0, n_steps, log, model, config, rows), record=record)
         else:
             model, rows, n_steps, done = _resumed_model(found, env, log, out)
 
         n_train = config.episodes - 1
-        record = model_record(base, config)
         bar = tqdm(total=config.episodes, initial=done, desc="train SAC", unit="episode", disable=not progress)
         try:
             for k in range(done + 1, n_train + 1):
                 row = _train_episode(model, log, k, n_steps)
                 rows.append(row)
-                state = {
-                    "episodes_done": k,
-                    "steps_per_episode": n_steps,
-                    "env_resets": log.resets,
-                    "num_timesteps": int(model.num_timesteps),
-                    "config": config.as_dict(),
-                    "rng": rng_state(),
-                    "rows": rows,
-                }
-                write_checkpoint(ck_root, model, state, record=record)
+                write_checkpoint(ck_root, model, _state(k, n_steps, log, model, config, rows), record=record)
                 write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
                 bar.update(1)
                 bar.set_postfix(reward=f"{row['reward']:.0f}", kWh=f"{row['energy_total_kWh']:.0f}")
