@@ -435,7 +435,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--episodes",
         type=int,
         default=None,
-        help="episodes incl. the final deployment (default: the preset's, paper 20, vavlab 10)",
+        help="episodes incl. the final deployment (default: the preset's, paper 20, vavlab 4)",
     )
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")

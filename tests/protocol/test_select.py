@@ -62,5 +62,8 @@ def test_every_kth_checkpoint_keeps_the_last():
     assert checkpoints_to_validate(eps) == list(range(1, 20))
     assert checkpoints_to_validate(eps, every=5) == [4, 9, 14, 19]
     assert checkpoints_to_validate([1], every=3) == [1]
+    # checkpoint 0 (before any online episode: a residual policy's prior) is always a candidate
+    assert checkpoints_to_validate(range(0, 10), every=3) == [0, 3, 6, 9]
+    assert checkpoints_to_validate(range(0, 6), every=2) == [0, 1, 3, 5]
     with pytest.raises(ValueError, match="select_every"):
         checkpoints_to_validate(eps, every=0)

@@ -76,8 +76,12 @@ def select_checkpoint(
 
 
 def checkpoints_to_validate(episodes: Sequence[int], *, every: int = 1) -> list[int]:
-    """Every ``every``-th of the checkpoint ``episodes`` (sorted), counted from the last, which is always kept."""
+    """Every ``every``-th of the checkpoint ``episodes`` (sorted), counted from the last, which is
+    always kept; checkpoint 0 (the policy before any online episode) is always kept too."""
     if int(every) != every or every < 1:
         raise ValueError(f"select_every must be an integer >= 1, got {every}")
     eps = sorted(set(int(e) for e in episodes))
-    return sorted(eps[::-1][:: int(every)])
+    picked = set(eps[::-1][:: int(every)])
+    if 0 in eps:
+        picked.add(0)
+    return sorted(picked)

@@ -43,7 +43,8 @@ Presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``vavl
   the 23–25 °C band; Eq. 2 is still recorded), the calendar features
   (``observation="vavlab"``), fixed physical input scaling, the reward ×0.1, a small fixed α
   0.003, γ 0.95, 3-step returns (SB3's ``NStepReplayBuffer``), learning rate 3e-4, batch 256,
-  2 gradient steps per step, 10 episodes. Its evaluation is :mod:`vavlab.protocol`.
+  2 gradient steps per step, 4 episodes (3 online, then the deployment; more episodes did not
+  lower the validation energy in the probes, see CHANGELOG). Its evaluation is :mod:`vavlab.protocol`.
 
 Both presets store the end of the period as a time limit (``truncated``), not a terminal
 state (issue 14, defect 4).
@@ -333,7 +334,7 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
                     "batch_size": 256,
                     "gradient_steps": 2,
                     "learning_reward": "kpi",
-                    "episodes": 10,
+                    "episodes": 4,
                 }
             ),
         ),
