@@ -63,3 +63,22 @@ def test_cli_parsers():
     assert parse_seeds("0,2, 5") == (0, 2, 5)
     assert parse_baseline("search:params=search.json, x=1") == ("search", {"params": "search.json", "x": "1"})
     assert parse_baseline("g36") == ("g36", {})
+
+
+def test_baselines_by_name_tuple_or_label(tmp_path):
+    from vavlab.protocol.run import Baseline, as_baseline
+
+    assert as_baseline("g36") == Baseline("g36")
+    assert as_baseline(("a2006", {"x": 1})) == Baseline("a2006", {"x": 1})
+    assert as_baseline(("again", "a2006", {})).row == "again"
+    with pytest.raises(ConfigError, match="repeat a name"):
+        plan(baselines=("g36", "a2006", ("a2006", {})))
+    # a keyword argument naming a file: its content (not its path) is part of the trial's identity
+    from vavlab.protocol.run import _baseline_digests
+    from vavlab.study.stages import file_digest
+
+    params = tmp_path / "search.json"
+    params.write_text("{}")
+    assert _baseline_digests(Baseline("search", {"params": str(params), "n": 3})) == {
+        "kwarg:params": file_digest(params)
+    }

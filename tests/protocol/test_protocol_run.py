@@ -32,7 +32,7 @@ def tiny(tmp_path_factory):
             "july": RunSpec(start="07-05", end="07-06"),
             "broken": RunSpec(start="07-05", end="07-06", building=str(broken)),
         },
-        "baselines": ("g36", Baseline("a2006", label="a2006_again")),
+        "baselines": (Baseline("g36", label="g36"),),
         "episodes": 2,
         "engine": "serial",
         "progress": False,
@@ -48,11 +48,11 @@ def test_failed_trials_are_recorded_and_the_rest_finish(tiny):
     out, first, _, _, _ = tiny
     t = first.table.set_index("trial_id")
     broken = t[t["period"] == "broken"]
-    assert len(broken) == 4 and set(broken["status"]) == {"failed"}  # 2 baselines + 2 seeds' tests
+    assert len(broken) == 3 and set(broken["status"]) == {"failed"}  # the baseline + 2 seeds' tests
     assert all("broken" in str(e) or "IDF" in str(e) or "object" in str(e) for e in broken["error"]), broken["error"]
     rest = t[t["period"] != "broken"]
-    # 2 trainings, 2 baselines x (validation, july), 2 validations (1 checkpoint each), 2 july tests
-    assert len(rest) == 10 and set(rest["status"]) == {"done"}
+    # 2 trainings, the baseline on validation and july, 2 validations (1 checkpoint each), 2 july tests
+    assert len(rest) == 8 and set(rest["status"]) == {"done"}
     assert sorted(first.failed) == sorted(broken.index)
     failed = json.loads((out / "trials" / broken.index[0] / "FAILED.json").read_text())
     assert "Traceback" in failed["traceback"]
@@ -95,4 +95,4 @@ def test_selection_tests_and_paired_difference(tiny):
     assert s.loc[("vavlab", "july"), "daily_diff_mean_kWh"] == pytest.approx(
         (tests["energy_total_kWh"].mean() - g36["energy_total_kWh"]) / 2, rel=1e-9
     )
-    assert s.loc[("a2006_again", "july"), "n"] == 1 and s.loc[("vavlab", "broken"), "n"] == 0
+    assert s.loc[("g36", "july"), "n"] == 1 and s.loc[("vavlab", "broken"), "n"] == 0

@@ -27,7 +27,8 @@ failed trial is recorded (``FAILED.json``) and the others go on; the trials that
 are reported as not run. The deployments face the test period's own :class:`RunSpec` (its
 seed included), the same for every row, so the days are paired across controllers.
 
-Layout of ``out_dir``: ``protocol.json`` (the settings and the trials), ``trials/``,
+Layout of ``out_dir``: ``protocol.json`` (the settings, the training and baseline trials),
+``trials/`` (trials of earlier runs with other settings stay there, unused),
 ``selection.json``, ``protocol.parquet`` (one row per trial), ``summary.parquet``,
 ``summary.md``.
 """

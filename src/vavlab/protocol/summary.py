@@ -280,9 +280,10 @@ def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Ma
         "",
         (
             "Learned rows: over the seeds, the median and the IQM of the electric energy [kWh] with "
-            f"{CONFIDENCE:.0%} percentile-bootstrap CIs ({N_RESAMPLES} resamples over the seeds; from "
-            f"{MIN_VALUES_FOR_CI} seeds), the median occupied ZAT violation [°C·h] and tdis [K·h/zone] with "
-            "their CIs, and the seeds with less energy than G36 on that period within the comfort bounds. "
+            f"{CONFIDENCE:.0%} percentile-bootstrap CIs in brackets ({N_RESAMPLES} resamples over the seeds; "
+            f"only with ≥ {MIN_VALUES_FOR_CI} seeds), the median occupied ZAT violation [°C·h] and tdis "
+            "[K·h/zone] with their CIs, and the seeds with less energy than G36 on that period within the "
+            "comfort bounds. "
             "Baselines: one run. The validation column shows the selected checkpoints on the validation period."
         ),
         "",
@@ -302,7 +303,8 @@ def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Ma
         (
             "Per day of the period, this row's daily electric energy (learned: the seeds' mean) minus G36's on "
             f"the same day [kWh/day]: the mean over the days and its {CONFIDENCE:.0%} percentile-bootstrap CI "
-            "over the days; negative = less than G36. gap: the share of the energy gap between G36 and the "
+            f"over the days (≥ {MIN_VALUES_FOR_CI} days); negative = less than G36. gap: the share of the energy "
+            "gap between G36 and the "
             "search row captured by the median (where a search row ran)."
         ),
         "",
