@@ -51,8 +51,9 @@ def test_failed_trials_are_recorded_and_the_rest_finish(tiny):
     assert len(broken) == 3 and set(broken["status"]) == {"failed"}  # the baseline + 2 seeds' tests
     assert all("broken" in str(e) or "IDF" in str(e) or "object" in str(e) for e in broken["error"]), broken["error"]
     rest = t[t["period"] != "broken"]
-    # 2 trainings, the baseline on validation and july, 2 validations (1 checkpoint each), 2 july tests
-    assert len(rest) == 8 and set(rest["status"]) == {"done"}
+    # 2 trainings, the baseline on validation and july, every checkpoint on validation, 2 july tests
+    n_val = int((t["kind"] == "validation").sum())
+    assert n_val >= 2 and len(rest) == 2 + 2 + n_val + 2 and set(rest["status"]) == {"done"}
     assert sorted(first.failed) == sorted(broken.index)
     failed = json.loads((out / "trials" / broken.index[0] / "FAILED.json").read_text())
     assert "Traceback" in failed["traceback"]
@@ -76,7 +77,13 @@ def test_selection_tests_and_paired_difference(tiny):
     assert set(selection) == {"vavlab/s0", "vavlab/s1"}
     for s in selection.values():
         val = t[(t["kind"] == "validation") & (t["seed"] == s["seed"])]
-        assert s["checkpoint"] == select_checkpoint(val.to_dict("records"))["checkpoint"] == 1  # 2 episodes: ep 1
+        # every checkpoint the training wrote (2 episodes: one learning episode, its checkpoint ep 1) was
+        # validated, and the selected one is the validation-best of them
+        ckpts = sorted(int(c) for c in val["checkpoint"])
+        train_dir = out / "trials" / s["train_trial"] / "train" / "checkpoints"
+        assert ckpts == sorted(int(d.name[3:]) for d in train_dir.glob("ep_*")) and 1 in ckpts
+        assert s["checkpoint"] == select_checkpoint(val.to_dict("records"))["checkpoint"]
+        assert val.loc[val["selected"], "checkpoint"].tolist() == [s["checkpoint"]]
         test = t[(t["kind"] == "test") & (t["seed"] == s["seed"]) & (t["period"] == "july")].iloc[0]
         assert test["checkpoint"] == s["checkpoint"] and test["status"] == "done"
     # the two seeds learned different policies (the seed matters)
