@@ -179,6 +179,7 @@ def _train(args: argparse.Namespace) -> int:
         normalize_observations=True if args.normalize_observations else None,
         behavior_cloning_steps=args.bc_steps,
         ent_coef=_ent_coef(args.ent_coef) if args.ent_coef is not None else None,
+        actions=args.actions,
     )
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
@@ -280,7 +281,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--controller",
         default="a2006",
-        help="a2006, g36, reference, drl (with --model) or rules (alias re; with --rules)",
+        help="a2006, g36, reference, drl (with --model) or rules (alias re; with --rules); a2006/g36 with a "
+        "fixed zone cooling-setpoint offset: e.g. g36+0.5K (within ±1 K)",
     )
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
     p.add_argument("--rules", default=None, help="rules.json for --controller rules (from vavlab extract)")
@@ -322,6 +324,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="paper",
         help="training settings: paper (Table 2 exactly, default) or vavlab (issue 14's fixes and "
         "learning-signal changes; not yet shown to beat G36); the options below override it",
+    )
+    p.add_argument(
+        "--actions",
+        choices=["paper", "extended"],
+        default=None,
+        help="supervisory actions: paper (SWT, OA damper, cooling valve; the presets' default) or extended "
+        "(and a common zone cooling-setpoint offset, 0 to +1 K; comfort still measured against 23-25 °C)",
     )
     p.add_argument(
         "--reward-scale",

@@ -2,19 +2,26 @@
 
 The command line and the study name controllers by text (``"a2006"``, ``"g36"``,
 ``"reference"``, ``"drl"``, ``"rules"``); every library function below this module takes a
-:class:`~vavlab.control.base.Controller` object. This module sits above ``rl`` and
+:class:`~vavlab.control.base.Controller` object.
+
+Fixed-offset baselines (issue 17): ``"a2006+0.5K"``, ``"g36+1K"`` (or ``make_controller("g36",
+zone_offset=0.5)``) are the baseline with its occupied zone cooling setpoint moved by a fixed
+offset [K] (24 + 0.5 = 24.5 °C), within ±1 K so that it stays inside the 23–25 °C comfort band;
+they are the comparison for a learned offset (the ``"extended"`` action set). Their KPIs keep
+the fixed 23–25 °C band. This module sits above ``rl`` and
 ``extract`` (it builds their controllers) and below ``study`` and ``cli``.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller
 from vavlab.control.g36 import Guideline36Controller
-from vavlab.control.hybrid import HybridController
+from vavlab.control.hybrid import ZONE_OFFSET_LIMIT, HybridController
 from vavlab.control.reference import ReferenceController
 from vavlab.errors import ConfigError
 
@@ -35,6 +42,49 @@ ALIASES = {"re": RULES}
 #: Controllers that need a trained model file: name -> keyword of that file.
 LEARNED = {"drl": "model", RULES: "rules"}
 
+#: Baselines that take a fixed zone cooling-setpoint offset (``zone_offset=`` or ``NAME+XK``).
+OFFSET_BASELINES = ("a2006", "g36")
+
+_OFFSET_NAME = re.compile(r"^(a2006|g36)\s*([+-]\s*\d+(?:\.\d+)?)\s*k?$")
+
+
+def offset_name(base: str, zone_offset: float) -> str:
+    """The name of baseline ``base`` with a fixed offset ``zone_offset`` [K], e.g. ``"g36+0.5K"``
+    (``base`` itself for 0)."""
+    return base if zone_offset == 0.0 else f"{base}{zone_offset:+g}K"
+
+
+def parse_offset_name(name: str) -> tuple[str, float] | None:
+    """``(baseline, offset [K])`` of a fixed-offset name such as ``"g36+0.5K"``; None when
+    ``name`` is not one (case and spaces ignored).
+
+    Raises
+    ------
+    ConfigError
+        An offset outside ±1 K (the setpoint would leave the 23–25 °C band).
+    """
+    m = _OFFSET_NAME.match(str(name).strip().lower())
+    if m is None:
+        return None
+    offset = float(m.group(2).replace(" ", ""))
+    check_zone_offset(offset, what=f"controller '{name}'")
+    return m.group(1), offset
+
+
+def check_zone_offset(zone_offset: float, *, what: str = "zone_offset") -> float:
+    """``zone_offset`` [K] as a float; ConfigError unless finite and within ±1 K."""
+    try:
+        value = float(zone_offset)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{what}: the zone offset must be a number of kelvin, got {zone_offset!r}") from None
+    if not -ZONE_OFFSET_LIMIT <= value <= ZONE_OFFSET_LIMIT:
+        raise ConfigError(
+            f"{what}: zone cooling-setpoint offset {value:g} K is outside ±{ZONE_OFFSET_LIMIT:g} K, which would"
+            " move the 24 °C setpoint out of the 23–25 °C comfort band. Fix: choose an offset in -1…+1 K,"
+            " e.g. 0.5 (g36+0.5K)"
+        )
+    return value
+
 
 def canonical_name(name: str) -> str:
     """The controller's one name for ``name`` (case and spaces ignored, aliases resolved).
@@ -46,10 +96,14 @@ def canonical_name(name: str) -> str:
     """
     key = str(name).strip().lower()
     key = ALIASES.get(key, key)
+    parsed = parse_offset_name(key)
+    if parsed is not None:
+        return offset_name(*parsed)
     if key not in BASELINES and key not in LEARNED:
         known = ", ".join([*sorted(BASELINES), *LEARNED])
         raise ConfigError(
-            f"unknown controller '{name}'. Fix: choose one of {known} (drl with model=PATH, rules with rules=PATH)"
+            f"unknown controller '{name}'. Fix: choose one of {known} (drl with model=PATH, rules with rules=PATH),"
+            " or a2006/g36 with a fixed zone cooling-setpoint offset, e.g. g36+0.5K"
         )
     return key
 
@@ -62,6 +116,9 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     ``allow_other_building=`` (:func:`vavlab.rl.policy.drl_controller`); ``"rules"`` (alias
     ``"re"``) needs ``rules=PATH`` or a :class:`~vavlab.extract.rules.RuleBook` and accepts
     ``base=``, ``name=`` and ``allow_other_building=`` (:func:`vavlab.extract.rules_controller`).
+    ``"a2006"`` and ``"g36"`` also take ``zone_offset=`` [K] (or a name like ``"g36+0.5K"``): the
+    occupied cooling setpoint is ``cooling_setpoint_occupied`` (24 °C) + the offset, the
+    controller's name ``"g36+0.5K"``.
 
     Raises
     ------
@@ -89,7 +146,28 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
         from vavlab.extract import rules_controller
 
         return rules_controller(rules, **kwargs)
-    return BASELINES[key](**kwargs)
+    parsed = parse_offset_name(key)
+    offset = 0.0
+    if parsed is not None:
+        key, offset = parsed
+    if "zone_offset" in kwargs:
+        if key not in OFFSET_BASELINES:
+            raise ConfigError(
+                f"controller '{name}' takes no zone_offset. Fix: use it with {' or '.join(OFFSET_BASELINES)}"
+                " (a learned offset: the 'extended' action set of training)"
+            )
+        if parsed is not None:
+            raise ConfigError(f"controller '{name}' already names its offset; do not pass zone_offset= as well")
+        offset = check_zone_offset(kwargs.pop("zone_offset"))
+    if offset == 0.0:
+        return BASELINES[key](**kwargs)
+    nominal = float(kwargs.pop("cooling_setpoint_occupied", 24.0))
+    cls: type[ASHRAE2006Controller] | type[Guideline36Controller] = (
+        ASHRAE2006Controller if key == "a2006" else Guideline36Controller
+    )
+    ctrl = cls(cooling_setpoint_occupied=nominal + offset, **kwargs)
+    ctrl.name = offset_name(key, offset)
+    return ctrl
 
 
 def deployment_teacher(from_dir: str | Path) -> HybridController | None:

@@ -20,7 +20,17 @@ Action conventions (physical units):
   minimum-OA PI output: that loop winds up to 1 overnight (fan off, no OA flow) and would
   force 100 % OA at every morning start whatever the supervisor commands. A2006 alone keeps the
   library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
-- ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth).
+- ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth);
+- ``zone_offset`` [K], only in the ``"extended"`` action set (issue 17), 0 to +1 K by default:
+  added to the base controller's occupied zone cooling setpoint (A2006 A.2 ``TCooOn``, 24 °C),
+  which the VAV box cooling loops (A.8) track. The range keeps the moved setpoint inside the
+  study's 23–25 °C comfort band (24 + 1 = 25 °C, the band's upper edge); any range within
+  −1…+1 K does. Comfort (the reward's ZAT term, the KPIs) stays measured against the fixed
+  band and the fixed 24 °C setpoint, never against the moved one.
+
+The action sets (:data:`ACTION_SETS`): ``"paper"`` (the paper's three actions, the default
+everywhere) and ``"extended"`` (the three and ``zone_offset``). With ``"paper"`` the
+controller behaves exactly as before the fourth action existed.
 Outside HVAC operating hours (the A2006 schedule: 06:00–19:00 weekdays), during EnergyPlus
 warm-up and whenever the fan is off, the A2006 commands apply unchanged: the expert schedule,
 exactly as in the gymnasium environment.
@@ -37,13 +47,42 @@ import numpy as np
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
+from vavlab.errors import ConfigError
 from vavlab.hvac.chiller import X_RANGE
 from vavlab.hvac.mixing import MixingBox, size_mixing_box
 from vavlab.hvac.sizing import RHO_AIR, design_min_oa_position
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
-#: Names of the three supervisory actions, in array order.
+#: Names of the paper's three supervisory actions, in array order.
 ACTION_NAMES = ("swt", "damper", "valve")
+#: The extended action set: the three and the common zone cooling-setpoint offset [K] (issue 17).
+EXTENDED_ACTION_NAMES = (*ACTION_NAMES, "zone_offset")
+#: Action sets by name (``actions="paper"|"extended"`` in the environment, training, sweeps).
+ACTION_SETS: dict[str, tuple[str, ...]] = {"paper": ACTION_NAMES, "extended": EXTENDED_ACTION_NAMES}
+#: Default bounds of the zone cooling-setpoint offset [K]: the 24 °C setpoint stays in 23–25 °C.
+ZONE_OFFSET_RANGE = (0.0, 1.0)
+#: Largest offset magnitude that keeps the 24 °C setpoint inside the 23–25 °C band [K].
+ZONE_OFFSET_LIMIT = 1.0
+
+
+def check_actions(actions: str) -> str:
+    """The action set name ``actions`` (``"paper"`` or ``"extended"``); ConfigError otherwise."""
+    key = str(actions).strip().lower()
+    if key not in ACTION_SETS:
+        raise ConfigError(
+            f"unknown action set '{actions}'. Fix: choose one of {', '.join(ACTION_SETS)}"
+            " (paper: SWT, OA damper, cooling valve; extended: and the zone cooling-setpoint offset)"
+        )
+    return key
+
+
+def actions_of_length(n: int) -> str:
+    """The action set with ``n`` actions (a model's action shape); ConfigError otherwise."""
+    for name, names in ACTION_SETS.items():
+        if len(names) == n:
+            return name
+    sizes = ", ".join(f"{len(v)} ({k})" for k, v in ACTION_SETS.items())
+    raise ConfigError(f"no action set has {n} actions; expected {sizes}")
 
 
 def min_oa_damper_position(design: PlantDesign) -> float:
@@ -91,11 +130,13 @@ class VentilationFloor:
 
 @dataclass(frozen=True)
 class SupervisoryActionSpace:
-    """Bounds of the three supervisory actions (SWT [°C], OA damper [-], cooling valve [-]).
+    """Bounds of the supervisory actions (SWT [°C], OA damper [-], cooling valve [-] and, with
+    ``actions="extended"``, the zone cooling-setpoint offset [K]).
 
     The one definition used by the gymnasium environment, the DRL policy, rule extraction and
     this controller. The SWT bounds are the chiller curves' leaving-water range
-    (:data:`vavlab.hvac.chiller.X_RANGE`, 4–15 °C).
+    (:data:`vavlab.hvac.chiller.X_RANGE`, 4–15 °C). :attr:`names`, :attr:`low`, :attr:`high`
+    and :meth:`bounds` list the actions of the set, in array order.
 
     Attributes
     ----------
@@ -105,35 +146,88 @@ class SupervisoryActionSpace:
         Lowest damper action [-] (:func:`min_oa_damper_position` of the plant design).
     valve_step : float
         The valve is applied in multiples of this step [-].
+    actions : str
+        The action set (:data:`ACTION_SETS`): ``"paper"`` (3 actions) or ``"extended"`` (4).
+    zone_offset_low, zone_offset_high : float
+        Bounds of the zone cooling-setpoint offset [K] (extended set only; default 0 to +1 K,
+        :data:`ZONE_OFFSET_RANGE`); within ±:data:`ZONE_OFFSET_LIMIT` so that the 24 °C
+        setpoint stays inside the 23–25 °C comfort band.
     """
 
     swt_low: float = X_RANGE[0]
     swt_high: float = X_RANGE[1]
     min_oa_damper: float = 0.0
     valve_step: float = 0.1
+    actions: str = "paper"
+    zone_offset_low: float = ZONE_OFFSET_RANGE[0]
+    zone_offset_high: float = ZONE_OFFSET_RANGE[1]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "actions", check_actions(self.actions))
+        lo, hi = float(self.zone_offset_low), float(self.zone_offset_high)
+        if not (-ZONE_OFFSET_LIMIT <= lo < hi <= ZONE_OFFSET_LIMIT):
+            raise ConfigError(
+                f"zone offset bounds must satisfy -{ZONE_OFFSET_LIMIT} <= low < high <= {ZONE_OFFSET_LIMIT} K"
+                f" (the 24 °C setpoint stays inside the 23–25 °C comfort band), got {lo} to {hi} K."
+                " Fix: choose a range inside -1…+1 K, e.g. the default 0 to +1 K"
+            )
 
     @classmethod
-    def for_design(cls, design: PlantDesign | None) -> SupervisoryActionSpace:
-        """The space of a plant ``design`` (None: damper down to 0; the A2006 min-OA loop still holds)."""
-        return cls(min_oa_damper=min_oa_damper_position(design) if design is not None else 0.0)
+    def for_design(
+        cls,
+        design: PlantDesign | None,
+        *,
+        actions: str = "paper",
+        zone_offset_range: tuple[float, float] = ZONE_OFFSET_RANGE,
+    ) -> SupervisoryActionSpace:
+        """The space of a plant ``design`` (None: damper down to 0; the A2006 min-OA loop still
+        holds) for the action set ``actions``, the offset within ``zone_offset_range`` [K]."""
+        return cls(
+            min_oa_damper=min_oa_damper_position(design) if design is not None else 0.0,
+            actions=actions,
+            zone_offset_low=float(zone_offset_range[0]),
+            zone_offset_high=float(zone_offset_range[1]),
+        )
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the actions of this set, in array order."""
+        return ACTION_SETS[self.actions]
 
     @property
     def low(self) -> np.ndarray:
-        """Lower bounds, float32 (SWT, damper, valve)."""
-        return np.array([self.swt_low, self.min_oa_damper, 0.0], dtype=np.float32)
+        """Lower bounds, float32, in :attr:`names` order."""
+        return np.array([b[0] for b in self.bounds().values()], dtype=np.float32)
 
     @property
     def high(self) -> np.ndarray:
-        """Upper bounds, float32 (SWT, damper, valve)."""
-        return np.array([self.swt_high, 1.0, 1.0], dtype=np.float32)
+        """Upper bounds, float32, in :attr:`names` order."""
+        return np.array([b[1] for b in self.bounds().values()], dtype=np.float32)
 
     def bounds(self) -> dict[str, tuple[float, float, float | None]]:
-        """Action name -> (low, high, step or None)."""
-        return {
+        """Action name -> (low, high, step or None), in :attr:`names` order."""
+        out: dict[str, tuple[float, float, float | None]] = {
             "swt": (self.swt_low, self.swt_high, None),
             "damper": (self.min_oa_damper, 1.0, None),
             "valve": (0.0, 1.0, self.valve_step),
         }
+        if "zone_offset" in self.names:
+            out["zone_offset"] = (self.zone_offset_low, self.zone_offset_high, None)
+        return out
+
+    def to_array(self, action: SupervisoryAction) -> np.ndarray:
+        """``action``'s values in :attr:`names` order (physical units)."""
+        return action.as_array(self.names)
+
+    def from_array(self, values: np.ndarray) -> SupervisoryAction:
+        """The action of physical ``values`` in :attr:`names` order (valve rounded to its step;
+        no other clipping). ValueError on a wrong length."""
+        a = np.asarray(values, dtype=float).reshape(-1)
+        if a.shape != (len(self.names),):
+            raise ValueError(f"expected {len(self.names)} action values ({', '.join(self.names)}), got shape {a.shape}")
+        kw = {n: float(v) for n, v in zip(self.names, a)}
+        kw["valve"] = self.quantize_valve(kw["valve"])
+        return SupervisoryAction(**kw)
 
     def quantize_valve(self, valve: float) -> float:
         """Valve position rounded to the nearest multiple of :attr:`valve_step` [-]."""
@@ -147,14 +241,20 @@ VALVE_STEP = SupervisoryActionSpace.valve_step
 
 @dataclass(frozen=True)
 class SupervisoryAction:
-    """One held supervisory action (physical units, already within range)."""
+    """One held supervisory action (physical units, already within range).
+
+    ``zone_offset`` [K] is added to the occupied zone cooling setpoint of the base controller
+    (0: the paper's three actions alone).
+    """
 
     swt: float
     damper: float
     valve: float
+    zone_offset: float = 0.0
 
-    def as_array(self) -> np.ndarray:
-        return np.array([self.swt, self.damper, self.valve])
+    def as_array(self, names: tuple[str, ...] = ACTION_NAMES) -> np.ndarray:
+        """The values of the actions ``names`` (default the paper's three), in that order."""
+        return np.array([float(getattr(self, n)) for n in names])
 
 
 def quantize_valve(valve: float, step: float = VALVE_STEP) -> float:
@@ -164,6 +264,11 @@ def quantize_valve(valve: float, step: float = VALVE_STEP) -> float:
 
 class HybridController(Controller):
     """A2006 for fan and boxes; OA damper, cooling valve and SWT from a supervisory action.
+
+    A held action's ``zone_offset`` [K] moves the base controller's occupied zone cooling
+    setpoint (``cooling_setpoint_occupied``, which the VAV cooling loops track) to the nominal
+    value + offset at operating instants; outside them (and with no action held) the nominal
+    setpoint applies. The nominal value is the base's setpoint at :meth:`reset`.
 
     Parameters
     ----------
@@ -177,6 +282,9 @@ class HybridController(Controller):
         Control step of the policy [s] (30 min in the paper).
     name : str
         Name in tables and file names.
+    actions : str
+        The action set the policy decides (:data:`ACTION_SETS`); it names the columns of the
+        decision log (``"paper"``: swt, damper, valve; ``"extended"``: and zone_offset).
     """
 
     def __init__(
@@ -186,6 +294,7 @@ class HybridController(Controller):
         policy: Callable[[Any, ControlObservation], SupervisoryAction] | None = None,
         control_step_s: float = 1800.0,
         name: str = "hybrid",
+        actions: str = "paper",
     ) -> None:
         if control_step_s <= 0:
             raise ValueError(f"control_step_s must be > 0 s, got {control_step_s}")
@@ -193,6 +302,7 @@ class HybridController(Controller):
         self.policy = policy
         self.control_step_s = float(control_step_s)
         self.name = name
+        self.actions_set = check_actions(actions)
         self.action: SupervisoryAction | None = None
         #: Decision log of the policy (one dict per call outside warm-up), see :meth:`decision_table`.
         self.decisions: list[dict] = []
@@ -201,8 +311,23 @@ class HybridController(Controller):
         self.last_observation: np.ndarray | None = None
         self._since_action = 0.0
         self._last_applied: tuple[float, float, float] = (float("nan"),) * 3
+        #: The base's occupied cooling setpoint without offset [°C] (set at reset).
+        self.nominal_cooling_setpoint = float(self.base.cooling_setpoint_occupied)
+        self._applied_offset = 0.0
+        self._offset_active = False
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """Names of the actions the policy decides (:attr:`actions_set`)."""
+        return ACTION_SETS[self.actions_set]
 
     def reset(self, design: PlantDesign, dt: float) -> None:
+        if self._offset_active:
+            # an earlier run ended with an offset applied: restore the nominal setpoint first
+            self.base.cooling_setpoint_occupied = self.nominal_cooling_setpoint
+        self.nominal_cooling_setpoint = float(self.base.cooling_setpoint_occupied)
+        self._offset_active = False
+        self._applied_offset = 0.0
         self.base.reset(design, dt)
         self.design = design
         #: Floor of the applied OA damper position: V_ot at the last supply flow (:class:`VentilationFloor`).
@@ -247,31 +372,51 @@ class HybridController(Controller):
         """True at HVAC operating instants (schedule available, not warm-up): where actions apply."""
         return (not obs.warmup) and self.base.schedule.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
 
+    def _set_offset(self, offset: float) -> None:
+        """Move the base's occupied cooling setpoint to nominal + ``offset`` [K] (no-op while
+        no offset is or was applied: the paper's path never touches the setpoint)."""
+        if offset != 0.0 or self._offset_active:
+            self.base.cooling_setpoint_occupied = self.nominal_cooling_setpoint + offset
+            self._offset_active = offset != 0.0
+        self._applied_offset = offset
+
+    def _decide(self, obs: ControlObservation) -> None:
+        """Ask the policy for a new action at ``obs`` and log the decision."""
+        assert self.policy is not None
+        self.action = self.policy(self, obs)
+        self._since_action = 0.0
+        if self.log_decisions:
+            row: dict[str, Any] = {
+                "month": obs.month,
+                "day": obs.day,
+                "hour": obs.hour,
+                "day_of_week": obs.day_of_week,
+            }
+            row.update({n: float(getattr(self.action, n)) for n in self.action_names})
+            row["observation"] = self.last_observation
+            self.decisions.append(row)
+
     def predict(self, obs: ControlObservation) -> PlantCommands:
+        operating = self.operating(obs)
+        due = self.policy is not None and self._since_action >= self.control_step_s - 1e-9
+        decided = False
+        if due and operating and "zone_offset" in self.action_names:
+            # The offset acts through the base's VAV loops, so it must be known before the
+            # base runs this step: an extended policy decides first (the observation is the
+            # same; the paper's path keeps its order below).
+            self._decide(obs)
+            decided = True
+        self._set_offset(self.action.zone_offset if (operating and self.action is not None) else 0.0)
         cmd = self.base.predict(obs)
-        if not (cmd.fan_on and self.operating(obs)):
+        if not (cmd.fan_on and operating):
             # Expert schedule (as in the environment): A2006 alone outside operating hours and
             # during warm-up (e.g. a night or optimal-start run); the next operating step starts a
             # new control step, where a policy decides anew.
             self._since_action = float("inf")
             self._last_applied = (cmd.chw_supply_setpoint, cmd.oa_damper, cmd.cooling_valve)
             return cmd
-        if self.policy is not None and self._since_action >= self.control_step_s - 1e-9:
-            self.action = self.policy(self, obs)
-            self._since_action = 0.0
-            if self.log_decisions:
-                self.decisions.append(
-                    {
-                        "month": obs.month,
-                        "day": obs.day,
-                        "hour": obs.hour,
-                        "day_of_week": obs.day_of_week,
-                        "swt": self.action.swt,
-                        "damper": self.action.damper,
-                        "valve": self.action.valve,
-                        "observation": self.last_observation,
-                    }
-                )
+        if due and not decided:
+            self._decide(obs)
         self._since_action += obs.dt
         if self.action is not None:
             floor = self.ventilation_floor(obs.plant.supply_air_volume_flow if obs.plant is not None else 0.0)
@@ -284,6 +429,11 @@ class HybridController(Controller):
         return cmd
 
     @property
+    def applied_offset(self) -> float:
+        """Zone cooling-setpoint offset [K] applied at the last step (0 outside operating hours)."""
+        return self._applied_offset
+
+    @property
     def applied(self) -> tuple[float, float, float]:
         """(SWT setpoint, OA damper, cooling valve) applied at the last step."""
         return self._last_applied
@@ -292,4 +442,8 @@ class HybridController(Controller):
         out = {f"a2006_{k}": v for k, v in self.base.info().items()}
         if self.action is not None:
             out.update(action_swt=self.action.swt, action_damper=self.action.damper, action_valve=self.action.valve)
+        if "zone_offset" in self.action_names or self._applied_offset != 0.0:
+            if self.action is not None:
+                out["action_zone_offset"] = self.action.zone_offset
+            out["applied_zone_offset"] = self._applied_offset
         return out

@@ -16,6 +16,13 @@ over an ordinary night, 59 h over a weekend) and ``day_end`` (True when it is > 
 hours since today's start and the length of the last off period, so a night and a weekend
 transition do not alias; ``"paper"`` (default) is Table 3 exactly.
 
+With ``actions="extended"`` (issue 17) the agent has a fourth action, the common zone
+cooling-setpoint offset [K] (0 to +1 K; :mod:`vavlab.control.hybrid`), added to A2006's
+occupied cooling setpoint while the action is held; ``info["applied_zone_offset"]`` is the
+offset applied over the step (0 with the paper's three actions). The reward's ZAT term stays
+measured from the fixed ``cooling_setpoint`` (24 °C, the 23–25 °C band), not from the moved
+setpoint: a warmer zone costs what it costs.
+
 Reward: Eq. 2 of the paper (:mod:`vavlab.env.reward`), every term in ``info``:
 ``energy_fan_kWh``, ``energy_chiller_kWh``, ``zat_violation``, ``sat_violation``.
 Actions outside the action space are clipped (``info["clipped"]`` counts the clipped
@@ -35,7 +42,13 @@ from gymnasium import spaces
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace, min_oa_damper_position
+from vavlab.control.hybrid import (
+    HybridController,
+    SupervisoryAction,
+    SupervisoryActionSpace,
+    check_actions,
+    min_oa_damper_position,
+)
 from vavlab.control.schedule import StudySchedule
 from vavlab.env.observation import check_variant, observation_names, observation_space, observation_vector
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
@@ -71,6 +84,9 @@ class AHUSupervisoryEnv(gym.Env):
     observation : str
         Observation variant, ``"paper"`` (Table 3, 25 values) or ``"vavlab"`` (Table 3 and
         three calendar features, 28 values); see :mod:`vavlab.env.observation`.
+    actions : str
+        Action set, ``"paper"`` (SWT, OA damper, cooling valve) or ``"extended"`` (and the
+        zone cooling-setpoint offset [K]); see :mod:`vavlab.control.hybrid`.
     """
 
     metadata = {"render_modes": []}
@@ -84,9 +100,11 @@ class AHUSupervisoryEnv(gym.Env):
         schedule: StudySchedule | None = None,
         work_dir: str | Path | None = None,
         observation: str = "paper",
+        actions: str = "paper",
     ) -> None:
         super().__init__()
         self.observation_variant = check_variant(observation)
+        actions = check_actions(actions)
         # (not ``self.spec``: gymnasium's Env.spec is the registration EnvSpec)
         self.run_spec = spec = spec or RunSpec()
         if control_step_s < spec.hvac_step_s:
@@ -114,7 +132,7 @@ class AHUSupervisoryEnv(gym.Env):
         self.design = self._probe_design()
         self.observation_space = observation_space(self.design, self.observation_variant)
         self.names = observation_names(self.design, self.observation_variant)
-        self.actions = SupervisoryActionSpace.for_design(self.design)
+        self.actions = SupervisoryActionSpace.for_design(self.design, actions=actions)
         self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
         self._last_vector: np.ndarray = np.zeros(0, dtype=np.float32)
@@ -161,7 +179,7 @@ class AHUSupervisoryEnv(gym.Env):
         dt = system.dt
         n_sub = system.steps_per_zone_step
         acc = {"fan": 0.0, "chiller": 0.0, "n": 0}
-        applied = np.zeros(3)
+        applied = np.zeros(4)  # SWT, damper, valve, zone offset
         zat_samples: list[np.ndarray] = []
         sat_samples: list[float] = []
 
@@ -172,7 +190,8 @@ class AHUSupervisoryEnv(gym.Env):
             acc["fan"] += state.fan_power * dt
             acc["chiller"] += state.chiller_power * dt
             acc["n"] += 1
-            applied[:] += ctrl.applied
+            applied[:3] += ctrl.applied
+            applied[3] += ctrl.applied_offset
             if sub == n_sub - 1:
                 sat_samples.append(state.supply_air_temperature)
 
@@ -196,7 +215,8 @@ class AHUSupervisoryEnv(gym.Env):
             "zat_violation": zat,
             "sat_violation": sat,
             "reward": reward(e_fan, e_ch, zat, sat),
-            "applied_action": applied / max(acc["n"], 1),
+            "applied_action": (applied / max(acc["n"], 1))[: len(self.actions.names)],
+            "applied_zone_offset": float(applied[3] / max(acc["n"], 1)),
             "hvac_steps": acc["n"],
         }
 
@@ -237,7 +257,9 @@ class AHUSupervisoryEnv(gym.Env):
         noise_seed = int(self.np_random.integers(0, 2**31 - 1))
         self._system = self._new_system(seed=noise_seed)
         base = ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)
-        self.controller = HybridController(base, control_step_s=self.control_step_s, name="drl")
+        self.controller = HybridController(
+            base, control_step_s=self.control_step_s, name="drl", actions=self.actions.actions
+        )
         self._obs = self._system.reset()
         assert self._system.design is not None
         self.controller.reset(self._system.design, self._system.dt)
@@ -248,8 +270,13 @@ class AHUSupervisoryEnv(gym.Env):
 
     def _check_action(self, action: np.ndarray) -> tuple[SupervisoryAction, int]:
         a = np.asarray(action, dtype=float).reshape(-1)
-        if a.shape != (3,):
-            raise ValueError(f"action must have 3 values (SWT [°C], damper [-], valve [-]), got shape {a.shape}")
+        n = len(self.actions.names)
+        if a.shape != (n,):
+            units = {"swt": "SWT [°C]", "damper": "damper [-]", "valve": "valve [-]", "zone_offset": "zone offset [K]"}
+            raise ValueError(
+                f"action must have {n} values ({', '.join(units[k] for k in self.actions.names)};"
+                f" action set '{self.actions.actions}'), got shape {a.shape}"
+            )
         if not np.all(np.isfinite(a)):
             raise ValueError(
                 f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
@@ -257,8 +284,7 @@ class AHUSupervisoryEnv(gym.Env):
             )
         clipped = np.clip(a, self.actions.low, self.actions.high)
         n_clipped = int(np.sum(np.abs(clipped - a) > 1e-6))
-        valve = self.actions.quantize_valve(float(clipped[2]))
-        return SupervisoryAction(float(clipped[0]), float(clipped[1]), valve), n_clipped
+        return self.actions.from_array(clipped), n_clipped
 
     def step(self, action: np.ndarray):
         if self._system is None or self._obs is None:
@@ -266,7 +292,7 @@ class AHUSupervisoryEnv(gym.Env):
         act, n_clipped = self._check_action(action)
         self._clipped_total += n_clipped
         info = self._advance(act)
-        info["held_action"] = act.as_array()
+        info["held_action"] = self.actions.to_array(act)
         return self._finish_step(info, n_clipped)
 
     def _finish_step(self, info: dict[str, Any], n_clipped: int):

@@ -43,7 +43,7 @@ class ExpertEpisode:
     ----------
     observations, next_observations : ndarray, shape (n, n_obs)
         Table 3 vectors before and after each control step.
-    actions : ndarray, shape (n, 3)
+    actions : ndarray, shape (n, n_actions)
         Physical actions A2006 applied (mean over the step, *not* clipped).
     rewards : ndarray, shape (n,)
     terminated : ndarray of bool, shape (n,)
@@ -153,7 +153,7 @@ def record_teacher_episode(env, teacher, seed: int | None = None) -> ExpertEpiso
 
     def step():
         obs = base.control_observation
-        action = teacher(obs).as_array()
+        action = base.actions.to_array(teacher(obs))
         nxt, r, terminated, truncated, info = base.step(action)
         return nxt, r, terminated, truncated, info, info["held_action"]
 

@@ -8,6 +8,10 @@ valve) bounds of the training environment. Outside operating hours (and during E
 warm-up) A2006 decides alone, exactly as in :class:`~vavlab.env.gym_env.AHUSupervisoryEnv`,
 so ``vavlab.env.run.simulate(controller=drl_controller(path))`` replays the environment's
 deployment episode and writes the same files as the baselines (plus ``decisions.parquet``).
+
+The action set (:data:`vavlab.control.hybrid.ACTION_SETS`) is the model's: a model with 3
+actions is the paper's (SWT, OA damper, valve), one with 4 the extended set (and the zone
+cooling-setpoint offset [K], issue 17); the decision log has one column per action.
 """
 
 from __future__ import annotations
@@ -20,22 +24,30 @@ import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace
+from vavlab.control.hybrid import (
+    ACTION_SETS,
+    HybridController,
+    SupervisoryAction,
+    SupervisoryActionSpace,
+    actions_of_length,
+)
 from vavlab.env.building_record import match_building, read_model_record
 from vavlab.env.observation import n_observations as observation_length
 from vavlab.env.observation import observation_vector, variant_of_length
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.spaces import unscale_action
 
-N_ACTIONS = 3
+#: Action counts a deployable model may have (the paper's 3, the extended 4).
+N_ACTIONS = tuple(len(names) for names in ACTION_SETS.values())
 
 
-def physical_action_bounds(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) of the physical actions (SWT [°C], OA damper [-], valve [-]) for ``design``.
+def physical_action_bounds(design: PlantDesign, *, actions: str = "paper") -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of the physical actions (SWT [°C], OA damper [-], valve [-]; with
+    ``actions="extended"`` also the zone offset [K]) for ``design``.
 
     The same bounds as the environment's action space (:class:`SupervisoryActionSpace`).
     """
-    space = SupervisoryActionSpace.for_design(design)
+    space = SupervisoryActionSpace.for_design(design, actions=actions)
     return space.low, space.high
 
 
@@ -91,9 +103,10 @@ def load_model(model_path: str | Path, *, n_observations: int | None = None):
         raise ValueError(f"{path} could not be loaded as a SAC model: {exc}") from exc
     obs_shape = tuple(model.observation_space.shape or ())
     act_shape = tuple(model.action_space.shape or ())
-    if act_shape != (N_ACTIONS,):
+    if len(act_shape) != 1 or act_shape[0] not in N_ACTIONS:
         raise ValueError(
-            f"model {path} has action shape {act_shape}, expected ({N_ACTIONS},) (SWT, OA damper, cooling valve)"
+            f"model {path} has action shape {act_shape}, expected (3,) (SWT, OA damper, cooling valve)"
+            " or (4,) (and the zone cooling-setpoint offset)"
         )
     low, high = model.action_space.low, model.action_space.high  # type: ignore[attr-defined]  # a Box
     if not (np.allclose(low, -1.0) and np.allclose(high, 1.0)):
@@ -135,7 +148,9 @@ class DRLController(HybridController):
         allow_other_building: bool = False,
         source: str = "",
     ) -> None:
-        super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name)
+        shape = tuple(model.action_space.shape or ())
+        actions = actions_of_length(int(shape[0]) if len(shape) == 1 else -1)
+        super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name, actions=actions)
         self.model = model
         self.building = building
         self.allow_other_building = bool(allow_other_building)
@@ -161,7 +176,7 @@ class DRLController(HybridController):
                 "on this building"
             ) from None
         super().reset(design, dt)
-        self.actions = SupervisoryActionSpace.for_design(design)
+        self.actions = SupervisoryActionSpace.for_design(design, actions=self.actions_set)
         self.action_low, self.action_high = self.actions.low, self.actions.high
 
     @staticmethod
@@ -170,8 +185,8 @@ class DRLController(HybridController):
         ctrl.last_observation = vec
         scaled, _ = ctrl.model.predict(vec, deterministic=True)
         assert ctrl.actions is not None, "reset() first"
-        swt, damper, valve = unscale_action(np.asarray(scaled).reshape(-1), ctrl.actions.low, ctrl.actions.high)
-        return SupervisoryAction(float(swt), float(damper), ctrl.actions.quantize_valve(float(valve)))
+        physical = unscale_action(np.asarray(scaled).reshape(-1), ctrl.actions.low, ctrl.actions.high)
+        return ctrl.actions.from_array(physical)
 
 
 def drl_controller(

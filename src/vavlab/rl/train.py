@@ -59,6 +59,7 @@ from typing import Any
 import gymnasium as gym
 import pandas as pd
 
+from vavlab.control.hybrid import check_actions
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_csv_atomic, write_json_atomic
 from vavlab.io.runfolder import run_folder
@@ -138,6 +139,11 @@ class TrainConfig:
         :func:`vavlab.rl.imitation.record_teacher_episode`).
     n_steps : int
         n-step returns of the critic target (1: plain SAC; >1: SB3's ``NStepReplayBuffer``).
+    actions : str
+        Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
+        cooling valve; the default of both presets) or ``"extended"`` (and the zone
+        cooling-setpoint offset, 0 to +1 K, issue 17). The warm-start demonstrations hold the
+        offset at 0 (A2006 and the reference rule keep the 24 °C setpoint).
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -162,6 +168,7 @@ class TrainConfig:
     observation: str = "paper"
     demonstrations: str = "a2006"
     n_steps: int = 1
+    actions: str = "paper"
     preset: str = "paper"
 
     @classmethod
@@ -189,6 +196,7 @@ class TrainConfig:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
+        self.actions = check_actions(self.actions)
         if self.preset not in PRESETS:
             raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
@@ -198,8 +206,12 @@ class TrainConfig:
         return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
+        """The settings as JSON-able values (``actions`` left out at its default, so checkpoints
+        and study stages made before the field existed keep their identity)."""
         d = asdict(self)
         d["net_arch"] = list(self.net_arch)
+        if d["actions"] == "paper":
+            d.pop("actions")
         return d
 
 
@@ -322,7 +334,7 @@ def make_env(config: TrainConfig):
     """The physical-action environment for ``config``."""
     from vavlab.env.gym_env import AHUSupervisoryEnv
 
-    return AHUSupervisoryEnv(config.run, observation=config.observation)
+    return AHUSupervisoryEnv(config.run, observation=config.observation, actions=config.actions)
 
 
 def record_demonstrations(base, config: TrainConfig) -> ExpertEpisode:

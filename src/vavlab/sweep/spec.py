@@ -6,7 +6,7 @@ A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian pr
     name = "quick"                      # optional, shown in summary.md
 
     [axes]
-    controller = ["a2006", "g36"]       # a2006, g36, drl
+    controller = ["a2006", "g36"]       # a2006, g36, drl; a2006/g36 with a fixed offset: "g36+0.5K"
     weather = ["default", "USA_FL_Tampa.Intl.AP.722110_TMY3.epw"]
     seed = [0, 1, 2, 3, 4]
 
@@ -18,7 +18,12 @@ A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian pr
     episodes = 3
 
 Axes (in ``[axes]`` as lists, or in ``[fixed]`` as one value): ``controller``, ``preset``,
-``seed``, ``weather``, ``building``, ``period``. Fixed-only settings: ``hvac_step_s``,
+``seed``, ``weather``, ``building``, ``period``, ``actions``. ``actions`` (``"paper"`` or
+``"extended"``, :data:`vavlab.control.hybrid.ACTION_SETS`) is the DRL action set: it overrides
+the preset's ``actions`` and, for ``"extended"``, shows in the trial's preset label as
+``PRESET+extended`` (so paper and extended trials group apart); baselines ignore it. A fixed
+zone cooling-setpoint offset of a baseline is in its name (``"a2006+0.5K"``, ``"g36+1K"``;
+:func:`vavlab.controllers.parse_offset_name`). Fixed-only settings: ``hvac_step_s``,
 ``timesteps_per_hour``, ``forecast_noise_std``, ``sizing`` (``"auto"``, ``"loads"`` or
 ``"ach"``, :attr:`vavlab.spec.RunSpec.sizing`) and ``ach``. Defaults: controller a2006, seed 0, the
 default weather and building, period 07-01..07-31.
@@ -39,9 +44,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from vavlab.control.hybrid import ACTION_SETS
 from vavlab.study.stages import file_digest, inputs_hash
 
-AXES = ("controller", "preset", "seed", "weather", "building", "period")
+AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
 FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
 CONTROLLERS = ("a2006", "g36", "drl")
 BASELINES = ("a2006", "g36")
@@ -65,9 +71,11 @@ class Trial:
     Attributes
     ----------
     controller : str
-        ``a2006``, ``g36`` or ``drl`` (SAC training then its deployment).
+        ``a2006``, ``g36``, a baseline with a fixed zone offset (``g36+0.5K``) or ``drl`` (SAC
+        training then its deployment).
     preset : str or None
-        Training preset name (drl only; None for baselines).
+        Training preset name (drl only; None for baselines), ``NAME+extended`` with the
+        extended action set.
     train : dict
         The preset's :class:`vavlab.rl.train.TrainConfig` overrides (empty for baselines).
     seed : int
@@ -191,6 +199,25 @@ def _period(value: Any) -> tuple[str, str]:
     return m.group(1), m.group(2)
 
 
+def _controller(value: Any) -> str:
+    """The one name of a sweep's controller (``drl``, a baseline, or a baseline with a fixed offset)."""
+    from vavlab.controllers import canonical_name, parse_offset_name
+    from vavlab.errors import ConfigError
+
+    text = str(value)
+    try:
+        if parse_offset_name(text) is not None:
+            return canonical_name(text)
+    except ConfigError as exc:
+        raise SweepSpecError(str(exc)) from None
+    if text not in CONTROLLERS:
+        raise SweepSpecError(
+            f"controller {value!r} is not one a sweep runs. Fix: use {', '.join(CONTROLLERS)}"
+            " (or a2006/g36 with a fixed zone offset, e.g. g36+0.5K)"
+        )
+    return text
+
+
 def _resolve_file(kind: str, value: Any, base: Path) -> tuple[str | None, str]:
     """(absolute path or None for the default, label)."""
     if not isinstance(value, str) or not value.strip():
@@ -253,11 +280,13 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
                 "weather": "default",
                 "building": "default",
                 "period": "07-01..07-31",
+                "actions": None,
             }[name]
             values[name] = [fixed_in.get(name, default)]
-    for c in values["controller"]:
-        if c not in CONTROLLERS:
-            raise SweepSpecError(f"controller {c!r} is not one a sweep runs. Fix: use {', '.join(CONTROLLERS)}")
+    values["controller"] = [_controller(c) for c in values["controller"]]
+    for a in values["actions"]:
+        if a is not None and a not in ACTION_SETS:
+            raise SweepSpecError(f"actions {a!r} is not an action set. Fix: use {', '.join(ACTION_SETS)}")
     for s in values["seed"]:
         if not isinstance(s, int) or isinstance(s, bool) or s < 0:
             raise SweepSpecError(f"seed {s!r} must be a non-negative integer")
@@ -317,19 +346,25 @@ def expand(spec: SweepSpec) -> list[Trial]:
     trials: list[Trial] = []
     seen: set[str] = set()
     ax = spec.axes
-    for controller, preset, weather, building, period, seed in itertools.product(
-        ax["controller"], ax["preset"], ax["weather"], ax["building"], ax["period"], ax["seed"]
+    for controller, preset, weather, building, period, seed, actions in itertools.product(
+        ax["controller"], ax["preset"], ax["weather"], ax["building"], ax["period"], ax["seed"], ax["actions"]
     ):
-        if controller in BASELINES:
-            preset = None
-        elif preset is None:
-            preset = PAPER_PRESET
+        train: dict[str, Any] = {}
+        label: str | None = None  # baselines ignore presets and action sets
+        if controller == "drl":
+            preset = PAPER_PRESET if preset is None else preset
+            train = dict(spec.presets[preset])
+            if actions == "paper":  # the default: the same trial (and id) as without the axis
+                train.pop("actions", None)
+            elif actions is not None:
+                train["actions"] = actions
+            label = f"{preset}+extended" if train.get("actions", "paper") == "extended" else preset
         wpath, wlabel = _resolve_file("weather", weather, spec.base_dir)
         bpath, blabel = _resolve_file("building", building, spec.base_dir)
         start, end = _period(period)
         trial = Trial(
             controller=controller,
-            preset=preset,
+            preset=label,
             seed=int(seed),
             weather=wpath,
             building=bpath,
@@ -342,7 +377,7 @@ def expand(spec: SweepSpec) -> list[Trial]:
             forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),
             sizing=str(spec.fixed.get("sizing", "auto")),
             ach=None if spec.fixed.get("ach") is None else float(spec.fixed["ach"]),
-            train=dict(spec.presets[preset]) if preset else {},
+            train=train,
             digests={"weather": digest(wpath), "building": digest(bpath)},
         )
         if trial.trial_id not in seen:
