@@ -45,7 +45,7 @@ LEARNED = {"drl": "model", RULES: "rules"}
 #: Baselines that take a fixed zone cooling-setpoint offset (``zone_offset=`` or ``NAME+XK``).
 OFFSET_BASELINES = ("a2006", "g36")
 
-_OFFSET_NAME = re.compile(r"^(a2006|g36)\s*([+-]\s*\d+(?:\.\d+)?)\s*k?$")
+_OFFSET_NAME = re.compile(r"^(a2006|g36)\s*([+-]\s*\d+(?:\.\d+)?)\s*k?$", re.IGNORECASE)
 
 
 def offset_name(base: str, zone_offset: float) -> str:
@@ -63,12 +63,12 @@ def parse_offset_name(name: str) -> tuple[str, float] | None:
     ConfigError
         An offset outside ±1 K (the setpoint would leave the 23–25 °C band).
     """
-    m = _OFFSET_NAME.match(str(name).strip().lower())
+    m = _OFFSET_NAME.match(str(name).strip())
     if m is None:
         return None
     offset = float(m.group(2).replace(" ", ""))
     check_zone_offset(offset, what=f"controller '{name}'")
-    return m.group(1), offset
+    return m.group(1).lower(), offset
 
 
 def check_zone_offset(zone_offset: float, *, what: str = "zone_offset") -> float:
@@ -94,9 +94,9 @@ def canonical_name(name: str) -> str:
     ConfigError
         Unknown name (the message lists the known ones).
     """
+    parsed = parse_offset_name(name)
     key = str(name).strip().lower()
     key = ALIASES.get(key, key)
-    parsed = parse_offset_name(key)
     if parsed is not None:
         return offset_name(*parsed)
     if key not in BASELINES and key not in LEARNED:

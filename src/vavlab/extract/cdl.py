@@ -46,6 +46,9 @@ VAVLAB_NS = "urn:vavlab:rules#"
 PACKAGE = "VavlabRules"
 #: Modelica class name of each action's composite block.
 BLOCK_NAMES = {"swt": "SupplyWaterTemperature", "damper": "EconomizerDamper", "valve": "CoolingValve"}
+#: Block names of every action a rule book may have: the paper's three and the extended set's
+#: zone cooling-setpoint offset (issue 17).
+ACTION_BLOCK_NAMES = {**BLOCK_NAMES, "zone_offset": "ZoneCoolingSetpointOffset"}
 #: Output connector names (the Structured Text export's).
 OUTPUTS = ST_OUTPUTS
 RULE_OUTPUTS = ST_RULE_OUTPUTS
@@ -71,6 +74,8 @@ ELEMENTARY: dict[str, dict[str, str]] = {
 #: vavlab unit -> (SI unit, display unit or None, quantity, offset added to reach the SI unit).
 SI_UNITS: dict[str, tuple[str, str | None, str, float]] = {
     "°C": ("K", "degC", "ThermodynamicTemperature", 273.15),
+    # a temperature difference (the zone cooling-setpoint offset): Modelica's TemperatureDifference
+    "K": ("K", None, "ThermodynamicTemperature", 0.0),
     "m3/s": ("m3/s", None, "VolumeFlowRate", 0.0),
     "-": ("1", None, "", 0.0),
 }
@@ -308,7 +313,9 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
         f"{ACTION_LABELS[action]}: {len(rs.rules)} IF-THEN rules extracted by vavlab; call every "
         f"{sample_period_s:g} s of HVAC operating time"
     )
-    return CompositeBlock(BLOCK_NAMES[action], desc, tuple(inputs), outputs, tuple(params), tuple(blocks), tuple(conns))
+    return CompositeBlock(
+        ACTION_BLOCK_NAMES[action], desc, tuple(inputs), outputs, tuple(params), tuple(blocks), tuple(conns)
+    )
 
 
 def rules_blocks(book: RuleBook, sample_period_s: float = SAMPLE_PERIOD_S) -> dict[str, CompositeBlock]:

@@ -24,7 +24,7 @@ from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction
 from vavlab.env.building_record import match_building, rename_zone_feature
 from vavlab.env.observation import observation_names, observation_vector
-from vavlab.extract.rules import ACTION_LABELS, ACTIONS, RuleBook, load_rules
+from vavlab.extract.rules import ACTION_LABELS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
 from vavlab.spec import MODEL_YEAR, parse_month_day
 
@@ -45,7 +45,8 @@ class RulesController(HybridController):
         allow_other_building: bool = False,
         source: str = "",
     ) -> None:
-        super().__init__(base=base, policy=_apply_rules, name=name)
+        actions = "extended" if "zone_offset" in rules.rulesets else "paper"
+        super().__init__(base=base, policy=_apply_rules, name=name, actions=actions)
         self.rules = rules
         self.allow_other_building = bool(allow_other_building)
         self.source = source
@@ -81,7 +82,7 @@ class RulesController(HybridController):
         cmd = super().predict(obs)
         if len(self.decisions) > n:  # a decision was logged at this step: add the fired rules
             row = self.decisions[-1]
-            row.update({f"{a}_rule": self.fired[a] for a in ACTIONS})
+            row.update({f"{a}_rule": self.fired[a] for a in self.rules.rulesets})
             if self.shadow is not None and self.shadow.policy is not None:
                 # label the visited state with the teacher's action (DAgger), same instant and inputs
                 t = self.shadow.policy(self.shadow, obs)
@@ -99,8 +100,13 @@ def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryA
     ctrl.last_observation = vec
     feats = {f: float(vec[i]) for f, i in zip(ctrl.rules.features, ctrl._index)}
     out = ctrl.rules.decide(feats)
-    ctrl.fired = {a: int(out[f"{a}_rule"]) for a in ACTIONS}
-    return SupervisoryAction(swt=float(out["swt"]), damper=float(out["damper"]), valve=float(out["valve"]))
+    ctrl.fired = {a: int(out[f"{a}_rule"]) for a in ctrl.rules.rulesets}
+    return SupervisoryAction(
+        swt=float(out["swt"]),
+        damper=float(out["damper"]),
+        valve=float(out["valve"]),
+        zone_offset=float(out.get("zone_offset", 0.0)),
+    )
 
 
 def rules_controller(
@@ -289,7 +295,7 @@ def write_rule_usage(
         "never_fired": write_json_atomic(out / "rules_never_fired.json", rules_never_fired(book, decisions)),
     }
     if figures:
-        for a in ACTIONS:
+        for a in book.rulesets:
             paths[f"rule_usage_{a}"] = plot_rule_usage(
                 rule_usage_grid(decisions, a, start=start, end=end),
                 a,

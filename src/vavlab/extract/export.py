@@ -18,12 +18,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from vavlab.control.hybrid import EXTENDED_ACTION_NAMES
 from vavlab.extract.features import display_name
-from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, ACTIONS, RuleBook, RuleSet
+from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook, RuleSet
 
 #: Structured Text names of the outputs (values, fired rule numbers).
-ST_OUTPUTS = {"swt": "SWT_SETPOINT", "damper": "DAMPER_POSITION", "valve": "VALVE_POSITION"}
-ST_RULE_OUTPUTS = {a: f"{a.upper()}_RULE" for a in ACTIONS}
+ST_OUTPUTS = {
+    "swt": "SWT_SETPOINT",
+    "damper": "DAMPER_POSITION",
+    "valve": "VALVE_POSITION",
+    "zone_offset": "ZONE_COOLING_SETPOINT_OFFSET",
+}
+ST_RULE_OUTPUTS = {a: f"{a.upper()}_RULE" for a in EXTENDED_ACTION_NAMES}
 ST_BLOCK_NAME = "VAVLAB_RULES"
 
 _DECIMALS = {"°C": 2, "-": 3, "m3/s": 4}

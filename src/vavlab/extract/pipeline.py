@@ -41,7 +41,7 @@ from vavlab.extract.controller import (
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.features import tree_features
 from vavlab.extract.refine import RefineResult, refine_rules
-from vavlab.extract.rules import ACTIONS, RuleBook, action_specs, build_rulebook, save_rules
+from vavlab.extract.rules import RuleBook, action_specs, actions_of, build_rulebook, save_rules
 from vavlab.extract.trees import (
     LEAF_COUNTS,
     TreeFit,
@@ -236,10 +236,17 @@ def extract(
         decisions, kpis, meta = read_deployment(src)
         if refine < 0:
             raise ConfigError(f"refine must be >= 0, got {refine}")
+        if refine > 0 and "zone_offset" in decisions.columns:
+            raise ConfigError(
+                "closed-loop refinement (refine > 0) of rules from an extended-action model (zone offset)"
+                " is not implemented yet. Fix: extract with refine=0 (--refine 0)"
+            )
         features = tree_features(decisions.columns)
         data = operating_decisions(decisions, features)
         design = design_from_metadata(meta)
-        specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper)
+        # the model's action set: its decisions carry a zone_offset column when it had four actions
+        action_set = "extended" if "zone_offset" in actions_of(decisions.columns) else "paper"
+        specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper, actions=action_set)
         min_oa = specs["damper"].low
         fit_kw: dict[str, Any] = {"n_splits": n_splits}
         if max_leaves is not None:
@@ -310,7 +317,7 @@ def extract(
         # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
         x = data[features]
         pred = book.predict({f: x[f].to_numpy(np.float32).astype(float) for f in features})
-        for i, a in enumerate(ACTIONS):
+        for i, a in enumerate(book.rulesets):
             err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
             mse = float(np.mean(err**2))
             metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
@@ -333,7 +340,7 @@ def extract(
         paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
         paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
         if figures:
-            for a, p in zip(ACTIONS, plot_trees(fits, out)):
+            for a, p in zip(fits, plot_trees(fits, out)):
                 paths[f"tree_{a}"] = p
         usage = never = None
         if deployed is not None and len(deployed):

@@ -40,9 +40,9 @@ QUDT_SCHEMA_NS = "http://qudt.org/schema/qudt/"
 #: BACnet object types (ASHRAE 135 ``BACnetObjectType``) used here.
 OBJECT_TYPES = {"analog-input": 0, "analog-output": 1, "analog-value": 2}
 #: vavlab unit -> BACnet engineering unit code (ASHRAE 135 ``BACnetEngineeringUnits``).
-BACNET_UNITS = {"°C": 62, "m3/s": 85, "-": 95}
+BACNET_UNITS = {"°C": 62, "m3/s": 85, "-": 95, "K": 121}  # K: delta-degrees-kelvin (a difference)
 #: vavlab unit -> QUDT unit local name.
-QUDT_UNITS = {"°C": "DEG_C", "m3/s": "M3-PER-SEC", "-": "UNITLESS"}
+QUDT_UNITS = {"°C": "DEG_C", "m3/s": "M3-PER-SEC", "-": "UNITLESS", "K": "K"}
 
 EDE_HEADER = (
     "keyname",
@@ -248,6 +248,8 @@ _BRICK_ACTIONS = {
     "swt": ("Leaving_Chilled_Water_Temperature_Setpoint", "chiller"),
     "damper": ("Damper_Position_Command", "economizer"),
     "valve": ("Valve_Position_Command", "valve"),
+    # the common offset on the zones' cooling setpoints, a temperature difference set at the AHU level
+    "zone_offset": ("Differential_Air_Temperature_Setpoint", "ahu"),
 }
 
 

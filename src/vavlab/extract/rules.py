@@ -32,14 +32,29 @@ from typing import Any
 
 import numpy as np
 
-from vavlab.control.hybrid import SupervisoryActionSpace
+from vavlab.control.hybrid import ACTION_SETS, EXTENDED_ACTION_NAMES, SupervisoryActionSpace
 from vavlab.errors import ConfigError, VavlabError
 from vavlab.extract.features import TABLE3_NAME, identifiers, split_unit
 
 SCHEMA = "vavlab.rules/1"
+#: The paper's three actions (every rule book has them).
 ACTIONS = ("swt", "damper", "valve")
-ACTION_UNITS = {"swt": "°C", "damper": "-", "valve": "-"}
-ACTION_LABELS = {"swt": "SWT", "damper": "economizer damper", "valve": "cooling valve"}
+ACTION_UNITS = {"swt": "°C", "damper": "-", "valve": "-", "zone_offset": "K"}
+ACTION_LABELS = {
+    "swt": "SWT",
+    "damper": "economizer damper",
+    "valve": "cooling valve",
+    "zone_offset": "zone cooling-setpoint offset",
+}
+
+
+def actions_of(columns) -> tuple[str, ...]:
+    """The actions a decision table (or a set of tree / rule-set names) holds, in array order:
+    the paper's three, and ``zone_offset`` where present (an extended-action model, issue 17)."""
+    present = set(columns)
+    return EXTENDED_ACTION_NAMES if "zone_offset" in present else ACTIONS
+
+
 OPERATORS = ("<=", ">")
 _IDENT = re.compile(r"^[A-Z_][A-Z0-9_]*$")
 
@@ -73,14 +88,15 @@ class ActionSpec:
         return float(v) if v.ndim == 0 else v
 
 
-def action_specs(min_oa_damper: float = 0.0) -> dict[str, ActionSpec]:
-    """The three action ranges of the paper (Table 2) for a damper lower bound [-].
+def action_specs(min_oa_damper: float = 0.0, *, actions: str = "paper") -> dict[str, ActionSpec]:
+    """The action ranges for a damper lower bound [-]: the paper's three (Table 2) or, with
+    ``actions="extended"``, also the zone cooling-setpoint offset (0 to +1 K).
 
     From the one :class:`~vavlab.control.hybrid.SupervisoryActionSpace`.
     """
     if not 0.0 <= min_oa_damper <= 1.0:
         raise ConfigError(f"min_oa_damper must be in [0, 1], got {min_oa_damper}")
-    space = SupervisoryActionSpace(min_oa_damper=float(min_oa_damper))
+    space = SupervisoryActionSpace(min_oa_damper=float(min_oa_damper), actions=actions)
     return {name: ActionSpec(float(low), float(high), step) for name, (low, high, step) in space.bounds().items()}
 
 
@@ -284,7 +300,7 @@ def build_rulebook(
 ) -> RuleBook:
     """A :class:`RuleBook` from one fitted tree per action (all on ``feature_names``)."""
     names = tuple(feature_names)
-    sets = {a: ruleset_from_tree(trees[a], names, a, specs[a]) for a in ACTIONS}
+    sets = {a: ruleset_from_tree(trees[a], names, a, specs[a]) for a in actions_of(trees)}
     return RuleBook(names, identifiers(names), sets, dict(metadata or {}))
 
 
@@ -385,15 +401,17 @@ def rules_from_dict(data: Any, source: str = "<dict>") -> RuleBook:
     actions = data.get("actions")
     if not isinstance(actions, dict):
         raise _fail(source, "'actions' is missing or not an object", f"give an object with keys {list(ACTIONS)}")
-    unknown = sorted(set(actions) - set(ACTIONS))
-    missing = [a for a in ACTIONS if a not in actions]
+    expected = actions_of(actions)
+    unknown = sorted(set(actions) - set(expected))
+    missing = [a for a in expected if a not in actions]
     if unknown or missing:
+        sets_text = " or ".join(str(list(v)) for v in ACTION_SETS.values())
         raise _fail(
             source,
             f"actions {sorted(actions)} (unknown {unknown}, missing {missing})",
-            f"give exactly the actions {list(ACTIONS)}",
+            f"give exactly the actions {sets_text}",
         )
-    sets = {a: _ruleset_from_dict(a, actions[a], set(names), source) for a in ACTIONS}
+    sets = {a: _ruleset_from_dict(a, actions[a], set(names), source) for a in expected}
     meta = data.get("metadata", {})
     return RuleBook(tuple(names), idents, sets, dict(meta) if isinstance(meta, dict) else {})
 

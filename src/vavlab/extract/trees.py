@@ -33,7 +33,7 @@ from sklearn.model_selection import KFold
 from sklearn.tree import DecisionTreeRegressor
 
 from vavlab.extract.features import tree_features
-from vavlab.extract.rules import ACTIONS, ActionSpec
+from vavlab.extract.rules import ActionSpec, actions_of
 
 DEPTHS = (1, 2, 3, 4, 5, 6, 8)
 LEAF_COUNTS = (2, 3, 4, 5, 6, 7, 8, 9, 10, 12, 14, 16, 20, 24, 32)
@@ -73,7 +73,8 @@ def operating_decisions(decisions: pd.DataFrame, features: Sequence[str] | None 
     ValueError
         Action or date columns missing, or no usable row.
     """
-    need = ["month", "day", *ACTIONS]
+    acts = list(actions_of(decisions.columns))
+    need = ["month", "day", *acts]
     missing = [c for c in need if c not in decisions.columns]
     if missing:
         raise ValueError(
@@ -91,7 +92,7 @@ def operating_decisions(decisions: pd.DataFrame, features: Sequence[str] | None 
     for flag in ("fan_on", "hvac_on"):
         if flag in d.columns:
             d = d[d[flag].astype(bool)]
-    d = d.dropna(subset=feats + list(ACTIONS))
+    d = d.dropna(subset=feats + acts)
     if d.empty:
         raise ValueError(
             "decisions table has no operating-hour row with a complete observation. Fix: "
@@ -232,6 +233,13 @@ def fit_trees(
     feats = list(features) if features is not None else tree_features(decisions.columns)
     x = d[feats].to_numpy(dtype=np.float32)
     days = d["month"].to_numpy() * 100 + d["day"].to_numpy()
+    acts = actions_of(d.columns)
+    lacking = [a for a in acts if a not in specs]
+    if lacking:
+        raise ValueError(
+            f"the decisions hold actions {lacking} with no range in specs. Fix: pass the specs of the"
+            " model's action set (vavlab.extract.rules.action_specs(..., actions='extended'))"
+        )
     return {
         a: fit_tree(
             x,
@@ -244,7 +252,7 @@ def fit_trees(
             n_splits=n_splits,
             **kwargs,
         )
-        for a in ACTIONS
+        for a in acts
     }
 
 
