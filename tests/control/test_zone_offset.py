@@ -146,3 +146,12 @@ def test_fixed_offset_errors_name_the_fix():
         make_controller("g36+0.5K", zone_offset=0.5)
     with pytest.raises(ConfigError, match="unknown controller 'g37'.*g36\\+0.5K"):
         canonical_name("g37")
+
+
+def test_a_held_offset_beyond_the_band_is_limited_to_one_kelvin(design, make_obs, make_state):
+    ctrl = HybridController(ASHRAE2006Controller())
+    ctrl.reset(design, 60.0)
+    ctrl.hold(SupervisoryAction(swt=8.0, damper=0.5, valve=0.5, zone_offset=3.0))
+    ctrl.predict(make_obs(hour=10.0, plant=make_state()))
+    assert ctrl.base.info()["cooling_setpoint"] == pytest.approx(25.0)  # 24 + 1 K, the band's edge
+    assert ctrl.applied_offset == 1.0

@@ -373,8 +373,10 @@ class HybridController(Controller):
         return (not obs.warmup) and self.base.schedule.hvac_available(obs.hour, obs.day_of_week, obs.holiday)
 
     def _set_offset(self, offset: float) -> None:
-        """Move the base's occupied cooling setpoint to nominal + ``offset`` [K] (no-op while
-        no offset is or was applied: the paper's path never touches the setpoint)."""
+        """Move the base's occupied cooling setpoint to nominal + ``offset`` [K], the offset
+        limited to ±:data:`ZONE_OFFSET_LIMIT` (no-op while no offset is or was applied: the
+        paper's path never touches the setpoint)."""
+        offset = min(max(float(offset), -ZONE_OFFSET_LIMIT), ZONE_OFFSET_LIMIT)
         if offset != 0.0 or self._offset_active:
             self.base.cooling_setpoint_occupied = self.nominal_cooling_setpoint + offset
             self._offset_active = offset != 0.0
