@@ -182,6 +182,7 @@ def _train(args: argparse.Namespace) -> int:
         ent_coef=_ent_coef(args.ent_coef) if args.ent_coef is not None else None,
         residual_prior="search" if args.search_params else None,
         search_params=args.search_params,
+        actions=args.actions,
     )
     result = train(config, args.out, resume=args.resume, progress=not args.quiet)
     cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
@@ -401,7 +402,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--controller",
         default="a2006",
-        help="a2006, g36, reference, search (with --params), drl (with --model) or rules (alias re; with --rules)",
+        help="a2006, g36, reference, search (with --params), drl (with --model) or rules (alias re; with "
+        "--rules); a2006/g36 with a fixed zone cooling-setpoint offset: e.g. g36+0.5K (within ±1 K)",
     )
     p.add_argument("--params", default=None, help="search.json for --controller search (from vavlab search)")
     p.add_argument("--model", default=None, help="SAC model zip for --controller drl (DIR/model.zip of train)")
@@ -455,6 +457,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="vavlab preset: learn residuals around the search rule tuned by `vavlab search` "
         "(its search.json) instead of the reference rule",
+    )
+    p.add_argument(
+        "--actions",
+        choices=["paper", "extended"],
+        default=None,
+        help="supervisory actions: paper (SWT, OA damper, cooling valve; the presets' default) or extended "
+        "(and a common zone cooling-setpoint offset, 0 to +1 K; comfort still measured against 23-25 °C)",
     )
     p.add_argument(
         "--reward-scale",

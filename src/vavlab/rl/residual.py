@@ -114,21 +114,24 @@ class ResidualSpec:
         Prior policy (:data:`PRIORS`): ``"reference"`` (the reference rule) or ``"search"``
         (tuned parameters, ``settings`` from a ``search.json``).
     scale : tuple of float
-        Largest correction per action at |a| = 1: SWT [K], OA damper [-], valve [-].
+        Largest correction per action at |a| = 1: SWT [K], OA damper [-], valve [-] (and, for the
+        extended action set, the zone cooling-setpoint offset [K], whose prior is 0).
     settings : PriorSettings
         Parameters of the prior's rule (default: the ``reference`` controller's).
     """
 
     prior: str = "reference"
-    scale: tuple[float, float, float] = (3.0, 0.5, 0.5)
+    scale: tuple[float, ...] = (3.0, 0.5, 0.5)
     settings: PriorSettings = field(default_factory=PriorSettings)
 
     def __post_init__(self) -> None:
         if self.prior not in PRIORS:
             raise ConfigError(f"unknown residual prior '{self.prior}'. Fix: choose one of {', '.join(PRIORS)}")
         scale = tuple(float(s) for s in self.scale)
-        if len(scale) != 3 or not all(s > 0 for s in scale):
-            raise ConfigError(f"residual scale must be 3 values > 0 (SWT K, damper, valve), got {self.scale}")
+        if len(scale) not in (3, 4) or not all(s > 0 for s in scale):
+            raise ConfigError(
+                f"residual scale must be 3 or 4 values > 0 (SWT K, damper, valve[, zone offset K]), got {self.scale}"
+            )
         object.__setattr__(self, "scale", scale)
         if isinstance(self.settings, dict):
             object.__setattr__(self, "settings", PriorSettings(**self.settings))
@@ -206,11 +209,19 @@ def residual_to_physical(
     spec: ResidualSpec,
     schedule: StudySchedule | None = None,
 ) -> np.ndarray:
-    """Physical action ``clip(p(vec) + scale ⊙ residual, low, high)``; residual clipped to [-1, 1]."""
+    """Physical action ``clip(p(vec) + scale ⊙ residual, low, high)``; residual clipped to [-1, 1].
+
+    The actions are those of ``space`` (3, or 4 with the zone offset, whose prior is 0 K).
+    """
+    n = len(space.low)
     a = np.clip(np.asarray(residual, dtype=np.float64).reshape(-1), -1.0, 1.0)
-    if a.shape != (3,):
-        raise ValueError(f"a residual action has 3 values (SWT, damper, valve), got shape {a.shape}")
-    prior = reference_prior(vec, n_zones, space, spec.settings, schedule)
+    if a.shape != (n,) or len(spec.scale) != n:
+        raise ValueError(
+            f"a residual action has {n} values ({', '.join(space.names)}) and as many scales, got shape "
+            f"{a.shape} and {len(spec.scale)} scales"
+        )
+    prior = np.zeros(n)
+    prior[:3] = reference_prior(vec, n_zones, space, spec.settings, schedule)
     return np.clip(prior + np.asarray(spec.scale) * a, space.low.astype(np.float64), space.high.astype(np.float64))
 
 
@@ -232,7 +243,7 @@ class ResidualAction(gym.Wrapper):
         self._n_zones = int(base.design.n_zones)  # type: ignore[attr-defined]
         self._space: SupervisoryActionSpace = base.actions  # type: ignore[attr-defined]
         self._schedule: StudySchedule = base.schedule  # type: ignore[attr-defined]
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(len(self._space.low),), dtype=np.float32)
         self._obs: np.ndarray | None = None
 
     def physical(self, residual: np.ndarray) -> np.ndarray:
@@ -274,21 +285,21 @@ def record_residual_episode(
     return _record(env, seed, step)
 
 
-def held_noise_policy(sigma: float, seed: int, hold: int = 4) -> Callable[[np.ndarray], np.ndarray]:
+def held_noise_policy(sigma: float, seed: int, hold: int = 4, n: int = 3) -> Callable[[np.ndarray], np.ndarray]:
     """Random residuals N(0, sigma²) per action, each drawn anew every ``hold`` decisions (2 h at
     30 min): corrections held long enough for their effect on the zones to show."""
-    return _HeldNoise(float(sigma), np.random.default_rng(seed), int(hold))
+    return _HeldNoise(float(sigma), np.random.default_rng(seed), int(hold), int(n))
 
 
 class _HeldNoise:
-    def __init__(self, sigma: float, rng: np.random.Generator, hold: int) -> None:
-        self.sigma, self.rng, self.hold = sigma, rng, hold
+    def __init__(self, sigma: float, rng: np.random.Generator, hold: int, n: int) -> None:
+        self.sigma, self.rng, self.hold, self.n = sigma, rng, hold, n
         self.k = 0
-        self.a = np.zeros(3)
+        self.a = np.zeros(n)
 
     def __call__(self, _obs: np.ndarray) -> np.ndarray:
         if self.k % self.hold == 0:
-            self.a = np.clip(self.rng.normal(0.0, self.sigma, size=3), -1.0, 1.0)
+            self.a = np.clip(self.rng.normal(0.0, self.sigma, size=self.n), -1.0, 1.0)
         self.k += 1
         return self.a
 

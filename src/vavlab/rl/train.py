@@ -65,6 +65,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
+from vavlab.control.hybrid import check_actions
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_csv_atomic, write_json_atomic
 from vavlab.io.runfolder import run_folder
@@ -170,6 +171,11 @@ class TrainConfig:
         recorded either way.
     comfort_weight : float
         [kWh per K·h] of the ``"kpi"`` learning reward.
+    actions : str
+        Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
+        cooling valve; the default of both presets) or ``"extended"`` (and the zone
+        cooling-setpoint offset, 0 to +1 K, issue 17). The warm-start demonstrations hold the
+        offset at 0 (A2006 and the reference rule keep the 24 °C setpoint).
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -202,6 +208,7 @@ class TrainConfig:
     actor_log_std_init: float = -1.5
     learning_reward: str = "eq2"
     comfort_weight: float = 10.0
+    actions: str = "paper"
     preset: str = "paper"
 
     @classmethod
@@ -255,6 +262,7 @@ class TrainConfig:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
+        self.actions = check_actions(self.actions)
         if self.preset not in PRESETS:
             raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
@@ -264,9 +272,13 @@ class TrainConfig:
         return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
+        """The settings as JSON-able values (``actions`` left out at its default, so checkpoints
+        and study stages made before the field existed keep their identity)."""
         d = asdict(self)
         for name in ("net_arch", "residual_scale", "demonstration_noise"):
             d[name] = list(getattr(self, name))
+        if d["actions"] == "paper":
+            d.pop("actions")
         return d
 
     def residual_spec(self):
@@ -280,7 +292,10 @@ class TrainConfig:
             settings = PriorSettings.from_search_file(self.search_params)
         else:
             settings = PriorSettings()
-        return ResidualSpec(prior=self.residual_prior, scale=self.residual_scale, settings=settings)  # type: ignore[arg-type]
+        scale = tuple(self.residual_scale)
+        if self.actions == "extended" and len(scale) == 3:
+            scale += (1.0,)  # zone offset: prior 0 K, a residual of up to +1 K (its bounds: 0 to +1 K)
+        return ResidualSpec(prior=self.residual_prior, scale=scale, settings=settings)
 
 
 @dataclass(frozen=True)
@@ -409,7 +424,7 @@ def make_env(config: TrainConfig):
     """The physical-action environment for ``config``."""
     from vavlab.env.gym_env import AHUSupervisoryEnv
 
-    return AHUSupervisoryEnv(config.run, observation=config.observation)
+    return AHUSupervisoryEnv(config.run, observation=config.observation, actions=config.actions)
 
 
 def record_demonstrations(base, config: TrainConfig) -> list[ExpertEpisode]:
@@ -426,9 +441,10 @@ def record_demonstrations(base, config: TrainConfig) -> list[ExpertEpisode]:
         from vavlab.rl.residual import ResidualAction, held_noise_policy, record_residual_episode
 
         env = ResidualAction(base, spec)
-        episodes = [record_residual_episode(env, lambda _o: np.zeros(3), seed=seed)]
+        n = int(env.action_space.shape[0])  # type: ignore[index]
+        episodes = [record_residual_episode(env, lambda _o: np.zeros(n), seed=seed)]
         for k, sigma in enumerate(config.demonstration_noise):
-            noise = held_noise_policy(sigma, seed=config.seed * 7919 + k)
+            noise = held_noise_policy(sigma, seed=config.seed * 7919 + k, n=n)
             episodes.append(record_residual_episode(env, noise, seed=episode_seed(config.seed, 500 + k)))
         return episodes
     return [_record_one_demonstration(base, config, seed)]
