@@ -132,12 +132,13 @@ def _extract(args: argparse.Namespace) -> int:
         seed=args.seed,
         max_leaves=args.max_leaves,
         deploy=args.deploy,
+        exclude_own_measurement=args.exclude_own_measurement,
     )
     print(result.metrics.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     for action, rule_set in result.rules.rulesets.items():
         print(f"{action}: {len(rule_set.rules)} rules")
     if result.never_fired is not None:
-        print(f"rules that never fired in deployment: {result.never_fired}")
+        print(f"rules that never fired in deployment: {result.never_fired} (why: rule_usage.md)")
     print(
         f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv; for a BAS: "
         "rules_testvectors.csv, rules.cxf.jsonld, VavlabRules.mo, points_ede.csv, points.ttl)"
@@ -371,6 +372,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--weather", default=None, help="EPW for refinement runs (default: the deployment's)")
     p.add_argument("--start", default=None, help="refinement period start MM-DD (default: the deployment's)")
     p.add_argument("--end", default=None, help="refinement period end MM-DD (default: the deployment's)")
+    p.add_argument(
+        "--exclude-own-measurement",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="leave each action's own measured value out of its tree (the measured SWT from the SWT tree, the "
+        "chilled-water flow from the valve tree; docs/rules.md). Default: kept for a paper-observation "
+        "model (the paper's extraction), left out for a vavlab-observation model",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_extract)

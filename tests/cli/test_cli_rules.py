@@ -145,3 +145,20 @@ def test_extract_from_the_train_folder(deployment, tmp_path, capsys):
     assert main(["extract", "--from", str(train_dir), "--out", str(out)]) == 0
     meta = json.loads((out / "rules.json").read_text())["metadata"]
     assert meta["source"] == str(train_dir / "deployment")
+
+
+def test_extract_exclude_own_measurement_flag(deployment, tmp_path):
+    """--exclude-own-measurement leaves the measured SWT out of the SWT tree and the chilled-water
+    flow out of the valve tree; a paper-observation deployment keeps them by default."""
+    assert main(["extract", "--from", str(deployment), "--out", str(tmp_path / "keep")]) == 0
+    keep = json.loads((tmp_path / "keep" / "rules.json").read_text())["metadata"]
+    assert keep["observation_variant"] == "paper" and keep["exclude_own_measurement"] is False
+    assert "swt [°C]" in keep["tree_features"]["swt"]
+    out = tmp_path / "drop"
+    assert main(["extract", "--from", str(deployment), "--exclude-own-measurement", "--out", str(out)]) == 0
+    drop = json.loads((out / "rules.json").read_text())
+    assert drop["metadata"]["exclude_own_measurement"] is True
+    assert "swt [°C]" not in drop["metadata"]["tree_features"]["swt"]
+    assert "chw_flow [m3/s]" not in drop["metadata"]["tree_features"]["valve"]
+    for r in drop["actions"]["swt"]["rules"]:
+        assert all(c["feature"] != "swt [°C]" for c in r["conditions"])

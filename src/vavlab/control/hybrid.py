@@ -224,8 +224,9 @@ class HybridController(Controller):
         Parameters
         ----------
         names : list of str, optional
-            Column names of the observation vector entries (e.g.
-            :func:`vavlab.env.observation.observation_names`).
+            Column names of the observation vector entries, as many as the logged vectors hold
+            (:func:`vavlab.env.observation.decision_table` picks them by the vectors' length);
+            ValueError on a count that differs.
         """
         import pandas as pd
 
@@ -235,6 +236,12 @@ class HybridController(Controller):
             vec = d.get("observation")
             if vec is not None:
                 labels = names or [f"obs_{i}" for i in range(len(vec))]
+                if len(labels) != len(vec):
+                    raise ValueError(
+                        f"{len(labels)} observation names for vectors of {len(vec)} values. Fix: name them "
+                        "with vavlab.env.observation.decision_table(controller, design) (the names of the "
+                        "variant of that length)"
+                    )
                 row.update({label: float(v) for label, v in zip(labels, vec)})
             rows.append(row)
         return pd.DataFrame(rows)

@@ -129,6 +129,38 @@ def observation_names(design: PlantDesign, variant: str = "paper") -> list[str]:
     )
 
 
+def observation_names_of_length(design: PlantDesign, n: int) -> list[str]:
+    """Names of an ``n``-value observation vector of ``design``: those of the variant of that
+    length (:func:`variant_of_length`; ValueError naming the expected lengths if none)."""
+    return observation_names(design, variant_of_length(design, n))
+
+
+def decision_table(controller, design: PlantDesign):
+    """The decision log of a hybrid ``controller`` as a DataFrame, observation columns named.
+
+    The names are those of the variant whose length the logged vectors have (a policy on the
+    ``"vavlab"`` variant logs 15 + 2N + 3 values: Table 3 and the calendar features), so no
+    entry is dropped or misnamed whatever vector the policy acted on.
+
+    Parameters
+    ----------
+    controller : vavlab.control.hybrid.HybridController
+        After a run (its ``decisions``).
+    design : PlantDesign
+        The plant the run was on (zone names).
+
+    Raises
+    ------
+    ValueError
+        Logged vectors of different lengths, or of a length no variant has for ``design``.
+    """
+    lengths = {len(d["observation"]) for d in controller.decisions if d.get("observation") is not None}
+    if len(lengths) > 1:
+        raise ValueError(f"the decisions hold observation vectors of different lengths {sorted(lengths)}")
+    names = observation_names_of_length(design, lengths.pop()) if lengths else None
+    return controller.decision_table(names)
+
+
 def observation_bounds(design: PlantDesign, variant: str = "paper") -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper bounds of the observation vector (the calendar features: 1–7, 0–24 h, 0–168 h)."""
     n = design.n_zones

@@ -22,7 +22,7 @@ from vavlab.control.base import Controller
 from vavlab.control.hybrid import HybridController
 from vavlab.energyplus.errors import EnergyPlusRunError
 from vavlab.env.loop import SimulationResult, evaluate
-from vavlab.env.observation import observation_names
+from vavlab.env.observation import decision_table
 from vavlab.env.plots import plot_cumulative_energy, plot_week_temperatures
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.errors import ConfigError
@@ -210,7 +210,7 @@ def simulate(
         write_parquet_atomic(out / "timeseries.parquet", result.timeseries)
         if isinstance(ctrl, HybridController) and ctrl.decisions:
             # decision instants of a supervisory policy: Table 3 observation + action
-            table = ctrl.decision_table(observation_names(result.design))
+            table = decision_table(ctrl, result.design)
             write_parquet_atomic(out / "decisions.parquet", table)
         # the plant-capacity figures and the undersized flag go with every run's KPIs
         write_json_atomic(

@@ -22,7 +22,8 @@ The graph of one action (``n`` rules, ``m`` distinct thresholds):
   = 1800 s), the rule number converted by ``Conversions.RealToInteger``.
 
 Units follow the Buildings library: SI with display units (temperatures in ``K``, displayed in
-``degC``; positions ``1``; flows ``m3/s``). Thresholds and setpoints in °C are the rule values
+``degC``; positions ``1``; flows ``m3/s``; the calendar features' hours in ``s``, displayed in
+``h``, thresholds × 3600). Thresholds and setpoints in °C are the rule values
 plus 273.15 K written as the shortest round-trip float64, so for any input given as a float32
 °C value converted to kelvin in float64 the comparisons branch as vavlab's (float32 values
 more than ~1e-13 K apart keep their order after the shift).
@@ -73,9 +74,20 @@ SI_UNITS: dict[str, tuple[str, str | None, str, float]] = {
     "°C": ("K", "degC", "ThermodynamicTemperature", 273.15),
     "m3/s": ("m3/s", None, "VolumeFlowRate", 0.0),
     "-": ("1", None, "", 0.0),
+    "h": ("s", "h", "Time", 0.0),
 }
+#: vavlab unit -> factor to its SI unit (applied before the offset): hours -> seconds. The product
+#: of a float32 value and 3600 is exact in float64, so the blocks branch as the float32 rules.
+SI_SCALE: dict[str, float] = {"h": 3600.0}
 #: Modelica unit string -> QUDT unit (CXF's ``qudt:hasUnit``) and quantity kind.
-_QUDT = {"K": "unit:K", "degC": "unit:DEG_C", "m3/s": "unit:M3-PER-SEC", "1": "unit:UNITLESS", "s": "unit:SEC"}
+_QUDT = {
+    "K": "unit:K",
+    "degC": "unit:DEG_C",
+    "m3/s": "unit:M3-PER-SEC",
+    "1": "unit:UNITLESS",
+    "s": "unit:SEC",
+    "h": "unit:HR",
+}
 _QUANTITY = {
     "ThermodynamicTemperature": "q:ThermodynamicTemperature",
     "VolumeFlowRate": "q:VolumeFlowRate",
@@ -92,8 +104,8 @@ def si_unit(unit: str) -> tuple[str, str | None, str, float]:
 
 
 def to_si(value: float, unit: str) -> float:
-    """``value`` in vavlab ``unit`` expressed in the SI unit (°C -> K)."""
-    return float(value) + si_unit(unit)[3]
+    """``value`` in vavlab ``unit`` expressed in the SI unit (°C -> K, h -> s)."""
+    return float(value) * SI_SCALE.get(unit, 1.0) + si_unit(unit)[3]
 
 
 @dataclass(frozen=True)

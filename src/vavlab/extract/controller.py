@@ -23,7 +23,14 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction
 from vavlab.env.building_record import match_building, rename_zone_feature
-from vavlab.env.observation import observation_names, observation_vector
+from vavlab.env.observation import (
+    TIME_FEATURE_NAMES,
+    VARIANTS,
+    check_variant,
+    observation_names,
+    observation_vector,
+)
+from vavlab.extract.features import display_name
 from vavlab.extract.rules import ACTION_LABELS, ACTIONS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
 from vavlab.spec import MODEL_YEAR, parse_month_day
@@ -52,12 +59,14 @@ class RulesController(HybridController):
         self.shadow = shadow
         self.fired: dict[str, int] = {}
         self._names: list[str] = []
+        #: Observation variant the rules read (``"vavlab"`` when they use a calendar feature).
+        self.observation_variant = rules_observation_variant(rules)
 
     def reset(self, design: PlantDesign, dt: float) -> None:
         super().reset(design, dt)
         if self.shadow is not None:
             self.shadow.reset(design, dt)
-        self._names = observation_names(design)
+        self._names = observation_names(design, self.observation_variant)
         zone_map = match_building(
             self.rules.metadata.get("building"),
             design,
@@ -94,8 +103,18 @@ class RulesController(HybridController):
         return out
 
 
+def rules_observation_variant(book: RuleBook) -> str:
+    """The observation variant a rule book reads: the one recorded at extraction
+    (``metadata.observation_variant``), else ``"vavlab"`` when a feature is a calendar feature
+    (:data:`vavlab.env.observation.TIME_FEATURE_NAMES`), else ``"paper"``."""
+    recorded = book.metadata.get("observation_variant")
+    if recorded in VARIANTS:
+        return str(recorded)
+    return "vavlab" if any(f in TIME_FEATURE_NAMES for f in book.features) else "paper"
+
+
 def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryAction:
-    vec = observation_vector(obs, ctrl.design)
+    vec = observation_vector(obs, ctrl.design, variant=ctrl.observation_variant, schedule=ctrl.base.schedule)
     ctrl.last_observation = vec
     feats = {f: float(vec[i]) for f, i in zip(ctrl.rules.features, ctrl._index)}
     out = ctrl.rules.decide(feats)
@@ -139,12 +158,18 @@ def rules_controller(
 
 
 def teacher_controller(
-    teacher: Teacher, *, base: ASHRAE2006Controller | None = None, name: str = "teacher"
+    teacher: Teacher,
+    *,
+    base: ASHRAE2006Controller | None = None,
+    name: str = "teacher",
+    variant: str = "paper",
 ) -> HybridController:
-    """A hybrid controller whose actions come from ``teacher(observation_vector)``."""
+    """A hybrid controller whose actions come from ``teacher(observation_vector)``, the vector of
+    observation ``variant`` (``"paper"``: Table 3; ``"vavlab"``: and the calendar features)."""
+    check_variant(variant)
 
     def policy(ctrl: HybridController, obs: ControlObservation) -> SupervisoryAction:
-        vec = observation_vector(obs, ctrl.design)
+        vec = observation_vector(obs, ctrl.design, variant=variant, schedule=ctrl.base.schedule)
         ctrl.last_observation = vec
         a = np.asarray(teacher(vec.astype(float)), dtype=float).reshape(-1)
         if a.shape != (3,) or not np.all(np.isfinite(a)):
@@ -257,16 +282,123 @@ def rules_never_fired(book: RuleBook, decisions: pd.DataFrame) -> dict[str, list
     return out
 
 
-def rule_usage_report(book: RuleBook, decisions: pd.DataFrame) -> pd.DataFrame:
-    """Per action and rule: how many decisions fired it and their share (rule 0 included)."""
+def _fmt_value(value: float, unit: str) -> str:
+    return f"{value:.3g} {unit}".rstrip() if unit not in ("", "-") else f"{value:.3g}"
+
+
+def explain_never_fired(
+    book: RuleBook, decisions: pd.DataFrame, training: pd.DataFrame | None = None
+) -> dict[str, dict[int, str]]:
+    """Why each rule that no decision of ``decisions`` fired never fired, per action and rule number.
+
+    The leaves of a tree partition the inputs, so a rule fires exactly when the state is in its
+    region; one that never fired had its region never visited by the deployment. The text says
+    which way: a condition that held in none of the decisions (with the range the deployment's
+    values of that input took), or conditions that each held sometimes but never all together
+    (the most that held at once); and how many training decisions (the teacher's deployment)
+    were in the region (``training``, else the rule's ``n_samples``).
+
+    Parameters
+    ----------
+    decisions : DataFrame
+        A rules deployment's decision table (``<action>_rule`` and the feature columns).
+    training : DataFrame, optional
+        The decisions the rules were fitted on (feature columns).
+    """
+    out: dict[str, dict[int, str]] = {}
+    n = len(decisions)
+    for a, rs in book.rulesets.items():
+        used = set(decisions[f"{a}_rule"].astype(int)) if f"{a}_rule" in decisions.columns else set()
+        out[a] = {}
+        for r in rs.rules:
+            if r.number in used:
+                continue
+            n_train = r.n_samples
+            if training is not None and all(c.feature in training.columns for c in r.conditions):
+                hit = np.ones(len(training), dtype=bool)
+                for c in r.conditions:
+                    hit &= np.asarray(c.holds(training[c.feature].to_numpy(float)), dtype=bool)
+                n_train = int(hit.sum())
+            seen = f"{n_train} training decision(s) of the teacher were in its region"
+            absent = [c.feature for c in r.conditions if c.feature not in decisions.columns]
+            if absent or n == 0:
+                out[a][r.number] = f"not checked: the deployment logged no values of {absent or 'any input'}; {seen}"
+                continue
+            holds = [np.asarray(c.holds(decisions[c.feature].to_numpy(float)), dtype=bool) for c in r.conditions]
+            never = [(c, h) for c, h in zip(r.conditions, holds) if not h.any()]
+            if never:
+                parts = []
+                for c, _ in never:
+                    x = decisions[c.feature].to_numpy(float)
+                    parts.append(
+                        f"{display_name(c.feature)} {c.op} {_fmt_value(c.threshold, c.unit)} held in none of the "
+                        f"{n} decisions (deployment range {_fmt_value(np.nanmin(x), c.unit)} to "
+                        f"{_fmt_value(np.nanmax(x), c.unit)})"
+                    )
+                why = "; ".join(parts)
+                out[a][r.number] = f"region never visited in closed loop: {why}; {seen}"
+            else:
+                count = np.sum(np.vstack(holds), axis=0)
+                best = int(count.max())
+                out[a][r.number] = (
+                    f"region never visited in closed loop: each of its {len(r.conditions)} conditions held in some "
+                    f"decisions but never all together (at most {best} at once, in {int(np.sum(count == best))} "
+                    f"decisions); {seen}"
+                )
+    return out
+
+
+def rule_usage_report(book: RuleBook, decisions: pd.DataFrame, training: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Per action and rule: how many decisions fired it, their share (rule 0 included), the
+    training decisions in its region and, for a rule never fired, why (:func:`explain_never_fired`)."""
     rows = []
     n = max(len(decisions), 1)
+    why = explain_never_fired(book, decisions, training)
     for a, rs in book.rulesets.items():
         counts: Mapping[int, int] = decisions[f"{a}_rule"].astype(int).value_counts().to_dict()
+        samples = {r.number: r.n_samples for r in rs.rules}
         for number in [0] + [r.number for r in rs.rules]:
             c = int(counts.get(number, 0))
-            rows.append({"action": a, "rule": number, "decisions": c, "share": c / n, "never_fired": c == 0})
+            rows.append(
+                {
+                    "action": a,
+                    "rule": number,
+                    "decisions": c,
+                    "share": c / n,
+                    "never_fired": c == 0,
+                    "training_decisions": samples.get(number, 0),
+                    "explanation": why[a].get(number, "rule 0: fires only on a missing input" if number == 0 else ""),
+                }
+            )
     return pd.DataFrame(rows)
+
+
+def rule_usage_markdown(book: RuleBook, decisions: pd.DataFrame, training: pd.DataFrame | None = None) -> str:
+    """``rule_usage.md``: per action, each rule's fired count in the deployment and, for every
+    rule that never fired, why."""
+    table = rule_usage_report(book, decisions, training)
+    lines = [
+        "# Rule usage in the rules' closed-loop deployment",
+        "",
+        f"{len(decisions)} decisions. A rule fires when the state is in its region; a rule that never "
+        "fired is explained below.",
+        "",
+    ]
+    for a in book.rulesets:
+        t = table[table["action"] == a]
+        lines += [
+            f"## {ACTION_LABELS[a]}",
+            "",
+            "| rule | fired | share | training decisions | why never fired |",
+            "|---|---|---|---|---|",
+        ]
+        for _, r in t.iterrows():
+            expl = r["explanation"] if r["never_fired"] and r["rule"] != 0 else ""
+            lines.append(
+                f"| {r['rule']} | {r['decisions']} | {100 * r['share']:.1f} % | {r['training_decisions']} | {expl} |"
+            )
+        lines.append("")
+    return "\n".join(lines)
 
 
 def write_rule_usage(
@@ -277,15 +409,21 @@ def write_rule_usage(
     figures: bool = True,
     start: str | None = None,
     end: str | None = None,
+    training: pd.DataFrame | None = None,
 ) -> dict[str, Path]:
-    """Rule usage of a deployment: ``rule_usage.csv``, ``rules_never_fired.json`` and, with
-    ``figures``, ``rule_usage_<action>.png`` (Fig. 11; days ``start``–``end`` ``MM-DD``) in
-    ``out_dir``; returns the paths by role."""
-    from vavlab.io.results import write_csv_atomic, write_json_atomic
+    """Rule usage of a deployment: ``rule_usage.csv``, ``rule_usage.md`` (with why each rule that
+    never fired did not), ``rules_never_fired.json`` and, with ``figures``,
+    ``rule_usage_<action>.png`` (Fig. 11; days ``start``–``end`` ``MM-DD``) in ``out_dir``;
+    ``training``: the decisions the rules were fitted on (training counts per rule); returns
+    the paths by role."""
+    from vavlab.io.results import write_csv_atomic, write_json_atomic, write_text_atomic
 
     out = Path(out_dir)
     paths = {
-        "rule_usage": write_csv_atomic(out / "rule_usage.csv", rule_usage_report(book, decisions), index=False),
+        "rule_usage": write_csv_atomic(
+            out / "rule_usage.csv", rule_usage_report(book, decisions, training), index=False
+        ),
+        "rule_usage_md": write_text_atomic(out / "rule_usage.md", rule_usage_markdown(book, decisions, training)),
         "never_fired": write_json_atomic(out / "rules_never_fired.json", rules_never_fired(book, decisions)),
     }
     if figures:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vavlab.extract.features import display_name
+from vavlab.extract.features import CALENDAR_DEFINITIONS, display_name
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, ACTIONS, RuleBook, RuleSet
 
 #: Structured Text names of the outputs (values, fired rule numbers).
@@ -26,7 +26,7 @@ ST_OUTPUTS = {"swt": "SWT_SETPOINT", "damper": "DAMPER_POSITION", "valve": "VALV
 ST_RULE_OUTPUTS = {a: f"{a.upper()}_RULE" for a in ACTIONS}
 ST_BLOCK_NAME = "VAVLAB_RULES"
 
-_DECIMALS = {"°C": 2, "-": 3, "m3/s": 4}
+_DECIMALS = {"°C": 2, "-": 3, "m3/s": 4, "h": 2}
 
 
 def _fmt(value: float, unit: str) -> str:
@@ -72,6 +72,18 @@ def to_markdown(book: RuleBook, title: str = "Extracted supervisory rules") -> s
         ]
     out += ["## Inputs", "", "| feature | identifier |", "|---|---|"]
     out += [f"| `{f}` | `{book.identifiers[f]}` |" for f in book.features]
+    calendar = [f for f in book.features if f in CALENDAR_DEFINITIONS]
+    if calendar:
+        out += ["", "Calendar inputs, computed by the BAS from its clock and the HVAC schedule:", ""]
+        out += [f"- `{book.identifiers[f]}` (`{f}`): {CALENDAR_DEFINITIONS[f]}." for f in calendar]
+    left_out = {
+        a: [f for f in book.features if f not in set(cols)]
+        for a, cols in (book.metadata.get("tree_features") or {}).items()
+        if isinstance(cols, list)
+    }
+    if any(left_out.values()):
+        out += ["", "Inputs left out of a tree (its action's own measurement, `exclude_own_measurement`):", ""]
+        out += [f"- {ACTION_LABELS[a]}: {', '.join(f'`{f}`' for f in fs)}" for a, fs in left_out.items() if fs]
     return "\n".join(out) + "\n"
 
 

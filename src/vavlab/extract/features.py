@@ -12,10 +12,30 @@ entries (names of :func:`vavlab.env.observation.observation_names`):
 - outdoor: ``outdoor_drybulb [°C]``, ``outdoor_forecast_{1,2,3,4}h [°C]``;
 - VAV boxes: ``vav_damper:<zone> [-]`` for every zone (the boxes have no reheat valves here).
 
+- calendar (only in vectors of the ``"vavlab"`` observation variant, :data:`CALENDAR_FEATURES`):
+  ``day_of_week [-]``, ``hours_since_start [h]``, ``off_hours_before_start [h]`` — the inputs
+  the policy itself had (:func:`vavlab.env.observation.time_features`); a BAS computes them from
+  its clock and the HVAC schedule (definitions in :data:`CALENDAR_DEFINITIONS`, also in the
+  points list). A Table 3 (``"paper"``) vector has none of them, so the paper's extraction is
+  unchanged.
+
 Left out: the outdoor air flow, the fan speed and the mixed air temperature (direct
 consequences of the damper action being predicted, through the mixing box and the A2006 fan
 loop), and the hour of day and occupancy (not in the paper's list; with them the trees learn
 a clock schedule instead of a response to the plant state).
+
+*Own measurement* (:func:`own_measurements`, ``exclude_own_measurement`` of
+:func:`vavlab.extract.extract`): the measured value an action sets itself. A decision's
+observation is taken after 30 min of the previous action, so that value mostly reads back the
+previous action; a tree splitting on it learns "keep what you did" and locks into one rule
+(issue 14). Per action:
+
+- ``swt``: ``swt [°C]``, the measured chilled-water supply temperature (it follows the SWT
+  setpoint, within the chiller's capacity);
+- ``valve``: ``chw_flow [m3/s]``, the chilled-water flow through the coil (the valve position is
+  not measured; at the pump's head the flow is set by the position);
+- ``damper``: nothing among the tree inputs: its own measurement, the outdoor air flow, is not
+  an input at all (above).
 
 Identifiers: each feature also gets an upper-case identifier valid in Python and in IEC 61131-3
 Structured Text (``zat:Core_ZN [°C]`` -> ``ZAT_CORE_ZN``), used by the code exports and kept
@@ -26,6 +46,8 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
+
+from vavlab.env.observation import TIME_FEATURE_NAMES
 
 #: Fixed (zone-independent) feature names, in Table 3 order.
 FIXED_FEATURES = (
@@ -40,6 +62,30 @@ FIXED_FEATURES = (
     "outdoor_forecast_3h [°C]",
     "outdoor_forecast_4h [°C]",
 )
+#: Calendar features of the ``"vavlab"`` observation variant, used when the decisions have them.
+CALENDAR_FEATURES: tuple[str, ...] = tuple(TIME_FEATURE_NAMES)
+
+#: How a building automation system computes each calendar feature (points list, rules.md).
+CALENDAR_DEFINITIONS = {
+    "day_of_week [-]": "day of the week from the BAS clock, 1 = Sunday, 2 = Monday ... 7 = Saturday",
+    "hours_since_start [h]": (
+        "hours since today's scheduled HVAC start (06:00 in the study schedule): clock hour minus start "
+        "hour while the HVAC schedule is on, 0 while it is off"
+    ),
+    "off_hours_before_start [h]": (
+        "length of the off period before today's scheduled start: 24 h per non-working day between "
+        "the previous working day and today, plus (24 - stop hour) + start hour; 11 h after an "
+        "ordinary weekday night (19:00-06:00), 59 h on a Monday after a weekend; holidays are not counted"
+    ),
+}
+
+#: Per action, the tree inputs that measure the action's own effect (module docstring).
+OWN_MEASUREMENTS: dict[str, tuple[str, ...]] = {
+    "swt": ("swt [°C]",),
+    "damper": (),
+    "valve": ("chw_flow [m3/s]",),
+}
+
 #: Per-zone feature name patterns.
 ZONE_PREFIXES = ("zat:", "vav_damper:")
 
@@ -48,6 +94,7 @@ TABLE3_NAME = re.compile(
     r"^(sat \[°C\]|supply_air_flow \[m3/s\]|outdoor_air_flow \[m3/s\]|outdoor_drybulb \[°C\]"
     r"|fan_speed \[-\]|mixed_air_temperature \[°C\]|chw_flow \[m3/s\]|swt \[°C\]|rwt \[°C\]"
     r"|hour \[h\]|occupancy \[-\]|outdoor_forecast_[1-4]h \[°C\]"
+    r"|day_of_week \[-\]|hours_since_start \[h\]|off_hours_before_start \[h\]"
     r"|zat:[^\[\]]+ \[°C\]|vav_damper:[^\[\]]+ \[-\])$"
 )
 
@@ -154,7 +201,8 @@ def display_name(name: str) -> str:
 
 
 def tree_features(observation_names: Sequence[str]) -> list[str]:
-    """The tree inputs (module docstring) among ``observation_names``, in Table 3 order.
+    """The tree inputs (module docstring) among ``observation_names``, in vector order
+    (Table 3, then the calendar features where the vector has them).
 
     Raises
     ------
@@ -168,5 +216,25 @@ def tree_features(observation_names: Sequence[str]) -> list[str]:
             f"observation names lack {missing}. Fix: use the Table 3 names of "
             "vavlab.env.observation.observation_names(design) (decisions.parquet columns)"
         )
-    keep = set(FIXED_FEATURES)
+    keep = set(FIXED_FEATURES) | set(CALENDAR_FEATURES)
     return [n for n in names if n in keep or n.startswith(ZONE_PREFIXES)]
+
+
+def own_measurements(action: str) -> tuple[str, ...]:
+    """The inputs that measure ``action``'s own effect (:data:`OWN_MEASUREMENTS`)."""
+    try:
+        return OWN_MEASUREMENTS[action]
+    except KeyError:
+        raise ValueError(f"unknown action '{action}'. Fix: one of {', '.join(OWN_MEASUREMENTS)}") from None
+
+
+def action_features(
+    features: Sequence[str], actions: Sequence[str], *, exclude_own_measurement: bool = False
+) -> dict[str, list[str]]:
+    """The inputs of each action's tree: ``features``, less the action's own measurement when
+    ``exclude_own_measurement`` (module docstring)."""
+    out = {}
+    for a in actions:
+        drop = set(own_measurements(a)) if exclude_own_measurement else set()
+        out[a] = [f for f in features if f not in drop]
+    return out

@@ -28,7 +28,8 @@ import numpy as np
 import pandas as pd
 
 from vavlab.control.hybrid import HybridController, SupervisoryActionSpace
-from vavlab.env.building_record import building_record
+from vavlab.env.building_record import building_record, read_model_record
+from vavlab.env.observation import TIME_FEATURE_NAMES, observation_names, variant_of_length
 from vavlab.errors import ConfigError
 from vavlab.extract.bas import write_bas_exports
 from vavlab.extract.controller import (
@@ -39,7 +40,7 @@ from vavlab.extract.controller import (
     write_rule_usage,
 )
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
-from vavlab.extract.features import tree_features
+from vavlab.extract.features import action_features, tree_features
 from vavlab.extract.refine import RefineResult, refine_rules
 from vavlab.extract.rules import ACTIONS, RuleBook, action_specs, build_rulebook, save_rules
 from vavlab.extract.trees import (
@@ -55,6 +56,11 @@ from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import write_csv_atomic, write_text_atomic
 from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
+
+#: Default of ``exclude_own_measurement`` per observation variant: the paper's extraction (all
+#: inputs in every tree) for ``"paper"``; for ``"vavlab"`` chosen on the measured comparison
+#: of ``docs/rules.md`` ("Own measurement").
+EXCLUDE_OWN_MEASUREMENT_DEFAULT = {"paper": False, "vavlab": True}
 
 
 @dataclass
@@ -173,11 +179,57 @@ def run_spec_from_metadata(meta: dict[str, Any]) -> RunSpec:
     return RunSpec.from_dict(raw)
 
 
-def _teacher(teacher: Any) -> HybridController | None:
+def observation_of_deployment(
+    decisions: pd.DataFrame, design: PlantDesign | None, model_record: dict[str, Any] | None, *, source: str = ""
+) -> tuple[str, list[str]]:
+    """``(variant, names)`` of the observation the deployed policy acted on, checked against the decisions.
+
+    The variant is the model's (its building record's observation names, :mod:`vavlab.env.building_record`)
+    where the deployment has a model; otherwise the one whose names the decision columns hold
+    (``"vavlab"`` when they have the calendar features). The policy inside is not looked at: a
+    residual or any other policy deployed through :func:`vavlab.rl.policy.drl_controller` logs
+    the vector it acted on.
+
+    Raises
+    ------
+    ConfigError
+        The decisions lack observation columns of the model's variant (e.g. a deployment written
+        by an older vavlab that dropped the calendar features), or the model's record fits no
+        variant of this building.
+    """
+    here = f" of {source}" if source else ""
+    if design is None:
+        variant = "vavlab" if all(n in decisions.columns for n in TIME_FEATURE_NAMES) else "paper"
+        return variant, [c for c in decisions.columns if c in set(tree_features(decisions.columns))]
+    recorded = model_record.get("observation") if isinstance(model_record, dict) else None
+    if isinstance(recorded, list) and recorded:
+        try:
+            variant = variant_of_length(design, len(recorded))
+        except ValueError as exc:
+            raise ConfigError(
+                f"the DRL model{here} records {len(recorded)} observation names, which fit no observation variant "
+                f"of this building ({exc}). Fix: extract from a deployment of a model trained on this building"
+            ) from None
+    else:
+        variant = "vavlab" if all(n in decisions.columns for n in TIME_FEATURE_NAMES) else "paper"
+    names = observation_names(design, variant)
+    missing = [n for n in names if n not in decisions.columns]
+    if missing:
+        model = f"the DRL model was trained on the '{variant}' observation ({len(names)} values)"
+        raise ConfigError(
+            f"decisions.parquet{here} lacks the observation columns {missing}: {model}. This happens with a "
+            "deployment written by a vavlab that named only the 25 Table 3 values. Fix: deploy the model "
+            "again with this vavlab (`vavlab simulate --controller drl --model MODEL.zip --out DIR`) and "
+            "extract from DIR"
+        )
+    return variant, names
+
+
+def _teacher(teacher: Any, variant: str) -> HybridController | None:
     if teacher is None or isinstance(teacher, HybridController):
         return teacher
     if callable(teacher):
-        return teacher_controller(teacher)
+        return teacher_controller(teacher, variant=variant)
     raise ConfigError(f"teacher must be a callable obs -> action or a HybridController, got {type(teacher).__name__}")
 
 
@@ -197,6 +249,7 @@ def extract(
     margin_abs: float = 1.0,
     margin_rel: float = 0.05,
     figures: bool = True,
+    exclude_own_measurement: bool | None = None,
 ) -> ExtractResult:
     """Extract rules from a DRL deployment (module docstring lists the outputs).
 
@@ -230,18 +283,33 @@ def extract(
         ZAT violation margin of the refinement's selection.
     figures : bool
         Write the PNG figures.
+    exclude_own_measurement : bool, optional
+        Leave each action's own measured value out of its tree
+        (:data:`vavlab.extract.features.OWN_MEASUREMENTS`: the measured SWT from the SWT tree,
+        the chilled-water flow from the valve tree). Default (None): as
+        :data:`EXCLUDE_OWN_MEASUREMENT_DEFAULT` says for the deployment's observation variant
+        (kept for ``"paper"``, the paper's extraction).
     """
     src = deployment_dir(from_dir)
     with run_folder(out_dir, command="extract", inputs=[src / "decisions.parquet"]) as out:
         decisions, kpis, meta = read_deployment(src)
         if refine < 0:
             raise ConfigError(f"refine must be >= 0, got {refine}")
-        features = tree_features(decisions.columns)
-        data = operating_decisions(decisions, features)
         design = design_from_metadata(meta)
+        model_path = deployment_model(src)
+        record = read_model_record(model_path) if model_path is not None else None
+        variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
+        exclude = (
+            EXCLUDE_OWN_MEASUREMENT_DEFAULT[variant]
+            if exclude_own_measurement is None
+            else bool(exclude_own_measurement)
+        )
+        features = tree_features(obs_names)
+        per_action = action_features(features, ACTIONS, exclude_own_measurement=exclude)
+        data = operating_decisions(decisions, features)
         specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper)
         min_oa = specs["damper"].low
-        fit_kw: dict[str, Any] = {"n_splits": n_splits}
+        fit_kw: dict[str, Any] = {"n_splits": n_splits, "action_features": per_action}
         if max_leaves is not None:
             if max_leaves < 2:
                 raise ConfigError(f"max_leaves must be >= 2, got {max_leaves}")
@@ -257,7 +325,12 @@ def extract(
         inputs: dict[str, Any] = raw_inputs if isinstance(raw_inputs, dict) else {}
         base_meta = {
             "source": str(src),
-            "building": None if design is None else building_record(design, building=inputs.get("building")),
+            "building": None
+            if design is None
+            else building_record(design, building=inputs.get("building"), observation=variant),
+            "observation_variant": variant,
+            "exclude_own_measurement": exclude,
+            "tree_features": per_action,
             "seed": seed,
             "min_oa_damper": min_oa,
             "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis},
@@ -265,7 +338,7 @@ def extract(
         paths: dict[str, Path] = {}
         refinement = None
         if refine > 0:
-            tctrl = _teacher(teacher)
+            tctrl = _teacher(teacher, variant)
             if tctrl is None:
                 raise ConfigError(
                     "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
@@ -297,15 +370,16 @@ def extract(
                 features,
                 specs,
                 {**base_meta, "n_samples": int(len(data)), "iteration": 0},
+                tree_features={a: f.features for a, f in fits.items()},
             )
             deployed = None
             if deploy:
-                from vavlab.env.observation import observation_names
+                from vavlab.env.observation import decision_table
                 from vavlab.env.run import simulate
 
                 ctrl = rules_controller(book)
                 res = simulate(ctrl, out / "deploy", spec=run, plots=False)
-                deployed = ctrl.decision_table(observation_names(res.design))
+                deployed = decision_table(ctrl, res.design)
         metrics = metrics_table(fits)
         # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
         x = data[features]
@@ -339,5 +413,7 @@ def extract(
         if deployed is not None and len(deployed):
             usage = rule_usage_report(book, deployed)
             never = rules_never_fired(book, deployed)
-            paths.update(write_rule_usage(book, deployed, out, figures=figures, start=run.start, end=run.end))
+            paths.update(
+                write_rule_usage(book, deployed, out, figures=figures, start=run.start, end=run.end, training=data)
+            )
         return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)

@@ -6,10 +6,13 @@ lists of those points:
 - :func:`to_ede`: the BACnet *Engineering Data Exchange* CSV of the B.I.G.-EU (layout 2.3,
   ``;``-separated, header block then one row per object): an ``analog-input`` (object type 0)
   per sensed input, an ``analog-value`` (2) per computed input (the outdoor temperature
-  forecasts), an ``analog-value`` for the SWT setpoint (written to the chiller plant), an
-  ``analog-output`` (1) for the economizer damper and for the cooling valve, and a read-only
+  forecasts; the calendar features of the ``"vavlab"`` observation, each with its definition
+  in the description, :data:`vavlab.extract.features.CALENDAR_DEFINITIONS`), an
+  ``analog-value`` for the SWT setpoint (written to the chiller plant), an ``analog-output``
+  (1) for the economizer damper and for the cooling valve, and a read-only
   ``analog-value`` per action with the fired rule number. BACnet engineering units (ASHRAE
-  135 ``BACnetEngineeringUnits``): degrees-celsius 62, cubic-meters-per-second 85, no-units 95.
+  135 ``BACnetEngineeringUnits``): degrees-celsius 62, cubic-meters-per-second 85, no-units 95,
+  hours 71.
   Ranges: outputs the action range; inputs the range of the training data when given (outside
   it the rules extrapolate). A sensor in fault (``Status_Flags`` FAULT, ``Reliability`` not
   no-fault-detected) is the "missing input" of the rules (rule 0; CDL ``<IDENT>_AVA`` false).
@@ -27,7 +30,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
-from vavlab.extract.features import split_unit
+from vavlab.extract.features import CALENDAR_DEFINITIONS, CALENDAR_FEATURES, split_unit
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook
 
 BRICK_NS = "https://brickschema.org/schema/Brick#"
@@ -40,9 +43,9 @@ QUDT_SCHEMA_NS = "http://qudt.org/schema/qudt/"
 #: BACnet object types (ASHRAE 135 ``BACnetObjectType``) used here.
 OBJECT_TYPES = {"analog-input": 0, "analog-output": 1, "analog-value": 2}
 #: vavlab unit -> BACnet engineering unit code (ASHRAE 135 ``BACnetEngineeringUnits``).
-BACNET_UNITS = {"°C": 62, "m3/s": 85, "-": 95}
+BACNET_UNITS = {"°C": 62, "m3/s": 85, "-": 95, "h": 71}
 #: vavlab unit -> QUDT unit local name.
-QUDT_UNITS = {"°C": "DEG_C", "m3/s": "M3-PER-SEC", "-": "UNITLESS"}
+QUDT_UNITS = {"°C": "DEG_C", "m3/s": "M3-PER-SEC", "-": "UNITLESS", "h": "HR"}
 
 EDE_HEADER = (
     "keyname",
@@ -88,7 +91,14 @@ class Point:
 
 
 def _is_computed(feature: str) -> bool:
-    return feature.startswith("outdoor_forecast_")
+    """Written by a BAS program, not sensed: the forecasts and the calendar features."""
+    return feature.startswith("outdoor_forecast_") or feature in CALENDAR_FEATURES
+
+
+def _description(feature: str) -> str:
+    """The point's description: the feature, and for a calendar feature how the BAS computes it."""
+    definition = CALENDAR_DEFINITIONS.get(feature)
+    return f"rule input {feature}" + (f": {definition}" if definition else "")
 
 
 def rule_points(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None = None) -> list[Point]:
@@ -122,7 +132,7 @@ def rule_points(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
                 ident,
                 kind,
                 nxt(kind),
-                f"rule input {f}",
+                _description(f),
                 unit,
                 settable=kind == "analog-value",
                 low=lo,
@@ -317,6 +327,10 @@ def brick_graph(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
                 cls, owner = brick.Damper_Position_Sensor, zone_equipment(base[11:])[0]
             elif base.startswith("outdoor_forecast_"):
                 cls, owner = brick.Temperature_Parameter, entity("weather")
+            elif p.feature in CALENDAR_FEATURES:
+                # computed by the BAS from its clock and the AHU's HVAC schedule (CALENDAR_DEFINITIONS)
+                cls = brick.Time_Parameter if p.unit == "h" else brick.Parameter
+                owner = entity("ahu")
             elif base in _BRICK_FIXED:
                 c, key = _BRICK_FIXED[base]
                 cls, owner = brick[c], entity(key)

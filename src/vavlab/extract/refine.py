@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.control.hybrid import HybridController
-from vavlab.env.observation import observation_names
+from vavlab.env.observation import decision_table
 from vavlab.extract.controller import rules_controller, rules_never_fired
 from vavlab.extract.rules import ACTIONS, ActionSpec, RuleBook, build_rulebook, save_rules
 from vavlab.extract.trees import TreeFit, fit_trees
@@ -100,6 +100,7 @@ def _fit(
                 a: {k: f.metrics[k] for k in ("depth", "n_leaves", "cv_rmse", "fit_rmse")} for a, f in fits.items()
             },
         },
+        tree_features={a: f.features for a, f in fits.items()},
     )
     return book, fits
 
@@ -208,7 +209,7 @@ def refine_rules(
         save_rules(book, run_dir / "rules.json")
         ctrl = rules_controller(book, name=f"rules_iter{k}", shadow=teacher)
         result = simulate(ctrl, run_dir, **sim_kw)
-        dec = ctrl.decision_table(observation_names(result.design))
+        dec = decision_table(ctrl, result.design)
         tables.append(dec)
         rows.append(_iteration_row(k, len(agg), book, dec, specs, result.kpis, t_energy, t_viol))
         if k < iterations and len(dec):

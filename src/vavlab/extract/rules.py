@@ -281,10 +281,20 @@ def build_rulebook(
     feature_names: Sequence[str],
     specs: Mapping[str, ActionSpec],
     metadata: Mapping[str, Any] | None = None,
+    *,
+    tree_features: Mapping[str, Sequence[str]] | None = None,
 ) -> RuleBook:
-    """A :class:`RuleBook` from one fitted tree per action (all on ``feature_names``)."""
+    """A :class:`RuleBook` from one fitted tree per action.
+
+    ``feature_names`` are the book's inputs; each tree was fitted on ``tree_features[action]``
+    (a subset, in that column order; default all of ``feature_names``).
+    """
     names = tuple(feature_names)
-    sets = {a: ruleset_from_tree(trees[a], names, a, specs[a]) for a in ACTIONS}
+    cols = {a: tuple(tree_features[a]) if tree_features else names for a in ACTIONS}
+    for a, c in cols.items():
+        if not set(c) <= set(names):
+            raise ValueError(f"{a}: tree features {sorted(set(c) - set(names))} are not among the book's features")
+    sets = {a: ruleset_from_tree(trees[a], cols[a], a, specs[a]) for a in ACTIONS}
     return RuleBook(names, identifiers(names), sets, dict(metadata or {}))
 
 

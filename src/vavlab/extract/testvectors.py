@@ -27,8 +27,8 @@ from vavlab.extract.features import split_unit
 from vavlab.extract.rules import Rule, RuleBook
 
 #: Value of a feature that no rule tests when its training range is unknown, by unit (22 °C,
-#: 1 m3/s, half open).
-NOMINAL = {"°C": 22.0, "m3/s": 1.0, "-": 0.5}
+#: 1 m3/s, half open, 6 h).
+NOMINAL = {"°C": 22.0, "m3/s": 1.0, "-": 0.5, "h": 6.0}
 
 
 def next_float32(value: float) -> float:

@@ -223,23 +223,38 @@ def fit_trees(
     specs: Mapping[str, ActionSpec],
     *,
     features: Sequence[str] | None = None,
+    action_features: Mapping[str, Sequence[str]] | None = None,
     seed: int = 0,
     n_splits: int = 5,
     **kwargs,
 ) -> dict[str, TreeFit]:
-    """One :class:`TreeFit` per action from a decisions table (see the module docstring)."""
+    """One :class:`TreeFit` per action from a decisions table (see the module docstring).
+
+    Parameters
+    ----------
+    features : sequence of str, optional
+        The tree inputs (default :func:`~vavlab.extract.features.tree_features` of the columns).
+    action_features : mapping, optional
+        Action -> its tree's inputs, a subset of ``features`` (e.g.
+        :func:`~vavlab.extract.features.action_features` without the action's own measurement);
+        default ``features`` for every action.
+    """
     d = operating_decisions(decisions, features)
     feats = list(features) if features is not None else tree_features(decisions.columns)
-    x = d[feats].to_numpy(dtype=np.float32)
+    per_action = {a: list(action_features[a]) if action_features else feats for a in ACTIONS}
+    for a, fa in per_action.items():
+        extra = [f for f in fa if f not in feats]
+        if extra or not fa:
+            raise ValueError(f"{a}: tree inputs {fa} must be a non-empty subset of the features {feats}")
     days = d["month"].to_numpy() * 100 + d["day"].to_numpy()
     return {
         a: fit_tree(
-            x,
+            d[per_action[a]].to_numpy(dtype=np.float32),
             specs[a].clamp(d[a].to_numpy(dtype=float)),
             days,
             action=a,
             spec=specs[a],
-            features=feats,
+            features=per_action[a],
             seed=seed,
             n_splits=n_splits,
             **kwargs,

@@ -272,7 +272,7 @@ def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) ->
     def run(folder: Path) -> dict[str, Any]:
         from vavlab.control.hybrid import HybridController
         from vavlab.controllers import make_controller
-        from vavlab.env.observation import observation_names
+        from vavlab.env.observation import decision_table
         from vavlab.env.run import simulate
         from vavlab.extract import load_rules, rules_never_fired
         from vavlab.extract.controller import write_rule_usage
@@ -283,7 +283,7 @@ def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) ->
         res = simulate(
             ctrl, folder, spec=config.run, controller_inputs={"rules": extract_dir / "rules.json"}, progress=progress
         )
-        dec = ctrl.decision_table(observation_names(res.design))
+        dec = decision_table(ctrl, res.design)
         never = rules_never_fired(book, dec)
         write_rule_usage(book, dec, folder)  # rule_usage.csv, rules_never_fired.json, Fig. 11 PNGs
         return {"kpis": res.kpis, "never_fired": never}
