@@ -375,10 +375,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--exclude-own-measurement",
         action=argparse.BooleanOptionalAction,
-        default=None,
+        default=False,
         help="leave each action's own measured value out of its tree (the measured SWT from the SWT tree, the "
-        "chilled-water flow from the valve tree; docs/rules.md). Default: kept for a paper-observation "
-        "model (the paper's extraction), left out for a vavlab-observation model",
+        "chilled-water flow from the valve tree; docs/rules.md). Default: kept, as in the paper",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output folder")

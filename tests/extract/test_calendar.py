@@ -213,8 +213,8 @@ def test_never_fired_rule_is_explained():
     )
     why = explain_never_fired(book, dec)
     assert why["swt"] == {}  # both rules fire
-    assert list(why["damper"]) == [2] and "SAT > 30 °C held in none of the 26 decisions" in why["damper"][2]
-    assert "range 12 °C to 16 °C" in why["damper"][2] and "20 training decision(s)" in why["damper"][2]
+    assert list(why["damper"]) == [2] and "SAT > 30.000 °C held in none of the 26 decisions" in why["damper"][2]
+    assert "range 12.000 °C to 16.000 °C" in why["damper"][2] and "20 training decision(s)" in why["damper"][2]
     assert list(why["valve"]) == [1]
     report = rule_usage_report(book, dec)
     row = report[(report["action"] == "damper") & (report["rule"] == 2)].iloc[0]
@@ -266,12 +266,13 @@ def test_extract_from_a_vavlab_model_uses_its_variant(vavlab_deployment, tmp_pat
     book = res.rules
     assert set(TIME_FEATURE_NAMES) <= set(book.features)
     assert book.metadata["observation_variant"] == "vavlab"
-    assert book.metadata["exclude_own_measurement"] is True  # the vavlab variant's default
-    assert "swt [°C]" not in book.metadata["tree_features"]["swt"]
+    assert book.metadata["exclude_own_measurement"] is False  # the default: the paper's extraction
+    assert book.metadata["tree_features"]["swt"] == list(book.features)
     assert len(book.metadata["building"]["observation"]) == 28
     assert json.loads((tmp_path / "rules" / "rules.json").read_text())["metadata"]["observation_variant"] == "vavlab"
-    paper_way = extract(drl, tmp_path / "keep", figures=False, max_leaves=4, exclude_own_measurement=False)
-    assert paper_way.rules.metadata["tree_features"]["swt"] == list(paper_way.rules.features)
+    drop = extract(drl, tmp_path / "drop", figures=False, max_leaves=4, exclude_own_measurement=True).rules
+    assert "swt [°C]" not in drop.metadata["tree_features"]["swt"]
+    assert "swt [°C]" not in drop.rulesets["swt"].features_used
 
 
 def test_rules_with_a_calendar_rule_deploy_on_the_bas_definition(tmp_path):

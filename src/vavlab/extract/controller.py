@@ -30,6 +30,7 @@ from vavlab.env.observation import (
     observation_names,
     observation_vector,
 )
+from vavlab.extract.export import DECIMALS
 from vavlab.extract.features import display_name
 from vavlab.extract.rules import ACTION_LABELS, ACTIONS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
@@ -283,7 +284,9 @@ def rules_never_fired(book: RuleBook, decisions: pd.DataFrame) -> dict[str, list
 
 
 def _fmt_value(value: float, unit: str) -> str:
-    return f"{value:.3g} {unit}".rstrip() if unit not in ("", "-") else f"{value:.3g}"
+    """``value`` with the decimals of ``rules.md`` plus one (so a threshold and a range end differ)."""
+    text = f"{value:.{DECIMALS.get(unit, 3) + 1}f}"
+    return f"{text} {unit}" if unit not in ("", "-") else text
 
 
 def explain_never_fired(

@@ -26,11 +26,12 @@ ST_OUTPUTS = {"swt": "SWT_SETPOINT", "damper": "DAMPER_POSITION", "valve": "VALV
 ST_RULE_OUTPUTS = {a: f"{a.upper()}_RULE" for a in ACTIONS}
 ST_BLOCK_NAME = "VAVLAB_RULES"
 
-_DECIMALS = {"°C": 2, "-": 3, "m3/s": 4, "h": 2}
+#: Decimals of a value in rule text, by unit.
+DECIMALS = {"°C": 2, "-": 3, "m3/s": 4, "h": 2}
 
 
 def _fmt(value: float, unit: str) -> str:
-    text = f"{value:.{_DECIMALS.get(unit, 3)}f}"
+    text = f"{value:.{DECIMALS.get(unit, 3)}f}"
     return f"{text} {unit}" if unit and unit != "-" else text
 
 

@@ -57,11 +57,6 @@ from vavlab.io.results import write_csv_atomic, write_text_atomic
 from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
 
-#: Default of ``exclude_own_measurement`` per observation variant: the paper's extraction (all
-#: inputs in every tree) for ``"paper"``; for ``"vavlab"`` chosen on the measured comparison
-#: of ``docs/rules.md`` ("Own measurement").
-EXCLUDE_OWN_MEASUREMENT_DEFAULT = {"paper": False, "vavlab": True}
-
 
 @dataclass
 class ExtractResult:
@@ -249,7 +244,7 @@ def extract(
     margin_abs: float = 1.0,
     margin_rel: float = 0.05,
     figures: bool = True,
-    exclude_own_measurement: bool | None = None,
+    exclude_own_measurement: bool = False,
 ) -> ExtractResult:
     """Extract rules from a DRL deployment (module docstring lists the outputs).
 
@@ -283,12 +278,12 @@ def extract(
         ZAT violation margin of the refinement's selection.
     figures : bool
         Write the PNG figures.
-    exclude_own_measurement : bool, optional
+    exclude_own_measurement : bool
         Leave each action's own measured value out of its tree
         (:data:`vavlab.extract.features.OWN_MEASUREMENTS`: the measured SWT from the SWT tree,
-        the chilled-water flow from the valve tree). Default (None): as
-        :data:`EXCLUDE_OWN_MEASUREMENT_DEFAULT` says for the deployment's observation variant
-        (kept for ``"paper"``, the paper's extraction).
+        the chilled-water flow from the valve tree). Default False, the paper's extraction:
+        on the two models compared (``docs/rules.md``, "Own measurement") leaving them out
+        never brought the rules' closed-loop energy closer to the DRL's.
     """
     src = deployment_dir(from_dir)
     with run_folder(out_dir, command="extract", inputs=[src / "decisions.parquet"]) as out:
@@ -299,11 +294,7 @@ def extract(
         model_path = deployment_model(src)
         record = read_model_record(model_path) if model_path is not None else None
         variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
-        exclude = (
-            EXCLUDE_OWN_MEASUREMENT_DEFAULT[variant]
-            if exclude_own_measurement is None
-            else bool(exclude_own_measurement)
-        )
+        exclude = bool(exclude_own_measurement)
         features = tree_features(obs_names)
         per_action = action_features(features, ACTIONS, exclude_own_measurement=exclude)
         data = operating_decisions(decisions, features)
