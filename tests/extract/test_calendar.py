@@ -375,3 +375,31 @@ def test_decision_table_refuses_names_of_another_length():
 
     with pytest.raises(ValueError, match=r"25 observation names for vectors of 28 values\. Fix: name them"):
         ctrl.decision_table(names())
+
+
+@pytest.mark.slow
+def test_brick_model_with_calendar_points_validates(calendar_book):
+    """The calendar inputs as Brick Parameter / Time_Parameter points (hours: QUDT HR): no SHACL
+    violation on vavlab's nodes with the Brick version shipped in brickschema (offline)."""
+    brickschema = pytest.importorskip("brickschema")
+    from rdflib import RDF, Namespace
+
+    from vavlab.extract import to_brick_turtle
+    from vavlab.extract.points import BUILDING_NS
+
+    _, _, book = calendar_book
+    g = brickschema.Graph(load_brick=True)
+    g.parse(data=to_brick_turtle(book), format="turtle")
+    _, results, _ = g.validate()
+    sh = Namespace("http://www.w3.org/ns/shacl#")
+    ours = [
+        str(results.value(r, sh.resultMessage))
+        for r in results.subjects(RDF.type, sh.ValidationResult)
+        if str(results.value(r, sh.focusNode)).startswith(BUILDING_NS)
+    ]
+    assert ours == []
+    brick, bldg = Namespace("https://brickschema.org/schema/Brick#"), Namespace(BUILDING_NS)
+    unit = Namespace("http://qudt.org/vocab/unit/")
+    assert (bldg.VAVLAB_HOURS_SINCE_START, RDF.type, brick.Time_Parameter) in g
+    assert (bldg.VAVLAB_OFF_HOURS_BEFORE_START, brick.hasUnit, unit.HR) in g
+    assert (bldg.VAVLAB_DAY_OF_WEEK, RDF.type, brick.Parameter) in g
