@@ -224,16 +224,31 @@ def fit_trees(
     specs: Mapping[str, ActionSpec],
     *,
     features: Sequence[str] | None = None,
+    action_features: Mapping[str, Sequence[str]] | None = None,
     seed: int = 0,
     n_splits: int = 5,
     **kwargs,
 ) -> dict[str, TreeFit]:
-    """One :class:`TreeFit` per action from a decisions table (see the module docstring)."""
+    """One :class:`TreeFit` per action from a decisions table (see the module docstring).
+
+    Parameters
+    ----------
+    features : sequence of str, optional
+        The tree inputs (default :func:`~vavlab.extract.features.tree_features` of the columns).
+    action_features : mapping, optional
+        Action -> its tree's inputs, a subset of ``features`` (e.g.
+        :func:`~vavlab.extract.features.action_features` without the action's own measurement);
+        default ``features`` for every action.
+    """
     d = operating_decisions(decisions, features)
     feats = list(features) if features is not None else tree_features(decisions.columns)
-    x = d[feats].to_numpy(dtype=np.float32)
-    days = d["month"].to_numpy() * 100 + d["day"].to_numpy()
     acts = actions_of(d.columns)
+    per_action = {a: list(action_features[a]) if action_features and a in action_features else feats for a in acts}
+    for a, fa in per_action.items():
+        extra = [f for f in fa if f not in feats]
+        if extra or not fa:
+            raise ValueError(f"{a}: tree inputs {fa} must be a non-empty subset of the features {feats}")
+    days = d["month"].to_numpy() * 100 + d["day"].to_numpy()
     lacking = [a for a in acts if a not in specs]
     if lacking:
         raise ValueError(
@@ -242,12 +257,12 @@ def fit_trees(
         )
     return {
         a: fit_tree(
-            x,
+            d[per_action[a]].to_numpy(dtype=np.float32),
             specs[a].clamp(d[a].to_numpy(dtype=float)),
             days,
             action=a,
             spec=specs[a],
-            features=feats,
+            features=per_action[a],
             seed=seed,
             n_splits=n_splits,
             **kwargs,
