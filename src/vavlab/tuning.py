@@ -186,8 +186,9 @@ def evaluate_candidate(params: dict[str, float], spec: dict[str, Any]) -> dict[s
     return {**{k: float(result.kpis[k]) for k in KPI_NAMES}, "wall_s": time.perf_counter() - t0}
 
 
-# A batch evaluator: unit points of one generation -> one KPI dict per point.
-BatchEvaluator = Callable[[list[np.ndarray]], list[dict[str, Any]]]
+# A batch evaluator: ``evaluate(points, each)`` evaluates the unit points of one generation and
+# calls ``each(j, kpis)`` as soon as point ``j``'s KPIs are known (in any order).
+BatchEvaluator = Callable[[list[np.ndarray], Callable[[int, dict[str, Any]], None]], None]
 # Called with each new history record as soon as it exists.
 OnRecord = Callable[[dict[str, Any]], None]
 
@@ -206,7 +207,8 @@ def cma_minimize(
     with step ``settings.sigma0``, bounds [0, 1] per coordinate, seeded by ``settings.seed``.
     Records of ``history`` (dicts with ``generation``, ``member``, ``x_<i>`` and the KPIs) are
     reused where the replayed strategy asks the same point; the others are evaluated, one
-    generation's at a time, by ``evaluate``.
+    generation's at a time, by ``evaluate``; ``on_record(record)`` is called for each new record
+    as soon as its evaluation ends.
 
     Raises
     ------
@@ -259,12 +261,22 @@ def cma_minimize(
                 records.append(None)
                 todo.append(k)
         if todo:
-            results = evaluate([points[k] for k in todo])
-            for k, kpis in zip(todo, results):
+
+            def each(
+                j: int,
+                kpis: dict[str, Any],
+                g: int = g,
+                todo: list[int] = todo,
+                points: list[np.ndarray] = points,
+                records: list[dict[str, Any] | None] = records,
+            ) -> None:
+                k = todo[j]
                 rec = _record(g, k, points[k], kpis, settings.penalty)
                 records[k] = rec
                 if on_record is not None:
-                    on_record(rec)
+                    on_record(rec)  # persisted at once: an interrupted generation keeps its finished members
+
+            evaluate([points[k] for k in todo], each)
         done = [r for r in records if r is not None]
         assert len(done) == len(points)
         out.extend(done)
@@ -405,9 +417,9 @@ def tune_search(
             best = best_record(history)
             bar.set_postfix_str(f"best {best['objective']:.1f} kWh")
 
-        def evaluate(points: list[np.ndarray]) -> list[dict[str, Any]]:
+        def evaluate(points: list[np.ndarray], each: Callable[[int, dict[str, Any]], None]) -> None:
             calls = [(SearchRuleSettings.from_unit(x).to_dict(), spec_dict) for x in points]
-            return run_jobs(evaluate_candidate, calls, engine=engine, jobs=jobs)
+            run_jobs(evaluate_candidate, calls, engine=engine, jobs=jobs, on_done=each)
 
         try:
             full = cma_minimize(evaluate, settings=settings, generations=generations, history=previous, on_record=keep)
