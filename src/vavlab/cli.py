@@ -261,6 +261,7 @@ def _search(args: argparse.Namespace) -> int:
             popsize=args.popsize,
             jobs=args.jobs,
             seed=args.seed,
+            sigma0=args.sigma0,
             resume=args.resume,
             progress=not args.quiet,
         )
@@ -459,6 +460,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--popsize", type=int, default=8, help="CMA-ES candidates per generation (default 8)")
     p.add_argument("--jobs", type=int, default=1, help="evaluations at once, worker processes (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of CMA-ES and the runs (default 0)")
+    p.add_argument(
+        "--sigma0", type=float, default=0.1, help="initial CMA-ES step, share of each parameter's range (default 0.1)"
+    )
     _add_sizing_arguments(p)
     p.add_argument(
         "--resume",

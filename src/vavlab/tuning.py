@@ -112,7 +112,8 @@ class SearchSettings:
     popsize : int
         CMA-ES population (candidates per generation, >= 2).
     sigma0 : float
-        Initial CMA-ES step size in the unit cube [-] (0.25: a quarter of each parameter's range).
+        Initial CMA-ES step size in the unit cube [-] (0.1: a tenth of each parameter's range; at
+        0.25, 7 of the 8 first June candidates broke the tdis limit, the reference start alone held it).
     seed : int
         Seed of CMA-ES (and of the runs' :class:`RunSpec`).
     penalty : ComfortPenalty
@@ -121,7 +122,7 @@ class SearchSettings:
     """
 
     popsize: int = 8
-    sigma0: float = 0.25
+    sigma0: float = 0.1
     seed: int = 0
     penalty: ComfortPenalty = ComfortPenalty()
     start: SearchRuleSettings = SearchRuleSettings()
@@ -340,7 +341,7 @@ def tune_search(
     popsize: int = 8,
     jobs: int = 1,
     seed: int = 0,
-    sigma0: float = 0.25,
+    sigma0: float = 0.1,
     penalty: ComfortPenalty | None = None,
     resume: bool = True,
     progress: bool = False,
@@ -397,9 +398,11 @@ def tune_search(
     out_path = Path(out_dir)
     kept = (HISTORY_PARQUET, HISTORY_CSV, SETTINGS_JSON) if resume else ()
     t0 = time.perf_counter()
+    expected = _settings_record(spec, settings)
+    if resume:  # refused before the run folder is cleaned: the other search's files stay
+        _read_history(out_path, expected)
     with run_folder(out_path, command="search", keep=kept, inputs=[spec.building, spec.weather]) as out:
-        expected = _settings_record(spec, settings)
-        previous = _read_history(out, expected)
+        previous = _read_history(out, expected) if resume else []
         write_json_atomic(out / SETTINGS_JSON, expected)
         history: list[dict[str, Any]] = list(previous)
         spec_dict = spec.to_dict()

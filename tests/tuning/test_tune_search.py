@@ -80,8 +80,10 @@ def test_best_is_no_worse_than_the_start_and_written(runs):
 
 def test_other_settings_are_refused_before_any_run(runs):
     root, *_ = runs
+    before = sorted(p.name for p in (root / "interrupted").iterdir())
     with pytest.raises(ConfigError, match="other settings.*--no-resume"):
         tune_search(root / "interrupted", spec=DAY, budget=4, popsize=2, seed=4)
+    assert sorted(p.name for p in (root / "interrupted").iterdir()) == before  # nothing removed
 
 
 def test_search_json_reproduces_its_kpis_in_simulate(runs, tmp_path, capsys):
