@@ -112,7 +112,8 @@ class SearchSettings:
     popsize : int
         CMA-ES population (candidates per generation, >= 2).
     sigma0 : float
-        Initial CMA-ES step size in the unit cube [-] (0.25: a quarter of each parameter's range).
+        Initial CMA-ES step size in the unit cube [-] (0.1: a tenth of each parameter's range; at
+        0.25, 7 of the 8 first June candidates broke the tdis limit, the reference start alone held it).
     seed : int
         Seed of CMA-ES (and of the runs' :class:`RunSpec`).
     penalty : ComfortPenalty
@@ -121,7 +122,7 @@ class SearchSettings:
     """
 
     popsize: int = 8
-    sigma0: float = 0.25
+    sigma0: float = 0.1
     seed: int = 0
     penalty: ComfortPenalty = ComfortPenalty()
     start: SearchRuleSettings = SearchRuleSettings()
@@ -186,8 +187,9 @@ def evaluate_candidate(params: dict[str, float], spec: dict[str, Any]) -> dict[s
     return {**{k: float(result.kpis[k]) for k in KPI_NAMES}, "wall_s": time.perf_counter() - t0}
 
 
-# A batch evaluator: unit points of one generation -> one KPI dict per point.
-BatchEvaluator = Callable[[list[np.ndarray]], list[dict[str, Any]]]
+# A batch evaluator: ``evaluate(points, each)`` evaluates the unit points of one generation and
+# calls ``each(j, kpis)`` as soon as point ``j``'s KPIs are known (in any order).
+BatchEvaluator = Callable[[list[np.ndarray], Callable[[int, dict[str, Any]], None]], None]
 # Called with each new history record as soon as it exists.
 OnRecord = Callable[[dict[str, Any]], None]
 
@@ -206,7 +208,8 @@ def cma_minimize(
     with step ``settings.sigma0``, bounds [0, 1] per coordinate, seeded by ``settings.seed``.
     Records of ``history`` (dicts with ``generation``, ``member``, ``x_<i>`` and the KPIs) are
     reused where the replayed strategy asks the same point; the others are evaluated, one
-    generation's at a time, by ``evaluate``.
+    generation's at a time, by ``evaluate``; ``on_record(record)`` is called for each new record
+    as soon as its evaluation ends.
 
     Raises
     ------
@@ -259,12 +262,22 @@ def cma_minimize(
                 records.append(None)
                 todo.append(k)
         if todo:
-            results = evaluate([points[k] for k in todo])
-            for k, kpis in zip(todo, results):
+
+            def each(
+                j: int,
+                kpis: dict[str, Any],
+                g: int = g,
+                todo: list[int] = todo,
+                points: list[np.ndarray] = points,
+                records: list[dict[str, Any] | None] = records,
+            ) -> None:
+                k = todo[j]
                 rec = _record(g, k, points[k], kpis, settings.penalty)
                 records[k] = rec
                 if on_record is not None:
-                    on_record(rec)
+                    on_record(rec)  # persisted at once: an interrupted generation keeps its finished members
+
+            evaluate([points[k] for k in todo], each)
         done = [r for r in records if r is not None]
         assert len(done) == len(points)
         out.extend(done)
@@ -328,7 +341,7 @@ def tune_search(
     popsize: int = 8,
     jobs: int = 1,
     seed: int = 0,
-    sigma0: float = 0.25,
+    sigma0: float = 0.1,
     penalty: ComfortPenalty | None = None,
     resume: bool = True,
     progress: bool = False,
@@ -385,9 +398,11 @@ def tune_search(
     out_path = Path(out_dir)
     kept = (HISTORY_PARQUET, HISTORY_CSV, SETTINGS_JSON) if resume else ()
     t0 = time.perf_counter()
+    expected = _settings_record(spec, settings)
+    if resume:  # refused before the run folder is cleaned: the other search's files stay
+        _read_history(out_path, expected)
     with run_folder(out_path, command="search", keep=kept, inputs=[spec.building, spec.weather]) as out:
-        expected = _settings_record(spec, settings)
-        previous = _read_history(out, expected)
+        previous = _read_history(out, expected) if resume else []
         write_json_atomic(out / SETTINGS_JSON, expected)
         history: list[dict[str, Any]] = list(previous)
         spec_dict = spec.to_dict()
@@ -405,9 +420,9 @@ def tune_search(
             best = best_record(history)
             bar.set_postfix_str(f"best {best['objective']:.1f} kWh")
 
-        def evaluate(points: list[np.ndarray]) -> list[dict[str, Any]]:
+        def evaluate(points: list[np.ndarray], each: Callable[[int, dict[str, Any]], None]) -> None:
             calls = [(SearchRuleSettings.from_unit(x).to_dict(), spec_dict) for x in points]
-            return run_jobs(evaluate_candidate, calls, engine=engine, jobs=jobs)
+            run_jobs(evaluate_candidate, calls, engine=engine, jobs=jobs, on_done=each)
 
         try:
             full = cma_minimize(evaluate, settings=settings, generations=generations, history=previous, on_record=keep)
