@@ -98,7 +98,7 @@ def test_spec_round_trip_and_errors():
     assert ResidualSpec.from_dict(json.loads(json.dumps(spec.as_dict()))) == spec
     with pytest.raises(ConfigError, match="unknown residual prior 'g36'"):
         ResidualSpec(prior="g36")
-    with pytest.raises(ConfigError, match="residual scale must be 3 values > 0"):
+    with pytest.raises(ConfigError, match="residual scale must be 3 or 4 values > 0"):
         ResidualSpec(scale=(1.0, 0.0, 1.0))
     with pytest.raises(ConfigError, match="demonstration_noise"):
         TrainConfig(demonstration_noise=(1.5,))
