@@ -218,6 +218,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             **{k: v for k, v in _sizing_fields(args).items() if v is not None},
             progress=not args.quiet,
             on_stage=stage_line,
+            protocol_dir=args.protocol,
         )
     except KeyboardInterrupt:
         print(
@@ -530,6 +531,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--address", default=None, help="Ray cluster address (--engine ray)")
     p.add_argument("--force", action="store_true", help="redo every stage (default: resume, skip finished stages)")
+    p.add_argument(
+        "--protocol",
+        default=None,
+        metavar="DIR",
+        help="a `vavlab protocol --out DIR` folder the report shows (default: OUT/protocol when it holds "
+        "summary.parquet); new protocol results rebuild the report",
+    )
     _add_sizing_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_reproduce)

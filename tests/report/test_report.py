@@ -1,4 +1,9 @@
-"""The report builder on small synthetic result folders (no simulation)."""
+"""The report builder on small synthetic result folders (no simulation).
+
+Also the one-screen summary, the held-out (protocol) section from a tiny protocol summary
+written by the protocol's own :func:`vavlab.protocol.summary.summary_table` on hand-made
+trials, the tables' scroll boxes, and that no finding is repeated.
+"""
 
 from __future__ import annotations
 
@@ -10,11 +15,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from vavlab.errors import InputFileError
 from vavlab.kpi import compute_kpis
-from vavlab.report.build import FIGURES, build_report, energy_integral_kwh
+from vavlab.protocol.stats import ComfortBounds
+from vavlab.protocol.summary import add_paired, summary_table
+from vavlab.report.build import FIGURES, build_report, energy_integral_kwh, wrap_tables
 from vavlab.report.discussion import discuss, pct_saving
 from vavlab.report.paper import PAPER_KPIS, PAPER_TREE_METRICS
 from vavlab.report.tables import table4, table5, table6
+from vavlab.study.pipeline import protocol_digests
 
 ZONES = ("Core_ZN", "Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimeter_ZN_4")
 AREA = 511.16
@@ -61,11 +70,21 @@ def write_run(folder, key, ts):
 SPECS = {
     "a2006": (900.0, 6000.0, 1.5, 7.0),
     "g36": (800.0, 5900.0, 1.8, 7.0),
+    "reference": (700.0, 5600.0, 1.0, 9.0),
+    "search": (450.0, 5200.0, 0.3, 10.0),
     "drl": (300.0, 5000.0, 0.2, 11.0),
     "rules": (320.0, 5100.0, 0.6, 10.5),
     "rules_refined": (310.0, 5050.0, 0.4, 10.8),
 }
-FOLDERS = {"a2006": "a2006", "g36": "g36", "drl": "drl", "rules": "rules", "rules_refined": "refined"}
+FOLDERS = {
+    "a2006": "a2006",
+    "g36": "g36",
+    "reference": "reference",
+    "search": "search",
+    "drl": "drl",
+    "rules": "rules",
+    "rules_refined": "refined",
+}
 
 
 @pytest.fixture(scope="module")
@@ -171,7 +190,8 @@ def test_discussion_numbers_are_the_computed_ones(study):
     s = 100 * (e["a2006"] - e["drl"]) / e["a2006"]
     assert num["saving_drl_vs_a2006_pct"] == pytest.approx(s)
     text = rep.discussion.markdown()
-    assert f"DRL used {s:.1f} % less energy than A2006" in text
+    summary = "\n".join(rep.discussion.summary)
+    assert f"DRL (paper preset) uses {s:.1f} % less than A2006" in summary and f"{s:.1f} %" not in text
     assert num["re_vs_drl_pct"] == pytest.approx(100 * (e["rules"] - e["drl"]) / e["drl"])
     assert num["order"] == ["drl", "rules", "g36", "a2006"] and num["paper_order_holds"]
     assert "holds in this simulation" in text
@@ -214,8 +234,11 @@ def test_discussion_says_when_the_ordering_fails():
     assert "A2006 uses 100.0 kWh, more than" not in text  # A2006 < G36 is an inversion of the paper too
     assert "G36 uses 110.0 kWh, more than A2006 (100.0 kWh)" in text
     assert d.numbers["saving_drl_vs_a2006_pct"] == pytest.approx(pct_saving(100.0, 105.0)) == pytest.approx(-5.0)
-    assert "DRL used 5.0 % more energy than A2006" in text
-    assert d.numbers["drl_saving_in_paper_range"] is False and "is not reproduced" in text
+    summary = "\n".join(d.summary)
+    assert "DRL (paper preset) uses 5.0 % more than A2006" in summary
+    assert d.numbers["drl_saving_in_paper_range"] is False
+    assert "~18–20 % saving **does not hold** (smaller here)" in summary
+    assert "G36 uses 10.0 % more energy than A2006 (paper: 2.8 % less): **does not hold**" in summary
 
 
 def test_figures_exist_and_are_png(study):
@@ -323,3 +346,184 @@ def test_report_uses_the_runs_floor_area_and_shows_plant_capacity(study, tmp_pat
     (line,) = _capacity_lines({"a2006": {"capacity": cap}})
     assert "fan at full speed 50.0% of occupied time" in line and "undersized: **yes**" in line
     assert "3.0 h" in line and "warning: the plant looks undersized" in line
+
+
+# -- summary, held-out section, table boxes, findings once (issue 14) --------------------------------
+
+# hand-made protocol results: two test periods, 5 seeds of the vavlab preset, three baselines;
+# energy [kWh], ZAT [°C·h], tdis [K·h/zone]; days 1..5 of each period with equal daily shares
+SEEDS = (0, 1, 2, 3, 4)
+LEARNED = {"july": [1300.0, 1320.0, 1280.0, 1400.0, 1310.0], "august": [1350.0, 1500.0, 1340.0, 1330.0, 1360.0]}
+LEARNED_ZAT = [0.1, 0.2, 0.7, 0.05, 0.3]  # seed 2 outside the 0.5 °C·h bound
+BASE = {
+    "july": {"a2006": 1450.0, "g36": 1380.0, "search": 1200.0},
+    "august": {"a2006": 1480.0, "g36": 1400.0, "search": 1250.0},
+}
+DAYS = 5
+
+
+def _protocol(folder):
+    rows, daily = [], {}
+
+    def add(tid, kind, row, period, seed, e, zat, ckpt=None):
+        rows.append(
+            {
+                "trial_id": tid,
+                "kind": kind,
+                "row": row,
+                "period": period,
+                "seed": seed,
+                "checkpoint": ckpt,
+                "selected": False,
+                "status": "done",
+                "error": None,
+                "energy_total_kWh": e,
+                "energy_fan_kWh": 0.1 * e,
+                "energy_chiller_kWh": 0.9 * e,
+                "zat_violation_degC": zat,
+                "zat_violation_operating_degC": zat,
+                "tdis_Kh_per_zone": zat / 10.0,
+                "ventilation_deficit_share": 0.0,
+            }
+        )
+        if period is not None:
+            daily[tid] = {f"07-{d:02d}": e / DAYS for d in range(1, DAYS + 1)}
+
+    for s in SEEDS:
+        add(f"train-{s}", "train", "vavlab", None, s, np.nan, np.nan)
+        for period, energies in LEARNED.items():
+            add(f"test-{period}-{s}", "test", "vavlab", period, s, energies[s], LEARNED_ZAT[s], ckpt=3)
+    for period, base in BASE.items():
+        for name, e in base.items():
+            add(f"base-{period}-{name}", "baseline", name, period, None, e, 0.0)
+    table = pd.DataFrame(rows)
+    for c in ("seed", "checkpoint"):
+        table[c] = table[c].astype("Int64")
+    table = add_paired(table, daily, "g36")
+    summary = summary_table(
+        table,
+        daily,
+        presets=["vavlab"],
+        baselines=["a2006", "g36", "search"],
+        periods=list(LEARNED),
+        comfort=ComfortBounds(),
+    )
+    folder.mkdir(parents=True)
+    table.to_parquet(folder / "protocol.parquet")
+    summary.to_parquet(folder / "summary.parquet")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def with_protocol(study, tmp_path_factory):
+    root, _, kpis = study
+    proto = _protocol(tmp_path_factory.mktemp("proto") / "protocol")
+    rep = build_report(root, tmp_path_factory.mktemp("rep"), protocol_dir=proto, context={"quick": True})
+    return rep, kpis, proto
+
+
+def _summary_section(md: str) -> str:
+    return md.split("## Summary", 1)[1].split("\n## ", 1)[0]
+
+
+def test_summary_opens_the_report_with_a_row_per_controller(study):
+    _, rep, kpis = study
+    md = rep.markdown_path.read_text()
+    headings = re.findall(r"^## (.+)$", md, flags=re.M)
+    assert headings[:2] == ["Summary", "Discussion"] and md.index("## Summary") < md.index("Table 4")
+    head = rep.tables["summary"].set_index("key")
+    assert list(head.index) == list(kpis)  # every controller present: A2006 … RE refined
+    g36 = kpis["g36"]["energy_total_kWh"]
+    for key, k in kpis.items():
+        assert head.loc[key, "kWh"] == pytest.approx(k["energy_total_kWh"], rel=1e-12)
+        assert head.loc[key, "vs G36 [%]"] == pytest.approx(100 * (k["energy_total_kWh"] - g36) / g36)
+        assert head.loc[key, "ZAT [°C·h]"] == pytest.approx(k["zat_violation_degC"])
+        assert head.loc[key, "tdis [K·h/zone]"] == pytest.approx(k["tdis_Kh_per_zone"])
+    section = _summary_section(md)
+    assert f"| DRL paper preset | {kpis['drl']['energy_total_kWh']:.1f} |" in section
+    bullets = [line for line in section.splitlines() if line.startswith("- ")]
+    assert 3 <= len(bullets) <= 6 and len(section.splitlines()) <= 25  # one screen
+    # the bullets' numbers are the data's: G36 vs A2006 against the paper's 2.8 %
+    a = kpis["a2006"]["energy_total_kWh"]
+    s = 100 * (a - g36) / a
+    p = 100 * (PAPER_KPIS["a2006"]["energy_total_kWh"] - PAPER_KPIS["g36"]["energy_total_kWh"]) / 1179.0
+    assert f"G36 uses {s:.1f} % less energy than A2006 (paper: {p:.1f} % less): **holds**" in section
+    share = kpis["a2006"]["energy_fan_kWh"] / a
+    assert f"{100 * share:.1f} % here vs {100 * 213 / 1179:.1f} % in the paper" in section
+    assert "Held-out evaluation over seeds: not in this report" in section
+    assert "Held-out evaluation over seeds (vavlab protocol)" not in headings  # no protocol: no section
+
+
+def test_each_finding_is_stated_once(study):
+    _, rep, kpis = study
+    md = rep.markdown_path.read_text()
+    e = {k: v["energy_total_kWh"] for k, v in kpis.items()}
+    g36_vs_a2006 = f"{100 * (e['a2006'] - e['g36']) / e['a2006']:.1f} %"
+    drl_vs_a2006 = f"{100 * (e['a2006'] - e['drl']) / e['a2006']:.1f} %"
+    fan_share = f"{100 * kpis['a2006']['energy_fan_kWh'] / e['a2006']:.1f} %"
+    for claim in (g36_vs_a2006, drl_vs_a2006, fan_share):
+        assert md.count(claim) == 1, claim
+    disc = rep.discussion.markdown()
+    assert g36_vs_a2006 not in disc and fan_share not in disc  # the summary states them; the discussion doesn't
+    # the seeds/figures provenance and the totals are not restated in the discussion
+    assert f"A2006 {e['a2006']:.1f} kWh" not in disc
+
+
+def test_html_wraps_every_table_in_a_scroll_box(study):
+    _, rep, _ = study
+    html = rep.html_path.read_text()
+    n_tables = html.count("<table")
+    assert n_tables >= 4  # summary, Tables 4-6
+    assert html.count("<div class='tablewrap'><table") == n_tables and html.count("</table></div>") == n_tables
+    assert ".tablewrap{overflow-x:auto" in html
+    assert "<h2 id='summary'>Summary</h2>" in html and 'href="#discussion"' in html
+    assert "paper_<wbr>total_<wbr>kWh" in html  # long column names may wrap at underscores
+    assert wrap_tables("<p>x</p><table a='1'></table>") == "<p>x</p><div class='tablewrap'><table a='1'></table></div>"
+
+
+def test_heldout_section_and_rows_from_the_protocol_files(with_protocol):
+    rep, _, proto = with_protocol
+    md = rep.markdown_path.read_text()
+    assert "## Held-out evaluation over seeds (vavlab protocol)" in md
+    head = rep.tables["summary"].set_index("key")
+    row = head.loc["protocol:vavlab"]
+    med = float(np.median(LEARNED["july"]))  # 1310 kWh, hand median of the five seeds
+    assert row["controller"] == "DRL vavlab preset (median of 5 seeds, protocol july)"
+    assert row["kWh"] == pytest.approx(med)
+    assert row["vs G36 [%]"] == pytest.approx(100 * (med - 1380.0) / 1380.0)  # the protocol's G36, not the study's
+    assert row["ZAT [°C·h]"] == pytest.approx(0.2)
+    t = rep.tables["heldout"]
+    assert list(dict.fromkeys(t["period"])) == ["july", "august"]
+    jul = t[(t["period"] == "july") & (t["controller"] == "DRL vavlab preset")].iloc[0]
+    assert jul["kWh median [CI]"].startswith(f"{med:.1f} [")
+    # seeds below G36's 1380 kWh and within ZAT <= 0.5, tdis <= 0.1: seeds 0, 1, 4 (seed 2 too warm, 3 above)
+    assert jul["beat G36"] == "3/5"
+    assert jul["gap captured [%]"] == f"{100 * (1380.0 - med) / (1380.0 - 1200.0):.0f}"
+    # paired daily difference: equal daily shares -> (mean of seeds - G36) / days, exactly
+    d = (np.mean(LEARNED["july"]) - 1380.0) / DAYS
+    assert jul["Δ/day vs G36 [kWh] [CI]"].startswith(f"{d:.2f}")
+    seeds = rep.tables["heldout_seeds"]
+    assert len(seeds) == len(SEEDS) and seeds.iloc[2]["august"] == f"{LEARNED['august'][2]:.1f} / 0.70 / 0.070"
+    bullet = [b for b in rep.discussion.summary if b.startswith("Best learned row")][0]
+    assert f"july: DRL vavlab preset {100 * (med - 1380.0) / 1380.0:+.1f} % vs G36, 3/5 seeds beat G36" in bullet
+    html = rep.html_path.read_text()
+    assert html.count("<table") == html.count("<div class='tablewrap'><table")
+
+
+def test_protocol_dir_without_summary_is_a_clear_error(study, tmp_path):
+    root, _, _ = study
+    with pytest.raises(InputFileError, match="vavlab protocol --out"):
+        build_report(root, tmp_path / "r", protocol_dir=tmp_path / "nothing")
+
+
+def test_report_inputs_digest_follows_the_protocol_summary(tmp_path):
+    assert protocol_digests(tmp_path) == {}
+    proto = _protocol(tmp_path / "protocol")
+    first = protocol_digests(proto)
+    assert set(first) == {"summary.parquet", "protocol.parquet"}
+    s = pd.read_parquet(proto / "summary.parquet")
+    s.loc[0, "energy_median"] += 1.0  # new protocol results
+    s.to_parquet(proto / "summary.parquet")
+    second = protocol_digests(proto)
+    assert second["summary.parquet"] != first["summary.parquet"]
+    assert second["protocol.parquet"] == first["protocol.parquet"]

@@ -7,11 +7,15 @@
   for the hybrid controllers; ``rules/`` may hold ``rule_usage_swt.png``);
 - ``train/episodes.csv`` (reward terms per episode), ``extract/`` (``tree_metrics.csv``,
   ``tree_swt.png``, ``rules.md``, ``rules.json``),
+- optionally ``protocol/summary.parquet`` and ``protocol/protocol.parquet`` (``vavlab protocol
+  --out <study>/protocol``; or ``protocol_dir=``): the held-out evaluation over seeds,
 
 and writes into ``out_dir``: ``report.md``, ``report.html`` (self-contained: figures as base64
 PNG, tables as HTML), ``figures/fig09_….png`` … ``fig16_….png``, ``tables/table{4,5,6}.{csv,md}``,
-``rules.md``. Missing inputs (e.g. no refined rules) leave their rows or figures out and are
-listed under "Missing inputs" in the report.
+``rules.md``. The report opens with a one-screen summary (the headline table, one row per
+controller, and the "what holds" bullets of :func:`vavlab.report.discussion.discuss`). Missing
+inputs (e.g. no refined rules) leave their rows or figures out and are listed under "Missing
+inputs" in the report.
 """
 
 from __future__ import annotations
@@ -35,8 +39,9 @@ from vavlab.kpi.metrics import energy_kwh
 from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
 from vavlab.report import figures as F
 from vavlab.report.discussion import Discussion, discuss
+from vavlab.report.heldout import HeldOut, best_learned, heldout_table, learned_rows, load_heldout, seed_table
 from vavlab.report.paper import CITATION
-from vavlab.report.tables import LABELS, table4, table5, table6, to_html, to_markdown
+from vavlab.report.tables import LABELS, headline, table4, table5, table6, to_html, to_markdown
 
 #: Result folder of each controller inside a study folder.
 CONTROLLER_FOLDERS = {
@@ -339,11 +344,16 @@ def _markdown_of(block: Block, prefix: str) -> list[str]:
     return [_md_figure(block.path.name, block.text, prefix)]
 
 
+def slug(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading (lower case, punctuation dropped, spaces as hyphens)."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
 def _html_of(block: Block) -> str:
     if block.kind == "title":
         return f"<h1>{html.escape(block.text)}</h1>"
     if block.kind == "heading":
-        return f"<h2>{html.escape(block.text)}</h2>"
+        return f"<h2 id='{slug(block.text)}'>{html.escape(block.text)}</h2>"
     if block.kind in ("text", "markdown"):
         return _md_to_html(block.text)
     if block.kind == "table":
@@ -362,13 +372,20 @@ def render_markdown(doc: Sequence[Block], prefix: str = "figures/") -> str:
     return "\n".join(line for block in doc for line in _markdown_of(block, prefix))
 
 
+def wrap_tables(text: str) -> str:
+    """Every ``<table>`` of ``text`` inside a ``div.tablewrap`` box that scrolls horizontally (:data:`_CSS`)."""
+    text = re.sub(r"<table\b", "<div class='tablewrap'><table", text)
+    return text.replace("</table>", "</table></div>")
+
+
 def render_html(doc: Sequence[Block]) -> str:
-    """The document as one self-contained HTML page (figures embedded)."""
+    """The document as one self-contained HTML page (figures embedded, tables in scroll boxes)."""
     return "\n".join(
         [
-            "<!DOCTYPE html><html><head><meta charset='utf-8'><title>vavlab study report</title>",
+            "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+            "<meta name='viewport' content='width=device-width, initial-scale=1'><title>vavlab study report</title>",
             f"<style>{_CSS}</style></head><body>",
-            *(_html_of(b) for b in doc),
+            *(wrap_tables(_html_of(b)) for b in doc),
             "</body></html>",
         ]
     )
@@ -382,6 +399,7 @@ def build_report(
     stages: Mapping[str, Any] | None = None,
     controllers: Sequence[str] | None = None,
     seed_dirs: Mapping[int, str | Path] | None = None,
+    protocol_dir: str | Path | None = None,
 ) -> ReportResult:
     """Build the report of a study folder (layout in the module docstring).
 
@@ -405,6 +423,16 @@ def build_report(
         with median, min–max (and a bootstrap CI from 5 seeds), and the figures, Table 4 and the
         rules are those of :func:`representative_seed`. Default: the learned results are in
         ``study_dir`` itself (one seed).
+    protocol_dir : path, optional
+        A ``vavlab protocol`` output folder (``summary.parquet``, ``protocol.parquet``): the
+        section "Held-out evaluation over seeds (vavlab protocol)" and the protocol's learned
+        rows in the summary. Default: ``study_dir/protocol`` when it holds a summary.parquet
+        (else the section is left out).
+
+    Raises
+    ------
+    InputFileError
+        ``protocol_dir`` given but without a protocol summary.parquet.
     """
     study = Path(study_dir)
     out = Path(out_dir) if out_dir is not None else study / "report"
@@ -412,6 +440,11 @@ def build_report(
     fig_dir.mkdir(parents=True, exist_ok=True)
     tab_dir.mkdir(parents=True, exist_ok=True)
     missing: list[str] = []
+    held = (
+        load_heldout(protocol_dir, required=True)
+        if protocol_dir is not None
+        else load_heldout(study / "protocol", required=False)
+    )
     per_seed = seed_kpis(seed_dirs) if seed_dirs is not None and len(seed_dirs) > 1 else {}
     rep = representative_seed(seed_dirs) if seed_dirs is not None and per_seed else None
     learned = Path(seed_dirs[rep]) if seed_dirs is not None and rep is not None else study
@@ -435,15 +468,24 @@ def build_report(
     series = {k: r.timeseries for k, r in runs.items()}
 
     # -- tables -------------------------------------------------------------------------------
-    tables: dict[str, pd.DataFrame] = {"table5": table5(kpis), "table6": table6(kpis)}
+    tables: dict[str, pd.DataFrame] = {
+        "summary": headline(kpis, n_seeds=max(len(per_seed), 1), extra=learned_rows(held) if held else ()),
+        "table5": table5(kpis),
+        "table6": table6(kpis),
+    }
     if per_seed:
         tables["seeds"] = seeds_table(per_seed)
+    if held is not None:
+        tables["heldout"] = heldout_table(held)
+        per_seed_heldout = seed_table(held)
+        if per_seed_heldout is not None:
+            tables["heldout_seeds"] = per_seed_heldout
     metrics_csv = learned / "extract" / "tree_metrics.csv"
     if metrics_csv.is_file():
         tables["table4"] = table4(pd.read_csv(metrics_csv))
     else:
         missing.append("tree metrics (extract/tree_metrics.csv)")
-    digits = {"table4": 3, "table5": 1, "table6": 2, "seeds": 2}
+    digits = {"summary": 1, "table4": 3, "table5": 1, "table6": 2, "seeds": 2, "heldout": 1, "heldout_seeds": 1}
     for name, frame in tables.items():
         write_csv_atomic(tab_dir / f"{name}.csv", frame.drop(columns=["key"], errors="ignore"), index=False)
         write_text_atomic(tab_dir / f"{name}.md", to_markdown(frame, digits[name]))
@@ -489,9 +531,12 @@ def build_report(
     refined_md = learned / "refined" / "rules.md"
     refined_text = refined_md.read_text(encoding="utf-8") if refined_md.is_file() else ""
     check = {k: energy_integral_kwh(ts) for k, ts in series.items()}
-    ctx = _context(runs, learned, {**(context or {}), **(_seed_context(per_seed, rep) if rep is not None else {})})
+    extra_ctx: dict[str, Any] = {**(context or {}), **(_seed_context(per_seed, rep) if rep is not None else {})}
+    if held is not None:
+        extra_ctx["heldout_best"] = best_learned(held)
+    ctx = _context(runs, learned, extra_ctx)
     disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
-    hidden = ("never_fired", "seed_energy", "seed_zat", "n_seeds")
+    hidden = ("never_fired", "seed_energy", "seed_zat", "n_seeds", "heldout_best")
     meta = run_metadata({k: v for k, v in ctx.items() if k not in hidden}, seed=ctx.get("seed"))
 
     doc = _document(
@@ -508,6 +553,7 @@ def build_report(
         _refined_title(ctx),
         area=floor_area_m2(runs),
         seeds_note=_seeds_note(ctx),
+        held=held,
     )
     md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
     html_path = write_text_atomic(out / "report.html", render_html(doc))
@@ -621,10 +667,23 @@ def _document(
     refined_title,
     seeds_note="",
     area=math.nan,
+    held: HeldOut | None = None,
 ) -> list[Block]:
     """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
+    basis = "Study rows: this run (*Run metadata*), change vs this run's G36"
+    if held is not None and any(k.startswith("protocol:") for k in tables["summary"]["key"]):
+        basis += "; protocol rows: the protocol's first test period, change vs the protocol's G36 on it"
     doc = [
         Block("title", "vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)"),
+        Block("heading", "Summary"),
+        Block(
+            "text",
+            f"{basis}. kWh: total electric energy (fan + chiller); ZAT: occupied ZAT violation from the "
+            "23–25 °C band; tdis: BOPTEST discomfort; OA < V_ot: share of occupied time below the 62.1 "
+            "outdoor-air flow.",
+        ),
+        Block("table", frame=tables["summary"], digits=1),
+        Block("markdown", "".join(f"- {b}\n" for b in disc.summary) + "\n"),
         Block("text", f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*)."),
         Block("heading", "Discussion"),
         Block("markdown", disc.markdown()),
@@ -670,6 +729,8 @@ def _document(
             ),
             Block("table", frame=tables["seeds"], digits=2),
         ]
+    if held is not None:
+        doc += _heldout_blocks(held, tables)
     doc += [
         Block("text", "Energy check (KPI vs time series):"),
         Block("text", "\n".join(_check_lines(kpis, check))),
@@ -683,7 +744,6 @@ def _document(
         ),
         Block("text", "\n".join(_capacity_lines(kpis))),
         Block("heading", "Figures"),
-        *([Block("text", seeds_note)] if seeds_note else []),
     ]
     doc += [Block("figure", caption, path=Path(figs[key])) for key, (_file, caption) in FIGURES.items() if key in figs]
     doc += [Block("heading", "Extracted rules"), Block("text", demote_headings(rules_text) or "*not available*")]
@@ -695,9 +755,37 @@ def _document(
     return doc
 
 
+def _heldout_blocks(held: HeldOut, tables: Mapping[str, pd.DataFrame]) -> list[Block]:
+    """The section "Held-out evaluation over seeds (vavlab protocol)" from the protocol's files."""
+    out = [
+        Block("heading", "Held-out evaluation over seeds (vavlab protocol)"),
+        Block(
+            "text",
+            f"From `{held.folder.name}/summary.parquet` (`vavlab protocol`; its settings and periods in "
+            f"`{held.folder.name}/summary.md`): each learned row trained per seed, its checkpoint selected on "
+            "the validation period, then tested on each period below; the baselines run once per period. "
+            "kWh median [95 % bootstrap CI over the seeds] and IQM; ZAT [°C·h] and tdis [K·h/zone]: medians; "
+            "beat G36: seeds with less energy than G36 within the comfort bounds; gap captured: share of the "
+            "G36 → search energy gap the median captures; Δ/day: paired daily energy difference against G36 "
+            "[kWh/day, CI over the days] (negative = less than G36).",
+        ),
+        Block("table", frame=tables["heldout"], digits=1),
+    ]
+    if "heldout_seeds" in tables:
+        out += [
+            Block("text", "Every seed on each test period: energy [kWh] / ZAT violation [°C·h] / tdis [K·h/zone]."),
+            Block("table", frame=tables["heldout_seeds"], digits=1),
+        ]
+    return out
+
+
 _CSS = (
-    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
-    "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
-    "table td,table th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.45}"
+    ".tablewrap{overflow-x:auto;max-width:100%;margin:1em 0}"
+    "table{border-collapse:collapse;font-size:82%}"
+    "table td,table th{border:1px solid #bbb;padding:2px 6px;text-align:right}"
+    "table th{white-space:normal;overflow-wrap:anywhere;vertical-align:bottom;background:#f4f4f4}"
+    "table td{white-space:nowrap}table td:first-child,table th:first-child{text-align:left}"
+    "table td:first-child{white-space:normal;min-width:9em}"
     "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}"
 )

@@ -44,6 +44,9 @@ class Discussion:
 
     paragraphs: list[str]
     numbers: dict[str, Any] = field(default_factory=dict)
+    #: The "what holds" bullets of the report's one-screen summary (each finding stated once:
+    #: the paragraphs do not repeat them).
+    summary: list[str] = field(default_factory=list)
 
     def markdown(self) -> str:
         return "\n\n".join(self.paragraphs) + "\n"
@@ -61,42 +64,39 @@ def _inversions(order: Sequence[str]) -> list[tuple[str, str]]:
     return out
 
 
-def _median_note(ctx: Mapping[str, Any]) -> str:
-    """' (DRL and RE: medians over N seeds)' when the study has several seeds, else ''."""
-    n = int(ctx.get("n_seeds") or 0)
-    return f" (DRL and RE: medians over {n} seeds)" if n > 1 else ""
-
-
 def _ordering(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
-    """The paper's energy ordering DRL < RE < G36 < A2006, and whether it holds."""
+    """The paper's energy ordering DRL < RE < G36 < A2006, and whether it holds (totals: the summary table)."""
     four = [k for k in PAPER_ORDER if k in energy]
     order = sorted(four, key=lambda k: energy[k])
     num["order"] = order
     inv = _inversions(order)
     num["paper_order_holds"] = not inv and len(four) == len(PAPER_ORDER)
-    totals = ", ".join(f"{_label(k)} {energy[k]:.1f} kWh" for k in order) + _median_note(ctx)
     if num["paper_order_holds"]:
         return (
-            f"**Ordering.** Total electric energy (fan + chiller): {totals}. The paper's ordering "
-            f"{_order_text(PAPER_ORDER)} holds in this simulation."
+            f"**Ordering.** By total electric energy (fan + chiller; the summary table): {_order_text(order)}. "
+            f"The paper's ordering {_order_text(PAPER_ORDER)} holds in this simulation."
         )
-    else:
 
-        def cmp(a: str, b: str) -> str:
-            return "more than" if energy[a] > energy[b] else "as much as"
+    def cmp(a: str, b: str) -> str:
+        return "more than" if energy[a] > energy[b] else "as much as"
 
-        swapped = "; ".join(
-            f"{_label(a)} uses {energy[a]:.1f} kWh, {cmp(a, b)} {_label(b)} ({energy[b]:.1f} kWh)" for a, b in inv
-        )
-        return (
-            f"**Ordering.** Total electric energy (fan + chiller): {totals}, i.e. {_order_text(order)}. "
-            f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
-            + (f": {swapped}." if swapped else " (not all four controllers were simulated).")
-        )
+    swapped = "; ".join(
+        f"{_label(a)} uses {energy[a]:.1f} kWh, {cmp(a, b)} {_label(b)} ({energy[b]:.1f} kWh)" for a, b in inv
+    )
+    return (
+        f"**Ordering.** By total electric energy (fan + chiller; the summary table): {_order_text(order)}. "
+        f"The paper's ordering {_order_text(PAPER_ORDER)} does not hold here"
+        + (f": {swapped}." if swapped else " (not all four controllers were simulated).")
+    )
 
 
 def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
-    """Savings against the baselines, against the paper's, and the rules' gap to DRL."""
+    """Savings against the baselines and against the paper's.
+
+    Every saving is recorded in ``num``; the paragraph states those the summary does not
+    (:func:`_summary` states G36 vs A2006, DRL vs both baselines and RE vs DRL): the rules'
+    savings against the baselines and the refined rules against the one-shot ones.
+    """
     lines = []
     for who in ("drl", "rules", "rules_refined"):
         for ref in ("a2006", "g36"):
@@ -109,59 +109,42 @@ def _savings(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, An
                     else math.nan
                 )
                 num[f"paper_saving_{who}_vs_{ref}_pct"] = p
-                word = "less" if s >= 0 else "more"
-                ptxt = f" (paper: {p:.1f} % less)" if math.isfinite(p) else ""
-                lines.append(f"{_label(who)} used {abs(s):.1f} % {word} energy than {_label(ref)}{ptxt}")
+                if who != "drl":
+                    word = "less" if s >= 0 else "more"
+                    ptxt = f" (paper: {p:.1f} % less)" if math.isfinite(p) else ""
+                    lines.append(f"{_label(who)} used {abs(s):.1f} % {word} energy than {_label(ref)}{ptxt}")
     if "g36" in energy and "a2006" in energy:
-        s = pct_saving(energy["a2006"], energy["g36"])
-        num["saving_g36_vs_a2006_pct"] = s
-        p = pct_saving(PAPER_KPIS["a2006"]["energy_total_kWh"], PAPER_KPIS["g36"]["energy_total_kWh"])
-        lines.append(f"G36 used {abs(s):.1f} % {'less' if s >= 0 else 'more'} than A2006 (paper: {p:.1f} % less)")
-    if lines:
-        n = int(ctx.get("n_seeds") or 0)
-        note = f" DRL and RE: medians over {n} seeds." if n > 1 else ""
-        text = "**Savings.**" + note + " " + "; ".join(lines) + "."
-        if "saving_drl_vs_a2006_pct" in num and "saving_drl_vs_g36_pct" in num:
-            lo = min(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
-            hi = max(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
-            within = 17.0 <= lo and hi <= 21.5
-            num["drl_saving_in_paper_range"] = within
-            text += (
-                f" The paper's claim that DRL saves about 18–20 % against both baselines "
-                f"{'is reproduced' if within else 'is not reproduced'} (here {lo:.1f} % to {hi:.1f} %)."
+        num["saving_g36_vs_a2006_pct"] = pct_saving(energy["a2006"], energy["g36"])
+        num["paper_saving_g36_vs_a2006_pct"] = pct_saving(
+            PAPER_KPIS["a2006"]["energy_total_kWh"], PAPER_KPIS["g36"]["energy_total_kWh"]
+        )
+    if "saving_drl_vs_a2006_pct" in num and "saving_drl_vs_g36_pct" in num:
+        lo = min(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
+        hi = max(num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"])
+        num["drl_saving_in_paper_range"] = 17.0 <= lo and hi <= 21.5
+    if "rules" in energy and "drl" in energy:
+        num["re_vs_drl_pct"] = 100.0 * (energy["rules"] - energy["drl"]) / energy["drl"]
+        num["paper_re_vs_drl_pct"] = (
+            100.0
+            * (PAPER_KPIS["rules"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"])
+            / PAPER_KPIS["drl"]["energy_total_kWh"]
+        )
+        num["re_within_3pct_of_drl"] = abs(num["re_vs_drl_pct"]) <= 3.5
+    text = "**Savings.** " + "; ".join(lines) + "." if lines else ""
+    if "rules_refined" in energy and "rules" in energy:
+        d = pct_saving(energy["rules"], energy["rules_refined"])
+        num["saving_rules_refined_vs_rules_pct"] = d
+        change = "the same energy as" if abs(d) < 0.05 else f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than"
+        text += (
+            f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
+            f"{change} the one-shot rules"
+            + (
+                f" and are {100.0 * (energy['rules_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
+                if "drl" in energy
+                else "."
             )
-        if "rules" in energy and "drl" in energy:
-            gap = 100.0 * (energy["rules"] - energy["drl"]) / energy["drl"]
-            num["re_vs_drl_pct"] = gap
-            p_gap = (
-                100.0
-                * (PAPER_KPIS["rules"]["energy_total_kWh"] - PAPER_KPIS["drl"]["energy_total_kWh"])
-                / PAPER_KPIS["drl"]["energy_total_kWh"]
-            )
-            num["paper_re_vs_drl_pct"] = p_gap
-            close = abs(gap) <= 3.5
-            num["re_within_3pct_of_drl"] = close
-            text += (
-                f" RE is {gap:+.1f} % from DRL (paper {p_gap:+.1f} %): the extracted rules "
-                f"{'do' if close else 'do not'} stay within about 3 % of the policy they imitate."
-            )
-        if "rules_refined" in energy and "rules" in energy:
-            d = pct_saving(energy["rules"], energy["rules_refined"])
-            num["saving_rules_refined_vs_rules_pct"] = d
-            change = (
-                "the same energy as" if abs(d) < 0.05 else f"{abs(d):.1f} % {'less' if d >= 0 else 'more'} energy than"
-            )
-            text += (
-                f" The closed-loop refined rules (DAgger, iteration {ctx.get('refined_iteration', '?')} kept) use "
-                f"{change} the one-shot rules"
-                + (
-                    f" and are {100.0 * (energy['rules_refined'] - energy['drl']) / energy['drl']:+.1f} % from DRL."
-                    if "drl" in energy
-                    else "."
-                )
-            )
-        return text
-    return None
+        )
+    return text.strip() or None
 
 
 def _range(values: Sequence[float], unit: str, digits: int = 1) -> tuple[str, dict[str, float]]:
@@ -197,11 +180,8 @@ def _seeds(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]
         parts.append(bit)
     seeds = ", ".join(map(str, ctx.get("seeds", [])))
     return (
-        f"**Seeds.** {n} training seeds ({seeds}); every number of the learned controllers above and in "
-        "Tables 5–6 is the median over the seeds, here with its spread: "
-        + "; ".join(parts)
-        + f". The figures, Table 4 and the rules show seed {ctx.get('representative_seed')}, the run with the "
-        "median DRL energy, not the best one; the seeds table lists every seed."
+        f"**Seeds.** {n} training seeds ({seeds}); the learned rows of the summary and of Tables 5–6 are "
+        "medians over the seeds, here with their spread: " + "; ".join(parts) + "."
     )
 
 
@@ -237,34 +217,33 @@ def _fan_chiller(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -
 
 
 def _comfort(kpis: Mapping[str, Mapping[str, float]], num: dict[str, Any]) -> str | None:
-    """ZAT violations of every controller against the paper's."""
+    """Whether the learned controllers keep comfort better than the baselines (values: Table 6).
+
+    The DRL's claim is the summary's (:func:`_summary`); the paragraph states the rules' and
+    what the two ZAT-violation columns compare.
+    """
     viol = {k: float(v["zat_violation_degC"]) for k, v in kpis.items()}
-    if viol:
-        num["zat_violation"] = viol
-        base_min = (
-            min(viol[k] for k in ("a2006", "g36") if k in viol)
-            if any(k in viol for k in ("a2006", "g36"))
-            else math.nan
-        )
-        parts = ", ".join(f"{_label(k)} {viol[k]:.2f}" for k in kpis)
-        ppts = ", ".join(f"{_label(k)} {PAPER_KPIS[k]['zat_violation_degC']:.1f}" for k in PAPER_ORDER[::-1])
-        claims = []
-        for who in ("drl", "rules"):
-            if who in viol and math.isfinite(base_min):
-                fewer = viol[who] < base_min
-                num[f"{who}_fewer_violations_than_baselines"] = fewer
+    if not viol:
+        return None
+    num["zat_violation"] = viol
+    base = [viol[k] for k in ("a2006", "g36") if k in viol]
+    claims = []
+    for who in ("drl", "rules", "rules_refined"):
+        if who in viol and base:
+            fewer = viol[who] < min(base)
+            num[f"{who}_fewer_violations_than_baselines"] = fewer
+            if who != "drl":
                 claims.append(
                     f"{_label(who)} {'has' if fewer else 'does not have'} fewer violations than both baselines"
+                    + (" (paper: RE has)" if who == "rules" else "")
                 )
-        return (
-            f"**Comfort.** ZAT violations [°C·h, occupied hours, summed over zones]: {parts} "
-            f"(paper, °C: {ppts}). "
-            + ("; ".join(claims) + "." if claims else "")
-            + " The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
-            "zone's hourly mean temperature outside 23–25 °C over occupied hours, so the two columns "
-            "compare in ranking rather than in magnitude (tdis in Table 6 is the BOPTEST definition)."
-        )
-    return None
+    return (
+        "**Comfort.** "
+        + ("; ".join(claims) + ". " if claims else "")
+        + "The paper does not define its ZAT-violation integral; vavlab sums the distance of each "
+        "zone's hourly mean temperature outside 23–25 °C over occupied hours, so vavlab's and the paper's "
+        "columns of Table 6 compare in ranking rather than in magnitude (tdis is the BOPTEST definition)."
+    )
 
 
 def _rules(tree_table: pd.DataFrame | None, num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
@@ -316,14 +295,7 @@ def _why(
         "Buildings models in Spawn; fan and chiller sizing, part-load curves and the controllers' tuning "
         "differ accordingly."
     )
-    if "a2006" in energy:
-        p_share = PAPER_KPIS["a2006"]["energy_fan_kWh"] / PAPER_KPIS["a2006"]["energy_total_kWh"]
-        share = float(kpis["a2006"]["energy_fan_kWh"]) / energy["a2006"] if energy["a2006"] else math.nan
-        num["fan_share_a2006"] = share
-        why.append(
-            f"The fan's share of A2006's energy is {100 * share:.1f} % here vs {100 * p_share:.1f} % in the "
-            "paper, which bounds how much a supervisory policy can save on the fan."
-        )
+    why.append("The fan's share of the energy, which bounds the saving on the fan, is in the summary.")
     if ctx.get("quick"):
         why.append(
             f"This is a QUICK run ({ctx.get('n_days', '?')} days, {ctx.get('episodes', '?')} SAC episodes): "
@@ -375,6 +347,112 @@ def _computing_time(num: dict[str, Any], ctx: Mapping[str, Any]) -> str | None:
     return None
 
 
+#: Section anchors the summary links to (GitHub-style slugs of the report's headings).
+DISCUSSION_LINK = "[Discussion](#discussion)"
+HELDOUT_LINK = "[held-out evaluation](#held-out-evaluation-over-seeds-vavlab-protocol)"
+
+
+def _verdict(ok: bool) -> str:
+    return "**holds**" if ok else "**does not hold**"
+
+
+def _summary(
+    kpis: Mapping[str, Mapping[str, float]], energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]
+) -> list[str]:
+    """The summary's "what holds" bullets, from the numbers the paragraphs recorded and the context.
+
+    ``ctx["heldout_best"]``: :func:`vavlab.report.heldout.best_learned` of the protocol (if any).
+    """
+    out = []
+    pa = PAPER_KPIS["a2006"]
+    if "saving_g36_vs_a2006_pct" in num:
+        s, p = num["saving_g36_vs_a2006_pct"], num["paper_saving_g36_vs_a2006_pct"]
+        out.append(
+            f"G36 uses {abs(s):.1f} % {'less' if s >= 0 else 'more'} energy than A2006 (paper: {p:.1f} % less): "
+            f"{_verdict(s > 0)}."
+        )
+    if "drl_saving_in_paper_range" in num:
+        sa, sg = num["saving_drl_vs_a2006_pct"], num["saving_drl_vs_g36_pct"]
+        pa_, pg = num["paper_saving_drl_vs_a2006_pct"], num["paper_saving_drl_vs_g36_pct"]
+
+        def word(x: float) -> str:
+            return f"{abs(x):.1f} % {'less' if x >= 0 else 'more'}"
+
+        bit = (
+            f"DRL (paper preset{', median over the seeds' if int(ctx.get('n_seeds') or 0) > 1 else ''}) uses "
+            f"{word(sa)} than A2006 and {word(sg)} than G36 (paper: {pa_:.1f} % and {pg:.1f} % less): the paper's "
+            f"~18–20 % saving {_verdict(bool(num['drl_saving_in_paper_range']))}"
+            + ("" if num["drl_saving_in_paper_range"] else f" ({'larger' if min(sa, sg) >= 17.0 else 'smaller'} here)")
+        )
+        if "drl_fewer_violations_than_baselines" in num:
+            bit += (
+                f"; DRL has {'fewer' if num['drl_fewer_violations_than_baselines'] else 'not fewer'} ZAT "
+                "violations than both baselines (paper: fewer)"
+            )
+        if ctx.get("quick"):
+            bit += " (a QUICK run: barely trained)"
+        out.append(bit + f". {DISCUSSION_LINK}")
+    if "re_vs_drl_pct" in num:
+        g, pg_ = num["re_vs_drl_pct"], num["paper_re_vs_drl_pct"]
+        out.append(
+            f"RE is {g:+.1f} % from the DRL it imitates (paper {pg_:+.1f} %): staying within about 3 % "
+            f"{_verdict(bool(num['re_within_3pct_of_drl']))}."
+        )
+    best = ctx.get("heldout_best")
+    if best:
+        parts = []
+        for b in best:
+            lo, hi = b["diff_ci"]
+            sig = (
+                ""
+                if not (math.isfinite(lo) and math.isfinite(hi))
+                else (
+                    ", below G36 on the paired days"
+                    if hi < 0
+                    else (", above G36 on the paired days" if lo > 0 else ", paired daily CI includes 0")
+                )
+            )
+            beat = f", {b['n_beat']}/{b['n']} seeds beat G36 within comfort" if b["n_beat"] is not None else ""
+            parts.append(f"{b['period']}: {b['label']} {b['vs_g36_pct']:+.1f} % vs G36{beat}{sig}")
+        n_better = sum(1 for b in best if b["vs_g36_pct"] < 0)
+        num["heldout_best_vs_g36_pct"] = {b["period"]: b["vs_g36_pct"] for b in best}
+        out.append(
+            f"Best learned row vs G36 on the protocol's test periods — {'; '.join(parts)}: lower median energy "
+            f"than G36 on {n_better} of {len(best)} periods. {HELDOUT_LINK}"
+        )
+    elif "heldout_best" not in ctx:
+        out.append(
+            "Held-out evaluation over seeds: not in this report (run `vavlab protocol --out <study>/protocol`, "
+            "then `vavlab reproduce` again)."
+        )
+    if "a2006" in kpis and energy.get("a2006"):
+        share = float(kpis["a2006"]["energy_fan_kWh"]) / energy["a2006"]
+        p_share = pa["energy_fan_kWh"] / pa["energy_total_kWh"]
+        fan_cut = pct_saving(pa["energy_fan_kWh"], PAPER_KPIS["drl"]["energy_fan_kWh"])
+        ch_cut = pct_saving(pa["energy_chiller_kWh"], PAPER_KPIS["drl"]["energy_chiller_kWh"])
+        # the paper DRL's fan and chiller cuts applied to this plant's A2006 split [%]
+        here = share * fan_cut + (1.0 - share) * ch_cut
+        paper = p_share * fan_cut + (1.0 - p_share) * ch_cut
+        num.update(fan_share_a2006=share, paper_fan_share_a2006=p_share, paper_cuts_here_pct=here)
+        bit = (
+            f"Fan share of A2006's HVAC electricity: {100 * share:.1f} % here vs {100 * p_share:.1f} % in the paper "
+            f"({pa['energy_fan_kWh']:.0f} of {pa['energy_total_kWh']:.0f} kWh). The paper's DRL cut fan energy by "
+            f"{fan_cut:.0f} % and chiller energy by {ch_cut:.0f} %; the same cuts on this plant's split save "
+            f"{here:.1f} % (paper {paper:.1f} %), so the paper's ~20 % is "
+            f"{'available' if here >= 17.0 else '**not available**'} here"
+        )
+        if "g36" in kpis and float(kpis["a2006"]["energy_fan_kWh"]) > 0:
+            reset = pct_saving(float(kpis["a2006"]["energy_fan_kWh"]), float(kpis["g36"]["energy_fan_kWh"]))
+            p_reset = pct_saving(pa["energy_fan_kWh"], PAPER_KPIS["g36"]["energy_fan_kWh"])
+            num["g36_fan_saving_pct"] = reset
+            bit += (
+                f"; G36's static-pressure reset changes fan energy by {-reset:+.1f} % vs A2006 "
+                f"(paper {-p_reset:+.1f} %)"
+            )
+        out.append(bit + ".")
+    return out
+
+
 def discuss(
     kpis: Mapping[str, Mapping[str, float]],
     *,
@@ -396,7 +474,8 @@ def discuss(
         (action -> rule numbers never fired by the RE deployment), ``refined_iteration``;
         with several seeds ``n_seeds``, ``seeds``, ``representative_seed``, ``seed_energy`` and
         ``seed_zat`` (learned controller key -> seed -> total energy [kWh] / ZAT violation
-        [°C·h]), when ``kpis`` holds the medians over the seeds.
+        [°C·h]), when ``kpis`` holds the medians over the seeds; ``heldout_best``
+        (:func:`vavlab.report.heldout.best_learned`, a list; absent: no protocol results).
     """
     ctx = dict(context or {})
     num: dict[str, Any] = {}
@@ -412,4 +491,4 @@ def discuss(
         _why(kpis, energy, num, ctx),
         _computing_time(num, ctx),
     ]
-    return Discussion([t for t in texts if t], num)
+    return Discussion([t for t in texts if t], num, _summary(kpis, energy, num, ctx))

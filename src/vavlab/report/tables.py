@@ -14,7 +14,9 @@ rules) has NaN there.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import re
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -30,6 +32,17 @@ LABELS = {
     "drl": "DRL",
     "rules": "RE",
     "rules_refined": "RE (refined)",
+}
+
+#: Names of the controllers in the summary's headline table (the study's DRL is the paper preset).
+HEADLINE_LABELS = {
+    "a2006": "A2006",
+    "g36": "G36",
+    "reference": "Reference rule",
+    "search": "Search (CMA-ES rule)",
+    "drl": "DRL paper preset",
+    "rules": "RE",
+    "rules_refined": "RE refined",
 }
 
 ACTION_NAMES = {
@@ -143,6 +156,47 @@ def table6(kpis: Mapping[str, Mapping[str, float]]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def headline(
+    kpis: Mapping[str, Mapping[str, float]],
+    *,
+    n_seeds: int = 1,
+    extra: Sequence[Mapping[str, Any]] = (),
+) -> pd.DataFrame:
+    """The summary's headline table: one row per controller of the study, then ``extra`` rows.
+
+    Columns: ``controller``, ``key``, ``kWh`` (total electric energy), ``vs G36 [%]`` (+ = more
+    energy than G36), ``ZAT [°C·h]`` (occupied ZAT violation), ``tdis [K·h/zone]``,
+    ``OA < V_ot [%]`` (ventilation deficit share of occupied time). The study's rows compare
+    with the study's G36; each ``extra`` row (:func:`vavlab.report.heldout.learned_rows`: keys
+    ``row``, ``label``, ``energy_total_kWh``, ``g36_kWh``, ``zat_violation_degC``,
+    ``tdis_Kh_per_zone``, ``ventilation_deficit_share``) with its own ``g36_kWh`` (the protocol's
+    G36 on the same period). With ``n_seeds`` > 1 the learned rows are medians over the seeds.
+    """
+    g36 = float(kpis["g36"]["energy_total_kWh"]) if "g36" in kpis else math.nan
+
+    def row(key: str, label: str, k: Mapping[str, Any], ref: float) -> dict[str, Any]:
+        e = float(k["energy_total_kWh"])
+        return {
+            "controller": label,
+            "key": key,
+            "kWh": e,
+            "vs G36 [%]": 100.0 * (e - ref) / ref if ref and math.isfinite(ref) else math.nan,
+            "ZAT [°C·h]": float(k.get("zat_violation_degC", math.nan)),
+            "tdis [K·h/zone]": float(k.get("tdis_Kh_per_zone", math.nan)),
+            "OA < V_ot [%]": 100.0 * float(k.get("ventilation_deficit_share", math.nan)),
+        }
+
+    rows = []
+    for key, k in kpis.items():
+        label = HEADLINE_LABELS.get(key, LABELS.get(key, key))
+        if n_seeds > 1 and key in ("drl", "rules", "rules_refined"):
+            label += f" (median of {n_seeds} seeds)"
+        rows.append(row(key, label, k, g36))
+    for x in extra:
+        rows.append(row(f"protocol:{x['row']}", str(x["label"]), x, float(x["g36_kWh"])))
+    return pd.DataFrame(rows)
+
+
 def _fmt(value: object, digits: int) -> str:
     if isinstance(value, (float, np.floating)):
         return "–" if not math.isfinite(float(value)) else f"{float(value):.{digits}f}"
@@ -159,6 +213,7 @@ def to_markdown(frame: pd.DataFrame, digits: int = 2, drop: tuple[str, ...] = ("
 
 
 def to_html(frame: pd.DataFrame, digits: int = 2, drop: tuple[str, ...] = ("key",)) -> str:
-    """HTML table; NaN as an en dash."""
+    """HTML table; NaN as an en dash; column names may break after an underscore (``<wbr>``)."""
     df = frame.drop(columns=[c for c in drop if c in frame.columns])
-    return df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.{digits}f}", border=0, classes="kpi")
+    text = df.to_html(index=False, na_rep="–", float_format=lambda v: f"{v:.{digits}f}", border=0, classes="kpi")
+    return re.sub(r"<th>(.*?)</th>", lambda m: "<th>" + m.group(1).replace("_", "_<wbr>") + "</th>", text)

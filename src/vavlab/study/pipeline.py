@@ -21,7 +21,8 @@ refined    closed-loop (DAgger) refinement, ``refine`` iterations; the best rule
            deployment is copied to the folder's top level
 report     tables, figures, discussion (:func:`vavlab.report.build.build_report`);
            ``report.md`` and ``report.html`` are also copied to ``out_dir``; rebuilt when
-           an upstream stage or the report package's code changed
+           an upstream stage, the report package's code or the protocol results
+           (``out_dir/protocol/summary.parquet``, or ``protocol_dir``) changed
 ========== ==================================================================================
 
 ``out_dir/stages.json`` records each stage's wall time, whether it was skipped, and its
@@ -217,6 +218,18 @@ def report_code_digest() -> str:
     return h.hexdigest()[:16]
 
 
+#: Files of a ``vavlab protocol`` folder the report reads.
+PROTOCOL_FILES = ("summary.parquet", "protocol.parquet")
+
+
+def protocol_digests(folder: str | Path) -> dict[str, str]:
+    """File name -> digest of the protocol files the report reads ({} without a summary.parquet)."""
+    d = Path(folder)
+    if not (d / "summary.parquet").is_file():
+        return {}
+    return {name: file_digest(d / name) for name in PROTOCOL_FILES if (d / name).is_file()}
+
+
 def _kpis(folder: Path) -> dict[str, float]:
     data = json.loads((folder / "kpis.json").read_text(encoding="utf-8"))
     return {k: v for k, v in data.items() if k != "controller"}
@@ -374,7 +387,12 @@ def _refined(config: StudyConfig, drl_dir: Path) -> Callable[[Path], dict[str, A
 
 
 def _report(
-    out: Path, config: StudyConfig, stages: dict[str, StageRecord], seed_dirs: dict[int, Path] | None = None
+    out: Path,
+    config: StudyConfig,
+    stages: dict[str, StageRecord],
+    seed_dirs: dict[int, Path] | None = None,
+    *,
+    protocol_dir: str | Path | None = None,
 ) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
         from vavlab.report.build import build_report, representative_seed
@@ -400,7 +418,7 @@ def _report(
             if wall is not None:
                 ctx["deployment_wall_s"] = float(wall)
         timing = {n: {"wall_time_s": r.wall_time_s, "skipped": r.skipped} for n, r in stages.items()}
-        rep_ = build_report(out, folder, context=ctx, stages=timing, seed_dirs=seed_dirs)
+        rep_ = build_report(out, folder, context=ctx, stages=timing, seed_dirs=seed_dirs, protocol_dir=protocol_dir)
         return {"missing": rep_.missing, "discussion_numbers": rep_.discussion.numbers, "figures": sorted(rep_.figures)}
 
     return run
@@ -494,6 +512,7 @@ def reproduce(
     on_stage: Callable[[StageRecord], None] | None = None,
     sizing: str = "auto",
     ach: float | None = None,
+    protocol_dir: str | Path | None = None,
 ) -> StudyResult:
     """Run (or resume) the whole study into ``out_dir`` (stages in the module docstring).
 
@@ -531,8 +550,19 @@ def reproduce(
     sizing, ach
         Plant sizing (:attr:`vavlab.spec.RunSpec.sizing`; default ``"auto"``: the small
         office's documented 4/6 ACH design, as in the paper).
+    protocol_dir : path, optional
+        A ``vavlab protocol`` output folder whose ``summary.parquet`` the report shows (section
+        "Held-out evaluation over seeds"). Default: ``out_dir/protocol`` when it holds one. The
+        report stage's inputs include the digests of the protocol's summary.parquet and
+        protocol.parquet, so changed protocol results rebuild the report.
     """
     from vavlab.parallel import ENGINES, check_jobs, run_jobs
+
+    if protocol_dir is not None and not (Path(protocol_dir) / "summary.parquet").is_file():
+        raise InputFileError(
+            f"{Path(protocol_dir) / 'summary.parquet'} is missing. Fix: run `vavlab protocol --out {protocol_dir}` "
+            "first, or drop --protocol"
+        )
 
     t0 = time.perf_counter()
     n_seeds = check_seeds(seeds)
@@ -628,7 +658,15 @@ def reproduce(
             report_inputs: dict[str, Any] = {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()}
             if n_seeds > 1:
                 report_inputs["seeds"] = seed_list
-            stage("report", report_inputs, _report(out, cfg, records, seed_dirs if n_seeds > 1 else None))
+            held = Path(protocol_dir) if protocol_dir is not None else out / "protocol"
+            digests = protocol_digests(held)
+            if digests:
+                report_inputs["protocol"] = digests
+            stage(
+                "report",
+                report_inputs,
+                _report(out, cfg, records, seed_dirs if n_seeds > 1 else None, protocol_dir=protocol_dir),
+            )
         finally:
             bar.close()
         for name in ("report.md", "report.html"):
