@@ -36,8 +36,17 @@ def test_cli_forwards_options_and_prints_stage_lines(monkeypatch, tmp_path, caps
     assert calls["quick"] is True and calls["seed"] == 3 and calls["force"] is True and calls["progress"] is False
     assert calls["weather"] is None
     assert calls["seeds"] == 1 and calls["jobs"] == 1 and calls["engine"] is None  # default: one seed, serial
+    assert calls["protocol_dir"] is None  # default: DIR/protocol when it holds a summary
     out = capsys.readouterr().out
     assert "stage a2006" in out and "1.2 s" in out and "report:" in out
+
+
+def test_cli_protocol_without_summary_is_a_clear_error(tmp_path, capsys):
+    rc = main(["reproduce", "--out", str(tmp_path / "s"), "--quick", "--protocol", str(tmp_path / "p")])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "summary.parquet is missing" in err and "vavlab protocol --out" in err and "Traceback" not in err
+    assert not (tmp_path / "s" / "a2006").exists()  # checked before any stage runs
 
 
 def test_cli_bad_weather_is_a_clear_error(tmp_path, capsys):

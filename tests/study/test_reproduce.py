@@ -90,7 +90,9 @@ def test_report_has_all_tables_figures_and_discussion(quick_study):
     assert drl == pytest.approx(result.kpis["drl"]["energy_total_kWh"])
     a = result.kpis["a2006"]["energy_total_kWh"]
     s = 100 * (a - result.kpis["drl"]["energy_total_kWh"]) / a
-    assert f"DRL used {abs(s):.1f} % {'less' if s >= 0 else 'more'} energy than A2006" in md
+    summary = md.split("## Summary", 1)[1].split("## Discussion", 1)[0]  # the report opens with it
+    assert f"DRL (paper preset) uses {abs(s):.1f} % {'less' if s >= 0 else 'more'} than A2006" in summary
+    assert f"| DRL paper preset | {result.kpis['drl']['energy_total_kWh']:.1f} |" in summary
     assert "QUICK run" in md and "Missing inputs" not in md
 
 
@@ -99,3 +101,33 @@ def test_second_call_skips_every_stage(quick_study):
     again = reproduce(out, quick=True, progress=False)
     assert all(r.skipped for r in again.stages.values())
     assert again.wall_time_s < 30.0
+
+
+def test_new_protocol_results_rebuild_the_report(quick_study):
+    # last in this module: it adds a protocol folder to the study (the report stage's inputs change)
+    out, _, _ = quick_study
+    proto = out / "protocol"
+    proto.mkdir()
+    summary = pd.DataFrame(
+        {
+            "row": ["vavlab", "g36"],
+            "kind": ["learned", "baseline"],
+            "period": ["july", "july"],
+            "n": [5, 1],
+            "energy_median": [1300.0, 1400.0],
+            "zat_median": [0.1, 0.0],
+            "tdis_median": [0.01, 0.0],
+            "gap_captured": [math.nan, math.nan],
+            "daily_diff_mean_kWh": [-3.2, math.nan],
+        }
+    )
+    summary.to_parquet(proto / "summary.parquet")
+    again = reproduce(out, quick=True, progress=False)
+    assert not again.stages["report"].skipped and all(r.skipped for n, r in again.stages.items() if n != "report")
+    md = again.report_md.read_text()
+    assert "## Held-out evaluation over seeds (vavlab protocol)" in md
+    assert "| DRL vavlab preset (median of 5 seeds, protocol july) | 1300.0 | -7.1 |" in md  # (1300-1400)/1400
+    summary.loc[0, "energy_median"] = 1290.0  # new protocol results: rebuilt again
+    summary.to_parquet(proto / "summary.parquet")
+    third = reproduce(out, quick=True, progress=False)
+    assert not third.stages["report"].skipped and "| 1290.0 | -7.9 |" in third.report_md.read_text()

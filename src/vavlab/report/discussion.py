@@ -384,13 +384,14 @@ def _summary(
             f"~18–20 % saving {_verdict(bool(num['drl_saving_in_paper_range']))}"
             + ("" if num["drl_saving_in_paper_range"] else f" ({'larger' if min(sa, sg) >= 17.0 else 'smaller'} here)")
         )
-        if "drl_fewer_violations_than_baselines" in num:
-            bit += (
-                f"; DRL has {'fewer' if num['drl_fewer_violations_than_baselines'] else 'not fewer'} ZAT "
-                "violations than both baselines (paper: fewer)"
-            )
         if ctx.get("quick"):
             bit += " (a QUICK run: barely trained)"
+        if "drl_fewer_violations_than_baselines" in num:
+            fewer = bool(num["drl_fewer_violations_than_baselines"])
+            bit += (
+                f"; DRL {'has' if fewer else 'does not have'} fewer ZAT violations than both baselines "
+                f"(paper: it has): {_verdict(fewer)}"
+            )
         out.append(bit + f". {DISCUSSION_LINK}")
     if "re_vs_drl_pct" in num:
         g, pg_ = num["re_vs_drl_pct"], num["paper_re_vs_drl_pct"]
