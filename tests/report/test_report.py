@@ -492,6 +492,10 @@ def test_heldout_section_and_rows_from_the_protocol_files(with_protocol):
     assert row["kWh"] == pytest.approx(med)
     assert row["vs G36 [%]"] == pytest.approx(100 * (med - 1380.0) / 1380.0)  # the protocol's G36, not the study's
     assert row["ZAT [°C·h]"] == pytest.approx(0.2)
+    written = pd.read_parquet(proto / "summary.parquet").set_index(["row", "period"]).loc[("vavlab", "july")]
+    lo, hi = written["energy_median_ci_low"], written["energy_median_ci_high"]
+    assert 1280.0 <= lo <= med <= hi <= 1400.0 and row["kWh spread"] == f"CI {lo:.1f}–{hi:.1f}"
+    assert head.loc["a2006", "kWh spread"] == "–"  # one run: no spread
     t = rep.tables["heldout"]
     assert list(dict.fromkeys(t["period"])) == ["july", "august"]
     jul = t[(t["period"] == "july") & (t["controller"] == "DRL vavlab preset")].iloc[0]

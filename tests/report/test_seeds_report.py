@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.stats import bootstrap
 
-from vavlab.report.build import median_kpis, representative_seed, seed_kpis, seeds_table
+from vavlab.report.build import _seed_spreads, median_kpis, representative_seed, seed_kpis, seeds_table
 
 
 def _write(folder, energy: float, zat: float) -> None:
@@ -51,3 +51,6 @@ def test_seeds_table_median_range_and_ci(tmp_path):
     med = median_kpis(per)
     assert med["drl"]["energy_total_kWh"] == pytest.approx(np.median(energies))
     assert med["drl"]["zat_violation_degC"] == pytest.approx(np.median([0.1 * s for s in range(6)]))
+    # the summary's spread column: the same CI, as text
+    assert _seed_spreads(per)["drl"] == f"CI {ref.low:.1f}–{ref.high:.1f}"
+    assert _seed_spreads(seed_kpis(_dirs(tmp_path / "two", [10.0, 20.0])))["drl"] == "range 10.0–20.0"

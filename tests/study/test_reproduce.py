@@ -126,8 +126,8 @@ def test_new_protocol_results_rebuild_the_report(quick_study):
     assert not again.stages["report"].skipped and all(r.skipped for n, r in again.stages.items() if n != "report")
     md = again.report_md.read_text()
     assert "## Held-out evaluation over seeds (vavlab protocol)" in md
-    assert "| DRL vavlab preset (median of 5 seeds, protocol july) | 1300.0 | -7.1 |" in md  # (1300-1400)/1400
+    assert "| DRL vavlab preset (median of 5 seeds, protocol july) | 1300.0 | – | -7.1 |" in md  # (1300-1400)/1400
     summary.loc[0, "energy_median"] = 1290.0  # new protocol results: rebuilt again
     summary.to_parquet(proto / "summary.parquet")
     third = reproduce(out, quick=True, progress=False)
-    assert not third.stages["report"].skipped and "| 1290.0 | -7.9 |" in third.report_md.read_text()
+    assert not third.stages["report"].skipped and "| 1290.0 | – | -7.9 |" in third.report_md.read_text()

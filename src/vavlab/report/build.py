@@ -39,7 +39,15 @@ from vavlab.kpi.metrics import energy_kwh
 from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
 from vavlab.report import figures as F
 from vavlab.report.discussion import Discussion, discuss
-from vavlab.report.heldout import HeldOut, best_learned, heldout_table, learned_rows, load_heldout, seed_table
+from vavlab.report.heldout import (
+    HeldOut,
+    best_learned,
+    heldout_table,
+    learned_rows,
+    load_heldout,
+    seed_table,
+    spread_text,
+)
 from vavlab.report.paper import CITATION
 from vavlab.report.tables import LABELS, headline, table4, table5, table6, to_html, to_markdown
 
@@ -205,6 +213,17 @@ def seeds_table(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> pd
     for label, field_ in names:
         rows.append({"row": label, **{c: stats[c][field_] for _, _, c in cols}})
     return pd.DataFrame(rows)
+
+
+def _seed_spreads(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> dict[str, str]:
+    """Learned controller key -> the spread of its total energy over the seeds (:func:`spread_text`)."""
+    out = {}
+    for key in LEARNED:
+        vals = [k[key]["energy_total_kWh"] for k in per_seed.values() if key in k]
+        if len(vals) > 1:
+            st = spread(vals)
+            out[key] = spread_text(st["ci_low"], st["ci_high"], st["min"], st["max"], len(vals))
+    return out
 
 
 def _seed_context(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]], rep: int) -> dict[str, Any]:
@@ -469,7 +488,12 @@ def build_report(
 
     # -- tables -------------------------------------------------------------------------------
     tables: dict[str, pd.DataFrame] = {
-        "summary": headline(kpis, n_seeds=max(len(per_seed), 1), extra=learned_rows(held) if held else ()),
+        "summary": headline(
+            kpis,
+            n_seeds=max(len(per_seed), 1),
+            extra=learned_rows(held) if held else (),
+            spreads=_seed_spreads(per_seed),
+        ),
         "table5": table5(kpis),
         "table6": table6(kpis),
     }

@@ -224,9 +224,25 @@ def learned_rows(held: HeldOut, period: str | None = None) -> list[dict[str, Any
                 "zat_violation_degC": _num(rec["zat_median"]),
                 "tdis_Kh_per_zone": _num(rec["tdis_median"]),
                 "ventilation_deficit_share": _num(rec.get("ventilation_deficit_share_median")),
+                "spread": spread_text(
+                    rec.get("energy_median_ci_low"),
+                    rec.get("energy_median_ci_high"),
+                    rec.get("energy_min"),
+                    rec.get("energy_max"),
+                    n,
+                ),
             }
         )
     return out
+
+
+def spread_text(ci_low: Any, ci_high: Any, lo: Any, hi: Any, n: int, digits: int = 1) -> str:
+    """ "CI a–b" (95 % CI of the median) when finite, else "range a–b" for several values, else "–"."""
+    if math.isfinite(_num(ci_low)) and math.isfinite(_num(ci_high)):
+        return f"CI {_num(ci_low):.{digits}f}–{_num(ci_high):.{digits}f}"
+    if n > 1 and math.isfinite(_num(lo)) and math.isfinite(_num(hi)):
+        return f"range {_num(lo):.{digits}f}–{_num(hi):.{digits}f}"
+    return "–"
 
 
 def best_learned(held: HeldOut) -> list[dict[str, Any]]:

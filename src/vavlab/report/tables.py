@@ -161,10 +161,12 @@ def headline(
     *,
     n_seeds: int = 1,
     extra: Sequence[Mapping[str, Any]] = (),
+    spreads: Mapping[str, str] | None = None,
 ) -> pd.DataFrame:
     """The summary's headline table: one row per controller of the study, then ``extra`` rows.
 
-    Columns: ``controller``, ``key``, ``kWh`` (total electric energy), ``vs G36 [%]`` (+ = more
+    Columns: ``controller``, ``key``, ``kWh`` (total electric energy), ``kWh spread`` (over the
+    seeds: ``spreads[key]`` for the study's rows, an extra row's ``spread``; "–" for one run), ``vs G36 [%]`` (+ = more
     energy than G36), ``ZAT [°C·h]`` (occupied ZAT violation), ``tdis [K·h/zone]``,
     ``OA < V_ot [%]`` (ventilation deficit share of occupied time). The study's rows compare
     with the study's G36; each ``extra`` row (:func:`vavlab.report.heldout.learned_rows`: keys
@@ -174,12 +176,13 @@ def headline(
     """
     g36 = float(kpis["g36"]["energy_total_kWh"]) if "g36" in kpis else math.nan
 
-    def row(key: str, label: str, k: Mapping[str, Any], ref: float) -> dict[str, Any]:
+    def row(key: str, label: str, k: Mapping[str, Any], ref: float, spread: str) -> dict[str, Any]:
         e = float(k["energy_total_kWh"])
         return {
             "controller": label,
             "key": key,
             "kWh": e,
+            "kWh spread": spread,
             "vs G36 [%]": 100.0 * (e - ref) / ref if ref and math.isfinite(ref) else math.nan,
             "ZAT [°C·h]": float(k.get("zat_violation_degC", math.nan)),
             "tdis [K·h/zone]": float(k.get("tdis_Kh_per_zone", math.nan)),
@@ -191,9 +194,9 @@ def headline(
         label = HEADLINE_LABELS.get(key, LABELS.get(key, key))
         if n_seeds > 1 and key in ("drl", "rules", "rules_refined"):
             label += f" (median of {n_seeds} seeds)"
-        rows.append(row(key, label, k, g36))
+        rows.append(row(key, label, k, g36, (spreads or {}).get(key, "–")))
     for x in extra:
-        rows.append(row(f"protocol:{x['row']}", str(x["label"]), x, float(x["g36_kWh"])))
+        rows.append(row(f"protocol:{x['row']}", str(x["label"]), x, float(x["g36_kWh"]), str(x.get("spread", "–"))))
     return pd.DataFrame(rows)
 
 
