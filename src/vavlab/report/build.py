@@ -590,7 +590,8 @@ def _seeds_note(ctx: Mapping[str, Any]) -> str:
         return ""
     seeds = ", ".join(map(str, ctx["seeds"]))
     return (
-        f"{ctx['n_seeds']} training seeds ({seeds}): the DRL and RE rows are medians over the seeds "
+        f"{ctx['n_seeds']} training seeds ({seeds}): the DRL and RE rows (here and in the summary) are medians "
+        f"over {ctx['n_seeds']} seeds "
         f"(every seed in the seeds table); figures, Table 4 and the rules are those of seed "
         f"{ctx['representative_seed']}, the run with the median DRL energy."
     )

@@ -180,8 +180,9 @@ def _seeds(energy: dict[str, float], num: dict[str, Any], ctx: Mapping[str, Any]
         parts.append(bit)
     seeds = ", ".join(map(str, ctx.get("seeds", [])))
     return (
-        f"**Seeds.** {n} training seeds ({seeds}); the learned rows of the summary and of Tables 5–6 are "
-        "medians over the seeds, here with their spread: " + "; ".join(parts) + "."
+        f"**Seeds.** The learned controllers over the {n} training seeds ({seeds}), median and spread: "
+        + "; ".join(parts)
+        + "."
     )
 
 
