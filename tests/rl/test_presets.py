@@ -34,6 +34,7 @@ def test_vavlab_preset_and_overrides():
     assert c.residual and c.demonstration_noise == (0.3,) and c.residual_scale == (3.0, 0.5, 0.5)
     assert (c.learning_rate, c.batch_size, c.gradient_steps) == (3e-4, 256, 2)
     assert c.learning_reward == "kpi" and TrainConfig.from_preset("vavlab").episodes == 4
+    assert c.initial_gradient_steps == 0  # ep_000 is the prior itself
     assert TrainConfig.from_preset("vavlab", gamma=0.9, reward_scale=None).gamma == 0.9  # None: keep the preset's
     with pytest.raises(TypeError):
         PRESETS["vavlab"].settings["gamma"] = 0.5  # type: ignore[index]  # read-only

@@ -44,7 +44,8 @@ Presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``vavl
   (``observation="vavlab"``), fixed physical input scaling, the reward ×0.1, a small fixed α
   0.003, γ 0.95, 3-step returns (SB3's ``NStepReplayBuffer``), learning rate 3e-4, batch 256,
   2 gradient steps per step, 4 episodes (3 online, then the deployment; more episodes did not
-  lower the validation energy in the probes, see CHANGELOG). Its evaluation is :mod:`vavlab.protocol`.
+  lower the validation energy in the probes, see CHANGELOG), no offline gradient steps before
+  the first online episode (so ``ep_000`` is the prior itself). Its evaluation is :mod:`vavlab.protocol`.
 
 Both presets store the end of the period as a time limit (``truncated``), not a terminal
 state (issue 14, defect 4).
@@ -350,6 +351,10 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
                     "gradient_steps": 2,
                     "learning_reward": "kpi",
                     "episodes": 4,
+                    # no offline gradient steps before the first online episode: against a critic
+                    # that has seen nothing yet they moved the actor off its prior (protocol, seed 1:
+                    # ep_000 used 1154 kWh on June against the prior's 958, tdis 0.18)
+                    "initial_gradient_steps": 0,
                 }
             ),
         ),
