@@ -86,9 +86,12 @@ def test_selection_tests_and_paired_difference(tiny):
         assert val.loc[val["selected"], "checkpoint"].tolist() == [s["checkpoint"]]
         test = t[(t["kind"] == "test") & (t["seed"] == s["seed"]) & (t["period"] == "july")].iloc[0]
         assert test["checkpoint"] == s["checkpoint"] and test["status"] == "done"
-    # the two seeds learned different policies (the seed matters)
+    # the two seeds learned different policies (the seed matters): their trained checkpoint (ep 1)
+    # differs on validation; the selected ones may both be ep 0, the policy before learning (for
+    # the residual vavlab preset: its prior, the same for every seed)
+    val1 = t[(t["kind"] == "validation") & (t["checkpoint"] == 1)]
+    assert val1["energy_total_kWh"].nunique() == 2
     tests = t[(t["kind"] == "test") & (t["period"] == "july")]
-    assert tests["energy_total_kWh"].nunique() == 2
     # paired daily difference over 2 complete days: the daily energies add up to the totals, so
     # the mean daily difference is (E_learned - E_G36) / 2 (1e-9 relative: float sums)
     g36 = t[(t["row"] == "g36") & (t["period"] == "july")].iloc[0]

@@ -143,3 +143,17 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path):
     # measured: 94.51 kWh both (the prior reads the measured SWT, the rule its own setpoint)
     assert drl.kpis["energy_total_kWh"] == pytest.approx(ref.kpis["energy_total_kWh"], rel=5e-3)
     assert drl.kpis["zat_violation_degC"] <= 0.1
+
+
+def test_residual_map_with_the_zone_offset(space):
+    """Extended actions: the offset's prior is 0 K, its residual up to +1 K, clipped to its 0..+1 K bounds."""
+    ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
+    cfg = TrainConfig.from_preset("vavlab", actions="extended")
+    spec = cfg.residual_spec()
+    assert spec is not None and spec.scale == (3.0, 0.5, 0.5, 1.0)
+    vec = vector()  # prior (7.5, y_min, 1.0, 0.0)
+    np.testing.assert_allclose(
+        residual_to_physical(np.zeros(4), vec, N, ext, spec), [7.5, space.min_oa_damper, 1.0, 0.0]
+    )
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.4]), vec, N, ext, spec)[3], 0.4)
+    assert residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec)[3] == 0.0  # offset >= 0
