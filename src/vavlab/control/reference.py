@@ -22,6 +22,7 @@ measured; its numbers are in ``CHANGELOG.md`` and the issue's closing note.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -66,12 +67,16 @@ class ReferenceRuleSettings:
 class ReferenceRule:
     """The rule's state (last SWT, date of the last decision) and one decision per call.
 
+    ``settings`` needs the fields the methods read (``first_swt``, ``gain``, ``valve`` and those
+    of :meth:`target`); :class:`vavlab.control.search.SearchRule` reuses the integral step with
+    its own target and damper.
+
     Call :meth:`reset` before a run; ``rule(obs)`` returns the action for the decision at
     ``obs`` (a :class:`ControlObservation` at an operating instant).
     """
 
-    def __init__(self, settings: ReferenceRuleSettings | None = None) -> None:
-        self.settings = settings or ReferenceRuleSettings()
+    def __init__(self, settings: Any = None) -> None:
+        self.settings = settings if settings is not None else ReferenceRuleSettings()
         self.space = SupervisoryActionSpace()
         self._swt = self.settings.first_swt
         self._day: tuple[int, int] | None = None
@@ -99,7 +104,11 @@ class ReferenceRule:
             swt = self._swt - s.gain * (measured_sat(obs.plant) - self.target(obs))
         self._day = day
         self._swt = float(np.clip(swt, self.space.swt_low, self.space.swt_high))
-        return SupervisoryAction(self._swt, float(self.space.min_oa_damper), self.space.quantize_valve(s.valve))
+        return SupervisoryAction(self._swt, self.damper(obs), self.space.quantize_valve(s.valve))
+
+    def damper(self, obs: ControlObservation) -> float:
+        """OA damper action [-]: the action space's lower bound (the min-OA position)."""
+        return float(self.space.min_oa_damper)
 
 
 class ReferenceController(HybridController):

@@ -35,8 +35,9 @@ from typing import Any
 import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
-from vavlab.control.base import ControlObservation, measured_sat
-from vavlab.control.hybrid import HybridController, SupervisoryAction, SupervisoryActionSpace
+from vavlab.control.base import ControlObservation
+from vavlab.control.hybrid import HybridController, SupervisoryAction
+from vavlab.control.reference import ReferenceRule
 from vavlab.errors import ConfigError
 from vavlab.hvac.types import PlantDesign
 
@@ -160,24 +161,19 @@ def load_search_settings(path: str | Path) -> SearchRuleSettings:
         raise ConfigError(f"search parameters file {path}: {exc}") from None
 
 
-class SearchRule:
-    """The rule's state (last SWT, date of the last decision) and one decision per call.
+class SearchRule(ReferenceRule):
+    """The reference rule's integral SWT step and state (:class:`ReferenceRule`) with the
+    search parameters: the target's cold-zone limit is :data:`COLD_ZONE`, the damper the
+    economizer of the module doc.
 
     Call :meth:`reset` before a run; ``rule(obs)`` returns the action for the decision at
     ``obs`` (a :class:`ControlObservation` at an operating instant).
     """
 
-    def __init__(self, settings: SearchRuleSettings | None = None) -> None:
-        self.settings = settings or SearchRuleSettings()
-        self.space = SupervisoryActionSpace()
-        self._swt = self.settings.first_swt
-        self._day: tuple[int, int] | None = None
+    settings: SearchRuleSettings
 
-    def reset(self, design: PlantDesign) -> None:
-        """Start a run on ``design`` (sets the damper bound)."""
-        self.space = SupervisoryActionSpace.for_design(design)
-        self._swt = self.settings.first_swt
-        self._day = None
+    def __init__(self, settings: SearchRuleSettings | None = None) -> None:
+        super().__init__(settings if settings is not None else SearchRuleSettings())
 
     def target(self, obs: ControlObservation) -> float:
         """SAT target at ``obs`` [°C]."""
@@ -194,17 +190,6 @@ class SearchRule:
         if t_out < self.settings.economizer_limit and t_out < t_ret:
             return 1.0
         return float(self.space.min_oa_damper)
-
-    def __call__(self, obs: ControlObservation) -> SupervisoryAction:
-        s = self.settings
-        day = (obs.month, obs.day)
-        if day != self._day or obs.plant is None:
-            swt = s.first_swt
-        else:
-            swt = self._swt - s.gain * (measured_sat(obs.plant) - self.target(obs))
-        self._day = day
-        self._swt = float(np.clip(swt, self.space.swt_low, self.space.swt_high))
-        return SupervisoryAction(self._swt, self.damper(obs), self.space.quantize_valve(s.valve))
 
 
 class SearchController(HybridController):
