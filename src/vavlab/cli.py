@@ -330,19 +330,19 @@ def parse_seeds(text: str) -> tuple[int, ...]:
     return tuple(seeds)
 
 
-def parse_baseline(text: str) -> tuple[str, dict[str, str]]:
+def parse_baseline(
+    text: str, *, option: str = "--baseline", example: str = "search:params=search.json", what: str = "controller"
+) -> tuple[str, dict[str, str]]:
     """``"g36"`` -> ("g36", {}); ``"search:params=search.json"`` -> ("search", {"params": "search.json"})."""
     name, _, rest = str(text).partition(":")
     kwargs: dict[str, str] = {}
     for item in filter(None, (r.strip() for r in rest.split(","))):
         key, eq, value = item.partition("=")
         if not eq or not key.strip():
-            raise ConfigError(
-                f"--baseline {text!r}: {item!r} is not KEY=VALUE. Fix: e.g. --baseline search:params=search.json"
-            )
+            raise ConfigError(f"{option} {text!r}: {item!r} is not KEY=VALUE. Fix: e.g. {option} {example}")
         kwargs[key.strip()] = value.strip()
     if not name.strip():
-        raise ConfigError(f"--baseline {text!r} names no controller. Fix: e.g. --baseline g36")
+        raise ConfigError(f"{option} {text!r} names no {what}. Fix: e.g. {option} {example.partition(':')[0]}")
     return name.strip(), kwargs
 
 
@@ -361,7 +361,10 @@ def _protocol(args: argparse.Namespace) -> int:
     try:
         result = protocol.run_protocol(
             args.out,
-            presets=tuple(args.preset or ("vavlab",)),
+            presets=tuple(
+                parse_baseline(t, option="--preset", example="vavlab:actions=extended", what="preset")
+                for t in (args.preset or ("vavlab",))
+            ),
             seeds=seeds,
             baselines=baselines,
             episodes=episodes,
@@ -615,7 +618,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--preset",
         action="append",
         default=None,
-        help="training preset, one learned row each (repeat for several; default vavlab)",
+        metavar="PRESET[:KEY=VALUE,...]",
+        help="training preset, one learned row each (repeat for several; default vavlab), with training "
+        "settings overridden for variants and ablations, e.g. vavlab:actions=extended or "
+        "vavlab:residual=false,label=no-residual (tuples as a/b/c); the row is named PRESET+KEY=VALUE unless "
+        "label= names it",
     )
     p.add_argument("--seeds", default=None, help="training seeds, e.g. 0-4 or 0,1,2 (default 0-4; --quick: 0-1)")
     p.add_argument("--episodes", type=int, default=None, help="episodes per training run (default: the preset's)")

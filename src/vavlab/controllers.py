@@ -44,10 +44,11 @@ ALIASES = {"re": RULES}
 #: tuned parameters of ``vavlab search``, :mod:`vavlab.control.search`).
 LEARNED = {"drl": "model", RULES: "rules", "search": "params"}
 
-#: Baselines that take a fixed zone cooling-setpoint offset (``zone_offset=`` or ``NAME+XK``).
-OFFSET_BASELINES = ("a2006", "g36")
+#: Baselines that take a fixed zone cooling-setpoint offset (``zone_offset=`` or ``NAME+XK``;
+#: ``reference``: its A2006 base's occupied setpoint, the prior of the extended residual recipe).
+OFFSET_BASELINES = ("a2006", "g36", "reference")
 
-_OFFSET_NAME = re.compile(r"^(a2006|g36)\s*([+-]\s*\d+(?:\.\d+)?)\s*k?$", re.IGNORECASE)
+_OFFSET_NAME = re.compile(r"^(a2006|g36|reference)\s*([+-]\s*\d+(?:\.\d+)?)\s*k?$", re.IGNORECASE)
 
 
 def offset_name(base: str, zone_offset: float) -> str:
@@ -121,9 +122,9 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     ``base=``, ``name=`` and ``allow_other_building=`` (:func:`vavlab.extract.rules_controller`);
     ``"search"`` needs ``params=PATH`` (the ``search.json`` of ``vavlab search``) and accepts
     ``base=``, ``name=`` and ``control_step_s=`` (:class:`vavlab.control.search.SearchController`).
-    ``"a2006"`` and ``"g36"`` also take ``zone_offset=`` [K] (or a name like ``"g36+0.5K"``): the
-    occupied cooling setpoint is ``cooling_setpoint_occupied`` (24 °C) + the offset, the
-    controller's name ``"g36+0.5K"``.
+    ``"a2006"``, ``"g36"`` and ``"reference"`` also take ``zone_offset=`` [K] (or a name like
+    ``"g36+0.5K"``): the occupied cooling setpoint is ``cooling_setpoint_occupied`` (24 °C) + the
+    offset (the reference rule's: that of its A2006 base), the controller's name ``"g36+0.5K"``.
 
     Raises
     ------
@@ -176,6 +177,12 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     if offset == 0.0:
         return BASELINES[key](**kwargs)
     nominal = float(kwargs.pop("cooling_setpoint_occupied", 24.0))
+    if key == "reference":
+        if "base" in kwargs:
+            raise ConfigError(f"controller '{name}' sets its base's setpoint itself; do not pass base= as well")
+        ref = ReferenceController(base=ASHRAE2006Controller(cooling_setpoint_occupied=nominal + offset), **kwargs)
+        ref.name = offset_name(key, offset)
+        return ref
     cls: type[ASHRAE2006Controller] | type[Guideline36Controller] = (
         ASHRAE2006Controller if key == "a2006" else Guideline36Controller
     )

@@ -113,8 +113,14 @@ def test_held_noise_changes_every_hold_decisions():
     np.testing.assert_array_equal(a[:1], b)  # same seed, same draws
 
 
-def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path):
-    """Zero mean head → residual 0 → the prior: the same closed loop as the ``reference`` controller."""
+@pytest.mark.parametrize(
+    ("actions", "reference", "rel"),
+    [("paper", "reference", 5e-3), ("extended", "reference+0.5K", 1e-2)],
+)
+def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path, actions, reference, rel):
+    """Zero mean head → residual 0 → the prior: the same closed loop as the ``reference`` controller
+    (extended actions: the prior's 0.5 K zone offset, i.e. ``reference+0.5K``, whose A2006 base
+    has the 24.5 °C setpoint, an independent path from the hybrid's per-decision offset)."""
     from vavlab.controllers import make_controller
     from vavlab.env.building_record import building_record, write_model_record
     from vavlab.env.gym_env import AHUSupervisoryEnv
@@ -125,9 +131,9 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path):
     from vavlab.spec import RunSpec
 
     run = RunSpec(start="07-03", end="07-04")
-    config = TrainConfig.from_preset("vavlab", run=run)
+    config = TrainConfig.from_preset("vavlab", run=run, actions=actions)
     assert config.residual
-    base = AHUSupervisoryEnv(run, observation=config.observation)
+    base = AHUSupervisoryEnv(run, observation=config.observation, actions=actions)
     try:
         env = ResidualAction(EpisodeLog(base, 0), config.residual_spec())
         model = _make_model(env, config)
@@ -139,21 +145,38 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path):
     finally:
         base.close()
     drl = simulate(drl_controller(path), tmp_path / "drl", spec=run, plots=False)
-    ref = simulate(make_controller("reference"), tmp_path / "ref", spec=run, plots=False)
-    # measured: 94.51 kWh both (the prior reads the measured SWT, the rule its own setpoint)
-    assert drl.kpis["energy_total_kWh"] == pytest.approx(ref.kpis["energy_total_kWh"], rel=5e-3)
+    ref = simulate(make_controller(reference), tmp_path / "ref", spec=run, plots=False)
+    # measured: paper 94.51 kWh both (the prior reads the measured SWT, the rule its own
+    # setpoint); extended 84.74 (residual) vs 85.26 kWh (reference+0.5K): the hybrid moves the
+    # setpoint from the day's first decision, the base from the start of occupancy (0.6 %). The
+    # fault of a prior at 0 K instead of 0.5 K deploys to the 0 K rule's 94.5 kWh (+11 %): fails.
+    assert drl.kpis["energy_total_kWh"] == pytest.approx(ref.kpis["energy_total_kWh"], rel=rel)
     assert drl.kpis["zat_violation_degC"] <= 0.1
 
 
 def test_residual_map_with_the_zone_offset(space):
-    """Extended actions: the offset's prior is 0 K, its residual up to +1 K, clipped to its 0..+1 K bounds."""
+    """Extended actions: the offset's prior is 0.5 K, its residual ±0.5 K, within its 0..+1 K bounds."""
     ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
     cfg = TrainConfig.from_preset("vavlab", actions="extended")
     spec = cfg.residual_spec()
-    assert spec is not None and spec.scale == (3.0, 0.5, 0.5, 1.0)
-    vec = vector()  # prior (7.5, y_min, 1.0, 0.0)
+    assert spec is not None and spec.scale == (3.0, 0.5, 0.5, 0.5)
+    vec = vector()  # prior (7.5, y_min, 1.0, 0.5)
     np.testing.assert_allclose(
-        residual_to_physical(np.zeros(4), vec, N, ext, spec), [7.5, space.min_oa_damper, 1.0, 0.0]
+        residual_to_physical(np.zeros(4), vec, N, ext, spec), [7.5, space.min_oa_damper, 1.0, 0.5]
     )
-    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.4]), vec, N, ext, spec)[3], 0.4)
-    assert residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec)[3] == 0.0  # offset >= 0
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.4]), vec, N, ext, spec)[3], 0.7)
+    assert residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec)[3] == 0.0  # 0.5 - 0.5
+    assert residual_to_physical(np.array([0.0, 0.0, 0.0, 1.0]), vec, N, ext, spec)[3] == 1.0
+    # another prior offset and scale: 0.2 K ± 0.3 K
+    other = TrainConfig.from_preset("vavlab", actions="extended", prior_zone_offset=0.2, zone_offset_scale=0.3)
+    spec2 = other.residual_spec()
+    assert spec2 is not None
+    np.testing.assert_allclose(
+        residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec2)[3], 0.0, atol=1e-12
+    )
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.5]), vec, N, ext, spec2)[3], 0.35)
+    # a record made before the prior offset existed (no zone_offset in its settings) reads as 0 K
+    old = ResidualSpec.from_dict({"prior": "reference", "scale": [3.0, 0.5, 0.5, 1.0], "settings": {}})
+    assert residual_to_physical(np.zeros(4), vec, N, ext, old)[3] == 0.0
+    with pytest.raises(ConfigError, match="prior_zone_offset"):
+        TrainConfig.from_preset("vavlab", actions="extended", prior_zone_offset=1.5)

@@ -133,6 +133,106 @@ def as_baseline(item: str | Baseline | tuple[Any, ...]) -> Baseline:
     )
 
 
+@dataclass(frozen=True)
+class LearnedRow:
+    """A learned row: training preset ``preset`` with ``overrides`` of its settings, shown as ``label``.
+
+    Attributes
+    ----------
+    preset : str
+        Training preset (:data:`vavlab.rl.train.PRESETS`).
+    overrides : mapping
+        :class:`vavlab.rl.train.TrainConfig` fields set on top of the preset (typed values, e.g.
+        ``{"actions": "extended", "comfort_weight": 50.0}``): ablations and variants of a recipe.
+    label : str, optional
+        Row name (default: the preset's name, then ``+key=value`` per override).
+    """
+
+    preset: str
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+    label: str | None = None
+
+    @property
+    def row(self) -> str:
+        if self.label:
+            return self.label
+        return self.preset + "".join(f"+{k}={_text(v)}" for k, v in self.overrides.items())
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, tuple | list):
+        return "/".join(_text(v) for v in value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _typed_override(name: str, value: Any) -> Any:
+    """``value`` (a string from the command line, or already typed) as the type of TrainConfig's
+    field ``name`` (tuples written ``a/b/c``); ConfigError naming the fields if unknown."""
+    from dataclasses import fields
+
+    from vavlab.rl.train import TrainConfig
+
+    defaults = {f.name: getattr(TrainConfig(), f.name) for f in fields(TrainConfig)}
+    settable = sorted(set(defaults) - {"run", "preset"})
+    if name not in settable:
+        raise ConfigError(
+            f"--preset override {name!r} is not a training setting. Fix: one of {', '.join(settable)} (or label)"
+        )
+    if not isinstance(value, str):
+        return tuple(value) if isinstance(value, list) else value
+    default = defaults[name]
+    text = value.strip()
+    try:
+        if isinstance(default, bool):
+            if text.lower() not in ("true", "false", "1", "0", "yes", "no"):
+                raise ValueError(text)
+            return text.lower() in ("true", "1", "yes")
+        if isinstance(default, int) and not isinstance(default, bool):
+            return int(text)
+        if isinstance(default, float):
+            return float(text)
+        if isinstance(default, tuple):
+            kind = int if name == "net_arch" else float
+            return tuple(kind(v) for v in text.split("/") if v.strip())
+        if name == "ent_coef":  # "auto", "auto_0.1" or a number
+            return text if text.startswith("auto") else float(text)
+        if default is None:  # search_params: a path
+            return text
+        return text
+    except ValueError:
+        raise ConfigError(
+            f"--preset override {name}={value!r} is not a {type(default).__name__}. Fix: e.g. {name}={_text(default)}"
+        ) from None
+
+
+def as_learned(item: str | LearnedRow | tuple[Any, ...]) -> LearnedRow:
+    """A :class:`LearnedRow` from a preset name, a ``(preset, overrides)`` or ``(label, preset,
+    overrides)`` tuple, or a LearnedRow (override values typed as TrainConfig's fields)."""
+    from vavlab.rl.train import preset
+
+    if isinstance(item, str):
+        item = LearnedRow(item)
+    elif isinstance(item, tuple) and len(item) == 2 and isinstance(item[1], Mapping):
+        item = LearnedRow(str(item[0]), dict(item[1]))
+    elif isinstance(item, tuple) and len(item) == 3 and isinstance(item[2], Mapping):
+        item = LearnedRow(str(item[1]), dict(item[2]), label=str(item[0]))
+    elif not isinstance(item, LearnedRow):
+        raise ConfigError(
+            f"learned row {item!r} is not a preset name, (preset, overrides) or (label, preset, overrides). "
+            'Fix: e.g. "vavlab" or ("vavlab", {"actions": "extended"})'
+        )
+    overrides = dict(item.overrides)
+    label = item.label or overrides.pop("label", None)
+    typed = {str(k): _typed_override(str(k), v) for k, v in overrides.items()}
+    row = LearnedRow(preset(item.preset).name, MappingProxyType(typed), label=None if label is None else str(label))
+    if not _NAME.match(_SLUGGABLE.sub("", row.row) or "-") or not row.row:
+        raise ConfigError(f"learned row label {row.row!r} must be letters, digits, '_', '.', '-', '+', '=', '/'")
+    return row
+
+
+_SLUGGABLE = re.compile(r"[+=/]")
+
+
 @dataclass
 class ProtocolResult:
     """Outcome of :func:`run_protocol`.
@@ -322,6 +422,8 @@ class _Plan:
     select_every: int
     comfort: ComfortBounds
     search_params: str | None = None
+    #: The learned rows (``presets`` holds their row names, in the same order).
+    learned: tuple[LearnedRow, ...] = ()
 
     def periods(self) -> dict[str, RunSpec]:
         return {"validation": self.validation, **self.tests}
@@ -331,6 +433,7 @@ class _Plan:
 
         return {
             "presets": list(self.presets),
+            "learned": [{"row": r.row, "preset": r.preset, "overrides": _json(r.overrides)} for r in self.learned],
             "seeds": list(self.seeds),
             "train": self.train_spec.to_dict(),
             "validation": self.validation.to_dict(),
@@ -343,9 +446,13 @@ class _Plan:
         }
 
 
+def _json(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in overrides.items()}
+
+
 def plan(
     *,
-    presets: Sequence[str] = ("vavlab",),
+    presets: Sequence[Any] = ("vavlab",),
     seeds: Sequence[int] = (0, 1, 2, 3, 4),
     train_spec: RunSpec = DEFAULT_TRAIN,
     validation: RunSpec = DEFAULT_VALIDATION,
@@ -357,13 +464,16 @@ def plan(
     search_params: str | Path | None = None,
 ) -> _Plan:
     """Validate the settings of :func:`run_protocol` (ConfigError naming the fix; nothing is run)."""
-    from vavlab.rl.train import TrainConfig, preset
+    from vavlab.rl.train import TrainConfig
 
-    names = tuple(preset(p).name for p in presets)  # unknown preset: ConfigError with the choices
+    learned = tuple(as_learned(p) for p in presets)  # unknown preset or setting: ConfigError with the choices
+    names = tuple(r.row for r in learned)
     if not names:
         raise ConfigError("no training preset given. Fix: e.g. --preset vavlab")
     if len(set(names)) != len(names):
-        raise ConfigError(f"presets {list(names)} repeat a preset. Fix: give each once")
+        raise ConfigError(f"learned rows {list(names)} repeat a row. Fix: give each once (or a label=)")
+    for r in learned:  # a setting the preset cannot take: ConfigError now, not in a worker
+        TrainConfig.from_preset(r.preset, **dict(r.overrides))
     tests = DEFAULT_TESTS if tests is None else tests
     if not tests:
         raise ConfigError("no test period given. Fix: give at least one (name -> RunSpec)")
@@ -386,6 +496,9 @@ def plan(
         if not any(_baseline_name(b) == "search" for b in baselines):
             baselines = [*baselines, ("search", {"params": search_file})]
     baselines_ok = tuple(_prepare_baselines(baselines))
+    clash = set(names) & {b.row for b in baselines_ok}
+    if clash:
+        raise ConfigError(f"rows {sorted(clash)} are both learned and baseline rows. Fix: label one of them")
     weathers: dict[str | None, Any] = {}  # each weather file read once
     train_r = _resolved(train_spec, "training period", weathers)
     val_r = _resolved(validation, "validation period", weathers)
@@ -413,6 +526,7 @@ def plan(
         select_every=int(select_every),
         comfort=comfort or ComfortBounds(),
         search_params=search_file,
+        learned=learned,
     )
 
 
@@ -421,19 +535,20 @@ def train_trials(p: _Plan) -> list[ProtocolTrial]:
     from vavlab.rl.train import TrainConfig
 
     out = []
-    for name in p.presets:
+    for learned in p.learned:
         for seed in p.seeds:
             run = p.train_spec.replace(seed=seed)
-            config = TrainConfig.from_preset(name, run=run, episodes=p.episodes)
-            if p.search_params is not None and config.residual:
+            given = {"episodes": p.episodes, **dict(learned.overrides)}
+            config = TrainConfig.from_preset(learned.preset, run=run, **given)
+            if p.search_params is not None and config.residual and "residual_prior" not in learned.overrides:
                 # the recipe's prior: the search rule tuned on the validation period
                 config = TrainConfig.from_preset(
-                    name, run=run, episodes=p.episodes, residual_prior="search", search_params=p.search_params
+                    learned.preset, run=run, **given, residual_prior="search", search_params=p.search_params
                 )
             out.append(
                 ProtocolTrial(
                     kind="train",
-                    row=name,
+                    row=learned.row,
                     period="train",
                     spec=run,
                     seed=seed,
@@ -582,7 +697,7 @@ def _select(
 def run_protocol(
     out_dir: str | Path,
     *,
-    presets: Sequence[str] = ("vavlab",),
+    presets: Sequence[Any] = ("vavlab",),
     seeds: Sequence[int] = (0, 1, 2, 3, 4),
     train_spec: RunSpec = DEFAULT_TRAIN,
     validation: RunSpec = DEFAULT_VALIDATION,
@@ -602,8 +717,10 @@ def run_protocol(
     ----------
     out_dir : path
         Protocol folder (created; locked while running, ``INCOMPLETE`` until it ends).
-    presets : sequence of str
-        Training presets (:data:`vavlab.rl.train.PRESETS`), one learned row each.
+    presets : sequence
+        Learned rows, one each: training preset names (:data:`vavlab.rl.train.PRESETS`),
+        ``(preset, overrides)`` or ``(label, preset, overrides)`` tuples, or :class:`LearnedRow`
+        (a preset with some settings overridden: recipe variants and ablations).
     seeds : sequence of int
         Training seeds, the same for every preset.
     train_spec, validation : RunSpec

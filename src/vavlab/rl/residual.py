@@ -79,6 +79,9 @@ class PriorSettings:
         Cooling valve [-].
     economizer_limit : float or None
         Outdoor dry-bulb below which the OA damper opens fully [°C] (None: no economizer).
+    zone_offset : float
+        Zone cooling-setpoint offset of the prior [K] (extended action set only; 0 = the 24 °C
+        setpoint; records made before the field existed read as 0).
     """
 
     target_early: float = 17.0
@@ -90,6 +93,7 @@ class PriorSettings:
     first_swt: float = 12.0
     valve: float = 1.0
     economizer_limit: float | None = None
+    zone_offset: float = 0.0
 
     @classmethod
     def from_reference(cls, s: ReferenceRuleSettings) -> PriorSettings:
@@ -103,6 +107,12 @@ class PriorSettings:
 
         return cls(**load_search_settings(path).to_dict())
 
+    def with_zone_offset(self, zone_offset: float) -> PriorSettings:
+        """These settings with the prior's zone offset ``zone_offset`` [K]."""
+        from dataclasses import replace
+
+        return replace(self, zone_offset=float(zone_offset))
+
 
 @dataclass(frozen=True)
 class ResidualSpec:
@@ -115,7 +125,8 @@ class ResidualSpec:
         (tuned parameters, ``settings`` from a ``search.json``).
     scale : tuple of float
         Largest correction per action at |a| = 1: SWT [K], OA damper [-], valve [-] (and, for the
-        extended action set, the zone cooling-setpoint offset [K], whose prior is 0).
+        extended action set, the zone cooling-setpoint offset [K], whose prior is
+        ``settings.zone_offset``).
     settings : PriorSettings
         Parameters of the prior's rule (default: the ``reference`` controller's).
     """
@@ -211,7 +222,8 @@ def residual_to_physical(
 ) -> np.ndarray:
     """Physical action ``clip(p(vec) + scale ⊙ residual, low, high)``; residual clipped to [-1, 1].
 
-    The actions are those of ``space`` (3, or 4 with the zone offset, whose prior is 0 K).
+    The actions are those of ``space`` (3, or 4 with the zone offset, whose prior is
+    ``spec.settings.zone_offset`` [K]).
     """
     n = len(space.low)
     a = np.clip(np.asarray(residual, dtype=np.float64).reshape(-1), -1.0, 1.0)
@@ -222,6 +234,8 @@ def residual_to_physical(
         )
     prior = np.zeros(n)
     prior[:3] = reference_prior(vec, n_zones, space, spec.settings, schedule)
+    if n == 4:
+        prior[3] = spec.settings.zone_offset
     return np.clip(prior + np.asarray(spec.scale) * a, space.low.astype(np.float64), space.high.astype(np.float64))
 
 

@@ -176,7 +176,14 @@ class TrainConfig:
         Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
         cooling valve; the default of both presets) or ``"extended"`` (and the zone
         cooling-setpoint offset, 0 to +1 K, issue 17). The warm-start demonstrations hold the
-        offset at 0 (A2006 and the reference rule keep the 24 °C setpoint).
+        offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
+        from the prior's offset ``prior_zone_offset``.
+    prior_zone_offset : float
+        Residual runs with the extended action set: the prior's zone cooling-setpoint offset [K]
+        (0.5: the middle of the 0 to +1 K range, the fixed-offset baselines' value); the
+        residual moves it by up to ±``zone_offset_scale``.
+    zone_offset_scale : float
+        Largest residual correction of the zone offset [K] (0.5: the whole 0 to +1 K range).
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -210,6 +217,8 @@ class TrainConfig:
     learning_reward: str = "eq2"
     comfort_weight: float = 10.0
     actions: str = "paper"
+    prior_zone_offset: float = 0.5
+    zone_offset_scale: float = 0.5
     preset: str = "paper"
 
     @classmethod
@@ -264,6 +273,13 @@ class TrainConfig:
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
         self.actions = check_actions(self.actions)
+        from vavlab.control.hybrid import ZONE_OFFSET_RANGE
+
+        lo, hi = ZONE_OFFSET_RANGE
+        if not lo <= self.prior_zone_offset <= hi:
+            raise ConfigError(f"prior_zone_offset must be within {lo:g} to {hi:g} K, got {self.prior_zone_offset}")
+        if not self.zone_offset_scale > 0:
+            raise ConfigError(f"zone_offset_scale must be > 0 K, got {self.zone_offset_scale}")
         if self.preset not in PRESETS:
             raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
@@ -278,8 +294,9 @@ class TrainConfig:
         d = asdict(self)
         for name in ("net_arch", "residual_scale", "demonstration_noise"):
             d[name] = list(getattr(self, name))
-        if d["actions"] == "paper":
-            d.pop("actions")
+        if d["actions"] == "paper":  # the offset settings only matter with the extended actions
+            for name in ("actions", "prior_zone_offset", "zone_offset_scale"):
+                d.pop(name)
         return d
 
     def residual_spec(self):
@@ -295,7 +312,9 @@ class TrainConfig:
             settings = PriorSettings()
         scale = tuple(self.residual_scale)
         if self.actions == "extended" and len(scale) == 3:
-            scale += (1.0,)  # zone offset: prior 0 K, a residual of up to +1 K (its bounds: 0 to +1 K)
+            # zone offset: the prior's offset moved by up to ±zone_offset_scale (bounds 0 to +1 K)
+            scale += (float(self.zone_offset_scale),)
+            settings = settings.with_zone_offset(self.prior_zone_offset)
         return ResidualSpec(prior=self.residual_prior, scale=scale, settings=settings)
 
 
