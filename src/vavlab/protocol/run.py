@@ -90,6 +90,8 @@ QUICK_TESTS: Mapping[str, RunSpec] = MappingProxyType(
 QUICK_EPISODES = 3
 
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+#: Row names (baselines such as ``g36+0.5K``, learned rows such as ``vavlab+actions=extended``).
+_ROW = re.compile(r"^[A-Za-z0-9_.+=/-]+$")
 _RESERVED_PERIODS = ("train", "validation")
 
 
@@ -225,12 +227,9 @@ def as_learned(item: str | LearnedRow | tuple[Any, ...]) -> LearnedRow:
     label = item.label or overrides.pop("label", None)
     typed = {str(k): _typed_override(str(k), v) for k, v in overrides.items()}
     row = LearnedRow(preset(item.preset).name, MappingProxyType(typed), label=None if label is None else str(label))
-    if not _NAME.match(_SLUGGABLE.sub("", row.row) or "-") or not row.row:
+    if not _ROW.match(row.row):
         raise ConfigError(f"learned row label {row.row!r} must be letters, digits, '_', '.', '-', '+', '=', '/'")
     return row
-
-
-_SLUGGABLE = re.compile(r"[+=/]")
 
 
 @dataclass
@@ -355,8 +354,8 @@ def _prepare_baselines(baselines: Sequence[Any]) -> list[Baseline]:
     for item in baselines:
         b = as_baseline(item)
         canonical_name(b.name)  # unknown name: ConfigError listing the known ones
-        if not _NAME.match(b.row):
-            raise ConfigError(f"baseline label {b.row!r} must be letters, digits, '_', '.', '-'")
+        if not _ROW.match(b.row):
+            raise ConfigError(f"baseline label {b.row!r} must be letters, digits, '_', '.', '-', '+', '=', '/'")
         kwargs = {}
         for k, v in b.kwargs.items():
             if isinstance(v, (str, Path)) and Path(v).expanduser().is_file():
