@@ -454,9 +454,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--preset",
         choices=["paper", "vavlab"],
-        default="paper",
-        help="training settings: paper (Table 2 exactly, default) or vavlab (residual actions around a "
-        "physics prior, KPI-aligned learning reward; see README 'Training presets'); the options below override it",
+        default="vavlab",
+        help="training settings: vavlab (default: residual actions around a physics prior, KPI-aligned "
+        "learning reward; see README 'Training presets') or paper (Table 2 exactly); the options below override it",
     )
     p.add_argument(
         "--search-params",

@@ -36,7 +36,17 @@ def test_every_stage_ran_and_is_recorded(quick_study):
 
 def test_kpis_finite_and_equal_to_the_time_series_integral(quick_study):
     out, result, _ = quick_study
-    assert set(result.kpis) == {"a2006", "g36", "reference", "search", "drl", "rules", "rules_refined"}
+    assert set(result.kpis) == {
+        "a2006",
+        "g36",
+        "reference",
+        "search",
+        "drl",
+        "rules",
+        "rules_refined",
+        "drl_vavlab",
+        "rules_vavlab",
+    }
     for key, folder in (
         ("a2006", "a2006"),
         ("g36", "g36"),
@@ -45,6 +55,8 @@ def test_kpis_finite_and_equal_to_the_time_series_integral(quick_study):
         ("drl", "drl"),
         ("rules", "rules"),
         ("rules_refined", "refined"),
+        ("drl_vavlab", "vavlab_drl"),
+        ("rules_vavlab", "vavlab_rules"),
     ):
         k = result.kpis[key]
         for name in (
@@ -85,7 +97,14 @@ def test_report_has_all_tables_figures_and_discussion(quick_study):
         "DRL",
         "RE",
         "RE (refined)",
+        "DRL (vavlab preset)",
+        "RE (vavlab preset)",
     ]
+    # the vavlab preset learns residuals around the reference rule from its own episode: after one
+    # training episode of 3 days its deployment stays near the prior (measured: see CHANGELOG);
+    # a broken residual map (physical actions read as residuals) was 15 % off in 2 days
+    ref_e, v_e = result.kpis["reference"]["energy_total_kWh"], result.kpis["drl_vavlab"]["energy_total_kWh"]
+    assert v_e == pytest.approx(ref_e, rel=0.05)
     drl = t5.set_index("controller").loc["DRL", "total_kWh"]
     assert drl == pytest.approx(result.kpis["drl"]["energy_total_kWh"])
     a = result.kpis["a2006"]["energy_total_kWh"]

@@ -60,6 +60,8 @@ CONTROLLER_FOLDERS = {
     "drl": "drl",
     "rules": "rules",
     "rules_refined": "refined",
+    "drl_vavlab": "vavlab_drl",
+    "rules_vavlab": "vavlab_rules",
 }
 
 #: Figure file names and captions.
@@ -138,7 +140,7 @@ def energy_integral_kwh(ts: pd.DataFrame) -> float:
 
 
 #: The learned controllers: one result per training seed.
-LEARNED = ("drl", "rules", "rules_refined")
+LEARNED = ("drl", "rules", "rules_refined", "drl_vavlab", "rules_vavlab")
 
 #: KPIs of the seeds table, with their column suffixes.
 SEED_COLUMNS = {"energy_total_kWh": "total_kWh", "zat_violation_degC": "ZAT_violation_degC"}

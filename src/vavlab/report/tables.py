@@ -32,6 +32,8 @@ LABELS = {
     "drl": "DRL",
     "rules": "RE",
     "rules_refined": "RE (refined)",
+    "drl_vavlab": "DRL (vavlab preset)",
+    "rules_vavlab": "RE (vavlab preset)",
 }
 
 #: Names of the controllers in the summary's headline table (the study's DRL is the paper preset).
@@ -43,6 +45,8 @@ HEADLINE_LABELS = {
     "drl": "DRL paper preset",
     "rules": "RE",
     "rules_refined": "RE refined",
+    "drl_vavlab": "DRL vavlab preset",
+    "rules_vavlab": "RE vavlab preset",
 }
 
 ACTION_NAMES = {

@@ -19,6 +19,9 @@ extract    one regression tree per action from the DRL deployment, rules and exp
 rules      deployment of the extracted rules (RE controller), rule usage (Fig. 11)
 refined    closed-loop (DAgger) refinement, ``refine`` iterations; the best rule set's
            deployment is copied to the folder's top level
+vavlab_*   the same for the ``vavlab`` training preset (issue 14's recipe: residual actions
+           around the reference rule, KPI-aligned learning reward; ``vavlab_episodes``
+           episodes): ``vavlab_train``, ``vavlab_drl``, ``vavlab_extract``, ``vavlab_rules``
 report     tables, figures, discussion (:func:`vavlab.report.build.build_report`);
            ``report.md`` and ``report.html`` are also copied to ``out_dir``; rebuilt when
            an upstream stage, the report package's code or the protocol results
@@ -56,7 +59,22 @@ from vavlab.spec import RunSpec
 from vavlab.study.stages import StageRecord, file_digest, run_stage
 
 #: Stage names in execution order.
-STAGES = ("a2006", "g36", "reference", "search", "train", "drl", "extract", "rules", "refined", "report")
+STAGES = (
+    "a2006",
+    "g36",
+    "reference",
+    "search",
+    "train",
+    "drl",
+    "extract",
+    "rules",
+    "refined",
+    "vavlab_train",
+    "vavlab_drl",
+    "vavlab_extract",
+    "vavlab_rules",
+    "report",
+)
 
 #: The baseline stages (run once per study, before the learned ones).
 BASELINE_STAGES = ("a2006", "g36", "reference", "search")
@@ -81,7 +99,9 @@ class StudyConfig:
     run : RunSpec
         Period, weather, steps and seed of every simulation and training episode.
     episodes : int
-        SAC episodes in all, the last the deployment (paper: 20).
+        SAC episodes in all of the paper preset, the last the deployment (paper: 20).
+    vavlab_episodes : int
+        The same for the ``vavlab`` preset (its own default: 4; quick: 2).
     refine : int
         DAgger refinement iterations of the rules (0 = none; the paper has none).
     quick : bool
@@ -90,6 +110,7 @@ class StudyConfig:
 
     run: RunSpec = field(default_factory=RunSpec)
     episodes: int = 20
+    vavlab_episodes: int = 4
     refine: int = 2
     quick: bool = False
     validation: tuple[str, str] = ("06-01", "06-30")
@@ -113,6 +134,7 @@ class StudyConfig:
         base: dict[str, Any] = (
             dict(
                 episodes=2,
+                vavlab_episodes=2,
                 refine=1,
                 validation=cls.QUICK_VALIDATION,
                 search_budget=cls.QUICK_SEARCH[0],
@@ -129,8 +151,11 @@ class StudyConfig:
         return cls(run=run, quick=quick, **base)
 
     def __post_init__(self) -> None:
-        if self.episodes < 2:
-            raise ConfigError(f"episodes must be >= 2 (training + the deployment), got {self.episodes}")
+        if self.episodes < 2 or self.vavlab_episodes < 2:
+            raise ConfigError(
+                f"episodes must be >= 2 (training + the deployment), got {self.episodes} (paper preset) and "
+                f"{self.vavlab_episodes} (vavlab preset)"
+            )
         if self.refine < 0:
             raise ConfigError(f"refine must be >= 0, got {self.refine}")
         if self.search_popsize < 2 or self.search_budget < self.search_popsize:
@@ -287,19 +312,22 @@ def _search(config: StudyConfig, jobs: int, progress: bool) -> Callable[[Path], 
     return run
 
 
-def train_config(config: StudyConfig):
-    """The :class:`vavlab.rl.train.TrainConfig` of a study (the paper's SAC settings, the study's period)."""
+def train_config(config: StudyConfig, preset: str = "paper"):
+    """The :class:`vavlab.rl.train.TrainConfig` of a study's ``preset`` (``"paper"``: the paper's
+    SAC settings; ``"vavlab"``: issue 14's recipe), on the study's period."""
     from vavlab.rl.train import TrainConfig
 
-    return TrainConfig(episodes=config.episodes, run=config.run)
+    if preset == "paper":
+        return TrainConfig(episodes=config.episodes, run=config.run)
+    return TrainConfig.from_preset(preset, episodes=config.vavlab_episodes, run=config.run)
 
 
-def _train(config: StudyConfig, progress: bool) -> Callable[[Path], dict[str, Any]]:
+def _train(config: StudyConfig, progress: bool, preset: str = "paper") -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
         from vavlab.rl.train import train
 
         # resume=True: an interrupted training continues from its last checkpoint
-        res = train(train_config(config), folder, resume=True, progress=progress)
+        res = train(train_config(config, preset), folder, resume=True, progress=progress)
         return {
             "deployment_kpis": res.deployment_kpis,
             "episodes": int(len(res.episodes)),
@@ -429,7 +457,17 @@ def _no_refine(folder: Path) -> dict[str, Any]:
 
 
 #: The stages run once per seed (the others, the baselines and the report, once per study).
-SEED_STAGES = ("train", "drl", "extract", "rules", "refined")
+SEED_STAGES = (
+    "train",
+    "drl",
+    "extract",
+    "rules",
+    "refined",
+    "vavlab_train",
+    "vavlab_drl",
+    "vavlab_extract",
+    "vavlab_rules",
+)
 
 
 def seed_config(config: StudyConfig, seed: int) -> StudyConfig:
@@ -480,6 +518,19 @@ def run_seed_stages(
             "refined",
             {"drl": drl.inputs_hash, "refine": config.refine},
             _refined(config, out / "drl") if config.refine > 0 else _no_refine,
+        )
+        # the vavlab preset: its own training, deployment, extraction and rules (no refinement)
+        vtr = stage(
+            "vavlab_train",
+            {**common, "train_config": train_config(config, "vavlab").as_dict()},
+            _train(config, progress, "vavlab"),
+        )
+        vdrl = stage("vavlab_drl", {"train": vtr.inputs_hash}, _drl(config, out / "vavlab_train", progress))
+        vex = stage("vavlab_extract", {"drl": vdrl.inputs_hash}, _extract(out / "vavlab_drl"))
+        stage(
+            "vavlab_rules",
+            {**common, "extract": vex.inputs_hash},
+            _rules_deployment(config, out / "vavlab_extract", progress),
         )
     return records
 
@@ -684,7 +735,13 @@ def reproduce(
         for s, folder in seed_dirs.items():
             per_seed[s] = {
                 key: _kpis(folder / sub)
-                for key, sub in (("drl", "drl"), ("rules", "rules"), ("rules_refined", "refined"))
+                for key, sub in (
+                    ("drl", "drl"),
+                    ("rules", "rules"),
+                    ("rules_refined", "refined"),
+                    ("drl_vavlab", "vavlab_drl"),
+                    ("rules_vavlab", "vavlab_rules"),
+                )
                 if (folder / sub / "kpis.json").is_file()
             }
         if n_seeds == 1:
