@@ -24,6 +24,12 @@ from vavlab.spec import RunSpec
         (["--episodes", "1"], "episodes must be >= 2"),
         (["--select-every", "0"], "select_every"),
         (["--jobs", "0"], "--jobs"),
+        (["--preset", "vavlab:bogus=1"], "is not a training setting"),
+        (["--preset", "vavlab:episodes=many"], "is not a int"),
+        (["--preset", "vavlab:actions=weird"], "unknown action set 'weird'"),
+        (["--preset", "vavlab", "--preset", "vavlab:label=vavlab"], "repeat a row"),
+        (["--preset", "vavlab:label=g36"], "both learned and baseline rows"),
+        (["--preset", "vavlab:oops"], "is not KEY=VALUE"),
     ],
 )
 def test_bad_input_exits_2_without_work(tmp_path, capsys, argv, message):
@@ -82,3 +88,33 @@ def test_baselines_by_name_tuple_or_label(tmp_path):
     assert _baseline_digests(Baseline("search", {"params": str(params), "n": 3})) == {
         "kwarg:params": file_digest(params)
     }
+
+
+def test_learned_rows_with_overridden_settings():
+    """A preset with overrides is a row of its own: typed settings, a readable name, its own
+    trial identity; without overrides the identity is the preset's as before (resume)."""
+    from vavlab.protocol.run import train_trials
+    from vavlab.rl.train import TrainConfig
+
+    p = plan(
+        presets=(
+            "vavlab",
+            ("vavlab", {"actions": "extended", "comfort_weight": "50", "residual_scale": "1.5/0.25/0.25"}),
+            ("vavlab", {"residual": "false", "label": "no-residual"}),
+        ),
+        seeds=(0,),
+        baselines=("g36", "g36+0.5K"),
+    )
+    assert p.presets == (
+        "vavlab",
+        "vavlab+actions=extended+comfort_weight=50+residual_scale=1.5/0.25/0.25",
+        "no-residual",
+    )
+    plain, ext, nores = train_trials(p)
+    assert plain.train == TrainConfig.from_preset("vavlab", run=p.train_spec.replace(seed=0)).as_dict()
+    assert ext.train["actions"] == "extended" and ext.train["comfort_weight"] == 50.0
+    assert ext.train["residual_scale"] == [1.5, 0.25, 0.25] and ext.train["preset"] == "vavlab"
+    assert nores.train["residual"] is False and nores.row == "no-residual"
+    assert len({plain.trial_id, ext.trial_id, nores.trial_id}) == 3
+    learned = p.as_dict()["learned"]
+    assert learned[2] == {"row": "no-residual", "preset": "vavlab", "overrides": {"residual": False}}
