@@ -133,6 +133,11 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
         that is missing or malformed.
     """
     key = canonical_name(name)
+    if "zone_offset" in kwargs and (parse_offset_name(key) or (key, 0.0))[0] not in OFFSET_BASELINES:
+        raise ConfigError(
+            f"controller '{name}' takes no zone_offset. Fix: use it with {', '.join(OFFSET_BASELINES)}"
+            " (a learned offset: the 'extended' action set of training)"
+        )
     if key == "drl":
         model = kwargs.pop("model", None)
         if model is None:
@@ -166,11 +171,6 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     if parsed is not None:
         key, offset = parsed
     if "zone_offset" in kwargs:
-        if key not in OFFSET_BASELINES:
-            raise ConfigError(
-                f"controller '{name}' takes no zone_offset. Fix: use it with {' or '.join(OFFSET_BASELINES)}"
-                " (a learned offset: the 'extended' action set of training)"
-            )
         if parsed is not None:
             raise ConfigError(f"controller '{name}' already names its offset; do not pass zone_offset= as well")
         offset = check_zone_offset(kwargs.pop("zone_offset"))

@@ -140,8 +140,10 @@ def test_fixed_offset_baselines_by_name(name, canonical, setpoint):
 def test_fixed_offset_errors_name_the_fix():
     with pytest.raises(ConfigError, match=r"1.5 K is outside ±1 K.*Fix"):
         make_controller("g36+1.5K")
-    with pytest.raises(ConfigError, match=r"takes no zone_offset.*a2006 or g36"):
-        make_controller("reference", zone_offset=0.5)
+    with pytest.raises(ConfigError, match=r"takes no zone_offset.*a2006, g36, reference"):
+        make_controller("search", params="search.json", zone_offset=0.5)
+    with pytest.raises(ConfigError, match=r"takes no zone_offset"):
+        make_controller("drl", model="model.zip", zone_offset=0.5)
     with pytest.raises(ConfigError, match="already names its offset"):
         make_controller("g36+0.5K", zone_offset=0.5)
     with pytest.raises(ConfigError, match="unknown controller 'g37'.*g36\\+0.5K"):
