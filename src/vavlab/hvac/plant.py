@@ -36,6 +36,7 @@ import math
 import numpy as np
 
 from vavlab.energyplus.types import ZoneSupply
+from vavlab.hvac import kernel
 from vavlab.hvac.chiller import CLAMPED, TRANE_CGAM20, X_RANGE, Chiller, ChillerCurveSet
 from vavlab.hvac.coil import CP_WATER, size_coil
 from vavlab.hvac.mixing import mix_air, size_mixing_box
@@ -99,6 +100,12 @@ class Plant:
         False (default): the chiller curves are extrapolated over the leaving water range
         4–15 °C; True: clamped to the data range of the curve set as EnergyPlus does
         (:mod:`vavlab.hvac.chiller`).
+    fast : bool
+        True (default): a fan-on step is solved by :func:`vavlab.hvac.kernel.fan_on_step`,
+        one call with the components' parameters packed at construction (change a component
+        afterwards only with ``fast=False``); False: by the component objects
+        (:meth:`step_reference`). Both give the same floating-point results
+        (``tests/hvac/test_kernel.py``).
     """
 
     def __init__(
@@ -108,6 +115,7 @@ class Plant:
         chiller_curves: ChillerCurveSet = TRANE_CGAM20,
         sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT,
         chiller_clamp_to_data: bool = False,
+        fast: bool = True,
     ) -> None:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
@@ -148,6 +156,9 @@ class Plant:
         self._last_dampers = [0.0] * n
         #: HVAC steps at which a zone temperature outside :data:`ZONE_T_RANGE` was clipped.
         self.zone_temperature_clipped_steps = 0
+        self.fast = bool(fast)
+        self._prm, self._zprm = kernel.pack_parameters(self)
+        self._zout = np.zeros((3, n)) if kernel.HAVE_NUMBA else [[0.0] * n for _ in range(3)]
 
     def _measure(self, sat: float) -> float:
         """Advance the SAT sensor lag by one step and return the measured SAT [°C]."""
@@ -239,6 +250,106 @@ class Plant:
     # ----------------------------------------------------------------------------------
     def step(self, inputs: PlantInputs, commands: PlantCommands) -> PlantState:
         """Solve the plant for one HVAC step (see module docstring)."""
+        if not self.fast:
+            return self.step_reference(inputs, commands)
+        v_set, tz, wz = self._validate(inputs, commands)
+        t_sp = float(commands.chw_supply_setpoint)
+        y_oa = float(commands.oa_damper)
+        y_ret = float(commands.return_damper)
+        if not commands.fan_on:
+            return self._off_state(tz, wz, y_oa, y_ret, t_sp)
+        y_valve = float(commands.cooling_valve)
+        zout = self._zout
+        if kernel.HAVE_NUMBA:
+            v_set, tz, wz = np.array(v_set), np.array(tz), np.array(wz)
+        (
+            sat,
+            w_sup,
+            m_air,
+            v_tot,
+            v_oa,
+            t_mix,
+            w_mix,
+            t_ret,
+            t_cl,
+            p,
+            n,
+            dp_fan,
+            eta,
+            fan_power,
+            shaft,
+            to_air,
+            v_w,
+            m_w,
+            t_sw,
+            t_wo,
+            sensible,
+            latent,
+            total,
+            water_side,
+            load,
+            power,
+            cop,
+            plr,
+        ) = kernel.fan_on_step(
+            self._prm,
+            self._zprm,
+            v_set,
+            tz,
+            wz,
+            float(commands.duct_static_pressure_setpoint),
+            y_oa,
+            y_ret,
+            y_valve,
+            t_sp,
+            float(inputs.outdoor_drybulb),
+            float(inputs.outdoor_humidity_ratio),
+            float(inputs.pressure),
+            zout,
+        )
+        dampers = np.array(zout[2])
+        self._last_dampers = dampers
+        return PlantState(
+            supply_air_temperature=sat,
+            supply_air_temperature_measured=self._measure(sat),
+            supply_air_humidity_ratio=w_sup,
+            supply_air_mass_flow=m_air,
+            supply_air_volume_flow=v_tot,
+            outdoor_air_volume_flow=v_oa,
+            mixed_air_temperature=t_mix,
+            mixed_air_humidity_ratio=w_mix,
+            return_air_temperature=t_ret,
+            coil_leaving_temperature=t_cl,
+            duct_static_pressure=p,
+            fan_speed=n,
+            fan_pressure_rise=dp_fan,
+            fan_efficiency=eta,
+            fan_power=fan_power,
+            fan_shaft_power=shaft,
+            fan_heat_to_air=to_air,
+            zone_mass_flow=np.array(zout[0]),
+            zone_volume_flow=np.array(zout[1]),
+            vav_damper=dampers.copy(),
+            oa_damper=y_oa,
+            return_damper=y_ret,
+            cooling_valve=y_valve,
+            chw_volume_flow=v_w,
+            chw_mass_flow=m_w,
+            chw_supply_temperature=t_sw,
+            chw_return_temperature=t_wo,
+            chw_supply_setpoint=t_sp,
+            coil_sensible_load=sensible,
+            coil_latent_load=latent,
+            coil_total_load=total,
+            coil_water_side_load=water_side,
+            chiller_load=load,
+            chiller_power=power,
+            chiller_cop=cop,
+            chiller_plr=plr,
+        )
+
+    def step_reference(self, inputs: PlantInputs, commands: PlantCommands) -> PlantState:
+        """:meth:`step` solved by the component objects (the readable reference of the kernel)."""
         v_set, tz, wz = self._validate(inputs, commands)
         fan_on = bool(commands.fan_on)
         p_atm = float(inputs.pressure)
