@@ -386,8 +386,7 @@ class Guideline36Controller(Controller):
         vset_prev = self._vset
         for i in range(n):
             z, t = zones[i], tz[i]
-            uc = z.cooling_loop(t, t_coo, dt)
-            vset[i] = z.airflow_setpoint(mode, t_sup, t, dt)
+            uc, vset[i] = z.step(mode, t, t_coo, t_sup, dt)  # cooling_loop + airflow_setpoint
             if sample:
                 # the suppression samples the setpoint on the same 120 s clock and is only
                 # read here, so it is advanced at the sample instants only

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 
-from vavlab.control.blocks import PI, GreaterThreshold, Hysteresis, TimeSuppression, TrueDelay, TrueHold
+from vavlab.control.blocks import _EPS_T, PI, GreaterThreshold, Hysteresis, TimeSuppression, TrueDelay, TrueHold
 
 
 class G36Mode(IntEnum):
@@ -199,6 +199,70 @@ class G36Zone:
         else:
             self.v_set = v_act_min
         return self.v_set
+
+    def step(self, mode: int, t_zone: float, t_cool_set: float, t_supply: float, dt: float) -> tuple[float, float]:
+        """:meth:`cooling_loop` then :meth:`airflow_setpoint` in one call: (uCoo [0–1], VSet [m³/s]).
+
+        The controller's per-HVAC-step path (:meth:`Guideline36Controller.predict` calls it for
+        every zone at every step). Same block updates in the same order as the two methods,
+        with the Hysteresis, TrueDelay, GreaterThreshold and TrueHold updates written out on
+        the blocks' own state (their ``update`` methods, :mod:`vavlab.control.blocks`, are the
+        reference; ``tests/control/test_g36_zone_step.py`` checks that outputs and block states
+        stay equal): five block calls and one method call fewer per zone and step.
+        """
+        # cooling_loop: enable Hysteresis, PI, TrueDelay of the low output
+        ena = self._ena
+        e = t_zone - t_cool_set
+        if e > ena.u_high:
+            ena.y = True
+        elif e < ena.u_low:
+            ena.y = False
+        above = ena.y
+        start = above and not self._active
+        if start:
+            self._active = True
+        y = self._pi.update(t_cool_set, t_zone, dt, trigger=start)
+        low = self._low
+        if y < self._loop_hys:
+            if low._u:
+                low._t += dt
+            else:
+                low._u = True
+                low._t = 0.0
+            low.y = low._t >= low.delay - _EPS_T
+        else:
+            low._u = False
+            low.y = False
+        if self._active and not above and low.y:
+            self._active = False
+        u = y if self._active else 0.0
+        self.u_cool = u
+        # airflow_setpoint: cooling GreaterThreshold + TrueHold, SAT-above-zone GreaterThreshold
+        g = self._coo_gt
+        g.y = (u > g.t - g.h) if g.y else (u > g.t)
+        hold = self._coo_hold
+        if hold.y:
+            hold._t += dt
+            if not g.y and hold._t >= hold.duration - _EPS_T:
+                hold.y = False
+        elif g.y:
+            hold.y = True
+            hold._t = 0.0
+        g = self._sat_gt
+        d = t_supply - t_zone
+        g.y = (d > g.t - g.h) if g.y else (d > g.t)
+        if mode == _OCC:
+            v_max, v_coo_min, v_act_min = self.v_cool_max, self.v_min, self.v_min
+        elif mode == _CD or mode == _SU:
+            v_max, v_coo_min, v_act_min = self.v_cool_max, 0.0, 0.0
+        else:
+            self.v_set = 0.0
+            return u, 0.0
+        if hold.y and not g.y:
+            self.v_set = v_coo_min + u * (v_max - v_coo_min)
+        else:
+            self.v_set = v_act_min
+        return u, self.v_set
 
     def outdoor_air(self, mode: int, t_discharge: float, t_zone: float) -> tuple[float, float]:
         """B.4 (62.1): (Voz, Vpop + Varea) [m³/s]; Ez = 1.0 when TDis <= TZon else 0.8."""
