@@ -3,7 +3,11 @@
 Runs a seeded set of realistic operating points (July cooling: outdoor 15–34 °C, zones
 22–27 °C, airflow setpoints 15–90 % of design, static pressure setpoints 50–410 Pa, any
 damper / valve / SWT command) and prints the median, mean and 90th percentile of the wall
-time per step in µs. Usage: ``python benchmarks/plant_step.py [n_steps]``.
+time per step in µs. Usage: ``python benchmarks/plant_step.py [n_steps] [--compare]``.
+
+``--compare`` adds a line with the kernel path (``Plant.step``) and the component-object path
+(``Plant.step_reference``) timed alternately at each operating point, so that both see the
+same machine load (the summary line above it is unchanged).
 """
 
 from __future__ import annotations
@@ -49,7 +53,7 @@ def operating_points(design, n: int, seed: int = 20260713):
     return points
 
 
-def main(n: int = 5000) -> None:
+def main(n: int = 5000, compare: bool = False) -> None:
     design = size_plant(ZONES, AREA, VOLUME)
     plant = Plant(design, dt=60.0)
     points = operating_points(design, n)
@@ -66,7 +70,19 @@ def main(n: int = 5000) -> None:
         f"plant step over {n} seeded operating points: median {np.median(us):.1f} us, "
         f"mean {us.mean():.1f} us, p90 {np.percentile(us, 90):.1f} us"
     )
+    if compare:
+        ref = Plant(design, dt=60.0, fast=False)
+        t_fast, t_ref = np.empty(n), np.empty(n)
+        for i, (inp, cmd) in enumerate(points):
+            t0 = clock()
+            plant.step(inp, cmd)
+            t1 = clock()
+            ref.step(inp, cmd)
+            t_fast[i], t_ref[i] = t1 - t0, clock() - t1
+        kern, obj = np.median(t_fast) * 1e6, np.median(t_ref) * 1e6
+        print(f"alternating: kernel path {kern:.1f} us, component objects {obj:.1f} us (x{obj / kern:.2f})")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5000)
+    args = [a for a in sys.argv[1:] if a != "--compare"]
+    main(int(args[0]) if args else 5000, compare="--compare" in sys.argv[1:])

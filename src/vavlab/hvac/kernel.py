@@ -28,8 +28,9 @@ LLVM rewrites ``pow(x, 2.0)`` into ``x * x``, so the exponents are passed at run
 (``prm[EXP2]`` …) and the compiled kernel calls the same ``pow``; no ``fastmath`` (no
 reassociation, no fused multiply-add). It is not the default because it does not pay for
 the runs this project makes (``docs/performance.md``, pass 3): the first compile takes
-≈ 13 s, a cached load + ``import numba`` ≈ 0.5–1 s per process, while a July saves ≈ 0.5 s
-over the plain-Python kernel; and merely installing numba makes :mod:`psychrolib` wrap all
+≈ 13 s, a cached load + ``import numba`` ≈ 0.5–1 s per process, while a July saves ≈ 0.5–1 s
+over the plain-Python kernel (a 1-day run took 12–13 s instead of 6–7 s, a July 25.6 s
+instead of 22.7 s); and merely installing numba makes :mod:`psychrolib` wrap all
 its functions in uncached ``numba.vectorize`` (≈ 1.2 s more to import, 0.3–4 s of
 compilation at the first call of each function, results changed in the last bits).
 """
