@@ -531,3 +531,182 @@ def test_report_inputs_digest_follows_the_protocol_summary(tmp_path):
     second = protocol_digests(proto)
     assert second["summary.parquet"] != first["summary.parquet"]
     assert second["protocol.parquet"] == first["protocol.parquet"]
+
+
+# -- paper actions vs extended actions, the zone offset by hour (issue 17) ---------------------------
+
+# hand-made protocol: the vavlab preset with the paper's actions and with actions=extended (5 seeds),
+# baselines g36 and g36+0.5K; one test period (july, 3 weekdays + a weekend day), humidity per trial.
+EXT_ENERGY = {
+    "vavlab": [1300.0, 1320.0, 1280.0, 1400.0, 1310.0],
+    "vavlab-extended": [1150.0, 1170.0, 1120.0, 1160.0, 1190.0],
+}
+EXT_BASE = {"g36": 1380.0, "g36+0.5K": 1300.0}
+EXT_RH = {"vavlab": 52.0, "vavlab-extended": 55.0, "g36": 50.0, "g36+0.5K": 53.0}  # RH mean [%] (+ seed/10)
+
+
+def _offset_decisions(seed: int) -> pd.DataFrame:
+    """30-min decisions 06:00–18:30 on 3–5 July 2017 (Mon–Wed) and Sunday 2 July: the offset
+    0.1 K x (hour − 8) + 0.05 x seed on the weekdays (capped at the 1 K limit), 0.9 K on Sunday."""
+    rows = []
+    for day, dow in ((2, 1), (3, 2), (4, 3), (5, 4)):
+        for h in np.arange(6.0, 19.0, 0.5):
+            off = 0.9 if dow == 1 else min(0.1 * (h - 8.0) + 0.05 * seed, 1.5)
+            rows.append({"month": 7, "day": day, "hour": h, "day_of_week": dow, "swt": 10.0, "zone_offset": off})
+    return pd.DataFrame(rows)
+
+
+def _extended_protocol(folder, *, with_json: bool = True, label: str = "vavlab-extended"):
+    rows, daily = [], {}
+    (folder / "trials").mkdir(parents=True)
+
+    def add(tid, kind, row, period, seed, e, rh):
+        rows.append(
+            {
+                "trial_id": tid,
+                "kind": kind,
+                "row": row,
+                "period": period,
+                "seed": seed,
+                "checkpoint": None if kind == "baseline" else 3,
+                "selected": False,
+                "status": "done",
+                "error": None,
+                "energy_total_kWh": e,
+                "energy_fan_kWh": 0.1 * e,
+                "energy_chiller_kWh": 0.9 * e,
+                "zat_violation_degC": 0.1,
+                "zat_violation_operating_degC": 0.1,
+                "tdis_Kh_per_zone": 0.01,
+                "ventilation_deficit_share": 0.0,
+                "occupied_rh_mean_pct": rh,
+                "occupied_rh_max_pct": rh + 10.0,
+                "rh_above_60_h_per_zone": rh - 50.0,
+            }
+        )
+        daily[tid] = {f"07-{d:02d}": e / DAYS for d in range(1, DAYS + 1)}
+
+    for s in SEEDS:
+        for row, energies in EXT_ENERGY.items():
+            name = label if row == "vavlab-extended" else row
+            add(f"train-{name}-{s}", "train", name, None, s, np.nan, np.nan)
+            tid = f"test-{name}-july-{s}"
+            add(tid, "test", name, "july", s, energies[s], EXT_RH[row] + s / 10.0)
+            sim = folder / "trials" / tid / "sim"
+            sim.mkdir(parents=True)
+            if row == "vavlab-extended":
+                _offset_decisions(s).to_parquet(sim / "decisions.parquet")
+    for name, e in EXT_BASE.items():
+        add(f"base-july-{name}", "baseline", name, "july", None, e, EXT_RH[name])
+    table = pd.DataFrame(rows)
+    for c in ("seed", "checkpoint"):
+        table[c] = table[c].astype("Int64")
+    table = add_paired(table, daily, "g36")
+    summary = summary_table(
+        table,
+        daily,
+        presets=["vavlab", label],
+        baselines=list(EXT_BASE),
+        periods=["july"],
+        comfort=ComfortBounds(),
+    )
+    table.to_parquet(folder / "protocol.parquet")
+    summary.to_parquet(folder / "summary.parquet")
+    if with_json:
+        settings = {
+            "learned": [
+                {"row": "vavlab", "preset": "vavlab", "overrides": {}},
+                {"row": label, "preset": "vavlab", "overrides": {"actions": "extended"}},
+            ],
+            "baselines": [{"row": n, "name": n, "kwargs": {}} for n in EXT_BASE],
+        }
+        (folder / "protocol.json").write_text(json.dumps({"settings": settings, "trials": []}))
+    return folder
+
+
+def _hand_profile(seeds=SEEDS) -> dict[int, float]:
+    """Mean over the seeds of the hourly mean offset on the weekdays' occupied hours (08–19 h)."""
+    out = {}
+    for h in range(8, 19):
+        per_seed = [np.mean([min(0.1 * (x - 8.0) + 0.05 * s, 1.0) for x in (h, h + 0.5)]) for s in seeds]
+        out[h] = float(np.mean(per_seed))
+    return out
+
+
+@pytest.fixture(scope="module")
+def with_extended(study, tmp_path_factory):
+    root, _, _ = study
+    proto = _extended_protocol(tmp_path_factory.mktemp("proto_ext") / "protocol")
+    rep = build_report(root, tmp_path_factory.mktemp("rep_ext"), protocol_dir=proto, context={"quick": True})
+    return rep, proto
+
+
+def test_paper_vs_extended_table_pairs_rows_from_the_protocol_files(with_extended):
+    rep, _ = with_extended
+    t = rep.tables["paper_vs_extended"].set_index("controller")
+    assert list(t.index) == ["DRL vavlab preset", "vavlab-extended", "G36", "g36+0.5K"]
+    assert list(t["actions"]) == ["paper (3 actions)", "extended actions", "no offset", "fixed +0.5 K"]
+    med_p, med_e = float(np.median(EXT_ENERGY["vavlab"])), float(np.median(EXT_ENERGY["vavlab-extended"]))
+    assert t.loc["vavlab-extended", "vs paper actions [%]"] == f"{100 * (med_e - med_p) / med_p:+.1f}"  # -11.5
+    assert t.loc["g36+0.5K", "vs paper actions [%]"] == f"{100 * (1300.0 - 1380.0) / 1380.0:+.1f}"  # -5.8
+    assert t.loc["DRL vavlab preset", "vs paper actions [%]"] == "–"
+    assert t.loc["vavlab-extended", "kWh median [CI]"].startswith(f"{med_e:.1f} [")  # 5 seeds: with a CI
+    assert t.loc["vavlab-extended", "seeds"] == 5 and t.loc["G36", "seeds"] == "–"
+    # humidity: medians over the seeds (RH 55.0 + seed/10: median 55.2), the baseline's one run
+    assert t.loc["vavlab-extended", "RH mean [%]"] == "55.2" and t.loc["vavlab-extended", "RH max [%]"] == "65.2"
+    assert t.loc["vavlab-extended", "h > 60 % RH [h/zone]"] == "5.2" and t.loc["g36+0.5K", "RH mean [%]"] == "53.0"
+    md = rep.markdown_path.read_text()
+    assert "### Paper actions vs extended actions (zone offset)" in md or "## Paper actions vs extended" in md
+    html = rep.html_path.read_text()
+    assert html.count("<table") == html.count("<div class='tablewrap'><table")  # every table in a scroll box
+
+
+def test_offset_profile_table_and_figure_match_a_hand_computation(with_extended):
+    rep, _ = with_extended
+    prof = rep.tables["offset_profile"]
+    col = "vavlab-extended, july [K]"
+    assert list(prof["hour"]) == [f"{h:02d}–{h + 1:02d}" for h in range(8, 19)] + ["occupied mean"]
+    hand = _hand_profile()
+    for i, h in enumerate(range(8, 19)):
+        per_seed = [np.mean([min(0.1 * (x - 8.0) + 0.05 * s, 1.0) for x in (h, h + 0.5)]) for s in SEEDS]
+        # Sunday's 0.9 K and the hours before 08:00 are not occupied: left out; 1.5 K is applied as 1 K
+        assert prof.loc[i, col] == f"{hand[h]:.2f} [{min(per_seed):.2f}–{max(per_seed):.2f}]"
+    assert prof.loc[0, col] == "0.12 [0.03–0.23]"  # 08–09 h: 0.025 + 0.05 s, mean over s = 0..4
+    whole = [np.mean([min(0.1 * (x - 8.0) + 0.05 * s, 1.0) for x in np.arange(8.0, 19.0, 0.5)]) for s in SEEDS]
+    assert prof.iloc[-1][col] == f"{np.mean(whole):.2f} [{min(whole):.2f}–{max(whole):.2f}]"
+    fig = rep.figures["offset_profile"]
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and fig.name in rep.markdown_path.read_text()
+
+
+def test_summary_is_unchanged_by_the_extended_rows(with_extended, with_protocol):
+    rep, _ = with_extended
+    md = rep.markdown_path.read_text()
+    section = _summary_section(md)
+    assert len(section.splitlines()) <= 25
+    assert md.count("Paper actions vs extended actions") == 1  # the table once, not restated
+
+
+def test_pairing_from_labels_of_an_older_protocol_without_json_or_humidity(study, tmp_path):
+    from vavlab.report.heldout import action_pairs, load_heldout, paper_vs_extended_table
+
+    proto = _extended_protocol(tmp_path / "protocol", with_json=False, label="vavlab+actions=extended")
+    s = pd.read_parquet(proto / "summary.parquet")
+    s.drop(columns=[c for c in s.columns if "rh" in c]).to_parquet(proto / "summary.parquet")
+    t = pd.read_parquet(proto / "protocol.parquet")
+    t.drop(columns=["occupied_rh_mean_pct", "occupied_rh_max_pct", "rh_above_60_h_per_zone"]).to_parquet(
+        proto / "protocol.parquet"
+    )
+    held = load_heldout(proto, required=True)
+    pairs = {(p.kind, p.paper): [r for r, _ in p.variants] for p in action_pairs(held)}
+    assert pairs == {("learned", "vavlab"): ["vavlab+actions=extended"], ("baseline", "g36"): ["g36+0.5K"]}
+    table = paper_vs_extended_table(held).set_index("controller")
+    assert table.loc["vavlab+actions=extended", "RH mean [%]"] == "–"  # no humidity anywhere: "–", no crash
+    root, _, _ = study
+    rep = build_report(root, tmp_path / "rep", protocol_dir=proto, context={"quick": True})
+    assert "paper_vs_extended" in rep.tables
+
+
+def test_no_extended_rows_no_table(with_protocol):
+    rep, _, _ = with_protocol
+    assert "paper_vs_extended" not in rep.tables and "offset_profile" not in rep.tables
+    assert "Paper actions vs extended actions" not in rep.markdown_path.read_text()

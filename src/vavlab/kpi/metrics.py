@@ -62,6 +62,9 @@ COMFORT_BAND = (23.0, 25.0)
 J_PER_KWH = 3.6e6
 #: Upper zone humidity limit of the RH KPI [%] (ASHRAE 62.1 §5.9).
 RH_LIMIT_PCT = 60.0
+#: Names of the humidity KPIs of :func:`humidity_kpis` (occupied RH mean and max [%], hours above
+#: :data:`RH_LIMIT_PCT` [h/zone]), as they appear in ``kpis.json``.
+HUMIDITY_KPIS = ("occupied_rh_mean_pct", "occupied_rh_max_pct", "rh_above_60_h_per_zone")
 #: Tolerance of the ventilation share KPI: V_oa >= (1 − tol) V_ot counts as met [-].
 VENTILATION_TOLERANCE = 0.02
 

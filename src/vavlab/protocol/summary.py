@@ -4,12 +4,12 @@ Files (written atomically, results only: no wall times or paths in ``summary.*``
 protocol writes the same summary as an uninterrupted one):
 
 - ``protocol.parquet``: per trial its kind, row, period, seed, checkpoint, status (done /
-  failed / not run), error, KPIs, the paired daily energy difference against G36 on the same
-  period (deployments and baselines), ``selected`` (validation trials of the chosen checkpoint);
+  failed / not run), error, KPIs (humidity included), the paired daily energy difference against
+  G36 on the same period (deployments and baselines), ``selected`` (validation trials of the chosen checkpoint);
 - ``summary.parquet``: per row (preset or baseline) and period (``validation``: the selected
   checkpoints' validation runs, then every test period) the statistics of
   :func:`period_statistics`;
-- ``summary.md``: energy and comfort per row and period, the paired daily differences and
+- ``summary.md``: energy and comfort per row and period, humidity, the paired daily differences and
   the G36 → search gap captured, every seed, the failures.
 """
 
@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io.results import write_parquet_atomic, write_text_atomic
+from vavlab.kpi.metrics import HUMIDITY_KPIS
 from vavlab.kpi.spread import CONFIDENCE, N_RESAMPLES
 from vavlab.protocol.stats import (
     MIN_VALUES_FOR_CI,
@@ -36,7 +37,10 @@ from vavlab.protocol.trials import ProtocolTrial, completed, failure
 if TYPE_CHECKING:
     from vavlab.protocol.run import _Plan
 
-#: KPIs of every trial row (vavlab.kpi names).
+# HUMIDITY_KPIS (vavlab.kpi.metrics.humidity_kpis: occupied zone RH mean and maximum [%], hours
+# above 60 % RH [h/zone]) are in every trial row; their median over the seeds is in summary.parquet
+# as ``<name>_median`` (issue 17: humidity reported beside every row).
+#: KPIs of every trial row (vavlab.kpi names; NaN where a trial's KPIs lack one, e.g. an older run).
 KPIS = (
     "energy_total_kWh",
     "energy_fan_kWh",
@@ -45,6 +49,7 @@ KPIS = (
     "zat_violation_operating_degC",
     "tdis_Kh_per_zone",
     "ventilation_deficit_share",
+    *HUMIDITY_KPIS,
 )
 #: Short names of the KPIs with statistics in summary.parquet.
 STAT_KPIS = {"energy": "energy_total_kWh", "zat": "zat_violation_degC", "tdis": "tdis_Kh_per_zone"}
@@ -139,7 +144,8 @@ def period_statistics(
 
     Keys: ``n`` (seeds with results), for ``energy``, ``zat``, ``tdis`` (:data:`STAT_KPIS`)
     the :func:`vavlab.protocol.stats.seed_statistics` as ``<kpi>_<stat>``;
-    ``ventilation_deficit_share_median``; ``n_meet_comfort`` (seeds within the bounds);
+    ``ventilation_deficit_share_median``; the humidity medians ``<kpi>_median`` of
+    :data:`vavlab.kpi.metrics.HUMIDITY_KPIS` (NaN when no seed has them); ``n_meet_comfort`` (seeds within the bounds);
     ``n_beat_g36`` (seeds with less energy than the reference *and* within the bounds) and
     ``share_beat_g36``; ``gap_captured`` (of the median energy, reference → best);
     ``daily_diff_mean_kWh`` with ``daily_diff_ci_low``/``_high`` and ``n_days`` (paired over
@@ -152,6 +158,9 @@ def period_statistics(
                 out[f"{short}_{stat}"] = v
     vent = values["ventilation_deficit_share"].to_numpy(dtype=float)
     out["ventilation_deficit_share_median"] = float(np.nanmedian(vent)) if np.isfinite(vent).any() else _NAN
+    for kpi in HUMIDITY_KPIS:
+        vals = values[kpi].to_numpy(dtype=float) if kpi in values else np.array([], dtype=float)
+        out[f"{kpi}_median"] = float(np.nanmedian(vals)) if np.isfinite(vals).any() else _NAN
     meets = [comfort.met(z, t) for z, t in zip(values["zat_violation_degC"], values["tdis_Kh_per_zone"])]
     out["n_meet_comfort"] = int(sum(meets))
     ref_e = float(reference["energy_total_kWh"]) if reference is not None else _NAN
@@ -242,6 +251,14 @@ def _cell(rec: pd.Series) -> str:
     return text
 
 
+def _humidity_cell(rec: pd.Series) -> str:
+    """ "mean / max %; h h > 60 %" from the humidity medians ("–" without results or KPIs)."""
+    mean, peak, above = (rec.get(f"{k}_median", _NAN) for k in HUMIDITY_KPIS)
+    if rec["n"] == 0 or not np.isfinite(float(mean)):
+        return "–"
+    return f"{_fmt(mean)} / {_fmt(peak)} %; {_fmt(above)} h > 60 %"
+
+
 def _diff_cell(rec: pd.Series) -> str:
     if not np.isfinite(float(rec["daily_diff_mean_kWh"])):
         return "–"
@@ -296,6 +313,20 @@ def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Ma
         n = int(first["n_expected"])
         label = f"{row} ({n} seed{'s' if n != 1 else ''})" if kind == "learned" else row
         lines.append("| " + " | ".join([label, *(_cell(by_period.loc[q]) for q in periods)]) + " |")
+    lines += [
+        "",
+        "## Humidity",
+        "",
+        (
+            "Occupied zone relative humidity (vavlab.kpi.metrics.humidity_kpis): mean / maximum [%] and hours "
+            "above 60 % RH [h/zone]; learned rows: medians over the seeds, baselines: one run."
+        ),
+        "",
+    ]
+    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for (row, _kind), grp in summary.groupby(["row", "kind"], sort=False):
+        by_period = grp.set_index("period")
+        lines.append("| " + " | ".join([row, *(_humidity_cell(by_period.loc[q]) for q in periods)]) + " |")
     lines += [
         "",
         "## Paired daily energy difference against G36 and the G36 → search gap",

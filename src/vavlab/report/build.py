@@ -45,6 +45,11 @@ from vavlab.report.heldout import (
     heldout_table,
     learned_rows,
     load_heldout,
+    offset_profile,
+    offset_profile_stats,
+    offset_profile_table,
+    paper_vs_extended_table,
+    row_label,
     seed_table,
     spread_text,
 )
@@ -82,6 +87,14 @@ FIGURES = {
     "fig15": ("fig15_cop_damper.png", "Fig. 15 — chiller COP (30-min) and mean VAV damper position."),
     "fig16": ("fig16_sat_flow_swt.png", "Fig. 16 — SAT vs supply airflow coloured by the SWT setpoint, DRL vs RE."),
 }
+
+
+#: The held-out section's figure of the zone offset by hour (issue 17).
+OFFSET_FIGURE = (
+    "heldout_zone_offset_by_hour.png",
+    "Zone cooling-setpoint offset applied by hour of the occupied day per extended learned row and test "
+    "period: mean over the seeds, band from the lowest to the highest seed; dotted: the action's bounds.",
+)
 
 
 @dataclass
@@ -499,17 +512,34 @@ def build_report(
     }
     if per_seed:
         tables["seeds"] = seeds_table(per_seed)
+    profile: pd.DataFrame | None = None
     if held is not None:
         tables["heldout"] = heldout_table(held)
         per_seed_heldout = seed_table(held)
         if per_seed_heldout is not None:
             tables["heldout_seeds"] = per_seed_heldout
+        pairs = paper_vs_extended_table(held)
+        if pairs is not None:
+            tables["paper_vs_extended"] = pairs
+        profile = offset_profile(held)
+        if profile is not None:
+            tables["offset_profile"] = offset_profile_table(profile, periods=held.test_periods)
     metrics_csv = learned / "extract" / "tree_metrics.csv"
     if metrics_csv.is_file():
         tables["table4"] = table4(pd.read_csv(metrics_csv))
     else:
         missing.append("tree metrics (extract/tree_metrics.csv)")
-    digits = {"summary": 1, "table4": 3, "table5": 1, "table6": 2, "seeds": 2, "heldout": 1, "heldout_seeds": 1}
+    digits = {
+        "summary": 1,
+        "table4": 3,
+        "table5": 1,
+        "table6": 2,
+        "seeds": 2,
+        "heldout": 1,
+        "heldout_seeds": 1,
+        "paper_vs_extended": 1,
+        "offset_profile": 2,
+    }
     for name, frame in tables.items():
         write_csv_atomic(tab_dir / f"{name}.csv", frame.drop(columns=["key"], errors="ignore"), index=False)
         write_text_atomic(tab_dir / f"{name}.md", to_markdown(frame, digits[name]))
@@ -536,6 +566,13 @@ def build_report(
     figs["fig13"] = F.plot_hourly_heatmaps(series, labels, fig_dir / FIGURES["fig13"][0])
     figs["fig14"] = F.plot_week_all(series, labels, fig_dir / FIGURES["fig14"][0])
     figs["fig15"] = F.plot_cop_damper_boxes(series, labels, fig_dir / FIGURES["fig15"][0])
+    if held is not None and profile is not None:
+        figs["offset_profile"] = F.plot_offset_profile(
+            offset_profile_stats(profile),
+            {r: row_label(r) for r in profile["row"].unique()},
+            fig_dir / OFFSET_FIGURE[0],
+            periods=held.test_periods,
+        )
     pair: dict[str, Any] = {k: series[k] for k in ("drl", "rules") if k in series}
     if pair:
         figs["fig16"] = F.plot_sat_flow_swt(pair, labels, fig_dir / FIGURES["fig16"][0])
@@ -755,7 +792,7 @@ def _document(
             Block("table", frame=tables["seeds"], digits=2),
         ]
     if held is not None:
-        doc += _heldout_blocks(held, tables)
+        doc += _heldout_blocks(held, tables, figs)
     doc += [
         Block("text", "Energy check (KPI vs time series):"),
         Block("text", "\n".join(_check_lines(kpis, check))),
@@ -780,7 +817,9 @@ def _document(
     return doc
 
 
-def _heldout_blocks(held: HeldOut, tables: Mapping[str, pd.DataFrame]) -> list[Block]:
+def _heldout_blocks(
+    held: HeldOut, tables: Mapping[str, pd.DataFrame], figs: Mapping[str, Path] | None = None
+) -> list[Block]:
     """The section "Held-out evaluation over seeds (vavlab protocol)" from the protocol's files."""
     out = [
         Block("heading", "Held-out evaluation over seeds (vavlab protocol)"),
@@ -801,6 +840,34 @@ def _heldout_blocks(held: HeldOut, tables: Mapping[str, pd.DataFrame]) -> list[B
             Block("text", "Every seed on each test period: energy [kWh] / ZAT violation [°C·h] / tdis [K·h/zone]."),
             Block("table", frame=tables["heldout_seeds"], digits=1),
         ]
+    if "paper_vs_extended" in tables:
+        out += [
+            Block("heading", "Paper actions vs extended actions (zone offset)"),
+            Block(
+                "text",
+                "Each controller with the paper's three supervisory actions beside the same controller with "
+                "the zone cooling-setpoint offset: learned rows trained with `actions=extended` (the offset a "
+                "fourth action) against their paper-action row, each baseline against its rows with a fixed "
+                "offset (`NAME+XK`). kWh: median over the seeds [95 % bootstrap CI] (baselines: one run); "
+                "vs paper actions: change of that median from the paper-action row; ZAT [°C·h] (against the "
+                "fixed 23–25 °C band, not the moved setpoint), tdis [K·h/zone], occupied zone RH mean and "
+                "max [%] and hours above 60 % RH [h/zone]: medians over the seeds.",
+            ),
+            Block("table", frame=tables["paper_vs_extended"], digits=1),
+        ]
+    if "offset_profile" in tables:
+        out += [
+            Block(
+                "text",
+                "Zone offset applied by the extended learned rows' selected test deployments, per occupied "
+                "hour (from each deployment's `decisions.parquet`: the mean over the period's decisions in "
+                "that hour, each held 30 min): the mean over the seeds [lowest–highest seed] [K]; "
+                "occupied mean: over all occupied hours.",
+            ),
+            Block("table", frame=tables["offset_profile"], digits=2),
+        ]
+        if figs and "offset_profile" in figs:
+            out.append(Block("figure", OFFSET_FIGURE[1], path=Path(figs["offset_profile"])))
     return out
 
 

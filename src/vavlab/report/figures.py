@@ -294,3 +294,43 @@ def plot_sat_flow_swt(
     cbar.set_label("SWT setpoint [°C]")
     fig.suptitle(title or "Fig. 16 — SAT vs supply airflow coloured by SWT (30-min means, fan on)")
     return _save(fig, path)
+
+
+def plot_offset_profile(
+    stats: pd.DataFrame,
+    labels: Mapping[str, str],
+    path: str | Path,
+    *,
+    periods: Sequence[str] | None = None,
+    offset_range: tuple[float, float] = (0.0, 1.0),
+    title: str = "",
+) -> Path:
+    """Zone cooling-setpoint offset applied by hour of the occupied day [K], one panel per test period.
+
+    ``stats``: :func:`vavlab.report.heldout.offset_profile_stats` (per ``row``, ``period``,
+    ``hour``: ``mean``, ``min``, ``max`` over the seeds). A line per extended learned row (the
+    seeds' mean, at the middle of each hour), the band from the lowest to the highest seed;
+    ``offset_range``: the action's bounds [K], drawn as dotted lines.
+    """
+    order = list(periods) if periods is not None else list(dict.fromkeys(stats["period"]))
+    order = [p for p in order if (stats["period"] == p).any()]
+    fig, axes = plt.subplots(1, max(len(order), 1), figsize=(4.2 * max(len(order), 1), 3.6), sharey=True, squeeze=False)
+    for a, period in zip(axes[0], order):
+        for k, row in enumerate(dict.fromkeys(stats["row"])):
+            s = stats[(stats["row"] == row) & (stats["period"] == period)].sort_values("hour")
+            if s.empty:
+                continue
+            x = s["hour"].to_numpy(dtype=float) + 0.5
+            n = int(s["n"].max())
+            a.plot(x, s["mean"], marker="o", ms=3, color=f"C{k}", label=f"{labels.get(row, row)} ({n} seeds)")
+            a.fill_between(x, s["min"], s["max"], color=f"C{k}", alpha=0.2, lw=0)
+        for bound in offset_range:
+            a.axhline(bound, color="0.5", ls=":", lw=1)
+        a.set_title(period)
+        a.set_xlabel("Hour of day (occupied)")
+        a.set_xticks(range(8, 20, 2))
+        a.grid(alpha=0.3)
+    axes[0][0].set_ylabel("Applied zone offset [K]")
+    axes[0][0].legend(fontsize=8, loc="best")
+    fig.suptitle(title or "Zone cooling-setpoint offset by hour: mean over seeds, band = min–max of the seeds")
+    return _save(fig, path)

@@ -10,19 +10,35 @@ its code: ``summary.parquet`` (per controller row and period the statistics of
   IQM, comfort, seeds beating G36 at the comfort bounds, share of the G36 → search gap
   captured, paired daily difference against G36 [CI]);
 - :func:`seed_table`: every seed's energy / ZAT violation / tdis per test period;
-- :func:`learned_rows`: the learned rows' medians for the report's headline table.
+- :func:`learned_rows`: the learned rows' medians for the report's headline table;
+- :func:`action_pairs` and :func:`paper_vs_extended_table` (issue 17): each paper-action row
+  beside its extended-action rows (learned rows trained with ``actions=extended``, baselines
+  ``X`` beside their fixed-offset rows ``X+…K``), energy, comfort and humidity per test period;
+- :func:`offset_profile` and :func:`offset_profile_table` (issue 17): the zone cooling-setpoint
+  offset the extended learned rows applied, by hour of the occupied day, over the seeds.
+
+Older protocol folders stay readable: a protocol.json without ``settings.learned`` names its
+learned rows by their presets; humidity columns missing from protocol.parquet are read from
+the trials' ``sim/kpis.json`` where those are there, else they are NaN ("–").
 """
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
+from vavlab.control.hybrid import ZONE_OFFSET_LIMIT
+from vavlab.control.schedule import StudySchedule
 from vavlab.errors import InputFileError
+from vavlab.kpi.metrics import HUMIDITY_KPIS
 
 #: Columns of summary.parquet the report reads (written by vavlab.protocol.summary).
 SUMMARY_COLUMNS = (
@@ -53,11 +69,13 @@ ROW_LABELS = {
 
 @dataclass(frozen=True)
 class HeldOut:
-    """A protocol folder's results: ``summary`` (summary.parquet), ``trials`` (protocol.parquet or None)."""
+    """A protocol folder's results: ``summary`` (summary.parquet), ``trials`` (protocol.parquet or
+    None), ``protocol`` (protocol.json: its ``settings`` and training/baseline ``trials``; {} if absent)."""
 
     folder: Path
     summary: pd.DataFrame
     trials: pd.DataFrame | None
+    protocol: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def test_periods(self) -> list[str]:
@@ -92,7 +110,64 @@ def load_heldout(folder: str | Path, *, required: bool = False) -> HeldOut | Non
             "Fix: rerun `vavlab protocol` with this vavlab into that folder"
         )
     trials = pd.read_parquet(d / "protocol.parquet") if (d / "protocol.parquet").is_file() else None
-    return HeldOut(d, summary, trials)
+    protocol: dict[str, Any] = {}
+    if (d / "protocol.json").is_file():
+        try:
+            protocol = json.loads((d / "protocol.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise InputFileError(
+                f"{d / 'protocol.json'} is not readable JSON ({exc}). Fix: rerun `vavlab protocol` into {d}"
+            ) from None
+    if trials is not None:
+        trials = _with_humidity(trials, d / "trials")
+        summary = _summary_humidity(summary, trials)
+    return HeldOut(d, summary, trials, protocol)
+
+
+def _with_humidity(trials: pd.DataFrame, trials_dir: Path) -> pd.DataFrame:
+    """protocol.parquet with the humidity KPIs: as written, else (an older protocol) from each done
+    trial's ``sim/kpis.json`` where there, else NaN."""
+    out = trials.copy()
+    missing = [k for k in HUMIDITY_KPIS if k not in out.columns]
+    for k in missing:
+        out[k] = math.nan
+    if not missing or "trial_id" not in out.columns:
+        return out
+    for i, rec in out.iterrows():
+        path = trials_dir / str(rec["trial_id"]) / "sim" / "kpis.json"
+        if rec.get("status") != "done" or not path.is_file():
+            continue
+        try:
+            kpis = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        for k in missing:
+            out.loc[i, k] = _num(kpis.get(k))
+    return out
+
+
+def _summary_humidity(summary: pd.DataFrame, trials: pd.DataFrame) -> pd.DataFrame:
+    """summary.parquet with ``<humidity kpi>_median``: as written, else the median over the row's
+    done test trials (learned) or its baseline run on each test period (an older protocol)."""
+    cols = [f"{k}_median" for k in HUMIDITY_KPIS]
+    if all(c in summary.columns for c in cols):
+        return summary
+    out = summary.copy()
+    for c in cols:
+        if c not in out.columns:
+            out[c] = math.nan
+    done = trials[trials["status"] == "done"] if "status" in trials.columns else trials
+    for i, rec in out.iterrows():
+        if rec["period"] == "validation":
+            continue
+        kind = "test" if rec["kind"] == "learned" else "baseline"
+        sel = done[(done["kind"] == kind) & (done["row"] == rec["row"]) & (done["period"] == rec["period"])]
+        for k, c in zip(HUMIDITY_KPIS, cols):
+            vals = sel[k].to_numpy(dtype=float)
+            if np.isfinite(out.loc[i, c]) or not np.isfinite(vals).any():
+                continue
+            out.loc[i, c] = float(np.nanmedian(vals))
+    return out
 
 
 def row_label(row: str) -> str:
@@ -277,3 +352,263 @@ def best_learned(held: HeldOut) -> list[dict[str, Any]]:
             }
         )
     return out
+
+
+# -- paper actions vs extended actions (issue 17) ------------------------------------------------
+
+#: A baseline row with a fixed zone cooling-setpoint offset: ``NAME+XK`` (vavlab.controllers.offset_name).
+_OFFSET_ROW = re.compile(r"^(?P<base>.+?)(?P<offset>[+-]\d+(?:\.\d+)?)K$")
+
+
+@dataclass(frozen=True)
+class ActionPair:
+    """A paper-action row and the rows that add the zone offset to it.
+
+    Attributes
+    ----------
+    kind : str
+        ``learned`` or ``baseline``.
+    paper : str
+        The row with the paper's three actions (learned: trained with ``actions=paper``;
+        baseline ``X`` without an offset).
+    variants : tuple of (row, description)
+        The extended rows: learned rows trained with ``actions=extended`` ("extended actions"),
+        baselines ``X`` with a fixed offset ("fixed +0.5 K").
+    """
+
+    kind: str
+    paper: str
+    variants: tuple[tuple[str, str], ...]
+
+
+def _learned_rows(held: HeldOut) -> list[dict[str, Any]]:
+    """Per learned row: ``row``, ``preset``, ``overrides`` (without ``actions``) and ``actions``.
+
+    From protocol.json's ``settings.learned`` (or, in an older protocol, its ``presets``, the
+    overrides read from a ``preset+key=value`` label); the action set is the override, else the
+    one the row's training trials recorded (``train.actions``), else ``paper``.
+    """
+    settings = held.protocol.get("settings", {}) if isinstance(held.protocol, Mapping) else {}
+    trained: dict[str, str] = {}
+    for t in held.protocol.get("trials", []) if isinstance(held.protocol, Mapping) else []:
+        if isinstance(t, Mapping) and t.get("kind") == "train" and isinstance(t.get("train"), Mapping):
+            trained.setdefault(str(t.get("row")), str(t["train"].get("actions") or "paper"))
+    entries = settings.get("learned")
+    if not isinstance(entries, list):
+        names = settings.get("presets") or list(
+            dict.fromkeys(held.summary.loc[held.summary["kind"] == "learned", "row"].astype(str))
+        )
+        entries = []
+        for name in names:
+            preset, *parts = str(name).split("+")
+            overrides = dict(p.split("=", 1) for p in parts if "=" in p)
+            entries.append({"row": str(name), "preset": preset, "overrides": overrides})
+    out = []
+    for e in entries:
+        if not isinstance(e, Mapping) or "row" not in e:
+            continue
+        overrides = {str(k): v for k, v in dict(e.get("overrides") or {}).items()}
+        actions = str(overrides.pop("actions", None) or trained.get(str(e["row"])) or "paper")
+        out.append(
+            {"row": str(e["row"]), "preset": str(e.get("preset", e["row"])), "overrides": overrides, "actions": actions}
+        )
+    return out
+
+
+def _baseline_rows(held: HeldOut) -> list[dict[str, Any]]:
+    """Per baseline row: ``row``, ``base`` (its controller without an offset) and ``offset`` [K]
+    (from a ``zone_offset`` keyword argument or a ``NAME+XK`` name; 0 without)."""
+    settings = held.protocol.get("settings", {}) if isinstance(held.protocol, Mapping) else {}
+    entries = settings.get("baselines")
+    if not isinstance(entries, list):
+        names = dict.fromkeys(held.summary.loc[held.summary["kind"] == "baseline", "row"].astype(str))
+        entries = [{"row": n, "name": n, "kwargs": {}} for n in names]
+    out = []
+    for e in entries:
+        if not isinstance(e, Mapping) or "row" not in e:
+            continue
+        name = str(e.get("name", e["row"]))
+        kwargs = e.get("kwargs") or {}
+        offset = _num(kwargs.get("zone_offset", 0.0)) if isinstance(kwargs, Mapping) else 0.0
+        m = _OFFSET_ROW.match(name)
+        if m:
+            name, offset = m["base"], offset + float(m["offset"])
+        out.append({"row": str(e["row"]), "base": name, "offset": offset if math.isfinite(offset) else 0.0})
+    return out
+
+
+def action_pairs(held: HeldOut) -> list[ActionPair]:
+    """The paper-action rows with their extended rows, derived from the protocol's files.
+
+    Learned: an ``actions=extended`` row is paired with the paper-action row of the same preset
+    and the same other overrides, else with that preset's row without overrides. Baselines: a
+    row with a fixed offset (``g36+0.5K``) with the row of the same controller without one
+    (``g36``). Rows without a partner in the protocol are left out; learned pairs come first.
+    """
+    learned = _learned_rows(held)
+    groups: dict[tuple[str, str], list[tuple[str, str]]] = {}
+    for e in learned:
+        if e["actions"] != "extended":
+            continue
+        paper = [p for p in learned if p["actions"] != "extended" and p["preset"] == e["preset"]]
+        same = [p for p in paper if p["overrides"] == e["overrides"]] or [p for p in paper if not p["overrides"]]
+        if same:
+            groups.setdefault(("learned", same[0]["row"]), []).append((e["row"], "extended actions"))
+    bases = _baseline_rows(held)
+    for b in bases:
+        if b["offset"] == 0.0:
+            continue
+        plain = [p for p in bases if p["offset"] == 0.0 and p["base"] == b["base"]]
+        if plain:
+            groups.setdefault(("baseline", plain[0]["row"]), []).append((b["row"], f"fixed {b['offset']:+g} K"))
+    return [ActionPair(kind, paper, tuple(v)) for (kind, paper), v in groups.items()]
+
+
+def _has_results(summary_by_row: pd.DataFrame, row: str) -> bool:
+    """The row is in the period's summary with at least one run."""
+    if row not in summary_by_row.index:
+        return False
+    n = _num(summary_by_row.loc[row, "n"])
+    return math.isfinite(n) and n > 0
+
+
+def paper_vs_extended_table(held: HeldOut) -> pd.DataFrame | None:
+    """Paper actions vs extended actions per test period; ``None`` without any extended row.
+
+    Per :class:`ActionPair` with results on the period: its paper-action row, then each extended
+    row (rows without results on the period are left out).
+    Columns: ``period``, ``controller``, ``actions``, ``seeds``, ``kWh median [CI]`` (median over
+    the seeds, 95 % bootstrap CI; baselines: one run), ``vs paper actions [%]`` (change of the
+    median energy from the pair's paper-action row), ``ZAT [°C·h]``, ``tdis [K·h/zone]``,
+    ``RH mean [%]``, ``RH max [%]``, ``h > 60 % RH [h/zone]`` (medians over the seeds).
+    """
+    pairs = action_pairs(held)
+    if not pairs:
+        return None
+    rows = []
+    for period in held.test_periods:
+        s = held.summary[held.summary["period"] == period].set_index("row")
+        for pair in pairs:
+            present = [(r, d) for r, d in pair.variants if _has_results(s, r)]
+            if not present:
+                continue
+            ref = s.loc[pair.paper] if _has_results(s, pair.paper) else None
+            ref_e = _num(ref["energy_median"]) if ref is not None else math.nan
+            lines = (
+                [(pair.paper, "paper (3 actions)" if pair.kind == "learned" else "no offset")]
+                if ref is not None
+                else []
+            )
+            for row, what in [*lines, *present]:
+                rec = s.loc[row]
+                n = int(_num(rec["n"])) if math.isfinite(_num(rec["n"])) else 0
+                e = _num(rec["energy_median"])
+                change = 100.0 * (e - ref_e) / ref_e if row != pair.paper and ref_e else math.nan
+                rows.append(
+                    {
+                        "period": period,
+                        "controller": row_label(row),
+                        "actions": what,
+                        "seeds": n if pair.kind == "learned" else "–",
+                        "kWh median [CI]": _with_ci(rec, "energy_median", 1),
+                        "vs paper actions [%]": f"{change:+.1f}" if math.isfinite(change) else "–",
+                        "ZAT [°C·h]": _f(rec.get("zat_median"), 2),
+                        "tdis [K·h/zone]": _f(rec.get("tdis_median"), 3),
+                        "RH mean [%]": _f(rec.get(f"{HUMIDITY_KPIS[0]}_median"), 1),
+                        "RH max [%]": _f(rec.get(f"{HUMIDITY_KPIS[1]}_median"), 1),
+                        "h > 60 % RH [h/zone]": _f(rec.get(f"{HUMIDITY_KPIS[2]}_median"), 1),
+                    }
+                )
+    return pd.DataFrame(rows) if rows else None
+
+
+# -- the offset's time profile (issue 17 item 2) ---------------------------------------------------
+
+#: Column of the zone offset action in an extended deployment's decisions.parquet [K].
+OFFSET_COLUMN = "zone_offset"
+
+
+def applied_offset_by_hour(decisions: pd.DataFrame, *, schedule: StudySchedule | None = None) -> pd.Series | None:
+    """Mean zone cooling-setpoint offset applied per clock hour of the occupied day [K].
+
+    Each decision (``month``, ``day``, ``hour`` [h], ``day_of_week``, ``zone_offset`` [K]) holds
+    for one control step of equal length (30 min), so the mean of the decisions taken in an hour
+    is the time mean of the offset applied in it; the offset is applied as the hybrid controller
+    applies it (limited to ±:data:`vavlab.control.hybrid.ZONE_OFFSET_LIMIT`). Occupied: the
+    study schedule's occupied hours (08–19 h on working days, ``schedule``). Index: the hour's
+    start (8 … 18). ``None`` without a ``zone_offset`` column (a paper-action deployment).
+    """
+    if OFFSET_COLUMN not in decisions.columns or decisions.empty:
+        return None
+    sched = schedule or StudySchedule()
+    hours = decisions["hour"].to_numpy(dtype=float)
+    dow = decisions["day_of_week"].to_numpy(dtype=int)
+    occ = np.array([sched.occupied(h, int(d)) for h, d in zip(hours, dow)], dtype=bool)
+    if not occ.any():
+        return None
+    applied = np.clip(decisions[OFFSET_COLUMN].to_numpy(dtype=float), -ZONE_OFFSET_LIMIT, ZONE_OFFSET_LIMIT)
+    frame = pd.DataFrame({"hour": np.floor(hours[occ] + 1e-6).astype(int), "offset": applied[occ]})
+    return frame.groupby("hour")["offset"].mean()
+
+
+def offset_profile(held: HeldOut, *, rows: Sequence[str] | None = None) -> pd.DataFrame | None:
+    """The applied zone offset by occupied hour, per extended learned row, test period and seed.
+
+    From the selected test deployments (protocol.parquet, ``kind == "test"``, done) and their
+    ``trials/<trial_id>/sim/decisions.parquet`` (:func:`applied_offset_by_hour`). Long frame:
+    ``row``, ``period``, ``seed``, ``hour`` (start of the hour), ``offset_K`` [K]; ``None``
+    without any extended deployment's decisions. ``rows``: the learned rows to read (default:
+    those trained with ``actions=extended``).
+    """
+    t = held.trials
+    if t is None or t.empty:
+        return None
+    wanted = list(rows) if rows is not None else [e["row"] for e in _learned_rows(held) if e["actions"] == "extended"]
+    tests = t[(t["kind"] == "test") & (t["status"] == "done") & t["row"].isin(wanted)]
+    out = []
+    for rec in tests.itertuples():
+        path = held.folder / "trials" / str(rec.trial_id) / "sim" / "decisions.parquet"
+        if not path.is_file():
+            continue
+        prof = applied_offset_by_hour(pd.read_parquet(path))
+        if prof is None:
+            continue
+        for hour, v in prof.items():
+            out.append(
+                {
+                    "row": str(rec.row),
+                    "period": str(rec.period),
+                    "seed": int(rec.seed),
+                    "hour": int(hour),
+                    "offset_K": float(v),
+                }
+            )
+    return pd.DataFrame(out) if out else None
+
+
+def offset_profile_stats(profile: pd.DataFrame) -> pd.DataFrame:
+    """Over the seeds, per row, period and hour: ``mean``, ``min``, ``max``, ``std`` (ddof 1, NaN
+    for one seed) of the seeds' hourly mean offsets [K], and ``n`` (seeds)."""
+    g = profile.groupby(["row", "period", "hour"], sort=False)["offset_K"]
+    return g.agg(mean="mean", min="min", max="max", std="std", n="count").reset_index()
+
+
+def offset_profile_table(profile: pd.DataFrame, *, periods: Sequence[str] | None = None) -> pd.DataFrame:
+    """One row per occupied hour (and one for all occupied hours), one column per extended row and
+    test period: "mean [min–max]" over the seeds of the applied offset [K]."""
+    stats = offset_profile_stats(profile)
+    order = list(periods) if periods is not None else list(dict.fromkeys(profile["period"]))
+    per_seed = profile.groupby(["row", "period", "seed"], sort=False)["offset_K"].mean().reset_index()
+    hours = sorted(stats["hour"].unique())
+    table: dict[str, list[str]] = {"hour": [f"{h:02d}–{h + 1:02d}" for h in hours] + ["occupied mean"]}
+    for row in dict.fromkeys(profile["row"]):
+        for period in [p for p in order if ((stats["row"] == row) & (stats["period"] == p)).any()]:
+            s = stats[(stats["row"] == row) & (stats["period"] == period)].set_index("hour")
+            cells = [
+                f"{s.loc[h, 'mean']:.2f} [{s.loc[h, 'min']:.2f}–{s.loc[h, 'max']:.2f}]" if h in s.index else "–"
+                for h in hours
+            ]
+            whole = per_seed[(per_seed["row"] == row) & (per_seed["period"] == period)]["offset_K"]
+            cells.append(f"{whole.mean():.2f} [{whole.min():.2f}–{whole.max():.2f}]")
+            table[f"{row_label(row)}, {period} [K]"] = cells
+    return pd.DataFrame(table)
