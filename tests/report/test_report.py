@@ -542,16 +542,18 @@ EXT_ENERGY = {
     "vavlab-extended": [1150.0, 1170.0, 1120.0, 1160.0, 1190.0],
 }
 EXT_BASE = {"g36": 1380.0, "g36+0.5K": 1300.0}
-EXT_RH = {"vavlab": 52.0, "vavlab-extended": 55.0, "g36": 50.0, "g36+0.5K": 53.0}  # RH mean [%] (+ seed/10)
+EXT_RH = {"vavlab": 52.0, "vavlab-extended": 55.0, "g36": 50.0, "g36+0.5K": 53.0}  # RH mean [%], + EXT_RH_SEED
+EXT_RH_SEED = (0.0, 0.1, 0.2, 0.3, 2.0)  # skewed: the median (+0.2) is not the mean (+0.52)
 
 
 def _offset_decisions(seed: int) -> pd.DataFrame:
     """30-min decisions 06:00–18:30 on 3–5 July 2017 (Mon–Wed) and Sunday 2 July: the offset
-    0.1 K x (hour − 8) + 0.05 x seed on the weekdays (capped at the 1 K limit), 0.9 K on Sunday."""
+    0.08 K x (hour − 8) + 0.05 K x seed on the weekdays (seed 4 at 18:30: 1.04 K, applied as the 1 K
+    limit), 0.9 K on Sunday."""
     rows = []
     for day, dow in ((2, 1), (3, 2), (4, 3), (5, 4)):
         for h in np.arange(6.0, 19.0, 0.5):
-            off = 0.9 if dow == 1 else min(0.1 * (h - 8.0) + 0.05 * seed, 1.5)
+            off = 0.9 if dow == 1 else 0.08 * (h - 8.0) + 0.05 * seed
             rows.append({"month": 7, "day": day, "hour": h, "day_of_week": dow, "swt": 10.0, "zone_offset": off})
     return pd.DataFrame(rows)
 
@@ -591,7 +593,7 @@ def _extended_protocol(folder, *, with_json: bool = True, label: str = "vavlab-e
             name = label if row == "vavlab-extended" else row
             add(f"train-{name}-{s}", "train", name, None, s, np.nan, np.nan)
             tid = f"test-{name}-july-{s}"
-            add(tid, "test", name, "july", s, energies[s], EXT_RH[row] + s / 10.0)
+            add(tid, "test", name, "july", s, energies[s], EXT_RH[row] + EXT_RH_SEED[s])
             sim = folder / "trials" / tid / "sim"
             sim.mkdir(parents=True)
             if row == "vavlab-extended":
@@ -628,7 +630,7 @@ def _hand_profile(seeds=SEEDS) -> dict[int, float]:
     """Mean over the seeds of the hourly mean offset on the weekdays' occupied hours (08–19 h)."""
     out = {}
     for h in range(8, 19):
-        per_seed = [np.mean([min(0.1 * (x - 8.0) + 0.05 * s, 1.0) for x in (h, h + 0.5)]) for s in seeds]
+        per_seed = [np.mean([min(0.08 * (x - 8.0) + 0.05 * s, 1.0) for x in (h, h + 0.5)]) for s in seeds]
         out[h] = float(np.mean(per_seed))
     return out
 
@@ -652,11 +654,11 @@ def test_paper_vs_extended_table_pairs_rows_from_the_protocol_files(with_extende
     assert t.loc["DRL vavlab preset", "vs paper actions [%]"] == "–"
     assert t.loc["vavlab-extended", "kWh median [CI]"].startswith(f"{med_e:.1f} [")  # 5 seeds: with a CI
     assert t.loc["vavlab-extended", "seeds"] == 5 and t.loc["G36", "seeds"] == "–"
-    # humidity: medians over the seeds (RH 55.0 + seed/10: median 55.2), the baseline's one run
+    # humidity: medians over the seeds (RH 55.0 + 0, 0.1, 0.2, 0.3, 2.0: median 55.2), the baseline's one run
     assert t.loc["vavlab-extended", "RH mean [%]"] == "55.2" and t.loc["vavlab-extended", "RH max [%]"] == "65.2"
     assert t.loc["vavlab-extended", "h > 60 % RH [h/zone]"] == "5.2" and t.loc["g36+0.5K", "RH mean [%]"] == "53.0"
     md = rep.markdown_path.read_text()
-    assert "### Paper actions vs extended actions (zone offset)" in md or "## Paper actions vs extended" in md
+    assert "\n## Paper actions vs extended actions (zone offset)\n" in md
     html = rep.html_path.read_text()
     assert html.count("<table") == html.count("<div class='tablewrap'><table")  # every table in a scroll box
 
@@ -668,21 +670,32 @@ def test_offset_profile_table_and_figure_match_a_hand_computation(with_extended)
     assert list(prof["hour"]) == [f"{h:02d}–{h + 1:02d}" for h in range(8, 19)] + ["occupied mean"]
     hand = _hand_profile()
     for i, h in enumerate(range(8, 19)):
-        per_seed = [np.mean([min(0.1 * (x - 8.0) + 0.05 * s, 1.0) for x in (h, h + 0.5)]) for s in SEEDS]
-        # Sunday's 0.9 K and the hours before 08:00 are not occupied: left out; 1.5 K is applied as 1 K
+        per_seed = [np.mean([min(0.08 * (x - 8.0) + 0.05 * s, 1.0) for x in (h, h + 0.5)]) for s in SEEDS]
+        # Sunday's 0.9 K and the hours before 08:00 are not occupied: left out; 1.04 K is applied as 1 K
         assert prof.loc[i, col] == f"{hand[h]:.2f} [{min(per_seed):.2f}–{max(per_seed):.2f}]"
-    assert prof.loc[0, col] == "0.12 [0.03–0.23]"  # 08–09 h: 0.025 + 0.05 s, mean over s = 0..4
-    whole = [np.mean([min(0.1 * (x - 8.0) + 0.05 * s, 1.0) for x in np.arange(8.0, 19.0, 0.5)]) for s in SEEDS]
+    assert prof.loc[0, col] == "0.12 [0.02–0.22]"  # 08–09 h: 0.02 + 0.05 s, mean over s = 0..4
+    assert prof.loc[10, col] == "0.92 [0.82–1.00]"  # 18–19 h: seed 4 (0.98, 1.04 -> 1.0) 0.99, shown 1.00
+    whole = [np.mean([min(0.08 * (x - 8.0) + 0.05 * s, 1.0) for x in np.arange(8.0, 19.0, 0.5)]) for s in SEEDS]
     assert prof.iloc[-1][col] == f"{np.mean(whole):.2f} [{min(whole):.2f}–{max(whole):.2f}]"
     fig = rep.figures["offset_profile"]
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and fig.name in rep.markdown_path.read_text()
 
 
-def test_summary_is_unchanged_by_the_extended_rows(with_extended, with_protocol):
+def test_summary_adds_one_line_for_the_extended_actions(with_extended, with_protocol):
     rep, _ = with_extended
     md = rep.markdown_path.read_text()
     section = _summary_section(md)
-    assert len(section.splitlines()) <= 25
+    bullets = [line for line in section.splitlines() if line.startswith("- ")]
+    old = [line for line in _summary_section(with_protocol[0].markdown_path.read_text()).splitlines()]
+    assert len(bullets) == len([x for x in old if x.startswith("- ")]) + 1 <= 6 and len(section.splitlines()) <= 25
+    med_p, med_e = float(np.median(EXT_ENERGY["vavlab"])), float(np.median(EXT_ENERGY["vavlab-extended"]))
+    line = [b for b in bullets if b.startswith("- Extended actions (zone offset)")][0]
+    # hand: 1160 vs 1310 kWh (paper-action row), vs 1300 kWh (g36+0.5K, the only fixed offset)
+    assert f"july: vavlab-extended {100 * (med_e - med_p) / med_p:+.1f} % vs its paper-action row" in line
+    assert f"{100 * (med_e - 1300.0) / 1300.0:+.1f} % vs the best fixed offset (g36+0.5K)" in line
+    assert rep.discussion.numbers["heldout_extended_vs_paper_pct"]["july"] == pytest.approx(
+        100 * (med_e - med_p) / med_p
+    )
     assert md.count("Paper actions vs extended actions") == 1  # the table once, not restated
 
 

@@ -42,6 +42,7 @@ from vavlab.report.discussion import Discussion, discuss
 from vavlab.report.heldout import (
     HeldOut,
     best_learned,
+    extended_best,
     heldout_table,
     learned_rows,
     load_heldout,
@@ -595,9 +596,12 @@ def build_report(
     extra_ctx: dict[str, Any] = {**(context or {}), **(_seed_context(per_seed, rep) if rep is not None else {})}
     if held is not None:
         extra_ctx["heldout_best"] = best_learned(held)
+        extended = extended_best(held)
+        if extended:
+            extra_ctx["heldout_extended"] = extended
     ctx = _context(runs, learned, extra_ctx)
     disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
-    hidden = ("never_fired", "seed_energy", "seed_zat", "n_seeds", "heldout_best")
+    hidden = ("never_fired", "seed_energy", "seed_zat", "n_seeds", "heldout_best", "heldout_extended")
     meta = run_metadata({k: v for k, v in ctx.items() if k not in hidden}, seed=ctx.get("seed"))
 
     doc = _document(

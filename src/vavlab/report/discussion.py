@@ -362,7 +362,9 @@ def _summary(
 ) -> list[str]:
     """The summary's "what holds" bullets, from the numbers the paragraphs recorded and the context.
 
-    ``ctx["heldout_best"]``: :func:`vavlab.report.heldout.best_learned` of the protocol (if any).
+    ``ctx["heldout_best"]``: :func:`vavlab.report.heldout.best_learned` of the protocol (if any);
+    ``ctx["heldout_extended"]``: :func:`vavlab.report.heldout.extended_best` (one line for the
+    extended actions, issue 17, when the protocol has extended rows).
     """
     out = []
     pa = PAPER_KPIS["a2006"]
@@ -422,6 +424,18 @@ def _summary(
             f"Best learned row vs G36 on the protocol's test periods — {'; '.join(parts)}: lower median energy "
             f"than G36 on {n_better} of {len(best)} periods. {HELDOUT_LINK}"
         )
+    ext = ctx.get("heldout_extended")
+    if best and ext:
+        # against the paper-action row and the best fixed offset (the row vs G36 is in the line above
+        # when it is the best learned row, and in the tables)
+        bits = []
+        for x in ext:
+            extra = [f"{x['vs_paper_pct']:+.1f} % vs its paper-action row"] if math.isfinite(x["vs_paper_pct"]) else []
+            if x["fixed_row"] is not None:
+                extra.append(f"{x['vs_fixed_pct']:+.1f} % vs the best fixed offset ({x['fixed_row']})")
+            bits.append(f"{x['period']}: {x['label']} " + (", ".join(extra) if extra else "–"))
+        num["heldout_extended_vs_paper_pct"] = {x["period"]: x["vs_paper_pct"] for x in ext}
+        out.append(f"Extended actions (zone offset), median energy — {'; '.join(bits)}. {HELDOUT_LINK}")
     elif "heldout_best" not in ctx:
         out.append(
             "Held-out evaluation over seeds: not in this report (run `vavlab protocol --out <study>/protocol`, "

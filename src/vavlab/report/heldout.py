@@ -612,3 +612,53 @@ def offset_profile_table(profile: pd.DataFrame, *, periods: Sequence[str] | None
             cells.append(f"{whole.mean():.2f} [{whole.min():.2f}–{whole.max():.2f}]")
             table[f"{row_label(row)}, {period} [K]"] = cells
     return pd.DataFrame(table)
+
+
+def extended_best(held: HeldOut) -> list[dict[str, Any]]:
+    """Per test period the extended learned row with the lowest median energy, for the summary line.
+
+    Each: ``period``, ``row``, ``label``, ``vs_g36_pct`` (its median energy against G36 on the
+    period [%], + = more), ``vs_paper_pct`` (against its paper-action row; NaN without one),
+    ``fixed_row``/``fixed_vs_g36_pct`` (the fixed-offset baseline with the lowest energy; None/NaN
+    without one), ``vs_fixed_pct`` (the row against that baseline [%]). Empty without extended
+    learned rows or G36.
+    """
+    pairs = action_pairs(held)
+    learned = {r: p.paper for p in pairs if p.kind == "learned" for r, _ in p.variants}
+    fixed = [r for p in pairs if p.kind == "baseline" for r, _ in p.variants]
+    if not learned:
+        return []
+    out = []
+    for period in held.test_periods:
+        s = held.summary[held.summary["period"] == period].set_index("row")
+        if not _has_results(s, REFERENCE_ROW):
+            continue
+        g36 = _num(s.loc[REFERENCE_ROW, "energy_median"])
+        ext = [r for r in learned if _has_results(s, r)]
+        if not ext or not g36:
+            continue
+        best = min(ext, key=lambda r: _num(s.loc[r, "energy_median"]))
+        e = _num(s.loc[best, "energy_median"])
+        paper = learned[best]
+        e_paper = _num(s.loc[paper, "energy_median"]) if _has_results(s, paper) else math.nan
+        fx = [r for r in fixed if _has_results(s, r)]
+        fbest = min(fx, key=lambda r: _num(s.loc[r, "energy_median"])) if fx else None
+        out.append(
+            {
+                "period": period,
+                "row": best,
+                "label": row_label(best),
+                "vs_g36_pct": 100.0 * (e - g36) / g36,
+                "vs_paper_pct": 100.0 * (e - e_paper) / e_paper if e_paper else math.nan,
+                "fixed_row": fbest,
+                "fixed_vs_g36_pct": (
+                    100.0 * (_num(s.loc[fbest, "energy_median"]) - g36) / g36 if fbest is not None else math.nan
+                ),
+                "vs_fixed_pct": (
+                    100.0 * (e - _num(s.loc[fbest, "energy_median"])) / _num(s.loc[fbest, "energy_median"])
+                    if fbest is not None
+                    else math.nan
+                ),
+            }
+        )
+    return out
