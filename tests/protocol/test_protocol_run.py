@@ -182,3 +182,24 @@ def test_paper_vs_extended_pairs_and_the_offset_profile_from_the_trials(tiny):
         applied = (ts["ctrl:applied_zone_offset"] * w).groupby(hour).sum() / w.groupby(hour).sum()
         np.testing.assert_allclose(mine.to_numpy(), applied.to_numpy(), atol=1e-9)
         assert ((mine >= 0.0) & (mine <= 1.0)).all()  # the action's 0..+1 K
+
+
+def test_offset_by_hour_of_a_trained_checkpoint_is_what_the_controller_applied(tiny):
+    from vavlab.report.heldout import applied_offset_by_hour
+
+    # both seeds may select ep 0 (the prior: 0.5 K at every hour); their trained checkpoints (ep 1,
+    # deployed on validation, 5–6 June 2017: Mon, Tue) vary the offset, so check those as well
+    out, first, _, _, _ = tiny
+    t = first.table
+    val = t[(t["kind"] == "validation") & (t["row"] == "vavlab-extended") & (t["checkpoint"] == 1)]
+    assert len(val) == 2
+    for rec in val.itertuples():
+        sim = out / "trials" / rec.trial_id / "sim"
+        mine = applied_offset_by_hour(pd.read_parquet(sim / "decisions.parquet"))
+        assert list(mine.index) == list(range(8, 19)) and mine.max() - mine.min() > 1e-3  # not a constant
+        ts = pd.read_parquet(sim / "timeseries.parquet")
+        ts = ts[ts["occupied"]]
+        hour = (ts.index - pd.Timedelta(seconds=1)).hour
+        w = ts["dt_s"]
+        applied = (ts["ctrl:applied_zone_offset"] * w).groupby(hour).sum() / w.groupby(hour).sum()
+        np.testing.assert_allclose(mine.to_numpy(), applied.to_numpy(), atol=1e-9)

@@ -332,5 +332,5 @@ def plot_offset_profile(
         a.grid(alpha=0.3)
     axes[0][0].set_ylabel("Applied zone offset [K]")
     axes[0][0].legend(fontsize=8, loc="best")
-    fig.suptitle(title or "Zone cooling-setpoint offset by hour: mean over seeds, band = min–max of the seeds")
+    fig.suptitle(title or "Zone cooling-setpoint offset by hour: mean over seeds, band = min–max of the seeds", y=1.04)
     return _save(fig, path)
