@@ -156,6 +156,9 @@ def energy_integral_kwh(ts: pd.DataFrame) -> float:
 #: The learned controllers: one result per training seed.
 LEARNED = ("drl", "rules", "rules_refined", "drl_vavlab", "rules_vavlab")
 
+#: Rows a study of an earlier version has no folder for (their absence is not a missing input).
+OPTIONAL = ("drl_vavlab", "rules_vavlab")
+
 #: KPIs of the seeds table, with their column suffixes.
 SEED_COLUMNS = {"energy_total_kWh": "total_kWh", "zat_violation_degC": "ZAT_violation_degC"}
 
@@ -488,7 +491,7 @@ def build_report(
         folder = (learned if key in LEARNED else study) / CONTROLLER_FOLDERS.get(key, key)
         if (folder / "timeseries.parquet").is_file():
             runs[key] = load_run(folder, key)
-        else:
+        elif key not in OPTIONAL or folder.is_dir():
             missing.append(f"{LABELS.get(key, key)} results ({folder.name}/timeseries.parquet)")
     if not runs:
         raise FileNotFoundError(
