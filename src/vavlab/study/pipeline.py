@@ -58,12 +58,11 @@ from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
 from vavlab.study.stages import StageRecord, file_digest, run_stage
 
-#: Stage names in execution order.
-STAGES = (
-    "a2006",
-    "g36",
-    "reference",
-    "search",
+#: The baseline stages (run once per study, before the learned ones).
+BASELINE_STAGES = ("a2006", "g36", "reference", "search")
+
+#: The stages run once per seed (the others, the baselines and the report, once per study).
+SEED_STAGES = (
     "train",
     "drl",
     "extract",
@@ -73,11 +72,10 @@ STAGES = (
     "vavlab_drl",
     "vavlab_extract",
     "vavlab_rules",
-    "report",
 )
 
-#: The baseline stages (run once per study, before the learned ones).
-BASELINE_STAGES = ("a2006", "g36", "reference", "search")
+#: Stage names in execution order.
+STAGES = (*BASELINE_STAGES, *SEED_STAGES, "report")
 
 #: Files of a simulate() output folder that the later stages and the report read.
 RESULT_FILES = (
@@ -454,20 +452,6 @@ def _report(
 
 def _no_refine(folder: Path) -> dict[str, Any]:
     return {"selected_iteration": None, "skipped_reason": "refine = 0"}
-
-
-#: The stages run once per seed (the others, the baselines and the report, once per study).
-SEED_STAGES = (
-    "train",
-    "drl",
-    "extract",
-    "rules",
-    "refined",
-    "vavlab_train",
-    "vavlab_drl",
-    "vavlab_extract",
-    "vavlab_rules",
-)
 
 
 def seed_config(config: StudyConfig, seed: int) -> StudyConfig:
