@@ -35,7 +35,12 @@ previous action; a tree splitting on it learns "keep what you did" and locks int
 - ``valve``: ``chw_flow [m3/s]``, the chilled-water flow through the coil (the valve position is
   not measured; at the pump's head the flow is set by the position);
 - ``damper``: nothing among the tree inputs: its own measurement, the outdoor air flow, is not
-  an input at all (above).
+  an input at all (above);
+- ``zone_offset`` (extended actions): every zone air temperature ``zat:<zone> [°C]``. The
+  offset moves the cooling setpoint the VAV boxes hold the zones at, so a zone temperature
+  reads back the offset applied: a tree splitting on it learns "a warm zone gets a higher
+  offset" (the offset made it warm), which feeds back on itself in closed loop and drifts the
+  zones to the band's edge.
 
 Identifiers: each feature also gets an upper-case identifier valid in Python and in IEC 61131-3
 Structured Text (``zat:Core_ZN [°C]`` -> ``ZAT_CORE_ZN``), used by the code exports and kept
@@ -80,10 +85,12 @@ CALENDAR_DEFINITIONS = {
 }
 
 #: Per action, the tree inputs that measure the action's own effect (module docstring).
+#: A name ending in ``:`` stands for every per-zone input with that prefix.
 OWN_MEASUREMENTS: dict[str, tuple[str, ...]] = {
     "swt": ("swt [°C]",),
     "damper": (),
     "valve": ("chw_flow [m3/s]",),
+    "zone_offset": ("zat:",),
 }
 
 #: Per-zone feature name patterns.
@@ -235,6 +242,8 @@ def action_features(
     ``exclude_own_measurement`` (module docstring)."""
     out = {}
     for a in actions:
-        drop = set(own_measurements(a)) if exclude_own_measurement else set()
-        out[a] = [f for f in features if f not in drop]
+        own = own_measurements(a) if exclude_own_measurement else ()
+        names = {n for n in own if not n.endswith(":")}
+        prefixes = tuple(n for n in own if n.endswith(":"))
+        out[a] = [f for f in features if f not in names and not (prefixes and f.startswith(prefixes))]
     return out
