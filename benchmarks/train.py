@@ -1,12 +1,13 @@
 """Wall time of the full SAC training (paper settings) and its split into simulation and learning.
 
-Usage: python benchmarks/train.py [--preset paper|vavlab] [--episodes 20] [--start 07-01] [--end 07-31] [--out DIR]
+Usage: python benchmarks/train.py [--preset paper|vavlab] [--episodes N] [--start 07-01] [--end 07-31] [--out DIR]
 
 Runs :func:`vavlab.rl.train.train` afresh (no resume) and prints, per episode and in total,
 the simulation time (environment resets and steps: EnergyPlus + plant + A2006), the learning
 time (SAC gradient steps, action sampling, replay buffer, SB3 overhead, checkpoints) and the
 deployment (environment episode + ``simulate`` with the DRL controller).
-Target: the 20-episode July training within 15 min on the 2-core CI machine.
+``--episodes`` defaults to the preset's own count (paper 20, vavlab 4).
+Target: a July training (one seed) within 15 min on the 2-core CI machine.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from vavlab.spec import RunSpec
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="paper", help="training preset (paper, vavlab)")
-    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--episodes", type=int, default=None, help="default: the preset's")
     parser.add_argument("--start", default=RunSpec.start)
     parser.add_argument("--end", default=RunSpec.end)
     parser.add_argument("--seed", type=int, default=0)
@@ -43,7 +44,10 @@ def main() -> None:
     )
     sim, learn = float(ep["simulation_s"].sum()), float(ep["learning_s"].sum())
     train_rows = ep[ep["kind"] == "train"]
-    print(f"\ntotal wall time {wall:.1f} s ({wall / 60:.1f} min) for {args.episodes} episodes {args.start}..{args.end}")
+    print(
+        f"\ntotal wall time {wall:.1f} s ({wall / 60:.1f} min) for {config.episodes} episodes "
+        f"({config.preset} preset) {args.start}..{args.end}"
+    )
     print(
         f"  simulation {sim:.1f} s ({100 * sim / wall:.0f} %), learning {learn:.1f} s ({100 * learn / wall:.0f} %), "
         f"other (setup, model saving outside episodes) {wall - sim - learn:.1f} s"
