@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -723,3 +724,27 @@ def test_no_extended_rows_no_table(with_protocol):
     rep, _, _ = with_protocol
     assert "paper_vs_extended" not in rep.tables and "offset_profile" not in rep.tables
     assert "Paper actions vs extended actions" not in rep.markdown_path.read_text()
+
+
+def test_best_learned_row_is_chosen_comfort_first():
+    """The summary's best learned row: the most seeds beating G36 within the comfort bounds, then
+    the lowest median energy. A row 10 kWh cheaper whose fifth seed overheats (4/5) is not it."""
+    from vavlab.report.heldout import HeldOut, best_learned
+
+    rows = [
+        ("g36", "baseline", 1396.0, None),
+        ("cheap-but-hot", "learned", 1218.0, 4),
+        ("comfortable", "learned", 1228.0, 5),
+        ("also-comfortable", "learned", 1240.0, 5),
+    ]
+    summary = pd.DataFrame(
+        [{"period": "july", "row": r, "kind": k, "energy_median": e, "n_beat_g36": b, "n": 5} for r, k, e, b in rows]
+    )
+    summary["n_beat_g36"] = summary["n_beat_g36"].astype("Int64")
+    (b,) = best_learned(HeldOut(folder=Path("."), summary=summary, trials=None))
+    assert b["row"] == "comfortable" and b["n_beat"] == 5
+    assert b["vs_g36_pct"] == pytest.approx(100 * (1228.0 - 1396.0) / 1396.0, abs=1e-9)
+    # equal seed counts: the lower energy
+    summary.loc[summary["row"] == "cheap-but-hot", "n_beat_g36"] = 5
+    (b,) = best_learned(HeldOut(folder=Path("."), summary=summary, trials=None))
+    assert b["row"] == "cheap-but-hot"

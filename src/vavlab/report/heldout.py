@@ -321,7 +321,9 @@ def spread_text(ci_low: Any, ci_high: Any, lo: Any, hi: Any, n: int, digits: int
 
 
 def best_learned(held: HeldOut) -> list[dict[str, Any]]:
-    """Per test period the learned row with the lowest median energy, against G36 on that period.
+    """Per test period the best learned row, against G36 on that period: comfort first, the row
+    with the most seeds beating G36 within the comfort bounds, then the lowest median energy (a
+    row that saves more only because some seeds overheat is not called the best).
 
     Each: ``period``, ``row``, ``label``, ``energy_kWh``, ``g36_kWh``, ``vs_g36_pct`` (+ = more energy),
     ``n_beat`` / ``n`` (seeds beating G36 within the comfort bounds), ``diff_ci`` (the paired
@@ -334,7 +336,12 @@ def best_learned(held: HeldOut) -> list[dict[str, Any]]:
         ref = s[s["row"] == REFERENCE_ROW]
         if learned.empty or ref.empty:
             continue
-        best = learned.loc[learned["energy_median"].astype(float).idxmin()]
+        n_beat = pd.to_numeric(learned.get("n_beat_g36"), errors="coerce") if "n_beat_g36" in learned else None
+        rank = learned.assign(
+            _beat=(n_beat.fillna(-1.0) if n_beat is not None else -1.0),
+            _energy=learned["energy_median"].astype(float),
+        ).sort_values(["_beat", "_energy"], ascending=[False, True], kind="stable")
+        best = learned.loc[rank.index[0]]
         g36 = _num(ref["energy_median"].iloc[0])
         e = _num(best["energy_median"])
         beat = best.get("n_beat_g36")
