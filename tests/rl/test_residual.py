@@ -115,12 +115,12 @@ def test_held_noise_changes_every_hold_decisions():
 
 @pytest.mark.parametrize(
     ("actions", "reference", "rel"),
-    [("paper", "reference", 5e-3), ("extended", "reference+0.5K", 1e-2)],
+    [("paper", "reference", 5e-3), ("extended", "reference+0.7K", 1e-2)],
 )
 def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path, actions, reference, rel):
     """Zero mean head → residual 0 → the prior: the same closed loop as the ``reference`` controller
-    (extended actions: the prior's 0.5 K zone offset, i.e. ``reference+0.5K``, whose A2006 base
-    has the 24.5 °C setpoint, an independent path from the hybrid's per-decision offset)."""
+    (extended actions: the prior's 0.7 K zone offset, i.e. ``reference+0.7K``, whose A2006 base
+    has the 24.7 °C setpoint, an independent path from the hybrid's per-decision offset)."""
     from vavlab.controllers import make_controller
     from vavlab.env.building_record import building_record, write_model_record
     from vavlab.env.gym_env import AHUSupervisoryEnv
@@ -147,26 +147,27 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path, action
     drl = simulate(drl_controller(path), tmp_path / "drl", spec=run, plots=False)
     ref = simulate(make_controller(reference), tmp_path / "ref", spec=run, plots=False)
     # measured: paper 94.51 kWh both (the prior reads the measured SWT, the rule its own
-    # setpoint); extended 84.74 (residual) vs 85.26 kWh (reference+0.5K): the hybrid moves the
-    # setpoint from the day's first decision, the base from the start of occupancy (0.6 %). The
-    # fault of a prior at 0 K instead of 0.5 K deploys to the 0 K rule's 94.5 kWh (+11 %): fails.
+    # setpoint); extended, 0.5 K prior: 84.74 (residual) vs 85.26 kWh (reference+0.5K): the hybrid
+    # moves the setpoint from the day's first decision, the base from the start of occupancy
+    # (0.6 %); 0.7 K prior (the default): 81.37 vs 81.98 kWh (reference+0.7K, 0.75 %). The
+    # fault of a prior at 0 K deploys to the 0 K rule's 94.5 kWh (+11 %): fails.
     assert drl.kpis["energy_total_kWh"] == pytest.approx(ref.kpis["energy_total_kWh"], rel=rel)
     assert drl.kpis["zat_violation_degC"] <= 0.1
 
 
 def test_residual_map_with_the_zone_offset(space):
-    """Extended actions: the offset's prior is 0.5 K, its residual ±0.5 K, within its 0..+1 K bounds."""
+    """Extended actions: the offset's prior is 0.7 K, its residual ±0.3 K, within its 0..+1 K bounds."""
     ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
     cfg = TrainConfig.from_preset("vavlab", actions="extended")
     spec = cfg.residual_spec()
-    assert spec is not None and spec.scale == (3.0, 0.5, 0.5, 0.5)
-    vec = vector()  # prior (7.5, y_min, 1.0, 0.5)
+    assert spec is not None and spec.scale == (3.0, 0.5, 0.5, 0.3)
+    vec = vector()  # prior (7.5, y_min, 1.0, 0.7)
     np.testing.assert_allclose(
-        residual_to_physical(np.zeros(4), vec, N, ext, spec), [7.5, space.min_oa_damper, 1.0, 0.5]
+        residual_to_physical(np.zeros(4), vec, N, ext, spec), [7.5, space.min_oa_damper, 1.0, 0.7]
     )
-    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.4]), vec, N, ext, spec)[3], 0.7)
-    assert residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec)[3] == 0.0  # 0.5 - 0.5
-    assert residual_to_physical(np.array([0.0, 0.0, 0.0, 1.0]), vec, N, ext, spec)[3] == 1.0
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.5]), vec, N, ext, spec)[3], 0.85)
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec)[3], 0.4)
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 1.0]), vec, N, ext, spec)[3], 1.0)
     # another prior offset and scale: 0.2 K ± 0.3 K
     other = TrainConfig.from_preset("vavlab", actions="extended", prior_zone_offset=0.2, zone_offset_scale=0.3)
     spec2 = other.residual_spec()
@@ -180,3 +181,22 @@ def test_residual_map_with_the_zone_offset(space):
     assert residual_to_physical(np.zeros(4), vec, N, ext, old)[3] == 0.0
     with pytest.raises(ConfigError, match="prior_zone_offset"):
         TrainConfig.from_preset("vavlab", actions="extended", prior_zone_offset=1.5)
+
+
+def test_extended_recipe_defaults_comfort_weight_by_action_set():
+    """The KPI reward's comfort weight follows the action set unless given: 10 kWh per K·h with
+    the paper actions (the vavlab rows keep their identity), 100 with the zone offset; the
+    learning reward uses it (by hand for one step)."""
+    from vavlab.rl.train import learning_reward
+
+    paper = TrainConfig.from_preset("vavlab")
+    ext = TrainConfig.from_preset("vavlab", actions="extended")
+    assert paper.comfort_weight == 10.0 and ext.comfort_weight == 100.0
+    assert paper.as_dict()["comfort_weight"] == 10.0 and "prior_zone_offset" not in paper.as_dict()
+    assert ext.as_dict()["prior_zone_offset"] == 0.7 and ext.as_dict()["zone_offset_scale"] == 0.3
+    assert TrainConfig.from_preset("vavlab", actions="extended", comfort_weight=10.0).comfort_weight == 10.0
+    step = {"energy_fan_kWh": 0.25, "energy_chiller_kWh": 1.5, "comfort_Kh": 0.02, "reward": -3.0}
+    assert learning_reward(step, ext) == pytest.approx(-(0.25 + 1.5) - 100.0 * 0.02)
+    assert learning_reward(step, paper) == pytest.approx(-(0.25 + 1.5) - 10.0 * 0.02)
+    with pytest.raises(ConfigError, match="comfort_weight"):
+        TrainConfig.from_preset("vavlab", actions="extended", comfort_weight=-1.0)

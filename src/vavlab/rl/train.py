@@ -170,8 +170,11 @@ class TrainConfig:
         (``info["comfort_Kh"]``), the KPIs' own measures (issue 14, defect 3: Eq. 2 is dominated
         by the unoccupied start-up hours and measures the ZAT term from the setpoint). Eq. 2 is
         recorded either way.
-    comfort_weight : float
-        [kWh per K·h] of the ``"kpi"`` learning reward.
+    comfort_weight : float, optional
+        [kWh per K·h] of the ``"kpi"`` learning reward. None (the default): 10 with the paper
+        actions, 100 with the extended actions. The zone offset trades comfort for energy
+        directly, and on the validation month (June) every weight-100 trained checkpoint of 5
+        seeds stayed within the comfort bounds, against 4 of 5 at weight 10 (CHANGELOG).
     actions : str
         Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
         cooling valve; the default of both presets) or ``"extended"`` (and the zone
@@ -179,11 +182,13 @@ class TrainConfig:
         offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
         from the prior's offset ``prior_zone_offset``.
     prior_zone_offset : float
-        Residual runs with the extended action set: the prior's zone cooling-setpoint offset [K]
-        (0.5: the middle of the 0 to +1 K range, the fixed-offset baselines' value); the
-        residual moves it by up to ±``zone_offset_scale``.
+        Residual runs with the extended action set: the prior's zone cooling-setpoint offset [K].
+        0.7: the fixed offset of the ``reference`` rule with the lowest June (validation) energy
+        within the comfort bounds, out of 0.5 to 1.0 K in 0.1 K steps (0.8 K left the tdis bound
+        on June); the residual moves it by up to ±``zone_offset_scale``.
     zone_offset_scale : float
-        Largest residual correction of the zone offset [K] (0.5: the whole 0 to +1 K range).
+        Largest residual correction of the zone offset [K] (0.3: 0.4 to 1.0 K around the 0.7 K
+        prior, symmetric, so no exploration is clipped at the +1 K bound).
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -215,10 +220,10 @@ class TrainConfig:
     demonstration_noise: tuple[float, ...] = ()
     actor_log_std_init: float = -1.5
     learning_reward: str = "eq2"
-    comfort_weight: float = 10.0
+    comfort_weight: float | None = None
     actions: str = "paper"
-    prior_zone_offset: float = 0.5
-    zone_offset_scale: float = 0.5
+    prior_zone_offset: float = 0.7
+    zone_offset_scale: float = 0.3
     preset: str = "paper"
 
     @classmethod
@@ -258,8 +263,6 @@ class TrainConfig:
         for name in ("initial_gradient_steps", "gradient_steps", "learning_starts", "behavior_cloning_steps"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"{name} must be >= 0, got {getattr(self, name)}")
-        if not self.comfort_weight >= 0:
-            raise ConfigError(f"comfort_weight must be >= 0 kWh per K·h, got {self.comfort_weight}")
         if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
             raise ConfigError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
         choices = {
@@ -273,6 +276,10 @@ class TrainConfig:
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
         self.actions = check_actions(self.actions)
+        if self.comfort_weight is None:  # the action set's default (docstring)
+            self.comfort_weight = COMFORT_WEIGHT[self.actions]
+        if not self.comfort_weight >= 0:
+            raise ConfigError(f"comfort_weight must be >= 0 kWh per K·h, got {self.comfort_weight}")
         from vavlab.control.hybrid import ZONE_OFFSET_RANGE
 
         lo, hi = ZONE_OFFSET_RANGE
@@ -485,12 +492,18 @@ def _record_one_demonstration(base, config: TrainConfig, seed: int) -> ExpertEpi
 #: Learning rewards (:attr:`TrainConfig.learning_reward`).
 LEARNING_REWARDS = ("eq2", "kpi")
 
+#: The ``"kpi"`` learning reward's comfort weight [kWh per K·h] by action set, when not given
+#: (:class:`TrainConfig` ``comfort_weight``).
+COMFORT_WEIGHT: Mapping[str, float] = MappingProxyType({"paper": 10.0, "extended": 100.0})
+
 
 def learning_reward(components: Mapping[str, Any], config: TrainConfig) -> float:
     """The reward SAC learns from for one step's ``components`` (the environment's ``info``), unscaled."""
     if config.learning_reward == "kpi":
         energy = float(components["energy_fan_kWh"]) + float(components["energy_chiller_kWh"])
-        return -energy - config.comfort_weight * float(components["comfort_Kh"])
+        weight = config.comfort_weight
+        assert weight is not None  # resolved by TrainConfig.__post_init__
+        return -energy - weight * float(components["comfort_Kh"])
     return float(components["reward"])
 
 
