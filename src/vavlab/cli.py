@@ -522,9 +522,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--exclude-own-measurement",
         action=argparse.BooleanOptionalAction,
-        default=False,
+        default=None,
         help="leave each action's own measured value out of its tree (the measured SWT from the SWT tree, the "
-        "chilled-water flow from the valve tree; docs/rules.md). Default: kept, as in the paper",
+        "chilled-water flow from the valve tree, the zone temperatures from the zone-offset tree; docs/rules.md). "
+        "Default: kept for paper-action models, as in the paper; left out for extended-action models",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output folder")

@@ -125,3 +125,25 @@ def test_rules_controller_applies_the_offset_rules_in_closed_loop(extended, tmp_
     ts = res.timeseries
     applied = ts.loc[ts["operating"].astype(bool), "ctrl:applied_zone_offset"]
     assert set(np.round(applied.unique(), 9)) <= {0.2, 0.8}
+
+
+def test_extraction_from_an_extended_deployment_leaves_the_zone_temperatures_out(extended, tmp_path):
+    """`extract` on a real extended-action deployment (2 days of the offset rules in closed loop):
+    by default each action's own measurement is left out (the zone offset's tree sees no zone air
+    temperature; measured on 5 weight-100 models: 3 rule sets within 2 % at comfort instead of 2);
+    asked to keep them, they stay inputs."""
+    from vavlab.env.run import simulate
+    from vavlab.extract import extract, rules_controller
+    from vavlab.spec import RunSpec
+
+    _, _, _, book = extended
+    src = tmp_path / "deployment"
+    simulate(rules_controller(book), src, spec=RunSpec(start="07-03", end="07-04"), plots=False)
+    auto = extract(src, tmp_path / "auto", n_splits=2, figures=False)
+    assert auto.rules.metadata["exclude_own_measurement"] is True
+    per = auto.rules.metadata["tree_features"]
+    assert per["zone_offset"] and not any(f.startswith("zat:") for f in per["zone_offset"])
+    assert "swt [°C]" not in per["swt"] and any(f.startswith("zat:") for f in per["swt"])
+    kept = extract(src, tmp_path / "kept", n_splits=2, figures=False, exclude_own_measurement=False)
+    assert kept.rules.metadata["exclude_own_measurement"] is False
+    assert sum(f.startswith("zat:") for f in kept.rules.metadata["tree_features"]["zone_offset"]) == 5

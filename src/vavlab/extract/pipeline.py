@@ -244,7 +244,7 @@ def extract(
     margin_abs: float = 1.0,
     margin_rel: float = 0.05,
     figures: bool = True,
-    exclude_own_measurement: bool = False,
+    exclude_own_measurement: bool | None = None,
 ) -> ExtractResult:
     """Extract rules from a DRL deployment (module docstring lists the outputs).
 
@@ -278,12 +278,15 @@ def extract(
         ZAT violation margin of the refinement's selection.
     figures : bool
         Write the PNG figures.
-    exclude_own_measurement : bool
+    exclude_own_measurement : bool, optional
         Leave each action's own measured value out of its tree
         (:data:`vavlab.extract.features.OWN_MEASUREMENTS`: the measured SWT from the SWT tree,
-        the chilled-water flow from the valve tree). Default False, the paper's extraction:
-        on the two models compared (``docs/rules.md``, "Own measurement") leaving them out
-        never brought the rules' closed-loop energy closer to the DRL's.
+        the chilled-water flow from the valve tree, the zone air temperatures from the zone
+        offset's tree). None (the default): False for paper-action models, the paper's
+        extraction (on the two models compared, ``docs/rules.md`` "Own measurement", leaving
+        them out never brought the rules' closed-loop energy closer to the DRL's); True for
+        extended-action models (on 5 seeds, 3 rule sets within 2 % of their DRL at the comfort
+        bounds instead of 2, and no 34–69 °C·h overheating).
     """
     src = deployment_dir(from_dir)
     with run_folder(out_dir, command="extract", inputs=[src / "decisions.parquet"]) as out:
@@ -299,10 +302,10 @@ def extract(
         model_path = deployment_model(src)
         record = read_model_record(model_path) if model_path is not None else None
         variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
-        exclude = bool(exclude_own_measurement)
         features = tree_features(obs_names)
         # the model's action set: its decisions carry a zone_offset column when it had four actions
         action_set = "extended" if "zone_offset" in actions_of(decisions.columns) else "paper"
+        exclude = (action_set == "extended") if exclude_own_measurement is None else bool(exclude_own_measurement)
         specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper, actions=action_set)
         per_action = action_features(features, tuple(specs), exclude_own_measurement=exclude)
         data = operating_decisions(decisions, features)
