@@ -200,3 +200,23 @@ def test_extended_recipe_defaults_comfort_weight_by_action_set():
     assert learning_reward(step, paper) == pytest.approx(-(0.25 + 1.5) - 10.0 * 0.02)
     with pytest.raises(ConfigError, match="comfort_weight"):
         TrainConfig.from_preset("vavlab", actions="extended", comfort_weight=-1.0)
+
+
+def test_zero_residual_scale_holds_the_action_at_the_prior(space):
+    """A 0 scale: that action is the prior's exactly, whatever the agent outputs (the offset-only
+    recipe learns the zone offset alone), and the offset moves by 0.3 K per unit around 0.7 K."""
+    ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
+    cfg = TrainConfig.from_preset("vavlab", actions="extended", residual_scale=(0.0, 0.0, 0.0))
+    spec = cfg.residual_spec()
+    assert spec is not None and spec.scale == (0.0, 0.0, 0.0, 0.3)
+    vec = vector()
+    prior = residual_to_physical(np.zeros(4), vec, N, ext, spec)
+    rng = np.random.default_rng(0)
+    for a in rng.uniform(-1.0, 1.0, size=(20, 4)):
+        out = residual_to_physical(a, vec, N, ext, spec)
+        np.testing.assert_array_equal(out[:3], prior[:3])
+        assert out[3] == pytest.approx(0.7 + 0.3 * a[3], abs=1e-12)
+    with pytest.raises(ConfigError, match="no action to learn"):
+        TrainConfig.from_preset("vavlab", residual_scale=(0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match="residual_scale"):
+        TrainConfig.from_preset("vavlab", residual_scale=(-1.0, 0.5, 0.5))

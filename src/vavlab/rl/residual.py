@@ -126,7 +126,8 @@ class ResidualSpec:
     scale : tuple of float
         Largest correction per action at |a| = 1: SWT [K], OA damper [-], valve [-] (and, for the
         extended action set, the zone cooling-setpoint offset [K], whose prior is
-        ``settings.zone_offset``).
+        ``settings.zone_offset``). 0: that action is the prior's, exactly (the agent's value
+        for it is ignored).
     settings : PriorSettings
         Parameters of the prior's rule (default: the ``reference`` controller's).
     """
@@ -139,9 +140,10 @@ class ResidualSpec:
         if self.prior not in PRIORS:
             raise ConfigError(f"unknown residual prior '{self.prior}'. Fix: choose one of {', '.join(PRIORS)}")
         scale = tuple(float(s) for s in self.scale)
-        if len(scale) not in (3, 4) or not all(s > 0 for s in scale):
+        if len(scale) not in (3, 4) or not all(s >= 0 for s in scale) or not any(s > 0 for s in scale):
             raise ConfigError(
-                f"residual scale must be 3 or 4 values > 0 (SWT K, damper, valve[, zone offset K]), got {self.scale}"
+                "residual scale must be 3 or 4 values >= 0, at least one > 0 (SWT K, damper, valve[, zone offset K]; "
+                f"0: the action is the prior's), got {self.scale}"
             )
         object.__setattr__(self, "scale", scale)
         if isinstance(self.settings, dict):

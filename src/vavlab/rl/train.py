@@ -153,7 +153,8 @@ class TrainConfig:
         at the prior (zero mean head), and the demonstrations are the prior's own episode plus
         ``demonstration_noise`` episodes of held random corrections. Off in the paper's setting.
     residual_scale : tuple of float
-        Largest residual correction: SWT [K], OA damper [-], valve [-].
+        Largest residual correction: SWT [K], OA damper [-], valve [-]; 0: the action is the
+        prior's, exactly.
     residual_prior : str
         ``"reference"`` (the reference rule) or ``"search"`` (the rule with the parameters of
         ``search_params``, a ``search.json`` written by ``vavlab search``).
@@ -235,8 +236,11 @@ class TrainConfig:
         self.net_arch = tuple(int(n) for n in self.net_arch)
         self.residual_scale = tuple(float(v) for v in self.residual_scale)
         self.demonstration_noise = tuple(float(v) for v in self.demonstration_noise)
-        if self.residual and (len(self.residual_scale) != 3 or not all(v > 0 for v in self.residual_scale)):
-            raise ConfigError(f"residual_scale must be 3 values > 0 (SWT K, damper, valve), got {self.residual_scale}")
+        if self.residual and (len(self.residual_scale) != 3 or not all(v >= 0 for v in self.residual_scale)):
+            raise ConfigError(
+                f"residual_scale must be 3 values >= 0 (SWT K, damper, valve; 0: the prior's), "
+                f"got {self.residual_scale}"
+            )
         if self.residual_prior not in ("reference", "search"):
             raise ConfigError(f"residual_prior must be 'reference' or 'search', got '{self.residual_prior}'")
         if self.residual and self.residual_prior == "search" and not self.search_params:
@@ -287,6 +291,11 @@ class TrainConfig:
             raise ConfigError(f"prior_zone_offset must be within {lo:g} to {hi:g} K, got {self.prior_zone_offset}")
         if not self.zone_offset_scale > 0:
             raise ConfigError(f"zone_offset_scale must be > 0 K, got {self.zone_offset_scale}")
+        if self.residual and self.actions == "paper" and not any(v > 0 for v in self.residual_scale):
+            raise ConfigError(
+                f"residual_scale {self.residual_scale} leaves the agent no action to learn. Fix: a value > 0 "
+                "(SWT K, damper, valve), or actions='extended' (the zone offset)"
+            )
         if self.preset not in PRESETS:
             raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
