@@ -98,8 +98,11 @@ def test_spec_round_trip_and_errors():
     assert ResidualSpec.from_dict(json.loads(json.dumps(spec.as_dict()))) == spec
     with pytest.raises(ConfigError, match="unknown residual prior 'g36'"):
         ResidualSpec(prior="g36")
-    with pytest.raises(ConfigError, match="residual scale must be 3 or 4 values > 0"):
-        ResidualSpec(scale=(1.0, 0.0, 1.0))
+    with pytest.raises(ConfigError, match="residual scale must be 3 or 4 values >= 0, at least one > 0"):
+        ResidualSpec(scale=(0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match="residual scale must be 3 or 4 values >= 0"):
+        ResidualSpec(scale=(1.0, -0.1, 1.0))
+    assert ResidualSpec(scale=(1.0, 0.0, 1.0)).scale == (1.0, 0.0, 1.0)  # 0: that action is the prior's
     with pytest.raises(ConfigError, match="demonstration_noise"):
         TrainConfig(demonstration_noise=(1.5,))
 
@@ -158,7 +161,7 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path, action
 def test_residual_map_with_the_zone_offset(space):
     """Extended actions: the offset's prior is 0.7 K, its residual ±0.3 K, within its 0..+1 K bounds."""
     ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
-    cfg = TrainConfig.from_preset("vavlab", actions="extended")
+    cfg = TrainConfig.from_preset("vavlab", actions="extended", residual_scale=(3.0, 0.5, 0.5))
     spec = cfg.residual_spec()
     assert spec is not None and spec.scale == (3.0, 0.5, 0.5, 0.3)
     vec = vector()  # prior (7.5, y_min, 1.0, 0.7)
@@ -184,14 +187,19 @@ def test_residual_map_with_the_zone_offset(space):
 
 
 def test_extended_recipe_defaults_comfort_weight_by_action_set():
-    """The KPI reward's comfort weight follows the action set unless given: 10 kWh per K·h with
-    the paper actions (the vavlab rows keep their identity), 100 with the zone offset; the
-    learning reward uses it (by hand for one step)."""
+    """The KPI reward's comfort weight and the residual scales follow the action set unless
+    given: 10 kWh per K·h and (3 K, 0.5, 0.5) with the paper actions (the vavlab rows keep their
+    identity), 100 and the zone offset alone with the extended actions; the learning reward
+    uses the weight (by hand for one step)."""
     from vavlab.rl.train import learning_reward
 
     paper = TrainConfig.from_preset("vavlab")
     ext = TrainConfig.from_preset("vavlab", actions="extended")
     assert paper.comfort_weight == 10.0 and ext.comfort_weight == 100.0
+    assert paper.residual_scale == (3.0, 0.5, 0.5) and ext.residual_scale == (0.0, 0.0, 0.0)
+    assert paper.as_dict()["residual_scale"] == [3.0, 0.5, 0.5]  # paper-action identity kept
+    spec = ext.residual_spec()
+    assert spec is not None and spec.scale == (0.0, 0.0, 0.0, 0.3)  # the offset alone is learned
     assert paper.as_dict()["comfort_weight"] == 10.0 and "prior_zone_offset" not in paper.as_dict()
     assert ext.as_dict()["prior_zone_offset"] == 0.7 and ext.as_dict()["zone_offset_scale"] == 0.3
     assert TrainConfig.from_preset("vavlab", actions="extended", comfort_weight=10.0).comfort_weight == 10.0
@@ -206,7 +214,7 @@ def test_zero_residual_scale_holds_the_action_at_the_prior(space):
     """A 0 scale: that action is the prior's exactly, whatever the agent outputs (the offset-only
     recipe learns the zone offset alone), and the offset moves by 0.3 K per unit around 0.7 K."""
     ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
-    cfg = TrainConfig.from_preset("vavlab", actions="extended", residual_scale=(0.0, 0.0, 0.0))
+    cfg = TrainConfig.from_preset("vavlab", actions="extended")  # the default: (0, 0, 0)
     spec = cfg.residual_spec()
     assert spec is not None and spec.scale == (0.0, 0.0, 0.0, 0.3)
     vec = vector()

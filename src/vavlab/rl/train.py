@@ -152,9 +152,12 @@ class TrainConfig:
         agent's [-1, 1]³ action is a bounded correction of the prior's action, the actor starts
         at the prior (zero mean head), and the demonstrations are the prior's own episode plus
         ``demonstration_noise`` episodes of held random corrections. Off in the paper's setting.
-    residual_scale : tuple of float
+    residual_scale : tuple of float, optional
         Largest residual correction: SWT [K], OA damper [-], valve [-]; 0: the action is the
-        prior's, exactly.
+        prior's, exactly. None (the default): (3 K, 0.5, 0.5) with the paper actions; (0, 0, 0)
+        with the extended actions, whose agent learns the zone offset alone around a prior
+        that sets the other three (with all four learned, the July deployments of 5 seeds used
+        1199.6–1201.7 kWh against the prior's 1180.6; with the offset alone, CHANGELOG).
     residual_prior : str
         ``"reference"`` (the reference rule) or ``"search"`` (the rule with the parameters of
         ``search_params``, a ``search.json`` written by ``vavlab search``).
@@ -215,7 +218,7 @@ class TrainConfig:
     demonstrations: str = "a2006"
     n_steps: int = 1
     residual: bool = False
-    residual_scale: tuple[float, ...] = (3.0, 0.5, 0.5)
+    residual_scale: tuple[float, ...] | None = None
     residual_prior: str = "reference"
     search_params: str | None = None
     demonstration_noise: tuple[float, ...] = ()
@@ -234,6 +237,9 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         self.net_arch = tuple(int(n) for n in self.net_arch)
+        self.actions = check_actions(self.actions)
+        if self.residual_scale is None:  # the action set's default (docstring)
+            self.residual_scale = RESIDUAL_SCALE[self.actions]
         self.residual_scale = tuple(float(v) for v in self.residual_scale)
         self.demonstration_noise = tuple(float(v) for v in self.demonstration_noise)
         if self.residual and (len(self.residual_scale) != 3 or not all(v >= 0 for v in self.residual_scale)):
@@ -500,6 +506,12 @@ def _record_one_demonstration(base, config: TrainConfig, seed: int) -> ExpertEpi
 
 #: Learning rewards (:attr:`TrainConfig.learning_reward`).
 LEARNING_REWARDS = ("eq2", "kpi")
+
+#: The residual scales of SWT [K], OA damper, valve by action set, when not given
+#: (:class:`TrainConfig` ``residual_scale``; 0: the prior's action).
+RESIDUAL_SCALE: Mapping[str, tuple[float, ...]] = MappingProxyType(
+    {"paper": (3.0, 0.5, 0.5), "extended": (0.0, 0.0, 0.0)}
+)
 
 #: The ``"kpi"`` learning reward's comfort weight [kWh per K·h] by action set, when not given
 #: (:class:`TrainConfig` ``comfort_weight``).
