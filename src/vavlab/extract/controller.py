@@ -21,7 +21,7 @@ import pandas as pd
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import HybridController, SupervisoryAction
+from vavlab.control.hybrid import ACTION_SETS, HybridController, SupervisoryAction, check_actions
 from vavlab.env.building_record import match_building, rename_zone_feature
 from vavlab.env.observation import (
     TIME_FEATURE_NAMES,
@@ -36,7 +36,8 @@ from vavlab.extract.rules import ACTION_LABELS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
 from vavlab.spec import MODEL_YEAR, parse_month_day
 
-#: A teacher policy: observation vector (Table 3 order) -> [swt °C, damper -, valve -].
+#: A teacher policy: observation vector (Table 3 order) -> [swt °C, damper -, valve -]
+#: (and the zone offset [K] for ``actions="extended"``, :func:`teacher_controller`).
 Teacher = Callable[[np.ndarray], np.ndarray]
 
 
@@ -55,6 +56,13 @@ class RulesController(HybridController):
     ) -> None:
         actions = "extended" if "zone_offset" in rules.rulesets else "paper"
         super().__init__(base=base, policy=_apply_rules, name=name, actions=actions)
+        if shadow is not None:
+            lacking = [a for a in rules.rulesets if a not in shadow.action_names]
+            if lacking:
+                raise ValueError(
+                    f"the shadow (teacher) decides {list(shadow.action_names)}, the rules also {lacking}: it "
+                    "could not label those. Fix: use the teacher the rules were extracted from as the shadow"
+                )
         self.rules = rules
         self.allow_other_building = bool(allow_other_building)
         self.source = source
@@ -95,8 +103,9 @@ class RulesController(HybridController):
             row.update({f"{a}_rule": self.fired[a] for a in self.rules.rulesets})
             if self.shadow is not None and self.shadow.policy is not None:
                 # label the visited state with the teacher's action (DAgger), same instant and inputs
+                # (every action of the rule book: the zone offset too for an extended one)
                 t = self.shadow.policy(self.shadow, obs)
-                row.update(teacher_swt=t.swt, teacher_damper=t.damper, teacher_valve=t.valve)
+                row.update({f"teacher_{a}": float(getattr(t, a)) for a in self.rules.rulesets})
         return cmd
 
     def info(self) -> dict[str, float]:
@@ -151,7 +160,9 @@ def rules_controller(
     shadow : HybridController, optional
         A teacher run alongside (its commands are discarded): at every decision its policy is
         asked for its action on the same observation, logged as ``teacher_swt``,
-        ``teacher_damper``, ``teacher_valve`` (closed-loop labelling, :mod:`vavlab.extract.refine`).
+        ``teacher_damper``, ``teacher_valve`` and, for an extended rule book,
+        ``teacher_zone_offset`` (closed-loop labelling, :mod:`vavlab.extract.refine`); it must
+        decide every action of the rule book (ValueError otherwise).
     allow_other_building : bool
         Deploy on a building whose zones differ from those recorded in the rules
         (``metadata.building``), mapping zone features by zone order (same count), with a
@@ -170,20 +181,29 @@ def teacher_controller(
     base: ASHRAE2006Controller | None = None,
     name: str = "teacher",
     variant: str = "paper",
+    actions: str = "paper",
 ) -> HybridController:
     """A hybrid controller whose actions come from ``teacher(observation_vector)``, the vector of
-    observation ``variant`` (``"paper"``: Table 3; ``"vavlab"``: and the calendar features)."""
+    observation ``variant`` (``"paper"``: Table 3; ``"vavlab"``: and the calendar features).
+
+    ``actions`` is the action set the teacher returns (:data:`vavlab.control.hybrid.ACTION_SETS`):
+    ``"paper"``, 3 values [swt °C, damper -, valve -]; ``"extended"``, 4 values, the fourth the
+    zone cooling-setpoint offset [K] (applied as a DRL model's, :class:`HybridController`)."""
     check_variant(variant)
+    names = ACTION_SETS[check_actions(actions)]
 
     def policy(ctrl: HybridController, obs: ControlObservation) -> SupervisoryAction:
         vec = observation_vector(obs, ctrl.design, variant=variant, schedule=ctrl.base.schedule)
         ctrl.last_observation = vec
         a = np.asarray(teacher(vec.astype(float)), dtype=float).reshape(-1)
-        if a.shape != (3,) or not np.all(np.isfinite(a)):
-            raise ValueError(f"teacher returned {a!r}; expected 3 finite values [swt °C, damper -, valve -]")
-        return SupervisoryAction(swt=float(a[0]), damper=float(a[1]), valve=float(a[2]))
+        if a.shape != (len(names),) or not np.all(np.isfinite(a)):
+            raise ValueError(
+                f"teacher returned {a!r}; expected {len(names)} finite values [{', '.join(names)}]"
+                f" (actions='{actions}')"
+            )
+        return SupervisoryAction(**{n: float(v) for n, v in zip(names, a)})
 
-    return HybridController(base=base, policy=policy, name=name)
+    return HybridController(base=base, policy=policy, name=name, actions=actions)
 
 
 # ---------------------------------------------------------------------------------------------

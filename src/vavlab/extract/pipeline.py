@@ -11,7 +11,8 @@ refines them in closed loop (:mod:`vavlab.extract.refine`) and writes, atomicall
 - ``tree_metrics.csv`` (Table 4: MAE/MSE/RMSE on the fitting data, out of fold, and on the
   teacher's own deployment decisions), ``tree_tradeoff.csv`` (CV error per tree size),
   ``tree_swt.png``, ``tree_damper.png``, ``tree_valve.png`` (Fig. 10);
-- with ``refine > 0``: ``refine/refinement.csv`` (also copied to ``refinement.csv``), ``refine/iter_<k>/``;
+- with ``refine > 0``: ``refine/refinement.csv`` (also copied to ``refinement.csv``), ``refine/iter_<k>/``
+  (paper- and extended-action rule books alike);
 - with a deployment of the kept rules (``refine > 0`` or ``deploy=True``):
   ``rule_usage_<action>.png`` (Fig. 11), ``rule_usage.csv``, ``rules_never_fired.json``.
 """
@@ -41,7 +42,7 @@ from vavlab.extract.controller import (
 )
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.features import action_features, tree_features
-from vavlab.extract.refine import RefineResult, refine_rules
+from vavlab.extract.refine import DEFAULT_COMFORT, RefineResult, refine_rules
 from vavlab.extract.rules import RuleBook, action_specs, actions_of, build_rulebook, save_rules
 from vavlab.extract.trees import (
     LEAF_COUNTS,
@@ -55,6 +56,7 @@ from vavlab.extract.trees import (
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import write_csv_atomic, write_text_atomic
 from vavlab.io.runfolder import run_folder
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.spec import RunSpec
 
 
@@ -220,11 +222,11 @@ def observation_of_deployment(
     return variant, names
 
 
-def _teacher(teacher: Any, variant: str) -> HybridController | None:
+def _teacher(teacher: Any, variant: str, actions: str = "paper") -> HybridController | None:
     if teacher is None or isinstance(teacher, HybridController):
         return teacher
     if callable(teacher):
-        return teacher_controller(teacher, variant=variant)
+        return teacher_controller(teacher, variant=variant, actions=actions)
     raise ConfigError(f"teacher must be a callable obs -> action or a HybridController, got {type(teacher).__name__}")
 
 
@@ -245,6 +247,7 @@ def extract(
     margin_rel: float = 0.05,
     figures: bool = True,
     exclude_own_measurement: bool | None = None,
+    comfort: ComfortBounds | None = DEFAULT_COMFORT,
 ) -> ExtractResult:
     """Extract rules from a DRL deployment (module docstring lists the outputs).
 
@@ -258,9 +261,12 @@ def extract(
     teacher : callable or HybridController, optional
         The DRL policy for refinement: ``teacher(observation_vector) -> [swt, damper, valve]``
         or a hybrid controller with a policy (for a DRL deployment folder:
-        :func:`vavlab.controllers.deployment_teacher`). Needed for ``refine > 0``.
+        :func:`vavlab.controllers.deployment_teacher`). Needed for ``refine > 0``. For an
+        extended-action deployment (a ``zone_offset`` column) a callable returns the four values
+        ``[swt, damper, valve, zone_offset]`` and a controller decides the offset too.
     refine : int
-        DAgger iterations (0 = the paper's one-shot extraction).
+        DAgger iterations (0 = the paper's one-shot extraction); for an extended-action model
+        the refits cover the four actions.
     weather, start, end : optional
         Weather and period of refinement (and ``deploy``), replacing those of the DRL
         deployment's :class:`~vavlab.spec.RunSpec` (read back whole from its metadata.json;
@@ -276,6 +282,10 @@ def extract(
         grid (up to 32).
     margin_abs, margin_rel : float
         ZAT violation margin of the refinement's selection.
+    comfort : ComfortBounds or None
+        Comfort bounds of the refinement's selection (:func:`vavlab.extract.refine.select_iteration`):
+        when the teacher meets them (default the protocol's, ZAT violation <= 0.5 °C·h, tdis
+        <= 0.1 K·h/zone), the kept rule set must meet them too; None: the margin alone.
     figures : bool
         Write the PNG figures.
     exclude_own_measurement : bool, optional
@@ -293,11 +303,6 @@ def extract(
         decisions, kpis, meta = read_deployment(src)
         if refine < 0:
             raise ConfigError(f"refine must be >= 0, got {refine}")
-        if refine > 0 and "zone_offset" in decisions.columns:
-            raise ConfigError(
-                "closed-loop refinement (refine > 0) of rules from an extended-action model (zone offset)"
-                " is not implemented yet. Fix: extract with refine=0 (--refine 0)"
-            )
         design = design_from_metadata(meta)
         model_path = deployment_model(src)
         record = read_model_record(model_path) if model_path is not None else None
@@ -339,7 +344,7 @@ def extract(
         paths: dict[str, Path] = {}
         refinement = None
         if refine > 0:
-            tctrl = _teacher(teacher, variant)
+            tctrl = _teacher(teacher, variant, action_set)
             if tctrl is None:
                 raise ConfigError(
                     "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
@@ -357,6 +362,7 @@ def extract(
                 teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
                 margin_abs=margin_abs,
                 margin_rel=margin_rel,
+                comfort=comfort,
                 metadata=base_meta,
                 fit_kwargs=fit_kw,
             )

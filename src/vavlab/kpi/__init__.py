@@ -1,5 +1,15 @@
 """Key performance indicators (energy, comfort, COP, dampers)."""
 
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.kpi.metrics import COMFORT_BAND, band_deviation, compute_kpis, cop_30min, energy_kwh, tdis, zat_violation
 
-__all__ = ["COMFORT_BAND", "band_deviation", "compute_kpis", "cop_30min", "energy_kwh", "tdis", "zat_violation"]
+__all__ = [
+    "COMFORT_BAND",
+    "ComfortBounds",
+    "band_deviation",
+    "compute_kpis",
+    "cop_30min",
+    "energy_kwh",
+    "tdis",
+    "zat_violation",
+]

@@ -25,51 +25,18 @@ that they are NaN.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from vavlab.errors import ConfigError
+from vavlab.kpi.comfort import ComfortBounds  # noqa: F401  (re-exported: protocol's comfort bar)
 from vavlab.kpi.spread import CONFIDENCE, MIN_SEEDS_FOR_CI, N_RESAMPLES
 
 #: Fewest values a bootstrap interval is computed from (the sweep's and the report's rule).
 MIN_VALUES_FOR_CI = MIN_SEEDS_FOR_CI
 
 _NAN = float("nan")
-
-
-@dataclass(frozen=True)
-class ComfortBounds:
-    """Comfort constraints of checkpoint selection and of "beats G36" (issue 14).
-
-    Attributes
-    ----------
-    zat_max : float
-        Largest occupied ZAT violation [°C·h] (``zat_violation_degC``, 23–25 °C band), 0.5.
-    tdis_max : float
-        Largest BOPTEST thermal discomfort [K·h/zone] (``tdis_Kh_per_zone``), 0.1.
-    """
-
-    zat_max: float = 0.5
-    tdis_max: float = 0.1
-
-    def __post_init__(self) -> None:
-        if not (self.zat_max >= 0 and self.tdis_max >= 0):
-            raise ConfigError(f"comfort bounds must be >= 0, got zat_max={self.zat_max}, tdis_max={self.tdis_max}")
-
-    def met(self, zat: float, tdis: float) -> bool:
-        """True when both comfort KPIs are within their bounds (NaN never meets them)."""
-        return bool(zat <= self.zat_max and tdis <= self.tdis_max)
-
-    def excess(self, zat: float, tdis: float) -> float:
-        """How far outside the bounds, as the larger ratio KPI / bound (<= 1 inside; inf for NaN)."""
-        ratios = [
-            v / b if b > 0 else (0.0 if v <= 0 else np.inf) for v, b in ((zat, self.zat_max), (tdis, self.tdis_max))
-        ]
-        worst = max(ratios)
-        return float(worst) if np.isfinite(worst) else float("inf")
 
 
 def iqm(values: Sequence[float] | np.ndarray) -> float:
