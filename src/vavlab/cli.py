@@ -140,6 +140,12 @@ def _extract(args: argparse.Namespace) -> int:
         print(f"{action}: {len(rule_set.rules)} rules")
     if result.never_fired is not None:
         print(f"rules that never fired in deployment: {result.never_fired} (why: rule_usage.md)")
+    if result.refinement is not None:
+        cols = ["iteration", "energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone", "energy_gap_pct"]
+        cols += ["within_comfort_bounds", "feasible", "selected"]
+        table = result.refinement.table
+        print(table[[c for c in cols if c in table.columns]].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+        print(f"kept: iteration {result.refinement.selected} (refinement.csv)")
     print(
         f"rules in {args.out} (rules.json, rules.md, rules.py, rules.st, tree_metrics.csv; for a BAS: "
         "rules_testvectors.csv, rules.cxf.jsonld, VavlabRules.mo, points_ede.csv, points.ttl)"

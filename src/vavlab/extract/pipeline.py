@@ -339,7 +339,9 @@ def extract(
             "tree_features": per_action,
             "seed": seed,
             "min_oa_damper": min_oa,
-            "teacher_kpis": {k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC") if k in kpis},
+            "teacher_kpis": {
+                k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone") if k in kpis
+            },
         }
         paths: dict[str, Path] = {}
         refinement = None
