@@ -138,9 +138,16 @@ def _extended_teacher(v: np.ndarray) -> np.ndarray:
     return np.append(analytic_teacher(v), 0.8 if v[8] > 27.0 else 0.2)
 
 
-def test_refinement_with_a_callable_extended_teacher(tmp_path):
-    src = tmp_path / "teacher"
+@pytest.fixture(scope="module")
+def extended_teacher_run(tmp_path_factory):
+    """The callable extended teacher deployed for one weekday (no model.zip)."""
+    src = tmp_path_factory.mktemp("extended_teacher")
     simulate(teacher_controller(_extended_teacher, actions="extended"), src, spec=DAY, plots=False)
+    return src
+
+
+def test_refinement_with_a_callable_extended_teacher(extended_teacher_run, tmp_path):
+    src = extended_teacher_run
     res = extract(src, tmp_path / "out", teacher=_extended_teacher, refine=1, n_splits=2, figures=False)
     assert res.refinement is not None
     d = res.refinement.decisions[1]
@@ -151,9 +158,8 @@ def test_refinement_with_a_callable_extended_teacher(tmp_path):
     assert res.refinement.table["teacher_tdis_Kh_per_zone"].iloc[0] == pytest.approx(kpis["tdis_Kh_per_zone"])
 
 
-def test_a_paper_teacher_cannot_refine_an_extended_book(tmp_path):
-    src = tmp_path / "teacher"
-    simulate(teacher_controller(_extended_teacher, actions="extended"), src, spec=DAY, plots=False)
+def test_a_paper_teacher_cannot_refine_an_extended_book(extended_teacher_run, tmp_path):
+    src = extended_teacher_run
     with pytest.raises(ConfigError, match=r"the rules need labels for \['zone_offset'\]"):
         extract(src, tmp_path / "out", teacher=teacher_controller(analytic_teacher), refine=1, figures=False)
     with pytest.raises(ValueError, match=r"expected 4 finite values \[swt, damper, valve, zone_offset\]"):

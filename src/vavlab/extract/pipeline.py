@@ -1,7 +1,7 @@
 """One entry point: from a DRL deployment folder to rules, exports, figures (``vavlab extract``).
 
 :func:`extract` reads ``from_dir/decisions.parquet`` (and ``kpis.json``, ``metadata.json``)
-written by :func:`vavlab.env.run.simulate` for a hybrid (DRL) controller, fits the three trees
+written by :func:`vavlab.env.run.simulate` for a hybrid (DRL) controller, fits one tree per action
 (:mod:`vavlab.extract.trees`), builds the rules (:mod:`vavlab.extract.rules`), optionally
 refines them in closed loop (:mod:`vavlab.extract.refine`) and writes, atomically, to ``out_dir``:
 
