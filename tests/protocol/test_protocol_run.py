@@ -169,9 +169,12 @@ def test_paper_vs_extended_pairs_and_the_offset_profile_from_the_trials(tiny):
     for rec in tests.itertuples():
         sim = out / "trials" / rec.trial_id / "sim"
         # hand computation from the decisions file: occupied = 08–19 h on weekdays (5–6 July 2017: Wed, Thu)
+        # (clock time to the minute: a decision at 16:00 may be stored as hour 15.999999999999998)
         dec = pd.read_parquet(sim / "decisions.parquet")
-        occ = dec[(dec["hour"] >= 8) & (dec["hour"] < 19) & dec["day_of_week"].between(2, 6)]
-        hand = occ.groupby(occ["hour"].astype(int))["zone_offset"].mean()
+        minute = (dec["hour"] * 60.0).round().astype(int)
+        occ_mask = (minute >= 8 * 60) & (minute < 19 * 60) & dec["day_of_week"].between(2, 6)
+        occ = dec[occ_mask]
+        hand = occ.groupby(minute[occ_mask] // 60)["zone_offset"].mean()
         mine = profile[profile["seed"] == rec.seed].set_index("hour")["offset_K"]
         pd.testing.assert_series_equal(mine, hand, check_names=False, check_index_type=False, rtol=1e-12)
         # independent: the offset the controller applied at every 5-min record (timeseries), time-weighted

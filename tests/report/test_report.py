@@ -748,3 +748,35 @@ def test_best_learned_row_is_chosen_comfort_first():
     summary.loc[summary["row"] == "cheap-but-hot", "n_beat_g36"] = 5
     (b,) = best_learned(HeldOut(folder=Path("."), summary=summary, trials=None))
     assert b["row"] == "cheap-but-hot"
+
+
+def test_best_fixed_offset_is_chosen_on_validation_within_the_comfort_bounds():
+    """The fixed offset a learned offset is compared with (protocol numbers of this version): on
+    June only 0.7 K is within the bounds (0.8 K: tdis 0.111; 1.0 K: 6.2 °C·h), so it is the
+    comparison on July although 0.8 K and 1.0 K use less there; without validation results the
+    lowest energy within the bounds on the period itself (0.8 K); none within: None."""
+    from vavlab.report.heldout import HeldOut, best_fixed_offset
+
+    runs = {  # row: (June kWh, ZAT, tdis), (July kWh, ZAT, tdis)
+        "reference+0.7K": ((843.1, 0.0, 0.074), (1180.6, 0.0, 0.007)),
+        "reference+0.8K": ((830.2, 0.0, 0.111), (1159.1, 0.0, 0.072)),
+        "reference+1.0K": ((807.5, 6.2, 1.946), (1119.9, 8.87, 2.728)),
+    }
+    recs = [
+        {
+            "period": p,
+            "row": r,
+            "kind": "baseline",
+            "energy_median": v[0],
+            "zat_median": v[1],
+            "tdis_median": v[2],
+            "n": 1,
+        }
+        for r, (june, july) in runs.items()
+        for p, v in (("validation", june), ("july", july))
+    ]
+    held = HeldOut(folder=Path("."), summary=pd.DataFrame(recs), trials=None)
+    assert best_fixed_offset(held, list(runs), "july") == "reference+0.7K"
+    july_only = HeldOut(folder=Path("."), summary=pd.DataFrame([x for x in recs if x["period"] == "july"]), trials=None)
+    assert best_fixed_offset(july_only, list(runs), "july") == "reference+0.8K"
+    assert best_fixed_offset(july_only, ["reference+1.0K"], "july") is None

@@ -38,6 +38,7 @@ import pandas as pd
 from vavlab.control.hybrid import ZONE_OFFSET_LIMIT
 from vavlab.control.schedule import StudySchedule
 from vavlab.errors import InputFileError
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 
 #: Columns of summary.parquet the report reads (written by vavlab.protocol.summary).
@@ -621,14 +622,44 @@ def offset_profile_table(profile: pd.DataFrame, *, periods: Sequence[str] | None
     return pd.DataFrame(table)
 
 
+def _comfort(held: HeldOut) -> ComfortBounds:
+    """The protocol's comfort bounds (``protocol.json`` settings; the defaults without)."""
+    c = held.protocol.get("settings", {}).get("comfort") if held.protocol else None
+    return ComfortBounds(**c) if isinstance(c, Mapping) else ComfortBounds()
+
+
+def best_fixed_offset(held: HeldOut, rows: Sequence[str], period: str) -> str | None:
+    """The fixed-offset baseline a learned offset is compared with on ``period``: chosen as the
+    protocol chooses checkpoints, on the validation period, the lowest energy among the rows
+    within the comfort bounds there; without validation results for them, the lowest energy
+    within the bounds on ``period`` itself. None when no row is within the bounds (a fixed
+    offset that overheats the zones is no comparison at equal comfort)."""
+    bounds = _comfort(held)
+
+    def within(p: str) -> list[str]:
+        s = held.summary[held.summary["period"] == p].set_index("row")
+        return [
+            r
+            for r in rows
+            if _has_results(s, r) and bounds.met(_num(s.loc[r, "zat_median"]), _num(s.loc[r, "tdis_median"]))
+        ]
+
+    for p in ("validation", period):
+        ok = within(p)
+        if ok:
+            s = held.summary[held.summary["period"] == p].set_index("row")
+            return min(ok, key=lambda r: _num(s.loc[r, "energy_median"]))
+    return None
+
+
 def extended_best(held: HeldOut) -> list[dict[str, Any]]:
     """Per test period the extended learned row with the lowest median energy, for the summary line.
 
     Each: ``period``, ``row``, ``label``, ``vs_g36_pct`` (its median energy against G36 on the
     period [%], + = more), ``vs_paper_pct`` (against its paper-action row; NaN without one),
-    ``fixed_row``/``fixed_vs_g36_pct`` (the fixed-offset baseline with the lowest energy; None/NaN
-    without one), ``vs_fixed_pct`` (the row against that baseline [%]). Empty without extended
-    learned rows or G36.
+    ``fixed_row``/``fixed_vs_g36_pct`` (the best fixed-offset baseline, :func:`best_fixed_offset`;
+    None/NaN without one), ``vs_fixed_pct`` (the row against that baseline [%]). Empty without
+    extended learned rows or G36.
     """
     pairs = action_pairs(held)
     learned = {r: p.paper for p in pairs if p.kind == "learned" for r, _ in p.variants}
@@ -648,8 +679,7 @@ def extended_best(held: HeldOut) -> list[dict[str, Any]]:
         e = _num(s.loc[best, "energy_median"])
         paper = learned[best]
         e_paper = _num(s.loc[paper, "energy_median"]) if _has_results(s, paper) else math.nan
-        fx = [r for r in fixed if _has_results(s, r)]
-        fbest = min(fx, key=lambda r: _num(s.loc[r, "energy_median"])) if fx else None
+        fbest = best_fixed_offset(held, [r for r in fixed if _has_results(s, r)], period)
         out.append(
             {
                 "period": period,
