@@ -115,16 +115,15 @@ def select_iteration(
     zat = table["zat_violation_degC"].to_numpy(float)
     energy = table["energy_total_kWh"].to_numpy(float)
     feasible = zat <= teacher_violation + margin
-    bounded = comfort is not None and comfort.met(teacher_violation, teacher_tdis)
-    if bounded:
-        assert comfort is not None
+    # the bounds apply only when the teacher itself meets them
+    bounds = comfort if comfort is not None and comfort.met(teacher_violation, teacher_tdis) else None
+    if bounds is not None:
         tdis = table["tdis_Kh_per_zone"].to_numpy(float)
-        feasible &= np.array([comfort.met(z, t) for z, t in zip(zat, tdis)], dtype=bool)
+        feasible &= np.array([bounds.met(z, t) for z, t in zip(zat, tdis)], dtype=bool)
     if feasible.any():
         return int(np.argmin(np.where(feasible, energy, np.inf))), feasible
-    if bounded:
-        assert comfort is not None
-        excess = np.array([comfort.excess(z, t) for z, t in zip(zat, tdis)])
+    if bounds is not None:
+        excess = np.array([bounds.excess(z, t) for z, t in zip(zat, tdis)])
         return int(np.lexsort((energy, excess))[0]), feasible
     return int(np.argmin(zat)), feasible
 

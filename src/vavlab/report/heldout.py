@@ -337,10 +337,9 @@ def best_learned(held: HeldOut) -> list[dict[str, Any]]:
         ref = s[s["row"] == REFERENCE_ROW]
         if learned.empty or ref.empty:
             continue
-        n_beat = pd.to_numeric(learned.get("n_beat_g36"), errors="coerce") if "n_beat_g36" in learned else None
+        n_beat = pd.to_numeric(learned["n_beat_g36"], errors="coerce") if "n_beat_g36" in learned else None
         rank = learned.assign(
-            _beat=(n_beat.fillna(-1.0) if n_beat is not None else -1.0),
-            _energy=learned["energy_median"].astype(float),
+            _beat=-1.0 if n_beat is None else n_beat.fillna(-1.0), _energy=learned["energy_median"].astype(float)
         ).sort_values(["_beat", "_energy"], ascending=[False, True], kind="stable")
         best = learned.loc[rank.index[0]]
         g36 = _num(ref["energy_median"].iloc[0])
@@ -635,19 +634,14 @@ def best_fixed_offset(held: HeldOut, rows: Sequence[str], period: str) -> str | 
     within the bounds on ``period`` itself. None when no row is within the bounds (a fixed
     offset that overheats the zones is no comparison at equal comfort)."""
     bounds = _comfort(held)
-
-    def within(p: str) -> list[str]:
+    for p in ("validation", period):
         s = held.summary[held.summary["period"] == p].set_index("row")
-        return [
+        ok = [
             r
             for r in rows
             if _has_results(s, r) and bounds.met(_num(s.loc[r, "zat_median"]), _num(s.loc[r, "tdis_median"]))
         ]
-
-    for p in ("validation", period):
-        ok = within(p)
         if ok:
-            s = held.summary[held.summary["period"] == p].set_index("row")
             return min(ok, key=lambda r: _num(s.loc[r, "energy_median"]))
     return None
 

@@ -238,8 +238,11 @@ class TrainConfig:
     def __post_init__(self) -> None:
         self.net_arch = tuple(int(n) for n in self.net_arch)
         self.actions = check_actions(self.actions)
-        if self.residual_scale is None:  # the action set's default (docstring)
+        # the action set's defaults (docstring)
+        if self.residual_scale is None:
             self.residual_scale = RESIDUAL_SCALE[self.actions]
+        if self.comfort_weight is None:
+            self.comfort_weight = COMFORT_WEIGHT[self.actions]
         self.residual_scale = tuple(float(v) for v in self.residual_scale)
         self.demonstration_noise = tuple(float(v) for v in self.demonstration_noise)
         if self.residual and (len(self.residual_scale) != 3 or not all(v >= 0 for v in self.residual_scale)):
@@ -285,9 +288,6 @@ class TrainConfig:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
-        self.actions = check_actions(self.actions)
-        if self.comfort_weight is None:  # the action set's default (docstring)
-            self.comfort_weight = COMFORT_WEIGHT[self.actions]
         if not self.comfort_weight >= 0:
             raise ConfigError(f"comfort_weight must be >= 0 kWh per K·h, got {self.comfort_weight}")
         from vavlab.control.hybrid import ZONE_OFFSET_RANGE
