@@ -3,8 +3,10 @@
 Usage: python benchmarks/simulate_month.py [--repeat 3] [--controllers a2006 g36]
 
 Prints, per controller, the median wall time of the closed-loop month (EnergyPlus + plant +
-controller + recording, no plots), the time spent in the plant and in the controller (the
-rest is EnergyPlus, the coupling and the recording of the time series), and the ratio to a
+controller + recording, no plots), the time spent in the plant (with the loop's per-step
+bookkeeping of its result) and in the controller, timed by the loop itself
+(``HVACSystem.time_parts``; the rest is EnergyPlus, the coupling and the recording of the
+time series), and the ratio to a
 plain EnergyPlus API run of the same prepared model (median of the same number of runs), all
 measured in this one process. The EnergyPlus library is loaded before the first timed run
 (its one-time load, ~1 s, used to fall into the first plain run). Each line also gives the
@@ -21,6 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from vavlab import build_summary
 from vavlab.building import prepare_model, write_small_office
 from vavlab.controllers import make_controller
 from vavlab.energyplus.api import library
@@ -29,20 +32,6 @@ from vavlab.energyplus.runner import run_energyplus
 from vavlab.env.loop import evaluate
 from vavlab.env.system import HVACSystem
 from vavlab.weather import OutdoorForecast, read_epw
-
-
-class _Timed:
-    """Wrap a bound method and accumulate its wall time."""
-
-    def __init__(self, fn):
-        self.fn, self.total = fn, 0.0
-
-    def __call__(self, *args, **kwargs):
-        t = time.perf_counter()
-        try:
-            return self.fn(*args, **kwargs)
-        finally:
-            self.total += time.perf_counter() - t
 
 
 def main() -> None:
@@ -55,6 +44,7 @@ def main() -> None:
     src = write_small_office(work / "small_office.idf")
     model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
 
+    print(f"build: {build_summary()}")
     library()  # load the EnergyPlus library once, outside the timed runs
     plain, plain_cpu = [], []
     for i in range(args.repeat):
@@ -74,21 +64,13 @@ def main() -> None:
         for i in range(args.repeat):
             system = HVACSystem(model.idf_path, wx.path, work / f"{name}{i}", model.zones, OutdoorForecast(wx))
             ctrl = make_controller(name)
-            ctrl.predict = _Timed(ctrl.predict)  # type: ignore[method-assign]
+            system.time_parts = True  # wall time of predict and of the plant step, accumulated by the loop
             t, c = time.perf_counter(), time.process_time()
-            orig_reset = system.reset
-
-            def reset_and_time_plant(orig_reset=orig_reset, system=system):
-                obs = orig_reset()
-                system.plant.step = _Timed(system.plant.step)  # type: ignore[method-assign,union-attr]
-                return obs
-
-            system.reset = reset_and_time_plant  # type: ignore[method-assign]
             result = evaluate(ctrl, system, year=model.year)
             wall = time.perf_counter() - t
             cpus.append(time.process_time() - c)
             walls.append(wall)
-            splits.append((system.plant.step.total, ctrl.predict.total))
+            splits.append((system.plant_seconds, system.controller_seconds))
             kpi = result.kpis
         med = statistics.median(walls)
         pl, co = (statistics.median(s[k] for s in splits) for k in range(2))
@@ -99,6 +81,7 @@ def main() -> None:
             f"total energy {kpi['energy_total_kWh']:.1f} kWh; "
             f"CPU {statistics.median(cpus):.2f} s, CPU ratio {statistics.median(cpus) / plain_cpu_med:.1f}x"
         )
+        print(f"  {name}: total energy {kpi['energy_total_kWh']!r} kWh (all digits, to compare builds)")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,44 @@ __version__ = "0.1.0"
 #: The gymnasium id of :class:`vavlab.env.gym_env.AHUSupervisoryEnv`.
 ENV_ID = "vavlab/AHUSupervisory-v0"
 
+#: The per-HVAC-step modules that the build compiles to C extensions with mypyc (``setup.py``,
+#: ``docs/performance.md``). Without a C compiler at install time they run interpreted, with
+#: the same results.
+COMPILED_MODULES = (
+    "vavlab.hvac.kernel",
+    "vavlab.hvac.plant",
+    "vavlab.control.blocks",
+    "vavlab.control.g36_zone",
+    "vavlab.control.a2006",
+    "vavlab.control.g36",
+    "vavlab.env.system",
+)
+
+
+def compiled_modules() -> tuple[str, ...]:
+    """The modules of :data:`COMPILED_MODULES` that this installation runs compiled (imports them)."""
+    import importlib
+
+    out = []
+    for name in COMPILED_MODULES:
+        loader = getattr(importlib.import_module(name), "__loader__", None)
+        if isinstance(loader, importlib.machinery.ExtensionFileLoader):
+            out.append(name)
+    return tuple(out)
+
+
+def build_summary() -> str:
+    """One line: how many of :data:`COMPILED_MODULES` run compiled in this installation."""
+    n = len(compiled_modules())
+    if n == len(COMPILED_MODULES):
+        return f"compiled (mypyc): all {n} per-step modules"
+    if n == 0:
+        return (
+            "pure Python (no compiled modules: built without a C compiler, "
+            "with VAVLAB_PURE_PYTHON=1, or run from the source tree)"
+        )
+    return f"partly compiled: {n} of {len(COMPILED_MODULES)} per-step modules"
+
 
 def register_envs() -> None:
     """Register :data:`ENV_ID` with gymnasium (imports gymnasium; nothing happens when registered)."""

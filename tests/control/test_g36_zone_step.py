@@ -19,8 +19,10 @@ from vavlab.control.g36_zone import G36Zone
 
 def _flat(v):
     """A block's state as nested tuples (slotted sub-blocks expanded, NaN comparable)."""
-    if hasattr(type(v), "__slots__"):
-        return tuple(_flat(getattr(v, k)) for k in type(v).__slots__)
+    # __slots__ when interpreted, __mypyc_attrs__ when the block class is compiled (mypyc)
+    names = getattr(type(v), "__slots__", None) or getattr(type(v), "__mypyc_attrs__", None)
+    if names is not None:
+        return tuple(_flat(getattr(v, k)) for k in names)
     if isinstance(v, float) and math.isnan(v):
         return "nan"
     return v

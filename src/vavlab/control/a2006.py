@@ -337,7 +337,7 @@ class ASHRAE2006Controller(Controller):
 
         # A.6 duct static pressure reset; with no airflow the library's box damper loops
         # saturate open, so the most-open damper reads 1
-        y_max = max(pl.vav_damper.tolist()) if fan_running else 1.0
+        y_max = max(pl.vav_damper.tolist()) if fan_running and pl is not None else 1.0
         y_dp = self._pi_duct.update(self.duct_damper_setpoint, y_max, dt)
         p_set = self._p_min + y_dp * (self._p_max - self._p_min)
 

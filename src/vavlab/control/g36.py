@@ -11,6 +11,8 @@ docs/sequences.md).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from vavlab.control.base import Controller, ControlObservation, measured_sat
@@ -256,13 +258,14 @@ class Guideline36Controller(Controller):
             )
         self._v_unc = float(design.oa_uncorrected)
         self._v_tot = float(design.oa_design_total)
-        duct = dict(self.duct)
+        duct: dict[str, Any] = dict(self.duct)
         if duct["sp_max"] is None:
             duct["sp_max"] = float(design.duct_pressure_max)
         self._duct_max, self._duct_min = float(duct["sp_max"]), float(duct["sp_min"])
         self._tr_duct = TrimAndRespond(**duct)
         self._foh_duct = FirstOrderHold(self.request_period)
-        self._tr_sat = TrimAndRespond(**self.sat_tr)
+        sat_tr: dict[str, Any] = dict(self.sat_tr)
+        self._tr_sat = TrimAndRespond(**sat_tr)
         self._req_clock = ZeroOrderHold(self.request_period)
         self._t_since_sample = 0.0
         self._opt_coo = OptimalStart(

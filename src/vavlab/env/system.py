@@ -10,6 +10,7 @@ so the energy delivered to each zone is the energy the plant produced.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -112,6 +113,12 @@ class HVACSystem:
         self._forecast = np.zeros(4)
         self._off_key: tuple | None = None
         self._off_state: PlantState | None = None
+        #: Set True to accumulate the wall time [s] of the controller's ``predict`` and of the
+        #: plant step (with its zone-step bookkeeping) in :attr:`controller_seconds` and
+        #: :attr:`plant_seconds` (``benchmarks/simulate_month.py``; two clock reads per HVAC step).
+        self.time_parts = False
+        self.controller_seconds = 0.0
+        self.plant_seconds = 0.0
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -201,6 +208,8 @@ class HVACSystem:
         self._clear_acc()
         self._zstate = None
         self._off_key = None
+        self.controller_seconds = 0.0
+        self.plant_seconds = 0.0
         self._begin(first)
         self._was_warmup = first.warmup
         return self._observation()
@@ -217,17 +226,21 @@ class HVACSystem:
     def _plant_step(self, commands: PlantCommands) -> PlantState:
         assert self.plant is not None and self._zstate is not None
         z = self._zstate
+        inputs = self._inputs
+        assert inputs is not None
+        state: PlantState
         if commands.fan_on:
-            state = self.plant.step(self._inputs, commands)
+            state = self.plant.step(inputs, commands)
         else:
             # With the fan off the plant state depends only on the zone step's inputs and
             # these three commands: reuse it within the zone step (NaN never matches, so bad
             # commands still reach the plant's validation).
             key = (z, commands.oa_damper, commands.return_damper, commands.chw_supply_setpoint)
             if self._off_key is not None and self._off_key[0] is z and key[1:] == self._off_key[1:]:
+                assert self._off_state is not None
                 state = self._off_state
             else:
-                state = self.plant.step(self._inputs, commands)
+                state = self.plant.step(inputs, commands)
                 self._off_key, self._off_state = key, state
         self.plant_state = state
         if state.supply_air_mass_flow > 0.0:
@@ -275,14 +288,24 @@ class HVACSystem:
         if self.plant is None or self._zstate is None:
             raise RuntimeError("HVACSystem.advance() called before reset() or after the run ended")
         n_sub = self._n_sub
+        timed = self.time_parts
+        clock = time.perf_counter
 
         def zone_step(z: ZoneStepState) -> list[ZoneSupply]:
             self._begin(z)
             for sub in range(n_sub):
                 self._sub = sub
                 obs = self._observation()
-                cmd = controller.predict(obs)
-                state = self._plant_step(cmd)
+                if timed:
+                    t0 = clock()
+                    cmd = controller.predict(obs)
+                    t1 = clock()
+                    state = self._plant_step(cmd)
+                    self.controller_seconds += t1 - t0
+                    self.plant_seconds += clock() - t1
+                else:
+                    cmd = controller.predict(obs)
+                    state = self._plant_step(cmd)
                 if on_hvac_step is not None:
                     on_hvac_step(obs, cmd, state)
             self._sub = 0

@@ -1,5 +1,5 @@
 """One fan-on plant step in one function: the arithmetic of the component objects, without
-their per-step objects and calls (optionally compiled by numba).
+their per-step objects and calls (compiled by mypyc when the package is built).
 
 :meth:`vavlab.hvac.plant.Plant.step` with the fan on spent its time in interpreted Python
 overhead (≈ 75 µs per step: about 80 calls of component methods, a dataclass result per
@@ -21,146 +21,124 @@ operating points).
 The component parameters travel in one vector ``prm`` (indices below) and one 6 × n table
 ``zprm`` of per-zone values, built once per plant by :func:`pack_parameters`.
 
-**numba (opt-in, ``VAVLAB_JIT=1``).** With numba installed and ``VAVLAB_JIT=1`` the same
-functions are compiled (``numba.njit(cache=True)``), still bit-identical: powers with a
-constant exponent (``T**2`` in the saturation pressure) call libm ``pow`` in CPython, but
-LLVM rewrites ``pow(x, 2.0)`` into ``x * x``, so the exponents are passed at run time
-(``prm[EXP2]`` …) and the compiled kernel calls the same ``pow``; no ``fastmath`` (no
-reassociation, no fused multiply-add). It is not the default because it does not pay for
-the runs this project makes (``docs/performance.md``, pass 3): the first compile takes
-≈ 13 s, a cached load + ``import numba`` ≈ 0.5–1 s per process, while a July saves ≈ 0.5–1 s
-over the plain-Python kernel (a 1-day run took 12–13 s instead of 6–7 s, a July 25.6 s
-instead of 22.7 s); and merely installing numba makes :mod:`psychrolib` wrap all
-its functions in uncached ``numba.vectorize`` (≈ 1.2 s more to import, 0.3–4 s of
-compilation at the first call of each function, results changed in the last bits).
+**Compiled (mypyc).** The functions are annotated with ``float`` / ``int`` / ``list`` so that
+mypyc compiles them to native C arithmetic when the package is built (``setup.py``; see
+``docs/performance.md``, pass 4). Compiled, they still give the same floating-point results:
+CPython's ``float`` operations and ``math`` functions are the same C double operations and
+libm calls, and the extension is built with ``-ffp-contract=off`` (no fused multiply-add).
+Powers with a constant exponent are written ``math.pow(T, prm[EXP2])``: the exponent is read
+at run time, so that no compiler turns ``pow(x, 2.0)`` into ``x * x``. Without a C compiler
+(or with ``VAVLAB_PURE_PYTHON=1`` at install) the same module runs as plain Python.
 """
 
 from __future__ import annotations
 
 import math
-import os
+from typing import Any, Final
 
 import numpy as np
 
+# ---- parameter vector indices (of ``prm``) -----------------------------------------------
+# 2.0, 3.0, 4.0 at run time (see module docstring)
+EXP2: Final = 0
+EXP3: Final = 1
+EXP4: Final = 2
+# air density of the standard volume flows [kg/m³]
+RHO: Final = 3
+# mixing box: OA and return damper scale R_open/k1, fixed path resistances
+MIX_OA_SCALE: Final = 4
+MIX_RET_SCALE: Final = 5
+MIX_OA_FIXED: Final = 6
+MIX_RET_FIXED: Final = 7
+# damper characteristic of the mixing box: a, b, y_low, y_up, ln k0, ln kL, ln kU, ln k1, c_low, c_up
+MIX_A: Final = 8
+MIX_B: Final = 9
+MIX_YL: Final = 10
+MIX_YU: Final = 11
+MIX_LNK0: Final = 12
+MIX_LNKL: Final = 13
+MIX_LNKU: Final = 14
+MIX_LNK1: Final = 15
+MIX_CL: Final = 16
+MIX_CU: Final = 17
+# the VAV dampers' characteristic (same layout)
+VAV_A: Final = 18
+VAV_B: Final = 19
+VAV_YL: Final = 20
+VAV_YU: Final = 21
+VAV_LNK0: Final = 22
+VAV_LNKL: Final = 23
+VAV_LNKU: Final = 24
+VAV_LNK1: Final = 25
+VAV_CL: Final = 26
+VAV_CU: Final = 27
+# network and fan
+R_UP: Final = 28
+FAN_C0: Final = 29
+FAN_C1: Final = 30
+FAN_C2: Final = 31
+FAN_MIN_SPEED: Final = 32
+FAN_V_NOM: Final = 33
+FAN_PHI_BEST: Final = 34
+FAN_ETA_MAX: Final = 35
+FAN_MOTOR_RATED: Final = 36
+FAN_MOTOR_ETA_MAX: Final = 37
+FAN_MOTOR_AIR_FRACTION: Final = 38
+MPL1: Final = 39
+MPL2: Final = 40
+MPL3: Final = 41
+VFD1: Final = 42
+VFD2: Final = 43
+VFD3: Final = 44
+# valve and water flow
+VALVE_DELTA0: Final = 45
+VALVE_LN_R: Final = 46
+VALVE_LEAKAGE: Final = 47
+VALVE_PHI_D: Final = 48
+VALVE_AUTHORITY: Final = 49
+M_WATER_DESIGN_PLANT: Final = 50
+# coil
+COIL_UA_AIR: Final = 51
+COIL_UA_WATER: Final = 52
+COIL_M_AIR: Final = 53
+COIL_M_WATER: Final = 54
+COIL_N_AIR: Final = 55
+COIL_N_WATER: Final = 56
+# chiller: capacity, COP, CAPFT (c0..c5, x_min, x_max, y_min, y_max, out_min, out_max), EIRFT (same),
+# EIRFPLR (c0..c2, x_min, x_max, out_min, out_max), PLR max / min, min unloading
+CH_CAPACITY: Final = 57
+CH_COP: Final = 58
+CAPFT: Final = 59  # 12 values
 
-def _numba_jit():
-    """``numba.njit`` when the compiled kernel is asked for (``VAVLAB_JIT=1``) and numba is
-    installed, else None."""
-    if os.environ.get("VAVLAB_JIT", "0") != "1":
-        return None
-    try:
-        from numba import njit
-    except ImportError:
-        return None
-    return njit
+EIRFT: Final = CAPFT + 12
+EIRFPLR: Final = EIRFT + 12  # 7 values
+CH_MAX_PLR: Final = EIRFPLR + 7
+CH_MIN_PLR: Final = CH_MAX_PLR + 1
+CH_MIN_UNLOADING: Final = CH_MAX_PLR + 2
+N_PARAMETERS: Final = CH_MAX_PLR + 3
 
-
-_NJIT = _numba_jit()
-#: True when the kernel is compiled by numba (``VAVLAB_JIT=1`` and numba installed).
-HAVE_NUMBA = _NJIT is not None
-
-
-def _jit(fun):
-    """``numba.njit(cache=True)`` when :data:`HAVE_NUMBA`, else the plain function."""
-    if _NJIT is not None:
-        return _NJIT(cache=True, nogil=True)(fun)
-    return fun
-
-
-# ---- parameter vector indices ----------------------------------------------------------
-(
-    EXP2,  # 2.0, 3.0, 4.0 at run time (see module docstring)
-    EXP3,
-    EXP4,
-    RHO,  # air density of the standard volume flows [kg/m³]
-    # mixing box: OA and return damper scale R_open/k1, fixed path resistances
-    MIX_OA_SCALE,
-    MIX_RET_SCALE,
-    MIX_OA_FIXED,
-    MIX_RET_FIXED,
-    # damper characteristic of the mixing box: a, b, y_low, y_up, ln k0, ln kL, ln kU, ln k1, c_low, c_up
-    MIX_A,
-    MIX_B,
-    MIX_YL,
-    MIX_YU,
-    MIX_LNK0,
-    MIX_LNKL,
-    MIX_LNKU,
-    MIX_LNK1,
-    MIX_CL,
-    MIX_CU,
-    # the VAV dampers' characteristic (same layout)
-    VAV_A,
-    VAV_B,
-    VAV_YL,
-    VAV_YU,
-    VAV_LNK0,
-    VAV_LNKL,
-    VAV_LNKU,
-    VAV_LNK1,
-    VAV_CL,
-    VAV_CU,
-    # network and fan
-    R_UP,
-    FAN_C0,
-    FAN_C1,
-    FAN_C2,
-    FAN_MIN_SPEED,
-    FAN_V_NOM,
-    FAN_PHI_BEST,
-    FAN_ETA_MAX,
-    FAN_MOTOR_RATED,
-    FAN_MOTOR_ETA_MAX,
-    FAN_MOTOR_AIR_FRACTION,
-    MPL1,
-    MPL2,
-    MPL3,
-    VFD1,
-    VFD2,
-    VFD3,
-    # valve and water flow
-    VALVE_DELTA0,
-    VALVE_LN_R,
-    VALVE_LEAKAGE,
-    VALVE_PHI_D,
-    VALVE_AUTHORITY,
-    M_WATER_DESIGN_PLANT,
-    # coil
-    COIL_UA_AIR,
-    COIL_UA_WATER,
-    COIL_M_AIR,
-    COIL_M_WATER,
-    COIL_N_AIR,
-    COIL_N_WATER,
-    # chiller: capacity, COP, CAPFT (c0..c5, x_min, x_max, y_min, y_max, out_min, out_max), EIRFT (same),
-    # EIRFPLR (c0..c2, x_min, x_max, out_min, out_max), PLR max / min, min unloading
-    CH_CAPACITY,
-    CH_COP,
-    CAPFT,  # 12 values
-) = range(60)
-EIRFT = CAPFT + 12
-EIRFPLR = EIRFT + 12  # 7 values
-CH_MAX_PLR = EIRFPLR + 7
-CH_MIN_PLR = CH_MAX_PLR + 1
-CH_MIN_UNLOADING = CH_MAX_PLR + 2
-N_PARAMETERS = CH_MAX_PLR + 3
-
-# rows of the per-zone array
-Z_C_MAX, Z_C_MIN, Z_R_DUCT, Z_R_OPEN, Z_R_CLOSED, Z_SCALE = range(6)
-
-CP_DRY_AIR = 1006.0
-CP_VAPOUR = 1860.0
-H_FG0 = 2501000.0
-CP_WATER = 4184.0
-MAX_FAN_TEMPERATURE_RISE = 10.0
-_T0 = 273.15
-_T_TRIPLE = 0.01
-_W_MIN = 1e-7
+# rows of the per-zone table ``zprm``
+Z_C_MAX: Final = 0
+Z_C_MIN: Final = 1
+Z_R_DUCT: Final = 2
+Z_R_OPEN: Final = 3
+Z_R_CLOSED: Final = 4
+Z_SCALE: Final = 5
 
 
-def pack_parameters(plant) -> tuple:
-    """(prm, zprm) of a :class:`vavlab.hvac.plant.Plant`, read from its components (float64
-    arrays for the compiled kernel, lists for plain Python)."""
+CP_DRY_AIR: Final = 1006.0
+CP_VAPOUR: Final = 1860.0
+H_FG0: Final = 2501000.0
+CP_WATER: Final = 4184.0
+MAX_FAN_TEMPERATURE_RISE: Final = 10.0
+_T0: Final = 273.15
+_T_TRIPLE: Final = 0.01
+_W_MIN: Final = 1e-7
+
+
+def pack_parameters(plant: Any) -> tuple[list[float], list[list[float]]]:
+    """(prm, zprm) of a :class:`vavlab.hvac.plant.Plant`, read from its components: the
+    parameter list and the 6 × n per-zone table (lists of floats)."""
     from vavlab.hvac.coil import CP_WATER as _cpw
     from vavlab.hvac.plant import MAX_FAN_TEMPERATURE_RISE as _max_rise
     from vavlab.hvac.psychro import CP_DRY_AIR as _cpa
@@ -231,14 +209,11 @@ def pack_parameters(plant) -> tuple:
     z[Z_R_OPEN] = [d.r_open for d in net.dampers]
     z[Z_R_CLOSED] = [d.r_closed for d in net.dampers]
     z[Z_SCALE] = [d._scale for d in net.dampers]
-    if not HAVE_NUMBA:  # plain Python indexes lists faster than arrays
-        return prm.tolist(), z.tolist()
-    return prm, z
+    return prm.tolist(), z.tolist()  # lists: indexed faster than arrays, native in the compiled kernel
 
 
 # ---- psychrometrics (vavlab.hvac.psychro) ------------------------------------------------
-@_jit
-def sat_hum_ratio(t, pressure, prm):
+def sat_hum_ratio(t: float, pressure: float, prm: list[float]) -> float:
     """:func:`vavlab.hvac.psychro._sat_hum_ratio` [kg/kg] at ``t`` [°C], ``pressure`` [Pa]."""
     if t < -100 or t > 200:
         raise ValueError("Dry bulb temperature must be in range [-100, 200]°C")
@@ -267,8 +242,7 @@ def sat_hum_ratio(t, pressure, prm):
     return _W_MIN if _W_MIN > w else w
 
 
-@_jit
-def sat_temperature_from_enthalpy(h, pressure, prm):
+def sat_temperature_from_enthalpy(h: float, pressure: float, prm: list[float]) -> float:
     """:func:`vavlab.hvac.psychro._sat_temperature_from_enthalpy` [°C] of saturated air with
     enthalpy ``h`` [J/kg dry air]."""
     a = h / 1e4 + 2.0
@@ -289,8 +263,7 @@ def sat_temperature_from_enthalpy(h, pressure, prm):
 
 
 # ---- coil (vavlab.hvac.coil) ---------------------------------------------------------------
-@_jit
-def effectiveness_counterflow(ntu, cr):
+def effectiveness_counterflow(ntu: float, cr: float) -> float:
     """:func:`vavlab.hvac.coil.effectiveness_counterflow` [-]."""
     if abs(1.0 - cr) < 1e-6:
         return ntu / (1.0 + ntu)
@@ -298,8 +271,9 @@ def effectiveness_counterflow(ntu, cr):
     return (1.0 - e) / (1.0 - cr * e)
 
 
-@_jit
-def coil_solve(t_air_in, w_air_in, m_air, t_water_in, m_water, pressure, prm):
+def coil_solve(
+    t_air_in: float, w_air_in: float, m_air: float, t_water_in: float, m_water: float, pressure: float, prm: list[float]
+) -> tuple[float, float, float, float, float, float]:
     """:meth:`vavlab.hvac.coil.CoolingCoil.solve`: (total, sensible, latent [W], T_air,out [°C],
     w_air,out [kg/kg], T_water,out [°C])."""
     if m_air <= 0.0 or m_water <= 0.0:
@@ -369,8 +343,7 @@ def coil_solve(t_air_in, w_air_in, m_air, t_water_in, m_water, pressure, prm):
 
 
 # ---- chiller curves (vavlab.hvac.chiller) --------------------------------------------------
-@_jit
-def biquadratic(x, y, prm, at):
+def biquadratic(x: float, y: float, prm: list[float], at: int) -> float:
     """:class:`vavlab.hvac.chiller.Biquadratic` with coefficients and limits at ``prm[at:at+12]``."""
     x_min, x_max, y_min, y_max = prm[at + 6], prm[at + 7], prm[at + 8], prm[at + 9]
     x = x_min if x < x_min else (x_max if x > x_max else x)
@@ -380,8 +353,7 @@ def biquadratic(x, y, prm, at):
     return lo if v < lo else (hi if v > hi else v)
 
 
-@_jit
-def quadratic(x, prm, at):
+def quadratic(x: float, prm: list[float], at: int) -> float:
     """:class:`vavlab.hvac.chiller.Quadratic` with coefficients and limits at ``prm[at:at+7]``."""
     x_min, x_max = prm[at + 3], prm[at + 4]
     x = x_min if x < x_min else (x_max if x > x_max else x)
@@ -391,8 +363,7 @@ def quadratic(x, prm, at):
 
 
 # ---- dampers (vavlab.hvac.damper) ----------------------------------------------------------
-@_jit
-def damper_ln_k(y, prm, at):
+def damper_ln_k(y: float, prm: list[float], at: int) -> float:
     """:func:`vavlab.hvac.damper._ln_k` with the characteristic at ``prm[at:at+10]``."""
     if y <= 0.0:
         return prm[at + 4]
@@ -408,8 +379,9 @@ def damper_ln_k(y, prm, at):
     return prm[at] + b * (1.0 - y)
 
 
-@_jit
-def damper_position_for_resistance(r, r_open, r_closed, scale, prm, at):
+def damper_position_for_resistance(
+    r: float, r_open: float, r_closed: float, scale: float, prm: list[float], at: int
+) -> float:
     """:meth:`vavlab.hvac.damper.Damper.position_for_resistance` [0–1]."""
     if r <= r_open:
         return 1.0
@@ -442,8 +414,7 @@ def damper_position_for_resistance(r, r_open, r_closed, scale, prm, at):
 
 
 # ---- network (vavlab.hvac.network) ---------------------------------------------------------
-@_jit
-def _branch_total(p, v_set, zprm):
+def _branch_total(p: float, v_set: list[float], zprm: list[list[float]]) -> float:
     """Σ of :meth:`vavlab.hvac.network.SupplyNetwork.branch_flows` [m³/s] at ``p`` [Pa]."""
     sp = math.sqrt(p)
     s = 0.0
@@ -455,14 +426,22 @@ def _branch_total(p, v_set, zprm):
     return s
 
 
-@_jit
-def _network_gap(pp, v_set, zprm, c0n2, c1n, c2r):
+def _network_gap(pp: float, v_set: list[float], zprm: list[list[float]], c0n2: float, c1n: float, c2r: float) -> float:
     vv = _branch_total(pp, v_set, zprm)
     return c0n2 + c1n * vv + c2r * vv * vv - pp
 
 
-@_jit
-def _illinois_network(lo, f_lo, hi, f_hi, v_set, zprm, c0n2, c1n, c2r):
+def _illinois_network(
+    lo: float,
+    f_lo: float,
+    hi: float,
+    f_hi: float,
+    v_set: list[float],
+    zprm: list[list[float]],
+    c0n2: float,
+    c1n: float,
+    c2r: float,
+) -> float:
     """:func:`vavlab.hvac.network.illinois` (xtol 1e-5, 100 iterations) on the network's
     pressure balance."""
     xtol = 1e-5
@@ -494,8 +473,7 @@ def _illinois_network(lo, f_lo, hi, f_hi, v_set, zprm, c0n2, c1n, c2r):
     return x
 
 
-@_jit
-def _rect_hyperbola2(x, c1, c2, c3):
+def _rect_hyperbola2(x: float, c1: float, c2: float, c3: float) -> float:
     """:func:`vavlab.hvac.fan.rectangular_hyperbola2` with its default limits."""
     m = 1.0 if 1.0 < x else x
     x = m if m > 0.0 else 0.0
@@ -504,14 +482,26 @@ def _rect_hyperbola2(x, c1, c2, c3):
     return m if m > 0.01 else 0.01
 
 
-@_jit
-def _chiller_gap(t, t_mix, w_mix, m_air, m_w, p_atm, t_oa, prm):
+def _chiller_gap(
+    t: float, t_mix: float, w_mix: float, m_air: float, m_w: float, p_atm: float, t_oa: float, prm: list[float]
+) -> float:
     total = coil_solve(t_mix, w_mix, m_air, t, m_w, p_atm, prm)[0]
     return total - prm[CH_CAPACITY] * biquadratic(t, t_oa, prm, CAPFT) * prm[CH_MAX_PLR]
 
 
-@_jit
-def _illinois_chiller(lo, f_lo, hi, f_hi, t_mix, w_mix, m_air, m_w, p_atm, t_oa, prm):
+def _illinois_chiller(
+    lo: float,
+    f_lo: float,
+    hi: float,
+    f_hi: float,
+    t_mix: float,
+    w_mix: float,
+    m_air: float,
+    m_w: float,
+    p_atm: float,
+    t_oa: float,
+    prm: list[float],
+) -> float:
     """:func:`vavlab.hvac.network.illinois` (xtol 1e-4) on coil duty − chiller capacity."""
     xtol = 1e-4
     if f_lo == 0.0:
@@ -543,8 +533,22 @@ def _illinois_chiller(lo, f_lo, hi, f_hi, t_mix, w_mix, m_air, m_w, p_atm, t_oa,
 
 
 # ---- the step (vavlab.hvac.plant.Plant.step, fan on) -------------------------------------
-@_jit
-def fan_on_step(prm, zprm, v_set, tz, wz, p_set, y_oa, y_ret, y_valve, t_sp, t_oa, w_oa, p_atm, zout):
+def fan_on_step(
+    prm: list[float],
+    zprm: list[list[float]],
+    v_set: list[float],
+    tz: list[float],
+    wz: list[float],
+    p_set: float,
+    y_oa: float,
+    y_ret: float,
+    y_valve: float,
+    t_sp: float,
+    t_oa: float,
+    w_oa: float,
+    p_atm: float,
+    zout: list[list[float]],
+) -> tuple[float, ...]:
     """One fan-on plant step, the arithmetic of :meth:`vavlab.hvac.plant.Plant.step`.
 
     Inputs as validated by the plant (arrays of the n zones: airflow setpoints [m³/s], zone

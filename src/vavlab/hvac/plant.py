@@ -153,12 +153,12 @@ class Plant:
         self._w_design = [float(m) for m in design.zone_design_mass_flow]
         self._p_max = self.network.fan.c0  # shut-off head at full speed
         self._v_max = [3.0 * v for v in self.v_zone_design]
-        self._last_dampers = [0.0] * n
+        self._last_dampers: list[float] = [0.0] * n
         #: HVAC steps at which a zone temperature outside :data:`ZONE_T_RANGE` was clipped.
         self.zone_temperature_clipped_steps = 0
         self.fast = bool(fast)
         self._prm, self._zprm = kernel.pack_parameters(self)
-        self._zout = np.zeros((3, n)) if kernel.HAVE_NUMBA else [[0.0] * n for _ in range(3)]
+        self._zout = [[0.0] * n for _ in range(3)]
 
     def _measure(self, sat: float) -> float:
         """Advance the SAT sensor lag by one step and return the measured SAT [°C]."""
@@ -260,8 +260,6 @@ class Plant:
             return self._off_state(tz, wz, y_oa, y_ret, t_sp)
         y_valve = float(commands.cooling_valve)
         zout = self._zout
-        if kernel.HAVE_NUMBA:
-            v_set, tz, wz = np.array(v_set), np.array(tz), np.array(wz)
         (
             sat,
             w_sup,
@@ -307,8 +305,7 @@ class Plant:
             float(inputs.pressure),
             zout,
         )
-        dampers = np.array(zout[2])
-        self._last_dampers = dampers
+        self._last_dampers = zout[2][:]
         return PlantState(
             supply_air_temperature=sat,
             supply_air_temperature_measured=self._measure(sat),
@@ -329,7 +326,7 @@ class Plant:
             fan_heat_to_air=to_air,
             zone_mass_flow=np.array(zout[0]),
             zone_volume_flow=np.array(zout[1]),
-            vav_damper=dampers.copy(),
+            vav_damper=np.array(zout[2]),
             oa_damper=y_oa,
             return_damper=y_ret,
             cooling_valve=y_valve,
@@ -527,8 +524,13 @@ class EnergyMeter:
 
     def reset(self) -> None:
         """Zero all meters."""
-        for f in self.FIELDS:
-            setattr(self, f, 0.0)
+        self.fan = 0.0
+        self.chiller = 0.0
+        self.coil_sensible = 0.0
+        self.coil_latent = 0.0
+        self.coil_total = 0.0
+        self.water_side = 0.0
+        self.chiller_load = 0.0
         self.hours = 0.0
         self.fan_on_hours = 0.0
 

@@ -1,0 +1,70 @@
+"""Build: the per-HVAC-step modules compiled to C extensions by mypyc; everything else is in pyproject.toml.
+
+The modules in ``COMPILED`` are ordinary, type-annotated Python. When the wheel is built, mypyc
+(pinned in ``[build-system] requires``) turns them into C extensions that give the same
+floating-point results (``docs/performance.md``, pass 4): ``-ffp-contract=off`` keeps the C
+compiler from fusing multiply-adds. The extensions are optional: without a C compiler, or with
+``VAVLAB_PURE_PYTHON=1`` in the environment of ``pip install``, the package installs as plain
+Python and runs the same modules interpreted (slower, same results).
+
+mypyc runs inside ``build_ext`` (not when this file is imported), so that preparing the
+metadata does not type-check and translate the modules a second time.
+"""
+
+from __future__ import annotations
+
+import os
+
+from setuptools import Distribution, setup
+from setuptools.command.build_ext import build_ext
+
+#: Modules compiled by mypyc (paths relative to this file; the same as ``vavlab.COMPILED_MODULES``).
+COMPILED = [
+    "src/vavlab/hvac/kernel.py",
+    "src/vavlab/hvac/plant.py",
+    "src/vavlab/control/blocks.py",
+    "src/vavlab/control/g36_zone.py",
+    "src/vavlab/control/a2006.py",
+    "src/vavlab/control/g36.py",
+    "src/vavlab/env/system.py",
+]
+
+#: Analysed with them but not compiled: the (interpreted) base classes of compiled classes (a
+#: compiled class whose base mypy sees as Any is miscompiled: it crashes at run time), and the
+#: interface dataclasses whose fields the compiled code reads (typed, so that e.g. a comparison
+#: of a numpy float field gives a bool, not a numpy bool).
+ANALYSED = ["src/vavlab/control/base.py", "src/vavlab/hvac/types.py"]
+
+
+def _pure() -> bool:
+    return os.environ.get("VAVLAB_PURE_PYTHON", "0") == "1"
+
+
+class _Distribution(Distribution):
+    def has_ext_modules(self) -> bool:  # a platform wheel, and build_ext runs
+        return not _pure()
+
+
+class _BuildNative(build_ext):
+    def finalize_options(self) -> None:
+        if not _pure():
+            from mypyc.build import mypycify
+
+            # follow_imports=skip: mypy analyses only the listed modules (what they import from the
+            # rest of the package, numpy or pandas is typed Any), so the build does not type-check
+            # the whole dependency tree.
+            exts = mypycify(
+                ["--follow-imports=skip", *COMPILED, *ANALYSED],
+                only_compile_paths=COMPILED,
+                opt_level="3",
+                debug_level="0",
+                group_name="vavlab_native",
+            )
+            for ext in exts:
+                ext.optional = True  # no C compiler: the pure-Python modules are installed instead
+                ext.extra_compile_args = [*ext.extra_compile_args, "-ffp-contract=off"]
+            self.distribution.ext_modules = exts
+        super().finalize_options()
+
+
+setup(distclass=_Distribution, cmdclass={"build_ext": _BuildNative})
