@@ -5,7 +5,8 @@ The modules in ``COMPILED`` are ordinary, type-annotated Python. When the wheel 
 floating-point results (``docs/performance.md``, pass 4): ``-ffp-contract=off`` keeps the C
 compiler from fusing multiply-adds. The extensions are optional: without a C compiler, or with
 ``VAVLAB_PURE_PYTHON=1`` in the environment of ``pip install``, the package installs as plain
-Python and runs the same modules interpreted (slower, same results).
+Python and runs the same modules interpreted (slower, same results). An editable install
+(``pip install -e``) is always interpreted, so that edits of the sources take effect.
 
 mypyc runs inside ``build_ext`` (not when this file is imported), so that preparing the
 metadata does not type-check and translate the modules a second time.
@@ -47,7 +48,11 @@ class _Distribution(Distribution):
 
 class _BuildNative(build_ext):
     def finalize_options(self) -> None:
-        if not _pure():
+        # An editable install (pip install -e) stays interpreted: extensions built next to the
+        # sources would shadow every later edit of the .py files.
+        if getattr(self, "editable_mode", False) or self.inplace:
+            self.distribution.ext_modules = []
+        elif not _pure():
             from mypyc.build import mypycify
 
             # follow_imports=skip: mypy analyses only the listed modules (what they import from the

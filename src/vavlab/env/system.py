@@ -111,6 +111,8 @@ class HVACSystem:
         self._inputs: PlantInputs | None = None
         self._occupancy = 0.0
         self._forecast = np.zeros(4)
+        self._hour0 = 0.0
+        self._zone_fields: tuple = ()
         self._off_key: tuple | None = None
         self._off_state: PlantState | None = None
         #: Set True to accumulate the wall time [s] of the controller's ``predict`` and of the
@@ -143,11 +145,13 @@ class HVACSystem:
 
     def _observation(self) -> ControlObservation:
         z = self.zone_state
-        hour0 = z.hour - z.timestep_s / 3600.0
         if self._cache_zone is not z:
             # Per zone step: the plant inputs, the occupancy (a zone step never spans two
-            # clock hours) and the forecasts (refreshed every zone step).
+            # clock hours), the forecasts (refreshed every zone step) and the fields that do
+            # not change between the zone step's HVAC steps.
             self._cache_zone = z
+            hour0 = z.hour - z.timestep_s / 3600.0
+            self._hour0 = hour0
             self._inputs = PlantInputs(
                 outdoor_drybulb=z.outdoor_drybulb,
                 outdoor_humidity_ratio=z.outdoor_humidity_ratio,
@@ -157,22 +161,35 @@ class HVACSystem:
             )
             self._occupancy = self.schedule.occupancy_fraction(hour0, z.day_of_week, z.holiday)
             self._forecast = self.forecast(z.month, z.day, hour0)
+            self._zone_fields = (
+                z.month,
+                z.day,
+                z.day_of_week,
+                z.holiday,
+                z.warmup,
+                z.outdoor_drybulb,
+                z.outdoor_humidity_ratio,
+                z.zone_temperature,
+                z.zone_humidity_ratio,
+            )
+        month, day, dow, holiday, warmup, t_out, w_out, tz, wz = self._zone_fields
+        dt = self.config.hvac_step_s
         return ControlObservation(
-            time_s=self._time_s,
-            month=z.month,
-            day=z.day,
-            hour=hour0 + self._sub * self.dt / 3600.0,
-            day_of_week=z.day_of_week,
-            holiday=z.holiday,
-            warmup=z.warmup,
-            dt=self.dt,
-            outdoor_drybulb=z.outdoor_drybulb,
-            outdoor_humidity_ratio=z.outdoor_humidity_ratio,
-            zone_temperature=z.zone_temperature,
-            zone_humidity_ratio=z.zone_humidity_ratio,
-            occupancy=self._occupancy,
-            outdoor_forecast=self._forecast,
-            plant=self.plant_state,
+            self._time_s,
+            month,
+            day,
+            self._hour0 + self._sub * dt / 3600.0,
+            dow,
+            holiday,
+            warmup,
+            dt,
+            t_out,
+            w_out,
+            tz,
+            wz,
+            self._occupancy,
+            self._forecast,
+            self.plant_state,
         )
 
     # ------------------------------------------------------------------ API
