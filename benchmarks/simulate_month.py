@@ -6,12 +6,11 @@ Prints, per controller, the median wall time of the closed-loop month (EnergyPlu
 controller + recording, no plots), the time spent in the plant (with the loop's per-step
 bookkeeping of its result) and in the controller, timed by the loop itself
 (``HVACSystem.time_parts``; the rest is EnergyPlus, the coupling and the recording of the
-time series), and the ratio to a
-plain EnergyPlus API run of the same prepared model (median of the same number of runs), all
-measured in this one process. The EnergyPlus library is loaded before the first timed run
-(its one-time load, ~1 s, used to fall into the first plain run). Each line also gives the
-process CPU time and its ratio ("CPU ratio"), which a loaded machine disturbs less than the
-wall time.
+time series), and the ratio to a plain EnergyPlus API run of the same prepared model (median
+of the same number of runs), all measured in this one process. The EnergyPlus library is
+loaded before the first timed run (its one-time load, ~1 s, used to fall into the first plain
+run). Each line also gives the process CPU time and its ratio ("CPU ratio"), which a loaded
+machine disturbs less than the wall time.
 Target: <= 10 s per month on the 2-core CI machine.
 """
 

@@ -111,8 +111,7 @@ class HVACSystem:
         self._inputs: PlantInputs | None = None
         self._occupancy = 0.0
         self._forecast = np.zeros(4)
-        self._hour0 = 0.0
-        self._zone_fields: tuple = ()
+        self._zone_fields: tuple = ()  # per zone step: start hour and the fields of the observation
         self._off_key: tuple | None = None
         self._off_state: PlantState | None = None
         #: Set True to accumulate the wall time [s] of the controller's ``predict`` and of the
@@ -151,7 +150,6 @@ class HVACSystem:
             # not change between the zone step's HVAC steps.
             self._cache_zone = z
             hour0 = z.hour - z.timestep_s / 3600.0
-            self._hour0 = hour0
             self._inputs = PlantInputs(
                 outdoor_drybulb=z.outdoor_drybulb,
                 outdoor_humidity_ratio=z.outdoor_humidity_ratio,
@@ -162,6 +160,7 @@ class HVACSystem:
             self._occupancy = self.schedule.occupancy_fraction(hour0, z.day_of_week, z.holiday)
             self._forecast = self.forecast(z.month, z.day, hour0)
             self._zone_fields = (
+                hour0,
                 z.month,
                 z.day,
                 z.day_of_week,
@@ -172,13 +171,13 @@ class HVACSystem:
                 z.zone_temperature,
                 z.zone_humidity_ratio,
             )
-        month, day, dow, holiday, warmup, t_out, w_out, tz, wz = self._zone_fields
-        dt = self.config.hvac_step_s
+        hour0, month, day, dow, holiday, warmup, t_out, w_out, tz, wz = self._zone_fields
+        dt = self.dt
         return ControlObservation(
             self._time_s,
             month,
             day,
-            self._hour0 + self._sub * dt / 3600.0,
+            hour0 + self._sub * dt / 3600.0,
             dow,
             holiday,
             warmup,

@@ -810,9 +810,9 @@ def run_protocol(
                 for period, spec in p.tests.items():
                     folder = trials_dir / t.trial_id
                     if chosen is None:
-                        # a placeholder of the test that could not run (checkpoint unknown)
-                        ph = ProtocolTrial(kind="test", row=t.row, period=period, spec=spec, seed=t.seed)
-                        blocked[ph.trial_id] = (ph, reason)
+                        # no checkpoint was selected: record the test as not run, with the reason
+                        not_run = ProtocolTrial(kind="test", row=t.row, period=period, spec=spec, seed=t.seed)
+                        blocked[not_run.trial_id] = (not_run, reason)
                     else:
                         tests_todo.append(deployment_trial("test", t, folder, chosen, period, spec))
             write_json_atomic(out / "selection.json", selection)
