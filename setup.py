@@ -24,10 +24,12 @@ COMPILED = [
     "src/vavlab/hvac/kernel.py",
     "src/vavlab/hvac/plant.py",
     "src/vavlab/control/blocks.py",
+    "src/vavlab/control/memo.py",
     "src/vavlab/control/g36_zone.py",
     "src/vavlab/control/a2006.py",
     "src/vavlab/control/g36.py",
     "src/vavlab/env/system.py",
+    "src/vavlab/env/record.py",
 ]
 
 #: Analysed with them but not compiled: the (interpreted) base classes of compiled classes (a

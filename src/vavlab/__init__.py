@@ -33,10 +33,12 @@ COMPILED_MODULES = (
     "vavlab.hvac.kernel",
     "vavlab.hvac.plant",
     "vavlab.control.blocks",
+    "vavlab.control.memo",
     "vavlab.control.g36_zone",
     "vavlab.control.a2006",
     "vavlab.control.g36",
     "vavlab.env.system",
+    "vavlab.env.record",
 )
 
 

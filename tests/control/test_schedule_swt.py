@@ -124,3 +124,23 @@ def test_hvac_status_matches_separate_calls():
                     s.hvac_available(hour, dow, hol),
                     s.time_to_next_hvac_start(hour, dow, hol),
                 )
+
+
+def test_status_memo_answers_as_the_schedule_and_follows_a_new_one():
+    """The controllers' memo of ``hvac_status`` gives the schedule's own answers (every 60 s
+    step of a week, both holiday flags), and a different schedule object gets its own."""
+    from vavlab.control.memo import HVACStatusMemo
+
+    memo = HVACStatusMemo()
+    default = StudySchedule()
+    late = StudySchedule(hvac_start=7.0, hvac_stop=20.0)
+    for sched in (default, late, default):  # switching back and forth: no stale answers
+        for dow in range(1, 8):
+            for holiday in (False, True):
+                for k in range(1440):
+                    hour = k / 60.0
+                    assert memo.status(sched, hour, dow, holiday) == sched.hvac_status(hour, dow, holiday)
+    # by hand: Monday 06:30 is available under the default window, not under 7-20 h; at 06:30
+    # the late schedule starts in 30 min
+    assert memo.status(default, 6.5, 2, False) == (True, default.time_to_next_hvac_start(6.5, 2))
+    assert memo.status(late, 6.5, 2, False) == (False, 1800.0)

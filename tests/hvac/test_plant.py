@@ -1,3 +1,4 @@
+import dataclasses
 import math
 import re
 
@@ -7,7 +8,7 @@ import pytest
 
 from vavlab.energyplus.types import ZoneSupply
 from vavlab.hvac.plant import EnergyMeter, Plant, supply_for_zones
-from vavlab.hvac.types import PlantCommands, PlantInputs
+from vavlab.hvac.types import PlantCommands, PlantInputs, PlantState
 
 from .coil_reference import hand_coil
 
@@ -73,6 +74,26 @@ def test_step_is_consistent(plant, design):
     assert len(sup) == 5 and all(isinstance(z, ZoneSupply) for z in sup)
     assert sup[0].mass_flow == pytest.approx(s.zone_mass_flow[0])
     assert sup[0].temperature == s.supply_air_temperature
+
+
+def test_fast_path_state_is_the_dataclass_a_keyword_call_gives(plant, design):
+    """``Plant.step`` builds its PlantState without the dataclass ``__init__``: it must hold
+    every field, in field order, and equal ``PlantState(**fields)`` (no ``__post_init__``
+    that the shortcut would skip)."""
+    s = plant.step(_inputs(), _commands(design))
+    names = [f.name for f in dataclasses.fields(PlantState)]
+    assert list(vars(s)) == names
+    assert "__post_init__" not in vars(PlantState)
+    again = PlantState(**vars(s))
+    ref = plant.step_reference(_inputs(), _commands(design))
+    for name in names:
+        a, b, r = getattr(s, name), getattr(again, name), getattr(ref, name)
+        if isinstance(a, np.ndarray):
+            assert a.shape == (5,) and a.dtype == float and np.array_equal(a, b)
+            np.testing.assert_allclose(a, r, rtol=1e-9, atol=1e-12)
+        else:
+            assert type(a) is float and a == b, name
+            assert a == pytest.approx(r, rel=1e-9, abs=1e-12) or (math.isnan(a) and math.isnan(r)), name
 
 
 def test_fan_against_closed_dampers(plant, design):

@@ -33,6 +33,23 @@ def test_perfect_forecast_equals_file_values(chicago):
     np.testing.assert_allclose(f(7, 1, 11.5)[0], 0.5 * (day[11] + day[12]))
 
 
+def test_perfect_forecast_memo_gives_fresh_copies_of_the_same_values(chicago):
+    f = OutdoorForecast(chicago)
+    first = f(7, 2, 14.25)
+    # by hand: EPW value k belongs to the end of hour k + 1 of the year; 14.25 h on 2 July
+    # + 1 h is a quarter of the way from the value ending 15:00 to the one ending 16:00
+    t = chicago.data["drybulb"].to_numpy()
+    k = (181 + 1) * 24 + 15 - 1
+    np.testing.assert_allclose(first[0], t[k] + 0.25 * (t[k + 1] - t[k]), rtol=0, atol=1e-12)
+    first[:] = -99.0  # a caller that writes into its forecast must not change the next one
+    again = f(7, 2, 14.25)
+    np.testing.assert_array_equal(again, OutdoorForecast(chicago)(7, 2, 14.25))
+    assert again is not f(7, 2, 14.25)
+    # noisy forecasts are not memoised: two calls at the same instant draw new errors
+    noisy = OutdoorForecast(chicago, noise_std=0.5, seed=3)
+    assert not np.array_equal(noisy(7, 2, 14.25), noisy(7, 2, 14.25))
+
+
 def test_noisy_forecast_is_seeded(chicago):
     a = OutdoorForecast(chicago, noise_std=0.5, seed=7)
     b = OutdoorForecast(chicago, noise_std=0.5, seed=7)
@@ -46,6 +63,8 @@ def test_noisy_forecast_is_seeded(chicago):
 def test_hour_of_year():
     assert hour_of_year(1, 1, 0.0) == 0.0
     assert hour_of_year(7, 1, 0.0) == 181 * 24
+    assert hour_of_year(12, 31, 24.0) == 8760.0
+    assert type(hour_of_year(3, 1, 1.5)) is float and hour_of_year(3, 1, 1.5) == 59 * 24 + 1.5
 
 
 def test_missing_file():

@@ -17,6 +17,7 @@ import numpy as np
 
 from vavlab.control.base import Controller, ControlObservation, measured_sat
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
+from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
 from vavlab.hvac.sizing import RHO_AIR
@@ -152,6 +153,7 @@ class ASHRAE2006Controller(Controller):
                 f" got {cooling_setpoint_occupied} and {heating_setpoint_occupied}"
             )
         self.schedule = schedule if schedule is not None else StudySchedule()
+        self._status = HVACStatusMemo()  # the schedule's HVAC status, memoised
         self.cooling_setpoint_occupied = float(cooling_setpoint_occupied)
         self.cooling_setpoint_unoccupied = float(cooling_setpoint_unoccupied)
         self.heating_setpoint_occupied = float(heating_setpoint_occupied)
@@ -283,7 +285,7 @@ class ASHRAE2006Controller(Controller):
             raise ValueError(f"zone_temperature has {n} values, design has {len(self.v_nominal)} zones")
         t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
-        occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
+        occupied, t_next = self._status.status(sched, obs.hour, obs.day_of_week, obs.holiday)
         t_min = min(tz)
         t_ave = sum(tz) / n
 

@@ -27,6 +27,7 @@ from vavlab.control.blocks import (
     linear_map,
 )
 from vavlab.control.g36_zone import G36Mode, G36Zone
+from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
@@ -177,6 +178,7 @@ class Guideline36Controller(Controller):
         if not freeze_on < freeze_off:
             raise ValueError(f"need freeze_on < freeze_off, got {freeze_on}, {freeze_off}")
         self.schedule = schedule if schedule is not None else StudySchedule()
+        self._status = HVACStatusMemo()  # the schedule's HVAC status, memoised
         self.cooling_setpoint_occupied = float(cooling_setpoint_occupied)
         self.cooling_setpoint_unoccupied = float(cooling_setpoint_unoccupied)
         self.heating_setpoint_occupied = float(heating_setpoint_occupied)
@@ -362,7 +364,7 @@ class Guideline36Controller(Controller):
             raise ValueError(f"zone_temperature has {n} values, design has {len(zones)} zones")
         t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
-        occupied, t_next = sched.hvac_status(obs.hour, obs.day_of_week, obs.holiday)
+        occupied, t_next = self._status.status(sched, obs.hour, obs.day_of_week, obs.holiday)
         pl = obs.plant
         if pl is not None:
             fan_proven = pl.fan_speed > 0.0

@@ -173,23 +173,27 @@ class HVACSystem:
             )
         hour0, month, day, dow, holiday, warmup, t_out, w_out, tz, wz = self._zone_fields
         dt = self.dt
-        return ControlObservation(
-            self._time_s,
-            month,
-            day,
-            hour0 + self._sub * dt / 3600.0,
-            dow,
-            holiday,
-            warmup,
-            dt,
-            t_out,
-            w_out,
-            tz,
-            wz,
-            self._occupancy,
-            self._forecast,
-            self.plant_state,
-        )
+        # ControlObservation is a plain dataclass (no __post_init__): its instance dictionary,
+        # in field order, is what its __init__ would set (tests/env/test_loop_recording.py)
+        obs = object.__new__(ControlObservation)
+        obs.__dict__ = {
+            "time_s": self._time_s,
+            "month": month,
+            "day": day,
+            "hour": hour0 + self._sub * dt / 3600.0,
+            "day_of_week": dow,
+            "holiday": holiday,
+            "warmup": warmup,
+            "dt": dt,
+            "outdoor_drybulb": t_out,
+            "outdoor_humidity_ratio": w_out,
+            "zone_temperature": tz,
+            "zone_humidity_ratio": wz,
+            "occupancy": self._occupancy,
+            "outdoor_forecast": self._forecast,
+            "plant": self.plant_state,
+        }
+        return obs
 
     # ------------------------------------------------------------------ API
     def reset(self) -> ControlObservation:

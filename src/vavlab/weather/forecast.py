@@ -14,7 +14,12 @@ import numpy as np
 
 from vavlab.weather.epw import Weather
 
-_DAYS_BEFORE_MONTH = np.cumsum([0, 31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
+#: Days before the first of each month in a non-leap year (Python ints: no numpy scalar per call).
+_DAYS_BEFORE_MONTH: tuple[int, ...] = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365)
+
+#: Perfect forecasts kept per :class:`OutdoorForecast` (one per distinct instant asked; a year at
+#: 12 zone steps per hour is 105 120): beyond, the memo starts again.
+_MEMO_SIZE = 200_000
 
 
 def hour_of_year(month: int, day: int, hour: float) -> float:
@@ -70,6 +75,7 @@ class OutdoorForecast:
         self._t = np.arange(0, drybulb.size + 1, dtype=float)
         self._y = np.concatenate([[drybulb[-1]], drybulb])
         self._period = float(drybulb.size)
+        self._memo: dict[tuple[int, int, float], np.ndarray] = {}
 
     def reset(self, seed: int | None = None) -> None:
         """Restart the noise sequence (same seed, same forecasts)."""
@@ -81,9 +87,20 @@ class OutdoorForecast:
         return np.interp(t, self._t, self._y)
 
     def __call__(self, month: int, day: int, hour: float) -> np.ndarray:
-        """Forecast for the instant (month, day, hour) at every horizon [°C]."""
-        t0 = hour_of_year(month, day, hour)
-        values = self.temperature_at(t0 + self.horizons_h)
+        """Forecast for the instant (month, day, hour) at every horizon [°C].
+
+        A perfect forecast is a function of the instant: it is computed once per instant
+        and then copied from a memo (warm-up days and later episodes ask for the same
+        instants again). A noisy one draws its errors at every call.
+        """
         if self.noise_std > 0:
-            values = values + self._rng.normal(0.0, self.noise_std * np.sqrt(self.horizons_h))
-        return values
+            values = self.temperature_at(hour_of_year(month, day, hour) + self.horizons_h)
+            return values + self._rng.normal(0.0, self.noise_std * np.sqrt(self.horizons_h))
+        key = (month, day, hour)
+        known = self._memo.get(key)
+        if known is None:
+            known = self.temperature_at(hour_of_year(month, day, hour) + self.horizons_h)
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.clear()
+            self._memo[key] = known
+        return known.copy()

@@ -1,0 +1,251 @@
+"""The closed loop's time series: one record per EnergyPlus zone step, stored by column.
+
+:class:`ZoneStepRecorder` is called by :meth:`vavlab.env.system.HVACSystem.advance` after every
+HVAC step (its :meth:`~ZoneStepRecorder.on_hvac_step`) and builds the records of
+:func:`vavlab.env.loop.evaluate`. It is one of the compiled modules (``vavlab.COMPILED_MODULES``):
+per HVAC step it adds seven powers, per zone step it appends about a hundred values to their
+columns (one Python list each), and the frame is built once from the columns.
+
+Record conventions (as :mod:`vavlab.env.loop` documents them): the index is the *end* of each
+zone step; powers and loads (:data:`AVERAGED`) are averages over the zone step's HVAC steps;
+the other plant values are those of the last HVAC step of the zone step; zone temperatures
+(``zat:<zone>``) and humidity ratios (``zone_w:<zone>``) are EnergyPlus's at the end of the
+zone step, that is at the start of the next one. Warm-up days are not recorded.
+
+Columns appear in the order in which their names first occur, and a name missing from some
+records leaves NaN there: the frame equals ``pandas.DataFrame.from_records`` of one dict per
+record (``tests/env/test_loop_recording.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import fields
+from typing import Any, Final
+
+import numpy as np
+import pandas as pd
+
+from vavlab.control.base import Controller, ControlObservation
+from vavlab.env.system import HVACSystem
+from vavlab.hvac.types import PlantCommands, PlantState
+
+#: PlantState fields averaged over a zone step (powers and loads); the others are sampled.
+AVERAGED: Final = (
+    "fan_power",
+    "chiller_power",
+    "chiller_load",
+    "coil_sensible_load",
+    "coil_latent_load",
+    "coil_total_load",
+    "coil_water_side_load",
+)
+
+#: The sampled PlantState fields in field order, and whether each holds one value per zone.
+SAMPLED: Final = tuple((f.name, "ndarray" in str(f.type)) for f in fields(PlantState) if f.name not in AVERAGED)
+
+_NAN: Final = math.nan
+
+
+def forecast_keys(n: int) -> tuple[str, ...]:
+    """Column names of an ``n``-horizon outdoor forecast: ``outdoor_forecast_1h`` ..."""
+    return tuple(f"outdoor_forecast_{k + 1}h" for k in range(n))
+
+
+_FORECAST_KEYS: Final = forecast_keys(24)
+
+
+def time_index(year: int, keys: list[tuple[int, int, int]]) -> pd.DatetimeIndex:
+    """The ``time`` index of the records: ``(month, day, seconds since midnight)`` per record.
+
+    The date at midnight plus whole seconds (hour 24 is the next midnight), as
+    ``pd.Timestamp(year, month, day) + pd.Timedelta(seconds=s)`` would give, built in one
+    vectorised call instead of one Timestamp per record.
+    """
+    if not keys:
+        return pd.DatetimeIndex([], dtype="datetime64[us]", name="time")
+    arr = np.array(keys, dtype=np.int64)
+    months = (np.int64(year - 1970) * 12 + arr[:, 0] - 1).astype("datetime64[M]")
+    days = months.astype("datetime64[D]") + (arr[:, 1] - 1).astype("timedelta64[D]")
+    return pd.DatetimeIndex(days.astype("datetime64[us]") + arr[:, 2].astype("timedelta64[s]"), name="time")
+
+
+class ZoneStepRecorder:
+    """Collects the records of one closed-loop run (see the module docstring).
+
+    Parameters
+    ----------
+    system : HVACSystem
+        Already reset: its zones, HVAC steps per zone step and schedule are read here.
+    controller : Controller
+        Its ``info()`` after the last HVAC step of a zone step gives the ``ctrl:<key>`` columns.
+    on_new_day : callable, optional
+        Called with no argument when a record of a new simulated day follows one of an
+        earlier day (progress bars).
+    """
+
+    def __init__(
+        self,
+        system: HVACSystem,
+        controller: Controller,
+        on_new_day: Callable[[], object] | None = None,
+    ) -> None:
+        self._system = system
+        self._controller = controller
+        self._schedule = system.schedule
+        self._on_new_day = on_new_day
+        self._last_sub = system.steps_per_zone_step - 1
+        zones = system.zones
+        self._cmd_flow_cols = [f"cmd_zone_flow:{z}" for z in zones]
+        self._zat_cols = [(f"zat:{z}", f"zone_w:{z}") for z in zones]
+        self._zone_cols: dict[str, list[str]] = {name: [f"{name}:{z}" for z in zones] for name, _ in SAMPLED}
+        self._ctrl_cols: dict[str, str] = {}
+        #: Column name -> values, one per record, in the order the names first occurred.
+        self._cols: dict[str, list[Any]] = {}
+        self._n = 0  # records begun
+        self._puts = 0  # values given to the record being built (all columns: no padding)
+        #: ``(month, day, seconds)`` of each record's time stamp (:func:`time_index`).
+        self.times: list[tuple[int, int, int]] = []
+        self._sums = [0.0] * len(AVERAGED)
+        self._steps = 0
+        self._pending = False  # the last record waits for its end-of-step zone conditions
+        self._day = (0, 0)
+
+    @property
+    def n_records(self) -> int:
+        return self._n
+
+    # ------------------------------------------------------------------ columns
+    def _put(self, name: str, value: object) -> None:
+        col = self._cols.get(name)
+        if col is None:
+            col = [_NAN] * (self._n - 1)  # a name first seen now: NaN in the earlier records
+            self._cols[name] = col
+        col.append(value)
+        self._puts += 1
+
+    def _pad(self, n: int) -> None:
+        """Give every column ``n`` values (NaN where a record lacked the name)."""
+        if self._puts == len(self._cols):
+            return  # every column got the record's value (names are unique within a record)
+        for col in self._cols.values():
+            if len(col) < n:
+                col.append(_NAN)
+
+    # ------------------------------------------------------------------ the loop's hook
+    def on_hvac_step(self, o: ControlObservation, cmd: PlantCommands, state: PlantState) -> None:
+        """``HVACSystem.advance(..., on_hvac_step=recorder.on_hvac_step)``."""
+        if o.warmup:
+            return
+        sub = self._system.substep
+        if sub == 0 and self._pending:
+            # the zone step just begun starts with the previous one's end conditions
+            self.finish_record(o.zone_temperature, o.zone_humidity_ratio)
+        s = self._sums
+        s[0] += state.fan_power
+        s[1] += state.chiller_power
+        s[2] += state.chiller_load
+        s[3] += state.coil_sensible_load
+        s[4] += state.coil_latent_load
+        s[5] += state.coil_total_load
+        s[6] += state.coil_water_side_load
+        self._steps += 1
+        if sub == self._last_sub:
+            self._record(o, cmd, state)
+
+    def _record(self, o: ControlObservation, cmd: PlantCommands, state: PlantState) -> None:
+        """The record of the zone step that ends now (all but its end-of-step zone conditions)."""
+        if self._n > 0:
+            self._pad(self._n)
+        self._n += 1
+        self._puts = 0
+        put = self._put
+        z: Any = self._system.zone_state
+        sched = self._schedule
+        start_hour = z.hour - z.timestep_s / 3600.0
+        dow = z.day_of_week
+        holiday = z.holiday
+        put("dt_s", z.timestep_s)
+        put("month", z.month)
+        put("day", z.day)
+        put("hour", z.hour)
+        put("day_of_week", dow)
+        put("holiday", holiday)
+        put("hvac_on", bool(cmd.fan_on))
+        put("outdoor_drybulb", z.outdoor_drybulb)
+        put("outdoor_humidity_ratio", z.outdoor_humidity_ratio)
+        put("outdoor_pressure", z.outdoor_pressure)
+        # the flags of the zone step's start, from the one schedule the controller follows
+        put("occupied", sched.occupied(start_hour, dow, holiday))
+        put("operating", sched.hvac_available(start_hour, dow, holiday))
+        put("occupancy", o.occupancy)
+        forecast: list[Any] = o.outdoor_forecast.tolist()
+        keys = _FORECAST_KEYS if len(forecast) <= len(_FORECAST_KEYS) else forecast_keys(len(forecast))
+        for k in range(len(forecast)):
+            put(keys[k], float(forecast[k]))
+        put("cmd_fan_on", bool(cmd.fan_on))
+        put("cmd_duct_sp", float(cmd.duct_static_pressure_setpoint))
+        put("cmd_oa_damper", float(cmd.oa_damper))
+        put("cmd_return_damper", float(cmd.return_damper))
+        put("cmd_cooling_valve", float(cmd.cooling_valve))
+        put("cmd_chw_setpoint", float(cmd.chw_supply_setpoint))
+        flow_cols = self._cmd_flow_cols
+        i = 0
+        for v in cmd.zone_flow_setpoint:
+            if i < len(flow_cols):
+                put(flow_cols[i], float(v))
+            i += 1
+        self.times.append((z.month, z.day, round(z.hour * 3600.0)))
+        ctrl_cols = self._ctrl_cols
+        info: dict[Any, Any] = self._controller.info()
+        for key, logged in info.items():
+            col = ctrl_cols.get(key)
+            if col is None:
+                col = f"ctrl:{key}"
+                ctrl_cols[key] = col
+            put(col, logged)
+        values: dict[str, Any] = vars(state)
+        zone_cols = self._zone_cols
+        for name, per_zone in SAMPLED:
+            field_value: Any = values[name]
+            if per_zone:
+                cols = zone_cols[name]
+                seq: list[Any] = field_value.tolist()
+                for j in range(min(len(cols), len(seq))):
+                    put(cols[j], float(seq[j]))
+            else:
+                put(name, float(field_value))
+        n = self._steps
+        sums = self._sums
+        for k in range(len(AVERAGED)):
+            put(AVERAGED[k], sums[k] / n if n else 0.0)
+            sums[k] = 0.0
+        self._steps = 0
+        self._pending = True
+        day = (int(z.month), int(z.day))
+        if day != self._day:
+            if self._day != (0, 0) and self._on_new_day is not None:
+                self._on_new_day()
+            self._day = day
+
+    def finish_record(self, zone_temperature: Any, zone_humidity_ratio: Any) -> None:
+        """Complete the last record with the zone conditions at the end of its zone step."""
+        if not self._pending:
+            return
+        t: list[Any] = np.asarray(zone_temperature).tolist()
+        w: list[Any] = np.asarray(zone_humidity_ratio).tolist()
+        put = self._put
+        cols = self._zat_cols
+        for i in range(len(cols)):
+            k_t, k_w = cols[i]
+            put(k_t, float(t[i]))
+            put(k_w, float(w[i]))
+        self._pending = False
+
+    def frame(self, year: int) -> pd.DataFrame:
+        """All records, indexed by ``time`` (calendar ``year`` of the run period)."""
+        self._pad(self._n)
+        ts = pd.DataFrame(self._cols) if self._cols else pd.DataFrame(index=range(self._n))
+        ts.index = time_index(year, self.times)
+        return ts
