@@ -28,6 +28,7 @@ COMPILED = [
     "src/vavlab/control/g36_zone.py",
     "src/vavlab/control/a2006.py",
     "src/vavlab/control/g36.py",
+    "src/vavlab/energyplus/episode.py",
     "src/vavlab/env/system.py",
     "src/vavlab/env/record.py",
 ]

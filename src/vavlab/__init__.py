@@ -37,6 +37,7 @@ COMPILED_MODULES = (
     "vavlab.control.g36_zone",
     "vavlab.control.a2006",
     "vavlab.control.g36",
+    "vavlab.energyplus.episode",
     "vavlab.env.system",
     "vavlab.env.record",
 )

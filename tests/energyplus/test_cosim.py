@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 import threading
@@ -21,6 +22,7 @@ from vavlab.energyplus import (
     ideal_loads_name,
 )
 from vavlab.energyplus.install import default_weather_path
+from vavlab.energyplus.types import ZoneStepState
 
 MODEL = Path(__file__).parent / "data" / "two_zone_box.idf"
 EPW = default_weather_path()
@@ -103,6 +105,12 @@ def test_model_facts_after_reset(cosim):
     assert first.timestep_s == 300.0
     assert 0.0 < first.outdoor_humidity_ratio < 0.03
     assert 95_000 < first.outdoor_pressure < 102_000  # O'Hare, 201 m
+    # the state is built without the dataclass __init__: every field, in field order
+    names = [f.name for f in dataclasses.fields(ZoneStepState)]
+    assert list(vars(first)) == names
+    assert ZoneStepState(**vars(first)).hour == first.hour
+    assert first.zone_temperature.shape == (2,) and first.zone_humidity_ratio.shape == (2,)
+    assert first.extra == {} and type(first.hour) is float
     assert not cosim.done
     cosim.close()
     assert cosim.done

@@ -80,8 +80,12 @@ def test_fast_path_state_is_the_dataclass_a_keyword_call_gives(plant, design):
     """``Plant.step`` builds its PlantState without the dataclass ``__init__``: it must hold
     every field, in field order, and equal ``PlantState(**fields)`` (no ``__post_init__``
     that the shortcut would skip)."""
-    s = plant.step(_inputs(), _commands(design))
     names = [f.name for f in dataclasses.fields(PlantState)]
+    off = Plant(design).step(_inputs(), _commands(design, fan_on=False))
+    assert list(vars(off)) == names
+    assert off.fan_shaft_power == 0.0 and off.fan_heat_to_air == 0.0 and math.isnan(off.chiller_cop)
+    assert off.zone_mass_flow.tolist() == [0.0] * 5 and off.vav_damper.shape == (5,)
+    s = plant.step(_inputs(), _commands(design))
     assert list(vars(s)) == names
     assert "__post_init__" not in vars(PlantState)
     again = PlantState(**vars(s))

@@ -50,6 +50,23 @@ def test_perfect_forecast_memo_gives_fresh_copies_of_the_same_values(chicago):
     assert not np.array_equal(noisy(7, 2, 14.25), noisy(7, 2, 14.25))
 
 
+def test_perfect_forecast_is_bit_identical_to_numpy_interp(chicago):
+    """The scalar interpolation of the perfect forecast gives exactly np.interp's values:
+    every 5-min zone step start of the year (warm-up hours and the year's wrap included),
+    the default and fractional horizons."""
+    for horizons in ((1.0, 2.0, 3.0, 4.0), (0.25, 1.5, 23.99, 30.0)):
+        f = OutdoorForecast(chicago, horizons_h=horizons)
+        for step in range(0, 8760 * 12, 7):
+            doy, minute = divmod(step * 5, 24 * 60)
+            month = int(np.searchsorted(np.cumsum([31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]), doy, "right")) + 1
+            day = doy - [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334][month - 1] + 1
+            hour = minute / 60.0 + 1.0 / 60.0 * (step % 3) / 7.0  # off-grid instants too
+            t0 = hour_of_year(month, day, hour)
+            ref = f.temperature_at(t0 + f.horizons_h)
+            got = f(month, day, hour)
+            assert got.tobytes() == ref.tobytes(), (month, day, hour)
+
+
 def test_noisy_forecast_is_seeded(chicago):
     a = OutdoorForecast(chicago, noise_std=0.5, seed=7)
     b = OutdoorForecast(chicago, noise_std=0.5, seed=7)

@@ -14,7 +14,7 @@ import os
 import threading
 from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -176,7 +176,7 @@ class Episode:
         self.exit_code: int | None = None
         self.ready = False
         # controller called in EnergyPlus's thread (run(), advance()), and when to hand back
-        self.controller: Callable[[ZoneStepState], object] | None = None
+        self.controller: Callable[[ZoneStepState], Any] | None = None
         self.until: Callable[[ZoneStepState], bool] | None = None
         self.remaining: int | None = None
         # hand-off: the worker releases to_caller and waits on to_worker, and vice versa
@@ -273,7 +273,7 @@ class Episode:
         # callback stops EnergyPlus at its next call and run() cleans up
 
     # ----- the EnergyPlus callback (EnergyPlus's thread) -------------------------------
-    def _on_zone_step(self, _ptr: int) -> None:
+    def _on_zone_step(self, _ptr: object) -> None:
         if self.stopping:
             return
         if self.stop_requested:
@@ -288,7 +288,8 @@ class Episode:
             if lib.kindOfSim(s) != KIND_RUN_PERIOD_WEATHER:
                 self._apply_values([v for i in range(self.n) for v in (0.0, 20.0, 0.008)])
                 return
-            obs = self._observe()
+            obs: Any = self._observe()
+            values: Any
             if self.controller is not None and self._handoff_due(obs):
                 self.controller = None
             if self.controller is not None:
@@ -383,22 +384,26 @@ class Episode:
         n = self.n
         zone = np.array(vals[: 2 * n])
         extra = {nk: vals[j] for j, nk in self.extra_index} if self.extra_index else {}
-        return ZoneStepState(
-            self.zones,
-            month,
-            day,
-            hour + step / self.steps_per_hour,
-            dow,
-            holiday,
-            warmup,
-            self.timestep_s,
-            zone[:n],
-            zone[n:],
-            vals[2 * n],
-            vals[2 * n + 1],
-            vals[2 * n + 2],
-            extra,
-        )
+        # ZoneStepState is a plain dataclass: its instance dictionary, in field order, is what
+        # its __init__ would set (tests/energyplus/test_cosim.py)
+        state: Any = object.__new__(ZoneStepState)
+        state.__dict__ = {
+            "zones": self.zones,
+            "month": month,
+            "day": day,
+            "hour": hour + step / self.steps_per_hour,
+            "day_of_week": dow,
+            "holiday": holiday,
+            "warmup": warmup,
+            "timestep_s": self.timestep_s,
+            "zone_temperature": zone[:n],
+            "zone_humidity_ratio": zone[n:],
+            "outdoor_drybulb": vals[2 * n],
+            "outdoor_humidity_ratio": vals[2 * n + 1],
+            "outdoor_pressure": vals[2 * n + 2],
+            "extra": extra,
+        }
+        return state
 
     def _apply_values(self, values: list[float]) -> None:
         lib, s = self.lib_ptr

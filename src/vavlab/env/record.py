@@ -71,6 +71,14 @@ def time_index(year: int, keys: list[tuple[int, int, int]]) -> pd.DatetimeIndex:
     return pd.DatetimeIndex(days.astype("datetime64[us]") + arr[:, 2].astype("timedelta64[s]"), name="time")
 
 
+def _all_floats(values: list[Any]) -> bool:
+    """True when every value is a Python ``float`` (not a bool, int or other object)."""
+    for v in values:
+        if type(v) is not float:
+            return False
+    return True
+
+
 class ZoneStepRecorder:
     """Collects the records of one closed-loop run (see the module docstring).
 
@@ -191,11 +199,10 @@ class ZoneStepRecorder:
         put("cmd_cooling_valve", float(cmd.cooling_valve))
         put("cmd_chw_setpoint", float(cmd.chw_supply_setpoint))
         flow_cols = self._cmd_flow_cols
-        i = 0
-        for v in cmd.zone_flow_setpoint:
-            if i < len(flow_cols):
-                put(flow_cols[i], float(v))
-            i += 1
+        flows: Any = cmd.zone_flow_setpoint
+        flow_values: list[Any] = flows.tolist() if isinstance(flows, np.ndarray) else list(flows)
+        for i in range(min(len(flow_cols), len(flow_values))):
+            put(flow_cols[i], float(flow_values[i]))
         self.times.append((z.month, z.day, round(z.hour * 3600.0)))
         ctrl_cols = self._ctrl_cols
         info: dict[Any, Any] = self._controller.info()
@@ -246,6 +253,14 @@ class ZoneStepRecorder:
     def frame(self, year: int) -> pd.DataFrame:
         """All records, indexed by ``time`` (calendar ``year`` of the run period)."""
         self._pad(self._n)
-        ts = pd.DataFrame(self._cols) if self._cols else pd.DataFrame(index=range(self._n))
+        if not self._cols:
+            ts = pd.DataFrame(index=range(self._n))
+        else:
+            # a column of Python floats becomes its float64 array here (what pandas would
+            # infer, without its per-object inference); any other column goes to pandas as is
+            data: dict[str, Any] = {}
+            for name, col in self._cols.items():
+                data[name] = np.array(col, dtype=np.float64) if _all_floats(col) else col
+            ts = pd.DataFrame(data)
         ts.index = time_index(year, self.times)
         return ts

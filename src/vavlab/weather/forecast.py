@@ -76,6 +76,8 @@ class OutdoorForecast:
         self._y = np.concatenate([[drybulb[-1]], drybulb])
         self._period = float(drybulb.size)
         self._memo: dict[tuple[int, int, float], np.ndarray] = {}
+        self._y_list: list[float] = self._y.tolist()
+        self._h_list: list[float] = horizons.tolist()
 
     def reset(self, seed: int | None = None) -> None:
         """Restart the noise sequence (same seed, same forecasts)."""
@@ -85,6 +87,33 @@ class OutdoorForecast:
         """Outdoor dry-bulb at time ``t_hours`` since 1 January 00:00 [°C], wrapping at year end."""
         t = np.mod(np.asarray(t_hours, dtype=float), self._period)
         return np.interp(t, self._t, self._y)
+
+    def _perfect(self, t0: float) -> list[float]:
+        """:meth:`temperature_at` at ``t0 + horizons_h`` in plain floats [°C].
+
+        The same arithmetic as ``np.interp`` on the hourly grid (knot ``j`` at ``j`` h, so
+        ``j = floor(t)``: a knot's own value there, else slope × (t − j) + value), value by
+        value instead of four small-array calls; bit-identical
+        (``tests/weather/test_epw.py``).
+        """
+        y = self._y_list
+        period = self._period
+        out = []
+        for h in self._h_list:
+            t = (t0 + h) % period  # as np.mod for a positive period
+            j = int(t)
+            xj = float(j)
+            if t == xj:
+                out.append(y[j])
+                continue
+            slope = (y[j + 1] - y[j]) / (float(j + 1) - xj)
+            v = slope * (t - xj) + y[j]
+            if v != v:  # NaN one way: np.interp tries from the right knot
+                v = slope * (t - float(j + 1)) + y[j + 1]
+                if v != v and y[j] == y[j + 1]:
+                    v = y[j]
+            out.append(v)
+        return out
 
     def __call__(self, month: int, day: int, hour: float) -> np.ndarray:
         """Forecast for the instant (month, day, hour) at every horizon [°C].
@@ -99,7 +128,7 @@ class OutdoorForecast:
         key = (month, day, hour)
         known = self._memo.get(key)
         if known is None:
-            known = self.temperature_at(hour_of_year(month, day, hour) + self.horizons_h)
+            known = np.array(self._perfect(hour_of_year(month, day, hour)))
             if len(self._memo) >= _MEMO_SIZE:
                 self._memo.clear()
             self._memo[key] = known
