@@ -21,6 +21,7 @@ from setuptools.command.build_ext import build_ext
 
 #: Modules compiled by mypyc (paths relative to this file; the same as ``vavlab.COMPILED_MODULES``).
 COMPILED = [
+    "src/vavlab/weather/interp.py",
     "src/vavlab/hvac/kernel.py",
     "src/vavlab/hvac/plant.py",
     "src/vavlab/control/blocks.py",

@@ -6,8 +6,9 @@ Prints, per controller, the median wall time of the closed-loop month (EnergyPlu
 controller + recording, no plots), the time spent in the plant (with the loop's per-step
 bookkeeping of its result) and in the controller, timed by the loop itself
 (``HVACSystem.time_parts``; the rest is EnergyPlus, the coupling and the recording of the
-time series), and the ratio to a plain EnergyPlus API run of the same prepared model (median
-of the same number of runs), all measured in this one process. The EnergyPlus library is
+time series), and the ratio to a plain EnergyPlus API run of the same prepared model, all
+measured in this one process. Each closed loop is paired with a plain run just before it and
+the ratio is the median of the pairs' ratios (listed as "pairs"). The EnergyPlus library is
 loaded before the first timed run (its one-time load, ~1 s, used to fall into the first plain
 run). Each line also gives the process CPU time and its ratio ("CPU ratio"), which a loaded
 machine disturbs less than the wall time.
@@ -45,40 +46,55 @@ def main() -> None:
 
     print(f"build: {build_summary()}")
     library()  # load the EnergyPlus library once, outside the timed runs
-    plain, plain_cpu = [], []
-    for i in range(args.repeat):
-        t, c = time.perf_counter(), time.process_time()
-        run_energyplus(model.idf_path, default_weather_path(), work / f"plain{i}")
-        plain.append(time.perf_counter() - t)
-        plain_cpu.append(time.process_time() - c)
-    plain_med = statistics.median(plain)
-    plain_cpu_med = statistics.median(plain_cpu)
-    print(
-        f"plain EnergyPlus API run, July: median {plain_med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in plain)}); "
-        f"CPU {plain_cpu_med:.2f} s"
-    )
 
-    for name in args.controllers:
-        walls, cpus, splits = [], [], []
-        for i in range(args.repeat):
+    def plain_run(tag: str) -> tuple[float, float]:
+        t, c = time.perf_counter(), time.process_time()
+        run_energyplus(model.idf_path, default_weather_path(), work / f"plain_{tag}")
+        return time.perf_counter() - t, time.process_time() - c
+
+    # Each closed loop is paired with a plain run just before it, and its ratio is the median
+    # of the pairs' ratios: the machine's speed drifts by tens of percent within minutes, and a
+    # pair sees the same speed where a plain run timed minutes earlier need not.
+    plain: list[float] = []
+    plain_cpu: list[float] = []
+    rows = {name: {"wall": [], "cpu": [], "ratio": [], "cpu_ratio": [], "split": []} for name in args.controllers}
+    kpis: dict[str, dict] = {}
+    for i in range(args.repeat):
+        for name in args.controllers:
+            p_wall, p_cpu = plain_run(f"{name}{i}")
+            plain.append(p_wall)
+            plain_cpu.append(p_cpu)
             system = HVACSystem(model.idf_path, wx.path, work / f"{name}{i}", model.zones, OutdoorForecast(wx))
             ctrl = make_controller(name)
             system.time_parts = True  # wall time of predict and of the plant step, accumulated by the loop
             t, c = time.perf_counter(), time.process_time()
             result = evaluate(ctrl, system, year=model.year)
             wall = time.perf_counter() - t
-            cpus.append(time.process_time() - c)
-            walls.append(wall)
-            splits.append((system.plant_seconds, system.controller_seconds))
-            kpi = result.kpis
-        med = statistics.median(walls)
-        pl, co = (statistics.median(s[k] for s in splits) for k in range(2))
+            cpu = time.process_time() - c
+            r = rows[name]
+            r["wall"].append(wall)
+            r["cpu"].append(cpu)
+            r["ratio"].append(wall / p_wall)
+            r["cpu_ratio"].append(cpu / p_cpu)
+            r["split"].append((system.plant_seconds, system.controller_seconds))
+            kpis[name] = result.kpis
+    print(
+        f"plain EnergyPlus API run, July: median {statistics.median(plain):.2f} s  "
+        f"(runs: {', '.join(f'{x:.2f}' for x in plain)}); CPU {statistics.median(plain_cpu):.2f} s"
+    )
+    for name in args.controllers:
+        r = rows[name]
+        med = statistics.median(r["wall"])
+        pl, co = (statistics.median(s[k] for s in r["split"]) for k in range(2))
+        kpi = kpis[name]
         print(
-            f"{name}: July closed loop median {med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in walls)}); "
-            f"ratio to plain EnergyPlus {med / plain_med:.1f}x; plant {pl:.2f} s, controller {co:.2f} s, "
+            f"{name}: July closed loop median {med:.2f} s  (runs: {', '.join(f'{x:.2f}' for x in r['wall'])}); "
+            f"ratio to plain EnergyPlus {statistics.median(r['ratio']):.1f}x "
+            f"(pairs: {', '.join(f'{x:.2f}' for x in r['ratio'])}); "
+            f"plant {pl:.2f} s, controller {co:.2f} s, "
             f"EnergyPlus + coupling + recording {med - pl - co:.2f} s; "
             f"total energy {kpi['energy_total_kWh']:.1f} kWh; "
-            f"CPU {statistics.median(cpus):.2f} s, CPU ratio {statistics.median(cpus) / plain_cpu_med:.1f}x"
+            f"CPU {statistics.median(r['cpu']):.2f} s, CPU ratio {statistics.median(r['cpu_ratio']):.1f}x"
         )
         print(f"  {name}: total energy {kpi['energy_total_kWh']!r} kWh (all digits, to compare builds)")
 

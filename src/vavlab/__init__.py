@@ -30,6 +30,7 @@ ENV_ID = "vavlab/AHUSupervisory-v0"
 #: ``docs/performance.md``). Without a C compiler at install time they run interpreted, with
 #: the same results.
 COMPILED_MODULES = (
+    "vavlab.weather.interp",
     "vavlab.hvac.kernel",
     "vavlab.hvac.plant",
     "vavlab.control.blocks",

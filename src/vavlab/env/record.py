@@ -168,41 +168,40 @@ class ZoneStepRecorder:
             self._pad(self._n)
         self._n += 1
         self._puts = 0
-        put = self._put
         z: Any = self._system.zone_state
         sched = self._schedule
         start_hour = z.hour - z.timestep_s / 3600.0
         dow = z.day_of_week
         holiday = z.holiday
-        put("dt_s", z.timestep_s)
-        put("month", z.month)
-        put("day", z.day)
-        put("hour", z.hour)
-        put("day_of_week", dow)
-        put("holiday", holiday)
-        put("hvac_on", bool(cmd.fan_on))
-        put("outdoor_drybulb", z.outdoor_drybulb)
-        put("outdoor_humidity_ratio", z.outdoor_humidity_ratio)
-        put("outdoor_pressure", z.outdoor_pressure)
+        self._put("dt_s", z.timestep_s)
+        self._put("month", z.month)
+        self._put("day", z.day)
+        self._put("hour", z.hour)
+        self._put("day_of_week", dow)
+        self._put("holiday", holiday)
+        self._put("hvac_on", bool(cmd.fan_on))
+        self._put("outdoor_drybulb", z.outdoor_drybulb)
+        self._put("outdoor_humidity_ratio", z.outdoor_humidity_ratio)
+        self._put("outdoor_pressure", z.outdoor_pressure)
         # the flags of the zone step's start, from the one schedule the controller follows
-        put("occupied", sched.occupied(start_hour, dow, holiday))
-        put("operating", sched.hvac_available(start_hour, dow, holiday))
-        put("occupancy", o.occupancy)
+        self._put("occupied", sched.occupied(start_hour, dow, holiday))
+        self._put("operating", sched.hvac_available(start_hour, dow, holiday))
+        self._put("occupancy", o.occupancy)
         forecast: list[Any] = o.outdoor_forecast.tolist()
         keys = _FORECAST_KEYS if len(forecast) <= len(_FORECAST_KEYS) else forecast_keys(len(forecast))
         for k in range(len(forecast)):
-            put(keys[k], float(forecast[k]))
-        put("cmd_fan_on", bool(cmd.fan_on))
-        put("cmd_duct_sp", float(cmd.duct_static_pressure_setpoint))
-        put("cmd_oa_damper", float(cmd.oa_damper))
-        put("cmd_return_damper", float(cmd.return_damper))
-        put("cmd_cooling_valve", float(cmd.cooling_valve))
-        put("cmd_chw_setpoint", float(cmd.chw_supply_setpoint))
+            self._put(keys[k], float(forecast[k]))
+        self._put("cmd_fan_on", bool(cmd.fan_on))
+        self._put("cmd_duct_sp", float(cmd.duct_static_pressure_setpoint))
+        self._put("cmd_oa_damper", float(cmd.oa_damper))
+        self._put("cmd_return_damper", float(cmd.return_damper))
+        self._put("cmd_cooling_valve", float(cmd.cooling_valve))
+        self._put("cmd_chw_setpoint", float(cmd.chw_supply_setpoint))
         flow_cols = self._cmd_flow_cols
         flows: Any = cmd.zone_flow_setpoint
         flow_values: list[Any] = flows.tolist() if isinstance(flows, np.ndarray) else list(flows)
         for i in range(min(len(flow_cols), len(flow_values))):
-            put(flow_cols[i], float(flow_values[i]))
+            self._put(flow_cols[i], float(flow_values[i]))
         self.times.append((z.month, z.day, round(z.hour * 3600.0)))
         ctrl_cols = self._ctrl_cols
         info: dict[Any, Any] = self._controller.info()
@@ -211,7 +210,7 @@ class ZoneStepRecorder:
             if col is None:
                 col = f"ctrl:{key}"
                 ctrl_cols[key] = col
-            put(col, logged)
+            self._put(col, logged)
         values: dict[str, Any] = vars(state)
         zone_cols = self._zone_cols
         for name, per_zone in SAMPLED:
@@ -220,13 +219,13 @@ class ZoneStepRecorder:
                 cols = zone_cols[name]
                 seq: list[Any] = field_value.tolist()
                 for j in range(min(len(cols), len(seq))):
-                    put(cols[j], float(seq[j]))
+                    self._put(cols[j], float(seq[j]))
             else:
-                put(name, float(field_value))
+                self._put(name, float(field_value))
         n = self._steps
         sums = self._sums
         for k in range(len(AVERAGED)):
-            put(AVERAGED[k], sums[k] / n if n else 0.0)
+            self._put(AVERAGED[k], sums[k] / n if n else 0.0)
             sums[k] = 0.0
         self._steps = 0
         self._pending = True
@@ -242,12 +241,11 @@ class ZoneStepRecorder:
             return
         t: list[Any] = np.asarray(zone_temperature).tolist()
         w: list[Any] = np.asarray(zone_humidity_ratio).tolist()
-        put = self._put
         cols = self._zat_cols
         for i in range(len(cols)):
             k_t, k_w = cols[i]
-            put(k_t, float(t[i]))
-            put(k_w, float(w[i]))
+            self._put(k_t, float(t[i]))
+            self._put(k_w, float(w[i]))
         self._pending = False
 
     def frame(self, year: int) -> pd.DataFrame:

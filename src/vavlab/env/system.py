@@ -91,6 +91,7 @@ class HVACSystem:
         self.config = config or SystemConfig()
         if not (self.config.hvac_step_s > 0 and math.isfinite(self.config.hvac_step_s)):
             raise ValueError(f"hvac_step_s must be > 0 s, got {self.config.hvac_step_s}")
+        self._dt = float(self.config.hvac_step_s)  # read at every HVAC step (the config is fixed)
         self.zones = tuple(zones)
         self.forecast = forecast
         self.schedule = schedule or StudySchedule()
@@ -125,7 +126,7 @@ class HVACSystem:
     @property
     def dt(self) -> float:
         """HVAC step [s]."""
-        return self.config.hvac_step_s
+        return self._dt
 
     @property
     def zone_state(self) -> ZoneStepState:
@@ -172,7 +173,7 @@ class HVACSystem:
                 z.zone_humidity_ratio,
             )
         hour0, month, day, dow, holiday, warmup, t_out, w_out, tz, wz = self._zone_fields
-        dt = self.dt
+        dt = self._dt
         # ControlObservation is a plain dataclass (no __post_init__): its instance dictionary,
         # in field order, is what its __init__ would set (tests/env/test_loop_recording.py)
         obs = object.__new__(ControlObservation)
@@ -271,7 +272,7 @@ class HVACSystem:
                 mt[i] += m * t
                 mw[i] += m * w
         if not z.warmup:
-            self._time_s += self.dt
+            self._time_s += self._dt
         return state
 
     def advance(

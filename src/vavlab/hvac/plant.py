@@ -139,6 +139,7 @@ class Plant:
         self.design = design
         self.dt = float(dt)
         n = design.n_zones
+        self._n = n  # zones (read at every step: no property call)
         self.v_zone_design = [float(m) / RHO_AIR for m in design.zone_design_mass_flow]
         if len(self.v_zone_design) != n:
             raise ValueError(f"design has {n} zones but {len(self.v_zone_design)} zone design flows")
@@ -210,7 +211,7 @@ class Plant:
         The common case (everything in range) costs one comparison per value, in typed
         locals; the error messages are built only on the path that raises.
         """
-        n = self.design.n_zones
+        n = self._n
         p: float = c.duct_static_pressure_setpoint
         if not (0.0 <= p <= self._p_max):
             _check("commands.duct_static_pressure_setpoint", p, 0.0, self._p_max)
@@ -467,7 +468,7 @@ class Plant:
         )
 
     def _off_state(self, tz: list, wz: list, y_oa: float, y_ret: float, t_sp: float) -> PlantState:
-        n = self.design.n_zones
+        n = self._n
         mw = self._w_design
         s = sum(mw)
         t_ret = sum(m * t for m, t in zip(mw, tz)) / s

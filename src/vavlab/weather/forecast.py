@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from vavlab.weather.epw import Weather
+from vavlab.weather.interp import hourly_interp
 
 #: Days before the first of each month in a non-leap year (Python ints: no numpy scalar per call).
 _DAYS_BEFORE_MONTH: tuple[int, ...] = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365)
@@ -88,33 +89,6 @@ class OutdoorForecast:
         t = np.mod(np.asarray(t_hours, dtype=float), self._period)
         return np.interp(t, self._t, self._y)
 
-    def _perfect(self, t0: float) -> list[float]:
-        """:meth:`temperature_at` at ``t0 + horizons_h`` in plain floats [°C].
-
-        The same arithmetic as ``np.interp`` on the hourly grid (knot ``j`` at ``j`` h, so
-        ``j = floor(t)``: a knot's own value there, else slope × (t − j) + value), value by
-        value instead of four small-array calls; bit-identical
-        (``tests/weather/test_epw.py``).
-        """
-        y = self._y_list
-        period = self._period
-        out = []
-        for h in self._h_list:
-            t = (t0 + h) % period  # as np.mod for a positive period
-            j = int(t)
-            xj = float(j)
-            if t == xj:
-                out.append(y[j])
-                continue
-            slope = (y[j + 1] - y[j]) / (float(j + 1) - xj)
-            v = slope * (t - xj) + y[j]
-            if v != v:  # NaN one way: np.interp tries from the right knot
-                v = slope * (t - float(j + 1)) + y[j + 1]
-                if v != v and y[j] == y[j + 1]:
-                    v = y[j]
-            out.append(v)
-        return out
-
     def __call__(self, month: int, day: int, hour: float) -> np.ndarray:
         """Forecast for the instant (month, day, hour) at every horizon [°C].
 
@@ -128,7 +102,8 @@ class OutdoorForecast:
         key = (month, day, hour)
         known = self._memo.get(key)
         if known is None:
-            known = np.array(self._perfect(hour_of_year(month, day, hour)))
+            # np.interp's arithmetic value by value (vavlab.weather.interp): bit-identical
+            known = np.array(hourly_interp(self._y_list, self._period, hour_of_year(month, day, hour), self._h_list))
             if len(self._memo) >= _MEMO_SIZE:
                 self._memo.clear()
             self._memo[key] = known
