@@ -113,6 +113,7 @@ class AHUSupervisoryEnv(gym.Env):
         if control_step_s < spec.hvac_step_s:
             raise ConfigError(f"control_step_s ({control_step_s} s) must be >= hvac_step_s ({spec.hvac_step_s} s)")
         self.weather = read_epw(spec.weather)
+        self._perfect_forecast: OutdoorForecast | None = None
         check_period(self.weather, spec)
         self._tmp = None
         if work_dir is None:
@@ -142,12 +143,18 @@ class AHUSupervisoryEnv(gym.Env):
 
     # ------------------------------------------------------------------ internals
     def _new_system(self, seed: int | None) -> HVACSystem:
+        if self.forecast_noise_std > 0:
+            forecast = OutdoorForecast(self.weather, noise_std=self.forecast_noise_std, seed=seed)
+        else:  # a perfect forecast holds no random state: one for all episodes, with its memo
+            if self._perfect_forecast is None:
+                self._perfect_forecast = OutdoorForecast(self.weather)
+            forecast = self._perfect_forecast
         return HVACSystem(
             self.model.idf_path,
             self.weather.path,
             self.work_dir / "eplus",
             self.model.zones,
-            forecast=OutdoorForecast(self.weather, noise_std=self.forecast_noise_std, seed=seed),
+            forecast=forecast,
             schedule=self.schedule,
             config=self.sizing.system_config(self.hvac_step_s),
         )
