@@ -12,6 +12,7 @@ the duct static pressure and the box airflows at their setpoints within one HVAC
 from __future__ import annotations
 
 from enum import IntEnum
+from typing import Final
 
 import numpy as np
 
@@ -37,8 +38,13 @@ class A2006Mode(IntEnum):
     SAFETY = 6
 
 
-_OCC, _OFF, _NSB, _WUP, _PRE = 1, 2, 3, 4, 5
-_FAN_MODES = (_OCC, _NSB, _WUP, _PRE)
+# operating modes (Final: compiled to literals, no module lookup per use)
+_OCC: Final = 1
+_OFF: Final = 2
+_NSB: Final = 3
+_WUP: Final = 4
+_PRE: Final = 5
+_FAN_MODES: Final = (_OCC, _NSB, _WUP, _PRE)
 
 
 class ASHRAE2006Controller(Controller):

@@ -18,9 +18,10 @@ ASHRAE Guideline 36-2021, High-Performance Sequences of Operation for HVAC Syste
 from __future__ import annotations
 
 import math
+from typing import Final
 
 # Tolerance on elapsed-time comparisons: sums of float dt must reach e.g. 120 s exactly.
-_EPS_T = 1e-6
+_EPS_T: Final = 1e-6
 
 
 def _check_positive(name: str, value: float, allow_zero: bool = False) -> None:

@@ -11,7 +11,7 @@ docs/sequences.md).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 
@@ -36,8 +36,15 @@ from vavlab.hvac.types import PlantCommands, PlantDesign
 
 AIR_DENSITY = RHO_AIR  # [kg/m³] standard air (vavlab.hvac.sizing), the sequences' volume-flow convention
 
-_OCC, _CD, _SU, _WU, _SB, _FRE, _UNO = 1, 2, 3, 4, 5, 6, 7
-_FAN_MODES = (_OCC, _CD, _SU, _WU, _SB)  # have_perZonRehBox = true: set-back and warm-up too
+# operating modes (Final: compiled to literals, no module lookup per use)
+_OCC: Final = 1
+_CD: Final = 2
+_SU: Final = 3
+_WU: Final = 4
+_SB: Final = 5
+_FRE: Final = 6
+_UNO: Final = 7
+_FAN_MODES: Final = (_OCC, _CD, _SU, _WU, _SB)  # have_perZonRehBox = true: set-back and warm-up too
 
 
 class Guideline36Controller(Controller):

@@ -15,6 +15,7 @@ ASHRAE Guideline 36-2021 §5.6 (VAV cooling-only terminal unit) and §5.1.20; Bu
 from __future__ import annotations
 
 from enum import IntEnum
+from typing import Final
 
 from vavlab.control.blocks import _EPS_T, PI, GreaterThreshold, Hysteresis, TimeSuppression, TrueDelay, TrueHold
 
@@ -31,7 +32,9 @@ class G36Mode(IntEnum):
     UNOCCUPIED = 7
 
 
-_OCC, _CD, _SU = 1, 2, 3
+_OCC: Final = 1
+_CD: Final = 2
+_SU: Final = 3
 
 
 class G36Zone:

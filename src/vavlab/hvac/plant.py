@@ -32,6 +32,7 @@ water temperatures equal the setpoint, all powers are zero and the COP is NaN.
 from __future__ import annotations
 
 import math
+from typing import Final
 
 import numpy as np
 
@@ -50,7 +51,7 @@ from vavlab.hvac.valve import Valve
 #: against nearly closed dampers (airflow of a few L/s): the motor heat that the trickle of air
 #: cannot carry is then lost through the fan casing instead of heating the supply to absurd
 #: temperatures. At any real airflow the rise is P/(ṁ c_p) ≈ 1 K.
-MAX_FAN_TEMPERATURE_RISE = 10.0
+MAX_FAN_TEMPERATURE_RISE: Final = 10.0
 
 #: Time constant of the measured supply air temperature [s]. The plant is quasi-steady, but
 #: the real coil (metal and water content), the duct and the sensor well make the measured SAT
@@ -63,10 +64,10 @@ SAT_SENSOR_TIME_CONSTANT = 90.0
 
 #: Zone temperatures the plant's return-air calculation accepts [°C]; beyond, it uses the
 #: nearest limit and counts the step (``Plant.zone_temperature_clipped_steps``).
-ZONE_T_RANGE = (-30.0, 70.0)
+ZONE_T_RANGE: Final = (-30.0, 70.0)
 
 #: Accepted chilled water supply setpoint range [°C] (chiller lower limit 2 °C).
-CHW_SETPOINT_RANGE = (2.0, 20.0)
+CHW_SETPOINT_RANGE: Final = (2.0, 20.0)
 
 
 def _check(name: str, value, lo: float, hi: float) -> float:
