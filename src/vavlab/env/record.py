@@ -107,7 +107,9 @@ class ZoneStepRecorder:
         zones = system.zones
         self._cmd_flow_cols = [f"cmd_zone_flow:{z}" for z in zones]
         self._zat_cols = [(f"zat:{z}", f"zone_w:{z}") for z in zones]
-        self._zone_cols: dict[str, list[str]] = {name: [f"{name}:{z}" for z in zones] for name, _ in SAMPLED}
+        self._zone_cols: dict[str, list[str]] = {
+            name: [f"{name}:{z}" for z in zones] for name, per_zone in SAMPLED if per_zone
+        }
         self._ctrl_cols: dict[str, str] = {}
         #: Column name -> values, one per record, in the order the names first occurred.
         self._cols: dict[str, list[Any]] = {}
@@ -164,8 +166,7 @@ class ZoneStepRecorder:
 
     def _record(self, o: ControlObservation, cmd: PlantCommands, state: PlantState) -> None:
         """The record of the zone step that ends now (all but its end-of-step zone conditions)."""
-        if self._n > 0:
-            self._pad(self._n)
+        self._pad(self._n)
         self._n += 1
         self._puts = 0
         z: Any = self._system.zone_state
