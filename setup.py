@@ -26,6 +26,7 @@ COMPILED = [
     "src/vavlab/hvac/plant.py",
     "src/vavlab/control/blocks.py",
     "src/vavlab/control/memo.py",
+    "src/vavlab/control/swt.py",
     "src/vavlab/control/g36_zone.py",
     "src/vavlab/control/a2006.py",
     "src/vavlab/control/g36.py",

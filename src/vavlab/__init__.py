@@ -35,6 +35,7 @@ COMPILED_MODULES = (
     "vavlab.hvac.plant",
     "vavlab.control.blocks",
     "vavlab.control.memo",
+    "vavlab.control.swt",
     "vavlab.control.g36_zone",
     "vavlab.control.a2006",
     "vavlab.control.g36",

@@ -7,7 +7,7 @@ import psychrolib
 import pytest
 
 from vavlab.energyplus.types import ZoneSupply
-from vavlab.hvac.plant import EnergyMeter, Plant, supply_for_zones
+from vavlab.hvac.plant import EnergyMeter, Plant, plant_commands, supply_for_zones
 from vavlab.hvac.types import PlantCommands, PlantInputs, PlantState
 
 from .coil_reference import hand_coil
@@ -98,6 +98,26 @@ def test_fast_path_state_is_the_dataclass_a_keyword_call_gives(plant, design):
         else:
             assert type(a) is float and a == b, name
             assert a == pytest.approx(r, rel=1e-9, abs=1e-12) or (math.isnan(a) and math.isnan(r)), name
+
+
+def test_plant_commands_is_the_dataclass_a_keyword_call_gives():
+    """The controllers build their PlantCommands without the dataclass ``__init__``: the same
+    fields, in field order, equal to the keyword call (no ``__post_init__`` skipped)."""
+    flows = np.array([0.1, 0.2, 0.3, 0.2, 0.1])
+    fast = plant_commands(True, 250.0, flows, 0.3, 0.7, 0.55, 7.5)
+    ref = PlantCommands(
+        fan_on=True,
+        duct_static_pressure_setpoint=250.0,
+        zone_flow_setpoint=flows,
+        oa_damper=0.3,
+        return_damper=0.7,
+        cooling_valve=0.55,
+        chw_supply_setpoint=7.5,
+    )
+    assert list(vars(fast)) == [f.name for f in dataclasses.fields(PlantCommands)]
+    assert "__post_init__" not in vars(PlantCommands)
+    assert type(fast) is PlantCommands and fast == ref
+    assert vars(fast)["zone_flow_setpoint"] is flows and fast.chw_supply_setpoint == 7.5
 
 
 def test_fan_against_closed_dampers(plant, design):

@@ -16,11 +16,12 @@ from typing import Final
 
 import numpy as np
 
-from vavlab.control.base import Controller, ControlObservation, measured_sat
+from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
 from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
+from vavlab.hvac.plant import plant_commands
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -298,7 +299,11 @@ class ASHRAE2006Controller(Controller):
         pl = obs.plant
         fan_running = pl is not None and pl.fan_speed > 0.0
         if pl is not None:
-            t_sup, t_mix = measured_sat(pl), float(pl.mixed_air_temperature)
+            # measured_sat(pl), inlined (a call into the interpreted base module per step)
+            t_sup = float(pl.supply_air_temperature_measured)
+            if t_sup != t_sup:  # NaN: no sensor value, the true SAT
+                t_sup = float(pl.supply_air_temperature)
+            t_mix = float(pl.mixed_air_temperature)
             t_ret = float(pl.return_air_temperature)
             v_out = float(pl.outdoor_air_volume_flow)
         else:
@@ -383,15 +388,8 @@ class ASHRAE2006Controller(Controller):
             occupied,
             t_next,
         )
-        return PlantCommands(
-            fan_on=y_fan,
-            duct_static_pressure_setpoint=p_set,
-            zone_flow_setpoint=np.array(vset),
-            oa_damper=y_oa,
-            return_damper=1.0 - y_oa,
-            cooling_valve=valve,
-            chw_supply_setpoint=t_chws,
-        )
+        # PlantCommands(...) of the seven fields, in order, without the interpreted __init__
+        return plant_commands(y_fan, p_set, np.array(vset), y_oa, 1.0 - y_oa, valve, t_chws)
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints and loop outputs of the last step."""

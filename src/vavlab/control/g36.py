@@ -15,7 +15,7 @@ from typing import Any, Final
 
 import numpy as np
 
-from vavlab.control.base import Controller, ControlObservation, measured_sat
+from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.blocks import (
     PI,
     FirstOrderHold,
@@ -31,6 +31,7 @@ from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
+from vavlab.hvac.plant import plant_commands
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -375,7 +376,11 @@ class Guideline36Controller(Controller):
         pl = obs.plant
         if pl is not None:
             fan_proven = pl.fan_speed > 0.0
-            t_sup, v_out = measured_sat(pl), float(pl.outdoor_air_volume_flow)
+            # measured_sat(pl), inlined (a call into the interpreted base module per step)
+            t_sup = float(pl.supply_air_temperature_measured)
+            if t_sup != t_sup:  # NaN: no sensor value, the true SAT
+                t_sup = float(pl.supply_air_temperature)
+            v_out = float(pl.outdoor_air_volume_flow)
             v_dis = pl.zone_volume_flow.tolist()
             dampers = pl.vav_damper.tolist()
         else:
@@ -512,15 +517,8 @@ class Guideline36Controller(Controller):
             occupied,
             t_next,
         )
-        return PlantCommands(
-            fan_on=fan_on,
-            duct_static_pressure_setpoint=p_set,
-            zone_flow_setpoint=np.array(vset),
-            oa_damper=oa,
-            return_damper=ret,
-            cooling_valve=valve,
-            chw_supply_setpoint=t_chws,
-        )
+        # PlantCommands(...) of the seven fields, in order, without the interpreted __init__
+        return plant_commands(fan_on, p_set, np.array(vset), oa, ret, valve, t_chws)
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints, request counts and loop outputs of the last step."""

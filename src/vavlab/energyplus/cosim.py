@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
+from typing import Any
 
 from vavlab.energyplus.episode import (
     IDEAL_LOADS_COMPONENT,
@@ -254,10 +255,11 @@ class CoSimulation:
 
     def advance(
         self,
-        controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None],
+        controller: Callable[[ZoneStepState], Any],
         *,
         until: Callable[[ZoneStepState], bool] | None = None,
         steps: int | None = None,
+        flat_supply: bool = False,
     ) -> ZoneStepState | None:
         """Step with ``controller`` called in EnergyPlus's thread, without hand-offs.
 
@@ -275,6 +277,12 @@ class CoSimulation:
         steps : int, optional
             Return after this many zone steps at the latest (``steps=1`` is one step).
             With neither ``until`` nor ``steps`` the run continues to its end.
+        flat_supply : bool
+            The controller returns the zones' supply as one flat list of floats, ``[m_1, T_1,
+            w_1, m_2, ...]`` (mass flow [kg/s], temperature [°C], humidity ratio [kg/kg] per
+            zone), instead of one :class:`ZoneSupply` (or None) per zone. Checked as strictly
+            (:func:`~vavlab.energyplus.episode.flat_supply_vector`), without building an
+            object per zone: the path of :class:`vavlab.env.system.HVACSystem`.
 
         Returns
         -------
@@ -283,7 +291,8 @@ class CoSimulation:
         """
         if steps is not None and int(steps) < 1:
             raise ValueError(f"steps = {steps}; expected an integer >= 1 (or None)")
-        return self._exchange(AdvanceCommand(controller, until, None if steps is None else int(steps)))
+        cmd = AdvanceCommand(controller, until, None if steps is None else int(steps), bool(flat_supply))
+        return self._exchange(cmd)
 
     def run(self, controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None]) -> None:
         """Run the whole period, calling ``controller(state) -> supply`` at every zone step.

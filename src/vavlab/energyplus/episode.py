@@ -36,11 +36,16 @@ _STOP = object()  # command telling the worker to end the run
 
 
 class AdvanceCommand(NamedTuple):
-    """Command telling the worker to run a controller itself until a condition holds."""
+    """Command telling the worker to run a controller itself until a condition holds.
 
-    controller: Callable[[ZoneStepState], Sequence[ZoneSupply | None] | None]
+    ``flat``: the controller returns the flat actuator list of :func:`flat_supply_vector`
+    instead of one :class:`ZoneSupply` per zone.
+    """
+
+    controller: Callable[[ZoneStepState], Any]
     until: Callable[[ZoneStepState], bool] | None
     steps: int | None
+    flat: bool = False
 
 
 class CpuPin:
@@ -133,6 +138,56 @@ def supply_vector(
     return out
 
 
+def flat_supply_vector(
+    values: list[float],
+    zones: Sequence[str],
+    zone_temperature: Sequence[float],
+    zone_humidity_ratio: Sequence[float],
+) -> list[float]:
+    """Check a supply given as the flat actuator list of :func:`supply_vector`.
+
+    The same checks and the same result as :func:`supply_vector` of the
+    :class:`ZoneSupply` objects ``ZoneSupply(values[3i], values[3i+1], values[3i+2])``,
+    without building them (the closed loop's per-zone-step path).
+
+    Parameters
+    ----------
+    values : list of float
+        ``[m_1, T_1, w_1, m_2, ...]``: mass flow [kg/s], temperature [°C], humidity ratio
+        [kg/kg] per zone, in ``zones`` order.
+    zones, zone_temperature, zone_humidity_ratio
+        As for :func:`supply_vector`.
+
+    Returns
+    -------
+    list of float
+        ``values`` itself when every zone has a finite, positive flow and a finite state;
+        otherwise a new list in which a zone without flow gets the zone's state.
+
+    Raises
+    ------
+    ValueError
+        Wrong length, a non-finite value, a negative flow or humidity ratio.
+    """
+    n = len(zones)
+    if len(values) != 3 * n:
+        raise ValueError(
+            f"flat supply has {len(values)} values, expected {3 * n} (flow, temperature and "
+            f"humidity ratio of each zone, in the order {tuple(zones)})"
+        )
+    for i in range(n):
+        m, t, w = values[3 * i], values[3 * i + 1], values[3 * i + 2]
+        if not (m > 0.0 and w >= 0.0 and math.isfinite(m) and math.isfinite(t) and math.isfinite(w)):
+            # the rare case: the checks and the zero-flow rule of supply_vector, zone by zone
+            return supply_vector(
+                [ZoneSupply(values[3 * j], values[3 * j + 1], values[3 * j + 2]) for j in range(n)],
+                zones,
+                zone_temperature,
+                zone_humidity_ratio,
+            )
+    return values
+
+
 class EpisodeSetup:
     """Inputs of a co-simulation, shared by all its episodes (read-only)."""
 
@@ -179,6 +234,7 @@ class Episode:
         self.controller: Callable[[ZoneStepState], Any] | None = None
         self.until: Callable[[ZoneStepState], bool] | None = None
         self.remaining: int | None = None
+        self.flat = False  # the controller returns flat actuator lists (flat_supply_vector)
         # hand-off: the worker releases to_caller and waits on to_worker, and vice versa
         self.to_caller = threading.Lock()
         self.to_caller.acquire()
@@ -293,7 +349,7 @@ class Episode:
             if self.controller is not None and self._handoff_due(obs):
                 self.controller = None
             if self.controller is not None:
-                values = supply_vector(self.controller(obs), self.zones, obs.zone_temperature, obs.zone_humidity_ratio)
+                values = self._checked(self.controller(obs), obs)
             else:
                 self.msg = obs
                 self.to_caller.release()
@@ -303,18 +359,19 @@ class Episode:
                     self._halt()
                     return
                 if isinstance(values, AdvanceCommand):
-                    self.controller, self.until, self.remaining = values
-                    values = supply_vector(
-                        self.controller(obs),
-                        self.zones,
-                        obs.zone_temperature,
-                        obs.zone_humidity_ratio,
-                    )
+                    self.controller, self.until, self.remaining, self.flat = values
+                    values = self._checked(values.controller(obs), obs)
             self._apply_values(values)
         except BaseException as exc:  # noqa: BLE001 - must not cross into C
             if self.error is None:
                 self.error = exc
             self._halt()
+
+    def _checked(self, supply: Any, obs: Any) -> list[float]:
+        """The advancing controller's supply, checked and flattened to actuator values."""
+        if self.flat:
+            return flat_supply_vector(supply, self.zones, obs.zone_temperature, obs.zone_humidity_ratio)
+        return supply_vector(supply, self.zones, obs.zone_temperature, obs.zone_humidity_ratio)
 
     def _handoff_due(self, obs: ZoneStepState) -> bool:
         """While advancing in this thread: has the caller's stopping condition been reached?"""

@@ -121,6 +121,14 @@ class ZoneStepRecorder:
         self._steps = 0
         self._pending = False  # the last record waits for its end-of-step zone conditions
         self._day = (0, 0)
+        #: names list -> (that list, its columns): the rows of :meth:`_put_row` whose columns
+        #: are known, keyed by the list's id (the list is held, so the id stays its own)
+        self._rows: dict[int, tuple[list[str], list[list[Any]]]] = {}
+        self._head_names: dict[tuple[int, int], list[str]] = {}  # (forecast, flows) -> names
+        self._info_names: list[str] = []  # the last info()'s column names (a row of _put_row)
+        self._info_keys: list[Any] = []
+        self._state_names: list[str] | None = None
+        self._flags: dict[tuple[float, int, bool], tuple[bool, bool]] = {}  # schedule flags memo
 
     @property
     def n_records(self) -> int:
@@ -134,6 +142,24 @@ class ZoneStepRecorder:
             self._cols[name] = col
         col.append(value)
         self._puts += 1
+
+    def _put_row(self, names: list[str], values: list[Any]) -> None:
+        """``_put(names[k], values[k])`` for every k, the columns looked up once per ``names`` list.
+
+        ``names`` is a list kept by the recorder (the same object at every record): after its
+        first row, the values go straight to its columns.
+        """
+        row = self._rows.get(id(names))
+        if row is None or row[0] is not names or len(values) != len(names):
+            for k in range(len(values)):
+                self._put(names[k], values[k])
+            if len(values) == len(names):
+                self._rows[id(names)] = (names, [self._cols[name] for name in names])
+            return
+        cols = row[1]
+        for k in range(len(values)):
+            cols[k].append(values[k])
+        self._puts += len(values)
 
     def _pad(self, n: int) -> None:
         """Give every column ``n`` values (NaN where a record lacked the name)."""
@@ -170,49 +196,140 @@ class ZoneStepRecorder:
         self._n += 1
         self._puts = 0
         z: Any = self._system.zone_state
-        sched = self._schedule
         start_hour = z.hour - z.timestep_s / 3600.0
         dow = z.day_of_week
         holiday = z.holiday
-        self._put("dt_s", z.timestep_s)
-        self._put("month", z.month)
-        self._put("day", z.day)
-        self._put("hour", z.hour)
-        self._put("day_of_week", dow)
-        self._put("holiday", holiday)
-        self._put("hvac_on", bool(cmd.fan_on))
-        self._put("outdoor_drybulb", z.outdoor_drybulb)
-        self._put("outdoor_humidity_ratio", z.outdoor_humidity_ratio)
-        self._put("outdoor_pressure", z.outdoor_pressure)
         # the flags of the zone step's start, from the one schedule the controller follows
-        self._put("occupied", sched.occupied(start_hour, dow, holiday))
-        self._put("operating", sched.hvac_available(start_hour, dow, holiday))
-        self._put("occupancy", o.occupancy)
+        # (a frozen value: its flags are a pure function of the three arguments, memoised)
+        key = (float(start_hour), int(dow), bool(holiday))
+        flags = self._flags.get(key)
+        if flags is None:
+            sched = self._schedule
+            flags = (sched.occupied(start_hour, dow, holiday), sched.hvac_available(start_hour, dow, holiday))
+            self._flags[key] = flags
         forecast: list[Any] = o.outdoor_forecast.tolist()
-        keys = _FORECAST_KEYS if len(forecast) <= len(_FORECAST_KEYS) else forecast_keys(len(forecast))
-        for k in range(len(forecast)):
-            self._put(keys[k], float(forecast[k]))
-        self._put("cmd_fan_on", bool(cmd.fan_on))
-        self._put("cmd_duct_sp", float(cmd.duct_static_pressure_setpoint))
-        self._put("cmd_oa_damper", float(cmd.oa_damper))
-        self._put("cmd_return_damper", float(cmd.return_damper))
-        self._put("cmd_cooling_valve", float(cmd.cooling_valve))
-        self._put("cmd_chw_setpoint", float(cmd.chw_supply_setpoint))
-        flow_cols = self._cmd_flow_cols
         flows: Any = cmd.zone_flow_setpoint
         flow_values: list[Any] = flows.tolist() if isinstance(flows, np.ndarray) else list(flows)
-        for i in range(min(len(flow_cols), len(flow_values))):
-            self._put(flow_cols[i], float(flow_values[i]))
+        n_flows = min(len(self._cmd_flow_cols), len(flow_values))
+        head: list[Any] = [
+            z.timestep_s,
+            z.month,
+            z.day,
+            z.hour,
+            dow,
+            holiday,
+            bool(cmd.fan_on),
+            z.outdoor_drybulb,
+            z.outdoor_humidity_ratio,
+            z.outdoor_pressure,
+            flags[0],
+            flags[1],
+            o.occupancy,
+        ]
+        for v in forecast:
+            head.append(float(v))
+        head += (
+            bool(cmd.fan_on),
+            float(cmd.duct_static_pressure_setpoint),
+            float(cmd.oa_damper),
+            float(cmd.return_damper),
+            float(cmd.cooling_valve),
+            float(cmd.chw_supply_setpoint),
+        )
+        for i in range(n_flows):
+            head.append(float(flow_values[i]))
+        self._put_row(self._head(len(forecast), n_flows), head)
         self.times.append((z.month, z.day, round(z.hour * 3600.0)))
-        ctrl_cols = self._ctrl_cols
         info: dict[Any, Any] = self._controller.info()
-        for key, logged in info.items():
-            col = ctrl_cols.get(key)
-            if col is None:
-                col = f"ctrl:{key}"
-                ctrl_cols[key] = col
-            self._put(col, logged)
+        keys: list[Any] = list(info)
+        if keys != self._info_keys:
+            ctrl_cols = self._ctrl_cols
+            names: list[str] = []
+            for k in keys:
+                col = ctrl_cols.get(k)
+                if col is None:
+                    col = f"ctrl:{k}"
+                    ctrl_cols[k] = col
+                names.append(col)
+            self._info_keys, self._info_names = keys, names
+        self._put_row(self._info_names, list(info.values()))
         values: dict[str, Any] = vars(state)
+        zone_cols = self._zone_cols
+        row: list[Any] = []
+        state_names = self._state_names
+        complete = True  # every per-zone field has one value per zone
+        for name, per_zone in SAMPLED:
+            field_value: Any = values[name]
+            if per_zone:
+                seq: list[Any] = field_value.tolist()
+                m = len(zone_cols[name])
+                if len(seq) != m:
+                    complete = False
+                for j in range(min(m, len(seq))):
+                    row.append(float(seq[j]))
+            else:
+                row.append(float(field_value))
+        n = self._steps
+        sums = self._sums
+        for k in range(len(AVERAGED)):
+            row.append(sums[k] / n if n else 0.0)
+            sums[k] = 0.0
+        if state_names is None:
+            state_names = []
+            for name, per_zone in SAMPLED:
+                if per_zone:
+                    state_names += zone_cols[name]
+                else:
+                    state_names.append(name)
+            state_names += AVERAGED
+            self._state_names = state_names
+        if complete:
+            self._put_row(state_names, row)
+        else:  # a per-zone field of another length: name by name, as the fields give them
+            self._put_state_by_name(values, row)
+        self._steps = 0
+        self._pending = True
+        day = (int(z.month), int(z.day))
+        if day != self._day:
+            if self._day != (0, 0) and self._on_new_day is not None:
+                self._on_new_day()
+            self._day = day
+
+    def _head(self, n_forecast: int, n_flows: int) -> list[str]:
+        """Column names of a record's first part: the time, the weather, the commands."""
+        names = self._head_names.get((n_forecast, n_flows))
+        if names is None:
+            keys = _FORECAST_KEYS if n_forecast <= len(_FORECAST_KEYS) else forecast_keys(n_forecast)
+            names = [
+                "dt_s",
+                "month",
+                "day",
+                "hour",
+                "day_of_week",
+                "holiday",
+                "hvac_on",
+                "outdoor_drybulb",
+                "outdoor_humidity_ratio",
+                "outdoor_pressure",
+                "occupied",
+                "operating",
+                "occupancy",
+            ]
+            names += keys[:n_forecast]
+            names += (
+                "cmd_fan_on",
+                "cmd_duct_sp",
+                "cmd_oa_damper",
+                "cmd_return_damper",
+                "cmd_cooling_valve",
+                "cmd_chw_setpoint",
+            )
+            names += self._cmd_flow_cols[:n_flows]
+            self._head_names[(n_forecast, n_flows)] = names
+        return names
+
+    def _put_state_by_name(self, values: dict[str, Any], averaged: list[Any]) -> None:
+        """The plant state's part of a record when a per-zone field has another length."""
         zone_cols = self._zone_cols
         for name, per_zone in SAMPLED:
             field_value: Any = values[name]
@@ -223,18 +340,9 @@ class ZoneStepRecorder:
                     self._put(cols[j], float(seq[j]))
             else:
                 self._put(name, float(field_value))
-        n = self._steps
-        sums = self._sums
+        tail = averaged[len(averaged) - len(AVERAGED) :]
         for k in range(len(AVERAGED)):
-            self._put(AVERAGED[k], sums[k] / n if n else 0.0)
-            sums[k] = 0.0
-        self._steps = 0
-        self._pending = True
-        day = (int(z.month), int(z.day))
-        if day != self._day:
-            if self._day != (0, 0) and self._on_new_day is not None:
-                self._on_new_day()
-            self._day = day
+            self._put(AVERAGED[k], tail[k])
 
     def finish_record(self, zone_temperature: Any, zone_humidity_ratio: Any) -> None:
         """Complete the last record with the zone conditions at the end of its zone step."""

@@ -20,7 +20,7 @@ import numpy as np
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
-from vavlab.energyplus.types import ZoneStepState, ZoneSupply
+from vavlab.energyplus.types import ZoneStepState
 from vavlab.hvac.plant import Plant
 from vavlab.hvac.sizing import size_plant
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
@@ -112,7 +112,8 @@ class HVACSystem:
         self._inputs: PlantInputs | None = None
         self._occupancy = 0.0
         self._forecast = np.zeros(4)
-        self._zone_fields: tuple = ()  # per zone step: start hour and the fields of the observation
+        self._obs_fields: dict[str, object] = {}  # per zone step: the observation's fields
+        self._hour0 = 0.0  # the zone step's start hour [h]
         self._off_key: tuple | None = None
         self._off_state: PlantState | None = None
         #: Set True to accumulate the wall time [s] of the controller's ``predict`` and of the
@@ -160,40 +161,34 @@ class HVACSystem:
             )
             self._occupancy = self.schedule.occupancy_fraction(hour0, z.day_of_week, z.holiday)
             self._forecast = self.forecast(z.month, z.day, hour0)
-            self._zone_fields = (
-                hour0,
-                z.month,
-                z.day,
-                z.day_of_week,
-                z.holiday,
-                z.warmup,
-                z.outdoor_drybulb,
-                z.outdoor_humidity_ratio,
-                z.zone_temperature,
-                z.zone_humidity_ratio,
-            )
-        hour0, month, day, dow, holiday, warmup, t_out, w_out, tz, wz = self._zone_fields
-        dt = self._dt
-        # ControlObservation is a plain dataclass (no __post_init__): its instance dictionary,
-        # in field order, is what its __init__ would set (tests/env/test_loop_recording.py)
+            # ControlObservation is a plain dataclass (no __post_init__): its instance
+            # dictionary, in field order, is what its __init__ would set
+            # (tests/env/test_loop_recording.py). The fields that stay the same within the zone
+            # step are set here once; each HVAC step copies this and sets the other three.
+            self._obs_fields = {
+                "time_s": 0.0,
+                "month": z.month,
+                "day": z.day,
+                "hour": hour0,
+                "day_of_week": z.day_of_week,
+                "holiday": z.holiday,
+                "warmup": z.warmup,
+                "dt": self._dt,
+                "outdoor_drybulb": z.outdoor_drybulb,
+                "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
+                "zone_temperature": z.zone_temperature,
+                "zone_humidity_ratio": z.zone_humidity_ratio,
+                "occupancy": self._occupancy,
+                "outdoor_forecast": self._forecast,
+                "plant": None,
+            }
+            self._hour0 = hour0
+        fields = self._obs_fields.copy()
+        fields["time_s"] = self._time_s
+        fields["hour"] = self._hour0 + self._sub * self._dt / 3600.0
+        fields["plant"] = self.plant_state
         obs = object.__new__(ControlObservation)
-        obs.__dict__ = {
-            "time_s": self._time_s,
-            "month": month,
-            "day": day,
-            "hour": hour0 + self._sub * dt / 3600.0,
-            "day_of_week": dow,
-            "holiday": holiday,
-            "warmup": warmup,
-            "dt": dt,
-            "outdoor_drybulb": t_out,
-            "outdoor_humidity_ratio": w_out,
-            "zone_temperature": tz,
-            "zone_humidity_ratio": wz,
-            "occupancy": self._occupancy,
-            "outdoor_forecast": self._forecast,
-            "plant": self.plant_state,
-        }
+        obs.__dict__ = fields
         return obs
 
     # ------------------------------------------------------------------ API
@@ -312,7 +307,7 @@ class HVACSystem:
         timed = self.time_parts
         clock = time.perf_counter
 
-        def zone_step(z: ZoneStepState) -> list[ZoneSupply]:
+        def zone_step(z: ZoneStepState) -> list[float]:
             self._begin(z)
             for sub in range(n_sub):
                 self._sub = sub
@@ -332,14 +327,16 @@ class HVACSystem:
             self._sub = 0
             supply = self._averaged_supply(z)
             self._clear_acc()
-            return supply
+            return supply  # flat: [m_1, T_1, w_1, m_2, ...] (CoSimulation.advance(flat_supply=True))
 
         def stop(z: ZoneStepState) -> bool:
             self._begin(z)
             return bool(until(self._observation()))  # type: ignore[misc]
 
         last = self._zstate
-        nxt = self.cosim.advance(zone_step, until=stop if until is not None else None, steps=zone_steps)
+        nxt = self.cosim.advance(
+            zone_step, until=stop if until is not None else None, steps=zone_steps, flat_supply=True
+        )
         if nxt is None:
             self.last_zone_state = self._zstate or last
             self._zstate = None
@@ -349,17 +346,27 @@ class HVACSystem:
 
     def _clear_acc(self) -> None:
         for a in self._acc:
-            a[:] = [0.0] * len(a)
+            for i in range(len(a)):
+                a[i] = 0.0
 
-    def _averaged_supply(self, z: ZoneStepState) -> list[ZoneSupply]:
+    def _averaged_supply(self, z: ZoneStepState) -> list[float]:
+        """The zone step's supply of every zone, flat: ``[m_1, T_1, w_1, m_2, ...]``.
+
+        Mass flow averaged over the HVAC steps [kg/s], temperature [°C] and humidity ratio
+        [kg/kg] flow-weighted; a zone without flow gets its own state (EnergyPlus's
+        :func:`~vavlab.energyplus.episode.supply_vector` convention).
+        """
         msum, mt, mw = self._acc
-        out = []
+        out: list[float] = []
         n_sub = self._n_sub
-        for i in range(len(self.zones)):
-            if msum[i] <= 0.0:
-                out.append(ZoneSupply(0.0, float(z.zone_temperature[i]), float(z.zone_humidity_ratio[i])))
+        tz: list[float] = z.zone_temperature.tolist()
+        wz: list[float] = z.zone_humidity_ratio.tolist()
+        for i in range(len(msum)):
+            m = msum[i]
+            if m <= 0.0:
+                out += (0.0, float(tz[i]), float(wz[i]))
             else:
-                out.append(ZoneSupply(msum[i] / n_sub, mt[i] / msum[i], mw[i] / msum[i]))
+                out += (m / n_sub, mt[i] / m, mw[i] / m)
         return out
 
     def close(self) -> None:

@@ -96,6 +96,35 @@ def _new_state(values: dict) -> PlantState:
     return state
 
 
+def plant_commands(
+    fan_on: bool,
+    duct_static_pressure_setpoint: float,
+    zone_flow_setpoint: np.ndarray,
+    oa_damper: float,
+    return_damper: float,
+    cooling_valve: float,
+    chw_supply_setpoint: float,
+) -> PlantCommands:
+    """``PlantCommands(...)`` of the seven fields, for the compiled controllers' every step.
+
+    ``PlantCommands`` is a plain dataclass (no ``__post_init__``): its instance dictionary, in
+    field order, is what its ``__init__`` would set, without the interpreted keyword call
+    (``tests/hvac/test_plant.py`` holds the two equal). Arguments as the fields of
+    :class:`~vavlab.hvac.types.PlantCommands` (units there).
+    """
+    cmd = object.__new__(PlantCommands)
+    cmd.__dict__ = {
+        "fan_on": fan_on,
+        "duct_static_pressure_setpoint": duct_static_pressure_setpoint,
+        "zone_flow_setpoint": zone_flow_setpoint,
+        "oa_damper": oa_damper,
+        "return_damper": return_damper,
+        "cooling_valve": cooling_valve,
+        "chw_supply_setpoint": chw_supply_setpoint,
+    }
+    return cmd
+
+
 class Plant:
     """AHU with economizer, chilled-water coil, variable-speed fan, VAV boxes and chiller.
 
