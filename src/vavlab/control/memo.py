@@ -22,19 +22,29 @@ class HVACStatusMemo:
 
     def __init__(self) -> None:
         self._schedule: StudySchedule | None = None
-        self._memo: dict[tuple[float, int, bool], tuple[bool, float]] = {}
+        # one memo per (day of week, holiday), at index day_of_week + 8 * holiday, keyed by
+        # the hour: a float key hashes faster than an (hour, day, holiday) tuple, and stays exact
+        self._days: list[dict[float, tuple[bool, float]]] = [{} for _ in range(16)]
+        self._size = 0
 
     def status(self, schedule: StudySchedule, hour: float, day_of_week: int, holiday: bool) -> tuple[bool, float]:
         """(HVAC available, time to the next HVAC start [s]) as ``schedule.hvac_status`` gives them."""
         if schedule is not self._schedule:
             self._schedule = schedule
-            self._memo = {}
-        key = (hour, day_of_week, holiday)
-        memo = self._memo
-        hit = memo.get(key)
+            self._clear()
+        if not 1 <= day_of_week <= 7:
+            return schedule.hvac_status(hour, day_of_week, holiday)  # raises the schedule's error
+        memo = self._days[day_of_week + (8 if holiday else 0)]
+        hit = memo.get(hour)
         if hit is None:
             hit = schedule.hvac_status(hour, day_of_week, holiday)
-            if len(memo) >= MEMO_SIZE:
-                memo.clear()
-            memo[key] = hit
+            if self._size >= MEMO_SIZE:
+                self._clear()
+            memo[hour] = hit
+            self._size += 1
         return hit
+
+    def _clear(self) -> None:
+        for memo in self._days:
+            memo.clear()
+        self._size = 0

@@ -20,6 +20,7 @@ record (``tests/env/test_loop_recording.py``).
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Callable
 from dataclasses import fields
 from typing import Any, Final
@@ -107,12 +108,13 @@ class ZoneStepRecorder:
         zones = system.zones
         self._cmd_flow_cols = [f"cmd_zone_flow:{z}" for z in zones]
         self._zat_cols = [(f"zat:{z}", f"zone_w:{z}") for z in zones]
+        self._zat_names = [name for pair in self._zat_cols for name in pair]
         self._zone_cols: dict[str, list[str]] = {
             name: [f"{name}:{z}" for z in zones] for name, per_zone in SAMPLED if per_zone
         }
         self._ctrl_cols: dict[str, str] = {}
         #: Column name -> values, one per record, in the order the names first occurred.
-        self._cols: dict[str, list[Any]] = {}
+        self._cols: dict[str, Any] = {}  # a list, or an array('d') for a float column
         self._n = 0  # records begun
         self._puts = 0  # values given to the record being built (all columns: no padding)
         #: ``(month, day, seconds)`` of each record's time stamp (:func:`time_index`).
@@ -123,8 +125,8 @@ class ZoneStepRecorder:
         self._day = (0, 0)
         #: names list -> (that list, its columns): the rows of :meth:`_put_row` whose columns
         #: are known, keyed by the list's id (the list is held, so the id stays its own)
-        self._rows: dict[int, tuple[list[str], list[list[Any]]]] = {}
-        self._head_names: dict[tuple[int, int], list[str]] = {}  # (forecast, flows) -> names
+        self._rows: dict[int, tuple[list[str], list[Any]]] = {}
+        self._head_names: dict[tuple[int, int], tuple[list[str], list[str], list[str], list[str]]] = {}
         self._info_names: list[str] = []  # the last info()'s column names (a row of _put_row)
         self._info_keys: list[Any] = []
         self._state_names: list[str] | None = None
@@ -135,16 +137,22 @@ class ZoneStepRecorder:
         return self._n
 
     # ------------------------------------------------------------------ columns
-    def _put(self, name: str, value: object) -> None:
-        col = self._cols.get(name)
+    def _put(self, name: str, value: object, floats: bool = False) -> None:
+        """Append ``value`` to column ``name`` (made, NaN in the earlier records, if new).
+
+        ``floats``: the caller puts only Python floats in this column, ever; a new column is
+        then an ``array('d')`` of C doubles instead of a list of float objects (the frame
+        takes it in one copy, not one float object at a time).
+        """
+        col: Any = self._cols.get(name)
         if col is None:
-            col = [_NAN] * (self._n - 1)  # a name first seen now: NaN in the earlier records
+            col = array("d", [_NAN]) * (self._n - 1) if floats else [_NAN] * (self._n - 1)
             self._cols[name] = col
         col.append(value)
         self._puts += 1
 
-    def _put_row(self, names: list[str], values: list[Any]) -> None:
-        """``_put(names[k], values[k])`` for every k, the columns looked up once per ``names`` list.
+    def _put_row(self, names: list[str], values: list[Any], floats: bool = False) -> None:
+        """``_put(names[k], values[k], floats)`` for every k, the columns looked up once per list.
 
         ``names`` is a list kept by the recorder (the same object at every record): after its
         first row, the values go straight to its columns.
@@ -152,7 +160,7 @@ class ZoneStepRecorder:
         row = self._rows.get(id(names))
         if row is None or row[0] is not names or len(values) != len(names):
             for k in range(len(values)):
-                self._put(names[k], values[k])
+                self._put(names[k], values[k], floats)
             if len(values) == len(names):
                 self._rows[id(names)] = (names, [self._cols[name] for name in names])
             return
@@ -226,19 +234,20 @@ class ZoneStepRecorder:
             flags[1],
             o.occupancy,
         ]
-        for v in forecast:
-            head.append(float(v))
-        head += (
-            bool(cmd.fan_on),
+        commands: list[Any] = [
             float(cmd.duct_static_pressure_setpoint),
             float(cmd.oa_damper),
             float(cmd.return_damper),
             float(cmd.cooling_valve),
             float(cmd.chw_supply_setpoint),
-        )
+        ]
         for i in range(n_flows):
-            head.append(float(flow_values[i]))
-        self._put_row(self._head(len(forecast), n_flows), head)
+            commands.append(float(flow_values[i]))
+        head_names = self._head(len(forecast), n_flows)
+        self._put_row(head_names[0], head)
+        self._put_row(head_names[1], [float(v) for v in forecast], True)
+        self._put_row(head_names[2], [bool(cmd.fan_on)])
+        self._put_row(head_names[3], commands, True)
         self.times.append((z.month, z.day, round(z.hour * 3600.0)))
         info: dict[Any, Any] = self._controller.info()
         keys: list[Any] = list(info)
@@ -284,7 +293,7 @@ class ZoneStepRecorder:
             state_names += AVERAGED
             self._state_names = state_names
         if complete:
-            self._put_row(state_names, row)
+            self._put_row(state_names, row, True)
         else:  # a per-zone field of another length: name by name, as the fields give them
             self._put_state_by_name(values, row)
         self._steps = 0
@@ -295,36 +304,33 @@ class ZoneStepRecorder:
                 self._on_new_day()
             self._day = day
 
-    def _head(self, n_forecast: int, n_flows: int) -> list[str]:
-        """Column names of a record's first part: the time, the weather, the commands."""
+    def _head(self, n_forecast: int, n_flows: int) -> tuple[list[str], list[str], list[str], list[str]]:
+        """Column names of a record's first part: the time and weather, the forecast, the fan
+        command, the other commands (the second and fourth hold floats only)."""
         names = self._head_names.get((n_forecast, n_flows))
         if names is None:
             keys = _FORECAST_KEYS if n_forecast <= len(_FORECAST_KEYS) else forecast_keys(n_forecast)
-            names = [
-                "dt_s",
-                "month",
-                "day",
-                "hour",
-                "day_of_week",
-                "holiday",
-                "hvac_on",
-                "outdoor_drybulb",
-                "outdoor_humidity_ratio",
-                "outdoor_pressure",
-                "occupied",
-                "operating",
-                "occupancy",
-            ]
-            names += keys[:n_forecast]
-            names += (
-                "cmd_fan_on",
-                "cmd_duct_sp",
-                "cmd_oa_damper",
-                "cmd_return_damper",
-                "cmd_cooling_valve",
-                "cmd_chw_setpoint",
+            commands = ["cmd_duct_sp", "cmd_oa_damper", "cmd_return_damper", "cmd_cooling_valve", "cmd_chw_setpoint"]
+            names = (
+                [
+                    "dt_s",
+                    "month",
+                    "day",
+                    "hour",
+                    "day_of_week",
+                    "holiday",
+                    "hvac_on",
+                    "outdoor_drybulb",
+                    "outdoor_humidity_ratio",
+                    "outdoor_pressure",
+                    "occupied",
+                    "operating",
+                    "occupancy",
+                ],
+                list(keys[:n_forecast]),
+                ["cmd_fan_on"],
+                commands + self._cmd_flow_cols[:n_flows],
             )
-            names += self._cmd_flow_cols[:n_flows]
             self._head_names[(n_forecast, n_flows)] = names
         return names
 
@@ -337,12 +343,12 @@ class ZoneStepRecorder:
                 cols = zone_cols[name]
                 seq: list[Any] = field_value.tolist()
                 for j in range(min(len(cols), len(seq))):
-                    self._put(cols[j], float(seq[j]))
+                    self._put(cols[j], float(seq[j]), True)
             else:
-                self._put(name, float(field_value))
+                self._put(name, float(field_value), True)
         tail = averaged[len(averaged) - len(AVERAGED) :]
         for k in range(len(AVERAGED)):
-            self._put(AVERAGED[k], tail[k])
+            self._put(AVERAGED[k], tail[k], True)
 
     def finish_record(self, zone_temperature: Any, zone_humidity_ratio: Any) -> None:
         """Complete the last record with the zone conditions at the end of its zone step."""
@@ -350,11 +356,15 @@ class ZoneStepRecorder:
             return
         t: list[Any] = np.asarray(zone_temperature).tolist()
         w: list[Any] = np.asarray(zone_humidity_ratio).tolist()
-        cols = self._zat_cols
-        for i in range(len(cols)):
-            k_t, k_w = cols[i]
-            self._put(k_t, float(t[i]))
-            self._put(k_w, float(w[i]))
+        m = min(len(self._zat_cols), len(t), len(w))
+        row: list[Any] = []
+        for i in range(m):
+            row += (float(t[i]), float(w[i]))
+        if m == len(self._zat_cols):
+            self._put_row(self._zat_names, row, True)
+        else:  # fewer zone values than zones: name by name
+            for k in range(len(row)):
+                self._put(self._zat_names[k], row[k], True)
         self._pending = False
 
     def frame(self, year: int) -> pd.DataFrame:
@@ -367,7 +377,10 @@ class ZoneStepRecorder:
             # infer, without its per-object inference); any other column goes to pandas as is
             data: dict[str, Any] = {}
             for name, col in self._cols.items():
-                data[name] = np.array(col, dtype=np.float64) if _all_floats(col) else col
+                if isinstance(col, array):
+                    data[name] = np.array(col, dtype=np.float64)  # one copy of the C doubles
+                else:
+                    data[name] = np.array(col, dtype=np.float64) if _all_floats(col) else col
             ts = pd.DataFrame(data)
         ts.index = time_index(year, self.times)
         return ts
