@@ -31,7 +31,8 @@ def test_flat_supply_vector_agrees_with_supply_vector():
     rng = np.random.default_rng(3)
     for _ in range(200):
         m = rng.choice([0.0, 0.05, 0.3, 1.2], size=3)
-        supply = [ZoneSupply(float(m[i]), float(rng.uniform(10, 20)), float(rng.uniform(0.005, 0.01))) for i in range(3)]
+        t, w = rng.uniform(10, 20, size=3), rng.uniform(0.005, 0.01, size=3)
+        supply = [ZoneSupply(float(m[i]), float(t[i]), float(w[i])) for i in range(3)]
         flat = _flat(supply)
         assert flat_supply_vector(list(flat), ZONES, TZ, WZ) == supply_vector(supply, ZONES, TZ, WZ)
 
