@@ -25,6 +25,9 @@ def test_supply_vector_by_hand():
     out = supply_vector([ZoneSupply(0.4, 13.0, 0.008), None, ZoneSupply(0.0, 99.0, 0.5)], ZONES, TZ, WZ)
     assert out == [0.4, 13.0, 0.008, 0.0, 23.0, 0.0092, 0.0, 26.25, 0.0110]
     assert supply_vector(None, ZONES, TZ, WZ) == [0.0, 24.5, 0.0101, 0.0, 23.0, 0.0092, 0.0, 26.25, 0.0110]
+    flat = [0.4, 13.0, 0.008, 0.0, 12.0, 0.007, 0.0, 99.0, 0.5]  # zones B and C without flow
+    assert flat_supply_vector(flat, ZONES, TZ, WZ) == [0.4, 13.0, 0.008, 0.0, 23.0, 0.0092, 0.0, 26.25, 0.0110]
+    assert flat == [0.4, 13.0, 0.008, 0.0, 12.0, 0.007, 0.0, 99.0, 0.5]  # the caller's list is not changed
 
 
 def test_flat_supply_vector_agrees_with_supply_vector():

@@ -162,7 +162,7 @@ def flat_supply_vector(
     -------
     list of float
         ``values`` itself when every zone has a finite, positive flow and a finite state;
-        otherwise a new list in which a zone without flow gets the zone's state.
+        otherwise a copy in which each zone without flow has the zone's own state.
 
     Raises
     ------
@@ -175,17 +175,27 @@ def flat_supply_vector(
             f"flat supply has {len(values)} values, expected {3 * n} (flow, temperature and "
             f"humidity ratio of each zone, in the order {tuple(zones)})"
         )
+    out = values
     for i in range(n):
         m, t, w = values[3 * i], values[3 * i + 1], values[3 * i + 2]
-        if not (m > 0.0 and w >= 0.0 and math.isfinite(m) and math.isfinite(t) and math.isfinite(w)):
-            # the rare case: the checks and the zero-flow rule of supply_vector, zone by zone
-            return supply_vector(
-                [ZoneSupply(values[3 * j], values[3 * j + 1], values[3 * j + 2]) for j in range(n)],
-                zones,
-                zone_temperature,
-                zone_humidity_ratio,
-            )
-    return values
+        if m > 0.0 and w >= 0.0 and math.isfinite(m) and math.isfinite(t) and math.isfinite(w):
+            continue  # the common case with flow
+        if m == 0.0 and w >= 0.0 and math.isfinite(t) and math.isfinite(w):
+            # no flow (the fan is off): the zone's own state, as supply_vector gives it
+            if out is values:
+                out = list(values)
+            out[3 * i + 1] = float(zone_temperature[i])
+            out[3 * i + 2] = float(zone_humidity_ratio[i])
+            continue
+        # a bad value: supply_vector's checks raise its error for this zone
+        supply_vector(
+            [ZoneSupply(values[3 * j], values[3 * j + 1], values[3 * j + 2]) for j in range(n)],
+            zones,
+            zone_temperature,
+            zone_humidity_ratio,
+        )
+        raise AssertionError("unreachable: supply_vector accepted a value flat_supply_vector rejects")
+    return out
 
 
 class EpisodeSetup:
