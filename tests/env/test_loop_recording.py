@@ -160,3 +160,49 @@ def test_recorder_frame_equals_records_built_one_dict_each(tmp_path):
     assert list(got.columns[got.isna().any()]) == ["chiller_cop", "ctrl:mode", "ctrl:late"]
     assert got["ctrl:mode"].isna().sum() == 60
     pd.testing.assert_frame_equal(got, ref, check_exact=True)
+
+
+def test_recorder_float_blocks_pad_and_dissolve_like_records(tmp_path):
+    """The recorder keeps rows of floats as blocks of C doubles: a block row missing from a
+    record, a block that starts late and a block column later put on its own must still give
+    what ``DataFrame.from_records`` gives for the same records (NaN where a name is missing)."""
+    from vavlab.env.system import HVACSystem
+    from vavlab.weather import OutdoorForecast, read_epw
+
+    (tmp_path / "m.idf").write_text("! not run\n")
+    wx = read_epw(None)
+    system = HVACSystem(tmp_path / "m.idf", wx.path, tmp_path / "out", ("A", "B"), OutdoorForecast(wx))
+    rec = ZoneStepRecorder(system, controller("a2006"))
+    row_a, row_b, mixed = ["a1", "a2", "a3"], ["b1", "b2"], ["flag", "n"]
+    records = []
+    for r in range(12):
+        rec._pad(rec._n)
+        rec._n += 1
+        rec._puts = 0
+        record: dict = {}
+        rec._put_row(mixed, [r % 3 == 0, r])
+        record.update(flag=r % 3 == 0, n=r)
+        values = [0.5 * r, -1.25 * r, 1e3 + r]
+        if r < 8 and r not in (4, 5):  # block A skips two records
+            rec._put_row(row_a, values, True)
+            record.update(zip(row_a, values))
+        elif r >= 8:  # then A's names are put one by one (the block is split into columns)
+            for name, v in zip(row_a, values):
+                rec._put(name, v, True)
+            record.update(zip(row_a, values))
+        if r >= 3:  # block B starts late
+            values = [float(r) ** 0.5, 2.0**-r]
+            rec._put_row(row_b, values, True)
+            record.update(zip(row_b, values))
+        if r >= 8:
+            rec._put("solo", 3.0 * r, True)
+            record.update(solo=3.0 * r)
+        rec.times.append((7, 3, 300 * (r + 1)))
+        records.append(record)
+    assert id(row_a) not in rec._blocks and id(row_b) in rec._blocks  # A was split, B is a block
+    ref = pd.DataFrame.from_records(records)
+    ref.index = time_index(2017, rec.times)
+    got = rec.frame(2017)
+    pd.testing.assert_frame_equal(got, ref, check_exact=True)
+    assert got["b1"].isna().sum() == 3 and got["a1"].isna().sum() == 2
+    system.close()

@@ -80,6 +80,27 @@ def _all_floats(values: list[Any]) -> bool:
     return True
 
 
+class _FloatBlock:
+    """Float-only columns that are always put together: one ``array('d')`` of C doubles, row
+    by row (one ``extend`` per record instead of one ``append`` per value).
+
+    Row ``r`` holds record ``start + r``; the records before ``start`` are NaN in these columns.
+    """
+
+    def __init__(self, names: list[str], start: int) -> None:
+        self.names = names
+        self.width = len(names)
+        self.start = start
+        self.rows = 0
+        self.data = array("d")
+
+    def column(self, j: int) -> array:
+        """Column ``j`` as its own ``array('d')``, NaN before ``start``."""
+        out = array("d", [_NAN]) * self.start
+        out.extend(self.data[j :: self.width])
+        return out
+
+
 class ZoneStepRecorder:
     """Collects the records of one closed-loop run (see the module docstring).
 
@@ -113,8 +134,10 @@ class ZoneStepRecorder:
             name: [f"{name}:{z}" for z in zones] for name, per_zone in SAMPLED if per_zone
         }
         self._ctrl_cols: dict[str, str] = {}
-        #: Column name -> values, one per record, in the order the names first occurred.
-        self._cols: dict[str, Any] = {}  # a list, or an array('d') for a float column
+        #: Column name -> values, one per record, in the order the names first occurred: a
+        #: list, an ``array('d')`` (a float column), or the :class:`_FloatBlock` that holds it.
+        self._cols: dict[str, Any] = {}
+        self._blocks: dict[int, _FloatBlock] = {}  # id of a names list -> its block
         self._n = 0  # records begun
         self._puts = 0  # values given to the record being built (all columns: no padding)
         #: ``(month, day, seconds)`` of each record's time stamp (:func:`time_index`).
@@ -125,7 +148,7 @@ class ZoneStepRecorder:
         self._day = (0, 0)
         #: names list -> (that list, its columns): the rows of :meth:`_put_row` whose columns
         #: are known, keyed by the list's id (the list is held, so the id stays its own)
-        self._rows: dict[int, tuple[list[str], list[Any]]] = {}
+        self._rows: dict[int, tuple[list[str], list[list[Any]]]] = {}
         self._head_names: dict[tuple[int, int], tuple[list[str], list[str], list[str], list[str]]] = {}
         self._info_names: list[str] = []  # the last info()'s column names (a row of _put_row)
         self._info_keys: list[Any] = []
@@ -148,6 +171,8 @@ class ZoneStepRecorder:
         if col is None:
             col = array("d", [_NAN]) * (self._n - 1) if floats else [_NAN] * (self._n - 1)
             self._cols[name] = col
+        elif isinstance(col, _FloatBlock):
+            col = self._dissolve(col)[name]
         col.append(value)
         self._puts += 1
 
@@ -155,27 +180,73 @@ class ZoneStepRecorder:
         """``_put(names[k], values[k], floats)`` for every k, the columns looked up once per list.
 
         ``names`` is a list kept by the recorder (the same object at every record): after its
-        first row, the values go straight to its columns.
+        first row, the values go straight to its columns. A row of floats (``floats``) is kept
+        as a :class:`_FloatBlock` when its names are new and distinct.
         """
+        if floats:
+            block = self._blocks.get(id(names))
+            if (
+                block is not None
+                and block.names is names
+                and len(values) == block.width
+                and block.start + block.rows == self._n - 1  # this record's row, not a second one
+            ):
+                block.data.extend(values)
+                block.rows += 1
+                self._puts += len(values)
+                return
+            if block is None and len(values) == len(names) and self._new_distinct(names):
+                block = _FloatBlock(names, self._n - 1)
+                block.data.extend(values)
+                block.rows = 1
+                self._blocks[id(names)] = block
+                for name in names:
+                    self._cols[name] = block
+                self._puts += len(values)
+                return
+            for k in range(len(values)):
+                self._put(names[k], values[k], True)
+            return
         row = self._rows.get(id(names))
         if row is None or row[0] is not names or len(values) != len(names):
             for k in range(len(values)):
-                self._put(names[k], values[k], floats)
+                self._put(names[k], values[k])
             if len(values) == len(names):
-                self._rows[id(names)] = (names, [self._cols[name] for name in names])
+                cols = [self._cols[name] for name in names]
+                if all(isinstance(c, list) for c in cols):
+                    self._rows[id(names)] = (names, cols)
             return
-        cols = row[1]
+        lists = row[1]
         for k in range(len(values)):
-            cols[k].append(values[k])
+            lists[k].append(values[k])
         self._puts += len(values)
+
+    def _new_distinct(self, names: list[str]) -> bool:
+        """No column has any of ``names`` yet, and the names are distinct."""
+        for name in names:
+            if name in self._cols:
+                return False
+        return len(set(names)) == len(names)
+
+    def _dissolve(self, block: _FloatBlock) -> dict[str, Any]:
+        """Turn ``block`` back into one ``array('d')`` column per name (a name of it is put alone)."""
+        self._blocks.pop(id(block.names), None)
+        for j, name in enumerate(block.names):
+            self._cols[name] = block.column(j)
+        return self._cols
 
     def _pad(self, n: int) -> None:
         """Give every column ``n`` values (NaN where a record lacked the name)."""
         if self._puts == len(self._cols):
             return  # every column got the record's value (names are unique within a record)
         for col in self._cols.values():
-            if len(col) < n:
+            if not isinstance(col, _FloatBlock) and len(col) < n:
                 col.append(_NAN)
+        for block in self._blocks.values():
+            missing = n - (block.start + block.rows)
+            if missing > 0:
+                block.data.extend(array("d", [_NAN]) * (missing * block.width))
+                block.rows += missing
 
     # ------------------------------------------------------------------ the loop's hook
     def on_hvac_step(self, o: ControlObservation, cmd: PlantCommands, state: PlantState) -> None:
@@ -376,8 +447,16 @@ class ZoneStepRecorder:
             # a column of Python floats becomes its float64 array here (what pandas would
             # infer, without its per-object inference); any other column goes to pandas as is
             data: dict[str, Any] = {}
+            tables: dict[int, Any] = {}  # id of a block -> its rows as a 2-D array
             for name, col in self._cols.items():
-                if isinstance(col, array):
+                if isinstance(col, _FloatBlock):
+                    table = tables.get(id(col))
+                    if table is None:
+                        table = np.frombuffer(col.data, dtype=np.float64).reshape(col.rows, col.width)
+                        tables[id(col)] = table
+                    j = col.names.index(name)
+                    data[name] = np.concatenate([np.full(col.start, np.nan), table[:, j]])
+                elif isinstance(col, array):
                     data[name] = np.array(col, dtype=np.float64)  # one copy of the C doubles
                 else:
                     data[name] = np.array(col, dtype=np.float64) if _all_floats(col) else col
