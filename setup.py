@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 
-from setuptools import Distribution, setup
+from setuptools import Distribution, Extension, setup
 from setuptools.command.build_ext import build_ext
 
 #: Modules compiled by mypyc (paths relative to this file; the same as ``vavlab.COMPILED_MODULES``).
@@ -40,6 +40,10 @@ COMPILED = [
 #: interface dataclasses whose fields the compiled code reads (typed, so that e.g. a comparison
 #: of a numpy float field gives a bool, not a numpy bool).
 ANALYSED = ["src/vavlab/control/base.py", "src/vavlab/hvac/types.py"]
+
+
+#: The one hand-written C extension (``vavlab.energyplus.episode.batch_module``).
+BATCH_SOURCE = "src/vavlab/energyplus/_batch.c"
 
 
 def _pure() -> bool:
@@ -73,6 +77,9 @@ class _BuildNative(build_ext):
             for ext in exts:
                 ext.optional = True  # no C compiler: the pure-Python modules are installed instead
                 ext.extra_compile_args = [*ext.extra_compile_args, "-ffp-contract=off"]
+            # batched EnergyPlus API calls of the zone-step callback (hand-written C, optional:
+            # without it each value goes through its own ctypes call)
+            exts.append(Extension("vavlab.energyplus._batch", [BATCH_SOURCE], optional=True))
             self.distribution.ext_modules = exts
         super().finalize_options()
 

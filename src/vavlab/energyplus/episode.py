@@ -35,6 +35,25 @@ from vavlab.energyplus.types import ZoneStepState, ZoneSupply
 _STOP = object()  # command telling the worker to end the run
 
 
+def batch_module() -> Any:
+    """The optional C extension :mod:`vavlab.energyplus._batch` (one call for all of a zone
+    step's reads, one for its writes), or None where it is not built (an editable install, no
+    C compiler, ``VAVLAB_PURE_PYTHON=1``): then every value goes through its own ctypes call."""
+    try:
+        from vavlab.energyplus import _batch  # type: ignore[attr-defined]
+    except ImportError:
+        return None
+    return _batch
+
+
+def function_address(fn: Any) -> int:
+    """The address of a ctypes foreign function (for :mod:`vavlab.energyplus._batch`)."""
+    address = ctypes.cast(fn, ctypes.c_void_p).value
+    if not address:
+        raise RuntimeError(f"no address for the EnergyPlus API function {fn!r}")
+    return int(address)
+
+
 class AdvanceCommand(NamedTuple):
     """Command telling the worker to run a controller itself until a condition holds.
 
@@ -427,12 +446,22 @@ class Episode:
         self.last_set = [math.nan] * len(act)  # values written, to skip unchanged ones
         self.date: tuple[int, int, int, bool, bool] | None = None
         self.lib_ptr = (st.lib, st.ptr)
+        lib = st.lib
+        self.batch = batch_module()
+        if self.batch is not None:
+            self.fn_get = function_address(lib.getVariableValue)
+            self.fn_put = function_address(lib.setActuatorValue)
+            self.fn_clock = [function_address(lib.hour), function_address(lib.zoneTimeStepNum)]
         self.ready = True
 
     def _observe(self) -> ZoneStepState:
         lib, s = self.lib_ptr
-        hour = lib.hour(s)
-        step = lib.zoneTimeStepNum(s)
+        batch = self.batch
+        if batch is not None:
+            hour, step = batch.ints(s, self.fn_clock)
+        else:
+            hour = lib.hour(s)
+            step = lib.zoneTimeStepNum(s)
         if self.date is None or (hour == 0 and step == 1):
             # date, day type and warm-up only change at the start of a day; write every
             # actuator again then, in case a new environment has reset them
@@ -445,9 +474,12 @@ class Episode:
                 lib.warmupFlag(s) != 0,
             )
         month, day, dow, holiday, warmup = self.date
-        get = lib.getVariableValue
         # all values in one pass: zone T (n), zone w (n), outdoor (3), extras
-        vals = [get(s, h) for h in self.h_all]
+        if batch is not None:
+            vals = batch.read(self.fn_get, s, self.h_all)
+        else:
+            get = lib.getVariableValue
+            vals = [get(s, h) for h in self.h_all]
         n = self.n
         zone = np.array(vals[: 2 * n])
         extra = {nk: vals[j] for j, nk in self.extra_index} if self.extra_index else {}
@@ -474,13 +506,15 @@ class Episode:
 
     def _apply_values(self, values: list[float]) -> None:
         lib, s = self.lib_ptr
-        put = lib.setActuatorValue
         last = self.last_set
         h = self.h_act
+        handles: list[int] = []  # the actuators to write, in order, and their values
+        new: list[float] = []
         for j in range(0, len(h), 3):
             m = values[j]
             if m != last[j]:
-                put(s, h[j], m)
+                handles.append(h[j])
+                new.append(m)
                 prev_flow = last[j]
                 last[j] = m
             else:
@@ -490,5 +524,14 @@ class Episode:
             if m > 0.0 or prev_flow != 0.0:
                 for k in (j + 1, j + 2):
                     if values[k] != last[k]:
-                        put(s, h[k], values[k])
+                        handles.append(h[k])
+                        new.append(values[k])
                         last[k] = values[k]
+        if not handles:
+            return
+        if self.batch is not None:
+            self.batch.write(self.fn_put, s, handles, new)
+        else:
+            put = lib.setActuatorValue
+            for i in range(len(handles)):
+                put(s, handles[i], new[i])
