@@ -21,7 +21,7 @@ from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, l
 from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
-from vavlab.hvac.plant import plant_commands
+from vavlab.hvac.plant import measured_sat, plant_commands
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -299,10 +299,7 @@ class ASHRAE2006Controller(Controller):
         pl = obs.plant
         fan_running = pl is not None and pl.fan_speed > 0.0
         if pl is not None:
-            # measured_sat(pl), inlined (a call into the interpreted base module per step)
-            t_sup = float(pl.supply_air_temperature_measured)
-            if t_sup != t_sup:  # NaN: no sensor value, the true SAT
-                t_sup = float(pl.supply_air_temperature)
+            t_sup = measured_sat(pl)
             t_mix = float(pl.mixed_air_temperature)
             t_ret = float(pl.return_air_temperature)
             v_out = float(pl.outdoor_air_volume_flow)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vavlab.control.schedule import StudySchedule
+from vavlab.hvac.plant import measured_sat  # noqa: F401  (re-exported: the controllers' SAT reading)
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
 
 
@@ -68,12 +69,6 @@ class ControlObservation:
     occupancy: float
     outdoor_forecast: np.ndarray
     plant: PlantState | None
-
-
-def measured_sat(plant: PlantState) -> float:
-    """The SAT a controller sees: the sensor reading, or the true SAT when there is none [°C]."""
-    t = plant.supply_air_temperature_measured
-    return float(plant.supply_air_temperature if t != t else t)  # t != t: NaN, no sensor value
 
 
 class Controller(ABC):

@@ -31,7 +31,7 @@ from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
-from vavlab.hvac.plant import plant_commands
+from vavlab.hvac.plant import measured_sat, plant_commands
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -376,10 +376,7 @@ class Guideline36Controller(Controller):
         pl = obs.plant
         if pl is not None:
             fan_proven = pl.fan_speed > 0.0
-            # measured_sat(pl), inlined (a call into the interpreted base module per step)
-            t_sup = float(pl.supply_air_temperature_measured)
-            if t_sup != t_sup:  # NaN: no sensor value, the true SAT
-                t_sup = float(pl.supply_air_temperature)
+            t_sup = measured_sat(pl)
             v_out = float(pl.outdoor_air_volume_flow)
             v_dis = pl.zone_volume_flow.tolist()
             dampers = pl.vav_damper.tolist()

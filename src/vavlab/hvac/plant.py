@@ -32,7 +32,7 @@ water temperatures equal the setpoint, all powers are zero and the COP is NaN.
 from __future__ import annotations
 
 import math
-from typing import Final
+from typing import Any, Final
 
 import numpy as np
 
@@ -94,6 +94,18 @@ def _new_state(values: dict) -> PlantState:
     state = object.__new__(PlantState)
     state.__dict__ = values
     return state
+
+
+def measured_sat(plant: Any) -> float:
+    """The SAT a controller sees: the sensor reading, or the true SAT when there is none [°C].
+
+    ``plant`` is a :class:`~vavlab.hvac.types.PlantState`; its
+    ``supply_air_temperature_measured`` is NaN where the plant has no sensor value. Defined in
+    this compiled module so that the compiled controllers call it natively at every HVAC step
+    (re-exported by :mod:`vavlab.control.base`).
+    """
+    t = plant.supply_air_temperature_measured
+    return float(plant.supply_air_temperature if t != t else t)  # t != t: NaN, no sensor value
 
 
 def plant_commands(
