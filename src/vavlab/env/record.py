@@ -152,7 +152,15 @@ class ZoneStepRecorder:
         self._head_names: dict[tuple[int, int], tuple[list[str], list[str], list[str], list[str]]] = {}
         self._info_names: list[str] = []  # the last info()'s column names (a row of _put_row)
         self._info_keys: list[Any] = []
-        self._state_names: list[str] | None = None
+        #: the plant state's part of a record: the sampled fields (per zone where they are
+        #: arrays), then the averaged ones
+        self._state_names: list[str] = []
+        for name, per_zone in SAMPLED:
+            if per_zone:
+                self._state_names += self._zone_cols[name]
+            else:
+                self._state_names.append(name)
+        self._state_names += AVERAGED
         self._flags: dict[tuple[float, int, bool], tuple[bool, bool]] = {}  # schedule flags memo
 
     @property
@@ -336,15 +344,14 @@ class ZoneStepRecorder:
         values: dict[str, Any] = vars(state)
         zone_cols = self._zone_cols
         row: list[Any] = []
-        state_names = self._state_names
-        complete = True  # every per-zone field has one value per zone
+        names = self._state_names
         for name, per_zone in SAMPLED:
             field_value: Any = values[name]
             if per_zone:
                 seq: list[Any] = field_value.tolist()
                 m = len(zone_cols[name])
-                if len(seq) != m:
-                    complete = False
+                if len(seq) != m and names is self._state_names:
+                    names = self._state_names_of(values)  # a per-zone field of another length
                 for j in range(min(m, len(seq))):
                     row.append(float(seq[j]))
             else:
@@ -354,19 +361,11 @@ class ZoneStepRecorder:
         for k in range(len(AVERAGED)):
             row.append(sums[k] / n if n else 0.0)
             sums[k] = 0.0
-        if state_names is None:
-            state_names = []
-            for name, per_zone in SAMPLED:
-                if per_zone:
-                    state_names += zone_cols[name]
-                else:
-                    state_names.append(name)
-            state_names += AVERAGED
-            self._state_names = state_names
-        if complete:
-            self._put_row(state_names, row, True)
-        else:  # a per-zone field of another length: name by name, as the fields give them
-            self._put_state_by_name(values, row)
+        if names is self._state_names:
+            self._put_row(names, row, True)
+        else:  # name by name, as the fields give them
+            for k in range(len(row)):
+                self._put(names[k], row[k], True)
         self._steps = 0
         self._pending = True
         day = (int(z.month), int(z.day))
@@ -405,21 +404,16 @@ class ZoneStepRecorder:
             self._head_names[(n_forecast, n_flows)] = names
         return names
 
-    def _put_state_by_name(self, values: dict[str, Any], averaged: list[Any]) -> None:
-        """The plant state's part of a record when a per-zone field has another length."""
-        zone_cols = self._zone_cols
+    def _state_names_of(self, values: dict[str, Any]) -> list[str]:
+        """The names of a plant state's record values when a per-zone field has another length
+        than the zones (the values present, in order)."""
+        names: list[str] = []
         for name, per_zone in SAMPLED:
-            field_value: Any = values[name]
             if per_zone:
-                cols = zone_cols[name]
-                seq: list[Any] = field_value.tolist()
-                for j in range(min(len(cols), len(seq))):
-                    self._put(cols[j], float(seq[j]), True)
+                names += self._zone_cols[name][: len(values[name])]
             else:
-                self._put(name, float(field_value), True)
-        tail = averaged[len(averaged) - len(AVERAGED) :]
-        for k in range(len(AVERAGED)):
-            self._put(AVERAGED[k], tail[k], True)
+                names.append(name)
+        return names + list(AVERAGED)
 
     def finish_record(self, zone_temperature: Any, zone_humidity_ratio: Any) -> None:
         """Complete the last record with the zone conditions at the end of its zone step."""
