@@ -16,16 +16,15 @@ import cProfile
 import io
 import pstats
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
 
-from vavlab.building import prepare_model, write_small_office
+from july import july_small_office  # benchmarks/july.py
 from vavlab.controllers import make_controller
 from vavlab.env.loop import evaluate
 from vavlab.env.system import HVACSystem
-from vavlab.weather import OutdoorForecast, read_epw
+from vavlab.weather import OutdoorForecast
 
 #: (label, file suffix, function name) of the per-step path's parts shown cumulatively.
 PARTS = (
@@ -46,10 +45,7 @@ def main() -> None:
     parser.add_argument("--top", type=int, default=25)
     parser.add_argument("--out", type=Path, default=None, help="also write the raw pstats here")
     args = parser.parse_args()
-    work = Path(tempfile.mkdtemp(prefix="vavlab-prof-"))
-    wx = read_epw()
-    src = write_small_office(work / "small_office.idf")
-    model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
+    work, wx, model = july_small_office("vavlab-prof-")
     system = HVACSystem(model.idf_path, wx.path, work / "run", model.zones, OutdoorForecast(wx))
     ctrl = make_controller(args.controller)
 

@@ -62,20 +62,15 @@ def classify(frames: list[str]) -> str | None:
 
 def run_july(controller: str) -> None:
     """One July closed loop of the generated small office (Chicago TMY3), no plots."""
-    import tempfile
     import time
-    from pathlib import Path
 
-    from vavlab.building import prepare_model, write_small_office
+    from july import july_small_office  # benchmarks/july.py
     from vavlab.controllers import make_controller
     from vavlab.env.loop import evaluate
     from vavlab.env.system import HVACSystem
-    from vavlab.weather import OutdoorForecast, read_epw
+    from vavlab.weather import OutdoorForecast
 
-    work = Path(tempfile.mkdtemp(prefix="vavlab-shares-"))
-    wx = read_epw()
-    src = write_small_office(work / "small_office.idf")
-    model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
+    work, wx, model = july_small_office("vavlab-shares-")
     system = HVACSystem(model.idf_path, wx.path, work / "run", model.zones, OutdoorForecast(wx))
     t = time.perf_counter()
     result = evaluate(make_controller(controller), system, year=model.year)

@@ -19,20 +19,18 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import tempfile
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
+from july import july_small_office  # benchmarks/july.py
 from vavlab import build_summary
-from vavlab.building import prepare_model, write_small_office
 from vavlab.controllers import make_controller
 from vavlab.energyplus.cosim import CoSimulation
 from vavlab.energyplus.types import ZoneGeometry, ZoneStepState
 from vavlab.env.loop import evaluate
 from vavlab.env.system import HVACSystem
-from vavlab.weather import OutdoorForecast, read_epw
+from vavlab.weather import OutdoorForecast
 
 
 class RecordingCoSimulation(CoSimulation):
@@ -88,10 +86,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--controllers", nargs="+", default=["a2006", "g36"])
     args = parser.parse_args()
-    work = Path(tempfile.mkdtemp(prefix="vavlab-replay-"))
-    wx = read_epw()
-    src = write_small_office(work / "small_office.idf")
-    model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
+    work, wx, model = july_small_office("vavlab-replay-")
     print(f"build: {build_summary()}")
 
     def system(cosim: CoSimulation | None, tag: str) -> HVACSystem:

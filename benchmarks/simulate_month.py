@@ -19,19 +19,17 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import tempfile
 import time
-from pathlib import Path
 
+from july import july_small_office  # benchmarks/july.py
 from vavlab import build_summary
-from vavlab.building import prepare_model, write_small_office
 from vavlab.controllers import make_controller
 from vavlab.energyplus.api import library
 from vavlab.energyplus.install import default_weather_path
 from vavlab.energyplus.runner import run_energyplus
 from vavlab.env.loop import evaluate
 from vavlab.env.system import HVACSystem
-from vavlab.weather import OutdoorForecast, read_epw
+from vavlab.weather import OutdoorForecast
 
 
 def main() -> None:
@@ -39,10 +37,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--controllers", nargs="+", default=["a2006", "g36"])
     args = parser.parse_args()
-    work = Path(tempfile.mkdtemp(prefix="vavlab-bench-"))
-    wx = read_epw()
-    src = write_small_office(work / "small_office.idf")
-    model = prepare_model(src, work / "model.idf", run_period=("07-01", "07-31"), output_frequency="Hourly")
+    work, wx, model = july_small_office("vavlab-bench-")
 
     print(f"build: {build_summary()}")
     library()  # load the EnergyPlus library once, outside the timed runs
