@@ -21,6 +21,9 @@ from setuptools.command.build_ext import build_ext
 
 #: Modules compiled by mypyc (paths relative to this file; the same as ``vavlab.COMPILED_MODULES``).
 COMPILED = [
+    "src/vavlab/energyplus/state.py",
+    "src/vavlab/hvac/types.py",
+    "src/vavlab/control/observation.py",
     "src/vavlab/weather/interp.py",
     "src/vavlab/hvac/kernel.py",
     "src/vavlab/hvac/plant.py",
@@ -37,9 +40,10 @@ COMPILED = [
 
 #: Analysed with them but not compiled: the (interpreted) base classes of compiled classes (a
 #: compiled class whose base mypy sees as Any is miscompiled: it crashes at run time), and the
-#: interface dataclasses whose fields the compiled code reads (typed, so that e.g. a comparison
-#: of a numpy float field gives a bool, not a numpy bool).
-ANALYSED = ["src/vavlab/control/base.py", "src/vavlab/hvac/types.py"]
+#: frozen design dataclass whose fields the compiled code reads (typed, so that e.g. a
+#: comparison of a numpy float field gives a bool, not a numpy bool; frozen, it stays an
+#: ordinary class: a frozen native class cannot be unpickled).
+ANALYSED = ["src/vavlab/control/base.py", "src/vavlab/hvac/design.py"]
 
 
 #: The one hand-written C extension (``vavlab.energyplus.episode.batch_module``).

@@ -30,6 +30,9 @@ ENV_ID = "vavlab/AHUSupervisory-v0"
 #: ``docs/performance.md``). Without a C compiler at install time they run interpreted, with
 #: the same results.
 COMPILED_MODULES = (
+    "vavlab.energyplus.state",
+    "vavlab.hvac.types",
+    "vavlab.control.observation",
     "vavlab.weather.interp",
     "vavlab.hvac.kernel",
     "vavlab.hvac.plant",

@@ -105,10 +105,9 @@ def test_model_facts_after_reset(cosim):
     assert first.timestep_s == 300.0
     assert 0.0 < first.outdoor_humidity_ratio < 0.03
     assert 95_000 < first.outdoor_pressure < 102_000  # O'Hare, 201 m
-    # the state is built without the dataclass __init__: every field, in field order
-    names = [f.name for f in dataclasses.fields(ZoneStepState)]
-    assert list(vars(first)) == names
-    assert ZoneStepState(**vars(first)).hour == first.hour
+    # the state built positionally holds what the keyword call gives, field by field
+    values = {f.name: getattr(first, f.name) for f in dataclasses.fields(ZoneStepState)}
+    assert ZoneStepState(**values) == first  # the same array objects: == compares them by identity
     assert first.zone_temperature.shape == (2,) and first.zone_humidity_ratio.shape == (2,)
     assert first.extra == {} and type(first.hour) is float
     assert not cosim.done

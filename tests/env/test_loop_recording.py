@@ -130,11 +130,9 @@ def test_recorder_frame_equals_records_built_one_dict_each(tmp_path):
 
     def hook(system, o, cmd, s):
         if "obs" not in made and s is not None and o.plant is not None:
-            # the observation is built without the dataclass __init__: the same fields, in order
+            # the observation built positionally holds what the keyword call gives
             made["obs"] = [f.name for f in dataclasses.fields(ControlObservation)]
-            assert list(vars(o)) == made["obs"]
-            again = ControlObservation(**vars(o))
-            assert all(getattr(again, k) is getattr(o, k) for k in made["obs"])
+            assert ControlObservation(**{k: getattr(o, k) for k in made["obs"]}) == o  # arrays: the same objects
             assert isinstance(o.hour, float) and o.dt == 60.0 and o.zone_temperature.shape == (5,)
         if "rec" not in made:
             made["rec"] = ZoneStepRecorder(system, ctrl)
@@ -206,3 +204,20 @@ def test_recorder_float_blocks_pad_and_dissolve_like_records(tmp_path):
     pd.testing.assert_frame_equal(got, ref, check_exact=True)
     assert got["b1"].isna().sum() == 3 and got["a1"].isna().sum() == 2
     system.close()
+
+
+def test_sampled_values_read_the_sampled_fields_in_order():
+    """``sampled_values`` reads the state field by field: it must give every SAMPLED field, in
+    SAMPLED's order, as ``getattr`` by name does (a distinct value per field shows a swap)."""
+    from vavlab.env.record import SAMPLED, sampled_values
+
+    kw = {}
+    for k, f in enumerate(dataclasses.fields(PlantState)):
+        kw[f.name] = np.arange(3.0) + 10 * k if "ndarray" in str(f.type) else float(k) + 0.5
+    state = PlantState(**kw)
+    got = sampled_values(state)
+    ref = [getattr(state, name) for name, _ in SAMPLED]
+    assert len(got) == len(ref) == len(SAMPLED)
+    for (name, per_zone), a, b in zip(SAMPLED, got, ref):
+        assert (a is b) if per_zone else (a == b), name
+    assert {name for name, _ in SAMPLED} | set(AVERAGED) == set(kw)

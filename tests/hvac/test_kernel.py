@@ -13,6 +13,7 @@ coil–chiller Illinois solve), valve below its linear range, zones outside the 
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -65,7 +66,7 @@ def _grid(design, n_random: int = 1500, seed: int = 12):
 
 
 def _assert_same(a, b, where: str) -> None:
-    for name, va in vars(a).items():
+    for name, va in ((f.name, getattr(a, f.name)) for f in dataclasses.fields(a)):
         vb = getattr(b, name)
         if isinstance(va, np.ndarray):
             assert isinstance(vb, np.ndarray) and va.shape == vb.shape, (where, name)

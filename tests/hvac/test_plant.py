@@ -7,7 +7,7 @@ import psychrolib
 import pytest
 
 from vavlab.energyplus.types import ZoneSupply
-from vavlab.hvac.plant import EnergyMeter, Plant, plant_commands, supply_for_zones
+from vavlab.hvac.plant import EnergyMeter, Plant, supply_for_zones
 from vavlab.hvac.types import PlantCommands, PlantInputs, PlantState
 
 from .coil_reference import hand_coil
@@ -76,19 +76,23 @@ def test_step_is_consistent(plant, design):
     assert sup[0].temperature == s.supply_air_temperature
 
 
-def test_fast_path_state_is_the_dataclass_a_keyword_call_gives(plant, design):
-    """``Plant.step`` builds its PlantState without the dataclass ``__init__``: it must hold
-    every field, in field order, and equal ``PlantState(**fields)`` (no ``__post_init__``
-    that the shortcut would skip)."""
+def _fields(obj) -> dict:
+    """Field name -> value, in field order (the per-step types are native classes when compiled:
+    no instance dictionary)."""
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+
+
+def test_fast_path_state_holds_every_field_and_equals_the_keyword_call(plant, design):
+    """``Plant.step`` builds its PlantState positionally: every field holds what the keyword
+    call ``PlantState(**fields)`` gives, floats as Python floats, and agrees with the component
+    reference :meth:`Plant.step_reference`."""
     names = [f.name for f in dataclasses.fields(PlantState)]
     off = Plant(design).step(_inputs(), _commands(design, fan_on=False))
-    assert list(vars(off)) == names
+    assert list(_fields(off)) == names
     assert off.fan_shaft_power == 0.0 and off.fan_heat_to_air == 0.0 and math.isnan(off.chiller_cop)
     assert off.zone_mass_flow.tolist() == [0.0] * 5 and off.vav_damper.shape == (5,)
     s = plant.step(_inputs(), _commands(design))
-    assert list(vars(s)) == names
-    assert "__post_init__" not in vars(PlantState)
-    again = PlantState(**vars(s))
+    again = PlantState(**_fields(s))
     ref = plant.step_reference(_inputs(), _commands(design))
     for name in names:
         a, b, r = getattr(s, name), getattr(again, name), getattr(ref, name)
@@ -96,15 +100,15 @@ def test_fast_path_state_is_the_dataclass_a_keyword_call_gives(plant, design):
             assert a.shape == (5,) and a.dtype == float and np.array_equal(a, b)
             np.testing.assert_allclose(a, r, rtol=1e-9, atol=1e-12)
         else:
-            assert type(a) is float and a == b, name
+            assert type(a) is float and (a == b or (math.isnan(a) and math.isnan(b))), name
             assert a == pytest.approx(r, rel=1e-9, abs=1e-12) or (math.isnan(a) and math.isnan(r)), name
 
 
-def test_plant_commands_is_the_dataclass_a_keyword_call_gives():
-    """The controllers build their PlantCommands without the dataclass ``__init__``: the same
-    fields, in field order, equal to the keyword call (no ``__post_init__`` skipped)."""
+def test_commands_positional_call_equals_keyword_call_and_fan_on_is_a_bool():
+    """The compiled controllers build PlantCommands positionally: the same object as the keyword
+    call; ``fan_on`` holds ``bool(value)`` (a NumPy bool from a policy gives a Python bool)."""
     flows = np.array([0.1, 0.2, 0.3, 0.2, 0.1])
-    fast = plant_commands(True, 250.0, flows, 0.3, 0.7, 0.55, 7.5)
+    fast = PlantCommands(True, 250.0, flows, 0.3, 0.7, 0.55, 7.5)
     ref = PlantCommands(
         fan_on=True,
         duct_static_pressure_setpoint=250.0,
@@ -114,10 +118,13 @@ def test_plant_commands_is_the_dataclass_a_keyword_call_gives():
         cooling_valve=0.55,
         chw_supply_setpoint=7.5,
     )
-    assert list(vars(fast)) == [f.name for f in dataclasses.fields(PlantCommands)]
-    assert "__post_init__" not in vars(PlantCommands)
+    assert list(_fields(fast)) == [f.name for f in dataclasses.fields(PlantCommands)]
     assert type(fast) is PlantCommands and fast == ref
-    assert vars(fast)["zone_flow_setpoint"] is flows and fast.chw_supply_setpoint == 7.5
+    assert fast.zone_flow_setpoint is flows and fast.chw_supply_setpoint == 7.5
+    for on in (np.bool_(True), np.bool_(False), 1, 0):
+        c = PlantCommands(on, 250.0, flows, 0.3, 0.7, 0.55, 7.5)
+        assert type(c.fan_on) is bool and c.fan_on == bool(on)
+    assert PlantCommands(np.bool_(False), 250.0, flows, 0.3, 0.7, 0.55, 7.5) != ref  # fan_on is compared
 
 
 def test_fan_against_closed_dampers(plant, design):
@@ -136,7 +143,7 @@ def test_fan_off(plant, design):
     assert s.supply_air_temperature == pytest.approx(27.0)
     assert s.mixed_air_temperature == pytest.approx(27.0)
     assert math.isnan(s.chiller_cop)
-    values = [v for k, v in vars(s).items() if k != "chiller_cop"]
+    values = [v for k, v in _fields(s).items() if k != "chiller_cop"]
     assert all(np.all(np.isfinite(v)) for v in values)
     assert all(z.mass_flow == 0.0 for z in supply_for_zones(s))
 

@@ -16,12 +16,13 @@ from typing import Final
 
 import numpy as np
 
-from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.base import Controller
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
 from vavlab.control.memo import HVACStatusMemo
+from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
-from vavlab.hvac.plant import measured_sat, plant_commands
+from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -385,8 +386,7 @@ class ASHRAE2006Controller(Controller):
             occupied,
             t_next,
         )
-        # PlantCommands(...) of the seven fields, in order, without the interpreted __init__
-        return plant_commands(y_fan, p_set, np.array(vset), y_oa, 1.0 - y_oa, valve, t_chws)
+        return PlantCommands(y_fan, p_set, np.array(vset), y_oa, 1.0 - y_oa, valve, t_chws)
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints and loop outputs of the last step."""

@@ -9,66 +9,13 @@ with a :class:`ControlObservation` and returns :class:`~vavlab.hvac.types.PlantC
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 
-import numpy as np
-
+from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.hvac.plant import measured_sat  # noqa: F401  (re-exported: the controllers' SAT reading)
-from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState
+from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState  # noqa: F401  (PlantState re-exported)
 
-
-@dataclass
-class ControlObservation:
-    """What a controller sees at the start of an HVAC step.
-
-    Attributes
-    ----------
-    time_s : float
-        Simulation time since the start of the run [s] (restarts at 0 after warm-up).
-    month, day : int
-        Calendar date.
-    hour : float
-        Hour of day at the start of this HVAC step, standard time [h], 0 <= hour < 24.
-    day_of_week : int
-        1 = Sunday ... 7 = Saturday (EnergyPlus convention).
-    holiday : bool
-        Holiday in the building model.
-    warmup : bool
-        EnergyPlus warm-up day.
-    dt : float
-        HVAC step [s].
-    outdoor_drybulb : float
-        [°C]
-    outdoor_humidity_ratio : float
-        [kg/kg]
-    zone_temperature : np.ndarray
-        [°C], ordered as ``design.zones``.
-    zone_humidity_ratio : np.ndarray
-        [kg/kg]
-    occupancy : float
-        Building occupancy fraction from the people schedule [-].
-    outdoor_forecast : np.ndarray
-        Outdoor dry-bulb 1, 2, 3, 4 h ahead [°C].
-    plant : PlantState or None
-        Plant state at the end of the previous HVAC step (None on the very first step).
-    """
-
-    time_s: float
-    month: int
-    day: int
-    hour: float
-    day_of_week: int
-    holiday: bool
-    warmup: bool
-    dt: float
-    outdoor_drybulb: float
-    outdoor_humidity_ratio: float
-    zone_temperature: np.ndarray
-    zone_humidity_ratio: np.ndarray
-    occupancy: float
-    outdoor_forecast: np.ndarray
-    plant: PlantState | None
+__all__ = ["ControlObservation", "Controller", "PlantCommands", "PlantDesign", "PlantState", "measured_sat"]
 
 
 class Controller(ABC):

@@ -15,7 +15,7 @@ from typing import Any, Final
 
 import numpy as np
 
-from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.base import Controller
 from vavlab.control.blocks import (
     PI,
     FirstOrderHold,
@@ -28,10 +28,11 @@ from vavlab.control.blocks import (
 )
 from vavlab.control.g36_zone import G36Mode, G36Zone
 from vavlab.control.memo import HVACStatusMemo
+from vavlab.control.observation import ControlObservation
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
-from vavlab.hvac.plant import measured_sat, plant_commands
+from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -514,8 +515,7 @@ class Guideline36Controller(Controller):
             occupied,
             t_next,
         )
-        # PlantCommands(...) of the seven fields, in order, without the interpreted __init__
-        return plant_commands(fan_on, p_set, np.array(vset), oa, ret, valve, t_chws)
+        return PlantCommands(fan_on, p_set, np.array(vset), oa, ret, valve, t_chws)
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints, request counts and loop outputs of the last step."""

@@ -30,7 +30,8 @@ from vavlab.energyplus.handles import (  # noqa: F401  (the constants are re-exp
     zone_geometry,
 )
 from vavlab.energyplus.runner import energyplus_args, prepare_run
-from vavlab.energyplus.types import ZoneStepState, ZoneSupply
+from vavlab.energyplus.state import ZoneStepState
+from vavlab.energyplus.types import ZoneSupply
 
 _STOP = object()  # command telling the worker to end the run
 
@@ -483,26 +484,22 @@ class Episode:
         n = self.n
         zone = np.array(vals[: 2 * n])
         extra = {nk: vals[j] for j, nk in self.extra_index} if self.extra_index else {}
-        # ZoneStepState is a plain dataclass: its instance dictionary, in field order, is what
-        # its __init__ would set (tests/energyplus/test_cosim.py)
-        state: Any = object.__new__(ZoneStepState)
-        state.__dict__ = {
-            "zones": self.zones,
-            "month": month,
-            "day": day,
-            "hour": hour + step / self.steps_per_hour,
-            "day_of_week": dow,
-            "holiday": holiday,
-            "warmup": warmup,
-            "timestep_s": self.timestep_s,
-            "zone_temperature": zone[:n],
-            "zone_humidity_ratio": zone[n:],
-            "outdoor_drybulb": vals[2 * n],
-            "outdoor_humidity_ratio": vals[2 * n + 1],
-            "outdoor_pressure": vals[2 * n + 2],
-            "extra": extra,
-        }
-        return state
+        return ZoneStepState(
+            self.zones,
+            month,
+            day,
+            hour + step / self.steps_per_hour,
+            dow,
+            holiday,
+            warmup,
+            self.timestep_s,
+            zone[:n],
+            zone[n:],
+            vals[2 * n],
+            vals[2 * n + 1],
+            vals[2 * n + 2],
+            extra,
+        )
 
     def _apply_values(self, values: list[float]) -> None:
         lib, s = self.lib_ptr

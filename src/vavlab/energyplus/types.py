@@ -6,9 +6,11 @@ run) and the layers above it (plant, controllers, environment).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-import numpy as np
+from vavlab.energyplus.state import ZoneStepState
+
+__all__ = ["ZoneGeometry", "ZoneStepState", "ZoneSupply"]
 
 
 @dataclass(frozen=True)
@@ -28,60 +30,6 @@ class ZoneSupply:
     mass_flow: float
     temperature: float
     humidity_ratio: float
-
-
-@dataclass
-class ZoneStepState:
-    """What EnergyPlus reports at the start of a zone time step.
-
-    Zone values are those at the end of the previous zone step (EnergyPlus's
-    ``BeginZoneTimeStepAfterInitHeatBalance`` calling point), ordered as ``zones``.
-
-    Attributes
-    ----------
-    zones : tuple of str
-        Conditioned zone names, in the order of the arrays below.
-    month, day : int
-        Calendar date of the step (standard time).
-    hour : float
-        Hour of day at the *end* of this zone step, standard time [h]:
-        ``hour() + zoneTimeStepNum()/numTimeStepsInHour()``; 0 < hour <= 24.
-    day_of_week : int
-        EnergyPlus convention: 1 = Sunday ... 7 = Saturday.
-    holiday : bool
-        True when the weather-file day is a holiday in the model.
-    warmup : bool
-        True during EnergyPlus warm-up days (control must be applied there too).
-    timestep_s : float
-        Length of the zone step [s].
-    zone_temperature : np.ndarray
-        Zone mean air temperature [°C].
-    zone_humidity_ratio : np.ndarray
-        Zone air humidity ratio [kg/kg].
-    outdoor_drybulb : float
-        Site outdoor air dry-bulb temperature [°C].
-    outdoor_humidity_ratio : float
-        Site outdoor air humidity ratio [kg/kg].
-    outdoor_pressure : float
-        Site outdoor barometric pressure [Pa].
-    extra : dict
-        Values of any extra variables requested by the caller, keyed ``(name, key)``.
-    """
-
-    zones: tuple[str, ...]
-    month: int
-    day: int
-    hour: float
-    day_of_week: int
-    holiday: bool
-    warmup: bool
-    timestep_s: float
-    zone_temperature: np.ndarray
-    zone_humidity_ratio: np.ndarray
-    outdoor_drybulb: float
-    outdoor_humidity_ratio: float
-    outdoor_pressure: float
-    extra: dict[tuple[str, str], float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,8 @@ from typing import Any, Final
 import numpy as np
 import pandas as pd
 
-from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.base import Controller
+from vavlab.control.observation import ControlObservation
 from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantCommands, PlantState
 
@@ -47,6 +48,45 @@ AVERAGED: Final = (
 SAMPLED: Final = tuple((f.name, "ndarray" in str(f.type)) for f in fields(PlantState) if f.name not in AVERAGED)
 
 _NAN: Final = math.nan
+
+
+def sampled_values(state: PlantState) -> list[Any]:
+    """The :data:`SAMPLED` fields of ``state``, in that order (arrays as they are).
+
+    Read field by field (native reads in the compiled build); ``tests/env/test_loop_recording.py``
+    holds the list equal to ``[getattr(state, name) for name, _ in SAMPLED]``.
+    """
+    return [
+        state.supply_air_temperature,
+        state.supply_air_humidity_ratio,
+        state.supply_air_mass_flow,
+        state.supply_air_volume_flow,
+        state.outdoor_air_volume_flow,
+        state.mixed_air_temperature,
+        state.mixed_air_humidity_ratio,
+        state.return_air_temperature,
+        state.coil_leaving_temperature,
+        state.duct_static_pressure,
+        state.fan_speed,
+        state.fan_pressure_rise,
+        state.fan_efficiency,
+        state.zone_mass_flow,
+        state.zone_volume_flow,
+        state.vav_damper,
+        state.oa_damper,
+        state.return_damper,
+        state.cooling_valve,
+        state.chw_volume_flow,
+        state.chw_mass_flow,
+        state.chw_supply_temperature,
+        state.chw_return_temperature,
+        state.chw_supply_setpoint,
+        state.chiller_cop,
+        state.chiller_plr,
+        state.supply_air_temperature_measured,
+        state.fan_shaft_power,
+        state.fan_heat_to_air,
+    ]
 
 
 def forecast_keys(n: int) -> tuple[str, ...]:
@@ -282,7 +322,7 @@ class ZoneStepRecorder:
         self._pad(self._n)
         self._n += 1
         self._puts = 0
-        z: Any = self._system.zone_state
+        z = self._system.zone_state
         start_hour = z.hour - z.timestep_s / 3600.0
         dow = z.day_of_week
         holiday = z.holiday
@@ -341,12 +381,12 @@ class ZoneStepRecorder:
                 names.append(col)
             self._info_keys, self._info_names = keys, names
         self._put_row(self._info_names, list(info.values()))
-        values: dict[str, Any] = vars(state)
+        values = sampled_values(state)
         zone_cols = self._zone_cols
         row: list[Any] = []
         names = self._state_names
-        for name, per_zone in SAMPLED:
-            field_value: Any = values[name]
+        for k, (name, per_zone) in enumerate(SAMPLED):
+            field_value: Any = values[k]
             if per_zone:
                 seq: list[Any] = field_value.tolist()
                 m = len(zone_cols[name])
@@ -404,13 +444,13 @@ class ZoneStepRecorder:
             self._head_names[(n_forecast, n_flows)] = names
         return names
 
-    def _state_names_of(self, values: dict[str, Any]) -> list[str]:
+    def _state_names_of(self, values: list[Any]) -> list[str]:
         """The names of a plant state's record values when a per-zone field has another length
         than the zones (the values present, in order)."""
         names: list[str] = []
-        for name, per_zone in SAMPLED:
+        for k, (name, per_zone) in enumerate(SAMPLED):
             if per_zone:
-                names += self._zone_cols[name][: len(values[name])]
+                names += self._zone_cols[name][: len(values[k])]
             else:
                 names.append(name)
         return names + list(AVERAGED)

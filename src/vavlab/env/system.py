@@ -17,10 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.base import Controller
+from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
-from vavlab.energyplus.types import ZoneStepState
+from vavlab.energyplus.state import ZoneStepState
 from vavlab.hvac.plant import Plant
 from vavlab.hvac.sizing import size_plant
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
@@ -112,7 +113,6 @@ class HVACSystem:
         self._inputs: PlantInputs | None = None
         self._occupancy = 0.0
         self._forecast = np.zeros(4)
-        self._obs_fields: dict[str, object] = {}  # per zone step: the observation's fields
         self._hour0 = 0.0  # the zone step's start hour [h]
         self._off_key: tuple | None = None
         self._off_state: PlantState | None = None
@@ -148,48 +148,36 @@ class HVACSystem:
         z = self.zone_state
         if self._cache_zone is not z:
             # Per zone step: the plant inputs, the occupancy (a zone step never spans two
-            # clock hours), the forecasts (refreshed every zone step) and the fields that do
-            # not change between the zone step's HVAC steps.
+            # clock hours) and the forecasts (refreshed every zone step).
             self._cache_zone = z
             hour0 = z.hour - z.timestep_s / 3600.0
             self._inputs = PlantInputs(
-                outdoor_drybulb=z.outdoor_drybulb,
-                outdoor_humidity_ratio=z.outdoor_humidity_ratio,
-                pressure=z.outdoor_pressure,
-                zone_temperature=z.zone_temperature,
-                zone_humidity_ratio=z.zone_humidity_ratio,
+                z.outdoor_drybulb,
+                z.outdoor_humidity_ratio,
+                z.outdoor_pressure,
+                z.zone_temperature,
+                z.zone_humidity_ratio,
             )
             self._occupancy = self.schedule.occupancy_fraction(hour0, z.day_of_week, z.holiday)
             self._forecast = self.forecast(z.month, z.day, hour0)
-            # ControlObservation is a plain dataclass (no __post_init__): its instance
-            # dictionary, in field order, is what its __init__ would set
-            # (tests/env/test_loop_recording.py). The fields that stay the same within the zone
-            # step are set here once; each HVAC step copies this and sets the other three.
-            self._obs_fields = {
-                "time_s": 0.0,
-                "month": z.month,
-                "day": z.day,
-                "hour": hour0,
-                "day_of_week": z.day_of_week,
-                "holiday": z.holiday,
-                "warmup": z.warmup,
-                "dt": self._dt,
-                "outdoor_drybulb": z.outdoor_drybulb,
-                "outdoor_humidity_ratio": z.outdoor_humidity_ratio,
-                "zone_temperature": z.zone_temperature,
-                "zone_humidity_ratio": z.zone_humidity_ratio,
-                "occupancy": self._occupancy,
-                "outdoor_forecast": self._forecast,
-                "plant": None,
-            }
             self._hour0 = hour0
-        fields = self._obs_fields.copy()
-        fields["time_s"] = self._time_s
-        fields["hour"] = self._hour0 + self._sub * self._dt / 3600.0
-        fields["plant"] = self.plant_state
-        obs = object.__new__(ControlObservation)
-        obs.__dict__ = fields
-        return obs
+        return ControlObservation(
+            self._time_s,
+            z.month,
+            z.day,
+            self._hour0 + self._sub * self._dt / 3600.0,
+            z.day_of_week,
+            z.holiday,
+            z.warmup,
+            self._dt,
+            z.outdoor_drybulb,
+            z.outdoor_humidity_ratio,
+            z.zone_temperature,
+            z.zone_humidity_ratio,
+            self._occupancy,
+            self._forecast,
+            self.plant_state,
+        )
 
     # ------------------------------------------------------------------ API
     def reset(self) -> ControlObservation:

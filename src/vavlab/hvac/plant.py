@@ -32,7 +32,7 @@ water temperatures equal the setpoint, all powers are zero and the COP is NaN.
 from __future__ import annotations
 
 import math
-from typing import Any, Final
+from typing import Final
 
 import numpy as np
 
@@ -84,19 +84,7 @@ def _as_list(a, name: str, n: int) -> list:
     return out
 
 
-def _new_state(values: dict) -> PlantState:
-    """A :class:`PlantState` from all its fields, in field order, without the dataclass ``__init__``.
-
-    ``PlantState`` is a plain dataclass (no ``__post_init__``, no checks), so setting its
-    instance dictionary gives the same object as ``PlantState(**values)``, at a fifth of the
-    cost of the 36-keyword call (``tests/hvac/test_plant.py`` holds the two equal).
-    """
-    state = object.__new__(PlantState)
-    state.__dict__ = values
-    return state
-
-
-def measured_sat(plant: Any) -> float:
+def measured_sat(plant: PlantState) -> float:
     """The SAT a controller sees: the sensor reading, or the true SAT when there is none [°C].
 
     ``plant`` is a :class:`~vavlab.hvac.types.PlantState`; its
@@ -106,35 +94,6 @@ def measured_sat(plant: Any) -> float:
     """
     t = plant.supply_air_temperature_measured
     return float(plant.supply_air_temperature if t != t else t)  # t != t: NaN, no sensor value
-
-
-def plant_commands(
-    fan_on: bool,
-    duct_static_pressure_setpoint: float,
-    zone_flow_setpoint: np.ndarray,
-    oa_damper: float,
-    return_damper: float,
-    cooling_valve: float,
-    chw_supply_setpoint: float,
-) -> PlantCommands:
-    """``PlantCommands(...)`` of the seven fields, for the compiled controllers' every step.
-
-    ``PlantCommands`` is a plain dataclass (no ``__post_init__``): its instance dictionary, in
-    field order, is what its ``__init__`` would set, without the interpreted keyword call
-    (``tests/hvac/test_plant.py`` holds the two equal). Arguments as the fields of
-    :class:`~vavlab.hvac.types.PlantCommands` (units there).
-    """
-    cmd = object.__new__(PlantCommands)
-    cmd.__dict__ = {
-        "fan_on": fan_on,
-        "duct_static_pressure_setpoint": duct_static_pressure_setpoint,
-        "zone_flow_setpoint": zone_flow_setpoint,
-        "oa_damper": oa_damper,
-        "return_damper": return_damper,
-        "cooling_valve": cooling_valve,
-        "chw_supply_setpoint": chw_supply_setpoint,
-    }
-    return cmd
 
 
 class Plant:
@@ -372,45 +331,43 @@ class Plant:
         )
         self._last_dampers = zout[2][:]
         zone = np.array(zout)  # one array for the three zone rows (views below)
-        return _new_state(
-            {
-                "supply_air_temperature": sat,
-                "supply_air_humidity_ratio": w_sup,
-                "supply_air_mass_flow": m_air,
-                "supply_air_volume_flow": v_tot,
-                "outdoor_air_volume_flow": v_oa,
-                "mixed_air_temperature": t_mix,
-                "mixed_air_humidity_ratio": w_mix,
-                "return_air_temperature": t_ret,
-                "coil_leaving_temperature": t_cl,
-                "duct_static_pressure": p,
-                "fan_speed": n,
-                "fan_pressure_rise": dp_fan,
-                "fan_efficiency": eta,
-                "fan_power": fan_power,
-                "zone_mass_flow": zone[0],
-                "zone_volume_flow": zone[1],
-                "vav_damper": zone[2],
-                "oa_damper": y_oa,
-                "return_damper": y_ret,
-                "cooling_valve": y_valve,
-                "chw_volume_flow": v_w,
-                "chw_mass_flow": m_w,
-                "chw_supply_temperature": t_sw,
-                "chw_return_temperature": t_wo,
-                "chw_supply_setpoint": t_sp,
-                "coil_sensible_load": sensible,
-                "coil_latent_load": latent,
-                "coil_total_load": total,
-                "coil_water_side_load": water_side,
-                "chiller_load": load,
-                "chiller_power": power,
-                "chiller_cop": cop,
-                "chiller_plr": plr,
-                "supply_air_temperature_measured": self._measure(sat),
-                "fan_shaft_power": shaft,
-                "fan_heat_to_air": to_air,
-            }
+        return PlantState(
+            supply_air_temperature=sat,
+            supply_air_humidity_ratio=w_sup,
+            supply_air_mass_flow=m_air,
+            supply_air_volume_flow=v_tot,
+            outdoor_air_volume_flow=v_oa,
+            mixed_air_temperature=t_mix,
+            mixed_air_humidity_ratio=w_mix,
+            return_air_temperature=t_ret,
+            coil_leaving_temperature=t_cl,
+            duct_static_pressure=p,
+            fan_speed=n,
+            fan_pressure_rise=dp_fan,
+            fan_efficiency=eta,
+            fan_power=fan_power,
+            zone_mass_flow=zone[0],
+            zone_volume_flow=zone[1],
+            vav_damper=zone[2],
+            oa_damper=y_oa,
+            return_damper=y_ret,
+            cooling_valve=y_valve,
+            chw_volume_flow=v_w,
+            chw_mass_flow=m_w,
+            chw_supply_temperature=t_sw,
+            chw_return_temperature=t_wo,
+            chw_supply_setpoint=t_sp,
+            coil_sensible_load=sensible,
+            coil_latent_load=latent,
+            coil_total_load=total,
+            coil_water_side_load=water_side,
+            chiller_load=load,
+            chiller_power=power,
+            chiller_cop=cop,
+            chiller_plr=plr,
+            supply_air_temperature_measured=self._measure(sat),
+            fan_shaft_power=shaft,
+            fan_heat_to_air=to_air,
         )
 
     def step_reference(self, inputs: PlantInputs, commands: PlantCommands) -> PlantState:
@@ -516,45 +473,43 @@ class Plant:
         t_ret = sum(m * t for m, t in zip(mw, tz)) / s
         w_ret = sum(m * w for m, w in zip(mw, wz)) / s
         zone = np.array([[0.0] * n, [0.0] * n, self._last_dampers])
-        return _new_state(
-            {
-                "supply_air_temperature": t_ret,
-                "supply_air_humidity_ratio": w_ret,
-                "supply_air_mass_flow": 0.0,
-                "supply_air_volume_flow": 0.0,
-                "outdoor_air_volume_flow": 0.0,
-                "mixed_air_temperature": t_ret,
-                "mixed_air_humidity_ratio": w_ret,
-                "return_air_temperature": t_ret,
-                "coil_leaving_temperature": t_ret,
-                "duct_static_pressure": 0.0,
-                "fan_speed": 0.0,
-                "fan_pressure_rise": 0.0,
-                "fan_efficiency": 0.0,
-                "fan_power": 0.0,
-                "zone_mass_flow": zone[0],
-                "zone_volume_flow": zone[1],
-                "vav_damper": zone[2],
-                "oa_damper": y_oa,
-                "return_damper": y_ret,
-                "cooling_valve": 0.0,
-                "chw_volume_flow": 0.0,
-                "chw_mass_flow": 0.0,
-                "chw_supply_temperature": t_sp,
-                "chw_return_temperature": t_sp,
-                "chw_supply_setpoint": t_sp,
-                "coil_sensible_load": 0.0,
-                "coil_latent_load": 0.0,
-                "coil_total_load": 0.0,
-                "coil_water_side_load": 0.0,
-                "chiller_load": 0.0,
-                "chiller_power": 0.0,
-                "chiller_cop": math.nan,
-                "chiller_plr": 0.0,
-                "supply_air_temperature_measured": self._measure(t_ret),
-                "fan_shaft_power": 0.0,
-                "fan_heat_to_air": 0.0,
-            }
+        return PlantState(
+            supply_air_temperature=t_ret,
+            supply_air_humidity_ratio=w_ret,
+            supply_air_mass_flow=0.0,
+            supply_air_volume_flow=0.0,
+            outdoor_air_volume_flow=0.0,
+            mixed_air_temperature=t_ret,
+            mixed_air_humidity_ratio=w_ret,
+            return_air_temperature=t_ret,
+            coil_leaving_temperature=t_ret,
+            duct_static_pressure=0.0,
+            fan_speed=0.0,
+            fan_pressure_rise=0.0,
+            fan_efficiency=0.0,
+            fan_power=0.0,
+            zone_mass_flow=zone[0],
+            zone_volume_flow=zone[1],
+            vav_damper=zone[2],
+            oa_damper=y_oa,
+            return_damper=y_ret,
+            cooling_valve=0.0,
+            chw_volume_flow=0.0,
+            chw_mass_flow=0.0,
+            chw_supply_temperature=t_sp,
+            chw_return_temperature=t_sp,
+            chw_supply_setpoint=t_sp,
+            coil_sensible_load=0.0,
+            coil_latent_load=0.0,
+            coil_total_load=0.0,
+            coil_water_side_load=0.0,
+            chiller_load=0.0,
+            chiller_power=0.0,
+            chiller_cop=math.nan,
+            chiller_plr=0.0,
+            supply_air_temperature_measured=self._measure(t_ret),
+            fan_shaft_power=0.0,
+            fan_heat_to_air=0.0,
         )
 
 

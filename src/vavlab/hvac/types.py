@@ -1,4 +1,4 @@
-"""Plant interface: design values, commands, boundary conditions and state.
+"""Plant interface: commands, boundary conditions and state (and the design, re-exported).
 
 The plant (:class:`vavlab.hvac.plant.Plant`) is solved at a fixed HVAC step. At every step it
 takes :class:`PlantInputs` (outdoor and zone conditions from EnergyPlus) and
@@ -8,6 +8,14 @@ Fast inner loops are treated as converged within one HVAC step: the supply fan V
 the duct static pressure at its setpoint (fan speed clamped to [min speed, 1]) and each VAV
 box damper holds its airflow setpoint (position clamped to [0, 1]). Where a limit binds,
 the network solution decides what pressure and flows result.
+
+This module is compiled (``vavlab.COMPILED_MODULES``): the three per-step types are native
+classes, whose fields the compiled plant, controllers and recorder read and write directly
+(no instance dictionary). They are dataclasses with an explicit ``__init__`` (the one
+``dataclasses`` would generate stays interpreted): same fields, order, defaults, ``repr`` and
+``==``. Compiled, a ``float`` field holds a Python float (a NumPy float or an int given to it is
+converted), and ``fan_on`` holds ``bool(value)``; an attribute that is not a field cannot be
+set. :class:`~vavlab.hvac.design.PlantDesign` is re-exported from :mod:`vavlab.hvac.design`.
 """
 
 from __future__ import annotations
@@ -16,73 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vavlab.hvac.design import PlantDesign
 
-@dataclass(frozen=True)
-class PlantDesign:
-    """Design (sizing) values of the AHU, VAV boxes and chiller.
-
-    Built by :func:`vavlab.hvac.sizing.size_plant` from the building's zones.
-
-    Attributes
-    ----------
-    zones : tuple of str
-        Zone names, one VAV box each, in array order.
-    floor_area : np.ndarray
-        Zone floor areas [m²].
-    volume : np.ndarray
-        Zone air volumes [m³].
-    zone_design_mass_flow : np.ndarray
-        Zone design (maximum cooling) supply air mass flow [kg/s].
-    zone_min_oa : np.ndarray
-        Zone outdoor air requirement V_oz [m³/s] (62.1 rates / E_z).
-    fan_nominal_mass_flow : float
-        Supply fan nominal mass flow [kg/s] (0.7 x sum of zone design flows).
-    fan_design_pressure : float
-        Fan design total pressure rise [Pa].
-    fan_min_speed : float
-        Minimum fan speed signal [-].
-    duct_pressure_min, duct_pressure_max : float
-        Duct static pressure setpoint range at fan discharge [Pa].
-    oa_uncorrected : float
-        System uncorrected outdoor air V_ou [m³/s].
-    oa_design_total : float
-        System design outdoor air V_ot = V_ou / E_v [m³/s].
-    coil_design_duty : float
-        Cooling coil design total duty [W].
-    coil_design_water_flow : float
-        Coil design chilled water mass flow [kg/s].
-    coil_design_water_inlet : float
-        Design chilled water supply temperature [°C].
-    chiller_capacity : float
-        Chiller reference capacity [W].
-    chiller_cop : float
-        Chiller reference COP [-].
-    """
-
-    zones: tuple[str, ...]
-    floor_area: np.ndarray
-    volume: np.ndarray
-    zone_design_mass_flow: np.ndarray
-    zone_min_oa: np.ndarray
-    fan_nominal_mass_flow: float
-    fan_design_pressure: float
-    fan_min_speed: float
-    duct_pressure_min: float
-    duct_pressure_max: float
-    oa_uncorrected: float
-    oa_design_total: float
-    coil_design_duty: float
-    coil_design_water_flow: float
-    coil_design_water_inlet: float
-    chiller_capacity: float
-    chiller_cop: float
-
-    @property
-    def n_zones(self) -> int:
-        return len(self.zones)
+__all__ = ["PlantCommands", "PlantDesign", "PlantInputs", "PlantState"]
 
 
-@dataclass
+@dataclass(init=False)
 class PlantCommands:
     """Actuator commands for one HVAC step.
 
@@ -113,8 +60,26 @@ class PlantCommands:
     cooling_valve: float
     chw_supply_setpoint: float
 
+    def __init__(
+        self,
+        fan_on: object,
+        duct_static_pressure_setpoint: float,
+        zone_flow_setpoint: np.ndarray,
+        oa_damper: float,
+        return_damper: float,
+        cooling_valve: float,
+        chw_supply_setpoint: float,
+    ) -> None:
+        self.fan_on = bool(fan_on)
+        self.duct_static_pressure_setpoint = duct_static_pressure_setpoint
+        self.zone_flow_setpoint = zone_flow_setpoint
+        self.oa_damper = oa_damper
+        self.return_damper = return_damper
+        self.cooling_valve = cooling_valve
+        self.chw_supply_setpoint = chw_supply_setpoint
 
-@dataclass
+
+@dataclass(init=False)
 class PlantInputs:
     """Boundary conditions for one HVAC step (held constant over the step).
 
@@ -138,8 +103,22 @@ class PlantInputs:
     zone_temperature: np.ndarray
     zone_humidity_ratio: np.ndarray
 
+    def __init__(
+        self,
+        outdoor_drybulb: float,
+        outdoor_humidity_ratio: float,
+        pressure: float,
+        zone_temperature: np.ndarray,
+        zone_humidity_ratio: np.ndarray,
+    ) -> None:
+        self.outdoor_drybulb = outdoor_drybulb
+        self.outdoor_humidity_ratio = outdoor_humidity_ratio
+        self.pressure = pressure
+        self.zone_temperature = zone_temperature
+        self.zone_humidity_ratio = zone_humidity_ratio
 
-@dataclass
+
+@dataclass(init=False)
 class PlantState:
     """Plant state after one HVAC step; every DRL observation of the plant is here.
 
@@ -250,3 +229,79 @@ class PlantState:
     fan_shaft_power: float = 0.0
     #: Fan heat to the supply air [W]: shaft power + motor losses in the air stream.
     fan_heat_to_air: float = 0.0
+
+    def __init__(
+        self,
+        supply_air_temperature: float,
+        supply_air_humidity_ratio: float,
+        supply_air_mass_flow: float,
+        supply_air_volume_flow: float,
+        outdoor_air_volume_flow: float,
+        mixed_air_temperature: float,
+        mixed_air_humidity_ratio: float,
+        return_air_temperature: float,
+        coil_leaving_temperature: float,
+        duct_static_pressure: float,
+        fan_speed: float,
+        fan_pressure_rise: float,
+        fan_efficiency: float,
+        fan_power: float,
+        zone_mass_flow: np.ndarray,
+        zone_volume_flow: np.ndarray,
+        vav_damper: np.ndarray,
+        oa_damper: float,
+        return_damper: float,
+        cooling_valve: float,
+        chw_volume_flow: float,
+        chw_mass_flow: float,
+        chw_supply_temperature: float,
+        chw_return_temperature: float,
+        chw_supply_setpoint: float,
+        coil_sensible_load: float,
+        coil_latent_load: float,
+        coil_total_load: float,
+        coil_water_side_load: float,
+        chiller_load: float,
+        chiller_power: float,
+        chiller_cop: float,
+        chiller_plr: float,
+        supply_air_temperature_measured: float = float("nan"),
+        fan_shaft_power: float = 0.0,
+        fan_heat_to_air: float = 0.0,
+    ) -> None:
+        self.supply_air_temperature = supply_air_temperature
+        self.supply_air_humidity_ratio = supply_air_humidity_ratio
+        self.supply_air_mass_flow = supply_air_mass_flow
+        self.supply_air_volume_flow = supply_air_volume_flow
+        self.outdoor_air_volume_flow = outdoor_air_volume_flow
+        self.mixed_air_temperature = mixed_air_temperature
+        self.mixed_air_humidity_ratio = mixed_air_humidity_ratio
+        self.return_air_temperature = return_air_temperature
+        self.coil_leaving_temperature = coil_leaving_temperature
+        self.duct_static_pressure = duct_static_pressure
+        self.fan_speed = fan_speed
+        self.fan_pressure_rise = fan_pressure_rise
+        self.fan_efficiency = fan_efficiency
+        self.fan_power = fan_power
+        self.zone_mass_flow = zone_mass_flow
+        self.zone_volume_flow = zone_volume_flow
+        self.vav_damper = vav_damper
+        self.oa_damper = oa_damper
+        self.return_damper = return_damper
+        self.cooling_valve = cooling_valve
+        self.chw_volume_flow = chw_volume_flow
+        self.chw_mass_flow = chw_mass_flow
+        self.chw_supply_temperature = chw_supply_temperature
+        self.chw_return_temperature = chw_return_temperature
+        self.chw_supply_setpoint = chw_supply_setpoint
+        self.coil_sensible_load = coil_sensible_load
+        self.coil_latent_load = coil_latent_load
+        self.coil_total_load = coil_total_load
+        self.coil_water_side_load = coil_water_side_load
+        self.chiller_load = chiller_load
+        self.chiller_power = chiller_power
+        self.chiller_cop = chiller_cop
+        self.chiller_plr = chiller_plr
+        self.supply_air_temperature_measured = supply_air_temperature_measured
+        self.fan_shaft_power = fan_shaft_power
+        self.fan_heat_to_air = fan_heat_to_air
