@@ -29,6 +29,7 @@ COMPILED = [
     "src/vavlab/hvac/plant.py",
     "src/vavlab/control/blocks.py",
     "src/vavlab/control/memo.py",
+    "src/vavlab/control/optimal_start.py",
     "src/vavlab/control/swt.py",
     "src/vavlab/control/g36_zone.py",
     "src/vavlab/control/a2006.py",

@@ -38,6 +38,7 @@ COMPILED_MODULES = (
     "vavlab.hvac.plant",
     "vavlab.control.blocks",
     "vavlab.control.memo",
+    "vavlab.control.optimal_start",
     "vavlab.control.swt",
     "vavlab.control.g36_zone",
     "vavlab.control.a2006",

@@ -144,3 +144,25 @@ def test_status_memo_answers_as_the_schedule_and_follows_a_new_one():
     # the late schedule starts in 30 min
     assert memo.status(default, 6.5, 2, False) == (True, default.time_to_next_hvac_start(6.5, 2))
     assert memo.status(late, 6.5, 2, False) == (False, 1800.0)
+
+
+def test_occupancy_memo_answers_as_the_schedule_and_follows_a_new_one():
+    """The loop's memo of ``occupancy_fraction`` gives the schedule's own fraction at every 5-min
+    zone-step start of a week (both holiday flags), per schedule object, and passes a bad day
+    of week to the schedule, which raises its own error."""
+    from vavlab.control.memo import OccupancyMemo
+
+    memo = OccupancyMemo()
+    default = StudySchedule()
+    other = StudySchedule(occupancy_profile=((0.0, 12.0, 0.25), (12.0, 24.0, 0.75)))
+    for sched in (default, other, default):  # switching back and forth: no stale answers
+        for dow in range(1, 8):
+            for holiday in (False, True):
+                for k in range(288):
+                    hour = k / 12.0
+                    got = memo.fraction(sched, hour, dow, holiday)
+                    assert type(got) is float and got == sched.occupancy_fraction(hour, dow, holiday)
+    # by hand: Monday 13:00 under the second profile is 0.75; Sunday (1) is not a working day
+    assert memo.fraction(other, 13.0, 2, False) == 0.75 and memo.fraction(other, 13.0, 1, False) == 0.0
+    with pytest.raises(ValueError):
+        memo.fraction(default, 10.0, 9, False)

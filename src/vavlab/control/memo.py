@@ -1,10 +1,12 @@
-"""Memo of a schedule's HVAC status for the compiled controllers (a compiled module).
+"""Memos of a schedule's HVAC status and occupancy for the compiled loop (a compiled module).
 
 A :class:`~vavlab.control.schedule.StudySchedule` is a frozen value: its ``hvac_status(hour,
-day_of_week, holiday)`` is a pure function of the three arguments. The HVAC steps of every
-day start at the same hours, so a month asks about 1 440 distinct (hour, day) pairs tens of
-thousands of times; :class:`HVACStatusMemo` answers the repeats from a dictionary instead of
-calling the schedule again (≈ 0.1 µs instead of ≈ 3 µs per HVAC step).
+day_of_week, holiday)`` and ``occupancy_fraction(...)`` are pure functions of the three
+arguments. The HVAC steps of every day start at the same hours, so a month asks about 1 440
+distinct (hour, day) pairs tens of thousands of times; :class:`HVACStatusMemo` (the
+controllers, every HVAC step) and :class:`OccupancyMemo` (the observation, every zone step)
+answer the repeats from a dictionary instead of calling the schedule again (≈ 0.1 µs instead
+of ≈ 3 µs).
 """
 
 from __future__ import annotations
@@ -38,6 +40,37 @@ class HVACStatusMemo:
         hit = memo.get(hour)
         if hit is None:
             hit = schedule.hvac_status(hour, day_of_week, holiday)
+            if self._size >= MEMO_SIZE:
+                self._clear()
+            memo[hour] = hit
+            self._size += 1
+        return hit
+
+    def _clear(self) -> None:
+        for memo in self._days:
+            memo.clear()
+        self._size = 0
+
+
+class OccupancyMemo:
+    """``schedule.occupancy_fraction(hour, day_of_week, holiday)``, memoised per schedule object."""
+
+    def __init__(self) -> None:
+        self._schedule: StudySchedule | None = None
+        self._days: list[dict[float, float]] = [{} for _ in range(16)]  # as HVACStatusMemo's
+        self._size = 0
+
+    def fraction(self, schedule: StudySchedule, hour: float, day_of_week: int, holiday: bool) -> float:
+        """Occupancy fraction [-] as ``schedule.occupancy_fraction`` gives it."""
+        if schedule is not self._schedule:
+            self._schedule = schedule
+            self._clear()
+        if not 1 <= day_of_week <= 7:
+            return schedule.occupancy_fraction(hour, day_of_week, holiday)  # raises the schedule's error
+        memo = self._days[day_of_week + (8 if holiday else 0)]
+        hit = memo.get(hour)
+        if hit is None:
+            hit = float(schedule.occupancy_fraction(hour, day_of_week, holiday))
             if self._size >= MEMO_SIZE:
                 self._clear()
             memo[hour] = hit

@@ -39,23 +39,6 @@ class OptimalStart:
         Optimal start time before any slope is learned [s] (3600 s).
     """
 
-    __slots__ = (
-        "n",
-        "sign",
-        "t_opt_max",
-        "n_day",
-        "u_low",
-        "u_high",
-        "t_opt_default",
-        "_slopes",
-        "_sampled",
-        "_meas",
-        "_t_meas",
-        "_d0",
-        "_sys_on",
-        "t_opt",
-    )
-
     def __init__(
         self,
         n_zones: int,
@@ -80,13 +63,18 @@ class OptimalStart:
 
     def reset(self) -> None:
         n = self.n
-        self._slopes = [deque(maxlen=self.n_day) for _ in range(n)]
+        self._slopes: list[deque[float]] = [deque(maxlen=self.n_day) for _ in range(n)]
         self._sampled = False
         self._meas = [False] * n
         self._t_meas = [0.0] * n
         self._d0 = [0.0] * n
         self._sys_on = False
         self.t_opt = [0.0] * n
+        # kept with the lists they summarise, so that a step without an event reads two fields
+        # instead of scanning the lists: True in self._meas, any(self.t_opt), max(self.t_opt)
+        self._n_meas = 0
+        self._t_any = False
+        self._t_max = 0.0
 
     def mean_slope(self, i: int) -> float:
         """Mean learned slope of zone ``i`` [K/s] (nan before the first start-up)."""
@@ -120,13 +108,18 @@ class OptimalStart:
         sg, n = self.sign, self.n
         # learning: time from the system start until each zone reaches its setpoint
         if system_on and not self._sys_on:
+            k = 0
             for i in range(n):
                 d = sg * (zone_temperature[i] - setpoint_occupied)
-                self._meas[i] = d > self.u_low
+                m = d > self.u_low
+                self._meas[i] = m
+                if m:
+                    k += 1
                 self._t_meas[i] = 0.0
                 self._d0[i] = d
+            self._n_meas = k
         elif system_on:
-            if True in self._meas:
+            if self._n_meas > 0:
                 for i in range(n):
                     if self._meas[i]:
                         self._t_meas[i] += dt
@@ -135,22 +128,32 @@ class OptimalStart:
                         if d <= self.u_low or t >= self.t_opt_max:
                             self._slopes[i].append(self._d0[i] / min(t, self.t_opt_max))
                             self._meas[i] = False
-        elif True in self._meas:
+                            self._n_meas -= 1
+        elif self._n_meas > 0:
             self._meas = [False] * n
+            self._n_meas = 0
         self._sys_on = system_on
         # prediction: one sample t_opt_max before occupancy, held until occupancy
         if occupied:
             self._sampled = False
-            if any(self.t_opt):
-                self.t_opt = [0.0] * n
+            if self._t_any:
+                self._set_t_opt([0.0] * n)
         elif not self._sampled and t_next <= self.t_opt_max:
             self._sampled = True
+            t_opt = self.t_opt
             for i in range(n):
                 d = sg * (zone_temperature[i] - setpoint_occupied)
                 if d <= self.u_high:
-                    self.t_opt[i] = 0.0
+                    t_opt[i] = 0.0
                 elif self._slopes[i]:
-                    self.t_opt[i] = min(d / self.mean_slope(i), self.t_opt_max)
+                    t_opt[i] = min(d / self.mean_slope(i), self.t_opt_max)
                 else:
-                    self.t_opt[i] = self.t_opt_default
-        return max(self.t_opt)
+                    t_opt[i] = self.t_opt_default
+            self._set_t_opt(t_opt)
+        return self._t_max
+
+    def _set_t_opt(self, t_opt: list[float]) -> None:
+        """Set the zones' optimal start times [s] and their summaries (any, max)."""
+        self.t_opt = t_opt
+        self._t_any = any(t_opt)
+        self._t_max = max(t_opt)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from vavlab.control.base import Controller
+from vavlab.control.memo import OccupancyMemo
 from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
@@ -112,6 +113,7 @@ class HVACSystem:
         self._cache_zone: ZoneStepState | None = None
         self._inputs: PlantInputs | None = None
         self._occupancy = 0.0
+        self._occ_memo = OccupancyMemo()  # the schedule's occupancy fraction, memoised
         self._forecast = np.zeros(4)
         self._hour0 = 0.0  # the zone step's start hour [h]
         self._off_key: tuple | None = None
@@ -158,7 +160,7 @@ class HVACSystem:
                 z.zone_temperature,
                 z.zone_humidity_ratio,
             )
-            self._occupancy = self.schedule.occupancy_fraction(hour0, z.day_of_week, z.holiday)
+            self._occupancy = self._occ_memo.fraction(self.schedule, hour0, z.day_of_week, z.holiday)
             self._forecast = self.forecast(z.month, z.day, hour0)
             self._hour0 = hour0
         return ControlObservation(
