@@ -116,8 +116,10 @@ class HVACSystem:
         self._occ_memo = OccupancyMemo()  # the schedule's occupancy fraction, memoised
         self._forecast = np.zeros(4)
         self._hour0 = 0.0  # the zone step's start hour [h]
-        self._off_key: tuple | None = None
+        # the fan-off state of this zone step and the three commands it was solved for
+        self._off_zone: ZoneStepState | None = None
         self._off_state: PlantState | None = None
+        self._off_oa = self._off_ret = self._off_chw = math.nan
         #: Set True to accumulate the wall time [s] of the controller's ``predict`` and of the
         #: plant step (with its zone-step bookkeeping) in :attr:`controller_seconds` and
         #: :attr:`plant_seconds` (``benchmarks/simulate_month.py``; two clock reads per HVAC step).
@@ -213,7 +215,8 @@ class HVACSystem:
         self._time_s = 0.0
         self._clear_acc()
         self._zstate = None
-        self._off_key = None
+        self._off_zone = None
+        self._off_state = None
         self.controller_seconds = 0.0
         self.plant_seconds = 0.0
         self._begin(first)
@@ -241,13 +244,20 @@ class HVACSystem:
             # With the fan off the plant state depends only on the zone step's inputs and
             # these three commands: reuse it within the zone step (NaN never matches, so bad
             # commands still reach the plant's validation).
-            key = (z, commands.oa_damper, commands.return_damper, commands.chw_supply_setpoint)
-            if self._off_key is not None and self._off_key[0] is z and key[1:] == self._off_key[1:]:
-                assert self._off_state is not None
-                state = self._off_state
+            oa, ret, chw = commands.oa_damper, commands.return_damper, commands.chw_supply_setpoint
+            off = self._off_state
+            if (
+                off is not None
+                and self._off_zone is z
+                and oa == self._off_oa
+                and ret == self._off_ret
+                and chw == self._off_chw
+            ):
+                state = off
             else:
                 state = self.plant.step(inputs, commands)
-                self._off_key, self._off_state = key, state
+                self._off_zone, self._off_state = z, state
+                self._off_oa, self._off_ret, self._off_chw = oa, ret, chw
         self.plant_state = state
         if state.supply_air_mass_flow > 0.0:
             msum, mt, mw = self._acc

@@ -469,9 +469,17 @@ class Plant:
     def _off_state(self, tz: list, wz: list, y_oa: float, y_ret: float, t_sp: float) -> PlantState:
         n = self._n
         mw = self._w_design
-        s = sum(mw)
-        t_ret = sum(m * t for m, t in zip(mw, tz)) / s
-        w_ret = sum(m * w for m, w in zip(mw, wz)) / s
+        # the sums of sum(): left to right from 0 (one loop instead of three generators)
+        s = 0.0
+        st = 0.0
+        sw = 0.0
+        for i in range(n):
+            m = mw[i]
+            s += m
+            st += m * tz[i]
+            sw += m * wz[i]
+        t_ret = st / s
+        w_ret = sw / s
         zone = np.array([[0.0] * n, [0.0] * n, self._last_dampers])
         return PlantState(
             supply_air_temperature=t_ret,
