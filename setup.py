@@ -28,6 +28,7 @@ COMPILED = [
     "src/vavlab/hvac/kernel.py",
     "src/vavlab/hvac/plant.py",
     "src/vavlab/control/blocks.py",
+    "src/vavlab/control/weekly.py",
     "src/vavlab/control/memo.py",
     "src/vavlab/control/optimal_start.py",
     "src/vavlab/control/swt.py",

@@ -37,6 +37,7 @@ COMPILED_MODULES = (
     "vavlab.hvac.kernel",
     "vavlab.hvac.plant",
     "vavlab.control.blocks",
+    "vavlab.control.weekly",
     "vavlab.control.memo",
     "vavlab.control.optimal_start",
     "vavlab.control.swt",

@@ -144,6 +144,12 @@ def test_status_memo_answers_as_the_schedule_and_follows_a_new_one():
     # the late schedule starts in 30 min
     assert memo.status(default, 6.5, 2, False) == (True, default.time_to_next_hvac_start(6.5, 2))
     assert memo.status(late, 6.5, 2, False) == (False, 1800.0)
+    # round-off just outside [0, 24) is pulled inside by the schedule, whose answer the memo gives
+    for hour in (-5e-7, 24.0 - 1e-7, 24.0 + 5e-7):
+        for dow in (1, 2, 6, 7):
+            assert memo.status(late, hour, dow, False) == late.hvac_status(hour, dow, False)
+    with pytest.raises(ValueError, match="hour"):
+        memo.status(default, 24.5, 2, False)
 
 
 def test_occupancy_memo_answers_as_the_schedule_and_follows_a_new_one():

@@ -132,3 +132,30 @@ def test_not_an_epw(tmp_path):
     path.write_text("hello\n")
     with pytest.raises(WeatherFileError, match="only 1 lines"):
         read_epw(path)
+
+
+def test_memo_tables_give_the_forecast_itself_and_only_for_a_perfect_one():
+    """The compiled loop calls ``interp.perfect_forecast`` with ``memo_tables()``: the values must
+    be the forecast's own at every zone-step start of a day, each call a fresh copy; a noisy
+    forecast or a subclass with its own ``__call__`` gives None (the loop calls the object)."""
+    from vavlab.weather.interp import perfect_forecast
+
+    wx = read_epw(None)
+    fc = OutdoorForecast(wx)
+    tables = fc.memo_tables()
+    assert tables is not None
+    for k in range(288):
+        hour = k / 12.0
+        got = perfect_forecast(tables[0], tables[1], tables[2], tables[3], 7, 15, hour, tables[4])
+        ref = OutdoorForecast(wx)(7, 15, hour)  # a fresh memo: computed, not copied
+        assert np.array_equal(got, ref) and got.dtype == ref.dtype
+        got[:] = -99.0  # the caller's copy: the memo keeps its values
+        assert np.array_equal(fc(7, 15, hour), ref)
+    assert np.array_equal(fc(np.int64(7), np.int64(15), np.float64(6.5)), fc(7, 15, 6.5))
+    assert OutdoorForecast(wx, noise_std=0.5, seed=1).memo_tables() is None
+
+    class Shifted(OutdoorForecast):
+        def __call__(self, month, day, hour):
+            return super().__call__(month, day, hour) + 1.0
+
+    assert Shifted(wx).memo_tables() is None

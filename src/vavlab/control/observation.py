@@ -9,8 +9,8 @@ Re-exported by :mod:`vavlab.control.base`, where the controller interface is.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import SupportsInt
+from dataclasses import dataclass, fields
+from typing import Any, SupportsInt
 
 import numpy as np
 
@@ -102,3 +102,7 @@ class ControlObservation:
         self.occupancy = occupancy
         self.outdoor_forecast = outdoor_forecast
         self.plant = plant
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle and copy through __init__ (a native class has no instance dictionary to restore)
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))

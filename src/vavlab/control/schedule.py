@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from vavlab.control import weekly
+
 #: Weekday occupancy fraction of the study (system.md §2): (start hour, end hour, fraction).
 WEEKDAY_OCCUPANCY: tuple[tuple[float, float, float], ...] = (
     (0.0, 6.0, 0.0),
@@ -25,7 +27,7 @@ WEEKDAY_OCCUPANCY: tuple[tuple[float, float, float], ...] = (
 
 # Hour tolerance [h] (3.6 ms): step start times summed from fractions of an hour may land
 # a hair before a schedule boundary (5.9999999 h must count as 06:00).
-_EPS_H = 1e-6
+_EPS_H = weekly.EPS_H
 
 #: EnergyPlus day-of-week numbers of Monday ... Friday.
 WEEKDAYS: tuple[int, ...] = (2, 3, 4, 5, 6)
@@ -90,39 +92,29 @@ class StudySchedule:
         """True on a working day (not a holiday when ``holidays_off``)."""
         return day_of_week in self.working_days and not (holiday and self.holidays_off)
 
+    def _working(self, day_of_week: int, holiday: bool) -> bool:
+        return weekly.is_working_day(self.working_days, self.holidays_off, int(day_of_week), bool(holiday))
+
     def hvac_available(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """HVAC schedule on (the 'occupied' input of both sequences)."""
         hour = _check_hour(hour, day_of_week)
-        h = hour + _EPS_H
-        return self.is_working_day(day_of_week, holiday) and self.hvac_start <= h < self.hvac_stop
+        return weekly.in_window(self.hvac_start, self.hvac_stop, self._working(day_of_week, holiday), hour)
 
     def occupied(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """Building occupied (drives internal gains only)."""
         hour = _check_hour(hour, day_of_week)
-        h = hour + _EPS_H
-        return self.is_working_day(day_of_week, holiday) and self.occupied_start <= h < self.occupied_stop
+        return weekly.in_window(self.occupied_start, self.occupied_stop, self._working(day_of_week, holiday), hour)
 
     def occupancy_fraction(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
         """Occupancy fraction of the people schedule [-]."""
         hour = _check_hour(hour, day_of_week)
-        if not self.is_working_day(day_of_week, holiday):
-            return 0.0
-        h = hour + _EPS_H
-        for a, b, f in self.occupancy_profile:
-            if a <= h < b:
-                return f
-        return self.occupancy_profile[-1][2]
+        return weekly.occupancy_fraction(self.occupancy_profile, self._working(day_of_week, holiday), hour)
 
     def hvac_status(self, hour: float, day_of_week: int, holiday: bool = False) -> tuple[bool, float]:
         """(``hvac_available``, ``time_to_next_hvac_start``) in one call, for the controllers."""
         hour = _check_hour(hour, day_of_week)
-        working = self.is_working_day(day_of_week, holiday)
-        h = hour + _EPS_H
-        if h < self.hvac_start and working:
-            return False, (self.hvac_start - hour) * 3600.0
-        return (
-            working and self.hvac_start <= h < self.hvac_stop,
-            self.time_to_next_hvac_start(hour, day_of_week, holiday),
+        return weekly.hvac_status(
+            self.hvac_start, self.hvac_stop, self.working_days, self.holidays_off, hour, int(day_of_week), bool(holiday)
         )
 
     def time_to_next_hvac_start(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
@@ -132,10 +124,6 @@ class StudySchedule:
         library's ``OccupancySchedule``. Future days are assumed not to be holidays.
         """
         hour = _check_hour(hour, day_of_week)
-        for k in range(8):
-            dow = (day_of_week - 1 + k) % 7 + 1
-            working = self.is_working_day(dow, holiday) if k == 0 else dow in self.working_days
-            start = 24.0 * k + self.hvac_start
-            if working and start > hour + _EPS_H:
-                return (start - hour) * 3600.0
-        raise RuntimeError("no HVAC start within a week")  # unreachable: working_days non-empty
+        return weekly.time_to_next_start(
+            self.hvac_start, self.working_days, self.holidays_off, hour, int(day_of_week), bool(holiday)
+        )

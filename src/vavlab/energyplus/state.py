@@ -10,8 +10,8 @@ new empty dict); compiled, ``float`` fields hold Python floats, ``holiday`` and 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import SupportsInt
+from dataclasses import dataclass, fields
+from typing import Any, SupportsInt
 
 import numpy as np
 
@@ -100,3 +100,7 @@ class ZoneStepState:
         self.outdoor_humidity_ratio = outdoor_humidity_ratio
         self.outdoor_pressure = outdoor_pressure
         self.extra = {} if extra is None else extra
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle and copy through __init__ (a native class has no instance dictionary to restore)
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))

@@ -14,6 +14,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from vavlab.hvac.plant import Plant
 from vavlab.hvac.sizing import size_plant
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
 from vavlab.weather import OutdoorForecast
+from vavlab.weather.interp import perfect_forecast
 
 
 @dataclass
@@ -115,6 +117,8 @@ class HVACSystem:
         self._occupancy = 0.0
         self._occ_memo = OccupancyMemo()  # the schedule's occupancy fraction, memoised
         self._forecast = np.zeros(4)
+        #: the forecast's memo and tables (OutdoorForecast.memo_tables, read at each reset)
+        self._fc_tables: tuple[dict[tuple[int, float, float], Any], list[float], float, list[float], int] | None = None
         self._hour0 = 0.0  # the zone step's start hour [h]
         # the fan-off state of this zone step and the three commands it was solved for
         self._off_zone: ZoneStepState | None = None
@@ -163,7 +167,11 @@ class HVACSystem:
                 z.zone_humidity_ratio,
             )
             self._occupancy = self._occ_memo.fraction(self.schedule, hour0, z.day_of_week, z.holiday)
-            self._forecast = self.forecast(z.month, z.day, hour0)
+            fc = self._fc_tables
+            if fc is None:
+                self._forecast = self.forecast(z.month, z.day, hour0)
+            else:  # a perfect OutdoorForecast: its compiled memo function, called directly
+                self._forecast = perfect_forecast(fc[0], fc[1], fc[2], fc[3], z.month, z.day, hour0, fc[4])
             self._hour0 = hour0
         return ControlObservation(
             self._time_s,
@@ -208,6 +216,8 @@ class HVACSystem:
                 f"({first.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
             )
         self._n_sub = int(round(ratio))
+        tables = getattr(self.forecast, "memo_tables", None)
+        self._fc_tables = tables() if tables is not None else None
         self.plant = Plant(self.design, dt=self.dt, chiller_clamp_to_data=self.config.chiller_clamp_to_data)
         self.plant_state = None
         self.last_zone_state = None

@@ -20,7 +20,8 @@ set. :class:`~vavlab.hvac.design.PlantDesign` is re-exported from :mod:`vavlab.h
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -78,6 +79,10 @@ class PlantCommands:
         self.cooling_valve = cooling_valve
         self.chw_supply_setpoint = chw_supply_setpoint
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle and copy through __init__ (a native class has no instance dictionary to restore)
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
+
 
 @dataclass(init=False)
 class PlantInputs:
@@ -116,6 +121,10 @@ class PlantInputs:
         self.pressure = pressure
         self.zone_temperature = zone_temperature
         self.zone_humidity_ratio = zone_humidity_ratio
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle and copy through __init__ (a native class has no instance dictionary to restore)
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
 
 
 @dataclass(init=False)
@@ -305,3 +314,7 @@ class PlantState:
         self.supply_air_temperature_measured = supply_air_temperature_measured
         self.fan_shaft_power = fan_shaft_power
         self.fan_heat_to_air = fan_heat_to_air
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle and copy through __init__ (a native class has no instance dictionary to restore)
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))

@@ -8,15 +8,14 @@ perfect forecast equals what EnergyPlus will use at that time.
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
+from vavlab.weather import interp
 from vavlab.weather.epw import Weather
-from vavlab.weather.interp import hourly_interp
-
-#: Days before the first of each month in a non-leap year (Python ints: no numpy scalar per call).
-_DAYS_BEFORE_MONTH: tuple[int, ...] = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365)
 
 #: Perfect forecasts kept per :class:`OutdoorForecast` (one per distinct instant asked; a year at
 #: 12 zone steps per hour is 105 120): beyond, the memo starts again.
@@ -33,9 +32,7 @@ def hour_of_year(month: int, day: int, hour: float) -> float:
     hour : float
         Hour of day [h], 0–24.
     """
-    if not 1 <= month <= 12:
-        raise ValueError(f"month must be 1..12, got {month}")
-    return float((_DAYS_BEFORE_MONTH[month - 1] + day - 1) * 24 + hour)
+    return interp.hour_of_year(operator.index(month), float(day), float(hour))
 
 
 class OutdoorForecast:
@@ -76,7 +73,7 @@ class OutdoorForecast:
         self._t = np.arange(0, drybulb.size + 1, dtype=float)
         self._y = np.concatenate([[drybulb[-1]], drybulb])
         self._period = float(drybulb.size)
-        self._memo: dict[tuple[int, int, float], np.ndarray] = {}
+        self._memo: dict[tuple[int, float, float], Any] = {}
         self._y_list: list[float] = self._y.tolist()
         self._h_list: list[float] = horizons.tolist()
 
@@ -99,12 +96,23 @@ class OutdoorForecast:
         if self.noise_std > 0:
             values = self.temperature_at(hour_of_year(month, day, hour) + self.horizons_h)
             return values + self._rng.normal(0.0, self.noise_std * np.sqrt(self.horizons_h))
-        key = (month, day, hour)
-        known = self._memo.get(key)
-        if known is None:
-            # np.interp's arithmetic value by value (vavlab.weather.interp): bit-identical
-            known = np.array(hourly_interp(self._y_list, self._period, hour_of_year(month, day, hour), self._h_list))
-            if len(self._memo) >= _MEMO_SIZE:
-                self._memo.clear()
-            self._memo[key] = known
-        return known.copy()
+        return interp.perfect_forecast(
+            self._memo,
+            self._y_list,
+            self._period,
+            self._h_list,
+            operator.index(month),
+            float(day),
+            float(hour),
+            _MEMO_SIZE,
+        )
+
+    def memo_tables(self) -> tuple[dict[tuple[int, float, float], Any], list[float], float, list[float], int] | None:
+        """What :func:`vavlab.weather.interp.perfect_forecast` needs to answer as this forecast
+        does (its memo, the hourly values, the period, the horizons, the memo size), or None for
+        a noisy forecast or a subclass with its own ``__call__``. The compiled loop reads it at
+        each reset and then calls the compiled function directly, not this object.
+        """
+        if self.noise_std > 0 or type(self).__call__ is not OutdoorForecast.__call__:
+            return None
+        return self._memo, self._y_list, self._period, self._h_list, _MEMO_SIZE
