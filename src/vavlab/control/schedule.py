@@ -90,31 +90,36 @@ class StudySchedule:
 
     def is_working_day(self, day_of_week: int, holiday: bool = False) -> bool:
         """True on a working day (not a holiday when ``holidays_off``)."""
-        return day_of_week in self.working_days and not (holiday and self.holidays_off)
-
-    def _working(self, day_of_week: int, holiday: bool) -> bool:
-        return weekly.is_working_day(self.working_days, self.holidays_off, int(day_of_week), bool(holiday))
+        return weekly.is_working_day(self.working_days, bool(self.holidays_off), day_of_week, bool(holiday))
 
     def hvac_available(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """HVAC schedule on (the 'occupied' input of both sequences)."""
         hour = _check_hour(hour, day_of_week)
-        return weekly.in_window(self.hvac_start, self.hvac_stop, self._working(day_of_week, holiday), hour)
+        return weekly.in_window(self.hvac_start, self.hvac_stop, self.is_working_day(day_of_week, holiday), hour)
 
     def occupied(self, hour: float, day_of_week: int, holiday: bool = False) -> bool:
         """Building occupied (drives internal gains only)."""
         hour = _check_hour(hour, day_of_week)
-        return weekly.in_window(self.occupied_start, self.occupied_stop, self._working(day_of_week, holiday), hour)
+        return weekly.in_window(
+            self.occupied_start, self.occupied_stop, self.is_working_day(day_of_week, holiday), hour
+        )
 
     def occupancy_fraction(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
         """Occupancy fraction of the people schedule [-]."""
         hour = _check_hour(hour, day_of_week)
-        return weekly.occupancy_fraction(self.occupancy_profile, self._working(day_of_week, holiday), hour)
+        return weekly.occupancy_fraction(self.occupancy_profile, self.is_working_day(day_of_week, holiday), hour)
 
     def hvac_status(self, hour: float, day_of_week: int, holiday: bool = False) -> tuple[bool, float]:
         """(``hvac_available``, ``time_to_next_hvac_start``) in one call, for the controllers."""
         hour = _check_hour(hour, day_of_week)
         return weekly.hvac_status(
-            self.hvac_start, self.hvac_stop, self.working_days, self.holidays_off, hour, int(day_of_week), bool(holiday)
+            self.hvac_start,
+            self.hvac_stop,
+            self.working_days,
+            bool(self.holidays_off),
+            hour,
+            int(day_of_week),
+            bool(holiday),
         )
 
     def time_to_next_hvac_start(self, hour: float, day_of_week: int, holiday: bool = False) -> float:
@@ -125,5 +130,5 @@ class StudySchedule:
         """
         hour = _check_hour(hour, day_of_week)
         return weekly.time_to_next_start(
-            self.hvac_start, self.working_days, self.holidays_off, hour, int(day_of_week), bool(holiday)
+            self.hvac_start, self.working_days, bool(self.holidays_off), hour, int(day_of_week), bool(holiday)
         )

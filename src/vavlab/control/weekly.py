@@ -20,8 +20,9 @@ from typing import Final
 EPS_H: Final = 1e-6
 
 
-def is_working_day(working_days: Sequence[int], holidays_off: bool, day_of_week: int, holiday: bool) -> bool:
-    """A working day: in ``working_days`` and not a holiday when ``holidays_off``."""
+def is_working_day(working_days: Sequence[int], holidays_off: bool, day_of_week: object, holiday: bool) -> bool:
+    """A working day: in ``working_days`` and not a holiday when ``holidays_off`` (``day_of_week``
+    as given: anything that compares with the ints of ``working_days``)."""
     return day_of_week in working_days and not (holiday and holidays_off)
 
 

@@ -14,7 +14,6 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -28,7 +27,7 @@ from vavlab.hvac.plant import Plant
 from vavlab.hvac.sizing import size_plant
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
 from vavlab.weather import OutdoorForecast
-from vavlab.weather.interp import perfect_forecast
+from vavlab.weather.interp import MemoTables, perfect_forecast
 
 
 @dataclass
@@ -118,7 +117,7 @@ class HVACSystem:
         self._occ_memo = OccupancyMemo()  # the schedule's occupancy fraction, memoised
         self._forecast = np.zeros(4)
         #: the forecast's memo and tables (OutdoorForecast.memo_tables, read at each reset)
-        self._fc_tables: tuple[dict[tuple[int, float, float], Any], list[float], float, list[float], int] | None = None
+        self._fc_tables: MemoTables | None = None
         self._hour0 = 0.0  # the zone step's start hour [h]
         # the fan-off state of this zone step and the three commands it was solved for
         self._off_zone: ZoneStepState | None = None

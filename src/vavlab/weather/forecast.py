@@ -107,7 +107,7 @@ class OutdoorForecast:
             _MEMO_SIZE,
         )
 
-    def memo_tables(self) -> tuple[dict[tuple[int, float, float], Any], list[float], float, list[float], int] | None:
+    def memo_tables(self) -> interp.MemoTables | None:
         """What :func:`vavlab.weather.interp.perfect_forecast` needs to answer as this forecast
         does (its memo, the hourly values, the period, the horizons, the memo size), or None for
         a noisy forecast or a subclass with its own ``__call__``. The compiled loop reads it at

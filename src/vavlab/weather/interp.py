@@ -16,6 +16,11 @@ import numpy as np
 _DAYS_BEFORE_MONTH: Final = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365)
 
 
+#: What :func:`perfect_forecast` needs besides the instant: the memo, the hourly values, the
+#: period [h], the horizons [h] and the memo's size (:meth:`OutdoorForecast.memo_tables`).
+MemoTables = tuple[dict[tuple[int, float, float], Any], list[float], float, list[float], int]
+
+
 def hour_of_year(month: int, day: float, hour: float) -> float:
     """Time since 1 January 00:00 of a non-leap year [h] (``month`` 1–12, ``day`` of the month,
     ``hour`` of the day [h]); :func:`vavlab.weather.forecast.hour_of_year` checks and calls it."""
