@@ -1,7 +1,7 @@
 # pre-commit install  (then every commit runs the checks .ci/run runs)
 repos:
   - repo: https://github.com/astral-sh/ruff-pre-commit
-    rev: v0.17.7
+    rev: v0.17.8
     hooks:
       - id: ruff-check
       - id: ruff-format

@@ -15,9 +15,13 @@ import completes.
 
 from __future__ import annotations
 
+import importlib
 import importlib.abc
 import importlib.machinery
+import importlib.util
+import os
 import sys
+import warnings
 from collections.abc import Sequence
 from types import ModuleType
 
@@ -50,10 +54,13 @@ COMPILED_MODULES = (
 )
 
 
+#: In the environment of ``pip install``: build no C extensions; in the environment of a run:
+#: run the per-step modules interpreted even where compiled ones are installed.
+PURE_PYTHON_ENV = "VAVLAB_PURE_PYTHON"
+
+
 def compiled_modules() -> tuple[str, ...]:
     """The modules of :data:`COMPILED_MODULES` that this installation runs compiled (imports them)."""
-    import importlib
-
     out = []
     for name in COMPILED_MODULES:
         loader = getattr(importlib.import_module(name), "__loader__", None)
@@ -68,11 +75,122 @@ def build_summary() -> str:
     if n == len(COMPILED_MODULES):
         return f"compiled (mypyc): all {n} per-step modules"
     if n == 0:
+        if _GATE.reason:
+            return f"pure Python ({_GATE.reason})"
         return (
             "pure Python (no compiled modules: built without a C compiler, "
-            "with VAVLAB_PURE_PYTHON=1, or run from the source tree)"
+            f"with {PURE_PYTHON_ENV}=1, or run from the source tree)"
         )
     return f"partly compiled: {n} of {len(COMPILED_MODULES)} per-step modules"
+
+
+def build_info() -> dict[str, object]:
+    """What the build of the installed wheel recorded: the SHA-256 of the C that mypyc generated
+    (``generated_c_sha256``; two builds of one commit agree, whatever else was installed) and
+    the versions of the build environment. Empty where nothing was compiled (an interpreted
+    install or the source tree)."""
+    import json
+
+    path = os.path.join(os.path.dirname(__file__), "_build_info.json")
+    if not os.path.isfile(path):
+        return {}
+    with open(path, encoding="utf-8") as f:
+        info: dict[str, object] = json.load(f)
+    return info
+
+
+class _Imported(importlib.abc.Loader):
+    """Loader of a module that the self-check has imported already: hands that module over."""
+
+    def __init__(self, module: ModuleType) -> None:
+        self.module = module
+        self.spec = module.__spec__
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
+        return self.module
+
+    def exec_module(self, module: ModuleType) -> None:
+        module.__spec__ = self.spec  # the import system set the alias spec; keep the real one
+
+
+class _NativeGate(importlib.abc.MetaPathFinder):
+    """Decides, at the first import of a per-step module, whether the compiled ones are used.
+
+    Where the installation holds compiled modules, :func:`vavlab.env.selfcheck.check_recording`
+    records one fixed plant state with them first. If that fails (a build that differs from the
+    sources), every module it imported is forgotten, one warning says so, and the per-step
+    modules are loaded from their ``.py`` files, as :data:`PURE_PYTHON_ENV` ``=1`` does on
+    purpose. Finds nothing for any other module.
+    """
+
+    def __init__(self) -> None:
+        self.native: bool | None = None  # None: not decided yet
+        self.reason = ""  # why the compiled modules are not used
+        self._deciding = False
+
+    def find_spec(
+        self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        if fullname not in _COMPILED or self._deciding:
+            return None
+        if self.native is None:
+            self._decide(fullname, path)
+            module = sys.modules.get(fullname)
+            if self.native and module is not None:  # imported by the check
+                return importlib.util.spec_from_loader(fullname, _Imported(module))
+        return None if self.native else _source_spec(fullname, path)
+
+    def _decide(self, fullname: str, path: Sequence[str] | None) -> None:
+        if os.environ.get(PURE_PYTHON_ENV, "0") == "1":
+            self.native, self.reason = False, f"{PURE_PYTHON_ENV}=1 in the environment"
+            return
+        spec = importlib.machinery.PathFinder.find_spec(fullname, path)
+        if spec is None or not isinstance(spec.loader, importlib.machinery.ExtensionFileLoader):
+            self.native = True  # nothing compiled to check: the modules run as installed
+            return
+        before = set(sys.modules)
+        self._deciding = True
+        try:
+            importlib.import_module("vavlab.env.selfcheck").check_recording()
+        except Exception as exc:
+            for name in set(sys.modules) - before:
+                if name == "vavlab" or name.startswith("vavlab."):
+                    del sys.modules[name]
+            self.native = False
+            self.reason = f"the compiled modules failed their self-check: {type(exc).__name__}: {exc}"
+            warnings.warn(
+                f"vavlab: {self.reason}. Running the interpreted modules instead (same results, "
+                "slower). Reinstall (pip install --force-reinstall --no-deps .) and, if this "
+                "stays, report it as a bug.",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        else:
+            self.native = True
+        finally:
+            self._deciding = False
+
+
+def _source_spec(fullname: str, path: Sequence[str] | None) -> importlib.machinery.ModuleSpec:
+    """The spec of ``fullname`` loaded from its ``.py`` file in ``path`` (its package's folders)."""
+    leaf = fullname.rpartition(".")[2]
+    for folder in path or ():
+        file = os.path.join(folder, leaf + ".py")
+        if os.path.isfile(file):
+            spec = importlib.util.spec_from_file_location(fullname, file)
+            if spec is not None:
+                return spec
+    raise ImportError(
+        f"{fullname}: its compiled module is not used ({_GATE.reason}) and its .py file is not "
+        f"installed in {list(path or ())}; reinstall vavlab (pip install --force-reinstall .)",
+        name=fullname,
+    )
+
+
+_COMPILED = frozenset(COMPILED_MODULES)
+_GATE = next((f for f in sys.meta_path if isinstance(f, _NativeGate)), None) or _NativeGate()
+if _GATE not in sys.meta_path:
+    sys.meta_path.insert(0, _GATE)
 
 
 def register_envs() -> None:

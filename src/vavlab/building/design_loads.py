@@ -39,6 +39,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vavlab.building.idf import Idf, IdfObject, parse_idf
 from vavlab.building.prepare import BuildingModelError, add_simulation_control, load_model, prepare_model
 from vavlab.energyplus.runner import run_energyplus
@@ -146,7 +148,7 @@ def coincident_fraction(zsz_csv: str | os.PathLike[str], zones: tuple[str, ...])
     if not peaks > 0:
         raise DesignLoadError(f"the zone sizing time series {path} has no cooling flow above zero")
     day_names = set().union(*(set(d) for d in by_zone.values()))
-    block = max(float(sum(d[n] for d in by_zone.values() if n in d).max()) for n in day_names)
+    block = max(float(np.asarray(sum(d[n] for d in by_zone.values() if n in d)).max()) for n in day_names)
     return min(1.0, block / peaks)
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from array import array
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import Any, Final
 
@@ -31,7 +31,7 @@ import pandas as pd
 from vavlab.control.base import Controller
 from vavlab.control.observation import ControlObservation
 from vavlab.env.system import HVACSystem
-from vavlab.hvac.types import PlantCommands, PlantState
+from vavlab.hvac.types import PER_ZONE_FIELDS, PlantCommands, PlantState
 
 #: PlantState fields averaged over a zone step (powers and loads); the others are sampled.
 AVERAGED: Final = (
@@ -44,8 +44,9 @@ AVERAGED: Final = (
     "coil_water_side_load",
 )
 
-#: The sampled PlantState fields in field order, and whether each holds one value per zone.
-SAMPLED: Final = tuple((f.name, "ndarray" in str(f.type)) for f in fields(PlantState) if f.name not in AVERAGED)
+#: The sampled PlantState fields in field order, and whether each holds one value per zone
+#: (:data:`~vavlab.hvac.types.PER_ZONE_FIELDS`).
+SAMPLED: Final = tuple((f.name, f.name in PER_ZONE_FIELDS) for f in fields(PlantState) if f.name not in AVERAGED)
 
 _NAN: Final = math.nan
 
@@ -87,6 +88,39 @@ def sampled_values(state: PlantState) -> list[Any]:
         state.fan_shaft_power,
         state.fan_heat_to_air,
     ]
+
+
+def plant_columns(zones: Sequence[str]) -> list[str]:
+    """Column names of a plant state's part of a record, in :func:`plant_row`'s order, then the
+    :data:`AVERAGED` powers: a per-zone field gives ``<field>:<zone>`` for each zone."""
+    names: list[str] = []
+    for name, per_zone in SAMPLED:
+        if per_zone:
+            for zone in zones:
+                names.append(f"{name}:{zone}")
+        else:
+            names.append(name)
+    return names + list(AVERAGED)
+
+
+def plant_row(state: PlantState, n_zones: int) -> tuple[list[float], bool]:
+    """The sampled values of ``state`` as the recorder stores them, in :func:`plant_columns`'s
+    order: each :data:`SAMPLED` field as a float, a per-zone field zone by zone (at most
+    ``n_zones`` values). Second: whether every per-zone field held exactly ``n_zones`` values."""
+    values = sampled_values(state)
+    row: list[float] = []
+    full = True
+    for k, (_name, per_zone) in enumerate(SAMPLED):
+        field_value: Any = values[k]
+        if per_zone:
+            seq: list[Any] = field_value.tolist()
+            if len(seq) != n_zones:
+                full = False
+            for j in range(min(n_zones, len(seq))):
+                row.append(float(seq[j]))
+        else:
+            row.append(float(field_value))
+    return row, full
 
 
 def forecast_keys(n: int) -> tuple[str, ...]:
@@ -194,13 +228,8 @@ class ZoneStepRecorder:
         self._info_keys: list[Any] = []
         #: the plant state's part of a record: the sampled fields (per zone where they are
         #: arrays), then the averaged ones
-        self._state_names: list[str] = []
-        for name, per_zone in SAMPLED:
-            if per_zone:
-                self._state_names += self._zone_cols[name]
-            else:
-                self._state_names.append(name)
-        self._state_names += AVERAGED
+        self._state_names: list[str] = plant_columns(zones)
+        self._n_zones = len(zones)
         self._flags: dict[tuple[float, int, bool], tuple[bool, bool]] = {}  # schedule flags memo
 
     @property
@@ -381,21 +410,10 @@ class ZoneStepRecorder:
                 names.append(col)
             self._info_keys, self._info_names = keys, names
         self._put_row(self._info_names, list(info.values()))
-        values = sampled_values(state)
-        zone_cols = self._zone_cols
-        row: list[Any] = []
+        row, full = plant_row(state, self._n_zones)
         names = self._state_names
-        for k, (name, per_zone) in enumerate(SAMPLED):
-            field_value: Any = values[k]
-            if per_zone:
-                seq: list[Any] = field_value.tolist()
-                m = len(zone_cols[name])
-                if len(seq) != m and names is self._state_names:
-                    names = self._state_names_of(values)  # a per-zone field of another length
-                for j in range(min(m, len(seq))):
-                    row.append(float(seq[j]))
-            else:
-                row.append(float(field_value))
+        if not full:  # a per-zone field of another length than the zones
+            names = self._state_names_of(sampled_values(state))
         n = self._steps
         sums = self._sums
         for k in range(len(AVERAGED)):

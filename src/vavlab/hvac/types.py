@@ -21,13 +21,13 @@ set. :class:`~vavlab.hvac.design.PlantDesign` is re-exported from :mod:`vavlab.h
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 
 from vavlab.hvac.design import PlantDesign
 
-__all__ = ["PlantCommands", "PlantDesign", "PlantInputs", "PlantState"]
+__all__ = ["PER_ZONE_FIELDS", "PlantCommands", "PlantDesign", "PlantInputs", "PlantState"]
 
 
 @dataclass(init=False)
@@ -318,3 +318,10 @@ class PlantState:
     def __reduce__(self) -> tuple[Any, ...]:
         # pickle and copy through __init__ (a native class has no instance dictionary to restore)
         return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
+
+
+#: The :class:`PlantState` fields that hold one value per zone (NumPy arrays in the order of the
+#: zones); every other field holds one float. Declared here, not read from the annotations: what
+#: ``dataclasses.fields`` reports as a field's type depends on the build (interpreted, the
+#: annotation's text; compiled, whatever type mypyc resolved when the wheel was built).
+PER_ZONE_FIELDS: Final = ("zone_mass_flow", "zone_volume_flow", "vav_damper")
