@@ -19,6 +19,7 @@ import importlib
 import importlib.abc
 import importlib.machinery
 import importlib.util
+import json
 import os
 import sys
 import warnings
@@ -89,8 +90,6 @@ def build_info() -> dict[str, object]:
     (``generated_c_sha256``; two builds of one commit agree, whatever else was installed) and
     the versions of the build environment. Empty where nothing was compiled (an interpreted
     install or the source tree)."""
-    import json
-
     path = os.path.join(os.path.dirname(__file__), "_build_info.json")
     if not os.path.isfile(path):
         return {}
@@ -99,76 +98,20 @@ def build_info() -> dict[str, object]:
     return info
 
 
-class _Imported(importlib.abc.Loader):
-    """Loader of a module that the self-check has imported already: hands that module over."""
-
-    def __init__(self, module: ModuleType) -> None:
-        self.module = module
-        self.spec = module.__spec__
-
-    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
-        return self.module
-
-    def exec_module(self, module: ModuleType) -> None:
-        module.__spec__ = self.spec  # the import system set the alias spec; keep the real one
-
-
 class _NativeGate(importlib.abc.MetaPathFinder):
-    """Decides, at the first import of a per-step module, whether the compiled ones are used.
-
-    Where the installation holds compiled modules, :func:`vavlab.env.selfcheck.check_recording`
-    records one fixed plant state with them first. If that fails (a build that differs from the
-    sources), every module it imported is forgotten, one warning says so, and the per-step
-    modules are loaded from their ``.py`` files, as :data:`PURE_PYTHON_ENV` ``=1`` does on
-    purpose. Finds nothing for any other module.
-    """
+    """Serves the per-step modules from their ``.py`` files once the compiled ones are ruled out
+    (:func:`_check_native`); finds nothing otherwise, or for any other module."""
 
     def __init__(self) -> None:
-        self.native: bool | None = None  # None: not decided yet
+        self.native = True
         self.reason = ""  # why the compiled modules are not used
-        self._deciding = False
 
     def find_spec(
         self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
     ) -> importlib.machinery.ModuleSpec | None:
-        if fullname not in _COMPILED or self._deciding:
+        if self.native or fullname not in _COMPILED:
             return None
-        if self.native is None:
-            self._decide(fullname, path)
-            module = sys.modules.get(fullname)
-            if self.native and module is not None:  # imported by the check
-                return importlib.util.spec_from_loader(fullname, _Imported(module))
-        return None if self.native else _source_spec(fullname, path)
-
-    def _decide(self, fullname: str, path: Sequence[str] | None) -> None:
-        if os.environ.get(PURE_PYTHON_ENV, "0") == "1":
-            self.native, self.reason = False, f"{PURE_PYTHON_ENV}=1 in the environment"
-            return
-        spec = importlib.machinery.PathFinder.find_spec(fullname, path)
-        if spec is None or not isinstance(spec.loader, importlib.machinery.ExtensionFileLoader):
-            self.native = True  # nothing compiled to check: the modules run as installed
-            return
-        before = set(sys.modules)
-        self._deciding = True
-        try:
-            importlib.import_module("vavlab.env.selfcheck").check_recording()
-        except Exception as exc:
-            for name in set(sys.modules) - before:
-                if name == "vavlab" or name.startswith("vavlab."):
-                    del sys.modules[name]
-            self.native = False
-            self.reason = f"the compiled modules failed their self-check: {type(exc).__name__}: {exc}"
-            warnings.warn(
-                f"vavlab: {self.reason}. Running the interpreted modules instead (same results, "
-                "slower). Reinstall (pip install --force-reinstall --no-deps .) and, if this "
-                "stays, report it as a bug.",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-        else:
-            self.native = True
-        finally:
-            self._deciding = False
+        return _source_spec(fullname, path)
 
 
 def _source_spec(fullname: str, path: Sequence[str] | None) -> importlib.machinery.ModuleSpec:
@@ -187,10 +130,73 @@ def _source_spec(fullname: str, path: Sequence[str] | None) -> importlib.machine
     )
 
 
+def _compiled_installed() -> bool:
+    """Whether this installation holds compiled per-step modules (looks at the files only)."""
+    here = os.path.dirname(__file__)
+    return any(
+        os.path.isfile(os.path.join(here, "hvac", "kernel" + suffix))
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES
+    )
+
+
+def _check_marker() -> str | None:
+    """The file that records a passed self-check of this build (None: nothing compiled to check)."""
+    digest = build_info().get("generated_c_sha256")
+    if not digest:
+        return None
+    cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(cache, "vavlab", f"selfcheck-{__version__}-{digest}.ok")
+
+
+def _check_native() -> None:
+    """Decide, once per process at the end of ``import vavlab``, whether the compiled modules run.
+
+    Where the installation holds compiled modules, :func:`vavlab.env.selfcheck.check_recording`
+    records one fixed plant state with them (once per build: a passed check is remembered in the
+    user's cache folder). If that fails (a build that differs from its sources), every module it
+    imported is forgotten, one warning says so, and the per-step modules run from their ``.py``
+    files, as :data:`PURE_PYTHON_ENV` ``=1`` makes them do on purpose. It runs here, before any
+    other module of the package is imported, so that no import is half done while it imports.
+    """
+    if os.environ.get(PURE_PYTHON_ENV, "0") == "1":
+        _GATE.native, _GATE.reason = False, f"{PURE_PYTHON_ENV}=1 in the environment"
+        return
+    if not _compiled_installed():
+        return
+    marker = _check_marker()
+    if marker is not None and os.path.isfile(marker):
+        return
+    before = set(sys.modules)
+    try:
+        importlib.import_module("vavlab.env.selfcheck").check_recording()
+    except Exception as exc:
+        for name in set(sys.modules) - before:
+            if name.startswith("vavlab."):
+                del sys.modules[name]
+        _GATE.native = False
+        _GATE.reason = f"the compiled modules failed their self-check: {type(exc).__name__}: {exc}"
+        warnings.warn(
+            f"vavlab: {_GATE.reason}. Running the interpreted modules instead (same results, "
+            "slower). Reinstall (pip install --force-reinstall --no-deps .) and, if this "
+            "stays, report it as a bug.",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return
+    if marker is not None:
+        try:
+            os.makedirs(os.path.dirname(marker), exist_ok=True)
+            with open(marker + f".{os.getpid()}", "w", encoding="utf-8") as f:
+                f.write(json.dumps(build_info(), sort_keys=True) + "\n")
+            os.replace(marker + f".{os.getpid()}", marker)
+        except OSError:
+            pass  # not remembered: the check runs again in the next process
+
+
 _COMPILED = frozenset(COMPILED_MODULES)
-_GATE = next((f for f in sys.meta_path if isinstance(f, _NativeGate)), None) or _NativeGate()
-if _GATE not in sys.meta_path:
-    sys.meta_path.insert(0, _GATE)
+_GATE = _NativeGate()
+sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != "_NativeGate"]
+sys.meta_path.insert(0, _GATE)
 
 
 def register_envs() -> None:
@@ -229,3 +235,5 @@ if "gymnasium" in sys.modules:
     register_envs()
 elif not any(isinstance(f, _RegisterAfterGymnasium) for f in sys.meta_path):
     sys.meta_path.insert(0, _RegisterAfterGymnasium())
+
+_check_native()  # last: everything above is defined when the check's imports read this module

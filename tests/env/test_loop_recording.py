@@ -11,7 +11,7 @@ from env_testutils import controller, run_closed_loop
 
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.env.record import AVERAGED, ZoneStepRecorder, time_index
-from vavlab.hvac.types import PlantState
+from vavlab.hvac.types import PER_ZONE_FIELDS, PlantState
 
 
 def test_time_index_matches_timestamp_arithmetic():
@@ -213,7 +213,7 @@ def test_sampled_values_read_the_sampled_fields_in_order():
 
     kw = {}
     for k, f in enumerate(dataclasses.fields(PlantState)):
-        kw[f.name] = np.arange(3.0) + 10 * k if "ndarray" in str(f.type) else float(k) + 0.5
+        kw[f.name] = np.arange(3.0) + 10 * k if f.name in PER_ZONE_FIELDS else float(k) + 0.5
     state = PlantState(**kw)
     got = sampled_values(state)
     ref = [getattr(state, name) for name, _ in SAMPLED]

@@ -8,7 +8,7 @@ import pytest
 
 from vavlab.energyplus.types import ZoneSupply
 from vavlab.hvac.plant import EnergyMeter, Plant, supply_for_zones
-from vavlab.hvac.types import PlantCommands, PlantInputs, PlantState
+from vavlab.hvac.types import PER_ZONE_FIELDS, PlantCommands, PlantInputs, PlantState
 
 from .coil_reference import hand_coil
 
@@ -80,6 +80,21 @@ def _fields(obj) -> dict:
     """Field name -> value, in field order (the per-step types are native classes when compiled:
     no instance dictionary)."""
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+
+
+def test_per_zone_fields_are_the_arrays_of_a_real_step(plant, design):
+    """PER_ZONE_FIELDS (what the recorder splits into one column per zone) names exactly the
+    fields of a solved state that hold one value per zone; the others hold one float. Read from
+    the values, not the annotations (whose run-time form depends on the build)."""
+    for fan_on in (True, False):
+        s = plant.step(_inputs(), _commands(design, fan_on=fan_on))
+        arrays = {f.name for f in dataclasses.fields(s) if isinstance(getattr(s, f.name), np.ndarray)}
+        assert arrays == set(PER_ZONE_FIELDS)
+        for name in PER_ZONE_FIELDS:
+            assert getattr(s, name).shape == (len(design.zones),), name
+        for f in dataclasses.fields(s):
+            if f.name not in arrays:
+                assert isinstance(getattr(s, f.name), float), f.name
 
 
 def test_fast_path_state_holds_every_field_and_equals_the_keyword_call(plant, design):
