@@ -15,7 +15,7 @@ controllers' ``metadata.json`` / ``timeseries.parquet``), or runs one first (``-
 Usage::
 
     python benchmarks/study.py --study results/study           # read a finished run
-    python benchmarks/study.py --study /tmp/q --run --quick     # run the quick study, then read it
+    python benchmarks/study.py --study results/quick --run --quick  # run the quick study, then read it
     python benchmarks/study.py --study results/study --cosim    # also time the co-simulation overhead
 """
 

@@ -462,7 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["paper", "vavlab"],
         default="vavlab",
         help="training settings: vavlab (default: residual actions around a physics prior, KPI-aligned "
-        "learning reward; see README 'Training presets') or paper (Table 2 exactly); the options below override it",
+        "learning reward; see docs/usage.md 'Training presets') or paper (Table 2 exactly); the options below "
+        "override it",
     )
     p.add_argument(
         "--search-params",

@@ -4,7 +4,7 @@ The command line and the study name controllers by text (``"a2006"``, ``"g36"``,
 ``"reference"``, ``"search"``, ``"drl"``, ``"rules"``); every library function below this module takes a
 :class:`~vavlab.control.base.Controller` object.
 
-Fixed-offset baselines (issue 17): ``"a2006+0.5K"``, ``"g36+1K"`` (or ``make_controller("g36",
+Fixed-offset baselines: ``"a2006+0.5K"``, ``"g36+1K"`` (or ``make_controller("g36",
 zone_offset=0.5)``) are the baseline with its occupied zone cooling setpoint moved by a fixed
 offset [K] (24 + 0.5 = 24.5 °C), within ±1 K so that it stays inside the 23–25 °C comfort band;
 they are the comparison for a learned offset (the ``"extended"`` action set). Their KPIs keep
@@ -27,7 +27,7 @@ from vavlab.control.search import SearchController
 from vavlab.errors import ConfigError
 
 #: Controllers constructible from a name alone: the two baselines and the ``reference``
-#: supervisory rule (:mod:`vavlab.control.reference`, issue 14).
+#: supervisory rule (:mod:`vavlab.control.reference`).
 BASELINES: dict[str, type[Controller]] = {
     "a2006": ASHRAE2006Controller,
     "g36": Guideline36Controller,

@@ -12,7 +12,7 @@ How to update (only for an *intended* change of the simulation results):
    which prints the new values),
 2. replace the numbers below, all of them for both controllers, in one commit,
 3. add a ``CHANGELOG.md`` entry under "Unreleased" naming the change and its effect on each
-   KPI (old → new), and update the README's results table where it quotes them.
+   KPI (old → new), and update docs/results.md where it quotes them.
 
 A failing golden test without such a change is a regression: find it, do not re-pin.
 """

@@ -21,7 +21,7 @@ Action conventions (physical units):
   force 100 % OA at every morning start whatever the supervisor commands. A2006 alone keeps the
   library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
 - ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth);
-- ``zone_offset`` [K], only in the ``"extended"`` action set (issue 17), 0 to +1 K by default:
+- ``zone_offset`` [K], only in the ``"extended"`` action set, 0 to +1 K by default:
   added to the base controller's occupied zone cooling setpoint (A2006 A.2 ``TCooOn``, 24 °C),
   which the VAV box cooling loops (A.8) track. The range keeps the moved setpoint inside the
   study's 23–25 °C comfort band (24 + 1 = 25 °C, the band's upper edge); any range within
@@ -55,7 +55,7 @@ from vavlab.hvac.types import PlantCommands, PlantDesign
 
 #: Names of the paper's three supervisory actions, in array order.
 ACTION_NAMES = ("swt", "damper", "valve")
-#: The extended action set: the three and the common zone cooling-setpoint offset [K] (issue 17).
+#: The extended action set: the three and the common zone cooling-setpoint offset [K].
 EXTENDED_ACTION_NAMES = (*ACTION_NAMES, "zone_offset")
 #: Action sets by name (``actions="paper"|"extended"`` in the environment, training, sweeps).
 ACTION_SETS: dict[str, tuple[str, ...]] = {"paper": ACTION_NAMES, "extended": EXTENDED_ACTION_NAMES}

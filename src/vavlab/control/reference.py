@@ -1,6 +1,6 @@
 """The ``reference`` supervisory rule: SWT used as the supply-air-temperature actuator.
 
-A hand-written rule inside the DRL action space (issue 14's headroom table), run through the
+A hand-written rule inside the DRL action space (a row of the headroom table), run through the
 same hybrid supervisory interface as the learned policy (:class:`HybridController`: A2006 fan
 and VAV boxes, three held AHU actions every 30 min of operating time). At each decision:
 

@@ -1,6 +1,6 @@
 """The ``search`` supervisory rule: a parametric SAT rule whose 8 parameters a black-box optimiser tunes.
 
-The second reference controller of issue 14 (Tables 5 and 6): the best known policy in the
+The second reference controller (a row of Tables 5 and 6): the best known policy in the
 DRL's action space, so the report can state what share of the headroom the DRL captures. It
 generalises the ``reference`` hand rule (:mod:`vavlab.control.reference`; that rule and its
 settings are unchanged) and runs through the same :class:`HybridController` (A2006 fan and VAV

@@ -7,7 +7,7 @@ outside operating hours (nights, weekends, EnergyPlus warm-up) runs with the exp
 (A2006, system off) and is skipped over: the next observation is that of the next operating
 instant. An episode is the whole run period (default July). Its end is a time limit, not a
 terminal state of the plant: the last step returns ``terminated=False, truncated=True``, so a
-learner bootstraps through it (issue 14, defect 4; SB3 stores it as ``TimeLimit.truncated``).
+learner bootstraps through it (SB3 stores it as ``TimeLimit.truncated``).
 
 Every step's ``info`` also says what the skipped off-hours were: ``off_hours_h`` (hours of
 non-operating time between this step's end and the next observation: 0 inside a day, 11 h
@@ -16,7 +16,7 @@ over an ordinary night, 59 h over a weekend) and ``day_end`` (True when it is > 
 hours since today's start and the length of the last off period, so a night and a weekend
 transition do not alias; ``"paper"`` (default) is Table 3 exactly.
 
-With ``actions="extended"`` (issue 17) the agent has a fourth action, the common zone
+With ``actions="extended"`` the agent has a fourth action, the common zone
 cooling-setpoint offset [K] (0 to +1 K; :mod:`vavlab.control.hybrid`), added to A2006's
 occupied cooling setpoint while the action is held; ``info["applied_zone_offset"]`` is the
 offset applied over the step (0 with the paper's three actions). The reward's ZAT term stays

@@ -28,8 +28,8 @@ Two variants (``variant=``, :data:`VARIANTS`):
 
 - ``"paper"``: the 15 + 2N values above, exactly Table 3;
 - ``"vavlab"``: the same followed by three calendar features (:func:`time_features`), so that
-  the transition over a night and the one over a weekend no longer look alike (issue 14,
-  defect 5: the environment skips off-hours, so the next observation after 18:30 Friday is
+  the transition over a night and the one over a weekend no longer look alike (the
+  environment skips off-hours, so the next observation after 18:30 Friday is
   06:00 Monday):
 
   ====  =========================================  =======
@@ -187,7 +187,7 @@ def observation_scaling(design: PlantDesign, variant: str = "paper") -> tuple[np
 
     ``(x - centre) / half_range`` maps each entry's physical range below to [-1, 1]; the
     ranges are fixed by physics and the plant design, never by the statistics of an episode
-    (issue 14, defect 7: standardising by the A2006 episode put SWT 12 °C at z = +7.4 and the
+    (standardising by the A2006 episode put SWT 12 °C at z = +7.4 and the
     chilled-water flow's scale at its 1e-3 floor). Ranges [unit]:
 
     - SAT 5–30, zone air 15–35, mixed air 5–40, RWT 4–25, outdoor dry-bulb and its forecasts

@@ -48,7 +48,7 @@ PACKAGE = "VavlabRules"
 #: Modelica class name of each action's composite block.
 BLOCK_NAMES = {"swt": "SupplyWaterTemperature", "damper": "EconomizerDamper", "valve": "CoolingValve"}
 #: Block names of every action a rule book may have: the paper's three and the extended set's
-#: zone cooling-setpoint offset (issue 17).
+#: zone cooling-setpoint offset.
 ACTION_BLOCK_NAMES = {**BLOCK_NAMES, "zone_offset": "ZoneCoolingSetpointOffset"}
 #: Output connector names (the Structured Text export's).
 OUTPUTS = ST_OUTPUTS

@@ -27,8 +27,8 @@ a clock schedule instead of a response to the plant state).
 *Own measurement* (:func:`own_measurements`, ``exclude_own_measurement`` of
 :func:`vavlab.extract.extract`): the measured value an action sets itself. A decision's
 observation is taken after 30 min of the previous action, so that value mostly reads back the
-previous action; a tree splitting on it learns "keep what you did" and locks into one rule
-(issue 14). Per action:
+previous action; a tree splitting on it learns "keep what you did" and locks into one rule.
+Per action:
 
 - ``swt``: ``swt [°C]``, the measured chilled-water supply temperature (it follows the SWT
   setpoint, within the chiller's capacity);

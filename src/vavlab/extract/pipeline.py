@@ -293,7 +293,7 @@ def extract(
         (:data:`vavlab.extract.features.OWN_MEASUREMENTS`: the measured SWT from the SWT tree,
         the chilled-water flow from the valve tree, the zone air temperatures from the zone
         offset's tree). None (the default): False for paper-action models, the paper's
-        extraction (on the two models compared, ``docs/rules.md`` "Own measurement", leaving
+        extraction (on the two models compared, ``docs/results.md`` "Rule extraction", leaving
         them out never brought the rules' closed-loop energy closer to the DRL's); True for
         extended-action models (on 5 seeds, 3 rule sets within 2 % of their DRL at the comfort
         bounds instead of 2, and no 34–69 °C·h overheating).

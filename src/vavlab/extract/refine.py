@@ -11,7 +11,7 @@ learning", AISTATS 2011), each iteration
 2. adds those (state, teacher action) pairs to the data and refits one tree per action of the
    rule book with the same size selection (:func:`vavlab.extract.trees.fit_trees`): the paper's
    three, and the zone cooling-setpoint offset for a rule book of an extended-action model
-   (issue 17; the shadow then labels all four actions, the rules apply the offset as a one-shot
+   (the shadow then labels all four actions, the rules apply the offset as a one-shot
    rule book does, :class:`~vavlab.extract.controller.RulesController`).
 
 Iteration 0 is the rule set fitted on the teacher's deployment only; ``iterations`` = N gives
@@ -58,7 +58,7 @@ from vavlab.io.results import write_csv_atomic
 from vavlab.kpi.comfort import ComfortBounds
 from vavlab.spec import RunSpec
 
-#: The comfort bounds of the selection by default: the evaluation protocol's (issue 14/17).
+#: The comfort bounds of the selection by default: the evaluation protocol's.
 DEFAULT_COMFORT = ComfortBounds()
 
 

@@ -50,7 +50,7 @@ ACTION_LABELS = {
 
 def actions_of(columns) -> tuple[str, ...]:
     """The actions a decision table (or a set of tree / rule-set names) holds, in array order:
-    the paper's three, and ``zone_offset`` where present (an extended-action model, issue 17)."""
+    the paper's three, and ``zone_offset`` where present (an extended-action model)."""
     present = set(columns)
     return EXTENDED_ACTION_NAMES if "zone_offset" in present else ACTIONS
 

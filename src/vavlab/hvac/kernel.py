@@ -23,7 +23,7 @@ The component parameters travel in one vector ``prm`` (indices below) and one 6 
 
 **Compiled (mypyc).** The functions are annotated with ``float`` / ``int`` / ``list`` so that
 mypyc compiles them to native C arithmetic when the package is built (``setup.py``; see
-``docs/performance.md``, pass 4). Compiled, they still give the same floating-point results:
+``docs/performance.md``, "The compiled build"). Compiled, they still give the same floating-point results:
 CPython's ``float`` operations and ``math`` functions are the same C double operations and
 libm calls, and the extension is built with ``-ffp-contract=off`` (no fused multiply-add).
 Powers with a constant exponent are written ``math.pow(T, prm[EXP2])``: the exponent is read

@@ -1,8 +1,8 @@
 """Comfort bounds: the largest occupied ZAT violation and thermal discomfort a run may have.
 
 One definition for every layer that judges comfort against the same bar: the evaluation
-protocol's checkpoint selection and "beats G36" (:mod:`vavlab.protocol`, issue 14) and the
-selection of a refined rule set (:mod:`vavlab.extract.refine`, issue 17). The KPIs are those of
+protocol's checkpoint selection and "beats G36" (:mod:`vavlab.protocol`) and the
+selection of a refined rule set (:mod:`vavlab.extract.refine`). The KPIs are those of
 :mod:`vavlab.kpi.metrics` (``zat_violation_degC``, ``tdis_Kh_per_zone``, 23–25 °C band).
 """
 
@@ -17,8 +17,8 @@ from vavlab.errors import ConfigError
 
 @dataclass(frozen=True)
 class ComfortBounds:
-    """Comfort constraints of checkpoint selection, of "beats G36" (issue 14) and of the
-    refined rules' selection (issue 17).
+    """Comfort constraints of checkpoint selection, of "beats G36" and of the
+    refined rules' selection.
 
     Attributes
     ----------

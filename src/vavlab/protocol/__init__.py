@@ -1,4 +1,4 @@
-"""The evaluation protocol of learned supervisors (issue 14): train, select on validation, test, statistics.
+"""The evaluation protocol of learned supervisors: train, select on validation, test, statistics.
 
 ``vavlab protocol --out DIR``: :mod:`~vavlab.protocol.run` (the whole protocol, resumable, on
 the engines of :mod:`vavlab.parallel`), :mod:`~vavlab.protocol.trials` (one trial: training,

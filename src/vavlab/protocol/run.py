@@ -1,6 +1,6 @@
 """``vavlab protocol``: train, select on validation, test; baselines on every period; the statistics.
 
-The protocol (issue 14), fixed before any test number is looked at:
+The protocol, fixed before any test number is looked at:
 
 1. **train** every preset × seed on the training period (default 1–31 July, Chicago O'Hare
    TMY3) with :func:`vavlab.rl.train.train` and the preset's settings

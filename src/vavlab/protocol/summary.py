@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 
 # HUMIDITY_KPIS (vavlab.kpi.metrics.humidity_kpis: occupied zone RH mean and maximum [%], hours
 # above 60 % RH [h/zone]) are in every trial row; their median over the seeds is in summary.parquet
-# as ``<name>_median`` (issue 17: humidity reported beside every row).
+# as ``<name>_median`` (humidity reported beside every row).
 #: KPIs of every trial row (vavlab.kpi names; NaN where a trial's KPIs lack one, e.g. an older run).
 KPIS = (
     "energy_total_kWh",

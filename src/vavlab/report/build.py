@@ -92,7 +92,7 @@ FIGURES = {
 }
 
 
-#: The held-out section's figure of the zone offset by hour (issue 17).
+#: The held-out section's figure of the zone offset by hour.
 OFFSET_FIGURE = (
     "heldout_zone_offset_by_hour.png",
     "Zone cooling-setpoint offset applied by hour of the occupied day per extended learned row and test "

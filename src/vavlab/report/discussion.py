@@ -364,7 +364,7 @@ def _summary(
 
     ``ctx["heldout_best"]``: :func:`vavlab.report.heldout.best_learned` of the protocol (if any);
     ``ctx["heldout_extended"]``: :func:`vavlab.report.heldout.extended_best` (one line for the
-    extended actions, issue 17, when the protocol has extended rows).
+    extended actions, when the protocol has extended rows).
     """
     out = []
     pa = PAPER_KPIS["a2006"]

@@ -11,10 +11,10 @@ its code: ``summary.parquet`` (per controller row and period the statistics of
   captured, paired daily difference against G36 [CI]);
 - :func:`seed_table`: every seed's energy / ZAT violation / tdis per test period;
 - :func:`learned_rows`: the learned rows' medians for the report's headline table;
-- :func:`action_pairs` and :func:`paper_vs_extended_table` (issue 17): each paper-action row
+- :func:`action_pairs` and :func:`paper_vs_extended_table`: each paper-action row
   beside its extended-action rows (learned rows trained with ``actions=extended``, baselines
   ``X`` beside their fixed-offset rows ``X+…K``), energy, comfort and humidity per test period;
-- :func:`offset_profile` and :func:`offset_profile_table` (issue 17): the zone cooling-setpoint
+- :func:`offset_profile` and :func:`offset_profile_table`: the zone cooling-setpoint
   offset the extended learned rows applied, by hour of the occupied day, over the seeds.
 
 Older protocol folders stay readable: a protocol.json without ``settings.learned`` names its
@@ -361,7 +361,7 @@ def best_learned(held: HeldOut) -> list[dict[str, Any]]:
     return out
 
 
-# -- paper actions vs extended actions (issue 17) ------------------------------------------------
+# -- paper actions vs extended actions ---------------------------------------------------------
 
 #: A baseline row with a fixed zone cooling-setpoint offset: ``NAME+XK`` (vavlab.controllers.offset_name).
 _OFFSET_ROW = re.compile(r"^(?P<base>.+?)(?P<offset>[+-]\d+(?:\.\d+)?)K$")
@@ -529,7 +529,7 @@ def paper_vs_extended_table(held: HeldOut) -> pd.DataFrame | None:
     return pd.DataFrame(rows) if rows else None
 
 
-# -- the offset's time profile (issue 17 item 2) ---------------------------------------------------
+# -- the offset's time profile -------------------------------------------------------------------
 
 #: Column of the zone offset action in an extended deployment's decisions.parquet [K].
 OFFSET_COLUMN = "zone_offset"

@@ -6,7 +6,7 @@ scale as the first layer of the policy and critics. Training uses the documented
 ranges of :func:`vavlab.env.observation.observation_scaling` (:func:`physical_scaling_kwargs`),
 not the statistics of an episode: the A2006 episode's standard deviations (SWT 0.74 K; the
 chilled-water flow at the 1e-3 floor) put actions the agent must explore far outside the
-range the networks saw (SWT 12 °C at z = +7.4; issue 14, defect 7). Being part of the
+range the networks saw (SWT 12 °C at z = +7.4). Being part of the
 model's state, the scaling travels in ``model.zip``: a deployed model needs no separate
 statistics file.
 """

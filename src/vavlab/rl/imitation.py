@@ -10,7 +10,7 @@ clips those actions into the action space, scales them to [-1, 1] (what SAC stor
 rescaled environment) and adds the transitions. That is the paper's warm start, kept for the
 ``paper`` training preset.
 
-Its actions are not ones the agent can take (issue 14, defect 6): A2006's valve is a
+Its actions are not ones the agent can take: A2006's valve is a
 closed-loop PI output and its SWT a rate-limited reset, so their 30-min means credit an action
 with an outcome that *holding* it would not give. :func:`record_teacher_episode` records
 demonstrations the agent can reproduce exactly: a held-action teacher (e.g. the ``reference``

@@ -16,7 +16,7 @@ training environment did.
 
 The action set (:data:`vavlab.control.hybrid.ACTION_SETS`) is the model's: a model with 3
 actions is the paper's (SWT, OA damper, valve), one with 4 the extended set (and the zone
-cooling-setpoint offset [K], issue 17); the decision log has one column per action.
+cooling-setpoint offset [K]); the decision log has one column per action.
 """
 
 from __future__ import annotations

@@ -10,9 +10,9 @@ with ``scale`` the largest correction per action (:class:`ResidualSpec`, default
 ±0.5 damper, ±0.5 valve) and (low, high) the bounds of
 :class:`~vavlab.control.hybrid.SupervisoryActionSpace`. With the actor's mean head initialised
 to zero the first policy *is* the prior, so exploration starts from a policy that already
-holds comfort, and the learner only has to find where a correction saves energy (issue 14:
-"residual actions around a physics prior"; the general idea is residual policy learning,
-Silver et al. 2018, arXiv:1812.06298, and Johannink et al. 2019, ICRA).
+holds comfort, and the learner only has to find where a correction saves energy (the
+general idea is residual policy learning, Silver et al. 2018, arXiv:1812.06298, and
+Johannink et al. 2019, ICRA).
 
 The prior (:func:`reference_prior`) is the ``reference`` rule
 (:mod:`vavlab.control.reference`), or the same rule with tuned parameters and an economizer

@@ -35,7 +35,7 @@ Presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``vavl
 
 - ``paper``: Table 2 exactly (the defaults of :class:`TrainConfig`): the 25-value Table 3
   observation, Eq. 2 unscaled, ``ent_coef="auto"``, γ 0.99, the A2006 30-min-mean warm start;
-- ``vavlab``: the recipe of issue 14: residual actions around a physics prior
+- ``vavlab``: this project's recipe: residual actions around a physics prior
   (:mod:`vavlab.rl.residual`: the ``reference`` rule, or with ``search_params`` the rule tuned
   by ``vavlab search``; the actor starts at the prior), demonstrations the agent can reproduce
   (the prior's own episode and one of held random corrections), a learning reward aligned with
@@ -48,7 +48,7 @@ Presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``vavl
   the first online episode (so ``ep_000`` is the prior itself). Its evaluation is :mod:`vavlab.protocol`.
 
 Both presets store the end of the period as a time limit (``truncated``), not a terminal
-state (issue 14, defect 4).
+state (so the learner bootstraps through it).
 """
 
 from __future__ import annotations
@@ -135,7 +135,8 @@ class TrainConfig:
     normalize_observations : bool
         Scale observations inside the networks by fixed physical ranges
         (:func:`vavlab.env.observation.observation_scaling`, :mod:`vavlab.rl.features`); off
-        in the paper's setting. (Before issue 14 this used the A2006 episode's statistics.)
+        in the paper's setting. (Standardising by the A2006 episode's statistics instead put
+        actions the agent must explore far outside the range the networks saw.)
     torch_threads : int
         torch intra-op threads (1: EnergyPlus needs the other core; also deterministic).
     observation : str
@@ -171,7 +172,7 @@ class TrainConfig:
     learning_reward : str
         What SAC learns from: ``"eq2"`` (the paper's Eq. 2) or ``"kpi"``: −(E_fan + E_chiller)
         − ``comfort_weight`` × the step's occupied deviation from the 23–25 °C band [K·h]
-        (``info["comfort_Kh"]``), the KPIs' own measures (issue 14, defect 3: Eq. 2 is dominated
+        (``info["comfort_Kh"]``), the KPIs' own measures (Eq. 2 is dominated
         by the unoccupied start-up hours and measures the ZAT term from the setpoint). Eq. 2 is
         recorded either way.
     comfort_weight : float, optional
@@ -182,7 +183,7 @@ class TrainConfig:
     actions : str
         Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
         cooling valve; the default of both presets) or ``"extended"`` (and the zone
-        cooling-setpoint offset, 0 to +1 K, issue 17). The warm-start demonstrations hold the
+        cooling-setpoint offset, 0 to +1 K). The warm-start demonstrations hold the
         offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
         from the prior's offset ``prior_zone_offset``.
     prior_zone_offset : float
@@ -375,7 +376,7 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
         ),
         "vavlab": TrainPreset(
             "vavlab",
-            "residual SAC around a physics prior with a KPI-aligned learning reward (issue 14's recipe)",
+            "residual SAC around a physics prior with a KPI-aligned learning reward",
             MappingProxyType(
                 {
                     "observation": "vavlab",

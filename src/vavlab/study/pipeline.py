@@ -19,7 +19,7 @@ extract    one regression tree per action from the DRL deployment, rules and exp
 rules      deployment of the extracted rules (RE controller), rule usage (Fig. 11)
 refined    closed-loop (DAgger) refinement, ``refine`` iterations; the best rule set's
            deployment is copied to the folder's top level
-vavlab_*   the same for the ``vavlab`` training preset (issue 14's recipe: residual actions
+vavlab_*   the same for the ``vavlab`` training preset (its recipe: residual actions
            around the reference rule, KPI-aligned learning reward; ``vavlab_episodes``
            episodes): ``vavlab_train``, ``vavlab_drl``, ``vavlab_extract``, ``vavlab_rules``
 report     tables, figures, discussion (:func:`vavlab.report.build.build_report`);
@@ -312,7 +312,7 @@ def _search(config: StudyConfig, jobs: int, progress: bool) -> Callable[[Path], 
 
 def train_config(config: StudyConfig, preset: str = "paper"):
     """The :class:`vavlab.rl.train.TrainConfig` of a study's ``preset`` (``"paper"``: the paper's
-    SAC settings; ``"vavlab"``: issue 14's recipe), on the study's period."""
+    SAC settings; ``"vavlab"``: the project's recipe), on the study's period."""
     from vavlab.rl.train import TrainConfig
 
     if preset == "paper":
