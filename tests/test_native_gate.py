@@ -104,13 +104,14 @@ def test_pure_python_in_the_environment_runs_the_interpreted_modules():
 
 
 @pytest.mark.skipif(not COMPILED, reason="needs the compiled build (CI installs it)")
-def test_a_failing_selfcheck_falls_back_to_the_interpreted_modules_with_one_warning():
-    """A self-check that fails (injected: a check that raises) leaves no compiled module in use;
-    a closed-loop building block still works, and one RuntimeWarning names the cause."""
+def test_a_failing_selfcheck_falls_back_to_the_interpreted_modules_with_one_warning(tmp_path):
+    """A self-check that fails (injected: a check that imports the compiled recorder, then raises)
+    leaves no compiled module in use, and one RuntimeWarning names the cause."""
     code = """
 import sys, types, warnings
 fake = types.ModuleType("vavlab.env.selfcheck")
 def check_recording():
+    import vavlab.env.record  # the compiled recorder, imported before the fault shows
     raise AssertionError("injected fault")
 fake.check_recording = check_recording
 sys.modules["vavlab.env.selfcheck"] = fake
@@ -124,13 +125,21 @@ print(record.__file__)
 print(vavlab.compiled_modules())
 print(vavlab.build_summary())
 """
-    out = _python(code)
+    out = _python(code, XDG_CACHE_HOME=str(tmp_path))  # no remembered pass of this build
     assert out.returncode == 0, out.stderr
     n_warnings, path, compiled, summary = out.stdout.splitlines()
     assert n_warnings == "1"
     assert path.endswith("record.py")
     assert compiled == "()"
     assert "injected fault" in summary
+
+
+@pytest.mark.skipif(not COMPILED, reason="needs the compiled build (CI installs it)")
+def test_a_passed_selfcheck_is_remembered_for_the_build(tmp_path):
+    out = _python("import vavlab", XDG_CACHE_HOME=str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    digest = vavlab.build_info()["generated_c_sha256"]
+    assert [p.name for p in (tmp_path / "vavlab").iterdir()] == [f"selfcheck-{vavlab.__version__}-{digest}.ok"]
 
 
 @pytest.mark.skipif(not COMPILED, reason="needs the compiled build (CI installs it)")
