@@ -6,8 +6,8 @@ import math
 
 import pytest
 
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
-from vavlab.protocol.stats import ComfortBounds
 
 
 def cand(ep: int, energy: float, zat: float, tdis: float) -> dict:

@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.kpi.metrics import daily_energy_kwh
 from vavlab.protocol.stats import (
-    ComfortBounds,
     bootstrap_ci,
     gap_captured,
     iqm,

@@ -18,7 +18,7 @@ import pytest
 
 from vavlab.errors import InputFileError
 from vavlab.kpi import compute_kpis
-from vavlab.protocol.stats import ComfortBounds
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.protocol.summary import add_paired, summary_table
 from vavlab.report.build import FIGURES, build_report, energy_integral_kwh, wrap_tables
 from vavlab.report.discussion import discuss, pct_saving

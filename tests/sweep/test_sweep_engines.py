@@ -18,8 +18,8 @@ import pandas as pd
 import pytest
 
 from vavlab.cli import main
+from vavlab.parallel import SINGLE_THREAD_ENV
 from vavlab.sweep import parse_spec, run_sweep
-from vavlab.sweep.trial import SINGLE_THREAD_ENV
 
 pytestmark = pytest.mark.slow
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from vavlab.errors import VavlabError
-from vavlab.io.results import write_text_atomic  # noqa: F401  (re-exported)
+from vavlab.io.results import write_text_atomic
 
 
 class IdfSyntaxError(VavlabError, ValueError):

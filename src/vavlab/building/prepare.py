@@ -41,11 +41,12 @@ from dataclasses import dataclass, field
 from datetime import date
 from pathlib import Path
 
-from vavlab.building.idf import Idf, IdfObject, IdfSyntaxError, parse_idf, write_text_atomic
+from vavlab.building.idf import Idf, IdfObject, IdfSyntaxError, parse_idf
 from vavlab.building.orphans import RemovedReference, remove_orphans
 from vavlab.energyplus.cosim import ideal_loads_name
 from vavlab.energyplus.install import ENERGYPLUS_VERSION
 from vavlab.errors import VavlabError
+from vavlab.io.results import write_text_atomic
 from vavlab.spec import MODEL_YEAR, VALID_TIMESTEPS, RunSpec
 from vavlab.spec import parse_month_day as _parse_month_day
 

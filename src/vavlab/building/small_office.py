@@ -32,7 +32,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from vavlab.building.idf import Idf, write_text_atomic
+from vavlab.building.idf import Idf
 from vavlab.building.prepare import (
     DEFAULT_RUN_PERIOD,
     DEFAULT_YEAR,
@@ -42,6 +42,7 @@ from vavlab.building.prepare import (
     set_run_control,
 )
 from vavlab.energyplus.install import ENERGYPLUS_VERSION, default_weather_path
+from vavlab.io.results import write_text_atomic
 
 #: Footprint length (east-west, along x) and width (north-south, along y) [m].
 LENGTH, WIDTH = 27.69, 18.46

@@ -231,10 +231,6 @@ class State:
         self._callbacks.append(cb)  # a collected CFUNCTYPE object would crash EnergyPlus
         getattr(self.lib, c_name)(self._p(), cb)
 
-    def on_begin_new_environment(self, fn: Callable[[int], None]) -> None:
-        """Call ``fn(state_ptr)`` at the start of every environment (design day, run period)."""
-        self._register("callbackBeginNewEnvironment", fn)
-
     def on_begin_zone_timestep_after_init_heat_balance(self, fn: Callable[[int], None]) -> None:
         """Call ``fn(state_ptr)`` at the start of every zone time step, after heat balance init."""
         self._register("callbackBeginZoneTimeStepAfterInitHeatBalance", fn)
@@ -246,10 +242,6 @@ class State:
     def on_after_predictor_after_hvac_managers(self, fn: Callable[[int], None]) -> None:
         """Call ``fn(state_ptr)`` after the zone predictor and the HVAC managers."""
         self._register("callbackAfterPredictorAfterHVACManagers", fn)
-
-    def on_end_zone_timestep_after_zone_reporting(self, fn: Callable[[int], None]) -> None:
-        """Call ``fn(state_ptr)`` at the end of every zone time step, after reporting."""
-        self._register("callbackEndOfZoneTimeStepAfterZoneReporting", fn)
 
     # ----- inventory --------------------------------------------------------------------
     def list_all_api_data_csv(self) -> str:
@@ -292,10 +284,6 @@ class State:
         """True once variable, actuator and internal-variable handles can be requested."""
         return bool(self.lib.apiDataFullyReady(self._p()))
 
-    def api_error_flag(self) -> bool:
-        """True when an API call flagged an error (e.g. a value read from a bad handle)."""
-        return bool(self.lib.apiErrorFlag(self._p()))
-
     # ----- variables, internal variables, actuators ----------------------------------------
     def request_variable(self, name: str, key: str) -> None:
         """Ask EnergyPlus to compute output variable ``name`` for ``key``; call before run."""
@@ -304,18 +292,6 @@ class State:
     def variable_handle(self, name: str, key: str) -> int:
         """Handle of an output variable, -1 when the model has no such variable."""
         return int(self.lib.getVariableHandle(self._p(), _b(name), _b(key)))
-
-    def variable_value(self, handle: int) -> float:
-        """Current value of an output variable."""
-        return float(self.lib.getVariableValue(self._p(), handle))
-
-    def meter_handle(self, name: str) -> int:
-        """Handle of an output meter, -1 when unknown."""
-        return int(self.lib.getMeterHandle(self._p(), _b(name)))
-
-    def meter_value(self, handle: int) -> float:
-        """Current value of a meter [J over the step]."""
-        return float(self.lib.getMeterValue(self._p(), handle))
 
     def internal_variable_handle(self, name: str, key: str) -> int:
         """Handle of an internal variable (e.g. ``Zone Floor Area``), -1 when unknown."""
@@ -333,42 +309,15 @@ class State:
         """Override the actuated value until :meth:`reset_actuator`."""
         self.lib.setActuatorValue(self._p(), handle, float(value))
 
-    def actuator_value(self, handle: int) -> float:
-        """The value currently set on an actuator."""
-        return float(self.lib.getActuatorValue(self._p(), handle))
-
     def reset_actuator(self, handle: int) -> None:
         """Give control of the actuated value back to EnergyPlus."""
         self.lib.resetActuator(self._p(), handle)
 
     # ----- simulation clock -------------------------------------------------------------
-    def warmup_flag(self) -> bool:
-        """True during warm-up days."""
-        return bool(self.lib.warmupFlag(self._p()))
 
     def kind_of_sim(self) -> int:
         """Environment kind: 1 design day, 3 weather-file run period, ... (``KIND_*``)."""
         return int(self.lib.kindOfSim(self._p()))
-
-    def current_environment_num(self) -> int:
-        """Index of the current environment (increments per design day / run period)."""
-        return int(self.lib.currentEnvironmentNum(self._p()))
-
-    def year(self) -> int:
-        """Simulation year."""
-        return int(self.lib.year(self._p()))
-
-    def month(self) -> int:
-        """Month, 1-12."""
-        return int(self.lib.month(self._p()))
-
-    def day_of_month(self) -> int:
-        """Day of month, 1-31."""
-        return int(self.lib.dayOfMonth(self._p()))
-
-    def day_of_week(self) -> int:
-        """1 = Sunday ... 7 = Saturday."""
-        return int(self.lib.dayOfWeek(self._p()))
 
     def hour(self) -> int:
         """Hour of day at the start of the current hour, 0-23, standard time."""
@@ -385,19 +334,3 @@ class State:
     def zone_time_step(self) -> float:
         """Zone time step [h]."""
         return float(self.lib.zoneTimeStep(self._p()))
-
-    def system_time_step(self) -> float:
-        """Current HVAC system time step [h]."""
-        return float(self.lib.systemTimeStep(self._p()))
-
-    def holiday_index(self) -> int:
-        """0 on a normal day, otherwise the index of the special-day type."""
-        return int(self.lib.holidayIndex(self._p()))
-
-    def daylight_savings_time_indicator(self) -> bool:
-        """True while daylight saving time is in effect."""
-        return bool(self.lib.daylightSavingsTimeIndicator(self._p()))
-
-    def current_sim_time(self) -> float:
-        """Simulation time since the start of the environment [h]."""
-        return float(self.lib.currentSimTime(self._p()))

@@ -136,10 +136,6 @@ class SupplyNetwork:
         self._c_min = [1.0 / math.sqrt(r) for r in self.r_min]
         self._c_max = [1.0 / math.sqrt(r) for r in self.r_max]
 
-    @property
-    def n_branches(self) -> int:
-        return len(self.dampers)
-
     def branch_flows(self, p: float, v_set: list[float]) -> list[float]:
         """Branch flows [m³/s] at discharge pressure ``p`` [Pa] with dampers tracking ``v_set``."""
         sp = math.sqrt(p)

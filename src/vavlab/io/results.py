@@ -58,13 +58,6 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
     return Path(path)
 
 
-def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically."""
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
-    return Path(path)
-
-
 def _jsonable(value: Any) -> Any:
     """Convert numpy scalars/arrays, paths and non-finite floats to JSON-friendly values."""
     if isinstance(value, Mapping):

@@ -9,6 +9,7 @@ summary.parquet, summary.md). Its layer is between :mod:`vavlab.sweep` (whose tr
 conventions it shares) and the CLI.
 """
 
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.protocol.run import (
     DEFAULT_BASELINES,
     DEFAULT_TESTS,
@@ -24,7 +25,6 @@ from vavlab.protocol.run import (
     run_protocol,
 )
 from vavlab.protocol.select import select_checkpoint
-from vavlab.protocol.stats import ComfortBounds
 
 __all__ = [
     "DEFAULT_BASELINES",

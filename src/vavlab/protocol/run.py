@@ -47,8 +47,8 @@ import pandas as pd
 
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_json_atomic
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
-from vavlab.protocol.stats import ComfortBounds
 from vavlab.protocol.trials import (
     TRAIN_DIR,
     ProtocolTrial,

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from vavlab.protocol.stats import ComfortBounds
+from vavlab.kpi.comfort import ComfortBounds
 
 ENERGY = "energy_total_kWh"
 ZAT = "zat_violation_degC"

@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from vavlab.kpi.comfort import ComfortBounds  # noqa: F401  (re-exported: protocol's comfort bar)
 from vavlab.kpi.spread import CONFIDENCE, MIN_SEEDS_FOR_CI, N_RESAMPLES
 
 #: Fewest values a bootstrap interval is computed from (the sweep's and the report's rule).

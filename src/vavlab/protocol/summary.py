@@ -23,11 +23,11 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io.results import write_parquet_atomic, write_text_atomic
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 from vavlab.kpi.spread import CONFIDENCE, N_RESAMPLES
 from vavlab.protocol.stats import (
     MIN_VALUES_FOR_CI,
-    ComfortBounds,
     gap_captured,
     paired_daily_difference,
     seed_statistics,

@@ -60,17 +60,3 @@ def physical_scaling_kwargs(observation_space: spaces.Box, variant: str) -> dict
         "features_extractor_class": StandardizedObservation,
         "features_extractor_kwargs": {"mean": centre.tolist(), "scale": half.tolist()},
     }
-
-
-def standardization_from(observations: np.ndarray, floor: float = 1e-3) -> tuple[list[float], list[float]]:
-    """Mean and scale per entry of ``observations`` (samples x entries), scale >= ``floor``.
-
-    Not used for training (see the module doc); kept for analyses of recorded episodes.
-
-    The floor keeps entries that hardly vary in the sample (e.g. a closed valve's flow) from
-    being blown up.
-    """
-    x = np.asarray(observations, dtype=np.float64)
-    mean = x.mean(axis=0)
-    scale = np.maximum(x.std(axis=0), floor)
-    return mean.tolist(), scale.tolist()

@@ -47,16 +47,6 @@ from vavlab.rl.spaces import unscale_action
 N_ACTIONS = tuple(len(names) for names in ACTION_SETS.values())
 
 
-def physical_action_bounds(design: PlantDesign, *, actions: str = "paper") -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) of the physical actions (SWT [°C], OA damper [-], valve [-]; with
-    ``actions="extended"`` also the zone offset [K]) for ``design``.
-
-    The same bounds as the environment's action space (:class:`SupervisoryActionSpace`).
-    """
-    space = SupervisoryActionSpace.for_design(design, actions=actions)
-    return space.low, space.high
-
-
 def _policy_class_module(path: Path) -> str:
     """Module of the policy class recorded in an SB3 zip ('' when absent)."""
     with zipfile.ZipFile(path) as zf:

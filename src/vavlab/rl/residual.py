@@ -50,7 +50,6 @@ import gymnasium as gym
 import numpy as np
 
 from vavlab.control.hybrid import SupervisoryActionSpace
-from vavlab.control.reference import ReferenceRuleSettings
 from vavlab.control.schedule import StudySchedule
 from vavlab.errors import ConfigError
 from vavlab.rl.imitation import ExpertEpisode, _record
@@ -94,10 +93,6 @@ class PriorSettings:
     valve: float = 1.0
     economizer_limit: float | None = None
     zone_offset: float = 0.0
-
-    @classmethod
-    def from_reference(cls, s: ReferenceRuleSettings) -> PriorSettings:
-        return cls(**asdict(s))
 
     @classmethod
     def from_search_file(cls, path: str | Path) -> PriorSettings:

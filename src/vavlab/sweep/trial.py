@@ -22,12 +22,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from vavlab.parallel import SINGLE_THREAD_ENV, thread_pools
+from vavlab.parallel import thread_pools
 from vavlab.sweep.spec import Trial
 
-__all__ = [  # SINGLE_THREAD_ENV and thread_pools: re-exported from vavlab.parallel
+__all__ = [
     "FAILED",
-    "SINGLE_THREAD_ENV",
     "TRIAL_FILE",
     "TRIAL_STAGE",
     "check_period_text",
@@ -36,7 +35,6 @@ __all__ = [  # SINGLE_THREAD_ENV and thread_pools: re-exported from vavlab.paral
     "execute_trial",
     "failure",
     "run_trial",
-    "thread_pools",
     "weather_search_dir",
 ]
 

@@ -96,11 +96,6 @@ class Weather:
     location: Location
     data: pd.DataFrame
 
-    @property
-    def hours_of_year(self) -> np.ndarray:
-        """Time of each row at the end of its hour, counted from 1 January 00:00 [h]."""
-        return np.arange(1, len(self.data) + 1, dtype=float)
-
     def has_date(self, month: int, day: int) -> bool:
         """True when the file has data for the given calendar date."""
         d = self.data
