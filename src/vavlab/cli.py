@@ -161,7 +161,7 @@ def _ent_coef(text: str) -> str | float:
     try:
         return float(value)
     except ValueError:
-        raise ValueError(
+        raise ConfigError(
             f"--ent-coef '{text}' must be 'auto', 'auto_<initial value>' (e.g. auto_0.01) or a number"
         ) from None
 
@@ -678,7 +678,18 @@ def _warning_line(message, category, filename, lineno, line=None) -> str:  # noq
     return f"vavlab: warning: {message}\n"
 
 
+def _bug_line(args: argparse.Namespace, exc: BaseException) -> str:
+    return (
+        f"vavlab {args.command}: internal error ({type(exc).__name__}), a bug in vavlab. "
+        "Please report it on the project's issue tracker with the command and the traceback below."
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command. Exit codes: 0 done, 2 a :class:`~vavlab.errors.VavlabError` (bad input
+    or settings, one line naming the fix) or an operating-system error (permissions, full disk),
+    130 interrupted. Any other exception is a bug: one line asking to report it, then the
+    exception propagates with its traceback."""
     import warnings
 
     args = build_parser().parse_args(argv)
@@ -688,10 +699,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(_interrupted_line(args), file=sys.stderr)
         return 130
-    except (VavlabError, ValueError, FileNotFoundError, RuntimeError) as exc:
+    except VavlabError as exc:
         print(f"vavlab {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except OSError as exc:  # permissions, full disk, ...: name the file and the fix
+    except OSError as exc:
+        if exc.errno is None:  # raised by code, not by the operating system: a bug
+            print(_bug_line(args, exc), file=sys.stderr)
+            raise
+        # permissions, full disk, ...: name the file and the fix
         where = f" ({exc.filename})" if exc.filename else ""
         print(
             f"vavlab {args.command}: error: {exc.strerror or exc}{where}. "
@@ -699,6 +714,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    except Exception as exc:
+        print(_bug_line(args, exc), file=sys.stderr)
+        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

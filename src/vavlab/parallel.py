@@ -42,6 +42,8 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
+from vavlab.errors import ConfigError, VavlabError
+
 #: Engine names (``--engine``).
 ENGINES = ("local", "ray", "serial")
 
@@ -117,7 +119,7 @@ def thread_pools() -> list[dict[str, Any]]:
 def check_jobs(jobs: int) -> int:
     """``jobs`` as an int; ValueError unless it is >= 1."""
     if int(jobs) != jobs or jobs < 1:
-        raise ValueError(f"--jobs must be an integer >= 1, got {jobs}. Fix: e.g. --jobs 2")
+        raise ConfigError(f"--jobs must be an integer >= 1, got {jobs}. Fix: e.g. --jobs 2")
     return int(jobs)
 
 
@@ -212,7 +214,7 @@ def run_ray(
     try:
         import ray
     except ImportError:
-        raise RuntimeError('--engine ray needs Ray. Fix: pip install "vavlab[ray]"') from None
+        raise ConfigError('--engine ray needs Ray. Fix: pip install "vavlab[ray]"') from None
     if not calls:
         return
     own = not ray.is_initialized()
@@ -282,9 +284,9 @@ def run_jobs(
         the job's result. Default: re-raise a RuntimeError naming the job.
     """
     if engine not in ENGINES:
-        raise ValueError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+        raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
     if address is not None and engine != "ray":
-        raise ValueError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
+        raise ConfigError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
     jobs = check_jobs(jobs)
     results: list[Any] = [None] * len(calls)
 
@@ -300,6 +302,8 @@ def run_jobs(
     def crash(i: int, exc: BaseException, what: str) -> Any:
         if on_crash is not None:
             return on_crash(i, exc, what)
+        if isinstance(exc, VavlabError):
+            raise exc  # the job's own error (bad settings or input), as in a serial run
         raise RuntimeError(f"job {i}: {what}: {type(exc).__name__}: {exc}") from exc
 
     if engine == "serial":

@@ -41,7 +41,7 @@ import pandas as pd
 
 from vavlab.control.search import PARAMETER_NAMES, PARAMETERS, SearchController, SearchRuleSettings
 from vavlab.env.run import simulate
-from vavlab.errors import ConfigError
+from vavlab.errors import ConfigError, InputError
 from vavlab.io.results import run_metadata, write_csv_atomic, write_json_atomic, write_parquet_atomic
 from vavlab.io.runfolder import run_folder
 from vavlab.parallel import check_jobs, run_jobs
@@ -310,7 +310,7 @@ def _record(generation: int, member: int, x: np.ndarray, kpis: dict[str, Any], p
 def best_record(history: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The record of lowest objective (ties: the earliest generation and member)."""
     if not history:
-        raise ValueError("no evaluations")
+        raise InputError("no evaluations")
     return min(history, key=lambda r: (float(r["objective"]), int(r["generation"]), int(r["member"])))
 
 

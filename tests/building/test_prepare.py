@@ -11,6 +11,7 @@ from building_testutils import run_plain_energyplus
 from vavlab.building.idf import Idf, parse_idf
 from vavlab.building.prepare import BuildingModelError, prepare_model
 from vavlab.building.small_office import small_office_idf
+from vavlab.errors import InputFileError
 
 DOE_ORDER = ("Perimeter_ZN_1", "Perimeter_ZN_2", "Perimeter_ZN_3", "Perimeter_ZN_4", "Core_ZN")
 
@@ -122,7 +123,7 @@ def test_error_unknown_zone(tmp_path):
 
 def test_error_missing_file(tmp_path):
     missing = tmp_path / "nowhere.idf"
-    with pytest.raises(FileNotFoundError) as err:
+    with pytest.raises(InputFileError) as err:
         prepare_model(missing, tmp_path / "m.idf")
     assert str(err.value) == (
         f"building model file not found: {missing} (fix: check the path, or generate the DOE "

@@ -1,4 +1,5 @@
-"""Every CLI error path: one message that names the problem and the fix, exit code 2, no traceback."""
+"""Every CLI error path: one message that names the problem and the fix, exit code 2, no traceback;
+and a bug (any exception that is not a VavlabError) is not dressed up as one: its traceback shows."""
 
 from __future__ import annotations
 
@@ -137,3 +138,56 @@ def test_ctrl_c_one_line_then_a_clean_rerun(tmp_path):
     assert (out / INCOMPLETE).is_file() and not (out / "kpis.json").exists()
     assert json.loads((out / STATE).read_text())["status"] == "interrupted"
     assert not (out / LOCK).exists()
+
+
+def _raise_bug(args):
+    return 1 / 0
+
+
+def test_a_bug_is_not_an_input_error(monkeypatch, capsys, tmp_path):
+    import vavlab.cli
+
+    monkeypatch.setattr(vavlab.cli, "_building", _raise_bug)
+    with pytest.raises(ZeroDivisionError):
+        main(["building", "--out", str(tmp_path / "office.idf")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        "vavlab building: internal error (ZeroDivisionError), a bug in vavlab. Please report it on the "
+        "project's issue tracker with the command and the traceback below."
+    ]
+
+
+def test_a_bug_shows_its_traceback_and_exit_code_1(tmp_path):
+    code = (
+        "import sys, vavlab.cli as c\n"
+        "c._building = lambda args: 1 / 0\n"
+        f"sys.exit(c.main(['building', '--out', {str(tmp_path / 'office.idf')!r}]))\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1  # Python's own exit code for an uncaught exception, not the CLI's 2
+    lines = proc.stderr.strip().splitlines()
+    assert lines[0].startswith("vavlab building: internal error (ZeroDivisionError), a bug in vavlab.")
+    assert lines[1] == "Traceback (most recent call last):"
+    assert lines[-1] == "ZeroDivisionError: division by zero"
+
+
+def test_a_plain_value_error_is_a_bug(monkeypatch, capsys, tmp_path):
+    """Only VavlabError means bad input: a bare ValueError from a bug propagates."""
+    import vavlab.cli
+
+    def bug(args):
+        raise ValueError("an internal inconsistency")
+
+    monkeypatch.setattr(vavlab.cli, "_building", bug)
+    with pytest.raises(ValueError, match="an internal inconsistency"):
+        main(["building", "--out", str(tmp_path / "office.idf")])
+    assert "a bug in vavlab" in capsys.readouterr().err
+
+
+def test_a_missing_input_file_is_exit_2_without_traceback(capsys, tmp_path):
+    spec = tmp_path / "no-such-spec.toml"
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "s")]) == 2
+    assert _error(capsys).strip() == (
+        f"vavlab sweep: error: sweep spec {spec} does not exist. Fix: give a TOML file (see examples/sweep_quick.toml)"
+    )

@@ -9,6 +9,7 @@ import pytest
 from control_testutils import run
 
 from vavlab.control.a2006 import A2006Mode, ASHRAE2006Controller
+from vavlab.errors import CallOrderError
 
 MON, FRI, SAT, SUN = 2, 6, 7, 1
 
@@ -122,7 +123,7 @@ def test_first_step_without_plant_state(design, make_obs):
 
 def test_bad_inputs(design, make_obs):
     c = ASHRAE2006Controller()
-    with pytest.raises(RuntimeError, match=re.escape("call reset(design, dt) before predict()")):
+    with pytest.raises(CallOrderError, match=re.escape("call reset(design, dt) before predict()")):
         c.predict(make_obs())
     with pytest.raises(ValueError, match="0.5 K"):
         ASHRAE2006Controller(cooling_setpoint_occupied=20.2)

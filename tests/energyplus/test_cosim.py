@@ -23,6 +23,7 @@ from vavlab.energyplus import (
 )
 from vavlab.energyplus.install import default_weather_path
 from vavlab.energyplus.types import ZoneStepState
+from vavlab.errors import CallOrderError
 
 MODEL = Path(__file__).parent / "data" / "two_zone_box.idf"
 EPW = default_weather_path()
@@ -87,7 +88,7 @@ def test_ideal_loads_naming_convention():
 
 
 def test_model_facts_after_reset(cosim):
-    with pytest.raises(RuntimeError, match="reset"):
+    with pytest.raises(CallOrderError, match="reset"):
         _ = CoSimulation(MODEL, EPW, cosim._setup.out_dir).zones
     first = cosim.reset()
     # default zones: every zone with a '<zone> Ideal Loads' system, in EnergyPlus's order
@@ -290,7 +291,7 @@ def test_close_mid_run_then_reset(tmp_path, reference):
     c.close()
     c.close()  # idempotent
     assert c.done and threading.active_count() == threads
-    with pytest.raises(RuntimeError, match="reset"):
+    with pytest.raises(CallOrderError, match="reset"):
         c.step(None)
     np.testing.assert_array_equal(record(step_all(c, proportional)), reference)
     assert threading.active_count() == threads

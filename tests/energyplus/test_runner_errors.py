@@ -16,6 +16,7 @@ from vavlab.energyplus import (
 from vavlab.energyplus.api import State
 from vavlab.energyplus.errors import UnknownZoneError, closest_names, read_err_messages
 from vavlab.energyplus.install import default_weather_path
+from vavlab.errors import CallOrderError
 
 MODEL = Path(__file__).parent / "data" / "two_zone_box.idf"
 
@@ -94,7 +95,7 @@ def test_state_life_cycle_is_idempotent():
     s = State()
     s.delete()
     s.delete()
-    with pytest.raises(RuntimeError, match=re.escape("this EnergyPlus state has been deleted; create a new State")):
+    with pytest.raises(CallOrderError, match=re.escape("this EnergyPlus state has been deleted; create a new State")):
         s.hour()
 
 

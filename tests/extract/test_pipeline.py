@@ -14,6 +14,7 @@ from extract_testutils import analytic_teacher
 
 from vavlab.env.observation import observation_names
 from vavlab.env.run import simulate
+from vavlab.errors import InputFileError
 from vavlab.extract import extract, load_rules, rule_usage_grid, rules_controller
 from vavlab.extract.pipeline import design_from_metadata
 from vavlab.extract.rules import ACTIONS, RuleBook, rules_from_dict
@@ -173,7 +174,7 @@ def test_bad_inputs(tmp_path, teacher_run):
         r"the output folder of a DRL deployment",
     ):
         extract(tmp_path, tmp_path / "out")
-    with pytest.raises(FileNotFoundError, match="does not exist"):
+    with pytest.raises(InputFileError, match="does not exist"):
         extract(tmp_path / "nowhere", tmp_path / "out")
     src, _ = teacher_run
     with pytest.raises(ValueError, match=r"refine > 0 needs the teacher \(DRL\) policy"):

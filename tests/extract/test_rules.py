@@ -11,6 +11,7 @@ from extract_st import STSyntaxError, evaluate, parse
 from extract_testutils import names
 from sklearn.tree import DecisionTreeRegressor
 
+from vavlab.errors import InputFileError
 from vavlab.extract import (
     SCHEMA,
     RulesFileError,
@@ -235,7 +236,7 @@ def test_load_errors(tmp_path, fitted):
     p.write_text("{not json")
     with pytest.raises(RulesFileError, match="is not valid JSON"):
         load_rules(p)
-    with pytest.raises(FileNotFoundError, match="not found"):
+    with pytest.raises(InputFileError, match="not found"):
         load_rules(tmp_path / "missing.json")
     assert _doc(book)["schema"] == SCHEMA
 

@@ -269,7 +269,7 @@ def test_table4_rejects_other_csv():
 
 
 def test_missing_results_raise(tmp_path):
-    with pytest.raises(FileNotFoundError, match="vavlab reproduce"):
+    with pytest.raises(InputFileError, match="vavlab reproduce"):
         build_report(tmp_path)
 
 

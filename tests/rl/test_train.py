@@ -22,6 +22,7 @@ from vavlab.cli import main
 from vavlab.controllers import make_controller
 from vavlab.env.building_record import read_model_record
 from vavlab.env.run import simulate
+from vavlab.errors import InputError, InputFileError, ModelCompatibilityError
 from vavlab.rl import TrainConfig, drl_controller, load_model, train
 from vavlab.rl.spaces import unscale_action
 from vavlab.rl.train import PARTIAL_MODEL
@@ -215,35 +216,35 @@ class _Toy(gym.Env):
 
 
 def test_bad_model_files(tmp_path):
-    with pytest.raises(FileNotFoundError, match="does not exist"):
+    with pytest.raises(InputFileError, match="does not exist"):
         drl_controller(tmp_path / "missing.zip")
     text = tmp_path / "notes.zip"
     text.write_text("not a model")
-    with pytest.raises(ValueError, match="not a zip archive"):
+    with pytest.raises(InputError, match="not a zip archive"):
         drl_controller(text)
     empty = tmp_path / "empty.zip"
     with zipfile.ZipFile(empty, "w") as zf:
         zf.writestr("readme.txt", "x")
-    with pytest.raises(ValueError, match="not a stable-baselines3 SAC model"):
+    with pytest.raises(InputError, match="not a stable-baselines3 SAC model"):
         drl_controller(empty)
     ppo = tmp_path / "ppo.zip"
     PPO("MlpPolicy", _Toy(25, 3), n_steps=8, batch_size=8, device="cpu").save(ppo)
-    with pytest.raises(ValueError, match="not a stable-baselines3 SAC model.*stable_baselines3.common.policies"):
+    with pytest.raises(InputError, match="not a stable-baselines3 SAC model.*stable_baselines3.common.policies"):
         drl_controller(ppo)
     sac_act = tmp_path / "sac_act.zip"
     SAC("MlpPolicy", _Toy(25, 1), device="cpu").save(sac_act)
-    with pytest.raises(ValueError, match=r"action shape \(1,\), expected \(3,\)"):
+    with pytest.raises(ModelCompatibilityError, match=r"action shape \(1,\), expected \(3,\)"):
         drl_controller(sac_act)
     sac_phys = tmp_path / "sac_phys.zip"
     SAC("MlpPolicy", _Toy(25, 3, bound=5.0), device="cpu").save(sac_phys)
-    with pytest.raises(ValueError, match=r"expected the rescaled \[-1, 1\]"):
+    with pytest.raises(ModelCompatibilityError, match=r"expected the rescaled \[-1, 1\]"):
         drl_controller(sac_phys)
     sac_obs = tmp_path / "sac_obs.zip"
     SAC("MlpPolicy", _Toy(7, 3), device="cpu").save(sac_obs)
-    with pytest.raises(ValueError, match=r"observation shape \(7,\), expected \(25,\)"):
+    with pytest.raises(ModelCompatibilityError, match=r"observation shape \(7,\), expected \(25,\)"):
         load_model(sac_obs, n_observations=25)
     # without the expected size at load time, the building's size is checked at reset
-    with pytest.raises(ValueError, match=r"expects observations of shape \(7,\).*gives \(25 or 28,\)"):
+    with pytest.raises(ModelCompatibilityError, match=r"expects observations of shape \(7,\).*gives \(25 or 28,\)"):
         simulate(
             make_controller("drl", model=sac_obs),
             tmp_path / "sim",

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from vavlab.energyplus.install import default_weather_path
+from vavlab.errors import InputFileError
 from vavlab.weather import OutdoorForecast, WeatherFileError, hour_of_year, read_epw
 
 
@@ -85,7 +86,7 @@ def test_hour_of_year():
 
 
 def test_missing_file():
-    with pytest.raises(FileNotFoundError, match="weather file not found: .*nope.epw.*Fix"):
+    with pytest.raises(InputFileError, match="weather file not found: .*nope.epw.*Fix"):
         read_epw("nope.epw")
 
 

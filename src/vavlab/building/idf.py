@@ -15,11 +15,11 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from vavlab.errors import VavlabError
+from vavlab.errors import InputError
 from vavlab.io.results import write_text_atomic
 
 
-class IdfSyntaxError(VavlabError, ValueError):
+class IdfSyntaxError(InputError):
     """The text is not valid IDF syntax (e.g. an object without its terminating ``;``)."""
 
 
@@ -91,7 +91,7 @@ def _format_value(value: object) -> str:
         return text
     text = "" if value is None else str(value)
     if any(ch in text for ch in ",;!\n"):
-        raise ValueError(f"IDF field value {text!r} contains one of , ; ! or a newline")
+        raise InputError(f"IDF field value {text!r} contains one of , ; ! or a newline")
     return text.strip()
 
 

@@ -45,7 +45,7 @@ from vavlab.building.idf import Idf, IdfObject, IdfSyntaxError, parse_idf
 from vavlab.building.orphans import RemovedReference, remove_orphans
 from vavlab.energyplus.cosim import ideal_loads_name
 from vavlab.energyplus.install import ENERGYPLUS_VERSION
-from vavlab.errors import VavlabError
+from vavlab.errors import ConfigError, InputError, InputFileError
 from vavlab.io.results import write_text_atomic
 from vavlab.spec import MODEL_YEAR, VALID_TIMESTEPS, RunSpec
 from vavlab.spec import parse_month_day as _parse_month_day
@@ -149,7 +149,7 @@ OUTPUT_VARIABLES = (
 _UNCONDITIONED_NAME = re.compile(r"attic|plenum|crawl|unconditioned|shaft", re.IGNORECASE)
 
 
-class BuildingModelError(VavlabError, ValueError):
+class BuildingModelError(InputError):
     """A building model cannot be prepared; the message names the problem and the fix."""
 
 
@@ -214,16 +214,16 @@ def parse_month_day(text: str, year: int) -> date:
 
 def _check_run_settings(run_period: Sequence[str], year: int, timesteps_per_hour: int) -> tuple[date, date]:
     if isinstance(year, bool) or not isinstance(year, int) or not 1900 <= year <= 2200:
-        raise ValueError(f"year must be an integer in [1900, 2200], got {year!r}")
+        raise ConfigError(f"year must be an integer in [1900, 2200], got {year!r}")
     if timesteps_per_hour not in VALID_TIMESTEPS:
-        raise ValueError(
+        raise ConfigError(
             f"timesteps_per_hour must be one of {VALID_TIMESTEPS} (divisors of 60), got {timesteps_per_hour!r}"
         )
     if isinstance(run_period, str) or len(run_period) != 2:
-        raise ValueError(f"run_period must be a pair ('MM-DD', 'MM-DD'), got {run_period!r}")
+        raise ConfigError(f"run_period must be a pair ('MM-DD', 'MM-DD'), got {run_period!r}")
     begin, end = (parse_month_day(d, year) for d in run_period)
     if end < begin:
-        raise ValueError(f"run_period ends ({run_period[1]}) before it begins ({run_period[0]})")
+        raise ConfigError(f"run_period ends ({run_period[1]}) before it begins ({run_period[0]})")
     return begin, end
 
 
@@ -412,7 +412,7 @@ def add_ideal_loads(idf: Idf, zones: Sequence[str]) -> None:
 def add_outputs(idf: Idf, frequency: str = "Timestep") -> None:
     """Report the zone, ideal-loads and site variables (replacing duplicates) and SQLite."""
     if frequency.lower() not in ("timestep", "hourly"):
-        raise ValueError(f"output frequency must be 'Timestep' or 'Hourly', got {frequency!r}")
+        raise ConfigError(f"output frequency must be 'Timestep' or 'Hourly', got {frequency!r}")
     wanted = {v.lower() for v in OUTPUT_VARIABLES}
     idf.remove_where(lambda o: o.key == "output:variable" and o.get(1).lower() in wanted)
     for var in OUTPUT_VARIABLES:
@@ -522,7 +522,7 @@ def load_model(src: str | os.PathLike[str]) -> tuple[Idf, str]:
             raise BuildingModelError(f"building model {label} is not valid EnergyPlus input: {exc}") from exc
     path = Path(src)
     if not path.exists():
-        raise FileNotFoundError(
+        raise InputFileError(
             f"building model file not found: {path} (fix: check the path, or generate the "
             "DOE small office with `vavlab building --out FILE`)"
         )

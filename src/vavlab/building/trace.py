@@ -15,7 +15,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from vavlab.building.idf import Idf, IdfObject
-from vavlab.errors import VavlabError
+from vavlab.errors import EnergyPlusError
 
 _ROOT = re.compile(r"<root>\[([^\]]+)\]\[([^\]]*)\]")
 _LINE = re.compile(r"\bLine:\s*(\d+)\b|\bIDF line~?\s*(\d+)\b", re.IGNORECASE)
@@ -83,7 +83,7 @@ def trace_messages(messages: Iterable[str], prepared_idf: str | Path, source_idf
     return lines
 
 
-class ModelInputError(VavlabError):
+class ModelInputError(EnergyPlusError):
     """EnergyPlus refused the (prepared) model; the message says where in the user's file."""
 
 

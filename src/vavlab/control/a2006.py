@@ -22,6 +22,7 @@ from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
+from vavlab.errors import CallOrderError, ConfigError, InputError
 from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
@@ -156,7 +157,7 @@ class ASHRAE2006Controller(Controller):
         swt: ChilledWaterReset | None = None,
     ) -> None:
         if cooling_setpoint_occupied - heating_setpoint_occupied <= 0.5:
-            raise ValueError(
+            raise ConfigError(
                 "cooling minus heating setpoint must exceed 0.5 K (RoomVAV assertion),"
                 f" got {cooling_setpoint_occupied} and {heating_setpoint_occupied}"
             )
@@ -202,10 +203,10 @@ class ASHRAE2006Controller(Controller):
     # ------------------------------------------------------------------ set-up
     def reset(self, design: PlantDesign, dt: float) -> None:
         if not dt > 0:
-            raise ValueError(f"dt must be > 0 s, got {dt!r}")
+            raise ConfigError(f"dt must be > 0 s, got {dt!r}")
         n = design.n_zones
         if n < 1:
-            raise ValueError("design has no zones")
+            raise ConfigError("design has no zones")
         self.design, self.dt = design, float(dt)
         self.v_nominal = [float(m) / AIR_DENSITY for m in design.zone_design_mass_flow]
         self.ratio_min = [
@@ -213,18 +214,18 @@ class ASHRAE2006Controller(Controller):
             for voz, vn in zip(design.zone_min_oa, self.v_nominal)
         ]
         if any(r >= 1.0 for r in self.ratio_min):
-            raise ValueError(
+            raise ConfigError(
                 f"ratVFloMin must be < 1, got {self.ratio_min}: zone outdoor air "
                 "exceeds the box design flow; check design.zone_min_oa"
             )
         vmin = design.oa_design_total if self.min_oa_flow is None else self.min_oa_flow
         if not vmin > 0:
-            raise ValueError(f"minimum outdoor air flow must be > 0 m³/s, got {vmin}")
+            raise ConfigError(f"minimum outdoor air flow must be > 0 m³/s, got {vmin}")
         self._v_oa_min = float(vmin)
         self._p_min = float(design.duct_pressure_min if self.duct_pressure_min is None else self.duct_pressure_min)
         self._p_max = float(design.duct_pressure_max if self.duct_pressure_max is None else self.duct_pressure_max)
         if not 0 <= self._p_min < self._p_max:
-            raise ValueError(f"duct pressure range needs 0 <= min < max, got {self._p_min}, {self._p_max} Pa")
+            raise ConfigError(f"duct pressure range needs 0 <= min < max, got {self._p_min}, {self._p_max} Pa")
 
         self.mode = _OFF
         half = 0.5 * self.delta_t_room_onoff
@@ -285,12 +286,12 @@ class ASHRAE2006Controller(Controller):
     # ------------------------------------------------------------------ step
     def predict(self, obs: ControlObservation) -> PlantCommands:
         if self.design is None:
-            raise RuntimeError("call reset(design, dt) before predict()")
+            raise CallOrderError("call reset(design, dt) before predict()")
         dt = float(obs.dt)  # plain floats keep the block arithmetic fast (no numpy scalars)
         tz = obs.zone_temperature.tolist()
         n = len(tz)
         if n != len(self.v_nominal):
-            raise ValueError(f"zone_temperature has {n} values, design has {len(self.v_nominal)} zones")
+            raise InputError(f"zone_temperature has {n} values, design has {len(self.v_nominal)} zones")
         t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
         occupied, t_next = self._status.status(sched, obs.hour, obs.day_of_week, obs.holiday)
@@ -314,7 +315,7 @@ class ASHRAE2006Controller(Controller):
         t_hea = self.heating_setpoint_occupied if mode in (_OCC, _WUP) else self.heating_setpoint_unoccupied
         t_coo = self.cooling_setpoint_occupied if mode in (_OCC, _PRE) else self.cooling_setpoint_unoccupied
         if t_coo - t_hea <= 0.5:
-            raise ValueError(
+            raise InputError(
                 f"cooling setpoint {t_coo} °C must exceed the heating setpoint {t_hea} °C by more than 0.5 K"
             )
         y_fan = mode in _FAN_MODES

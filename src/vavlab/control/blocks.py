@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from typing import Final
 
+from vavlab.errors import ConfigError
+
 # Tolerance on elapsed-time comparisons: sums of float dt must reach e.g. 120 s exactly.
 _EPS_T: Final = 1e-6
 
@@ -27,12 +29,12 @@ _EPS_T: Final = 1e-6
 def _check_positive(name: str, value: float, allow_zero: bool = False) -> None:
     if not (value > 0 or (allow_zero and value == 0)) or math.isnan(value):
         bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be {bound}, got {value!r}")
+        raise ConfigError(f"{name} must be {bound}, got {value!r}")
 
 
 def _check_dt(dt: float) -> None:
     if not dt > 0:
-        raise ValueError(f"dt must be > 0 s, got {dt!r}")
+        raise ConfigError(f"dt must be > 0 s, got {dt!r}")
 
 
 class PI:
@@ -102,7 +104,7 @@ class PI:
         _check_positive("r", r)
         _check_positive("Ni", Ni)
         if not y_min < y_max:
-            raise ValueError(f"PI limits need y_min < y_max, got y_min={y_min}, y_max={y_max}")
+            raise ConfigError(f"PI limits need y_min < y_max, got y_min={y_min}, y_max={y_max}")
         self.k, self.Ti, self.y_min, self.y_max = float(k), float(Ti), float(y_min), float(y_max)
         self.reverse_acting, self.r, self.Ni = bool(reverse_acting), float(r), float(Ni)
         self.y_reset, self.y_start = float(y_reset), float(y_start)
@@ -230,17 +232,17 @@ class TrimAndRespond:
         max_respond: float,
     ) -> None:
         if not sp_min <= sp0 <= sp_max:
-            raise ValueError(f"T&R needs sp_min <= sp0 <= sp_max, got {sp_min}, {sp0}, {sp_max}")
+            raise ConfigError(f"T&R needs sp_min <= sp0 <= sp_max, got {sp_min}, {sp0}, {sp_max}")
         _check_positive("delay", delay, allow_zero=True)
         _check_positive("period", period)
         if n_ignore < 0:
-            raise ValueError(f"n_ignore must be >= 0, got {n_ignore}")
+            raise ConfigError(f"n_ignore must be >= 0, got {n_ignore}")
         if respond == 0 or trim * respond >= 0:
-            raise ValueError(
+            raise ConfigError(
                 f"T&R trim and respond must have opposite signs and be non-zero, got trim={trim}, respond={respond}"
             )
         if max_respond * respond <= 0:
-            raise ValueError(f"max_respond must have the sign of respond, got {max_respond} with respond={respond}")
+            raise ConfigError(f"max_respond must have the sign of respond, got {max_respond} with respond={respond}")
         self.sp0, self.sp_min, self.sp_max = float(sp0), float(sp_min), float(sp_max)
         self.delay, self.period, self.n_ignore = float(delay), float(period), int(n_ignore)
         self.trim, self.respond, self.max_respond = float(trim), float(respond), float(max_respond)
@@ -273,7 +275,7 @@ class Hysteresis:
 
     def __init__(self, u_low: float, u_high: float, y0: bool = False) -> None:
         if not u_low < u_high:
-            raise ValueError(f"Hysteresis needs u_low < u_high, got {u_low}, {u_high}")
+            raise ConfigError(f"Hysteresis needs u_low < u_high, got {u_low}, {u_high}")
         self.u_low, self.u_high, self.y0 = float(u_low), float(u_high), bool(y0)
         self.y = self.y0
 

@@ -32,6 +32,7 @@ from vavlab.control.observation import ControlObservation
 from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
+from vavlab.errors import CallOrderError, ConfigError, InputError
 from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
@@ -178,14 +179,14 @@ class Guideline36Controller(Controller):
         swt: ChilledWaterReset | None = None,
     ) -> None:
         if not u_heating_max < 0.0 < u_cooling_min:
-            raise ValueError(f"need u_heating_max < 0 < u_cooling_min, got {u_heating_max}, {u_cooling_min}")
+            raise ConfigError(f"need u_heating_max < 0 < u_cooling_min, got {u_heating_max}, {u_cooling_min}")
         if not sat_min < sat_max or not sat_oat_min < sat_oat_max:
-            raise ValueError(
+            raise ConfigError(
                 f"need sat_min < sat_max and sat_oat_min < sat_oat_max, got "
                 f"{sat_min}, {sat_max}, {sat_oat_min}, {sat_oat_max}"
             )
         if not freeze_on < freeze_off:
-            raise ValueError(f"need freeze_on < freeze_off, got {freeze_on}, {freeze_off}")
+            raise ConfigError(f"need freeze_on < freeze_off, got {freeze_on}, {freeze_off}")
         self.schedule = schedule if schedule is not None else StudySchedule()
         self._status = HVACStatusMemo()  # the schedule's HVAC status, memoised
         self.cooling_setpoint_occupied = float(cooling_setpoint_occupied)
@@ -242,12 +243,12 @@ class Guideline36Controller(Controller):
     # ------------------------------------------------------------------ set-up
     def reset(self, design: PlantDesign, dt: float) -> None:
         if not dt > 0:
-            raise ValueError(f"dt must be > 0 s, got {dt!r}")
+            raise ConfigError(f"dt must be > 0 s, got {dt!r}")
         n = design.n_zones
         if n < 1:
-            raise ValueError("design has no zones")
+            raise ConfigError("design has no zones")
         if not design.oa_design_total > 0 or not design.oa_uncorrected > 0:
-            raise ValueError(
+            raise ConfigError(
                 "design.oa_design_total and oa_uncorrected must be > 0 m³/s, got "
                 f"{design.oa_design_total}, {design.oa_uncorrected}"
             )
@@ -364,13 +365,13 @@ class Guideline36Controller(Controller):
     # ------------------------------------------------------------------ step
     def predict(self, obs: ControlObservation) -> PlantCommands:
         if self.design is None:
-            raise RuntimeError("call reset(design, dt) before predict()")
+            raise CallOrderError("call reset(design, dt) before predict()")
         dt = float(obs.dt)  # plain floats keep the block arithmetic fast (no numpy scalars)
         tz = obs.zone_temperature.tolist()
         n = len(tz)
         zones = self.zones
         if n != len(zones):
-            raise ValueError(f"zone_temperature has {n} values, design has {len(zones)} zones")
+            raise InputError(f"zone_temperature has {n} values, design has {len(zones)} zones")
         t_out = float(obs.outdoor_drybulb)
         sched = self.schedule
         occupied, t_next = self._status.status(sched, obs.hour, obs.day_of_week, obs.holiday)

@@ -18,6 +18,7 @@ from enum import IntEnum
 from typing import Final
 
 from vavlab.control.blocks import _EPS_T, PI, GreaterThreshold, Hysteresis, TimeSuppression, TrueDelay, TrueHold
+from vavlab.errors import ConfigError
 
 
 class G36Mode(IntEnum):
@@ -109,7 +110,7 @@ class G36Zone:
         sample_period: float = 120.0,
     ) -> None:
         if not 0.0 <= v_min <= v_cool_max or not v_cool_max > 0:
-            raise ValueError(
+            raise ConfigError(
                 f"need 0 <= v_min <= v_cool_max and v_cool_max > 0, got v_min={v_min}, v_cool_max={v_cool_max} m³/s"
             )
         self.v_cool_max, self.v_min = float(v_cool_max), float(v_min)

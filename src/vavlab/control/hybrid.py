@@ -47,7 +47,7 @@ import numpy as np
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
-from vavlab.errors import ConfigError
+from vavlab.errors import ConfigError, InputError
 from vavlab.hvac.chiller import X_RANGE
 from vavlab.hvac.mixing import MixingBox, size_mixing_box
 from vavlab.hvac.sizing import RHO_AIR, design_min_oa_position
@@ -224,7 +224,7 @@ class SupervisoryActionSpace:
         no other clipping). ValueError on a wrong length."""
         a = np.asarray(values, dtype=float).reshape(-1)
         if a.shape != (len(self.names),):
-            raise ValueError(f"expected {len(self.names)} action values ({', '.join(self.names)}), got shape {a.shape}")
+            raise InputError(f"expected {len(self.names)} action values ({', '.join(self.names)}), got shape {a.shape}")
         kw = {n: float(v) for n, v in zip(self.names, a)}
         kw["valve"] = self.quantize_valve(kw["valve"])
         return SupervisoryAction(**kw)
@@ -297,7 +297,7 @@ class HybridController(Controller):
         actions: str = "paper",
     ) -> None:
         if control_step_s <= 0:
-            raise ValueError(f"control_step_s must be > 0 s, got {control_step_s}")
+            raise ConfigError(f"control_step_s must be > 0 s, got {control_step_s}")
         self.base = base if base is not None else ASHRAE2006Controller()
         self.policy = policy
         self.control_step_s = float(control_step_s)
@@ -362,7 +362,7 @@ class HybridController(Controller):
             if vec is not None:
                 labels = names or [f"obs_{i}" for i in range(len(vec))]
                 if len(labels) != len(vec):
-                    raise ValueError(
+                    raise InputError(
                         f"{len(labels)} observation names for vectors of {len(vec)} values. Fix: name them "
                         "with vavlab.env.observation.decision_table(controller, design) (the names of the "
                         "variant of that length)"

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from collections import deque
 
+from vavlab.errors import ConfigError
+
 
 class OptimalStart:
     """Optimal start time of n zones, cooling (default) or heating.
@@ -50,11 +52,11 @@ class OptimalStart:
         t_opt_default: float = 3600.0,
     ) -> None:
         if n_zones < 1 or n_day < 1:
-            raise ValueError(f"n_zones and n_day must be >= 1, got {n_zones}, {n_day}")
+            raise ConfigError(f"n_zones and n_day must be >= 1, got {n_zones}, {n_day}")
         if not 0.0 <= u_low < u_high:
-            raise ValueError(f"OptimalStart needs 0 <= u_low < u_high, got {u_low}, {u_high}")
+            raise ConfigError(f"OptimalStart needs 0 <= u_low < u_high, got {u_low}, {u_high}")
         if not 0.0 < t_opt_default <= t_opt_max:
-            raise ValueError(f"need 0 < t_opt_default <= t_opt_max, got {t_opt_default}, {t_opt_max}")
+            raise ConfigError(f"need 0 < t_opt_default <= t_opt_max, got {t_opt_default}, {t_opt_max}")
         self.n, self.sign = int(n_zones), (-1.0 if heating else 1.0)
         self.t_opt_max, self.n_day = float(t_opt_max), int(n_day)
         self.u_low, self.u_high = float(u_low), float(u_high)

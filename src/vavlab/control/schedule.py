@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from vavlab.control import weekly
+from vavlab.errors import ConfigError, InputError
 
 #: Weekday occupancy fraction of the study (system.md §2): (start hour, end hour, fraction).
 WEEKDAY_OCCUPANCY: tuple[tuple[float, float, float], ...] = (
@@ -36,9 +37,9 @@ WEEKDAYS: tuple[int, ...] = (2, 3, 4, 5, 6)
 def _check_hour(hour: float, day_of_week: int) -> float:
     """Validate; return the hour with round-off just outside [0, 24) pulled back inside."""
     if not -_EPS_H < hour < 24.0 + _EPS_H:
-        raise ValueError(f"hour must be in [0, 24), got {hour!r}")
+        raise InputError(f"hour must be in [0, 24), got {hour!r}")
     if day_of_week not in (1, 2, 3, 4, 5, 6, 7):
-        raise ValueError(f"day_of_week must be 1 (Sunday) ... 7 (Saturday), got {day_of_week!r}")
+        raise InputError(f"day_of_week must be 1 (Sunday) ... 7 (Saturday), got {day_of_week!r}")
     return 0.0 if hour < 0.0 else (24.0 - _EPS_H if hour >= 24.0 else hour)
 
 
@@ -74,19 +75,19 @@ class StudySchedule:
             (self.occupied_start, self.occupied_stop, "occupied"),
         ):
             if not 0.0 <= a < b <= 24.0:
-                raise ValueError(f"{name} window needs 0 <= start < stop <= 24 h, got {a}, {b}")
+                raise ConfigError(f"{name} window needs 0 <= start < stop <= 24 h, got {a}, {b}")
         if not self.working_days:
-            raise ValueError("working_days is empty: the HVAC would never start")
+            raise ConfigError("working_days is empty: the HVAC would never start")
         t = 0.0
         for a, b, f in self.occupancy_profile:
             if a != t or not b > a or not 0.0 <= f <= 1.0:
-                raise ValueError(
+                raise ConfigError(
                     "occupancy_profile must be contiguous (start, end, fraction 0-1) "
                     f"rows from 0 to 24 h; bad row {(a, b, f)}"
                 )
             t = b
         if t != 24.0:
-            raise ValueError(f"occupancy_profile must end at 24 h, ends at {t}")
+            raise ConfigError(f"occupancy_profile must end at 24 h, ends at {t}")
 
     def is_working_day(self, day_of_week: int, holiday: bool = False) -> bool:
         """True on a working day (not a holiday when ``holidays_off``)."""

@@ -38,7 +38,7 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import HybridController, SupervisoryAction
 from vavlab.control.reference import ReferenceRule
-from vavlab.errors import ConfigError
+from vavlab.errors import ConfigError, InputError
 from vavlab.hvac.types import PlantDesign
 
 #: A zone below this temperature raises the SAT target by ``cold_offset`` [°C] (as the reference rule).
@@ -121,7 +121,7 @@ class SearchRuleSettings:
         """Settings at the point ``x`` of the unit cube (one entry per :data:`PARAMETERS`, clipped to 0–1)."""
         u = np.clip(np.asarray(x, dtype=float).reshape(-1), 0.0, 1.0)
         if u.size != len(PARAMETERS):
-            raise ValueError(f"expected {len(PARAMETERS)} unit coordinates, got {u.size}")
+            raise InputError(f"expected {len(PARAMETERS)} unit coordinates, got {u.size}")
         return cls(**{p.name: p.low + float(v) * (p.high - p.low) for p, v in zip(PARAMETERS, u)})
 
     def to_unit(self) -> np.ndarray:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from vavlab.control.blocks import OnTimeSampler
+from vavlab.errors import ConfigError
 
 
 def chw_setpoint_curve(
@@ -35,7 +36,7 @@ def chw_setpoint_curve(
         Chilled-water supply temperature setpoint [°C].
     """
     if not oat_low < oat_high:
-        raise ValueError(f"oat_low must be below oat_high, got {oat_low} and {oat_high}")
+        raise ConfigError(f"oat_low must be below oat_high, got {oat_low} and {oat_high}")
     frac = np.clip((np.asarray(outdoor_drybulb, dtype=float) - oat_low) / (oat_high - oat_low), 0.0, 1.0)
     out = t_chws_high + frac * (t_chws_low - t_chws_high)
     return float(out) if out.ndim == 0 else out
@@ -83,9 +84,9 @@ class ChilledWaterReset:
         t_start: float = 6.0,
     ) -> None:
         if not oat_low < oat_high:
-            raise ValueError(f"oat_low must be below oat_high, got {oat_low} and {oat_high}")
+            raise ConfigError(f"oat_low must be below oat_high, got {oat_low} and {oat_high}")
         if not period > 0 or not max_step > 0 or start_duration < 0:
-            raise ValueError(
+            raise ConfigError(
                 f"period and max_step must be > 0 and start_duration >= 0, got {period}, {max_step}, {start_duration}"
             )
         self.t_chws_low, self.t_chws_high = float(t_chws_low), float(t_chws_high)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from os import PathLike
 
 from vavlab.energyplus.install import library_path
+from vavlab.errors import CallOrderError
 
 #: C type of every calling-point callback: ``void (*f)(EnergyPlusState)``.
 CALLBACK = ctypes.CFUNCTYPE(None, c_void_p)
@@ -185,7 +186,7 @@ class State:
     # ----- life cycle -------------------------------------------------------------------
     def _p(self) -> int:
         if self.ptr is None:
-            raise RuntimeError("this EnergyPlus state has been deleted; create a new State")
+            raise CallOrderError("this EnergyPlus state has been deleted; create a new State")
         return self.ptr
 
     def delete(self) -> None:

@@ -52,6 +52,7 @@ from vavlab.energyplus.episode import (
 )
 from vavlab.energyplus.errors import EnergyPlusError, EnergyPlusRunError
 from vavlab.energyplus.types import ZoneGeometry, ZoneStepState, ZoneSupply
+from vavlab.errors import CallOrderError, InputError
 
 __all__ = [
     "IDEAL_LOADS_COMPONENT",
@@ -141,7 +142,7 @@ class CoSimulation:
     # ----- model facts ----------------------------------------------------------------
     def _known(self, value, what: str):
         if value is None:
-            raise RuntimeError(f"{what} is known once the model runs: call reset() first")
+            raise CallOrderError(f"{what} is known once the model runs: call reset() first")
         return value
 
     @property
@@ -235,13 +236,13 @@ class CoSimulation:
         """
         cur = self._current
         if cur is None:
-            raise RuntimeError("no run in progress: call reset() first (the last run ended)")
+            raise CallOrderError("no run in progress: call reset() first (the last run ended)")
         return self._exchange(supply_vector(supply, cur.zones, cur.zone_temperature, cur.zone_humidity_ratio))
 
     def _exchange(self, cmd: object) -> ZoneStepState | None:
         ep = self._episode
         if self._current is None or ep is None:
-            raise RuntimeError("no run in progress: call reset() first (the last run ended)")
+            raise CallOrderError("no run in progress: call reset() first (the last run ended)")
         try:
             nxt = ep.exchange(cmd)
         except BaseException:
@@ -290,7 +291,7 @@ class CoSimulation:
             The state at which control came back, or None when the run ended.
         """
         if steps is not None and int(steps) < 1:
-            raise ValueError(f"steps = {steps}; expected an integer >= 1 (or None)")
+            raise InputError(f"steps = {steps}; expected an integer >= 1 (or None)")
         cmd = AdvanceCommand(controller, until, None if steps is None else int(steps), bool(flat_supply))
         return self._exchange(cmd)
 

@@ -32,6 +32,7 @@ from vavlab.energyplus.handles import (  # noqa: F401  (the constants are re-exp
 from vavlab.energyplus.runner import energyplus_args, prepare_run
 from vavlab.energyplus.state import ZoneStepState
 from vavlab.energyplus.types import ZoneSupply
+from vavlab.errors import ConfigError, EnergyPlusSetupError, InputError
 
 _STOP = object()  # command telling the worker to end the run
 
@@ -51,7 +52,7 @@ def function_address(fn: Any) -> int:
     """The address of a ctypes foreign function (for :mod:`vavlab.energyplus._batch`)."""
     address = ctypes.cast(fn, ctypes.c_void_p).value
     if not address:
-        raise RuntimeError(f"no address for the EnergyPlus API function {fn!r}")
+        raise EnergyPlusSetupError(f"no address for the EnergyPlus API function {fn!r}")
     return int(address)
 
 
@@ -133,7 +134,7 @@ def supply_vector(
             out += (0.0, float(zone_temperature[i]), float(zone_humidity_ratio[i]))
         return out
     if len(supply) != n:
-        raise ValueError(
+        raise InputError(
             f"supply has {len(supply)} entries, expected {n} (one per zone, in the order "
             f"{tuple(zones)}; use None for a zone without supply)"
         )
@@ -147,11 +148,11 @@ def supply_vector(
             continue
         for field, value in (("mass_flow", m), ("temperature", t), ("humidity_ratio", w)):
             if not math.isfinite(value):
-                raise ValueError(f"supply to zone {zones[i]!r}: {field} = {value} is not finite; give a finite number")
+                raise InputError(f"supply to zone {zones[i]!r}: {field} = {value} is not finite; give a finite number")
         if m < 0.0:
-            raise ValueError(f"supply to zone {zones[i]!r}: mass_flow = {m} kg/s is negative; expected >= 0")
+            raise InputError(f"supply to zone {zones[i]!r}: mass_flow = {m} kg/s is negative; expected >= 0")
         if w < 0.0:
-            raise ValueError(f"supply to zone {zones[i]!r}: humidity_ratio = {w} kg/kg is negative; expected >= 0")
+            raise InputError(f"supply to zone {zones[i]!r}: humidity_ratio = {w} kg/kg is negative; expected >= 0")
         if m == 0.0:
             t, w = float(zone_temperature[i]), float(zone_humidity_ratio[i])
         out += (m, t, w)
@@ -191,7 +192,7 @@ def flat_supply_vector(
     """
     n = len(zones)
     if len(values) != 3 * n:
-        raise ValueError(
+        raise InputError(
             f"flat supply has {len(values)} values, expected {3 * n} (flow, temperature and "
             f"humidity ratio of each zone, in the order {tuple(zones)})"
         )
@@ -239,7 +240,7 @@ class EpisodeSetup:
         self.extra_variables = tuple((str(n), str(k)) for n, k in extra_variables)
         self.quiet = quiet
         if pin and not hasattr(os, "sched_setaffinity"):
-            raise ValueError("pin_cpu=True needs os.sched_setaffinity (Linux); use pin_cpu=False")
+            raise ConfigError("pin_cpu=True needs os.sched_setaffinity (Linux); use pin_cpu=False")
         self.pin = bool(pin)
         self.naming: Callable[[str], str] = naming  # zone -> default ideal-loads name
 

@@ -7,14 +7,10 @@ from collections.abc import Iterable, Sequence
 from os import PathLike
 from pathlib import Path
 
-from vavlab.errors import VavlabError
+from vavlab.errors import EnergyPlusError
 
 #: How many severe/fatal messages an :class:`EnergyPlusRunError` quotes at most.
 MAX_QUOTED_MESSAGES = 10
-
-
-class EnergyPlusError(VavlabError):
-    """Base class of every error raised by :mod:`vavlab.energyplus`."""
 
 
 class MissingInputFileError(EnergyPlusError, FileNotFoundError):

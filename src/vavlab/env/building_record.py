@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.env.observation import observation_names
-from vavlab.errors import ConfigError
+from vavlab.errors import ConfigError, ModelCompatibilityError
 from vavlab.hvac.types import PlantDesign
 
 SCHEMA = "vavlab.building/1"
@@ -26,7 +26,7 @@ SCHEMA = "vavlab.building/1"
 MODEL_ENTRY = "vavlab_building.json"
 
 
-class OtherBuildingError(ConfigError):
+class OtherBuildingError(ModelCompatibilityError, ConfigError):
     """A model or rule book deployed on a building with other zones."""
 
 

@@ -57,7 +57,7 @@ from vavlab.env.observation import check_variant, observation_names, observation
 from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building, size_from_spec
 from vavlab.env.system import HVACSystem
-from vavlab.errors import ConfigError
+from vavlab.errors import CallOrderError, ConfigError, InputError
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi.metrics import J_PER_KWH, band_deviation
 from vavlab.spec import RunSpec
@@ -296,12 +296,12 @@ class AHUSupervisoryEnv(gym.Env):
         n = len(self.actions.names)
         if a.shape != (n,):
             units = {"swt": "SWT [°C]", "damper": "damper [-]", "valve": "valve [-]", "zone_offset": "zone offset [K]"}
-            raise ValueError(
+            raise InputError(
                 f"action must have {n} values ({', '.join(units[k] for k in self.actions.names)};"
                 f" action set '{self.actions.actions}'), got shape {a.shape}"
             )
         if not np.all(np.isfinite(a)):
-            raise ValueError(
+            raise InputError(
                 f"action contains NaN or infinite values: {a.tolist()}; expected finite values "
                 f"in [{self.actions.low.tolist()}, {self.actions.high.tolist()}]"
             )
@@ -311,7 +311,7 @@ class AHUSupervisoryEnv(gym.Env):
 
     def step(self, action: np.ndarray):
         if self._system is None or self._obs is None:
-            raise RuntimeError("step() called before reset() or after the episode ended; call reset()")
+            raise CallOrderError("step() called before reset() or after the episode ended; call reset()")
         act, n_clipped = self._check_action(action)
         self._clipped_total += n_clipped
         info = self._advance(act)
@@ -341,7 +341,7 @@ class AHUSupervisoryEnv(gym.Env):
         setpoint, OA damper and cooling valve that A2006 applied during the step.
         """
         if self._system is None or self._obs is None:
-            raise RuntimeError("expert_step() called before reset() or after the episode ended; call reset()")
+            raise CallOrderError("expert_step() called before reset() or after the episode ended; call reset()")
         info = self._advance(None)
         return self._finish_step(info, 0)
 

@@ -49,6 +49,7 @@ from gymnasium import spaces
 
 from vavlab.control.base import ControlObservation, measured_sat
 from vavlab.control.schedule import StudySchedule
+from vavlab.errors import ConfigError, InputError, ModelCompatibilityError
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantDesign
 
@@ -64,7 +65,7 @@ TIME_FEATURE_NAMES = ("day_of_week [-]", "hours_since_start [h]", "off_hours_bef
 def check_variant(variant: str) -> str:
     """``variant`` if known, else ValueError naming the choices."""
     if variant not in VARIANTS:
-        raise ValueError(f"unknown observation variant '{variant}'. Fix: choose one of {', '.join(VARIANTS)}")
+        raise ConfigError(f"unknown observation variant '{variant}'. Fix: choose one of {', '.join(VARIANTS)}")
     return variant
 
 
@@ -79,7 +80,9 @@ def variant_of_length(design: PlantDesign, n: int) -> str:
         if n_observations(design, v) == n:
             return v
     sizes = {v: n_observations(design, v) for v in VARIANTS}
-    raise ValueError(f"no observation variant has {n} values for {design.n_zones} zones (expected one of {sizes})")
+    raise ModelCompatibilityError(
+        f"no observation variant has {n} values for {design.n_zones} zones (expected one of {sizes})"
+    )
 
 
 def off_hours_before_start(schedule: StudySchedule, day_of_week: int) -> float:
@@ -156,7 +159,7 @@ def decision_table(controller, design: PlantDesign):
     """
     lengths = {len(d["observation"]) for d in controller.decisions if d.get("observation") is not None}
     if len(lengths) > 1:
-        raise ValueError(f"the decisions hold observation vectors of different lengths {sorted(lengths)}")
+        raise InputError(f"the decisions hold observation vectors of different lengths {sorted(lengths)}")
     names = observation_names_of_length(design, lengths.pop()) if lengths else None
     return controller.decision_table(names)
 
@@ -212,7 +215,7 @@ def physical_scaling_for_space(space: spaces.Box, variant: str) -> tuple[np.ndar
     n_values = int(np.prod(space.shape or ()))
     n = (n_values - 15 - (len(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else 0)) // 2
     if n < 1 or n_observations_for(n, variant) != n_values:
-        raise ValueError(f"an observation space of {n_values} values is not a '{variant}' vector")
+        raise ModelCompatibilityError(f"an observation space of {n_values} values is not a '{variant}' vector")
     high = np.asarray(space.high, dtype=np.float64)
     return _scaling(n, float(high[1]) / 2.0, float(high[2 * n + 6]) / 2.0, variant)
 

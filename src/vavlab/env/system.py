@@ -23,6 +23,7 @@ from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
 from vavlab.energyplus.state import ZoneStepState
+from vavlab.errors import CallOrderError, ConfigError, ModelCompatibilityError
 from vavlab.hvac.plant import Plant
 from vavlab.hvac.sizing import size_plant
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
@@ -93,7 +94,7 @@ class HVACSystem:
     ) -> None:
         self.config = config or SystemConfig()
         if not (self.config.hvac_step_s > 0 and math.isfinite(self.config.hvac_step_s)):
-            raise ValueError(f"hvac_step_s must be > 0 s, got {self.config.hvac_step_s}")
+            raise ConfigError(f"hvac_step_s must be > 0 s, got {self.config.hvac_step_s}")
         self._dt = float(self.config.hvac_step_s)  # read at every HVAC step (the config is fixed)
         self.zones = tuple(zones)
         self.forecast = forecast
@@ -196,7 +197,7 @@ class HVACSystem:
         first = self.cosim.reset()
         if tuple(self.cosim.zones) != self.zones:  # arrays must follow the plant's zone order
             self.cosim.close()
-            raise RuntimeError(f"co-simulation zone order {self.cosim.zones} differs from {self.zones}")
+            raise ModelCompatibilityError(f"co-simulation zone order {self.cosim.zones} differs from {self.zones}")
         geometry = self.cosim.geometry
         self.design = size_plant(
             self.zones,
@@ -210,7 +211,7 @@ class HVACSystem:
         ratio = first.timestep_s / self.dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             self.cosim.close()
-            raise ValueError(
+            raise ConfigError(
                 f"hvac_step_s = {self.dt:g} s must divide the EnergyPlus zone step "
                 f"({first.timestep_s:g} s). Fix: choose e.g. 60, 30 or 20 s."
             )
@@ -311,7 +312,7 @@ class HVACSystem:
             The observation at which control came back, or None at the end of the run.
         """
         if self.plant is None or self._zstate is None:
-            raise RuntimeError("HVACSystem.advance() called before reset() or after the run ended")
+            raise CallOrderError("HVACSystem.advance() called before reset() or after the run ended")
         n_sub = self._n_sub
         timed = self.time_parts
         clock = time.perf_counter

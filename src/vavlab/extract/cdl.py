@@ -36,6 +36,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from vavlab.errors import ConfigError, InputError
 from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
 from vavlab.extract.features import split_unit
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook, RuleSet
@@ -105,7 +106,7 @@ def si_unit(unit: str) -> tuple[str, str | None, str, float]:
     try:
         return SI_UNITS[unit]
     except KeyError:
-        raise ValueError(f"no SI unit known for '{unit}'. Fix: use one of {sorted(SI_UNITS)}") from None
+        raise InputError(f"no SI unit known for '{unit}'. Fix: use one of {sorted(SI_UNITS)}") from None
 
 
 def to_si(value: float, unit: str) -> float:
@@ -333,7 +334,7 @@ def ruleset_block(book: RuleBook, rs: RuleSet, sample_period_s: float = SAMPLE_P
 def rules_blocks(book: RuleBook, sample_period_s: float = SAMPLE_PERIOD_S) -> dict[str, CompositeBlock]:
     """One composite block per action of ``book``."""
     if not sample_period_s > 0:
-        raise ValueError(f"sample_period_s must be > 0, got {sample_period_s}")
+        raise ConfigError(f"sample_period_s must be > 0, got {sample_period_s}")
     for f in book.features:
         si_unit(split_unit(f)[1])
     return {a: ruleset_block(book, rs, sample_period_s) for a, rs in book.rulesets.items()}

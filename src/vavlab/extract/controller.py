@@ -30,6 +30,7 @@ from vavlab.env.observation import (
     observation_names,
     observation_vector,
 )
+from vavlab.errors import InputError, ModelCompatibilityError
 from vavlab.extract.export import DECIMALS
 from vavlab.extract.features import display_name
 from vavlab.extract.rules import ACTION_LABELS, RuleBook, load_rules
@@ -59,7 +60,7 @@ class RulesController(HybridController):
         if shadow is not None:
             lacking = [a for a in rules.rulesets if a not in shadow.action_names]
             if lacking:
-                raise ValueError(
+                raise ModelCompatibilityError(
                     f"the shadow (teacher) decides {list(shadow.action_names)}, the rules also {lacking}: it "
                     "could not label those. Fix: use the teacher the rules were extracted from as the shadow"
                 )
@@ -86,7 +87,7 @@ class RulesController(HybridController):
         mapped = [rename_zone_feature(f, zone_map) for f in self.rules.features]
         missing = [f for f in mapped if f not in self._names]
         if missing:
-            raise ValueError(
+            raise ModelCompatibilityError(
                 f"the rules use features {missing} that this building's observation vector lacks "
                 f"(zones {list(design.zones)}). Fix: extract rules from a run of the same building"
             )
@@ -197,7 +198,7 @@ def teacher_controller(
         ctrl.last_observation = vec
         a = np.asarray(teacher(vec.astype(float)), dtype=float).reshape(-1)
         if a.shape != (len(names),) or not np.all(np.isfinite(a)):
-            raise ValueError(
+            raise InputError(
                 f"teacher returned {a!r}; expected {len(names)} finite values [{', '.join(names)}]"
                 f" (actions='{actions}')"
             )
@@ -243,9 +244,9 @@ def rule_usage_grid(
     """
     col = f"{action}_rule"
     if col not in decisions.columns:
-        raise ValueError(f"decisions lack the column '{col}'. Fix: use the decisions of a rules controller")
+        raise InputError(f"decisions lack the column '{col}'. Fix: use the decisions of a rules controller")
     if decisions.empty:
-        raise ValueError("no decisions to grid (the controller never acted)")
+        raise InputError("no decisions to grid (the controller never acted)")
     hours = decisions["hour"].to_numpy(dtype=float)
     lo = min(first_hour, np.floor(hours.min() / slot_h) * slot_h)
     hi = max(last_hour, (np.floor(hours.max() / slot_h) + 1) * slot_h)

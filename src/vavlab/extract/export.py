@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from vavlab.control.hybrid import EXTENDED_ACTION_NAMES
+from vavlab.errors import InputError
 from vavlab.extract.features import CALENDAR_DEFINITIONS, display_name
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook, RuleSet
 
@@ -156,7 +157,7 @@ def to_structured_text(book: RuleBook, name: str = ST_BLOCK_NAME) -> str:
     ids = book.identifiers
     clash = set(ids.values()) & (set(ST_OUTPUTS.values()) | set(ST_RULE_OUTPUTS.values()) | {name})
     if clash:
-        raise ValueError(f"feature identifiers {sorted(clash)} clash with the function block's own names")
+        raise InputError(f"feature identifiers {sorted(clash)} clash with the function block's own names")
     out = [
         f"FUNCTION_BLOCK {name}",
         "(* Supervisory AHU rules extracted by vavlab (generated). Call every 30 min of HVAC",

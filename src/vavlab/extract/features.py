@@ -53,6 +53,7 @@ import re
 from collections.abc import Sequence
 
 from vavlab.env.observation import TIME_FEATURE_NAMES
+from vavlab.errors import ConfigError, InputError
 
 #: Fixed (zone-independent) feature names, in Table 3 order.
 FIXED_FEATURES = (
@@ -177,7 +178,7 @@ def identifier(name: str) -> str:
     base, _ = split_unit(name)
     ident = re.sub(r"[^0-9A-Za-z]+", "_", base).strip("_").upper()
     if not ident:
-        raise ValueError(f"feature name '{name}' has no letters or digits to build an identifier from")
+        raise InputError(f"feature name '{name}' has no letters or digits to build an identifier from")
     if ident[0].isdigit():
         ident = "F_" + ident
     if ident in _RESERVED:
@@ -192,7 +193,7 @@ def identifiers(names: Sequence[str]) -> dict[str, str]:
     for name in names:
         ident = identifier(name)
         if ident in seen:
-            raise ValueError(
+            raise InputError(
                 f"features '{seen[ident]}' and '{name}' map to the same identifier {ident}. "
                 "Fix: rename one of them (zone names must differ in more than case/punctuation)"
             )
@@ -219,7 +220,7 @@ def tree_features(observation_names: Sequence[str]) -> list[str]:
     names = list(observation_names)
     missing = [f for f in FIXED_FEATURES if f not in names]
     if missing:
-        raise ValueError(
+        raise InputError(
             f"observation names lack {missing}. Fix: use the Table 3 names of "
             "vavlab.env.observation.observation_names(design) (decisions.parquet columns)"
         )
@@ -232,7 +233,7 @@ def own_measurements(action: str) -> tuple[str, ...]:
     try:
         return OWN_MEASUREMENTS[action]
     except KeyError:
-        raise ValueError(f"unknown action '{action}'. Fix: one of {', '.join(OWN_MEASUREMENTS)}") from None
+        raise ConfigError(f"unknown action '{action}'. Fix: one of {', '.join(OWN_MEASUREMENTS)}") from None
 
 
 def action_features(

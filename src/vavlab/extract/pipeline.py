@@ -31,7 +31,7 @@ import pandas as pd
 from vavlab.control.hybrid import HybridController, SupervisoryActionSpace
 from vavlab.env.building_record import building_record, read_model_record
 from vavlab.env.observation import TIME_FEATURE_NAMES, observation_names, variant_of_length
-from vavlab.errors import ConfigError
+from vavlab.errors import ConfigError, InputFileError
 from vavlab.extract.bas import write_bas_exports
 from vavlab.extract.controller import (
     rule_usage_report,
@@ -127,13 +127,13 @@ def read_deployment(from_dir: str | Path) -> tuple[pd.DataFrame, dict[str, Any],
     """
     d = deployment_dir(from_dir)
     if not d.is_dir():
-        raise FileNotFoundError(
+        raise InputFileError(
             f"deployment folder {d} does not exist. Fix: give the --out folder of "
             "`vavlab simulate` run with the DRL controller"
         )
     path = d / "decisions.parquet"
     if not path.is_file():
-        raise FileNotFoundError(
+        raise InputFileError(
             f"{d} has no decisions.parquet (the policy's decisions). Fix: give the output folder of a DRL "
             "deployment (`vavlab simulate` with a hybrid/DRL controller writes decisions.parquet); "
             "baseline runs (a2006, g36) have no decisions"

@@ -29,6 +29,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from vavlab.errors import ConfigError, InputError
 from vavlab.extract.export import ST_OUTPUTS, ST_RULE_OUTPUTS
 from vavlab.extract.features import CALENDAR_DEFINITIONS, CALENDAR_FEATURES, split_unit
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook
@@ -120,7 +121,7 @@ def rule_points(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
     for f in book.features:
         unit = split_unit(f)[1]
         if unit not in BACNET_UNITS:
-            raise ValueError(
+            raise InputError(
                 f"feature '{f}' has unit '{unit}' with no BACnet unit. Fix: use one of {sorted(BACNET_UNITS)}"
             )
         kind = "analog-value" if _is_computed(f) else "analog-input"
@@ -203,7 +204,7 @@ def to_ede(
     the same file).
     """
     if not 0 <= device_instance < 4194303:
-        raise ValueError(f"device_instance must be in [0, 4194302], got {device_instance}")
+        raise ConfigError(f"device_instance must be in [0, 4194302], got {device_instance}")
     lines = [
         "#Engineering-Data-Exchange - B.I.G.-EU",
         f"PROJECT_NAME;{_cell(project)}",

@@ -251,9 +251,9 @@ def refine_rules(
     from vavlab.env.run import simulate
 
     if iterations < 0:
-        raise ValueError(f"iterations must be >= 0, got {iterations}")
+        raise ConfigError(f"iterations must be >= 0, got {iterations}")
     if teacher.policy is None:
-        raise ValueError("the teacher controller has no policy. Fix: pass a HybridController with a policy")
+        raise ConfigError("the teacher controller has no policy. Fix: pass a HybridController with a policy")
     actions = tuple(specs)
     lacking = [a for a in actions if a not in teacher.action_names]
     if lacking:

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from vavlab.control.hybrid import ACTION_SETS, EXTENDED_ACTION_NAMES, SupervisoryActionSpace
-from vavlab.errors import ConfigError, VavlabError
+from vavlab.errors import ConfigError, InputError, InputFileError
 from vavlab.extract.features import TABLE3_NAME, identifiers, split_unit
 
 SCHEMA = "vavlab.rules/1"
@@ -59,7 +59,7 @@ OPERATORS = ("<=", ">")
 _IDENT = re.compile(r"^[A-Z_][A-Z0-9_]*$")
 
 
-class RulesFileError(VavlabError, ValueError):
+class RulesFileError(InputError):
     """A rules file (or dict) that does not follow the ``vavlab.rules/1`` schema."""
 
 
@@ -258,7 +258,7 @@ def ruleset_from_tree(tree: Any, feature_names: Sequence[str], action: str, spec
     """
     t = tree.tree_
     if t.n_outputs != 1:
-        raise ValueError(f"tree has {t.n_outputs} outputs; one tree per action is expected")
+        raise InputError(f"tree has {t.n_outputs} outputs; one tree per action is expected")
     rules: list[Rule] = []
 
     def walk(node: int, path: list[Condition]) -> None:
@@ -310,7 +310,7 @@ def build_rulebook(
     cols = {a: tuple(tree_features[a]) if tree_features and a in tree_features else names for a in acts}
     for a, c in cols.items():
         if not set(c) <= set(names):
-            raise ValueError(f"{a}: tree features {sorted(set(c) - set(names))} are not among the book's features")
+            raise InputError(f"{a}: tree features {sorted(set(c) - set(names))} are not among the book's features")
     sets = {a: ruleset_from_tree(trees[a], cols[a], a, specs[a]) for a in acts}
     return RuleBook(names, identifiers(names), sets, dict(metadata or {}))
 
@@ -342,7 +342,7 @@ def load_rules(path: str | Path) -> RuleBook:
     if p.is_dir():
         p = p / "rules.json"
     if not p.is_file():
-        raise FileNotFoundError(f"rules file {p} not found. Fix: give the rules.json written by `vavlab extract`")
+        raise InputFileError(f"rules file {p} not found. Fix: give the rules.json written by `vavlab extract`")
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import InputError
 from vavlab.extract.features import split_unit
 from vavlab.extract.rules import Rule, RuleBook
 
@@ -72,7 +73,7 @@ def witness(book: RuleBook, rule: Rule, base: Mapping[str, float] | None = None)
         else:
             state[f] = next_float32(lo[f])
         if f in lo and not state[f] > lo[f]:
-            raise ValueError(f"rule {rule.number} has an empty region on {f} ({lo[f]} < x <= {hi.get(f)})")
+            raise InputError(f"rule {rule.number} has an empty region on {f} ({lo[f]} < x <= {hi.get(f)})")
     return state
 
 

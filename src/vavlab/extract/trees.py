@@ -32,6 +32,7 @@ import pandas as pd
 from sklearn.model_selection import KFold
 from sklearn.tree import DecisionTreeRegressor
 
+from vavlab.errors import ConfigError, InputError
 from vavlab.extract.features import tree_features
 from vavlab.extract.rules import ActionSpec, actions_of
 
@@ -77,14 +78,14 @@ def operating_decisions(decisions: pd.DataFrame, features: Sequence[str] | None 
     need = ["month", "day", *acts]
     missing = [c for c in need if c not in decisions.columns]
     if missing:
-        raise ValueError(
+        raise InputError(
             f"decisions table lacks columns {missing}. Fix: use the decisions.parquet "
             "written by vavlab simulate for a hybrid (DRL) controller"
         )
     feats = list(features) if features is not None else tree_features(decisions.columns)
     absent = [f for f in feats if f not in decisions.columns]
     if absent:
-        raise ValueError(
+        raise InputError(
             f"decisions table lacks observation columns {absent}. Fix: the table must hold "
             "the Table 3 observation vector (HybridController.last_observation set by the policy)"
         )
@@ -94,7 +95,7 @@ def operating_decisions(decisions: pd.DataFrame, features: Sequence[str] | None 
             d = d[d[flag].astype(bool)]
     d = d.dropna(subset=feats + acts)
     if d.empty:
-        raise ValueError(
+        raise InputError(
             "decisions table has no operating-hour row with a complete observation. Fix: "
             "check that the policy stores controller.last_observation"
         )
@@ -163,7 +164,7 @@ def fit_tree(
     y = np.asarray(y, dtype=float)
     n = len(y)
     if n < 2:
-        raise ValueError(f"{action}: {n} decision(s) cannot fit a tree. Fix: deploy the policy over a longer period")
+        raise InputError(f"{action}: {n} decision(s) cannot fit a tree. Fix: deploy the policy over a longer period")
     msl = max(1, min(min_samples_leaf, n // 4))
     folds = day_folds(np.asarray(days), n_splits, seed)
     rows = []
@@ -247,11 +248,11 @@ def fit_trees(
     for a, fa in per_action.items():
         extra = [f for f in fa if f not in feats]
         if extra or not fa:
-            raise ValueError(f"{a}: tree inputs {fa} must be a non-empty subset of the features {feats}")
+            raise ConfigError(f"{a}: tree inputs {fa} must be a non-empty subset of the features {feats}")
     days = d["month"].to_numpy() * 100 + d["day"].to_numpy()
     lacking = [a for a in acts if a not in specs]
     if lacking:
-        raise ValueError(
+        raise ConfigError(
             f"the decisions hold actions {lacking} with no range in specs. Fix: pass the specs of the"
             " model's action set (vavlab.extract.rules.action_specs(..., actions='extended'))"
         )

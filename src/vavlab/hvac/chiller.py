@@ -60,6 +60,8 @@ import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from vavlab.errors import ConfigError, InputError
+
 #: Clamp range of the leaving chilled-water input of CAPFT and EIRFT [°C] (see docstring).
 X_RANGE = (4.0, 15.0)
 #: ``x_range`` value of :class:`Chiller` that keeps the data set's own limits (EnergyPlus clamp).
@@ -205,12 +207,12 @@ def read_chiller_from_idf(path: str | Path, name: str) -> ChillerCurveSet:
     objs = _idf_objects(Path(path).read_text(encoding="latin-1"))
     key = ("chiller:electric:eir", name)
     if key not in objs:
-        raise ValueError(f"no Chiller:Electric:EIR named {name!r} in {path}")
+        raise InputError(f"no Chiller:Electric:EIR named {name!r} in {path}")
     f = objs[key]
 
     def curve(cls: str, cname: str) -> list[str]:
         if (cls, cname) not in objs:
-            raise ValueError(f"curve {cname!r} ({cls}) of chiller {name!r} not found in {path}")
+            raise InputError(f"curve {cname!r} ({cls}) of chiller {name!r} not found in {path}")
         return objs[(cls, cname)]
 
     cap = curve("curve:biquadratic", f[7])
@@ -318,7 +320,7 @@ class Chiller:
         self, capacity: float, curves: ChillerCurveSet = TRANE_CGAM20, x_range: tuple[float, float] | None = X_RANGE
     ) -> None:
         if not capacity > 0:
-            raise ValueError(f"chiller capacity must be > 0 W, got {capacity}")
+            raise ConfigError(f"chiller capacity must be > 0 W, got {capacity}")
         self.capacity = float(capacity)
         self.curves = widen_chw_range(curves, x_range) if x_range is not None else curves
         self.cop = curves.reference_cop

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 from scipy.optimize import brentq
 
+from vavlab.errors import ConfigError
 from vavlab.hvac.psychro import (
     CP_DRY_AIR,
     CP_VAPOUR,
@@ -220,7 +221,7 @@ class CoolingCoil:
         n_water: float = 0.85,
     ) -> None:
         if min(ua_air_design, ua_water_design, m_air_design, m_water_design) <= 0:
-            raise ValueError("coil conductances and design flows must be > 0")
+            raise ConfigError("coil conductances and design flows must be > 0")
         self.ua_air_design = ua_air_design
         self.ua_water_design = ua_water_design
         self.m_air_design = m_air_design
@@ -280,7 +281,7 @@ def size_coil(
         return coil_performance(t_air_in, w_in, m_air, t_water_in, m_water, ua_ratio * uaw, uaw, pressure).total - duty
 
     if not gap(math.log(1e7)) > 0:
-        raise ValueError(
+        raise ConfigError(
             f"coil design duty {duty:.0f} W is not reachable with air {m_air} kg/s at "
             f"{t_air_in} °C/{rh_air_in:.0%} RH and water {m_water} kg/s at {t_water_in} °C"
         )

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vavlab.errors import ConfigError
+
 
 @dataclass(frozen=True)
 class DamperCharacteristic:
@@ -54,9 +56,9 @@ class DamperCharacteristic:
 
     def __post_init__(self) -> None:
         if not (0.0 < self.y_low < self.y_up < 1.0):
-            raise ValueError(f"need 0 < y_low < y_up < 1, got {self.y_low}, {self.y_up}")
+            raise ConfigError(f"need 0 < y_low < y_up < 1, got {self.y_low}, {self.y_up}")
         if not (0.0 < self.leakage < 1.0 and self.k1 > 0 and self.b > 0):
-            raise ValueError("need 0 < leakage < 1, k1 > 0, b > 0")
+            raise ConfigError("need 0 < leakage < 1, k1 > 0, b > 0")
         ln_kl = self.a + self.b * (1.0 - self.y_low)
         ln_ku = self.a + self.b * (1.0 - self.y_up)
         ln_k0 = math.log(self.k1) - 2.0 * math.log(self.leakage)
@@ -66,7 +68,7 @@ class DamperCharacteristic:
         c_up = (ln_k1 - ln_ku + self.b * (1.0 - self.y_up)) / (1.0 - self.y_up) ** 2
         # Monotone decreasing: slope −b + 2 c (y − y_j) < 0 at the far ends.
         if -self.b - 2.0 * c_low * self.y_low >= 0 or -self.b + 2.0 * c_up * (1 - self.y_up) >= 0:
-            raise ValueError("damper parameters give a non-monotone characteristic")
+            raise ConfigError("damper parameters give a non-monotone characteristic")
         object.__setattr__(self, "_ln", (ln_k0, ln_kl, ln_ku, ln_k1, c_low, c_up))
 
 
@@ -176,7 +178,7 @@ class Damper:
 
     def __init__(self, dp_open: float, v_open: float, characteristic: DamperCharacteristic = DEFAULT_DAMPER) -> None:
         if not (dp_open > 0 and v_open > 0):
-            raise ValueError(f"damper needs dp_open > 0 and v_open > 0, got {dp_open}, {v_open}")
+            raise ConfigError(f"damper needs dp_open > 0 and v_open > 0, got {dp_open}, {v_open}")
         self.characteristic = characteristic
         self.r_open = dp_open / v_open**2
         self._scale = self.r_open / characteristic.k1

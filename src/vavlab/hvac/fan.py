@@ -59,6 +59,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vavlab.errors import ConfigError
+
 
 @dataclass(frozen=True)
 class FanCurve:
@@ -82,16 +84,16 @@ class FanCurve:
 
     def __post_init__(self) -> None:
         if abs(self.s0 + self.s1 + self.s2 - 1.0) > 1e-12:
-            raise ValueError(
+            raise ConfigError(
                 f"fan curve must pass the design point: s0 + s1 + s2 = {self.s0 + self.s1 + self.s2}, expected 1"
             )
         if not (self.s0 > 0 and self.s2 < 0 and self.s1 <= 0):
-            raise ValueError(
+            raise ConfigError(
                 "fan curve must fall monotonically with flow: need s0 > 0, s1 <= 0, s2 < 0; "
                 f"got s0={self.s0}, s1={self.s1}, s2={self.s2}"
             )
         if not (0 < self.eta_max <= 1 and self.phi_best > 0):
-            raise ValueError(f"need 0 < eta_max <= 1 and phi_best > 0, got {self.eta_max}, {self.phi_best}")
+            raise ConfigError(f"need 0 < eta_max <= 1 and phi_best > 0, got {self.eta_max}, {self.phi_best}")
 
 
 DEFAULT_CURVE = FanCurve()
@@ -149,7 +151,7 @@ class FanDrive:
             and self.motor_sizing_factor > 0
             and 0 <= self.motor_in_airstream_fraction <= 1
         ):
-            raise ValueError(
+            raise ConfigError(
                 "fan drive needs 0 < motor_max_efficiency <= 1, motor_sizing_factor > 0 and "
                 f"0 <= motor_in_airstream_fraction <= 1; got {self.motor_max_efficiency}, "
                 f"{self.motor_sizing_factor}, {self.motor_in_airstream_fraction}"
@@ -321,11 +323,11 @@ class Fan:
         drive: FanDrive = DEFAULT_DRIVE,
     ) -> None:
         if not (nominal_flow > 0 and design_pressure > 0):
-            raise ValueError(
+            raise ConfigError(
                 f"fan needs nominal_flow > 0 and design_pressure > 0, got {nominal_flow} m3/s, {design_pressure} Pa"
             )
         if not (0 < min_speed <= 1):
-            raise ValueError(f"fan min_speed must be in (0, 1], got {min_speed}")
+            raise ConfigError(f"fan min_speed must be in (0, 1], got {min_speed}")
         self.nominal_flow = float(nominal_flow)
         self.design_pressure = float(design_pressure)
         self.min_speed = float(min_speed)

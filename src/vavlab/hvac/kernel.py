@@ -38,6 +38,8 @@ from typing import Any, Final
 
 import numpy as np
 
+from vavlab.errors import ConfigError, InputError
+
 # ---- parameter vector indices (of ``prm``) -----------------------------------------------
 # 2.0, 3.0, 4.0 at run time (see module docstring)
 EXP2: Final = 0
@@ -154,7 +156,7 @@ def pack_parameters(plant: Any) -> tuple[list[float], list[list[float]]]:
     box = plant.mixing
     if box.oa_damper.characteristic is not box.return_damper.characteristic:
         if box.oa_damper.characteristic != box.return_damper.characteristic:
-            raise ValueError("the kernel needs one damper characteristic for both mixing-box dampers")
+            raise ConfigError("the kernel needs one damper characteristic for both mixing-box dampers")
     prm[MIX_OA_SCALE] = box.oa_damper._scale
     prm[MIX_RET_SCALE] = box.return_damper._scale
     prm[MIX_OA_FIXED] = box.r_oa_fixed
@@ -168,7 +170,7 @@ def pack_parameters(plant: Any) -> tuple[list[float], list[list[float]]]:
     net = plant.network
     chars = {id(d.characteristic): d.characteristic for d in net.dampers}
     if len(set(chars.values())) != 1:
-        raise ValueError("the kernel needs one damper characteristic for all VAV dampers")
+        raise ConfigError("the kernel needs one damper characteristic for all VAV dampers")
     characteristic(VAV_A, net.dampers[0].characteristic)
     fan = net.fan
     prm[R_UP] = net.r_upstream
@@ -216,7 +218,7 @@ def pack_parameters(plant: Any) -> tuple[list[float], list[list[float]]]:
 def sat_hum_ratio(t: float, pressure: float, prm: list[float]) -> float:
     """:func:`vavlab.hvac.psychro._sat_hum_ratio` [kg/kg] at ``t`` [°C], ``pressure`` [Pa]."""
     if t < -100 or t > 200:
-        raise ValueError("Dry bulb temperature must be in range [-100, 200]°C")
+        raise InputError("Dry bulb temperature must be in range [-100, 200]°C")
     T = t + _T0
     if t <= _T_TRIPLE:
         ln_pws = (

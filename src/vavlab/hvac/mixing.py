@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 from scipy.optimize import brentq
 
+from vavlab.errors import ConfigError, InputError
 from vavlab.hvac.damper import DEFAULT_DAMPER, Damper, DamperCharacteristic
 from vavlab.hvac.psychro import CP_DRY_AIR, CP_VAPOUR, H_FG0
 
@@ -124,7 +125,7 @@ def size_mixing_box(
     characteristic : DamperCharacteristic
     """
     if not (nominal_flow > 0 and dp_damper_open > 0 and dp_fixed >= 0):
-        raise ValueError(
+        raise ConfigError(
             f"mixing box needs nominal_flow > 0, dp_damper_open > 0, dp_fixed >= 0; got "
             f"{nominal_flow}, {dp_damper_open}, {dp_fixed}"
         )
@@ -157,7 +158,7 @@ def oa_position_for_fraction(box: MixingBox, oa_fraction: float) -> float:
     """
     lo, hi = box.split(0.0, 1.0)[0], box.split(1.0, 0.0)[0]
     if not (lo <= oa_fraction <= hi):
-        raise ValueError(
+        raise InputError(
             f"OA fraction {oa_fraction!r} is outside what the mixing box can pass "
             f"[{lo:.4g}, {hi:.4g}] with coupled dampers; check the outdoor-air and fan flows"
         )

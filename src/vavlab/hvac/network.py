@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from vavlab.errors import ConfigError
 from vavlab.hvac.damper import DEFAULT_DAMPER, Damper, DamperCharacteristic
 from vavlab.hvac.fan import DEFAULT_CURVE, Fan, FanCurve
 
@@ -120,12 +121,12 @@ class SupplyNetwork:
         self, fan: Fan, r_upstream: float, branch_dampers: list[Damper], branch_duct_resistance: list[float]
     ) -> None:
         if len(branch_dampers) != len(branch_duct_resistance) or not branch_dampers:
-            raise ValueError(
+            raise ConfigError(
                 f"need one duct resistance per branch damper and at least one branch; got "
                 f"{len(branch_dampers)} dampers, {len(branch_duct_resistance)} ducts"
             )
         if r_upstream < 0 or any(r < 0 for r in branch_duct_resistance):
-            raise ValueError("resistances must be >= 0")
+            raise ConfigError("resistances must be >= 0")
         self.fan = fan
         self.r_upstream = float(r_upstream)
         self.dampers = list(branch_dampers)
@@ -248,14 +249,14 @@ def size_network(
     """
     upstream = fan_design_pressure - design_static_pressure
     if not upstream > dp_mixing_box + dp_filter:
-        raise ValueError(
+        raise ConfigError(
             f"design static pressure {design_static_pressure} Pa leaves {upstream} Pa upstream "
             f"of the fan, less than mixing box + filter {dp_mixing_box + dp_filter} Pa"
         )
     if not 0 < dp_vav_damper_open < design_static_pressure:
-        raise ValueError(f"dp_vav_damper_open must be in (0, {design_static_pressure}) Pa, got {dp_vav_damper_open}")
+        raise ConfigError(f"dp_vav_damper_open must be in (0, {design_static_pressure}) Pa, got {dp_vav_damper_open}")
     if any(not (v > 0) for v in zone_design_flow):
-        raise ValueError(f"zone design flows must be > 0, got {list(zone_design_flow)}")
+        raise ConfigError(f"zone design flows must be > 0, got {list(zone_design_flow)}")
     fan = Fan(fan_nominal_flow, fan_design_pressure, fan_min_speed, fan_curve)
     r_up = (upstream - dp_mixing_box) / fan_nominal_flow**2
     dampers = [Damper(dp_vav_damper_open, v, damper) for v in zone_design_flow]

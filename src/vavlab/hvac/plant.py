@@ -37,6 +37,7 @@ from typing import Final
 import numpy as np
 
 from vavlab.energyplus.types import ZoneSupply
+from vavlab.errors import ConfigError, InputError
 from vavlab.hvac import kernel
 from vavlab.hvac.chiller import CLAMPED, TRANE_CGAM20, X_RANGE, Chiller, ChillerCurveSet
 from vavlab.hvac.coil import CP_WATER, size_coil
@@ -73,14 +74,14 @@ CHW_SETPOINT_RANGE: Final = (2.0, 20.0)
 def _check(name: str, value, lo: float, hi: float) -> float:
     v = float(value)
     if not (lo <= v <= hi):  # also rejects NaN
-        raise ValueError(f"{name} = {value!r} is out of range [{lo}, {hi}]")
+        raise InputError(f"{name} = {value!r} is out of range [{lo}, {hi}]")
     return v
 
 
 def _as_list(a, name: str, n: int) -> list:
     out = a.tolist() if isinstance(a, np.ndarray) else list(a)
     if len(out) != n or (out and not isinstance(out[0], (int, float))):
-        raise ValueError(f"{name} must hold {n} numbers (one per zone), got {a!r}")
+        raise InputError(f"{name} must hold {n} numbers (one per zone), got {a!r}")
     return out
 
 
@@ -131,9 +132,9 @@ class Plant:
         fast: bool = True,
     ) -> None:
         if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+            raise ConfigError(f"dt must be a positive number of seconds, got {dt}")
         if not (math.isfinite(sat_sensor_time_constant) and sat_sensor_time_constant >= 0):
-            raise ValueError(f"sat_sensor_time_constant must be >= 0 s, got {sat_sensor_time_constant}")
+            raise ConfigError(f"sat_sensor_time_constant must be >= 0 s, got {sat_sensor_time_constant}")
         # ZOH-exact first-order lag: y_k = x_k + (y_(k-1) - x_k) * exp(-dt / tau)
         self._sat_lag = math.exp(-dt / sat_sensor_time_constant) if sat_sensor_time_constant > 0 else 0.0
         self._sat_measured: float | None = None
@@ -143,7 +144,7 @@ class Plant:
         self._n = n  # zones (read at every step: no property call)
         self.v_zone_design = [float(m) / RHO_AIR for m in design.zone_design_mass_flow]
         if len(self.v_zone_design) != n:
-            raise ValueError(f"design has {n} zones but {len(self.v_zone_design)} zone design flows")
+            raise ConfigError(f"design has {n} zones but {len(self.v_zone_design)} zone design flows")
         self.v_fan_nominal = design.fan_nominal_mass_flow / RHO_AIR
         self.network = size_network(
             self.v_zone_design,
@@ -266,7 +267,7 @@ class Plant:
     def _flow_setpoint_error(self, v_set: list) -> None:
         for i, (v, vmax) in enumerate(zip(v_set, self._v_max)):
             if not (0.0 <= v <= vmax):
-                raise ValueError(
+                raise InputError(
                     f"commands.zone_flow_setpoint[{i}] ({self.design.zones[i]}) = {v!r} m3/s "
                     f"is out of range [0, {vmax:.4g}] (3 x zone design flow)"
                 )
@@ -553,7 +554,7 @@ class EnergyMeter:
 
     def __init__(self, dt: float | None = None) -> None:
         if dt is not None and not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"EnergyMeter dt must be a positive number of seconds, got {dt}")
+            raise ConfigError(f"EnergyMeter dt must be a positive number of seconds, got {dt}")
         self.dt = dt
         self.reset()
 
@@ -574,7 +575,7 @@ class EnergyMeter:
         step-average powers of ``state``."""
         if dt is None:
             if self.dt is None:
-                raise ValueError("EnergyMeter.add needs dt: pass it or give EnergyMeter(dt=...)")
+                raise InputError("EnergyMeter.add needs dt: pass it or give EnergyMeter(dt=...)")
             dt = self.dt
         k = dt / 3.6e6
         self.fan += state.fan_power * k

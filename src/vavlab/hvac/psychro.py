@@ -20,6 +20,8 @@ import math
 import numpy as np
 import psychrolib
 
+from vavlab.errors import InputError
+
 psychrolib.SetUnitSystem(psychrolib.SI)
 
 #: Standard atmospheric pressure [Pa].
@@ -51,7 +53,7 @@ def _sat_hum_ratio(t: float, pressure: float) -> float:
     system dispatch and its two nested calls.
     """
     if t < -100 or t > 200:  # as psychrolib: NaN passes and gives NaN
-        raise ValueError("Dry bulb temperature must be in range [-100, 200]°C")
+        raise InputError("Dry bulb temperature must be in range [-100, 200]°C")
     T = t + _T0
     if t <= _T_TRIPLE:
         ln_pws = (

@@ -26,6 +26,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from vavlab.errors import ConfigError
 from vavlab.hvac.chiller import TRANE_CGAM20
 from vavlab.hvac.coil import CP_WATER
 from vavlab.hvac.mixing import oa_position_for_fraction, size_mixing_box
@@ -46,13 +47,13 @@ def _ach_for(zones: Sequence[str], ach) -> np.ndarray:
     elif isinstance(ach, Mapping):
         unknown = set(ach) - set(zones)
         if unknown:
-            raise ValueError(f"ach given for unknown zones {sorted(unknown)}; zones are {list(zones)}")
+            raise ConfigError(f"ach given for unknown zones {sorted(unknown)}; zones are {list(zones)}")
         vals = [float(ach[z]) if z in ach else default(z) for z in zones]
     else:
         vals = [float(ach)] * len(zones)
     out = np.asarray(vals, dtype=float)
     if not np.all(np.isfinite(out) & (out > 0)):
-        raise ValueError(f"air changes per hour must be finite and > 0, got {out.tolist()}")
+        raise ConfigError(f"air changes per hour must be finite and > 0, got {out.tolist()}")
     return out
 
 
@@ -125,19 +126,19 @@ def size_plant(
     """
     zones = tuple(str(z) for z in zones)
     if not zones:
-        raise ValueError("size_plant needs at least one zone, got none")
+        raise ConfigError("size_plant needs at least one zone, got none")
     if len(set(zones)) != len(zones):
-        raise ValueError(f"zone names must be unique, got {list(zones)}")
+        raise ConfigError(f"zone names must be unique, got {list(zones)}")
     area = np.asarray(floor_area, dtype=float).reshape(-1)
     vol = np.asarray(volume, dtype=float).reshape(-1)
     if area.size != len(zones) or vol.size != len(zones):
-        raise ValueError(
+        raise ConfigError(
             f"need one floor area and one volume per zone: {len(zones)} zones, {area.size} areas, {vol.size} volumes"
         )
     for label, arr in (("floor_area", area), ("volume", vol)):
         bad = ~(np.isfinite(arr) & (arr > 0))
         if bad.any():
-            raise ValueError(
+            raise ConfigError(
                 f"{label} must be finite and > 0 for every zone; bad values: "
                 + ", ".join(f"{z}={v}" for z, v, b in zip(zones, arr, bad) if b)
             )
@@ -154,20 +155,20 @@ def size_plant(
     }
     for k, v in positive.items():
         if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{k} must be finite and > 0, got {v}")
+            raise ConfigError(f"{k} must be finite and > 0, got {v}")
     if not 0 < fan_min_speed <= 1:
-        raise ValueError(f"fan_min_speed must be in (0, 1], got {fan_min_speed}")
+        raise ConfigError(f"fan_min_speed must be in (0, 1], got {fan_min_speed}")
     if not 0 <= duct_pressure_min < duct_pressure_max < fan_design_pressure:
-        raise ValueError(
+        raise ConfigError(
             "need 0 <= duct_pressure_min < duct_pressure_max < fan_design_pressure, got "
             f"{duct_pressure_min}, {duct_pressure_max}, {fan_design_pressure} Pa"
         )
     if zone_design_mass_flow is not None:
         if ach is not None:
-            raise ValueError("give either ach or zone_design_mass_flow, not both")
+            raise ConfigError("give either ach or zone_design_mass_flow, not both")
         m_zone = np.asarray(zone_design_mass_flow, dtype=float).reshape(-1)
         if m_zone.size != len(zones) or not np.all(np.isfinite(m_zone) & (m_zone > 0)):
-            raise ValueError(
+            raise ConfigError(
                 f"zone_design_mass_flow must hold {len(zones)} finite flows > 0 kg/s (one per "
                 f"zone), got {m_zone.tolist()}"
             )
@@ -219,7 +220,7 @@ def design_min_oa_position(design: PlantDesign) -> float:
     v_nom = design.fan_nominal_mass_flow / RHO_AIR
     frac = design.oa_design_total / v_nom
     if not 0.0 < frac < 1.0:
-        raise ValueError(
+        raise ConfigError(
             f"design outdoor air {design.oa_design_total:.4g} m3/s must be below the fan nominal "
             f"flow {v_nom:.4g} m3/s for a minimum-OA damper position to exist"
         )

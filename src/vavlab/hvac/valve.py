@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from vavlab.errors import ConfigError
+
 #: Rangeability R [-].
 RANGEABILITY = 50.0
 #: Leakage: φ at y = 0 [-].
@@ -86,9 +88,9 @@ class Valve:
         delta0: float = DELTA0,
     ) -> None:
         if not (0.0 < authority <= 1.0):
-            raise ValueError(f"valve authority must be in (0, 1], got {authority}")
+            raise ConfigError(f"valve authority must be in (0, 1], got {authority}")
         if not (rangeability > 1.0 and 0.0 < leakage < rangeability ** (delta0 - 1.0)):
-            raise ValueError("valve needs rangeability > 1 and 0 < leakage < R^(delta0-1)")
+            raise ConfigError("valve needs rangeability > 1 and 0 < leakage < R^(delta0-1)")
         self.authority = authority
         self.ln_r = math.log(rangeability)
         self.leakage = leakage

@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import ConfigError
 from vavlab.kpi.metrics import COMFORT_BAND
 
 #: Zone temperatures the plant's return-air calculation accepts [°C]; the same numbers as
@@ -94,7 +95,7 @@ def capacity_shares(
         ``undersized`` (bool) and ``undersized_share`` (the threshold used).
     """
     if not 0.0 < undersized_share < 1.0:
-        raise ValueError(f"undersized_share must be in (0, 1), got {undersized_share}")
+        raise ConfigError(f"undersized_share must be in (0, 1), got {undersized_share}")
     occ = ts["occupied"].to_numpy(dtype=bool)
     w = ts["dt_s"].to_numpy(dtype=float) * occ
     total = float(w.sum())

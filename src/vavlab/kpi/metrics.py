@@ -56,6 +56,8 @@ import numpy as np
 import pandas as pd
 import psychrolib
 
+from vavlab.errors import ConfigError
+
 #: Comfort band of the study [°C].
 COMFORT_BAND = (23.0, 25.0)
 
@@ -196,7 +198,7 @@ def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict
     if oa_requirement_m3s is None or occ.empty or "outdoor_air_volume_flow" not in ts.columns:
         return {"ventilation_deficit_share": float("nan"), "ventilation_deficit_m3": float("nan")}
     if not oa_requirement_m3s > 0:
-        raise ValueError(f"oa_requirement_m3s must be > 0 m³/s, got {oa_requirement_m3s}")
+        raise ConfigError(f"oa_requirement_m3s must be > 0 m³/s, got {oa_requirement_m3s}")
     v = occ["outdoor_air_volume_flow"].to_numpy()
     dt = occ["dt_s"].to_numpy()
     short = v < (1.0 - VENTILATION_TOLERANCE) * oa_requirement_m3s
@@ -225,7 +227,7 @@ def compute_kpis(
         62.1 system outdoor-air requirement V_ot [m³/s] for the ventilation KPIs.
     """
     if floor_area <= 0:
-        raise ValueError(f"floor_area must be > 0 m², got {floor_area}")
+        raise ConfigError(f"floor_area must be > 0 m², got {floor_area}")
     dt = ts["dt_s"].to_numpy()
     fan = energy_kwh(ts["fan_power"].to_numpy(), dt)
     chiller = energy_kwh(ts["chiller_power"].to_numpy(), dt)

@@ -187,7 +187,7 @@ def _typed_override(name: str, value: Any) -> Any:
     try:
         if isinstance(default, bool):
             if text.lower() not in ("true", "false", "1", "0", "yes", "no"):
-                raise ValueError(text)
+                raise ConfigError(text)
             return text.lower() in ("true", "1", "yes")
         if isinstance(default, int) and not isinstance(default, bool):
             return int(text)

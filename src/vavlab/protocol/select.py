@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from vavlab.errors import ConfigError, InputError
 from vavlab.kpi.comfort import ComfortBounds
 
 ENERGY = "energy_total_kWh"
@@ -58,7 +59,7 @@ def select_checkpoint(
         if all(np.isfinite(vals)):
             usable.append((int(c["checkpoint"]), *vals))
     if not usable:
-        raise ValueError("no checkpoint has validation KPIs (all validation runs failed)")
+        raise InputError("no checkpoint has validation KPIs (all validation runs failed)")
     feasible = [u for u in usable if comfort.met(u[2], u[3])]
     if feasible:
         best = min(feasible, key=lambda u: (u[1], u[0]))
@@ -79,7 +80,7 @@ def checkpoints_to_validate(episodes: Sequence[int], *, every: int = 1) -> list[
     """Every ``every``-th of the checkpoint ``episodes`` (sorted), counted from the last, which is
     always kept; checkpoint 0 (the policy before any online episode) is always kept too."""
     if int(every) != every or every < 1:
-        raise ValueError(f"select_every must be an integer >= 1, got {every}")
+        raise ConfigError(f"select_every must be an integer >= 1, got {every}")
     eps = sorted(set(int(e) for e in episodes))
     picked = set(eps[::-1][:: int(every)])
     if 0 in eps:

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import InputError
 from vavlab.kpi.spread import CONFIDENCE, MIN_SEEDS_FOR_CI, N_RESAMPLES
 
 #: Fewest values a bootstrap interval is computed from (the sweep's and the report's rule).
@@ -140,7 +141,7 @@ def paired_daily_difference(
     frames = [pd.Series(r, dtype=float).sort_index() for r in runs]
     for s in frames:
         if list(s.index) != list(ref.index):
-            raise ValueError(
+            raise InputError(
                 f"paired daily difference: the runs cover other days ({list(s.index)[:3]}... vs "
                 f"{list(ref.index)[:3]}...); pair runs of the same period"
             )

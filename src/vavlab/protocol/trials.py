@@ -34,6 +34,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from vavlab.errors import ConfigError, InputFileError
 from vavlab.io.results import write_json_atomic
 from vavlab.parallel import thread_pools
 from vavlab.spec import RunSpec
@@ -149,7 +150,7 @@ def _deploy(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
         inputs = {k: v for k, v in trial.controller_kwargs.items() if kwarg_digest_key(k) in trial.digests}
     else:
         if trial.model is None or not Path(trial.model).is_file():
-            raise FileNotFoundError(
+            raise InputFileError(
                 f"checkpoint model {trial.model} of training trial {trial.source} is missing. "
                 "Fix: rerun the protocol (the training trial is redone when its checkpoints are gone)"
             )
@@ -200,7 +201,7 @@ def _train(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
 def run_trial(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any]:
     """Run one trial into ``folder`` (no failure handling); its JSON-able summary."""
     if trial.kind not in KINDS:
-        raise ValueError(f"unknown trial kind {trial.kind!r}; one of {', '.join(KINDS)}")
+        raise ConfigError(f"unknown trial kind {trial.kind!r}; one of {', '.join(KINDS)}")
     folder = Path(folder)
     return _train(trial, folder) if trial.kind == "train" else _deploy(trial, folder)
 

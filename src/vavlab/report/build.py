@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import InputFileError
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
 from vavlab.kpi.metrics import energy_kwh
 from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
@@ -137,7 +138,7 @@ def load_run(folder: str | Path, key: str) -> ControllerRun:
     d = Path(folder)
     for name in ("timeseries.parquet", "kpis.json"):
         if not (d / name).is_file():
-            raise FileNotFoundError(
+            raise InputFileError(
                 f"{d / name} is missing. Fix: rerun the simulation of '{key}' (vavlab simulate or vavlab reproduce)"
             )
     ts = pd.read_parquet(d / "timeseries.parquet")
@@ -494,7 +495,7 @@ def build_report(
         elif key not in OPTIONAL or folder.is_dir():
             missing.append(f"{LABELS.get(key, key)} results ({folder.name}/timeseries.parquet)")
     if not runs:
-        raise FileNotFoundError(
+        raise InputFileError(
             f"no controller results under {study} (expected e.g. a2006/timeseries.parquet). "
             "Fix: run `vavlab reproduce --out DIR` first"
         )

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import InputError
 from vavlab.report.paper import PAPER_FLOOR_AREA_M2, PAPER_KPIS, PAPER_RULE_COUNTS, PAPER_TREE_METRICS
 
 #: Display names of the controllers (keys of the study's result folders).
@@ -65,7 +66,7 @@ def table4(metrics: pd.DataFrame) -> pd.DataFrame:
     """
     need = {"action", "depth", "n_leaves"}
     if not need <= set(metrics.columns):
-        raise ValueError(
+        raise InputError(
             f"tree metrics lack columns {sorted(need - set(metrics.columns))}. "
             "Fix: pass the tree_metrics.csv written by vavlab.extract.extract"
         )

@@ -20,6 +20,8 @@ import torch
 from gymnasium import spaces
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from vavlab.errors import ConfigError
+
 
 class StandardizedObservation(BaseFeaturesExtractor):
     """Features ``(obs - mean) / scale`` of a flat Box observation.
@@ -36,9 +38,9 @@ class StandardizedObservation(BaseFeaturesExtractor):
         super().__init__(observation_space, features_dim=n)
         mean_a, scale_a = np.asarray(mean, dtype=np.float32), np.asarray(scale, dtype=np.float32)
         if mean_a.shape != (n,) or scale_a.shape != (n,):
-            raise ValueError(f"mean and scale need {n} values each, got {mean_a.shape} and {scale_a.shape}")
+            raise ConfigError(f"mean and scale need {n} values each, got {mean_a.shape} and {scale_a.shape}")
         if not np.all(scale_a > 0):
-            raise ValueError("every scale must be > 0")
+            raise ConfigError("every scale must be > 0")
         self.register_buffer("mean", torch.as_tensor(mean_a))
         self.register_buffer("scale", torch.as_tensor(scale_a))
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from stable_baselines3.common.buffers import ReplayBuffer
 
+from vavlab.errors import ConfigError, InputTypeError, ModelCompatibilityError
 from vavlab.rl.spaces import scale_action
 
 #: Reward components kept per transition (keys of the environment's ``info``).
@@ -102,7 +103,7 @@ def _record(base, seed: int | None, step) -> ExpertEpisode:
 def _unwrapped(env, method: str):
     base = getattr(env, "unwrapped", env)
     if not hasattr(base, method):
-        raise TypeError(f"{type(base).__name__} has no {method}; pass a vavlab AHUSupervisoryEnv")
+        raise InputTypeError(f"{type(base).__name__} has no {method}; pass a vavlab AHUSupervisoryEnv")
     return base
 
 
@@ -177,14 +178,14 @@ def prefill_replay_buffer(
         Factor applied to the rewards stored (the same as the learning environment's).
     """
     if buffer.n_envs != 1:
-        raise ValueError(f"the warm start fills a single-environment buffer, got n_envs={buffer.n_envs}")
+        raise ConfigError(f"the warm start fills a single-environment buffer, got n_envs={buffer.n_envs}")
     n_obs = buffer.obs_shape
     if episode.observations.shape[1:] != tuple(n_obs):
-        raise ValueError(
+        raise ModelCompatibilityError(
             f"expert observations have shape {episode.observations.shape[1:]}, the buffer expects {tuple(n_obs)}"
         )
     if len(episode) > buffer.buffer_size:
-        raise ValueError(f"{len(episode)} expert transitions do not fit a buffer of {buffer.buffer_size}")
+        raise ConfigError(f"{len(episode)} expert transitions do not fit a buffer of {buffer.buffer_size}")
     scaled = scale_action(episode.actions, action_space.low, action_space.high)
     for i in range(len(episode)):
         # As SB3's own collection stores them: done = terminated or truncated, and a time

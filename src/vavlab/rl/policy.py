@@ -39,6 +39,7 @@ from vavlab.control.hybrid import (
 from vavlab.env.building_record import match_building, read_model_record
 from vavlab.env.observation import n_observations as observation_length
 from vavlab.env.observation import observation_vector, variant_of_length
+from vavlab.errors import InputError, InputFileError, ModelCompatibilityError
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.residual import ResidualSpec, residual_to_physical
 from vavlab.rl.spaces import unscale_action
@@ -78,41 +79,41 @@ def load_model(model_path: str | Path, *, n_observations: int | None = None):
 
     path = Path(model_path)
     if not path.is_file():
-        raise FileNotFoundError(
+        raise InputFileError(
             f"DRL model file {path} does not exist. Fix: train one with `vavlab train --out DIR` and pass DIR/model.zip"
         )
     if not zipfile.is_zipfile(path):
-        raise ValueError(
+        raise InputError(
             f"{path} is not a stable-baselines3 model zip (not a zip archive). "
             "Fix: pass the model.zip written by `vavlab train`"
         )
     module = _policy_class_module(path)
     if "stable_baselines3.sac" not in module:
         found = module or "no SB3 'data' entry"
-        raise ValueError(
+        raise InputError(
             f"{path} is not a stable-baselines3 SAC model (policy class from '{found}'); "
             "expected a SAC zip with a stable_baselines3.sac policy"
         )
     try:
         model = SAC.load(path, device="cpu")
     except Exception as exc:  # SB3 raises many kinds on corrupt archives
-        raise ValueError(f"{path} could not be loaded as a SAC model: {exc}") from exc
+        raise InputError(f"{path} could not be loaded as a SAC model: {exc}") from exc
     obs_shape = tuple(model.observation_space.shape or ())
     act_shape = tuple(model.action_space.shape or ())
     if len(act_shape) != 1 or act_shape[0] not in N_ACTIONS:
-        raise ValueError(
+        raise ModelCompatibilityError(
             f"model {path} has action shape {act_shape}, expected (3,) (SWT, OA damper, cooling valve)"
             " or (4,) (and the zone cooling-setpoint offset)"
         )
     low, high = model.action_space.low, model.action_space.high  # type: ignore[attr-defined]  # a Box
     if not (np.allclose(low, -1.0) and np.allclose(high, 1.0)):
-        raise ValueError(
+        raise ModelCompatibilityError(
             f"model {path} acts in [{low.tolist()}, {high.tolist()}]; expected the "
             "rescaled [-1, 1] action space used by vavlab training"
         )
     if len(obs_shape) != 1 or (n_observations is not None and obs_shape != (n_observations,)):
         expected = f"({n_observations},)" if n_observations is not None else "a 1-D vector"
-        raise ValueError(
+        raise ModelCompatibilityError(
             f"model {path} has observation shape {obs_shape}, expected {expected} "
             "(Table 3 vector: 15 + 2 x number of zones; + 3 calendar features for the vavlab preset)"
         )
@@ -168,7 +169,7 @@ class DRLController(HybridController):
             self.observation_variant = variant_of_length(design, int(shape[0]) if len(shape) == 1 else -1)
         except ValueError:
             sizes = f"{observation_length(design, 'paper')} or {observation_length(design, 'vavlab')}"
-            raise ValueError(
+            raise ModelCompatibilityError(
                 f"the DRL model expects observations of shape {shape}, this building "
                 f"({design.n_zones} zones) gives ({sizes},). Fix: use a model trained "
                 "on this building"

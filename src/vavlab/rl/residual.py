@@ -51,7 +51,7 @@ import numpy as np
 
 from vavlab.control.hybrid import SupervisoryActionSpace
 from vavlab.control.schedule import StudySchedule
-from vavlab.errors import ConfigError
+from vavlab.errors import CallOrderError, ConfigError, InputError
 from vavlab.rl.imitation import ExpertEpisode, _record
 
 #: Names of the priors: the reference rule, or the rule with parameters tuned by ``vavlab search``.
@@ -225,7 +225,7 @@ def residual_to_physical(
     n = len(space.low)
     a = np.clip(np.asarray(residual, dtype=np.float64).reshape(-1), -1.0, 1.0)
     if a.shape != (n,) or len(spec.scale) != n:
-        raise ValueError(
+        raise InputError(
             f"a residual action has {n} values ({', '.join(space.names)}) and as many scales, got shape "
             f"{a.shape} and {len(spec.scale)} scales"
         )
@@ -260,7 +260,7 @@ class ResidualAction(gym.Wrapper):
     def physical(self, residual: np.ndarray) -> np.ndarray:
         """The physical action of ``residual`` at the current observation."""
         if self._obs is None:
-            raise RuntimeError("reset() the environment before step()")
+            raise CallOrderError("reset() the environment before step()")
         return residual_to_physical(residual, self._obs, self._n_zones, self._space, self.residual_spec, self._schedule)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

@@ -22,6 +22,7 @@ from typing import Any
 
 import pandas as pd
 
+from vavlab.errors import ConfigError
 from vavlab.io.results import write_json_atomic
 from vavlab.sweep.engines import ENGINES, available_cpus, run_trials
 from vavlab.sweep.spec import SweepSpec, Trial, load_spec
@@ -119,12 +120,12 @@ def run_sweep(
     """
     t0 = time.perf_counter()
     if engine not in ENGINES:
-        raise ValueError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+        raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
     if address is not None and engine != "ray":
-        raise ValueError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
+        raise ConfigError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
     jobs = available_cpus() if jobs is None else int(jobs)
     if jobs < 1:
-        raise ValueError(f"--jobs must be >= 1, got {jobs}")
+        raise ConfigError(f"--jobs must be >= 1, got {jobs}")
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.control.hybrid import ACTION_SETS
+from vavlab.errors import ConfigError, InputFileError
 from vavlab.study.stages import file_digest, inputs_hash
 
 AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
@@ -60,7 +61,7 @@ _PERIOD = re.compile(r"^\s*(\d{2}-\d{2})\s*\.\.\s*(\d{2}-\d{2})\s*$")
 _SLUG = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
-class SweepSpecError(ValueError):
+class SweepSpecError(ConfigError):
     """A sweep spec that cannot be run; the message names the problem and the fix."""
 
 
@@ -202,7 +203,6 @@ def _period(value: Any) -> tuple[str, str]:
 def _controller(value: Any) -> str:
     """The one name of a sweep's controller (``drl``, a baseline, or a baseline with a fixed offset)."""
     from vavlab.controllers import canonical_name, parse_offset_name
-    from vavlab.errors import ConfigError
 
     text = str(value)
     try:
@@ -308,7 +308,6 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
     tph = fixed.get("timesteps_per_hour", 12)
     if not isinstance(tph, int) or tph < 1:
         raise SweepSpecError("timesteps_per_hour must be an integer >= 1")
-    from vavlab.errors import ConfigError
     from vavlab.spec import RunSpec
 
     try:
@@ -322,9 +321,7 @@ def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a sweep spec TOML file."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(
-            f"sweep spec {path} does not exist. Fix: give a TOML file (see examples/sweep_quick.toml)"
-        )
+        raise InputFileError(f"sweep spec {path} does not exist. Fix: give a TOML file (see examples/sweep_quick.toml)")
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:

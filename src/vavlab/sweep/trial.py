@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from vavlab.errors import ConfigError
 from vavlab.parallel import thread_pools
 from vavlab.sweep.spec import Trial
 
@@ -58,7 +59,7 @@ def check_period_text(start: str, end: str) -> None:
     from vavlab.spec import parse_month_day
 
     if parse_month_day(end, "end") < parse_month_day(start, "start"):
-        raise ValueError(f"end {end} is before start {start}")
+        raise ConfigError(f"end {end} is before start {start}")
 
 
 def check_preset(overrides: dict[str, Any]) -> None:
@@ -74,7 +75,7 @@ def check_preset(overrides: dict[str, Any]) -> None:
     if bad:
         taken = sorted(set(bad) & set(_FROM_AXES))
         hint = f" ({', '.join(taken)} come from the sweep's axes/fixed settings)" if taken else ""
-        raise ValueError(
+        raise ConfigError(
             f"unknown training setting(s) {bad}{hint}. Fix: use TrainConfig fields: {', '.join(sorted(names))}"
         )
     TrainConfig(**overrides)  # its own checks

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.energyplus.install import default_weather_path
-from vavlab.errors import VavlabError
+from vavlab.errors import InputError, InputFileError
 
 _HEADER_KEYS = (
     "LOCATION",
@@ -46,7 +46,7 @@ _COLUMNS = (
 _N_FIELDS = 35
 
 
-class WeatherFileError(VavlabError, ValueError):
+class WeatherFileError(InputError):
     """An EPW file that cannot be used, with the reason and the fix."""
 
 
@@ -130,7 +130,7 @@ def read_epw(path: str | Path | None = None) -> Weather:
     """
     path = Path(path) if path is not None else default_weather_path()
     if not path.is_file():
-        raise FileNotFoundError(
+        raise InputFileError(
             f"weather file not found: {path}. Fix: give the path of an existing .epw file, "
             f"or omit --weather to use the default ({default_weather_path().name})."
         )

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from vavlab.errors import ConfigError
 from vavlab.weather import interp
 from vavlab.weather.epw import Weather
 
@@ -60,10 +61,10 @@ class OutdoorForecast:
         seed: int | None = None,
     ) -> None:
         if noise_std < 0 or not np.isfinite(noise_std):
-            raise ValueError(f"noise_std must be a finite value >= 0 K, got {noise_std}")
+            raise ConfigError(f"noise_std must be a finite value >= 0 K, got {noise_std}")
         horizons = np.asarray(horizons_h, dtype=float)
         if horizons.ndim != 1 or horizons.size == 0 or np.any(horizons <= 0):
-            raise ValueError(f"horizons_h must be positive hours, got {list(horizons_h)}")
+            raise ConfigError(f"horizons_h must be positive hours, got {list(horizons_h)}")
         self.weather = weather
         self.horizons_h = horizons
         self.noise_std = float(noise_std)

@@ -12,6 +12,8 @@ from typing import Any, Final
 
 import numpy as np
 
+from vavlab.errors import InputError
+
 #: Days before the first of each month in a non-leap year.
 _DAYS_BEFORE_MONTH: Final = (0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365)
 
@@ -25,7 +27,7 @@ def hour_of_year(month: int, day: float, hour: float) -> float:
     """Time since 1 January 00:00 of a non-leap year [h] (``month`` 1–12, ``day`` of the month,
     ``hour`` of the day [h]); :func:`vavlab.weather.forecast.hour_of_year` checks and calls it."""
     if not 1 <= month <= 12:
-        raise ValueError(f"month must be 1..12, got {month}")
+        raise InputError(f"month must be 1..12, got {month}")
     return (_DAYS_BEFORE_MONTH[month - 1] + day - 1.0) * 24.0 + hour
 
 
