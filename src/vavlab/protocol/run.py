@@ -47,8 +47,8 @@ import pandas as pd
 
 from vavlab.errors import ConfigError
 from vavlab.io.results import write_json_atomic
+from vavlab.kpi.comfort import ComfortBounds
 from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
-from vavlab.protocol.stats import ComfortBounds
 from vavlab.protocol.trials import (
     TRAIN_DIR,
     ProtocolTrial,
@@ -187,7 +187,7 @@ def _typed_override(name: str, value: Any) -> Any:
     try:
         if isinstance(default, bool):
             if text.lower() not in ("true", "false", "1", "0", "yes", "no"):
-                raise ValueError(text)
+                raise ConfigError(text)
             return text.lower() in ("true", "1", "yes")
         if isinstance(default, int) and not isinstance(default, bool):
             return int(text)

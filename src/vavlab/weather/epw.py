@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.energyplus.install import default_weather_path
-from vavlab.errors import VavlabError
+from vavlab.errors import InputError, InputFileError
 
 _HEADER_KEYS = (
     "LOCATION",
@@ -46,7 +46,7 @@ _COLUMNS = (
 _N_FIELDS = 35
 
 
-class WeatherFileError(VavlabError, ValueError):
+class WeatherFileError(InputError):
     """An EPW file that cannot be used, with the reason and the fix."""
 
 
@@ -96,11 +96,6 @@ class Weather:
     location: Location
     data: pd.DataFrame
 
-    @property
-    def hours_of_year(self) -> np.ndarray:
-        """Time of each row at the end of its hour, counted from 1 January 00:00 [h]."""
-        return np.arange(1, len(self.data) + 1, dtype=float)
-
     def has_date(self, month: int, day: int) -> bool:
         """True when the file has data for the given calendar date."""
         d = self.data
@@ -135,7 +130,7 @@ def read_epw(path: str | Path | None = None) -> Weather:
     """
     path = Path(path) if path is not None else default_weather_path()
     if not path.is_file():
-        raise FileNotFoundError(
+        raise InputFileError(
             f"weather file not found: {path}. Fix: give the path of an existing .epw file, "
             f"or omit --weather to use the default ({default_weather_path().name})."
         )
