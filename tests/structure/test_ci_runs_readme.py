@@ -85,7 +85,7 @@ pip install ".[test]" && python -m pytest -q
         (GOOD.replace(". .v/bin/activate\n", ". .v/bin/activate\npython -m pip install --upgrade pip\n"), "upgrades"),
         (GOOD.replace("python3 -m venv .v\n", ""), "fresh virtual environment"),
         ("\n".join(reversed(GOOD.splitlines())), "order"),
-        (GOOD.replace('pip install ".[test]"', "# pip install \".[test]\""), "as written"),
+        (GOOD.replace('pip install ".[test]"', '# pip install ".[test]"'), "as written"),
     ],
 )
 def test_the_check_fails_where_ci_departs_from_the_readme(script, message):
