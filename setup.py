@@ -29,7 +29,7 @@ import json
 import os
 import site
 from collections.abc import Iterator
-from importlib.metadata import version
+from importlib.metadata import PackageNotFoundError, version
 
 from setuptools import Distribution, Extension, setup
 from setuptools.command.build_ext import build_ext
@@ -79,6 +79,14 @@ def _only_build_environment() -> Iterator[None]:
         yield
     finally:
         site.PREFIXES, site.ENABLE_USER_SITE = prefixes, user_site
+
+
+def _version(name: str) -> str | None:
+    """The installed version of ``name`` in the build environment (None where it is absent)."""
+    try:
+        return version(name)
+    except PackageNotFoundError:
+        return None
 
 
 def _digest(paths: list[str]) -> str:
@@ -141,7 +149,7 @@ class _BuildNative(build_ext):
         info = {
             "generated_c_sha256": _digest(generated + headers),
             "compiler": " ".join(self.compiler.compiler_so[:1]) if getattr(self, "compiler", None) else "",
-            "build_environment": {name: version(name) for name in BUILD_PACKAGES},
+            "build_environment": {name: _version(name) for name in BUILD_PACKAGES},
         }
         out = os.path.join(self.build_lib, "vavlab", "_build_info.json")
         os.makedirs(os.path.dirname(out), exist_ok=True)
