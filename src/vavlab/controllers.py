@@ -14,17 +14,31 @@ the fixed 23–25 °C band. This module sits above ``rl`` and
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Any
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller
 from vavlab.control.g36 import Guideline36Controller
-from vavlab.control.hybrid import ZONE_OFFSET_LIMIT, HybridController
+from vavlab.control.hybrid import HybridController
+from vavlab.control.offset import OFFSET_BASELINES, check_zone_offset, offset_name, parse_offset_name
 from vavlab.control.reference import ReferenceController
 from vavlab.control.search import SearchController
 from vavlab.errors import ConfigError
+
+__all__ = [  # the offset names: vavlab.control.offset's
+    "ALIASES",
+    "BASELINES",
+    "LEARNED",
+    "OFFSET_BASELINES",
+    "RULES",
+    "canonical_name",
+    "check_zone_offset",
+    "deployment_teacher",
+    "make_controller",
+    "offset_name",
+    "parse_offset_name",
+]
 
 #: Controllers constructible from a name alone: the two baselines and the ``reference``
 #: supervisory rule (:mod:`vavlab.control.reference`, issue 14).
@@ -43,50 +57,6 @@ ALIASES = {"re": RULES}
 #: Controllers that need a trained model file: name -> keyword of that file (``search``: the
 #: tuned parameters of ``vavlab search``, :mod:`vavlab.control.search`).
 LEARNED = {"drl": "model", RULES: "rules", "search": "params"}
-
-#: Baselines that take a fixed zone cooling-setpoint offset (``zone_offset=`` or ``NAME+XK``;
-#: ``reference``: its A2006 base's occupied setpoint, the prior of the extended residual recipe).
-OFFSET_BASELINES = ("a2006", "g36", "reference")
-
-_OFFSET_NAME = re.compile(r"^(a2006|g36|reference)\s*([+-]\s*\d+(?:\.\d+)?)\s*k?$", re.IGNORECASE)
-
-
-def offset_name(base: str, zone_offset: float) -> str:
-    """The name of baseline ``base`` with a fixed offset ``zone_offset`` [K], e.g. ``"g36+0.5K"``
-    (``base`` itself for 0)."""
-    return base if zone_offset == 0.0 else f"{base}{zone_offset:+g}K"
-
-
-def parse_offset_name(name: str) -> tuple[str, float] | None:
-    """``(baseline, offset [K])`` of a fixed-offset name such as ``"g36+0.5K"``; None when
-    ``name`` is not one (case and spaces ignored).
-
-    Raises
-    ------
-    ConfigError
-        An offset outside ±1 K (the setpoint would leave the 23–25 °C band).
-    """
-    m = _OFFSET_NAME.match(str(name).strip())
-    if m is None:
-        return None
-    offset = float(m.group(2).replace(" ", ""))
-    check_zone_offset(offset, what=f"controller '{name}'")
-    return m.group(1).lower(), offset
-
-
-def check_zone_offset(zone_offset: float, *, what: str = "zone_offset") -> float:
-    """``zone_offset`` [K] as a float; ConfigError unless finite and within ±1 K."""
-    try:
-        value = float(zone_offset)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{what}: the zone offset must be a number of kelvin, got {zone_offset!r}") from None
-    if not -ZONE_OFFSET_LIMIT <= value <= ZONE_OFFSET_LIMIT:
-        raise ConfigError(
-            f"{what}: zone cooling-setpoint offset {value:g} K is outside ±{ZONE_OFFSET_LIMIT:g} K, which would"
-            " move the 24 °C setpoint out of the 23–25 °C comfort band. Fix: choose an offset in -1…+1 K,"
-            " e.g. 0.5 (g36+0.5K)"
-        )
-    return value
 
 
 def canonical_name(name: str) -> str:

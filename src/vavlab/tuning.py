@@ -389,10 +389,7 @@ def tune_search(
             f"budget must be an integer >= popsize ({popsize}): at least one generation, got {budget}. "
             f"Fix: e.g. --budget {4 * popsize}"
         )
-    try:
-        jobs = check_jobs(jobs)
-    except ValueError as exc:
-        raise ConfigError(str(exc)) from None
+    jobs = check_jobs(jobs)  # ConfigError unless an integer >= 1
     generations = max(1, int(budget) // int(popsize))
     engine = engine or ("serial" if jobs == 1 else "local")
     out_path = Path(out_dir)

@@ -102,10 +102,10 @@ def test_median_ci_matches_the_exact_bootstrap_distribution():
 
 
 def test_progress_counts_done_running_failed():
-    from vavlab.sweep.run import _Progress
+    from vavlab.parallel import TrialProgress
 
     trials = parse_spec({"axes": {"seed": [0, 1, 2]}}).trials()
-    bar = _Progress(total=4, skipped=1, enabled=True)
+    bar = TrialProgress(total=4, desc="vavlab sweep", skipped=1, enabled=True)
     bar.start(trials[0])
     bar.start(trials[1])
     assert (bar.bar.n, bar.running, bar.failed) == (1, 2, 0)

@@ -14,6 +14,10 @@ import numpy as np
 
 from vavlab.errors import ConfigError
 
+#: The row of the evaluation protocol every learned row is compared with: "beats G36" (seeds
+#: within the comfort bounds with less energy) and the paired daily energy difference.
+REFERENCE_ROW = "g36"
+
 
 @dataclass(frozen=True)
 class ComfortBounds:

@@ -46,7 +46,10 @@ from typing import Any
 import pandas as pd
 
 from vavlab.errors import ConfigError
+from vavlab.io import layout
 from vavlab.io.results import write_json_atomic
+from vavlab.kpi.comfort import REFERENCE_ROW
+from vavlab.parallel import TrialProgress
 from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
 from vavlab.protocol.stats import ComfortBounds
 from vavlab.protocol.trials import (
@@ -54,7 +57,6 @@ from vavlab.protocol.trials import (
     ProtocolTrial,
     checkpoint_model,
     completed,
-    crash_outcome,
     execute_trial,
     kwarg_digest_key,
 )
@@ -72,8 +74,6 @@ DEFAULT_TESTS: Mapping[str, RunSpec] = MappingProxyType(
     }
 )
 DEFAULT_BASELINES = ("a2006", "g36", "reference")
-#: The baseline every learned row is compared with (paired daily difference, seeds beating it).
-REFERENCE_ROW = "g36"
 #: The row whose energy is the lower end of the gap a learned row should capture.
 BEST_ROW = "search"
 #: Two-day periods of ``--quick`` (2017: 3–6 July, 5–6 June and 1–2 August are weekdays).
@@ -325,7 +325,7 @@ def _overlap(a: RunSpec, b: RunSpec) -> bool:
 
 
 def _digests(spec: RunSpec) -> dict[str, str]:
-    from vavlab.study.stages import file_digest
+    from vavlab.io.stages import file_digest
 
     return {
         "weather": file_digest(spec.weather) if spec.weather else "default",
@@ -380,7 +380,7 @@ def _prepare_baselines(baselines: Sequence[Any]) -> list[Baseline]:
 
 
 def _baseline_digests(b: Baseline) -> dict[str, str]:
-    from vavlab.study.stages import file_digest
+    from vavlab.io.stages import file_digest
 
     return {
         kwarg_digest_key(k): file_digest(v)
@@ -402,7 +402,7 @@ def _search_digest(path: str | None) -> dict[str, str]:
     """The content digest of a training's search prior file (part of the trial's identity)."""
     if path is None:
         return {}
-    from vavlab.study.stages import file_digest
+    from vavlab.io.stages import file_digest
 
     return {"search_params_sha256": file_digest(Path(path))}
 
@@ -598,78 +598,40 @@ def expected_checkpoints(train: ProtocolTrial) -> list[int]:
     return list(range(0, int(train.train["episodes"])))
 
 
-class _Progress:
-    """tqdm bar over every trial of the protocol: done / running / failed, and the wave."""
-
-    def __init__(self, total: int, enabled: bool) -> None:
-        from tqdm.auto import tqdm
-
-        self.bar = tqdm(total=total, desc="vavlab protocol", unit="trial", disable=not enabled)
-        self.running = self.failed = 0
-        self.wave = ""
-
-    def _show(self) -> None:
-        self.bar.set_postfix_str(f"{self.wave}: running {self.running}, failed {self.failed}")
-
-    def set_wave(self, wave: str) -> None:
-        self.wave = wave
-        self._show()
-
-    def skip(self, n: int) -> None:
-        self.bar.update(n)
-
-    def start(self) -> None:
-        self.running += 1
-        self._show()
-
-    def done(self, trial: ProtocolTrial, outcome: dict[str, Any]) -> None:
-        self.running = max(0, self.running - 1)
-        if outcome.get("status") != "done":
-            self.failed += 1
-            self.bar.write(f"trial {trial.trial_id} failed: {outcome.get('error')}")
-        self.bar.update(1)
-        self._show()
-
-    def close(self) -> None:
-        self.bar.close()
-
-
 def _run_wave(
     trials: Sequence[ProtocolTrial],
     trials_dir: Path,
     *,
     engine: str,
     jobs: int,
-    bar: _Progress,
+    bar: TrialProgress,
     skipped: list[str],
     outcomes: dict[str, dict[str, Any]],
 ) -> None:
-    """Run the trials not complete yet (:func:`vavlab.parallel.run_jobs`)."""
-    from vavlab import parallel
+    """Run the trials not complete yet (:func:`vavlab.parallel.trials.run_trials`)."""
+    from vavlab.parallel.trials import pending, run_trials
 
-    todo = []
-    for t in trials:
-        if completed(t, trials_dir / t.trial_id) is not None:
-            skipped.append(t.trial_id)
-        else:
-            todo.append(t)
-    bar.skip(len(trials) - len(todo))
-    if not todo:
+    folders = [trials_dir / t.trial_id for t in trials]
+    todo_at, found = pending(trials, folders, completed)
+    skipped += found
+    bar.skip(len(found))
+    if not todo_at:
         return
-    folders = [trials_dir / t.trial_id for t in todo]
+    todo = [trials[i] for i in todo_at]
 
     def on_done(i: int, outcome: dict[str, Any]) -> None:
         outcomes[todo[i].trial_id] = outcome
         bar.done(todo[i], outcome)
 
-    parallel.run_jobs(
+    run_trials(
         execute_trial,
-        [(t, str(f) if engine == "ray" else f) for t, f in zip(todo, folders)],
+        todo,
+        [folders[i] for i in todo_at],
         engine=engine,
         jobs=min(jobs, len(todo)),
-        on_start=lambda i: bar.start(),
+        on_start=lambda i: bar.start(todo[i]),
         on_done=on_done,
-        on_crash=lambda i, exc, what: crash_outcome(todo[i], folders[i], exc, what),
+        crash_pid=False,
     )
 
 
@@ -748,12 +710,11 @@ def run_protocol(
         the reference rule, and a ``search`` baseline row is added unless one is given.
     """
     from vavlab.io.runfolder import run_folder
-    from vavlab.parallel import ENGINES, check_jobs
+    from vavlab.parallel import check_engine, check_jobs
     from vavlab.protocol.summary import write_outputs
 
     t0 = time.perf_counter()
-    if engine not in ENGINES:
-        raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+    check_engine(engine)
     jobs = check_jobs(jobs)
     p = plan(
         presets=presets,
@@ -767,8 +728,8 @@ def run_protocol(
         comfort=comfort,
         search_params=search_params,
     )
-    with run_folder(out_dir, command="protocol", keep=("trials",)) as out:
-        trials_dir = out / "trials"
+    with run_folder(out_dir, command="protocol", keep=(layout.TRIALS_DIR,)) as out:
+        trials_dir = layout.trials_dir(out)
         trains = train_trials(p)
         bases = baseline_trials(p)
         n_val = sum(len(checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)) for t in trains)
@@ -780,7 +741,7 @@ def run_protocol(
         skipped: list[str] = []
         outcomes: dict[str, dict[str, Any]] = {}
         blocked: dict[str, tuple[ProtocolTrial, str]] = {}
-        bar = _Progress(total, progress)
+        bar = TrialProgress(total, desc="vavlab protocol", enabled=progress)
         wave = {"engine": engine, "jobs": jobs, "bar": bar, "skipped": skipped, "outcomes": outcomes}
         try:
             bar.set_wave("training and baselines")

@@ -11,10 +11,10 @@ Four kinds of trial (:class:`ProtocolTrial`), each in its own folder ``trials/<t
   keyword arguments) on one period (the validation period or a test period).
 
 Deployments go through :func:`vavlab.env.run.simulate` (``sim/``: ``timeseries.parquet``,
-``kpis.json``, ...). :func:`execute_trial` is the job of a worker: the resumable stage of
-:func:`vavlab.study.stages.run_stage` around the run (``DONE.json`` written last, with the
-KPIs and the daily energy in its summary), ``FAILED.json`` with the error and traceback when it
-raises, as a sweep trial (:mod:`vavlab.sweep.trial`).
+``kpis.json``, ...). :func:`execute_trial` is the job of a worker: the trial runner of
+:mod:`vavlab.parallel.trials` around the run (``DONE.json`` written last, with the KPIs and the
+daily energy in its summary), ``FAILED.json`` with the error and traceback when it raises, as
+a sweep trial (:mod:`vavlab.sweep.trial`).
 
 A trial's folder is named by readable fields and a hash of all its inputs (file contents of
 the weather, building and any controller input file included; a deployment names its training
@@ -24,28 +24,32 @@ changed preset makes a new trial instead of reusing old results.
 
 from __future__ import annotations
 
-import os
-import re
-import time
-import traceback
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from vavlab.io.results import write_json_atomic
-from vavlab.parallel import thread_pools
+from vavlab.io.layout import SIM_DIR, TRAIN_DIR, trial_name
+from vavlab.io.stages import inputs_hash
+from vavlab.parallel import trials as runner
 from vavlab.spec import RunSpec
-from vavlab.study.stages import inputs_hash, read_marker, run_stage
-from vavlab.sweep.trial import FAILED, TRIAL_FILE
+
+__all__ = [  # SIM_DIR, TRAIN_DIR: vavlab.io.layout's
+    "KINDS",
+    "SIM_DIR",
+    "TRAIN_DIR",
+    "ProtocolTrial",
+    "checkpoint_episodes",
+    "checkpoint_model",
+    "completed",
+    "crash_outcome",
+    "execute_trial",
+    "failure",
+    "kwarg_digest_key",
+    "run_trial",
+]
 
 KINDS = ("train", "validation", "test", "baseline")
-#: Sub-folder of a deployment's simulate outputs, and of a training run.
-SIM_DIR = "sim"
-TRAIN_DIR = "train"
-
-_SLUG = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
 @dataclass(frozen=True)
@@ -130,8 +134,7 @@ class ProtocolTrial:
             parts.append(f"s{self.seed}")
         if self.checkpoint is not None:
             parts.append(f"ep{self.checkpoint:03d}")
-        slug = _SLUG.sub("_", "-".join(parts))
-        return f"{slug}-{inputs_hash(self.inputs())[:8]}"
+        return trial_name(parts, inputs_hash(self.inputs()))
 
 
 def kwarg_digest_key(name: str) -> str:
@@ -206,52 +209,33 @@ def run_trial(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any]:
 
 
 def execute_trial(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any]:
-    """Run a trial as a resumable stage; never raises for a failing trial (KeyboardInterrupt passes).
+    """What a worker runs for one trial: :func:`vavlab.parallel.trials.execute` around :func:`run_trial`.
 
-    Returns ``{"trial_id", "status": "done" | "failed", ...}``: the summary (``kpis``, ...) or
-    the ``error``; the same facts are in ``folder/DONE.json`` or ``folder/FAILED.json``.
+    Never raises for a failing trial (KeyboardInterrupt passes). Returns ``{"trial_id", "status":
+    "done" | "failed", ...}``: the summary (``kpis``, ...) or the ``error``; the same facts are in
+    ``folder/DONE.json`` or ``folder/FAILED.json``.
     """
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / FAILED).unlink(missing_ok=True)
-    write_json_atomic(folder / TRIAL_FILE, {"trial_id": trial.trial_id, **trial.inputs(), "model": trial.model})
-    t0 = time.perf_counter()
-
-    def body(f: Path) -> dict[str, Any]:
-        return {**run_trial(trial, f), "pid": os.getpid(), "thread_pools": thread_pools()}
-
-    try:
-        rec = run_stage(trial.kind, folder, trial.inputs(), body)
-    except Exception as exc:  # noqa: BLE001 - a failing trial is recorded, the protocol goes on
-        failure = {
-            "trial_id": trial.trial_id,
-            "status": "failed",
-            "error": f"{type(exc).__name__}: {exc}",
-            "traceback": traceback.format_exc(),
-            "pid": os.getpid(),
-            "wall_time_s": time.perf_counter() - t0,
-            "failed_utc": datetime.now(UTC).isoformat(timespec="seconds"),
-        }
-        write_json_atomic(folder / FAILED, failure)
-        return failure
-    return {"trial_id": trial.trial_id, "status": "done", "wall_time_s": rec.wall_time_s, **rec.summary}
+    return runner.execute(
+        folder,
+        trial_id=trial.trial_id,
+        stage=trial.kind,
+        inputs=trial.inputs(),
+        record={"trial_id": trial.trial_id, **trial.inputs(), "model": trial.model},
+        run=lambda f: run_trial(trial, f),
+        pools_on_failure=False,
+    )
 
 
 def crash_outcome(trial: ProtocolTrial, folder: Path, exc: BaseException, what: str) -> dict[str, Any]:
     """Record a trial that brought back no outcome (its worker died, or it could not start) as failed."""
-    outcome = {"trial_id": trial.trial_id, "status": "failed", "error": f"{what}: {type(exc).__name__}: {exc}"}
-    write_json_atomic(folder / FAILED, outcome)
-    return outcome
+    return runner.crash_record(folder, trial.trial_id, exc, what, with_pid=False)
 
 
 def completed(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any] | None:
     """The ``DONE.json`` marker of ``folder`` when it holds this trial's complete results, else None."""
-    marker = read_marker(folder)
-    if marker is None or marker.get("stage") != trial.kind:
-        return None
-    return marker if marker.get("inputs_hash") == inputs_hash({"stage": trial.kind, **trial.inputs()}) else None
+    return runner.completed(folder, trial.kind, trial.inputs())
 
 
 def failure(folder: str | Path) -> dict[str, Any] | None:
     """The ``FAILED.json`` record of ``folder``, or None."""
-    return read_marker(folder, FAILED)
+    return runner.failure(folder)

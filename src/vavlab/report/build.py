@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.io.layout import CONTROLLER_FOLDERS, REPORT_STAGE, SEED_CONTROLLERS
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
 from vavlab.kpi.metrics import energy_kwh
 from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
@@ -56,19 +57,6 @@ from vavlab.report.heldout import (
 )
 from vavlab.report.paper import CITATION
 from vavlab.report.tables import LABELS, headline, table4, table5, table6, to_html, to_markdown
-
-#: Result folder of each controller inside a study folder.
-CONTROLLER_FOLDERS = {
-    "a2006": "a2006",
-    "g36": "g36",
-    "reference": "reference",
-    "search": "search",
-    "drl": "drl",
-    "rules": "rules",
-    "rules_refined": "refined",
-    "drl_vavlab": "vavlab_drl",
-    "rules_vavlab": "vavlab_rules",
-}
 
 #: Figure file names and captions.
 FIGURES = {
@@ -153,9 +141,6 @@ def energy_integral_kwh(ts: pd.DataFrame) -> float:
     return energy_kwh((ts["fan_power"] + ts["chiller_power"]).to_numpy(), ts["dt_s"].to_numpy())
 
 
-#: The learned controllers: one result per training seed.
-LEARNED = ("drl", "rules", "rules_refined", "drl_vavlab", "rules_vavlab")
-
 #: Rows a study of an earlier version has no folder for (their absence is not a missing input).
 OPTIONAL = ("drl_vavlab", "rules_vavlab")
 
@@ -168,7 +153,7 @@ def seed_kpis(seed_dirs: Mapping[int, str | Path]) -> dict[int, dict[str, dict[s
     out: dict[int, dict[str, dict[str, float]]] = {}
     for seed, folder in seed_dirs.items():
         out[int(seed)] = {}
-        for key in LEARNED:
+        for key in SEED_CONTROLLERS:
             path = Path(folder) / CONTROLLER_FOLDERS[key] / "kpis.json"
             if path.is_file():
                 data = json.loads(path.read_text(encoding="utf-8"))
@@ -193,7 +178,7 @@ def representative_seed(seed_dirs: Mapping[int, str | Path]) -> int:
 def median_kpis(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> dict[str, dict[str, float]]:
     """Learned controller key -> the median over seeds of each of its KPIs."""
     out: dict[str, dict[str, float]] = {}
-    for key in LEARNED:
+    for key in SEED_CONTROLLERS:
         runs = [k[key] for k in per_seed.values() if key in k]
         if runs:
             # numeric KPIs only (kpis.json also carries e.g. the plant-capacity block)
@@ -216,7 +201,7 @@ def seeds_table(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> pd
     """
     cols = [
         (key, kpi, f"{LABELS.get(key, key)} {suffix}")
-        for key in LEARNED
+        for key in SEED_CONTROLLERS
         if any(key in k for k in per_seed.values())
         for kpi, suffix in SEED_COLUMNS.items()
     ]
@@ -237,7 +222,7 @@ def seeds_table(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> pd
 def _seed_spreads(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]]) -> dict[str, str]:
     """Learned controller key -> the spread of its total energy over the seeds (:func:`spread_text`)."""
     out = {}
-    for key in LEARNED:
+    for key in SEED_CONTROLLERS:
         vals = [k[key]["energy_total_kWh"] for k in per_seed.values() if key in k]
         if len(vals) > 1:
             st = spread(vals)
@@ -253,12 +238,12 @@ def _seed_context(per_seed: Mapping[int, Mapping[str, Mapping[str, float]]], rep
         "representative_seed": rep,
         "seed_energy": {
             key: {s: k[key]["energy_total_kWh"] for s, k in per_seed.items() if key in k}
-            for key in LEARNED
+            for key in SEED_CONTROLLERS
             if any(key in k for k in per_seed.values())
         },
         "seed_zat": {
             key: {s: k[key]["zat_violation_degC"] for s, k in per_seed.items() if key in k}
-            for key in LEARNED
+            for key in SEED_CONTROLLERS
             if any(key in k for k in per_seed.values())
         },
     }
@@ -453,7 +438,7 @@ def build_report(
     stages : mapping, optional
         Stage name -> wall time [s] and status (``stages.json`` of the pipeline).
     controllers : sequence, optional
-        Controller keys to include (default: every folder of :data:`CONTROLLER_FOLDERS` present).
+        Controller keys to include (default: every folder of :data:`vavlab.io.layout.CONTROLLER_FOLDERS` present).
     seed_dirs : mapping, optional
         Seed -> folder holding that seed's ``train/``, ``drl/``, ``extract/``, ``rules/`` and
         ``refined/`` (``vavlab reproduce --seeds N``). With two or more seeds the learned rows of
@@ -473,7 +458,7 @@ def build_report(
         ``protocol_dir`` given but without a protocol summary.parquet.
     """
     study = Path(study_dir)
-    out = Path(out_dir) if out_dir is not None else study / "report"
+    out = Path(out_dir) if out_dir is not None else study / REPORT_STAGE
     fig_dir, tab_dir = out / "figures", out / "tables"
     fig_dir.mkdir(parents=True, exist_ok=True)
     tab_dir.mkdir(parents=True, exist_ok=True)
@@ -488,7 +473,7 @@ def build_report(
     learned = Path(seed_dirs[rep]) if seed_dirs is not None and rep is not None else study
     runs: dict[str, ControllerRun] = {}
     for key in controllers or CONTROLLER_FOLDERS:
-        folder = (learned if key in LEARNED else study) / CONTROLLER_FOLDERS.get(key, key)
+        folder = (learned if key in SEED_CONTROLLERS else study) / CONTROLLER_FOLDERS.get(key, key)
         if (folder / "timeseries.parquet").is_file():
             runs[key] = load_run(folder, key)
         elif key not in OPTIONAL or folder.is_dir():

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,9 +35,11 @@ import numpy as np
 import pandas as pd
 
 from vavlab.control.hybrid import ZONE_OFFSET_LIMIT
+from vavlab.control.offset import parse_offset_name
 from vavlab.control.schedule import StudySchedule
-from vavlab.errors import InputFileError
-from vavlab.kpi.comfort import ComfortBounds
+from vavlab.errors import ConfigError, InputFileError
+from vavlab.io import layout
+from vavlab.kpi.comfort import REFERENCE_ROW, ComfortBounds
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 
 #: Columns of summary.parquet the report reads (written by vavlab.protocol.summary).
@@ -53,9 +54,6 @@ SUMMARY_COLUMNS = (
     "gap_captured",
     "daily_diff_mean_kWh",
 )
-
-#: The protocol's reference row (seeds beating it, paired differences).
-REFERENCE_ROW = "g36"
 
 #: Display names of the protocol's rows (presets and baselines); others are shown as they are.
 ROW_LABELS = {
@@ -120,7 +118,7 @@ def load_heldout(folder: str | Path, *, required: bool = False) -> HeldOut | Non
                 f"{d / 'protocol.json'} is not readable JSON ({exc}). Fix: rerun `vavlab protocol` into {d}"
             ) from None
     if trials is not None:
-        trials = _with_humidity(trials, d / "trials")
+        trials = _with_humidity(trials, layout.trials_dir(d))
         summary = _summary_humidity(summary, trials)
     return HeldOut(d, summary, trials, protocol)
 
@@ -135,7 +133,7 @@ def _with_humidity(trials: pd.DataFrame, trials_dir: Path) -> pd.DataFrame:
     if not missing or "trial_id" not in out.columns:
         return out
     for i, rec in out.iterrows():
-        path = trials_dir / str(rec["trial_id"]) / "sim" / "kpis.json"
+        path = trials_dir / str(rec["trial_id"]) / layout.SIM_DIR / "kpis.json"
         if rec.get("status") != "done" or not path.is_file():
             continue
         try:
@@ -363,9 +361,6 @@ def best_learned(held: HeldOut) -> list[dict[str, Any]]:
 
 # -- paper actions vs extended actions (issue 17) ------------------------------------------------
 
-#: A baseline row with a fixed zone cooling-setpoint offset: ``NAME+XK`` (vavlab.controllers.offset_name).
-_OFFSET_ROW = re.compile(r"^(?P<base>.+?)(?P<offset>[+-]\d+(?:\.\d+)?)K$")
-
 
 @dataclass(frozen=True)
 class ActionPair:
@@ -422,6 +417,14 @@ def _learned_rows(held: HeldOut) -> list[dict[str, Any]]:
     return out
 
 
+def _offset_of(name: str) -> tuple[str, float] | None:
+    """(baseline, offset [K]) of a fixed-offset baseline name ``NAME+XK`` (:mod:`vavlab.control.offset`), else None."""
+    try:
+        return parse_offset_name(name)
+    except ConfigError:  # an offset out of the band: not a baseline the protocol runs
+        return None
+
+
 def _baseline_rows(held: HeldOut) -> list[dict[str, Any]]:
     """Per baseline row: ``row``, ``base`` (its controller without an offset) and ``offset`` [K]
     (from a ``zone_offset`` keyword argument or a ``NAME+XK`` name; 0 without)."""
@@ -437,9 +440,9 @@ def _baseline_rows(held: HeldOut) -> list[dict[str, Any]]:
         name = str(e.get("name", e["row"]))
         kwargs = e.get("kwargs") or {}
         offset = _num(kwargs.get("zone_offset", 0.0)) if isinstance(kwargs, Mapping) else 0.0
-        m = _OFFSET_ROW.match(name)
-        if m:
-            name, offset = m["base"], offset + float(m["offset"])
+        named = _offset_of(name)
+        if named is not None:
+            name, offset = named[0], offset + named[1]
         out.append({"row": str(e["row"]), "base": name, "offset": offset if math.isfinite(offset) else 0.0})
     return out
 
@@ -574,7 +577,7 @@ def offset_profile(held: HeldOut, *, rows: Sequence[str] | None = None) -> pd.Da
     tests = t[(t["kind"] == "test") & (t["status"] == "done") & t["row"].isin(wanted)]
     out = []
     for rec in tests.itertuples():
-        path = held.folder / "trials" / str(rec.trial_id) / "sim" / "decisions.parquet"
+        path = layout.trial_dir(held.folder, str(rec.trial_id)) / layout.SIM_DIR / "decisions.parquet"
         if not path.is_file():
             continue
         prof = applied_offset_by_hour(pd.read_parquet(path))

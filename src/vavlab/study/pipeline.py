@@ -53,29 +53,38 @@ from typing import Any
 from tqdm.auto import tqdm
 
 from vavlab.errors import ConfigError, InputFileError
+from vavlab.io import layout
+from vavlab.io.layout import (
+    BASELINE_STAGES,
+    CONTROLLER_FOLDERS,
+    REPORT_STAGE,
+    SEED_CONTROLLERS,
+    SEED_STAGES,
+    STAGES,
+)
 from vavlab.io.results import atomic_path, write_json_atomic
 from vavlab.io.runfolder import run_folder
+from vavlab.io.stages import StageRecord, file_digest, run_stage
 from vavlab.spec import RunSpec
-from vavlab.study.stages import StageRecord, file_digest, run_stage
 
-#: The baseline stages (run once per study, before the learned ones).
-BASELINE_STAGES = ("a2006", "g36", "reference", "search")
-
-#: The stages run once per seed (the others, the baselines and the report, once per study).
-SEED_STAGES = (
-    "train",
-    "drl",
-    "extract",
-    "rules",
-    "refined",
-    "vavlab_train",
-    "vavlab_drl",
-    "vavlab_extract",
-    "vavlab_rules",
-)
-
-#: Stage names in execution order.
-STAGES = (*BASELINE_STAGES, *SEED_STAGES, "report")
+__all__ = [  # BASELINE_STAGES, SEED_STAGES, STAGES: vavlab.io.layout's
+    "BASELINE_STAGES",
+    "PROTOCOL_FILES",
+    "RESULT_FILES",
+    "SEED_STAGES",
+    "STAGES",
+    "StudyConfig",
+    "StudyResult",
+    "check_seeds",
+    "copy_result",
+    "protocol_digests",
+    "report_code_digest",
+    "reproduce",
+    "run_seed_stages",
+    "seed_config",
+    "train_config",
+    "validation_spec",
+]
 
 #: Files of a simulate() output folder that the later stages and the report read.
 RESULT_FILES = (
@@ -433,7 +442,7 @@ def _report(
         prefix = ""
         if seed_dirs is not None and len(seed_dirs) > 1:
             rep = representative_seed(seed_dirs)
-            learned, prefix = seed_dirs[rep], f"seeds/{rep}/"
+            learned, prefix = seed_dirs[rep], layout.seed_prefix(rep, len(seed_dirs))
         refined = stages.get(f"{prefix}refined")
         ctx["refined_iteration"] = refined.summary.get("selected_iteration") if refined else None
         if f"{prefix}train" in stages:
@@ -591,7 +600,7 @@ def reproduce(
         report stage's inputs include the digests of the protocol's summary.parquet and
         protocol.parquet, so changed protocol results rebuild the report.
     """
-    from vavlab.parallel import ENGINES, check_jobs, run_jobs
+    from vavlab.parallel import check_engine, check_jobs, run_jobs
 
     if protocol_dir is not None and not (Path(protocol_dir) / "summary.parquet").is_file():
         raise InputFileError(
@@ -602,11 +611,7 @@ def reproduce(
     t0 = time.perf_counter()
     n_seeds = check_seeds(seeds)
     jobs = check_jobs(jobs)
-    engine = engine or ("serial" if jobs == 1 else "local")
-    if engine not in ENGINES:
-        raise ConfigError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
-    if address is not None and engine != "ray":
-        raise ConfigError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
+    engine = check_engine(engine or ("serial" if jobs == 1 else "local"), address)
     cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed, sizing=sizing, ach=ach)
     # the stages resume on their own (DONE.json markers): the study folder is locked and marked, not cleaned
     with run_folder(out_dir, command="reproduce", clean=False) as out:
@@ -619,7 +624,7 @@ def reproduce(
             disable=not progress,
         )
         seed_list = [cfg.seed + k for k in range(n_seeds)]
-        seed_dirs = {s: out / "seeds" / str(s) for s in seed_list} if n_seeds > 1 else {cfg.seed: out}
+        seed_dirs = layout.seed_dirs(out, seed_list)
 
         def record(rec: StageRecord, prefix: str = "") -> None:
             records[prefix + rec.name] = rec
@@ -636,7 +641,7 @@ def reproduce(
             return rec
 
         def prefix(s: int) -> str:
-            return f"seeds/{s}/" if n_seeds > 1 else ""
+            return layout.seed_prefix(s, n_seeds)
 
         try:
             stage("a2006", {**common}, _baseline("a2006", cfg, progress))
@@ -689,7 +694,7 @@ def reproduce(
             order = [*BASELINE_STAGES, *(prefix(s) + n for s in seed_list for n in SEED_STAGES)]
             ordered = {n: records.pop(n) for n in order if n in records}  # seed order, not finishing order
             records.update(ordered)
-            upstream = {n: r.inputs_hash for n, r in records.items() if n != "report"}
+            upstream = {n: r.inputs_hash for n, r in records.items() if n != REPORT_STAGE}
             report_inputs: dict[str, Any] = {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()}
             if n_seeds > 1:
                 report_inputs["seeds"] = seed_list
@@ -698,14 +703,14 @@ def reproduce(
             if digests:
                 report_inputs["protocol"] = digests
             stage(
-                "report",
+                REPORT_STAGE,
                 report_inputs,
                 _report(out, cfg, records, seed_dirs if n_seeds > 1 else None, protocol_dir=protocol_dir),
             )
         finally:
             bar.close()
         for name in ("report.md", "report.html"):
-            src = out / "report" / name
+            src = out / REPORT_STAGE / name
             text = src.read_text(encoding="utf-8")
             if name == "report.md":
                 text = text.replace("](figures/", "](report/figures/")
@@ -718,15 +723,9 @@ def reproduce(
         per_seed: dict[int, dict[str, dict[str, float]]] = {}
         for s, folder in seed_dirs.items():
             per_seed[s] = {
-                key: _kpis(folder / sub)
-                for key, sub in (
-                    ("drl", "drl"),
-                    ("rules", "rules"),
-                    ("rules_refined", "refined"),
-                    ("drl_vavlab", "vavlab_drl"),
-                    ("rules_vavlab", "vavlab_rules"),
-                )
-                if (folder / sub / "kpis.json").is_file()
+                key: _kpis(folder / CONTROLLER_FOLDERS[key])
+                for key in SEED_CONTROLLERS
+                if (folder / CONTROLLER_FOLDERS[key] / "kpis.json").is_file()
             }
         if n_seeds == 1:
             kpis.update(per_seed[cfg.seed])
@@ -764,4 +763,4 @@ def _write_stages(
         data["seeds"] = seeds
     if total is not None:
         data["total_wall_time_s"] = total
-    write_json_atomic(out / "stages.json", data)
+    write_json_atomic(out / layout.STAGES_FILE, data)

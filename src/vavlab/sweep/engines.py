@@ -3,9 +3,10 @@
 Every engine runs :func:`vavlab.sweep.trial.execute_trial` once per trial and calls
 ``on_start(trial)`` / ``on_done(trial, outcome)`` in the driver; ``outcome`` is the dict
 execute_trial returns (status ``done`` or ``failed``). A trial whose worker died (or that
-could not start) is recorded here as failed, with a ``FAILED.json`` in its folder. The
-engines themselves (serial, spawn process pool, Ray; the single-thread worker environment)
-are :mod:`vavlab.parallel`, which :func:`vavlab.study.reproduce` uses too.
+could not start) is recorded as failed, with a ``FAILED.json`` in its folder. The trial
+runner and the engines themselves (serial, spawn process pool, Ray; the single-thread worker
+environment) are :mod:`vavlab.parallel`, which the protocol and :func:`vavlab.study.reproduce`
+use too.
 
 On KeyboardInterrupt (Ctrl-C, SIGINT) the engines cancel the trials not started, stop the
 running workers and re-raise: a trial without its ``DONE.json`` is simply run again next time.
@@ -19,27 +20,14 @@ from typing import Any
 
 from vavlab import parallel
 from vavlab.parallel import ENGINES, available_cpus
+from vavlab.parallel import trials as runner
 from vavlab.sweep.spec import Trial
-from vavlab.sweep.trial import FAILED, execute_trial
+from vavlab.sweep.trial import execute_trial
 
 __all__ = ["ENGINES", "available_cpus", "run_local", "run_ray", "run_serial", "run_trials"]
 
 OnStart = Callable[[Trial], None]
 OnDone = Callable[[Trial, dict[str, Any]], None]
-
-
-def _crash_outcome(trial: Trial, folder: Path, exc: BaseException, what: str = "worker process died") -> dict[str, Any]:
-    """Record a trial that brought back no outcome (its worker died, or it could not start) as failed."""
-    from vavlab.io.results import write_json_atomic
-
-    outcome = {
-        "trial_id": trial.trial_id,
-        "status": "failed",
-        "error": f"{what}: {type(exc).__name__}: {exc}",
-        "pid": None,
-    }
-    write_json_atomic(folder / FAILED, outcome)
-    return outcome
 
 
 def run_trials(
@@ -52,18 +40,16 @@ def run_trials(
     on_start: OnStart,
     on_done: OnDone,
 ) -> None:
-    """Run each trial into its folder on ``engine`` (:func:`vavlab.parallel.run_jobs`)."""
-    if not trials:
-        return
-    parallel.run_jobs(
+    """Run each trial into its folder on ``engine`` (:func:`vavlab.parallel.trials.run_trials`)."""
+    runner.run_trials(
         execute_trial,
-        [(t, str(f) if engine == "ray" else f) for t, f in zip(trials, folders)],
+        trials,
+        folders,
         engine=engine,
         jobs=jobs,
         address=address,
         on_start=lambda i: on_start(trials[i]),
         on_done=lambda i, outcome: on_done(trials[i], outcome),
-        on_crash=lambda i, exc, what: _crash_outcome(trials[i], folders[i], exc, what),
     )
 
 

@@ -22,8 +22,11 @@ from typing import Any
 
 import pandas as pd
 
+from vavlab.io.layout import trial_dir
 from vavlab.io.results import write_json_atomic
-from vavlab.sweep.engines import ENGINES, available_cpus, run_trials
+from vavlab.parallel import TrialProgress, available_cpus, check_engine, check_jobs
+from vavlab.parallel.trials import pending
+from vavlab.sweep.engines import run_trials
 from vavlab.sweep.spec import SweepSpec, Trial, load_spec
 from vavlab.sweep.summary import write_summary
 from vavlab.sweep.trial import completed
@@ -60,36 +63,6 @@ class SweepResult:
         return self.out_dir / "summary.md"
 
 
-class _Progress:
-    """tqdm bar over trials: done / running / failed."""
-
-    def __init__(self, total: int, skipped: int, enabled: bool) -> None:
-        from tqdm.auto import tqdm
-
-        self.bar = tqdm(total=total, initial=skipped, desc="vavlab sweep", unit="trial", disable=not enabled)
-        self.running = 0
-        self.failed = 0
-        self._show()
-
-    def _show(self) -> None:
-        self.bar.set_postfix_str(f"running {self.running}, failed {self.failed}")
-
-    def start(self, trial: Trial) -> None:
-        self.running += 1
-        self._show()
-
-    def done(self, trial: Trial, outcome: dict[str, Any]) -> None:
-        self.running = max(0, self.running - 1)
-        if outcome.get("status") != "done":
-            self.failed += 1
-            self.bar.write(f"trial {trial.trial_id} failed: {outcome.get('error')}")
-        self.bar.update(1)
-        self._show()
-
-    def close(self) -> None:
-        self.bar.close()
-
-
 def run_sweep(
     spec: SweepSpec | str | Path,
     out_dir: str | Path,
@@ -118,18 +91,13 @@ def run_sweep(
         Progress bar over trials.
     """
     t0 = time.perf_counter()
-    if engine not in ENGINES:
-        raise ValueError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
-    if address is not None and engine != "ray":
-        raise ValueError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
-    jobs = available_cpus() if jobs is None else int(jobs)
-    if jobs < 1:
-        raise ValueError(f"--jobs must be >= 1, got {jobs}")
+    check_engine(engine, address)
+    jobs = available_cpus() if jobs is None else check_jobs(jobs)
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     trials = spec.trials()
-    folders = [out / "trials" / t.trial_id for t in trials]
+    folders = [trial_dir(out, t.trial_id) for t in trials]
     write_json_atomic(
         out / "sweep.json",
         {
@@ -138,10 +106,10 @@ def run_sweep(
             "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trials],
         },
     )
-    todo = [(t, f) for t, f in zip(trials, folders) if completed(t, f) is None]
-    skipped = [t.trial_id for t, f in zip(trials, folders) if completed(t, f) is not None]
+    todo_at, skipped = pending(trials, folders, completed)
+    todo = [(trials[i], folders[i]) for i in todo_at]
     outcomes: dict[str, dict[str, Any]] = {}
-    bar = _Progress(len(trials), len(skipped), progress)
+    bar = TrialProgress(len(trials), desc="vavlab sweep", enabled=progress, skipped=len(skipped))
 
     def on_done(trial: Trial, outcome: dict[str, Any]) -> None:
         outcomes[trial.trial_id] = outcome

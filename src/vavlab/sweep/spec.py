@@ -45,7 +45,8 @@ from pathlib import Path
 from typing import Any
 
 from vavlab.control.hybrid import ACTION_SETS
-from vavlab.study.stages import file_digest, inputs_hash
+from vavlab.io.layout import trial_name
+from vavlab.io.stages import file_digest, inputs_hash
 
 AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
 FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
@@ -57,7 +58,6 @@ PAPER_PRESET = "paper"
 GROUP_COLUMNS = ("controller", "preset", "weather", "building", "period")
 
 _PERIOD = re.compile(r"^\s*(\d{2}-\d{2})\s*\.\.\s*(\d{2}-\d{2})\s*$")
-_SLUG = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
 class SweepSpecError(ValueError):
@@ -141,8 +141,7 @@ class Trial:
             + ([self.preset] if self.preset else [])
             + [self.weather_label, self.building_label, f"{self.start}_{self.end}", f"s{self.seed}"]
         )
-        slug = _SLUG.sub("_", "-".join(parts))
-        return f"{slug}-{inputs_hash(self.inputs())[:8]}"
+        return trial_name(parts, inputs_hash(self.inputs()))
 
     def group(self) -> tuple[str, ...]:
         """The trial's group: every axis but the seed."""

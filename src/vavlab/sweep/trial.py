@@ -3,11 +3,11 @@
 :func:`run_trial` runs a :class:`~vavlab.sweep.spec.Trial` into its folder and returns its
 KPIs; :func:`check_preset`, :func:`check_period_text` and :func:`weather_search_dir` serve the
 spec with the same code the runs use. (Besides this module, the sweep uses only the result
-helpers of :mod:`vavlab.io.results` and the markers and hashes of :mod:`vavlab.study.stages`.)
-:func:`execute_trial` is what a worker process runs: the resumable stage
-of :mod:`vavlab.study.stages` around :func:`run_trial` (``DONE.json`` written last), a
-``FAILED.json`` with the error when it raises, and facts about the worker (process id, the
-thread count of every BLAS/OpenMP pool loaded, via threadpoolctl).
+helpers and the layout of :mod:`vavlab.io`, the hashes of :mod:`vavlab.io.stages` and the trial
+runner of :mod:`vavlab.parallel.trials`.) :func:`execute_trial` is what a worker process runs:
+the trial runner's resumable stage around :func:`run_trial` (``DONE.json`` written last), a
+``FAILED.json`` with the error and traceback when it raises, and facts about the worker
+(process id, the thread count of every BLAS/OpenMP pool loaded, via threadpoolctl).
 
 Worker processes run one BLAS/OpenMP thread: :data:`vavlab.parallel.SINGLE_THREAD_ENV` (set
 by the engines of :mod:`vavlab.parallel` in the environment a worker starts with).
@@ -15,17 +15,14 @@ by the engines of :mod:`vavlab.parallel` in the environment a worker starts with
 
 from __future__ import annotations
 
-import os
-import time
-import traceback
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from vavlab.parallel import SINGLE_THREAD_ENV, thread_pools
+from vavlab.io.layout import FAILED, TRAIN_DIR, TRIAL_FILE
+from vavlab.parallel import SINGLE_THREAD_ENV, thread_pools, trials
 from vavlab.sweep.spec import Trial
 
-__all__ = [  # SINGLE_THREAD_ENV and thread_pools: re-exported from vavlab.parallel
+__all__ = [  # SINGLE_THREAD_ENV, thread_pools: vavlab.parallel's; FAILED, TRIAL_FILE: vavlab.io.layout's
     "FAILED",
     "SINGLE_THREAD_ENV",
     "TRIAL_FILE",
@@ -40,9 +37,8 @@ __all__ = [  # SINGLE_THREAD_ENV and thread_pools: re-exported from vavlab.paral
     "weather_search_dir",
 ]
 
+#: Stage name of a sweep trial (in its DONE.json).
 TRIAL_STAGE = "trial"
-FAILED = "FAILED.json"
-TRIAL_FILE = "trial.json"
 
 #: Fields of a preset that come from the sweep's axes, not from the preset.
 _FROM_AXES = ("start", "end", "weather", "building", "seed", "hvac_step_s", "timesteps_per_hour", "forecast_noise_std")
@@ -107,7 +103,7 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
     if trial.controller == "drl":
         from vavlab.rl.train import TrainConfig, train
 
-        trained = train(TrainConfig(run=spec, **dict(trial.train)), out / "train", resume=True, progress=False)
+        trained = train(TrainConfig(run=spec, **dict(trial.train)), out / TRAIN_DIR, resume=True, progress=False)
         return {"kpis": dict(trained.deployment_kpis), "episodes": len(trained.episodes)}
     from vavlab.controllers import make_controller
     from vavlab.env.run import simulate
@@ -117,57 +113,32 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
 
 
 def execute_trial(trial: Trial, folder: str | Path) -> dict[str, Any]:
-    """Run a trial as a resumable stage; never raises for a failing trial (KeyboardInterrupt passes).
+    """What a worker runs for one trial: :func:`vavlab.parallel.trials.execute` around :func:`run_trial`.
 
-    Returns ``{"trial_id", "status": "done" | "failed", "kpis" | "error", "pid", "thread_pools",
-    "wall_time_s"}``; the same facts are in ``folder/DONE.json`` (summary) or ``folder/FAILED.json``.
+    Never raises for a failing trial (KeyboardInterrupt passes). Returns ``{"trial_id", "status":
+    "done" | "failed", "kpis" | "error", "pid", "thread_pools", "wall_time_s"}``; the same facts
+    are in ``folder/DONE.json`` (summary) or ``folder/FAILED.json``.
     """
-    from vavlab.io.results import write_json_atomic
-    from vavlab.study.stages import run_stage
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / FAILED).unlink(missing_ok=True)
-    write_json_atomic(
-        folder / TRIAL_FILE,
-        {"trial_id": trial.trial_id, **trial.inputs(), "weather_path": trial.weather, "building_path": trial.building},
-    )
-    t0 = time.perf_counter()
-
-    def body(f: Path) -> dict[str, Any]:
-        out = run_trial(trial, f)
-        return {**out, "pid": os.getpid(), "thread_pools": thread_pools()}
-
-    try:
-        rec = run_stage(TRIAL_STAGE, folder, trial.inputs(), body)
-    except Exception as exc:  # noqa: BLE001 - a failing trial is recorded, the sweep goes on
-        failure = {
+    return trials.execute(
+        folder,
+        trial_id=trial.trial_id,
+        stage=TRIAL_STAGE,
+        inputs=trial.inputs(),
+        record={
             "trial_id": trial.trial_id,
-            "status": "failed",
-            "error": f"{type(exc).__name__}: {exc}",
-            "traceback": traceback.format_exc(),
-            "pid": os.getpid(),
-            "thread_pools": thread_pools(),
-            "wall_time_s": time.perf_counter() - t0,
-            "failed_utc": datetime.now(UTC).isoformat(timespec="seconds"),
-        }
-        write_json_atomic(folder / FAILED, failure)
-        return failure
-    return {"trial_id": trial.trial_id, "status": "done", "wall_time_s": rec.wall_time_s, **rec.summary}
+            **trial.inputs(),
+            "weather_path": trial.weather,
+            "building_path": trial.building,
+        },
+        run=lambda f: run_trial(trial, f),
+    )
 
 
 def completed(trial: Trial, folder: str | Path) -> dict[str, Any] | None:
     """The ``DONE.json`` marker of a trial folder when it holds this trial's complete results, else None."""
-    from vavlab.study.stages import inputs_hash, read_marker
-
-    marker = read_marker(folder)
-    if marker is None or marker.get("stage") != TRIAL_STAGE:
-        return None
-    return marker if marker.get("inputs_hash") == inputs_hash({"stage": TRIAL_STAGE, **trial.inputs()}) else None
+    return trials.completed(folder, TRIAL_STAGE, trial.inputs())
 
 
 def failure(folder: str | Path) -> dict[str, Any] | None:
     """The ``FAILED.json`` record of a trial folder, or None."""
-    from vavlab.study.stages import read_marker
-
-    return read_marker(folder, FAILED)
+    return trials.failure(folder)

@@ -1,7 +1,9 @@
 """Independent jobs in this process, on the standard library's process pool, or on Ray.
 
-The one engine implementation of vavlab: :mod:`vavlab.sweep` runs its trials and
-:func:`vavlab.study.reproduce` its per-seed stages through :func:`run_jobs`. A *job* is one
+The one engine implementation of vavlab: the trials of :mod:`vavlab.sweep` and
+:mod:`vavlab.protocol` (through :mod:`vavlab.parallel.trials`), the per-seed stages of
+:func:`vavlab.study.reproduce` and the candidates of :func:`vavlab.tuning.tune_search` run
+through :func:`run_jobs`; :func:`check_engine` and :func:`check_jobs` check their settings. A *job* is one
 call ``fn(*args)`` of a module-level (picklable) function whose result is JSON-able; the
 engines call ``on_start(i)`` and ``on_done(i, result)`` in the driver, ``i`` the job's index.
 A job that brings back no result (its worker died, or it could not start) is handed to
@@ -41,6 +43,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
+
+from vavlab.errors import ConfigError
 
 #: Engine names (``--engine``).
 ENGINES = ("local", "ray", "serial")
@@ -115,10 +119,26 @@ def thread_pools() -> list[dict[str, Any]]:
 
 
 def check_jobs(jobs: int) -> int:
-    """``jobs`` as an int; ValueError unless it is >= 1."""
-    if int(jobs) != jobs or jobs < 1:
-        raise ValueError(f"--jobs must be an integer >= 1, got {jobs}. Fix: e.g. --jobs 2")
+    """``jobs`` as an int; ConfigError unless it is an integer >= 1."""
+    try:
+        whole = not isinstance(jobs, bool) and int(jobs) == jobs
+    except (TypeError, ValueError):
+        whole = False
+    if not whole or jobs < 1:
+        raise ConfigError(f"--jobs must be an integer >= 1, got {jobs!r}. Fix: e.g. --jobs 2")
     return int(jobs)
+
+
+def check_engine(engine: str, address: str | None = None) -> str:
+    """``engine`` when it is one of :data:`ENGINES` and ``address`` goes with it; ConfigError otherwise."""
+    if engine not in ENGINES:
+        raise ConfigError(
+            f"engine '{engine}' is not one of {', '.join(ENGINES)}. "
+            "Fix: --engine local (a process pool), serial (this process) or ray"
+        )
+    if address is not None and engine != "ray":
+        raise ConfigError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
+    return engine
 
 
 def run_serial(fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], *, on_start: OnStart, on_done: OnDone) -> None:
@@ -281,10 +301,7 @@ def run_jobs(
         ``on_crash(i, exc, what)`` for a job that brought back no result; its return value is
         the job's result. Default: re-raise a RuntimeError naming the job.
     """
-    if engine not in ENGINES:
-        raise ValueError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
-    if address is not None and engine != "ray":
-        raise ValueError("--address is for --engine ray (a Ray cluster). Fix: add --engine ray or drop --address")
+    check_engine(engine, address)
     jobs = check_jobs(jobs)
     results: list[Any] = [None] * len(calls)
 
