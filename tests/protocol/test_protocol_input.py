@@ -80,8 +80,8 @@ def test_baselines_by_name_tuple_or_label(tmp_path):
     with pytest.raises(ConfigError, match="repeat a name"):
         plan(baselines=("g36", "a2006", ("a2006", {})))
     # a keyword argument naming a file: its content (not its path) is part of the trial's identity
+    from vavlab.io.stages import file_digest
     from vavlab.protocol.run import _baseline_digests
-    from vavlab.study.stages import file_digest
 
     params = tmp_path / "search.json"
     params.write_text("{}")

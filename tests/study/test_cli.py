@@ -8,8 +8,8 @@ import pytest
 
 import vavlab.study
 from vavlab.cli import main
+from vavlab.io.stages import StageRecord
 from vavlab.study.pipeline import StudyConfig, StudyResult
-from vavlab.study.stages import StageRecord
 
 
 def test_cli_forwards_options_and_prints_stage_lines(monkeypatch, tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""Stage skipping and resume (vavlab.study.stages) with cheap stages."""
+"""Stage skipping and resume (vavlab.io.stages) with cheap stages."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from vavlab.study.stages import DONE, STARTED, inputs_hash, read_marker, run_stage
+from vavlab.io.stages import DONE, STARTED, inputs_hash, read_marker, run_stage
 
 
 class Counter:

@@ -1,7 +1,7 @@
 """The whole study in one command (``vavlab reproduce``): resumable stages, then the report."""
 
+from vavlab.io.stages import StageRecord, inputs_hash, read_marker, run_stage
 from vavlab.study.pipeline import STAGES, StudyConfig, StudyResult, reproduce
-from vavlab.study.stages import StageRecord, inputs_hash, read_marker, run_stage
 
 __all__ = [
     "STAGES",

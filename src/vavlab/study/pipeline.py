@@ -1,7 +1,7 @@
 """The whole study in one call: baselines, SAC training, DRL and RE deployments, refinement, report.
 
 :func:`reproduce` runs these stages, each in its own folder of ``out_dir`` and resumable
-(:mod:`vavlab.study.stages`: a ``DONE.json`` marker written last, skipped when present with
+(:mod:`vavlab.io.stages`: a ``DONE.json`` marker written last, skipped when present with
 the same inputs):
 
 ========== ==================================================================================
@@ -192,7 +192,7 @@ class StudyResult:
     out_dir : Path
     config : StudyConfig
     stages : dict
-        Stage name -> :class:`~vavlab.study.stages.StageRecord`.
+        Stage name -> :class:`~vavlab.io.stages.StageRecord`.
     kpis : dict
         Controller key -> KPIs (``a2006``, ``g36``, ``drl``, ``rules``, ``rules_refined``).
     report_md, report_html : Path
