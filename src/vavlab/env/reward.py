@@ -22,6 +22,7 @@ import pandas as pd
 
 from vavlab.kpi.metrics import J_PER_KWH
 
+#: SAT limits of the reward's SAT violation term (Eq. 2) [°C].
 SAT_LIMITS = (12.0, 18.0)
 
 

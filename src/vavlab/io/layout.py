@@ -10,10 +10,12 @@ in the study folder itself; with several, seed ``s``'s are in ``seeds/<s>/<stage
 (:func:`seed_dirs`). :data:`CONTROLLER_FOLDERS` names the stage folder holding each
 controller's ``simulate`` outputs.
 
-A **sweep or protocol folder** (``vavlab sweep``, ``vavlab protocol``): ``trials/<trial_id>/``
-per trial (:func:`trial_dir`): ``trial.json`` (its inputs), the run's outputs (``sim/`` of a
-deployment, ``train/`` of a training run), ``STARTED.json``, then ``DONE.json`` (complete) or
-``FAILED.json`` (the error and traceback).
+A **sweep or protocol folder** (``vavlab sweep``, ``vavlab protocol``): ``sweep.json`` and
+``trials.parquet``, or ``protocol.json``, ``selection.json`` and ``protocol.parquet``;
+``summary.parquet`` and ``summary.md``; ``trials/<trial_id>/`` per trial (:func:`trial_dir`):
+``trial.json`` (its inputs), the run's outputs (``sim/`` of a deployment, ``train/`` of a
+training run), ``STARTED.json``, then ``DONE.json`` (complete) or ``FAILED.json`` (the error and
+traceback).
 """
 
 from __future__ import annotations
@@ -38,6 +40,17 @@ TRIALS_DIR = "trials"
 SIM_DIR = "sim"
 #: Sub-folder of a trial with a training run (checkpoints, episodes).
 TRAIN_DIR = "train"
+
+#: A sweep or protocol folder's statistics (per group or per row and period) and their Markdown.
+SUMMARY_TABLE = "summary.parquet"
+SUMMARY_MD = "summary.md"
+#: A sweep folder's spec name and trials, and its table of one row per trial.
+SWEEP_FILE = "sweep.json"
+SWEEP_TABLE = "trials.parquet"
+#: A protocol folder's settings and trials, its table of one row per trial, the selected checkpoints.
+PROTOCOL_FILE = "protocol.json"
+PROTOCOL_TABLE = "protocol.parquet"
+SELECTION_FILE = "selection.json"
 
 #: Folder of the per-seed stages of a study with several seeds.
 SEEDS_DIR = "seeds"

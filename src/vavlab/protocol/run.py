@@ -266,7 +266,7 @@ class ProtocolResult:
 
     @property
     def summary_md(self) -> Path:
-        return self.out_dir / "summary.md"
+        return self.out_dir / layout.SUMMARY_MD
 
 
 def _weather_path(value: str | None, what: str) -> str | None:
@@ -735,7 +735,7 @@ def run_protocol(
         n_val = sum(len(checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)) for t in trains)
         total = len(trains) + len(bases) + n_val + len(trains) * len(p.tests)
         write_json_atomic(
-            out / "protocol.json",
+            out / layout.PROTOCOL_FILE,
             {"settings": p.as_dict(), "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trains + bases]},
         )
         skipped: list[str] = []
@@ -776,7 +776,7 @@ def run_protocol(
                         blocked[not_run.trial_id] = (not_run, reason)
                     else:
                         tests_todo.append(deployment_trial("test", t, folder, chosen, period, spec))
-            write_json_atomic(out / "selection.json", selection)
+            write_json_atomic(out / layout.SELECTION_FILE, selection)
             bar.skip(len(trains) * len(p.tests) - len(tests_todo))
             bar.set_wave("test")
             _run_wave(tests_todo, trials_dir, **wave)  # type: ignore[arg-type]

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from vavlab.io import layout
 from vavlab.io.results import write_parquet_atomic, write_text_atomic
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 from vavlab.kpi.spread import CONFIDENCE, N_RESAMPLES
@@ -396,7 +397,7 @@ def write_outputs(
         periods=["validation", *p.tests],
         comfort=p.comfort,
     )
-    write_parquet_atomic(out / "protocol.parquet", table)
-    write_parquet_atomic(out / "summary.parquet", summary)
-    write_text_atomic(out / "summary.md", markdown(p, table, summary, selection))
+    write_parquet_atomic(out / layout.PROTOCOL_TABLE, table)
+    write_parquet_atomic(out / layout.SUMMARY_TABLE, summary)
+    write_text_atomic(out / layout.SUMMARY_MD, markdown(p, table, summary, selection))
     return table, summary

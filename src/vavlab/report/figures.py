@@ -20,6 +20,7 @@ import pandas as pd  # noqa: E402
 
 from vavlab.control.hybrid import SWT_RANGE  # noqa: E402
 from vavlab.env.plots import _save, _shade_occupied, first_full_week  # noqa: E402
+from vavlab.env.reward import SAT_LIMITS  # noqa: E402
 from vavlab.kpi import COMFORT_BAND  # noqa: E402
 from vavlab.kpi.metrics import cop_30min, record_energy_kwh  # noqa: E402
 
@@ -31,10 +32,6 @@ COLORS = {
     "rules": "tab:green",
     "rules_refined": "tab:purple",
 }
-
-#: SAT limits of the reward (Eq. 2) [°C].
-SAT_LIMITS = (12.0, 18.0)
-
 
 #: Line style per controller: the rule controllers dashed, so they stay visible over DRL.
 STYLES = {"rules": "--", "rules_refined": ":"}

@@ -93,7 +93,7 @@ def load_heldout(folder: str | Path, *, required: bool = False) -> HeldOut | Non
         ``required`` and no summary.parquet, or a summary without the protocol's columns.
     """
     d = Path(folder)
-    path = d / "summary.parquet"
+    path = d / layout.SUMMARY_TABLE
     if not path.is_file():
         if required:
             raise InputFileError(
@@ -108,11 +108,12 @@ def load_heldout(folder: str | Path, *, required: bool = False) -> HeldOut | Non
             f"{path} lacks the columns {lacking}: not a summary.parquet of `vavlab protocol`. "
             "Fix: rerun `vavlab protocol` with this vavlab into that folder"
         )
-    trials = pd.read_parquet(d / "protocol.parquet") if (d / "protocol.parquet").is_file() else None
+    table = d / layout.PROTOCOL_TABLE
+    trials = pd.read_parquet(table) if table.is_file() else None
     protocol: dict[str, Any] = {}
-    if (d / "protocol.json").is_file():
+    if (d / layout.PROTOCOL_FILE).is_file():
         try:
-            protocol = json.loads((d / "protocol.json").read_text(encoding="utf-8"))
+            protocol = json.loads((d / layout.PROTOCOL_FILE).read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise InputFileError(
                 f"{d / 'protocol.json'} is not readable JSON ({exc}). Fix: rerun `vavlab protocol` into {d}"

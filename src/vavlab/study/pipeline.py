@@ -251,13 +251,13 @@ def report_code_digest() -> str:
 
 
 #: Files of a ``vavlab protocol`` folder the report reads.
-PROTOCOL_FILES = ("summary.parquet", "protocol.parquet")
+PROTOCOL_FILES = (layout.SUMMARY_TABLE, layout.PROTOCOL_TABLE)
 
 
 def protocol_digests(folder: str | Path) -> dict[str, str]:
     """File name -> digest of the protocol files the report reads ({} without a summary.parquet)."""
     d = Path(folder)
-    if not (d / "summary.parquet").is_file():
+    if not (d / layout.SUMMARY_TABLE).is_file():
         return {}
     return {name: file_digest(d / name) for name in PROTOCOL_FILES if (d / name).is_file()}
 
@@ -602,9 +602,9 @@ def reproduce(
     """
     from vavlab.parallel import check_engine, check_jobs, run_jobs
 
-    if protocol_dir is not None and not (Path(protocol_dir) / "summary.parquet").is_file():
+    if protocol_dir is not None and not (Path(protocol_dir) / layout.SUMMARY_TABLE).is_file():
         raise InputFileError(
-            f"{Path(protocol_dir) / 'summary.parquet'} is missing. Fix: run `vavlab protocol --out {protocol_dir}` "
+            f"{Path(protocol_dir) / layout.SUMMARY_TABLE} is missing. Fix: run `vavlab protocol --out {protocol_dir}` "
             "first, or drop --protocol"
         )
 

@@ -22,7 +22,7 @@ from typing import Any
 
 import pandas as pd
 
-from vavlab.io.layout import trial_dir
+from vavlab.io import layout
 from vavlab.io.results import write_json_atomic
 from vavlab.parallel import TrialProgress, available_cpus, check_engine, check_jobs
 from vavlab.parallel.trials import pending
@@ -60,7 +60,7 @@ class SweepResult:
 
     @property
     def summary_md(self) -> Path:
-        return self.out_dir / "summary.md"
+        return self.out_dir / layout.SUMMARY_MD
 
 
 def run_sweep(
@@ -97,9 +97,9 @@ def run_sweep(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     trials = spec.trials()
-    folders = [trial_dir(out, t.trial_id) for t in trials]
+    folders = [layout.trial_dir(out, t.trial_id) for t in trials]
     write_json_atomic(
-        out / "sweep.json",
+        out / layout.SWEEP_FILE,
         {
             "name": spec.name,
             "n_trials": len(trials),

@@ -51,7 +51,6 @@ from vavlab.io.stages import file_digest, inputs_hash
 AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
 FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
 CONTROLLERS = ("a2006", "g36", "drl")
-BASELINES = ("a2006", "g36")
 #: The built-in training preset: the paper's SAC settings (vavlab.rl.train.TrainConfig defaults).
 PAPER_PRESET = "paper"
 #: Columns that identify a group of trials that differ only by seed.

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vavlab.io import layout
 from vavlab.io.results import write_parquet_atomic, write_text_atomic
 from vavlab.kpi.spread import CONFIDENCE, MIN_SEEDS_FOR_CI, N_RESAMPLES, median_ci
 from vavlab.sweep.spec import GROUP_COLUMNS, Trial
@@ -158,7 +159,7 @@ def write_summary(
     out = Path(out_dir)
     table = trial_table(trials, folders)
     stats = aggregate(table)
-    write_parquet_atomic(out / "trials.parquet", table)
-    write_parquet_atomic(out / "summary.parquet", stats)
-    write_text_atomic(out / "summary.md", markdown(name, table, stats))
+    write_parquet_atomic(out / layout.SWEEP_TABLE, table)
+    write_parquet_atomic(out / layout.SUMMARY_TABLE, stats)
+    write_text_atomic(out / layout.SUMMARY_MD, markdown(name, table, stats))
     return table, stats
