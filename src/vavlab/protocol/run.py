@@ -613,7 +613,7 @@ def _run_wave(
 
     folders = [trials_dir / t.trial_id for t in trials]
     todo_at, found = pending(trials, folders, completed)
-    skipped += found
+    skipped.extend(found)
     bar.skip(len(found))
     if not todo_at:
         return
