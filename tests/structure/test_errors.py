@@ -30,7 +30,7 @@ INTERNAL = {
     ("hvac/kernel.py", "root not bracketed (supply network pressure)"),
     ("hvac/kernel.py", "root not bracketed (floating chilled water)"),
     ("hvac/network.py", "root not bracketed: f("),
-    ("parallel.py", "job "),
+    ("parallel/engine.py", "job "),
     ("report/build.py", "figure "),
     ("rl/train.py", "episode "),
     ("study/pipeline.py", "seed "),
