@@ -11,6 +11,9 @@ simulation and the gymnasium environment), ``kpi``, ``extract`` (rule extraction
 does so without importing gymnasium itself (about half a second): when gymnasium is
 already imported the environment is registered at once, otherwise as soon as gymnasium's
 import completes.
+
+``vavlab.run(controller, spec)`` (:func:`vavlab.api.run`) runs one closed loop in memory;
+like ``vavlab.Result`` and ``vavlab.RunSpec`` it is imported on first use.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 from types import ModuleType
+from typing import Any
 
 __version__ = "0.1.0"
 
@@ -237,3 +241,19 @@ elif not any(isinstance(f, _RegisterAfterGymnasium) for f in sys.meta_path):
     sys.meta_path.insert(0, _RegisterAfterGymnasium())
 
 _check_native()  # last: everything above is defined when the check's imports read this module
+
+
+#: Names that ``import vavlab`` offers without importing them: name -> module that defines it.
+_LAZY = {"run": "vavlab.api", "Result": "vavlab.env.run", "RunSpec": "vavlab.spec"}
+
+
+def __getattr__(name: str) -> Any:
+    """``vavlab.run``, ``vavlab.Result`` and ``vavlab.RunSpec``, imported on first use (PEP 562):
+    ``import vavlab`` itself stays cheap."""
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'vavlab' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])

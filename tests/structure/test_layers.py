@@ -25,7 +25,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("env",),
     ("rl", "extract"),
     ("controllers", "report"),
-    ("parallel",),
+    ("api", "parallel"),
     ("tuning",),
     ("study",),
     ("sweep",),

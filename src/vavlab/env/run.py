@@ -1,19 +1,26 @@
 """Simulate one controller over a period: model, weather, closed loop, result files.
 
-This is what ``vavlab simulate`` runs. Outputs in ``out_dir``:
+:func:`run_closed_loop` runs it in memory and returns a :class:`Result` (``vavlab.run`` with a
+controller name); :meth:`Result.save` writes its files. :func:`simulate` (what ``vavlab
+simulate`` runs) is the same run in its output folder, then the same files. Outputs in
+``out_dir``:
 
 - ``timeseries.parquet``: one record per zone step (see :mod:`vavlab.env.loop`),
 - ``kpis.json``: the KPIs of :mod:`vavlab.kpi`,
 - ``metadata.json``: versions, inputs, seed, wall time, plant design,
+- ``decisions.parquet``: the decision instants of a supervisory policy,
 - ``zone_temperatures_week.png`` and ``cumulative_energy.png``,
-- ``model/``: the prepared EnergyPlus model, ``eplus/``: EnergyPlus's own output.
+- ``model/``: the prepared EnergyPlus model, ``eplus/``: EnergyPlus's own output (:func:`simulate` only).
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import tempfile
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+import pandas as pd
 
 from vavlab.building import PreparedModel, prepare_model, write_small_office
 from vavlab.building.design_loads import zone_design_cooling
@@ -26,6 +33,7 @@ from vavlab.env.observation import decision_table
 from vavlab.env.plots import plot_cumulative_energy, plot_week_temperatures
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.errors import ConfigError
+from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import run_metadata, write_json_atomic, write_parquet_atomic
 from vavlab.io.runfolder import run_folder
 from vavlab.spec import RunSpec
@@ -146,6 +154,191 @@ def size_from_spec(spec: RunSpec, model: StudyModel, weather: str | Path, work_d
     )
 
 
+def _check_controller(controller: object, what: str) -> Controller:
+    if not isinstance(controller, Controller):
+        raise ConfigError(
+            f"{what}() needs a Controller object, got {type(controller).__name__} {controller!r}. "
+            "Fix: make one by name with vavlab.controllers.make_controller(name)"
+        )
+    return controller
+
+
+def _input_files(spec: RunSpec, controller_inputs: dict[str, Any] | None) -> tuple[str | Path | None, ...]:
+    """The run's input files (building, weather, the controller's model files)."""
+    return (
+        spec.building,
+        spec.weather,
+        *(v for v in (controller_inputs or {}).values() if isinstance(v, (str, Path))),
+    )
+
+
+@dataclass
+class Result:
+    """One closed-loop run held in memory (:func:`run_closed_loop`, ``vavlab.run``).
+
+    Attributes
+    ----------
+    controller : str
+        The controller's name.
+    timeseries : pandas.DataFrame
+        One record per zone step (:mod:`vavlab.env.loop`): what ``timeseries.parquet`` holds.
+    kpis : dict
+        What ``kpis.json`` holds: ``"controller"``, the KPIs of :mod:`vavlab.kpi` and
+        ``"capacity"`` (:func:`vavlab.kpi.capacity.capacity_shares`).
+    design : PlantDesign
+        The sized plant.
+    metadata : dict
+        What ``metadata.json`` holds: versions, inputs, seed, ``run_spec``, wall time, design,
+        sizing.
+    decisions : pandas.DataFrame, optional
+        The decision instants of a supervisory policy (``decisions.parquet``); None for others.
+    simulation : SimulationResult
+        The outcome of :func:`vavlab.env.loop.evaluate` (KPIs without the controller's name
+        and capacity, ``extra``, ``wall_time_s``): what :func:`simulate` returns.
+    """
+
+    controller: str
+    timeseries: pd.DataFrame
+    kpis: dict[str, Any]
+    design: PlantDesign
+    metadata: dict[str, Any]
+    decisions: pd.DataFrame | None
+    simulation: SimulationResult
+    inputs: tuple[str | Path | None, ...] = field(default=(), repr=False)
+
+    def save(self, out_dir: str | Path, *, plots: bool = True) -> Path:
+        """Write the result files into ``out_dir`` (created) and return it.
+
+        The files of ``vavlab simulate``: ``timeseries.parquet``, ``kpis.json``,
+        ``metadata.json``, ``decisions.parquet`` (supervisory policies) and, with ``plots``,
+        ``zone_temperatures_week.png`` and ``cumulative_energy.png``. The folder is used as
+        every run folder is (:func:`vavlab.io.runfolder.run_folder`: checked, locked, marked
+        ``INCOMPLETE`` until written, emptied of what earlier vavlab runs wrote there).
+        EnergyPlus's own files are not kept: for them, run :func:`simulate`.
+        """
+        with run_folder(out_dir, command=f"simulate {self.controller}", inputs=self.inputs) as out:
+            self.write(out, plots=plots)
+        return out
+
+    def write(self, folder: Path, *, plots: bool = True) -> None:
+        """Write the result files into ``folder``, a run folder the caller holds (:meth:`save`)."""
+        write_parquet_atomic(folder / "timeseries.parquet", self.timeseries)
+        if self.decisions is not None:
+            write_parquet_atomic(folder / "decisions.parquet", self.decisions)
+        write_json_atomic(folder / "kpis.json", self.kpis)
+        write_json_atomic(folder / "metadata.json", self.metadata)
+        if plots:
+            plot_week_temperatures(
+                self.timeseries,
+                self.design.zones,
+                folder / "zone_temperatures_week.png",
+                title=f"{self.controller}: zone temperatures and SAT, one week",
+            )
+            plot_cumulative_energy(
+                {self.controller: self.timeseries},
+                folder / "cumulative_energy.png",
+                title=f"{self.controller}: cumulative electric energy",
+            )
+
+
+def run_closed_loop(
+    controller: Controller,
+    spec: RunSpec | None = None,
+    *,
+    controller_inputs: dict[str, Any] | None = None,
+    progress: bool = False,
+    work_dir: str | Path | None = None,
+) -> Result:
+    """Run one controller in closed loop over ``spec``'s period and return the result in memory.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller object (by name: ``vavlab.run`` or
+        :func:`vavlab.controllers.make_controller`).
+    spec : RunSpec, optional
+        Period, weather, building, steps, forecast error and seed (default: ``RunSpec()``,
+        July in Chicago, the generated small office); recorded whole in ``metadata``.
+    controller_inputs : dict, optional
+        How the controller was made (e.g. its model file), recorded in ``metadata``.
+    progress : bool
+        Show a progress bar.
+    work_dir : path, optional
+        Where the model (``model/``), the sizing run (``sizing/``) and EnergyPlus's output
+        (``eplus/``) go: a folder the caller holds (:func:`simulate`: its run folder). None: a
+        temporary folder, removed at the end (also on error); the generated small office is
+        then recorded as ``"building": None`` in ``metadata["inputs"]``, as in ``run_spec``.
+    """
+    ctrl = _check_controller(controller, "run_closed_loop")
+    spec = spec or RunSpec()
+    if work_dir is None:
+        with tempfile.TemporaryDirectory(prefix="vavlab-run-") as tmp:
+            return _run_in(ctrl, spec, Path(tmp), controller_inputs, progress, keep=False)
+    return _run_in(ctrl, spec, Path(work_dir), controller_inputs, progress, keep=True)
+
+
+def _run_in(
+    ctrl: Controller,
+    spec: RunSpec,
+    work: Path,
+    controller_inputs: dict[str, Any] | None,
+    progress: bool,
+    *,
+    keep: bool,
+) -> Result:
+    """:func:`run_closed_loop` with its files in ``work`` (``keep``: a folder that stays)."""
+    wx = read_epw(spec.weather)
+    check_period(wx, spec)
+    model = prepare_building(spec, work / "model", epw=wx.path)
+    source, prepared = model.source, model.prepared
+    try:
+        sizing = size_from_spec(spec, model, wx.path, work / "sizing")
+    except EnergyPlusRunError as exc:  # the design-day sizing run of a user's model
+        raise traced_error(exc.messages, str(exc), work / "sizing" / "model.idf", source) from None
+    try:
+        system = HVACSystem(
+            prepared.idf_path,
+            wx.path,
+            work / "eplus",
+            prepared.zones,
+            forecast=OutdoorForecast(wx, noise_std=spec.forecast_noise_std, seed=spec.seed),
+            schedule=ctrl.schedule,
+            config=sizing.system_config(spec.hvac_step_s),
+        )
+        result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
+    except EnergyPlusRunError as exc:
+        raise traced_error(exc.messages, str(exc), prepared.idf_path, source) from None
+    decisions = None
+    if isinstance(ctrl, HybridController) and ctrl.decisions:
+        # decision instants of a supervisory policy: Table 3 observation + action
+        decisions = decision_table(ctrl, result.design)
+    # the plant-capacity figures and the undersized flag go with every run's KPIs
+    kpis = {"controller": ctrl.name, **result.kpis, "capacity": result.extra["capacity"]}
+    # a generated model in a removed temporary folder: no file to name
+    building = str(source) if keep or spec.building is not None else None
+    inputs = {
+        "controller": ctrl.name,
+        "weather": str(wx.path),
+        "building": building,
+        "controller_inputs": {k: str(v) for k, v in (controller_inputs or {}).items()},  # e.g. the model file
+    }
+    meta = run_metadata(inputs, seed=spec.seed)
+    meta["run_spec"] = spec.to_dict()
+    meta["wall_time_s"] = result.wall_time_s
+    meta["design"] = asdict(result.design)
+    meta["sizing"] = asdict(sizing)
+    return Result(
+        controller=ctrl.name,
+        timeseries=result.timeseries,
+        kpis=kpis,
+        design=result.design,
+        metadata=meta,
+        decisions=decisions,
+        simulation=result,
+        inputs=_input_files(spec, controller_inputs),
+    )
+
+
 def simulate(
     controller: Controller,
     out_dir: str | Path = "results/simulate",
@@ -155,7 +348,12 @@ def simulate(
     progress: bool = False,
     plots: bool = True,
 ) -> SimulationResult:
-    """Simulate one controller and write its result files.
+    """Simulate one controller and write its result files: :func:`run_closed_loop`, then
+    :meth:`Result.write` into the same run folder.
+
+    The run folder is held (locked, marked ``INCOMPLETE``) for the whole run and also keeps
+    the prepared model (``model/``), the sizing run (``sizing/``) and EnergyPlus's output
+    (``eplus/``).
 
     Parameters
     ----------
@@ -173,71 +371,10 @@ def simulate(
     plots : bool
         Write the two PNG figures.
     """
-    if not isinstance(controller, Controller):
-        raise ConfigError(
-            f"simulate() needs a Controller object, got {type(controller).__name__} {controller!r}. "
-            "Fix: make one by name with vavlab.controllers.make_controller(name)"
-        )
+    ctrl = _check_controller(controller, "simulate")
     spec = spec or RunSpec()
-    input_files = [
-        spec.building,
-        spec.weather,
-        *(v for v in (controller_inputs or {}).values() if isinstance(v, (str, Path))),
-    ]
-    with run_folder(out_dir, command=f"simulate {controller.name}", inputs=input_files) as out:
-        wx = read_epw(spec.weather)
-        check_period(wx, spec)
-        ctrl = controller
-        model = prepare_building(spec, out / "model", epw=wx.path)
-        source, prepared = model.source, model.prepared
-        try:
-            sizing = size_from_spec(spec, model, wx.path, out / "sizing")
-        except EnergyPlusRunError as exc:  # the design-day sizing run of a user's model
-            raise traced_error(exc.messages, str(exc), out / "sizing" / "model.idf", source) from None
-        try:
-            system = HVACSystem(
-                prepared.idf_path,
-                wx.path,
-                out / "eplus",
-                prepared.zones,
-                forecast=OutdoorForecast(wx, noise_std=spec.forecast_noise_std, seed=spec.seed),
-                schedule=ctrl.schedule,
-                config=sizing.system_config(spec.hvac_step_s),
-            )
-            result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
-        except EnergyPlusRunError as exc:
-            raise traced_error(exc.messages, str(exc), prepared.idf_path, source) from None
-        write_parquet_atomic(out / "timeseries.parquet", result.timeseries)
-        if isinstance(ctrl, HybridController) and ctrl.decisions:
-            # decision instants of a supervisory policy: Table 3 observation + action
-            table = decision_table(ctrl, result.design)
-            write_parquet_atomic(out / "decisions.parquet", table)
-        # the plant-capacity figures and the undersized flag go with every run's KPIs
-        write_json_atomic(
-            out / "kpis.json", {"controller": ctrl.name, **result.kpis, "capacity": result.extra["capacity"]}
-        )
-        inputs = {
-            "controller": ctrl.name,
-            "weather": str(wx.path),
-            "building": str(source),
-            "controller_inputs": {k: str(v) for k, v in (controller_inputs or {}).items()},  # e.g. the model file
-        }
-        meta = run_metadata(inputs, seed=spec.seed)
-        meta["run_spec"] = spec.to_dict()
-        meta["wall_time_s"] = result.wall_time_s
-        meta["design"] = asdict(result.design)
-        meta["sizing"] = asdict(sizing)
-        write_json_atomic(out / "metadata.json", meta)
-        if plots:
-            plot_week_temperatures(
-                result.timeseries,
-                prepared.zones,
-                out / "zone_temperatures_week.png",
-                title=f"{ctrl.name}: zone temperatures and SAT, one week",
-            )
-            plot_cumulative_energy(
-                {ctrl.name: result.timeseries},
-                out / "cumulative_energy.png",
-                title=f"{ctrl.name}: cumulative electric energy",
-            )
-    return result
+    inputs = _input_files(spec, controller_inputs)
+    with run_folder(out_dir, command=f"simulate {ctrl.name}", inputs=inputs) as out:
+        result = run_closed_loop(ctrl, spec, controller_inputs=controller_inputs, progress=progress, work_dir=out)
+        result.write(out, plots=plots)
+    return result.simulation
