@@ -63,6 +63,7 @@ def run(controller: str | Controller, spec: RunSpec | None = None, *, progress: 
             f"spec must be a vavlab.spec.RunSpec, got {type(spec).__name__} {spec!r}. "
             'Fix: e.g. RunSpec(start="07-03", end="07-03")'
         )
+    spec = RunSpec() if spec is None else spec
     if isinstance(controller, Controller):
         if options:
             raise ConfigError(
