@@ -16,7 +16,8 @@ import argparse
 import tempfile
 import time
 
-from vavlab.rl.train import TrainConfig, train
+from vavlab.rl.config import TrainConfig
+from vavlab.rl.train import train
 from vavlab.spec import RunSpec
 
 

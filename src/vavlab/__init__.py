@@ -244,12 +244,18 @@ _check_native()  # last: everything above is defined when the check's imports re
 
 
 #: Names that ``import vavlab`` offers without importing them: name -> module that defines it.
-_LAZY = {"run": "vavlab.api", "Result": "vavlab.env.run", "RunSpec": "vavlab.spec"}
+_LAZY = {
+    "run": "vavlab.api",
+    "train": "vavlab.api",
+    "extract_rules": "vavlab.api",
+    "Result": "vavlab.env.run",
+    "RunSpec": "vavlab.spec",
+}
 
 
 def __getattr__(name: str) -> Any:
-    """``vavlab.run``, ``vavlab.Result`` and ``vavlab.RunSpec``, imported on first use (PEP 562):
-    ``import vavlab`` itself stays cheap."""
+    """``vavlab.run``, ``vavlab.train``, ``vavlab.extract_rules``, ``vavlab.Result`` and
+    ``vavlab.RunSpec``, imported on first use (PEP 562): ``import vavlab`` itself stays cheap."""
     if name in _LAZY:
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'vavlab' has no attribute {name!r}")

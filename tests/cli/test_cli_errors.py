@@ -145,9 +145,9 @@ def _raise_bug(args):
 
 
 def test_a_bug_is_not_an_input_error(monkeypatch, capsys, tmp_path):
-    import vavlab.cli
+    import vavlab.cli.building
 
-    monkeypatch.setattr(vavlab.cli, "_building", _raise_bug)
+    monkeypatch.setattr(vavlab.cli.building, "run", _raise_bug)
     with pytest.raises(ZeroDivisionError):
         main(["building", "--out", str(tmp_path / "office.idf")])
     err = capsys.readouterr().err.strip().splitlines()
@@ -159,8 +159,8 @@ def test_a_bug_is_not_an_input_error(monkeypatch, capsys, tmp_path):
 
 def test_a_bug_shows_its_traceback_and_exit_code_1(tmp_path):
     code = (
-        "import sys, vavlab.cli as c\n"
-        "c._building = lambda args: 1 / 0\n"
+        "import sys, vavlab.cli as c, vavlab.cli.building as b\n"
+        "b.run = lambda args: 1 / 0\n"
         f"sys.exit(c.main(['building', '--out', {str(tmp_path / 'office.idf')!r}]))\n"
     )
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
@@ -174,12 +174,12 @@ def test_a_bug_shows_its_traceback_and_exit_code_1(tmp_path):
 
 def test_a_plain_value_error_is_a_bug(monkeypatch, capsys, tmp_path):
     """Only VavlabError means bad input: a bare ValueError from a bug propagates."""
-    import vavlab.cli
+    import vavlab.cli.building
 
     def bug(args):
         raise ValueError("an internal inconsistency")
 
-    monkeypatch.setattr(vavlab.cli, "_building", bug)
+    monkeypatch.setattr(vavlab.cli.building, "run", bug)
     with pytest.raises(ValueError, match="an internal inconsistency"):
         main(["building", "--out", str(tmp_path / "office.idf")])
     assert "a bug in vavlab" in capsys.readouterr().err

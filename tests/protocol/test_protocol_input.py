@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from vavlab.cli import main, parse_baseline, parse_seeds
+from vavlab.cli import main
+from vavlab.cli.protocol import parse_baseline, parse_seeds
 from vavlab.errors import ConfigError
 from vavlab.protocol.run import plan
 from vavlab.spec import RunSpec
@@ -94,7 +95,7 @@ def test_learned_rows_with_overridden_settings():
     """A preset with overrides is a row of its own: typed settings, a readable name, its own
     trial identity; without overrides the identity is the preset's as before (resume)."""
     from vavlab.protocol.run import train_trials
-    from vavlab.rl.train import TrainConfig
+    from vavlab.rl.config import TrainConfig
 
     p = plan(
         presets=(

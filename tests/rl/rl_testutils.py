@@ -94,7 +94,8 @@ class BestActionBandit(gym.Env):
 
 def project_sac(base: gym.Env, expert: ExpertEpisode, **config):
     """The SAC model ``vavlab.rl.train`` builds (its settings, ``TrainConfig(**config)``) on ``base``."""
-    from vavlab.rl.train import TrainConfig, _make_model
+    from vavlab.rl.config import TrainConfig
+    from vavlab.rl.train import _make_model
     from vavlab.spec import RunSpec
 
     seed = config.pop("seed", 0)

@@ -10,7 +10,8 @@ import pytest
 from vavlab.controllers import make_controller
 from vavlab.env.run import simulate
 from vavlab.errors import ConfigError
-from vavlab.rl.train import TrainConfig, train
+from vavlab.rl.config import TrainConfig
+from vavlab.rl.train import train
 from vavlab.spec import RunSpec
 
 

@@ -135,7 +135,8 @@ def test_kpi_comfort_term_matches_the_kpis(tmp_path):
     """A warm hold (SWT 15 °C, valve 0.2) overheats the zones; the env's comfort sums agree with tdis."""
     from vavlab.control.hybrid import HybridController, SupervisoryAction
     from vavlab.env.run import simulate
-    from vavlab.rl.train import TrainConfig, learning_reward
+    from vavlab.rl.config import TrainConfig
+    from vavlab.rl.wrappers import learning_reward
 
     held = np.array([15.0, 0.4, 0.2])
     env = AHUSupervisoryEnv(DAY)

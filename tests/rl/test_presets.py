@@ -15,7 +15,8 @@ from rl_testutils import BestActionBandit, project_sac
 from stable_baselines3.common.buffers import NStepReplayBuffer
 
 from vavlab.errors import ConfigError
-from vavlab.rl.train import PRESETS, TrainConfig
+from vavlab.rl.config import TrainConfig
+from vavlab.rl.presets import PRESETS
 
 
 def test_paper_preset_is_table_2():

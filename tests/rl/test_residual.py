@@ -18,6 +18,7 @@ from rl_testutils import AREA, VOLUME, ZONES
 from vavlab.control.hybrid import SupervisoryActionSpace
 from vavlab.errors import ConfigError
 from vavlab.hvac.sizing import size_plant
+from vavlab.rl.config import TrainConfig
 from vavlab.rl.residual import (
     PriorSettings,
     ResidualSpec,
@@ -26,7 +27,6 @@ from vavlab.rl.residual import (
     reference_prior,
     residual_to_physical,
 )
-from vavlab.rl.train import TrainConfig
 
 N = 5
 
@@ -130,7 +130,8 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path, action
     from vavlab.env.run import simulate
     from vavlab.rl.policy import drl_controller
     from vavlab.rl.residual import ResidualAction
-    from vavlab.rl.train import EpisodeLog, _make_model
+    from vavlab.rl.train import _make_model
+    from vavlab.rl.wrappers import EpisodeLog
     from vavlab.spec import RunSpec
 
     run = RunSpec(start="07-03", end="07-04")
@@ -191,7 +192,7 @@ def test_extended_recipe_defaults_comfort_weight_by_action_set():
     given: 10 kWh per K·h and (3 K, 0.5, 0.5) with the paper actions (the vavlab rows keep their
     identity), 100 and the zone offset alone with the extended actions; the learning reward
     uses the weight (by hand for one step)."""
-    from vavlab.rl.train import learning_reward
+    from vavlab.rl.wrappers import learning_reward
 
     paper = TrainConfig.from_preset("vavlab")
     ext = TrainConfig.from_preset("vavlab", actions="extended")

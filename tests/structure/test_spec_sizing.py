@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from vavlab.cli import _sizing_fields, build_parser
+from vavlab.cli import build_parser
+from vavlab.cli.common import sizing_fields
 from vavlab.errors import ConfigError
 from vavlab.spec import RunSpec
 
@@ -43,11 +44,11 @@ def test_bad_sizing_is_a_clear_error(kwargs, match):
 def test_cli_sizing_arguments(command):
     parser = build_parser()
     args = parser.parse_args([command, "--out", "x", "--ach", "5"])
-    assert _sizing_fields(args) == {"sizing": "ach", "ach": 5.0}  # --ach alone sizes by air changes
+    assert sizing_fields(args) == {"sizing": "ach", "ach": 5.0}  # --ach alone sizes by air changes
     args = parser.parse_args([command, "--out", "x", "--sizing", "loads"])
-    assert _sizing_fields(args) == {"sizing": "loads", "ach": None}
+    assert sizing_fields(args) == {"sizing": "loads", "ach": None}
     args = parser.parse_args([command, "--out", "x"])
-    assert _sizing_fields(args) == {"sizing": None, "ach": None}  # RunSpec's default (auto)
+    assert sizing_fields(args) == {"sizing": None, "ach": None}  # RunSpec's default (auto)
     with pytest.raises(SystemExit):
         parser.parse_args([command, "--out", "x", "--sizing", "peak"])
 

@@ -171,7 +171,7 @@ def _typed_override(name: str, value: Any) -> Any:
     field ``name`` (tuples written ``a/b/c``); ConfigError naming the fields if unknown."""
     from dataclasses import fields
 
-    from vavlab.rl.train import TrainConfig
+    from vavlab.rl.config import TrainConfig
 
     defaults = {f.name: getattr(TrainConfig(), f.name) for f in fields(TrainConfig)}
     settable = sorted(set(defaults) - {"run", "preset"})
@@ -209,7 +209,7 @@ def _typed_override(name: str, value: Any) -> Any:
 def as_learned(item: str | LearnedRow | tuple[Any, ...]) -> LearnedRow:
     """A :class:`LearnedRow` from a preset name, a ``(preset, overrides)`` or ``(label, preset,
     overrides)`` tuple, or a LearnedRow (override values typed as TrainConfig's fields)."""
-    from vavlab.rl.train import preset
+    from vavlab.rl.presets import preset
 
     if isinstance(item, str):
         item = LearnedRow(item)
@@ -462,7 +462,7 @@ def plan(
     search_params: str | Path | None = None,
 ) -> _Plan:
     """Validate the settings of :func:`run_protocol` (ConfigError naming the fix; nothing is run)."""
-    from vavlab.rl.train import TrainConfig
+    from vavlab.rl.config import TrainConfig
 
     learned = tuple(as_learned(p) for p in presets)  # unknown preset or setting: ConfigError with the choices
     names = tuple(r.row for r in learned)
@@ -530,7 +530,7 @@ def plan(
 
 def train_trials(p: _Plan) -> list[ProtocolTrial]:
     """The training trials: one per preset and seed."""
-    from vavlab.rl.train import TrainConfig
+    from vavlab.rl.config import TrainConfig
 
     out = []
     for learned in p.learned:

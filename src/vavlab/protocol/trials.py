@@ -186,7 +186,8 @@ def checkpoint_model(train_dir: str | Path, episode: int) -> Path:
 
 
 def _train(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
-    from vavlab.rl.train import TrainConfig, train
+    from vavlab.rl.config import TrainConfig
+    from vavlab.rl.train import train
 
     config = TrainConfig(**dict(trial.train))
     result = train(config, folder / TRAIN_DIR, resume=True, progress=False)

@@ -14,7 +14,7 @@ A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian pr
     period = "07-03..07-05"             # MM-DD..MM-DD, both days included
     hvac_step_s = 60.0
 
-    [presets.short]                     # TrainConfig fields (vavlab.rl.train), drl only
+    [presets.short]                     # TrainConfig fields (vavlab.rl.config), drl only
     episodes = 3
 
 Axes (in ``[axes]`` as lists, or in ``[fixed]`` as one value): ``controller``, ``preset``,
@@ -52,7 +52,7 @@ from vavlab.io.stages import file_digest, inputs_hash
 AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
 FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
 CONTROLLERS = ("a2006", "g36", "drl")
-#: The built-in training preset: the paper's SAC settings (vavlab.rl.train.TrainConfig defaults).
+#: The built-in training preset: the paper's SAC settings (vavlab.rl.config.TrainConfig defaults).
 PAPER_PRESET = "paper"
 #: Columns that identify a group of trials that differ only by seed.
 GROUP_COLUMNS = ("controller", "preset", "weather", "building", "period")
@@ -77,7 +77,7 @@ class Trial:
         Training preset name (drl only; None for baselines), ``NAME+extended`` with the
         extended action set.
     train : dict
-        The preset's :class:`vavlab.rl.train.TrainConfig` overrides (empty for baselines).
+        The preset's :class:`vavlab.rl.config.TrainConfig` overrides (empty for baselines).
     seed : int
     weather, building : str or None
         Absolute file paths; None = the default (Chicago O'Hare TMY3; generated small office).

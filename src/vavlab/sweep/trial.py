@@ -64,7 +64,7 @@ def check_preset(overrides: dict[str, Any]) -> None:
         return
     from dataclasses import fields
 
-    from vavlab.rl.train import TrainConfig
+    from vavlab.rl.config import TrainConfig
 
     names = {f.name for f in fields(TrainConfig)} - set(_FROM_AXES) - {"run"}
     bad = sorted(set(overrides) - names)
@@ -100,7 +100,8 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
         ach=trial.ach,
     )
     if trial.controller == "drl":
-        from vavlab.rl.train import TrainConfig, train
+        from vavlab.rl.config import TrainConfig
+        from vavlab.rl.train import train
 
         trained = train(TrainConfig(run=spec, **dict(trial.train)), out / TRAIN_DIR, resume=True, progress=False)
         return {"kpis": dict(trained.deployment_kpis), "episodes": len(trained.episodes)}

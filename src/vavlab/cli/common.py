@@ -1,0 +1,65 @@
+"""Options and checks that several commands share."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+
+def run_spec(**fields: Any) -> Any:
+    """A :class:`vavlab.spec.RunSpec` of the options given (None: the RunSpec default)."""
+    from vavlab.spec import RunSpec
+
+    return RunSpec(**{k: v for k, v in fields.items() if v is not None})
+
+
+def check_out(args: argparse.Namespace) -> None:
+    """``--out`` must be a folder that can be written: checked before any work."""
+    from vavlab.io.runfolder import check_out_dir
+
+    check_out_dir(args.out, create=False)
+
+
+def add_sizing_arguments(p: argparse.ArgumentParser) -> None:
+    """``--sizing`` and ``--ach`` (the plant sizing of :class:`vavlab.spec.RunSpec`)."""
+    p.add_argument(
+        "--sizing",
+        choices=("auto", "loads", "ach"),
+        default=None,
+        help="plant sizing: loads = from the building's design-day cooling loads (EnergyPlus zone "
+        "sizing), ach = air changes per hour (--ach), auto (default) = the documented 4/6 ACH "
+        "design for the generated small office, loads for any --building",
+    )
+    p.add_argument(
+        "--ach",
+        type=float,
+        default=None,
+        help="air changes per hour of every zone with --sizing ach (default: 4, 6 for the small office's east/west)",
+    )
+
+
+def sizing_fields(args: argparse.Namespace) -> dict[str, Any]:
+    """The RunSpec sizing fields of ``--sizing`` and ``--ach``."""
+    sizing = args.sizing
+    if args.ach is not None and sizing is None:
+        sizing = "ach"  # --ach alone means sizing by air changes
+    return {"sizing": sizing, "ach": args.ach}
+
+
+def warn_undersized(capacity: dict[str, Any] | None) -> None:
+    """Print the undersized/overcooled warnings of a run's ``capacity`` (kpis.json) on stderr."""
+    from vavlab.kpi.capacity import overcooled_message, undersized_message
+
+    for message in (undersized_message(capacity or {}), overcooled_message(capacity or {})):
+        if message:
+            print(message, file=sys.stderr)
+
+
+def interrupted(command: str, kept: str, out: Any) -> int:
+    """The line of a resumable command interrupted by Ctrl-C (what is kept in ``out``); exit code 130."""
+    print(
+        f"vavlab {command}: interrupted; {kept} are kept in {out}. Rerun the same command to resume.",
+        file=sys.stderr,
+    )
+    return 130

@@ -1,0 +1,134 @@
+"""``vavlab protocol``: the evaluation protocol of learned supervisors
+(:func:`vavlab.protocol.run_protocol`)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from vavlab.cli.common import check_out, interrupted
+from vavlab.errors import ConfigError
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vavlab protocol`` to ``subparsers``."""
+    p = subparsers.add_parser(
+        "protocol",
+        help="the evaluation protocol of learned supervisors: train on July, select the checkpoint on June, "
+        "test on July, August and Tampa; baselines; median, IQM, bootstrap CIs, paired daily differences",
+    )
+    p.add_argument("--out", required=True, help="protocol folder (trials/, protocol.parquet, summary.parquet/.md)")
+    p.add_argument(
+        "--preset",
+        action="append",
+        default=None,
+        metavar="PRESET[:KEY=VALUE,...]",
+        help="training preset, one learned row each (repeat for several; default vavlab), with training "
+        "settings overridden for variants and ablations, e.g. vavlab:actions=extended or "
+        "vavlab:residual=false,label=no-residual (tuples as a/b/c); the row is named PRESET+KEY=VALUE unless "
+        "label= names it",
+    )
+    p.add_argument("--seeds", default=None, help="training seeds, e.g. 0-4 or 0,1,2 (default 0-4; --quick: 0-1)")
+    p.add_argument("--episodes", type=int, default=None, help="episodes per training run (default: the preset's)")
+    p.add_argument(
+        "--baseline",
+        action="append",
+        default=None,
+        metavar="NAME[:KEY=VALUE,...]",
+        help="baseline controller with its keyword arguments, e.g. g36 or search:params=search.json "
+        "(repeat; default a2006, g36, reference; g36 is required)",
+    )
+    p.add_argument(
+        "--search-params",
+        default=None,
+        help="search.json of `vavlab search` (tuned on the validation period): the vavlab preset learns its "
+        "residuals around this rule, and a search baseline row is added",
+    )
+    p.add_argument(
+        "--select-every", type=int, default=1, help="validate every k-th checkpoint, the last always (default 1)"
+    )
+    p.add_argument("--jobs", type=int, default=2, help="trials at once (default 2)")
+    p.add_argument(
+        "--engine", choices=("local", "ray", "serial"), default="local", help="local: process pool (default)"
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke run: two-day periods, seeds 0-1 and 3 episodes unless given",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """``"0-4"`` -> (0, 1, 2, 3, 4); ``"0,2,5"`` -> (0, 2, 5); ``"3"`` -> (3,) (ConfigError otherwise)."""
+    seeds: list[int] = []
+    for part in str(text).split(","):
+        part = part.strip()
+        lo, sep, hi = part.partition("-")
+        if not (lo.isdigit() and (not sep or hi.isdigit())):
+            raise ConfigError(f"--seeds {text!r} is not a list of seeds. Fix: e.g. --seeds 0-4 or --seeds 0,1,2")
+        first, last = int(lo), int(hi) if sep else int(lo)
+        if last < first:
+            raise ConfigError(f"--seeds {text!r}: the range {part} ends before it starts. Fix: e.g. 0-4")
+        seeds += range(first, last + 1)
+    return tuple(seeds)
+
+
+def parse_baseline(
+    text: str, *, option: str = "--baseline", example: str = "search:params=search.json", what: str = "controller"
+) -> tuple[str, dict[str, str]]:
+    """``"g36"`` -> ("g36", {}); ``"search:params=search.json"`` -> ("search", {"params": "search.json"})."""
+    name, _, rest = str(text).partition(":")
+    kwargs: dict[str, str] = {}
+    for item in filter(None, (r.strip() for r in rest.split(","))):
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise ConfigError(f"{option} {text!r}: {item!r} is not KEY=VALUE. Fix: e.g. {option} {example}")
+        kwargs[key.strip()] = value.strip()
+    if not name.strip():
+        raise ConfigError(f"{option} {text!r} names no {what}. Fix: e.g. {option} {example.partition(':')[0]}")
+    return name.strip(), kwargs
+
+
+def run(args: argparse.Namespace) -> int:
+    from vavlab import protocol
+
+    check_out(args)
+    kwargs: dict[str, Any] = {}
+    if args.quick:
+        kwargs.update(train_spec=protocol.QUICK_TRAIN, validation=protocol.QUICK_VALIDATION, tests=protocol.QUICK_TESTS)
+    episodes = args.episodes if args.episodes is not None else (protocol.QUICK_EPISODES if args.quick else None)
+    seeds = parse_seeds(args.seeds) if args.seeds is not None else ((0, 1) if args.quick else (0, 1, 2, 3, 4))
+    baselines: list[Any] = (
+        [parse_baseline(b) for b in args.baseline] if args.baseline else list(protocol.DEFAULT_BASELINES)
+    )
+    try:
+        result = protocol.run_protocol(
+            args.out,
+            presets=tuple(
+                parse_baseline(t, option="--preset", example="vavlab:actions=extended", what="preset")
+                for t in (args.preset or ("vavlab",))
+            ),
+            seeds=seeds,
+            baselines=baselines,
+            episodes=episodes,
+            select_every=args.select_every,
+            jobs=args.jobs,
+            engine=args.engine,
+            progress=not args.quiet,
+            search_params=args.search_params,
+            **kwargs,
+        )
+    except KeyboardInterrupt:
+        return interrupted("protocol", "finished trials", args.out)
+    done = int((result.table["status"] == "done").sum())
+    print(
+        f"{len(result.table)} trials: {done} done ({len(result.skipped)} found done before), "
+        f"{len(result.failed)} failed or not run ({result.wall_time_s:.0f} s)"
+    )
+    for tid in result.failed:
+        row = result.table.set_index("trial_id").loc[tid]
+        print(f"  {row['status']}: {tid}: {row['error']}")
+    print(f"summary: {result.summary_md} and {result.out_dir / 'summary.parquet'}")
+    return 1 if result.failed else 0

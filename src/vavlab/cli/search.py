@@ -1,0 +1,78 @@
+"""``vavlab search``: tune the search rule by CMA-ES (:func:`vavlab.tuning.tune_search`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from vavlab.cli.common import add_sizing_arguments, check_out, interrupted, run_spec, sizing_fields
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vavlab search`` to ``subparsers``."""
+    p = subparsers.add_parser(
+        "search",
+        help="tune the search rule (8 parameters) by CMA-ES on the validation period (default June)",
+    )
+    p.add_argument("--out", required=True, help="output folder (search.json, history.parquet, history.csv)")
+    p.add_argument("--start", default="06-01", help="first validation day MM-DD (default 06-01)")
+    p.add_argument("--end", default="06-30", help="last validation day MM-DD (default 06-30)")
+    p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
+    p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
+    p.add_argument("--budget", type=int, default=48, help="evaluations at most, in whole generations (default 48)")
+    p.add_argument("--popsize", type=int, default=8, help="CMA-ES candidates per generation (default 8)")
+    p.add_argument("--jobs", type=int, default=1, help="evaluations at once, worker processes (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of CMA-ES and the runs (default 0)")
+    p.add_argument(
+        "--sigma0", type=float, default=0.1, help="initial CMA-ES step, share of each parameter's range (default 0.1)"
+    )
+    add_sizing_arguments(p)
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="continue from the history in --out (default) or start afresh",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from vavlab.tuning import tune_search
+
+    check_out(args)
+    spec = run_spec(
+        start=args.start,
+        end=args.end,
+        weather=args.weather,
+        building=args.building,
+        seed=args.seed,
+        **sizing_fields(args),
+    )
+    try:
+        result = tune_search(
+            args.out,
+            spec=spec,
+            budget=args.budget,
+            popsize=args.popsize,
+            jobs=args.jobs,
+            seed=args.seed,
+            sigma0=args.sigma0,
+            resume=args.resume,
+            progress=not args.quiet,
+        )
+    except KeyboardInterrupt:
+        return interrupted("search", "evaluations done", args.out)
+    print(json.dumps({"controller": "search", "parameters": result.settings.to_dict(), **result.kpis}, indent=2))
+    if not result.feasible:
+        print(
+            "vavlab search: warning: no candidate held the comfort limits on the validation period; "
+            "search.json holds the least penalised one. Fix: a larger --budget",
+            file=sys.stderr,
+        )
+    print(
+        f"{len(result.history)} evaluations ({result.reused} from an earlier run), objective "
+        f"{result.objective:.2f} kWh; {result.search_json} ({result.wall_time_s:.0f} s)"
+    )
+    return 0

@@ -1,0 +1,132 @@
+"""``vavlab train``: train the SAC supervisory agent, then deploy it (:func:`vavlab.api.train`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from vavlab.cli.common import add_sizing_arguments, check_out, run_spec, sizing_fields, warn_undersized
+from vavlab.errors import ConfigError
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``vavlab train`` to ``subparsers``."""
+    from vavlab.spec import RunSpec
+
+    DEFAULT = RunSpec()  # noqa: N806 (the defaults shown in --help)
+    p = subparsers.add_parser("train", help="train the SAC supervisory agent (A2006 warm start), then deploy it")
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=None,
+        help="episodes incl. the final deployment (default: the preset's, paper 20, vavlab 4)",
+    )
+    p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
+    p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
+    p.add_argument("--start", default=None, help=f"first day of an episode MM-DD (default {DEFAULT.start})")
+    p.add_argument("--end", default=None, help=f"last day of an episode MM-DD (default {DEFAULT.end})")
+    p.add_argument("--seed", type=int, default=0)
+    add_sizing_arguments(p)
+    p.add_argument(
+        "--preset",
+        choices=["paper", "vavlab"],
+        default="vavlab",
+        help="training settings: vavlab (default: residual actions around a physics prior, KPI-aligned "
+        "learning reward; see docs/usage.md 'Training presets') or paper (Table 2 exactly); the options below "
+        "override it",
+    )
+    p.add_argument(
+        "--search-params",
+        default=None,
+        help="vavlab preset: learn residuals around the search rule tuned by `vavlab search` "
+        "(its search.json) instead of the reference rule",
+    )
+    p.add_argument(
+        "--actions",
+        choices=["paper", "extended"],
+        default=None,
+        help="supervisory actions: paper (SWT, OA damper, cooling valve; the presets' default) or extended "
+        "(and a common zone cooling-setpoint offset, 0 to +1 K; comfort still measured against 23-25 °C)",
+    )
+    p.add_argument(
+        "--reward-scale",
+        type=float,
+        default=None,
+        help="factor on the rewards SAC learns from (paper: 1, Eq. 2 as is; vavlab: 0.1)",
+    )
+    p.add_argument(
+        "--normalize-observations",
+        action="store_true",
+        help="scale observations by fixed physical ranges inside the networks (paper: off; vavlab: on)",
+    )
+    p.add_argument(
+        "--bc-steps",
+        type=int,
+        default=None,
+        help="behaviour-cloning steps of the actor on the demonstrations (default 0, as in the paper)",
+    )
+    p.add_argument(
+        "--ent-coef",
+        default=None,
+        help="SAC entropy coefficient: auto, auto_<initial> (e.g. auto_0.01) or a number (paper: auto; vavlab: 0.003)",
+    )
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="continue from the last checkpoint in --out (default) or start afresh",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--out", required=True, help="output folder (model.zip, episodes.csv, checkpoints/, tb/, deployment/)"
+    )
+    p.set_defaults(func=run)
+
+
+def _ent_coef(text: str) -> str | float:
+    """SB3 entropy coefficient: 'auto', 'auto_<initial>' or a number."""
+    value = text.strip()
+    if value == "auto" or value.startswith("auto_"):
+        return value
+    try:
+        return float(value)
+    except ValueError:
+        raise ConfigError(
+            f"--ent-coef '{text}' must be 'auto', 'auto_<initial value>' (e.g. auto_0.01) or a number"
+        ) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from vavlab.api import train
+
+    check_out(args)
+    spec = run_spec(
+        start=args.start,
+        end=args.end,
+        weather=args.weather,
+        building=args.building,
+        seed=args.seed,
+        **sizing_fields(args),
+    )
+    # The preset's settings, with only the options given on the command line on top (None: the preset's).
+    given = {
+        "episodes": args.episodes,
+        "run": spec,
+        "reward_scale": args.reward_scale,
+        "normalize_observations": True if args.normalize_observations else None,
+        "behavior_cloning_steps": args.bc_steps,
+        "ent_coef": _ent_coef(args.ent_coef) if args.ent_coef is not None else None,
+        "residual_prior": "search" if args.search_params else None,
+        "search_params": args.search_params,
+        "actions": args.actions,
+    }
+    overrides = {k: v for k, v in given.items() if v is not None}
+    result = train(out_dir=args.out, preset=args.preset, resume=args.resume, progress=not args.quiet, **overrides)
+    cols = ["episode", "kind", "energy_total_kWh", "zat_violation", "sat_violation", "reward", "wall_s"]
+    print(result.episodes[cols].to_string(index=False, float_format=lambda v: f"{v:.1f}"))
+    print(json.dumps({"controller": "drl", **result.deployment_kpis}, indent=2))
+    deployed = result.out_dir / "deployment" / "kpis.json"
+    if deployed.is_file():
+        warn_undersized(json.loads(deployed.read_text(encoding="utf-8")).get("capacity"))
+    print(f"model {result.model_path}; deployment in {result.out_dir / 'deployment'} ({result.wall_time_s:.0f} s)")
+    return 0
