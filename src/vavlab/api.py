@@ -138,7 +138,9 @@ def train(
     **overrides
         :class:`~vavlab.rl.config.TrainConfig` fields set on top of the preset, e.g.
         ``episodes=6``, ``run=RunSpec(start="07-03", end="07-09", seed=1)``,
-        ``actions="extended"``. Only without ``config``.
+        ``actions="extended"``. Only without ``config``. ``search_params=PATH`` (a
+        ``search.json`` of ``vavlab search``) also sets ``residual_prior="search"`` unless
+        given, as ``--search-params`` does.
 
     Returns
     -------
@@ -186,6 +188,8 @@ def _preset_config(preset: str, overrides: dict[str, Any]) -> TrainConfig:
         raise ConfigError(
             f"unknown training setting(s) {unknown}. Fix: use TrainConfig fields: {', '.join(sorted(names))}"
         )
+    if overrides.get("search_params") is not None and "residual_prior" not in overrides:
+        overrides = {**overrides, "residual_prior": "search"}  # as --search-params: the tuned rule is the prior
     return TrainConfig.from_preset(preset, **overrides)
 
 
