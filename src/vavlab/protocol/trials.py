@@ -74,7 +74,7 @@ class ProtocolTrial:
     controller_kwargs : mapping
         Keyword arguments of the baseline's controller (JSON-able).
     train : mapping
-        ``train`` only: the full :meth:`vavlab.rl.train.TrainConfig.as_dict` (part of the identity).
+        ``train`` only: the full :meth:`vavlab.rl.config.TrainConfig.as_dict` (part of the identity).
     source : str, optional
         Deployments: the id of the training trial whose checkpoint is deployed.
     checkpoint : int, optional
