@@ -74,7 +74,7 @@ class ProtocolTrial:
     controller_kwargs : mapping
         Keyword arguments of the baseline's controller (JSON-able).
     train : mapping
-        ``train`` only: the full :meth:`vavlab.rl.train.TrainConfig.as_dict` (part of the identity).
+        ``train`` only: the full :meth:`vavlab.rl.config.TrainConfig.as_dict` (part of the identity).
     source : str, optional
         Deployments: the id of the training trial whose checkpoint is deployed.
     checkpoint : int, optional
@@ -186,7 +186,8 @@ def checkpoint_model(train_dir: str | Path, episode: int) -> Path:
 
 
 def _train(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
-    from vavlab.rl.train import TrainConfig, train
+    from vavlab.rl.config import TrainConfig
+    from vavlab.rl.train import train
 
     config = TrainConfig(**dict(trial.train))
     result = train(config, folder / TRAIN_DIR, resume=True, progress=False)
