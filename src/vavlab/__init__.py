@@ -12,8 +12,14 @@ does so without importing gymnasium itself (about half a second): when gymnasium
 already imported the environment is registered at once, otherwise as soon as gymnasium's
 import completes.
 
-``vavlab.run(controller, spec)`` (:func:`vavlab.api.run`) runs one closed loop in memory;
-like ``vavlab.Result`` and ``vavlab.RunSpec`` it is imported on first use.
+The Python API, imported on first use: ``vavlab.run(controller, spec)`` runs one closed loop
+in memory (a :class:`vavlab.Result`; ``result.save(dir)`` writes its files),
+``vavlab.train(out_dir=...)`` trains a supervisor, ``vavlab.extract_rules(source)`` distils
+rules from a deployment (:mod:`vavlab.api`); ``vavlab.RunSpec`` holds a run's settings.
+
+Where the installation holds compiled per-step modules, ``import vavlab`` checks them once
+per build and otherwise runs the interpreted ones, with one warning (:func:`build_summary`
+says which run; ``VAVLAB_PURE_PYTHON=1`` asks for the interpreted ones).
 """
 
 from __future__ import annotations
