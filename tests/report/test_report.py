@@ -328,7 +328,8 @@ def test_report_uses_the_runs_floor_area_and_shows_plant_capacity(study, tmp_pat
     assert f"kWh/m² ({AREA:.2f} m² conditioned floor area of this run)" in text
     assert "## Plant capacity" in text and "not recorded (run of an older vavlab)" in text
     # a run with capacity figures and a design: its own floor area and the flag's warning
-    from vavlab.report.build import _capacity_lines, floor_area_m2, load_run
+    from vavlab.report.build import floor_area_m2, load_run
+    from vavlab.report.sections import _capacity_lines
 
     run = load_run(root / "a2006", "a2006")
     run.metadata["design"] = {"floor_area": [100.0, 50.5]}

@@ -16,15 +16,16 @@ PNG, tables as HTML), ``figures/fig09_….png`` … ``fig16_….png``, ``tables/
 controller, and the "what holds" bullets of :func:`vavlab.report.discussion.discuss`). Missing
 inputs (e.g. no refined rules) leave their rows or figures out and are listed under "Missing
 inputs" in the report.
+
+:func:`build_report` reads the inputs, writes the tables and figures, and hands what it
+collected to :mod:`vavlab.report.sections` (the report's text, section by section), which
+:mod:`vavlab.report.render` writes out as Markdown and HTML.
 """
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import math
-import re
 import shutil
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -56,37 +57,22 @@ from vavlab.report.heldout import (
     seed_table,
     spread_text,
 )
-from vavlab.report.paper import CITATION
-from vavlab.report.tables import LABELS, headline, table4, table5, table6, to_html, to_markdown
 
-#: Figure file names and captions.
-FIGURES = {
-    "fig09": ("fig09_reward_components.png", "Fig. 9 — reward components (Eq. 2) per training episode."),
-    "fig10": (
-        "fig10_swt_tree.png",
-        "Fig. 10 — regression tree for the SWT setpoint (extracted from the DRL deployment).",
-    ),
-    "fig11": (
-        "fig11_rule_usage_swt.png",
-        "Fig. 11 — SWT rule fired at each 30-min step of the RE deployment (0 = no control).",
-    ),
-    "fig12": ("fig12_cumulative_energy.png", "Fig. 12 — cumulative electric energy per controller."),
-    "fig13": ("fig13_hourly_energy.png", "Fig. 13 — hourly electric energy per controller (day × hour)."),
-    "fig14": (
-        "fig14_week_temperatures.png",
-        "Fig. 14 — zone temperatures with the comfort band and SAT over one week, per controller.",
-    ),
-    "fig15": ("fig15_cop_damper.png", "Fig. 15 — chiller COP (30-min) and mean VAV damper position."),
-    "fig16": ("fig16_sat_flow_swt.png", "Fig. 16 — SAT vs supply airflow coloured by the SWT setpoint, DRL vs RE."),
-}
-
-
-#: The held-out section's figure of the zone offset by hour.
-OFFSET_FIGURE = (
-    "heldout_zone_offset_by_hour.png",
-    "Zone cooling-setpoint offset applied by hour of the occupied day per extended learned row and test "
-    "period: mean over the seeds, band from the lowest to the highest seed; dotted: the action's bounds.",
+# the document model and its renderings live in vavlab.report.render; importable from here as before
+from vavlab.report.render import Block as Block
+from vavlab.report.render import demote_headings as demote_headings
+from vavlab.report.render import render_html, render_markdown
+from vavlab.report.render import slug as slug
+from vavlab.report.render import wrap_tables as wrap_tables
+from vavlab.report.sections import (
+    FIGURES,
+    OFFSET_FIGURE,
+    ReportParts,
+    document,
+    refined_title,
+    seeds_note,
 )
+from vavlab.report.tables import LABELS, headline, table4, table5, table6, to_markdown
 
 
 @dataclass
@@ -305,116 +291,6 @@ def _context(runs: Mapping[str, ControllerRun], study: Path, extra: Mapping[str,
     return ctx
 
 
-def demote_headings(text: str, levels: int = 2) -> str:
-    """Markdown with every ``#`` heading moved down ``levels`` levels (to nest a document in the report)."""
-    return re.sub(r"^(#+) ", lambda m: "#" * min(len(m.group(1)) + levels, 6) + " ", text, flags=re.M)
-
-
-def _refined_title(ctx: Mapping[str, Any]) -> str:
-    k = ctx.get("refined_iteration")
-    if k is None:
-        return "Refined rules (closed-loop, DAgger)"
-    note = " = the one-shot rules" if k == 0 else ""
-    return f"Refined rules (closed-loop, DAgger; iteration {k}{note} kept)"
-
-
-def _md_figure(name: str, caption: str, prefix: str) -> str:
-    return f"![{caption}]({prefix}{name})\n\n*{caption}*\n"
-
-
-def _md_to_html(text: str) -> str:
-    """Markdown (generated paragraphs, bullets, rules.md) as HTML.
-
-    Python-Markdown with its ``tables`` extension; raw HTML in the text is escaped. Nested
-    documents arrive with their headings already moved down (:func:`demote_headings`).
-    """
-    import markdown
-
-    md = markdown.Markdown(extensions=["tables"])
-    md.preprocessors.deregister("html_block")
-    md.inlinePatterns.deregister("html")
-    return md.convert(text)
-
-
-@dataclass(frozen=True)
-class Block:
-    """One block of the report document, rendered to Markdown and to HTML alike.
-
-    ``kind``: ``"title"``, ``"heading"``, ``"text"`` (a Markdown paragraph), ``"markdown"``
-    (Markdown that brings its own blank lines), ``"table"`` (``frame`` with ``digits``) or
-    ``"figure"`` (``path`` with ``text`` as caption).
-    """
-
-    kind: str
-    text: str = ""
-    frame: pd.DataFrame | None = None
-    digits: int = 2
-    path: Path | None = None
-
-
-def _markdown_of(block: Block, prefix: str) -> list[str]:
-    if block.kind == "title":
-        return [f"# {block.text}", ""]
-    if block.kind == "heading":
-        return [f"## {block.text}", ""]
-    if block.kind == "text":
-        return [block.text, ""]
-    if block.kind == "markdown":
-        return [block.text]
-    if block.kind == "table":
-        assert block.frame is not None
-        return [to_markdown(block.frame, block.digits)]
-    assert block.path is not None
-    return [_md_figure(block.path.name, block.text, prefix)]
-
-
-def slug(heading: str) -> str:
-    """GitHub's anchor of a Markdown heading (lower case, punctuation dropped, spaces as hyphens)."""
-    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
-
-
-def _html_of(block: Block) -> str:
-    if block.kind == "title":
-        return f"<h1>{html.escape(block.text)}</h1>"
-    if block.kind == "heading":
-        return f"<h2 id='{slug(block.text)}'>{html.escape(block.text)}</h2>"
-    if block.kind in ("text", "markdown"):
-        return _md_to_html(block.text)
-    if block.kind == "table":
-        assert block.frame is not None
-        return to_html(block.frame, block.digits)
-    assert block.path is not None
-    data = base64.b64encode(block.path.read_bytes()).decode("ascii")
-    caption = html.escape(block.text)
-    return (
-        f"<figure><img alt='{caption}' src='data:image/png;base64,{data}'><figcaption>{caption}</figcaption></figure>"
-    )
-
-
-def render_markdown(doc: Sequence[Block], prefix: str = "figures/") -> str:
-    """The document as Markdown (figures linked under ``prefix``)."""
-    return "\n".join(line for block in doc for line in _markdown_of(block, prefix))
-
-
-def wrap_tables(text: str) -> str:
-    """Every ``<table>`` of ``text`` inside a ``div.tablewrap`` box that scrolls horizontally (:data:`_CSS`)."""
-    text = re.sub(r"<table\b", "<div class='tablewrap'><table", text)
-    return text.replace("</table>", "</table></div>")
-
-
-def render_html(doc: Sequence[Block]) -> str:
-    """The document as one self-contained HTML page (figures embedded, tables in scroll boxes)."""
-    return "\n".join(
-        [
-            "<!DOCTYPE html><html><head><meta charset='utf-8'>"
-            "<meta name='viewport' content='width=device-width, initial-scale=1'><title>vavlab study report</title>",
-            f"<style>{_CSS}</style></head><body>",
-            *(wrap_tables(_html_of(b)) for b in doc),
-            "</body></html>",
-        ]
-    )
-
-
 def build_report(
     study_dir: str | Path,
     out_dir: str | Path | None = None,
@@ -458,12 +334,88 @@ def build_report(
     InputFileError
         ``protocol_dir`` given but without a protocol summary.parquet.
     """
+    inp = _collect_inputs(study_dir, out_dir, controllers, seed_dirs, protocol_dir)
+    tables, profile = _tables(inp)
+    _write_tables(tables, inp.out / "tables")
+    figs = _figures(inp, profile)
+    rules_text, refined_text = _rules_texts(inp)
+    check = {k: energy_integral_kwh(ts) for k, ts in inp.series.items()}
+    ctx, disc, meta = _discussion(inp, tables, context)
+    doc = document(
+        ReportParts(
+            tables,
+            figs,
+            disc,
+            rules_text,
+            refined_text,
+            meta,
+            stages or {},
+            inp.run_kpis,
+            check,
+            inp.missing,
+            refined_title(ctx),
+            area=floor_area_m2(inp.runs),
+            seeds_note=seeds_note(ctx),
+            held=inp.held,
+        )
+    )
+    md_path = write_text_atomic(inp.out / "report.md", render_markdown(doc, prefix="figures/"))
+    html_path = write_text_atomic(inp.out / "report.html", render_html(doc))
+    return ReportResult(inp.out, md_path, html_path, tables, figs, disc, check, inp.missing)
+
+
+@dataclass
+class _Inputs:
+    """What :func:`build_report` read: the folders, the controllers' runs, the held-out results, the seeds.
+
+    ``learned``: the folder of the learned results shown (the representative seed's, or the
+    study's); ``run_kpis``: each run's own KPIs; ``kpis``: the same with the learned
+    controllers' replaced by the medians over the seeds; ``missing``: the inputs not found so far.
+    """
+
+    study: Path
+    out: Path
+    learned: Path
+    held: HeldOut | None
+    per_seed: dict[int, dict[str, dict[str, float]]]
+    rep: int | None
+    runs: dict[str, ControllerRun]
+    missing: list[str]
+
+    @property
+    def run_kpis(self) -> dict[str, dict[str, Any]]:
+        return {k: r.kpis for k, r in self.runs.items()}
+
+    @property
+    def kpis(self) -> dict[str, dict[str, Any]]:
+        # several seeds: the learned controllers' numbers are the medians over the seeds
+        medians = median_kpis(self.per_seed)
+        return {k: medians.get(k, v) for k, v in self.run_kpis.items()}
+
+    @property
+    def series(self) -> dict[str, pd.DataFrame]:
+        return {k: r.timeseries for k, r in self.runs.items()}
+
+    @property
+    def labels(self) -> dict[str, str]:
+        return {k: LABELS.get(k, k) for k in self.runs}
+
+
+def _collect_inputs(
+    study_dir: str | Path,
+    out_dir: str | Path | None,
+    controllers: Sequence[str] | None,
+    seed_dirs: Mapping[int, str | Path] | None,
+    protocol_dir: str | Path | None,
+) -> _Inputs:
+    """Create the output folders, read the protocol results, pick the seed shown, load every run.
+
+    Raises InputFileError when ``protocol_dir`` has no summary or no controller has results.
+    """
     study = Path(study_dir)
     out = Path(out_dir) if out_dir is not None else study / REPORT_STAGE
-    fig_dir, tab_dir = out / "figures", out / "tables"
-    fig_dir.mkdir(parents=True, exist_ok=True)
-    tab_dir.mkdir(parents=True, exist_ok=True)
-    missing: list[str] = []
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    (out / "tables").mkdir(parents=True, exist_ok=True)
     held = (
         load_heldout(protocol_dir, required=True)
         if protocol_dir is not None
@@ -472,6 +424,15 @@ def build_report(
     per_seed = seed_kpis(seed_dirs) if seed_dirs is not None and len(seed_dirs) > 1 else {}
     rep = representative_seed(seed_dirs) if seed_dirs is not None and per_seed else None
     learned = Path(seed_dirs[rep]) if seed_dirs is not None and rep is not None else study
+    missing: list[str] = []
+    runs = _load_runs(study, learned, controllers, missing)
+    return _Inputs(study, out, learned, held, per_seed, rep, runs, missing)
+
+
+def _load_runs(
+    study: Path, learned: Path, controllers: Sequence[str] | None, missing: list[str]
+) -> dict[str, ControllerRun]:
+    """Each controller's run (learned ones from ``learned``), the absent ones added to ``missing``."""
     runs: dict[str, ControllerRun] = {}
     for key in controllers or CONTROLLER_FOLDERS:
         folder = (learned if key in SEED_CONTROLLERS else study) / CONTROLLER_FOLDERS.get(key, key)
@@ -484,188 +445,147 @@ def build_report(
             f"no controller results under {study} (expected e.g. a2006/timeseries.parquet). "
             "Fix: run `vavlab reproduce --out DIR` first"
         )
-    labels = {k: LABELS.get(k, k) for k in runs}
-    run_kpis = {k: r.kpis for k, r in runs.items()}
-    # several seeds: the learned controllers' numbers are the medians over the seeds
-    medians = median_kpis(per_seed)
-    kpis = {k: medians.get(k, v) for k, v in run_kpis.items()}
-    series = {k: r.timeseries for k, r in runs.items()}
+    return runs
 
-    # -- tables -------------------------------------------------------------------------------
+
+#: Decimals of each table in its Markdown file.
+TABLE_DIGITS = {
+    "summary": 1,
+    "table4": 3,
+    "table5": 1,
+    "table6": 2,
+    "seeds": 2,
+    "heldout": 1,
+    "heldout_seeds": 1,
+    "paper_vs_extended": 1,
+    "offset_profile": 2,
+}
+
+
+def _tables(inp: _Inputs) -> tuple[dict[str, pd.DataFrame], pd.DataFrame | None]:
+    """The report's tables by name, and the held-out zone-offset profile (None without one)."""
+    kpis = inp.kpis
     tables: dict[str, pd.DataFrame] = {
         "summary": headline(
             kpis,
-            n_seeds=max(len(per_seed), 1),
-            extra=learned_rows(held) if held else (),
-            spreads=_seed_spreads(per_seed),
+            n_seeds=max(len(inp.per_seed), 1),
+            extra=learned_rows(inp.held) if inp.held else (),
+            spreads=_seed_spreads(inp.per_seed),
         ),
         "table5": table5(kpis),
         "table6": table6(kpis),
     }
-    if per_seed:
-        tables["seeds"] = seeds_table(per_seed)
+    if inp.per_seed:
+        tables["seeds"] = seeds_table(inp.per_seed)
     profile: pd.DataFrame | None = None
-    if held is not None:
-        tables["heldout"] = heldout_table(held)
-        per_seed_heldout = seed_table(held)
-        if per_seed_heldout is not None:
-            tables["heldout_seeds"] = per_seed_heldout
-        pairs = paper_vs_extended_table(held)
-        if pairs is not None:
-            tables["paper_vs_extended"] = pairs
-        profile = offset_profile(held)
-        if profile is not None:
-            tables["offset_profile"] = offset_profile_table(profile, periods=held.test_periods)
-    metrics_csv = learned / "extract" / "tree_metrics.csv"
+    if inp.held is not None:
+        profile = _heldout_tables(inp.held, tables)
+    metrics_csv = inp.learned / "extract" / "tree_metrics.csv"
     if metrics_csv.is_file():
         tables["table4"] = table4(pd.read_csv(metrics_csv))
     else:
-        missing.append("tree metrics (extract/tree_metrics.csv)")
-    digits = {
-        "summary": 1,
-        "table4": 3,
-        "table5": 1,
-        "table6": 2,
-        "seeds": 2,
-        "heldout": 1,
-        "heldout_seeds": 1,
-        "paper_vs_extended": 1,
-        "offset_profile": 2,
-    }
+        inp.missing.append("tree metrics (extract/tree_metrics.csv)")
+    return tables, profile
+
+
+def _heldout_tables(held: HeldOut, tables: dict[str, pd.DataFrame]) -> pd.DataFrame | None:
+    """Add the held-out tables of the protocol's results to ``tables``; return its zone-offset profile."""
+    tables["heldout"] = heldout_table(held)
+    per_seed_heldout = seed_table(held)
+    if per_seed_heldout is not None:
+        tables["heldout_seeds"] = per_seed_heldout
+    pairs = paper_vs_extended_table(held)
+    if pairs is not None:
+        tables["paper_vs_extended"] = pairs
+    profile = offset_profile(held)
+    if profile is not None:
+        tables["offset_profile"] = offset_profile_table(profile, periods=held.test_periods)
+    return profile
+
+
+def _write_tables(tables: Mapping[str, pd.DataFrame], tab_dir: Path) -> None:
+    """Each table as ``<name>.csv`` (without the ``key`` column) and ``<name>.md``."""
     for name, frame in tables.items():
         write_csv_atomic(tab_dir / f"{name}.csv", frame.drop(columns=["key"], errors="ignore"), index=False)
-        write_text_atomic(tab_dir / f"{name}.md", to_markdown(frame, digits[name]))
+        write_text_atomic(tab_dir / f"{name}.md", to_markdown(frame, TABLE_DIGITS[name]))
 
-    # -- figures ------------------------------------------------------------------------------
+
+def _figures(inp: _Inputs, profile: pd.DataFrame | None) -> dict[str, Path]:
+    """Figs. 9–16 (and the held-out offset profile) into ``figures/``; the absent inputs to ``missing``."""
+    fig_dir, learned, series, labels = inp.out / "figures", inp.learned, inp.series, inp.labels
     figs: dict[str, Path] = {}
     episodes_csv = learned / "train" / "episodes.csv"
     if episodes_csv.is_file():
         figs["fig09"] = F.plot_reward_components(pd.read_csv(episodes_csv), fig_dir / FIGURES["fig09"][0])
     else:
-        missing.append("training episodes (train/episodes.csv)")
+        inp.missing.append("training episodes (train/episodes.csv)")
     tree_png = learned / "extract" / "tree_swt.png"
     if tree_png.is_file():
         shutil.copyfile(tree_png, fig_dir / FIGURES["fig10"][0])
         figs["fig10"] = fig_dir / FIGURES["fig10"][0]
     else:
-        missing.append("SWT tree figure (extract/tree_swt.png)")
-    p = _rule_usage_figure(learned, runs.get("rules"), fig_dir / FIGURES["fig11"][0])
+        inp.missing.append("SWT tree figure (extract/tree_swt.png)")
+    p = _rule_usage_figure(learned, inp.runs.get("rules"), fig_dir / FIGURES["fig11"][0])
     if p is not None:
         figs["fig11"] = p
     else:
-        missing.append("RE rule usage (rules/decisions.parquet)")
+        inp.missing.append("RE rule usage (rules/decisions.parquet)")
     figs["fig12"] = F.plot_cumulative_total(series, labels, fig_dir / FIGURES["fig12"][0])
     figs["fig13"] = F.plot_hourly_heatmaps(series, labels, fig_dir / FIGURES["fig13"][0])
     figs["fig14"] = F.plot_week_all(series, labels, fig_dir / FIGURES["fig14"][0])
     figs["fig15"] = F.plot_cop_damper_boxes(series, labels, fig_dir / FIGURES["fig15"][0])
-    if held is not None and profile is not None:
+    if inp.held is not None and profile is not None:
         figs["offset_profile"] = F.plot_offset_profile(
             offset_profile_stats(profile),
             {r: row_label(r) for r in profile["row"].unique()},
             fig_dir / OFFSET_FIGURE[0],
-            periods=held.test_periods,
+            periods=inp.held.test_periods,
         )
     pair: dict[str, Any] = {k: series[k] for k in ("drl", "rules") if k in series}
     if pair:
         figs["fig16"] = F.plot_sat_flow_swt(pair, labels, fig_dir / FIGURES["fig16"][0])
     else:
-        missing.append("DRL/RE results for Fig. 16")
+        inp.missing.append("DRL/RE results for Fig. 16")
     for path in figs.values():
         if not _png(path):
             raise RuntimeError(f"figure {path} is not a PNG file")
+    return figs
 
-    # -- rules, checks, discussion ------------------------------------------------------------
-    rules_md = learned / "extract" / "rules.md"
+
+def _rules_texts(inp: _Inputs) -> tuple[str, str]:
+    """The extracted rules' Markdown (copied to ``rules.md``) and the refined rules' ('' when absent)."""
+    rules_md = inp.learned / "extract" / "rules.md"
     rules_text = rules_md.read_text(encoding="utf-8") if rules_md.is_file() else ""
     if rules_text:
-        write_text_atomic(out / "rules.md", rules_text)
+        write_text_atomic(inp.out / "rules.md", rules_text)
     else:
-        missing.append("extracted rules (extract/rules.md)")
-    refined_md = learned / "refined" / "rules.md"
+        inp.missing.append("extracted rules (extract/rules.md)")
+    refined_md = inp.learned / "refined" / "rules.md"
     refined_text = refined_md.read_text(encoding="utf-8") if refined_md.is_file() else ""
-    check = {k: energy_integral_kwh(ts) for k, ts in series.items()}
-    extra_ctx: dict[str, Any] = {**(context or {}), **(_seed_context(per_seed, rep) if rep is not None else {})}
-    if held is not None:
-        extra_ctx["heldout_best"] = best_learned(held)
-        extended = extended_best(held)
+    return rules_text, refined_text
+
+
+#: Context entries the discussion reads but the run metadata leaves out.
+_HIDDEN = ("never_fired", "seed_energy", "seed_zat", "n_seeds", "heldout_best", "heldout_extended")
+
+
+def _discussion(
+    inp: _Inputs, tables: Mapping[str, pd.DataFrame], context: Mapping[str, Any] | None
+) -> tuple[dict[str, Any], Discussion, dict[str, Any]]:
+    """``(context, discussion, run metadata)``: the facts of the run, seeds and protocol, and what they say."""
+    extra_ctx: dict[str, Any] = {
+        **(context or {}),
+        **(_seed_context(inp.per_seed, inp.rep) if inp.rep is not None else {}),
+    }
+    if inp.held is not None:
+        extra_ctx["heldout_best"] = best_learned(inp.held)
+        extended = extended_best(inp.held)
         if extended:
             extra_ctx["heldout_extended"] = extended
-    ctx = _context(runs, learned, extra_ctx)
-    disc = discuss(kpis, tree_table=tables.get("table4"), context=ctx)
-    hidden = ("never_fired", "seed_energy", "seed_zat", "n_seeds", "heldout_best", "heldout_extended")
-    meta = run_metadata({k: v for k, v in ctx.items() if k not in hidden}, seed=ctx.get("seed"))
-
-    doc = _document(
-        tables,
-        figs,
-        disc,
-        rules_text,
-        refined_text,
-        meta,
-        stages or {},
-        run_kpis,
-        check,
-        missing,
-        _refined_title(ctx),
-        area=floor_area_m2(runs),
-        seeds_note=_seeds_note(ctx),
-        held=held,
-    )
-    md_path = write_text_atomic(out / "report.md", render_markdown(doc, prefix="figures/"))
-    html_path = write_text_atomic(out / "report.html", render_html(doc))
-    return ReportResult(out, md_path, html_path, tables, figs, disc, check, missing)
-
-
-def _seeds_note(ctx: Mapping[str, Any]) -> str:
-    """One sentence on where the learned numbers and figures come from ('' for one seed)."""
-    if not ctx.get("n_seeds"):
-        return ""
-    seeds = ", ".join(map(str, ctx["seeds"]))
-    return (
-        f"{ctx['n_seeds']} training seeds ({seeds}): the DRL and RE rows (here and in the summary) are medians "
-        f"over {ctx['n_seeds']} seeds "
-        f"(every seed in the seeds table); figures, Table 4 and the rules are those of seed "
-        f"{ctx['representative_seed']}, the run with the median DRL energy."
-    )
-
-
-def _meta_lines(meta: Mapping[str, Any], stages: Mapping[str, Any]) -> list[str]:
-    inp = meta.get("inputs", {})
-    lines = [
-        f"- created (UTC): {meta['created_utc']}; Python {meta['python']}; {meta['platform']}",
-        "- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v),
-        f"- weather: {inp.get('weather', '?')}; period {inp.get('start', '?')}–{inp.get('end', '?')} "
-        f"({inp.get('n_days', '?')} days); "
-        + (
-            f"seeds {', '.join(map(str, inp['seeds']))} (figures: seed {inp.get('representative_seed')}); "
-            if inp.get("seeds")
-            else f"seed {meta.get('seed')}; "
-        )
-        + f"quick mode: {bool(inp.get('quick', False))}",
-        f"- SAC episodes: {inp.get('episodes', '?')} (last = deployment); refinement iterations: "
-        f"{inp.get('refine', '?')}",
-    ]
-    if stages:
-        lines.append(
-            "- wall time per stage [s]: "
-            + ", ".join(
-                f"{name} {float(s.get('wall_time_s', math.nan)):.1f}{' (resumed: skipped)' if s.get('skipped') else ''}"
-                for name, s in stages.items()
-            )
-        )
-    return lines
-
-
-def _check_lines(kpis: Mapping[str, Mapping[str, float]], check: Mapping[str, float]) -> list[str]:
-    out = []
-    for k, e in check.items():
-        kp = float(kpis[k]["energy_total_kWh"])
-        rel = abs(kp - e) / max(abs(e), 1e-12)
-        out.append(
-            f"- {LABELS.get(k, k)}: kpis.json {kp:.4f} kWh, ∫(fan + chiller) dt of timeseries.parquet "
-            f"{e:.4f} kWh (relative difference {rel:.1e})"
-        )
-    return out
+    ctx = _context(inp.runs, inp.learned, extra_ctx)
+    disc = discuss(inp.kpis, tree_table=tables.get("table4"), context=ctx)
+    meta = run_metadata({k: v for k, v in ctx.items() if k not in _HIDDEN}, seed=ctx.get("seed"))
+    return ctx, disc, meta
 
 
 def floor_area_m2(runs: Mapping[str, ControllerRun]) -> float:
@@ -680,199 +600,3 @@ def floor_area_m2(runs: Mapping[str, ControllerRun]) -> float:
         if isinstance(e, (int, float)) and isinstance(i, (int, float)) and i > 0:
             return float(e) / float(i)
     return math.nan
-
-
-def _capacity_lines(kpis: Mapping[str, Mapping[str, Any]]) -> list[str]:
-    from vavlab.kpi.capacity import overcooled_message, undersized_message
-
-    out = []
-    for k, kp in kpis.items():
-        cap = kp.get("capacity")
-        if not isinstance(cap, Mapping):
-            out.append(f"- {LABELS.get(k, k)}: not recorded (run of an older vavlab)")
-            continue
-        worst = cap.get("worst_zone")
-        box = cap.get("box_starved_share", {}).get(worst, 0.0) if worst else 0.0
-        line = (
-            f"- {LABELS.get(k, k)}: fan at full speed {cap['fan_at_max_share']:.1%} of occupied time; "
-            f"most starved box {worst} {box:.1%}; zone-hours outside the plant's −30..70 °C range "
-            f"{cap.get('zone_hours_out_of_plant_range', 0.0):.1f} h; undersized: "
-            f"{'**yes**' if cap.get('undersized') else 'no'} (threshold {cap['undersized_share']:.0%})"
-        )
-        cold = cap.get("overcooled_zone")
-        if cold:
-            line += (
-                f"; overcooled at box minimum: {'**yes**' if cap.get('overcooled') else 'no'} "
-                f"({cold} {cap['overcooled_share'][cold]:.1%})"
-            )
-        messages = [m for m in (undersized_message(dict(cap)), overcooled_message(dict(cap))) if m]
-        out.append(line + "".join(f". {m}" for m in messages))
-    return out
-
-
-def _document(
-    tables,
-    figs,
-    disc,
-    rules_text,
-    refined_text,
-    meta,
-    stages,
-    kpis,
-    check,
-    missing,
-    refined_title,
-    seeds_note="",
-    area=math.nan,
-    held: HeldOut | None = None,
-) -> list[Block]:
-    """The report, once, as a list of blocks (rendered by :func:`render_markdown` and :func:`render_html`)."""
-    basis = "Study rows: this run (*Run metadata*), change vs this run's G36"
-    if held is not None and any(k.startswith("protocol:") for k in tables["summary"]["key"]):
-        basis += "; protocol rows: the protocol's first test period, change vs the protocol's G36 on it"
-    doc = [
-        Block("title", "vavlab study report: AHU/VAV supervisory control (A2006, G36, DRL, RE)"),
-        Block("heading", "Summary"),
-        Block(
-            "text",
-            f"{basis}. kWh: total electric energy (fan + chiller); ZAT: occupied ZAT violation from the "
-            "23–25 °C band; tdis: BOPTEST discomfort; OA < V_ot: share of occupied time below the 62.1 "
-            "outdoor-air flow.",
-        ),
-        Block("table", frame=tables["summary"], digits=1),
-        Block("markdown", "".join(f"- {b}\n" for b in disc.summary) + "\n"),
-        Block("text", f"Reference values: {CITATION}. vavlab values: this run (see *Run metadata*)."),
-        Block("heading", "Discussion"),
-        Block("markdown", disc.markdown()),
-        Block("heading", "Table 4 — decision-tree accuracy"),
-        Block(
-            "text",
-            "MAE/MSE/RMSE of the rules on the DRL deployment decisions (as the paper); CV_RMSE: "
-            "out-of-fold (whole days left out).",
-        ),
-    ]
-    doc.append(
-        Block("table", frame=tables["table4"], digits=3)
-        if "table4" in tables
-        else Block("markdown", "*not available*\n")
-    )
-    doc += [
-        Block("heading", "Table 5 — electric energy per controller [kWh]"),
-        *([Block("text", seeds_note)] if seeds_note else []),
-        Block("table", frame=tables["table5"], digits=1),
-        Block("heading", "Table 6 — comfort and energy intensity"),
-        Block(
-            "text",
-            "ZAT violation [°C·h over occupied hours, summed over zones], tdis [K·h/zone] (BOPTEST), "
-            f"kWh/m² ({area:.2f} m² conditioned floor area of this run); the price of a saving: fan "
-            "share of HVAC electricity [%], occupied "
-            "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with "
-            "outdoor air below the 62.1 V_ot [%] and the deficit [m³].",
-        ),
-        Block("table", frame=tables["table6"], digits=2),
-    ]
-    if "seeds" in tables:
-        doc += [
-            Block("heading", "Seeds — every training seed and the spread"),
-            Block(
-                "text",
-                "Total electric energy [kWh] and ZAT violation [°C·h] of each seed's DRL, RE and refined RE "
-                "deployments; median, min and max over the seeds"
-                + (
-                    " and the 95 % percentile-bootstrap CI of the median (scipy.stats.bootstrap, fixed seed)."
-                    if "CI95 low" in set(tables["seeds"]["row"])
-                    else f" (a bootstrap CI of the median from {MIN_SEEDS_FOR_CI} seeds on)."
-                ),
-            ),
-            Block("table", frame=tables["seeds"], digits=2),
-        ]
-    if held is not None:
-        doc += _heldout_blocks(held, tables, figs)
-    doc += [
-        Block("text", "Energy check (KPI vs time series):"),
-        Block("text", "\n".join(_check_lines(kpis, check))),
-        Block("heading", "Plant capacity"),
-        Block(
-            "text",
-            "Whether the plant could meet the load (vavlab.kpi.capacity): a run is flagged undersized "
-            "when the fan runs at full speed, or a box is fully open below its flow setpoint, for more "
-            "than the threshold share of occupied time, and overcooled when a zone sits below the band with "
-            "its box at minimum flow (no reheat); comfort failures are then the plant's.",
-        ),
-        Block("text", "\n".join(_capacity_lines(kpis))),
-        Block("heading", "Figures"),
-    ]
-    doc += [Block("figure", caption, path=Path(figs[key])) for key, (_file, caption) in FIGURES.items() if key in figs]
-    doc += [Block("heading", "Extracted rules"), Block("text", demote_headings(rules_text) or "*not available*")]
-    if refined_text:
-        doc += [Block("heading", refined_title), Block("text", demote_headings(refined_text))]
-    doc += [Block("heading", "Run metadata"), Block("text", "\n".join(_meta_lines(meta, stages)))]
-    if missing:
-        doc += [Block("heading", "Missing inputs"), Block("text", "\n".join(f"- {m}" for m in missing))]
-    return doc
-
-
-def _heldout_blocks(
-    held: HeldOut, tables: Mapping[str, pd.DataFrame], figs: Mapping[str, Path] | None = None
-) -> list[Block]:
-    """The section "Held-out evaluation over seeds (vavlab protocol)" from the protocol's files."""
-    out = [
-        Block("heading", "Held-out evaluation over seeds (vavlab protocol)"),
-        Block(
-            "text",
-            f"From `{held.folder.name}/summary.parquet` (`vavlab protocol`; its settings and periods in "
-            f"`{held.folder.name}/summary.md`): each learned row trained per seed, its checkpoint selected on "
-            "the validation period, then tested on each period below; the baselines run once per period. "
-            "kWh median [95 % bootstrap CI over the seeds] and IQM; ZAT [°C·h] and tdis [K·h/zone]: medians; "
-            "beat G36: seeds with less energy than G36 within the comfort bounds; gap captured: share of the "
-            "G36 → search energy gap the median captures; Δ/day: paired daily energy difference against G36 "
-            "[kWh/day, CI over the days] (negative = less than G36).",
-        ),
-        Block("table", frame=tables["heldout"], digits=1),
-    ]
-    if "heldout_seeds" in tables:
-        out += [
-            Block("text", "Every seed on each test period: energy [kWh] / ZAT violation [°C·h] / tdis [K·h/zone]."),
-            Block("table", frame=tables["heldout_seeds"], digits=1),
-        ]
-    if "paper_vs_extended" in tables:
-        out += [
-            Block("heading", "Paper actions vs extended actions (zone offset)"),
-            Block(
-                "text",
-                "Each controller with the paper's three supervisory actions beside the same controller with "
-                "the zone cooling-setpoint offset: learned rows trained with `actions=extended` (the offset a "
-                "fourth action) against their paper-action row, each baseline against its rows with a fixed "
-                "offset (`NAME+XK`). kWh: median over the seeds [95 % bootstrap CI] (baselines: one run); "
-                "vs paper actions: change of that median from the paper-action row; ZAT [°C·h] (against the "
-                "fixed 23–25 °C band, not the moved setpoint), tdis [K·h/zone], occupied zone RH mean and "
-                "max [%] and hours above 60 % RH [h/zone]: medians over the seeds.",
-            ),
-            Block("table", frame=tables["paper_vs_extended"], digits=1),
-        ]
-    if "offset_profile" in tables:
-        out += [
-            Block(
-                "text",
-                "Zone offset applied by the extended learned rows' selected test deployments, per occupied "
-                "hour (from each deployment's `decisions.parquet`: the mean over the period's decisions in "
-                "that hour, each held 30 min): the mean over the seeds [lowest–highest seed] [K]; "
-                "occupied mean: over all occupied hours.",
-            ),
-            Block("table", frame=tables["offset_profile"], digits=2),
-        ]
-        if figs and "offset_profile" in figs:
-            out.append(Block("figure", OFFSET_FIGURE[1], path=Path(figs["offset_profile"])))
-    return out
-
-
-_CSS = (
-    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.45}"
-    ".tablewrap{overflow-x:auto;max-width:100%;margin:1em 0}"
-    "table{border-collapse:collapse;font-size:82%}"
-    "table td,table th{border:1px solid #bbb;padding:2px 6px;text-align:right}"
-    "table th{white-space:normal;overflow-wrap:anywhere;vertical-align:bottom;background:#f4f4f4}"
-    "table td{white-space:nowrap}table td:first-child,table th:first-child{text-align:left}"
-    "table td:first-child{white-space:normal;min-width:9em}"
-    "img{max-width:100%;border:1px solid #ddd}figcaption{font-style:italic;margin-bottom:1.5em}"
-)
