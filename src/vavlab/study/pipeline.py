@@ -600,14 +600,9 @@ def reproduce(
         report stage's inputs include the digests of the protocol's summary.parquet and
         protocol.parquet, so changed protocol results rebuild the report.
     """
-    from vavlab.parallel import check_engine, check_jobs, run_jobs
+    from vavlab.parallel import check_engine, check_jobs
 
-    if protocol_dir is not None and not (Path(protocol_dir) / layout.SUMMARY_TABLE).is_file():
-        raise InputFileError(
-            f"{Path(protocol_dir) / layout.SUMMARY_TABLE} is missing. Fix: run `vavlab protocol --out {protocol_dir}` "
-            "first, or drop --protocol"
-        )
-
+    _check_protocol_dir(protocol_dir)
     t0 = time.perf_counter()
     n_seeds = check_seeds(seeds)
     jobs = check_jobs(jobs)
@@ -615,129 +610,199 @@ def reproduce(
     cfg = config or StudyConfig.make(quick=quick, weather=weather, seed=seed, sizing=sizing, ach=ach)
     # the stages resume on their own (DONE.json markers): the study folder is locked and marked, not cleaned
     with run_folder(out_dir, command="reproduce", clean=False) as out:
-        common = _common_inputs(cfg)
-        records: dict[str, StageRecord] = {}
-        bar = tqdm(
+        study = _Study(out, cfg, n_seeds, force=force, progress=progress, on_stage=on_stage)
+        try:
+            _baseline_stages(study, jobs)
+            _seed_stages(study, engine=engine, jobs=jobs, address=address)
+            study.order_records()
+            _report_stage(study, protocol_dir)
+        finally:
+            study.bar.close()
+        _copy_report(out)
+        kpis, per_seed = _study_kpis(out, cfg, study.seed_dirs)
+        wall = time.perf_counter() - t0
+        _write_stages(out, cfg, study.records, total=wall, seeds=study.seed_list)
+        return StudyResult(
+            out, cfg, study.records, kpis, out / "report.md", out / "report.html", wall, {"seed_kpis": per_seed}
+        )
+
+
+def _check_protocol_dir(protocol_dir: str | Path | None) -> None:
+    """InputFileError unless ``protocol_dir`` is None or holds a protocol summary."""
+    if protocol_dir is not None and not (Path(protocol_dir) / layout.SUMMARY_TABLE).is_file():
+        raise InputFileError(
+            f"{Path(protocol_dir) / layout.SUMMARY_TABLE} is missing. Fix: run `vavlab protocol --out {protocol_dir}` "
+            "first, or drop --protocol"
+        )
+
+
+class _Study:
+    """A study being run: its folder, settings and seeds, the stage records so far, the progress bar.
+
+    Every finished or skipped stage goes through :meth:`record`, which rewrites ``stages.json``
+    at once (an interrupted study leaves the record of what it did).
+    """
+
+    def __init__(
+        self,
+        out: Path,
+        cfg: StudyConfig,
+        n_seeds: int,
+        *,
+        force: bool,
+        progress: bool,
+        on_stage: Callable[[StageRecord], None] | None,
+    ) -> None:
+        self.out, self.cfg, self.n_seeds = out, cfg, n_seeds
+        self.force, self.progress, self.on_stage = force, progress, on_stage
+        self.common = _common_inputs(cfg)
+        self.records: dict[str, StageRecord] = {}
+        self.bar = tqdm(
             total=len(BASELINE_STAGES) + n_seeds * len(SEED_STAGES) + 1,
             desc="vavlab reproduce",
             unit="stage",
             disable=not progress,
         )
-        seed_list = [cfg.seed + k for k in range(n_seeds)]
-        seed_dirs = layout.seed_dirs(out, seed_list)
+        self.seed_list = [cfg.seed + k for k in range(n_seeds)]
+        self.seed_dirs = layout.seed_dirs(out, self.seed_list)
 
-        def record(rec: StageRecord, prefix: str = "") -> None:
-            records[prefix + rec.name] = rec
-            _write_stages(out, cfg, records, seeds=seed_list)
-            bar.set_postfix_str(prefix + rec.name)
-            bar.update(1)
-            if on_stage is not None:
-                on_stage(rec)
+    def prefix(self, s: int) -> str:
+        """The stage-name prefix of seed ``s`` ('' for a one-seed study)."""
+        return layout.seed_prefix(s, self.n_seeds)
 
-        def stage(name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
-            bar.set_postfix_str(name)
-            rec = run_stage(name, out / name, inputs, fn, force=force)
-            record(rec)
-            return rec
+    def record(self, rec: StageRecord, prefix: str = "") -> None:
+        """Keep a stage's record (under ``prefix + name``), rewrite ``stages.json``, advance the bar."""
+        self.records[prefix + rec.name] = rec
+        _write_stages(self.out, self.cfg, self.records, seeds=self.seed_list)
+        self.bar.set_postfix_str(prefix + rec.name)
+        self.bar.update(1)
+        if self.on_stage is not None:
+            self.on_stage(rec)
 
-        def prefix(s: int) -> str:
-            return layout.seed_prefix(s, n_seeds)
+    def stage(self, name: str, inputs: dict[str, Any], fn: Callable[[Path], dict[str, Any]]) -> StageRecord:
+        """Run (or skip) stage ``name`` in ``out/name`` (:func:`vavlab.io.stages.run_stage`) and record it."""
+        self.bar.set_postfix_str(name)
+        rec = run_stage(name, self.out / name, inputs, fn, force=self.force)
+        self.record(rec)
+        return rec
 
-        try:
-            stage("a2006", {**common}, _baseline("a2006", cfg, progress))
-            stage("g36", {**common}, _baseline("g36", cfg, progress))
-            stage("reference", {**common}, _baseline("reference", cfg, progress))
-            search_inputs = {
-                **common,
-                "validation": list(cfg.validation),
-                "budget": cfg.search_budget,
-                "popsize": cfg.search_popsize,
-            }
-            stage("search", search_inputs, _search(cfg, max(jobs, 2), progress))
-            configs = [seed_config(cfg, s) for s in seed_list]
-            if engine == "serial":
+    def order_records(self) -> None:
+        """Put the records in stage order, seed by seed (not the order the seeds finished in)."""
+        order = [*BASELINE_STAGES, *(self.prefix(s) + n for s in self.seed_list for n in SEED_STAGES)]
+        ordered = {n: self.records.pop(n) for n in order if n in self.records}
+        self.records.update(ordered)
 
-                def one(k: int) -> list[StageRecord]:
-                    return run_seed_stages(
-                        configs[k],
-                        seed_dirs[seed_list[k]],
-                        force=force,
-                        progress=progress,
-                        single_thread=n_seeds > 1,  # as in the workers; one seed: as it always ran
-                        on_stage=lambda rec: record(rec, prefix(seed_list[k])),
-                    )
 
-                run_jobs(one, [(k,) for k in range(n_seeds)], engine="serial")
-            else:
+def _baseline_stages(study: _Study, jobs: int) -> None:
+    """The stages run once whatever the seeds: A2006, G36, the reference rule, the tuned search rule."""
+    cfg, common, progress = study.cfg, study.common, study.progress
+    study.stage("a2006", {**common}, _baseline("a2006", cfg, progress))
+    study.stage("g36", {**common}, _baseline("g36", cfg, progress))
+    study.stage("reference", {**common}, _baseline("reference", cfg, progress))
+    search_inputs = {
+        **common,
+        "validation": list(cfg.validation),
+        "budget": cfg.search_budget,
+        "popsize": cfg.search_popsize,
+    }
+    study.stage("search", search_inputs, _search(cfg, max(jobs, 2), progress))
 
-                def done(k: int, recs: list[StageRecord]) -> None:
-                    for rec in recs:
-                        record(rec, prefix(seed_list[k]))
 
-                def crash(k: int, exc: BaseException, what: str) -> Any:
-                    if what == "job could not run" and isinstance(exc, Exception):
-                        raise exc  # the seed's own error (e.g. a ConfigError), as in a serial run
-                    raise RuntimeError(
-                        f"seed {seed_list[k]}: {what}: {type(exc).__name__}: {exc}. Fix: rerun the same command "
-                        f"to resume (finished stages are kept in {seed_dirs[seed_list[k]]})"
-                    ) from exc
+def _seed_stages(study: _Study, *, engine: str, jobs: int, address: str | None) -> None:
+    """The per-seed stages of every seed: in this process (``serial``) or as jobs of :mod:`vavlab.parallel`."""
+    from vavlab.parallel import run_jobs
 
-                run_jobs(
-                    _seed_job,
-                    [(configs[k], str(seed_dirs[s]), force) for k, s in enumerate(seed_list)],
-                    engine=engine,
-                    jobs=jobs,
-                    address=address,
-                    on_done=done,
-                    on_crash=crash,
-                )
-            order = [*BASELINE_STAGES, *(prefix(s) + n for s in seed_list for n in SEED_STAGES)]
-            ordered = {n: records.pop(n) for n in order if n in records}  # seed order, not finishing order
-            records.update(ordered)
-            upstream = {n: r.inputs_hash for n, r in records.items() if n != REPORT_STAGE}
-            report_inputs: dict[str, Any] = {"upstream": upstream, "quick": cfg.quick, "code": report_code_digest()}
-            if n_seeds > 1:
-                report_inputs["seeds"] = seed_list
-            held = Path(protocol_dir) if protocol_dir is not None else out / "protocol"
-            digests = protocol_digests(held)
-            if digests:
-                report_inputs["protocol"] = digests
-            stage(
-                REPORT_STAGE,
-                report_inputs,
-                _report(out, cfg, records, seed_dirs if n_seeds > 1 else None, protocol_dir=protocol_dir),
+    seed_list, seed_dirs, n_seeds = study.seed_list, study.seed_dirs, study.n_seeds
+    configs = [seed_config(study.cfg, s) for s in seed_list]
+    if engine == "serial":
+
+        def one(k: int) -> list[StageRecord]:
+            return run_seed_stages(
+                configs[k],
+                seed_dirs[seed_list[k]],
+                force=study.force,
+                progress=study.progress,
+                single_thread=n_seeds > 1,  # as in the workers; one seed: as it always ran
+                on_stage=lambda rec: study.record(rec, study.prefix(seed_list[k])),
             )
-        finally:
-            bar.close()
-        for name in ("report.md", "report.html"):
-            src = out / REPORT_STAGE / name
-            text = src.read_text(encoding="utf-8")
-            if name == "report.md":
-                text = text.replace("](figures/", "](report/figures/")
-            with atomic_path(out / name) as tmp:
-                tmp.write_text(text, encoding="utf-8")
-        kpis: dict[str, dict[str, float]] = {}
-        for key in BASELINE_STAGES:
-            if (out / key / "kpis.json").is_file():
-                kpis[key] = _kpis(out / key)
-        per_seed: dict[int, dict[str, dict[str, float]]] = {}
-        for s, folder in seed_dirs.items():
-            per_seed[s] = {
-                key: _kpis(folder / CONTROLLER_FOLDERS[key])
-                for key in SEED_CONTROLLERS
-                if (folder / CONTROLLER_FOLDERS[key] / "kpis.json").is_file()
-            }
-        if n_seeds == 1:
-            kpis.update(per_seed[cfg.seed])
-        else:
-            from vavlab.report.build import median_kpis
 
-            kpis.update(median_kpis(per_seed))
-        wall = time.perf_counter() - t0
-        _write_stages(out, cfg, records, total=wall, seeds=seed_list)
-        return StudyResult(
-            out, cfg, records, kpis, out / "report.md", out / "report.html", wall, {"seed_kpis": per_seed}
-        )
+        run_jobs(one, [(k,) for k in range(n_seeds)], engine="serial")
+        return
+
+    def done(k: int, recs: list[StageRecord]) -> None:
+        for rec in recs:
+            study.record(rec, study.prefix(seed_list[k]))
+
+    def crash(k: int, exc: BaseException, what: str) -> Any:
+        if what == "job could not run" and isinstance(exc, Exception):
+            raise exc  # the seed's own error (e.g. a ConfigError), as in a serial run
+        raise RuntimeError(
+            f"seed {seed_list[k]}: {what}: {type(exc).__name__}: {exc}. Fix: rerun the same command "
+            f"to resume (finished stages are kept in {seed_dirs[seed_list[k]]})"
+        ) from exc
+
+    run_jobs(
+        _seed_job,
+        [(configs[k], str(seed_dirs[s]), study.force) for k, s in enumerate(seed_list)],
+        engine=engine,
+        jobs=jobs,
+        address=address,
+        on_done=done,
+        on_crash=crash,
+    )
+
+
+def _report_stage(study: _Study, protocol_dir: str | Path | None) -> None:
+    """The report stage; its inputs: every upstream stage's hash, the report code, the protocol files."""
+    upstream = {n: r.inputs_hash for n, r in study.records.items() if n != REPORT_STAGE}
+    report_inputs: dict[str, Any] = {"upstream": upstream, "quick": study.cfg.quick, "code": report_code_digest()}
+    if study.n_seeds > 1:
+        report_inputs["seeds"] = study.seed_list
+    held = Path(protocol_dir) if protocol_dir is not None else study.out / "protocol"
+    digests = protocol_digests(held)
+    if digests:
+        report_inputs["protocol"] = digests
+    seed_dirs = study.seed_dirs if study.n_seeds > 1 else None
+    study.stage(
+        REPORT_STAGE,
+        report_inputs,
+        _report(study.out, study.cfg, study.records, seed_dirs, protocol_dir=protocol_dir),
+    )
+
+
+def _copy_report(out: Path) -> None:
+    """``report.md`` and ``report.html`` also at the study folder's top (the Markdown's figure links adjusted)."""
+    for name in ("report.md", "report.html"):
+        src = out / REPORT_STAGE / name
+        text = src.read_text(encoding="utf-8")
+        if name == "report.md":
+            text = text.replace("](figures/", "](report/figures/")
+        with atomic_path(out / name) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+
+
+def _study_kpis(
+    out: Path, cfg: StudyConfig, seed_dirs: dict[int, Path]
+) -> tuple[dict[str, dict[str, float]], dict[int, dict[str, dict[str, float]]]]:
+    """``(kpis, per_seed)``: each controller's KPIs (the learned ones: medians over the seeds) and every seed's."""
+    kpis: dict[str, dict[str, float]] = {}
+    for key in BASELINE_STAGES:
+        if (out / key / "kpis.json").is_file():
+            kpis[key] = _kpis(out / key)
+    per_seed: dict[int, dict[str, dict[str, float]]] = {}
+    for s, folder in seed_dirs.items():
+        per_seed[s] = {
+            key: _kpis(folder / CONTROLLER_FOLDERS[key])
+            for key in SEED_CONTROLLERS
+            if (folder / CONTROLLER_FOLDERS[key] / "kpis.json").is_file()
+        }
+    if len(seed_dirs) == 1:
+        kpis.update(per_seed[cfg.seed])
+    else:
+        from vavlab.report.build import median_kpis
+
+        kpis.update(median_kpis(per_seed))
+    return kpis, per_seed
 
 
 def _write_stages(
