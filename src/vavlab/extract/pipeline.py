@@ -300,107 +300,31 @@ def extract(
     """
     src = deployment_dir(from_dir)
     with run_folder(out_dir, command="extract", inputs=[src / "decisions.parquet"]) as out:
-        decisions, kpis, meta = read_deployment(src)
-        if refine < 0:
-            raise ConfigError(f"refine must be >= 0, got {refine}")
-        design = design_from_metadata(meta)
-        model_path = deployment_model(src)
-        record = read_model_record(model_path) if model_path is not None else None
-        variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
-        features = tree_features(obs_names)
-        # the model's action set: its decisions carry a zone_offset column when it had four actions
-        action_set = "extended" if "zone_offset" in actions_of(decisions.columns) else "paper"
-        exclude = (action_set == "extended") if exclude_own_measurement is None else bool(exclude_own_measurement)
-        specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper, actions=action_set)
-        per_action = action_features(features, tuple(specs), exclude_own_measurement=exclude)
-        data = operating_decisions(decisions, features)
-        min_oa = specs["damper"].low
-        fit_kw: dict[str, Any] = {"n_splits": n_splits, "action_features": per_action}
-        if max_leaves is not None:
-            if max_leaves < 2:
-                raise ConfigError(f"max_leaves must be >= 2, got {max_leaves}")
-            fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
-        recorded = run_spec_from_metadata(meta)
-        run = (recorded.weather_available() if weather is None else recorded).replace(
-            weather=None if weather is None else str(weather), start=start, end=end, seed=seed
+        setup = _setup(
+            src,
+            refine=refine,
+            weather=weather,
+            start=start,
+            end=end,
+            seed=seed,
+            n_splits=n_splits,
+            max_leaves=max_leaves,
+            exclude_own_measurement=exclude_own_measurement,
         )
-        same_period = (run.start, run.end) == (recorded.start, recorded.end) and (
-            weather is None or str(weather) == str(recorded.weather)
-        )
-        raw_inputs = meta.get("inputs")
-        inputs: dict[str, Any] = raw_inputs if isinstance(raw_inputs, dict) else {}
-        base_meta = {
-            "source": str(src),
-            "building": None
-            if design is None
-            else building_record(design, building=inputs.get("building"), observation=variant),
-            "observation_variant": variant,
-            "exclude_own_measurement": exclude,
-            "tree_features": per_action,
-            "seed": seed,
-            "min_oa_damper": min_oa,
-            "teacher_kpis": {
-                k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone") if k in kpis
-            },
-        }
         paths: dict[str, Path] = {}
         refinement = None
         if refine > 0:
-            tctrl = _teacher(teacher, variant, action_set)
-            if tctrl is None:
-                raise ConfigError(
-                    "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
-                    "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
-                    "policy's model.zip; the CLI does this)"
-                )
-            refinement = refine_rules(
-                data,
-                tctrl,
-                specs=specs,
-                features=features,
-                iterations=refine,
-                out_dir=out / "refine",
-                spec=run,
-                teacher_kpis=kpis if (same_period and "energy_total_kWh" in kpis) else None,
-                margin_abs=margin_abs,
-                margin_rel=margin_rel,
-                comfort=comfort,
-                metadata=base_meta,
-                fit_kwargs=fit_kw,
+            refinement = _refine(
+                setup, out, teacher, refine, margin_abs=margin_abs, margin_rel=margin_rel, comfort=comfort
             )
             k = refinement.selected
             book, fits = refinement.books[k], refinement.fits[k]
             paths["refinement"] = write_csv_atomic(out / "refinement.csv", refinement.table, index=False)
             deployed = refinement.decisions[k]
         else:
-            fits = fit_trees(data, specs, features=features, seed=seed, **fit_kw)
-            book = build_rulebook(
-                {a: f.tree for a, f in fits.items()},
-                features,
-                specs,
-                {**base_meta, "n_samples": int(len(data)), "iteration": 0},
-                tree_features={a: f.features for a, f in fits.items()},
-            )
-            deployed = None
-            if deploy:
-                from vavlab.env.observation import decision_table
-                from vavlab.env.run import simulate
-
-                ctrl = rules_controller(book)
-                res = simulate(ctrl, out / "deploy", spec=run, plots=False)
-                deployed = decision_table(ctrl, res.design)
-        metrics = metrics_table(fits)
-        # Table 4 against the teacher's own deployment decisions (differs from "fit" after refinement)
-        x = data[features]
-        pred = book.predict({f: x[f].to_numpy(np.float32).astype(float) for f in features})
-        for i, a in enumerate(book.rulesets):
-            err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
-            mse = float(np.mean(err**2))
-            metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
-                float(np.mean(np.abs(err))),
-                mse,
-                float(np.sqrt(mse)),
-            )
+            book, fits = _one_shot(setup)
+            deployed = _deploy(book, out, setup.run) if deploy else None
+        metrics = _table4(book, fits, setup)
         tradeoff = tradeoff_table(fits)
         book = RuleBook(
             book.features,
@@ -408,21 +332,207 @@ def extract(
             book.rulesets,
             {**book.metadata, "metrics": metrics.set_index("action").to_dict(orient="index")},
         )
-        paths["rules_json"] = save_rules(book, out / "rules.json")
-        paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
-        paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))
-        paths["rules_st"] = write_text_atomic(out / "rules.st", to_structured_text(book))
-        paths.update(write_bas_exports(book, out, ranges={f: (float(x[f].min()), float(x[f].max())) for f in features}))
-        paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
-        paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
-        if figures:
-            for a, p in zip(fits, plot_trees(fits, out)):
-                paths[f"tree_{a}"] = p
+        paths.update(_write_rules(book, fits, metrics, tradeoff, setup, out, figures=figures))
         usage = never = None
         if deployed is not None and len(deployed):
             usage = rule_usage_report(book, deployed)
             never = rules_never_fired(book, deployed)
             paths.update(
-                write_rule_usage(book, deployed, out, figures=figures, start=run.start, end=run.end, training=data)
+                write_rule_usage(
+                    book, deployed, out, figures=figures, start=setup.run.start, end=setup.run.end, training=setup.data
+                )
             )
         return ExtractResult(book, fits, metrics, tradeoff, refinement, usage, never, paths)
+
+
+@dataclass
+class _Setup:
+    """What an extraction works from, read and checked once.
+
+    ``data``: the operating decisions the trees are fitted to; ``features``: the observation's
+    tree features; ``specs``: the action specs; ``fit_kw``: the tree fits' settings (folds,
+    features per action, leaf counts); ``run``: the period of refinement and deployment;
+    ``same_period``: whether it is the deployment's own (then its KPIs are the teacher's);
+    ``base_meta``: the rule books' metadata.
+    """
+
+    decisions: pd.DataFrame
+    kpis: dict[str, Any]
+    variant: str
+    action_set: str
+    features: list[str]
+    specs: dict[str, Any]
+    data: pd.DataFrame
+    fit_kw: dict[str, Any]
+    run: RunSpec
+    same_period: bool
+    base_meta: dict[str, Any]
+    seed: int
+
+
+def _setup(
+    src: Path,
+    *,
+    refine: int,
+    weather: str | Path | None,
+    start: str | None,
+    end: str | None,
+    seed: int,
+    n_splits: int,
+    max_leaves: int | None,
+    exclude_own_measurement: bool | None,
+) -> _Setup:
+    """Read the deployment, check the settings, and derive the observation, actions, data and period.
+
+    Raises ConfigError for a negative ``refine``, ``max_leaves < 2``, or decisions that do not
+    fit the model's observation (:func:`observation_of_deployment`).
+    """
+    decisions, kpis, meta = read_deployment(src)
+    if refine < 0:
+        raise ConfigError(f"refine must be >= 0, got {refine}")
+    design = design_from_metadata(meta)
+    model_path = deployment_model(src)
+    record = read_model_record(model_path) if model_path is not None else None
+    variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
+    features = tree_features(obs_names)
+    # the model's action set: its decisions carry a zone_offset column when it had four actions
+    action_set = "extended" if "zone_offset" in actions_of(decisions.columns) else "paper"
+    exclude = (action_set == "extended") if exclude_own_measurement is None else bool(exclude_own_measurement)
+    specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper, actions=action_set)
+    per_action = action_features(features, tuple(specs), exclude_own_measurement=exclude)
+    data = operating_decisions(decisions, features)
+    fit_kw: dict[str, Any] = {"n_splits": n_splits, "action_features": per_action}
+    if max_leaves is not None:
+        if max_leaves < 2:
+            raise ConfigError(f"max_leaves must be >= 2, got {max_leaves}")
+        fit_kw["leaf_counts"] = [n for n in LEAF_COUNTS if n < max_leaves] + [max_leaves]
+    recorded = run_spec_from_metadata(meta)
+    run = (recorded.weather_available() if weather is None else recorded).replace(
+        weather=None if weather is None else str(weather), start=start, end=end, seed=seed
+    )
+    same_period = (run.start, run.end) == (recorded.start, recorded.end) and (
+        weather is None or str(weather) == str(recorded.weather)
+    )
+    raw_inputs = meta.get("inputs")
+    inputs: dict[str, Any] = raw_inputs if isinstance(raw_inputs, dict) else {}
+    base_meta = {
+        "source": str(src),
+        "building": None
+        if design is None
+        else building_record(design, building=inputs.get("building"), observation=variant),
+        "observation_variant": variant,
+        "exclude_own_measurement": exclude,
+        "tree_features": per_action,
+        "seed": seed,
+        "min_oa_damper": specs["damper"].low,
+        "teacher_kpis": {
+            k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone") if k in kpis
+        },
+    }
+    return _Setup(
+        decisions, kpis, variant, action_set, features, specs, data, fit_kw, run, same_period, base_meta, seed
+    )
+
+
+def _refine(
+    setup: _Setup,
+    out: Path,
+    teacher: Any,
+    refine: int,
+    *,
+    margin_abs: float,
+    margin_rel: float,
+    comfort: ComfortBounds | None,
+) -> RefineResult:
+    """The closed-loop (DAgger) refinement of ``refine`` iterations into ``out/refine`` (needs the teacher)."""
+    tctrl = _teacher(teacher, setup.variant, setup.action_set)
+    if tctrl is None:
+        raise ConfigError(
+            "refine > 0 needs the teacher (DRL) policy to label the visited states. Fix: pass "
+            "teacher=... (vavlab.controllers.deployment_teacher(from_dir) for a folder with the "
+            "policy's model.zip; the CLI does this)"
+        )
+    kpis = setup.kpis
+    return refine_rules(
+        setup.data,
+        tctrl,
+        specs=setup.specs,
+        features=setup.features,
+        iterations=refine,
+        out_dir=out / "refine",
+        spec=setup.run,
+        teacher_kpis=kpis if (setup.same_period and "energy_total_kWh" in kpis) else None,
+        margin_abs=margin_abs,
+        margin_rel=margin_rel,
+        comfort=comfort,
+        metadata=setup.base_meta,
+        fit_kwargs=setup.fit_kw,
+    )
+
+
+def _one_shot(setup: _Setup) -> tuple[RuleBook, dict[str, TreeFit]]:
+    """The paper's one-shot extraction: one tree per action on the deployment's decisions, and its rules."""
+    fits = fit_trees(setup.data, setup.specs, features=setup.features, seed=setup.seed, **setup.fit_kw)
+    book = build_rulebook(
+        {a: f.tree for a, f in fits.items()},
+        setup.features,
+        setup.specs,
+        {**setup.base_meta, "n_samples": int(len(setup.data)), "iteration": 0},
+        tree_features={a: f.features for a, f in fits.items()},
+    )
+    return book, fits
+
+
+def _deploy(book: RuleBook, out: Path, run: RunSpec) -> pd.DataFrame:
+    """Simulate the rules once in ``out/deploy`` (no plots); their decision table."""
+    from vavlab.env.observation import decision_table
+    from vavlab.env.run import simulate
+
+    ctrl = rules_controller(book)
+    res = simulate(ctrl, out / "deploy", spec=run, plots=False)
+    return decision_table(ctrl, res.design)
+
+
+def _table4(book: RuleBook, fits: dict[str, TreeFit], setup: _Setup) -> pd.DataFrame:
+    """The trees' metrics (Table 4), with the rules' errors on the teacher's own deployment decisions
+    (``teacher_data_*``; they differ from ``fit_*`` after refinement)."""
+    metrics = metrics_table(fits)
+    data, features, specs = setup.data, setup.features, setup.specs
+    x = data[features]
+    pred = book.predict({f: x[f].to_numpy(np.float32).astype(float) for f in features})
+    for i, a in enumerate(book.rulesets):
+        err = pred[a] - specs[a].clamp(data[a].to_numpy(float))
+        mse = float(np.mean(err**2))
+        metrics.loc[i, ["teacher_data_mae", "teacher_data_mse", "teacher_data_rmse"]] = (
+            float(np.mean(np.abs(err))),
+            mse,
+            float(np.sqrt(mse)),
+        )
+    return metrics
+
+
+def _write_rules(
+    book: RuleBook,
+    fits: dict[str, TreeFit],
+    metrics: pd.DataFrame,
+    tradeoff: pd.DataFrame,
+    setup: _Setup,
+    out: Path,
+    *,
+    figures: bool,
+) -> dict[str, Path]:
+    """The rule book and its exports, the tree tables and (``figures``) the tree figures; paths by role."""
+    x = setup.data[setup.features]
+    paths: dict[str, Path] = {}
+    paths["rules_json"] = save_rules(book, out / "rules.json")
+    paths["rules_md"] = write_text_atomic(out / "rules.md", to_markdown(book))
+    paths["rules_py"] = write_text_atomic(out / "rules.py", to_python(book))
+    paths["rules_st"] = write_text_atomic(out / "rules.st", to_structured_text(book))
+    ranges = {f: (float(x[f].min()), float(x[f].max())) for f in setup.features}
+    paths.update(write_bas_exports(book, out, ranges=ranges))
+    paths["tree_metrics"] = write_csv_atomic(out / "tree_metrics.csv", metrics, index=False)
+    paths["tree_tradeoff"] = write_csv_atomic(out / "tree_tradeoff.csv", tradeoff, index=False)
+    if figures:
+        for a, p in zip(fits, plot_trees(fits, out)):
+            paths[f"tree_{a}"] = p
+    return paths
