@@ -731,58 +731,25 @@ def run_protocol(
         trials_dir = layout.trials_dir(out)
         trains = train_trials(p)
         bases = baseline_trials(p)
-        n_val = sum(len(checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)) for t in trains)
-        total = len(trains) + len(bases) + n_val + len(trains) * len(p.tests)
+        total = _trial_count(p, trains, bases)
         write_json_atomic(
             out / layout.PROTOCOL_FILE,
             {"settings": p.as_dict(), "trials": [{"trial_id": t.trial_id, **t.inputs()} for t in trains + bases]},
         )
-        skipped: list[str] = []
-        outcomes: dict[str, dict[str, Any]] = {}
-        blocked: dict[str, tuple[ProtocolTrial, str]] = {}
-        bar = TrialProgress(total, desc="vavlab protocol", enabled=progress)
-        wave = {"engine": engine, "jobs": jobs, "bar": bar, "skipped": skipped, "outcomes": outcomes}
+        waves = _Waves(trials_dir, TrialProgress(total, desc="vavlab protocol", enabled=progress), engine, jobs)
         try:
-            bar.set_wave("training and baselines")
-            _run_wave(trains + bases, trials_dir, **wave)  # type: ignore[arg-type]
-
-            validations: list[ProtocolTrial] = []
-            for t in trains:
-                folder = trials_dir / t.trial_id
-                done = completed(t, folder)
-                eps = checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)
-                for ep in eps:
-                    v = deployment_trial("validation", t, folder, ep, "validation", p.validation)
-                    if done is None:
-                        blocked[v.trial_id] = (v, f"training trial {t.trial_id} failed")
-                    else:
-                        validations.append(v)
-            bar.skip(len(blocked))
-            bar.set_wave("validation")
-            _run_wave(validations, trials_dir, **wave)  # type: ignore[arg-type]
-
-            selection: dict[str, Any] = {}
-            tests_todo: list[ProtocolTrial] = []
-            for t in trains:
-                key = f"{t.row}/s{t.seed}"
-                selection[key], reason = _select(t, [v for v in validations if v.source == t.trial_id], trials_dir, p)
-                chosen = selection[key]["checkpoint"]
-                for period, spec in p.tests.items():
-                    folder = trials_dir / t.trial_id
-                    if chosen is None:
-                        # no checkpoint was selected: record the test as not run, with the reason
-                        not_run = ProtocolTrial(kind="test", row=t.row, period=period, spec=spec, seed=t.seed)
-                        blocked[not_run.trial_id] = (not_run, reason)
-                    else:
-                        tests_todo.append(deployment_trial("test", t, folder, chosen, period, spec))
+            waves.run("training and baselines", trains + bases)
+            validations = _validation_trials(p, trains, trials_dir, waves.blocked)
+            waves.bar.skip(len(waves.blocked))
+            waves.run("validation", validations)
+            selection, tests_todo = _select_and_plan_tests(p, trains, validations, trials_dir, waves.blocked)
             write_json_atomic(out / layout.SELECTION_FILE, selection)
-            bar.skip(len(trains) * len(p.tests) - len(tests_todo))
-            bar.set_wave("test")
-            _run_wave(tests_todo, trials_dir, **wave)  # type: ignore[arg-type]
+            waves.bar.skip(len(trains) * len(p.tests) - len(tests_todo))
+            waves.run("test", tests_todo)
         finally:
-            bar.close()
+            waves.bar.close()
         all_trials = trains + bases + validations + tests_todo
-        table, summary = write_outputs(out, p, all_trials, list(blocked.values()), selection, trials_dir)
+        table, summary = write_outputs(out, p, all_trials, list(waves.blocked.values()), selection, trials_dir)
     failed = table.loc[table["status"] != "done", "trial_id"].tolist()
     return ProtocolResult(
         out_dir=Path(out),
@@ -790,8 +757,88 @@ def run_protocol(
         table=table,
         summary=summary,
         selection=selection,
-        skipped=skipped,
+        skipped=waves.skipped,
         failed=failed,
         wall_time_s=time.perf_counter() - t0,
-        outcomes=outcomes,
+        outcomes=waves.outcomes,
     )
+
+
+def _trial_count(p: _Plan, trains: Sequence[ProtocolTrial], bases: Sequence[ProtocolTrial]) -> int:
+    """Trials of the whole protocol: training, baselines, validation deployments, test deployments."""
+    n_val = sum(len(checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)) for t in trains)
+    return len(trains) + len(bases) + n_val + len(trains) * len(p.tests)
+
+
+@dataclass
+class _Waves:
+    """The waves of a protocol run and what they found: trials skipped (complete), outcomes, trials blocked.
+
+    ``blocked``: trial id -> (the trial, why it cannot run: a failed training, no checkpoint selected).
+    """
+
+    trials_dir: Path
+    bar: TrialProgress
+    engine: str
+    jobs: int
+    skipped: list[str] = field(default_factory=list)
+    outcomes: dict[str, dict[str, Any]] = field(default_factory=dict)
+    blocked: dict[str, tuple[ProtocolTrial, str]] = field(default_factory=dict)
+
+    def run(self, name: str, trials: Sequence[ProtocolTrial]) -> None:
+        """Wave ``name``: the trials not complete yet (:func:`_run_wave`)."""
+        self.bar.set_wave(name)
+        _run_wave(
+            trials,
+            self.trials_dir,
+            engine=self.engine,
+            jobs=self.jobs,
+            bar=self.bar,
+            skipped=self.skipped,
+            outcomes=self.outcomes,
+        )
+
+
+def _validation_trials(
+    p: _Plan, trains: Sequence[ProtocolTrial], trials_dir: Path, blocked: dict[str, tuple[ProtocolTrial, str]]
+) -> list[ProtocolTrial]:
+    """The validation deployments of each training trial's checkpoints; those of a failed training go
+    to ``blocked``."""
+    validations: list[ProtocolTrial] = []
+    for t in trains:
+        folder = trials_dir / t.trial_id
+        done = completed(t, folder)
+        eps = checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)
+        for ep in eps:
+            v = deployment_trial("validation", t, folder, ep, "validation", p.validation)
+            if done is None:
+                blocked[v.trial_id] = (v, f"training trial {t.trial_id} failed")
+            else:
+                validations.append(v)
+    return validations
+
+
+def _select_and_plan_tests(
+    p: _Plan,
+    trains: Sequence[ProtocolTrial],
+    validations: Sequence[ProtocolTrial],
+    trials_dir: Path,
+    blocked: dict[str, tuple[ProtocolTrial, str]],
+) -> tuple[dict[str, Any], list[ProtocolTrial]]:
+    """``(selection, tests)``: per training trial the checkpoint selected on validation, and its test
+    deployments on every test period (without a selected checkpoint: blocked, with the reason)."""
+    selection: dict[str, Any] = {}
+    tests_todo: list[ProtocolTrial] = []
+    for t in trains:
+        key = f"{t.row}/s{t.seed}"
+        selection[key], reason = _select(t, [v for v in validations if v.source == t.trial_id], trials_dir, p)
+        chosen = selection[key]["checkpoint"]
+        for period, spec in p.tests.items():
+            folder = trials_dir / t.trial_id
+            if chosen is None:
+                # no checkpoint was selected: record the test as not run, with the reason
+                not_run = ProtocolTrial(kind="test", row=t.row, period=period, spec=spec, seed=t.seed)
+                blocked[not_run.trial_id] = (not_run, reason)
+            else:
+                tests_todo.append(deployment_trial("test", t, folder, chosen, period, spec))
+    return selection, tests_todo
