@@ -4,7 +4,7 @@ The protocol, fixed before any test number is looked at:
 
 1. **train** every preset × seed on the training period (default 1–31 July, Chicago O'Hare
    TMY3) with :func:`vavlab.rl.train.train` and the preset's settings
-   (:data:`vavlab.rl.train.PRESETS`; ``episodes`` overrides the preset's episode count);
+   (:data:`vavlab.rl.presets.PRESETS`; ``episodes`` overrides the preset's episode count);
 2. **validate**: deploy every checkpoint (``select_every=k``: every k-th, the last always) on
    the validation period (default 1–30 June, Chicago), never used for testing, and **select**
    the best one (:func:`vavlab.protocol.select.select_checkpoint`: lowest energy among those
@@ -141,9 +141,9 @@ class LearnedRow:
     Attributes
     ----------
     preset : str
-        Training preset (:data:`vavlab.rl.train.PRESETS`).
+        Training preset (:data:`vavlab.rl.presets.PRESETS`).
     overrides : mapping
-        :class:`vavlab.rl.train.TrainConfig` fields set on top of the preset (typed values, e.g.
+        :class:`vavlab.rl.config.TrainConfig` fields set on top of the preset (typed values, e.g.
         ``{"actions": "extended", "comfort_weight": 50.0}``): ablations and variants of a recipe.
     label : str, optional
         Row name (default: the preset's name, then ``+key=value`` per override).
@@ -678,7 +678,7 @@ def run_protocol(
     out_dir : path
         Protocol folder (created; locked while running, ``INCOMPLETE`` until it ends).
     presets : sequence
-        Learned rows, one each: training preset names (:data:`vavlab.rl.train.PRESETS`),
+        Learned rows, one each: training preset names (:data:`vavlab.rl.presets.PRESETS`),
         ``(preset, overrides)`` or ``(label, preset, overrides)`` tuples, or :class:`LearnedRow`
         (a preset with some settings overridden: recipe variants and ablations).
     seeds : sequence of int

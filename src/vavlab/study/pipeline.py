@@ -320,7 +320,7 @@ def _search(config: StudyConfig, jobs: int, progress: bool) -> Callable[[Path], 
 
 
 def train_config(config: StudyConfig, preset: str = "paper"):
-    """The :class:`vavlab.rl.train.TrainConfig` of a study's ``preset`` (``"paper"``: the paper's
+    """The :class:`vavlab.rl.config.TrainConfig` of a study's ``preset`` (``"paper"``: the paper's
     SAC settings; ``"vavlab"``: the project's recipe), on the study's period."""
     from vavlab.rl.config import TrainConfig
 
