@@ -3,7 +3,9 @@
 :class:`RunSpec` holds the period, weather, building, time steps, forecast error and seed of
 a run. It is written whole into each run's ``metadata.json`` (``"run_spec"``) and read back
 whole (:meth:`RunSpec.from_dict`) by rule extraction, refinement and the study.
-:func:`parse_month_day` is the one parser of the ``MM-DD`` dates it holds.
+:class:`Period` is the one type of a simulation period (first and last day, both included):
+:meth:`Period.of` turns every form a user writes (``"07-01..07-31"``, ``("07-01", "07-31")``,
+a Period) into it. :func:`parse_month_day` is the one parser of the ``MM-DD`` dates they hold.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 SIZING_METHODS = ("auto", "loads", "ach")
 
 _MONTH_DAY = re.compile(r"\s*(\d{1,2})-(\d{1,2})\s*")
+_PERIOD_TEXT = re.compile(r"\s*(\d{1,2}-\d{1,2})\s*(?:\.\.\s*(\d{1,2}-\d{1,2})\s*)?")
 
 
 def parse_month_day(text: str, what: str = "date", *, year: int = MODEL_YEAR) -> date:
@@ -46,13 +49,108 @@ def parse_month_day(text: str, what: str = "date", *, year: int = MODEL_YEAR) ->
 
 
 @dataclass(frozen=True)
+class Period:
+    """A simulation period: first and last day ``MM-DD`` of :data:`MODEL_YEAR`, both included.
+
+    ``Period("07-01", "07-31")`` is July (31 days). The days are checked (calendar dates of the
+    non-leap :data:`MODEL_YEAR`, ``end`` on or after ``start``) and kept zero-padded (``"7-1"``
+    becomes ``"07-01"``). ``str(period)`` is its text ``"07-01..07-31"``, read back by
+    :meth:`parse`; :meth:`as_tuple` is its ``(start, end)`` pair. :meth:`of` is the one
+    conversion of user input (a Period, its text or a pair).
+
+    Raises
+    ------
+    ConfigError
+        A day that is not ``MM-DD`` or not a calendar date, or an end before the start.
+    """
+
+    start: str
+    end: str
+
+    def __post_init__(self) -> None:
+        first, last = parse_month_day(self.start, "start"), parse_month_day(self.end, "end")
+        if last < first:
+            raise ConfigError(
+                f"end date {self.end} is before start date {self.start}. Fix: give an end on or after the start"
+            )
+        object.__setattr__(self, "start", f"{first:%m-%d}")
+        object.__setattr__(self, "end", f"{last:%m-%d}")
+
+    @classmethod
+    def parse(cls, text: str) -> Period:
+        """Read ``"MM-DD..MM-DD"`` (both days included) or ``"MM-DD"`` (that one day).
+
+        Raises
+        ------
+        ConfigError
+            Text of another form, a day that is not a calendar date, an end before the start.
+        """
+        match = _PERIOD_TEXT.fullmatch(text) if isinstance(text, str) else None
+        if match is None:
+            raise ConfigError(
+                f"period {text!r} is not 'MM-DD..MM-DD' (or 'MM-DD' for one day). Fix: e.g. \"07-03..07-05\""
+            )
+        start, end = match.group(1), match.group(2) or match.group(1)
+        try:
+            return cls(start, end)
+        except ConfigError as exc:
+            raise ConfigError(f"period {text!r}: {exc}") from None
+
+    @classmethod
+    def of(cls, value: Period | str | tuple[str, str] | list[str]) -> Period:
+        """``value`` as a Period: a Period itself, its text (:meth:`parse`) or a ``(start, end)`` pair.
+
+        Raises
+        ------
+        ConfigError
+            None of these forms, or days that are not a period (see :class:`Period`).
+        """
+        if isinstance(value, Period):
+            return value
+        if isinstance(value, str):
+            return cls.parse(value)
+        if isinstance(value, (tuple, list)) and len(value) == 2:
+            return cls(value[0], value[1])
+        raise ConfigError(
+            f"period {value!r} is not a period. Fix: give \"MM-DD..MM-DD\", a (start, end) pair of "
+            "MM-DD days or a vavlab.spec.Period"
+        )
+
+    @property
+    def first(self) -> date:
+        """The first day, a date of :data:`MODEL_YEAR`."""
+        return parse_month_day(self.start, "start")
+
+    @property
+    def last(self) -> date:
+        """The last day, a date of :data:`MODEL_YEAR`."""
+        return parse_month_day(self.end, "end")
+
+    @property
+    def days(self) -> int:
+        """Number of days, both ends included (``07-01..07-31``: 31)."""
+        return (self.last - self.first).days + 1
+
+    def overlaps(self, other: Period) -> bool:
+        """Whether the two periods share a day."""
+        return self.first <= other.last and other.first <= self.last
+
+    def as_tuple(self) -> tuple[str, str]:
+        """``(start, end)``."""
+        return self.start, self.end
+
+    def __str__(self) -> str:
+        return f"{self.start}..{self.end}"
+
+
+@dataclass(frozen=True)
 class RunSpec:
     """Settings of one run (defaults: the paper's July in Chicago, the generated small office).
 
     Attributes
     ----------
     start, end : str
-        First and last day ``MM-DD`` (inclusive).
+        First and last day ``MM-DD`` (inclusive); :attr:`period` is them as a :class:`Period`.
     weather : str, optional
         EPW file (None: Chicago O'Hare TMY3 of the EnergyPlus install).
     building : str, optional
@@ -94,11 +192,7 @@ class RunSpec:
             value = getattr(self, name)
             if value is not None and not isinstance(value, str):
                 object.__setattr__(self, name, str(value))
-        first, last = self.period
-        if last < first:
-            raise ConfigError(
-                f"end date {self.end} is before start date {self.start}. Fix: give an end on or after the start"
-            )
+        Period(self.start, self.end)  # calendar days, end on or after start
         if not self.hvac_step_s > 0:
             raise ConfigError(f"hvac_step_s must be > 0 s, got {self.hvac_step_s}")
         if self.timesteps_per_hour not in VALID_TIMESTEPS:
@@ -127,9 +221,14 @@ class RunSpec:
         return "ach" if self.building is None else "loads"
 
     @property
-    def period(self) -> tuple[date, date]:
-        """(first day, last day) in :data:`MODEL_YEAR`."""
-        return parse_month_day(self.start, "start"), parse_month_day(self.end, "end")
+    def period(self) -> Period:
+        """The :class:`Period` of :attr:`start` and :attr:`end`."""
+        return Period(self.start, self.end)
+
+    def with_period(self, period: Period | str | tuple[str, str]) -> RunSpec:
+        """A copy over ``period`` (anything :meth:`Period.of` reads), every other field kept."""
+        p = Period.of(period)
+        return replace(self, start=p.start, end=p.end)
 
     def replace(self, **changes: Any) -> RunSpec:
         """A copy with ``changes`` (``None`` values are ignored: "keep mine")."""

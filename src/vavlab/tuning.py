@@ -45,10 +45,10 @@ from vavlab.errors import ConfigError, InputError
 from vavlab.io.results import run_metadata, write_csv_atomic, write_json_atomic, write_parquet_atomic
 from vavlab.io.runfolder import run_folder
 from vavlab.parallel import check_jobs, run_jobs
-from vavlab.spec import RunSpec
+from vavlab.spec import Period, RunSpec
 
 #: The validation period of the evaluation protocol (tuning and selection only).
-VALIDATION = ("06-01", "06-30")
+VALIDATION = Period("06-01", "06-30")
 
 #: KPIs recorded per evaluation.
 KPI_NAMES = ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone", "ventilation_deficit_share")
@@ -382,7 +382,7 @@ def tune_search(
     """
     from tqdm.auto import tqdm
 
-    spec = (spec or RunSpec(start=VALIDATION[0], end=VALIDATION[1])).replace(seed=seed)
+    spec = (spec or RunSpec().with_period(VALIDATION)).replace(seed=seed)
     settings = SearchSettings(popsize=popsize, sigma0=sigma0, seed=seed, penalty=penalty or ComfortPenalty())
     if isinstance(budget, bool) or int(budget) != budget or budget < popsize:
         raise ConfigError(

@@ -14,7 +14,7 @@ from vavlab.energyplus.errors import EnergyPlusRunError, UnknownNameError
 from vavlab.errors import ConfigError, VavlabError
 from vavlab.extract.rules import action_specs
 from vavlab.hvac.chiller import X_RANGE
-from vavlab.spec import RunSpec, parse_month_day
+from vavlab.spec import Period, RunSpec, parse_month_day
 
 
 def test_parse_month_day_one_grammar():
@@ -46,7 +46,8 @@ def test_run_spec_round_trip_and_checks():
     with pytest.raises(ConfigError, match="does not have exactly the fields"):
         RunSpec.from_dict({**data, "episodes": 3})
     assert spec.replace(start=None, end="07-06").end == "07-06" and spec.replace(start=None).start == "07-03"
-    assert spec.period == (date(2017, 7, 3), date(2017, 7, 5))
+    assert spec.period == Period("07-03", "07-05")
+    assert (spec.period.first, spec.period.last) == (date(2017, 7, 3), date(2017, 7, 5))
     with pytest.raises(ConfigError, match="end date 07-02 is before start date 07-05"):
         RunSpec(start="07-05", end="07-02")
     with pytest.raises(ConfigError, match="timesteps_per_hour must be one of"):

@@ -48,7 +48,8 @@ def check_period(weather: Weather, spec: RunSpec) -> None:
     ConfigError
         A day of the period is missing from the weather file.
     """
-    for day, label in zip(spec.period, (spec.start, spec.end)):
+    period = spec.period
+    for day, label in zip((period.first, period.last), (spec.start, spec.end)):
         if not weather.has_date(day.month, day.day):
             raise ConfigError(
                 f"date {label} is outside the weather file {weather.path.name}. "

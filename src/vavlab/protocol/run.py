@@ -319,8 +319,7 @@ def _same_place(a: RunSpec, b: RunSpec) -> bool:
 
 
 def _overlap(a: RunSpec, b: RunSpec) -> bool:
-    (a0, a1), (b0, b1) = a.period, b.period
-    return _same_place(a, b) and a0 <= b1 and b0 <= a1
+    return _same_place(a, b) and a.period.overlaps(b.period)
 
 
 def _digests(spec: RunSpec) -> dict[str, str]:

@@ -65,7 +65,7 @@ from vavlab.io.layout import (
 from vavlab.io.results import atomic_path, write_json_atomic
 from vavlab.io.runfolder import run_folder
 from vavlab.io.stages import StageRecord, file_digest, run_stage
-from vavlab.spec import RunSpec
+from vavlab.spec import Period, RunSpec
 
 __all__ = [  # BASELINE_STAGES, SEED_STAGES, STAGES: vavlab.io.layout's
     "BASELINE_STAGES",
@@ -113,6 +113,11 @@ class StudyConfig:
         DAgger refinement iterations of the rules (0 = none; the paper has none).
     quick : bool
         Whether this is the short demo configuration (recorded in the report).
+    validation : Period
+        The validation period of the search tuning (default 06-01..06-30); anything
+        :meth:`vavlab.spec.Period.of` reads (``"06-01..06-30"``, ``("06-01", "06-30")``).
+    search_budget, search_popsize : int
+        CMA-ES evaluations and candidates per generation of the search tuning.
     """
 
     run: RunSpec = field(default_factory=RunSpec)
@@ -120,14 +125,14 @@ class StudyConfig:
     vavlab_episodes: int = 4
     refine: int = 2
     quick: bool = False
-    validation: tuple[str, str] = ("06-01", "06-30")
+    validation: Period = Period("06-01", "06-30")
     search_budget: int = 48
     search_popsize: int = 8
 
     #: The short demo's period.
-    QUICK_PERIOD = ("07-03", "07-05")
+    QUICK_PERIOD = Period("07-03", "07-05")
     #: The short demo's validation period (the search is tuned on it) and search budget.
-    QUICK_VALIDATION = ("06-05", "06-07")
+    QUICK_VALIDATION = Period("06-05", "06-07")
     QUICK_SEARCH = (4, 2)
 
     @classmethod
@@ -150,7 +155,7 @@ class StudyConfig:
             if quick
             else {}
         )
-        run_fields: dict[str, Any] = dict(zip(("start", "end"), cls.QUICK_PERIOD)) if quick else {}
+        run_fields: dict[str, Any] = dict(zip(("start", "end"), cls.QUICK_PERIOD.as_tuple())) if quick else {}
         run_names = set(RunSpec.__dataclass_fields__)
         for key, value in overrides.items():
             (run_fields if key in run_names else base)[key] = value
@@ -170,7 +175,7 @@ class StudyConfig:
                 f"search_popsize must be >= 2 and search_budget >= search_popsize, got "
                 f"{self.search_popsize} and {self.search_budget}"
             )
-        object.__setattr__(self, "validation", tuple(self.validation))
+        object.__setattr__(self, "validation", Period.of(self.validation))
         if self.run.weather is not None and not Path(self.run.weather).is_file():
             raise InputFileError(
                 f"weather file {self.run.weather} does not exist. Fix: give an EPW file path, "
@@ -285,8 +290,7 @@ def _baseline(name: str, config: StudyConfig, progress: bool) -> Callable[[Path]
 
 def validation_spec(config: StudyConfig) -> RunSpec:
     """The validation runs of a study: its weather, building and steps over ``config.validation``."""
-    start, end = config.validation
-    return replace(config.run, start=start, end=end)
+    return config.run.with_period(config.validation)
 
 
 def _search(config: StudyConfig, jobs: int, progress: bool) -> Callable[[Path], dict[str, Any]]:
@@ -701,7 +705,7 @@ def _baseline_stages(study: _Study, jobs: int) -> None:
     study.stage("reference", {**common}, _baseline("reference", cfg, progress))
     search_inputs = {
         **common,
-        "validation": list(cfg.validation),
+        "validation": list(cfg.validation.as_tuple()),  # the stage input hash of earlier versions
         "budget": cfg.search_budget,
         "popsize": cfg.search_popsize,
     }
@@ -813,7 +817,7 @@ def _write_stages(
     seeds: list[int] | None = None,
 ) -> None:
     data: dict[str, Any] = {
-        "config": asdict(cfg),
+        "config": {**asdict(cfg), "validation": list(cfg.validation.as_tuple())},  # the pair, as before
         "stages": {
             n: {
                 "wall_time_s": r.wall_time_s,

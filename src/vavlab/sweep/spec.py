@@ -11,7 +11,7 @@ A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian pr
     seed = [0, 1, 2, 3, 4]
 
     [fixed]
-    period = "07-03..07-05"             # MM-DD..MM-DD, both days included
+    period = "07-03..07-05"             # MM-DD..MM-DD, both days included (vavlab.spec.Period)
     hvac_step_s = 60.0
 
     [presets.short]                     # TrainConfig fields (vavlab.rl.config), drl only
@@ -37,7 +37,6 @@ Baselines ignore training presets: a2006/g36 trials are not repeated per preset.
 from __future__ import annotations
 
 import itertools
-import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
@@ -48,6 +47,7 @@ from vavlab.control.hybrid import ACTION_SETS
 from vavlab.errors import ConfigError, InputFileError
 from vavlab.io.layout import trial_name
 from vavlab.io.stages import file_digest, inputs_hash
+from vavlab.spec import Period
 
 AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
 FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
@@ -56,8 +56,6 @@ CONTROLLERS = ("a2006", "g36", "drl")
 PAPER_PRESET = "paper"
 #: Columns that identify a group of trials that differ only by seed.
 GROUP_COLUMNS = ("controller", "preset", "weather", "building", "period")
-
-_PERIOD = re.compile(r"^\s*(\d{2}-\d{2})\s*\.\.\s*(\d{2}-\d{2})\s*$")
 
 
 class SweepSpecError(ConfigError):
@@ -117,8 +115,9 @@ class Trial:
     digests: Mapping[str, str] = field(default_factory=dict)
 
     @property
-    def period(self) -> str:
-        return f"{self.start}..{self.end}"
+    def period(self) -> Period:
+        """The trial's :class:`~vavlab.spec.Period` (its text is the ``period`` column of the tables)."""
+        return Period(self.start, self.end)
 
     def inputs(self) -> dict[str, Any]:
         """JSON-able inputs: the trial's identity (its hash names its folder)."""
@@ -145,7 +144,7 @@ class Trial:
 
     def group(self) -> tuple[str, ...]:
         """The trial's group: every axis but the seed."""
-        return (self.controller, self.preset or "-", self.weather_label, self.building_label, self.period)
+        return (self.controller, self.preset or "-", self.weather_label, self.building_label, str(self.period))
 
 
 @dataclass(frozen=True)
@@ -156,7 +155,7 @@ class SweepSpec:
     ----------
     name : str
     axes : dict
-        Axis name -> tuple of values (the raw values of the spec, validated).
+        Axis name -> tuple of values (the values of the spec, validated; ``period``: :class:`~vavlab.spec.Period`).
     fixed : dict
         Fixed settings.
     presets : dict
@@ -185,17 +184,13 @@ def _as_list(name: str, value: Any) -> list[Any]:
     return value
 
 
-def _period(value: Any) -> tuple[str, str]:
-    m = _PERIOD.match(value) if isinstance(value, str) else None
-    if m is None:
+def _period(value: Any) -> Period:
+    if not isinstance(value, str):
         raise SweepSpecError(f"period {value!r} is not 'MM-DD..MM-DD'. Fix: e.g. period = \"07-03..07-05\"")
-    from vavlab.sweep.trial import check_period_text
-
     try:
-        check_period_text(m.group(1), m.group(2))
-    except ValueError as exc:
-        raise SweepSpecError(f"period {value!r}: {exc}") from None
-    return m.group(1), m.group(2)
+        return Period.parse(value)
+    except ConfigError as exc:
+        raise SweepSpecError(str(exc)) from None
 
 
 def _controller(value: Any) -> str:
@@ -295,8 +290,7 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
             )
     if any(p is not None for p in values["preset"]) and "drl" not in values["controller"]:
         raise SweepSpecError('presets are training settings: they need controller "drl" in the sweep')
-    for v in values["period"]:
-        _period(v)
+    values["period"] = [_period(v) for v in values["period"]]
     for kind in ("weather", "building"):
         for v in values[kind]:
             _resolve_file(kind, v, base)
@@ -356,7 +350,6 @@ def expand(spec: SweepSpec) -> list[Trial]:
             label = f"{preset}+extended" if train.get("actions", "paper") == "extended" else preset
         wpath, wlabel = _resolve_file("weather", weather, spec.base_dir)
         bpath, blabel = _resolve_file("building", building, spec.base_dir)
-        start, end = _period(period)
         trial = Trial(
             controller=controller,
             preset=label,
@@ -365,8 +358,8 @@ def expand(spec: SweepSpec) -> list[Trial]:
             building=bpath,
             weather_label=wlabel,
             building_label=blabel,
-            start=start,
-            end=end,
+            start=period.start,
+            end=period.end,
             hvac_step_s=float(spec.fixed.get("hvac_step_s", 60.0)),
             timesteps_per_hour=int(spec.fixed.get("timesteps_per_hour", 12)),
             forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),

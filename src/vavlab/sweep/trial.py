@@ -51,11 +51,10 @@ def weather_search_dir() -> Path:
 
 
 def check_period_text(start: str, end: str) -> None:
-    """Raise ValueError unless ``start``/``end`` are calendar dates ``MM-DD`` with end >= start."""
-    from vavlab.spec import parse_month_day
+    """Raise ConfigError unless ``start``/``end`` are a :class:`vavlab.spec.Period` (calendar days, end >= start)."""
+    from vavlab.spec import Period
 
-    if parse_month_day(end, "end") < parse_month_day(start, "start"):
-        raise ConfigError(f"end {end} is before start {start}")
+    Period(start, end)
 
 
 def check_preset(overrides: dict[str, Any]) -> None:
