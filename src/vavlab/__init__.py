@@ -256,12 +256,13 @@ _LAZY = {
     "extract_rules": "vavlab.api",
     "Result": "vavlab.env.run",
     "RunSpec": "vavlab.spec",
+    "Period": "vavlab.spec",
 }
 
 
 def __getattr__(name: str) -> Any:
-    """``vavlab.run``, ``vavlab.train``, ``vavlab.extract_rules``, ``vavlab.Result`` and
-    ``vavlab.RunSpec``, imported on first use (PEP 562): ``import vavlab`` itself stays cheap."""
+    """``vavlab.run``, ``vavlab.train``, ``vavlab.extract_rules``, ``vavlab.Result``,
+    ``vavlab.RunSpec`` and ``vavlab.Period``, imported on first use (PEP 562): ``import vavlab`` itself stays cheap."""
     if name in _LAZY:
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'vavlab' has no attribute {name!r}")

@@ -25,7 +25,7 @@ from vavlab.controllers import make_controller
 from vavlab.env.run import Result, run_closed_loop
 from vavlab.errors import ConfigError, InputError, InputTypeError
 from vavlab.io.results import write_json_atomic, write_parquet_atomic
-from vavlab.spec import RunSpec
+from vavlab.spec import Period, RunSpec
 
 if TYPE_CHECKING:
     import numpy as np
@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from vavlab.rl.config import TrainConfig
     from vavlab.rl.train import TrainResult
 
-__all__ = ["Result", "RunSpec", "extract_rules", "run", "train"]
+__all__ = ["Period", "Result", "RunSpec", "extract_rules", "run", "train"]
 
 #: The training preset of :func:`train` without a ``config`` (the default of ``vavlab train --preset``).
 DEFAULT_PRESET = "vavlab"
@@ -207,6 +207,7 @@ def extract_rules(
     deploy: bool = False,
     exclude_own_measurement: bool | None = None,
     spec: RunSpec | None = None,
+    period: Period | str | tuple[str, str] | None = None,
 ) -> ExtractResult:
     """Extract IF-THEN rules from a DRL deployment: ``vavlab extract`` in Python.
 
@@ -241,6 +242,9 @@ def extract_rules(
         (:func:`vavlab.controllers.deployment_teacher`); a frame source needs it for ``refine``.
     weather, start, end : optional
         Weather and period of the refinement and ``deploy`` runs (default: the deployment's).
+    period : Period, str or (start, end), optional
+        The same period in one argument (anything :meth:`vavlab.spec.Period.of` reads, e.g.
+        ``"07-10..07-12"``); not with ``start``/``end``.
     seed : int
         CV fold shuffle and simulation seed (default 0).
     max_leaves : int, optional
@@ -270,9 +274,18 @@ def extract_rules(
     InputFileError
         A folder without ``decisions.parquet``.
     ConfigError
-        ``refine > 0`` without a teacher (no model found), settings out of range.
+        ``refine > 0`` without a teacher (no model found), settings out of range, ``period``
+        together with ``start``/``end``.
     """
     import pandas as pd
+
+    if period is not None:
+        if start is not None or end is not None:
+            raise ConfigError(
+                f"period {period!r} is given together with start={start!r}/end={end!r}. "
+                "Fix: give either period or start and end"
+            )
+        start, end = Period.of(period).as_tuple()
 
     from vavlab.controllers import deployment_teacher
     from vavlab.extract import extract

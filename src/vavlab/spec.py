@@ -112,7 +112,7 @@ class Period:
         if isinstance(value, (tuple, list)) and len(value) == 2:
             return cls(value[0], value[1])
         raise ConfigError(
-            f"period {value!r} is not a period. Fix: give \"MM-DD..MM-DD\", a (start, end) pair of "
+            f'period {value!r} is not a period. Fix: give "MM-DD..MM-DD", a (start, end) pair of '
             "MM-DD days or a vavlab.spec.Period"
         )
 
