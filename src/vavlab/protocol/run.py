@@ -502,14 +502,14 @@ def plan(
     tests_r = {str(k): _resolved(v, f"test period {k}", weathers) for k, v in tests.items()}
     if _overlap(val_r, train_r):
         raise ConfigError(
-            f"the validation period {val_r.start}..{val_r.end} overlaps the training period "
-            f"{train_r.start}..{train_r.end} (same weather and building). Fix: validate on other days"
+            f"the validation period {val_r.period} overlaps the training period "
+            f"{train_r.period} (same weather and building). Fix: validate on other days"
         )
     for k, t in tests_r.items():
         if _overlap(val_r, t):
             raise ConfigError(
-                f"the validation period {val_r.start}..{val_r.end} overlaps test period {k} "
-                f"({t.start}..{t.end}, same weather and building): a period used for selection is never used "
+                f"the validation period {val_r.period} overlaps test period {k} "
+                f"({t.period}, same weather and building): a period used for selection is never used "
                 "for testing. Fix: validate on other days"
             )
     return _Plan(
