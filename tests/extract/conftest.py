@@ -22,3 +22,13 @@ def teacher_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("teacher_run")
     result = simulate(teacher_controller(analytic_teacher), out, spec=RunSpec(start="07-03", end="07-05"), plots=False)
     return out, result
+
+
+@pytest.fixture(scope="session")
+def extracted(teacher_run, tmp_path_factory):
+    """``extract()`` on :func:`teacher_run` (with the deployment): its result and output folder."""
+    from vavlab.extract import extract
+
+    src, _ = teacher_run
+    out = tmp_path_factory.mktemp("extract")
+    return extract(src, out, deploy=True, seed=0), out

@@ -34,6 +34,7 @@ from vavlab.extract.bas import BAS_FILES, write_bas_exports
 from vavlab.extract.cdl import (
     AVAILABLE_SUFFIX,
     BLOCK_NAMES,
+    DATA_TYPE_CLASSES,
     OUTPUTS,
     RULE_OUTPUTS,
     Block,
@@ -396,7 +397,15 @@ def test_reference_pair_structure():
     def shape(nodes, prefix):
         return {n["@id"].split(prefix, 1)[1]: sorted(k for k in n if k not in skip) for n in nodes}
 
-    assert shape(ours, "FromModelica.") == shape(ref, "FromModelica.")
+    # ours adds the data type declarations and S231:isOfDataType on the three connectors, which
+    # modelica-json's output misses (the 231P SHACL shapes require it: test_cxf_shacl.py)
+    assert [n for n in ours if n["@id"] in DATA_TYPE_CLASSES] == [
+        {"@id": "S231:Real", "@type": list(DATA_TYPE_CLASSES["S231:Real"])}
+    ]
+    expected = shape(ref, "FromModelica.")
+    for name in ("e", "yMax", "y"):
+        expected[f"CustomPWithLimiter.{name}"] = sorted(expected[f"CustomPWithLimiter.{name}"] + ["S231:isOfDataType"])
+    assert shape([n for n in ours if n["@id"] not in DATA_TYPE_CLASSES], "FromModelica.") == expected
 
 
 def test_cdl_rejects_bad_sample_period(fitted):

@@ -22,13 +22,6 @@ from vavlab.hvac.mixing import size_mixing_box
 from vavlab.spec import RunSpec
 
 
-@pytest.fixture(scope="module")
-def extracted(teacher_run, tmp_path_factory):
-    src, _ = teacher_run
-    out = tmp_path_factory.mktemp("extract")
-    return extract(src, out, deploy=True, seed=0), out
-
-
 def _is_png(path) -> bool:
     return path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

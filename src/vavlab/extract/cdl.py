@@ -94,6 +94,18 @@ _QUDT = {
     "s": "unit:SEC",
     "h": "unit:HR",
 }
+#: Connector class prefix -> its 231P data type (``S231:isOfDataType``; the 231P SHACL shapes
+#: require exactly one on every Real and Integer connector).
+DATA_TYPES = {"Real": "S231:Real", "Boolean": "S231:Boolean", "Integer": "S231:Integer"}
+#: The classes each data type used is declared with in the CXF document: those of the 231P
+#: vocabulary, ``S231:DataType`` (the range of ``S231:isOfDataType``) and the class the 231P
+#: connector shapes name (``S231:IntegerOutput`` asks for ``S231:IntegerDatatype``, a spelling
+#: that the vocabulary's ``S231:Integer`` lacks), so that the document conforms to the shapes.
+DATA_TYPE_CLASSES = {
+    "S231:Real": ("S231:DataType", "S231:Datatype", "S231:RealDatatype"),
+    "S231:Boolean": ("S231:BooleanDataType", "S231:DataType"),
+    "S231:Integer": ("S231:DataType", "S231:IntegerDataType", "S231:IntegerDatatype"),
+}
 _QUANTITY = {
     "ThermodynamicTemperature": "q:ThermodynamicTemperature",
     "VolumeFlowRate": "q:VolumeFlowRate",
@@ -363,6 +375,17 @@ def _unit_props(unit: str | None, display: str | None, quantity: str | None) -> 
     return out
 
 
+def _data_type(kind: str) -> str:
+    """231P data type of a connector class (``RealInput`` -> ``S231:Real``)."""
+    for prefix, data_type in DATA_TYPES.items():
+        if kind in (prefix + "Input", prefix + "Output"):
+            return data_type
+    raise InputError(
+        f"no 231P data type known for connector class '{kind}'. Fix: use one of "
+        f"{sorted(p + s for p in DATA_TYPES for s in ('Input', 'Output'))}"
+    )
+
+
 def _one_or_list(items: list[dict[str, str]]) -> dict[str, str] | list[dict[str, str]]:
     return items[0] if len(items) == 1 else items
 
@@ -403,6 +426,7 @@ def cxf_nodes(block: CompositeBlock, prefix: str) -> list[dict[str, Any]]:
                 "@type": f"S231:{c.kind}",
                 "S231:accessSpecifier": "public",
                 "S231:description": c.description,
+                "S231:isOfDataType": {"@id": _data_type(c.kind)},
                 "S231:label": c.name,
                 **_unit_props(c.unit, c.display_unit, c.quantity),
                 **links(c.name),
@@ -454,11 +478,15 @@ def to_cxf(
     """CXF JSON-LD text of the composite blocks (``rules.cxf.jsonld``).
 
     Elementary block instances are typed with the IRIs of ``CXF-Core.jsonld``
-    (``S231:Buildings.Controls.OBC.CDL.Reals.GreaterThreshold``...).
+    (``S231:Buildings.Controls.OBC.CDL.Reals.GreaterThreshold``...). Every connector and
+    parameter has its ``S231:isOfDataType``; the data types used are declared at the end
+    (:data:`DATA_TYPE_CLASSES`), so the document conforms to the 231P SHACL shapes.
     """
     graph: list[dict[str, Any]] = []
     for block in blocks.values():
         graph += cxf_nodes(block, package)
+    used = {n["S231:isOfDataType"]["@id"] for n in graph if "S231:isOfDataType" in n}
+    graph += [{"@id": t, "@type": list(DATA_TYPE_CLASSES[t])} for t in sorted(used)]
     doc: dict[str, Any] = {
         "@context": {
             "S231": S231,
