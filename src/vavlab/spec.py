@@ -6,6 +6,8 @@ whole (:meth:`RunSpec.from_dict`) by rule extraction, refinement and the study.
 :class:`Period` is the one type of a simulation period (first and last day, both included):
 :meth:`Period.of` turns every form a user writes (``"07-01..07-31"``, ``("07-01", "07-31")``,
 a Period) into it. :func:`parse_month_day` is the one parser of the ``MM-DD`` dates they hold.
+:class:`CostSettings` selects the price scenario, demand charge and emission factor of the cost
+KPIs (:mod:`vavlab.kpi.cost`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,19 @@ VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 
 #: Plant sizing methods of :attr:`RunSpec.sizing`.
 SIZING_METHODS = ("auto", "loads", "ach")
+
+#: Built-in electricity price scenarios of :class:`CostSettings` (BOPTEST's names; the
+#: tariffs are in :mod:`vavlab.kpi.cost`).
+PRICE_SCENARIOS = ("constant", "dynamic", "highly_dynamic")
+
+#: Default demand charge of :class:`CostSettings` [$/kW per month]: none. BOPTEST, whose
+#: scenarios vavlab uses, defines no demand charge (its ``pele`` KPI is the peak demand only), and
+#: no published value was verified for the ComEd tariffs it cites: give your tariff's rate.
+DEFAULT_DEMAND_CHARGE_USD_PER_KW = 0.0
+
+#: Default grid emission factor [kgCO2/kWh]: BOPTEST's (the 2019 Illinois annual average of the
+#: EIA, 752 lb/MWh = 0.341 kgCO2/kWh; BOPTEST test-case documentation, "Emission Factors").
+DEFAULT_EMISSION_FACTOR_KG_PER_KWH = 0.341
 
 _MONTH_DAY = re.compile(r"\s*(\d{1,2})-(\d{1,2})\s*")
 _PERIOD_TEXT = re.compile(r"\s*(\d{1,2}-\d{1,2})\s*(?:\.\.\s*(\d{1,2}-\d{1,2})\s*)?")
@@ -144,6 +159,72 @@ class Period:
 
 
 @dataclass(frozen=True)
+class CostSettings:
+    """How a run's electricity is priced (the cost KPIs of :mod:`vavlab.kpi.cost`).
+
+    Attributes
+    ----------
+    price : str
+        A price scenario of :data:`PRICE_SCENARIOS` (``"constant"``, ``"dynamic"`` time of use,
+        ``"highly_dynamic"`` hourly; BOPTEST's ComEd tariffs), or the path of a CSV of hourly
+        prices [$/kWh] (:func:`vavlab.kpi.cost.load_tariff`). A path is kept as text.
+    demand_charge_usd_per_kw : float
+        Monthly demand charge [$/kW] on each calendar month's peak 15-min average electric
+        demand (default :data:`DEFAULT_DEMAND_CHARGE_USD_PER_KW`, 0: no verified value).
+    emission_factor_kg_per_kwh : float
+        Grid emission factor [kgCO2/kWh] (default :data:`DEFAULT_EMISSION_FACTOR_KG_PER_KWH`,
+        BOPTEST's 0.341).
+
+    Raises
+    ------
+    ConfigError
+        A negative or non-numeric rate or factor, or a price that is neither a scenario nor text.
+    """
+
+    price: str = "constant"
+    demand_charge_usd_per_kw: float = DEFAULT_DEMAND_CHARGE_USD_PER_KW
+    emission_factor_kg_per_kwh: float = DEFAULT_EMISSION_FACTOR_KG_PER_KWH
+
+    def __post_init__(self) -> None:
+        if isinstance(self.price, Path):
+            object.__setattr__(self, "price", str(self.price))
+        if not isinstance(self.price, str) or not self.price.strip():
+            raise ConfigError(
+                f"price {self.price!r} is not a price. Fix: give one of {PRICE_SCENARIOS} or the path of a "
+                "CSV of hourly prices [$/kWh]"
+            )
+        for name, unit in (("demand_charge_usd_per_kw", "$/kW"), ("emission_factor_kg_per_kwh", "kgCO2/kWh")):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+                raise ConfigError(f"{name} must be a number >= 0 {unit}, got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+    @property
+    def is_scenario(self) -> bool:
+        """Whether :attr:`price` names a built-in scenario (else it is a CSV path)."""
+        return self.price in PRICE_SCENARIOS
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict of every field."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> CostSettings:
+        """Read back a :meth:`to_dict` (fields left out keep their defaults).
+
+        Raises
+        ------
+        ConfigError
+            Not a dict, or unknown keys.
+        """
+        names = {f.name for f in fields(cls)}
+        if not isinstance(data, dict) or not set(data) <= names:
+            got = sorted(data) if isinstance(data, dict) else type(data).__name__
+            raise ConfigError(f"cost settings {got} are not among the fields {sorted(names)}")
+        return cls(**data)
+
+
+@dataclass(frozen=True)
 class RunSpec:
     """Settings of one run (defaults: the paper's July in Chicago, the generated small office).
 
@@ -174,6 +255,12 @@ class RunSpec:
         Air changes per hour of every zone [1/h] with ``sizing="ach"`` (None: the documented
         4/6 ACH rule of :func:`vavlab.hvac.sizing.size_plant`). Only with ``"ach"``/``"auto"``
         on the small office.
+    cost : CostSettings
+        Price scenario, demand charge and emission factor of the cost KPIs (default
+        ``CostSettings()``: the constant price, no demand charge, 0.341 kgCO2/kWh). They change
+        only the cost KPIs, never the simulation. :meth:`to_dict` leaves the default out, so
+        the ``run_spec`` of ``metadata.json`` and the identities of stages and trials built
+        from it are those of earlier versions unless a cost setting is given.
     """
 
     start: str = "07-01"
@@ -186,8 +273,13 @@ class RunSpec:
     seed: int = 0
     sizing: str = "auto"
     ach: float | None = None
+    cost: CostSettings = CostSettings()
 
     def __post_init__(self) -> None:
+        if isinstance(self.cost, dict):  # read back from metadata.json
+            object.__setattr__(self, "cost", CostSettings.from_dict(self.cost))
+        if not isinstance(self.cost, CostSettings):
+            raise ConfigError(f"cost must be a vavlab.spec.CostSettings, got {type(self.cost).__name__}")
         for name in ("weather", "building"):
             value = getattr(self, name)
             if value is not None and not isinstance(value, str):
@@ -235,12 +327,19 @@ class RunSpec:
         return replace(self, **{k: v for k, v in changes.items() if v is not None})
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-able dict of every field (the ``"run_spec"`` entry of ``metadata.json``)."""
-        return asdict(self)
+        """JSON-able dict of every field (the ``"run_spec"`` entry of ``metadata.json``).
+
+        ``cost`` is left out where it is the default ``CostSettings()``, so a default spec
+        serialises (and hashes) as before the field existed.
+        """
+        out = asdict(self)
+        if self.cost == CostSettings():
+            del out["cost"]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunSpec:
-        """Read back a :meth:`to_dict` (every field present, none unknown).
+        """Read back a :meth:`to_dict` (every field present but ``cost``, none unknown).
 
         Raises
         ------
@@ -248,7 +347,7 @@ class RunSpec:
             Missing or unknown keys.
         """
         names = {f.name for f in fields(cls)}
-        if not isinstance(data, dict) or set(data) != names:
+        if not isinstance(data, dict) or not (names - {"cost"} <= set(data) <= names):
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
             raise ConfigError(
                 f"run_spec {got} does not have exactly the fields {sorted(names)}. Fix: use the "

@@ -24,6 +24,7 @@ from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi import compute_kpis
 from vavlab.kpi.capacity import capacity_shares
+from vavlab.spec import CostSettings
 
 __all__ = ["AVERAGED", "SimulationResult", "evaluate"]
 
@@ -59,6 +60,7 @@ def evaluate(
     year: int,
     progress: bool = False,
     description: str | None = None,
+    cost: CostSettings | None = None,
 ) -> SimulationResult:
     """Run ``controller`` in closed loop over the whole run period.
 
@@ -73,6 +75,8 @@ def evaluate(
         Show a progress bar (simulated days).
     description : str, optional
         Progress bar label.
+    cost : CostSettings, optional
+        Price, demand charge and emission factor of the cost KPIs (default ``CostSettings()``).
     """
     from tqdm.auto import tqdm
 
@@ -97,7 +101,13 @@ def evaluate(
             bar.close()
         system.close()
     ts = recorder.frame(year)
-    kpis = compute_kpis(ts, zones, float(np.sum(design.floor_area)), oa_requirement_m3s=float(design.oa_design_total))
+    kpis = compute_kpis(
+        ts,
+        zones,
+        float(np.sum(design.floor_area)),
+        oa_requirement_m3s=float(design.oa_design_total),
+        cost=cost,
+    )
     return SimulationResult(
         timeseries=ts,
         kpis=kpis,

@@ -36,6 +36,7 @@ from vavlab.errors import ConfigError
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import run_metadata, write_json_atomic, write_parquet_atomic
 from vavlab.io.runfolder import run_folder
+from vavlab.kpi.cost import hourly_prices
 from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, Weather, read_epw
 
@@ -165,10 +166,11 @@ def _check_controller(controller: object, what: str) -> Controller:
 
 
 def _input_files(spec: RunSpec, controller_inputs: dict[str, Any] | None) -> tuple[str | Path | None, ...]:
-    """The run's input files (building, weather, the controller's model files)."""
+    """The run's input files (building, weather, a tariff CSV, the controller's model files)."""
     return (
         spec.building,
         spec.weather,
+        None if spec.cost.is_scenario else spec.cost.price,
         *(v for v in (controller_inputs or {}).values() if isinstance(v, (str, Path))),
     )
 
@@ -290,6 +292,7 @@ def _run_in(
     """:func:`run_closed_loop` with its files in ``work`` (``keep``: a folder that stays)."""
     wx = read_epw(spec.weather)
     check_period(wx, spec)
+    hourly_prices(spec.cost.price)  # a bad tariff file fails before the simulation
     model = prepare_building(spec, work / "model", epw=wx.path)
     source, prepared = model.source, model.prepared
     try:
@@ -306,7 +309,9 @@ def _run_in(
             schedule=ctrl.schedule,
             config=sizing.system_config(spec.hvac_step_s),
         )
-        result = evaluate(ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}")
+        result = evaluate(
+            ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}", cost=spec.cost
+        )
     except EnergyPlusRunError as exc:
         raise traced_error(exc.messages, str(exc), prepared.idf_path, source) from None
     decisions = None

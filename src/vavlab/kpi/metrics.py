@@ -45,6 +45,12 @@ Definitions (all over the simulated period, warm-up excluded):
 ``ventilation_deficit_m3``
     ∫ max(V_ot − V_oa, 0) dt over occupied time [m³] (no tolerance).
 
+``cost_total``, ``cost_energy``, ``cost_demand``, ``peak_demand_kW``, ``emissions_kgCO2``
+    Electricity cost [$] (energy and monthly demand charge), peak 15-min average electric demand
+    [kW] and emissions [kgCO2] of fan + chiller, BOPTEST's ``cost``, ``pele`` and ``emis``
+    conventions with the price scenario of a :class:`vavlab.spec.CostSettings`
+    (:mod:`vavlab.kpi.cost`, where the definitions and sources are).
+
 Where a needed column is missing (synthetic series), the humidity and ventilation KPIs are NaN.
 """
 
@@ -57,6 +63,8 @@ import pandas as pd
 import psychrolib
 
 from vavlab.errors import ConfigError
+from vavlab.kpi.cost import cost_kpis
+from vavlab.spec import CostSettings
 
 #: Comfort band of the study [°C].
 COMFORT_BAND = (23.0, 25.0)
@@ -209,7 +217,12 @@ def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict
 
 
 def compute_kpis(
-    ts: pd.DataFrame, zones: Sequence[str], floor_area: float, *, oa_requirement_m3s: float | None = None
+    ts: pd.DataFrame,
+    zones: Sequence[str],
+    floor_area: float,
+    *,
+    oa_requirement_m3s: float | None = None,
+    cost: CostSettings | None = None,
 ) -> dict[str, float]:
     """All KPIs of a simulated period.
 
@@ -225,6 +238,8 @@ def compute_kpis(
         Total conditioned floor area [m²].
     oa_requirement_m3s : float, optional
         62.1 system outdoor-air requirement V_ot [m³/s] for the ventilation KPIs.
+    cost : CostSettings, optional
+        Price, demand charge and emission factor of the cost KPIs (default ``CostSettings()``).
     """
     if floor_area <= 0:
         raise ConfigError(f"floor_area must be > 0 m², got {floor_area}")
@@ -254,4 +269,5 @@ def compute_kpis(
         "fan_share": fan / (fan + chiller) if fan + chiller > 0 else float("nan"),
         **humidity_kpis(ts, zones),
         **ventilation_kpis(ts, oa_requirement_m3s),
+        **cost_kpis(ts, cost),
     }
