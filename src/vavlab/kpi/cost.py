@@ -189,8 +189,9 @@ def load_tariff(path: str | Path) -> pd.Series:
         )
         if bad.size:
             raise InputError(
-                f"tariff file {p}: timestamp {str(table[key].iloc[bad[0]])!r} in data row {bad[0] + 1} is not the start "
-                "of an hour of a non-leap year (e.g. 2017-07-01 14:00). Fix: one row per hour, 29 February left out"
+                f"tariff file {p}: timestamp {str(table[key].iloc[bad[0]])!r} in data row {bad[0] + 1} is not "
+                "the start of an hour of a non-leap year (e.g. 2017-07-01 14:00). Fix: one row per hour, "
+                "29 February left out"
             )
         start = pd.to_datetime({"year": 2017, "month": when.dt.month, "day": when.dt.day})
         hours = ((start - pd.Timestamp("2017-01-01")).dt.days * 24 + when.dt.hour).to_numpy(dtype=int)
