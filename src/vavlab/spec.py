@@ -350,7 +350,7 @@ class RunSpec:
         if not isinstance(data, dict) or not (names - {"cost"} <= set(data) <= names):
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
             raise ConfigError(
-                f"run_spec {got} does not have exactly the fields {sorted(names)}. Fix: use the "
+                f"run_spec {got} does not have exactly the fields {sorted(names)} (cost optional). Fix: use the "
                 "metadata.json of a run of this vavlab version"
             )
         return cls(**data)

@@ -155,7 +155,10 @@ def test_cost_settings_validation_and_runspec_serialisation():
         CostSettings(emission_factor_kg_per_kwh="0.3")  # type: ignore[arg-type]
     # the default serialises as before the field existed (same run_spec, same hashes)
     d = RunSpec().to_dict()
-    assert "cost" not in d
+    assert list(d) == [
+        "start", "end", "weather", "building", "hvac_step_s", "timesteps_per_hour",
+        "forecast_noise_std", "seed", "sizing", "ach",
+    ]  # fmt: skip
     assert RunSpec.from_dict(d) == RunSpec()
     spec = RunSpec(cost=CostSettings(price="dynamic", demand_charge_usd_per_kw=12.5))
     back = RunSpec.from_dict(json.loads(json.dumps(spec.to_dict())))
