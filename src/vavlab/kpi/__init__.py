@@ -1,6 +1,7 @@
-"""Key performance indicators (energy, comfort, COP, dampers)."""
+"""Key performance indicators (energy, comfort, COP, dampers, cost, peak demand, emissions)."""
 
 from vavlab.kpi.comfort import ComfortBounds
+from vavlab.kpi.cost import cost_kpis, load_tariff
 from vavlab.kpi.metrics import COMFORT_BAND, band_deviation, compute_kpis, cop_30min, energy_kwh, tdis, zat_violation
 
 __all__ = [
@@ -8,8 +9,10 @@ __all__ = [
     "ComfortBounds",
     "band_deviation",
     "compute_kpis",
+    "cost_kpis",
     "cop_30min",
     "energy_kwh",
+    "load_tariff",
     "tdis",
     "zat_violation",
 ]
