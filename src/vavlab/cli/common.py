@@ -14,6 +14,28 @@ def run_spec(**fields: Any) -> Any:
     return RunSpec(**{k: v for k, v in fields.items() if v is not None})
 
 
+def spec_from_args(args: argparse.Namespace, **fields: Any) -> Any:
+    """The :class:`vavlab.spec.RunSpec` of a command's period, weather, building, seed and sizing
+    options, with ``fields`` on top (options not given keep the RunSpec default)."""
+    common = dict(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
+    return run_spec(**common, **sizing_fields(args), **fields)
+
+
+def print_trials(result: Any, n_trials: int) -> int:
+    """Print a sweep's or protocol's trial counts, each failed trial and the summary files; the
+    exit code: 1 when a trial failed or did not run, else 0."""
+    done = int((result.table["status"] == "done").sum())
+    print(
+        f"{n_trials} trials: {done} done ({len(result.skipped)} found done before), "
+        f"{len(result.failed)} failed or not run ({result.wall_time_s:.0f} s)"
+    )
+    for tid in result.failed:
+        row = result.table.set_index("trial_id").loc[tid]
+        print(f"  {row['status']}: {tid}: {row['error']}")
+    print(f"summary: {result.summary_md} and {result.out_dir / 'summary.parquet'}")
+    return 1 if result.failed else 0
+
+
 def check_out(args: argparse.Namespace) -> None:
     """``--out`` must be a folder that can be written: checked before any work."""
     from vavlab.io.runfolder import check_out_dir

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from vavlab.cli.common import check_out, interrupted
+from vavlab.cli.common import check_out, interrupted, print_trials
 from vavlab.errors import ConfigError
 
 
@@ -122,13 +122,4 @@ def run(args: argparse.Namespace) -> int:
         )
     except KeyboardInterrupt:
         return interrupted("protocol", "finished trials", args.out)
-    done = int((result.table["status"] == "done").sum())
-    print(
-        f"{len(result.table)} trials: {done} done ({len(result.skipped)} found done before), "
-        f"{len(result.failed)} failed or not run ({result.wall_time_s:.0f} s)"
-    )
-    for tid in result.failed:
-        row = result.table.set_index("trial_id").loc[tid]
-        print(f"  {row['status']}: {tid}: {row['error']}")
-    print(f"summary: {result.summary_md} and {result.out_dir / 'summary.parquet'}")
-    return 1 if result.failed else 0
+    return print_trials(result, len(result.table))

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from vavlab.cli.common import add_sizing_arguments, check_out, interrupted, run_spec, sizing_fields
+from vavlab.cli.common import add_sizing_arguments, check_out, interrupted, spec_from_args
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -42,14 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from vavlab.tuning import tune_search
 
     check_out(args)
-    spec = run_spec(
-        start=args.start,
-        end=args.end,
-        weather=args.weather,
-        building=args.building,
-        seed=args.seed,
-        **sizing_fields(args),
-    )
+    spec = spec_from_args(args)
     try:
         result = tune_search(
             args.out,

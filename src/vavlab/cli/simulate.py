@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from vavlab.cli.common import add_sizing_arguments, check_out, run_spec, sizing_fields, warn_undersized
+from vavlab.cli.common import add_sizing_arguments, check_out, spec_from_args, warn_undersized
 from vavlab.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -113,15 +113,10 @@ def run(args: argparse.Namespace) -> int:
                 f"--allow-other-building is only used with --controller drl or rules, not '{args.controller}'"
             )
         kwargs["allow_other_building"] = True
-    spec = run_spec(
-        start=args.start,
-        end=args.end,
-        weather=args.weather,
-        building=args.building,
+    spec = spec_from_args(
+        args,
         hvac_step_s=args.hvac_step,
         timesteps_per_hour=args.timesteps_per_hour,
-        seed=args.seed,
-        **sizing_fields(args),
         cost=cost_settings(args.price, args.demand_charge),
     )
     ctrl = make_controller(name, **kwargs)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from vavlab.cli.common import interrupted
+from vavlab.cli.common import interrupted, print_trials
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -38,13 +38,4 @@ def run(args: argparse.Namespace) -> int:
         )
     except KeyboardInterrupt:
         return interrupted("sweep", "finished trials", args.out)
-    done = int((result.table["status"] == "done").sum())
-    print(
-        f"{len(result.trials)} trials: {done} done ({len(result.skipped)} found done before), "
-        f"{len(result.failed)} failed or not run ({result.wall_time_s:.0f} s)"
-    )
-    for tid in result.failed:
-        row = result.table.set_index("trial_id").loc[tid]
-        print(f"  {row['status']}: {tid}: {row['error']}")
-    print(f"summary: {result.summary_md} and {result.out_dir / 'summary.parquet'}")
-    return 1 if result.failed else 0
+    return print_trials(result, len(result.trials))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from vavlab.cli.common import add_sizing_arguments, check_out, run_spec, sizing_fields, warn_undersized
+from vavlab.cli.common import add_sizing_arguments, check_out, spec_from_args, warn_undersized
 from vavlab.errors import ConfigError
 
 
@@ -100,14 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from vavlab.api import train
 
     check_out(args)
-    spec = run_spec(
-        start=args.start,
-        end=args.end,
-        weather=args.weather,
-        building=args.building,
-        seed=args.seed,
-        **sizing_fields(args),
-    )
+    spec = spec_from_args(args)
     # The preset's settings, with only the options given on the command line on top (None: the preset's).
     given = {
         "episodes": args.episodes,
