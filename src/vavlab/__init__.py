@@ -86,8 +86,8 @@ def build_summary() -> str:
     if n == len(COMPILED_MODULES):
         return f"compiled (mypyc): all {n} per-step modules"
     if n == 0:
-        if _GATE.reason:
-            return f"pure Python ({_GATE.reason})"
+        if _FALLBACK_REASON:
+            return f"pure Python ({_FALLBACK_REASON})"
         return (
             "pure Python (no compiled modules: built without a C compiler, "
             f"with {PURE_PYTHON_ENV}=1, or run from the source tree)"
@@ -108,20 +108,14 @@ def build_info() -> dict[str, object]:
     return info
 
 
-class _NativeGate(importlib.abc.MetaPathFinder):
-    """Serves the per-step modules from their ``.py`` files once the compiled ones are ruled out
-    (:func:`_check_native`); finds nothing otherwise, or for any other module."""
-
-    def __init__(self) -> None:
-        self.native = True
-        self.reason = ""  # why the compiled modules are not used
+class _SourceModules(importlib.abc.MetaPathFinder):
+    """Serves the per-step modules from their ``.py`` files; finds nothing for any other module.
+    On ``sys.meta_path`` only once the compiled modules are ruled out (:func:`_check_native`)."""
 
     def find_spec(
         self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
     ) -> importlib.machinery.ModuleSpec | None:
-        if self.native or fullname not in _COMPILED:
-            return None
-        return _source_spec(fullname, path)
+        return _source_spec(fullname, path) if fullname in _COMPILED else None
 
 
 def _source_spec(fullname: str, path: Sequence[str] | None) -> importlib.machinery.ModuleSpec:
@@ -134,7 +128,7 @@ def _source_spec(fullname: str, path: Sequence[str] | None) -> importlib.machine
             if spec is not None:
                 return spec
     raise ImportError(
-        f"{fullname}: its compiled module is not used ({_GATE.reason}) and its .py file is not "
+        f"{fullname}: its compiled module is not used ({_FALLBACK_REASON}) and its .py file is not "
         f"installed in {list(path or ())}; reinstall vavlab (pip install --force-reinstall .)",
         name=fullname,
     )
@@ -149,13 +143,21 @@ def _compiled_installed() -> bool:
     )
 
 
-def _check_marker() -> str | None:
-    """The file that records a passed self-check of this build (None: nothing compiled to check)."""
-    digest = build_info().get("generated_c_sha256")
+def _check_marker(info: dict[str, object]) -> str | None:
+    """The file that records a passed self-check of the build ``info`` describes (None: no digest)."""
+    digest = info.get("generated_c_sha256")
     if not digest:
         return None
     cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return os.path.join(cache, "vavlab", f"selfcheck-{__version__}-{digest}.ok")
+
+
+def _use_source_modules(reason: str) -> None:
+    """Run the per-step modules from their ``.py`` files from now on (``reason``: why)."""
+    global _FALLBACK_REASON
+    _FALLBACK_REASON = reason
+    if not any(type(f).__name__ == "_SourceModules" for f in sys.meta_path):
+        sys.meta_path.insert(0, _SourceModules())
 
 
 def _check_native() -> None:
@@ -169,11 +171,12 @@ def _check_native() -> None:
     other module of the package is imported, so that no import is half done while it imports.
     """
     if os.environ.get(PURE_PYTHON_ENV, "0") == "1":
-        _GATE.native, _GATE.reason = False, f"{PURE_PYTHON_ENV}=1 in the environment"
+        _use_source_modules(f"{PURE_PYTHON_ENV}=1 in the environment")
         return
     if not _compiled_installed():
         return
-    marker = _check_marker()
+    info = build_info()
+    marker = _check_marker(info)
     if marker is not None and os.path.isfile(marker):
         return
     before = set(sys.modules)
@@ -183,10 +186,9 @@ def _check_native() -> None:
         for name in set(sys.modules) - before:
             if name.startswith("vavlab."):
                 del sys.modules[name]
-        _GATE.native = False
-        _GATE.reason = f"the compiled modules failed their self-check: {type(exc).__name__}: {exc}"
+        _use_source_modules(f"the compiled modules failed their self-check: {type(exc).__name__}: {exc}")
         warnings.warn(
-            f"vavlab: {_GATE.reason}. Running the interpreted modules instead (same results, "
+            f"vavlab: {_FALLBACK_REASON}. Running the interpreted modules instead (same results, "
             "slower). Reinstall (pip install --force-reinstall --no-deps .) and, if this "
             "stays, report it as a bug.",
             RuntimeWarning,
@@ -197,16 +199,16 @@ def _check_native() -> None:
         try:
             os.makedirs(os.path.dirname(marker), exist_ok=True)
             with open(marker + f".{os.getpid()}", "w", encoding="utf-8") as f:
-                f.write(json.dumps(build_info(), sort_keys=True) + "\n")
+                f.write(json.dumps(info, sort_keys=True) + "\n")
             os.replace(marker + f".{os.getpid()}", marker)
         except OSError:
             pass  # not remembered: the check runs again in the next process
 
 
 _COMPILED = frozenset(COMPILED_MODULES)
-_GATE = _NativeGate()
-sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != "_NativeGate"]
-sys.meta_path.insert(0, _GATE)
+#: Why the per-step modules run from their ``.py`` files although compiled ones may be installed
+#: ("" while nothing ruled the compiled ones out).
+_FALLBACK_REASON = ""
 
 
 def register_envs() -> None:
