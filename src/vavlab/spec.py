@@ -28,6 +28,9 @@ VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 
 #: Plant sizing methods of :attr:`RunSpec.sizing`.
 SIZING_METHODS = ("auto", "loads", "ach")
+#: Default chiller curve set of :class:`RunSpec` (the short name of
+#: :data:`vavlab.hvac.chiller.DEFAULT_CHILLER`; spec sits below hvac and cannot import it).
+DEFAULT_CHILLER = "carrier-30rb100"
 
 #: Built-in electricity price scenarios of :class:`CostSettings` (BOPTEST's names; the
 #: tariffs are in :mod:`vavlab.kpi.cost`).
@@ -255,6 +258,14 @@ class RunSpec:
         Air changes per hour of every zone [1/h] with ``sizing="ach"`` (None: the documented
         4/6 ACH rule of :func:`vavlab.hvac.sizing.size_plant`). Only with ``"ach"``/``"auto"``
         on the small office.
+    chiller : str
+        Chiller curve set (:func:`vavlab.hvac.chiller.chiller_curve_set`): a short name of
+        :data:`vavlab.hvac.chiller.CURVE_SETS` or a ``Chiller:Electric:EIR`` object name of
+        the EnergyPlus DataSet ``AirCooledChiller.idf`` (default :data:`DEFAULT_CHILLER`).
+    chiller_extrapolate : bool
+        Extrapolate the chiller curves over 4–15 °C leaving water instead of clamping them to
+        their data (EnergyPlus, the default). :meth:`to_dict` leaves ``chiller`` and
+        ``chiller_extrapolate`` out at their defaults, like ``cost``.
     cost : CostSettings
         Price scenario, demand charge and emission factor of the cost KPIs (default
         ``CostSettings()``: the constant price, no demand charge, 0.341 kgCO2/kWh). They change
@@ -274,8 +285,17 @@ class RunSpec:
     sizing: str = "auto"
     ach: float | None = None
     cost: CostSettings = CostSettings()
+    chiller: str = DEFAULT_CHILLER
+    chiller_extrapolate: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.chiller, str) or not self.chiller.strip():
+            raise ConfigError(
+                f"chiller must be the name of a chiller curve set, got {self.chiller!r}. Fix: e.g. "
+                f"{DEFAULT_CHILLER!r} (vavlab.hvac.chiller.CURVE_SETS)"
+            )
+        if not isinstance(self.chiller_extrapolate, bool):
+            raise ConfigError(f"chiller_extrapolate must be True or False, got {self.chiller_extrapolate!r}")
         if isinstance(self.cost, dict):  # read back from metadata.json
             object.__setattr__(self, "cost", CostSettings.from_dict(self.cost))
         if not isinstance(self.cost, CostSettings):
@@ -329,17 +349,20 @@ class RunSpec:
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict of every field (the ``"run_spec"`` entry of ``metadata.json``).
 
-        ``cost`` is left out where it is the default ``CostSettings()``, so a default spec
-        serialises (and hashes) as before the field existed.
+        ``cost``, ``chiller`` and ``chiller_extrapolate`` (:data:`OMITTED_AT_DEFAULT`) are left
+        out where they hold their defaults, so a default spec serialises (and hashes) as
+        before the fields existed.
         """
         out = asdict(self)
-        if self.cost == CostSettings():
-            del out["cost"]
+        for name in OMITTED_AT_DEFAULT:
+            if getattr(self, name) == _FIELD_DEFAULTS[name]:
+                del out[name]
         return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunSpec:
-        """Read back a :meth:`to_dict` (every field present but ``cost``, none unknown).
+        """Read back a :meth:`to_dict` (every field present but those of :data:`OMITTED_AT_DEFAULT`,
+        none unknown).
 
         Raises
         ------
@@ -347,10 +370,11 @@ class RunSpec:
             Missing or unknown keys.
         """
         names = {f.name for f in fields(cls)}
-        if not isinstance(data, dict) or not (names - {"cost"} <= set(data) <= names):
+        if not isinstance(data, dict) or not (names - set(OMITTED_AT_DEFAULT) <= set(data) <= names):
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
             raise ConfigError(
-                f"run_spec {got} does not have exactly the fields {sorted(names)} (cost optional). Fix: use the "
+                f"run_spec {got} does not have exactly the fields {sorted(names)} ({', '.join(OMITTED_AT_DEFAULT)} "
+                "optional). Fix: use the "
                 "metadata.json of a run of this vavlab version"
             )
         return cls(**data)
@@ -360,3 +384,9 @@ class RunSpec:
         if self.weather is not None and not Path(self.weather).is_file():
             return replace(self, weather=None)
         return self
+
+
+#: RunSpec fields :meth:`RunSpec.to_dict` leaves out at their defaults (added after the first
+#: release: a run that does not set them keeps its serialisation and hash).
+OMITTED_AT_DEFAULT: tuple[str, ...] = ("cost", "chiller", "chiller_extrapolate")
+_FIELD_DEFAULTS: dict[str, Any] = {f.name: f.default for f in fields(RunSpec)}

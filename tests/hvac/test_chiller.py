@@ -5,11 +5,17 @@ import pytest
 
 from shared_testutils import require_file
 from vavlab.hvac.chiller import (
+    CARRIER_30RB100,
+    CURVE_SETS,
+    DEFAULT_CHILLER,
+    DEFAULT_CURVES,
     TRANE_CGAM20,
     X_RANGE,
     Chiller,
     chiller_available_capacity,
+    chiller_curve_set,
     chiller_power,
+    data_limits,
     read_chiller_from_idf,
 )
 
@@ -45,7 +51,7 @@ def test_curves_are_normalised_at_reference_conditions():
     assert c.capft(x, y) == pytest.approx(1.0, abs=0.02)
     assert c.eirft(x, y) == pytest.approx(1.0, abs=0.02)
     assert c.eirfplr(1.0) == pytest.approx(1.0, abs=0.02)
-    ch = Chiller(CAP)
+    ch = Chiller(CAP, TRANE_CGAM20, X_RANGE)
     cap = ch.available_capacity(x, y)
     assert cap == pytest.approx(CAP, rel=0.02)
     power, plr, frac = ch.power(cap, x, y)
@@ -83,7 +89,7 @@ def test_hand_calculation_of_one_point():
 
 
 def test_cop_trends():
-    ch = Chiller(CAP)
+    ch = Chiller(CAP, TRANE_CGAM20, X_RANGE)
     cops = [
         ch.available_capacity(t, 30.0) / ch.power(ch.available_capacity(t, 30.0), t, 30.0)[0]
         for t in (4.0, 6.0, 10.0, 14.0, 15.0)
@@ -99,7 +105,7 @@ def test_cop_trends():
 
 
 def test_false_loading_and_cycling():
-    ch = Chiller(CAP)
+    ch = Chiller(CAP, TRANE_CGAM20, X_RANGE)
     cap = ch.available_capacity(7.0, 30.0)
     p_unload = ch.power(0.25 * cap, 7.0, 30.0)[0]
     # between min PLR 0.15 and min unloading 0.25: false loading, same power as at 0.25
@@ -149,5 +155,83 @@ def test_chiller_sizing_factor_and_plant_clamp_option():
     assert d65.chiller_capacity == pytest.approx(0.65 * d1.coil_design_duty)
     with pytest.raises(ValueError, match="chiller_sizing_factor"):
         size_plant(zones, area, vol, chiller_sizing_factor=0.0)
-    assert Plant(d1).summary()["chiller_chw_input_range_C"] == "4-15"
-    assert Plant(d1, chiller_clamp_to_data=True).summary()["chiller_chw_input_range_C"] == "5.56-10"
+    # default: the Carrier 30RB100 set clamped to its data; its reference COP goes into the design
+    assert d1.chiller_cop == CARRIER_30RB100.reference_cop == 2.8
+    assert Plant(d1).summary()["chiller_chw_input_range_C"] == "4.44-15.56"
+    assert Plant(d1).summary()["chiller_curve_set"] == CARRIER_30RB100.name
+    dt = size_plant(zones, area, vol, chiller_curves=TRANE_CGAM20)
+    assert dt.chiller_cop == 2.96
+    trane = Plant(dt, chiller_curves=TRANE_CGAM20, chiller_clamp_to_data=False)
+    assert trane.summary()["chiller_chw_input_range_C"] == "4-15"  # the old extrapolation, as before
+    assert trane.chiller.data_limits == (5.56, 10.0, 4.44, 46.11)  # the data, not the widened range
+    assert Plant(dt, chiller_curves=TRANE_CGAM20).summary()["chiller_chw_input_range_C"] == "5.56-10"
+
+
+def test_default_curve_set_matches_the_dataset_and_covers_the_swt_range():
+    path = _datasets_file()
+    require_file(path if path is not None else Path("DataSets/AirCooledChiller.idf"), "EnergyPlus data set")
+    assert read_chiller_from_idf(path, CARRIER_30RB100.name) == CARRIER_30RB100
+    assert DEFAULT_CURVES is CARRIER_30RB100 and CURVE_SETS[DEFAULT_CHILLER] == CARRIER_30RB100.name
+    # its data cover the SWT action range 4–15 °C but for 4.0–4.44 °C
+    x_min, x_max, y_min, y_max = data_limits(CARRIER_30RB100)
+    assert (x_min, x_max, y_min, y_max) == (4.44, 15.56, 29.44, 48.89)
+    assert x_max >= X_RANGE[1] and x_min <= 4.44
+    # every registered set is in the file, is air-cooled, and the embedded ones equal the file
+    for short, full in CURVE_SETS.items():
+        c = chiller_curve_set(short)
+        assert c == read_chiller_from_idf(path, full), short
+        assert c.reference_leaving_chw == 6.67 and c.reference_entering_condenser == 35.0
+    assert chiller_curve_set(CARRIER_30RB100.name) is CARRIER_30RB100  # the object name works too
+    assert chiller_curve_set("ElectricEIRChiller Trane CGAM30 99.2kW/2.96COP").reference_cop == 2.96
+
+
+def test_unknown_curve_set_names_the_valid_ones():
+    with pytest.raises(ValueError, match=r"unknown chiller 'carrier-30rb'.*carrier-30rb100.*trane-cgam20"):
+        chiller_curve_set("carrier-30rb")
+    with pytest.raises(ValueError, match="curve set name"):
+        chiller_curve_set("")
+
+
+def test_carrier_30rb100_at_ahri_rating_conditions():
+    """Independent bars for the default set.
+
+    AHRI 550/590 rating point of air-cooled chillers: 44 °F (6.67 °C) leaving water, 95 °F
+    (35 °C) entering air; ASHRAE 90.1-2007 Table 6.8.1C requires of an air-cooled chiller with
+    condenser (all capacities) a full-load COP >= 2.80 and an IPLV >= 3.05; the 30RB series is
+    sold as 90.1-compliant and AHRI-certified (Carrier product data 30RB-13PD, the source the
+    DataSet names). IPLV per AHRI 550/590: 0.01 A + 0.42 B + 0.45 C + 0.12 D with the COP at
+    100/75/50/25 % load and 95/80/65/55 °F entering air. Tolerance: 1 % on the full-load COP
+    (curve normalisation of the fit); the IPLV only as a lower bound, since the clamp at the data
+    limit 29.44 °C (85 °F) credits no part-load gain below it (model COP 3.25 at 75/50/25 %).
+    """
+    ch = Chiller(100e3)
+    cap = ch.available_capacity(6.67, 35.0) / CARRIER_30RB100.max_plr  # Q_ref · CAPFT
+    assert cap == pytest.approx(100e3, rel=0.01)
+    cops = []
+    for load, ect_f in ((1.0, 95.0), (0.75, 80.0), (0.5, 65.0), (0.25, 55.0)):
+        ect = (ect_f - 32.0) / 1.8
+        q = load * 100e3
+        cops.append(q / ch.power(q, 6.67, ect)[0])
+    assert cops[0] == pytest.approx(2.80, rel=0.01)
+    iplv = 0.01 * cops[0] + 0.42 * cops[1] + 0.45 * cops[2] + 0.12 * cops[3]
+    assert iplv >= 3.05
+    # the flat part-load curve: at 35 °C the EIR does not change between 30 % and 100 % load
+    assert ch.power(30e3, 6.67, 35.0)[0] / 30e3 == pytest.approx(ch.power(90e3, 6.67, 35.0)[0] / 90e3, rel=1e-12)
+
+
+def test_clamp_at_the_data_limits_of_the_default_set():
+    """Clamped (default): outside [4.44, 15.56] °C leaving water and [29.44, 48.89] °C outdoor the
+    curves are evaluated at the limit; extrapolated (option): the leaving-water range takes in
+    4–15 °C (here 4.0–15.56, never narrower than the data), the outdoor range stays clamped."""
+    clamp = Chiller(100e3)
+    ext = Chiller(100e3, CARRIER_30RB100, X_RANGE)
+    c = CARRIER_30RB100.capft.c
+    by_hand = lambda x, y: c[0] + c[1] * x + c[2] * x * x + c[3] * y + c[4] * y * y + c[5] * x * y  # noqa: E731
+    assert clamp.curves.capft(15.0, 35.0) == pytest.approx(by_hand(15.0, 35.0), rel=1e-12)  # inside: no clamp
+    assert clamp.curves.capft(4.0, 35.0) == clamp.curves.capft(4.44, 35.0) == pytest.approx(by_hand(4.44, 35.0))
+    assert clamp.curves.capft(17.0, 35.0) == clamp.curves.capft(15.56, 35.0)
+    assert clamp.curves.eirft(8.0, 22.0) == clamp.curves.eirft(8.0, 29.44)  # mild weather: no further gain
+    assert clamp.power(50e3, 8.0, 22.0) == clamp.power(50e3, 8.0, 29.44)
+    assert ext.curves.capft(4.0, 35.0) == pytest.approx(by_hand(4.0, 35.0), rel=1e-12)  # extrapolated
+    assert ext.curves.capft.x_max == 15.56 and ext.curves.eirft.y_min == 29.44
+    assert ext.data_limits == clamp.data_limits == (4.44, 15.56, 29.44, 48.89)

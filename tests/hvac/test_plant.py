@@ -201,7 +201,7 @@ def test_saturated_coil_and_swt_float(plant, design):
     cap = plant.chiller.available_capacity(s.chw_supply_temperature, 35.0)
     assert s.chw_supply_temperature > 6.5  # floated above the setpoint
     assert s.chiller_load == pytest.approx(cap, rel=1e-3)  # load = capacity
-    assert s.chiller_plr == pytest.approx(1.0)
+    assert s.chiller_plr == pytest.approx(plant.chiller.curves.max_plr)  # at PLR_max of the curve set
     assert s.supply_air_temperature > 14.0  # well above a 12 °C SAT setpoint
 
 

@@ -111,3 +111,38 @@ def test_occupied_in_band_share_by_hand():
     # A: (300 + 300) / 1200 = 0.5; B: (300 + 600) / 1200 = 0.75; mean 0.625
     assert in_band_share(ts, ["A", "B"]) == pytest.approx(0.625)
     assert np.isnan(in_band_share(ts.assign(occupied=False), ["A", "B"]))
+
+
+def test_chiller_outside_data_share_by_hand():
+    """8 records of 5 min, chiller on in 6 of them (records 2–7); data 4.44–15.56 °C leaving water,
+    29.44–48.89 °C outdoor. Outside: record 2 (SWT 4.0 < 4.44), record 4 (outdoor 25 < 29.44),
+    record 5 (both); records 3, 6, 7 inside (15.56 and 29.44 exactly on the limits count as
+    inside); records 0–1 off with an outside point are not counted. Shares: 3/6, chw 2/6,
+    condenser 2/6."""
+    from vavlab.kpi.metrics import chiller_data_kpis
+
+    ts = _series(hours=1)[:8].copy()
+    ts["chiller_power"] = [0.0, 0.0, 500.0, 500.0, 500.0, 500.0, 500.0, 500.0]
+    ts["chw_supply_temperature"] = [3.0, 20.0, 4.0, 15.56, 10.0, 16.0, 6.0, 12.0]
+    ts["outdoor_drybulb"] = [20.0, 20.0, 32.0, 33.0, 25.0, 25.0, 29.44, 35.0]
+    limits = (4.44, 15.56, 29.44, 48.89)
+    k = compute_kpis(ts, ZONES, floor_area=100.0, chiller_data_limits=limits)
+    assert k["chiller_outside_data_share"] == pytest.approx(3 / 6, rel=1e-12)
+    assert k["chiller_chw_outside_data_share"] == pytest.approx(2 / 6, rel=1e-12)
+    assert k["chiller_condenser_outside_data_share"] == pytest.approx(2 / 6, rel=1e-12)
+    # records weigh with their length: record 2 lasting 10 times longer -> 12/15 outside
+    ts2 = ts.copy()
+    ts2["dt_s"] = [300.0, 300.0, 3000.0, 300.0, 300.0, 300.0, 300.0, 300.0]
+    k2 = chiller_data_kpis(ts2, limits)
+    assert k2["chiller_outside_data_share"] == pytest.approx((3000 + 600) / (3000 + 5 * 300), rel=1e-12)
+    # no limits, no chiller operation or no columns: NaN, not 0
+    assert np.isnan(compute_kpis(ts, ZONES, floor_area=100.0)["chiller_outside_data_share"])
+    off = ts.assign(chiller_power=0.0)
+    assert np.isnan(
+        compute_kpis(off, ZONES, floor_area=100.0, chiller_data_limits=limits)["chiller_outside_data_share"]
+    )
+    assert np.isnan(
+        compute_kpis(_series(), ZONES, floor_area=100.0, chiller_data_limits=limits)["chiller_outside_data_share"]
+    )
+    with pytest.raises(ValueError, match="x_min <= x_max"):
+        compute_kpis(ts, ZONES, floor_area=100.0, chiller_data_limits=(15.56, 4.44, 29.44, 48.89))

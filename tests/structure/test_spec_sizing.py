@@ -59,3 +59,45 @@ def test_cli_refuses_ach_with_loads_sizing(tmp_path, capsys):
     rc = main(["simulate", "--out", str(tmp_path / "o"), "--sizing", "loads", "--ach", "4", "--quiet"])
     assert rc == 2
     assert "ach is given but the plant is sized from the building's loads" in capsys.readouterr().err
+
+
+def test_chiller_fields_travel_and_are_left_out_at_their_defaults():
+    from vavlab.hvac.chiller import DEFAULT_CHILLER
+    from vavlab.spec import DEFAULT_CHILLER as SPEC_DEFAULT
+
+    assert SPEC_DEFAULT == DEFAULT_CHILLER  # spec cannot import hvac: the two must agree
+    default = RunSpec()
+    assert "chiller" not in default.to_dict() and "chiller_extrapolate" not in default.to_dict()
+    # the default spec serialises as before the fields existed (its stage/trial hashes are kept)
+    assert set(default.to_dict()) == {f for f in RunSpec.__dataclass_fields__} - {
+        "cost",
+        "chiller",
+        "chiller_extrapolate",
+    }
+    spec = RunSpec(chiller="trane-cgam20", chiller_extrapolate=True)
+    d = spec.to_dict()
+    assert d["chiller"] == "trane-cgam20" and d["chiller_extrapolate"] is True
+    assert RunSpec.from_dict(d) == spec and RunSpec.from_dict(default.to_dict()) == default
+    with pytest.raises(ValueError, match="chiller must be the name"):
+        RunSpec(chiller="")
+    with pytest.raises(ValueError, match="chiller_extrapolate must be True or False"):
+        RunSpec(chiller_extrapolate="yes")
+
+
+def test_system_config_takes_the_chiller_of_the_spec():
+    from vavlab.env.run import PlantSizing
+
+    cfg = PlantSizing("ach").system_config(60.0, RunSpec(chiller="york-ylaa0091he", chiller_extrapolate=True))
+    assert cfg.chiller == "york-ylaa0091he" and cfg.chiller_clamp_to_data is False
+    cfg0 = PlantSizing("ach").system_config(60.0)
+    assert cfg0.chiller == "carrier-30rb100" and cfg0.chiller_clamp_to_data is True
+
+
+def test_simulate_chiller_options():
+    from vavlab.cli.common import spec_from_args
+
+    args = build_parser().parse_args(["simulate", "--chiller", "trane-cgam20", "--chiller-extrapolate", "--out", "x"])
+    spec = spec_from_args(args)
+    assert spec.chiller == "trane-cgam20" and spec.chiller_extrapolate is True
+    plain = spec_from_args(build_parser().parse_args(["simulate", "--out", "x"]))
+    assert plain == RunSpec(start=plain.start, end=plain.end, seed=plain.seed)

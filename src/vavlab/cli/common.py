@@ -18,7 +18,7 @@ def spec_from_args(args: argparse.Namespace, **fields: Any) -> Any:
     """The :class:`vavlab.spec.RunSpec` of a command's period, weather, building, seed and sizing
     options, with ``fields`` on top (options not given keep the RunSpec default)."""
     common = dict(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
-    return run_spec(**common, **sizing_fields(args), **fields)
+    return run_spec(**common, **sizing_fields(args), **chiller_fields(args), **fields)
 
 
 def print_trials(result: Any, n_trials: int) -> int:
@@ -59,6 +59,32 @@ def add_sizing_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         help="air changes per hour of every zone with --sizing ach (default: 4, 6 for the small office's east/west)",
     )
+
+
+def add_chiller_arguments(p: argparse.ArgumentParser) -> None:
+    """``--chiller`` and ``--chiller-extrapolate`` (the chiller of :class:`vavlab.spec.RunSpec`)."""
+    p.add_argument(
+        "--chiller",
+        default=None,
+        metavar="NAME",
+        help="chiller curve set: carrier-30rb100 (default), trane-cgam20, york-ylaa0091he, mcquay-agz040d, "
+        "carrier-30xa100, or a Chiller:Electric:EIR object name of the EnergyPlus DataSet AirCooledChiller.idf",
+    )
+    p.add_argument(
+        "--chiller-extrapolate",
+        action="store_true",
+        default=None,
+        help="extrapolate the chiller curves over 4-15 °C leaving water (default: clamped to their data, "
+        "as EnergyPlus)",
+    )
+
+
+def chiller_fields(args: argparse.Namespace) -> dict[str, Any]:
+    """The RunSpec chiller fields of ``--chiller`` and ``--chiller-extrapolate`` (None where absent)."""
+    return {
+        "chiller": getattr(args, "chiller", None),
+        "chiller_extrapolate": getattr(args, "chiller_extrapolate", None),
+    }
 
 
 def sizing_fields(args: argparse.Namespace) -> dict[str, Any]:

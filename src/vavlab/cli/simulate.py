@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from vavlab.cli.common import add_sizing_arguments, check_out, spec_from_args, warn_undersized
+from vavlab.cli.common import add_chiller_arguments, add_sizing_arguments, check_out, spec_from_args, warn_undersized
 from vavlab.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -69,6 +69,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="run a --model/--rules made on another building, its zones mapped by order (with a warning)",
     )
     add_sizing_arguments(p)
+    add_chiller_arguments(p)
     p.add_argument(
         "--price",
         default=None,

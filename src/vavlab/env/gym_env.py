@@ -156,7 +156,7 @@ class AHUSupervisoryEnv(gym.Env):
             self.model.zones,
             forecast=forecast,
             schedule=self.schedule,
-            config=self.sizing.system_config(self.hvac_step_s),
+            config=self.sizing.system_config(self.hvac_step_s, self.run_spec),
         )
 
     def _probe_design(self) -> PlantDesign:

@@ -107,6 +107,7 @@ def evaluate(
         float(np.sum(design.floor_area)),
         oa_requirement_m3s=float(design.oa_design_total),
         cost=cost,
+        chiller_data_limits=system.plant.chiller.data_limits if system.plant is not None else None,
     )
     return SimulationResult(
         timeseries=ts,

@@ -33,6 +33,7 @@ from vavlab.env.observation import decision_table
 from vavlab.env.plots import plot_cumulative_energy, plot_week_temperatures
 from vavlab.env.system import HVACSystem, SystemConfig
 from vavlab.errors import ConfigError
+from vavlab.hvac.chiller import chiller_curve_set
 from vavlab.hvac.types import PlantDesign
 from vavlab.io.results import run_metadata, write_json_atomic, write_parquet_atomic
 from vavlab.io.runfolder import run_folder
@@ -116,13 +117,16 @@ class PlantSizing:
     peak_sensible_load_W: tuple[float, ...] | None = None
     design_days: tuple[str, ...] = ()
 
-    def system_config(self, hvac_step_s: float) -> SystemConfig:
-        """The closed loop's settings for this sizing."""
+    def system_config(self, hvac_step_s: float, spec: RunSpec | None = None) -> SystemConfig:
+        """The closed loop's settings for this sizing (chiller curve set and clamp from ``spec``)."""
+        spec = spec or RunSpec()
         return SystemConfig(
             hvac_step_s=hvac_step_s,
             ach=self.ach,
             zone_design_mass_flow=self.zone_design_mass_flow,
             fan_flow_fraction=self.fan_flow_fraction,
+            chiller=spec.chiller,
+            chiller_clamp_to_data=not spec.chiller_extrapolate,
         )
 
 
@@ -293,6 +297,7 @@ def _run_in(
     wx = read_epw(spec.weather)
     check_period(wx, spec)
     hourly_prices(spec.cost.price)  # a bad tariff file fails before the simulation
+    chiller_curve_set(spec.chiller)  # so does an unknown chiller curve set
     model = prepare_building(spec, work / "model", epw=wx.path)
     source, prepared = model.source, model.prepared
     try:
@@ -307,7 +312,7 @@ def _run_in(
             prepared.zones,
             forecast=OutdoorForecast(wx, noise_std=spec.forecast_noise_std, seed=spec.seed),
             schedule=ctrl.schedule,
-            config=sizing.system_config(spec.hvac_step_s),
+            config=sizing.system_config(spec.hvac_step_s, spec),
         )
         result = evaluate(
             ctrl, system, year=prepared.year, progress=progress, description=f"simulate {ctrl.name}", cost=spec.cost

@@ -24,6 +24,7 @@ from vavlab.control.schedule import StudySchedule
 from vavlab.energyplus.cosim import CoSimulation
 from vavlab.energyplus.state import ZoneStepState
 from vavlab.errors import CallOrderError, ConfigError, ModelCompatibilityError
+from vavlab.hvac.chiller import DEFAULT_CHILLER, ChillerCurveSet, chiller_curve_set
 from vavlab.hvac.plant import Plant
 from vavlab.hvac.sizing import size_plant
 from vavlab.hvac.types import PlantCommands, PlantDesign, PlantInputs, PlantState
@@ -49,9 +50,13 @@ class SystemConfig:
         diversity; a plant sized from loads uses the design day's coincident fraction).
     chiller_sizing_factor : float
         Chiller reference capacity / coil design duty (:func:`vavlab.hvac.sizing.size_plant`).
+    chiller : str
+        Chiller curve set: a short name of :data:`vavlab.hvac.chiller.CURVE_SETS` or a
+        ``Chiller:Electric:EIR`` object name of the EnergyPlus DataSet ``AirCooledChiller.idf``
+        (:func:`vavlab.hvac.chiller.chiller_curve_set`; default ``"carrier-30rb100"``).
     chiller_clamp_to_data : bool
-        Clamp the chiller curves to their data range (EnergyPlus) instead of extrapolating
-        (:class:`vavlab.hvac.plant.Plant`).
+        True (default): clamp the chiller curves to their data range (EnergyPlus); False:
+        extrapolate them over 4–15 °C leaving water (:class:`vavlab.hvac.plant.Plant`).
     """
 
     hvac_step_s: float = 60.0
@@ -59,7 +64,8 @@ class SystemConfig:
     zone_design_mass_flow: tuple[float, ...] | None = None
     fan_flow_fraction: float = 0.7
     chiller_sizing_factor: float = 1.0
-    chiller_clamp_to_data: bool = False
+    chiller: str = DEFAULT_CHILLER
+    chiller_clamp_to_data: bool = True
 
 
 class HVACSystem:
@@ -96,6 +102,8 @@ class HVACSystem:
         if not (self.config.hvac_step_s > 0 and math.isfinite(self.config.hvac_step_s)):
             raise ConfigError(f"hvac_step_s must be > 0 s, got {self.config.hvac_step_s}")
         self._dt = float(self.config.hvac_step_s)  # read at every HVAC step (the config is fixed)
+        #: The chiller curve set of ``config.chiller`` (resolved here: a bad name fails before EnergyPlus starts).
+        self.chiller_curves: ChillerCurveSet = chiller_curve_set(self.config.chiller)
         self.zones = tuple(zones)
         self.forecast = forecast
         self.schedule = schedule or StudySchedule()
@@ -207,6 +215,7 @@ class HVACSystem:
             zone_design_mass_flow=self.config.zone_design_mass_flow,
             fan_flow_fraction=self.config.fan_flow_fraction,
             chiller_sizing_factor=self.config.chiller_sizing_factor,
+            chiller_curves=self.chiller_curves,
         )
         ratio = first.timestep_s / self.dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -218,7 +227,12 @@ class HVACSystem:
         self._n_sub = int(round(ratio))
         tables = getattr(self.forecast, "memo_tables", None)
         self._fc_tables = tables() if tables is not None else None
-        self.plant = Plant(self.design, dt=self.dt, chiller_clamp_to_data=self.config.chiller_clamp_to_data)
+        self.plant = Plant(
+            self.design,
+            dt=self.dt,
+            chiller_curves=self.chiller_curves,
+            chiller_clamp_to_data=self.config.chiller_clamp_to_data,
+        )
         self.plant_state = None
         self.last_zone_state = None
         self._sub = 0

@@ -15,38 +15,46 @@ the curve's limits and its output to the curve's output limits (EnergyPlus I/O R
 "Group – Performance Curves": "the curve manager uses the minimum value if an independent
 variable is less than the minimum, and the maximum if a variable exceeds the maximum").
 
-Extrapolation (documented default, ``Chiller(x_range=X_RANGE)``): the leaving-water input x is
-clamped to 4–15 °C (:data:`X_RANGE`), the SWT range of the study, instead of the data range
-5.56–10 °C of the fit: clamping at 10 °C would remove the efficiency gain of a high SWT that
-the study is about. Outside the data both curves are extrapolated; at 30 °C outdoor:
+Curve set (design choice, :data:`DEFAULT_CURVES`): ``ElectricEIRChiller Carrier 30RB100
+336.5kW/2.8COP`` of the EnergyPlus DataSet ``AirCooledChiller.idf`` (object
+``Chiller:Electric:EIR`` of that name and its curves ``... CAPFT``, ``... EIRFT``
+(Curve:Biquadratic), ``... EIRFPLR`` (Curve:Quadratic)), an air-cooled scroll chiller whose
+data cover leaving water 4.44–15.56 °C and entering condenser air 29.44–48.89 °C: the whole
+SWT action range 4–15 °C of the study lies inside its data. Only the Carrier 30RB sets of the
+file cover SWT above 10 °C, and all of them have a flat part-load curve (EIRFPLR = PLR: the
+EIR does not change with load above the minimum PLR); the file has no 30RB set with a shaped
+one. Its coefficients are embedded in :data:`CARRIER_30RB100` (values as in the file; the
+tests check them against the shipped file). The reference capacity is rescaled to the
+plant's design (chiller sizing factor × coil design duty, :func:`vavlab.hvac.sizing.size_plant`,
+default factor 1.0 as EnergyPlus's ``Sizing Factor``); the reference COP, the reference
+conditions (6.67 °C leaving water, 35 °C entering air: the AHRI 550/590 rating point) and the
+curves are kept. At 35 °C outdoor:
 
 ==========  =======  =======  =================
 SWT [°C]    CAPFT    EIRFT    COP at PLR 1
 ==========  =======  =======  =================
-6           1.0390   0.8945   3.30
-10 (data)   1.1661   0.8152   3.62
-12          1.2357   0.7749   3.81
-14          1.3093   0.7340   4.02
-15          1.3367*  0.7135   4.14
+6           0.9807   1.0159   2.76
+10          1.1123   0.9257   3.02
+12          1.1693   0.8970   3.12
+15          1.2438   0.8745   3.20
 ==========  =======  =======  =================
 
-(* CAPFT output limit of the file.) Capacity rises about 3 %/K and COP about 2.6 %/K above
-10 °C, in line with catalogue data of air-cooled scroll chillers but not backed by this data
-set. ``Chiller(x_range=None)`` (:data:`CLAMPED`; :class:`vavlab.hvac.plant.Plant`
-``chiller_clamp_to_data=True``) clamps both curves to the data range as EnergyPlus does: no
-capacity or COP gain from SWT above 10 °C.
+Clamp (default, ``Chiller(x_range=None)``, :data:`CLAMPED`): both curves keep the data range
+of the file, as EnergyPlus does. Below 29.44 °C outdoor the 30RB curves are evaluated at
+29.44 °C (no further gain in mild weather, a conservative reading); the KPI
+``chiller_outside_data_share`` (:mod:`vavlab.kpi.metrics`) reports how much chiller
+operation lies outside the data.
 
-Curve set (design choice): ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP`` of the EnergyPlus
-DataSet ``AirCooledChiller.idf`` (objects ``Chiller:Electric:EIR`` of that name and its curves
-``... CAPFT``, ``... EIRFT`` (Curve:Biquadratic), ``... EIRFPLR`` (Curve:Quadratic)): an
-air-cooled scroll chiller with a part-load curve that is not flat (many sets in the file have
-EIRFPLR = PLR). Its coefficients are embedded in :data:`TRANE_CGAM20` (values as in the file;
-:func:`read_chiller_from_idf` parses any set from the file, and the tests check that the
-embedded values match the shipped file). The reference capacity is rescaled to the plant's
-design (chiller sizing factor × coil design duty, :func:`vavlab.hvac.sizing.size_plant`,
-default factor 1.0 as EnergyPlus's ``Sizing Factor``); the reference COP (2.96), reference
-conditions (6.67 °C
-leaving water, 35 °C entering air) and the curves are kept.
+Extrapolation (explicit option, ``Chiller(x_range=X_RANGE)``;
+:class:`vavlab.hvac.plant.Plant` ``chiller_clamp_to_data=False``): the leaving-water input
+range of CAPFT and EIRFT is widened to take in 4–15 °C (:data:`X_RANGE`, the SWT range of the
+study) and the curves are extrapolated there. With :data:`TRANE_CGAM20` (data 5.56–10 °C) this
+is the plant of earlier versions.
+
+Other curve sets (:data:`CURVE_SETS`, :func:`chiller_curve_set`): ``trane-cgam20``
+(:data:`TRANE_CGAM20`, ``ElectricEIRChiller Trane CGAM20 68.9kW/2.96COP``, the default of
+earlier versions, a part-load curve that is not flat), York, McQuay and Carrier 30XA sets of
+the same file read from it by name, or any ``Chiller:Electric:EIR`` object name of the file.
 
 When the load exceeds the available capacity at the SWT setpoint, the leaving water
 temperature floats up until load = capacity; :class:`vavlab.hvac.plant.Plant` solves that
@@ -62,7 +70,8 @@ from pathlib import Path
 
 from vavlab.errors import ConfigError, InputError
 
-#: Clamp range of the leaving chilled-water input of CAPFT and EIRFT [°C] (see docstring).
+#: Leaving chilled-water range [°C] the curves are extrapolated over with the explicit
+#: extrapolation option (see docstring).
 X_RANGE = (4.0, 15.0)
 #: ``x_range`` value of :class:`Chiller` that keeps the data set's own limits (EnergyPlus clamp).
 CLAMPED = None
@@ -174,6 +183,56 @@ TRANE_CGAM20 = ChillerCurveSet(
 )
 
 
+#: ``ElectricEIRChiller Carrier 30RB100 336.5kW/2.8COP`` from the EnergyPlus 25.2
+#: ``DataSets/AirCooledChiller.idf``, coefficients and limits as in the file (the default).
+CARRIER_30RB100 = ChillerCurveSet(
+    name="ElectricEIRChiller Carrier 30RB100 336.5kW/2.8COP",
+    reference_capacity=336500.0,
+    reference_cop=2.8,
+    reference_leaving_chw=6.67,
+    reference_entering_condenser=35.0,
+    capft=Biquadratic(
+        (0.9430538117, 0.0599891917, -0.0007319592, -0.0027056331, -0.0000888424, -0.0004398433),
+        4.44,
+        15.56,
+        29.44,
+        48.89,
+        0.7589,
+        1.3382,
+    ),
+    eirft=Biquadratic(
+        (0.9278916461, -0.0184792339, 0.0013666827, -0.0159731655, 0.0007055271, -0.0007407933),
+        4.44,
+        15.56,
+        29.44,
+        48.89,
+        0.7554,
+        1.6307,
+    ),
+    eirfplr=Quadratic((0.0, 1.0, 0.0), 0.15, 1.0),
+    min_plr=0.1,
+    max_plr=1.15,
+    min_unloading=0.1,
+)
+
+#: The plant's curve set unless another is named (see module docstring).
+DEFAULT_CURVES = CARRIER_30RB100
+
+#: Curve sets by short name: ``Chiller:Electric:EIR`` object names of ``AirCooledChiller.idf``,
+#: one or two per manufacturer of the file (every set rescaled to the design capacity).
+CURVE_SETS: dict[str, str] = {
+    "carrier-30rb100": CARRIER_30RB100.name,
+    "trane-cgam20": TRANE_CGAM20.name,
+    "york-ylaa0091he": "ElectricEIRChiller York YLAA0091HE 88.2kW/3.17COP",
+    "mcquay-agz040d": "ElectricEIRChiller McQuay AGZ040D 133.3kW/2.96COP",
+    "carrier-30xa100": "ElectricEIRChiller Carrier 30XA100 330.1kW/3.1COP",
+}
+#: Short name of :data:`DEFAULT_CURVES`.
+DEFAULT_CHILLER = "carrier-30rb100"
+#: Curve sets whose coefficients are embedded here (no DataSet file needed).
+EMBEDDED_CURVES: dict[str, ChillerCurveSet] = {c.name: c for c in (CARRIER_30RB100, TRANE_CGAM20)}
+
+
 def _idf_objects(text: str) -> dict[tuple[str, str], list[str]]:
     """(class, name) -> fields of every object in an IDF text (comments stripped)."""
     text = re.sub(r"!.*", "", text)
@@ -247,13 +306,66 @@ def read_chiller_from_idf(path: str | Path, name: str) -> ChillerCurveSet:
 
 
 def widen_chw_range(curves: ChillerCurveSet, x_range: tuple[float, float] = X_RANGE) -> ChillerCurveSet:
-    """Copy of ``curves`` with the leaving-water input range of CAPFT and EIRFT set to
-    ``x_range`` [°C]."""
-    return replace(
-        curves,
-        capft=replace(curves.capft, x_min=x_range[0], x_max=x_range[1]),
-        eirft=replace(curves.eirft, x_min=x_range[0], x_max=x_range[1]),
-    )
+    """Copy of ``curves`` with the leaving-water input range of CAPFT and EIRFT widened to take
+    in ``x_range`` [°C] (the union of the data range and ``x_range``: never narrower than the
+    data)."""
+
+    def wide(b: Biquadratic) -> Biquadratic:
+        return replace(b, x_min=min(b.x_min, x_range[0]), x_max=max(b.x_max, x_range[1]))
+
+    return replace(curves, capft=wide(curves.capft), eirft=wide(curves.eirft))
+
+
+def dataset_file() -> Path:
+    """``AirCooledChiller.idf`` of the EnergyPlus DataSets (:func:`vavlab.energyplus.install.datasets_dir`)."""
+    from vavlab.energyplus.install import datasets_dir
+
+    return datasets_dir() / "AirCooledChiller.idf"
+
+
+def dataset_chiller_names(path: str | Path | None = None) -> list[str]:
+    """Names of the ``Chiller:Electric:EIR`` objects of ``path`` (default :func:`dataset_file`)."""
+    p = Path(path) if path is not None else dataset_file()
+    objs = _idf_objects(p.read_text(encoding="latin-1"))
+    return [name for cls, name in objs if cls == "chiller:electric:eir"]
+
+
+def chiller_curve_set(name: str, path: str | Path | None = None) -> ChillerCurveSet:
+    """The curve set of ``name``: a short name of :data:`CURVE_SETS` or a ``Chiller:Electric:EIR``
+    object name of the DataSet file (``path``, default :func:`dataset_file`).
+
+    The embedded sets (:data:`EMBEDDED_CURVES`) need no file; the others are parsed from it.
+
+    Raises
+    ------
+    ConfigError
+        Unknown name (the message lists the short names), or the DataSet file missing.
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError(f"chiller must be a curve set name, got {name!r}. Fix: one of {sorted(CURVE_SETS)}")
+    full = CURVE_SETS.get(name.strip().lower(), name.strip())
+    if full in EMBEDDED_CURVES and path is None:
+        return EMBEDDED_CURVES[full]
+    p = Path(path) if path is not None else dataset_file()
+    if not p.is_file():
+        embedded = sorted(k for k, v in CURVE_SETS.items() if v in EMBEDDED_CURVES)
+        raise ConfigError(
+            f"chiller {name!r} is read from the EnergyPlus DataSet {p.name}, which is not installed "
+            f"({p}). Fix: use one of the embedded sets {embedded}"
+        )
+    if full not in dataset_chiller_names(p):
+        raise ConfigError(
+            f"unknown chiller {name!r}: neither a short name {sorted(CURVE_SETS)} nor a Chiller:Electric:EIR "
+            f"object of {p.name}. Fix: use one of the short names, or the exact object name from that file"
+        )
+    return read_chiller_from_idf(p, full)
+
+
+def data_limits(curves: ChillerCurveSet) -> tuple[float, float, float, float]:
+    """(x_min, x_max, y_min, y_max) [°C] inside the input limits of both CAPFT and EIRFT:
+    x = leaving chilled water, y = entering condenser air."""
+    a, b = curves.capft, curves.eirft
+    return (max(a.x_min, b.x_min), min(a.x_max, b.x_max), max(a.y_min, b.y_min), min(a.y_max, b.y_max))
 
 
 def chiller_available_capacity(t_chw_leaving, t_condenser_in, reference_capacity, curves: ChillerCurveSet):
@@ -314,16 +426,29 @@ def chiller_power(
 
 
 class Chiller:
-    """Air-cooled chiller: an EIR curve set scaled to ``capacity`` [W]."""
+    """Air-cooled chiller: an EIR curve set scaled to ``capacity`` [W].
+
+    ``x_range``: None (:data:`CLAMPED`, default) keeps the curves' data range (EnergyPlus
+    clamp); a range [°C] (e.g. :data:`X_RANGE`) widens the leaving-water input range of CAPFT
+    and EIRFT to take it in (extrapolation, :func:`widen_chw_range`).
+    """
 
     def __init__(
-        self, capacity: float, curves: ChillerCurveSet = TRANE_CGAM20, x_range: tuple[float, float] | None = X_RANGE
+        self, capacity: float, curves: ChillerCurveSet = DEFAULT_CURVES, x_range: tuple[float, float] | None = CLAMPED
     ) -> None:
         if not capacity > 0:
             raise ConfigError(f"chiller capacity must be > 0 W, got {capacity}")
         self.capacity = float(capacity)
+        #: The curve set as in its data (input limits of the fit).
+        self.data = curves
         self.curves = widen_chw_range(curves, x_range) if x_range is not None else curves
         self.cop = curves.reference_cop
+
+    @property
+    def data_limits(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) [°C]: leaving chilled water x and entering condenser air y
+        inside the data of both CAPFT and EIRFT (the input limits of the curve set's files)."""
+        return data_limits(self.data)
 
     def available_capacity(self, t_chw_leaving: float, t_outdoor: float) -> float:
         """Maximum deliverable load PLR_max · Q_avail [W]."""

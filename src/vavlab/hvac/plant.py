@@ -39,7 +39,7 @@ import numpy as np
 from vavlab.energyplus.types import ZoneSupply
 from vavlab.errors import ConfigError, InputError
 from vavlab.hvac import kernel
-from vavlab.hvac.chiller import CLAMPED, TRANE_CGAM20, X_RANGE, Chiller, ChillerCurveSet
+from vavlab.hvac.chiller import CLAMPED, DEFAULT_CURVES, X_RANGE, Chiller, ChillerCurveSet
 from vavlab.hvac.coil import CP_WATER, size_coil
 from vavlab.hvac.mixing import mix_air, size_mixing_box
 from vavlab.hvac.network import illinois, size_network
@@ -107,12 +107,14 @@ class Plant:
     dt : float
         HVAC step [s] (used by callers that integrate energy; the solution is quasi-steady).
     chiller_curves : ChillerCurveSet
-        EIR curve set (default Trane CGAM20 from the EnergyPlus DataSets).
+        EIR curve set (default :data:`vavlab.hvac.chiller.DEFAULT_CURVES`, the Carrier 30RB100
+        set of the EnergyPlus DataSets); its reference COP is ``design.chiller_cop``
+        (:func:`vavlab.hvac.sizing.size_plant` ``chiller_curves``).
     sat_sensor_time_constant : float
         [s], see :data:`SAT_SENSOR_TIME_CONSTANT`.
     chiller_clamp_to_data : bool
-        False (default): the chiller curves are extrapolated over the leaving water range
-        4–15 °C; True: clamped to the data range of the curve set as EnergyPlus does
+        True (default): the chiller curves are clamped to the data range of the curve set as
+        EnergyPlus does; False: extrapolated over the leaving water range 4–15 °C
         (:mod:`vavlab.hvac.chiller`).
     fast : bool
         True (default): a fan-on step is solved by :func:`vavlab.hvac.kernel.fan_on_step`,
@@ -126,9 +128,9 @@ class Plant:
         self,
         design: PlantDesign,
         dt: float = 60.0,
-        chiller_curves: ChillerCurveSet = TRANE_CGAM20,
+        chiller_curves: ChillerCurveSet = DEFAULT_CURVES,
         sat_sensor_time_constant: float = SAT_SENSOR_TIME_CONSTANT,
-        chiller_clamp_to_data: bool = False,
+        chiller_clamp_to_data: bool = True,
         fast: bool = True,
     ) -> None:
         if not (math.isfinite(dt) and dt > 0):

@@ -15,8 +15,8 @@ examples):
   ṁ_w = Q / (4184 J/(kg K) · 6 K);
 - chiller reference capacity = sizing factor × coil design duty (factor 1.0 by default, as
   EnergyPlus's chiller ``Sizing Factor``; a factor below 1 gives a smaller chiller that runs
-  at higher part-load ratios), reference COP of the curve set
-  (:data:`vavlab.hvac.chiller.TRANE_CGAM20`);
+  at higher part-load ratios), reference COP of the curve set (``chiller_curves``, default
+  :data:`vavlab.hvac.chiller.DEFAULT_CURVES`);
 - duct static pressure setpoint range 50–410 Pa.
 """
 
@@ -27,7 +27,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from vavlab.errors import ConfigError
-from vavlab.hvac.chiller import TRANE_CGAM20
+from vavlab.hvac.chiller import DEFAULT_CURVES, ChillerCurveSet
 from vavlab.hvac.coil import CP_WATER
 from vavlab.hvac.mixing import oa_position_for_fraction, size_mixing_box
 from vavlab.hvac.types import PlantDesign
@@ -80,6 +80,7 @@ def size_plant(
     coil_design_delta_t: float = 18.0,
     chiller_sizing_factor: float = 1.0,
     zone_design_mass_flow=None,
+    chiller_curves: ChillerCurveSet = DEFAULT_CURVES,
 ) -> PlantDesign:
     """Design values of the AHU, VAV boxes, coil and chiller (see module docstring).
 
@@ -119,6 +120,8 @@ def size_plant(
         Zone design (maximum cooling) air flows [kg/s], one per zone, e.g. from the
         building's loads (:func:`vavlab.building.design_loads.zone_design_cooling`); when
         given, ``ach`` is not used.
+    chiller_curves : ChillerCurveSet
+        Chiller curve set whose reference COP the design takes (:mod:`vavlab.hvac.chiller`).
 
     Returns
     -------
@@ -196,7 +199,7 @@ def size_plant(
         coil_design_water_flow=m_w,
         coil_design_water_inlet=float(chw_supply_temperature),
         chiller_capacity=chiller_sizing_factor * duty,
-        chiller_cop=TRANE_CGAM20.reference_cop,
+        chiller_cop=float(chiller_curves.reference_cop),
     )
 
 

@@ -45,6 +45,15 @@ Definitions (all over the simulated period, warm-up excluded):
 ``ventilation_deficit_m3``
     ∫ max(V_ot − V_oa, 0) dt over occupied time [m³] (no tolerance).
 
+``chiller_outside_data_share``
+    Share of chiller-on time (records with chiller power > 0, weighted by their length) whose
+    operating point lies outside the data of the chiller curve set (``chiller_data_limits``:
+    leaving chilled water ``chw_supply_temperature`` outside [x_min, x_max] or entering
+    condenser air = outdoor dry bulb ``outdoor_drybulb`` outside [y_min, y_max]) [-]; there the
+    curves are clamped (or extrapolated, with that option). NaN without limits, columns or
+    chiller operation. ``chiller_chw_outside_data_share`` and
+    ``chiller_condenser_outside_data_share`` count each input alone.
+
 ``cost_total``, ``cost_energy``, ``cost_demand``, ``peak_demand_kW``, ``emissions_kgCO2``
     Electricity cost [$] (energy and monthly demand charge), peak 15-min average electric demand
     [kW] and emissions [kgCO2] of fan + chiller, BOPTEST's ``cost``, ``pele`` and ``emis``
@@ -216,6 +225,40 @@ def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict
     }
 
 
+def chiller_data_kpis(
+    ts: pd.DataFrame, limits: tuple[float, float, float, float] | Sequence[float] | None
+) -> dict[str, float]:
+    """Shares of chiller-on time outside the curve set's data [-] (see module docstring).
+
+    ``limits`` = (x_min, x_max, y_min, y_max) [°C]: leaving chilled water and entering
+    condenser air inside the data (:attr:`vavlab.hvac.chiller.Chiller.data_limits`).
+    """
+    keys = ("chiller_outside_data_share", "chiller_chw_outside_data_share", "chiller_condenser_outside_data_share")
+    nan = dict.fromkeys(keys, float("nan"))
+    cols = {"chiller_power", "chw_supply_temperature", "outdoor_drybulb", "dt_s"}
+    if limits is None or not cols <= set(ts.columns):
+        return nan
+    if len(limits) != 4:
+        raise ConfigError(f"chiller_data_limits must be (x_min, x_max, y_min, y_max) [°C], got {limits!r}")
+    x_min, x_max, y_min, y_max = (float(v) for v in limits)
+    if not (x_min <= x_max and y_min <= y_max):
+        raise ConfigError(f"chiller_data_limits need x_min <= x_max and y_min <= y_max, got {limits!r}")
+    on = ts["chiller_power"].to_numpy(dtype=float) > 0.0
+    dt = ts["dt_s"].to_numpy(dtype=float)[on]
+    if not dt.sum() > 0:
+        return nan
+    x = ts["chw_supply_temperature"].to_numpy(dtype=float)[on]
+    y = ts["outdoor_drybulb"].to_numpy(dtype=float)[on]
+    out_x = (x < x_min) | (x > x_max)
+    out_y = (y < y_min) | (y > y_max)
+    total = dt.sum()
+    return {
+        "chiller_outside_data_share": float(dt[out_x | out_y].sum() / total),
+        "chiller_chw_outside_data_share": float(dt[out_x].sum() / total),
+        "chiller_condenser_outside_data_share": float(dt[out_y].sum() / total),
+    }
+
+
 def compute_kpis(
     ts: pd.DataFrame,
     zones: Sequence[str],
@@ -223,6 +266,7 @@ def compute_kpis(
     *,
     oa_requirement_m3s: float | None = None,
     cost: CostSettings | None = None,
+    chiller_data_limits: tuple[float, float, float, float] | Sequence[float] | None = None,
 ) -> dict[str, float]:
     """All KPIs of a simulated period.
 
@@ -240,6 +284,9 @@ def compute_kpis(
         62.1 system outdoor-air requirement V_ot [m³/s] for the ventilation KPIs.
     cost : CostSettings, optional
         Price, demand charge and emission factor of the cost KPIs (default ``CostSettings()``).
+    chiller_data_limits : (x_min, x_max, y_min, y_max), optional
+        Data range of the chiller curve set [°C] (leaving chilled water, entering condenser
+        air) for ``chiller_outside_data_share``.
     """
     if floor_area <= 0:
         raise ConfigError(f"floor_area must be > 0 m², got {floor_area}")
@@ -269,5 +316,6 @@ def compute_kpis(
         "fan_share": fan / (fan + chiller) if fan + chiller > 0 else float("nan"),
         **humidity_kpis(ts, zones),
         **ventilation_kpis(ts, oa_requirement_m3s),
+        **chiller_data_kpis(ts, chiller_data_limits),
         **cost_kpis(ts, cost),
     }
