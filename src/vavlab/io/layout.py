@@ -71,10 +71,15 @@ SEED_STAGES = (
     "vavlab_extract",
     "vavlab_rules",
 )
+#: The chiller sensitivity stage of a study (the rule rows under other chiller curve sets; after
+#: the baselines, once per study).
+CHILLER_STAGE = "chillers"
+#: Its table (one row per chiller curve set and controller) in the stage folder.
+CHILLER_TABLE = "sensitivity.json"
 #: The report stage of a study (last).
 REPORT_STAGE = "report"
 #: A study's stage names in execution order (each stage's folder has its name).
-STAGES = (*BASELINE_STAGES, *SEED_STAGES, REPORT_STAGE)
+STAGES = (*BASELINE_STAGES, CHILLER_STAGE, *SEED_STAGES, REPORT_STAGE)
 
 #: Stage folder holding each controller's ``simulate`` outputs in a study (or seed) folder.
 CONTROLLER_FOLDERS: Mapping[str, str] = MappingProxyType(

@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.errors import InputFileError
-from vavlab.io.layout import CONTROLLER_FOLDERS, REPORT_STAGE, SEED_CONTROLLERS
+from vavlab.io.layout import CHILLER_STAGE, CHILLER_TABLE, CONTROLLER_FOLDERS, REPORT_STAGE, SEED_CONTROLLERS
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
 from vavlab.kpi.metrics import energy_kwh
 from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
@@ -459,7 +459,35 @@ TABLE_DIGITS = {
     "heldout_seeds": 1,
     "paper_vs_extended": 1,
     "offset_profile": 2,
+    "chillers": 1,
 }
+
+
+def chiller_table(study: Path) -> pd.DataFrame | None:
+    """The chiller sensitivity table of ``study/chillers/sensitivity.json`` (None without one):
+    kWh, change vs G36 under the same chiller [%] and the share of chiller time outside the
+    curve set's data [%], per curve set and controller."""
+    path = study / CHILLER_STAGE / CHILLER_TABLE
+    if not path.is_file():
+        return None
+    rows = json.loads(path.read_text(encoding="utf-8"))["rows"]
+    return pd.DataFrame(
+        [
+            {
+                "chiller": r["chiller"],
+                "controller": LABELS.get(r["controller"], r["controller"]),
+                "kWh": r["energy_total_kWh"],
+                "vs G36 [%]": r["vs_g36_pct"],
+                "outside data [%]": 100.0
+                * (r["chiller_outside_data_share"] if r["chiller_outside_data_share"] is not None else math.nan),
+                "SWT outside data [%]": 100.0
+                * (
+                    r["chiller_chw_outside_data_share"] if r["chiller_chw_outside_data_share"] is not None else math.nan
+                ),
+            }
+            for r in rows
+        ]
+    )
 
 
 def _tables(inp: _Inputs) -> tuple[dict[str, pd.DataFrame], pd.DataFrame | None]:
@@ -480,6 +508,9 @@ def _tables(inp: _Inputs) -> tuple[dict[str, pd.DataFrame], pd.DataFrame | None]
     profile: pd.DataFrame | None = None
     if inp.held is not None:
         profile = _heldout_tables(inp.held, tables)
+    chillers = chiller_table(inp.study)
+    if chillers is not None:
+        tables["chillers"] = chillers
     metrics_csv = inp.learned / "extract" / "tree_metrics.csv"
     if metrics_csv.is_file():
         tables["table4"] = table4(pd.read_csv(metrics_csv))

@@ -177,6 +177,7 @@ def document(parts: ReportParts) -> list[Block]:
     doc += [Block("heading", "Discussion"), Block("markdown", parts.disc.markdown())]
     doc += table_blocks(parts.tables, parts.seeds_note, parts.area)
     doc += seeds_blocks(parts.tables)
+    doc += chiller_blocks(parts.tables)
     if parts.held is not None:
         doc += heldout_blocks(parts.held, parts.tables, parts.figs)
     doc += check_blocks(parts.kpis, parts.check)
@@ -250,6 +251,25 @@ def seeds_blocks(tables: Mapping[str, pd.DataFrame]) -> list[Block]:
             ),
         ),
         Block("table", frame=tables["seeds"], digits=2),
+    ]
+
+
+def chiller_blocks(tables: Mapping[str, pd.DataFrame]) -> list[Block]:
+    """The section "Chiller sensitivity" (nothing without the study's chillers stage)."""
+    if "chillers" not in tables:
+        return []
+    return [
+        Block("heading", "Chiller sensitivity — the rule rows under other chiller curve sets"),
+        Block(
+            "text",
+            "Total electric energy [kWh] of A2006, G36 and the reference rule on the study's test period "
+            "with each air-cooled Chiller:Electric:EIR curve set of the EnergyPlus DataSet "
+            "AirCooledChiller.idf (rescaled to the design capacity, clamped to its data as EnergyPlus does; "
+            "carrier-30rb100 is the default of every other section), the change vs G36 under the same "
+            "chiller, and the share of chiller-on time outside the curve set's data (either input; SWT: "
+            "the leaving water alone). A saving that holds under every set does not hang on one chiller.",
+        ),
+        Block("table", frame=tables["chillers"], digits=1),
     ]
 
 

@@ -56,6 +56,8 @@ from vavlab.errors import ConfigError, InputFileError
 from vavlab.io import layout
 from vavlab.io.layout import (
     BASELINE_STAGES,
+    CHILLER_STAGE,
+    CHILLER_TABLE,
     CONTROLLER_FOLDERS,
     REPORT_STAGE,
     SEED_CONTROLLERS,
@@ -617,6 +619,7 @@ def reproduce(
         study = _Study(out, cfg, n_seeds, force=force, progress=progress, on_stage=on_stage)
         try:
             _baseline_stages(study, jobs)
+            _chiller_stage(study, engine=engine, jobs=jobs, address=address)
             _seed_stages(study, engine=engine, jobs=jobs, address=address)
             study.order_records()
             _report_stage(study, protocol_dir)
@@ -662,7 +665,7 @@ class _Study:
         self.common = _common_inputs(cfg)
         self.records: dict[str, StageRecord] = {}
         self.bar = tqdm(
-            total=len(BASELINE_STAGES) + n_seeds * len(SEED_STAGES) + 1,
+            total=len(BASELINE_STAGES) + 1 + n_seeds * len(SEED_STAGES) + 1,
             desc="vavlab reproduce",
             unit="stage",
             disable=not progress,
@@ -692,7 +695,7 @@ class _Study:
 
     def order_records(self) -> None:
         """Put the records in stage order, seed by seed (not the order the seeds finished in)."""
-        order = [*BASELINE_STAGES, *(self.prefix(s) + n for s in self.seed_list for n in SEED_STAGES)]
+        order = [*BASELINE_STAGES, CHILLER_STAGE, *(self.prefix(s) + n for s in self.seed_list for n in SEED_STAGES)]
         ordered = {n: self.records.pop(n) for n in order if n in self.records}
         self.records.update(ordered)
 
@@ -710,6 +713,96 @@ def _baseline_stages(study: _Study, jobs: int) -> None:
         "popsize": cfg.search_popsize,
     }
     study.stage("search", search_inputs, _search(cfg, max(jobs, 2), progress))
+
+
+#: Chiller curve sets of the sensitivity stage (:data:`vavlab.hvac.chiller.CURVE_SETS`), the
+#: default first: four manufacturers' air-cooled sets of the EnergyPlus DataSet, each clamped
+#: to its own data.
+SENSITIVITY_CHILLERS = ("carrier-30rb100", "trane-cgam20", "york-ylaa0091he", "mcquay-agz040d")
+#: The rows run under each of them (the rule rows: no training).
+SENSITIVITY_CONTROLLERS = ("a2006", "g36", "reference")
+
+
+def _chiller_job(controller: str, spec: RunSpec, folder: str) -> dict[str, Any]:
+    """One run of the sensitivity stage (module level: pickled to the workers of :mod:`vavlab.parallel`)."""
+    from vavlab.controllers import make_controller
+    from vavlab.env.run import simulate
+
+    res = simulate(make_controller(controller), folder, spec=spec, progress=False)
+    return dict(res.kpis)
+
+
+def sensitivity_rows(kpis: dict[tuple[str, str], dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows (chiller, controller, kWh, change vs G36 under the same chiller [%], share of chiller
+    time outside the curve set's data) of ``kpis[(chiller, controller)]``."""
+    rows = []
+    for chiller in SENSITIVITY_CHILLERS:
+        g36 = kpis.get((chiller, "g36"), {}).get("energy_total_kWh")
+        for ctrl in SENSITIVITY_CONTROLLERS:
+            k = kpis.get((chiller, ctrl))
+            if k is None:
+                continue
+            e = float(k["energy_total_kWh"])
+            rows.append(
+                {
+                    "chiller": chiller,
+                    "controller": ctrl,
+                    "energy_total_kWh": e,
+                    "vs_g36_pct": 100.0 * (e - float(g36)) / float(g36) if g36 else float("nan"),
+                    "chiller_outside_data_share": float(k.get("chiller_outside_data_share", float("nan"))),
+                    "chiller_chw_outside_data_share": float(k.get("chiller_chw_outside_data_share", float("nan"))),
+                }
+            )
+    return rows
+
+
+def _chillers(
+    config: StudyConfig, study_dir: Path, *, engine: str, jobs: int, address: str | None
+) -> Callable[[Path], dict[str, Any]]:
+    """The sensitivity stage: :data:`SENSITIVITY_CONTROLLERS` under every curve set of
+    :data:`SENSITIVITY_CHILLERS` on the study's test period. The default set's rows are the
+    baseline stages' own runs; the others run in parallel (:func:`vavlab.parallel.run_jobs`),
+    each in ``<controller>__<chiller>/``; a run whose kpis.json is there is not run again, so an
+    interrupted stage resumes."""
+
+    def run(folder: Path) -> dict[str, Any]:
+        from vavlab.parallel import run_jobs
+
+        default = config.run.chiller
+        kpis: dict[tuple[str, str], dict[str, Any]] = {}
+        calls, keys = [], []
+        for chiller in SENSITIVITY_CHILLERS:
+            for ctrl in SENSITIVITY_CONTROLLERS:
+                sub = study_dir / ctrl if chiller == default else folder / f"{ctrl}__{chiller}"
+                if (sub / "kpis.json").is_file():
+                    kpis[(chiller, ctrl)] = _kpis(sub)
+                elif chiller == default:
+                    raise InputFileError(f"{sub / 'kpis.json'} is missing. Fix: rerun `vavlab reproduce` to resume")
+                else:
+                    calls.append((ctrl, replace(config.run, chiller=chiller), str(sub)))
+                    keys.append((chiller, ctrl))
+        for key, res in zip(keys, run_jobs(_chiller_job, calls, engine=engine, jobs=jobs, address=address)):
+            kpis[key] = {k: v for k, v in res.items() if k != "controller"}
+        rows = sensitivity_rows(kpis)
+        write_json_atomic(folder / CHILLER_TABLE, {"period": list(config.run.period.as_tuple()), "rows": rows})
+        return {"rows": rows}
+
+    return run
+
+
+def _chiller_stage(study: _Study, *, engine: str, jobs: int, address: str | None) -> None:
+    """The chiller sensitivity stage (inputs: the study's common inputs, the sets and rows, the baselines)."""
+    inputs = {
+        **study.common,
+        "chillers": list(SENSITIVITY_CHILLERS),
+        "controllers": list(SENSITIVITY_CONTROLLERS),
+        "baselines": {n: study.records[n].inputs_hash for n in SENSITIVITY_CONTROLLERS if n in study.records},
+    }
+    study.stage(
+        CHILLER_STAGE,
+        inputs,
+        _chillers(study.cfg, study.out, engine=engine, jobs=jobs, address=address),
+    )
 
 
 def _seed_stages(study: _Study, *, engine: str, jobs: int, address: str | None) -> None:
