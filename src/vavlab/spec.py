@@ -29,6 +29,34 @@ VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 #: Plant sizing methods of :attr:`RunSpec.sizing`.
 SIZING_METHODS = ("auto", "loads", "ach")
 
+#: Economizer high-limit settings (:mod:`vavlab.control.economizer`; ``"auto"``: by climate zone).
+ECONOMIZER_HIGH_LIMITS = ("auto", "fixed-dry-bulb", "differential-dry-bulb", "fixed-enthalpy")
+
+#: ASHRAE 169 climate zones (thermal 0–8; moisture A moist, B dry, C marine; none for 7 and 8).
+CLIMATE_ZONES: tuple[str, ...] = tuple(f"{n}{m}" for n in range(7) for m in "ABC" if not (n == 0 and m == "C")) + (
+    "7",
+    "8",
+)
+
+
+def parse_climate_zone(value: object) -> str:
+    """A climate zone in canonical form (``"5a"`` → ``"5A"``, ``"7A"`` → ``"7"``).
+
+    Raises
+    ------
+    ConfigError
+        Not an ASHRAE 169 zone.
+    """
+    text = str(value).strip().upper()
+    if text[:1] in ("7", "8") and len(text) == 2 and text[1] in "ABC":
+        text = text[0]  # zones 7 and 8 have no moisture regime
+    if text not in CLIMATE_ZONES:
+        raise ConfigError(
+            f"climate zone {value!r} is not an ASHRAE 169 zone. Fix: give one of {', '.join(CLIMATE_ZONES)}"
+        )
+    return text
+
+
 #: Built-in electricity price scenarios of :class:`CostSettings` (BOPTEST's names; the
 #: tariffs are in :mod:`vavlab.kpi.cost`).
 PRICE_SCENARIOS = ("constant", "dynamic", "highly_dynamic")
@@ -255,6 +283,13 @@ class RunSpec:
         Air changes per hour of every zone [1/h] with ``sizing="ach"`` (None: the documented
         4/6 ACH rule of :func:`vavlab.hvac.sizing.size_plant`). Only with ``"ach"``/``"auto"``
         on the small office.
+    climate_zone : str, optional
+        ASHRAE 169 climate zone of the weather (e.g. ``"5A"``) for the economizer high limit
+        (None: from the ``.stat`` file beside the EPW, else computed from the EPW,
+        :mod:`vavlab.weather.climate`).
+    economizer_high_limit : str
+        One of :data:`ECONOMIZER_HIGH_LIMITS`: ``"auto"`` (default) takes ASHRAE 90.1 Table
+        6.5.1.1.3 for the climate zone (:mod:`vavlab.control.economizer`).
     cost : CostSettings
         Price scenario, demand charge and emission factor of the cost KPIs (default
         ``CostSettings()``: the constant price, no demand charge, 0.341 kgCO2/kWh). They change
@@ -274,6 +309,8 @@ class RunSpec:
     sizing: str = "auto"
     ach: float | None = None
     cost: CostSettings = CostSettings()
+    climate_zone: str | None = None
+    economizer_high_limit: str = "auto"
 
     def __post_init__(self) -> None:
         if isinstance(self.cost, dict):  # read back from metadata.json
@@ -293,6 +330,12 @@ class RunSpec:
             )
         if not self.forecast_noise_std >= 0:
             raise ConfigError(f"forecast_noise_std must be >= 0 K, got {self.forecast_noise_std}")
+        if self.climate_zone is not None:
+            object.__setattr__(self, "climate_zone", parse_climate_zone(self.climate_zone))
+        if self.economizer_high_limit not in ECONOMIZER_HIGH_LIMITS:
+            raise ConfigError(
+                f"economizer_high_limit must be one of {ECONOMIZER_HIGH_LIMITS}, got {self.economizer_high_limit!r}"
+            )
         if self.sizing not in SIZING_METHODS:
             raise ConfigError(f"sizing must be one of {SIZING_METHODS}, got {self.sizing!r}")
         if self.ach is not None:
@@ -329,17 +372,18 @@ class RunSpec:
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict of every field (the ``"run_spec"`` entry of ``metadata.json``).
 
-        ``cost`` is left out where it is the default ``CostSettings()``, so a default spec
-        serialises (and hashes) as before the field existed.
+        ``cost``, ``climate_zone`` and ``economizer_high_limit`` are left out where they are
+        their defaults, so a default spec serialises (and hashes) as before the fields existed.
         """
         out = asdict(self)
-        if self.cost == CostSettings():
-            del out["cost"]
+        for name in _OPTIONAL_FIELDS:
+            if getattr(self, name) == _DEFAULTS[name]:
+                del out[name]
         return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunSpec:
-        """Read back a :meth:`to_dict` (every field present but ``cost``, none unknown).
+        """Read back a :meth:`to_dict` (every field present but the optional ones, none unknown).
 
         Raises
         ------
@@ -347,10 +391,11 @@ class RunSpec:
             Missing or unknown keys.
         """
         names = {f.name for f in fields(cls)}
-        if not isinstance(data, dict) or not (names - {"cost"} <= set(data) <= names):
+        if not isinstance(data, dict) or not (names - set(_OPTIONAL_FIELDS) <= set(data) <= names):
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
             raise ConfigError(
-                f"run_spec {got} does not have exactly the fields {sorted(names)} (cost optional). Fix: use the "
+                f"run_spec {got} does not have exactly the fields {sorted(names)} "
+                f"({', '.join(_OPTIONAL_FIELDS)} optional). Fix: use the "
                 "metadata.json of a run of this vavlab version"
             )
         return cls(**data)
@@ -360,3 +405,8 @@ class RunSpec:
         if self.weather is not None and not Path(self.weather).is_file():
             return replace(self, weather=None)
         return self
+
+
+#: RunSpec fields :meth:`RunSpec.to_dict` leaves out at their defaults.
+_OPTIONAL_FIELDS = ("cost", "climate_zone", "economizer_high_limit")
+_DEFAULTS: dict[str, Any] = {"cost": CostSettings(), "climate_zone": None, "economizer_high_limit": "auto"}

@@ -36,7 +36,7 @@ def cost_settings(price: str | None, demand_charge: float | None) -> CostSetting
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Add ``vavlab simulate`` to ``subparsers``."""
-    from vavlab.spec import RunSpec
+    from vavlab.spec import ECONOMIZER_HIGH_LIMITS, RunSpec
 
     DEFAULT = RunSpec()  # noqa: N806 (the defaults shown in --help)
     p = subparsers.add_parser("simulate", help="simulate one controller over a period")
@@ -69,6 +69,20 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="run a --model/--rules made on another building, its zones mapped by order (with a warning)",
     )
     add_sizing_arguments(p)
+    p.add_argument(
+        "--climate-zone",
+        default=None,
+        metavar="ZONE",
+        help="ASHRAE 169 climate zone of the weather, e.g. 5A (default: from the .stat file beside the EPW, "
+        "else computed from the EPW); it selects the economizer high limit",
+    )
+    p.add_argument(
+        "--economizer-high-limit",
+        default=None,
+        choices=ECONOMIZER_HIGH_LIMITS,
+        help="economizer high limit: auto (default) = ASHRAE 90.1 Table 6.5.1.1.3 for the climate zone "
+        "(fixed enthalpy + dry-bulb in 0A-4A, fixed dry-bulb 21.1 C in 5A/6A, else differential dry-bulb)",
+    )
     p.add_argument(
         "--price",
         default=None,
@@ -118,6 +132,8 @@ def run(args: argparse.Namespace) -> int:
         hvac_step_s=args.hvac_step,
         timesteps_per_hour=args.timesteps_per_hour,
         cost=cost_settings(args.price, args.demand_charge),
+        climate_zone=args.climate_zone,
+        economizer_high_limit=args.economizer_high_limit,
     )
     ctrl = make_controller(name, **kwargs)
     result = simulate(ctrl, args.out, spec=spec, controller_inputs=kwargs, progress=not args.quiet)

@@ -1,8 +1,8 @@
 """ASHRAE 2006 baseline (VAV 2A2-21232) as in the Buildings library ``VAVReheat`` examples.
 
 sequences.md §2: A.1 mode state machine, A.2 zone setpoints, A.3 fixed SAT setpoint, A.4 SAT
-PI with split-range maps, A.5 economizer with differential dry-bulb lockout, minimum-OA and
-freeze PIs, A.6 duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9
+PI with split-range maps, A.5 economizer with the climate's high limit (differential dry-bulb
+by default), minimum-OA and freeze PIs, A.6 duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9
 cooling valve through ``SystemHysteresis``; SWT from :mod:`vavlab.control.swt`.
 
 The fan-speed PI (A.7) and the box damper PI (A.8 ``yDam``) are inside the plant, which holds
@@ -18,6 +18,7 @@ import numpy as np
 
 from vavlab.control.base import Controller
 from vavlab.control.blocks import PI, Hysteresis, SystemHysteresis, TrueDelay, linear_map
+from vavlab.control.economizer import DIFFERENTIAL_DRY_BULB, HighLimit, HighLimitSwitch
 from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
@@ -80,7 +81,12 @@ class ASHRAE2006Controller(Controller):
     sat_cooling_only : bool
         Limit the SAT PI output to [0, 1] instead of [-1, 1].
     lockout_low, lockout_high : float
-        Differential dry-bulb lockout hysteresis on TRet - TOut (0 / 1 K).
+        High-limit hysteresis on the dry-bulb margin, limit - TOut (0 / 1 K; the limit is TRet
+        for differential dry-bulb).
+    economizer_high_limit : HighLimit, optional
+        Economizer high limit (:mod:`vavlab.control.economizer`); None: differential dry-bulb
+        (the library's lockout). :func:`vavlab.env.run.simulate` sets it from the weather
+        file's climate zone.
     min_oa_flow : float, optional
         VOut_flow_min [m³/s]; default ``design.oa_design_total`` (V_ot).
     min_oa_k, min_oa_Ti : float
@@ -98,7 +104,8 @@ class ASHRAE2006Controller(Controller):
     zone_heating_flow_ratio : float
         ratVFloHea (0.3).
     zone_min_flow_ratio, zone_oa_factor : float
-        ratVFloMin = max(zone_oa_factor * V_oz / V_nominal, zone_min_flow_ratio) (1.5, 0.15).
+        ratVFloMin = min(max(zone_oa_factor * V_oz / V_nominal, zone_min_flow_ratio), 1)
+        (1.5, 0.15): a box whose ventilation minimum reaches its design flow runs at it.
     valve_threshold, valve_hysteresis, valve_delay, valve_min_on : float
         SystemHysteresis (0.1, 0.09, 30 s, 14 400 s).
     swt : ChilledWaterReset, optional
@@ -131,6 +138,7 @@ class ASHRAE2006Controller(Controller):
         sat_cooling_only: bool = False,
         lockout_low: float = 0.0,
         lockout_high: float = 1.0,
+        economizer_high_limit: HighLimit | None = None,
         min_oa_flow: float | None = None,
         min_oa_k: float = 0.05,
         min_oa_Ti: float = 120.0,
@@ -179,6 +187,7 @@ class ASHRAE2006Controller(Controller):
         self.sat_k, self.sat_Ti, self.sat_reset = float(sat_k), float(sat_Ti), float(sat_reset)
         self.sat_cooling_only = bool(sat_cooling_only)
         self.lockout_low, self.lockout_high = float(lockout_low), float(lockout_high)
+        self.economizer_high_limit: HighLimit | None = economizer_high_limit
         self.min_oa_flow = min_oa_flow
         self.min_oa_k, self.min_oa_Ti = float(min_oa_k), float(min_oa_Ti)
         self.freeze_setpoint, self.freeze_k = float(freeze_setpoint), float(freeze_k)
@@ -209,15 +218,12 @@ class ASHRAE2006Controller(Controller):
             raise ConfigError("design has no zones")
         self.design, self.dt = design, float(dt)
         self.v_nominal = [float(m) / AIR_DENSITY for m in design.zone_design_mass_flow]
+        # the box minimum cannot exceed the box maximum (as G36's VMin <= VCooMax): a box
+        # sized for its ventilation (vavlab.hvac.sizing) then runs at its design flow
         self.ratio_min = [
-            max(self.zone_oa_factor * float(voz) / vn, self.zone_min_flow_ratio)
+            min(max(self.zone_oa_factor * float(voz) / vn, self.zone_min_flow_ratio), 1.0)
             for voz, vn in zip(design.zone_min_oa, self.v_nominal)
         ]
-        if any(r >= 1.0 for r in self.ratio_min):
-            raise ConfigError(
-                f"ratVFloMin must be < 1, got {self.ratio_min}: zone outdoor air "
-                "exceeds the box design flow; check design.zone_min_oa"
-            )
         vmin = design.oa_design_total if self.min_oa_flow is None else self.min_oa_flow
         if not vmin > 0:
             raise ConfigError(f"minimum outdoor air flow must be > 0 m³/s, got {vmin}")
@@ -235,7 +241,8 @@ class ASHRAE2006Controller(Controller):
         self._wup_on = TrueDelay(self.warmup_delay)
         lo = -1.0 if not self.sat_cooling_only else 0.0
         self._pi_sat = PI(self.sat_k, self.sat_Ti, lo, 1.0, reverse_acting=False, y_reset=max(self.sat_reset, lo))
-        self._lockout = Hysteresis(self.lockout_low, self.lockout_high)
+        limit = self.economizer_high_limit or HighLimit(DIFFERENTIAL_DRY_BULB)
+        self._lockout = HighLimitSwitch(limit, self.lockout_low, self.lockout_high)
         self._pi_min_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True)
         self._pi_fre = PI(self.freeze_k, self.freeze_Ti, 0.0, 1.0, reverse_acting=False, y_start=1.0)
         self._fre_release = TrueDelay(self.freeze_stat_release)
@@ -340,7 +347,7 @@ class ASHRAE2006Controller(Controller):
             u = y_oa_t = y_coo = 0.0
 
         # A.5 economizer
-        allowed = self._lockout.update(t_ret - t_out)
+        allowed = self._lockout.update(t_out, float(obs.outdoor_humidity_ratio), t_ret)
         if not allowed:
             y_oa_t = 0.0
         y_min_oa = self._pi_min_oa.update(1.0, v_out / self._v_oa_min, dt)
@@ -388,6 +395,11 @@ class ASHRAE2006Controller(Controller):
             t_next,
         )
         return PlantCommands(y_fan, p_set, np.array(vset), y_oa, 1.0 - y_oa, valve, t_chws)
+
+    @property
+    def economizer_allowed(self) -> bool:
+        """Whether the high limit allowed the economizer at the last step."""
+        return bool(self._lockout.allowed) if hasattr(self, "_lockout") else False
 
     def info(self) -> dict[str, float]:
         """Mode, setpoints and loop outputs of the last step."""

@@ -2,8 +2,8 @@
 
 B.2 zone-group operating modes with optimal start, B.3–B.5 terminal logic
 (:mod:`vavlab.control.g36_zone`), B.6 duct static pressure trim & respond with a first-order
-hold, B.7 SAT setpoint reset, B.8 uTSup loop and split range, B.9 economizer (fixed dry-bulb
-high limit, minimum-OA damper limits), B.10 AHU minimum OA setpoint, cooling valve through
+hold, B.7 SAT setpoint reset, B.8 uTSup loop and split range, B.9 economizer (high limit by
+climate, by default fixed dry-bulb; minimum-OA damper limits), B.10 AHU minimum OA setpoint, cooling valve through
 ``SystemHysteresis``, SWT from :mod:`vavlab.control.swt`. Heating and reheat are not modelled.
 Where the library and the guideline disagree the guideline intent is implemented (see
 docs/sequences.md).
@@ -26,6 +26,7 @@ from vavlab.control.blocks import (
     ZeroOrderHold,
     linear_map,
 )
+from vavlab.control.economizer import FIXED_DRY_BULB, HighLimit, HighLimitSwitch
 from vavlab.control.g36_zone import G36Mode, G36Zone
 from vavlab.control.memo import HVACStatusMemo
 from vavlab.control.observation import ControlObservation
@@ -101,9 +102,15 @@ class Guideline36Controller(Controller):
     u_heating_max, u_cooling_min : float
         Split-range breakpoints (-0.25, +0.25); dampers switch at their mean.
     high_limit : float
-        B.9 fixed dry-bulb high limit TCut (21 °C, climate 5A).
+        B.9 fixed dry-bulb high limit TCut (21 °C, climate 5A) when no
+        ``economizer_high_limit`` is given.
     high_limit_hysteresis, econ_hold : float
-        Re-enable below TCut - 1 K; 600 s hold each way.
+        Re-enable below TCut - 1 K (and 1 kJ/kg below a fixed enthalpy limit); 600 s hold
+        each way.
+    economizer_high_limit : HighLimit, optional
+        Economizer high limit (:mod:`vavlab.control.economizer`); None: fixed dry-bulb at
+        ``high_limit``. :func:`vavlab.env.run.simulate` sets it from the weather file's
+        climate zone.
     return_full_open_time, disable_delay : float
         On disable: return damper fully open 180 s; OA max to OA min after 15 s.
     min_oa_k, min_oa_Ti : float
@@ -168,6 +175,7 @@ class Guideline36Controller(Controller):
         high_limit: float = 21.0,
         high_limit_hysteresis: float = 1.0,
         econ_hold: float = 600.0,
+        economizer_high_limit: HighLimit | None = None,
         return_full_open_time: float = 180.0,
         disable_delay: float = 15.0,
         min_oa_k: float = 0.03,
@@ -232,6 +240,7 @@ class Guideline36Controller(Controller):
         self.u_heating_max, self.u_cooling_min = float(u_heating_max), float(u_cooling_min)
         self.high_limit, self.high_limit_hysteresis = float(high_limit), float(high_limit_hysteresis)
         self.econ_hold = float(econ_hold)
+        self.economizer_high_limit: HighLimit | None = economizer_high_limit
         self.return_full_open_time, self.disable_delay = float(return_full_open_time), float(disable_delay)
         self.min_oa_k, self.min_oa_Ti = float(min_oa_k), float(min_oa_Ti)
         self.valve = dict(
@@ -297,7 +306,8 @@ class Guideline36Controller(Controller):
         self.mode = _UNO
         self._pi_sat = PI(self.sat_k, self.sat_Ti, -1.0, 1.0, reverse_acting=False, y_reset=0.0)
         self._pi_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True, y_reset=0.0)
-        self._hi_lim = Hysteresis(-self.high_limit_hysteresis, 0.0)
+        limit = self.economizer_high_limit or HighLimit(FIXED_DRY_BULB, self.high_limit)
+        self._hi_lim = HighLimitSwitch(limit, 0.0, self.high_limit_hysteresis, allowed_at_start=True)
         self._econ_hold = TrueFalseHold(self.econ_hold, self.econ_hold)
         self._econ_on = False
         self._t_dis = 1e9
@@ -458,9 +468,10 @@ class Guideline36Controller(Controller):
             oa_min = oa_max = 0.0
             ret_min = ret_max = 1.0
 
-        # B.9 enable: fixed dry-bulb high limit (G36 intent: disable above TCut)
-        above = self._hi_lim.update(t_out - self.high_limit)
-        allowed = self._econ_hold.update(not above, dt)
+        # B.9 enable: the high limit (G36 intent: disable above TCut)
+        t_ret = float(pl.return_air_temperature) if pl is not None else sum(tz) / n
+        below = self._hi_lim.update(t_out, float(obs.outdoor_humidity_ratio), t_ret)
+        allowed = self._econ_hold.update(below, dt)
         econ = allowed and fan_proven
         if econ:
             self._t_dis = 0.0

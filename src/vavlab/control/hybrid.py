@@ -332,6 +332,8 @@ class HybridController(Controller):
         self.design = design
         #: Floor of the applied OA damper position: V_ot at the last supply flow (:class:`VentilationFloor`).
         self.ventilation_floor = VentilationFloor(design)
+        #: The damper action's lower bound, where the economizer high limit holds the damper.
+        self._min_oa_position = min_oa_damper_position(design)
         self.action = None
         self.decisions = []
         self.last_observation = None
@@ -429,7 +431,12 @@ class HybridController(Controller):
         self._since_action += obs.dt
         if self.action is not None:
             floor = self.ventilation_floor(obs.plant.supply_air_volume_flow if obs.plant is not None else 0.0)
-            oa = float(min(max(self.action.damper, floor), 1.0))
+            damper = self.action.damper
+            if not self.base.economizer_allowed:
+                # the economizer high limit (vavlab.control.economizer) holds the damper at its
+                # minimum-OA bound, as it holds the baselines' economizer
+                damper = min(damper, self._min_oa_position)
+            oa = float(min(max(damper, floor), 1.0))
             cmd.oa_damper = oa
             cmd.return_damper = 1.0 - oa
             cmd.cooling_valve = quantize_valve(self.action.valve)

@@ -26,6 +26,7 @@ from vavlab.building import PreparedModel, prepare_model, write_small_office
 from vavlab.building.design_loads import zone_design_cooling
 from vavlab.building.trace import traced_error
 from vavlab.control.base import Controller
+from vavlab.control.economizer import high_limit_for_climate, set_high_limit
 from vavlab.control.hybrid import HybridController
 from vavlab.energyplus.errors import EnergyPlusRunError
 from vavlab.env.loop import SimulationResult, evaluate
@@ -39,6 +40,7 @@ from vavlab.io.runfolder import run_folder
 from vavlab.kpi.cost import hourly_prices
 from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, Weather, read_epw
+from vavlab.weather.climate import climate_zone_for_weather
 
 
 def check_period(weather: Weather, spec: RunSpec) -> None:
@@ -292,6 +294,9 @@ def _run_in(
     """:func:`run_closed_loop` with its files in ``work`` (``keep``: a folder that stays)."""
     wx = read_epw(spec.weather)
     check_period(wx, spec)
+    climate = climate_zone_for_weather(wx, spec.climate_zone)
+    high_limit = high_limit_for_climate(climate.zone, spec.economizer_high_limit)
+    set_high_limit(ctrl, high_limit)
     hourly_prices(spec.cost.price)  # a bad tariff file fails before the simulation
     model = prepare_building(spec, work / "model", epw=wx.path)
     source, prepared = model.source, model.prepared
@@ -319,7 +324,13 @@ def _run_in(
         # decision instants of a supervisory policy: Table 3 observation + action
         decisions = decision_table(ctrl, result.design)
     # the plant-capacity figures and the undersized flag go with every run's KPIs
-    kpis = {"controller": ctrl.name, **result.kpis, "capacity": result.extra["capacity"]}
+    kpis = {
+        "controller": ctrl.name,
+        **result.kpis,
+        "capacity": result.extra["capacity"],
+        "climate_zone": climate.zone,
+        "economizer_high_limit": high_limit.kind,
+    }
     # a generated model in a removed temporary folder: no file to name
     building = str(source) if keep or spec.building is not None else None
     inputs = {
@@ -333,6 +344,11 @@ def _run_in(
     meta["wall_time_s"] = result.wall_time_s
     meta["design"] = asdict(result.design)
     meta["sizing"] = asdict(sizing)
+    meta["economizer"] = {
+        **high_limit.to_dict(),
+        "climate_zone_source": climate.source,
+        "climate_zone_from": climate.detail,
+    }
     return Result(
         controller=ctrl.name,
         timeseries=result.timeseries,

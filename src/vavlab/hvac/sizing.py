@@ -6,6 +6,11 @@ examples):
 - zone design (maximum cooling) airflow from air changes: ṁ_z = ρ · ACH · V_z / 3600,
   ρ = 1.2 kg/m³; 4 ACH by default, 6 ACH for the east and west perimeter zones of the DOE small
   office (``Perimeter_ZN_2`` and ``Perimeter_ZN_4``); a float or a per-zone mapping overrides;
+- a box's design flow is at least its zone's 62.1 ventilation minimum V_oz (below): EnergyPlus's
+  zone sizing likewise takes the larger of the load-based design flow and the zone's minimum
+  outdoor air (Engineering Reference, "Zone Design Loads and Air Flow Rates"; Input Output
+  Reference, ``Sizing:Zone``), so a zone whose loads need less air than its people do still gets
+  a box that can ventilate it;
 - supply fan nominal flow 0.7 · Σ ṁ_z (diversity), design rise 802 Pa, minimum speed 0.1;
 - ASHRAE 62.1 ventilation with R_p = 2.5 L/s·person, R_a = 0.3 L/s·m², 0.05 person/m²,
   E_z = 0.8, occupant diversity D = 0.7, E_v = 0.75:
@@ -118,7 +123,8 @@ def size_plant(
     zone_design_mass_flow : array-like, optional
         Zone design (maximum cooling) air flows [kg/s], one per zone, e.g. from the
         building's loads (:func:`vavlab.building.design_loads.zone_design_cooling`); when
-        given, ``ach`` is not used.
+        given, ``ach`` is not used. Either way a zone's design flow is raised to its
+        ventilation minimum ρ V_oz where it is below it.
 
     Returns
     -------
@@ -174,8 +180,9 @@ def size_plant(
             )
     else:
         m_zone = RHO_AIR * _ach_for(zones, ach) * vol / 3600.0
-    m_fan = fan_flow_fraction * float(m_zone.sum())
     v_oz = (people_oa_rate * people_per_m2 + area_oa_rate) * area / zone_effectiveness
+    m_zone = np.maximum(m_zone, RHO_AIR * v_oz)  # a box can pass its zone's ventilation
+    m_fan = fan_flow_fraction * float(m_zone.sum())
     v_ou = (occupant_diversity * people_oa_rate * people_per_m2 + area_oa_rate) * float(area.sum())
     duty = coil_latent_factor * m_fan * 1006.0 * coil_design_delta_t
     m_w = duty / (CP_WATER * chw_delta_t)
