@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from vavlab.control.a2006 import ASHRAE2006Controller
-from vavlab.control.hybrid import HybridController, SupervisoryAction, VentilationFloor
+from vavlab.control.hybrid import HybridController, SupervisoryAction, VentilationFloor, min_oa_damper_position
 from vavlab.hvac.mixing import size_mixing_box
 from vavlab.hvac.sizing import design_min_oa_position
 
@@ -42,10 +42,19 @@ def test_supervisor_damper_below_wound_up_min_oa_loop_is_honoured(design, make_o
         (0.8, 0.8),
     ):
         ctrl.hold(SupervisoryAction(swt=10.0, damper=wanted, valve=0.5))
-        cmd = ctrl.predict(make_obs(hour=10.8, plant=state))
+        # outdoor air 4 K below the return (24 °C): the economizer high limit allows it
+        cmd = ctrl.predict(make_obs(hour=10.8, t_out=20.0, plant=state))
+        assert ctrl.base.economizer_allowed
         assert ctrl.base.info()["y_min_oa"] == pytest.approx(1.0)  # still wound up
         assert cmd.oa_damper == pytest.approx(applied, abs=1e-12)
         assert cmd.return_damper == pytest.approx(1.0 - applied, abs=1e-12)
+    # outdoor air above the return (25 °C, differential dry-bulb): the high limit holds the
+    # damper at the action's minimum-OA bound (or the floor, whichever is higher)
+    bound = min_oa_damper_position(design)
+    ctrl.hold(SupervisoryAction(swt=10.0, damper=0.8, valve=0.5))
+    cmd = ctrl.predict(make_obs(hour=10.9, t_out=25.0, plant=state))
+    assert not ctrl.base.economizer_allowed
+    assert cmd.oa_damper == pytest.approx(max(bound, y_floor), abs=1e-12) and cmd.oa_damper < 0.8
     # A2006 alone keeps its library behaviour: the wound-up loop opens the damper fully
     base = ASHRAE2006Controller()
     base.reset(design, 60.0)
