@@ -32,6 +32,34 @@ SIZING_METHODS = ("auto", "loads", "ach")
 #: :data:`vavlab.hvac.chiller.DEFAULT_CHILLER`; spec sits below hvac and cannot import it).
 DEFAULT_CHILLER = "carrier-30rb100"
 
+#: Economizer high-limit settings (:mod:`vavlab.control.economizer`; ``"auto"``: by climate zone).
+ECONOMIZER_HIGH_LIMITS = ("auto", "fixed-dry-bulb", "differential-dry-bulb", "fixed-enthalpy")
+
+#: ASHRAE 169 climate zones (thermal 0–8; moisture A moist, B dry, C marine; none for 7 and 8).
+CLIMATE_ZONES: tuple[str, ...] = tuple(f"{n}{m}" for n in range(7) for m in "ABC" if not (n == 0 and m == "C")) + (
+    "7",
+    "8",
+)
+
+
+def parse_climate_zone(value: object) -> str:
+    """A climate zone in canonical form (``"5a"`` → ``"5A"``, ``"7A"`` → ``"7"``).
+
+    Raises
+    ------
+    ConfigError
+        Not an ASHRAE 169 zone.
+    """
+    text = str(value).strip().upper()
+    if text[:1] in ("7", "8") and len(text) == 2 and text[1] in "ABC":
+        text = text[0]  # zones 7 and 8 have no moisture regime
+    if text not in CLIMATE_ZONES:
+        raise ConfigError(
+            f"climate zone {value!r} is not an ASHRAE 169 zone. Fix: give one of {', '.join(CLIMATE_ZONES)}"
+        )
+    return text
+
+
 #: Built-in electricity price scenarios of :class:`CostSettings` (BOPTEST's names; the
 #: tariffs are in :mod:`vavlab.kpi.cost`).
 PRICE_SCENARIOS = ("constant", "dynamic", "highly_dynamic")
@@ -266,6 +294,13 @@ class RunSpec:
         Extrapolate the chiller curves over 4–15 °C leaving water instead of clamping them to
         their data (EnergyPlus, the default). :meth:`to_dict` leaves ``chiller`` and
         ``chiller_extrapolate`` out at their defaults, like ``cost``.
+    climate_zone : str, optional
+        ASHRAE 169 climate zone of the weather (e.g. ``"5A"``) for the economizer high limit
+        (None: from the ``.stat`` file beside the EPW, else computed from the EPW,
+        :mod:`vavlab.weather.climate`).
+    economizer_high_limit : str
+        One of :data:`ECONOMIZER_HIGH_LIMITS`: ``"auto"`` (default) takes ASHRAE 90.1 Table
+        6.5.1.1.3 for the climate zone (:mod:`vavlab.control.economizer`).
     cost : CostSettings
         Price scenario, demand charge and emission factor of the cost KPIs (default
         ``CostSettings()``: the constant price, no demand charge, 0.341 kgCO2/kWh). They change
@@ -287,6 +322,8 @@ class RunSpec:
     cost: CostSettings = CostSettings()
     chiller: str = DEFAULT_CHILLER
     chiller_extrapolate: bool = False
+    climate_zone: str | None = None
+    economizer_high_limit: str = "auto"
 
     def __post_init__(self) -> None:
         if not isinstance(self.chiller, str) or not self.chiller.strip():
@@ -313,6 +350,12 @@ class RunSpec:
             )
         if not self.forecast_noise_std >= 0:
             raise ConfigError(f"forecast_noise_std must be >= 0 K, got {self.forecast_noise_std}")
+        if self.climate_zone is not None:
+            object.__setattr__(self, "climate_zone", parse_climate_zone(self.climate_zone))
+        if self.economizer_high_limit not in ECONOMIZER_HIGH_LIMITS:
+            raise ConfigError(
+                f"economizer_high_limit must be one of {ECONOMIZER_HIGH_LIMITS}, got {self.economizer_high_limit!r}"
+            )
         if self.sizing not in SIZING_METHODS:
             raise ConfigError(f"sizing must be one of {SIZING_METHODS}, got {self.sizing!r}")
         if self.ach is not None:
@@ -349,9 +392,9 @@ class RunSpec:
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict of every field (the ``"run_spec"`` entry of ``metadata.json``).
 
-        ``cost``, ``chiller`` and ``chiller_extrapolate`` (:data:`OMITTED_AT_DEFAULT`) are left
-        out where they hold their defaults, so a default spec serialises (and hashes) as
-        before the fields existed.
+        The fields of :data:`OMITTED_AT_DEFAULT` (``cost``, ``chiller``, ``chiller_extrapolate``,
+        ``climate_zone``, ``economizer_high_limit``) are left out where they hold their
+        defaults, so a default spec serialises (and hashes) as before the fields existed.
         """
         out = asdict(self)
         for name in OMITTED_AT_DEFAULT:
@@ -388,5 +431,11 @@ class RunSpec:
 
 #: RunSpec fields :meth:`RunSpec.to_dict` leaves out at their defaults (added after the first
 #: release: a run that does not set them keeps its serialisation and hash).
-OMITTED_AT_DEFAULT: tuple[str, ...] = ("cost", "chiller", "chiller_extrapolate")
+OMITTED_AT_DEFAULT: tuple[str, ...] = (
+    "cost",
+    "chiller",
+    "chiller_extrapolate",
+    "climate_zone",
+    "economizer_high_limit",
+)
 _FIELD_DEFAULTS: dict[str, Any] = {f.name: f.default for f in fields(RunSpec)}
