@@ -26,6 +26,12 @@ MODEL_YEAR = 2017
 #: EnergyPlus zone steps per hour it accepts (divisors of 60; EnergyPlus I/O reference, Timestep).
 VALID_TIMESTEPS = (1, 2, 3, 4, 5, 6, 10, 12, 15, 20, 30, 60)
 
+#: Version of the simulation results: raised with every change of the default physics or
+#: sequences that alters results (CHANGELOG "Results"). It enters every stage's and trial's
+#: inputs hash (:func:`vavlab.io.stages.inputs_hash`), so an output folder made before such a
+#: change is run again, never resumed with results of the earlier model.
+RESULTS_VERSION = 2
+
 #: Plant sizing methods of :attr:`RunSpec.sizing`.
 SIZING_METHODS = ("auto", "loads", "ach")
 #: Default chiller curve set of :class:`RunSpec` (the short name of

@@ -238,19 +238,30 @@ def test_every_user_of_the_engines_refuses_a_bad_engine_before_any_work(tmp_path
     assert not out.exists()
 
 
-def test_trial_folders_keep_the_names_of_earlier_versions():
-    """A resumable run finds its trials again: the ids as vavlab wrote them before the runner was shared."""
+def test_trial_folders_keep_their_names_within_a_results_version(monkeypatch):
+    """A resumable run finds its trials again (ids pinned as results version 2 writes them); a
+    new results version (a change of the default physics) gives every trial a new id, so
+    trials of the earlier model are run again rather than resumed."""
+    from vavlab.io import stages
     from vavlab.protocol.trials import ProtocolTrial
     from vavlab.spec import RunSpec
     from vavlab.sweep import parse_spec
 
-    trials = parse_spec({"axes": {"seed": [0, 1]}, "fixed": {"period": "07-03..07-04"}}).trials()
-    assert [t.trial_id for t in trials] == [
-        "a2006-default-default-07-03_07-04-s0-0d3579f6",
-        "a2006-default-default-07-03_07-04-s1-0e456dc2",
+    def ids():
+        trials = parse_spec({"axes": {"seed": [0, 1]}, "fixed": {"period": "07-03..07-04"}}).trials()
+        baseline = ProtocolTrial(
+            kind="baseline", row="g36", period="july", spec=RunSpec(start="07-01", end="07-02"), controller="g36"
+        )
+        train = ProtocolTrial(kind="train", row="vavlab", period="train", spec=RunSpec(), seed=1)
+        return [t.trial_id for t in trials] + [baseline.trial_id, train.trial_id]
+
+    before = ids()
+    assert before == [
+        "a2006-default-default-07-03_07-04-s0-3ccd3d79",
+        "a2006-default-default-07-03_07-04-s1-14c8c150",
+        "baseline-g36-july-fe5a4b45",
+        "train-vavlab-train-s1-834b9287",
     ]
-    baseline = ProtocolTrial(
-        kind="baseline", row="g36", period="july", spec=RunSpec(start="07-01", end="07-02"), controller="g36"
-    )
-    train = ProtocolTrial(kind="train", row="vavlab", period="train", spec=RunSpec(), seed=1)
-    assert (baseline.trial_id, train.trial_id) == ("baseline-g36-july-f414171e", "train-vavlab-train-s1-1d4baafe")
+    monkeypatch.setattr(stages, "RESULTS_VERSION", stages.RESULTS_VERSION + 1)
+    bumped = ids()
+    assert all(a != b and a.rsplit("-", 1)[0] == b.rsplit("-", 1)[0] for a, b in zip(before, bumped))

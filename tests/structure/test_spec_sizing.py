@@ -73,6 +73,8 @@ def test_chiller_fields_travel_and_are_left_out_at_their_defaults():
         "cost",
         "chiller",
         "chiller_extrapolate",
+        "climate_zone",
+        "economizer_high_limit",
     }
     spec = RunSpec(chiller="trane-cgam20", chiller_extrapolate=True)
     d = spec.to_dict()

@@ -32,13 +32,16 @@ from typing import Any
 
 from vavlab.io.layout import DONE, STARTED
 from vavlab.io.results import _jsonable, write_json_atomic
+from vavlab.spec import RESULTS_VERSION
 
 __all__ = ["DONE", "STARTED", "StageRecord", "file_digest", "inputs_hash", "read_marker", "run_stage"]
 
 
 def inputs_hash(inputs: Mapping[str, Any]) -> str:
-    """SHA-256 (hex, 16 chars) of the canonical JSON form of ``inputs``."""
-    text = json.dumps(_jsonable(inputs), sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    """SHA-256 (hex, 16 chars) of the canonical JSON form of ``inputs`` and
+    :data:`vavlab.spec.RESULTS_VERSION` (results of an earlier simulation model never match)."""
+    tagged = {"results_version": RESULTS_VERSION, **dict(inputs)}
+    text = json.dumps(_jsonable(tagged), sort_keys=True, separators=(",", ":"), ensure_ascii=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
