@@ -37,10 +37,12 @@ KEYS = (
     "ventilation_deficit_share",
     "ventilation_deficit_m3",
     "chiller_outside_data_share",
+    "chiller_chw_outside_data_share",
+    "chiller_condenser_outside_data_share",
 )
 HEADER = (
     "| row | energy [kWh] | vs G36 | ZAT viol. [°C·h] | tdis [K·h/zone] | below 62.1 req. [%] | "
-    "OA deficit [m³] | chiller outside data [%] | economizer high limit |\n"
+    "OA deficit [m³] | chiller outside data: any / CHW / condenser air [%] | economizer high limit |\n"
     "|---|---|---|---|---|---|---|---|---|"
 )
 
@@ -79,7 +81,9 @@ def table_row(label: str, k: dict[str, Any], g36_kwh: float) -> str:
     return (
         f"| {label} | {_num(e, '.1f')} | {_num(100 * rel, '+.1f')} % | {_num(k.get('zat_violation_degC'), '.2f')} | "
         f"{_num(k.get('tdis_Kh_per_zone'), '.3f')} | {_pct(k.get('ventilation_deficit_share', math.nan))} | "
-        f"{_num(k.get('ventilation_deficit_m3'), '.0f')} | {_pct(k.get('chiller_outside_data_share', math.nan))} | "
+        f"{_num(k.get('ventilation_deficit_m3'), '.0f')} | {_pct(k.get('chiller_outside_data_share', math.nan))} / "
+        f"{_pct(k.get('chiller_chw_outside_data_share', math.nan))} / "
+        f"{_pct(k.get('chiller_condenser_outside_data_share', math.nan))} | "
         f"{k.get('economizer_high_limit', '-')} |"
     )
 
