@@ -32,11 +32,14 @@ def test_paper_space_is_the_three_actions_and_extended_adds_the_offset(design):
     # min-OA position, valve 0-1
     np.testing.assert_array_equal(paper.low, np.array([4.0, paper.min_oa_damper, 0.0], dtype=np.float32))
     np.testing.assert_array_equal(paper.high, np.array([15.0, 1.0, 1.0], dtype=np.float32))
-    # extended: the same three, then the offset 0 to +1 K (24 + 1 = 25 °C, the band's upper edge)
-    np.testing.assert_array_equal(ext.low, np.append(paper.low, np.float32(0.0)))
+    # extended: the same three, then the offset -1 to +1 K, symmetric around 24 °C (23-25 °C,
+    # the comfort band's edges)
+    np.testing.assert_array_equal(ext.low, np.append(paper.low, np.float32(-1.0)))
     np.testing.assert_array_equal(ext.high, np.append(paper.high, np.float32(1.0)))
     assert list(ext.bounds()) == list(ext.names)
-    assert ext.bounds()["zone_offset"] == (0.0, 1.0, None)
+    assert ext.bounds()["zone_offset"] == (-1.0, 1.0, None)
+    # a pre-cooling action at the lower bound is kept as it is
+    assert ext.from_array(np.array([8.0, 0.5, 0.5, -1.0])).zone_offset == -1.0
     a = ext.from_array(np.array([8.0, 0.5, 0.73, 0.4]))
     assert (a.swt, a.damper, a.zone_offset) == (8.0, 0.5, 0.4)
     assert a.valve == pytest.approx(0.7, abs=1e-12)  # rounded to the 0.1 step
@@ -157,3 +160,19 @@ def test_a_held_offset_beyond_the_band_is_limited_to_one_kelvin(design, make_obs
     ctrl.predict(make_obs(hour=10.0, plant=make_state()))
     assert ctrl.base.info()["cooling_setpoint"] == pytest.approx(25.0)  # 24 + 1 K, the band's edge
     assert ctrl.applied_offset == 1.0
+
+
+def test_a_held_minus_one_kelvin_offset_gives_a_23_degree_occupied_cooling_setpoint(design, make_obs, make_state):
+    # pre-cooling: the lower bound of the symmetric offset moves A2006's 24 °C to 23 °C, the
+    # comfort band's lower edge, while operating; outside operating hours 24 °C is back
+    space = SupervisoryActionSpace.for_design(design, actions="extended")
+    act = space.from_array(np.array([8.0, 0.5, 0.5, space.zone_offset_low]))
+    ctrl = HybridController(ASHRAE2006Controller(), actions="extended")
+    ctrl.reset(design, 60.0)
+    ctrl.hold(act)
+    ctrl.predict(make_obs(hour=10.0, t_zone=23.5, plant=make_state()))
+    assert ctrl.base.info()["cooling_setpoint"] == pytest.approx(23.0)
+    assert ctrl.base.cooling_setpoint_occupied == pytest.approx(23.0)
+    assert ctrl.applied_offset == -1.0
+    ctrl.predict(make_obs(hour=22.0, t_zone=23.5, plant=make_state()))
+    assert ctrl.base.cooling_setpoint_occupied == 24.0 and ctrl.applied_offset == 0.0

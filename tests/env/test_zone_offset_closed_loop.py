@@ -79,6 +79,7 @@ def test_extended_env_reward_measures_comfort_from_the_fixed_setpoint(monkeypatc
     try:
         assert env.action_space.shape == (4,)
         np.testing.assert_allclose(env.action_space.high[3], 1.0)
+        np.testing.assert_allclose(env.action_space.low[3], -1.0)
         env.reset(seed=0)
         with pytest.raises(ValueError, match=r"4 values \(SWT \[°C\], damper \[-\], valve \[-\], zone offset \[K\]"):
             env.step(np.array([7.0, 0.5, 1.0]))

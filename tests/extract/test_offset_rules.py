@@ -40,7 +40,7 @@ def extended(synthetic):
 def test_extended_specs_and_rule_sets(extended):
     d, specs, fits, book = extended
     assert list(specs) == ["swt", "damper", "valve", "zone_offset"]
-    assert (specs["zone_offset"].low, specs["zone_offset"].high) == (0.0, 1.0)
+    assert (specs["zone_offset"].low, specs["zone_offset"].high) == (-1.0, 1.0)
     assert list(fits) == list(book.rulesets) == ["swt", "damper", "valve", "zone_offset"]
     # the offset rules reproduce the step by hand: 0.8 K above 27 °C, 0.2 K below (away from the step)
     for tout, want in ((20.0, 0.2), (25.0, 0.2), (29.0, 0.8), (33.0, 0.8)):

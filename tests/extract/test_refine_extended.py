@@ -110,14 +110,14 @@ def test_refined_extended_book_labels_and_refits_the_offset(extended_drl, tmp_pa
     assert table.loc[1, "n_samples"] == table.loc[0, "n_samples"] + table.loc[0, "n_visited"]  # DAgger
     first = res.refinement.decisions[0]
     # the shadow's 4th label is the model's offset on the logged observation, evaluated by hand:
-    # offset = low + (a + 1) / 2 * (high - low), low = 0, high = 1 K (the extended action space)
+    # offset = low + (a + 1) / 2 * (high - low), low = -1, high = 1 K (the extended action space)
     model = SAC.load(drl / "model.zip", device="cpu")
     obs_cols = [c for c in deployed.columns if c in first.columns and "[" in c][:25]
     assert len(obs_cols) == 25
     for i in (0, 7, 20):
         obs = first[obs_cols].iloc[i].to_numpy(np.float32)
         a = _actor_by_hand(model, obs)
-        assert first["teacher_zone_offset"].iloc[i] == pytest.approx((a[3] + 1.0) / 2.0, abs=1e-5)
+        assert first["teacher_zone_offset"].iloc[i] == pytest.approx(-1.0 + (a[3] + 1.0) / 2.0 * 2.0, abs=1e-5)
         assert first["teacher_swt"].iloc[i] == pytest.approx(4.0 + (a[0] + 1.0) / 2.0 * 11.0, abs=1e-4)
     # the first decision is at the state of the DRL's own first decision (A2006 before it)
     assert first["teacher_zone_offset"].iloc[0] == pytest.approx(deployed["zone_offset"].iloc[0], abs=1e-6)

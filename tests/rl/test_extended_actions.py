@@ -37,7 +37,7 @@ def test_extended_model_trains_deploys_and_replays(tmp_path):
     assert model.action_space.shape == (4,)
     dec = pd.read_parquet(tmp_path / "train" / "deployment" / "decisions.parquet")
     assert {"swt", "damper", "valve", "zone_offset"} <= set(dec.columns)
-    assert dec["zone_offset"].between(0.0, 1.0).all()
+    assert dec["zone_offset"].between(-1.0, 1.0).all()
     # deployment by name reads the action set from the model (4 actions) and replays the run
     ctrl = make_controller("drl", model=result.model_path)
     replay = simulate(ctrl, tmp_path / "replay", spec=run, plots=False)
@@ -46,4 +46,4 @@ def test_extended_model_trains_deploys_and_replays(tmp_path):
     assert replay.kpis["energy_total_kWh"] == pytest.approx(result.deployment_kpis["energy_total_kWh"], rel=1e-9)
     ts = replay.timeseries
     applied = ts.loc[ts["operating"].astype(bool), "ctrl:applied_zone_offset"]
-    assert applied.between(0.0, 1.0).all() and applied.max() > 0.0
+    assert applied.between(-1.0, 1.0).all() and applied.abs().max() > 0.0

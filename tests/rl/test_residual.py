@@ -160,7 +160,7 @@ def test_untrained_residual_model_deploys_as_the_reference_rule(tmp_path, action
 
 
 def test_residual_map_with_the_zone_offset(space):
-    """Extended actions: the offset's prior is 0.7 K, its residual ±0.3 K, within its 0..+1 K bounds."""
+    """Extended actions: the offset's prior is 0.7 K, its residual ±0.3 K, within its -1..+1 K bounds."""
     ext = SupervisoryActionSpace(min_oa_damper=space.min_oa_damper, actions="extended")
     cfg = TrainConfig.from_preset("vavlab", actions="extended", residual_scale=(3.0, 0.5, 0.5))
     spec = cfg.residual_spec()
@@ -172,13 +172,18 @@ def test_residual_map_with_the_zone_offset(space):
     np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.5]), vec, N, ext, spec)[3], 0.85)
     np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec)[3], 0.4)
     np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 1.0]), vec, N, ext, spec)[3], 1.0)
-    # another prior offset and scale: 0.2 K ± 0.3 K
+    # another prior offset and scale: 0.2 K ± 0.3 K (the symmetric bounds let it pre-cool to -0.1 K)
     other = TrainConfig.from_preset("vavlab", actions="extended", prior_zone_offset=0.2, zone_offset_scale=0.3)
     spec2 = other.residual_spec()
     assert spec2 is not None
     np.testing.assert_allclose(
-        residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec2)[3], 0.0, atol=1e-12
+        residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec2)[3], -0.1, atol=1e-12
     )
+    # a prior at the lower bound is clipped there: -0.9 K - 0.3 K -> -1 K
+    low = TrainConfig.from_preset("vavlab", actions="extended", prior_zone_offset=-0.9, zone_offset_scale=0.3)
+    spec3 = low.residual_spec()
+    assert spec3 is not None
+    np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, -1.0]), vec, N, ext, spec3)[3], -1.0)
     np.testing.assert_allclose(residual_to_physical(np.array([0.0, 0.0, 0.0, 0.5]), vec, N, ext, spec2)[3], 0.35)
     # a record made before the prior offset existed (no zone_offset in its settings) reads as 0 K
     old = ResidualSpec.from_dict({"prior": "reference", "scale": [3.0, 0.5, 0.5, 1.0], "settings": {}})

@@ -46,7 +46,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         choices=["paper", "extended"],
         default=None,
         help="supervisory actions: paper (SWT, OA damper, cooling valve; the presets' default) or extended "
-        "(and a common zone cooling-setpoint offset, 0 to +1 K; comfort still measured against 23-25 °C)",
+        "(and a common zone cooling-setpoint offset, -1 to +1 K; comfort still measured against 23-25 °C)",
     )
     p.add_argument(
         "--reward-scale",

@@ -21,11 +21,12 @@ Action conventions (physical units):
   force 100 % OA at every morning start whatever the supervisor commands. A2006 alone keeps the
   library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
 - ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth);
-- ``zone_offset`` [K], only in the ``"extended"`` action set, 0 to +1 K by default:
+- ``zone_offset`` [K], only in the ``"extended"`` action set, −1 to +1 K by default:
   added to the base controller's occupied zone cooling setpoint (A2006 A.2 ``TCooOn``, 24 °C),
-  which the VAV box cooling loops (A.8) track. The range keeps the moved setpoint inside the
-  study's 23–25 °C comfort band (24 + 1 = 25 °C, the band's upper edge); any range within
-  −1…+1 K does. Comfort (the reward's ZAT term, the KPIs) stays measured against the fixed
+  which the VAV box cooling loops (A.8) track. The range is symmetric within the study's
+  23–25 °C comfort band (23–25 °C moved setpoints, the band's edges): a negative offset
+  pre-cools (e.g. ahead of a price peak), a positive one lets the zones float warmer; any
+  range within −1…+1 K keeps the setpoint in the band. Comfort (the reward's ZAT term, the KPIs) stays measured against the fixed
   band and the fixed 24 °C setpoint, never against the moved one.
 
 The action sets (:data:`ACTION_SETS`): ``"paper"`` (the paper's three actions, the default
@@ -59,8 +60,9 @@ ACTION_NAMES = ("swt", "damper", "valve")
 EXTENDED_ACTION_NAMES = (*ACTION_NAMES, "zone_offset")
 #: Action sets by name (``actions="paper"|"extended"`` in the environment, training, sweeps).
 ACTION_SETS: dict[str, tuple[str, ...]] = {"paper": ACTION_NAMES, "extended": EXTENDED_ACTION_NAMES}
-#: Default bounds of the zone cooling-setpoint offset [K]: the 24 °C setpoint stays in 23–25 °C.
-ZONE_OFFSET_RANGE = (0.0, 1.0)
+#: Default bounds of the zone cooling-setpoint offset [K]: symmetric, the 24 °C setpoint moves
+#: within the 23–25 °C band (down to pre-cool, up to float).
+ZONE_OFFSET_RANGE = (-1.0, 1.0)
 #: Largest offset magnitude that keeps the 24 °C setpoint inside the 23–25 °C band [K].
 ZONE_OFFSET_LIMIT = 1.0
 
@@ -149,7 +151,7 @@ class SupervisoryActionSpace:
     actions : str
         The action set (:data:`ACTION_SETS`): ``"paper"`` (3 actions) or ``"extended"`` (4).
     zone_offset_low, zone_offset_high : float
-        Bounds of the zone cooling-setpoint offset [K] (extended set only; default 0 to +1 K,
+        Bounds of the zone cooling-setpoint offset [K] (extended set only; default −1 to +1 K,
         :data:`ZONE_OFFSET_RANGE`); within ±:data:`ZONE_OFFSET_LIMIT` so that the 24 °C
         setpoint stays inside the 23–25 °C comfort band.
     """
@@ -169,7 +171,7 @@ class SupervisoryActionSpace:
             raise ConfigError(
                 f"zone offset bounds must satisfy -{ZONE_OFFSET_LIMIT} <= low < high <= {ZONE_OFFSET_LIMIT} K"
                 f" (the 24 °C setpoint stays inside the 23–25 °C comfort band), got {lo} to {hi} K."
-                " Fix: choose a range inside -1…+1 K, e.g. the default 0 to +1 K"
+                " Fix: choose a range inside -1…+1 K, e.g. the default -1 to +1 K"
             )
 
     @classmethod

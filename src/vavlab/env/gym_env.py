@@ -17,7 +17,7 @@ hours since today's start and the length of the last off period, so a night and 
 transition do not alias; ``"paper"`` (default) is Table 3 exactly.
 
 With ``actions="extended"`` the agent has a fourth action, the common zone
-cooling-setpoint offset [K] (0 to +1 K; :mod:`vavlab.control.hybrid`), added to A2006's
+cooling-setpoint offset [K] (−1 to +1 K; :mod:`vavlab.control.hybrid`), added to A2006's
 occupied cooling setpoint while the action is held; ``info["applied_zone_offset"]`` is the
 offset applied over the step (0 with the paper's three actions). The reward's ZAT term stays
 measured from the fixed ``cooling_setpoint`` (24 °C, the 23–25 °C band), not from the moved

@@ -90,7 +90,7 @@ class ActionSpec:
 
 def action_specs(min_oa_damper: float = 0.0, *, actions: str = "paper") -> dict[str, ActionSpec]:
     """The action ranges for a damper lower bound [-]: the paper's three (Table 2) or, with
-    ``actions="extended"``, also the zone cooling-setpoint offset (0 to +1 K).
+    ``actions="extended"``, also the zone cooling-setpoint offset (−1 to +1 K).
 
     From the one :class:`~vavlab.control.hybrid.SupervisoryActionSpace`.
     """

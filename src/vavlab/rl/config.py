@@ -100,7 +100,7 @@ class TrainConfig:
     actions : str
         Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
         cooling valve; the default of both presets) or ``"extended"`` (and the zone
-        cooling-setpoint offset, 0 to +1 K). The warm-start demonstrations hold the
+        cooling-setpoint offset, −1 to +1 K). The warm-start demonstrations hold the
         offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
         from the prior's offset ``prior_zone_offset``.
     prior_zone_offset : float
@@ -257,7 +257,7 @@ class TrainConfig:
             settings = PriorSettings()
         scale = tuple(self.residual_scale)
         if self.actions == "extended" and len(scale) == 3:
-            # zone offset: the prior's offset moved by up to ±zone_offset_scale (bounds 0 to +1 K)
+            # zone offset: the prior's offset moved by up to ±zone_offset_scale (bounds −1 to +1 K)
             scale += (float(self.zone_offset_scale),)
             settings = settings.with_zone_offset(self.prior_zone_offset)
         return ResidualSpec(prior=self.residual_prior, scale=scale, settings=settings)
