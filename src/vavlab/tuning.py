@@ -11,7 +11,14 @@ Objective (minimised) = validation ``energy_total_kWh`` + :class:`ComfortPenalty
 occupied ``zat_violation_degC`` ≤ 0.5 °C·h and ``tdis_Kh_per_zone`` ≤ 0.1 K·h/zone, else a
 1000 kWh step (about a whole validation month's energy, so every candidate that holds comfort
 ranks above every one that does not) plus 10⁴ kWh per °C·h and 10⁵ kWh per K·h/zone beyond
-the limits (a slope that leads the search back to comfort).
+the limits (a slope that leads the search back to comfort). With ``objective="cost"``
+(``vavlab search --objective cost``) the validation ``cost_total`` [$] (energy cost under the
+run spec's :class:`vavlab.spec.CostSettings` and demand charge, :mod:`vavlab.kpi.cost`) takes
+the place of the energy, with the same comfort limits and the penalty's numbers read in $ (a
+1000 $ step is about ten validation months' electricity cost, so a candidate that holds comfort
+still ranks above every one that does not); the history's penalty column is then
+``penalty_usd`` and ``search.json`` has ``objective_usd``. ``search.json`` records the
+``objective``.
 
 Outputs in ``out_dir``:
 
@@ -52,6 +59,17 @@ VALIDATION = Period("06-01", "06-30")
 
 #: KPIs recorded per evaluation.
 KPI_NAMES = ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone", "ventilation_deficit_share")
+
+#: Objectives of the search (``objective=``): the KPI minimised (with the comfort penalty).
+OBJECTIVE_KPIS = {"energy": "energy_total_kWh", "cost": "cost_total"}
+#: Unit of the objective and of the penalty.
+OBJECTIVE_UNITS = {"energy": "kWh", "cost": "usd"}
+
+
+def kpi_names(objective: str = "energy") -> tuple[str, ...]:
+    """KPIs recorded per evaluation: :data:`KPI_NAMES`, and ``cost_total`` with the cost objective."""
+    return KPI_NAMES if objective == "energy" else (*KPI_NAMES, OBJECTIVE_KPIS[objective])
+
 
 SEARCH_JSON = "search.json"
 HISTORY_PARQUET = "history.parquet"
@@ -126,15 +144,25 @@ class SearchSettings:
     seed: int = 0
     penalty: ComfortPenalty = ComfortPenalty()
     start: SearchRuleSettings = SearchRuleSettings()
+    objective: str = "energy"
 
     def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVE_KPIS:
+            raise ConfigError(
+                f"objective {self.objective!r} is not one of {', '.join(OBJECTIVE_KPIS)}. Fix: e.g. --objective cost"
+            )
         if isinstance(self.popsize, bool) or int(self.popsize) != self.popsize or self.popsize < 2:
             raise ConfigError(f"popsize must be an integer >= 2 (CMA-ES needs two parents), got {self.popsize}")
         if not 0.0 < self.sigma0 <= 1.0:
             raise ConfigError(f"sigma0 must be in (0, 1] (unit cube), got {self.sigma0}")
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """Every field (``objective`` left out at ``"energy"``: the settings record of a search made
+        before the field existed still matches)."""
+        out = asdict(self)
+        if self.objective == "energy":
+            del out["objective"]
+        return out
 
 
 @dataclass
@@ -149,7 +177,7 @@ class SearchResult:
     kpis : dict
         Their validation KPIs.
     objective : float
-        Their objective [kWh].
+        Their objective [kWh, or $ with the cost objective].
     feasible : bool
         They hold the comfort limits.
     history : DataFrame
@@ -157,6 +185,8 @@ class SearchResult:
     evaluated, reused : int
         Evaluations run now / taken from an earlier run's history.
     wall_time_s : float
+    objective_name : str
+        ``"energy"`` or ``"cost"``.
     """
 
     out_dir: Path
@@ -168,13 +198,14 @@ class SearchResult:
     evaluated: int
     reused: int
     wall_time_s: float
+    objective_name: str = "energy"
 
     @property
     def search_json(self) -> Path:
         return self.out_dir / SEARCH_JSON
 
 
-def evaluate_candidate(params: dict[str, float], spec: dict[str, Any]) -> dict[str, Any]:
+def evaluate_candidate(params: dict[str, float], spec: dict[str, Any], objective: str = "energy") -> dict[str, Any]:
     """Simulate the search rule with ``params`` over ``spec`` (a :meth:`RunSpec.to_dict`); its KPIs.
 
     A module-level function (pickled to worker processes). The run's files go to a temporary
@@ -184,7 +215,7 @@ def evaluate_candidate(params: dict[str, float], spec: dict[str, Any]) -> dict[s
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="vavlab-search-") as tmp:
         result = simulate(ctrl, Path(tmp) / "run", spec=RunSpec.from_dict(spec), plots=False)
-    return {**{k: float(result.kpis[k]) for k in KPI_NAMES}, "wall_s": time.perf_counter() - t0}
+    return {**{k: float(result.kpis[k]) for k in kpi_names(objective)}, "wall_s": time.perf_counter() - t0}
 
 
 # A batch evaluator: ``evaluate(points, each)`` evaluates the unit points of one generation and
@@ -272,7 +303,7 @@ def cma_minimize(
                 records: list[dict[str, Any] | None] = records,
             ) -> None:
                 k = todo[j]
-                rec = _record(g, k, points[k], kpis, settings.penalty)
+                rec = _record(g, k, points[k], kpis, settings.penalty, settings.objective)
                 records[k] = rec
                 if on_record is not None:
                     on_record(rec)  # persisted at once: an interrupted generation keeps its finished members
@@ -291,7 +322,14 @@ def cma_minimize(
     return out
 
 
-def _record(generation: int, member: int, x: np.ndarray, kpis: dict[str, Any], penalty: ComfortPenalty) -> dict:
+def _record(
+    generation: int,
+    member: int,
+    x: np.ndarray,
+    kpis: dict[str, Any],
+    penalty: ComfortPenalty,
+    objective: str = "energy",
+) -> dict:
     params = SearchRuleSettings.from_unit(x).to_dict()
     pen = penalty(kpis)
     return {
@@ -299,9 +337,9 @@ def _record(generation: int, member: int, x: np.ndarray, kpis: dict[str, Any], p
         "member": member,
         **{f"x_{i}": float(v) for i, v in enumerate(x)},
         **params,
-        **{k: float(kpis[k]) for k in KPI_NAMES},
-        "penalty_kWh": pen,
-        "objective": float(kpis["energy_total_kWh"]) + pen,
+        **{k: float(kpis[k]) for k in kpi_names(objective)},
+        f"penalty_{OBJECTIVE_UNITS[objective]}": pen,
+        "objective": float(kpis[OBJECTIVE_KPIS[objective]]) + pen,
         "feasible": pen == 0.0,
         "wall_s": float(kpis.get("wall_s", float("nan"))),
     }
@@ -346,6 +384,7 @@ def tune_search(
     resume: bool = True,
     progress: bool = False,
     engine: str | None = None,
+    objective: str = "energy",
 ) -> SearchResult:
     """Tune the search rule by CMA-ES on ``spec``'s period and write ``out_dir`` (see the module doc).
 
@@ -374,6 +413,9 @@ def tune_search(
         tqdm bar over the evaluations.
     engine : str, optional
         :func:`vavlab.parallel.run_jobs` engine (default: ``serial`` for one job, else ``local``).
+    objective : str
+        ``"energy"`` (default: validation energy + penalty [kWh]) or ``"cost"`` (validation
+        ``cost_total`` under ``spec.cost`` + penalty [$]); see the module doc.
 
     Raises
     ------
@@ -383,7 +425,10 @@ def tune_search(
     from tqdm.auto import tqdm
 
     spec = (spec or RunSpec().with_period(VALIDATION)).replace(seed=seed)
-    settings = SearchSettings(popsize=popsize, sigma0=sigma0, seed=seed, penalty=penalty or ComfortPenalty())
+    settings = SearchSettings(
+        popsize=popsize, sigma0=sigma0, seed=seed, penalty=penalty or ComfortPenalty(), objective=objective
+    )
+    unit = OBJECTIVE_UNITS[settings.objective]
     if isinstance(budget, bool) or int(budget) != budget or budget < popsize:
         raise ConfigError(
             f"budget must be an integer >= popsize ({popsize}): at least one generation, got {budget}. "
@@ -415,10 +460,11 @@ def tune_search(
             _write_history(out, history)
             bar.update(1)
             best = best_record(history)
-            bar.set_postfix_str(f"best {best['objective']:.1f} kWh")
+            bar.set_postfix_str(f"best {best['objective']:.1f} {unit}")
 
         def evaluate(points: list[np.ndarray], each: Callable[[int, dict[str, Any]], None]) -> None:
-            calls = [(SearchRuleSettings.from_unit(x).to_dict(), spec_dict) for x in points]
+            extra = () if settings.objective == "energy" else (settings.objective,)
+            calls = [(SearchRuleSettings.from_unit(x).to_dict(), spec_dict, *extra) for x in points]
             run_jobs(evaluate_candidate, calls, engine=engine, jobs=jobs, on_done=each)
 
         try:
@@ -429,22 +475,23 @@ def tune_search(
         best = best_record(full)
         start = next(r for r in full if int(r["generation"]) == 0 and int(r["member"]) == 0)
         best_settings = SearchRuleSettings(**{n: float(best[n]) for n in PARAMETER_NAMES})
-        kpis = {k: float(best[k]) for k in KPI_NAMES}
+        kpis = {k: float(best[k]) for k in kpi_names(settings.objective)}
         wall = time.perf_counter() - t0
         doc = {
             "controller": "search",
             "parameters": best_settings.to_dict(),
             "unit_point": [float(best[f"x_{i}"]) for i in range(len(PARAMETERS))],
             "validation_kpis": kpis,
-            "objective_kWh": float(best["objective"]),
+            "objective": settings.objective,
+            f"objective_{unit}": float(best["objective"]),
             "feasible": bool(best["feasible"]),
             "best_evaluation": {"generation": int(best["generation"]), "member": int(best["member"])},
             "start": {
                 # as evaluated: CMA-ES's bound handling moves start coordinates on a bound slightly inside
                 "parameters": {n: float(start[n]) for n in PARAMETER_NAMES},
                 "nominal": settings.start.to_dict(),
-                "validation_kpis": {k: float(start[k]) for k in KPI_NAMES},
-                "objective_kWh": float(start["objective"]),
+                "validation_kpis": {k: float(start[k]) for k in kpi_names(settings.objective)},
+                f"objective_{unit}": float(start["objective"]),
             },
             "bounds": {p.name: {"low": p.low, "high": p.high, "unit": p.unit, "doc": p.doc} for p in PARAMETERS},
             "optimizer": {"name": "CMA-ES", "package": "cma", "version": _cma_version()},
@@ -471,6 +518,7 @@ def tune_search(
         evaluated=evaluated,
         reused=len(full) - evaluated,
         wall_time_s=wall,
+        objective_name=settings.objective,
     )
 
 

@@ -4,7 +4,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from vavlab.errors import ConfigError
+
+if TYPE_CHECKING:
+    from vavlab.spec import CostSettings
+
+#: Choices of ``--objective`` (train, search, protocol).
+OBJECTIVES = ("energy", "cost")
 
 
 def run_spec(**fields: Any) -> Any:
@@ -15,10 +24,10 @@ def run_spec(**fields: Any) -> Any:
 
 
 def spec_from_args(args: argparse.Namespace, **fields: Any) -> Any:
-    """The :class:`vavlab.spec.RunSpec` of a command's period, weather, building, seed and sizing
-    options, with ``fields`` on top (options not given keep the RunSpec default)."""
+    """The :class:`vavlab.spec.RunSpec` of a command's period, weather, building, seed, sizing
+    and cost options, with ``fields`` on top (options not given keep the RunSpec default)."""
     common = dict(start=args.start, end=args.end, weather=args.weather, building=args.building, seed=args.seed)
-    return run_spec(**common, **sizing_fields(args), **fields)
+    return run_spec(**common, **sizing_fields(args), cost=cost_from_args(args), **fields)
 
 
 def print_trials(result: Any, n_trials: int) -> int:
@@ -85,3 +94,57 @@ def interrupted(command: str, kept: str, out: Any) -> int:
         file=sys.stderr,
     )
     return 130
+
+
+def add_cost_arguments(p: argparse.ArgumentParser) -> None:
+    """``--price`` and ``--demand-charge`` (the :class:`vavlab.spec.CostSettings` of every run a command makes)."""
+    p.add_argument(
+        "--price",
+        default=None,
+        metavar="{constant,dynamic,highly_dynamic} or CSV",
+        help="electricity price of the cost KPIs (and of --objective cost): a BOPTEST scenario (ComEd, "
+        "Chicago) or a CSV of hourly prices [$/kWh] with a header hour,price_usd_per_kwh (default constant, "
+        "0.094 $/kWh)",
+    )
+    p.add_argument(
+        "--demand-charge",
+        type=float,
+        default=None,
+        metavar="USD_PER_KW",
+        help="monthly demand charge on the peak 15-min average demand [$/kW] (default 0)",
+    )
+
+
+def add_objective_argument(p: argparse.ArgumentParser, what: str) -> None:
+    """``--objective {energy,cost}``: what ``what`` minimises (the comfort bounds are the same)."""
+    p.add_argument(
+        "--objective",
+        choices=OBJECTIVES,
+        default="energy",
+        help=f"{what}: energy (default) or cost (energy cost under --price and the --demand-charge); "
+        "the comfort terms and bounds are the same",
+    )
+
+
+def cost_settings(price: str | None, demand_charge: float | None) -> CostSettings | None:
+    """The :class:`vavlab.spec.CostSettings` of ``--price`` and ``--demand-charge`` (None: both left out)."""
+    from vavlab.spec import PRICE_SCENARIOS, CostSettings
+
+    if price is None and demand_charge is None:
+        return None
+    if price is not None and price not in PRICE_SCENARIOS and not Path(price).is_file():
+        raise ConfigError(
+            f"--price {price!r} is neither one of {', '.join(PRICE_SCENARIOS)} nor an existing CSV file. "
+            "Fix: name a scenario or give the path of a CSV of hourly prices"
+        )
+    fields: dict[str, Any] = {}
+    if price is not None:
+        fields["price"] = price if price in PRICE_SCENARIOS else str(Path(price).resolve())
+    if demand_charge is not None:
+        fields["demand_charge_usd_per_kw"] = demand_charge
+    return CostSettings(**fields)
+
+
+def cost_from_args(args: argparse.Namespace) -> CostSettings | None:
+    """:func:`cost_settings` of a command's ``--price`` and ``--demand-charge`` (None: not given or no such options)."""
+    return cost_settings(getattr(args, "price", None), getattr(args, "demand_charge", None))

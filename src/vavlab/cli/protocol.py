@@ -6,7 +6,14 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from vavlab.cli.common import check_out, interrupted, print_trials
+from vavlab.cli.common import (
+    add_cost_arguments,
+    add_objective_argument,
+    check_out,
+    cost_from_args,
+    interrupted,
+    print_trials,
+)
 from vavlab.errors import ConfigError
 
 
@@ -56,6 +63,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="smoke run: two-day periods, seeds 0-1 and 3 episodes unless given",
     )
+    add_cost_arguments(p)
+    add_objective_argument(p, "the learning reward's energy term and the checkpoint selection on the validation period")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -118,6 +127,8 @@ def run(args: argparse.Namespace) -> int:
             engine=args.engine,
             progress=not args.quiet,
             search_params=args.search_params,
+            cost=cost_from_args(args),
+            objective=args.objective,
             **kwargs,
         )
     except KeyboardInterrupt:

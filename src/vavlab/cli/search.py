@@ -6,7 +6,14 @@ import argparse
 import json
 import sys
 
-from vavlab.cli.common import add_sizing_arguments, check_out, interrupted, spec_from_args
+from vavlab.cli.common import (
+    add_cost_arguments,
+    add_objective_argument,
+    add_sizing_arguments,
+    check_out,
+    interrupted,
+    spec_from_args,
+)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -28,6 +35,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--sigma0", type=float, default=0.1, help="initial CMA-ES step, share of each parameter's range (default 0.1)"
     )
     add_sizing_arguments(p)
+    add_cost_arguments(p)
+    add_objective_argument(p, "what the search minimises on the validation period, with the comfort penalty")
     p.add_argument(
         "--resume",
         action=argparse.BooleanOptionalAction,
@@ -39,7 +48,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from vavlab.tuning import tune_search
+    from vavlab.tuning import OBJECTIVE_UNITS, tune_search
 
     check_out(args)
     spec = spec_from_args(args)
@@ -54,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
             sigma0=args.sigma0,
             resume=args.resume,
             progress=not args.quiet,
+            objective=args.objective,
         )
     except KeyboardInterrupt:
         return interrupted("search", "evaluations done", args.out)
@@ -66,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         )
     print(
         f"{len(result.history)} evaluations ({result.reused} from an earlier run), objective "
-        f"{result.objective:.2f} kWh; {result.search_json} ({result.wall_time_s:.0f} s)"
+        f"{result.objective:.2f} {OBJECTIVE_UNITS[result.objective_name]}; {result.search_json} "
+        f"({result.wall_time_s:.0f} s)"
     )
     return 0

@@ -6,32 +6,15 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
 
-from vavlab.cli.common import add_sizing_arguments, check_out, spec_from_args, warn_undersized
+from vavlab.cli.common import (
+    add_cost_arguments,
+    add_sizing_arguments,
+    check_out,
+    spec_from_args,
+    warn_undersized,
+)
 from vavlab.errors import ConfigError
-
-if TYPE_CHECKING:
-    from vavlab.spec import CostSettings
-
-
-def cost_settings(price: str | None, demand_charge: float | None) -> CostSettings | None:
-    """The :class:`vavlab.spec.CostSettings` of ``--price`` and ``--demand-charge`` (None: both left out)."""
-    from vavlab.spec import PRICE_SCENARIOS, CostSettings
-
-    if price is None and demand_charge is None:
-        return None
-    if price is not None and price not in PRICE_SCENARIOS and not Path(price).is_file():
-        raise ConfigError(
-            f"--price {price!r} is neither one of {', '.join(PRICE_SCENARIOS)} nor an existing CSV file. "
-            "Fix: name a scenario or give the path of a CSV of hourly prices"
-        )
-    fields: dict[str, Any] = {}
-    if price is not None:
-        fields["price"] = price if price in PRICE_SCENARIOS else str(Path(price).resolve())
-    if demand_charge is not None:
-        fields["demand_charge_usd_per_kw"] = demand_charge
-    return CostSettings(**fields)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -69,20 +52,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="run a --model/--rules made on another building, its zones mapped by order (with a warning)",
     )
     add_sizing_arguments(p)
-    p.add_argument(
-        "--price",
-        default=None,
-        metavar="{constant,dynamic,highly_dynamic} or CSV",
-        help="electricity price of the cost KPIs: a BOPTEST scenario (ComEd, Chicago) or a CSV of hourly "
-        "prices [$/kWh] with a header hour,price_usd_per_kwh (default constant, 0.094 $/kWh)",
-    )
-    p.add_argument(
-        "--demand-charge",
-        type=float,
-        default=None,
-        metavar="USD_PER_KW",
-        help="monthly demand charge on the peak 15-min average demand [$/kW] (default 0)",
-    )
+    add_cost_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)
@@ -117,7 +87,6 @@ def run(args: argparse.Namespace) -> int:
         args,
         hvac_step_s=args.hvac_step,
         timesteps_per_hour=args.timesteps_per_hour,
-        cost=cost_settings(args.price, args.demand_charge),
     )
     ctrl = make_controller(name, **kwargs)
     result = simulate(ctrl, args.out, spec=spec, controller_inputs=kwargs, progress=not args.quiet)

@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 
-from vavlab.cli.common import add_sizing_arguments, check_out, spec_from_args, warn_undersized
+from vavlab.cli.common import (
+    add_cost_arguments,
+    add_objective_argument,
+    add_sizing_arguments,
+    check_out,
+    spec_from_args,
+    warn_undersized,
+)
 from vavlab.errors import ConfigError
 
 
@@ -27,6 +34,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--end", default=None, help=f"last day of an episode MM-DD (default {DEFAULT.end})")
     p.add_argument("--seed", type=int, default=0)
     add_sizing_arguments(p)
+    add_cost_arguments(p)
+    add_objective_argument(p, "what the learning reward's energy term measures")
     p.add_argument(
         "--preset",
         choices=["paper", "vavlab"],
@@ -112,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
         "residual_prior": "search" if args.search_params else None,
         "search_params": args.search_params,
         "actions": args.actions,
+        "objective": args.objective,
     }
     overrides = {k: v for k, v in given.items() if v is not None}
     result = train(out_dir=args.out, preset=args.preset, resume=args.resume, progress=not args.quiet, **overrides)

@@ -26,8 +26,9 @@ Action conventions (physical units):
   which the VAV box cooling loops (A.8) track. The range is symmetric within the study's
   23–25 °C comfort band (23–25 °C moved setpoints, the band's edges): a negative offset
   pre-cools (e.g. ahead of a price peak), a positive one lets the zones float warmer; any
-  range within −1…+1 K keeps the setpoint in the band. Comfort (the reward's ZAT term, the KPIs) stays measured against the fixed
-  band and the fixed 24 °C setpoint, never against the moved one.
+  range within −1…+1 K keeps the setpoint in the band. Comfort (the reward's ZAT term, the
+  KPIs) stays measured against the fixed band and the fixed 24 °C setpoint, never against the
+  moved one.
 
 The action sets (:data:`ACTION_SETS`): ``"paper"`` (the paper's three actions, the default
 everywhere) and ``"extended"`` (the three and ``zone_offset``). With ``"paper"`` the

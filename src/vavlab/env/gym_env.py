@@ -28,6 +28,12 @@ Reward: Eq. 2 of the paper (:mod:`vavlab.env.reward`), every term in ``info``:
 has ``comfort_Kh``: the step's occupied zone-air deviation from the 23–25 °C band, summed over
 zones and zone steps [K·h] (the KPIs' measure: BOPTEST tdis × zones; not from the setpoint,
 not counting the unoccupied start-up hours), for learning rewards aligned with the KPIs.
+For the cost objective (:func:`vavlab.env.reward.cost_energy_term`) ``info`` has
+``energy_cost_usd`` (each HVAC step's electric energy × the price of its clock hour under
+``spec.cost``, :mod:`vavlab.kpi.cost`) and ``peak_rise_kW`` (the step's rise of the running
+monthly peak of the clock-aligned 15-min demand, :class:`vavlab.env.reward.MonthlyPeak`, over
+the HVAC steps of the agent's steps; the open window is closed at each day's and the episode's
+end; the skipped off-hours, A2006 with the system off, are not counted).
 Actions outside the action space are clipped (``info["clipped"]`` counts the clipped
 components, ``info["clipped_total"]`` the episode total); NaN or infinite actions raise
 ValueError.
@@ -54,7 +60,7 @@ from vavlab.control.hybrid import (
 )
 from vavlab.control.schedule import StudySchedule
 from vavlab.env.observation import check_variant, observation_names, observation_space, observation_vector
-from vavlab.env.reward import reward, sat_violation_term, zat_violation_term
+from vavlab.env.reward import MonthlyPeak, reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building, size_from_spec
 from vavlab.env.system import HVACSystem
 from vavlab.errors import CallOrderError, ConfigError, InputError
@@ -140,6 +146,8 @@ class AHUSupervisoryEnv(gym.Env):
         self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
         self._last_vector: np.ndarray = np.zeros(0, dtype=np.float32)
+        self._prices = _hourly_price_array(spec)
+        self._peak = MonthlyPeak()
 
     # ------------------------------------------------------------------ internals
     def _new_system(self, seed: int | None) -> HVACSystem:
@@ -188,7 +196,8 @@ class AHUSupervisoryEnv(gym.Env):
         ctrl.hold(action)
         dt = system.dt
         n_sub = system.steps_per_zone_step
-        acc = {"fan": 0.0, "chiller": 0.0, "n": 0}
+        acc = {"fan": 0.0, "chiller": 0.0, "n": 0, "cost": 0.0, "rise": 0.0}
+        prices, peak = self._prices, self._peak
         applied = np.zeros(4)  # SWT, damper, valve, zone offset
         zat_samples: list[np.ndarray] = []
         occupied: list[bool] = []
@@ -203,6 +212,14 @@ class AHUSupervisoryEnv(gym.Env):
             acc["fan"] += state.fan_power * dt
             acc["chiller"] += state.chiller_power * dt
             acc["n"] += 1
+            if not o.warmup:
+                power = state.fan_power + state.chiller_power
+                start_s = round((_DAY_OF_YEAR[o.month] + o.day - 1) * 86400.0 + o.hour * 3600.0, 3)
+                price = prices[int(start_s // 3600.0)]
+                if price != price:  # NaN: a partial tariff
+                    raise InputError(_missing_price(start_s))
+                acc["cost"] += power * dt / J_PER_KWH * price
+                acc["rise"] += peak.add(start_s, dt, power, o.month)
             applied[:3] += ctrl.applied
             applied[3] += ctrl.applied_offset
             if sub == n_sub - 1:
@@ -238,6 +255,8 @@ class AHUSupervisoryEnv(gym.Env):
             "zat_violation": zat,
             "sat_violation": sat,
             "reward": reward(e_fan, e_ch, zat, sat),
+            "energy_cost_usd": acc["cost"],
+            "peak_rise_kW": acc["rise"],
             "applied_action": (applied / max(acc["n"], 1))[: len(self.actions.names)],
             "applied_zone_offset": float(applied[3] / max(acc["n"], 1)),
             "hvac_steps": acc["n"],
@@ -287,6 +306,7 @@ class AHUSupervisoryEnv(gym.Env):
         assert self._system.design is not None
         self.controller.reset(self._system.design, self._system.dt)
         self._clipped_total = 0
+        self._peak = MonthlyPeak()
         self._last_vector = self._observe(self._obs)
         self._skip_to_operating()
         return self._vector(), self._time_info()
@@ -320,6 +340,9 @@ class AHUSupervisoryEnv(gym.Env):
 
     def _finish_step(self, info: dict[str, Any], n_clipped: int):
         gap = self._skip_with_gap()
+        truncated = self._obs is None
+        if gap > 0.0 or truncated:  # the day's (or episode's) last demand window closes
+            info["peak_rise_kW"] += self._peak.flush()
         info.update(
             clipped=n_clipped,
             clipped_total=self._clipped_total,
@@ -328,7 +351,6 @@ class AHUSupervisoryEnv(gym.Env):
             **self._time_info(),
         )
         # The end of the period is a time limit (truncated), never a terminal state.
-        truncated = self._obs is None
         obs = self._vector()
         if truncated:
             self.close_system()
@@ -357,3 +379,22 @@ class AHUSupervisoryEnv(gym.Env):
             self._tmp.cleanup()
             self._tmp = None
         super().close()
+
+
+#: Day of the year of each month's first day, 0-based (:data:`vavlab.spec.MODEL_YEAR`, not a leap year).
+_DAY_OF_YEAR = dict(zip(range(1, 13), np.cumsum([0, 31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30]).tolist()))
+
+
+def _hourly_price_array(spec: RunSpec) -> np.ndarray:
+    """The price [$/kWh] of every hour of the year under ``spec.cost`` (NaN where a tariff has none)."""
+    from vavlab.kpi.cost import HOURS_PER_YEAR, hourly_prices
+
+    return hourly_prices(spec.cost.price).reindex(range(HOURS_PER_YEAR)).to_numpy(dtype=float)
+
+
+def _missing_price(start_s: float) -> str:
+    hour = int(start_s // 3600.0)
+    return (
+        f"the tariff has no price for hour of year {hour}, which the episode needs. Fix: give prices for "
+        "every hour of the run period"
+    )

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from vavlab.errors import ConfigError
 from vavlab.kpi.metrics import J_PER_KWH
 
 #: SAT limits of the reward's SAT violation term (Eq. 2) [°C].
@@ -82,3 +83,75 @@ def operating_reward_terms(ts: pd.DataFrame, setpoint: float = 24.0) -> dict[str
         "sat_violation": sat,
         "reward": reward(fan, chiller, zat, sat),
     }
+
+
+#: Length of a demand window [s]: BOPTEST's 15-min peak demand, clock-aligned (:mod:`vavlab.kpi.cost`).
+DEMAND_WINDOW_S = 900.0
+
+
+class MonthlyPeak:
+    """Running peak of each calendar month's clock-aligned 15-min average electric demand [kW].
+
+    The demand of the cost objective's peak penalty (:func:`cost_energy_term`). Samples are
+    added in time order (:meth:`add`: start [s of the year], length [s], mean power [W],
+    month); a sample counts in the window its start lies in (HVAC steps that divide 15 min,
+    such as the default 60 s, fill windows exactly). A window's average is its energy over its
+    recorded time, as in :func:`vavlab.kpi.cost.demand_15min_kw`; when a window is closed (a
+    sample of a later window arrives, or :meth:`flush`) and its average exceeds the month's
+    running peak, the peak rises and :meth:`add` / :meth:`flush` return the rise [kW]. The
+    rises of a month add up to its peak, so demand charge × the rises of an episode is the
+    demand charge of the windows it recorded.
+    """
+
+    def __init__(self, window_s: float = DEMAND_WINDOW_S) -> None:
+        self.window_s = float(window_s)
+        self.peaks: dict[int, float] = {}
+        self._window: int | None = None
+        self._month = 0
+        self._energy_j = 0.0
+        self._time_s = 0.0
+
+    def add(self, start_s: float, dt_s: float, power_w: float, month: int) -> float:
+        """Add one sample; the rise of the month's peak [kW] of the window it closes (0: none)."""
+        window = int(start_s // self.window_s)
+        rise = self.flush() if window != self._window else 0.0
+        if self._window is None:
+            self._window, self._month = window, int(month)
+        self._energy_j += float(power_w) * float(dt_s)
+        self._time_s += float(dt_s)
+        return rise
+
+    def flush(self) -> float:
+        """Close the open window (if any); the rise of its month's peak [kW]."""
+        if self._window is None or self._time_s <= 0.0:
+            self._window = None
+            return 0.0
+        demand_kw = self._energy_j / self._time_s / 1000.0
+        old = self.peaks.get(self._month, 0.0)
+        self._window, self._energy_j, self._time_s = None, 0.0, 0.0
+        if demand_kw > old:
+            self.peaks[self._month] = demand_kw
+            return demand_kw - old
+        return 0.0
+
+
+def cost_energy_term(
+    energy_cost_usd: float, peak_rise_kw: float, demand_charge_usd_per_kw: float, reference_price: float
+) -> float:
+    """The energy term of a reward under the cost objective [kWh-equivalent].
+
+    (step's energy cost [$] + demand charge [$/kW] × the step's rise of the running monthly
+    15-min peak [kW], :class:`MonthlyPeak`) / ``reference_price`` [$/kWh].
+
+    Energy × the price of its hour replaces the step's energy; the demand charge, a charge on
+    the month's peak rather than on any one step, is charged to the steps that raise the
+    running peak, by the rise (so an episode's penalties add up to the month's demand charge,
+    and a step that stays below the peak so far costs nothing more). Dividing by the reference
+    price (:func:`vavlab.rl.wrappers.reference_price`: the mean price over the run's hours)
+    keeps the term in kWh, so the comfort weights and reward scales tuned for the energy
+    objective keep their meaning: with the constant price and no demand charge the term is the
+    step's energy.
+    """
+    if not reference_price > 0:
+        raise ConfigError(f"the reference price must be > 0 $/kWh, got {reference_price}")
+    return (float(energy_cost_usd) + float(demand_charge_usd_per_kw) * float(peak_rise_kw)) / float(reference_price)

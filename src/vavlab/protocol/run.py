@@ -7,8 +7,9 @@ The protocol, fixed before any test number is looked at:
    (:data:`vavlab.rl.presets.PRESETS`; ``episodes`` overrides the preset's episode count);
 2. **validate**: deploy every checkpoint (``select_every=k``: every k-th, the last always) on
    the validation period (default 1–30 June, Chicago), never used for testing, and **select**
-   the best one (:func:`vavlab.protocol.select.select_checkpoint`: lowest energy among those
-   with occupied ZAT violation <= 0.5 °C·h and tdis <= 0.1 K·h/zone);
+   the best one (:func:`vavlab.protocol.select.select_checkpoint`: lowest energy, or with
+   ``objective="cost"`` lowest ``cost_total``, among those with occupied ZAT violation
+   <= 0.5 °C·h and tdis <= 0.1 K·h/zone);
 3. **test** the selected checkpoint on each test period (default: July, the paper's period and
    the training period; August; July in Tampa, the TMY3 file shipped with EnergyPlus);
 4. run the **baselines** (default ``a2006``, ``g36``, ``reference``; extra ones as ``(name,
@@ -50,7 +51,7 @@ from vavlab.io import layout
 from vavlab.io.results import write_json_atomic
 from vavlab.kpi.comfort import REFERENCE_ROW, ComfortBounds
 from vavlab.parallel import TrialProgress
-from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
+from vavlab.protocol.select import check_objective, checkpoints_to_validate, select_checkpoint
 from vavlab.protocol.trials import (
     TRAIN_DIR,
     ProtocolTrial,
@@ -59,7 +60,7 @@ from vavlab.protocol.trials import (
     execute_trial,
     kwarg_digest_key,
 )
-from vavlab.spec import RunSpec
+from vavlab.spec import CostSettings, RunSpec
 
 #: The second climate: Tampa International Airport TMY3 (shipped with EnergyPlus, WeatherData).
 TAMPA_EPW = "USA_FL_Tampa.Intl.AP.722110_TMY3.epw"
@@ -421,6 +422,8 @@ class _Plan:
     search_params: str | None = None
     #: The learned rows (``presets`` holds their row names, in the same order).
     learned: tuple[LearnedRow, ...] = ()
+    #: What the learning reward and the checkpoint selection minimise: "energy" or "cost".
+    objective: str = "energy"
 
     def periods(self) -> dict[str, RunSpec]:
         return {"validation": self.validation, **self.tests}
@@ -440,6 +443,7 @@ class _Plan:
             "select_every": self.select_every,
             "comfort": asdict(self.comfort),
             "search_params": self.search_params,
+            "objective": self.objective,
         }
 
 
@@ -459,9 +463,18 @@ def plan(
     select_every: int = 1,
     comfort: ComfortBounds | None = None,
     search_params: str | Path | None = None,
+    cost: CostSettings | None = None,
+    objective: str = "energy",
 ) -> _Plan:
     """Validate the settings of :func:`run_protocol` (ConfigError naming the fix; nothing is run)."""
     from vavlab.rl.config import TrainConfig
+
+    check_objective(objective)
+    if cost is not None:  # every run of the protocol is priced alike (None: each spec's own)
+        if not isinstance(cost, CostSettings):
+            raise ConfigError(f"cost must be a vavlab.spec.CostSettings, got {type(cost).__name__}")
+        train_spec, validation = train_spec.replace(cost=cost), validation.replace(cost=cost)
+        tests = {k: v.replace(cost=cost) for k, v in (DEFAULT_TESTS if tests is None else tests).items()}
 
     learned = tuple(as_learned(p) for p in presets)  # unknown preset or setting: ConfigError with the choices
     names = tuple(r.row for r in learned)
@@ -470,7 +483,7 @@ def plan(
     if len(set(names)) != len(names):
         raise ConfigError(f"learned rows {list(names)} repeat a row. Fix: give each once (or a label=)")
     for r in learned:  # a setting the preset cannot take: ConfigError now, not in a worker
-        TrainConfig.from_preset(r.preset, **dict(r.overrides))
+        TrainConfig.from_preset(r.preset, **_with_objective(r.overrides, objective))
     tests = DEFAULT_TESTS if tests is None else tests
     if not tests:
         raise ConfigError("no test period given. Fix: give at least one (name -> RunSpec)")
@@ -524,7 +537,17 @@ def plan(
         comfort=comfort or ComfortBounds(),
         search_params=search_file,
         learned=learned,
+        objective=objective,
     )
+
+
+def _with_objective(overrides: Mapping[str, Any], objective: str) -> dict[str, Any]:
+    """A learned row's overrides with the protocol's objective (a row's own ``objective=`` wins;
+    the energy objective adds nothing, so the trials of earlier versions keep their identity)."""
+    out = dict(overrides)
+    if objective != "energy":
+        out.setdefault("objective", objective)
+    return out
 
 
 def train_trials(p: _Plan) -> list[ProtocolTrial]:
@@ -535,7 +558,7 @@ def train_trials(p: _Plan) -> list[ProtocolTrial]:
     for learned in p.learned:
         for seed in p.seeds:
             run = p.train_spec.replace(seed=seed)
-            given = {"episodes": p.episodes, **dict(learned.overrides)}
+            given = {"episodes": p.episodes, **_with_objective(learned.overrides, p.objective)}
             config = TrainConfig.from_preset(learned.preset, run=run, **given)
             if p.search_params is not None and config.residual and "residual_prior" not in learned.overrides:
                 # the recipe's prior: the search rule tuned on the validation period
@@ -644,7 +667,7 @@ def _select(
         kpis = (marker or {}).get("summary", {}).get("kpis", {})
         cands.append({"checkpoint": v.checkpoint, **kpis})
     try:
-        chosen = select_checkpoint(cands, comfort=p.comfort)
+        chosen = select_checkpoint(cands, comfort=p.comfort, objective=p.objective)
     except ValueError as exc:
         trained = completed(train, trials_dir / train.trial_id) is not None
         why = str(exc) if trained else f"training trial {train.trial_id} failed"
@@ -669,6 +692,8 @@ def run_protocol(
     engine: str = "local",
     progress: bool = True,
     search_params: str | Path | None = None,
+    cost: CostSettings | None = None,
+    objective: str = "energy",
 ) -> ProtocolResult:
     """Run (or resume) the evaluation protocol into ``out_dir``; see the module docstring.
 
@@ -706,6 +731,15 @@ def run_protocol(
         A ``search.json`` of ``vavlab search`` (tuned on the validation period): the presets
         that learn residual actions (``vavlab``) learn them around this tuned rule instead of
         the reference rule, and a ``search`` baseline row is added unless one is given.
+    cost : CostSettings, optional
+        Price, demand charge and emission factor of every run (training, validation, test,
+        baselines): replaces the ``cost`` of every period's RunSpec (None: each keeps its own,
+        by default ``CostSettings()``; trial ids are those of earlier versions then).
+    objective : str
+        ``"energy"`` (default) or ``"cost"``: the learning reward's energy term of every
+        learned row (:attr:`vavlab.rl.config.TrainConfig.objective`, unless a row overrides it)
+        and the checkpoint selection's KPI (``cost_total``). Recorded in ``protocol.json``,
+        ``selection.json`` and the summary.
     """
     from vavlab.io.runfolder import run_folder
     from vavlab.parallel import check_engine, check_jobs
@@ -725,6 +759,8 @@ def run_protocol(
         select_every=select_every,
         comfort=comfort,
         search_params=search_params,
+        cost=cost,
+        objective=objective,
     )
     with run_folder(out_dir, command="protocol", keep=(layout.TRIALS_DIR,)) as out:
         trials_dir = layout.trials_dir(out)

@@ -281,12 +281,21 @@ def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Ma
     counts = table["status"].value_counts()
     c = p.comfort
     every = "every checkpoint" if p.select_every == 1 else f"every {p.select_every}th checkpoint, the last always"
+    if p.objective == "cost":
+        cs = p.validation.cost
+        price = cs.price if cs.is_scenario else Path(cs.price).name
+        lowest = (
+            f"the lowest cost (objective cost: cost_total, energy cost at the {price} price and a "
+            f"{cs.demand_charge_usd_per_kw:g} $/kW demand charge; the learning reward's energy term too)"
+        )
+    else:
+        lowest = "the lowest energy"
     lines = [
         "# Evaluation protocol",
         "",
         f"Trained on {where(p.train_spec)} (presets {', '.join(p.presets)}; seeds "
         f"{', '.join(map(str, p.seeds))}; episodes: {p.episodes or 'the preset’s'}). Checkpoint selected on the "
-        f"validation period {where(p.validation)}: the lowest energy with ZAT violation ≤ {c.zat_max} °C·h and "
+        f"validation period {where(p.validation)}: {lowest} with ZAT violation ≤ {c.zat_max} °C·h and "
         f"tdis ≤ {c.tdis_max} K·h/zone ({every}). Tested on: "
         + "; ".join(f"{k} ({where(v)})" for k, v in p.tests.items())
         + ".",

@@ -111,6 +111,14 @@ class TrainConfig:
     zone_offset_scale : float
         Largest residual correction of the zone offset [K] (0.3: 0.4 to 1.0 K around the 0.7 K
         prior, symmetric, so no exploration is clipped at the +1 K bound).
+    objective : str
+        What the learning reward's energy term measures (:data:`OBJECTIVES`): ``"energy"``
+        (the default, the step's electric energy [kWh]) or ``"cost"``: the step's electricity
+        cost under ``run.cost`` (energy × the price of its hour) and the demand charge on the
+        steps that raise the running monthly 15-min peak, divided by the mean price of the run's
+        hours (:func:`vavlab.env.reward.cost_energy_term`, which gives the reasons), so the
+        comfort terms (Eq. 2's ZAT and SAT terms, or ``comfort_weight``) are the same. The
+        recorded Eq. 2 components stay in kWh.
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -146,6 +154,7 @@ class TrainConfig:
     actions: str = "paper"
     prior_zone_offset: float = 0.7
     zone_offset_scale: float = 0.3
+    objective: str = "energy"
     preset: str = "paper"
 
     @classmethod
@@ -203,6 +212,7 @@ class TrainConfig:
             "observation": ("paper", "vavlab"),
             "demonstrations": ("a2006", "reference"),
             "learning_reward": LEARNING_REWARDS,
+            "objective": OBJECTIVES,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -234,14 +244,16 @@ class TrainConfig:
         return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
-        """The settings as JSON-able values (``actions`` left out at its default, so checkpoints
-        and study stages made before the field existed keep their identity)."""
+        """The settings as JSON-able values (``actions`` and ``objective`` left out at their
+        defaults, so checkpoints and study stages made before the fields existed keep their identity)."""
         d = asdict(self)
         for name in ("net_arch", "residual_scale", "demonstration_noise"):
             d[name] = list(getattr(self, name))
         if d["actions"] == "paper":  # the offset settings only matter with the extended actions
             for name in ("actions", "prior_zone_offset", "zone_offset_scale"):
                 d.pop(name)
+        if d["objective"] == "energy":
+            d.pop("objective")
         return d
 
     def residual_spec(self):
@@ -265,6 +277,9 @@ class TrainConfig:
 
 #: Learning rewards (:attr:`TrainConfig.learning_reward`).
 LEARNING_REWARDS = ("eq2", "kpi")
+
+#: Objectives of the learning reward's energy term (:attr:`TrainConfig.objective`).
+OBJECTIVES = ("energy", "cost")
 
 #: The residual scales of SWT [K], OA damper, valve by action set, when not given
 #: (:class:`TrainConfig` ``residual_scale``; 0: the prior's action).

@@ -33,7 +33,16 @@ from vavlab.errors import ConfigError, InputTypeError, ModelCompatibilityError
 from vavlab.rl.spaces import scale_action
 
 #: Reward components kept per transition (keys of the environment's ``info``).
-COMPONENTS = ("energy_fan_kWh", "energy_chiller_kWh", "zat_violation", "sat_violation", "reward", "comfort_Kh")
+COMPONENTS = (
+    "energy_fan_kWh",
+    "energy_chiller_kWh",
+    "zat_violation",
+    "sat_violation",
+    "reward",
+    "comfort_Kh",
+    "energy_cost_usd",
+    "peak_rise_kW",
+)
 
 
 @dataclass

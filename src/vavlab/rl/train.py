@@ -407,6 +407,7 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
     wall = time.perf_counter() - t_start
     summary = {
         "config": config.as_dict(),
+        "objective": config.objective,
         "wall_time_s_this_call": wall,
         "simulation_s": float(episodes["simulation_s"].sum()),
         "learning_s": float(episodes["learning_s"].sum()),

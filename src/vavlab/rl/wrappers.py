@@ -8,17 +8,22 @@ residual action map, :mod:`vavlab.rl.residual`) and the reward scale.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Mapping
 from dataclasses import replace
+from datetime import date
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+from vavlab.env.reward import cost_energy_term
+from vavlab.errors import InputError
 from vavlab.rl.config import TrainConfig
 from vavlab.rl.imitation import COMPONENTS, ExpertEpisode
 from vavlab.rl.spaces import rescaled
+from vavlab.spec import Period, RunSpec
 
 
 class EpisodeLog(gym.Wrapper):
@@ -64,13 +69,55 @@ def episode_seed(seed: int, index: int) -> int:
     return int(seed) * 1000 + 1 + int(index)
 
 
+@functools.lru_cache(maxsize=8)
+def _reference_price(price: str, start: str, end: str) -> float:
+    from vavlab.kpi.cost import hourly_prices
+
+    period = Period(start, end)
+    first = (period.first - date(period.first.year, 1, 1)).days * 24
+    hours = np.arange(first, first + 24 * period.days)
+    values = hourly_prices(price).reindex(hours).to_numpy(dtype=float)
+    if not np.isfinite(values).all():
+        raise InputError(
+            f"the tariff {price} lacks prices for some hours of {period}, which the cost objective needs. "
+            "Fix: give prices for every hour of the run period"
+        )
+    return float(values.mean())
+
+
+def reference_price(run: RunSpec) -> float:
+    """The mean price [$/kWh] over every hour of ``run``'s days under ``run.cost``: the divisor
+    of the cost objective's energy term (:func:`vavlab.env.reward.cost_energy_term`)."""
+    return _reference_price(run.cost.price, run.start, run.end)
+
+
+def energy_term(components: Mapping[str, Any], config: TrainConfig) -> float:
+    """The energy term of the learning reward for one step [kWh or kWh-equivalent]: the step's
+    electric energy (``objective="energy"``) or its cost and demand-charge penalty divided by
+    the reference price (``"cost"``, :func:`vavlab.env.reward.cost_energy_term`)."""
+    if config.objective == "cost":
+        return cost_energy_term(
+            float(components["energy_cost_usd"]),
+            float(components["peak_rise_kW"]),
+            config.run.cost.demand_charge_usd_per_kw,
+            reference_price(config.run),
+        )
+    return float(components["energy_fan_kWh"]) + float(components["energy_chiller_kWh"])
+
+
 def learning_reward(components: Mapping[str, Any], config: TrainConfig) -> float:
-    """The reward SAC learns from for one step's ``components`` (the environment's ``info``), unscaled."""
+    """The reward SAC learns from for one step's ``components`` (the environment's ``info``), unscaled.
+
+    ``"eq2"``: Eq. 2 (its energy term replaced by :func:`energy_term` under the cost
+    objective); ``"kpi"``: −energy term − ``comfort_weight`` × ``comfort_Kh``.
+    """
     if config.learning_reward == "kpi":
-        energy = float(components["energy_fan_kWh"]) + float(components["energy_chiller_kWh"])
         weight = config.comfort_weight
         assert weight is not None  # resolved by TrainConfig.__post_init__
-        return -energy - weight * float(components["comfort_Kh"])
+        return -energy_term(components, config) - weight * float(components["comfort_Kh"])
+    if config.objective == "cost":
+        comfort = float(components["zat_violation"]) + float(components["sat_violation"])
+        return -energy_term(components, config) - comfort
     return float(components["reward"])
 
 
@@ -88,7 +135,7 @@ class LearningReward(gym.Wrapper):
 
 def learning_episode(episode: ExpertEpisode, config: TrainConfig) -> ExpertEpisode:
     """``episode`` with its rewards replaced by the learning reward of ``config``."""
-    if config.learning_reward == "eq2":
+    if config.learning_reward == "eq2" and config.objective == "energy":
         return episode
     comps = episode.components
     rewards = np.array(
@@ -100,7 +147,8 @@ def learning_episode(episode: ExpertEpisode, config: TrainConfig) -> ExpertEpiso
 def learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
     """The environment SAC learns on (wrapping ``base``) and its :class:`EpisodeLog`."""
     log = EpisodeLog(base, config.seed)
-    inner: gym.Env = LearningReward(log, config) if config.learning_reward != "eq2" else log
+    plain = config.learning_reward == "eq2" and config.objective == "energy"
+    inner: gym.Env = log if plain else LearningReward(log, config)
     spec = config.residual_spec()
     if spec is not None:
         from vavlab.rl.residual import ResidualAction

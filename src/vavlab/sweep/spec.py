@@ -25,8 +25,14 @@ the preset's ``actions`` and, for ``"extended"``, shows in the trial's preset la
 zone cooling-setpoint offset of a baseline is in its name (``"a2006+0.5K"``, ``"g36+1K"``;
 :func:`vavlab.controllers.parse_offset_name`). Fixed-only settings: ``hvac_step_s``,
 ``timesteps_per_hour``, ``forecast_noise_std``, ``sizing`` (``"auto"``, ``"loads"`` or
-``"ach"``, :attr:`vavlab.spec.RunSpec.sizing`) and ``ach``. Defaults: controller a2006, seed 0, the
-default weather and building, period 07-01..07-31.
+``"ach"``, :attr:`vavlab.spec.RunSpec.sizing`) and ``ach``, and the pricing of the cost KPIs
+(:class:`vavlab.spec.CostSettings`, as ``--price`` and ``--demand-charge``): ``price`` (a
+scenario ``"constant"``, ``"dynamic"``, ``"highly_dynamic"`` or the path of a CSV of hourly
+prices, relative to the spec file's folder; its content is part of the trial's identity) and
+``demand_charge`` [$/kW per month]; a preset's ``objective = "cost"`` trains on that price.
+Defaults: controller a2006, seed 0, the default weather and building, period 07-01..07-31, the
+constant price and no demand charge (trials without ``price`` or ``demand_charge`` keep the
+ids of earlier versions).
 
 Files: ``weather`` is ``"default"`` (Chicago O'Hare TMY3), a path (relative paths are taken
 from the spec file's folder) or the name of a file in EnergyPlus's ``WeatherData`` folder;
@@ -50,7 +56,7 @@ from vavlab.io.stages import file_digest, inputs_hash
 from vavlab.spec import Period
 
 AXES = ("controller", "preset", "seed", "weather", "building", "period", "actions")
-FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach")
+FIXED_ONLY = ("hvac_step_s", "timesteps_per_hour", "forecast_noise_std", "sizing", "ach", "price", "demand_charge")
 CONTROLLERS = ("a2006", "g36", "drl")
 #: The built-in training preset: the paper's SAC settings (vavlab.rl.config.TrainConfig defaults).
 PAPER_PRESET = "paper"
@@ -93,6 +99,9 @@ class Trial:
         Plant sizing method (:attr:`vavlab.spec.RunSpec.sizing`).
     ach : float, optional
         Air changes per hour with ``sizing="ach"``.
+    cost : dict
+        The :meth:`vavlab.spec.CostSettings.to_dict` of the trial's pricing (empty: the default
+        ``CostSettings()``; a tariff file is an absolute path, its content in ``digests``).
     digests : dict
         SHA-256 (16 hex) of the weather and building files (part of the trial's identity).
     """
@@ -111,6 +120,7 @@ class Trial:
     forecast_noise_std: float = 0.0
     sizing: str = "auto"
     ach: float | None = None
+    cost: Mapping[str, Any] = field(default_factory=dict)
     train: Mapping[str, Any] = field(default_factory=dict)
     digests: Mapping[str, str] = field(default_factory=dict)
 
@@ -130,6 +140,12 @@ class Trial:
         if d["sizing"] == "auto" and d["ach"] is None:  # the default: same ids as before these fields
             d.pop("sizing")
             d.pop("ach")
+        if not self.cost:  # the default pricing: same ids as before the field
+            d.pop("cost")
+        elif "price" in self.digests:  # a tariff file: its content (in digests), not its path
+            d["cost"] = {**dict(self.cost), "price": "file"}
+        else:
+            d["cost"] = dict(self.cost)
         return d
 
     @property
@@ -306,7 +322,43 @@ def parse_spec(data: Mapping[str, Any], base_dir: str | Path = ".") -> SweepSpec
         RunSpec(sizing=fixed.get("sizing", "auto"), ach=fixed.get("ach"))
     except ConfigError as exc:
         raise SweepSpecError(f"[fixed] {exc}") from None
+    _cost(fixed, base)  # a bad price or demand charge: SweepSpecError now
     return SweepSpec(str(data.get("name", "sweep")), {k: tuple(v) for k, v in values.items()}, fixed, presets, base)
+
+
+def _cost(fixed: Mapping[str, Any], base: Path) -> tuple[dict[str, Any], str | None]:
+    """(the CostSettings dict of ``price`` and ``demand_charge`` in ``[fixed]``, empty when neither is
+    given; the absolute path of a tariff file or None)."""
+    from vavlab.spec import PRICE_SCENARIOS, CostSettings
+
+    if "price" not in fixed and "demand_charge" not in fixed:
+        return {}, None
+    out: dict[str, Any] = {}
+    path: str | None = None
+    price = fixed.get("price")
+    if price is not None:
+        if not isinstance(price, str):
+            raise SweepSpecError(
+                f"[fixed] price {price!r} is not a price. Fix: one of {', '.join(PRICE_SCENARIOS)} or the path of "
+                "a CSV of hourly prices"
+            )
+        if price in PRICE_SCENARIOS:
+            out["price"] = price
+        else:
+            file = Path(price) if Path(price).is_absolute() else base / price
+            if not file.is_file():
+                raise SweepSpecError(
+                    f"[fixed] price {price!r} is neither one of {', '.join(PRICE_SCENARIOS)} nor an existing CSV "
+                    f"file (looked for {file}). Fix: name a scenario or give the path of a CSV of hourly prices"
+                )
+            path = str(file.resolve())
+            out["price"] = path
+    if "demand_charge" in fixed:
+        out["demand_charge_usd_per_kw"] = fixed["demand_charge"]
+    try:
+        return CostSettings(**out).to_dict(), path
+    except ConfigError as exc:
+        raise SweepSpecError(f"[fixed] {exc}. Fix: demand_charge = a number of $/kW >= 0") from None
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -335,6 +387,8 @@ def expand(spec: SweepSpec) -> list[Trial]:
     trials: list[Trial] = []
     seen: set[str] = set()
     ax = spec.axes
+    cost, tariff = _cost(spec.fixed, spec.base_dir)
+    price_digest = {"price": digest(tariff)} if tariff is not None else {}
     for controller, preset, weather, building, period, seed, actions in itertools.product(
         ax["controller"], ax["preset"], ax["weather"], ax["building"], ax["period"], ax["seed"], ax["actions"]
     ):
@@ -365,8 +419,9 @@ def expand(spec: SweepSpec) -> list[Trial]:
             forecast_noise_std=float(spec.fixed.get("forecast_noise_std", 0.0)),
             sizing=str(spec.fixed.get("sizing", "auto")),
             ach=None if spec.fixed.get("ach") is None else float(spec.fixed["ach"]),
+            cost=cost,
             train=train,
-            digests={"weather": digest(wpath), "building": digest(bpath)},
+            digests={"weather": digest(wpath), "building": digest(bpath), **price_digest},
         )
         if trial.trial_id not in seen:
             seen.add(trial.trial_id)

@@ -83,7 +83,7 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
     preset's settings on the trial's period, weather, building and seed (it resumes from its
     checkpoints when an interrupted trial is rerun), KPIs of its deterministic deployment.
     """
-    from vavlab.spec import RunSpec
+    from vavlab.spec import CostSettings, RunSpec
 
     out = Path(out_dir)
     spec = RunSpec(
@@ -97,6 +97,7 @@ def run_trial(trial: Trial, out_dir: str | Path) -> dict[str, Any]:
         seed=trial.seed,
         sizing=trial.sizing,
         ach=trial.ach,
+        cost=CostSettings.from_dict(dict(trial.cost)),
     )
     if trial.controller == "drl":
         from vavlab.rl.config import TrainConfig
