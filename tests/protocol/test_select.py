@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from vavlab.errors import ConfigError
 from vavlab.kpi.comfort import ComfortBounds
 from vavlab.protocol.select import checkpoints_to_validate, select_checkpoint
 
@@ -67,3 +68,25 @@ def test_every_kth_checkpoint_keeps_the_last():
     assert checkpoints_to_validate(range(0, 6), every=2) == [0, 1, 3, 5]
     with pytest.raises(ValueError, match="select_every"):
         checkpoints_to_validate(eps, every=0)
+
+
+def test_selection_by_cost_picks_another_checkpoint_than_by_energy():
+    # checkpoint 2 uses the least energy, checkpoint 3 shifts its load to cheaper hours and
+    # costs less; 4 is the cheapest of all but breaks the tdis bound; 5 has no cost KPI
+    table = [
+        {**cand(1, 1300.0, 0.10, 0.02), "cost_total": 130.0},
+        {**cand(2, 1250.0, 0.20, 0.03), "cost_total": 128.0},
+        {**cand(3, 1280.0, 0.30, 0.04), "cost_total": 121.5},
+        {**cand(4, 1260.0, 0.10, 0.30), "cost_total": 110.0},
+        cand(5, 1200.0, 0.00, 0.00),
+    ]
+    by_energy = select_checkpoint(table)
+    by_cost = select_checkpoint(table, objective="cost")
+    assert by_energy["checkpoint"] == 5 and "cost_total" not in by_energy
+    assert by_cost["checkpoint"] == 3 and by_cost["feasible"] is True
+    assert by_cost["cost_total"] == 121.5 and by_cost["energy_total_kWh"] == 1280.0
+    assert by_cost["objective"] == "cost" and (by_cost["n_candidates"], by_cost["n_feasible"]) == (4, 3)
+    # without checkpoint 5 (no cost KPI) the energy choice is 2: still not the cost choice
+    assert select_checkpoint(table[:4])["checkpoint"] == 2
+    with pytest.raises(ConfigError, match="objective 'price' is not one of energy, cost.*Fix"):
+        select_checkpoint(table, objective="price")

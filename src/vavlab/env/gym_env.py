@@ -146,7 +146,7 @@ class AHUSupervisoryEnv(gym.Env):
         self.action_space = spaces.Box(low=self.actions.low, high=self.actions.high, dtype=np.float32)
         self._clipped_total = 0
         self._last_vector: np.ndarray = np.zeros(0, dtype=np.float32)
-        self._prices = _hourly_price_array(spec)
+        self._prices = hourly_price_array(spec)
         self._peak = MonthlyPeak()
 
     # ------------------------------------------------------------------ internals
@@ -214,7 +214,7 @@ class AHUSupervisoryEnv(gym.Env):
             acc["n"] += 1
             if not o.warmup:
                 power = state.fan_power + state.chiller_power
-                start_s = round((_DAY_OF_YEAR[o.month] + o.day - 1) * 86400.0 + o.hour * 3600.0, 3)
+                start_s = second_of_year(o.month, o.day, o.hour)
                 price = prices[int(start_s // 3600.0)]
                 if price != price:  # NaN: a partial tariff
                     raise InputError(_missing_price(start_s))
@@ -385,7 +385,13 @@ class AHUSupervisoryEnv(gym.Env):
 _DAY_OF_YEAR = dict(zip(range(1, 13), np.cumsum([0, 31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30]).tolist()))
 
 
-def _hourly_price_array(spec: RunSpec) -> np.ndarray:
+def second_of_year(month: int, day: int, hour: float) -> float:
+    """Seconds since 1 January 00:00 of the instant ``hour`` [h, fractional] of ``month``/``day``
+    (rounded to the millisecond, so an HVAC step's start lies in its clock hour)."""
+    return round((_DAY_OF_YEAR[int(month)] + int(day) - 1) * 86400.0 + float(hour) * 3600.0, 3)
+
+
+def hourly_price_array(spec: RunSpec) -> np.ndarray:
     """The price [$/kWh] of every hour of the year under ``spec.cost`` (NaN where a tariff has none)."""
     from vavlab.kpi.cost import HOURS_PER_YEAR, hourly_prices
 

@@ -189,7 +189,7 @@ def _train(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
     from vavlab.rl.config import TrainConfig
     from vavlab.rl.train import train
 
-    config = TrainConfig(**dict(trial.train))
+    config = TrainConfig.from_dict(trial.train)
     result = train(config, folder / TRAIN_DIR, resume=True, progress=False)
     eps = result.episodes
     learning = eps[eps["kind"] == "train"]

@@ -238,6 +238,26 @@ class TrainConfig:
         if self.preset not in PRESETS:
             raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        """Read back an :meth:`as_dict` (its identity-only ``zone_offset_range`` checked, not a field).
+
+        Raises
+        ------
+        ConfigError
+            The recorded offset bounds are not this version's (a run of an earlier version).
+        """
+        from vavlab.control.hybrid import ZONE_OFFSET_RANGE
+
+        d = dict(data)
+        bounds = d.pop("zone_offset_range", None)
+        if bounds is not None and [float(v) for v in bounds] != list(ZONE_OFFSET_RANGE):
+            raise ConfigError(
+                f"the settings record zone offset bounds {bounds}, not this version's {list(ZONE_OFFSET_RANGE)} K. "
+                "Fix: train again with this version"
+            )
+        return cls(**d)
+
     @property
     def seed(self) -> int:
         """The run's seed (``run.seed``)."""
@@ -252,6 +272,13 @@ class TrainConfig:
         if d["actions"] == "paper":  # the offset settings only matter with the extended actions
             for name in ("actions", "prior_zone_offset", "zone_offset_scale"):
                 d.pop(name)
+        elif not self.residual:
+            # the agent's [-1, 1] action maps onto the offset bounds, which became -1..+1 K
+            # (from 0..+1 K): such runs are not those of earlier versions (a residual run's
+            # offset, prior ± scale, never reached the old bound and keeps its identity)
+            from vavlab.control.hybrid import ZONE_OFFSET_RANGE
+
+            d["zone_offset_range"] = list(ZONE_OFFSET_RANGE)
         if d["objective"] == "energy":
             d.pop("objective")
         return d

@@ -140,6 +140,11 @@ class Trial:
         if d["sizing"] == "auto" and d["ach"] is None:  # the default: same ids as before these fields
             d.pop("sizing")
             d.pop("ach")
+        if self.controller == "drl" and self.train.get("actions") == "extended":
+            from vavlab.rl.config import TrainConfig
+
+            if not TrainConfig(**dict(self.train)).residual:  # the offset's bounds changed (TrainConfig.as_dict)
+                d["zone_offset_range"] = TrainConfig(**dict(self.train)).as_dict()["zone_offset_range"]
         if not self.cost:  # the default pricing: same ids as before the field
             d.pop("cost")
         elif "price" in self.digests:  # a tariff file: its content (in digests), not its path
@@ -356,9 +361,11 @@ def _cost(fixed: Mapping[str, Any], base: Path) -> tuple[dict[str, Any], str | N
     if "demand_charge" in fixed:
         out["demand_charge_usd_per_kw"] = fixed["demand_charge"]
     try:
-        return CostSettings(**out).to_dict(), path
+        settings = CostSettings(**out)
     except ConfigError as exc:
         raise SweepSpecError(f"[fixed] {exc}. Fix: demand_charge = a number of $/kW >= 0") from None
+    # the default pricing given explicitly is the default: the trial ids of specs without it
+    return ({}, None) if settings == CostSettings() else (settings.to_dict(), path)
 
 
 def load_spec(path: str | Path) -> SweepSpec:
