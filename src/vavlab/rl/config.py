@@ -100,7 +100,7 @@ class TrainConfig:
     actions : str
         Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
         cooling valve; the default of both presets) or ``"extended"`` (and the zone
-        cooling-setpoint offset, 0 to +1 K). The warm-start demonstrations hold the
+        cooling-setpoint offset, −1 to +1 K). The warm-start demonstrations hold the
         offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
         from the prior's offset ``prior_zone_offset``.
     prior_zone_offset : float
@@ -111,6 +111,14 @@ class TrainConfig:
     zone_offset_scale : float
         Largest residual correction of the zone offset [K] (0.3: 0.4 to 1.0 K around the 0.7 K
         prior, symmetric, so no exploration is clipped at the +1 K bound).
+    objective : str
+        What the learning reward's energy term measures (:data:`OBJECTIVES`): ``"energy"``
+        (the default, the step's electric energy [kWh]) or ``"cost"``: the step's electricity
+        cost under ``run.cost`` (energy × the price of its hour) and the demand charge on the
+        steps that raise the running monthly 15-min peak, divided by the mean price of the run's
+        hours (:func:`vavlab.env.reward.cost_energy_term`, which gives the reasons), so the
+        comfort terms (Eq. 2's ZAT and SAT terms, or ``comfort_weight``) are the same. The
+        recorded Eq. 2 components stay in kWh.
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -146,6 +154,7 @@ class TrainConfig:
     actions: str = "paper"
     prior_zone_offset: float = 0.7
     zone_offset_scale: float = 0.3
+    objective: str = "energy"
     preset: str = "paper"
 
     @classmethod
@@ -203,6 +212,7 @@ class TrainConfig:
             "observation": ("paper", "vavlab"),
             "demonstrations": ("a2006", "reference"),
             "learning_reward": LEARNING_REWARDS,
+            "objective": OBJECTIVES,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -228,20 +238,49 @@ class TrainConfig:
         if self.preset not in PRESETS:
             raise ConfigError(f"unknown preset '{self.preset}'. Fix: choose one of {', '.join(PRESETS)}")
 
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        """Read back an :meth:`as_dict` (its identity-only ``zone_offset_range`` checked, not a field).
+
+        Raises
+        ------
+        ConfigError
+            The recorded offset bounds are not this version's (a run of an earlier version).
+        """
+        from vavlab.control.hybrid import ZONE_OFFSET_RANGE
+
+        d = dict(data)
+        bounds = d.pop("zone_offset_range", None)
+        if bounds is not None and [float(v) for v in bounds] != list(ZONE_OFFSET_RANGE):
+            raise ConfigError(
+                f"the settings record zone offset bounds {bounds}, not this version's {list(ZONE_OFFSET_RANGE)} K. "
+                "Fix: train again with this version"
+            )
+        return cls(**d)
+
     @property
     def seed(self) -> int:
         """The run's seed (``run.seed``)."""
         return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
-        """The settings as JSON-able values (``actions`` left out at its default, so checkpoints
-        and study stages made before the field existed keep their identity)."""
+        """The settings as JSON-able values (``actions`` and ``objective`` left out at their
+        defaults, so checkpoints and study stages made before the fields existed keep their identity)."""
         d = asdict(self)
         for name in ("net_arch", "residual_scale", "demonstration_noise"):
             d[name] = list(getattr(self, name))
         if d["actions"] == "paper":  # the offset settings only matter with the extended actions
             for name in ("actions", "prior_zone_offset", "zone_offset_scale"):
                 d.pop(name)
+        elif not self.residual:
+            # the agent's [-1, 1] action maps onto the offset bounds, which became -1..+1 K
+            # (from 0..+1 K): such runs are not those of earlier versions (a residual run's
+            # offset, prior ± scale, never reached the old bound and keeps its identity)
+            from vavlab.control.hybrid import ZONE_OFFSET_RANGE
+
+            d["zone_offset_range"] = list(ZONE_OFFSET_RANGE)
+        if d["objective"] == "energy":
+            d.pop("objective")
         return d
 
     def residual_spec(self):
@@ -257,7 +296,7 @@ class TrainConfig:
             settings = PriorSettings()
         scale = tuple(self.residual_scale)
         if self.actions == "extended" and len(scale) == 3:
-            # zone offset: the prior's offset moved by up to ±zone_offset_scale (bounds 0 to +1 K)
+            # zone offset: the prior's offset moved by up to ±zone_offset_scale (bounds −1 to +1 K)
             scale += (float(self.zone_offset_scale),)
             settings = settings.with_zone_offset(self.prior_zone_offset)
         return ResidualSpec(prior=self.residual_prior, scale=scale, settings=settings)
@@ -265,6 +304,9 @@ class TrainConfig:
 
 #: Learning rewards (:attr:`TrainConfig.learning_reward`).
 LEARNING_REWARDS = ("eq2", "kpi")
+
+#: Objectives of the learning reward's energy term (:attr:`TrainConfig.objective`).
+OBJECTIVES = ("energy", "cost")
 
 #: The residual scales of SWT [K], OA damper, valve by action set, when not given
 #: (:class:`TrainConfig` ``residual_scale``; 0: the prior's action).
