@@ -69,6 +69,7 @@ def _reference_rows(system, ctrl, rows, state_of):
                 row[f"zone_w:{zone}"] = float(o.zone_humidity_ratio[i])
             state_of["pending"] = None
         state_of["sums"].append([getattr(s, name) for name in AVERAGED])
+        state_of["flows"].append([s.outdoor_air_volume_flow, s.supply_air_volume_flow, *s.zone_volume_flow.tolist()])
         if sub != n_sub - 1:
             return
         z = system.zone_state
@@ -113,6 +114,16 @@ def _reference_rows(system, ctrl, rows, state_of):
         for k, name in enumerate(AVERAGED):
             row[name] = sum(sums[:, k].tolist()) / len(sums)
         state_of["sums"] = []
+        # the airflows' zone-step means (FLOW_MEANS), summed in step order as the recorder does
+        flows = state_of["flows"]
+        names = ["outdoor_air_volume_flow_mean", "supply_air_volume_flow_mean"]
+        names += [f"zone_volume_flow_mean:{zone}" for zone in zones]
+        for k, name in enumerate(names):
+            total = 0.0
+            for step in flows:
+                total += float(step[k])
+            row[name] = total / len(flows)
+        state_of["flows"] = []
         rows.append(row)
         state_of["times"].append((z.month, z.day, round(z.hour * 3600.0)))
         state_of["pending"] = row
@@ -125,7 +136,7 @@ def test_recorder_frame_equals_records_built_one_dict_each(tmp_path):
     frame ``DataFrame.from_records`` builds from one plain dict per zone step, dtypes included."""
     ctrl = _VaryingInfo()
     rows: list[dict] = []
-    state_of: dict = {"pending": None, "sums": [], "times": []}
+    state_of: dict = {"pending": None, "sums": [], "flows": [], "times": []}
     made: dict = {}
 
     def hook(system, o, cmd, s):

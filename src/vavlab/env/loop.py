@@ -23,6 +23,7 @@ from vavlab.env.record import AVERAGED, ZoneStepRecorder
 from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi import compute_kpis
+from vavlab.kpi.ventilation import VentilationDesign
 from vavlab.kpi.capacity import capacity_shares
 from vavlab.spec import CostSettings
 
@@ -105,7 +106,7 @@ def evaluate(
         ts,
         zones,
         float(np.sum(design.floor_area)),
-        oa_requirement_m3s=float(design.oa_design_total),
+        ventilation=VentilationDesign.of(design),
         cost=cost,
     )
     return SimulationResult(

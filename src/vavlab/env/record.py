@@ -8,7 +8,10 @@ columns (one Python list each), and the frame is built once from the columns.
 
 Record conventions (as :mod:`vavlab.env.loop` documents them): the index is the *end* of each
 zone step; powers and loads (:data:`AVERAGED`) are averages over the zone step's HVAC steps;
-the other plant values are those of the last HVAC step of the zone step; zone temperatures
+the other plant values are those of the last HVAC step of the zone step, and the airflows the
+ventilation KPI needs are also recorded as their zone-step means (:data:`FLOW_MEANS`:
+``outdoor_air_volume_flow_mean``, ``supply_air_volume_flow_mean``,
+``zone_volume_flow_mean:<zone>``, after the plant values); zone temperatures
 (``zat:<zone>``) and humidity ratios (``zone_w:<zone>``) are EnergyPlus's at the end of the
 zone step, that is at the start of the next one. Warm-up days are not recorded.
 
@@ -43,6 +46,10 @@ AVERAGED: Final = (
     "coil_total_load",
     "coil_water_side_load",
 )
+
+#: Airflows also recorded as their mean over the zone step's HVAC steps, as ``<field>_mean``
+#: (per zone ``<field>_mean:<zone>``), next to their sampled columns.
+FLOW_MEANS: Final = ("outdoor_air_volume_flow", "supply_air_volume_flow", "zone_volume_flow")
 
 #: The sampled PlantState fields in field order, and whether each holds one value per zone
 #: (:data:`~vavlab.hvac.types.PER_ZONE_FIELDS`).
@@ -217,6 +224,10 @@ class ZoneStepRecorder:
         #: ``(month, day, seconds)`` of each record's time stamp (:func:`time_index`).
         self.times: list[tuple[int, int, int]] = []
         self._sums = [0.0] * len(AVERAGED)
+        self._flow_sums = [0.0] * (2 + len(zones))  # OA, supply, then each zone [m³/s]
+        self._mean_names: list[str] = [f"{name}_mean" for name in FLOW_MEANS[:2]] + [
+            f"{FLOW_MEANS[2]}_mean:{z}" for z in zones
+        ]
         self._steps = 0
         self._pending = False  # the last record waits for its end-of-step zone conditions
         self._day = (0, 0)
@@ -342,6 +353,12 @@ class ZoneStepRecorder:
         s[4] += state.coil_latent_load
         s[5] += state.coil_total_load
         s[6] += state.coil_water_side_load
+        f = self._flow_sums
+        f[0] += state.outdoor_air_volume_flow
+        f[1] += state.supply_air_volume_flow
+        zone_flows: list[Any] = state.zone_volume_flow.tolist()
+        for i in range(min(len(f) - 2, len(zone_flows))):
+            f[2 + i] += float(zone_flows[i])
         self._steps += 1
         if sub == self._last_sub:
             self._record(o, cmd, state)
@@ -424,6 +441,16 @@ class ZoneStepRecorder:
         else:  # name by name, as the fields give them
             for k in range(len(row)):
                 self._put(names[k], row[k], True)
+        flow_sums = self._flow_sums
+        means: list[float] = []
+        for k in range(len(flow_sums)):
+            means.append(flow_sums[k] / n if n else 0.0)
+            flow_sums[k] = 0.0
+        if full:
+            self._put_row(self._mean_names, means, True)
+        else:  # the zone flows of other length than the zones: the system means only
+            for k in range(2):
+                self._put(self._mean_names[k], means[k], True)
         self._steps = 0
         self._pending = True
         day = (int(z.month), int(z.day))

@@ -39,11 +39,14 @@ Definitions (all over the simulated period, warm-up excluded):
     Occupied hours with zone RH above 60 % (the ASHRAE 62.1 §5.9 upper humidity limit for
     dehumidification design), summed over zones and divided by the number of zones [h/zone].
 ``ventilation_deficit_share``
-    Share of occupied time with the AHU outdoor airflow below the 62.1 system requirement
-    V_ot (``oa_requirement_m3s``), with a 2 % tolerance (a flow reading within 2 % of V_ot
-    counts as meeting it) [-]. NaN when no requirement is given.
+    Share of occupied time with the record's mean AHU outdoor airflow V_oa
+    (``outdoor_air_volume_flow_mean``, the mean over the record's HVAC steps, not the sample
+    at its end) below 98 % of that record's ASHRAE 62.1 requirement V_ot(t) [-]: the
+    multiple-zone requirement min(V_ou / E_v, V_ot,design) from the zones' record-mean primary
+    flows (:mod:`vavlab.kpi.ventilation`, 62.1-2019 §6.2.4 with Normative Appendix A), the same
+    requirement for every controller. NaN when no design is given.
 ``ventilation_deficit_m3``
-    ∫ max(V_ot − V_oa, 0) dt over occupied time [m³] (no tolerance).
+    ∫ max(V_ot(t) − V_oa, 0) dt over occupied time [m³] (no tolerance).
 
 ``cost_total``, ``cost_energy``, ``cost_demand``, ``peak_demand_kW``, ``emissions_kgCO2``
     Electricity cost [$] (energy and monthly demand charge), peak 15-min average electric demand
@@ -64,6 +67,7 @@ import psychrolib
 
 from vavlab.errors import ConfigError
 from vavlab.kpi.cost import cost_kpis
+from vavlab.kpi.ventilation import VentilationDesign
 from vavlab.spec import CostSettings
 
 #: Comfort band of the study [°C].
@@ -75,7 +79,7 @@ RH_LIMIT_PCT = 60.0
 #: Names of the humidity KPIs of :func:`humidity_kpis` (occupied RH mean and max [%], hours above
 #: :data:`RH_LIMIT_PCT` [h/zone]), as they appear in ``kpis.json``.
 HUMIDITY_KPIS = ("occupied_rh_mean_pct", "occupied_rh_max_pct", "rh_above_60_h_per_zone")
-#: Tolerance of the ventilation share KPI: V_oa >= (1 − tol) V_ot counts as met [-].
+#: Tolerance of the ventilation share KPI: V_oa >= (1 − tol) V_ot(t) counts as met [-].
 VENTILATION_TOLERANCE = 0.02
 
 _sat_vap_pres = np.vectorize(psychrolib.GetSatVapPres, otypes=[float])
@@ -200,19 +204,20 @@ def humidity_kpis(ts: pd.DataFrame, zones: Sequence[str]) -> dict[str, float]:
     }
 
 
-def ventilation_kpis(ts: pd.DataFrame, oa_requirement_m3s: float | None) -> dict[str, float]:
-    """Share of occupied time below V_ot [-] and the outdoor-air deficit [m³]."""
+def ventilation_kpis(ts: pd.DataFrame, ventilation: VentilationDesign | None) -> dict[str, float]:
+    """Share of occupied time below the 62.1 requirement V_ot(t) [-] and the outdoor-air
+    deficit [m³] (module docstring); NaN without a design, occupied time or the record-mean
+    OA flow."""
     occ = ts[ts["occupied"]]
-    if oa_requirement_m3s is None or occ.empty or "outdoor_air_volume_flow" not in ts.columns:
+    if ventilation is None or occ.empty or "outdoor_air_volume_flow_mean" not in ts.columns:
         return {"ventilation_deficit_share": float("nan"), "ventilation_deficit_m3": float("nan")}
-    if not oa_requirement_m3s > 0:
-        raise ConfigError(f"oa_requirement_m3s must be > 0 m³/s, got {oa_requirement_m3s}")
-    v = occ["outdoor_air_volume_flow"].to_numpy()
-    dt = occ["dt_s"].to_numpy()
-    short = v < (1.0 - VENTILATION_TOLERANCE) * oa_requirement_m3s
+    v_ot = ventilation.requirement(occ)
+    v = occ["outdoor_air_volume_flow_mean"].to_numpy(dtype=float)
+    dt = occ["dt_s"].to_numpy(dtype=float)
+    short = v < (1.0 - VENTILATION_TOLERANCE) * v_ot
     return {
         "ventilation_deficit_share": float(dt[short].sum() / dt.sum()),
-        "ventilation_deficit_m3": float((np.maximum(oa_requirement_m3s - v, 0.0) * dt).sum()),
+        "ventilation_deficit_m3": float((np.maximum(v_ot - v, 0.0) * dt).sum()),
     }
 
 
@@ -221,7 +226,7 @@ def compute_kpis(
     zones: Sequence[str],
     floor_area: float,
     *,
-    oa_requirement_m3s: float | None = None,
+    ventilation: VentilationDesign | None = None,
     cost: CostSettings | None = None,
 ) -> dict[str, float]:
     """All KPIs of a simulated period.
@@ -236,8 +241,9 @@ def compute_kpis(
         Conditioned zones.
     floor_area : float
         Total conditioned floor area [m²].
-    oa_requirement_m3s : float, optional
-        62.1 system outdoor-air requirement V_ot [m³/s] for the ventilation KPIs.
+    ventilation : VentilationDesign, optional
+        The 62.1 design values of the ventilation KPIs (:meth:`VentilationDesign.of` a plant
+        design); without it they are NaN.
     cost : CostSettings, optional
         Price, demand charge and emission factor of the cost KPIs (default ``CostSettings()``).
     """
@@ -268,6 +274,6 @@ def compute_kpis(
         "occupied_hours": float(ts.loc[ts["occupied"], "dt_s"].sum() / 3600.0),
         "fan_share": fan / (fan + chiller) if fan + chiller > 0 else float("nan"),
         **humidity_kpis(ts, zones),
-        **ventilation_kpis(ts, oa_requirement_m3s),
+        **ventilation_kpis(ts, ventilation),
         **cost_kpis(ts, cost),
     }
