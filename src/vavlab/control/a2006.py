@@ -1,8 +1,8 @@
 """ASHRAE 2006 baseline (VAV 2A2-21232) as in the Buildings library ``VAVReheat`` examples.
 
 sequences.md §2: A.1 mode state machine, A.2 zone setpoints, A.3 fixed SAT setpoint, A.4 SAT
-PI with split-range maps, A.5 economizer with differential dry-bulb lockout, minimum-OA and
-freeze PIs, A.6 duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9
+PI with split-range maps, A.5 economizer with differential dry-bulb lockout, minimum OA (the
+mixing-box inverse as feed-forward, the minimum-OA PI as a bounded trim) and freeze PI, A.6 duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9
 cooling valve through ``SystemHysteresis``; SWT from :mod:`vavlab.control.swt`.
 
 The fan-speed PI (A.7) and the box damper PI (A.8 ``yDam``) are inside the plant, which holds
@@ -23,6 +23,7 @@ from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
 from vavlab.errors import CallOrderError, ConfigError, InputError
+from vavlab.hvac.mixing import OutdoorAirInverse, coupled_dampers
 from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
@@ -84,7 +85,16 @@ class ASHRAE2006Controller(Controller):
     min_oa_flow : float, optional
         VOut_flow_min [m³/s]; default ``design.oa_design_total`` (V_ot).
     min_oa_k, min_oa_Ti : float
-        Minimum-OA PI (0.05, 120 s) on VOut / VOut_flow_min.
+        Minimum-OA PI (0.05, 120 s) on VOut / VOut_flow_min: the trim on the feed-forward.
+    min_oa_trim : float
+        Bound of the PI trim (±0.2). The minimum-OA damper position is the feed-forward (the
+        position at which the mixing box passes VOut_flow_min at the measured supply flow,
+        :class:`vavlab.hvac.mixing.OutdoorAirInverse`) plus the trim. The trim runs only while
+        the economizer is enabled (occupied or pre-cool, fan proven on) and the minimum position is
+        the one commanded; it restarts at 0 on every enable and holds while the economizer
+        opens the damper wider, so it neither winds up overnight (the library's loop reached 1
+        with the fan off and flooded 100 % OA at every start) nor winds down while economizing
+        (the library's loop then left the damper closed after each lockout).
     freeze_setpoint, freeze_k, freeze_Ti : float
         Mixed-air freeze PI (4 °C, 0.05 /K, 120 s).
     freeze_stat_threshold, freeze_stat_hysteresis, freeze_stat_release : float
@@ -134,6 +144,7 @@ class ASHRAE2006Controller(Controller):
         min_oa_flow: float | None = None,
         min_oa_k: float = 0.05,
         min_oa_Ti: float = 120.0,
+        min_oa_trim: float = 0.2,
         freeze_setpoint: float = 4.0,
         freeze_k: float = 0.05,
         freeze_Ti: float = 120.0,
@@ -181,6 +192,9 @@ class ASHRAE2006Controller(Controller):
         self.lockout_low, self.lockout_high = float(lockout_low), float(lockout_high)
         self.min_oa_flow = min_oa_flow
         self.min_oa_k, self.min_oa_Ti = float(min_oa_k), float(min_oa_Ti)
+        if not 0.0 <= min_oa_trim <= 1.0:
+            raise ConfigError(f"min_oa_trim must be in [0, 1], got {min_oa_trim}")
+        self.min_oa_trim = float(min_oa_trim)
         self.freeze_setpoint, self.freeze_k = float(freeze_setpoint), float(freeze_k)
         self.freeze_Ti = float(freeze_Ti)
         self.freeze_stat_threshold = float(freeze_stat_threshold)
@@ -236,7 +250,10 @@ class ASHRAE2006Controller(Controller):
         lo = -1.0 if not self.sat_cooling_only else 0.0
         self._pi_sat = PI(self.sat_k, self.sat_Ti, lo, 1.0, reverse_acting=False, y_reset=max(self.sat_reset, lo))
         self._lockout = Hysteresis(self.lockout_low, self.lockout_high)
-        self._pi_min_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True)
+        trim = self.min_oa_trim
+        self._pi_min_oa = PI(self.min_oa_k, self.min_oa_Ti, -trim, trim, reverse_acting=True, y_reset=0.0)
+        self._oa_ff = OutdoorAirInverse(float(design.fan_nominal_mass_flow) / AIR_DENSITY, coupled_dampers)
+        self._oa_at_min = 0  # consecutive steps with the damper at the minimum-OA position
         self._pi_fre = PI(self.freeze_k, self.freeze_Ti, 0.0, 1.0, reverse_acting=False, y_start=1.0)
         self._fre_release = TrueDelay(self.freeze_stat_release)
         self._freeze = False
@@ -305,9 +322,10 @@ class ASHRAE2006Controller(Controller):
             t_mix = float(pl.mixed_air_temperature)
             t_ret = float(pl.return_air_temperature)
             v_out = float(pl.outdoor_air_volume_flow)
+            v_sup = float(pl.supply_air_volume_flow)
         else:
             t_sup = t_ret = t_ave
-            t_mix, v_out = t_out, 0.0
+            t_mix, v_out, v_sup = t_out, 0.0, 0.0
 
         # A.1 / A.2: mode from the previous step's heating setpoint, then this step's setpoints
         t_hea_prev = self.heating_setpoint_occupied if self.mode in (_OCC, _WUP) else self.heating_setpoint_unoccupied
@@ -343,9 +361,21 @@ class ASHRAE2006Controller(Controller):
         allowed = self._lockout.update(t_ret - t_out)
         if not allowed:
             y_oa_t = 0.0
-        y_min_oa = self._pi_min_oa.update(1.0, v_out / self._v_oa_min, dt)
+        pi_oa = self._pi_min_oa
+        if y_eco:
+            # at the fan start (no supply flow measured yet) the position at the nominal flow
+            y_ff = self._oa_ff(self._v_oa_min, v_sup)
+            if self._oa_at_min >= 1 and y_oa_t <= y_ff + pi_oa.y:
+                # the minimum was and is the command, so the measured flow is its flow: trim it
+                pi_oa.update(1.0, v_out / self._v_oa_min, dt, trigger=True)
+            y_min_oa = min(max(y_ff + pi_oa.y, 0.0), 1.0)
+        else:
+            pi_oa.reset()
+            y_min_oa = 0.0
         y_fre = self._pi_fre.update(self.freeze_setpoint, t_mix, dt)
         y_oa = min(y_fre, max(y_oa_t, y_min_oa)) if y_eco else 0.0
+        at_min = y_eco and fan_running and v_sup > 0.05 * self._oa_ff.v_nominal and y_oa_t <= y_min_oa
+        self._oa_at_min = self._oa_at_min + 1 if at_min else 0
 
         # A.6 duct static pressure reset; with no airflow the library's box damper loops
         # saturate open, so the most-open damper reads 1

@@ -3,7 +3,9 @@
 B.2 zone-group operating modes with optimal start, B.3–B.5 terminal logic
 (:mod:`vavlab.control.g36_zone`), B.6 duct static pressure trim & respond with a first-order
 hold, B.7 SAT setpoint reset, B.8 uTSup loop and split range, B.9 economizer (fixed dry-bulb
-high limit, minimum-OA damper limits), B.10 AHU minimum OA setpoint, cooling valve through
+high limit, minimum-OA damper limits: the mixing-box inverse as feed-forward and the PI loop as
+a bounded trim), B.10 AHU minimum OA setpoint (the 62.1 requirement of
+:mod:`vavlab.kpi.ventilation`), cooling valve through
 ``SystemHysteresis``, SWT from :mod:`vavlab.control.swt`. Heating and reheat are not modelled.
 Where the library and the guideline disagree the guideline intent is implemented (see
 docs/sequences.md).
@@ -33,7 +35,9 @@ from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
 from vavlab.errors import CallOrderError, ConfigError, InputError
+from vavlab.hvac.mixing import OutdoorAirInverse, sequenced_dampers
 from vavlab.hvac.plant import measured_sat
+from vavlab.kpi.ventilation import anticipated_oa_requirement
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -107,7 +111,12 @@ class Guideline36Controller(Controller):
     return_full_open_time, disable_delay : float
         On disable: return damper fully open 180 s; OA max to OA min after 15 s.
     min_oa_k, min_oa_Ti : float
-        Minimum-OA damper limit PI (0.03, 120 s), occupied only.
+        Minimum-OA damper limit PI (0.03, 120 s), occupied only: the trim on the feed-forward.
+    min_oa_trim : float
+        Bound of the PI trim on the damper limit signal (±0.2): the limit signal is the
+        feed-forward (the signal at which the mixing box passes the setpoint at the measured
+        supply flow, :class:`vavlab.hvac.mixing.OutdoorAirInverse` along the OA-min / return-max
+        sequence) plus the trim.
     valve_threshold, valve_hysteresis, valve_delay, valve_min_on : float
         SystemHysteresis (0.1, 0.09, 30 s, 14 400 s).
     swt : ChilledWaterReset, optional
@@ -172,6 +181,7 @@ class Guideline36Controller(Controller):
         disable_delay: float = 15.0,
         min_oa_k: float = 0.03,
         min_oa_Ti: float = 120.0,
+        min_oa_trim: float = 0.2,
         valve_threshold: float = 0.1,
         valve_hysteresis: float = 0.09,
         valve_delay: float = 30.0,
@@ -234,6 +244,9 @@ class Guideline36Controller(Controller):
         self.econ_hold = float(econ_hold)
         self.return_full_open_time, self.disable_delay = float(return_full_open_time), float(disable_delay)
         self.min_oa_k, self.min_oa_Ti = float(min_oa_k), float(min_oa_Ti)
+        if not 0.0 <= min_oa_trim <= 1.0:
+            raise ConfigError(f"min_oa_trim must be in [0, 1], got {min_oa_trim}")
+        self.min_oa_trim = float(min_oa_trim)
         self.valve = dict(
             on_threshold=valve_threshold, hysteresis=valve_hysteresis, delay=valve_delay, min_on=valve_min_on
         )
@@ -296,7 +309,11 @@ class Guideline36Controller(Controller):
         self._setup = self._setback = self._freeze = False
         self.mode = _UNO
         self._pi_sat = PI(self.sat_k, self.sat_Ti, -1.0, 1.0, reverse_acting=False, y_reset=0.0)
-        self._pi_oa = PI(self.min_oa_k, self.min_oa_Ti, 0.0, 1.0, reverse_acting=True, y_reset=0.0)
+        trim = self.min_oa_trim
+        self._pi_oa = PI(self.min_oa_k, self.min_oa_Ti, -trim, trim, reverse_acting=True, y_reset=0.0)
+        self._oa_ff = OutdoorAirInverse(float(design.fan_nominal_mass_flow) / AIR_DENSITY, sequenced_dampers)
+        self._v_bz = [z.v_area_oa + z.v_people_oa for z in self.zones]
+        self._oa_at_min = 0
         self._hi_lim = Hysteresis(-self.high_limit_hysteresis, 0.0)
         self._econ_hold = TrueFalseHold(self.econ_hold, self.econ_hold)
         self._econ_on = False
@@ -380,10 +397,11 @@ class Guideline36Controller(Controller):
             fan_proven = pl.fan_speed > 0.0
             t_sup = measured_sat(pl)
             v_out = float(pl.outdoor_air_volume_flow)
+            v_sup = float(pl.supply_air_volume_flow)
             v_dis = pl.zone_volume_flow.tolist()
             dampers = pl.vav_damper.tolist()
         else:
-            fan_proven, v_out = False, 0.0
+            fan_proven, v_out, v_sup = False, 0.0, 0.0
             t_sup = sum(tz) / n
             v_dis = dampers = [0.0] * n
 
@@ -396,8 +414,8 @@ class Guideline36Controller(Controller):
         sample = self._req_clock.tick(dt)
         self._t_since_sample += dt
         n_sat = n_p = 0
-        v_oa_sum = v_pz_sum = 0.0
-        z_max = 0.0
+        v_oa_sum = 0.0
+        e_z = [1.0] * n
         vset = [0.0] * n
         vset_prev = self._vset
         for i in range(n):
@@ -412,11 +430,8 @@ class Guideline36Controller(Controller):
             n_p += z.pressure_requests
             voz, voa = z.outdoor_air(mode, t_sup, t)
             if voz > 0.0:
-                vpz = max(v_dis[i], 1e-3 * self._v_unc)
                 v_oa_sum += voa
-                v_pz_sum += vpz
-                if voz / vpz > z_max:
-                    z_max = voz / vpz
+                e_z[i] = voa / voz
         if sample:
             self._t_since_sample = 0.0
         self._vset = vset
@@ -445,10 +460,17 @@ class Guideline36Controller(Controller):
         # B.10 minimum OA setpoint and B.9 damper limits (occupied, fan proven on)
         lim_on = fan_proven and mode == _OCC
         if lim_on:
+            # every zone is occupied here (mode _OCC): V_ou and V_ot(t) of 62.1 (kpi.ventilation)
             v_ou = min(self._v_unc, v_oa_sum)
-            ev = max(1.0 + v_ou / max(v_pz_sum, 1e-3 * self._v_unc) - z_max, 1e-4)
-            v_eff = min(v_ou / ev, self._v_tot)
-            y_lim = self._pi_oa.update(v_eff / self._v_tot, v_out / self._v_tot, dt, trigger=True)
+            v_eff = anticipated_oa_requirement(self._v_bz, e_z, v_dis, vset, v_ou, self._v_tot)
+            # feed-forward: the limit signal that passes v_eff at the supply flow (the smaller of
+            # the measured one and the sum of the box setpoints now sent, which the boxes reach
+            # within the step: the larger signal); the PI loop on the measured OA flow trims it
+            # within ±min_oa_trim [V_ot,design]
+            pi_oa = self._pi_oa
+            if self._oa_at_min >= 2:  # the measured flow is that of dampers at the limits: trim
+                pi_oa.update(v_eff / self._v_tot, v_out / self._v_tot, dt, trigger=True)
+            y_lim = self._oa_ff(v_eff + pi_oa.y * self._v_tot, min(v_sup, sum(vset)))
             oa_min = linear_map(y_lim, 0.0, 0.5, 0.0, 1.0)
             ret_max = linear_map(y_lim, 0.5, 1.0, 1.0, 0.0)
             oa_max, ret_min = 1.0, 0.0
@@ -489,6 +511,11 @@ class Guideline36Controller(Controller):
         ret = max(ret, ret_min)
         if not fan_on:
             oa, ret = 0.0, 1.0
+        # consecutive steps with the dampers at the minimum limits: the measured OA flow (of the
+        # previous step's dampers) shows the limits' flow from the second on; the trim runs only
+        # then and holds while the economizer opens wider or the fan starts
+        at_min = lim_on and v_sup > 0.05 * self._oa_ff.v_nominal and oa <= oa_min + 1e-9 and ret >= ret_max - 1e-9
+        self._oa_at_min = self._oa_at_min + 1 if at_min else 0
 
         valve = self._valve.update(y_coo, fan_on, dt)
         t_chws = self.swt.update(t_out, fan_on, dt)

@@ -12,14 +12,13 @@ Action conventions (physical units):
 - ``damper`` [-], from the design minimum-outdoor-air position to 1 (the action's bound,
   :func:`vavlab.hvac.sizing.design_min_oa_position`: the position at which the mixing box
   passes the 62.1 V_ot at the fan nominal flow). The *applied* position is never below the
-  ventilation floor :func:`ventilation_floor`: the position at which the mixing box passes V_ot
-  at the supply flow of the previous HVAC step (the OA fraction of the box depends on the
-  positions only, so at part flow the design position alone passes proportionally less than
-  V_ot; a floor fixed at the design position under-ventilated 99.7 % of occupied July time).
-  This is a feed-forward form of the minimum-OA control of A2006 and G36, not A2006's
-  minimum-OA PI output: that loop winds up to 1 overnight (fan off, no OA flow) and would
-  force 100 % OA at every morning start whatever the supervisor commands. A2006 alone keeps the
-  library's behaviour (PI minimum-OA loop, ``max(y_oa_T, y_min_oa)``);
+  ventilation floor :class:`VentilationFloor`: the position at which the mixing box passes the
+  62.1 requirement V_ot(t) of the zones' observed primary flows (the requirement the
+  ventilation KPI and G36 use) at the supply flow of the previous HVAC step (the OA fraction of
+  the box depends on the positions only, so at part flow the design position alone passes
+  proportionally less; a floor fixed at the design position under-ventilated 99.7 % of
+  occupied July time). It is the feed-forward of A2006's and G36's minimum-OA control without
+  their PI trim (the supervisor's damper action replaces A2006's damper command);
 - ``valve`` [-], 0–1, applied in 0.1 increments (rounded to the nearest tenth);
 - ``zone_offset`` [K], only in the ``"extended"`` action set, 0 to +1 K by default:
   added to the base controller's occupied zone cooling setpoint (A2006 A.2 ``TCooOn``, 24 °C),
@@ -48,8 +47,10 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.errors import ConfigError, InputError
+from vavlab.kpi.ventilation import VentilationDesign, anticipated_oa_requirement, zone_effectiveness
 from vavlab.hvac.chiller import X_RANGE
-from vavlab.hvac.mixing import MixingBox, size_mixing_box
+from vavlab.hvac.mixing import OutdoorAirInverse, coupled_dampers
+from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR, design_min_oa_position
 from vavlab.hvac.types import PlantCommands, PlantDesign
 
@@ -94,38 +95,53 @@ def min_oa_damper_position(design: PlantDesign) -> float:
 
 
 class VentilationFloor:
-    """Lowest OA damper position that passes the 62.1 outdoor air V_ot at a supply flow.
+    """Lowest OA damper position that passes the 62.1 outdoor-air requirement at a supply flow.
 
-    The mixing box is the plant's (:func:`vavlab.hvac.mixing.size_mixing_box` at the fan
-    nominal flow), with the return damper at 1 − y as the supervisor couples them. Its OA
-    fraction depends on the positions only, so the OA flow at supply flow V and position y is
-    f(y)·V, and the floor is f⁻¹(min(V_ot / V, f(1))). The inverse is tabulated once (f rises
-    strictly with y; 2001 points, linear interpolation: position error < 1e-4).
+    The requirement is the time-varying V_ot(t) = min(V_ou / E_v, V_ot,design) of the zones'
+    observed primary flows (:meth:`requirement`, :func:`vavlab.kpi.ventilation.system_oa_requirement`:
+    the one the ventilation KPI and Guideline 36 use), the position the inverse of the plant's
+    mixing box with the return damper at 1 − y, as the supervisor couples them
+    (:class:`vavlab.hvac.mixing.OutdoorAirInverse`, the feed-forward A2006 and G36 use too).
 
     Parameters
     ----------
     design : PlantDesign
-        Gives V_ot (``oa_design_total`` [m³/s]) and the fan nominal flow [kg/s].
+        Gives V_ot,design (``oa_design_total`` [m³/s]), V_ou, the zones' floor areas (V_bz at the
+        62.1 office rates) and the fan nominal flow [kg/s].
     """
 
     def __init__(self, design: PlantDesign) -> None:
         v_nom = design.fan_nominal_mass_flow / RHO_AIR
-        box: MixingBox = size_mixing_box(v_nom)
-        self.y = np.linspace(0.0, 1.0, 2001)
-        self.fraction = np.array([box.split(float(y), 1.0 - float(y))[0] for y in self.y])
+        self.inverse = OutdoorAirInverse(v_nom, coupled_dampers)
+        self.ventilation = VentilationDesign.of(design)
         self.v_ot = float(design.oa_design_total)
         self.v_nominal = float(v_nom)
         #: The design minimum-OA position (V_ot at the fan nominal flow) [-].
         self.design_position = min_oa_damper_position(design)
 
-    def __call__(self, supply_volume_flow: float) -> float:
-        """Floor [-] at ``supply_volume_flow`` [m³/s]; the design position below 5 % of the
-        nominal flow (fan starting or off: no flow to measure yet)."""
-        v = float(supply_volume_flow)
-        if not v > 0.05 * self.v_nominal:
-            return self.design_position
-        frac = min(self.v_ot / v, float(self.fraction[-1]))
-        return float(np.interp(frac, self.fraction, self.y))
+    def requirement(self, obs: ControlObservation, zone_flow_setpoint: Any) -> float:
+        """V_ot(t) [m³/s] from the zone primary flows (the larger requirement of the observed
+        ones and of the box setpoints now commanded, :func:`vavlab.kpi.ventilation.anticipated_oa_requirement`)
+        and the supply/zone temperatures; V_ot,design while no plant state is observed."""
+        pl = obs.plant
+        if pl is None:
+            return self.v_ot
+        vent = self.ventilation
+        e_z = zone_effectiveness(measured_sat(pl), obs.zone_temperature)
+        return anticipated_oa_requirement(
+            vent.breathing_zone_oa,
+            e_z.tolist(),
+            pl.zone_volume_flow.tolist(),
+            np.asarray(zone_flow_setpoint, dtype=float).tolist(),
+            vent.uncorrected,
+            vent.design_total,
+        )
+
+    def __call__(self, supply_volume_flow: float, requirement: float | None = None) -> float:
+        """Floor [-] that passes ``requirement`` [m³/s] (default V_ot,design) at
+        ``supply_volume_flow`` [m³/s]; below 5 % of the nominal flow (fan starting or off: no
+        flow to measure yet) the position that passes it at the nominal flow."""
+        return self.inverse(self.v_ot if requirement is None else requirement, supply_volume_flow)
 
 
 @dataclass(frozen=True)
@@ -330,7 +346,7 @@ class HybridController(Controller):
         self._applied_offset = 0.0
         self.base.reset(design, dt)
         self.design = design
-        #: Floor of the applied OA damper position: V_ot at the last supply flow (:class:`VentilationFloor`).
+        #: Floor of the applied OA damper position: V_ot(t) at the last supply flow (:class:`VentilationFloor`).
         self.ventilation_floor = VentilationFloor(design)
         self.action = None
         self.decisions = []
@@ -428,7 +444,12 @@ class HybridController(Controller):
             self._decide(obs)
         self._since_action += obs.dt
         if self.action is not None:
-            floor = self.ventilation_floor(obs.plant.supply_air_volume_flow if obs.plant is not None else 0.0)
+            # the floor at V_ot(t), at the smaller of the measured supply flow and the sum of the
+            # box setpoints now sent (the boxes reach them within the step)
+            vf = self.ventilation_floor
+            v_sup = float(obs.plant.supply_air_volume_flow) if obs.plant is not None else 0.0
+            v_sup = min(v_sup, float(np.sum(cmd.zone_flow_setpoint)))
+            floor = vf(v_sup, vf.requirement(obs, cmd.zone_flow_setpoint))
             oa = float(min(max(self.action.damper, floor), 1.0))
             cmd.oa_damper = oa
             cmd.return_damper = 1.0 - oa

@@ -28,8 +28,10 @@ HoF 2017 ch. 1, adiabatic mixing), with the ASHRAE moist-air enthalpy.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.optimize import brentq
 
 from vavlab.errors import ConfigError, InputError
@@ -163,3 +165,53 @@ def oa_position_for_fraction(box: MixingBox, oa_fraction: float) -> float:
             f"[{lo:.4g}, {hi:.4g}] with coupled dampers; check the outdoor-air and fan flows"
         )
     return float(brentq(lambda y: box.split(y, 1.0 - y)[0] - oa_fraction, 0.0, 1.0, xtol=1e-12))
+
+
+def coupled_dampers(s: float) -> tuple[float, float]:
+    """Damper positions (OA, return) = (s, 1 − s): the coupling of A2006 and the supervisor."""
+    return s, 1.0 - s
+
+
+def sequenced_dampers(s: float) -> tuple[float, float]:
+    """Damper positions along Guideline 36's minimum-OA limit signal s [0–1]: the OA damper opens
+    over the first half with the return damper open, the return damper closes over the second
+    (OA minimum position and return maximum position of :mod:`vavlab.control.g36`)."""
+    return min(2.0 * s, 1.0), min(1.0, 2.0 - 2.0 * s)
+
+
+class OutdoorAirInverse:
+    """Feed-forward of the minimum outdoor air: the damper signal at which the mixing box passes
+    an outdoor airflow at a supply flow, along one damper path (:func:`coupled_dampers`,
+    :func:`sequenced_dampers`).
+
+    The box is the plant's (:func:`size_mixing_box` at the fan nominal flow). Its OA fraction
+    f depends on the positions only, so the OA flow at supply flow V and signal s is f(s)·V,
+    and the signal for a flow V_oa is f⁻¹(min(V_oa / V, f(1))). The inverse is tabulated once
+    (f rises strictly with s; 2001 points, linear interpolation: signal error < 1e-4). Below
+    5 % of the nominal flow (fan starting or off: no flow to measure yet) the supply flow is
+    taken as the nominal flow.
+
+    Parameters
+    ----------
+    nominal_flow : float
+        Fan nominal flow [m³/s].
+    path : callable
+        Signal s [0–1] -> (OA damper, return damper) positions.
+    """
+
+    def __init__(self, nominal_flow: float, path: Callable[[float], tuple[float, float]] = coupled_dampers) -> None:
+        box = size_mixing_box(nominal_flow)
+        self.v_nominal = float(nominal_flow)
+        self.signal = np.linspace(0.0, 1.0, 2001)
+        self.fraction = np.array([box.split(*path(float(s)))[0] for s in self.signal])
+        if not np.all(np.diff(self.fraction) > 0.0):
+            raise ConfigError("the damper path must raise the mixing box's OA fraction strictly; check the path")
+        self._f_max = float(self.fraction[-1])
+
+    def __call__(self, outdoor_air_flow: float, supply_volume_flow: float) -> float:
+        """Signal [0–1] that passes ``outdoor_air_flow`` [m³/s] at ``supply_volume_flow`` [m³/s]."""
+        v = float(supply_volume_flow)
+        if not v > 0.05 * self.v_nominal:
+            v = self.v_nominal
+        frac = min(float(outdoor_air_flow) / v, self._f_max)
+        return float(np.interp(frac, self.fraction, self.signal))

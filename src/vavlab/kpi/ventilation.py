@@ -100,6 +100,24 @@ def system_oa_requirement(
     return min(float(v_ou) / e_v, float(v_ot_design))
 
 
+def anticipated_oa_requirement(
+    v_bz: Sequence[float],
+    e_z: Sequence[float],
+    v_pz_measured: Sequence[float],
+    v_pz_commanded: Sequence[float],
+    v_ou: float,
+    v_ot_design: float,
+) -> float:
+    """The larger :func:`system_oa_requirement` of the measured zone primary flows (the last
+    step's) and of the flows the boxes are commanded for the coming step [m³/s]: a controller
+    that acts on the measured flows alone is one step late when the box flows fall (Z_pz rises
+    faster than it sees)."""
+    return max(
+        system_oa_requirement(v_bz, e_z, v_pz_measured, v_ou, v_ot_design),
+        system_oa_requirement(v_bz, e_z, v_pz_commanded, v_ou, v_ot_design),
+    )
+
+
 def oa_requirement(v_bz, e_z, v_pz, v_ou: float, v_ot_design: float) -> np.ndarray:
     """:func:`system_oa_requirement` of many records at once [m³/s].
 
@@ -196,6 +214,7 @@ class VentilationDesign:
 
 __all__ = [
     "VentilationDesign",
+    "anticipated_oa_requirement",
     "AREA_OA_RATE",
     "EZ_COOL",
     "EZ_WARM",
