@@ -10,6 +10,8 @@ from control_testutils import run
 
 from vavlab.control.a2006 import A2006Mode, ASHRAE2006Controller
 from vavlab.errors import CallOrderError
+from vavlab.hvac.mixing import size_mixing_box
+from vavlab.hvac.sizing import design_min_oa_position
 
 MON, FRI, SAT, SUN = 2, 6, 7, 1
 
@@ -71,8 +73,27 @@ def test_sat_loop_economizer_locked_out_when_outdoor_warmer(design, make_obs, ma
     st = make_state(sat=16.0, t_ret=24.0, oa_flow=0.4, t_mix=26.0)
     _, cmds, infos = run(c, clk, make_obs, 150, t_zone=24.0, t_out=30.0, plant=st)
     assert max(i["y_oa_temperature"] for i in infos) == 0.0
-    # minimum OA PI: measured 0.4 > V_ot = 0.264 m³/s drives the damper to 0
-    assert cmds[-1].oa_damper == 0.0 and cmds[-1].cooling_valve > 0.9
+    # minimum OA: the feed-forward passes V_ot = 0.264 m³/s at the measured supply flow; the
+    # measured 0.4 m³/s (more than V_ot, for ever) drives the trim to its bound −0.2, no lower
+    y = cmds[-1].oa_damper
+    box = size_mixing_box(design.fan_nominal_mass_flow / 1.2)
+    v_sup = float(st.supply_air_volume_flow)
+    assert box.split(y + 0.2, 0.8 - y)[0] * v_sup == pytest.approx(design.oa_design_total, rel=1e-3)
+    assert cmds[-1].cooling_valve > 0.9
+
+
+def test_min_oa_no_flooding_at_start_up(design, make_obs, make_state, clock_factory):
+    """Overnight (fan off, no OA flow) the minimum-OA loop must not wind up: at the morning start
+    the damper sits at the position that passes V_ot at the nominal flow (the library's loop
+    stood at 1 and brought 100 % outdoor air)."""
+    c = ASHRAE2006Controller()
+    c.reset(design, 60.0)
+    off = make_state(oa_flow=0.0, fan_speed=0.0, zone_flow=0.0)
+    for k in range(120):  # two hours before the 06:00 start, no plant flow
+        c.predict(make_obs(hour=4.0 + k / 60.0, plant=off, t_out=30.0))
+    cmd = c.predict(make_obs(hour=6.0, plant=off, t_out=30.0))
+    assert cmd.fan_on
+    assert cmd.oa_damper == pytest.approx(design_min_oa_position(design), abs=1e-4)
 
 
 def test_static_pressure_reset_between_bounds(design, make_obs, make_state, clock_factory):

@@ -277,3 +277,25 @@ def test_zone_cooling_loop_is_not_reset_while_it_runs():
     assert z.u_cool == 0.0
     assert z.cooling_loop(24.2, 24.0, 60.0) == 0.0  # reset: output = y_reset = 0
     assert z.cooling_loop(24.2, 24.0, 60.0) == pytest.approx(0.1 * 0.2 * 60 / 120, rel=1e-9)
+
+
+def test_min_oa_limits_feed_forward_passes_the_setpoint(design, make_obs, make_state, clock_factory):
+    """The damper limit signal is the mixing-box inverse along the OA-min / return-max sequence:
+    at the limits the box passes the setpoint at the supply flow (the smaller of the measured
+    one and the commanded box sum); the trim starts at 0 and, with the measured OA flow 0.1 m³/s
+    short for ever, adds at most +0.2 [V_ot,design] of flow."""
+    from vavlab.hvac.mixing import sequenced_dampers, size_mixing_box
+
+    box = size_mixing_box(design.fan_nominal_mass_flow / 1.2)
+    for oa_flow, steps, extra in ((None, 1, 0.0), (0.1, 200, 0.2 * design.oa_design_total)):
+        c = Guideline36Controller()
+        c.reset(design, 60.0)
+        clk = clock_factory(MON, 9.0, 60.0)
+        kw = {} if oa_flow is None else {"oa_flow": oa_flow}
+        _, cmds, infos = run(c, clk, make_obs, steps, plant=make_state(zone_flow=0.2, **kw), t_out=30.0)
+        info = infos[-1]
+        v_sup = min(1.0, float(np.sum(cmds[-1].zone_flow_setpoint)))
+        y_oa, y_ret = sequenced_dampers(info["y_min_oa"])
+        assert info["oa_damper_min"] == pytest.approx(y_oa, abs=1e-12)
+        passed = box.split(y_oa, y_ret)[0] * v_sup
+        assert passed == pytest.approx(info["min_oa_setpoint"] + extra, rel=2e-3)

@@ -75,9 +75,7 @@ def test_fan_share_humidity_and_ventilation_kpis_hand_calculation():
     ts["outdoor_pressure"] = 101325.0
     ts["zone_w:A"] = 0.0105  # at 24 °C: p_w = 101325 x 0.0105/0.632445 = 1682.2 Pa
     ts["zone_w:B"] = np.where(np.arange(len(ts)) < 6, 0.0140, 0.0090)  # 26 °C: humid for 30 min
-    # V_ot = 0.2 m³/s; first hour at 0.1 m³/s, second at 0.199 (within the 2 % tolerance)
-    ts["outdoor_air_volume_flow"] = np.where(np.arange(len(ts)) < 12, 0.1, 0.199)
-    k = compute_kpis(ts, ZONES, floor_area=100.0, oa_requirement_m3s=0.2)
+    k = compute_kpis(ts, ZONES, floor_area=100.0)
     assert k["fan_share"] == pytest.approx(1.0 / 3.0, rel=1e-12)
     # ASHRAE HoF 2017 ch. 1 Table 3: p_ws = 2.9852 kPa at 24 °C, 3.3629 kPa at 26 °C
     rh_a = 100 * 1682.22 / 2985.2
@@ -88,12 +86,48 @@ def test_fan_share_humidity_and_ventilation_kpis_hand_calculation():
     # only zone B is above 60 % (66 %), for 0.5 h: 0.25 h per zone
     assert rh_b_humid > 60 > max(rh_a, rh_b_dry)
     assert k["rh_above_60_h_per_zone"] == pytest.approx(0.25, rel=1e-12)
-    # 1 h of 2 below V_ot; deficit 0.1 m³/s x 3600 s + 0.001 x 3600
-    assert k["ventilation_deficit_share"] == pytest.approx(0.5, rel=1e-12)
-    assert k["ventilation_deficit_m3"] == pytest.approx(360.0 + 3.6, rel=1e-9)
-    # without a requirement or humidity columns the KPIs are NaN, not invented
+    # without a ventilation design or humidity columns the KPIs are NaN, not invented
     k0 = compute_kpis(_series(), ZONES, floor_area=100.0)
     assert np.isnan(k0["ventilation_deficit_share"]) and np.isnan(k0["occupied_rh_mean_pct"])
+
+
+def test_ventilation_kpis_against_the_62_1_requirement_by_hand():
+    """Four occupied records of 5 min: V_bz A = 0.04, B = 0.02 m³/s, V_ou = 0.05, V_ot,design 0.1.
+
+    r0: V_pz 0.4 / 0.1, cool supply: Z 0.1 / 0.2, X_s = 0.1, E_v = 0.9, V_ot = 0.05/0.9 = 0.05556;
+        OA mean 0.0550 (>= 0.98 x 0.05556 = 0.05444): met, deficit 0.00056 x 300 s.
+    r1: V_pz 0.2 / 0.05: Z_B 0.4, X_s 0.2, E_v 0.8, V_ot 0.0625; the sampled OA 0.07 is above,
+        the record mean 0.06 below 0.98 x 0.0625 = 0.06125: short, deficit 0.0025 x 300.
+    r2: as r0 with warm supply (E_z 0.8): Z_B 0.25, E_v 0.85, V_ot 0.058824; OA 0.06: met.
+    r3: zone B without primary flow: the design intake 0.1; OA 0.08: short, deficit 0.02 x 300.
+    """
+    from vavlab.kpi.ventilation import VentilationDesign
+
+    ts = _series(hours=1)[:4]
+    ts["supply_air_temperature"] = [13.0, 13.0, 30.0, 13.0]
+    ts["zone_volume_flow_mean:A"] = [0.4, 0.2, 0.4, 0.3]
+    ts["zone_volume_flow_mean:B"] = [0.1, 0.05, 0.1, 0.0]
+    ts["outdoor_air_volume_flow_mean"] = [0.055, 0.06, 0.06, 0.08]
+    ts["outdoor_air_volume_flow"] = [0.055, 0.07, 0.06, 0.08]  # the sample at the record's end
+    vent = VentilationDesign(ZONES, (0.04, 0.02), 0.05, 0.1)
+    np.testing.assert_allclose(vent.requirement(ts), [0.05 / 0.9, 0.0625, 0.05 / 0.85, 0.1], rtol=1e-12)
+    k = compute_kpis(ts, ZONES, floor_area=100.0, ventilation=vent)
+    assert k["ventilation_deficit_share"] == pytest.approx(0.5, rel=1e-12)
+    deficit = (0.05 / 0.9 - 0.055 + 0.0025 + 0.02) * 300.0
+    assert k["ventilation_deficit_m3"] == pytest.approx(deficit, rel=1e-9)
+
+
+def test_ventilation_design_of_a_plant_design():
+    """V_bz = (2.5e-3 x 0.05 + 0.3e-3) A = 4.25e-4 A m³/s (62.1 Table 6.2.2.1 office)."""
+    from types import SimpleNamespace
+
+    from vavlab.kpi.ventilation import VentilationDesign
+
+    d = SimpleNamespace(zones=("A", "B"), floor_area=np.array([100.0, 50.0]), oa_uncorrected=0.05, oa_design_total=0.07)
+    v = VentilationDesign.of(d)
+    assert v.breathing_zone_oa == pytest.approx((0.0425, 0.02125), rel=1e-12)
+    with pytest.raises(Exception, match="finite and > 0"):
+        VentilationDesign(("A",), (0.0,), 0.05, 0.07)
 
 
 def test_occupied_in_band_share_by_hand():
