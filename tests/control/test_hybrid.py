@@ -7,9 +7,9 @@ import pytest
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.hybrid import HybridController, SupervisoryAction, VentilationFloor
-from vavlab.kpi.ventilation import breathing_zone_oa
 from vavlab.hvac.mixing import size_mixing_box
 from vavlab.hvac.sizing import design_min_oa_position
+from vavlab.kpi.ventilation import breathing_zone_oa
 
 
 def test_design_min_oa_position_passes_vot_at_nominal_flow(design):
@@ -52,7 +52,9 @@ def test_supervisor_damper_below_min_oa_loop_is_honoured(design, make_obs, make_
         cmd = ctrl.predict(obs)
         v_cmd = np.asarray(cmd.zone_flow_setpoint)
         z_cmd = float(np.max(v_bz / v_cmd))
-        v_cmd_ot = min(design.oa_uncorrected / (1.0 + design.oa_uncorrected / v_cmd.sum() - z_cmd), design.oa_design_total)
+        v_cmd_ot = min(
+            design.oa_uncorrected / (1.0 + design.oa_uncorrected / v_cmd.sum() - z_cmd), design.oa_design_total
+        )
         v_sup = min(1.0, float(v_cmd.sum()))
         y_min = floor(v_sup, max(v_ot_t, v_cmd_ot))
         assert box.split(y_min, 1.0 - y_min)[0] * v_sup == pytest.approx(max(v_ot_t, v_cmd_ot), rel=1e-3)

@@ -38,7 +38,9 @@ def test_small_office_design_is_the_design_intake():
 
     d = size_plant(["a", "b"], [100.0, 60.0], [300.0, 180.0])
     v_bz = breathing_zone_oa(d.floor_area)
-    v = system_oa_requirement(list(v_bz), [0.8, 0.8], list(d.zone_design_mass_flow / 1.2), d.oa_uncorrected, d.oa_design_total)
+    v = system_oa_requirement(
+        list(v_bz), [0.8, 0.8], list(d.zone_design_mass_flow / 1.2), d.oa_uncorrected, d.oa_design_total
+    )
     z = (v_bz / 0.8) / (d.zone_design_mass_flow / 1.2)
     e_v = 1.0 + d.oa_uncorrected / float((d.zone_design_mass_flow / 1.2).sum()) - z.max()
     assert v == pytest.approx(min(d.oa_uncorrected / e_v, d.oa_design_total), rel=1e-12)

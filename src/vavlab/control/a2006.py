@@ -2,8 +2,9 @@
 
 sequences.md §2: A.1 mode state machine, A.2 zone setpoints, A.3 fixed SAT setpoint, A.4 SAT
 PI with split-range maps, A.5 economizer with differential dry-bulb lockout, minimum OA (the
-mixing-box inverse as feed-forward, the minimum-OA PI as a bounded trim) and freeze PI, A.6 duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9
-cooling valve through ``SystemHysteresis``; SWT from :mod:`vavlab.control.swt`.
+mixing-box inverse as feed-forward, the minimum-OA PI as a bounded trim) and freeze PI, A.6
+duct static pressure reset on the most-open damper, A.8 VAV box logic, A.9 cooling valve
+through ``SystemHysteresis``; SWT from :mod:`vavlab.control.swt`.
 
 The fan-speed PI (A.7) and the box damper PI (A.8 ``yDam``) are inside the plant, which holds
 the duct static pressure and the box airflows at their setpoints within one HVAC step.

@@ -37,9 +37,9 @@ from vavlab.control.swt import ChilledWaterReset
 from vavlab.errors import CallOrderError, ConfigError, InputError
 from vavlab.hvac.mixing import OutdoorAirInverse, sequenced_dampers
 from vavlab.hvac.plant import measured_sat
-from vavlab.kpi.ventilation import anticipated_oa_requirement
 from vavlab.hvac.sizing import RHO_AIR
 from vavlab.hvac.types import PlantCommands, PlantDesign
+from vavlab.kpi.ventilation import anticipated_oa_requirement
 
 AIR_DENSITY = RHO_AIR  # [kg/m³] standard air (vavlab.hvac.sizing), the sequences' volume-flow convention
 

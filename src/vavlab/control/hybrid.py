@@ -47,12 +47,12 @@ from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller, ControlObservation
 from vavlab.control.schedule import StudySchedule
 from vavlab.errors import ConfigError, InputError
-from vavlab.kpi.ventilation import VentilationDesign, anticipated_oa_requirement, zone_effectiveness
 from vavlab.hvac.chiller import X_RANGE
 from vavlab.hvac.mixing import OutdoorAirInverse, coupled_dampers
 from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR, design_min_oa_position
 from vavlab.hvac.types import PlantCommands, PlantDesign
+from vavlab.kpi.ventilation import VentilationDesign, anticipated_oa_requirement, zone_effectiveness
 
 #: Names of the paper's three supervisory actions, in array order.
 ACTION_NAMES = ("swt", "damper", "valve")

@@ -23,8 +23,8 @@ from vavlab.env.record import AVERAGED, ZoneStepRecorder
 from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi import compute_kpis
-from vavlab.kpi.ventilation import VentilationDesign
 from vavlab.kpi.capacity import capacity_shares
+from vavlab.kpi.ventilation import VentilationDesign
 from vavlab.spec import CostSettings
 
 __all__ = ["AVERAGED", "SimulationResult", "evaluate"]

@@ -21,8 +21,8 @@ ANSI/ASHRAE Standard 62.1-2019, Ventilation Rate Procedure, multiple-zone recirc
 - §6.2.4.4 outdoor air intake V_ot = V_ou / E_v.
 
 The time-varying requirement of a step (or record) is V_ot(t) = min(V_ou / E_v(t), V_ot,design)
-with V_pz the zones' measured primary (box) flows: the dynamic reset of the Guideline 36 AHU minimum outdoor-air setpoint,
-capped at the design intake (``design.oa_design_total``) that sized the system. Where the
+with V_pz the zones' measured primary (box) flows: the dynamic reset of the Guideline 36 AHU
+minimum outdoor-air setpoint, capped at the design intake (``design.oa_design_total``) that sized the system. Where the
 formula has no finite positive answer (a zone with no primary flow, or E_v <= 0) the
 requirement is the design intake.
 """

@@ -196,8 +196,9 @@ def summary_blocks(tables: Mapping[str, pd.DataFrame], disc: Discussion, held: H
         Block(
             "text",
             f"{basis}. kWh: total electric energy (fan + chiller); ZAT: occupied ZAT violation from the "
-            "23–25 °C band; tdis: BOPTEST discomfort; OA < V_ot: share of occupied time below the 62.1 "
-            "outdoor-air flow.",
+            "23–25 °C band; tdis: BOPTEST discomfort; OA < V_ot(t): share of occupied time with the record-mean "
+            "outdoor air below 98 % of the ASHRAE 62.1 multiple-zone requirement V_ot(t) = min(V_ou/E_v, "
+            "V_ot,design) of the zones' flows, the same requirement for every controller.",
         ),
         Block("table", frame=tables["summary"], digits=1),
         Block("markdown", "".join(f"- {b}\n" for b in disc.summary) + "\n"),
@@ -227,7 +228,7 @@ def table_blocks(tables: Mapping[str, pd.DataFrame], seeds_note: str, area: floa
             f"kWh/m² ({area:.2f} m² conditioned floor area of this run); the price of a saving: fan "
             "share of HVAC electricity [%], occupied "
             "zone RH mean/max [%] and hours above 60 % RH [h/zone], share of occupied time with "
-            "outdoor air below the 62.1 V_ot [%] and the deficit [m³].",
+            "outdoor air below the 62.1 requirement V_ot(t) [%] and the deficit [m³].",
         ),
         Block("table", frame=tables["table6"], digits=2),
     ]

@@ -5,7 +5,8 @@
 - Table 6: ZAT violations [°C·h] (occupied hours; also HVAC operating hours), BOPTEST ``tdis``
   [K·h/zone], energy per floor area [kWh/m²], fan share of HVAC electricity [%], occupied zone
   RH mean / maximum [%] and hours above 60 % RH [h/zone], share of occupied time with outdoor
-  air below the 62.1 V_ot [%] and the deficit [m³] (:mod:`vavlab.kpi.metrics`).
+  air below the 62.1 requirement V_ot(t) [%] and the deficit [m³] (:mod:`vavlab.kpi.metrics`,
+  :mod:`vavlab.kpi.ventilation`).
 
 Paper columns are prefixed ``paper_``; a controller the paper does not have (the refined
 rules) has NaN there.
@@ -173,7 +174,8 @@ def headline(
     Columns: ``controller``, ``key``, ``kWh`` (total electric energy), ``kWh spread`` (over the
     seeds: ``spreads[key]`` for the study's rows, an extra row's ``spread``; "–" for one run), ``vs G36 [%]`` (+ = more
     energy than G36), ``ZAT [°C·h]`` (occupied ZAT violation), ``tdis [K·h/zone]``,
-    ``OA < V_ot [%]`` (ventilation deficit share of occupied time). The study's rows compare
+    ``OA < V_ot(t) [%]`` (ventilation deficit share of occupied time: below the 62.1 requirement
+    V_ot(t) of the zones' flows, :mod:`vavlab.kpi.metrics`). The study's rows compare
     with the study's G36; each ``extra`` row (:func:`vavlab.report.heldout.learned_rows`: keys
     ``row``, ``label``, ``energy_total_kWh``, ``g36_kWh``, ``zat_violation_degC``,
     ``tdis_Kh_per_zone``, ``ventilation_deficit_share``) with its own ``g36_kWh`` (the protocol's
@@ -191,7 +193,7 @@ def headline(
             "vs G36 [%]": 100.0 * (e - ref) / ref if ref and math.isfinite(ref) else math.nan,
             "ZAT [°C·h]": float(k.get("zat_violation_degC", math.nan)),
             "tdis [K·h/zone]": float(k.get("tdis_Kh_per_zone", math.nan)),
-            "OA < V_ot [%]": 100.0 * float(k.get("ventilation_deficit_share", math.nan)),
+            "OA < V_ot(t) [%]": 100.0 * float(k.get("ventilation_deficit_share", math.nan)),
         }
 
     rows = []
