@@ -24,6 +24,7 @@ from vavlab.env.system import HVACSystem
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi import compute_kpis
 from vavlab.kpi.capacity import capacity_shares
+from vavlab.kpi.ventilation import VentilationDesign
 from vavlab.spec import CostSettings
 
 __all__ = ["AVERAGED", "SimulationResult", "evaluate"]
@@ -105,7 +106,7 @@ def evaluate(
         ts,
         zones,
         float(np.sum(design.floor_area)),
-        oa_requirement_m3s=float(design.oa_design_total),
+        ventilation=VentilationDesign.of(design),
         cost=cost,
         chiller_data_limits=system.plant.chiller.data_limits if system.plant is not None else None,
     )
