@@ -22,7 +22,7 @@ def test_train_config_actions_default_and_errors():
     # the field existed keep their identity
     assert "actions" not in TrainConfig().as_dict()
     assert TrainConfig(actions="extended").as_dict()["actions"] == "extended"
-    assert TrainConfig(**TrainConfig(actions="extended").as_dict()).actions == "extended"
+    assert TrainConfig.from_dict(TrainConfig(actions="extended").as_dict()).actions == "extended"
     with pytest.raises(ConfigError, match="unknown action set 'four'"):
         TrainConfig(actions="four")
 

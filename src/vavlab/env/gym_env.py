@@ -51,6 +51,7 @@ from gymnasium import spaces
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
+from vavlab.control.economizer import high_limit_for_climate, set_high_limit
 from vavlab.control.hybrid import (
     HybridController,
     SupervisoryAction,
@@ -68,6 +69,7 @@ from vavlab.hvac.types import PlantDesign
 from vavlab.kpi.metrics import J_PER_KWH, band_deviation
 from vavlab.spec import RunSpec
 from vavlab.weather import OutdoorForecast, read_epw
+from vavlab.weather.climate import climate_zone_for_weather
 
 __all__ = ["AHUSupervisoryEnv", "min_oa_damper_position"]  # the bound lives in vavlab.control.hybrid
 
@@ -121,6 +123,9 @@ class AHUSupervisoryEnv(gym.Env):
         self.weather = read_epw(spec.weather)
         self._perfect_forecast: OutdoorForecast | None = None
         check_period(self.weather, spec)
+        # the economizer high limit of the weather's climate zone, as vavlab.simulate applies it
+        climate = climate_zone_for_weather(self.weather, spec.climate_zone)
+        self.economizer_high_limit = high_limit_for_climate(climate.zone, spec.economizer_high_limit)
         self._tmp = None
         if work_dir is None:
             self._tmp = tempfile.TemporaryDirectory(prefix="vavlab-env-")
@@ -302,6 +307,7 @@ class AHUSupervisoryEnv(gym.Env):
         self.controller = HybridController(
             base, control_step_s=self.control_step_s, name="drl", actions=self.actions.actions
         )
+        set_high_limit(self.controller, self.economizer_high_limit)
         self._obs = self._system.reset()
         assert self._system.design is not None
         self.controller.reset(self._system.design, self._system.dt)
