@@ -2,9 +2,10 @@
 
 Run: ``vavlab simulate --controller {a2006,g36} --out DIR`` with the defaults (generated DOE
 small office, Chicago O'Hare TMY3, 1–31 July 2017, 60 s HVAC / 5 min zone steps, seed 0);
-the values are ``DIR/kpis.json``. Re-pinned after the issue 11 plant changes (fan motor and
-VFD chain, G36 zone-loop reset; CHANGELOG.md "Unreleased"), 16 Dec 2026; first pinned at
-8f4ebde (A2006 1426.8374, G36 1349.7529 kWh).
+the values are ``DIR/kpis.json``. Re-pinned for results version 2 (the Carrier 30RB100 chiller
+clamped to its data, minimum outdoor air by feed-forward at the 62.1 requirement, the
+economizer high limit of the climate zone; CHANGELOG.md "Unreleased"), 23 Dec 2026; before:
+A2006 1475.7855, G36 1396.0032 kWh; first pinned at 8f4ebde (A2006 1426.8374, G36 1349.7529).
 
 How to update (only for an *intended* change of the simulation results):
 
@@ -28,19 +29,19 @@ ABS_TOL = {"zat_violation_degC": 0.01, "zat_violation_operating_degC": 0.01, "td
 #: 08–19 h; operating 06–19 h), BOPTEST tdis [K·h per zone].
 JULY_KPIS: dict[str, dict[str, float]] = {
     "a2006": {
-        "energy_fan_kWh": 126.7732,
-        "energy_chiller_kWh": 1349.0123,
-        "energy_total_kWh": 1475.7855,
+        "energy_fan_kWh": 127.5040,
+        "energy_chiller_kWh": 1502.7727,
+        "energy_total_kWh": 1630.2767,
         "zat_violation_degC": 0.0,
-        "zat_violation_operating_degC": 4.8470,
-        "tdis_Kh_per_zone": 0.03887,
+        "zat_violation_operating_degC": 5.2012,
+        "tdis_Kh_per_zone": 0.04047,
     },
     "g36": {
-        "energy_fan_kWh": 100.3222,
-        "energy_chiller_kWh": 1295.6810,
-        "energy_total_kWh": 1396.0032,
+        "energy_fan_kWh": 100.2480,
+        "energy_chiller_kWh": 1472.7090,
+        "energy_total_kWh": 1572.9570,
         "zat_violation_degC": 0.0,
-        "zat_violation_operating_degC": 0.9527,
-        "tdis_Kh_per_zone": 0.00112,
+        "zat_violation_operating_degC": 0.9515,
+        "tdis_Kh_per_zone": 0.00113,
     },
 }
