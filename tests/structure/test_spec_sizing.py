@@ -93,6 +93,10 @@ def test_system_config_takes_the_chiller_of_the_spec():
     assert cfg.chiller == "york-ylaa0091he" and cfg.chiller_clamp_to_data is False
     cfg0 = PlantSizing("ach").system_config(60.0)
     assert cfg0.chiller == "carrier-30rb100" and cfg0.chiller_clamp_to_data is True
+    # a closed loop built without a spec clamps too (the data-backed default, as EnergyPlus)
+    from vavlab.env.system import SystemConfig
+
+    assert SystemConfig().chiller == "carrier-30rb100" and SystemConfig().chiller_clamp_to_data is True
 
 
 def test_simulate_chiller_options():
