@@ -119,6 +119,16 @@ class TrainConfig:
         hours (:func:`vavlab.env.reward.cost_energy_term`, which gives the reasons), so the
         comfort terms (Eq. 2's ZAT and SAT terms, or ``comfort_weight``) are the same. The
         recorded Eq. 2 components stay in kWh.
+    n_envs : int
+        Environments simulated at once, each in its own subprocess (stable-baselines3
+        ``SubprocVecEnv``, start method "spawn"); 1 (the default) trains on one in-process
+        environment. With n > 1 every training round runs n episodes in parallel (``episodes``
+        − 1 must be a multiple of n, so the run sees as many training episodes as with one),
+        worker ``j``'s ``r``-th reset is seeded as training episode ``j + n r``, SAC takes
+        ``gradient_steps`` × n gradient steps per vector step (the same gradient steps per
+        transition as with one environment), and the warm-start episodes are stored once per
+        environment slot of the replay buffer. Not with ``n_steps`` > 1, and a run with n > 1
+        cannot be resumed.
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -155,6 +165,7 @@ class TrainConfig:
     prior_zone_offset: float = 0.7
     zone_offset_scale: float = 0.3
     objective: str = "energy"
+    n_envs: int = 1
     preset: str = "paper"
 
     @classmethod
@@ -219,6 +230,19 @@ class TrainConfig:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
+        if self.n_envs < 1:
+            raise ConfigError(f"n_envs must be >= 1, got {self.n_envs}. Fix: 1 (one environment) or more")
+        if self.n_envs > 1 and (self.episodes - 1) % self.n_envs:
+            raise ConfigError(
+                f"with n_envs={self.n_envs} the {self.episodes - 1} training episodes (episodes - 1) must be a "
+                f"multiple of n_envs (each round runs one episode per environment). Fix: episodes = "
+                f"{self.n_envs} k + 1, e.g. {self.n_envs + 1}"
+            )
+        if self.n_envs > 1 and self.n_steps > 1:
+            raise ConfigError(
+                f"n_steps={self.n_steps} (n-step returns) is not supported with n_envs={self.n_envs}. "
+                "Fix: n_envs=1, or n_steps=1"
+            )
         if not self.comfort_weight >= 0:
             raise ConfigError(f"comfort_weight must be >= 0 kWh per K·h, got {self.comfort_weight}")
         from vavlab.control.hybrid import ZONE_OFFSET_RANGE
@@ -264,7 +288,7 @@ class TrainConfig:
         return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
-        """The settings as JSON-able values (``actions`` and ``objective`` left out at their
+        """The settings as JSON-able values (``actions``, ``objective`` and ``n_envs`` left out at their
         defaults, so checkpoints and study stages made before the fields existed keep their identity)."""
         d = asdict(self)
         for name in ("net_arch", "residual_scale", "demonstration_noise"):
@@ -281,6 +305,8 @@ class TrainConfig:
             d["zone_offset_range"] = list(ZONE_OFFSET_RANGE)
         if d["objective"] == "energy":
             d.pop("objective")
+        if d["n_envs"] == 1:
+            d.pop("n_envs")
         return d
 
     def residual_spec(self):

@@ -178,7 +178,9 @@ def prefill_replay_buffer(
     Parameters
     ----------
     buffer : stable_baselines3 ReplayBuffer
-        Buffer of a SAC model on the rescaled environment (one environment).
+        Buffer of a SAC model on the rescaled environment. A buffer of n > 1 environments
+        (a vectorised run) gets every transition once in each environment slot, so each slot
+        holds the whole episode in order, as one environment's buffer does.
     episode : ExpertEpisode
     action_space : gymnasium.spaces.Box
         The environment's *physical* action space: actions are clipped into it, then scaled
@@ -186,8 +188,7 @@ def prefill_replay_buffer(
     reward_scale : float
         Factor applied to the rewards stored (the same as the learning environment's).
     """
-    if buffer.n_envs != 1:
-        raise ConfigError(f"the warm start fills a single-environment buffer, got n_envs={buffer.n_envs}")
+    n = int(buffer.n_envs)
     n_obs = buffer.obs_shape
     if episode.observations.shape[1:] != tuple(n_obs):
         raise ModelCompatibilityError(
@@ -201,12 +202,12 @@ def prefill_replay_buffer(
         # limit flagged in infos so the target still bootstraps (handle_timeout_termination).
         truncated = bool(episode.truncated[i]) and not bool(episode.terminated[i])
         buffer.add(
-            episode.observations[i][None],
-            episode.next_observations[i][None],
-            scaled[i][None],
-            np.array([episode.rewards[i] * reward_scale], dtype=np.float32),
-            np.array([bool(episode.terminated[i]) or truncated]),
-            [{"TimeLimit.truncated": truncated}],
+            np.repeat(episode.observations[i][None], n, axis=0),
+            np.repeat(episode.next_observations[i][None], n, axis=0),
+            np.repeat(scaled[i][None], n, axis=0),
+            np.array([episode.rewards[i] * reward_scale] * n, dtype=np.float32),
+            np.array([bool(episode.terminated[i]) or truncated] * n),
+            [{"TimeLimit.truncated": truncated} for _ in range(n)],
         )
     return len(episode)
 

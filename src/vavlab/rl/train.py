@@ -37,9 +37,11 @@ the environment wrappers of the learner: :mod:`vavlab.rl.wrappers`.
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -99,6 +101,22 @@ def make_env(config: TrainConfig):
     return AHUSupervisoryEnv(config.run, observation=config.observation, actions=config.actions)
 
 
+def _worker_env(config: TrainConfig, worker: int) -> gym.Env:
+    """Worker ``worker``'s learning environment of a vectorised run (built in its subprocess,
+    with its own temporary work folder)."""
+    env, _log = learning_env(make_env(config), config, worker=worker)
+    return env
+
+
+def vector_env(config: TrainConfig):
+    """The ``config.n_envs`` learning environments of a vectorised run, each in a subprocess
+    (``SubprocVecEnv``, start method "spawn")."""
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    factories: list[Callable[[], gym.Env]] = [functools.partial(_worker_env, config, j) for j in range(config.n_envs)]
+    return SubprocVecEnv(factories, start_method="spawn")
+
+
 def record_demonstrations(base, config: TrainConfig) -> list[ExpertEpisode]:
     """The warm-start episodes of ``config`` on the environment ``base`` (the first one is
     reported as episode 0 of ``episodes.csv``).
@@ -130,7 +148,7 @@ def _record_one_demonstration(base, config: TrainConfig, seed: int) -> ExpertEpi
     return record_expert_episode(base, seed=seed)
 
 
-def _make_model(env: gym.Env, config: TrainConfig):
+def _make_model(env, config: TrainConfig):
     from stable_baselines3 import SAC
 
     policy_kwargs: dict[str, Any] = {"net_arch": list(config.net_arch)}
@@ -158,7 +176,8 @@ def _make_model(env: gym.Env, config: TrainConfig):
         tau=config.tau,
         gamma=config.gamma,
         train_freq=(1, "step"),
-        gradient_steps=config.gradient_steps,
+        # per vector step: the same gradient steps per transition with n environments as with one
+        gradient_steps=config.gradient_steps * config.n_envs,
         ent_coef=config.ent_coef,
         policy_kwargs=policy_kwargs,
         seed=config.seed,
@@ -208,7 +227,7 @@ def _check_or_clear(out: Path, ck_root: Path, config: TrainConfig, resume: bool)
     return found
 
 
-def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
+def _fresh_model(base, env, config: TrainConfig, out: Path):
     """A new SAC model with the A2006 warm start; returns (model, episode rows, steps per episode)."""
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.utils import set_random_seed
@@ -223,7 +242,7 @@ def _fresh_model(base, env: gym.Env, config: TrainConfig, out: Path):
     model = _make_model(env, config)
     model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
     # the space the stored actions are in: residuals are already in [-1, 1]
-    demo_space = env.action_space if config.residual else base.action_space
+    demo_space = model.action_space if config.residual else base.action_space
     t0 = time.perf_counter()
     if config.warm_start:
         for demo in demos:
@@ -273,6 +292,33 @@ def _train_episode(model, log: EpisodeLog, k: int, n_steps: int) -> dict[str, An
         model.logger.record(f"episode/{key}", row[key])
     model.logger.dump(step=model.num_timesteps)
     return row
+
+
+def _train_round(model, venv, k0: int, n_steps: int) -> list[dict[str, Any]]:
+    """Learn over one round of a vectorised run: one episode of ``n_steps`` steps in each of
+    its environments, numbered ``k0 + 1`` on. Each row's ``simulation_s`` is its worker's; its
+    ``learning_s`` is the round's wall time less the longest worker simulation, over the
+    number of environments (the workers simulate at the same time)."""
+    n = int(venv.num_envs)
+    sim0 = list(venv.get_attr("simulation_s"))
+    done0 = [len(c) for c in venv.get_attr("completed")]
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=n_steps * n, reset_num_timesteps=False, log_interval=1, progress_bar=False)
+    wall = time.perf_counter() - t0
+    sims = [s1 - s0 for s0, s1 in zip(sim0, venv.get_attr("simulation_s"), strict=True)]
+    learn = (wall - max(sims)) / n
+    rows = []
+    for j, completed in enumerate(venv.get_attr("completed")):
+        if len(completed) != done0[j] + 1 or completed[-1]["steps"] != n_steps:
+            raise RuntimeError(
+                f"episode {k0 + j + 1} (environment {j}) did not end after {n_steps} steps as the warm-start "
+                "episode did"
+            )
+        rows.append(_row(k0 + j + 1, "train", completed[-1], sims[j], learn))
+    for key in ("energy_total_kWh", "zat_violation", "sat_violation", "reward"):
+        model.logger.record(f"episode/{key}", float(np.mean([r[key] for r in rows])))
+    model.logger.dump(step=model.num_timesteps)
+    return rows
 
 
 def model_record(base, config: TrainConfig) -> dict[str, Any]:
@@ -368,6 +414,13 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
     torch.set_num_threads(config.torch_threads)
     found = _check_or_clear(out, ck_root, config, resume)
 
+    if config.n_envs > 1:
+        if found is not None:
+            raise ConfigError(
+                f"a run with n_envs={config.n_envs} cannot be resumed (found the checkpoint {found[0]}). "
+                "Fix: resume=False (--no-resume) to start afresh"
+            )
+        return _train_vectorised(out, config, ck_root, progress=progress, t_start=t_start)
     base = make_env(config)
     env, log = learning_env(base, config)
     try:
@@ -404,6 +457,61 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
     finally:
         env.close()
 
+    return _finish(out, config, model_path, episodes, sim_result, sums, done, t_start)
+
+
+def _train_vectorised(out: Path, config: TrainConfig, ck_root: Path, *, progress: bool, t_start: float) -> TrainResult:
+    """:func:`train` on ``config.n_envs`` environments in subprocesses (afresh; the warm start and
+    the deployment on an environment of this process)."""
+    from tqdm.auto import tqdm
+
+    n = config.n_envs
+    base = make_env(config)
+    venv = vector_env(config)
+    try:
+        record = model_record(base, config)
+        model, rows, n_steps = _fresh_model(base, venv, config, out)
+        state = {
+            "episodes_done": 0,
+            "steps_per_episode": n_steps,
+            "env_resets": list(venv.get_attr("resets")),
+            "num_timesteps": int(model.num_timesteps),
+            "config": config.as_dict(),
+            "rng": rng_state(),
+            "rows": list(rows),
+        }
+        write_checkpoint(ck_root, model, state, record=record)
+        bar = tqdm(total=config.episodes, desc=f"train SAC x{n}", unit="episode", disable=not progress)
+        try:
+            for k0 in range(0, config.episodes - 1, n):
+                new = _train_round(model, venv, k0, n_steps)
+                rows.extend(new)
+                state = {
+                    **state,
+                    "episodes_done": k0 + n,
+                    "env_resets": list(venv.get_attr("resets")),
+                    "num_timesteps": int(model.num_timesteps),
+                    "rng": rng_state(),
+                    "rows": list(rows),
+                }
+                write_checkpoint(ck_root, model, state, record=record)
+                write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
+                bar.update(n)
+            model_path, sim_result, sums, deploy_s = _deploy(model, out, config, base)
+            rows.append(_row(config.episodes, "deployment", sums, deploy_s, 0.0))
+            episodes = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
+            write_csv_atomic(out / "episodes.csv", episodes, index=False)
+            bar.update(1)
+        finally:
+            bar.close()
+    finally:
+        venv.close()
+        base.close()
+    return _finish(out, config, model_path, episodes, sim_result, sums, 0, t_start)
+
+
+def _finish(out: Path, config: TrainConfig, model_path: Path, episodes, sim_result, sums, done: int, t_start: float):
+    """Write ``summary.json``, rename the final model, and return the :class:`TrainResult`."""
     wall = time.perf_counter() - t_start
     summary = {
         "config": config.as_dict(),

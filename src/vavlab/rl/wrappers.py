@@ -30,11 +30,16 @@ class EpisodeLog(gym.Wrapper):
     """Seeds every reset by its index and sums the reward terms of each episode.
 
     Also times the simulation (``reset`` and ``step``) so learning time can be told apart.
+    The ``r``-th reset is seeded as episode ``offset + stride r`` (:func:`episode_seed`):
+    worker ``j`` of ``n`` parallel environments uses ``offset=j, stride=n``, so no two
+    workers share an episode seed.
     """
 
-    def __init__(self, env: gym.Env, seed: int) -> None:
+    def __init__(self, env: gym.Env, seed: int, *, offset: int = 0, stride: int = 1) -> None:
         super().__init__(env)
         self.base_seed = int(seed)
+        self.offset = int(offset)
+        self.stride = int(stride)
         self.resets = 0
         self.simulation_s = 0.0
         self.completed: list[dict[str, float]] = []
@@ -45,7 +50,8 @@ class EpisodeLog(gym.Wrapper):
         # The incoming seed (SB3's) is ignored: the episode index fixes it, so a resumed run
         # resets exactly like an uninterrupted one.
         t0 = time.perf_counter()
-        out = self.env.reset(seed=episode_seed(self.base_seed, self.resets), options=options)
+        index = self.offset + self.stride * self.resets
+        out = self.env.reset(seed=episode_seed(self.base_seed, index), options=options)
         self.resets += 1
         self._sums = dict.fromkeys(COMPONENTS, 0.0)
         self._steps = 0
@@ -144,9 +150,10 @@ def learning_episode(episode: ExpertEpisode, config: TrainConfig) -> ExpertEpiso
     return replace(episode, rewards=rewards)
 
 
-def learning_env(base, config: TrainConfig) -> tuple[gym.Env, EpisodeLog]:
-    """The environment SAC learns on (wrapping ``base``) and its :class:`EpisodeLog`."""
-    log = EpisodeLog(base, config.seed)
+def learning_env(base, config: TrainConfig, *, worker: int = 0) -> tuple[gym.Env, EpisodeLog]:
+    """The environment SAC learns on (wrapping ``base``) and its :class:`EpisodeLog`; ``worker``:
+    the index of this environment among ``config.n_envs`` parallel ones (its reset seeds)."""
+    log = EpisodeLog(base, config.seed, offset=worker, stride=config.n_envs)
     plain = config.learning_reward == "eq2" and config.objective == "energy"
     inner: gym.Env = log if plain else LearningReward(log, config)
     spec = config.residual_spec()
