@@ -119,3 +119,15 @@ def test_same_seed_same_model_with_two_environments(tmp_path):
     assert not np.array_equal(buffer.observations[26:52, 0], buffer.observations[26:52, 1])
     with pytest.raises(ConfigError, match="cannot be resumed"):
         train(config, runs[0].out_dir, resume=True, progress=False)
+
+
+def test_cli_n_envs_reaches_the_settings(tmp_path, capsys):
+    from vavlab.cli import main
+
+    out = tmp_path / "o"
+    args = ["train", "--n-envs", "2", "--episodes", "4", "--start", "07-03", "--end", "07-03", "--quiet"]
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert "with n_envs=2 the 3 training episodes (episodes - 1) must be a multiple of n_envs" in err
+    assert "Fix: episodes = 2 k + 1, e.g. 3" in err

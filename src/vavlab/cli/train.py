@@ -80,6 +80,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="SAC entropy coefficient: auto, auto_<initial> (e.g. auto_0.01) or a number (paper: auto; vavlab: 0.003)",
     )
     p.add_argument(
+        "--n-envs",
+        type=int,
+        default=None,
+        help="environments simulated at once, each in its own process (default 1); --episodes minus 1 must be "
+        "a multiple of it (e.g. --n-envs 2 --episodes 5); such a run cannot be resumed",
+    )
+    p.add_argument(
         "--resume",
         action=argparse.BooleanOptionalAction,
         default=True,
@@ -122,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
         "search_params": args.search_params,
         "actions": args.actions,
         "objective": args.objective,
+        "n_envs": args.n_envs,
     }
     overrides = {k: v for k, v in given.items() if v is not None}
     result = train(out_dir=args.out, preset=args.preset, resume=args.resume, progress=not args.quiet, **overrides)

@@ -31,6 +31,11 @@ optimiser states, replay buffer and the Python/NumPy/torch RNG states are restor
 environment reset is seeded by its episode index, so an interrupted and resumed run gives
 the same episodes as an uninterrupted one (on the same machine and torch thread count).
 
+Parallel training (``n_envs`` > 1, :attr:`vavlab.rl.config.TrainConfig.n_envs`): the
+episodes are simulated by ``n_envs`` subprocess workers (:func:`vector_env`) in rounds of one
+episode each, rows of ``episodes.csv`` numbered worker by worker; the warm start and the
+deployment run on an environment of this process. Such a run is not resumable.
+
 Settings: :class:`vavlab.rl.config.TrainConfig`; presets: :mod:`vavlab.rl.presets`;
 the environment wrappers of the learner: :mod:`vavlab.rl.wrappers`.
 """
