@@ -6,7 +6,9 @@ observation vector (:func:`vavlab.env.observation.observation_names`). :func:`ma
 compares it with the building a controller is reset on: the same zones (case-insensitive, in
 order) pass; other zones are an error naming both zone lists and the fix, unless
 ``allow_other_building`` is set, when zones of an equal count are mapped by their order and a
-:class:`OtherBuildingWarning` says so.
+:class:`OtherBuildingWarning` says so. A record of the ``"portable"`` observation (zone
+aggregates, :data:`vavlab.env.observation.PORTABLE_NAMES`) reads no zone by name and passes on
+any building, whatever its zones.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from vavlab.env.observation import observation_names
+from vavlab.env.observation import is_portable_record, observation_names
 from vavlab.errors import ConfigError, ModelCompatibilityError
 from vavlab.hvac.types import PlantDesign
 
@@ -82,8 +84,8 @@ def match_building(
     Parameters
     ----------
     record : dict or None
-        :func:`building_record` of the model or rules (None: nothing recorded, nothing checked;
-        the identity map on this building's zones).
+        :func:`building_record` of the model or rules (None, or a record of the ``"portable"``
+        observation: nothing checked, the identity map on this building's zones).
     design : PlantDesign
         The building the controller runs on.
     what : str
@@ -97,7 +99,7 @@ def match_building(
         Other zones and ``allow_other_building`` not set, or zone counts that differ.
     """
     here = list(design.zones)
-    if record is None:
+    if record is None or is_portable_record(record):  # portable: no zone is read by name
         return {z: z for z in here}
     recorded = [str(z) for z in record.get("zones", [])]
     if [z.lower() for z in recorded] == [z.lower() for z in here]:

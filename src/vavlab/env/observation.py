@@ -38,6 +38,49 @@ Two variants (``variant=``, :data:`VARIANTS`):
    .    length of the off period before today       [h]
   ====  =========================================  =======
 
+- ``"portable"``: features that mean the same on any building, 24 values whatever the
+  number of zones (:data:`PORTABLE_NAMES`). The zones enter only through aggregates that do
+  not depend on their order, so a model or a rule book on this variant runs on another
+  building without a zone mapping:
+
+  ====  ==============================================================  =======
+   0    ``sat``, supply air temperature (sensor)                         [°C]
+   1    ``supply_air_flow_fraction``: supply air volume flow / the
+        fan's nominal volume flow                                        [-]
+   2    ``mixed_air_temperature``                                        [°C]
+   3    ``return_air_temperature``                                       [°C]
+   4    ``zat_minus_setpoint_max``: warmest zone, zone air temperature
+        minus the cooling set point                                      [K]
+   5    ``zat_minus_setpoint_mean``: mean over the zones of the same     [K]
+   6    ``zat_minus_setpoint_min``: coldest zone, the same               [K]
+   7    ``cooling_zone_share``: share of the zones above the cooling
+        set point (calling for cooling)                                  [-]
+   8    ``vav_damper_max``: largest VAV damper position                  [-]
+   9    ``vav_damper_mean``: mean VAV damper position                    [-]
+  10    ``sat_requests``: cooling SAT requests, summed over the zones    [-]
+  11    ``pressure_requests``: static pressure requests, summed          [-]
+  12    ``swt``, chiller supply water temperature                        [°C]
+  13    ``rwt``, return water temperature                                [°C]
+  14    ``outdoor_drybulb``                                              [°C]
+  15…   ``outdoor_forecast_{1,2,3,4}h``, 1, 2, 3, 4 h ahead              [°C]
+  19    ``hour`` of day                                                  [h]
+  20    ``occupancy`` fraction                                           [-]
+  21…   the three calendar features of ``"vavlab"``                      [-], [h]
+  ====  ==============================================================  =======
+
+  The cooling set point is the study's nominal occupied one, :data:`PORTABLE_COOLING_SETPOINT`
+  (24 °C, the set point the reward's comfort term is measured from), not one moved by a zone
+  offset action. The request counts follow Guideline 36's zone requests to the AHU with the
+  thresholds of :class:`vavlab.control.g36_zone.G36Zone`, reduced to what the observation
+  holds (it has neither the zones' cooling loops nor their airflow set points, nor the time
+  the condition has lasted): a zone makes 3 SAT requests when it is more than 3 K above the
+  set point, 2 when more than 2 K, and 1 when more than 1 K (standing in for G36's "cooling
+  loop above 95 %"); it makes 1 pressure request when its damper is above 95 % open (G36's
+  2 and 3 requests also need the airflow set point). No 120 s / 60 s delays, no suppression
+  after a set point change. Before the first plant step (fan off) the supply, return and
+  water temperatures read the mean zone temperature, the mixed air the outdoor air, and the
+  dampers 0.
+
 :func:`observation_scaling` gives fixed, documented physical ranges per entry (not statistics
 of an episode) for the learner's input scaling.
 """
@@ -55,11 +98,47 @@ from vavlab.hvac.types import PlantDesign
 
 T_BOUNDS = (-40.0, 60.0)
 
-#: Observation variants: the paper's Table 3 vector, and Table 3 plus calendar features.
-VARIANTS = ("paper", "vavlab")
+#: Observation variants: the paper's Table 3 vector, Table 3 plus calendar features, and the
+#: zone-count independent ``"portable"`` vector.
+VARIANTS = ("paper", "vavlab", "portable")
 
 #: Names of the calendar features of the ``"vavlab"`` variant.
 TIME_FEATURE_NAMES = ("day_of_week [-]", "hours_since_start [h]", "off_hours_before_start [h]")
+
+#: Cooling set point the ``"portable"`` zone features are measured from [°C].
+PORTABLE_COOLING_SETPOINT = 24.0
+#: Zone temperature above the set point for 3, 2, 1 SAT requests [K] (G36Zone's
+#: ``temp_request_3``, ``temp_request_2``; 1 K stands in for the cooling loop's 95 %).
+SAT_REQUEST_THRESHOLDS = (3.0, 2.0, 1.0)
+#: VAV damper position above which a zone makes a pressure request [-] (G36Zone's ``damper_request``).
+PRESSURE_REQUEST_DAMPER = 0.95
+
+#: Names of the ``"portable"`` vector, in order (module docstring).
+PORTABLE_NAMES: tuple[str, ...] = (
+    "sat [°C]",
+    "supply_air_flow_fraction [-]",
+    "mixed_air_temperature [°C]",
+    "return_air_temperature [°C]",
+    "zat_minus_setpoint_max [K]",
+    "zat_minus_setpoint_mean [K]",
+    "zat_minus_setpoint_min [K]",
+    "cooling_zone_share [-]",
+    "vav_damper_max [-]",
+    "vav_damper_mean [-]",
+    "sat_requests [-]",
+    "pressure_requests [-]",
+    "swt [°C]",
+    "rwt [°C]",
+    "outdoor_drybulb [°C]",
+    "outdoor_forecast_1h [°C]",
+    "outdoor_forecast_2h [°C]",
+    "outdoor_forecast_3h [°C]",
+    "outdoor_forecast_4h [°C]",
+    "hour [h]",
+    "occupancy [-]",
+    *TIME_FEATURE_NAMES,
+)
+_I_PRESSURE = PORTABLE_NAMES.index("pressure_requests [-]")
 
 
 def check_variant(variant: str) -> str:
@@ -70,12 +149,16 @@ def check_variant(variant: str) -> str:
 
 
 def n_observations(design: PlantDesign, variant: str = "paper") -> int:
-    """Length of the observation vector: 15 + 2N (paper), + 3 (vavlab)."""
+    """Length of the observation vector: 15 + 2N (paper), + 3 (vavlab), 24 (portable)."""
     return n_observations_for(design.n_zones, variant)
 
 
 def variant_of_length(design: PlantDesign, n: int) -> str:
-    """The variant whose vectors have ``n`` values for ``design`` (ValueError if none)."""
+    """The variant whose vectors have ``n`` values for ``design`` (ValueError if none).
+
+    Where two variants have that length (``"portable"``'s 24 values are ``"vavlab"``'s for 3
+    zones), the first of :data:`VARIANTS` is taken; a recorded list of names tells them apart
+    (:func:`variant_of_names`)."""
     for v in VARIANTS:
         if n_observations(design, v) == n:
             return v
@@ -83,6 +166,24 @@ def variant_of_length(design: PlantDesign, n: int) -> str:
     raise ModelCompatibilityError(
         f"no observation variant has {n} values for {design.n_zones} zones (expected one of {sizes})"
     )
+
+
+def variant_of_names(design: PlantDesign, names: list[str]) -> str:
+    """The variant whose :func:`observation_names` are ``names`` (a model's or rule book's
+    record), else the variant of their length (:func:`variant_of_length`)."""
+    for v in VARIANTS:
+        if observation_names(design, v) == list(names):
+            return v
+    if list(names) == list(PORTABLE_NAMES):
+        return "portable"
+    return variant_of_length(design, len(names))
+
+
+def is_portable_record(record: dict | None) -> bool:
+    """True when a building record (:mod:`vavlab.env.building_record`) is of a ``"portable"``
+    observation: its names are :data:`PORTABLE_NAMES`, which need no zone mapping."""
+    names = record.get("observation") if isinstance(record, dict) else None
+    return isinstance(names, list) and names == list(PORTABLE_NAMES)
 
 
 def off_hours_before_start(schedule: StudySchedule, day_of_week: int) -> float:
@@ -111,6 +212,8 @@ def time_features(obs: ControlObservation, schedule: StudySchedule) -> np.ndarra
 
 def observation_names(design: PlantDesign, variant: str = "paper") -> list[str]:
     """Names of the observation vector's entries, with units."""
+    if check_variant(variant) == "portable":
+        return list(PORTABLE_NAMES)
     z = design.zones
     extra = list(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else []
     return (
@@ -160,16 +263,33 @@ def decision_table(controller, design: PlantDesign):
     lengths = {len(d["observation"]) for d in controller.decisions if d.get("observation") is not None}
     if len(lengths) > 1:
         raise InputError(f"the decisions hold observation vectors of different lengths {sorted(lengths)}")
-    names = observation_names_of_length(design, lengths.pop()) if lengths else None
+    variant = getattr(controller, "observation_variant", None)
+    if not lengths:
+        names = None
+    elif variant in VARIANTS and n_observations(design, variant) == min(lengths):
+        names = observation_names(design, variant)  # the policy's own (portable and vavlab may share a length)
+    else:
+        names = observation_names_of_length(design, lengths.pop())
     return controller.decision_table(names)
 
 
 def observation_bounds(design: PlantDesign, variant: str = "paper") -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper bounds of the observation vector (the calendar features: 1–7, 0–24 h, 0–168 h)."""
+    """Lower and upper bounds of the observation vector (the calendar features: 1–7, 0–24 h, 0–168 h).
+
+    ``"portable"``: temperatures in :data:`T_BOUNDS`, zone temperatures less the set point in
+    :data:`T_BOUNDS` less the set point, the supply flow fraction 0–2, shares and dampers 0–1,
+    the request counts 0 to 3N (SAT) and 0 to N (pressure) for the N zones of ``design``."""
     n = design.n_zones
     v_air = 2.0 * design.fan_nominal_mass_flow / RHO_AIR
     v_water = 2.0 * design.coil_design_water_flow / 1000.0
     lo_t, hi_t = T_BOUNDS
+    if check_variant(variant) == "portable":
+        lo_r, hi_r = lo_t - PORTABLE_COOLING_SETPOINT, hi_t - PORTABLE_COOLING_SETPOINT
+        low = [lo_t, 0.0, lo_t, lo_t, lo_r, lo_r, lo_r, 0.0, 0.0, 0.0, 0.0, 0.0, lo_t, lo_t]
+        low += [lo_t] * 5 + [0.0, 0.0, 1.0, 0.0, 0.0]
+        high = [hi_t, 2.0, hi_t, hi_t, hi_r, hi_r, hi_r, 1.0, 1.0, 1.0, 3.0 * n, float(n), hi_t, hi_t]
+        high += [hi_t] * 5 + [24.0, 1.0, 7.0, 24.0, 168.0]
+        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
     low = [lo_t, 0.0, 0.0] + [lo_t] * n + [lo_t] + [0.0] * n + [0.0, lo_t, 0.0, lo_t, lo_t, 0.0, 0.0] + [lo_t] * 4
     high = (
         [hi_t, v_air, v_air]
@@ -199,7 +319,10 @@ def observation_scaling(design: PlantDesign, variant: str = "paper") -> tuple[np
       coil's design water flow [m³/s];
     - VAV dampers, fan speed, occupancy 0–1 [-]; hour 0–24 [h];
     - calendar features: day of week 1–7, hours since start 0 to the HVAC window's length,
-      off period 0–84 h (a three-day weekend).
+      off period 0–84 h (a three-day weekend);
+    - ``"portable"``: the same ranges for the same quantities; return air 15–35 [°C]; zone
+      temperatures less the set point 15–35 °C less 24 °C [K]; the supply flow fraction, the
+      cooling share and the dampers 0–1 [-]; SAT requests 0–3N, pressure requests 0–N [-].
     """
     return _scaling(
         design.n_zones, design.fan_nominal_mass_flow / RHO_AIR, design.coil_design_water_flow / 1000.0, variant
@@ -213,6 +336,11 @@ def physical_scaling_for_space(space: spaces.Box, variant: str) -> tuple[np.ndar
     bounds (:func:`observation_bounds` puts them at twice the nominal values).
     """
     n_values = int(np.prod(space.shape or ()))
+    if check_variant(variant) == "portable":
+        if n_values != len(PORTABLE_NAMES):
+            raise ModelCompatibilityError(f"an observation space of {n_values} values is not a 'portable' vector")
+        n_zones = int(round(float(np.asarray(space.high, dtype=np.float64)[_I_PRESSURE])))
+        return _scaling(n_zones, 1.0, 1.0, variant)
     n = (n_values - 15 - (len(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else 0)) // 2
     if n < 1 or n_observations_for(n, variant) != n_values:
         raise ModelCompatibilityError(f"an observation space of {n_values} values is not a '{variant}' vector")
@@ -222,20 +350,28 @@ def physical_scaling_for_space(space: spaces.Box, variant: str) -> tuple[np.ndar
 
 def n_observations_for(n_zones: int, variant: str) -> int:
     """Length of the ``variant`` vector for ``n_zones`` zones."""
+    if check_variant(variant) == "portable":
+        return len(PORTABLE_NAMES)
     return 15 + 2 * n_zones + (len(TIME_FEATURE_NAMES) if check_variant(variant) == "vavlab" else 0)
 
 
 def _scaling(n: int, v_air: float, v_water: float, variant: str) -> tuple[np.ndarray, np.ndarray]:
-    ranges = (
-        [(5.0, 30.0), (0.0, v_air), (0.0, v_air)]
-        + [(15.0, 35.0)] * n
-        + [(-20.0, 40.0)]
-        + [(0.0, 1.0)] * n
-        + [(0.0, 1.0), (5.0, 40.0), (0.0, v_water), (4.0, 15.0), (4.0, 25.0), (0.0, 24.0), (0.0, 1.0)]
-        + [(-20.0, 40.0)] * 4
-    )
-    if check_variant(variant) == "vavlab":
-        window = StudySchedule().hvac_stop - StudySchedule().hvac_start
+    window = StudySchedule().hvac_stop - StudySchedule().hvac_start
+    if check_variant(variant) == "portable":
+        rel = (15.0 - PORTABLE_COOLING_SETPOINT, 35.0 - PORTABLE_COOLING_SETPOINT)
+        ranges = [(5.0, 30.0), (0.0, 1.0), (5.0, 40.0), (15.0, 35.0), rel, rel, rel, (0.0, 1.0), (0.0, 1.0)]
+        ranges += [(0.0, 1.0), (0.0, 3.0 * n), (0.0, float(n)), (4.0, 15.0), (4.0, 25.0)]
+        ranges += [(-20.0, 40.0)] * 5 + [(0.0, 24.0), (0.0, 1.0), (1.0, 7.0), (0.0, window), (0.0, 84.0)]
+    else:
+        ranges = (
+            [(5.0, 30.0), (0.0, v_air), (0.0, v_air)]
+            + [(15.0, 35.0)] * n
+            + [(-20.0, 40.0)]
+            + [(0.0, 1.0)] * n
+            + [(0.0, 1.0), (5.0, 40.0), (0.0, v_water), (4.0, 15.0), (4.0, 25.0), (0.0, 24.0), (0.0, 1.0)]
+            + [(-20.0, 40.0)] * 4
+        )
+    if variant == "vavlab":
         ranges += [(1.0, 7.0), (0.0, window), (0.0, 84.0)]
     r = np.array(ranges, dtype=np.float64)
     return (0.5 * (r[:, 0] + r[:, 1])).astype(np.float32), (0.5 * (r[:, 1] - r[:, 0])).astype(np.float32)
@@ -255,7 +391,12 @@ def observation_vector(
     schedule: StudySchedule | None = None,
 ) -> np.ndarray:
     """Observation of ``obs`` as float32 (Table 3, plus :func:`time_features` for ``"vavlab"``
-    by ``schedule``, default :class:`StudySchedule`), clipped into :func:`observation_bounds`."""
+    by ``schedule``, default :class:`StudySchedule`; the ``"portable"`` vector,
+    :func:`portable_vector`), clipped into :func:`observation_bounds`."""
+    if check_variant(variant) == "portable":
+        vec = portable_vector(obs, design, schedule if schedule is not None else StudySchedule())
+        low, high = observation_bounds(design, variant)
+        return np.clip(vec.astype(np.float32), low, high)
     p = obs.plant
     if p is None:  # before the first plant step: fan off, everything at ambient/zone values
         t_ret = float(np.mean(obs.zone_temperature))
@@ -288,3 +429,63 @@ def observation_vector(
     vec = vec.astype(np.float32)
     low, high = observation_bounds(design, variant)
     return np.clip(vec, low, high)
+
+
+def zone_aggregates(zone_temperature: np.ndarray, vav_damper: np.ndarray) -> np.ndarray:
+    """The eight zone features of the ``"portable"`` vector (module docstring), in its order.
+
+    Each is a maximum, a mean, a minimum or a count over the zones, so none depends on their
+    order. ``zone_temperature`` [°C] and ``vav_damper`` [-] have one value per zone.
+    """
+    t = np.asarray(zone_temperature, dtype=np.float64)
+    d = np.asarray(vav_damper, dtype=np.float64)
+    if t.ndim != 1 or t.size == 0 or d.shape != t.shape:
+        raise InputError(
+            f"zone temperatures of shape {t.shape} and dampers of shape {d.shape}: "
+            "Fix: give one value of each per zone (at least one zone)"
+        )
+    rel = t - PORTABLE_COOLING_SETPOINT
+    hi3, hi2, hi1 = SAT_REQUEST_THRESHOLDS
+    sat_requests = np.where(rel > hi3, 3, np.where(rel > hi2, 2, np.where(rel > hi1, 1, 0)))
+    return np.array(
+        [
+            float(np.max(rel)),
+            float(np.mean(rel)),
+            float(np.min(rel)),
+            float(np.mean(rel > 0.0)),
+            float(np.max(d)),
+            float(np.mean(d)),
+            float(np.sum(sat_requests)),
+            float(np.sum(d > PRESSURE_REQUEST_DAMPER)),
+        ]
+    )
+
+
+def portable_vector(obs: ControlObservation, design: PlantDesign, schedule: StudySchedule) -> np.ndarray:
+    """The ``"portable"`` vector of ``obs`` (:data:`PORTABLE_NAMES`), float64, not clipped."""
+    p = obs.plant
+    if p is None:  # before the first plant step: fan off
+        t_zone = float(np.mean(obs.zone_temperature))
+        air = [t_zone, 0.0, obs.outdoor_drybulb, t_zone]
+        dampers = np.zeros(design.n_zones)
+        water = [t_zone, t_zone]
+    else:
+        air = [
+            measured_sat(p),
+            p.supply_air_volume_flow / (design.fan_nominal_mass_flow / RHO_AIR),
+            p.mixed_air_temperature,
+            p.return_air_temperature,
+        ]
+        dampers = p.vav_damper
+        water = [p.chw_supply_temperature, p.chw_return_temperature]
+    return np.concatenate(
+        [
+            air,
+            zone_aggregates(obs.zone_temperature, dampers),
+            water,
+            [obs.outdoor_drybulb],
+            obs.outdoor_forecast[:4],
+            [obs.hour, obs.occupancy],
+            time_features(obs, schedule),
+        ]
+    )

@@ -24,6 +24,7 @@ from vavlab.control.base import ControlObservation
 from vavlab.control.hybrid import ACTION_SETS, HybridController, SupervisoryAction, check_actions
 from vavlab.env.building_record import match_building, rename_zone_feature
 from vavlab.env.observation import (
+    PORTABLE_NAMES,
     TIME_FEATURE_NAMES,
     VARIANTS,
     check_variant,
@@ -117,12 +118,19 @@ class RulesController(HybridController):
 
 def rules_observation_variant(book: RuleBook) -> str:
     """The observation variant a rule book reads: the one recorded at extraction
-    (``metadata.observation_variant``), else ``"vavlab"`` when a feature is a calendar feature
+    (``metadata.observation_variant``), else ``"portable"`` when a feature is one only that
+    vector has, else ``"vavlab"`` when a feature is a calendar feature
     (:data:`vavlab.env.observation.TIME_FEATURE_NAMES`), else ``"paper"``."""
     recorded = book.metadata.get("observation_variant")
     if recorded in VARIANTS:
         return str(recorded)
+    if any(f in PORTABLE_ONLY for f in book.features):
+        return "portable"
     return "vavlab" if any(f in TIME_FEATURE_NAMES for f in book.features) else "paper"
+
+
+#: Names only a ``"portable"`` vector has (its zone aggregates and flow fraction).
+PORTABLE_ONLY = frozenset(PORTABLE_NAMES[1:2] + PORTABLE_NAMES[3:12])
 
 
 def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryAction:

@@ -19,6 +19,13 @@ entries (names of :func:`vavlab.env.observation.observation_names`):
   points list). A Table 3 (``"paper"``) vector has none of them, so the paper's extraction is
   unchanged.
 
+- portable (vectors of the ``"portable"`` observation variant, :data:`PORTABLE_FEATURES`): the
+  zone aggregates (warmest, mean and coldest zone less the set point, share of zones calling
+  for cooling, largest and mean damper, SAT and pressure request counts), ``sat [°C]``,
+  ``supply_air_flow_fraction [-]``, ``return_air_temperature [°C]``, ``swt [°C]``,
+  ``rwt [°C]``, the outdoor temperature and its forecasts, and the calendar features. Rules on
+  them name no zone and run on any building.
+
 Left out: the outdoor air flow, the fan speed and the mixed air temperature (direct
 consequences of the damper action being predicted, through the mixing box and the A2006 fan
 loop), and the hour of day and occupancy (not in the paper's list; with them the trees learn
@@ -52,7 +59,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
-from vavlab.env.observation import TIME_FEATURE_NAMES
+from vavlab.env.observation import PORTABLE_NAMES, TIME_FEATURE_NAMES
 from vavlab.errors import ConfigError, InputError
 
 #: Fixed (zone-independent) feature names, in Table 3 order.
@@ -67,6 +74,11 @@ FIXED_FEATURES = (
     "outdoor_forecast_2h [°C]",
     "outdoor_forecast_3h [°C]",
     "outdoor_forecast_4h [°C]",
+)
+#: Tree inputs of a ``"portable"`` vector: its names less the mixed air temperature, the hour
+#: and the occupancy (left out as in Table 3, module docstring).
+PORTABLE_FEATURES: tuple[str, ...] = tuple(
+    n for n in PORTABLE_NAMES if n not in ("mixed_air_temperature [°C]", "hour [h]", "occupancy [-]")
 )
 #: Calendar features of the ``"vavlab"`` observation variant, used when the decisions have them.
 CALENDAR_FEATURES: tuple[str, ...] = tuple(TIME_FEATURE_NAMES)
@@ -103,6 +115,8 @@ TABLE3_NAME = re.compile(
     r"|fan_speed \[-\]|mixed_air_temperature \[°C\]|chw_flow \[m3/s\]|swt \[°C\]|rwt \[°C\]"
     r"|hour \[h\]|occupancy \[-\]|outdoor_forecast_[1-4]h \[°C\]"
     r"|day_of_week \[-\]|hours_since_start \[h\]|off_hours_before_start \[h\]"
+    r"|supply_air_flow_fraction \[-\]|return_air_temperature \[°C\]|zat_minus_setpoint_(max|mean|min) \[K\]"
+    r"|cooling_zone_share \[-\]|vav_damper_(max|mean) \[-\]|sat_requests \[-\]|pressure_requests \[-\]"
     r"|zat:[^\[\]]+ \[°C\]|vav_damper:[^\[\]]+ \[-\])$"
 )
 
@@ -210,7 +224,8 @@ def display_name(name: str) -> str:
 
 def tree_features(observation_names: Sequence[str]) -> list[str]:
     """The tree inputs (module docstring) among ``observation_names``, in vector order
-    (Table 3, then the calendar features where the vector has them).
+    (Table 3, then the calendar features where the vector has them; :data:`PORTABLE_FEATURES`
+    of a ``"portable"`` vector).
 
     Raises
     ------
@@ -218,6 +233,8 @@ def tree_features(observation_names: Sequence[str]) -> list[str]:
         A fixed feature is missing from ``observation_names`` (not a Table 3 vector).
     """
     names = list(observation_names)
+    if all(f in names for f in PORTABLE_FEATURES) and not any(n.startswith(ZONE_PREFIXES) for n in names):
+        return [n for n in names if n in PORTABLE_FEATURES]  # a "portable" vector
     missing = [f for f in FIXED_FEATURES if f not in names]
     if missing:
         raise InputError(

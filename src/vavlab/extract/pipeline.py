@@ -30,7 +30,7 @@ import pandas as pd
 
 from vavlab.control.hybrid import HybridController, SupervisoryActionSpace
 from vavlab.env.building_record import building_record, read_model_record
-from vavlab.env.observation import TIME_FEATURE_NAMES, observation_names, variant_of_length
+from vavlab.env.observation import PORTABLE_NAMES, TIME_FEATURE_NAMES, observation_names, variant_of_names
 from vavlab.errors import ConfigError, InputFileError
 from vavlab.extract.bas import write_bas_exports
 from vavlab.extract.controller import (
@@ -176,6 +176,14 @@ def run_spec_from_metadata(meta: dict[str, Any]) -> RunSpec:
     return RunSpec.from_dict(raw)
 
 
+def _variant_of_columns(decisions: pd.DataFrame) -> str:
+    """The variant whose names the decision columns hold: ``"portable"`` when they have all of
+    :data:`PORTABLE_NAMES`, else ``"vavlab"`` with the calendar features, else ``"paper"``."""
+    if all(n in decisions.columns for n in PORTABLE_NAMES):
+        return "portable"
+    return "vavlab" if all(n in decisions.columns for n in TIME_FEATURE_NAMES) else "paper"
+
+
 def observation_of_deployment(
     decisions: pd.DataFrame, design: PlantDesign | None, model_record: dict[str, Any] | None, *, source: str = ""
 ) -> tuple[str, list[str]]:
@@ -196,19 +204,19 @@ def observation_of_deployment(
     """
     here = f" of {source}" if source else ""
     if design is None:
-        variant = "vavlab" if all(n in decisions.columns for n in TIME_FEATURE_NAMES) else "paper"
+        variant = _variant_of_columns(decisions)
         return variant, [c for c in decisions.columns if c in set(tree_features(decisions.columns))]
     recorded = model_record.get("observation") if isinstance(model_record, dict) else None
     if isinstance(recorded, list) and recorded:
         try:
-            variant = variant_of_length(design, len(recorded))
+            variant = variant_of_names(design, [str(x) for x in recorded])
         except ValueError as exc:
             raise ConfigError(
                 f"the DRL model{here} records {len(recorded)} observation names, which fit no observation variant "
                 f"of this building ({exc}). Fix: extract from a deployment of a model trained on this building"
             ) from None
     else:
-        variant = "vavlab" if all(n in decisions.columns for n in TIME_FEATURE_NAMES) else "paper"
+        variant = _variant_of_columns(decisions)
     names = observation_names(design, variant)
     missing = [n for n in names if n not in decisions.columns]
     if missing:

@@ -57,8 +57,9 @@ class TrainConfig:
     torch_threads : int
         torch intra-op threads (1: EnergyPlus needs the other core; also deterministic).
     observation : str
-        Observation variant, ``"paper"`` (Table 3) or ``"vavlab"`` (Table 3 and calendar
-        features; :mod:`vavlab.env.observation`).
+        Observation variant, ``"paper"`` (Table 3), ``"vavlab"`` (Table 3 and calendar
+        features) or ``"portable"`` (zone aggregates, the same 24 values on any building; not
+        with ``residual``); :mod:`vavlab.env.observation`.
     demonstrations : str
         Warm-start data: ``"a2006"`` (A2006's 30-min means, the paper's) or ``"reference"``
         (the ``reference`` rule's held actions through ``env.step``, reproducible by the agent;
@@ -209,7 +210,7 @@ class TrainConfig:
         if not (self.learning_rate > 0 and 0 < self.gamma <= 1 and 0 < self.tau <= 1 and self.reward_scale > 0):
             raise ConfigError("learning_rate and reward_scale must be > 0, gamma and tau in (0, 1]")
         choices = {
-            "observation": ("paper", "vavlab"),
+            "observation": ("paper", "vavlab", "portable"),
             "demonstrations": ("a2006", "reference"),
             "learning_reward": LEARNING_REWARDS,
             "objective": OBJECTIVES,
@@ -217,6 +218,12 @@ class TrainConfig:
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
+        if self.residual and self.observation == "portable":
+            raise ConfigError(
+                "residual training reads the reference prior from the per-zone Table 3 entries, which the "
+                "'portable' observation aggregates away. Fix: observation='paper' or 'vavlab' with residual, "
+                "or residual=False with 'portable'"
+            )
         if self.n_steps < 1:
             raise ConfigError(f"n_steps must be >= 1, got {self.n_steps}")
         if not self.comfort_weight >= 0:

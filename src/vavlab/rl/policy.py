@@ -38,7 +38,7 @@ from vavlab.control.hybrid import (
 )
 from vavlab.env.building_record import match_building, read_model_record
 from vavlab.env.observation import n_observations as observation_length
-from vavlab.env.observation import observation_vector, variant_of_length
+from vavlab.env.observation import observation_vector, variant_of_length, variant_of_names
 from vavlab.errors import InputError, InputFileError, ModelCompatibilityError
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.residual import ResidualSpec, residual_to_physical
@@ -164,9 +164,14 @@ class DRLController(HybridController):
         match_building(self.building, design, what=what, allow_other_building=self.allow_other_building)
         shape = tuple(self.model.observation_space.shape)
         try:
-            # The observation variant (paper: Table 3; vavlab: + calendar features) is the one
-            # whose length the model was trained on.
-            self.observation_variant = variant_of_length(design, int(shape[0]) if len(shape) == 1 else -1)
+            # The observation variant (paper: Table 3; vavlab: + calendar features; portable: zone
+            # aggregates) is the one the model's record names, else the one of its input length.
+            n_obs = int(shape[0]) if len(shape) == 1 else -1
+            names = self.building.get("observation") if self.building else None
+            if isinstance(names, list) and len(names) == n_obs:
+                self.observation_variant = variant_of_names(design, [str(x) for x in names])
+            else:
+                self.observation_variant = variant_of_length(design, n_obs)
         except ValueError:
             sizes = f"{observation_length(design, 'paper')} or {observation_length(design, 'vavlab')}"
             raise ModelCompatibilityError(
