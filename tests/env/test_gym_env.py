@@ -163,3 +163,17 @@ def test_valve_applied_in_tenths(env):
         # the fan runs through the step, so the mean applied valve is the held, rounded value
         assert info["applied_action"][2] == pytest.approx(expected, abs=1e-12)
         assert info["applied_action"][0] == pytest.approx(8.0)
+
+
+@pytest.mark.slow
+def test_gymnasium_check_env_portable_observation():
+    from gymnasium.utils.env_checker import check_env
+
+    e = AHUSupervisoryEnv(DAY, observation="portable")
+    try:
+        assert e.observation_space.shape == (24,)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*symmetric and normalized.*")
+            check_env(e, skip_render_check=True)
+    finally:
+        e.close()
