@@ -24,6 +24,34 @@ def test_tree_features_of_a_portable_vector():
     assert "mixed_air_temperature [°C]" not in feats and "hour [h]" not in feats
 
 
+def test_rules_fitted_on_portable_decisions_name_the_aggregates():
+    """The analytic teacher's SWT follows the mean zone temperature: a tree on the portable
+    columns finds it as ``zat_minus_setpoint_mean``, and no rule names a zone."""
+    from extract_testutils import ZONES, synthetic_decisions
+
+    from vavlab.env.observation import zone_aggregates
+    from vavlab.extract import action_specs, build_rulebook, fit_trees
+
+    d = synthetic_decisions()
+    tz = d[[f"zat:{z} [°C]" for z in ZONES]].to_numpy()
+    dm = d[[f"vav_damper:{z} [-]" for z in ZONES]].to_numpy()
+    agg = np.array([zone_aggregates(t, m) for t, m in zip(tz, dm)])
+    for k, name in enumerate(PORTABLE_NAMES[4:12]):
+        d[name] = agg[:, k]
+    for name in ("supply_air_flow_fraction [-]", "return_air_temperature [°C]"):
+        d[name] = 0.5 if "fraction" in name else 24.0
+    for k, name in enumerate(PORTABLE_NAMES[21:]):
+        d[name] = float(k + 1)
+    portable = d.drop(columns=[c for c in d.columns if c.startswith(("zat:", "vav_damper:"))])
+    feats = tree_features(portable.columns)
+    assert sorted(feats) == sorted(PORTABLE_FEATURES)  # in the table's column order
+    specs = action_specs(0.2)
+    fits = fit_trees(portable, specs, features=feats, seed=0, depths=(2, 3), leaf_counts=(2, 4, 6))
+    book = build_rulebook({a: f.tree for a, f in fits.items()}, feats, specs, {"observation_variant": "portable"})
+    assert "zat_minus_setpoint_mean [K]" in book.rulesets["swt"].features_used
+    assert set(book.features) <= set(PORTABLE_FEATURES)
+
+
 def _one(name, thr, lo, hi):
     return {
         "range": [lo, hi],

@@ -93,8 +93,9 @@ class AHUSupervisoryEnv(gym.Env):
     work_dir : path, optional
         Folder for the prepared model and EnergyPlus output (default: a temporary folder).
     observation : str
-        Observation variant, ``"paper"`` (Table 3, 25 values) or ``"vavlab"`` (Table 3 and
-        three calendar features, 28 values); see :mod:`vavlab.env.observation`.
+        Observation variant, ``"paper"`` (Table 3, 25 values), ``"vavlab"`` (Table 3 and
+        three calendar features, 28 values) or ``"portable"`` (zone aggregates, 24 values on
+        any building); see :mod:`vavlab.env.observation`.
     actions : str
         Action set, ``"paper"`` (SWT, OA damper, cooling valve) or ``"extended"`` (and the
         zone cooling-setpoint offset [K]); see :mod:`vavlab.control.hybrid`.
