@@ -127,3 +127,33 @@ def test_paper_rules_of_another_building_are_still_refused(tmp_path):
     ctrl = make_controller("rules", rules=tmp_path / "rules.json")
     with pytest.raises(OtherBuildingError, match="allow-other-building"):
         ctrl.reset(sp(["A", "B", "C", "D", "E"], [100.0] * 5, [300.0] * 5), 60.0)
+
+
+def test_portable_drl_model_of_another_building_deploys_and_extracts(tmp_path):
+    """An untrained SAC on the 24-value portable observation (the wiring is under test), recorded
+    as made on a 3-zone building (where 'vavlab' also has 24 values), deployed on the 5-zone small
+    office without --allow-other-building; the extraction reads its decisions as portable."""
+    pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    from vavlab.env.building_record import read_model_record, write_model_record
+    from vavlab.env.run import simulate
+    from vavlab.extract.pipeline import observation_of_deployment
+    from vavlab.rl.policy import drl_controller
+
+    class Shapes(gym.Env):
+        observation_space = gym.spaces.Box(-200.0, 200.0, (24,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+    model = tmp_path / "model.zip"
+    SAC("MlpPolicy", Shapes(), seed=0, policy_kwargs={"net_arch": [16, 16]}).save(model)
+    three = size_plant(["West", "Middle", "East"], [100.0] * 3, [300.0] * 3)
+    write_model_record(model, building_record(three, building="three-zone", observation="portable"))
+    ctrl = drl_controller(model)
+    res = simulate(ctrl, tmp_path / "drl", spec=DAY, controller_inputs={"model": model}, plots=False)
+    assert ctrl.observation_variant == "portable" and res.design.n_zones == 5
+    d = pd.read_parquet(tmp_path / "drl" / "decisions.parquet")
+    assert len(d) == 26 and set(PORTABLE_NAMES) <= set(d.columns)
+    variant, names = observation_of_deployment(d, res.design, read_model_record(model))
+    assert (variant, names) == ("portable", list(PORTABLE_NAMES))
