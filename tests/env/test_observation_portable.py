@@ -9,7 +9,6 @@ SAT requests 3 / 2 / 1 above 3 / 2 / 1 K, a pressure request above 95 % damper).
 from __future__ import annotations
 
 import dataclasses
-import inspect
 
 import numpy as np
 import pytest
@@ -71,9 +70,10 @@ def _named(vec) -> dict[str, float]:
 
 
 def test_thresholds_are_those_of_g36_zone():
-    d = {k: v.default for k, v in inspect.signature(G36Zone.__init__).parameters.items()}
-    assert SAT_REQUEST_THRESHOLDS[:2] == (d["temp_request_3"], d["temp_request_2"])
-    assert PRESSURE_REQUEST_DAMPER == d["damper_request"]
+    # read from a default zone's request blocks (a compiled class has no inspectable defaults)
+    z = G36Zone(1.0, 0.3, 0.01, 0.01)
+    assert SAT_REQUEST_THRESHOLDS[:2] == (z._gt3.t, z._gt2.t)
+    assert PRESSURE_REQUEST_DAMPER == z._dam_gt.t
 
 
 def test_two_zones_by_hand():
