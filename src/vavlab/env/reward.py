@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from vavlab.errors import ConfigError
+from vavlab.kpi.cost import DEMAND_WINDOW_S
 from vavlab.kpi.metrics import J_PER_KWH
 
 #: SAT limits of the reward's SAT violation term (Eq. 2) [°C].
@@ -93,10 +94,6 @@ def operating_reward_terms(ts: pd.DataFrame, setpoint: float = 24.0) -> dict[str
     }
 
 
-#: Length of a demand window [s]: BOPTEST's 15-min peak demand, clock-aligned (:mod:`vavlab.kpi.cost`).
-DEMAND_WINDOW_S = 900.0
-
-
 class MonthlyPeak:
     """Running peak of each calendar month's clock-aligned 15-min average electric demand [kW].
 
@@ -111,7 +108,7 @@ class MonthlyPeak:
     demand charge of the windows it recorded.
     """
 
-    def __init__(self, window_s: float = DEMAND_WINDOW_S) -> None:
+    def __init__(self, window_s: float = float(DEMAND_WINDOW_S)) -> None:
         self.window_s = float(window_s)
         self.peaks: dict[int, float] = {}
         self._window: int | None = None

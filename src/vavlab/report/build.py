@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -38,6 +39,8 @@ import pandas as pd
 from vavlab.errors import InputFileError
 from vavlab.io.layout import CHILLER_STAGE, CHILLER_TABLE, CONTROLLER_FOLDERS, REPORT_STAGE, SEED_CONTROLLERS
 from vavlab.io.results import run_metadata, write_csv_atomic, write_text_atomic
+from vavlab.kpi.comfort import REFERENCE_ROW
+from vavlab.kpi.cost import hourly_prices
 from vavlab.kpi.metrics import energy_kwh
 from vavlab.kpi.spread import MIN_SEEDS_FOR_CI, spread
 from vavlab.report import figures as F
@@ -45,6 +48,8 @@ from vavlab.report.discussion import Discussion, discuss
 from vavlab.report.heldout import (
     HeldOut,
     best_learned,
+    cost_day_trials,
+    cost_table,
     extended_best,
     heldout_table,
     learned_rows,
@@ -65,6 +70,7 @@ from vavlab.report.render import render_html, render_markdown
 from vavlab.report.render import slug as slug
 from vavlab.report.render import wrap_tables as wrap_tables
 from vavlab.report.sections import (
+    COST_DAY_FIGURE,
     FIGURES,
     OFFSET_FIGURE,
     ReportParts,
@@ -73,6 +79,7 @@ from vavlab.report.sections import (
     seeds_note,
 )
 from vavlab.report.tables import LABELS, headline, table4, table5, table6, to_markdown
+from vavlab.spec import CostSettings
 
 
 @dataclass
@@ -459,6 +466,7 @@ TABLE_DIGITS = {
     "heldout_seeds": 1,
     "paper_vs_extended": 1,
     "offset_profile": 2,
+    "heldout_cost": 2,
     "chillers": 1,
 }
 
@@ -531,6 +539,9 @@ def _heldout_tables(held: HeldOut, tables: dict[str, pd.DataFrame]) -> pd.DataFr
     profile = offset_profile(held)
     if profile is not None:
         tables["offset_profile"] = offset_profile_table(profile, periods=held.test_periods)
+    costs = cost_table(held)
+    if costs is not None:
+        tables["heldout_cost"] = costs
     return profile
 
 
@@ -572,6 +583,8 @@ def _figures(inp: _Inputs, profile: pd.DataFrame | None) -> dict[str, Path]:
             fig_dir / OFFSET_FIGURE[0],
             periods=inp.held.test_periods,
         )
+    if inp.held is not None:
+        figs.update(_cost_day_figures(inp.held, fig_dir))
     pair: dict[str, Any] = {k: series[k] for k in ("drl", "rules") if k in series}
     if pair:
         figs["fig16"] = F.plot_sat_flow_swt(pair, labels, fig_dir / FIGURES["fig16"][0])
@@ -580,6 +593,31 @@ def _figures(inp: _Inputs, profile: pd.DataFrame | None) -> dict[str, Path]:
     for path in figs.values():
         if not _png(path):
             raise RuntimeError(f"figure {path} is not a PNG file")
+    return figs
+
+
+def _cost_day_figures(held: HeldOut, fig_dir: Path) -> dict[str, Path]:
+    """Per priced test period, the day of G36's largest 15-min demand (the day that sets its demand
+    charge): price, zone temperatures, offset and demand of G36, the tuned rule and each learned
+    row's median-cost seed (:func:`vavlab.report.figures.plot_cost_day`); {} without cost KPIs."""
+    figs: dict[str, Path] = {}
+    for period in held.test_periods:
+        runs = cost_day_trials(held, period)
+        if row_label(REFERENCE_ROW) not in runs or len(runs) < 2:
+            continue
+        loaded = {label: load_run(folder, label) for label, folder in runs.items()}
+        g36 = loaded[row_label(REFERENCE_ROW)]
+        cost = CostSettings.from_dict(g36.metadata.get("run_spec", {}).get("cost") or {})
+        day = F.peak_demand_day(g36.timeseries)
+        safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", period)
+        figs[f"cost_day:{period}"] = F.plot_cost_day(
+            {label: run.timeseries for label, run in loaded.items()},
+            hourly_prices(cost.price),
+            day,
+            fig_dir / COST_DAY_FIGURE[0].format(period=safe),
+            demand_charge=cost.demand_charge_usd_per_kw,
+            title=f"{period}, {day:%m-%d} (G36's peak-demand day): price, zone air, zone offset, 15-min demand",
+        )
     return figs
 
 

@@ -21,7 +21,9 @@ import pandas as pd  # noqa: E402
 from vavlab.control.hybrid import SWT_RANGE  # noqa: E402
 from vavlab.env.plots import _save, _shade_occupied, first_full_week  # noqa: E402
 from vavlab.env.reward import SAT_LIMITS  # noqa: E402
+from vavlab.errors import InputError  # noqa: E402
 from vavlab.kpi import COMFORT_BAND  # noqa: E402
+from vavlab.kpi.cost import demand_15min_kw, record_prices  # noqa: E402
 from vavlab.kpi.metrics import cop_30min, record_energy_kwh  # noqa: E402
 
 #: Fixed colour per controller, so every figure reads the same way.
@@ -330,4 +332,75 @@ def plot_offset_profile(
     axes[0][0].set_ylabel("Applied zone offset [K]")
     axes[0][0].legend(fontsize=8, loc="best")
     fig.suptitle(title or "Zone cooling-setpoint offset by hour: mean over seeds, band = min–max of the seeds", y=1.04)
+    return _save(fig, path)
+
+
+def peak_demand_day(ts: pd.DataFrame) -> pd.Timestamp:
+    """Midnight of the day holding the run's largest clock-aligned 15-min electric demand
+    (:func:`vavlab.kpi.cost.demand_15min_kw`, fan + chiller): the window that sets the demand charge."""
+    demand = demand_15min_kw(ts)
+    if demand.empty:
+        raise InputError("the time series has no recorded electric demand (no fan or chiller power records)")
+    return pd.Timestamp(demand.idxmax()).normalize()
+
+
+def plot_cost_day(
+    runs: Mapping[str, pd.DataFrame],
+    prices: pd.Series,
+    day: pd.Timestamp,
+    path: str | Path,
+    *,
+    demand_charge: float = 0.0,
+    title: str = "",
+) -> Path:
+    """One day under a price: the price, the zone temperatures, the zone offset and the electric demand.
+
+    Four panels over the hours of ``day`` (midnight to midnight), one line per run of ``runs``
+    (label → time series of the same period):
+
+    1. the price of each clock hour [$/kWh] (``prices``: by hour of the year, as
+       :func:`vavlab.kpi.cost.hourly_prices` gives it; the first run's records);
+    2. the mean zone air temperature over the zones [°C] (the band's limits dotted);
+    3. the zone cooling-setpoint offset applied (``ctrl:applied_zone_offset``; 0 for a run
+       without the column, such as G36) [K];
+    4. the clock-aligned 15-min electric demand (fan + chiller) [kW], with each run's peak over
+       its whole period dashed (the monthly demand charge is ``demand_charge`` [$/kW] times it).
+    """
+    start = pd.Timestamp(day).normalize()
+    end = start + pd.Timedelta(days=1)
+    fig, axes = plt.subplots(4, 1, figsize=(9.5, 10.5), sharex=True)
+    for k, (label, ts) in enumerate(runs.items()):
+        d = ts[(ts.index > start) & (ts.index <= end)]
+        if d.empty:
+            continue
+        x = (d.index - start).total_seconds() / 3600.0
+        color = f"C{k}"
+        if k == 0:
+            price = record_prices(d, prices)
+            axes[0].step(x, price, where="post", color="0.2")
+        zat = d[[c for c in d.columns if c.startswith("zat:")]].mean(axis=1)
+        axes[1].plot(x, zat, color=color, label=label)
+        offset = d["ctrl:applied_zone_offset"] if "ctrl:applied_zone_offset" in d.columns else pd.Series(0.0, d.index)
+        axes[2].plot(x, offset.to_numpy(dtype=float), color=color, label=label)
+        demand = demand_15min_kw(ts)
+        peak = float(demand.max())
+        dd = demand[(demand.index >= start) & (demand.index < end)]
+        xd = (dd.index - start).total_seconds() / 3600.0
+        axes[3].step(xd, dd.to_numpy(), where="post", color=color, label=f"{label}: period peak {peak:.2f} kW")
+        axes[3].axhline(peak, color=color, ls="--", lw=1)
+    for bound in COMFORT_BAND:
+        axes[1].axhline(bound, color="0.5", ls=":", lw=1)
+    axes[0].set_ylabel("Price [$/kWh]")
+    axes[1].set_ylabel("Mean zone air [°C]")
+    axes[2].set_ylabel("Zone offset [K]")
+    axes[3].set_ylabel("15-min demand [kW]")
+    axes[3].set_xlabel(f"Hour of {start:%m-%d}")
+    axes[3].set_xticks(range(0, 25, 2))
+    for a in axes:
+        a.grid(alpha=0.3)
+    axes[1].legend(fontsize=8, loc="best")
+    axes[3].legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=1)
+    charge = f", demand charge {demand_charge:g} $/kW" if demand_charge else ""
+    fig.suptitle(title or f"{start:%m-%d}: price, zone temperature, offset and electric demand{charge}")
+    fig.tight_layout()
     return _save(fig, path)

@@ -40,6 +40,7 @@ from vavlab.control.schedule import StudySchedule
 from vavlab.errors import ConfigError, InputFileError
 from vavlab.io import layout
 from vavlab.kpi.comfort import REFERENCE_ROW, ComfortBounds
+from vavlab.kpi.cost import COST_KPIS
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 
 #: Columns of summary.parquet the report reads (written by vavlab.protocol.summary).
@@ -119,16 +120,16 @@ def load_heldout(folder: str | Path, *, required: bool = False) -> HeldOut | Non
                 f"{d / 'protocol.json'} is not readable JSON ({exc}). Fix: rerun `vavlab protocol` into {d}"
             ) from None
     if trials is not None:
-        trials = _with_humidity(trials, layout.trials_dir(d))
+        trials = _with_trial_kpis(trials, layout.trials_dir(d), (*HUMIDITY_KPIS, *COST_KPIS))
         summary = _summary_humidity(summary, trials)
     return HeldOut(d, summary, trials, protocol)
 
 
-def _with_humidity(trials: pd.DataFrame, trials_dir: Path) -> pd.DataFrame:
-    """protocol.parquet with the humidity KPIs: as written, else (an older protocol) from each done
-    trial's ``sim/kpis.json`` where there, else NaN."""
+def _with_trial_kpis(trials: pd.DataFrame, trials_dir: Path, keys: Sequence[str]) -> pd.DataFrame:
+    """protocol.parquet with the KPIs ``keys`` (humidity, cost): as written, else (a protocol that
+    does not tabulate them) from each done trial's ``sim/kpis.json`` where there, else NaN."""
     out = trials.copy()
-    missing = [k for k in HUMIDITY_KPIS if k not in out.columns]
+    missing = [k for k in keys if k not in out.columns]
     for k in missing:
         out[k] = math.nan
     if not missing or "trial_id" not in out.columns:
@@ -695,5 +696,104 @@ def extended_best(held: HeldOut) -> list[dict[str, Any]]:
                     else math.nan
                 ),
             }
+        )
+    return out
+
+
+#: The protocol's row of the tuned rule (``--baseline search:params=...``), the rule row the cost
+#: targets compare the learned rows with.
+SEARCH_ROW = "search"
+
+
+def _cost_trials(held: HeldOut) -> pd.DataFrame | None:
+    """The done test and baseline trials on the test periods that have a ``cost_total`` (None: none)."""
+    t = held.trials
+    if t is None or "cost_total" not in t.columns:
+        return None
+    done = t[(t["status"] == "done") & t["kind"].isin(["test", "baseline"]) & (t["period"] != "validation")]
+    done = done[np.isfinite(done["cost_total"].to_numpy(dtype=float))]
+    return None if done.empty else done
+
+
+def _median_cost(sel: pd.DataFrame, row: str) -> float:
+    vals = sel.loc[sel["row"] == row, "cost_total"].to_numpy(dtype=float)
+    return float(np.median(vals)) if vals.size else math.nan
+
+
+def _pct(value: float, reference: float) -> str:
+    if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0:
+        return "–"
+    return f"{100.0 * (value - reference) / reference:+.1f}"
+
+
+def cost_table(held: HeldOut) -> pd.DataFrame | None:
+    """One row per controller row and test period under the protocol's price (None: no trial was priced).
+
+    Columns: ``period``, ``controller``, ``seeds`` (learned: seeds with results), ``cost median
+    [min–max] [$]`` (``cost_total``: energy cost + demand charge; learned: median and range over the
+    seeds), ``energy / demand [$]`` (medians of ``cost_energy`` and ``cost_demand``), ``peak [kW]``
+    (median of ``peak_demand_kW``, the largest clock-aligned 15-min electric demand), ``vs G36 [%]``
+    and ``vs search [%]`` (the median cost against G36's and the tuned rule's on the same period),
+    ``in bounds`` (seeds, or the baseline run, within the protocol's comfort bounds). The costs are
+    read from protocol.parquet, else from each trial's ``sim/kpis.json``.
+    """
+    done = _cost_trials(held)
+    if done is None:
+        return None
+    bounds = _comfort(held)
+    rows = []
+    for period in held.test_periods:
+        sel = done[done["period"] == period]
+        if sel.empty:
+            continue
+        g36, search = _median_cost(sel, REFERENCE_ROW), _median_cost(sel, SEARCH_ROW)
+        order = [r for r in held.summary.loc[held.summary["period"] == period, "row"] if (sel["row"] == r).any()]
+        for row in dict.fromkeys([*order, *sel["row"]]):
+            r = sel[sel["row"] == row]
+            learned = bool((r["kind"] == "test").any())
+            cost = r["cost_total"].to_numpy(dtype=float)
+            med = float(np.median(cost))
+            spread = f" [{cost.min():.2f}–{cost.max():.2f}]" if learned and cost.size > 1 else ""
+            ok = sum(bounds.met(_num(z), _num(d)) for z, d in zip(r["zat_violation_degC"], r["tdis_Kh_per_zone"]))
+            rows.append(
+                {
+                    "period": period,
+                    "controller": row_label(str(row)),
+                    "seeds": int(cost.size) if learned else "–",
+                    "cost median [min–max] [$]": f"{med:.2f}{spread}",
+                    "energy / demand [$]": (
+                        f"{np.median(r['cost_energy'].to_numpy(dtype=float)):.2f} / "
+                        f"{np.median(r['cost_demand'].to_numpy(dtype=float)):.2f}"
+                    ),
+                    "peak [kW]": _f(float(np.median(r["peak_demand_kW"].to_numpy(dtype=float))), 2),
+                    "vs G36 [%]": _pct(med, g36) if row != REFERENCE_ROW else "–",
+                    "vs search [%]": _pct(med, search) if row != SEARCH_ROW else "–",
+                    "in bounds": f"{ok}/{int(cost.size)}",
+                }
+            )
+    return pd.DataFrame(rows) if rows else None
+
+
+def cost_day_trials(held: HeldOut, period: str) -> dict[str, Path]:
+    """The runs the one-day cost figure shows on test period ``period``: label → the trial's ``sim`` folder.
+
+    G36, the tuned rule (``search``) where the protocol ran it, and for each learned row its
+    median-cost seed (of an even count, the lower of the two middle seeds), labelled with the seed.
+    """
+    done = _cost_trials(held)
+    out: dict[str, Path] = {}
+    if done is None:
+        return out
+    sel = done[done["period"] == period]
+    folder = layout.trials_dir(held.folder)
+    for row in (REFERENCE_ROW, SEARCH_ROW):
+        r = sel[(sel["row"] == row) & (sel["kind"] == "baseline")]
+        if not r.empty:
+            out[row_label(row)] = folder / str(r.iloc[0]["trial_id"]) / layout.SIM_DIR
+    for row in dict.fromkeys(sel.loc[sel["kind"] == "test", "row"]):
+        r = sel[(sel["row"] == row) & (sel["kind"] == "test")].sort_values(["cost_total", "seed"], kind="stable")
+        pick = r.iloc[(len(r) - 1) // 2]
+        out[f"{row_label(str(row))} (seed {int(pick['seed'])}, median cost)"] = (
+            folder / str(pick["trial_id"]) / layout.SIM_DIR
         )
     return out

@@ -45,6 +45,14 @@ FIGURES = {
 
 
 #: The held-out section's figure of the zone offset by hour.
+#: File name pattern and caption of the one-day cost figure per priced test period.
+COST_DAY_FIGURE = (
+    "heldout_cost_day_{period}.png",
+    "One day of the test period (G36's peak-demand day, which sets its demand charge): the hourly price, the "
+    "mean zone air temperature (dotted: the 23–25 °C band), the zone offset applied and the clock-aligned "
+    "15-min electric demand (dashed: each run's peak over the period) of G36, the tuned rule and each learned "
+    "row's median-cost seed.",
+)
 OFFSET_FIGURE = (
     "heldout_zone_offset_by_hour.png",
     "Zone cooling-setpoint offset applied by hour of the occupied day per extended learned row and test "
@@ -373,4 +381,20 @@ def heldout_blocks(
         ]
         if figs and "offset_profile" in figs:
             out.append(Block("figure", OFFSET_FIGURE[1], path=Path(figs["offset_profile"])))
+    if "heldout_cost" in tables:
+        out += [
+            Block("heading", "Cost and peak demand"),
+            Block(
+                "text",
+                "Under the protocol's price and demand charge: cost = energy cost + demand charge on the month's "
+                "largest clock-aligned 15-min electric demand [$] (learned: median [lowest–highest seed]; "
+                "baselines: one run); energy / demand: the two parts (medians); peak: the largest 15-min "
+                "demand [kW]; vs G36, vs search: change of the median cost from G36's and from the tuned "
+                "rule's on the same period [%]; in bounds: runs within the comfort bounds.",
+            ),
+            Block("table", frame=tables["heldout_cost"], digits=2),
+        ]
+        for key, path in (figs or {}).items():
+            if key.startswith("cost_day:"):
+                out.append(Block("figure", f"{key.split(':', 1)[1]}: {COST_DAY_FIGURE[1]}", path=Path(path)))
     return out
