@@ -431,6 +431,7 @@ def tune_search(
     objective: str = "energy",
     family: str = "default",
     hindsight: bool = False,
+    start_from: str | Path | None = None,
 ) -> SearchResult:
     """Tune the search rule by CMA-ES on ``spec``'s period and write ``out_dir`` (see the module doc).
 
@@ -468,6 +469,12 @@ def tune_search(
     hindsight : bool
         Tune on ``spec``'s period as a hindsight bound (the test period itself; see the module
         doc): ``search.json`` is labelled so and refused as a controller. ``spec`` is then required.
+    start_from : path, optional
+        A ``search.json`` of the same family whose parameters are the start point (the first
+        generation's mean, evaluated as its first member) in place of the family's default: a
+        hindsight search started at the rule tuned on the validation period can only end at or
+        below that rule's objective on the test period. A precool start keeps this run's peak
+        window (that of ``spec.cost.price``).
 
     Raises
     ------
@@ -489,6 +496,20 @@ def tune_search(
     if cls is PrecoolRuleSettings:
         window = peak_window(spec.cost.price)  # ConfigError for a price without a daily window
         start_point = PrecoolRuleSettings(peak_window=window)
+    if start_from is not None:
+        from dataclasses import replace
+
+        from vavlab.control.search import read_search_file
+
+        found = read_search_file(start_from)  # ConfigError: missing, unreadable, out of bounds, a bound
+        if type(found.settings) is not cls:
+            raise ConfigError(
+                f"the start point {start_from} is of the {found.family} family, this search of the "
+                f"{cls.FAMILY} family. Fix: a search.json of `vavlab search --family {cls.FAMILY}`"
+            )
+        start_point = found.settings
+        if isinstance(start_point, PrecoolRuleSettings):
+            start_point = replace(start_point, peak_window=window)
     settings = SearchSettings(
         popsize=popsize,
         sigma0=sigma0,

@@ -80,7 +80,8 @@ def _protocol(folder):
         }
         (sim / "kpis.json").write_text(json.dumps(kpis))
         cost_spec = {"price": "dynamic", "demand_charge_usd_per_kw": 10.0, "emission_factor_kg_per_kwh": 0.341}
-        (sim / "metadata.json").write_text(json.dumps({"run_spec": {"start": "08-01", "end": "08-02", "cost": cost_spec}}))
+        meta = {"run_spec": {"start": "08-01", "end": "08-02", "cost": cost_spec}}
+        (sim / "metadata.json").write_text(json.dumps(meta))
         # G36's peak lies on the second day; the others' on the first
         _series(cost / 20.0, 2 if row == "g36" else 1).to_parquet(sim / "timeseries.parquet")
 

@@ -39,6 +39,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="tune on the TEST period given by --start/--end (required) as a hindsight bound: an upper bound "
         "on what any policy of the family reaches there, labelled so, not a controller",
     )
+    p.add_argument(
+        "--start-from",
+        default=None,
+        metavar="SEARCH_JSON",
+        help="start CMA-ES at the parameters of this search.json (same family; default: the family's own "
+        "start), e.g. a hindsight search from the rule tuned on June",
+    )
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
     p.add_argument("--budget", type=int, default=48, help="evaluations at most, in whole generations (default 48)")
@@ -91,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
             objective=args.objective,
             family=args.family,
             hindsight=args.hindsight,
+            start_from=args.start_from,
         )
     except KeyboardInterrupt:
         return interrupted("search", "evaluations done", args.out)
