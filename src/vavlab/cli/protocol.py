@@ -17,6 +17,12 @@ from vavlab.cli.common import (
 from vavlab.errors import ConfigError
 from vavlab.spec import RunSpec
 
+#: The form of a test cell on the command line (``--test``).
+TEST_FORM = "NAME=MM-DD..MM-DD[@EPW][,weather=EPW][,building=IDF]"
+_TEST_EXAMPLE = (
+    "--test tampa_5zone=07-01..07-31,weather=USA_FL_Tampa.Intl.AP.722110_TMY3.epw,building=5ZoneAirCooled.idf"
+)
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Add ``vavlab protocol`` to ``subparsers``."""
@@ -76,10 +82,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--test",
         action="append",
         default=None,
-        metavar="NAME=MM-DD..MM-DD[@EPW]",
-        help="a test period (repeat for several; replaces the default july, august and tampa_july), with its "
-        "own weather file after @, e.g. january=01-01..01-31 or tampa_jan=01-01..01-31@"
-        "USA_FL_Tampa.Intl.AP.722110_TMY3.epw",
+        metavar=TEST_FORM,
+        help="a test cell: period, weather and building (repeat for several; replaces the default july, "
+        "august and tampa_july), with its own weather file after @ or as weather=, its own building "
+        "(EnergyPlus model; default the generated small office) as building=, e.g. january=01-01..01-31, "
+        "tampa_jan=01-01..01-31@USA_FL_Tampa.Intl.AP.722110_TMY3.epw or "
+        "tampa_5zone=07-01..07-31,weather=USA_FL_Tampa.Intl.AP.722110_TMY3.epw,building=5ZoneAirCooled.idf; "
+        "every baseline and learned row runs on every cell, cells.csv and cells.png give the change vs G36 "
+        "per cell",
     )
     p.add_argument(
         "--quick",
@@ -124,14 +134,36 @@ def parse_baseline(
 
 
 def parse_test_period(text: str) -> tuple[str, RunSpec]:
-    """``"january=01-01..01-31"`` -> ("january", its RunSpec); ``"x=01-01..01-31@file.epw"`` with
-    that weather file (ConfigError otherwise)."""
+    """A test cell, its period, weather and building: ``"january=01-01..01-31"`` -> ("january",
+    its RunSpec); ``"x=01-01..01-31@file.epw"`` with that weather file; ``",weather=EPW"`` and
+    ``",building=IDF"`` after the period give the weather and the building (EnergyPlus model;
+    without it the generated small office). ConfigError naming the form otherwise."""
     name, eq, rest = str(text).partition("=")
-    period, at, weather = rest.partition("@")
-    if not eq or not name.strip() or not period.strip() or (at and not weather.strip()):
-        raise ConfigError(f"--test {text!r} is not NAME=MM-DD..MM-DD[@EPW]. Fix: e.g. --test january=01-01..01-31")
+    head, *items = rest.split(",")
+    period, at, weather = head.partition("@")
+    bad_name = not name.strip() or "," in name or "@" in name
+    if not eq or bad_name or not period.strip() or (at and not weather.strip()):
+        raise ConfigError(f"--test {text!r} is not {TEST_FORM}. Fix: e.g. --test january=01-01..01-31")
+    if "@" in weather:
+        raise ConfigError(
+            f"--test {text!r} gives more than one file after @ (only the weather goes there). "
+            f"Fix: the building as ,building=IDF, e.g. {_TEST_EXAMPLE}"
+        )
+    files: dict[str, str] = {"weather": weather.strip()} if at else {}
+    for item in items:
+        key, is_kv, value = item.partition("=")
+        key = key.strip()
+        if key not in ("weather", "building") or not is_kv:
+            raise ConfigError(
+                f"--test {text!r}: {item.strip()!r} is not weather=EPW or building=IDF. Fix: e.g. {_TEST_EXAMPLE}"
+            )
+        if not value.strip():
+            raise ConfigError(f"--test {text!r}: {key}= names no file. Fix: e.g. {_TEST_EXAMPLE}")
+        if key in files:
+            raise ConfigError(f"--test {text!r} gives the {key} twice. Fix: give it once")
+        files[key] = value.strip()
     try:
-        spec = RunSpec(weather=weather.strip() or None).with_period(period.strip())
+        spec = RunSpec(weather=files.get("weather"), building=files.get("building")).with_period(period.strip())
     except ConfigError as exc:
         raise ConfigError(f"--test {name.strip()}: {exc}") from None
     return name.strip(), spec

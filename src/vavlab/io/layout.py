@@ -11,7 +11,8 @@ in the study folder itself; with several, seed ``s``'s are in ``seeds/<s>/<stage
 controller's ``simulate`` outputs.
 
 A **sweep or protocol folder** (``vavlab sweep``, ``vavlab protocol``): ``sweep.json`` and
-``trials.parquet``, or ``protocol.json``, ``selection.json`` and ``protocol.parquet``;
+``trials.parquet``, or ``protocol.json``, ``selection.json``, ``protocol.parquet`` and the
+per-cell ``cells.parquet``, ``cells.csv`` and ``cells.png``;
 ``summary.parquet`` and ``summary.md``; ``trials/<trial_id>/`` per trial (:func:`trial_dir`):
 ``trial.json`` (its inputs), the run's outputs (``sim/`` of a deployment, ``train/`` of a
 training run), ``STARTED.json``, then ``DONE.json`` (complete) or ``FAILED.json`` (the error and
@@ -51,6 +52,10 @@ SWEEP_TABLE = "trials.parquet"
 PROTOCOL_FILE = "protocol.json"
 PROTOCOL_TABLE = "protocol.parquet"
 SELECTION_FILE = "selection.json"
+#: A protocol folder's per-cell results (cell × row × seed, against G36 on the cell) and their heat map.
+CELLS_TABLE = "cells.parquet"
+CELLS_CSV = "cells.csv"
+CELLS_HEATMAP = "cells.png"
 
 #: Folder of the per-seed stages of a study with several seeds.
 SEEDS_DIR = "seeds"

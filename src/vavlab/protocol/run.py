@@ -31,7 +31,17 @@ seed included), the same for every row, so the days are paired across controller
 Layout of ``out_dir``: ``protocol.json`` (the settings, the training and baseline trials),
 ``trials/`` (trials of earlier runs with other settings stay there, unused),
 ``selection.json``, ``protocol.parquet`` (one row per trial), ``summary.parquet``,
-``summary.md``.
+``cells.parquet``/``cells.csv`` (per test cell, row and seed against G36 on the cell) and the
+heat map ``cells.png`` (:mod:`vavlab.protocol.cells`), ``summary.md``.
+
+A test period is a **cell**: its RunSpec's period, weather and building (None: the generated
+small office). Every baseline and the selected checkpoint of every learned row run on every
+cell with the cell's building; a model of the ``"portable"`` observation reads no zone by name
+and runs on any building, a model of zone-specific observations on a building with other
+zones fails its test trial with the :class:`vavlab.env.building_record.OtherBuildingError` of
+:func:`vavlab.env.building_record.match_building` (recorded, the other trials go on).
+Periods overlap when they share the weather and the building (:func:`place`: file digests)
+and some days.
 """
 
 from __future__ import annotations
@@ -315,8 +325,26 @@ def _resolved(spec: RunSpec, what: str, weathers: dict[str | None, Any]) -> RunS
     return out
 
 
+#: The building of a spec without one: the generated DOE small office.
+SMALL_OFFICE = "small office"
+
+
+def place(spec: RunSpec) -> tuple[str, str]:
+    """The weather and the building of ``spec`` (of resolved paths) as file identities: their
+    SHA-256 digests (two copies of a file are the same place); no weather is EnergyPlus's
+    Chicago O'Hare TMY3 file (its digest), no building the generated small office."""
+    from vavlab.energyplus.install import default_weather_path
+    from vavlab.io.stages import file_digest
+
+    weather = spec.weather if spec.weather is not None else default_weather_path()
+    weather_id = file_digest(weather) if Path(weather).is_file() else str(weather)
+    building_id = file_digest(spec.building) if spec.building is not None else SMALL_OFFICE
+    return weather_id, building_id
+
+
 def _same_place(a: RunSpec, b: RunSpec) -> bool:
-    return a.weather == b.weather and a.building == b.building
+    """Same weather and same building (:func:`place`)."""
+    return place(a) == place(b)
 
 
 def _overlap(a: RunSpec, b: RunSpec) -> bool:

@@ -9,8 +9,12 @@ protocol writes the same summary as an uninterrupted one):
 - ``summary.parquet``: per row (preset or baseline) and period (``validation``: the selected
   checkpoints' validation runs, then every test period) the statistics of
   :func:`period_statistics`;
+- ``cells.parquet``, ``cells.csv``: per test cell (:mod:`vavlab.protocol.cells`), row and seed the
+  energy, cost, comfort and the change against G36 on the same cell; ``cells.png`` the heat map of
+  that change, rows × cells;
 - ``summary.md``: energy and comfort per row and period, humidity, the paired daily differences and
-  the G36 → search gap captured, every seed, the failures.
+  the G36 → search gap captured, the change against G36 per cell (median and worst cell), every
+  seed, the failures.
 """
 
 from __future__ import annotations
@@ -23,10 +27,18 @@ import numpy as np
 import pandas as pd
 
 from vavlab.io import layout
-from vavlab.io.results import write_parquet_atomic, write_text_atomic
+from vavlab.io.results import atomic_path, write_csv_atomic, write_parquet_atomic, write_text_atomic
 from vavlab.kpi.comfort import ComfortBounds
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 from vavlab.kpi.spread import CONFIDENCE, N_RESAMPLES
+from vavlab.protocol.cells import (
+    cell_markdown,
+    cell_statistics,
+    cell_table,
+    heatmap_matrix,
+    plot_cell_heatmap,
+    row_statistics,
+)
 from vavlab.protocol.stats import (
     MIN_VALUES_FOR_CI,
     gap_captured,
@@ -34,6 +46,7 @@ from vavlab.protocol.stats import (
     seed_statistics,
 )
 from vavlab.protocol.trials import ProtocolTrial, completed, failure
+from vavlab.spec import RunSpec
 
 if TYPE_CHECKING:
     from vavlab.protocol.run import _Plan
@@ -51,6 +64,7 @@ KPIS = (
     "tdis_Kh_per_zone",
     "ventilation_deficit_share",
     *HUMIDITY_KPIS,
+    "cost_total",
 )
 #: Short names of the KPIs with statistics in summary.parquet.
 STAT_KPIS = {"energy": "energy_total_kWh", "zat": "zat_violation_degC", "tdis": "tdis_Kh_per_zone"}
@@ -78,6 +92,7 @@ def trial_table(
             "start": trial.spec.start,
             "end": trial.spec.end,
             "weather": Path(trial.spec.weather).stem if trial.spec.weather else "default",
+            "building": Path(trial.spec.building).stem if trial.spec.building else "default",
             "seed": trial.seed,
             "checkpoint": trial.checkpoint,
             "selected": trial.kind == "validation" and (trial.source, trial.checkpoint) in chosen,
@@ -270,13 +285,24 @@ def _diff_cell(rec: pd.Series) -> str:
     return text
 
 
-def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Mapping[str, Any]) -> str:
-    """summary.md: the settings, the two tables per row and period, every seed, the failures."""
-    periods = ["validation", *p.tests]
+def where(spec: RunSpec) -> str:
+    """``"MM-DD..MM-DD, weather[, building]"`` of a period (the building named where it is not the
+    generated small office)."""
+    wx = Path(spec.weather).stem if spec.weather else "Chicago O'Hare TMY3"
+    building = f", {Path(spec.building).stem}" if spec.building else ""
+    return f"{spec.start}..{spec.end}, {wx}{building}"
 
-    def where(spec) -> str:
-        wx = Path(spec.weather).stem if spec.weather else "Chicago O'Hare TMY3"
-        return f"{spec.start}..{spec.end}, {wx}"
+
+def markdown(
+    p: _Plan,
+    table: pd.DataFrame,
+    summary: pd.DataFrame,
+    selection: Mapping[str, Any],
+    cell_lines: Sequence[str] = (),
+) -> str:
+    """summary.md: the settings, the tables per row and period, the cells against G36
+    (``cell_lines``, :func:`vavlab.protocol.cells.cell_markdown`), every seed, the failures."""
+    periods = ["validation", *p.tests]
 
     counts = table["status"].value_counts()
     c = p.comfort
@@ -356,6 +382,8 @@ def markdown(p: _Plan, table: pd.DataFrame, summary: pd.DataFrame, selection: Ma
             continue
         by_period = grp.set_index("period")
         lines.append("| " + " | ".join([row, *(_diff_cell(by_period.loc[q]) for q in periods)]) + " |")
+    if cell_lines:
+        lines += ["", *cell_lines]
     lines += ["", "## Every seed", "", "Energy [kWh] / ZAT violation [°C·h] / tdis [K·h/zone] of each seed.", ""]
     seed_header = ["preset", "seed", "checkpoint", *periods]
     lines += ["| " + " | ".join(seed_header) + " |", "|" + "---|" * len(seed_header)]
@@ -395,7 +423,8 @@ def write_outputs(
     selection: Mapping[str, Any],
     trials_dir: Path,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Write protocol.parquet, summary.parquet and summary.md into ``out``; returns (table, summary)."""
+    """Write protocol.parquet, summary.parquet, the cells (cells.parquet, cells.csv, cells.png) and
+    summary.md into ``out``; returns (table, summary)."""
     table, daily = trial_table(trials, blocked, selection, trials_dir)
     table = add_paired(table, daily, "g36")
     summary = summary_table(
@@ -408,5 +437,33 @@ def write_outputs(
     )
     write_parquet_atomic(out / layout.PROTOCOL_TABLE, table)
     write_parquet_atomic(out / layout.SUMMARY_TABLE, summary)
-    write_text_atomic(out / layout.SUMMARY_MD, markdown(p, table, summary, selection))
+    write_text_atomic(out / layout.SUMMARY_MD, markdown(p, table, summary, selection, write_cells(out, p, table)))
     return table, summary
+
+
+def write_cells(out: Path, p: _Plan, table: pd.DataFrame) -> list[str]:
+    """Write the per-cell table (cells.parquet, cells.csv) and the heat map (cells.png, when a row
+    has a result on a cell) into ``out``; the lines of summary.md's per-cell section."""
+    cells = list(p.tests)
+    baselines = [b.row for b in p.baselines]
+    frame = cell_table(table, cells=cells, presets=p.presets, baselines=baselines)
+    write_parquet_atomic(out / layout.CELLS_TABLE, frame)
+    write_csv_atomic(out / layout.CELLS_CSV, frame, index=False)
+    per_cell = cell_statistics(frame, comfort=p.comfort)
+    per_row = row_statistics(per_cell)
+    matrix = heatmap_matrix(per_cell, cells=cells)
+    heatmap: str | None = None
+    if matrix.size and np.isfinite(matrix.to_numpy(dtype=float)).any():
+        with atomic_path(out / layout.CELLS_HEATMAP) as tmp:
+            plot_cell_heatmap(matrix, tmp, title="Energy change against G36 per test cell")
+        heatmap = layout.CELLS_HEATMAP
+    else:
+        (out / layout.CELLS_HEATMAP).unlink(missing_ok=True)  # no result on any cell: no stale map
+    return cell_markdown(
+        per_cell,
+        per_row,
+        cells=cells,
+        where={c: where(p.tests[c]) for c in cells},
+        comfort=p.comfort,
+        heatmap=heatmap,
+    )
