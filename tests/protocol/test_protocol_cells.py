@@ -284,3 +284,119 @@ def test_cell_markdown_marks_missing_results():
         heatmap=None,
     )
     assert "| L | +2.0 % (2/3) | – | +2.0 % | a (+2.0 %) |" in lines
+
+
+# --- a cell's building reaches every trial; a learned model on another building -----------
+
+
+def test_every_row_runs_on_the_cells_building(tmp_path):
+    from vavlab.io.stages import file_digest
+    from vavlab.protocol.run import baseline_trials, deployment_trial, train_trials
+
+    a = _idf(tmp_path / "a.idf", "Version,24.1;\n")
+    p = plan(
+        presets=("vavlab",),
+        seeds=(0,),
+        tests={"a": RunSpec(start="08-01", end="08-02", building=a), "office": RunSpec(start="08-01", end="08-02")},
+        baselines=("g36", "a2006"),
+    )
+    bases = [t for t in baseline_trials(p) if t.period == "a"]
+    assert len(bases) == 2 and {t.spec.building for t in bases} == {a}
+    assert {t.digests["building"] for t in bases} == {file_digest(a)}
+    (train,) = train_trials(p)
+    assert train.spec.building is None  # the training side is untouched
+    test = deployment_trial("test", train, tmp_path / train.trial_id, 0, "a", p.tests["a"])
+    office = deployment_trial("test", train, tmp_path / train.trial_id, 0, "office", p.tests["office"])
+    assert test.spec.building == a and test.digests["building"] == file_digest(a)
+    assert test.trial_id != office.trial_id
+
+
+def _sac_model(path, n_obs, record):
+    pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    from vavlab.env.building_record import write_model_record
+
+    class Shapes(gym.Env):
+        observation_space = gym.spaces.Box(-200.0, 200.0, (n_obs,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+    SAC("MlpPolicy", Shapes(), seed=0, policy_kwargs={"net_arch": [16, 16]}).save(path)
+    write_model_record(path, record)
+    return str(path)
+
+
+def test_a_zone_specific_model_on_another_building_fails_its_test_trial_saying_why(tmp_path):
+    """An untrained SAC (the wiring is under test) of the paper observation recorded as made on a
+    3-zone building, deployed by the protocol's test trial on the small office (5 zones): the trial
+    fails with the building check's error, recorded in FAILED.json."""
+    import json
+
+    from vavlab.env.building_record import building_record
+    from vavlab.env.observation import n_observations
+    from vavlab.hvac.sizing import size_plant
+    from vavlab.protocol.run import _digests
+    from vavlab.protocol.trials import ProtocolTrial, execute_trial
+
+    three = size_plant(["West", "Middle", "East"], [100.0] * 3, [300.0] * 3)
+    model = _sac_model(
+        tmp_path / "model.zip",
+        n_observations(three, "paper"),
+        building_record(three, building="three-zone", observation="paper"),
+    )
+    spec = RunSpec(start="07-03", end="07-03")
+    trial = ProtocolTrial(
+        kind="test",
+        row="L",
+        period="c",
+        spec=spec,
+        seed=0,
+        source="x",
+        checkpoint=0,
+        model=model,
+        digests=_digests(spec),
+    )
+    outcome = execute_trial(trial, tmp_path / "trial")
+    assert outcome["status"] == "failed"
+    failed = json.loads((tmp_path / "trial" / "FAILED.json").read_text())
+    assert "was made on a building (three-zone) with 3 zones" in failed["error"]
+    assert "zones cannot be mapped by order" in failed["error"]
+
+
+def test_a_portable_model_runs_on_a_cell_of_another_building(tmp_path):
+    """An untrained SAC of the portable observation recorded as made on the small office (5
+    zones), deployed by the protocol's test trial on a one-day cell of the 5-zone EnergyPlus
+    example building (other zone names): the trial runs there, with that building's zones."""
+    import json
+
+    from shared_testutils import SHARED, require_file
+    from vavlab.building.prepare import DOE_ZONE_ORDER
+    from vavlab.env.building_record import building_record
+    from vavlab.env.observation import PORTABLE_NAMES
+    from vavlab.hvac.sizing import size_plant
+    from vavlab.protocol.run import _digests
+    from vavlab.protocol.trials import ProtocolTrial, execute_trial
+
+    building = require_file(SHARED / "buildings" / "5ZoneAirCooled.idf", "EnergyPlus example building")
+    office = size_plant(list(DOE_ZONE_ORDER), [100.0] * 5, [300.0] * 5)
+    model = _sac_model(tmp_path / "model.zip", len(PORTABLE_NAMES), building_record(office, observation="portable"))
+    spec = RunSpec(start="07-03", end="07-03", building=str(building))
+    trial = ProtocolTrial(
+        kind="test",
+        row="L",
+        period="five_zone",
+        spec=spec,
+        seed=0,
+        source="x",
+        checkpoint=0,
+        model=model,
+        digests=_digests(spec),
+    )
+    outcome = execute_trial(trial, tmp_path / "trial")
+    assert outcome["status"] == "done", outcome.get("error")
+    kpis = json.loads((tmp_path / "trial" / "DONE.json").read_text())["summary"]["kpis"]
+    assert np.isfinite(kpis["energy_total_kWh"]) and kpis["energy_total_kWh"] > 0
+    ts = pd.read_parquet(tmp_path / "trial" / "sim" / "timeseries.parquet")
+    zones = sorted(c[4:] for c in ts.columns if c.startswith("zat:"))
+    assert len(zones) == 5 and not set(zones) & set(DOE_ZONE_ORDER)  # the cell's building, not the office

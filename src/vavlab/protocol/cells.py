@@ -206,7 +206,8 @@ def plot_cell_heatmap(matrix: pd.DataFrame, path: str | Path, *, title: str = ""
         if title:
             ax.set_title(title)
         fig.tight_layout()
-        drawn = np.ma.getdata(image.get_array()).astype(float).copy()
+        shown = image.get_array()
+        drawn = np.array(np.ma.getdata(shown) if shown is not None else values, dtype=float)
         fig.savefig(path, dpi=120, format="png")
     finally:
         plt.close(fig)
