@@ -120,15 +120,18 @@ def test_place_is_the_files_content(tmp_path):
 
 
 def _trial_table() -> pd.DataFrame:
-    """Cells a (G36 100 kWh) and b (G36 200 kWh); learned row L (3 seeds), baselines g36, a2006.
+    """Cells a (G36 100 kWh), b (G36 200 kWh) and c (G36 100 kWh); learned row L (3 seeds),
+    baselines g36, a2006.
 
     Change vs G36 [%] by hand:
       a: L 90 -> -10, 102 -> +2, 110 -> +10 (median +2); a2006 120 -> +20
       b: L 212 -> +6 (zat 0.6: out of bounds), 208 -> +4, 190 -> -5 (tdis 0.2: out of bounds)
          (median +4); a2006 190 -> -5
-    Within +3 % of G36 at the bounds: a: L -10 and +2 -> 2/3, a2006 0/1; b: L 0/3, a2006 1/1.
-    Worst cell: L b (+4), a2006 a (+20), g36 a (0, the first of ties); median over cells: L 3,
-    a2006 7.5, g36 0.
+      c: L 100 -> 0, 101 -> +1, 130 -> +30 (median +1); a2006 100 -> 0
+    Within +3 % of G36 at the bounds: a: L -10 and +2 -> 2/3, a2006 0/1; b: L 0/3, a2006 1/1;
+    c: L 0 and +1 -> 2/3, a2006 1/1.
+    Worst cell: L b (+4), a2006 a (+20), g36 a (0, the first of ties); median over cells: L 2
+    (the mean would be 2.33), a2006 0 (mean 5), g36 0.
     """
     rows = [
         # kind, row, period, seed, status, energy, zat, tdis
@@ -145,6 +148,11 @@ def _trial_table() -> pd.DataFrame:
         ("test", "L", "b", 1, "done", 208.0, 0.0, 0.0),
         ("test", "L", "b", 2, "done", 190.0, 0.0, 0.2),
         ("test", "L", "b", 3, "failed", np.nan, np.nan, np.nan),  # failed: no result
+        ("baseline", "g36", "c", None, "done", 100.0, 0.0, 0.0),
+        ("baseline", "a2006", "c", None, "done", 100.0, 0.0, 0.0),
+        ("test", "L", "c", 0, "done", 100.0, 0.0, 0.0),
+        ("test", "L", "c", 1, "done", 101.0, 0.5, 0.1),  # at the bounds: within
+        ("test", "L", "c", 2, "done", 130.0, 0.0, 0.0),
     ]
     frame = pd.DataFrame(
         rows,
@@ -169,12 +177,12 @@ def _trial_table() -> pd.DataFrame:
 
 
 def _cells():
-    return cell_table(_trial_table(), cells=["a", "b"], presets=["L"], baselines=["g36", "a2006"])
+    return cell_table(_trial_table(), cells=["a", "b", "c"], presets=["L"], baselines=["g36", "a2006"])
 
 
 def test_cell_table_has_every_seed_and_the_change_against_g36_of_its_cell():
     cells = _cells()
-    assert len(cells) == 2 * 3 + 2 * 2  # L: 3 seeds per cell (the failed one left out); 2 baselines
+    assert len(cells) == 3 * 3 + 3 * 2  # L: 3 seeds per cell (the failed one left out); 2 baselines
     got = cells.set_index(["cell", "row", cells["seed"].fillna(-1)])["change_vs_g36_pct"]
     expected = {
         ("a", "L", 0): -10.0,
@@ -187,12 +195,18 @@ def test_cell_table_has_every_seed_and_the_change_against_g36_of_its_cell():
         ("b", "a2006", -1): -5.0,
         ("a", "g36", -1): 0.0,
         ("b", "g36", -1): 0.0,
+        ("c", "L", 0): 0.0,
+        ("c", "L", 1): 1.0,
+        ("c", "L", 2): 30.0,
+        ("c", "a2006", -1): 0.0,
     }
     for key, value in expected.items():
         assert got.loc[key] == pytest.approx(value, abs=1e-12), key
     b = cells[(cells["cell"] == "b") & (cells["row"] == "L")]
     assert set(b["weather"]) == {"USA_FL_Tampa.Intl.AP.722110_TMY3"} and set(b["building"]) == {"5ZoneAirCooled"}
-    assert cells.loc[cells["row"] == "L", "cost_total"].tolist() == pytest.approx([9.0, 10.2, 11.0, 21.2, 20.8, 19.0])
+    assert cells.loc[cells["row"] == "L", "cost_total"].tolist() == pytest.approx(
+        [9.0, 10.2, 11.0, 21.2, 20.8, 19.0, 10.0, 10.1, 13.0]
+    )
 
 
 def test_seeds_within_g36_the_worst_cell_and_the_median_over_cells():
@@ -207,14 +221,17 @@ def test_seeds_within_g36_the_worst_cell_and_the_median_over_cells():
         ("g36", "b"): 1,
         ("a2006", "a"): 0,
         ("a2006", "b"): 1,
+        ("L", "c"): 2,
+        ("g36", "c"): 1,
+        ("a2006", "c"): 1,
     }
     assert per_cell.loc[("L", "b"), "n"] == 3
     per_row = row_statistics(cell_statistics(_cells())).set_index("row")
     assert per_row.loc["L", "worst_cell"] == "b" and per_row.loc["L", "worst_change_pct"] == pytest.approx(4.0)
     assert per_row.loc["a2006", "worst_cell"] == "a" and per_row.loc["a2006", "worst_change_pct"] == pytest.approx(20)
     assert per_row.loc["g36", "worst_cell"] == "a" and per_row.loc["g36", "worst_change_pct"] == 0.0
-    assert per_row["median_change_pct"].to_dict() == pytest.approx({"L": 3.0, "a2006": 7.5, "g36": 0.0})
-    assert per_row["n_cells"].tolist() == [2, 2, 2]
+    assert per_row["median_change_pct"].to_dict() == pytest.approx({"L": 2.0, "a2006": 0.0, "g36": 0.0})
+    assert per_row["n_cells"].tolist() == [3, 3, 3]
 
 
 def test_a_cell_without_g36_has_no_change_and_no_seed_within():
@@ -230,11 +247,11 @@ def test_a_cell_without_g36_has_no_change_and_no_seed_within():
 
 def test_heat_map_is_rows_by_cells_of_the_median_change(tmp_path):
     per_cell = cell_statistics(_cells())
-    matrix = heatmap_matrix(per_cell, cells=["a", "b"])
-    assert matrix.index.tolist() == ["L", "a2006"] and matrix.columns.tolist() == ["a", "b"]  # no g36 row
-    np.testing.assert_allclose(matrix.to_numpy(), [[2.0, 4.0], [20.0, -5.0]])
+    matrix = heatmap_matrix(per_cell, cells=["a", "b", "c"])
+    assert matrix.index.tolist() == ["L", "a2006"] and matrix.columns.tolist() == ["a", "b", "c"]  # no g36 row
+    np.testing.assert_allclose(matrix.to_numpy(), [[2.0, 4.0, 1.0], [20.0, -5.0, 0.0]])
     path, drawn = plot_cell_heatmap(matrix, tmp_path / "cells.png")
-    assert drawn.shape == (2, 2)
+    assert drawn.shape == (2, 3)  # rows x cells
     np.testing.assert_allclose(drawn, matrix.to_numpy())
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # a row without a result on a cell: NaN there, drawn masked
@@ -247,17 +264,21 @@ def test_summary_section_and_files(tmp_path):
 
     p = plan(
         presets=(("L", "vavlab", {}),),
-        tests={"a": RunSpec(start="08-01", end="08-02"), "b": RunSpec(start="08-01", end="08-02", weather=TAMPA)},
+        tests={
+            "a": RunSpec(start="08-01", end="08-02"),
+            "b": RunSpec(start="08-01", end="08-02", weather=TAMPA),
+            "c": RunSpec(start="08-03", end="08-04"),
+        },
         baselines=("g36", "a2006"),
     )
     lines = write_cells(tmp_path, p, _trial_table())
     text = "\n".join(lines)
-    assert "| L | +2.0 % (2/3) | +4.0 % (0/3) | +3.0 % | b (+4.0 %) |" in text
-    assert "| a2006 | +20.0 % (0/1) | -5.0 % (1/1) | +7.5 % | a (+20.0 %) |" in text
+    assert "| L | +2.0 % (2/3) | +4.0 % (0/3) | +1.0 % (2/3) | +2.0 % | b (+4.0 %) |" in text
+    assert "| a2006 | +20.0 % (0/1) | -5.0 % (1/1) | +0.0 % (1/1) | +0.0 % | a (+20.0 %) |" in text
     assert "| g36 |" not in text and "![Energy change against G36 per row and cell](cells.png)" in text
     assert "b: 08-01..08-02, USA_FL_Tampa.Intl.AP.722110_TMY3" in text
     csv = pd.read_csv(tmp_path / "cells.csv")
-    assert len(csv) == 10 and list(csv.columns)[:4] == ["cell", "weather", "building", "row"]
+    assert len(csv) == 15 and list(csv.columns)[:4] == ["cell", "weather", "building", "row"]
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "cells.parquet"), _cells())
     assert (tmp_path / "cells.png").is_file()
     # no result on any cell: no heat map (none stale from an earlier run), no link
@@ -278,12 +299,13 @@ def test_cell_markdown_marks_missing_results():
     lines = cell_markdown(
         per_cell,
         row_statistics(per_cell),
-        cells=["a", "b"],
-        where={"a": "A", "b": "B"},
+        cells=["a", "b", "c"],
+        where={"a": "A", "b": "B", "c": "C"},
         comfort=ComfortBounds(),
         heatmap=None,
     )
-    assert "| L | +2.0 % (2/3) | – | +2.0 % | a (+2.0 %) |" in lines
+    # L over a and c only: median of +2 and +1
+    assert "| L | +2.0 % (2/3) | – | +1.0 % (2/3) | +1.5 % | a (+2.0 %) |" in lines
 
 
 # --- a cell's building reaches every trial; a learned model on another building -----------
