@@ -351,8 +351,9 @@ def _sac_model(path, n_obs, record):
 
 def test_a_zone_specific_model_on_another_building_fails_its_test_trial_saying_why(tmp_path):
     """An untrained SAC (the wiring is under test) of the paper observation recorded as made on a
-    3-zone building, deployed by the protocol's test trial on the small office (5 zones): the trial
-    fails with the building check's error, recorded in FAILED.json."""
+    5-zone building with other zone names, deployed by the protocol's test trial on the small
+    office (5 zones): the trial fails with the building check's error (no zone mapping by order),
+    recorded in FAILED.json."""
     import json
 
     from vavlab.env.building_record import building_record
@@ -361,11 +362,11 @@ def test_a_zone_specific_model_on_another_building_fails_its_test_trial_saying_w
     from vavlab.protocol.run import _digests
     from vavlab.protocol.trials import ProtocolTrial, execute_trial
 
-    three = size_plant(["West", "Middle", "East"], [100.0] * 3, [300.0] * 3)
+    five = size_plant(["A", "B", "C", "D", "E"], [100.0] * 5, [300.0] * 5)
     model = _sac_model(
         tmp_path / "model.zip",
-        n_observations(three, "paper"),
-        building_record(three, building="three-zone", observation="paper"),
+        n_observations(five, "paper"),
+        building_record(five, building="five-zone", observation="paper"),
     )
     spec = RunSpec(start="07-03", end="07-03")
     trial = ProtocolTrial(
@@ -382,8 +383,8 @@ def test_a_zone_specific_model_on_another_building_fails_its_test_trial_saying_w
     outcome = execute_trial(trial, tmp_path / "trial")
     assert outcome["status"] == "failed"
     failed = json.loads((tmp_path / "trial" / "FAILED.json").read_text())
-    assert "was made on a building (three-zone) with 3 zones" in failed["error"]
-    assert "zones cannot be mapped by order" in failed["error"]
+    assert "was made on a building (five-zone) with 5 zones ['A', 'B', 'C', 'D', 'E']" in failed["error"]
+    assert "Fix: use one made on this building" in failed["error"]
 
 
 def test_a_portable_model_runs_on_a_cell_of_another_building(tmp_path):
