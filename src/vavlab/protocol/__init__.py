@@ -5,7 +5,8 @@ the engines of :mod:`vavlab.parallel`), :mod:`~vavlab.protocol.trials` (one tria
 a validation or test deployment, a baseline run), :mod:`~vavlab.protocol.select` (checkpoint
 selection on the validation period), :mod:`~vavlab.protocol.stats` (median, IQM, bootstrap
 CIs, paired daily differences), :mod:`~vavlab.protocol.summary` (protocol.parquet,
-summary.parquet, summary.md). Its trials run on the trial runner of
+summary.parquet, summary.md), :mod:`~vavlab.protocol.cells` (the test cells of weather ×
+building against G36: cells.csv, the worst cell, the heat map cells.png). Its trials run on the trial runner of
 :mod:`vavlab.parallel.trials` into the folders of :mod:`vavlab.io.layout`, as the sweep's do;
 its layer is between :mod:`vavlab.sweep` and the CLI.
 """
