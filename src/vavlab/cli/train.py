@@ -13,6 +13,7 @@ from vavlab.cli.common import (
     spec_from_args,
     warn_undersized,
 )
+from vavlab.control.hybrid import ACTION_SETS
 from vavlab.errors import ConfigError
 
 
@@ -52,10 +53,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--actions",
-        choices=["paper", "extended"],
+        choices=list(ACTION_SETS),
         default=None,
-        help="supervisory actions: paper (SWT, OA damper, cooling valve; the presets' default) or extended "
-        "(and a common zone cooling-setpoint offset, -1 to +1 K; comfort still measured against 23-25 °C)",
+        help="supervisory actions: paper (SWT, OA damper, cooling valve; the presets' default), extended "
+        "(and a common zone cooling-setpoint offset, -1 to +1 K; comfort still measured against 23-25 °C) or "
+        "g36 (Guideline 36 runs the plant; offsets of its SAT ±2 K, chilled-water ±3 K and zone cooling ±1 K "
+        "setpoints, the zero action is G36; with the vavlab preset the residual's prior is G36)",
     )
     p.add_argument(
         "--reward-scale",

@@ -39,6 +39,7 @@ from vavlab.control.optimal_start import OptimalStart
 from vavlab.control.schedule import StudySchedule
 from vavlab.control.swt import ChilledWaterReset
 from vavlab.errors import CallOrderError, ConfigError, InputError
+from vavlab.hvac.chiller import X_RANGE
 from vavlab.hvac.mixing import OutdoorAirInverse, sequenced_dampers
 from vavlab.hvac.plant import measured_sat
 from vavlab.hvac.sizing import RHO_AIR
@@ -139,6 +140,25 @@ class Guideline36Controller(Controller):
         Stage 1 freeze protection (with ``design.heating``): on when the measured SAT has been
         below 4.4 °C for 300 s, off when above 7 °C for 300 s; meanwhile the OA damper is at
         its minimum and the heating coil holds the SAT at 6 °C at least.
+
+    Attributes
+    ----------
+    sat_offset : float
+        Supervisory adjustment [K] of the B.7 SAT setpoint (default 0), settable between steps:
+        added where the setpoint is the T&R/OAT reset (occupied mode; set-up, and with
+        ``sat_guideline_modes=False`` cool-down) and the sum clamped to the reset's range
+        [``sat_min``, ``sat_max``]; warm-up, set-back, cool-down at ``sat_min``, the fan-off
+        setpoint and freeze protection are untouched.
+    chw_offset : float
+        Supervisory adjustment [K] of the chilled-water supply setpoint of ``swt`` (default 0),
+        settable between steps: added to the reset's output (not to its rate-limited state) and
+        clamped to the chiller curves' leaving-water range :data:`vavlab.hvac.chiller.X_RANGE`
+        (4–15 °C, the SWT action bounds of :mod:`vavlab.control.hybrid`).
+
+    With both 0 (and ``cooling_setpoint_occupied`` unchanged) the commands are plain G36's, bit
+    for bit (the offsets are not even added then). :meth:`info` reports the offsets applied at the
+    last step (``applied_sat_offset``, ``applied_chw_offset``: the setpoints' change after the
+    clamp, 0 where the offset does not act).
     """
 
     name = "g36"
@@ -285,6 +305,15 @@ class Guideline36Controller(Controller):
             raise ConfigError(f"need freeze_sat_low < freeze_sat_high, got {freeze_sat_low}, {freeze_sat_high}")
         self.freeze_sat_low, self.freeze_sat_high = float(freeze_sat_low), float(freeze_sat_high)
         self.freeze_delay, self.freeze_sat_setpoint = float(freeze_delay), float(freeze_sat_setpoint)
+        #: Supervisory adjustments [K] (class doc), settable between steps; 0: plain G36.
+        self.sat_offset = 0.0
+        self.chw_offset = 0.0
+        #: :meth:`info` reports the adjustments (set by a supervisor; plain G36's info, and so
+        #: its result files, keep their columns).
+        self.report_offsets = False
+        #: The adjustments' effect at the last step [K] (after the clamps; 0 where they do not act).
+        self.applied_sat_offset = 0.0
+        self.applied_chw_offset = 0.0
         self.design: PlantDesign | None = None
 
     # ------------------------------------------------------------------ set-up
@@ -519,7 +548,8 @@ class Guideline36Controller(Controller):
         p_set = self._foh_duct.update(p_tr, dt)
         p_set = self._duct_min if p_set < self._duct_min else (self._duct_max if p_set > self._duct_max else p_set)
 
-        # B.7 SAT setpoint
+        # B.7 SAT setpoint (the supervisory sat_offset acts where it is the reset's)
+        self.applied_sat_offset = 0.0
         t_max = self._tr_sat.update(n_sat, fan_on, dt)
         t_reset = linear_map(t_out, self.sat_oat_min, self.sat_oat_max, t_max, self.sat_min)
         if not fan_on:
@@ -527,11 +557,11 @@ class Guideline36Controller(Controller):
         elif mode in (_WU, _SB):
             t_sat_set = self.sat_heating
         elif mode == _OCC:
-            t_sat_set = t_reset
+            t_sat_set = self._adjusted_sat(t_reset)
         elif mode == _CD:
-            t_sat_set = self.sat_min if self.sat_guideline_modes else t_reset
+            t_sat_set = self.sat_min if self.sat_guideline_modes else self._adjusted_sat(t_reset)
         elif mode == _SU:
-            t_sat_set = t_reset if self.sat_guideline_modes else self.sat_min
+            t_sat_set = self._adjusted_sat(t_reset) if self.sat_guideline_modes else self.sat_min
         else:
             t_sat_set = self.sat_deadband
 
@@ -623,6 +653,15 @@ class Guideline36Controller(Controller):
 
         valve = self._valve.update(y_coo, fan_on, dt)
         t_chws = self.swt.update(t_out, fan_on, dt)
+        off = self.chw_offset
+        if off != 0.0:
+            t_adj = t_chws + off
+            lo, hi = X_RANGE
+            t_adj = lo if t_adj < lo else (hi if t_adj > hi else t_adj)
+            self.applied_chw_offset = t_adj - t_chws
+            t_chws = t_adj
+        else:
+            self.applied_chw_offset = 0.0
 
         # AHU heating coil (holds the SAT at least at its setpoint; NaN: off): where G36 opens
         # the heating valve, the SAT loop's heating segment (u < uHea_max, the economizer at
@@ -662,11 +701,26 @@ class Guideline36Controller(Controller):
             return PlantCommands(fan_on, p_set, np.array(vset), oa, ret, valve, t_chws, h_sat, dis_set)
         return PlantCommands(fan_on, p_set, np.array(vset), oa, ret, valve, t_chws)
 
+    def _adjusted_sat(self, t_reset: float) -> float:
+        """The reset's SAT setpoint moved by :attr:`sat_offset`, clamped to [sat_min, sat_max]
+        (unchanged, not even added to, at offset 0); records the change applied."""
+        off = self.sat_offset
+        if off == 0.0:
+            self.applied_sat_offset = 0.0
+            return t_reset
+        t = t_reset + off
+        lo, hi = self.sat_min, self.sat_max
+        t = lo if t < lo else (hi if t > hi else t)
+        self.applied_sat_offset = t - t_reset
+        return t
+
     def info(self) -> dict[str, float]:
         """Mode, setpoints, request counts and loop outputs of the last step.
 
         With ``design.heating`` also ``heating_sat_setpoint`` (NaN: coil off) and
-        ``freeze_stage`` (0 or 1).
+        ``freeze_stage`` (0 or 1). With :attr:`report_offsets` (a supervisor sets it) also
+        ``sat_offset``, ``chw_offset`` (the adjustments set) and ``applied_sat_offset``,
+        ``applied_chw_offset`` (their effect after the clamps).
         """
         keys = (
             "mode",
@@ -692,6 +746,13 @@ class Guideline36Controller(Controller):
             "time_to_next_start",
         )
         out = {k: float(v) for k, v in zip(keys, self._last)}
+        if self.report_offsets:
+            out.update(
+                sat_offset=self.sat_offset,
+                chw_offset=self.chw_offset,
+                applied_sat_offset=self.applied_sat_offset,
+                applied_chw_offset=self.applied_chw_offset,
+            )
         if self._reheat and self._last:
             out["heating_sat_setpoint"] = self._h_sat
             out["freeze_stage"] = float(self._freeze_stage)

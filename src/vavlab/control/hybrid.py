@@ -30,8 +30,29 @@ Action conventions (physical units):
   moved one.
 
 The action sets (:data:`ACTION_SETS`): ``"paper"`` (the paper's three actions, the default
-everywhere) and ``"extended"`` (the three and ``zone_offset``). With ``"paper"`` the
+everywhere), ``"extended"`` (the three and ``zone_offset``) and ``"g36"``. With ``"paper"`` the
 controller behaves exactly as before the fourth action existed.
+
+The ``"g36"`` set (:data:`G36_ACTION_NAMES`, :class:`G36Adjustment`) supervises Guideline 36
+instead of replacing commands: the base is :class:`~vavlab.control.g36.Guideline36Controller`,
+which keeps running the fan, the boxes, the economizer (with its high limit), the ventilation
+floor, the heating and every mode, and the held action adjusts three of its own set points
+(bounds independent of the building, symmetric about 0):
+
+- ``sat_offset`` [K], ±2 K (:data:`SAT_OFFSET_RANGE`): added to G36's SAT setpoint reset (B.7)
+  where G36 uses it, clamped to its 12–18 °C range. ±2 K is a third of that 6 K range: the
+  supervisor shifts G36's reset (e.g. 14–18 °C at its mild end to 16–18 °C) rather than replacing
+  it, and the clamp keeps the sum inside G36's own range;
+- ``chw_offset`` [K], ±3 K (:data:`CHW_OFFSET_RANGE`): added to the chilled-water supply setpoint
+  of the reset G36 shares with A2006 (6–10 °C over OAT 27–16 °C), clamped to the chiller
+  curves' 4–15 °C (:data:`SWT_RANGE`); ±3 K takes the 6 °C pull-down value to 9 °C and the
+  10 °C mild-weather value down to 7 °C, about the curve's own 4 K span, and is the default
+  SWT residual scale of the ``"paper"`` set;
+- ``zone_offset`` [K], ±1 K (:data:`ZONE_OFFSET_RANGE`, the comfort band as above): G36's
+  ``cooling_setpoint_occupied``.
+
+A zero action is G36's commands exactly (bit for bit), so a policy whose actor starts at the
+Box's centre starts at G36 in every building and climate.
 Outside HVAC operating hours (the A2006 schedule: 06:00–19:00 weekdays), during EnergyPlus
 warm-up and whenever the fan is off, the A2006 commands apply unchanged: the expert schedule,
 exactly as in the gymnasium environment.
@@ -47,6 +68,7 @@ import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import Controller, ControlObservation
+from vavlab.control.g36 import Guideline36Controller
 from vavlab.control.schedule import StudySchedule
 from vavlab.errors import ConfigError, InputError
 from vavlab.hvac.chiller import X_RANGE
@@ -60,8 +82,21 @@ from vavlab.kpi.ventilation import VentilationDesign, anticipated_oa_requirement
 ACTION_NAMES = ("swt", "damper", "valve")
 #: The extended action set: the three and the common zone cooling-setpoint offset [K].
 EXTENDED_ACTION_NAMES = (*ACTION_NAMES, "zone_offset")
-#: Action sets by name (``actions="paper"|"extended"`` in the environment, training, sweeps).
-ACTION_SETS: dict[str, tuple[str, ...]] = {"paper": ACTION_NAMES, "extended": EXTENDED_ACTION_NAMES}
+#: The G36 action set: adjustments of Guideline 36's own set points [K] (module doc).
+G36_ACTION_NAMES = ("sat_offset", "chw_offset", "zone_offset")
+#: Action sets by name (``actions="paper"|"extended"|"g36"`` in the environment, training, sweeps).
+ACTION_SETS: dict[str, tuple[str, ...]] = {
+    "paper": ACTION_NAMES,
+    "extended": EXTENDED_ACTION_NAMES,
+    "g36": G36_ACTION_NAMES,
+}
+#: The action sets a model's action count names when its record does not name the set (models
+#: made before the ``"g36"`` set existed; it has 3 actions too, so it is never inferred).
+ACTION_SETS_BY_LENGTH = ("paper", "extended")
+#: Bounds of the G36 set's SAT setpoint offset [K] (module doc).
+SAT_OFFSET_RANGE = (-2.0, 2.0)
+#: Bounds of the G36 set's chilled-water supply setpoint offset [K] (module doc).
+CHW_OFFSET_RANGE = (-3.0, 3.0)
 #: Default bounds of the zone cooling-setpoint offset [K]: symmetric, the 24 °C setpoint moves
 #: within the 23–25 °C band (down to pre-cool, up to float).
 ZONE_OFFSET_RANGE = (-1.0, 1.0)
@@ -75,17 +110,19 @@ def check_actions(actions: str) -> str:
     if key not in ACTION_SETS:
         raise ConfigError(
             f"unknown action set '{actions}'. Fix: choose one of {', '.join(ACTION_SETS)}"
-            " (paper: SWT, OA damper, cooling valve; extended: and the zone cooling-setpoint offset)"
+            " (paper: SWT, OA damper, cooling valve; extended: and the zone cooling-setpoint offset;"
+            " g36: offsets of Guideline 36's SAT, chilled-water and zone cooling setpoints)"
         )
     return key
 
 
 def actions_of_length(n: int) -> str:
-    """The action set with ``n`` actions (a model's action shape); ConfigError otherwise."""
-    for name, names in ACTION_SETS.items():
-        if len(names) == n:
+    """The action set with ``n`` actions (a model's action shape, for a model whose record does not
+    name its set): ``"paper"`` or ``"extended"`` (:data:`ACTION_SETS_BY_LENGTH`); ConfigError otherwise."""
+    for name in ACTION_SETS_BY_LENGTH:
+        if len(ACTION_SETS[name]) == n:
             return name
-    sizes = ", ".join(f"{len(v)} ({k})" for k, v in ACTION_SETS.items())
+    sizes = ", ".join(f"{len(ACTION_SETS[k])} ({k})" for k in ACTION_SETS_BY_LENGTH)
     raise ConfigError(f"no action set has {n} actions; expected {sizes}")
 
 
@@ -166,7 +203,9 @@ class SupervisoryActionSpace:
     valve_step : float
         The valve is applied in multiples of this step [-].
     actions : str
-        The action set (:data:`ACTION_SETS`): ``"paper"`` (3 actions) or ``"extended"`` (4).
+        The action set (:data:`ACTION_SETS`): ``"paper"`` (3 actions), ``"extended"`` (4) or
+        ``"g36"`` (3 set-point offsets [K]: :data:`SAT_OFFSET_RANGE`, :data:`CHW_OFFSET_RANGE`
+        and the zone offset's bounds; the other fields do not apply to it).
     zone_offset_low, zone_offset_high : float
         Bounds of the zone cooling-setpoint offset [K] (extended set only; default −1 to +1 K,
         :data:`ZONE_OFFSET_RANGE`); within ±:data:`ZONE_OFFSET_LIMIT` so that the 24 °C
@@ -225,6 +264,12 @@ class SupervisoryActionSpace:
 
     def bounds(self) -> dict[str, tuple[float, float, float | None]]:
         """Action name -> (low, high, step or None), in :attr:`names` order."""
+        if self.actions == "g36":
+            return {
+                "sat_offset": (SAT_OFFSET_RANGE[0], SAT_OFFSET_RANGE[1], None),
+                "chw_offset": (CHW_OFFSET_RANGE[0], CHW_OFFSET_RANGE[1], None),
+                "zone_offset": (self.zone_offset_low, self.zone_offset_high, None),
+            }
         out: dict[str, tuple[float, float, float | None]] = {
             "swt": (self.swt_low, self.swt_high, None),
             "damper": (self.min_oa_damper, 1.0, None),
@@ -234,17 +279,20 @@ class SupervisoryActionSpace:
             out["zone_offset"] = (self.zone_offset_low, self.zone_offset_high, None)
         return out
 
-    def to_array(self, action: SupervisoryAction) -> np.ndarray:
+    def to_array(self, action: HeldAction) -> np.ndarray:
         """``action``'s values in :attr:`names` order (physical units)."""
         return action.as_array(self.names)
 
-    def from_array(self, values: np.ndarray) -> SupervisoryAction:
+    def from_array(self, values: np.ndarray) -> HeldAction:
         """The action of physical ``values`` in :attr:`names` order (valve rounded to its step;
-        no other clipping). ValueError on a wrong length."""
+        no other clipping; a :class:`G36Adjustment` for the ``"g36"`` set). InputError on a wrong
+        length."""
         a = np.asarray(values, dtype=float).reshape(-1)
         if a.shape != (len(self.names),):
             raise InputError(f"expected {len(self.names)} action values ({', '.join(self.names)}), got shape {a.shape}")
         kw = {n: float(v) for n, v in zip(self.names, a)}
+        if self.actions == "g36":
+            return G36Adjustment(**kw)
         kw["valve"] = self.quantize_valve(kw["valve"])
         return SupervisoryAction(**kw)
 
@@ -276,6 +324,24 @@ class SupervisoryAction:
         return np.array([float(getattr(self, n)) for n in names])
 
 
+@dataclass(frozen=True)
+class G36Adjustment:
+    """One held action of the ``"g36"`` set: offsets [K] of Guideline 36's SAT setpoint, its
+    chilled-water supply setpoint and its occupied zone cooling setpoint (all 0: plain G36)."""
+
+    sat_offset: float
+    chw_offset: float
+    zone_offset: float = 0.0
+
+    def as_array(self, names: tuple[str, ...] = G36_ACTION_NAMES) -> np.ndarray:
+        """The values of the actions ``names`` (default the set's three), in that order."""
+        return np.array([float(getattr(self, n)) for n in names])
+
+
+#: An action a :class:`HybridController` holds: one of the A2006 sets' or of the ``"g36"`` set.
+HeldAction = SupervisoryAction | G36Adjustment
+
+
 def quantize_valve(valve: float, step: float = VALVE_STEP) -> float:
     """Valve position rounded to the nearest multiple of ``step`` [-]."""
     return float(np.clip(np.round(valve / step) * step, 0.0, 1.0))
@@ -284,6 +350,11 @@ def quantize_valve(valve: float, step: float = VALVE_STEP) -> float:
 class HybridController(Controller):
     """A2006 for fan and boxes; OA damper, cooling valve and SWT from a supervisory action.
 
+    With ``actions="g36"`` the base is Guideline 36 and a held :class:`G36Adjustment` moves its
+    SAT, chilled-water and occupied zone cooling setpoints at operating instants (G36's
+    ``sat_offset``, ``chw_offset``, ``cooling_setpoint_occupied``); every command stays G36's
+    (module doc); outside operating instants and with no action held the offsets are 0: plain G36.
+
     A held action's ``zone_offset`` [K] moves the base controller's occupied zone cooling
     setpoint (``cooling_setpoint_occupied``, which the VAV cooling loops track) to the nominal
     value + offset at operating instants; outside them (and with no action held) the nominal
@@ -291,10 +362,12 @@ class HybridController(Controller):
 
     Parameters
     ----------
-    base : ASHRAE2006Controller, optional
-        The low-level controller (default: A2006 with its defaults).
+    base : ASHRAE2006Controller or Guideline36Controller, optional
+        The low-level controller (default: A2006 with its defaults; with ``actions="g36"``
+        Guideline 36 with its defaults, and only a Guideline36Controller).
     policy : callable, optional
-        ``policy(controller, obs) -> SupervisoryAction`` called every ``control_step_s`` of
+        ``policy(controller, obs) -> SupervisoryAction`` (a :class:`G36Adjustment` for the
+        ``"g36"`` set) called every ``control_step_s`` of
         operating time (fan on); used for deployment of learned or extracted controllers.
         Without a policy, actions are set from outside with :meth:`hold`.
     control_step_s : float
@@ -303,26 +376,37 @@ class HybridController(Controller):
         Name in tables and file names.
     actions : str
         The action set the policy decides (:data:`ACTION_SETS`); it names the columns of the
-        decision log (``"paper"``: swt, damper, valve; ``"extended"``: and zone_offset).
+        decision log (``"paper"``: swt, damper, valve; ``"extended"``: and zone_offset;
+        ``"g36"``: sat_offset, chw_offset, zone_offset).
     """
 
     def __init__(
         self,
-        base: ASHRAE2006Controller | None = None,
+        base: ASHRAE2006Controller | Guideline36Controller | None = None,
         # Any: subclasses pass policies typed with themselves (e.g. DRLController)
-        policy: Callable[[Any, ControlObservation], SupervisoryAction] | None = None,
+        policy: Callable[[Any, ControlObservation], HeldAction] | None = None,
         control_step_s: float = 1800.0,
         name: str = "hybrid",
         actions: str = "paper",
     ) -> None:
         if control_step_s <= 0:
             raise ConfigError(f"control_step_s must be > 0 s, got {control_step_s}")
-        self.base = base if base is not None else ASHRAE2006Controller()
+        self.actions_set = check_actions(actions)
+        g36 = self.actions_set == "g36"
+        if base is None:
+            base = Guideline36Controller() if g36 else ASHRAE2006Controller()
+        if g36 != isinstance(base, Guideline36Controller):
+            want = "a Guideline36Controller" if g36 else "an ASHRAE2006Controller"
+            raise ConfigError(
+                f"the '{self.actions_set}' action set supervises {want}, got a {type(base).__name__} base. "
+                "Fix: actions='g36' with a Guideline36Controller base (or none), 'paper'/'extended' with an "
+                "ASHRAE2006Controller base (or none)"
+            )
+        self.base: ASHRAE2006Controller | Guideline36Controller = base
         self.policy = policy
         self.control_step_s = float(control_step_s)
         self.name = name
-        self.actions_set = check_actions(actions)
-        self.action: SupervisoryAction | None = None
+        self.action: HeldAction | None = None
         #: Decision log of the policy (one dict per call outside warm-up), see :meth:`decision_table`.
         self.decisions: list[dict] = []
         self.log_decisions = True
@@ -347,6 +431,9 @@ class HybridController(Controller):
         self.nominal_cooling_setpoint = float(self.base.cooling_setpoint_occupied)
         self._offset_active = False
         self._applied_offset = 0.0
+        if isinstance(self.base, Guideline36Controller):
+            self.base.sat_offset = self.base.chw_offset = 0.0
+            self.base.report_offsets = True
         self.base.reset(design, dt)
         self.design = design
         #: Floor of the applied OA damper position: V_ot(t) at the last supply flow (:class:`VentilationFloor`).
@@ -392,8 +479,8 @@ class HybridController(Controller):
             rows.append(row)
         return pd.DataFrame(rows)
 
-    def hold(self, action: SupervisoryAction | None) -> None:
-        """Hold ``action`` from the next step on (None: plain A2006)."""
+    def hold(self, action: HeldAction | None) -> None:
+        """Hold ``action`` from the next step on (None: plain A2006, or plain G36 with ``"g36"``)."""
         self.action = action
 
     def operating(self, obs: ControlObservation) -> bool:
@@ -426,7 +513,38 @@ class HybridController(Controller):
             row["observation"] = self.last_observation
             self.decisions.append(row)
 
+    def _predict_g36(self, obs: ControlObservation, base: Guideline36Controller) -> PlantCommands:
+        """The ``"g36"`` set's step: the held offsets given to G36 before it runs, its commands
+        unchanged (the policy decides before G36 runs: the offsets act through its loops)."""
+        operating = self.operating(obs)
+        if operating and self.policy is not None and self._since_action >= self.control_step_s - 1e-9:
+            self._decide(obs)
+        act = self.action if operating else None
+        if act is not None and not isinstance(act, G36Adjustment):
+            raise InputError(
+                f"the 'g36' action set holds a G36Adjustment, got a {type(act).__name__}. Fix: hold "
+                "G36Adjustment(sat_offset, chw_offset, zone_offset) (SupervisoryActionSpace(actions='g36').from_array)"
+            )
+        if act is None:
+            sat = chw = zone = 0.0
+        else:
+            sat = min(max(float(act.sat_offset), SAT_OFFSET_RANGE[0]), SAT_OFFSET_RANGE[1])
+            chw = min(max(float(act.chw_offset), CHW_OFFSET_RANGE[0]), CHW_OFFSET_RANGE[1])
+            zone = act.zone_offset
+        self._set_offset(zone)
+        base.sat_offset, base.chw_offset = sat, chw
+        cmd = base.predict(obs)
+        if cmd.fan_on and operating:
+            self._since_action += obs.dt
+        else:  # as the A2006 sets: the next operating step starts a new control step
+            self._since_action = float("inf")
+        self._last_applied = (base.applied_sat_offset, base.applied_chw_offset, self._applied_offset)
+        return cmd
+
     def predict(self, obs: ControlObservation) -> PlantCommands:
+        base = self.base
+        if isinstance(base, Guideline36Controller):
+            return self._predict_g36(obs, base)
         operating = self.operating(obs)
         due = self.policy is not None and self._since_action >= self.control_step_s - 1e-9
         decided = False
@@ -437,7 +555,7 @@ class HybridController(Controller):
             self._decide(obs)
             decided = True
         self._set_offset(self.action.zone_offset if (operating and self.action is not None) else 0.0)
-        cmd = self.base.predict(obs)
+        cmd = base.predict(obs)
         if not (cmd.fan_on and operating):
             # Expert schedule (as in the environment): A2006 alone outside operating hours and
             # during warm-up (e.g. a night or optimal-start run); the next operating step starts a
@@ -449,6 +567,7 @@ class HybridController(Controller):
             self._decide(obs)
         self._since_action += obs.dt
         if self.action is not None:
+            assert isinstance(self.action, SupervisoryAction)
             # the floor at V_ot(t), at the smaller of the measured supply flow and the sum of the
             # box setpoints now sent (the boxes reach them within the step)
             vf = self.ventilation_floor
@@ -456,7 +575,7 @@ class HybridController(Controller):
             v_sup = min(v_sup, float(np.sum(cmd.zone_flow_setpoint)))
             floor = vf(v_sup, vf.requirement(obs, cmd.zone_flow_setpoint))
             damper = self.action.damper
-            if not self.base.economizer_allowed:
+            if not base.economizer_allowed:
                 # the economizer high limit (vavlab.control.economizer) holds the damper at its
                 # minimum-OA bound, as it holds the baselines' economizer
                 damper = min(damper, self._min_oa_position)
@@ -475,12 +594,21 @@ class HybridController(Controller):
 
     @property
     def applied(self) -> tuple[float, float, float]:
-        """(SWT setpoint, OA damper, cooling valve) applied at the last step."""
+        """(SWT setpoint, OA damper, cooling valve) applied at the last step; with the ``"g36"``
+        set the three offsets' effect [K] (SAT and chilled-water setpoints after G36's clamps,
+        0 where G36 does not use its reset; the zone offset)."""
         return self._last_applied
 
     def info(self) -> dict[str, float]:
+        if isinstance(self.base, Guideline36Controller):
+            out = {f"g36_{k}": v for k, v in self.base.info().items()}
+            if self.action is not None:
+                out.update({f"action_{n}": float(getattr(self.action, n)) for n in G36_ACTION_NAMES})
+            out["applied_zone_offset"] = self._applied_offset
+            return out
         out = {f"a2006_{k}": v for k, v in self.base.info().items()}
         if self.action is not None:
+            assert isinstance(self.action, SupervisoryAction)
             out.update(action_swt=self.action.swt, action_damper=self.action.damper, action_valve=self.action.valve)
         if "zone_offset" in self.action_names or self._applied_offset != 0.0:
             if self.action is not None:

@@ -2,7 +2,9 @@
 
 A SAC ``model.zip`` (entry :data:`MODEL_ENTRY`) and a ``rules.json`` (``metadata.building``)
 carry a :func:`building_record`: the zone names in the plant's order and the names of the
-observation vector (:func:`vavlab.env.observation.observation_names`). :func:`match_building`
+observation vector (:func:`vavlab.env.observation.observation_names`); a model's record also
+names its action set (``"actions"``, :data:`vavlab.control.hybrid.ACTION_SETS`; records written
+before it was recorded are read by the model's action count). :func:`match_building`
 compares it with the building a controller is reset on: the same zones (case-insensitive, in
 order) pass; other zones are an error naming both zone lists and the fix, unless
 ``allow_other_building`` is set, when zones of an equal count are mapped by their order and a
@@ -42,10 +44,12 @@ def building_record(
     building: str | None = None,
     observation: str = "paper",
     residual: dict[str, Any] | None = None,
+    actions: str | None = None,
 ) -> dict[str, Any]:
     """The record of the building of ``design``: zones, observation layout (of the ``observation``
-    variant the model was trained with), model file (``building``) and, for a residual policy,
-    its prior and scales (``residual``, :meth:`vavlab.rl.residual.ResidualSpec.as_dict`)."""
+    variant the model was trained with), model file (``building``), for a residual policy its
+    prior and scales (``residual``, :meth:`vavlab.rl.residual.ResidualSpec.as_dict`) and the
+    action set of a model (``actions``, e.g. ``"g36"``; None: not recorded)."""
     record: dict[str, Any] = {
         "schema": SCHEMA,
         "building": building,
@@ -54,6 +58,8 @@ def building_record(
     }
     if residual is not None:
         record["residual"] = residual
+    if actions is not None:
+        record["actions"] = str(actions)
     return record
 
 

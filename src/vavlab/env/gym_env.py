@@ -24,6 +24,13 @@ offset applied over the step (0 with the paper's three actions). The reward's ZA
 measured from the fixed ``cooling_setpoint`` (24 °C, the 23–25 °C band), not from the moved
 setpoint: a warmer zone costs what it costs.
 
+With ``actions="g36"`` the plant runs Guideline 36 (:class:`~vavlab.control.g36.Guideline36Controller`
+with the climate's economizer high limit, as ``vavlab simulate --controller g36`` runs it) and
+the agent's three actions are offsets of G36's own set points (SAT setpoint ±2 K, chilled-water
+supply setpoint ±3 K, occupied zone cooling setpoint ±1 K; :mod:`vavlab.control.hybrid`): the
+zero action, the Box's centre, is plain G36 and so is :meth:`AHUSupervisoryEnv.expert_step`;
+``info["applied_action"]`` is the offsets' mean effect over the step (after G36's clamps).
+
 Reward: Eq. 2 of the paper (:mod:`vavlab.env.reward`), every term in ``info``:
 ``energy_fan_kWh``, ``energy_chiller_kWh``, ``energy_heating_kWh`` (the boiler's fuel, 0 in the
 cooling season), ``zat_violation``, ``sat_violation``. ``info`` also
@@ -54,9 +61,10 @@ from gymnasium import spaces
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.economizer import high_limit_for_climate, set_high_limit
+from vavlab.control.g36 import Guideline36Controller
 from vavlab.control.hybrid import (
+    HeldAction,
     HybridController,
-    SupervisoryAction,
     SupervisoryActionSpace,
     check_actions,
     min_oa_damper_position,
@@ -99,8 +107,10 @@ class AHUSupervisoryEnv(gym.Env):
         three calendar and three heating features, 31 values) or ``"portable"`` (zone aggregates, 24 values on
         any building); see :mod:`vavlab.env.observation`.
     actions : str
-        Action set, ``"paper"`` (SWT, OA damper, cooling valve) or ``"extended"`` (and the
-        zone cooling-setpoint offset [K]); see :mod:`vavlab.control.hybrid`.
+        Action set, ``"paper"`` (SWT, OA damper, cooling valve), ``"extended"`` (and the
+        zone cooling-setpoint offset [K]) or ``"g36"`` (offsets [K] of Guideline 36's SAT,
+        chilled-water and zone cooling setpoints, G36 running the plant); see
+        :mod:`vavlab.control.hybrid`.
     """
 
     metadata = {"render_modes": []}
@@ -197,8 +207,8 @@ class AHUSupervisoryEnv(gym.Env):
         self.controller.hold(None)
         self._obs = self._system.advance(self.controller, until=self._operating)
 
-    def _advance(self, action: SupervisoryAction | None) -> dict[str, Any]:
-        """Hold ``action`` (None = A2006 decides) for one control step of operating time."""
+    def _advance(self, action: HeldAction | None) -> dict[str, Any]:
+        """Hold ``action`` (None = the base, A2006 or G36, decides) for one control step of operating time."""
         assert self._system is not None and self.controller is not None and self._obs is not None
         system, ctrl = self._system, self.controller
         ctrl.hold(action)
@@ -206,7 +216,7 @@ class AHUSupervisoryEnv(gym.Env):
         n_sub = system.steps_per_zone_step
         acc = {"fan": 0.0, "chiller": 0.0, "heating": 0.0, "n": 0, "cost": 0.0, "rise": 0.0}
         prices, peak = self._prices, self._peak
-        applied = np.zeros(4)  # SWT, damper, valve, zone offset
+        applied = np.zeros(4)  # SWT, damper, valve (g36: the three offsets), zone offset
         zat_samples: list[np.ndarray] = []
         occupied: list[bool] = []
         sat_samples: list[float] = []
@@ -309,7 +319,11 @@ class AHUSupervisoryEnv(gym.Env):
         self.close_system()
         noise_seed = int(self.np_random.integers(0, 2**31 - 1))
         self._system = self._new_system(seed=noise_seed)
-        base = ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)
+        base: ASHRAE2006Controller | Guideline36Controller
+        if self.actions.actions == "g36":
+            base = Guideline36Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)
+        else:
+            base = ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)
         self.controller = HybridController(
             base, control_step_s=self.control_step_s, name="drl", actions=self.actions.actions
         )
@@ -323,11 +337,18 @@ class AHUSupervisoryEnv(gym.Env):
         self._skip_to_operating()
         return self._vector(), self._time_info()
 
-    def _check_action(self, action: np.ndarray) -> tuple[SupervisoryAction, int]:
+    def _check_action(self, action: np.ndarray) -> tuple[HeldAction, int]:
         a = np.asarray(action, dtype=float).reshape(-1)
         n = len(self.actions.names)
         if a.shape != (n,):
-            units = {"swt": "SWT [°C]", "damper": "damper [-]", "valve": "valve [-]", "zone_offset": "zone offset [K]"}
+            units = {
+                "swt": "SWT [°C]",
+                "damper": "damper [-]",
+                "valve": "valve [-]",
+                "zone_offset": "zone offset [K]",
+                "sat_offset": "SAT offset [K]",
+                "chw_offset": "CHW offset [K]",
+            }
             raise InputError(
                 f"action must have {n} values ({', '.join(units[k] for k in self.actions.names)};"
                 f" action set '{self.actions.actions}'), got shape {a.shape}"
@@ -369,10 +390,12 @@ class AHUSupervisoryEnv(gym.Env):
         return obs, float(info["reward"]), False, truncated, info
 
     def expert_step(self):
-        """One control step with A2006 deciding all actions (for the imitation warm start).
+        """One control step with A2006 deciding all actions (for the imitation warm start);
+        with ``actions="g36"`` plain G36 (all offsets 0).
 
         Returns the same tuple as :meth:`step`; ``info["applied_action"]`` holds the mean SWT
-        setpoint, OA damper and cooling valve that A2006 applied during the step.
+        setpoint, OA damper and cooling valve that A2006 applied during the step (g36: the
+        offsets applied, 0).
         """
         if self._system is None or self._obs is None:
             raise CallOrderError("expert_step() called before reset() or after the episode ended; call reset()")

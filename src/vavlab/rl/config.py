@@ -59,7 +59,7 @@ class TrainConfig:
     observation : str
         Observation variant, ``"paper"`` (Table 3), ``"vavlab"`` (Table 3, calendar
         and heating features) or ``"portable"`` (zone aggregates, the same 24 values on any building; not
-        with ``residual``); :mod:`vavlab.env.observation`.
+        with ``residual`` except with the ``"g36"`` prior, which reads no observation); :mod:`vavlab.env.observation`.
     demonstrations : str
         Warm-start data: ``"a2006"`` (A2006's 30-min means, the paper's) or ``"reference"``
         (the ``reference`` rule's held actions through ``env.step``, reproducible by the agent;
@@ -76,10 +76,14 @@ class TrainConfig:
         prior's, exactly. None (the default): (3 K, 0.5, 0.5) with the paper actions; (0, 0, 0)
         with the extended actions, whose agent learns the zone offset alone around a prior
         that sets the other three (with all four learned, the July deployments of 5 seeds used
-        1199.6–1201.7 kWh against the prior's 1180.6; with the offset alone, CHANGELOG).
-    residual_prior : str
-        ``"reference"`` (the reference rule) or ``"search"`` (the rule with the parameters of
-        ``search_params``, a ``search.json`` written by ``vavlab search``).
+        1199.6–1201.7 kWh against the prior's 1180.6; with the offset alone, CHANGELOG);
+        (2 K, 3 K, 1 K) with the ``"g36"`` actions (SAT, chilled-water, zone offsets: the whole
+        action bounds around G36's zero adjustment).
+    residual_prior : str, optional
+        ``"reference"`` (the reference rule), ``"search"`` (the rule with the parameters of
+        ``search_params``, a ``search.json`` written by ``vavlab search``) or ``"g36"`` (the
+        ``"g36"`` actions' zero adjustment: G36 itself). None (the default): ``"g36"`` with the
+        ``"g36"`` actions, ``"reference"`` otherwise.
     search_params : str, optional
         Path of the ``search.json`` of the ``search`` prior.
     demonstration_noise : tuple of float
@@ -100,9 +104,11 @@ class TrainConfig:
         seeds stayed within the comfort bounds, against 4 of 5 at weight 10 (CHANGELOG).
     actions : str
         Action set (:data:`vavlab.control.hybrid.ACTION_SETS`): ``"paper"`` (SWT, OA damper,
-        cooling valve; the default of both presets) or ``"extended"`` (and the zone
-        cooling-setpoint offset, −1 to +1 K). The warm-start demonstrations hold the
-        offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
+        cooling valve; the default of both presets), ``"extended"`` (and the zone
+        cooling-setpoint offset, −1 to +1 K) or ``"g36"`` (Guideline 36 runs the plant; offsets
+        of its SAT ±2 K, chilled-water ±3 K and zone cooling ±1 K setpoints; the zero action is
+        G36; its residual prior is ``"g36"``, its demonstrations G36's). The warm-start
+        demonstrations hold the offset at 0 (A2006 and the reference rule keep the 24 °C setpoint); residual runs start
         from the prior's offset ``prior_zone_offset``.
     prior_zone_offset : float
         Residual runs with the extended action set: the prior's zone cooling-setpoint offset [K].
@@ -156,7 +162,7 @@ class TrainConfig:
     n_steps: int = 1
     residual: bool = False
     residual_scale: tuple[float, ...] | None = None
-    residual_prior: str = "reference"
+    residual_prior: str | None = None
     search_params: str | None = None
     demonstration_noise: tuple[float, ...] = ()
     actor_log_std_init: float = -1.5
@@ -181,6 +187,8 @@ class TrainConfig:
         self.net_arch = tuple(int(n) for n in self.net_arch)
         self.actions = check_actions(self.actions)
         # the action set's defaults (docstring)
+        if self.residual_prior is None:
+            self.residual_prior = "g36" if self.actions == "g36" else "reference"
         if self.residual_scale is None:
             self.residual_scale = RESIDUAL_SCALE[self.actions]
         if self.comfort_weight is None:
@@ -189,11 +197,21 @@ class TrainConfig:
         self.demonstration_noise = tuple(float(v) for v in self.demonstration_noise)
         if self.residual and (len(self.residual_scale) != 3 or not all(v >= 0 for v in self.residual_scale)):
             raise ConfigError(
-                f"residual_scale must be 3 values >= 0 (SWT K, damper, valve; 0: the prior's), "
+                f"residual_scale must be 3 values >= 0 (SWT K, damper, valve; g36 actions: SAT, CHW, zone "
+                f"offsets K; 0: the prior's), "
                 f"got {self.residual_scale}"
             )
-        if self.residual_prior not in ("reference", "search"):
-            raise ConfigError(f"residual_prior must be 'reference' or 'search', got '{self.residual_prior}'")
+        if self.residual_prior not in ("reference", "search", "g36"):
+            raise ConfigError(f"residual_prior must be 'reference', 'search' or 'g36', got '{self.residual_prior}'")
+        if self.residual:
+            from vavlab.rl.residual import check_prior
+
+            check_prior(self.residual_prior, self.actions)
+        if self.actions == "g36" and not self.residual and self.demonstrations != "a2006":
+            raise ConfigError(
+                f"demonstrations '{self.demonstrations}' act on the A2006 actions; with actions='g36' the "
+                "warm-start episode is plain G36. Fix: demonstrations='a2006' (the environment's expert: G36 here)"
+            )
         if self.residual and self.residual_prior == "search" and not self.search_params:
             raise ConfigError(
                 "the 'search' residual prior needs search_params. Fix: run `vavlab search --out DIR` and "
@@ -229,7 +247,7 @@ class TrainConfig:
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got '{getattr(self, name)}'")
-        if self.residual and self.observation == "portable":
+        if self.residual and self.observation == "portable" and self.residual_prior != "g36":
             raise ConfigError(
                 "residual training reads the reference prior from the per-zone Table 3 entries, which the "
                 "'portable' observation aggregates away. Fix: observation='paper' or 'vavlab' with residual, "
@@ -344,9 +362,9 @@ OBJECTIVES = ("energy", "cost")
 #: The residual scales of SWT [K], OA damper, valve by action set, when not given
 #: (:class:`TrainConfig` ``residual_scale``; 0: the prior's action).
 RESIDUAL_SCALE: Mapping[str, tuple[float, ...]] = MappingProxyType(
-    {"paper": (3.0, 0.5, 0.5), "extended": (0.0, 0.0, 0.0)}
+    {"paper": (3.0, 0.5, 0.5), "extended": (0.0, 0.0, 0.0), "g36": (2.0, 3.0, 1.0)}
 )
 
 #: The ``"kpi"`` learning reward's comfort weight [kWh per K·h] by action set, when not given
 #: (:class:`TrainConfig` ``comfort_weight``).
-COMFORT_WEIGHT: Mapping[str, float] = MappingProxyType({"paper": 10.0, "extended": 100.0})
+COMFORT_WEIGHT: Mapping[str, float] = MappingProxyType({"paper": 10.0, "extended": 100.0, "g36": 100.0})

@@ -5,7 +5,8 @@
 policy builds the Table 3 vector (:func:`vavlab.env.observation.observation_vector`), asks the
 model for its deterministic action in [-1, 1] and maps it to the physical (SWT, OA damper,
 valve) bounds of the training environment. Outside operating hours (and during EnergyPlus
-warm-up) A2006 decides alone, exactly as in :class:`~vavlab.env.gym_env.AHUSupervisoryEnv`,
+warm-up) A2006 (G36 for a model of the ``"g36"`` action set) decides alone, exactly as in
+:class:`~vavlab.env.gym_env.AHUSupervisoryEnv`,
 so ``vavlab.env.run.simulate(controller=drl_controller(path))`` replays the environment's
 deployment episode and writes the same files as the baselines (plus ``decisions.parquet``).
 
@@ -14,9 +15,13 @@ carries its prior and scales in its building record; its [-1, 1] output is then 
 :func:`~vavlab.rl.residual.residual_to_physical` (prior + bounded correction), exactly as the
 training environment did.
 
-The action set (:data:`vavlab.control.hybrid.ACTION_SETS`) is the model's: a model with 3
-actions is the paper's (SWT, OA damper, valve), one with 4 the extended set (and the zone
-cooling-setpoint offset [K]); the decision log has one column per action.
+The action set (:data:`vavlab.control.hybrid.ACTION_SETS`) is the model's: the one its
+building record names (``"actions"``, :func:`vavlab.env.building_record.building_record`), so a
+model of the ``"g36"`` set (3 offsets of Guideline 36's set points) deploys as the G36-based
+supervisor (G36 runs the plant, the model adjusts its SAT, chilled-water and zone cooling
+setpoints); a record without the name (a model of an earlier vavlab) is read by the action
+count: 3 actions the paper's (SWT, OA damper, valve), 4 the extended set (and the zone
+cooling-setpoint offset [K]). The decision log has one column per action.
 """
 
 from __future__ import annotations
@@ -29,17 +34,19 @@ import numpy as np
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
+from vavlab.control.g36 import Guideline36Controller
 from vavlab.control.hybrid import (
     ACTION_SETS,
+    HeldAction,
     HybridController,
-    SupervisoryAction,
     SupervisoryActionSpace,
     actions_of_length,
+    check_actions,
 )
 from vavlab.env.building_record import match_building, read_model_record
 from vavlab.env.observation import n_observations as observation_length
 from vavlab.env.observation import observation_vector, variant_of_length, variant_of_names
-from vavlab.errors import InputError, InputFileError, ModelCompatibilityError
+from vavlab.errors import ConfigError, InputError, InputFileError, ModelCompatibilityError
 from vavlab.hvac.types import PlantDesign
 from vavlab.rl.residual import ResidualSpec, residual_to_physical
 from vavlab.rl.spaces import unscale_action
@@ -127,8 +134,9 @@ class DRLController(HybridController):
     ----------
     model : stable_baselines3.SAC
         Trained on the rescaled environment (actions in [-1, 1]).
-    base : ASHRAE2006Controller, optional
-        Low-level controller (default: A2006 defaults, as in the environment).
+    base : ASHRAE2006Controller or Guideline36Controller, optional
+        Low-level controller (default: A2006 defaults, as in the environment; G36 defaults for a
+        model of the ``"g36"`` action set).
     control_step_s : float
         Decision interval [s].
     name : str
@@ -137,7 +145,7 @@ class DRLController(HybridController):
     def __init__(
         self,
         model,
-        base: ASHRAE2006Controller | None = None,
+        base: ASHRAE2006Controller | Guideline36Controller | None = None,
         control_step_s: float = 1800.0,
         name: str = "drl",
         *,
@@ -146,7 +154,8 @@ class DRLController(HybridController):
         source: str = "",
     ) -> None:
         shape = tuple(model.action_space.shape or ())
-        actions = actions_of_length(int(shape[0]) if len(shape) == 1 else -1)
+        n_act = int(shape[0]) if len(shape) == 1 else -1
+        actions = model_actions(building, n_act, source)
         super().__init__(base=base, policy=self._act, control_step_s=control_step_s, name=name, actions=actions)
         self.model = model
         self.building = building
@@ -191,7 +200,7 @@ class DRLController(HybridController):
             ) from None
 
     @staticmethod
-    def _act(ctrl: DRLController, obs: ControlObservation) -> SupervisoryAction:
+    def _act(ctrl: DRLController, obs: ControlObservation) -> HeldAction:
         vec = observation_vector(obs, ctrl.design, variant=ctrl.observation_variant, schedule=ctrl.base.schedule)
         ctrl.last_observation = vec
         scaled, _ = ctrl.model.predict(vec, deterministic=True)
@@ -206,10 +215,36 @@ class DRLController(HybridController):
         return ctrl.actions.from_array(physical)
 
 
+def model_actions(building: dict | None, n_actions: int, source: str = "") -> str:
+    """The action set of a model: the one its building record names, else the one of its
+    ``n_actions`` (``"paper"`` or ``"extended"``, :func:`vavlab.control.hybrid.actions_of_length`).
+
+    Raises
+    ------
+    ModelCompatibilityError
+        The record names a set this version does not know, or one of another action count.
+    """
+    what = f"DRL model {source}".rstrip()
+    recorded = building.get("actions") if building else None
+    if recorded is None:
+        return actions_of_length(n_actions)
+    try:
+        actions = check_actions(str(recorded))
+    except ConfigError as exc:
+        raise ModelCompatibilityError(f"{what}: its record names {exc}") from None
+    if len(ACTION_SETS[actions]) != n_actions:
+        raise ModelCompatibilityError(
+            f"{what}: its record names the '{actions}' action set ({len(ACTION_SETS[actions])} actions: "
+            f"{', '.join(ACTION_SETS[actions])}), the model has {n_actions} actions. Fix: use the model.zip "
+            "`vavlab train` wrote, unchanged"
+        )
+    return actions
+
+
 def drl_controller(
     model_path: str | Path,
     *,
-    base: ASHRAE2006Controller | None = None,
+    base: ASHRAE2006Controller | Guideline36Controller | None = None,
     name: str = "drl",
     allow_other_building: bool = False,
 ) -> HybridController:
@@ -219,8 +254,9 @@ def drl_controller(
     ----------
     model_path : path
         SAC model zip (``DIR/model.zip`` of ``vavlab train``).
-    base : ASHRAE2006Controller, optional
-        Low-level controller for fan and VAV boxes (default: A2006 defaults).
+    base : ASHRAE2006Controller or Guideline36Controller, optional
+        Low-level controller for fan and VAV boxes (default: A2006 defaults; G36 defaults for a
+        model of the ``"g36"`` action set, which needs a Guideline36Controller).
     name : str
         Controller name in result files.
     allow_other_building : bool

@@ -33,6 +33,13 @@ applied during training:
   zones' mixed exhaust);
 - valve at the rule's position (1.0: fully open).
 
+The ``"g36"`` prior belongs to the ``"g36"`` action set (offsets of Guideline 36's own set
+points, :mod:`vavlab.control.hybrid`): its prior is the zero adjustment, G36 deciding, so the
+map is ``offsets = clip(scale ⊙ a, low, high)`` [K] (SAT, chilled-water, zone cooling setpoint)
+and reads nothing of the observation (any observation variant, ``"portable"`` included). The
+``"reference"`` and ``"search"`` priors act on the A2006 sets (``"paper"``, ``"extended"``) only;
+:func:`check_prior` refuses the other combinations.
+
 The residual mapping is deterministic, so a transition recorded as (o, a) is reproduced by
 replaying ``a`` from ``o``: the demonstrations (:func:`record_residual_episode`: the prior
 itself, a = 0, and prior + held random corrections for coverage) are transitions the agent can
@@ -54,8 +61,26 @@ from vavlab.control.schedule import StudySchedule
 from vavlab.errors import CallOrderError, ConfigError, InputError
 from vavlab.rl.imitation import ExpertEpisode, _record
 
-#: Names of the priors: the reference rule, or the rule with parameters tuned by ``vavlab search``.
-PRIORS = ("reference", "search")
+#: Names of the priors: the reference rule, the rule with parameters tuned by ``vavlab search``,
+#: or (for the ``"g36"`` action set) Guideline 36 itself, the zero adjustment.
+PRIORS = ("reference", "search", "g36")
+
+
+def check_prior(prior: str, actions: str) -> None:
+    """ConfigError unless the residual prior ``prior`` fits the action set ``actions``: ``"g36"``
+    with the ``"g36"`` set, ``"reference"``/``"search"`` with ``"paper"``/``"extended"``."""
+    if (prior == "g36") == (actions == "g36"):
+        return
+    if prior == "g36":
+        raise ConfigError(
+            f"the residual prior 'g36' (zero adjustment of Guideline 36's set points) needs the 'g36' action set, "
+            f"got actions '{actions}'. Fix: actions='g36' (--actions g36), or the 'reference'/'search' prior"
+        )
+    raise ConfigError(
+        f"the residual prior '{prior}' is a rule on the A2006 actions (SWT, OA damper, valve); the 'g36' action "
+        "set adjusts Guideline 36's set points. Fix: residual_prior='g36' with actions='g36', or actions='paper'/"
+        "'extended' with this prior"
+    )
 
 
 @dataclass(frozen=True)
@@ -116,10 +141,12 @@ class ResidualSpec:
     Attributes
     ----------
     prior : str
-        Prior policy (:data:`PRIORS`): ``"reference"`` (the reference rule) or ``"search"``
-        (tuned parameters, ``settings`` from a ``search.json``).
+        Prior policy (:data:`PRIORS`): ``"reference"`` (the reference rule), ``"search"``
+        (tuned parameters, ``settings`` from a ``search.json``) or ``"g36"`` (the ``"g36"``
+        action set's zero adjustment: Guideline 36 decides; ``settings`` unused).
     scale : tuple of float
-        Largest correction per action at |a| = 1: SWT [K], OA damper [-], valve [-] (and, for the
+        Largest correction per action at |a| = 1: SWT [K], OA damper [-], valve [-] (the ``"g36"``
+        prior: SAT, chilled-water and zone cooling-setpoint offsets [K]) (and, for the
         extended action set, the zone cooling-setpoint offset [K], whose prior is
         ``settings.zone_offset``). 0: that action is the prior's, exactly (the agent's value
         for it is ignored).
@@ -220,7 +247,9 @@ def residual_to_physical(
     """Physical action ``clip(p(vec) + scale ⊙ residual, low, high)``; residual clipped to [-1, 1].
 
     The actions are those of ``space`` (3, or 4 with the zone offset, whose prior is
-    ``spec.settings.zone_offset`` [K]).
+    ``spec.settings.zone_offset`` [K]); with the ``"g36"`` prior ``clip(scale ⊙ residual, low,
+    high)``, the offsets of G36's set points. ConfigError on a prior of another action set
+    (:func:`check_prior`).
     """
     n = len(space.low)
     a = np.clip(np.asarray(residual, dtype=np.float64).reshape(-1), -1.0, 1.0)
@@ -229,7 +258,10 @@ def residual_to_physical(
             f"a residual action has {n} values ({', '.join(space.names)}) and as many scales, got shape "
             f"{a.shape} and {len(spec.scale)} scales"
         )
+    check_prior(spec.prior, space.actions)
     prior = np.zeros(n)
+    if spec.prior == "g36":  # the zero adjustment: G36's own set points
+        return np.clip(np.asarray(spec.scale) * a, space.low.astype(np.float64), space.high.astype(np.float64))
     prior[:3] = reference_prior(vec, n_zones, space, spec.settings, schedule)
     if n == 4:
         prior[3] = spec.settings.zone_offset
@@ -253,6 +285,7 @@ class ResidualAction(gym.Wrapper):
         base = env.unwrapped
         self._n_zones = int(base.design.n_zones)  # type: ignore[attr-defined]
         self._space: SupervisoryActionSpace = base.actions  # type: ignore[attr-defined]
+        check_prior(spec.prior, self._space.actions)
         self._schedule: StudySchedule = base.schedule  # type: ignore[attr-defined]
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(len(self._space.low),), dtype=np.float32)
         self._obs: np.ndarray | None = None

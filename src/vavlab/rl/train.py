@@ -337,6 +337,7 @@ def model_record(base, config: TrainConfig) -> dict[str, Any]:
         building=config.run.building,
         observation=config.observation,
         residual=spec.as_dict() if spec is not None else None,
+        actions=config.actions,
     )
 
 

@@ -18,10 +18,11 @@ A spec names the *axes* of a sweep (each a list; the sweep is their Cartesian pr
     episodes = 3
 
 Axes (in ``[axes]`` as lists, or in ``[fixed]`` as one value): ``controller``, ``preset``,
-``seed``, ``weather``, ``building``, ``period``, ``actions``. ``actions`` (``"paper"`` or
-``"extended"``, :data:`vavlab.control.hybrid.ACTION_SETS`) is the DRL action set: it overrides
-the preset's ``actions`` and, for ``"extended"``, shows in the trial's preset label as
-``PRESET+extended`` (so paper and extended trials group apart); baselines ignore it. A fixed
+``seed``, ``weather``, ``building``, ``period``, ``actions``. ``actions`` (``"paper"``,
+``"extended"`` or ``"g36"``, :data:`vavlab.control.hybrid.ACTION_SETS`) is the DRL action set: it
+overrides the preset's ``actions`` and, for ``"extended"`` and ``"g36"``, shows in the trial's
+preset label as ``PRESET+extended`` / ``PRESET+g36`` (so the sets' trials group apart);
+baselines ignore it. A fixed
 zone cooling-setpoint offset of a baseline is in its name (``"a2006+0.5K"``, ``"g36+1K"``;
 :func:`vavlab.controllers.parse_offset_name`). Fixed-only settings: ``hvac_step_s``,
 ``timesteps_per_hour``, ``forecast_noise_std``, ``sizing`` (``"auto"``, ``"loads"`` or
@@ -408,7 +409,8 @@ def expand(spec: SweepSpec) -> list[Trial]:
                 train.pop("actions", None)
             elif actions is not None:
                 train["actions"] = actions
-            label = f"{preset}+extended" if train.get("actions", "paper") == "extended" else preset
+            chosen = train.get("actions", "paper")
+            label = f"{preset}+{chosen}" if chosen != "paper" else preset
         wpath, wlabel = _resolve_file("weather", weather, spec.base_dir)
         bpath, blabel = _resolve_file("building", building, spec.base_dir)
         trial = Trial(
