@@ -96,8 +96,8 @@ def test_residual_map_by_hand(space):
 def test_spec_round_trip_and_errors():
     spec = ResidualSpec(scale=(2.0, 0.3, 0.4), settings=PriorSettings(target_day=15.0, economizer_limit=18.0))
     assert ResidualSpec.from_dict(json.loads(json.dumps(spec.as_dict()))) == spec
-    with pytest.raises(ConfigError, match="unknown residual prior 'g36'"):
-        ResidualSpec(prior="g36")
+    with pytest.raises(ConfigError, match="unknown residual prior 'a2006'"):  # ('g36' is a prior now)
+        ResidualSpec(prior="a2006")
     with pytest.raises(ConfigError, match="residual scale must be 3 or 4 values >= 0, at least one > 0"):
         ResidualSpec(scale=(0.0, 0.0, 0.0))
     with pytest.raises(ConfigError, match="residual scale must be 3 or 4 values >= 0"):

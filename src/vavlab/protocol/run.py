@@ -560,7 +560,8 @@ def train_trials(p: _Plan) -> list[ProtocolTrial]:
             run = p.train_spec.replace(seed=seed)
             given = {"episodes": p.episodes, **_with_objective(learned.overrides, p.objective)}
             config = TrainConfig.from_preset(learned.preset, run=run, **given)
-            if p.search_params is not None and config.residual and "residual_prior" not in learned.overrides:
+            tuned = config.residual and config.residual_prior != "g36"  # a G36 prior is G36, not a rule
+            if p.search_params is not None and tuned and "residual_prior" not in learned.overrides:
                 # the recipe's prior: the search rule tuned on the validation period
                 config = TrainConfig.from_preset(
                     learned.preset, run=run, **given, residual_prior="search", search_params=p.search_params
