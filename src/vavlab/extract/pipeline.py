@@ -404,6 +404,12 @@ def _setup(
     record = read_model_record(model_path) if model_path is not None else None
     variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
     features = tree_features(obs_names)
+    if "sat_offset" in decisions.columns:
+        raise ConfigError(
+            f"{src} is a deployment of the 'g36' action set (offsets of Guideline 36's set points); rules are "
+            "extracted for the A2006 action sets only. Fix: extract from a model trained with actions 'paper' or "
+            "'extended'"
+        )
     # the model's action set: its decisions carry a zone_offset column when it had four actions
     action_set = "extended" if "zone_offset" in actions_of(decisions.columns) else "paper"
     exclude = (action_set == "extended") if exclude_own_measurement is None else bool(exclude_own_measurement)
