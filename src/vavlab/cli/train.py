@@ -87,6 +87,18 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "a multiple of it (e.g. --n-envs 2 --episodes 5); such a run cannot be resumed",
     )
     p.add_argument(
+        "--cells",
+        default=None,
+        help="train over the train cells of a cell set: a TOML file or 'default' (each episode one cell drawn at "
+        "random; --weather, --building, --start and --end then do not apply; see docs/usage.md 'Training over cells')",
+    )
+    p.add_argument(
+        "--cell-days",
+        default=None,
+        help="with --cells: episodes of a random window of LO-HI days of the drawn cell's period (e.g. 7-14; "
+        "default: the whole period)",
+    )
+    p.add_argument(
         "--resume",
         action=argparse.BooleanOptionalAction,
         default=True,
@@ -112,10 +124,31 @@ def _ent_coef(text: str) -> str | float:
         ) from None
 
 
+def _cell_days(text: str) -> tuple[int, int]:
+    """``--cell-days`` ``LO-HI`` (or one number N: N-N)."""
+    parts = text.strip().split("-")
+    try:
+        days = [int(p) for p in parts]
+    except ValueError:
+        days = []
+    if len(days) not in (1, 2):
+        raise ConfigError(f"--cell-days '{text}' must be LO-HI whole days (e.g. 7-14) or one number of days")
+    return (days[0], days[-1])
+
+
 def run(args: argparse.Namespace) -> int:
     from vavlab.api import train
 
     check_out(args)
+    if args.cells is not None:
+        ignored = [f"--{k}" for k in ("weather", "building", "start", "end") if getattr(args, k) is not None]
+        if ignored:
+            raise ConfigError(
+                f"--cells gives each episode's weather, building and period, so {', '.join(ignored)} would not apply. "
+                "Fix: leave them out, or train on one setting without --cells"
+            )
+    elif args.cell_days is not None:
+        raise ConfigError("--cell-days sets the episodes over cells. Fix: give --cells too, or leave --cell-days out")
     spec = spec_from_args(args)
     # The preset's settings, with only the options given on the command line on top (None: the preset's).
     given = {
@@ -130,6 +163,8 @@ def run(args: argparse.Namespace) -> int:
         "actions": args.actions,
         "objective": args.objective,
         "n_envs": args.n_envs,
+        "cells": args.cells,
+        "cell_days": _cell_days(args.cell_days) if args.cell_days is not None else None,
     }
     overrides = {k: v for k, v in given.items() if v is not None}
     result = train(out_dir=args.out, preset=args.preset, resume=args.resume, progress=not args.quiet, **overrides)

@@ -113,7 +113,7 @@ class SmallOfficeVariant:
 
     def parameters(self) -> SmallOfficeParameters:
         """The small office's parameters with :attr:`overrides`."""
-        return SmallOfficeParameters(**dict(self.overrides))
+        return SmallOfficeParameters(**dict(self.overrides))  # type: ignore[arg-type]  # numbers only
 
     def write(self, folder: str | Path, epw: str | Path) -> Path:
         """Write the variant's IDF (``Site:Location`` of ``epw``) into ``folder``; its path.
@@ -360,7 +360,9 @@ class CellSet:
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{what} is not valid TOML: {exc}. Fix: see docs/usage.md 'Training over cells'") from None
+            raise ConfigError(
+                f"{what} is not valid TOML: {exc}. Fix: see docs/usage.md 'Training over cells'"
+            ) from None
         unknown = sorted(set(data) - {"buildings", "variants", *GROUPS})
         if unknown:
             raise ConfigError(
@@ -394,7 +396,9 @@ def _variants(raw: Any, what: str) -> dict[str, SmallOfficeVariant]:
     out = {}
     for name, overrides in raw.items():
         if name == SMALL_OFFICE:
-            raise ConfigError(f"{what}: '{SMALL_OFFICE}' is the unchanged small office. Fix: name the variant otherwise")
+            raise ConfigError(
+                f"{what}: '{SMALL_OFFICE}' is the unchanged small office. Fix: name the variant otherwise"
+            )
         if not isinstance(overrides, dict):
             raise ConfigError(f"{what}: variant '{name}' must be a table of parameter = value")
         out[name] = SmallOfficeVariant(name, tuple(overrides.items()))
@@ -420,11 +424,14 @@ def _expand(
         where = f"{what}, [[{group}]] entry {k + 1}"
         unknown = sorted(set(entry) - _ENTRY_KEYS)
         if unknown:
-            raise ConfigError(f"{where}: unknown key(s) {', '.join(unknown)}. Fix: use {', '.join(sorted(_ENTRY_KEYS))}")
+            raise ConfigError(
+                f"{where}: unknown key(s) {', '.join(unknown)}. Fix: use {', '.join(sorted(_ENTRY_KEYS))}"
+            )
         if "weather" not in entry:
             raise ConfigError(f"{where}: no 'weather'. Fix: e.g. weather = \"chicago\"")
         weathers = [str(w) for w in _as_list(entry["weather"], "weather", where)]
-        builds = [_building(b, variants, root, where) for b in _as_list(entry.get("building", SMALL_OFFICE), "building", where)]
+        raw_builds = _as_list(entry.get("building", SMALL_OFFICE), "building", where)
+        builds = [_building(b, variants, root, where) for b in raw_builds]
         periods = _periods(entry, where)
         product = [(w, b, p) for w in weathers for b in builds for p in periods]
         if "name" in entry and len(product) != 1:

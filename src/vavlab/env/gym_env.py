@@ -5,7 +5,8 @@ damper, cooling valve; physical units, see :mod:`vavlab.control.hybrid`) are hel
 plant runs at its HVAC step with the hybrid controller (A2006 fan and VAV logic). Time
 outside operating hours (nights, weekends, EnergyPlus warm-up) runs with the expert schedule
 (A2006, system off) and is skipped over: the next observation is that of the next operating
-instant. An episode is the whole run period (default July). Its end is a time limit, not a
+instant. An episode is the whole run period (default July), or some of its days with
+``reset(options={"period": "07-03..07-09"})`` (the same plant sizing and design). Its end is a time limit, not a
 terminal state of the plant: the last step returns ``terminated=False, truncated=True``, so a
 learner bootstraps through it (SB3 stores it as ``TimeLimit.truncated``).
 
@@ -51,6 +52,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from vavlab.building import prepare_model
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
 from vavlab.control.economizer import high_limit_for_climate, set_high_limit
@@ -66,10 +68,10 @@ from vavlab.env.observation import check_variant, observation_names, observation
 from vavlab.env.reward import MonthlyPeak, reward, sat_violation_term, zat_violation_term
 from vavlab.env.run import check_period, prepare_building, size_from_spec
 from vavlab.env.system import HVACSystem
-from vavlab.errors import CallOrderError, ConfigError, InputError
+from vavlab.errors import CallOrderError, ConfigError, InputError, ModelCompatibilityError
 from vavlab.hvac.types import PlantDesign
 from vavlab.kpi.metrics import J_PER_KWH, band_deviation
-from vavlab.spec import RunSpec
+from vavlab.spec import Period, RunSpec
 from vavlab.weather import OutdoorForecast, read_epw
 from vavlab.weather.climate import climate_zone_for_weather
 
@@ -136,6 +138,8 @@ class AHUSupervisoryEnv(gym.Env):
         self.work_dir = Path(work_dir)
         study_model = prepare_building(spec, self.work_dir / "model", epw=self.weather.path)
         self.model = study_model.prepared
+        self._episode_model: Path = self.model.idf_path  # the model of the episode's period
+        self._period_models: dict[Period, Path] = {spec.period: self.model.idf_path}
         # the plant sizing of the spec (loads: one EnergyPlus design-day run, here, once)
         self.sizing = size_from_spec(spec, study_model, self.weather.path, self.work_dir / "sizing")
         self.control_step_s = float(control_step_s)
@@ -166,7 +170,7 @@ class AHUSupervisoryEnv(gym.Env):
                 self._perfect_forecast = OutdoorForecast(self.weather)
             forecast = self._perfect_forecast
         return HVACSystem(
-            self.model.idf_path,
+            self._episode_model,
             self.weather.path,
             self.work_dir / "eplus",
             self.model.zones,
@@ -304,9 +308,38 @@ class AHUSupervisoryEnv(gym.Env):
         return {"month": o.month, "day": o.day, "hour": o.hour, "day_of_week": o.day_of_week}
 
     # ------------------------------------------------------------------ gymnasium API
+    def _episode_period(self, options: dict[str, Any] | None) -> Path:
+        """The prepared model of the period of ``options["period"]`` (default: the spec's)."""
+        options = dict(options or {})
+        value = options.pop("period", None)
+        if options:
+            raise ConfigError(f"unknown reset option(s) {sorted(options)}. Fix: the one option is 'period'")
+        whole = self.run_spec.period
+        period = whole if value is None else Period.of(value)
+        if not (whole.first <= period.first and period.last <= whole.last):
+            raise ConfigError(
+                f"episode period {period} is not within the environment's period {whole}. Fix: give days of "
+                f"{whole}, or an environment over a longer period"
+            )
+        if period not in self._period_models:  # the prepared model again, over the episode's days
+            model = prepare_model(
+                self.model.idf_path,
+                self.work_dir / "model" / f"episode-{period.start}-{period.end}.idf",
+                run_period=period.as_tuple(),
+                timesteps_per_hour=self.run_spec.timesteps_per_hour,
+                output_frequency="Hourly",
+            )
+            if model.zones != self.model.zones:  # preparing a prepared model keeps it (prepare_model)
+                raise ModelCompatibilityError(f"the episode model's zones {model.zones} differ from {self.model.zones}")
+            self._period_models[period] = model.idf_path
+        return self._period_models[period]
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode; ``options={"period": "07-03..07-09"}`` runs it over those days of the
+        spec's period only (the same plant sizing and design; default: the whole period)."""
         super().reset(seed=seed)
         self.close_system()
+        self._episode_model = self._episode_period(options)
         noise_seed = int(self.np_random.integers(0, 2**31 - 1))
         self._system = self._new_system(seed=noise_seed)
         base = ASHRAE2006Controller(cooling_setpoint_occupied=self.cooling_setpoint, schedule=self.schedule)

@@ -130,6 +130,15 @@ class TrainConfig:
         transition as with one environment), and the warm-start episodes are stored once per
         environment slot of the replay buffer. Not with ``n_steps`` > 1, and a run with n > 1
         cannot be resumed.
+    cells : str, optional
+        Train over the ``train`` group of this cell set (a TOML file or ``"default"``,
+        :meth:`vavlab.env.cells.CellSet.load`): each episode one cell drawn at random
+        (:class:`vavlab.env.multicell.MultiCellEnv`; ``run`` gives every setting but the cell's
+        weather, building and period); the deployment runs on the first train cell. None (the
+        default): every episode is ``run``.
+    cell_days : (int, int), optional
+        With ``cells``: episodes of a random window of this many days (shortest, longest) of the
+        drawn cell's period (None: the whole period).
     preset : str
         Name of the preset the settings came from (:data:`PRESETS`), recorded with the run.
     """
@@ -167,6 +176,8 @@ class TrainConfig:
     zone_offset_scale: float = 0.3
     objective: str = "energy"
     n_envs: int = 1
+    cells: str | None = None
+    cell_days: tuple[int, int] | None = None
     preset: str = "paper"
 
     @classmethod
@@ -264,6 +275,22 @@ class TrainConfig:
                 f"residual_scale {self.residual_scale} leaves the agent no action to learn. Fix: a value > 0 "
                 "(SWT K, damper, valve), or actions='extended' (the zone offset)"
             )
+        if self.cells is not None:
+            self.cells = str(self.cells)
+        if self.cell_days is not None:
+            if self.cells is None:
+                raise ConfigError("cell_days sets the episodes over cells. Fix: give cells too, or leave cell_days out")
+            days = tuple(self.cell_days)
+            if (
+                len(days) != 2
+                or not all(isinstance(v, int) and not isinstance(v, bool) for v in days)
+                or not (1 <= days[0] <= days[1])
+            ):
+                raise ConfigError(
+                    f"cell_days must be (shortest, longest) whole days with 1 <= shortest <= longest, got "
+                    f"{self.cell_days}. Fix: e.g. (7, 14)"
+                )
+            self.cell_days = (int(days[0]), int(days[1]))
         from vavlab.rl.presets import PRESETS
 
         if self.preset not in PRESETS:
@@ -295,8 +322,8 @@ class TrainConfig:
         return self.run.seed
 
     def as_dict(self) -> dict[str, Any]:
-        """The settings as JSON-able values (``actions``, ``objective`` and ``n_envs`` left out at their
-        defaults, so checkpoints and study stages made before the fields existed keep their identity)."""
+        """The settings as JSON-able values (``actions``, ``objective``, ``n_envs`` and ``cells`` left out at
+        their defaults, so checkpoints and study stages made before the fields existed keep their identity)."""
         d = asdict(self)
         for name in ("net_arch", "residual_scale", "demonstration_noise"):
             d[name] = list(getattr(self, name))
@@ -314,6 +341,11 @@ class TrainConfig:
             d.pop("objective")
         if d["n_envs"] == 1:
             d.pop("n_envs")
+        if d["cells"] is None:  # one episode setting, as before the fields existed
+            d.pop("cells")
+            d.pop("cell_days")
+        elif d["cell_days"] is not None:
+            d["cell_days"] = list(d["cell_days"])
         return d
 
     def residual_spec(self):

@@ -99,8 +99,22 @@ class TrainResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def make_env(config: TrainConfig):
-    """The physical-action environment for ``config``."""
+def make_env(config: TrainConfig, work_dir: str | Path | None = None):
+    """The physical-action environment for ``config``: over the train cells of ``config.cells``
+    (:class:`vavlab.env.multicell.MultiCellEnv`, its models in ``work_dir``; None: a temporary
+    folder), else over ``config.run``."""
+    if config.cells is not None:
+        from vavlab.env.cells import CellSet
+        from vavlab.env.multicell import MultiCellEnv
+
+        return MultiCellEnv(
+            CellSet.load(config.cells).train,
+            base=config.run,
+            work_dir=work_dir,
+            episode_days=config.cell_days,
+            observation=config.observation,
+            actions=config.actions,
+        )
     from vavlab.env.gym_env import AHUSupervisoryEnv
 
     return AHUSupervisoryEnv(config.run, observation=config.observation, actions=config.actions)
@@ -283,13 +297,23 @@ def _resumed_model(found: tuple[Path, dict], env: gym.Env, log: EpisodeLog, out:
     return model, state["rows"], int(state["steps_per_episode"]), int(state["episodes_done"])
 
 
-def _train_episode(model, log: EpisodeLog, k: int, n_steps: int) -> dict[str, Any]:
-    """Learn over one episode (``n_steps`` environment steps); its row of ``episodes.csv``."""
+def _learn_until(model, done: Callable[[], bool]) -> None:
+    """Learn one (vector) step at a time until ``done()``: episodes of unknown lengths (cells)."""
+    while not done():
+        model.learn(total_timesteps=1, reset_num_timesteps=False, log_interval=1, progress_bar=False)
+
+
+def _train_episode(model, log: EpisodeLog, k: int, n_steps: int | None) -> dict[str, Any]:
+    """Learn over one episode (``n_steps`` environment steps; None: until it ends, the episodes
+    over cells differ in length); its row of ``episodes.csv``."""
     sim0, t0 = log.simulation_s, time.perf_counter()
     n_done = len(log.completed)
-    model.learn(total_timesteps=n_steps, reset_num_timesteps=False, log_interval=1, progress_bar=False)
+    if n_steps is None:
+        _learn_until(model, lambda: len(log.completed) > n_done)
+    else:
+        model.learn(total_timesteps=n_steps, reset_num_timesteps=False, log_interval=1, progress_bar=False)
     wall = time.perf_counter() - t0
-    if len(log.completed) != n_done + 1 or log.completed[-1]["steps"] != n_steps:
+    if len(log.completed) != n_done + 1 or (n_steps is not None and log.completed[-1]["steps"] != n_steps):
         raise RuntimeError(f"episode {k} did not end after {n_steps} steps as the warm-start episode did")
     sim = log.simulation_s - sim0
     row = _row(k, "train", log.completed[-1], sim, wall - sim)
@@ -299,27 +323,38 @@ def _train_episode(model, log: EpisodeLog, k: int, n_steps: int) -> dict[str, An
     return row
 
 
-def _train_round(model, venv, k0: int, n_steps: int) -> list[dict[str, Any]]:
+def _train_round(model, venv, k0: int, n_steps: int | None) -> list[dict[str, Any]]:
     """Learn over one round of a vectorised run: one episode of ``n_steps`` steps in each of
     its environments, numbered ``k0 + 1`` on. Each row's ``simulation_s`` is its worker's; its
     ``learning_s`` is the round's wall time less the longest worker simulation, over the
-    number of environments (the workers simulate at the same time)."""
+    number of environments (the workers simulate at the same time). ``n_steps`` None (cells,
+    episodes of different lengths): the round lasts until every environment has ended an
+    episode; an environment that ended more gives a row for each, numbered after the others."""
     n = int(venv.num_envs)
     sim0 = list(venv.get_attr("simulation_s"))
     done0 = [len(c) for c in venv.get_attr("completed")]
     t0 = time.perf_counter()
-    model.learn(total_timesteps=n_steps * n, reset_num_timesteps=False, log_interval=1, progress_bar=False)
+    if n_steps is None:
+        _learn_until(model, lambda: all(len(c) > d for c, d in zip(venv.get_attr("completed"), done0, strict=True)))
+    else:
+        model.learn(total_timesteps=n_steps * n, reset_num_timesteps=False, log_interval=1, progress_bar=False)
     wall = time.perf_counter() - t0
     sims = [s1 - s0 for s0, s1 in zip(sim0, venv.get_attr("simulation_s"), strict=True)]
     learn = (wall - max(sims)) / n
     rows = []
+    extra = []
     for j, completed in enumerate(venv.get_attr("completed")):
+        if n_steps is None:
+            rows.append(_row(k0 + j + 1, "train", completed[done0[j]], sims[j], learn))
+            extra += [(completed[i], sims[j]) for i in range(done0[j] + 1, len(completed))]
+            continue
         if len(completed) != done0[j] + 1 or completed[-1]["steps"] != n_steps:
             raise RuntimeError(
                 f"episode {k0 + j + 1} (environment {j}) did not end after {n_steps} steps as the warm-start "
                 "episode did"
             )
         rows.append(_row(k0 + j + 1, "train", completed[-1], sims[j], learn))
+    rows += [_row(k0 + n + i + 1, "train", c, sim, learn) for i, (c, sim) in enumerate(extra)]
     for key in ("energy_total_kWh", "zat_violation", "sat_violation", "reward"):
         model.logger.record(f"episode/{key}", float(np.mean([r[key] for r in rows])))
     model.logger.dump(step=model.num_timesteps)
@@ -334,7 +369,7 @@ def model_record(base, config: TrainConfig) -> dict[str, Any]:
     spec = config.residual_spec()
     return building_record(
         base.design,
-        building=config.run.building,
+        building=config.run.building if config.cells is None else f"the train cells of {config.cells}",
         observation=config.observation,
         residual=spec.as_dict() if spec is not None else None,
     )
@@ -364,7 +399,9 @@ def _deploy(model, out: Path, config: TrainConfig, base):
     os.replace(out / ".model.zip.tmp.zip", partial)
     t0 = time.perf_counter()
     drl = drl_controller(partial)
-    result = simulate(drl, out / "deployment", spec=config.run, controller_inputs={"model": model_path})
+    # over cells: deployed on the first train cell
+    spec = config.run if config.cells is None else base.cell_spec(0)
+    result = simulate(drl, out / "deployment", spec=spec, controller_inputs={"model": model_path})
     sums = {"steps": len(drl.decisions), **operating_reward_terms(result.timeseries, setpoint=base.cooling_setpoint)}
     return model_path, result, sums, time.perf_counter() - t0
 
@@ -426,7 +463,7 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
                 "Fix: resume=False (--no-resume) to start afresh"
             )
         return _train_vectorised(out, config, ck_root, progress=progress, t_start=t_start)
-    base = make_env(config)
+    base = make_env(config, work_dir=out / "cells")
     env, log = learning_env(base, config)
     try:
         record = model_record(base, config)
@@ -440,10 +477,11 @@ def _train_into(out: Path, config: TrainConfig, *, resume: bool, progress: bool,
             model, rows, n_steps, done = _resumed_model(found, env, log, out)
 
         n_train = config.episodes - 1
+        fixed = None if config.cells is not None else n_steps  # cells: episodes of different lengths
         bar = tqdm(total=config.episodes, initial=done, desc="train SAC", unit="episode", disable=not progress)
         try:
             for k in range(done + 1, n_train + 1):
-                row = _train_episode(model, log, k, n_steps)
+                row = _train_episode(model, log, k, fixed)
                 rows.append(row)
                 write_checkpoint(ck_root, model, _state(k, n_steps, log, model, config, rows), record=record)
                 write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
@@ -471,7 +509,7 @@ def _train_vectorised(out: Path, config: TrainConfig, ck_root: Path, *, progress
     from tqdm.auto import tqdm
 
     n = config.n_envs
-    base = make_env(config)
+    base = make_env(config, work_dir=out / "cells")
     venv = vector_env(config)
     try:
         record = model_record(base, config)
@@ -488,12 +526,15 @@ def _train_vectorised(out: Path, config: TrainConfig, ck_root: Path, *, progress
         write_checkpoint(ck_root, model, state, record=record)
         bar = tqdm(total=config.episodes, desc=f"train SAC x{n}", unit="episode", disable=not progress)
         try:
-            for k0 in range(0, config.episodes - 1, n):
-                new = _train_round(model, venv, k0, n_steps)
+            k0 = 0
+            fixed = None if config.cells is not None else n_steps  # cells: episodes of different lengths
+            while k0 < config.episodes - 1:
+                new = _train_round(model, venv, k0, fixed)
                 rows.extend(new)
+                k0 += len(new)
                 state = {
                     **state,
-                    "episodes_done": k0 + n,
+                    "episodes_done": k0,
                     "env_resets": list(venv.get_attr("resets")),
                     "num_timesteps": int(model.num_timesteps),
                     "rng": rng_state(),
@@ -501,7 +542,7 @@ def _train_vectorised(out: Path, config: TrainConfig, ck_root: Path, *, progress
                 }
                 write_checkpoint(ck_root, model, state, record=record)
                 write_csv_atomic(out / "episodes.csv", pd.DataFrame(rows, columns=list(EPISODE_COLUMNS)), index=False)
-                bar.update(n)
+                bar.update(len(new))
             model_path, sim_result, sums, deploy_s = _deploy(model, out, config, base)
             rows.append(_row(config.episodes, "deployment", sums, deploy_s, 0.0))
             episodes = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
