@@ -55,7 +55,7 @@ def test_product_expansion_counts_and_names():
 
 def test_default_cell_set():
     cells = CellSet.load("default")
-    assert (len(cells.train), len(cells.validation), len(cells.test)) == (20, 2, 9)
+    assert (len(cells.train), len(cells.validation), len(cells.test)) == (20, 1, 9)
     train_climates = {c.climate for c in cells.train}
     assert train_climates == {"USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.epw"}
     assert {c.climate for c in cells.test} & (train_climates | {c.climate for c in cells.validation}) == set()

@@ -92,6 +92,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "per cell",
     )
     p.add_argument(
+        "--cells",
+        default=None,
+        metavar="FILE|default",
+        help="a cell set (TOML, or default: docs/usage.md 'Training over cells'): its validation cell and its "
+        "test cells (climate x building) replace --validation-period and --test; the portable preset trains "
+        "over its train cells",
+    )
+    p.add_argument(
+        "--buildings",
+        default=None,
+        metavar="DIR",
+        help="folder of the cell set's model files named by file name (the default's test cells are the public "
+        "prototype buildings 5ZoneAirCooled.idf, RefBldgMediumOfficeNew2004_Chicago.idf, "
+        "ASHRAE901_OfficeMedium_STD2019_Denver.idf)",
+    )
+    p.add_argument(
         "--quick",
         action="store_true",
         help="smoke run: two-day periods, seeds 0-1 and 3 episodes unless given",
@@ -192,6 +208,16 @@ def run(args: argparse.Namespace) -> int:
         if len(tests) != len(args.test):
             raise ConfigError(f"--test names a period twice in {args.test}. Fix: give each test period its own name")
         kwargs["tests"] = tests
+    if args.cells is not None:
+        given = [o for o, v in (("--test", args.test), ("--validation-period", args.validation_period)) if v]
+        if given or args.quick:
+            raise ConfigError(
+                f"--cells gives the validation and test cells, so {', '.join(given) or '--quick'} would not apply. "
+                "Fix: leave them out, or give the periods without --cells"
+            )
+        kwargs.update(cells=args.cells, buildings=args.buildings)
+    elif args.buildings is not None:
+        raise ConfigError("--buildings is the folder of a cell set's model files. Fix: give --cells too")
     episodes = args.episodes if args.episodes is not None else (protocol.QUICK_EPISODES if args.quick else None)
     seeds = parse_seeds(args.seeds) if args.seeds is not None else ((0, 1) if args.quick else (0, 1, 2, 3, 4))
     baselines: list[Any] = (

@@ -27,7 +27,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--episodes",
         type=int,
         default=None,
-        help="episodes incl. the final deployment (default: the preset's, paper 20, vavlab 4)",
+        help="episodes incl. the final deployment (default: the preset's, paper 20, vavlab 4, portable 10)",
     )
     p.add_argument("--weather", default=None, help="EPW file (default: Chicago O'Hare TMY3)")
     p.add_argument("--building", default=None, help="EnergyPlus model (default: generated small office)")
@@ -39,11 +39,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_objective_argument(p, "what the learning reward's energy term measures")
     p.add_argument(
         "--preset",
-        choices=["paper", "vavlab"],
+        choices=["paper", "vavlab", "portable"],  # vavlab.rl.presets.PRESETS (not imported here: torch)
         default="vavlab",
         help="training settings: vavlab (default: residual actions around a physics prior, KPI-aligned "
-        "learning reward; see docs/usage.md 'Training presets') or paper (Table 2 exactly); the options below "
-        "override it",
+        "learning reward; see docs/usage.md 'Training presets'), portable (residuals around Guideline 36, "
+        "the portable observation, over the default cell set's climates, months and buildings) or paper "
+        "(Table 2 exactly); the options below override it",
     )
     p.add_argument(
         "--search-params",
@@ -143,12 +144,15 @@ def run(args: argparse.Namespace) -> int:
     from vavlab.api import train
 
     check_out(args)
-    if args.cells is not None:
+    from vavlab.rl.presets import preset
+
+    over_cells = args.cells is not None or preset(args.preset).settings.get("cells") is not None
+    if over_cells:
         ignored = [f"--{k}" for k in ("weather", "building", "start", "end") if getattr(args, k) is not None]
         if ignored:
             raise ConfigError(
-                f"--cells gives each episode's weather, building and period, so {', '.join(ignored)} would not apply. "
-                "Fix: leave them out, or train on one setting without --cells"
+                f"--cells (or the preset's cells) gives each episode's weather, building and period, so "
+                f"{', '.join(ignored)} would not apply. Fix: leave them out, or train on one setting without cells"
             )
     elif args.cell_days is not None:
         raise ConfigError("--cell-days sets the episodes over cells. Fix: give --cells too, or leave --cell-days out")

@@ -513,7 +513,7 @@ months = [5, 6, 7, 8, 9]
 [[validation]]
 weather = "sterling"
 building = "glazed"
-months = [6, 8]
+months = [8]
 
 [[test]]
 weather = ["san-francisco", "tampa", "golden"]

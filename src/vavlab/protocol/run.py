@@ -206,6 +206,8 @@ def _typed_override(name: str, value: Any) -> Any:
         if isinstance(default, tuple):
             kind = int if name == "net_arch" else float
             return tuple(kind(v) for v in text.split("/") if v.strip())
+        if name == "cell_days":  # "7/14" or "7-14": (shortest, longest) whole days
+            return tuple(int(v) for v in re.split(r"[/-]", text) if v.strip())
         if name == "ent_coef":  # "auto", "auto_0.1" or a number
             return text if text.startswith("auto") else float(text)
         if default is None:  # search_params: a path
@@ -723,6 +725,8 @@ def run_protocol(
     search_params: str | Path | None = None,
     cost: CostSettings | None = None,
     objective: str = "energy",
+    cells: str | Path | None = None,
+    buildings: str | Path | None = None,
 ) -> ProtocolResult:
     """Run (or resume) the evaluation protocol into ``out_dir``; see the module docstring.
 
@@ -769,6 +773,15 @@ def run_protocol(
         learned row (:attr:`vavlab.rl.config.TrainConfig.objective`, unless a row overrides it)
         and the checkpoint selection's KPI (``cost_total``). Recorded in ``protocol.json``,
         ``selection.json`` and the summary.
+    cells : str or path, optional
+        A cell set (:meth:`vavlab.env.cells.CellSet.load`: a TOML file or ``"default"``): its one
+        validation cell replaces ``validation`` and its test cells replace ``tests``
+        (:func:`cell_periods`; given together with ``tests`` or a non-default ``validation``:
+        ConfigError). A learned row that trains over cells must train over this set. Generated
+        small-office variants are written into ``out_dir/cells``.
+    buildings : path, optional
+        Folder of the cell set's model files named by file name (the default's test cells: the
+        public prototype buildings).
     """
     from vavlab.io.runfolder import run_folder
     from vavlab.parallel import check_engine, check_jobs
@@ -777,6 +790,15 @@ def run_protocol(
     t0 = time.perf_counter()
     check_engine(engine)
     jobs = check_jobs(jobs)
+    keep: tuple[str, ...] = (layout.TRIALS_DIR,)
+    if cells is not None:
+        if tests is not None or validation != DEFAULT_VALIDATION:
+            raise ConfigError(
+                "a cell set gives the validation and test periods. Fix: give either cells or validation/tests"
+            )
+        _check_rows_cells(presets, cells)
+        validation, tests = cell_periods(cells, buildings=buildings, work_dir=Path(out_dir) / CELLS_DIR)
+        keep = (*keep, CELLS_DIR)
     p = plan(
         presets=presets,
         seeds=seeds,
@@ -791,7 +813,7 @@ def run_protocol(
         cost=cost,
         objective=objective,
     )
-    with run_folder(out_dir, command="protocol", keep=(layout.TRIALS_DIR,)) as out:
+    with run_folder(out_dir, command="protocol", keep=keep) as out:
         trials_dir = layout.trials_dir(out)
         trains = train_trials(p)
         bases = baseline_trials(p)
@@ -826,6 +848,70 @@ def run_protocol(
         wall_time_s=time.perf_counter() - t0,
         outcomes=waves.outcomes,
     )
+
+
+#: Folder of a protocol's generated small-office variants (the cells' buildings), kept on resume.
+CELLS_DIR = "cells"
+
+
+def cell_period_name(name: str) -> str:
+    """A cell's name as a protocol period name (every run of characters other than letters,
+    digits, ``_``, ``.`` and ``-`` as one ``_``: ``san-francisco/5ZoneAirCooled/07-01..07-31`` →
+    ``san-francisco_5ZoneAirCooled_07-01..07-31``)."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", str(name)).strip("_")
+
+
+def cell_periods(
+    cells: str | Path, *, buildings: str | Path | None = None, work_dir: str | Path, base: RunSpec | None = None
+) -> tuple[RunSpec, dict[str, RunSpec]]:
+    """The validation period and the test periods of a cell set (:mod:`vavlab.env.cells`).
+
+    Returns ``(validation, tests)``: the run spec of the set's one validation cell and one run
+    spec per test cell, named by :func:`cell_period_name` (``base``: the other settings, default
+    ``RunSpec()``; variants written into ``work_dir/buildings``). The set's own checks (no test
+    cell in a trained or validated climate or building, no validation cell overlapping training)
+    hold for them.
+
+    Raises
+    ------
+    ConfigError
+        The set has no test cell or not exactly one validation cell (the checkpoint selection
+        reads one validation period), a model file is missing, or two cells share a period name.
+    """
+    from vavlab.env.cells import CellSet
+
+    cs = CellSet.load(cells, buildings=buildings)
+    if len(cs.validation) != 1:
+        names = ", ".join(c.name for c in cs.validation) or "none"
+        raise ConfigError(
+            f"the protocol selects checkpoints on one validation cell; cell set {cells} has {len(cs.validation)} "
+            f"({names}). Fix: give its [[validation]] group exactly one cell"
+        )
+    if not cs.test:
+        raise ConfigError(f"cell set {cells} has no test cell. Fix: give it a [[test]] group")
+    validation = cs.validation[0].run_spec(base, work_dir=work_dir)
+    tests: dict[str, RunSpec] = {}
+    for c in cs.test:
+        name = cell_period_name(c.name)
+        if name in tests:
+            raise ConfigError(f"test cells {c.name!r} and another have the same period name {name!r}. Fix: rename one")
+        tests[name] = c.run_spec(base, work_dir=work_dir)
+    return validation, tests
+
+
+def _check_rows_cells(presets: Sequence[Any], cells: str | Path) -> None:
+    """Refuse a learned row that trains over another cell set than the protocol's ``cells``."""
+    from vavlab.rl.config import TrainConfig
+
+    for item in presets:
+        row = as_learned(item)
+        config = TrainConfig.from_preset(row.preset, **dict(row.overrides))
+        if config.cells is not None and str(config.cells) != str(cells):
+            raise ConfigError(
+                f"learned row {row.row} trains over cell set {config.cells}, the protocol tests on {cells}: its "
+                "test cells could be training cells of the other set. Fix: the same cells for both (e.g. "
+                f"{row.preset}:cells={cells})"
+            )
 
 
 def _trial_count(p: _Plan, trains: Sequence[ProtocolTrial], bases: Sequence[ProtocolTrial]) -> int:

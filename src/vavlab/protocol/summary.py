@@ -293,6 +293,13 @@ def where(spec: RunSpec) -> str:
     return f"{spec.start}..{spec.end}, {wx}{building}"
 
 
+def _preset_cells(name: str) -> Any:
+    """The cell set a training preset trains over (None: its one training period)."""
+    from vavlab.rl.presets import preset
+
+    return preset(name).settings.get("cells")
+
+
 def markdown(
     p: _Plan,
     table: pd.DataFrame,
@@ -316,10 +323,17 @@ def markdown(
         )
     else:
         lowest = "the lowest energy"
+    over_cells = [r.row for r in p.learned if r.overrides.get("cells") or _preset_cells(r.preset)]
+    trained = f"Trained on {where(p.train_spec)}"
+    if over_cells:
+        home = [r for r in p.presets if r not in over_cells]
+        trained = f"Trained over the train cells of their cell set ({', '.join(over_cells)})" + (
+            f", on {where(p.train_spec)} ({', '.join(home)})" if home else ""
+        )
     lines = [
         "# Evaluation protocol",
         "",
-        f"Trained on {where(p.train_spec)} (presets {', '.join(p.presets)}; seeds "
+        f"{trained} (presets {', '.join(p.presets)}; seeds "
         f"{', '.join(map(str, p.seeds))}; episodes: {p.episodes or 'the preset’s'}). Checkpoint selected on the "
         f"validation period {where(p.validation)}: {lowest} with ZAT violation ≤ {c.zat_max} °C·h and "
         f"tdis ≤ {c.tdis_max} K·h/zone ({every}). Tested on: "

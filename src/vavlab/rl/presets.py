@@ -15,7 +15,15 @@ The presets (:data:`PRESETS`, ``TrainConfig.from_preset(name, **overrides)``, ``
   0.003, γ 0.95, 3-step returns (SB3's ``NStepReplayBuffer``), learning rate 3e-4, batch 256,
   2 gradient steps per step, 4 episodes (3 online, then the deployment; more episodes did not
   lower the validation energy in the probes, see CHANGELOG), no offline gradient steps before
-  the first online episode (so ``ep_000`` is the prior itself). Its evaluation is :mod:`vavlab.protocol`.
+  the first online episode (so ``ep_000`` is the prior itself). Its evaluation is :mod:`vavlab.protocol`;
+- ``portable``: the ``vavlab`` recipe for a supervisor that travels: Guideline 36 as the prior
+  (``actions="g36"``: the residual adjusts G36's SAT and chilled-water set points and the zone
+  cooling set point, G36 runs the fan, the boxes and its economizer, so the untrained policy *is*
+  G36 on any building), the ``"portable"`` observation (zone aggregates, the same 24 values on
+  any building), comfort weight 100 kWh per K·h, trained over the train cells of the default
+  cell set (:mod:`vavlab.env.cells`: Chicago, four small-office variants, May–September), each
+  episode a random 7–10-day window of one cell, 10 episodes (two demonstrations of G36 itself and
+  of held random corrections, 8 online, the last the deployment on the first train cell).
 
 Both presets store the end of the period as a time limit (``truncated``), not a terminal
 state (so the learner bootstraps through it).
@@ -88,6 +96,33 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
                     # that has seen nothing yet they moved the actor off its prior (protocol, seed 1:
                     # ep_000 used 1154 kWh on June against the prior's 958, tdis 0.18)
                     "initial_gradient_steps": 0,
+                }
+            ),
+        ),
+        "portable": TrainPreset(
+            "portable",
+            "residual SAC around Guideline 36 over climates, months and buildings (portable observation)",
+            MappingProxyType(
+                {
+                    "observation": "portable",
+                    "actions": "g36",
+                    "normalize_observations": True,
+                    "demonstrations": "reference",
+                    "reward_scale": 0.1,
+                    "ent_coef": 0.003,
+                    "gamma": 0.95,
+                    "n_steps": 3,
+                    "residual": True,
+                    "demonstration_noise": (0.3,),
+                    "learning_rate": 3e-4,
+                    "batch_size": 256,
+                    "gradient_steps": 2,
+                    "learning_reward": "kpi",
+                    "comfort_weight": 100.0,
+                    "episodes": 10,
+                    "initial_gradient_steps": 0,
+                    "cells": "default",
+                    "cell_days": (7, 10),
                 }
             ),
         ),
