@@ -73,6 +73,40 @@ def test_exported_cxf_conforms(extracted, shapes):
     assert not found
 
 
+@pytest.fixture(scope="module")
+def g36_cxf(synthetic) -> str:
+    """The CXF of a rule book of the ``"g36"`` action set (SAT, chilled-water and zone offsets [K]),
+    fitted on the synthetic decisions with offsets made from the outdoor temperature."""
+    import numpy as np
+
+    from vavlab.extract import action_specs, build_rulebook, fit_trees
+    from vavlab.extract.cdl import rules_blocks, to_cxf
+
+    d = synthetic.drop(columns=["swt", "damper", "valve"]).copy()
+    tout = d["outdoor_drybulb [°C]"].to_numpy()
+    d["sat_offset"] = np.where(tout > 27.0, 1.5, -0.5)
+    d["chw_offset"] = np.where(tout > 25.0, -2.0, 1.0)
+    d["zone_offset"] = np.where(tout > 29.0, 0.5, 0.0)
+    specs = action_specs(actions="g36")
+    fits = fit_trees(d, specs, seed=0, depths=(2, 3), leaf_counts=(2, 4))
+    book = build_rulebook({a: f.tree for a, f in fits.items()}, fits["sat_offset"].features, specs)
+    assert all(len(rs.rules) >= 2 for rs in book.rulesets.values())  # every offset has conditions to export
+    return to_cxf(rules_blocks(book))
+
+
+def test_g36_rule_book_cxf_conforms(g36_cxf, shapes):
+    conforms, found, report = validate(g36_cxf, shapes)
+    assert conforms, f"the g36 rule book's CXF violates the 231P shapes:\n{report}"
+    assert not found
+    ids = {n["@id"] for n in json.loads(g36_cxf)["@graph"]}
+    for name in ("SupplyAirTemperatureSetpointOffset", "ChilledWaterSetpointOffset", "ZoneCoolingSetpointOffset"):
+        assert f"vl:VavlabRules.{name}" in ids, name
+    # the offsets are temperature differences: kelvin, no degC display unit, no 273.15 shift
+    doc = json.loads(g36_cxf)["@graph"]
+    out = next(n for n in doc if n["@id"] == "vl:VavlabRules.SupplyAirTemperatureSetpointOffset.SAT_SETPOINT_OFFSET")
+    assert out["qudt:hasUnit"] == {"@id": "unit:K"} and "S231:hasDisplayUnit" not in out
+
+
 def test_every_connector_has_its_data_type(extracted):
     """Boolean connectors too (the shapes have none for them): the data type of the connector class."""
     g = Graph().parse(data=_exported(extracted), format="json-ld")

@@ -48,9 +48,14 @@ VAVLAB_NS = "urn:vavlab:rules#"
 PACKAGE = "VavlabRules"
 #: Modelica class name of each action's composite block.
 BLOCK_NAMES = {"swt": "SupplyWaterTemperature", "damper": "EconomizerDamper", "valve": "CoolingValve"}
-#: Block names of every action a rule book may have: the paper's three and the extended set's
-#: zone cooling-setpoint offset.
-ACTION_BLOCK_NAMES = {**BLOCK_NAMES, "zone_offset": "ZoneCoolingSetpointOffset"}
+#: Block names of every action a rule book may have: the paper's three, the extended set's
+#: zone cooling-setpoint offset and the ``"g36"`` set's offsets of Guideline 36's set points.
+ACTION_BLOCK_NAMES = {
+    **BLOCK_NAMES,
+    "zone_offset": "ZoneCoolingSetpointOffset",
+    "sat_offset": "SupplyAirTemperatureSetpointOffset",
+    "chw_offset": "ChilledWaterSetpointOffset",
+}
 #: Output connector names (the Structured Text export's).
 OUTPUTS = ST_OUTPUTS
 RULE_OUTPUTS = ST_RULE_OUTPUTS

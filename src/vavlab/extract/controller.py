@@ -6,6 +6,13 @@ mapped to the rules' features, and the three rule sets set SWT, economizer dampe
 cooling valve together. The fired rule numbers are logged with each decision (columns
 ``swt_rule``, ``damper_rule``, ``valve_rule`` of ``decision_table`` / ``decisions.parquet``).
 
+A rule book of the ``"g36"`` action set (rule sets ``sat_offset``, ``chw_offset``,
+``zone_offset``) deploys as the G36-based :class:`~vavlab.control.hybrid.HybridController` a
+DRL model of that set deploys as: Guideline 36 runs the fan, the boxes, the economizer (with
+the high limit :func:`vavlab.env.run.simulate` gives it) and the plant, and the rules' offsets
+move its SAT, chilled-water and occupied zone cooling setpoints (all 0: plain G36); the fired
+rules are logged as ``sat_offset_rule``, ``chw_offset_rule``, ``zone_offset_rule``.
+
 :func:`teacher_controller` deploys a *teacher* — any ``Callable[[np.ndarray], np.ndarray]``
 from the observation vector to the physical action [SWT °C, damper -, valve -] — the same way
 (used for labelling and for the teacher's own deployment KPIs in :mod:`vavlab.extract.refine`).
@@ -21,7 +28,15 @@ import pandas as pd
 
 from vavlab.control.a2006 import ASHRAE2006Controller
 from vavlab.control.base import ControlObservation
-from vavlab.control.hybrid import ACTION_SETS, HybridController, SupervisoryAction, check_actions
+from vavlab.control.g36 import Guideline36Controller
+from vavlab.control.hybrid import (
+    ACTION_SETS,
+    G36Adjustment,
+    HeldAction,
+    HybridController,
+    SupervisoryAction,
+    check_actions,
+)
 from vavlab.env.building_record import match_building, rename_zone_feature
 from vavlab.env.observation import (
     PORTABLE_NAMES,
@@ -34,12 +49,13 @@ from vavlab.env.observation import (
 from vavlab.errors import InputError, ModelCompatibilityError
 from vavlab.extract.export import DECIMALS
 from vavlab.extract.features import display_name
-from vavlab.extract.rules import ACTION_LABELS, RuleBook, load_rules
+from vavlab.extract.rules import ACTION_LABELS, RuleBook, action_set_of, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
 from vavlab.spec import MODEL_YEAR, parse_month_day
 
 #: A teacher policy: observation vector (Table 3 order) -> [swt °C, damper -, valve -]
-#: (and the zone offset [K] for ``actions="extended"``, :func:`teacher_controller`).
+#: (and the zone offset [K] for ``actions="extended"``; [sat_offset, chw_offset, zone_offset] [K]
+#: for ``actions="g36"``, :func:`teacher_controller`).
 Teacher = Callable[[np.ndarray], np.ndarray]
 
 
@@ -49,14 +65,14 @@ class RulesController(HybridController):
     def __init__(
         self,
         rules: RuleBook,
-        base: ASHRAE2006Controller | None = None,
+        base: ASHRAE2006Controller | Guideline36Controller | None = None,
         name: str = "rules",
         shadow: HybridController | None = None,
         *,
         allow_other_building: bool = False,
         source: str = "",
     ) -> None:
-        actions = "extended" if "zone_offset" in rules.rulesets else "paper"
+        actions = action_set_of(rules.rulesets)
         super().__init__(base=base, policy=_apply_rules, name=name, actions=actions)
         if shadow is not None:
             lacking = [a for a in rules.rulesets if a not in shadow.action_names]
@@ -98,7 +114,7 @@ class RulesController(HybridController):
     def predict(self, obs: ControlObservation) -> PlantCommands:
         n = len(self.decisions)
         if self.shadow is not None:
-            self.shadow.base.predict(obs)  # keeps the shadow's A2006 signals (min-OA loop) current
+            self.shadow.base.predict(obs)  # keeps the shadow's base signals (A2006 min-OA loop, G36 loops) current
         cmd = super().predict(obs)
         if len(self.decisions) > n:  # a decision was logged at this step: add the fired rules
             row = self.decisions[-1]
@@ -133,12 +149,18 @@ def rules_observation_variant(book: RuleBook) -> str:
 PORTABLE_ONLY = frozenset(PORTABLE_NAMES[1:2] + PORTABLE_NAMES[3:12])
 
 
-def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryAction:
+def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> HeldAction:
     vec = observation_vector(obs, ctrl.design, variant=ctrl.observation_variant, schedule=ctrl.base.schedule)
     ctrl.last_observation = vec
     feats = {f: float(vec[i]) for f, i in zip(ctrl.rules.features, ctrl._index)}
     out = ctrl.rules.decide(feats)
     ctrl.fired = {a: int(out[f"{a}_rule"]) for a in ctrl.rules.rulesets}
+    if ctrl.actions_set == "g36":
+        return G36Adjustment(
+            sat_offset=float(out["sat_offset"]),
+            chw_offset=float(out["chw_offset"]),
+            zone_offset=float(out["zone_offset"]),
+        )
     return SupervisoryAction(
         swt=float(out["swt"]),
         damper=float(out["damper"]),
@@ -150,7 +172,7 @@ def _apply_rules(ctrl: RulesController, obs: ControlObservation) -> SupervisoryA
 def rules_controller(
     rules: RuleBook | str | Path,
     *,
-    base: ASHRAE2006Controller | None = None,
+    base: ASHRAE2006Controller | Guideline36Controller | None = None,
     name: str = "rules",
     shadow: HybridController | None = None,
     allow_other_building: bool = False,
@@ -162,15 +184,17 @@ def rules_controller(
     rules : RuleBook or path
         Rules; a path is read with :func:`vavlab.extract.rules.load_rules` (a folder means
         its ``rules.json``).
-    base : ASHRAE2006Controller, optional
-        Low-level fan/VAV controller (default A2006 defaults).
+    base : ASHRAE2006Controller or Guideline36Controller, optional
+        Low-level fan/VAV controller (default A2006 defaults; for a rule book of the ``"g36"``
+        action set Guideline 36 with its defaults, and only a Guideline36Controller).
     name : str
         Controller name in result files.
     shadow : HybridController, optional
         A teacher run alongside (its commands are discarded): at every decision its policy is
         asked for its action on the same observation, logged as ``teacher_swt``,
         ``teacher_damper``, ``teacher_valve`` and, for an extended rule book,
-        ``teacher_zone_offset`` (closed-loop labelling, :mod:`vavlab.extract.refine`); it must
+        ``teacher_zone_offset`` (``teacher_sat_offset``, ``teacher_chw_offset``,
+        ``teacher_zone_offset`` for a ``"g36"`` one; closed-loop labelling, :mod:`vavlab.extract.refine`); it must
         decide every action of the rule book (ValueError otherwise).
     allow_other_building : bool
         Deploy on a building whose zones differ from those recorded in the rules
@@ -187,7 +211,7 @@ def rules_controller(
 def teacher_controller(
     teacher: Teacher,
     *,
-    base: ASHRAE2006Controller | None = None,
+    base: ASHRAE2006Controller | Guideline36Controller | None = None,
     name: str = "teacher",
     variant: str = "paper",
     actions: str = "paper",
@@ -197,9 +221,12 @@ def teacher_controller(
 
     ``actions`` is the action set the teacher returns (:data:`vavlab.control.hybrid.ACTION_SETS`):
     ``"paper"``, 3 values [swt °C, damper -, valve -]; ``"extended"``, 4 values, the fourth the
-    zone cooling-setpoint offset [K] (applied as a DRL model's, :class:`HybridController`)."""
+    zone cooling-setpoint offset [K] (applied as a DRL model's, :class:`HybridController`);
+    ``"g36"``, 3 values [sat_offset K, chw_offset K, zone_offset K], offsets of Guideline 36's
+    set points (the base then Guideline 36)."""
     check_variant(variant)
-    names = ACTION_SETS[check_actions(actions)]
+    key = check_actions(actions)
+    names = ACTION_SETS[key]
 
     def policy(ctrl: HybridController, obs: ControlObservation) -> SupervisoryAction:
         vec = observation_vector(obs, ctrl.design, variant=variant, schedule=ctrl.base.schedule)
@@ -210,9 +237,10 @@ def teacher_controller(
                 f"teacher returned {a!r}; expected {len(names)} finite values [{', '.join(names)}]"
                 f" (actions='{actions}')"
             )
-        return SupervisoryAction(**{n: float(v) for n, v in zip(names, a)})
+        kw = {n: float(v) for n, v in zip(names, a)}
+        return G36Adjustment(**kw) if key == "g36" else SupervisoryAction(**kw)
 
-    return HybridController(base=base, policy=policy, name=name, actions=actions)
+    return HybridController(base=base, policy=policy, name=name, actions=key)
 
 
 # ---------------------------------------------------------------------------------------------

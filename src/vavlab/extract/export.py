@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vavlab.control.hybrid import EXTENDED_ACTION_NAMES
+from vavlab.control.hybrid import ACTION_SETS
 from vavlab.errors import InputError
 from vavlab.extract.features import CALENDAR_DEFINITIONS, display_name
 from vavlab.extract.rules import ACTION_LABELS, ACTION_UNITS, RuleBook, RuleSet
@@ -29,12 +29,17 @@ ST_OUTPUTS = {
     "damper": "DAMPER_POSITION",
     "valve": "VALVE_POSITION",
     "zone_offset": "ZONE_COOLING_SETPOINT_OFFSET",
+    "sat_offset": "SAT_SETPOINT_OFFSET",
+    "chw_offset": "CHW_SETPOINT_OFFSET",
 }
-ST_RULE_OUTPUTS = {a: f"{a.upper()}_RULE" for a in EXTENDED_ACTION_NAMES}
+ST_RULE_OUTPUTS = {a: f"{a.upper()}_RULE" for names in ACTION_SETS.values() for a in names}
 ST_BLOCK_NAME = "VAVLAB_RULES"
 
 #: Decimals of a value in rule text, by unit.
 DECIMALS = {"°C": 2, "-": 3, "m3/s": 4, "h": 2}
+
+
+_COUNT_WORDS = {3: "three", 4: "four"}
 
 
 def _fmt(value: float, unit: str) -> str:
@@ -63,11 +68,19 @@ def to_markdown(book: RuleBook, title: str = "Extracted supervisory rules") -> s
     if meta.get("source"):
         out += [f"Extracted from `{meta['source']}` ({meta.get('n_samples', '?')} operating-hour decisions).", ""]
     out += [
-        "The three rule sets are applied together every 30 min of HVAC operating time. Thresholds "
+        f"The {_COUNT_WORDS.get(len(book.rulesets), len(book.rulesets))} rule sets are applied together every "
+        "30 min of HVAC operating time. Thresholds "
         "are rounded here; `rules.json` holds the exact values. Exactly one rule of each set "
         "fires for any state; rule 0 (a missing input) sets the default.",
         "",
     ]
+    if "sat_offset" in book.rulesets:
+        out += [
+            "The rules supervise Guideline 36: it runs the fan, the boxes, the economizer and the "
+            "plant, and the rules' offsets move its SAT setpoint, its chilled-water supply setpoint "
+            "and its occupied zone cooling setpoint (all offsets 0: plain Guideline 36).",
+            "",
+        ]
     for action, rs in book.rulesets.items():
         spec = rs.spec
         rng = f"{spec.low:g}–{spec.high:g} {ACTION_UNITS[action]}".replace(" -", "")

@@ -49,6 +49,20 @@ Per action:
   offset" (the offset made it warm), which feeds back on itself in closed loop and drifts the
   zones to the band's edge.
 
+For a model of the ``"g36"`` action set (offsets of Guideline 36's set points,
+:data:`G36_OWN_MEASUREMENTS`):
+
+- ``sat_offset``: ``sat [°C]``, the measured supply air temperature (G36's cooling-coil loop
+  holds it at the moved SAT setpoint within the step);
+- ``chw_offset``: ``swt [°C]``, the measured chilled-water supply temperature (the chiller
+  holds it at the moved setpoint, as for ``swt``);
+- ``zone_offset``: the zone air temperatures, as for the extended set, and in a
+  ``"portable"`` vector the inputs computed from them alone (the zone temperatures less the
+  fixed 24 °C set point, ``zat_minus_setpoint_{max,mean,min} [K]``, the share of zones above it,
+  ``cooling_zone_share [-]``, and the SAT requests of the zones' temperatures,
+  ``sat_requests [-]``): each reads back the offset the same way. (The extended set's entry is
+  kept to the per-zone temperatures, so its extractions are unchanged.)
+
 Identifiers: each feature also gets an upper-case identifier valid in Python and in IEC 61131-3
 Structured Text (``zat:Core_ZN [°C]`` -> ``ZAT_CORE_ZN``), used by the code exports and kept
 in the JSON rules file.
@@ -104,6 +118,19 @@ OWN_MEASUREMENTS: dict[str, tuple[str, ...]] = {
     "damper": (),
     "valve": ("chw_flow [m3/s]",),
     "zone_offset": ("zat:",),
+}
+#: The own measurements of the ``"g36"`` action set's offsets (module docstring).
+G36_OWN_MEASUREMENTS: dict[str, tuple[str, ...]] = {
+    "sat_offset": ("sat [°C]",),
+    "chw_offset": ("swt [°C]",),
+    "zone_offset": (
+        "zat:",
+        "zat_minus_setpoint_max [K]",
+        "zat_minus_setpoint_mean [K]",
+        "zat_minus_setpoint_min [K]",
+        "cooling_zone_share [-]",
+        "sat_requests [-]",
+    ),
 }
 
 #: Per-zone feature name patterns.
@@ -245,22 +272,33 @@ def tree_features(observation_names: Sequence[str]) -> list[str]:
     return [n for n in names if n in keep or n.startswith(ZONE_PREFIXES)]
 
 
-def own_measurements(action: str) -> tuple[str, ...]:
-    """The inputs that measure ``action``'s own effect (:data:`OWN_MEASUREMENTS`)."""
+def own_measurements(action: str, action_set: str | None = None) -> tuple[str, ...]:
+    """The inputs that measure ``action``'s own effect: :data:`G36_OWN_MEASUREMENTS` for the
+    ``"g36"`` action set (default: the set whose action ``sat_offset`` is, when ``action`` is
+    one only it has), :data:`OWN_MEASUREMENTS` otherwise."""
+    g36 = action_set == "g36" or (action_set is None and action in ("sat_offset", "chw_offset"))
+    table = G36_OWN_MEASUREMENTS if g36 else OWN_MEASUREMENTS
     try:
-        return OWN_MEASUREMENTS[action]
+        return table[action]
     except KeyError:
-        raise ConfigError(f"unknown action '{action}'. Fix: one of {', '.join(OWN_MEASUREMENTS)}") from None
+        raise ConfigError(f"unknown action '{action}'. Fix: one of {', '.join(table)}") from None
 
 
 def action_features(
-    features: Sequence[str], actions: Sequence[str], *, exclude_own_measurement: bool = False
+    features: Sequence[str],
+    actions: Sequence[str],
+    *,
+    exclude_own_measurement: bool = False,
+    action_set: str | None = None,
 ) -> dict[str, list[str]]:
     """The inputs of each action's tree: ``features``, less the action's own measurement when
-    ``exclude_own_measurement`` (module docstring)."""
+    ``exclude_own_measurement`` (module docstring; ``action_set`` as :func:`own_measurements`,
+    default the ``"g36"`` set's when ``actions`` has ``sat_offset``)."""
+    if action_set is None and "sat_offset" in actions:
+        action_set = "g36"
     out = {}
     for a in actions:
-        own = own_measurements(a) if exclude_own_measurement else ()
+        own = own_measurements(a, action_set) if exclude_own_measurement else ()
         names = {n for n in own if not n.endswith(":")}
         prefixes = tuple(n for n in own if n.endswith(":"))
         out[a] = [f for f in features if f not in names and not (prefixes and f.startswith(prefixes))]

@@ -5,12 +5,14 @@ written by :func:`vavlab.env.run.simulate` for a hybrid (DRL) controller, fits o
 (:mod:`vavlab.extract.trees`), builds the rules (:mod:`vavlab.extract.rules`), optionally
 refines them in closed loop (:mod:`vavlab.extract.refine`) and writes, atomically, to ``out_dir``:
 
-- ``rules.json`` (schema ``vavlab.rules/1``), ``rules.md``, ``rules.py``, ``rules.st``;
+- ``rules.json`` (schema ``vavlab.rules/1``), ``rules.md``, ``rules.py``, ``rules.st`` (one
+  rule set per action of the model's action set: ``swt``, ``damper``, ``valve`` (and
+  ``zone_offset``), or the ``"g36"`` set's ``sat_offset``, ``chw_offset``, ``zone_offset``);
 - for a building automation system (:mod:`vavlab.extract.bas`): ``rules_testvectors.csv``,
   ``rules.cxf.jsonld``, ``VavlabRules.mo``, ``points_ede.csv``, ``points.ttl``;
 - ``tree_metrics.csv`` (Table 4: MAE/MSE/RMSE on the fitting data, out of fold, and on the
   teacher's own deployment decisions), ``tree_tradeoff.csv`` (CV error per tree size),
-  ``tree_swt.png``, ``tree_damper.png``, ``tree_valve.png`` (Fig. 10);
+  ``tree_<action>.png`` (Fig. 10: ``tree_swt.png``, ``tree_damper.png``, ``tree_valve.png``);
 - with ``refine > 0``: ``refine/refinement.csv`` (also copied to ``refinement.csv``), ``refine/iter_<k>/``
   (paper- and extended-action rule books alike);
 - with a deployment of the kept rules (``refine > 0`` or ``deploy=True``):
@@ -43,7 +45,7 @@ from vavlab.extract.controller import (
 from vavlab.extract.export import to_markdown, to_python, to_structured_text
 from vavlab.extract.features import action_features, tree_features
 from vavlab.extract.refine import DEFAULT_COMFORT, RefineResult, refine_rules
-from vavlab.extract.rules import RuleBook, action_specs, actions_of, build_rulebook, save_rules
+from vavlab.extract.rules import RuleBook, action_set_of, action_specs, build_rulebook, save_rules
 from vavlab.extract.trees import (
     LEAF_COUNTS,
     TreeFit,
@@ -272,7 +274,9 @@ def extract(
         or a hybrid controller with a policy (for a DRL deployment folder:
         :func:`vavlab.controllers.deployment_teacher`). Needed for ``refine > 0``. For an
         extended-action deployment (a ``zone_offset`` column) a callable returns the four values
-        ``[swt, damper, valve, zone_offset]`` and a controller decides the offset too.
+        ``[swt, damper, valve, zone_offset]`` and a controller decides the offset too; for a
+        deployment of the ``"g36"`` action set (``sat_offset``, ``chw_offset``, ``zone_offset``
+        columns) a callable returns those three offsets [K] and a controller is G36-based.
     refine : int
         DAgger iterations (0 = the paper's one-shot extraction); for an extended-action model
         the refits cover the four actions.
@@ -305,7 +309,12 @@ def extract(
         extraction (on the two models compared, ``docs/results.md`` "Rule extraction", leaving
         them out never brought the rules' closed-loop energy closer to the DRL's); True for
         extended-action models (on 5 seeds, 3 rule sets within 2 % of their DRL at the comfort
-        bounds instead of 2, and no 34–69 °C·h overheating).
+        bounds instead of 2, and no 34–69 °C·h overheating); True for ``"g36"`` models too (the
+        measured SAT from the SAT offset's tree, the measured SWT from the chilled-water
+        offset's, the zone temperatures and the inputs computed from them alone from the zone
+        offset's, :data:`vavlab.extract.features.G36_OWN_MEASUREMENTS`): each offset moves a
+        set point that a G36 loop holds within the 30-min step, so that input reads back the
+        previous decision as the extended set's zone temperatures do (``docs/rules.md``).
     """
     src = deployment_dir(from_dir)
     with run_folder(out_dir, command="extract", inputs=[src / "decisions.parquet"]) as out:
@@ -404,17 +413,12 @@ def _setup(
     record = read_model_record(model_path) if model_path is not None else None
     variant, obs_names = observation_of_deployment(decisions, design, record, source=str(src))
     features = tree_features(obs_names)
-    if "sat_offset" in decisions.columns:
-        raise ConfigError(
-            f"{src} is a deployment of the 'g36' action set (offsets of Guideline 36's set points); rules are "
-            "extracted for the A2006 action sets only. Fix: extract from a model trained with actions 'paper' or "
-            "'extended'"
-        )
-    # the model's action set: its decisions carry a zone_offset column when it had four actions
-    action_set = "extended" if "zone_offset" in actions_of(decisions.columns) else "paper"
-    exclude = (action_set == "extended") if exclude_own_measurement is None else bool(exclude_own_measurement)
+    # the model's action set: its decisions carry a zone_offset column when it had four actions,
+    # the g36 set's offsets (sat_offset, chw_offset, zone_offset) when it supervised G36
+    action_set = action_set_of(decisions.columns)
+    exclude = (action_set != "paper") if exclude_own_measurement is None else bool(exclude_own_measurement)
     specs = action_specs(SupervisoryActionSpace.for_design(design).min_oa_damper, actions=action_set)
-    per_action = action_features(features, tuple(specs), exclude_own_measurement=exclude)
+    per_action = action_features(features, tuple(specs), exclude_own_measurement=exclude, action_set=action_set)
     data = operating_decisions(decisions, features)
     fit_kw: dict[str, Any] = {"n_splits": n_splits, "action_features": per_action}
     if max_leaves is not None:
@@ -439,10 +443,11 @@ def _setup(
         "exclude_own_measurement": exclude,
         "tree_features": per_action,
         "seed": seed,
-        "min_oa_damper": specs["damper"].low,
+        **({"min_oa_damper": specs["damper"].low} if "damper" in specs else {}),
         "teacher_kpis": {
             k: kpis[k] for k in ("energy_total_kWh", "zat_violation_degC", "tdis_Kh_per_zone") if k in kpis
         },
+        "actions": action_set,
     }
     return _Setup(
         decisions, kpis, variant, action_set, features, specs, data, fit_kw, run, same_period, base_meta, seed

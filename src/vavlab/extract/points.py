@@ -8,8 +8,9 @@ lists of those points:
   per sensed input, an ``analog-value`` (2) per computed input (the outdoor temperature
   forecasts; the calendar features of the ``"vavlab"`` observation, each with its definition
   in the description, :data:`vavlab.extract.features.CALENDAR_DEFINITIONS`), an
-  ``analog-value`` for the SWT setpoint (written to the chiller plant), an ``analog-output``
-  (1) for the economizer damper and for the cooling valve, and a read-only
+  ``analog-value`` for the SWT setpoint (written to the chiller plant) and for the ``"g36"``
+  set's set-point offsets (written to the Guideline 36 sequence), an ``analog-output``
+  (1) for the economizer damper, the cooling valve and the zone offset, and a read-only
   ``analog-value`` per action with the fired rule number. BACnet engineering units (ASHRAE
   135 ``BACnetEngineeringUnits``): degrees-celsius 62, cubic-meters-per-second 85, no-units 95,
   hours 71.
@@ -143,7 +144,8 @@ def rule_points(book: RuleBook, ranges: Mapping[str, tuple[float, float]] | None
         )
     for action, rs in book.rulesets.items():
         unit = ACTION_UNITS[action]
-        kind = "analog-value" if action == "swt" else "analog-output"
+        # set points (and set-point offsets) written to a sequence are values, positions outputs
+        kind = "analog-value" if action in ("swt", "sat_offset", "chw_offset") else "analog-output"
         name = ACTION_POINTS[action]
         points.append(
             Point(
@@ -261,6 +263,10 @@ _BRICK_ACTIONS = {
     "valve": ("Valve_Position_Command", "valve"),
     # the common offset on the zones' cooling setpoints, a temperature difference set at the AHU level
     "zone_offset": ("Differential_Air_Temperature_Setpoint", "ahu"),
+    # the "g36" set's offsets, temperature differences added to Guideline 36's SAT setpoint (AHU)
+    # and to its chilled-water supply setpoint (chiller)
+    "sat_offset": ("Differential_Air_Temperature_Setpoint", "ahu"),
+    "chw_offset": ("Differential_Temperature_Setpoint", "chiller"),
 }
 
 

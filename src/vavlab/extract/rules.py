@@ -1,7 +1,9 @@
 """Rule object model: numbered IF-THEN rules per action, built from regression trees.
 
 A :class:`RuleBook` holds one :class:`RuleSet` per supervisory action (``swt``, ``damper``,
-``valve``; paper §3.1.2). Every root-to-leaf path of a fitted tree is one :class:`Rule`: the
+``valve``, paper §3.1.2, and ``zone_offset`` for an extended-action model; ``sat_offset``,
+``chw_offset``, ``zone_offset`` for a model of the ``"g36"`` action set, offsets of Guideline 36's
+set points). Every root-to-leaf path of a fitted tree is one :class:`Rule`: the
 conjunction of the split :class:`Condition` s met on the way (``feature <= threshold`` for the
 left branch, ``feature > threshold`` for the right one), and the leaf's value — the mean of
 the teacher's actions in that leaf — clamped to the actuator range (:class:`ActionSpec`).
@@ -32,27 +34,46 @@ from typing import Any
 
 import numpy as np
 
-from vavlab.control.hybrid import ACTION_SETS, EXTENDED_ACTION_NAMES, SupervisoryActionSpace
+from vavlab.control.hybrid import ACTION_SETS, EXTENDED_ACTION_NAMES, G36_ACTION_NAMES, SupervisoryActionSpace
 from vavlab.errors import ConfigError, InputError, InputFileError
 from vavlab.extract.features import TABLE3_NAME, identifiers, split_unit
 
 SCHEMA = "vavlab.rules/1"
 #: The paper's three actions (every rule book has them).
 ACTIONS = ("swt", "damper", "valve")
-ACTION_UNITS = {"swt": "°C", "damper": "-", "valve": "-", "zone_offset": "K"}
+ACTION_UNITS = {
+    "swt": "°C",
+    "damper": "-",
+    "valve": "-",
+    "zone_offset": "K",
+    "sat_offset": "K",
+    "chw_offset": "K",
+}
 ACTION_LABELS = {
     "swt": "SWT",
     "damper": "economizer damper",
     "valve": "cooling valve",
     "zone_offset": "zone cooling-setpoint offset",
+    "sat_offset": "SAT setpoint offset",
+    "chw_offset": "chilled-water setpoint offset",
 }
 
 
 def actions_of(columns) -> tuple[str, ...]:
     """The actions a decision table (or a set of tree / rule-set names) holds, in array order:
-    the paper's three, and ``zone_offset`` where present (an extended-action model)."""
+    the ``"g36"`` set's three offsets where ``sat_offset`` is present (a model supervising
+    Guideline 36), else the paper's three, and ``zone_offset`` where present (an extended-action
+    model)."""
     present = set(columns)
+    if "sat_offset" in present:
+        return G36_ACTION_NAMES
     return EXTENDED_ACTION_NAMES if "zone_offset" in present else ACTIONS
+
+
+def action_set_of(columns) -> str:
+    """The name of the action set (:data:`vavlab.control.hybrid.ACTION_SETS`) of :func:`actions_of`."""
+    acts = actions_of(columns)
+    return next(name for name, names in ACTION_SETS.items() if names == acts)
 
 
 OPERATORS = ("<=", ">")
@@ -90,7 +111,9 @@ class ActionSpec:
 
 def action_specs(min_oa_damper: float = 0.0, *, actions: str = "paper") -> dict[str, ActionSpec]:
     """The action ranges for a damper lower bound [-]: the paper's three (Table 2) or, with
-    ``actions="extended"``, also the zone cooling-setpoint offset (−1 to +1 K).
+    ``actions="extended"``, also the zone cooling-setpoint offset (−1 to +1 K); with
+    ``actions="g36"`` the three offsets of Guideline 36's set points (SAT ±2 K, chilled water
+    ±3 K, zone ±1 K; the damper bound does not apply).
 
     From the one :class:`~vavlab.control.hybrid.SupervisoryActionSpace`.
     """
