@@ -235,3 +235,42 @@ def test_refinement_of_a_g36_book(plus_one_run, tmp_path):
     assert (d["teacher_sat_offset"] == 1.0).all() and (d["teacher_chw_offset"] == 0.0).all()
     assert {"mae_sat_offset", "mae_chw_offset", "mae_zone_offset"} <= set(res.refinement.table.columns)
     assert (res.refinement.table["mae_sat_offset"] == 0.0).all()
+
+
+def test_extract_and_refine_from_an_untrained_g36_model(tmp_path):
+    """A real g36 deployment: an untrained residual SAC on the portable observation (residual 0:
+    plain G36, so every logged offset is 0), extracted and refined once with the model itself as the
+    teacher (`vavlab extract --refine 1`, the teacher from the deployment's model.zip)."""
+    pytest.importorskip("stable_baselines3")
+    from vavlab.cli import main
+    from vavlab.env.building_record import write_model_record
+    from vavlab.env.gym_env import AHUSupervisoryEnv
+    from vavlab.env.run import simulate
+    from vavlab.rl.config import TrainConfig
+    from vavlab.rl.policy import drl_controller
+    from vavlab.rl.residual import ResidualAction
+    from vavlab.rl.train import _make_model, model_record
+    from vavlab.rl.wrappers import EpisodeLog
+
+    config = TrainConfig.from_preset("vavlab", run=DAY, actions="g36", observation="portable")
+    env = AHUSupervisoryEnv(DAY, observation=config.observation, actions="g36")
+    try:
+        spec = config.residual_spec()
+        assert spec is not None
+        model = _make_model(ResidualAction(EpisodeLog(env, 0), spec), config)
+        src = tmp_path / "drl"
+        src.mkdir()
+        model.save(src / "model.zip")
+        write_model_record(src / "model.zip", model_record(env, config))
+    finally:
+        env.close()
+    simulate(drl_controller(src / "model.zip"), src, spec=DAY, plots=False)
+    out = tmp_path / "rules"
+    assert main(["extract", "--from", str(src), "--out", str(out), "--refine", "1"]) == 0
+    book = load_rules(out / "rules.json")
+    assert tuple(book.rulesets) == G36_ACTION_NAMES
+    assert all(r.value == 0.0 for rs in book.rulesets.values() for r in rs.rules)
+    table = pd.read_csv(out / "refinement.csv")
+    assert len(table) == 2 and (table[["mae_sat_offset", "mae_chw_offset", "mae_zone_offset"]] == 0.0).all().all()
+    d = pd.read_parquet(out / "refine" / "iter_1" / "decisions.parquet")
+    assert (d[["teacher_sat_offset", "teacher_chw_offset", "teacher_zone_offset"]] == 0.0).all().all()

@@ -29,7 +29,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="leave each action's own measured value out of its tree (the measured SWT from the SWT tree, the "
         "chilled-water flow from the valve tree, the zone temperatures from the zone-offset tree; docs/rules.md). "
-        "Default: kept for paper-action models, as in the paper; left out for extended-action models",
+        "Default: kept for paper-action models, as in the paper; left out for extended- and g36-action models "
+        "(g36: the measured SAT, SWT and zone temperatures from the SAT, chilled-water and zone offsets' trees)",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output folder")

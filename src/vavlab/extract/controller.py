@@ -228,7 +228,7 @@ def teacher_controller(
     key = check_actions(actions)
     names = ACTION_SETS[key]
 
-    def policy(ctrl: HybridController, obs: ControlObservation) -> SupervisoryAction:
+    def policy(ctrl: HybridController, obs: ControlObservation) -> HeldAction:
         vec = observation_vector(obs, ctrl.design, variant=variant, schedule=ctrl.base.schedule)
         ctrl.last_observation = vec
         a = np.asarray(teacher(vec.astype(float)), dtype=float).reshape(-1)
