@@ -98,6 +98,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     add_cost_arguments(p)
     add_objective_argument(p, "the learning reward's energy term and the checkpoint selection on the validation period")
+    p.add_argument(
+        "--rules",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="extract IF-THEN rules (`vavlab extract` defaults) from every selected checkpoint's validation "
+        "deployment and test them on every test period as the row <preset>/rules (default; about one more "
+        "deployment per seed and test period); --no-rules skips them",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -214,6 +222,7 @@ def run(args: argparse.Namespace) -> int:
             search_params=args.search_params,
             cost=cost_from_args(args),
             objective=args.objective,
+            rules=args.rules,
             **kwargs,
         )
     except KeyboardInterrupt:

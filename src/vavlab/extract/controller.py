@@ -9,12 +9,16 @@ cooling valve together. The fired rule numbers are logged with each decision (co
 :func:`teacher_controller` deploys a *teacher* — any ``Callable[[np.ndarray], np.ndarray]``
 from the observation vector to the physical action [SWT °C, damper -, valve -] — the same way
 (used for labelling and for the teacher's own deployment KPIs in :mod:`vavlab.extract.refine`).
+
+:func:`deploy_rules` runs the RE controller of a ``rules.json`` on a period and writes its rule
+usage (the study's rules stage and the protocol's rules trials).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -28,6 +32,7 @@ from vavlab.env.observation import (
     TIME_FEATURE_NAMES,
     VARIANTS,
     check_variant,
+    decision_table,
     observation_names,
     observation_vector,
 )
@@ -36,7 +41,10 @@ from vavlab.extract.export import DECIMALS
 from vavlab.extract.features import display_name
 from vavlab.extract.rules import ACTION_LABELS, RuleBook, load_rules
 from vavlab.hvac.types import PlantCommands, PlantDesign
-from vavlab.spec import MODEL_YEAR, parse_month_day
+from vavlab.spec import MODEL_YEAR, RunSpec, parse_month_day
+
+if TYPE_CHECKING:
+    from vavlab.env.loop import SimulationResult
 
 #: A teacher policy: observation vector (Table 3 order) -> [swt °C, damper -, valve -]
 #: (and the zone offset [K] for ``actions="extended"``, :func:`teacher_controller`).
@@ -473,3 +481,29 @@ def write_rule_usage(
                 out / f"rule_usage_{a}.png",
             )
     return paths
+
+
+def deploy_rules(
+    rules_file: str | Path,
+    out_dir: str | Path,
+    spec: RunSpec,
+    *,
+    progress: bool = False,
+    plots: bool = True,
+) -> tuple[SimulationResult, dict[str, list[int]]]:
+    """Deploy the RE controller of ``rules_file`` (a ``rules.json``) on ``spec`` into ``out_dir``.
+
+    :func:`vavlab.env.run.simulate` (the rules file recorded as the controller's input), then the
+    rule usage of the run (:func:`write_rule_usage`: ``rule_usage.csv``, ``rule_usage.md``,
+    ``rules_never_fired.json`` and, with ``plots``, the Fig. 11 PNGs). Returns the simulation
+    result and the rules that never fired, by action.
+    """
+    from vavlab.env.run import simulate
+
+    book = load_rules(rules_file)
+    ctrl = rules_controller(book)
+    res = simulate(ctrl, out_dir, spec=spec, controller_inputs={"rules": rules_file}, progress=progress, plots=plots)
+    dec = decision_table(ctrl, res.design)
+    never = rules_never_fired(book, dec)
+    write_rule_usage(book, dec, out_dir, figures=plots)
+    return res, never

@@ -43,6 +43,10 @@ CELL_COLUMNS = (
     "change_vs_g36_pct",
 )
 
+#: Trial kinds of a learned row's results on a test period: its checkpoints' (``test``), its
+#: extracted rules' (``rules``; the rules row has only those).
+LEARNED_KINDS = ("test", "rules")
+
 _NAN = float("nan")
 
 
@@ -62,19 +66,19 @@ def cell_table(
     reference: str = REFERENCE_ROW,
 ) -> pd.DataFrame:
     """One row per cell, row and seed from ``table`` (``protocol.parquet``: its done ``test``
-    trials of the learned rows ``presets`` and the ``baseline`` trials of ``baselines`` on the
-    ``cells``), with ``change_vs_g36_pct`` against the ``reference`` baseline's energy on the same
-    cell (NaN where it has none). Columns :data:`CELL_COLUMNS`; cells, then learned rows, then
-    baselines, in the given orders."""
+    trials of the learned rows ``presets`` (a rules row's ``rules`` trials) and the ``baseline``
+    trials of ``baselines`` on the ``cells``), with ``change_vs_g36_pct`` against the
+    ``reference`` baseline's energy on the same cell (NaN where it has none). Columns
+    :data:`CELL_COLUMNS`; cells, then learned rows, then baselines, in the given orders."""
     done = table[table["status"] == "done"]
     rows: list[dict[str, Any]] = []
     for cell in cells:
         here = done[done["period"] == cell]
         ref = here[(here["kind"] == "baseline") & (here["row"] == reference)]
         ref_e = float(ref["energy_total_kWh"].iloc[0]) if len(ref) else _NAN
-        for kind, names, trial_kind in (("learned", presets, "test"), ("baseline", baselines, "baseline")):
+        for kind, names, trial_kinds in (("learned", presets, LEARNED_KINDS), ("baseline", baselines, ("baseline",))):
             for name in names:
-                sel = here[(here["kind"] == trial_kind) & (here["row"] == name)].sort_values("seed")
+                sel = here[here["kind"].isin(trial_kinds) & (here["row"] == name)].sort_values("seed")
                 for rec in sel.to_dict("records"):
                     e = float(rec["energy_total_kWh"])
                     rows.append(

@@ -12,6 +12,10 @@ The protocol, fixed before any test number is looked at:
    <= 0.5 °C·h and tdis <= 0.1 K·h/zone);
 3. **test** the selected checkpoint on each test period (default: July, the paper's period and
    the training period; August; July in Tampa, the TMY3 file shipped with EnergyPlus);
+   with ``rules=True`` (default) also the **rules** of each selected checkpoint: the IF-THEN
+   rules extracted (``vavlab extract``'s defaults) from its validation deployment, never from a
+   test deployment, deployed on each test period as the learned row ``<row>/rules``
+   (:func:`rules_row`, :func:`rules_trials`);
 4. run the **baselines** (default ``a2006``, ``g36``, ``reference``; extra ones as ``(name,
    controller kwargs)``, e.g. ``("search", {"params": "search.json"})``) on the validation
    period and every test period;
@@ -22,7 +26,7 @@ The protocol, fixed before any test number is looked at:
 Every run is a trial in ``trials/<trial_id>/`` (:mod:`vavlab.protocol.trials`), run on the
 engines of :mod:`vavlab.parallel` (a spawn process pool of ``jobs`` workers, one fresh process
 and one BLAS thread per trial) in three waves: training and baselines, then the validation
-deployments, then the test deployments. Resumable: a rerun skips every trial whose
+deployments, then the test deployments and the rules trials. Resumable: a rerun skips every trial whose
 ``DONE.json`` matches its inputs (an interrupted training resumes from its checkpoints); a
 failed trial is recorded (``FAILED.json``) and the others go on; the trials that depend on it
 are reported as not run. The deployments face the test period's own :class:`RunSpec` (its
@@ -63,6 +67,7 @@ from vavlab.kpi.comfort import REFERENCE_ROW, ComfortBounds
 from vavlab.parallel import TrialProgress
 from vavlab.protocol.select import check_objective, checkpoints_to_validate, select_checkpoint
 from vavlab.protocol.trials import (
+    SIM_DIR,
     TRAIN_DIR,
     ProtocolTrial,
     checkpoint_model,
@@ -103,6 +108,13 @@ _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 #: Row names (baselines such as ``g36+0.5K``, learned rows such as ``vavlab+actions=extended``).
 _ROW = re.compile(r"^[A-Za-z0-9_.+=/-]+$")
 _RESERVED_PERIODS = ("train", "validation")
+#: The rules row of a learned row ``R`` is ``R/rules`` (:func:`rules_row`).
+RULES_SUFFIX = "/rules"
+
+
+def rules_row(row: str) -> str:
+    """The row of the rules extracted from learned row ``row``'s selected checkpoints."""
+    return f"{row}{RULES_SUFFIX}"
 
 
 @dataclass(frozen=True)
@@ -452,6 +464,16 @@ class _Plan:
     learned: tuple[LearnedRow, ...] = ()
     #: What the learning reward and the checkpoint selection minimise: "energy" or "cost".
     objective: str = "energy"
+    #: Extract rules from every selected checkpoint and test them (the rows ``<row>/rules``).
+    rules: bool = False
+
+    def rules_rows(self) -> dict[str, str]:
+        """Rules row -> its learned row (empty without ``rules``)."""
+        return {rules_row(r): r for r in self.presets} if self.rules else {}
+
+    def learned_rows(self) -> list[str]:
+        """The learned rows of the tables: each preset row, its rules row right after it."""
+        return [name for r in self.presets for name in (r, *([rules_row(r)] if self.rules else []))]
 
     def periods(self) -> dict[str, RunSpec]:
         return {"validation": self.validation, **self.tests}
@@ -472,6 +494,7 @@ class _Plan:
             "comfort": asdict(self.comfort),
             "search_params": self.search_params,
             "objective": self.objective,
+            "rules": self.rules,
         }
 
 
@@ -722,6 +745,7 @@ def run_protocol(
     search_params: str | Path | None = None,
     cost: CostSettings | None = None,
     objective: str = "energy",
+    rules: bool = True,
 ) -> ProtocolResult:
     """Run (or resume) the evaluation protocol into ``out_dir``; see the module docstring.
 
@@ -768,6 +792,10 @@ def run_protocol(
         learned row (:attr:`vavlab.rl.config.TrainConfig.objective`, unless a row overrides it)
         and the checkpoint selection's KPI (``cost_total``). Recorded in ``protocol.json``,
         ``selection.json`` and the summary.
+    rules : bool
+        Extract IF-THEN rules from every selected checkpoint's validation deployment and test them
+        on every test period (the learned rows ``<row>/rules``; about one more deployment per
+        seed and test period). A rerun with rules of a finished protocol runs only the rules trials.
     """
     from vavlab.io.runfolder import run_folder
     from vavlab.parallel import check_engine, check_jobs
@@ -790,6 +818,7 @@ def run_protocol(
         cost=cost,
         objective=objective,
     )
+    p = with_rules(p, rules)
     with run_folder(out_dir, command="protocol", keep=(layout.TRIALS_DIR,)) as out:
         trials_dir = layout.trials_dir(out)
         trains = train_trials(p)
@@ -806,12 +835,14 @@ def run_protocol(
             waves.bar.skip(len(waves.blocked))
             waves.run("validation", validations)
             selection, tests_todo = _select_and_plan_tests(p, trains, validations, trials_dir, waves.blocked)
+            rules_todo = rules_trials(p, trains, validations, selection, trials_dir, waves.blocked)
             write_json_atomic(out / layout.SELECTION_FILE, selection)
-            waves.bar.skip(len(trains) * len(p.tests) - len(tests_todo))
-            waves.run("test", tests_todo)
+            n_planned = len(trains) * len(p.tests) * (2 if p.rules else 1)
+            waves.bar.skip(n_planned - len(tests_todo) - len(rules_todo))
+            waves.run("test", tests_todo + rules_todo)
         finally:
             waves.bar.close()
-        all_trials = trains + bases + validations + tests_todo
+        all_trials = trains + bases + validations + tests_todo + rules_todo
         table, summary = write_outputs(out, p, all_trials, list(waves.blocked.values()), selection, trials_dir)
     failed = table.loc[table["status"] != "done", "trial_id"].tolist()
     return ProtocolResult(
@@ -828,9 +859,11 @@ def run_protocol(
 
 
 def _trial_count(p: _Plan, trains: Sequence[ProtocolTrial], bases: Sequence[ProtocolTrial]) -> int:
-    """Trials of the whole protocol: training, baselines, validation deployments, test deployments."""
+    """Trials of the whole protocol: training, baselines, validation deployments, test deployments,
+    rules trials."""
     n_val = sum(len(checkpoints_to_validate(expected_checkpoints(t), every=p.select_every)) for t in trains)
-    return len(trains) + len(bases) + n_val + len(trains) * len(p.tests)
+    n_rules = len(trains) * len(p.tests) if p.rules else 0
+    return len(trains) + len(bases) + n_val + len(trains) * len(p.tests) + n_rules
 
 
 @dataclass
@@ -905,3 +938,73 @@ def _select_and_plan_tests(
             else:
                 tests_todo.append(deployment_trial("test", t, folder, chosen, period, spec))
     return selection, tests_todo
+
+
+def with_rules(p: _Plan, rules: bool) -> _Plan:
+    """``p`` with its rules rows on (``rules``) or off; ConfigError when a rules row is already a
+    learned or a baseline row."""
+    from dataclasses import replace
+
+    if not isinstance(rules, bool):
+        raise ConfigError(f"rules must be True or False, got {rules!r}")
+    out = replace(p, rules=rules)
+    clash = set(out.rules_rows()) & (set(p.presets) | {b.row for b in p.baselines})
+    if clash:
+        raise ConfigError(
+            f"rows {sorted(clash)} are also the rules rows of learned rows (<row>{RULES_SUFFIX}). "
+            "Fix: label those rows otherwise, or run without rules (--no-rules)"
+        )
+    return out
+
+
+def rules_trial(validation: ProtocolTrial, trials_dir: Path, period: str, spec: RunSpec) -> ProtocolTrial:
+    """The rules trial of test period ``period``: the rules extracted from the deployment of
+    ``validation`` (a validation trial, in ``trials_dir``) deployed on ``spec``; its identity
+    holds the validation trial's id (whose hash holds the training trial and the checkpoint)."""
+    if validation.kind != "validation":
+        raise ConfigError(
+            f"rules are extracted from a validation deployment, not from a {validation.kind} trial "
+            f"({validation.trial_id}): the rules must not see a test period"
+        )
+    return ProtocolTrial(
+        kind="rules",
+        row=rules_row(validation.row),
+        period=period,
+        spec=spec,
+        seed=validation.seed,
+        controller="rules",
+        source=validation.trial_id,
+        checkpoint=validation.checkpoint,
+        source_dir=str(trials_dir / validation.trial_id / SIM_DIR),
+        digests=_digests(spec),
+    )
+
+
+def rules_trials(
+    p: _Plan,
+    trains: Sequence[ProtocolTrial],
+    validations: Sequence[ProtocolTrial],
+    selection: Mapping[str, Any],
+    trials_dir: Path,
+    blocked: dict[str, tuple[ProtocolTrial, str]],
+) -> list[ProtocolTrial]:
+    """The rules trials (none without ``p.rules``): per training trial with a selected checkpoint
+    (``selection``, of :func:`_select_and_plan_tests`) one per test period, extracting from that
+    checkpoint's validation trial; without a selected checkpoint they go to ``blocked`` with the reason."""
+    out: list[ProtocolTrial] = []
+    if not p.rules:
+        return out
+    for t in trains:
+        s = selection[f"{t.row}/s{t.seed}"]
+        chosen = s.get("checkpoint")
+        source = [v for v in validations if v.source == t.trial_id and v.checkpoint == chosen]
+        for period, spec in p.tests.items():
+            if chosen is None or not source:
+                reason = s.get("error") or f"no validation trial of checkpoint {chosen} of {t.trial_id}"
+                not_run = ProtocolTrial(
+                    kind="rules", row=rules_row(t.row), period=period, spec=spec, seed=t.seed, controller="rules"
+                )
+                blocked[not_run.trial_id] = (not_run, str(reason))
+            else:
+                out.append(rules_trial(source[0], trials_dir, period, spec))
+    return out

@@ -6,15 +6,15 @@ protocol writes the same summary as an uninterrupted one):
 - ``protocol.parquet``: per trial its kind, row, period, seed, checkpoint, status (done /
   failed / not run), error, KPIs (humidity included), the paired daily energy difference against
   G36 on the same period (deployments and baselines), ``selected`` (validation trials of the chosen checkpoint);
-- ``summary.parquet``: per row (preset or baseline) and period (``validation``: the selected
-  checkpoints' validation runs, then every test period) the statistics of
-  :func:`period_statistics`;
+- ``summary.parquet``: per row (preset, its rules row ``<preset>/rules`` right after it, or
+  baseline) and period (``validation``: the selected checkpoints' validation runs, none for a
+  rules row; then every test period) the statistics of :func:`period_statistics`;
 - ``cells.parquet``, ``cells.csv``: per test cell (:mod:`vavlab.protocol.cells`), row and seed the
   energy, cost, comfort and the change against G36 on the same cell; ``cells.png`` the heat map of
   that change, rows × cells;
 - ``summary.md``: energy and comfort per row and period, humidity, the paired daily differences and
-  the G36 → search gap captured, the change against G36 per cell (median and worst cell), every
-  seed, the failures.
+  the G36 → search gap captured, the change against G36 per cell (median and worst cell), the
+  rules rows against their model (:mod:`vavlab.protocol.rules`), every seed, the failures.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from vavlab.kpi.comfort import ComfortBounds
 from vavlab.kpi.metrics import HUMIDITY_KPIS
 from vavlab.kpi.spread import CONFIDENCE, N_RESAMPLES
 from vavlab.protocol.cells import (
+    LEARNED_KINDS,
     cell_markdown,
     cell_statistics,
     cell_table,
@@ -39,6 +40,7 @@ from vavlab.protocol.cells import (
     plot_cell_heatmap,
     row_statistics,
 )
+from vavlab.protocol.rules import rules_markdown, rules_vs_model
 from vavlab.protocol.stats import (
     MIN_VALUES_FOR_CI,
     gap_captured,
@@ -136,7 +138,7 @@ def add_paired(table: pd.DataFrame, daily: Mapping[str, Mapping[str, float]], re
         out[c] = _NAN
     out["n_days"] = pd.array([pd.NA] * len(out), dtype="Int64")
     for i, rec in out.iterrows():
-        if rec["kind"] not in ("test", "baseline", "validation") or rec["trial_id"] not in daily:
+        if rec["kind"] not in ("test", "rules", "baseline", "validation") or rec["trial_id"] not in daily:
             continue
         ref = _reference_row(out, reference, rec["period"])
         if ref is None or ref["trial_id"] not in daily:
@@ -207,8 +209,14 @@ def summary_table(
     comfort: ComfortBounds,
     reference: str = "g36",
     best: str = "search",
+    sources: Mapping[str, str] | None = None,
 ) -> pd.DataFrame:
-    """summary.parquet: one row per (row, period); learned rows first, then the baselines."""
+    """summary.parquet: one row per (row, period); learned rows first (``presets``, in their
+    order), then the baselines. A learned row's results on a test period are its ``test`` trials
+    (a rules row's: its ``rules`` trials), on ``validation`` its selected checkpoints' validation
+    trials (a rules row has none); ``n_expected`` is its training trials' count, for a rules row
+    (``sources``: rules row -> its learned row) that of its learned row."""
+    sources = dict(sources or {})
     rows = []
     for period in periods:
         ref = _reference_row(table, reference, period)
@@ -218,10 +226,12 @@ def summary_table(
             for name in names:
                 if kind == "learned":
                     sel = table[(table["row"] == name) & (table["period"] == period)]
-                    sel = sel[sel["kind"] == "validation"] if period == "validation" else sel[sel["kind"] == "test"]
                     if period == "validation":
-                        sel = sel[sel["selected"]]
-                    n_seeds = int(table[(table["kind"] == "train") & (table["row"] == name)].shape[0])
+                        sel = sel[(sel["kind"] == "validation") & sel["selected"]]
+                    else:
+                        sel = sel[sel["kind"].isin(LEARNED_KINDS)]
+                    trained = sources.get(name, name)  # a rules row's seeds: its learned row's trainings
+                    n_seeds = int(table[(table["kind"] == "train") & (table["row"] == trained)].shape[0])
                 else:
                     sel = table[(table["kind"] == "baseline") & (table["row"] == name) & (table["period"] == period)]
                     n_seeds = 1
@@ -299,9 +309,12 @@ def markdown(
     summary: pd.DataFrame,
     selection: Mapping[str, Any],
     cell_lines: Sequence[str] = (),
+    rules_lines: Sequence[str] = (),
 ) -> str:
     """summary.md: the settings, the tables per row and period, the cells against G36
-    (``cell_lines``, :func:`vavlab.protocol.cells.cell_markdown`), every seed, the failures."""
+    (``cell_lines``, :func:`vavlab.protocol.cells.cell_markdown`), the rules rows against their
+    model (``rules_lines``, :func:`vavlab.protocol.rules.rules_markdown`), every seed (a rules row's
+    right after its learned row's), the failures."""
     periods = ["validation", *p.tests]
 
     counts = table["status"].value_counts()
@@ -384,16 +397,22 @@ def markdown(
         lines.append("| " + " | ".join([row, *(_diff_cell(by_period.loc[q]) for q in periods)]) + " |")
     if cell_lines:
         lines += ["", *cell_lines]
+    if rules_lines:
+        lines += ["", *rules_lines]
     lines += ["", "## Every seed", "", "Energy [kWh] / ZAT violation [°C·h] / tdis [K·h/zone] of each seed.", ""]
     seed_header = ["preset", "seed", "checkpoint", *periods]
     lines += ["| " + " | ".join(seed_header) + " |", "|" + "---|" * len(seed_header)]
-    for key in sorted(selection, key=lambda k: (selection[k]["preset"], selection[k]["seed"])):
-        s = selection[key]
+    # (row, is a rules row, selection record): a learned row's seeds, then its rules row's
+    entries = [(s["preset"], False, s) for s in selection.values()]
+    entries += [
+        (rules, True, s) for rules, row in p.rules_rows().items() for s in selection.values() if s["preset"] == row
+    ]
+    for row, _rules, s in sorted(entries, key=lambda e: (e[2]["preset"], e[1], e[2]["seed"])):
         ck = "–" if s.get("checkpoint") is None else f"ep {s['checkpoint']}" + ("" if s.get("feasible") else " (!)")
         cells = []
         for q in periods:
-            sel = table[(table["row"] == s["preset"]) & (table["seed"] == s["seed"]) & (table["period"] == q)]
-            sel = sel[sel["selected"]] if q == "validation" else sel[sel["kind"] == "test"]
+            sel = table[(table["row"] == row) & (table["seed"] == s["seed"]) & (table["period"] == q)]
+            sel = sel[sel["selected"]] if q == "validation" else sel[sel["kind"].isin(LEARNED_KINDS)]
             sel = sel[sel["status"] == "done"]
             if sel.empty:
                 cells.append("–")
@@ -403,7 +422,7 @@ def markdown(
                     f"{_fmt(r['energy_total_kWh'])} / {_fmt(r['zat_violation_degC'], 2)} / "
                     f"{_fmt(r['tdis_Kh_per_zone'], 3)}"
                 )
-        lines.append("| " + " | ".join([s["preset"], str(s["seed"]), ck, *cells]) + " |")
+        lines.append("| " + " | ".join([row, str(s["seed"]), ck, *cells]) + " |")
     if any(s.get("checkpoint") is not None and not s.get("feasible") for s in selection.values()):
         lines += ["", "(!): no checkpoint met the comfort bounds on validation; the least violating one was taken."]
     bad = table[table["status"] != "done"]
@@ -430,14 +449,20 @@ def write_outputs(
     summary = summary_table(
         table,
         daily,
-        presets=p.presets,
+        presets=p.learned_rows(),
         baselines=[b.row for b in p.baselines],
         periods=["validation", *p.tests],
         comfort=p.comfort,
+        sources=p.rules_rows(),
     )
+    rules = rules_vs_model(
+        table, sources=p.rules_rows(), periods=list(p.tests), comfort=p.comfort, objective=p.objective
+    )
+    rules_lines = rules_markdown(rules, comfort=p.comfort, objective=p.objective)
     write_parquet_atomic(out / layout.PROTOCOL_TABLE, table)
     write_parquet_atomic(out / layout.SUMMARY_TABLE, summary)
-    write_text_atomic(out / layout.SUMMARY_MD, markdown(p, table, summary, selection, write_cells(out, p, table)))
+    md = markdown(p, table, summary, selection, write_cells(out, p, table), rules_lines)
+    write_text_atomic(out / layout.SUMMARY_MD, md)
     return table, summary
 
 
@@ -446,7 +471,7 @@ def write_cells(out: Path, p: _Plan, table: pd.DataFrame) -> list[str]:
     has a result on a cell) into ``out``; the lines of summary.md's per-cell section."""
     cells = list(p.tests)
     baselines = [b.row for b in p.baselines]
-    frame = cell_table(table, cells=cells, presets=p.presets, baselines=baselines)
+    frame = cell_table(table, cells=cells, presets=p.learned_rows(), baselines=baselines)
     write_parquet_atomic(out / layout.CELLS_TABLE, frame)
     write_csv_atomic(out / layout.CELLS_CSV, frame, index=False)
     per_cell = cell_statistics(frame, comfort=p.comfort)

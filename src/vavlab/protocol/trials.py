@@ -1,12 +1,16 @@
 """The trials of the evaluation protocol and what a worker process runs for one.
 
-Four kinds of trial (:class:`ProtocolTrial`), each in its own folder ``trials/<trial_id>/``:
+Five kinds of trial (:class:`ProtocolTrial`), each in its own folder ``trials/<trial_id>/``:
 
 - ``train``: :func:`vavlab.rl.train.train` of one preset and seed on the training period
   (``train/``: its checkpoints ``checkpoints/ep_NNN/model.zip``, one per training episode,
   resumable);
 - ``validation``: one checkpoint of a training trial deployed on the validation period;
 - ``test``: the selected checkpoint deployed on one test period;
+- ``rules``: the IF-THEN rules extracted (:func:`vavlab.extract.extract`, the defaults of
+  ``vavlab extract``) from the selected checkpoint's *validation* deployment (never from a test
+  deployment: the rules do not see the test period) into ``extract/``, then deployed on one test
+  period (:func:`vavlab.extract.controller.deploy_rules`, ``sim/``);
 - ``baseline``: a named controller (:func:`vavlab.controllers.make_controller` with its
   keyword arguments) on one period (the validation period or a test period).
 
@@ -18,8 +22,9 @@ a sweep trial (:mod:`vavlab.sweep.trial`).
 
 A trial's folder is named by readable fields and a hash of all its inputs (file contents of
 the weather, building and any controller input file included; a deployment names its training
-trial by id, whose hash holds every training setting of the preset), so a changed setting or a
-changed preset makes a new trial instead of reusing old results.
+trial by id, whose hash holds every training setting of the preset; a rules trial its validation
+trial by id), so a changed setting or a changed preset makes a new trial instead of reusing old
+results.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from vavlab.parallel import trials as runner
 from vavlab.spec import RunSpec
 
 __all__ = [  # SIM_DIR, TRAIN_DIR: vavlab.io.layout's
+    "EXTRACT_DIR",
     "KINDS",
     "SIM_DIR",
     "TRAIN_DIR",
@@ -50,7 +56,9 @@ __all__ = [  # SIM_DIR, TRAIN_DIR: vavlab.io.layout's
     "run_trial",
 ]
 
-KINDS = ("train", "validation", "test", "baseline")
+KINDS = ("train", "validation", "test", "rules", "baseline")
+#: Folder of a rules trial holding the extraction (``rules.json``, ``rules.md``, ..., ``tree_metrics.csv``).
+EXTRACT_DIR = "extract"
 
 
 @dataclass(frozen=True)
@@ -60,9 +68,10 @@ class ProtocolTrial:
     Attributes
     ----------
     kind : str
-        ``train``, ``validation``, ``test`` or ``baseline``.
+        ``train``, ``validation``, ``test``, ``rules`` or ``baseline``.
     row : str
-        The table row it belongs to: the preset name (learned) or the baseline's label.
+        The table row it belongs to: the preset name (learned), ``<preset row>/rules`` (rules) or
+        the baseline's label.
     period : str
         ``train``, ``validation`` or the test period's name.
     spec : RunSpec
@@ -70,17 +79,21 @@ class ProtocolTrial:
     seed : int, optional
         Training seed (learned trials; None for baselines).
     controller : str
-        ``drl`` (learned) or the baseline's controller name.
+        ``drl`` (learned), ``rules`` (rules) or the baseline's controller name.
     controller_kwargs : mapping
         Keyword arguments of the baseline's controller (JSON-able).
     train : mapping
         ``train`` only: the full :meth:`vavlab.rl.config.TrainConfig.as_dict` (part of the identity).
     source : str, optional
-        Deployments: the id of the training trial whose checkpoint is deployed.
+        Deployments: the id of the training trial whose checkpoint is deployed; rules: the id of
+        the validation trial of the selected checkpoint the rules are extracted from.
     checkpoint : int, optional
-        Deployments: the checkpoint's episode number.
+        Deployments and rules: the checkpoint's episode number.
     model : str, optional
         Deployments: absolute path of the checkpoint's ``model.zip`` (not part of the identity).
+    source_dir : str, optional
+        Rules: absolute path of the source validation trial's deployment folder (its ``sim/``:
+        ``decisions.parquet``, ``metadata.json``; not part of the identity, ``source`` is).
     digests : mapping
         SHA-256 (16 hex) of the input files: ``weather``, ``building`` and, for a controller
         keyword argument naming a file, :func:`kwarg_digest_key` (its path is then left out of
@@ -99,6 +112,7 @@ class ProtocolTrial:
     checkpoint: int | None = None
     model: str | None = None
     digests: Mapping[str, str] = field(default_factory=dict)
+    source_dir: str | None = None
 
     def inputs(self) -> dict[str, Any]:
         """JSON-able inputs: the trial's identity (absolute paths left out, file digests in)."""
@@ -170,6 +184,31 @@ def _deploy(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
     }
 
 
+def _rules(trial: ProtocolTrial, folder: Path) -> dict[str, Any]:
+    """Extract the rules from the source validation deployment into ``extract/``, deploy them into ``sim/``."""
+    from vavlab.extract import extract
+    from vavlab.extract.controller import deploy_rules
+    from vavlab.kpi.metrics import daily_energy_kwh
+
+    source = Path(trial.source_dir) if trial.source_dir is not None else None
+    if source is None or not (source / "decisions.parquet").is_file():
+        raise InputFileError(
+            f"the validation deployment {source} of trial {trial.source} (the selected checkpoint's, the rules' "
+            "source) has no decisions.parquet. Fix: rerun the protocol (the validation trial is redone when its "
+            "results are gone)"
+        )
+    extracted = extract(source, folder / EXTRACT_DIR, refine=0)  # the defaults of `vavlab extract`
+    res, never = deploy_rules(folder / EXTRACT_DIR / "rules.json", folder / SIM_DIR, trial.spec, plots=False)
+    daily = daily_energy_kwh(res.timeseries)
+    return {
+        "kpis": dict(res.kpis),
+        "daily_energy_kWh": {str(k): float(v) for k, v in daily.items()},
+        "simulation_wall_s": res.wall_time_s,
+        "n_rules": {str(k): int(v) for k, v in extracted.rules.n_rules.items()},
+        "never_fired": never,
+    }
+
+
 def checkpoint_episodes(train_dir: str | Path) -> list[int]:
     """Episode numbers of the checkpoints with a model under ``train_dir/checkpoints``."""
     root = Path(train_dir) / "checkpoints"
@@ -207,7 +246,9 @@ def run_trial(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any]:
     if trial.kind not in KINDS:
         raise ConfigError(f"unknown trial kind {trial.kind!r}; one of {', '.join(KINDS)}")
     folder = Path(folder)
-    return _train(trial, folder) if trial.kind == "train" else _deploy(trial, folder)
+    if trial.kind == "train":
+        return _train(trial, folder)
+    return _rules(trial, folder) if trial.kind == "rules" else _deploy(trial, folder)
 
 
 def execute_trial(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any]:
@@ -222,7 +263,12 @@ def execute_trial(trial: ProtocolTrial, folder: str | Path) -> dict[str, Any]:
         trial_id=trial.trial_id,
         stage=trial.kind,
         inputs=trial.inputs(),
-        record={"trial_id": trial.trial_id, **trial.inputs(), "model": trial.model},
+        record={
+            "trial_id": trial.trial_id,
+            **trial.inputs(),
+            "model": trial.model,
+            **({"source_dir": trial.source_dir} if trial.source_dir is not None else {}),
+        },
         run=lambda f: run_trial(trial, f),
         pools_on_failure=False,
     )

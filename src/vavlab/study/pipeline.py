@@ -388,22 +388,10 @@ def _extract(drl_dir: Path) -> Callable[[Path], dict[str, Any]]:
 
 def _rules_deployment(config: StudyConfig, extract_dir: Path, progress: bool) -> Callable[[Path], dict[str, Any]]:
     def run(folder: Path) -> dict[str, Any]:
-        from vavlab.control.hybrid import HybridController
-        from vavlab.controllers import make_controller
-        from vavlab.env.observation import decision_table
-        from vavlab.env.run import simulate
-        from vavlab.extract import load_rules, rules_never_fired
-        from vavlab.extract.controller import write_rule_usage
+        from vavlab.extract.controller import deploy_rules
 
-        book = load_rules(extract_dir / "rules.json")
-        ctrl = make_controller("rules", rules=book)
-        assert isinstance(ctrl, HybridController)
-        res = simulate(
-            ctrl, folder, spec=config.run, controller_inputs={"rules": extract_dir / "rules.json"}, progress=progress
-        )
-        dec = decision_table(ctrl, res.design)
-        never = rules_never_fired(book, dec)
-        write_rule_usage(book, dec, folder)  # rule_usage.csv, rules_never_fired.json, Fig. 11 PNGs
+        # the RE controller on the study's period; rule_usage.csv, rules_never_fired.json, Fig. 11 PNGs
+        res, never = deploy_rules(extract_dir / "rules.json", folder, config.run, progress=progress)
         return {"kpis": res.kpis, "never_fired": never}
 
     return run
