@@ -322,3 +322,11 @@ def test_a_rules_trial_whose_source_has_no_decisions_fails_saying_why(tmp_path):
     failed = json.loads((folder / "FAILED.json").read_text())
     assert "has no decisions.parquet" in failed["error"] and validation.trial_id in failed["error"]
     assert "Fix: rerun the protocol" in failed["error"]
+
+
+def test_the_cli_runs_rules_unless_no_rules():
+    from vavlab.cli.parser import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(["protocol", "--out", "x"]).rules is True
+    assert parser.parse_args(["protocol", "--out", "x", "--no-rules"]).rules is False

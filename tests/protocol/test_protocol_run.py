@@ -1,5 +1,7 @@
 """A tiny real protocol (2 seeds, 2-day periods, 2 episodes): failures recorded, resume, the tables.
 
+Run first without the rules rows, then with them (only the rules trials and the failed ones run).
+
 One test period runs on a building EnergyPlus cannot read: its baseline and test trials
 fail, the others finish, and a rerun skips every finished trial and retries only the failed
 ones, writing the same summary. Two learned rows (the vavlab preset with the paper's actions
@@ -42,23 +44,44 @@ def tiny(tmp_path_factory):
         "engine": "serial",
         "progress": False,
     }
-    first = run_protocol(root / "out", **settings)
+    without_rules = run_protocol(root / "out", **settings, rules=False)
+    first = run_protocol(root / "out", **settings)  # with the rules rows (the default)
     md_first = (root / "out" / "summary.md").read_text()
     parquet_first = pd.read_parquet(root / "out" / "summary.parquet")
     second = run_protocol(root / "out", **settings)
-    return root / "out", first, second, md_first, parquet_first
+    return root / "out", first, second, md_first, parquet_first, without_rules
+
+
+def test_a_rerun_with_rules_runs_only_the_rules_trials_and_the_failed_ones(tiny):
+    _, first, _, _, _, before = tiny
+    assert not (before.table["kind"] == "rules").any()
+    rules = set(first.table.loc[first.table["kind"] == "rules", "trial_id"])
+    assert len(rules) == 8  # 2 rows x 2 seeds x 2 test periods
+    assert set(first.outcomes) == rules | set(before.failed)
+    assert set(first.skipped) == set(before.table.loc[before.table["status"] == "done", "trial_id"])
+    s = first.summary
+    assert list(dict.fromkeys(s.loc[s["kind"] == "learned", "row"])) == [
+        "vavlab",
+        "vavlab/rules",
+        "vavlab-extended",
+        "vavlab-extended/rules",
+    ]
+    assert set(s.loc[s["row"] == "vavlab/rules", "n_expected"]) == {2}
+    assert "## Rules against their model" in (first.out_dir / "summary.md").read_text()
 
 
 def test_failed_trials_are_recorded_and_the_rest_finish(tiny):
-    out, first, _, _, _ = tiny
+    out, first, _, _, _, *_ = tiny
     t = first.table.set_index("trial_id")
     broken = t[t["period"] == "broken"]
-    assert len(broken) == 6 and set(broken["status"]) == {"failed"}  # 2 baselines + 2 rows x 2 seeds' tests
+    # 2 baselines + 2 rows x 2 seeds' tests + their 4 rules trials
+    assert len(broken) == 10 and set(broken["status"]) == {"failed"}
     assert all("broken" in str(e) or "IDF" in str(e) or "object" in str(e) for e in broken["error"]), broken["error"]
     rest = t[t["period"] != "broken"]
-    # 4 trainings, 2 baselines on validation and july, every checkpoint on validation, 4 july tests
+    # 4 trainings, 2 baselines on validation and july, every checkpoint on validation, 4 july tests,
+    # 4 july rules trials
     n_val = int((t["kind"] == "validation").sum())
-    assert n_val >= 4 and len(rest) == 4 + 4 + n_val + 4 and set(rest["status"]) == {"done"}
+    assert n_val >= 4 and len(rest) == 4 + 4 + n_val + 4 + 4 and set(rest["status"]) == {"done"}
     assert sorted(first.failed) == sorted(broken.index)
     failed = json.loads((out / "trials" / broken.index[0] / "FAILED.json").read_text())
     assert "Traceback" in failed["traceback"]
@@ -67,7 +90,7 @@ def test_failed_trials_are_recorded_and_the_rest_finish(tiny):
 
 
 def test_resume_skips_finished_trials_and_retries_failed_ones(tiny):
-    _, first, second, md_first, parquet_first = tiny
+    _, first, second, md_first, parquet_first, *_ = tiny
     done = set(first.table.loc[first.table["status"] == "done", "trial_id"])
     assert set(second.skipped) == done
     assert set(second.outcomes) == set(first.failed)  # only the failed ones ran again (and failed again)
@@ -76,7 +99,7 @@ def test_resume_skips_finished_trials_and_retries_failed_ones(tiny):
 
 
 def test_selection_tests_and_paired_difference(tiny):
-    out, first, _, _, _ = tiny
+    out, first, _, _, _, *_ = tiny
     t = first.table
     selection = json.loads((out / "selection.json").read_text())
     assert set(selection) == {"vavlab/s0", "vavlab/s1", "vavlab-extended/s0", "vavlab-extended/s1"}
@@ -92,6 +115,11 @@ def test_selection_tests_and_paired_difference(tiny):
         assert val.loc[val["selected"], "checkpoint"].tolist() == [s["checkpoint"]]
         test = mine[(mine["kind"] == "test") & (mine["seed"] == s["seed"]) & (mine["period"] == "july")].iloc[0]
         assert test["checkpoint"] == s["checkpoint"] and test["status"] == "done"
+        # the rules of the seed: extracted from the selected checkpoint's validation trial, done on july
+        rules = t[(t["row"] == f"{s['preset']}/rules") & (t["seed"] == s["seed"]) & (t["period"] == "july")].iloc[0]
+        assert rules["kind"] == "rules" and rules["checkpoint"] == s["checkpoint"] and rules["status"] == "done"
+        record = json.loads((out / "trials" / rules["trial_id"] / "trial.json").read_text())
+        assert record["source"] == val.loc[val["selected"], "trial_id"].iloc[0]
     # the two seeds learned different policies (the seed matters): their trained checkpoint (ep 1)
     # differs on validation; the selected ones may both be ep 0, the policy before learning (for
     # the residual vavlab preset: its prior, the same for every seed)
@@ -116,7 +144,7 @@ def test_selection_tests_and_paired_difference(tiny):
 
 
 def test_humidity_is_in_every_trial_row_and_the_summary(tiny):
-    out, first, _, _, _ = tiny
+    out, first, _, _, _, *_ = tiny
     t = first.table
     done = t[(t["status"] == "done") & (t["kind"] != "train")]
     # per deployment and baseline run: the humidity KPIs of its own simulate kpis.json
@@ -142,7 +170,7 @@ def test_humidity_is_in_every_trial_row_and_the_summary(tiny):
 def test_paper_vs_extended_pairs_and_the_offset_profile_from_the_trials(tiny):
     from vavlab.report.heldout import action_pairs, load_heldout, offset_profile, paper_vs_extended_table
 
-    out, first, _, _, _ = tiny
+    out, first, _, _, _, *_ = tiny
     held = load_heldout(out, required=True)
     pairs = {(p.kind, p.paper): [r for r, _ in p.variants] for p in action_pairs(held)}
     assert pairs == {("learned", "vavlab"): ["vavlab-extended"], ("baseline", "g36"): ["g36+0.5K"]}
@@ -192,7 +220,7 @@ def test_offset_by_hour_of_a_trained_checkpoint_is_what_the_controller_applied(t
 
     # both seeds may select ep 0 (the prior: 0.5 K at every hour); their trained checkpoints (ep 1,
     # deployed on validation, 5–6 June 2017: Mon, Tue) vary the offset, so check those as well
-    out, first, _, _, _ = tiny
+    out, first, _, _, _, *_ = tiny
     t = first.table
     val = t[(t["kind"] == "validation") & (t["row"] == "vavlab-extended") & (t["checkpoint"] == 1)]
     assert len(val) == 2

@@ -6,7 +6,8 @@ a validation or test deployment, a baseline run), :mod:`~vavlab.protocol.select`
 selection on the validation period), :mod:`~vavlab.protocol.stats` (median, IQM, bootstrap
 CIs, paired daily differences), :mod:`~vavlab.protocol.summary` (protocol.parquet,
 summary.parquet, summary.md), :mod:`~vavlab.protocol.cells` (the test cells of weather ×
-building against G36: cells.csv, the worst cell, the heat map cells.png). Its trials run on the trial runner of
+building against G36: cells.csv, the worst cell, the heat map cells.png), :mod:`~vavlab.protocol.rules`
+(the rules rows extracted from the selected checkpoints against their model). Its trials run on the trial runner of
 :mod:`vavlab.parallel.trials` into the folders of :mod:`vavlab.io.layout`, as the sweep's do;
 its layer is between :mod:`vavlab.sweep` and the CLI.
 """
