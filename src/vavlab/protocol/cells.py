@@ -192,7 +192,7 @@ def plot_cell_heatmap(matrix: pd.DataFrame, path: str | Path, *, title: str = ""
     span = float(np.max(np.abs(finite))) if finite.size else 1.0
     span = span if span > 0 else 1.0
     n_rows, n_cells = values.shape
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.2 * n_cells + 3.5), max(2.5, 0.45 * n_rows + 1.5)))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.5 * n_cells + 3.5), max(2.5, 0.6 * n_rows + 1.5)))
     try:
         cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.85")  # no result: grey
         norm = TwoSlopeNorm(vcenter=0.0, vmin=-span, vmax=span)
@@ -203,16 +203,19 @@ def plot_cell_heatmap(matrix: pd.DataFrame, path: str | Path, *, title: str = ""
                 text = "–" if not np.isfinite(v) else f"{v:+.1f}"
                 dark = np.isfinite(v) and abs(v) > 0.6 * span
                 ax.text(j, i, text, ha="center", va="center", fontsize=8, color="white" if dark else "black")
-        ax.set_xticks(range(n_cells), [str(c) for c in matrix.columns], rotation=30, ha="right")
-        ax.set_yticks(range(n_rows), [str(r) for r in matrix.index])
+        # cell names "<climate>_<building>_<period>": one part a line; row labels at their "+" settings
+        ax.set_xticks(range(n_cells), [str(c).replace("_", "\n") for c in matrix.columns], fontsize=7)
+        ax.set_yticks(range(n_rows), [str(r).replace("+", "\n+") for r in matrix.index], fontsize=8)
         ax.set_xlabel("test cell")
         fig.colorbar(image, ax=ax, label="energy vs G36 [%]")
         if title:
             ax.set_title(title)
-        fig.tight_layout()
         shown = image.get_array()
         drawn = np.array(np.ma.getdata(shown) if shown is not None else values, dtype=float)
-        fig.savefig(path, dpi=120, format="png")
+        from vavlab.io.results import atomic_path
+
+        with atomic_path(Path(path)) as tmp:
+            fig.savefig(tmp, dpi=120, format="png", bbox_inches="tight")
     finally:
         plt.close(fig)
     return Path(path), drawn
