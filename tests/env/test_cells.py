@@ -157,6 +157,29 @@ def test_variant_idf_is_deterministic_and_carries_its_parameter(tmp_path):
     assert plain.building is None and plain.run_spec(work_dir=tmp_path).building is None
 
 
+def test_variant_sizing_of_the_cell_set(tmp_path):
+    text = """
+variant_sizing = "{sizing}"
+[variants]
+glazed = {{ window_to_wall_ratio = 0.35 }}
+[[train]]
+weather = "chicago"
+building = ["small-office", "glazed"]
+period = "07-03..07-04"
+"""
+    loads = CellSet.parse(text.format(sizing="loads"))
+    plain, glazed = (c.run_spec(work_dir=tmp_path) for c in loads.train)
+    assert (plain.sizing, glazed.sizing) == ("auto", "loads")  # the small office keeps its documented design
+    assert glazed.replace(sizing="ach") == CellSet.parse(text.format(sizing="ach")).train[1].run_spec(work_dir=tmp_path)
+    assert (
+        CellSet.parse(text.format(sizing="ach").replace('variant_sizing = "ach"', "")).train[1].variant_sizing == "ach"
+    )
+    assert loads.train[1].run_spec(RunSpec(sizing="ach"), work_dir=tmp_path).sizing == "ach"  # an explicit sizing wins
+    with pytest.raises(ConfigError, match="variant_sizing must be 'ach' or 'loads', got 'area'"):
+        CellSet.parse(text.format(sizing="area"))
+    assert CellSet.load("default").train[5].variant_sizing == "loads"  # the portable recipe's default
+
+
 # ---------------------------------------------------------------- the multi-cell environment
 
 ROTATED = SmallOfficeVariant("rotated", (("north_axis", 90.0),))

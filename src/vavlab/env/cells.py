@@ -145,18 +145,30 @@ class Cell:
         None: the generated small office; a variant of it; or the path of an EnergyPlus model.
     period : Period
         First and last day (a ``"MM-DD..MM-DD"`` text or a pair is accepted).
+    variant_sizing : str
+        How a small-office variant's plant is sized where the run's sizing is ``"auto"``:
+        ``"ach"`` (default: the small office's 4/6 ACH design, one plant and so one action space
+        for every variant) or ``"loads"`` (from the variant's own design-day loads, as any other
+        building; the ``g36`` action set and the ``portable`` observation are the same whatever the
+        plant, so a supervisor of those trains over variants sized alike).
     """
 
     name: str
     weather: str
     building: Building = None
     period: Period = field(default_factory=lambda: Period("07-01", "07-31"))
+    variant_sizing: str = "ach"
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ConfigError(f"a cell needs a name, got {self.name!r}")
         if not isinstance(self.weather, str) or not self.weather.strip():
             raise ConfigError(f"cell '{self.name}': weather must be a short name or an EPW path, got {self.weather!r}")
+        if self.variant_sizing not in ("ach", "loads"):
+            raise ConfigError(
+                f"cell '{self.name}': variant_sizing must be 'ach' or 'loads', got {self.variant_sizing!r}. "
+                "Fix: variant_sizing = \"loads\" (each variant from its own loads) or \"ach\" (the small office's)"
+            )
         if isinstance(self.building, Path):
             object.__setattr__(self, "building", str(self.building))
         if self.building is not None and not isinstance(self.building, (str, SmallOfficeVariant)):
@@ -221,10 +233,10 @@ class Cell:
     def run_spec(self, base: RunSpec | None = None, *, work_dir: str | Path) -> RunSpec:
         """``base`` (default ``RunSpec()``) over this cell's weather, building and period.
 
-        A variant's IDF is written into ``work_dir/buildings``. A variant keeps the small office's
-        plant sizing rule (``sizing="ach"``, 4/6 ACH, where ``base.sizing`` is ``"auto"``), as the
-        small office itself has: the variants differ in their physics only, and share the
-        plant design and so the supervisor's action space.
+        A variant's IDF is written into ``work_dir/buildings``. Where ``base.sizing`` is ``"auto"`` a
+        variant's plant is sized by :attr:`variant_sizing`: ``"ach"``, the small office's 4/6 ACH
+        rule (the variants then share the plant design and so every action set's space), or
+        ``"loads"``, its own design-day loads.
 
         Raises
         ------
@@ -238,7 +250,7 @@ class Cell:
         if isinstance(self.building, SmallOfficeVariant):
             building = str(self.building.write(Path(work_dir) / "buildings", weather))
             if sizing == "auto":
-                sizing = "ach"
+                sizing = self.variant_sizing
         elif isinstance(self.building, str):
             path = Path(self.building).expanduser()
             if not path.is_file():
@@ -363,14 +375,19 @@ class CellSet:
             raise ConfigError(
                 f"{what} is not valid TOML: {exc}. Fix: see docs/usage.md 'Training over cells'"
             ) from None
-        unknown = sorted(set(data) - {"buildings", "variants", *GROUPS})
+        unknown = sorted(set(data) - {"buildings", "variants", "variant_sizing", *GROUPS})
         if unknown:
             raise ConfigError(
-                f"{what}: unknown key(s) {', '.join(unknown)}. Fix: use buildings, variants, train, validation, test"
+                f"{what}: unknown key(s) {', '.join(unknown)}. Fix: use buildings, variants, variant_sizing, train, "
+                "validation, test"
             )
         root = Path(buildings) if buildings is not None else Path(base_dir) / str(data.get("buildings", "."))
         variants = _variants(data.get("variants", {}), what)
-        groups = {g: tuple(_expand(data.get(g, []), g, variants, root, what)) for g in GROUPS}
+        sizing = str(data.get("variant_sizing", "ach"))
+        groups = {
+            g: tuple(replace(c, variant_sizing=sizing) for c in _expand(data.get(g, []), g, variants, root, what))
+            for g in GROUPS
+        }
         return cls(groups["train"], groups["validation"], groups["test"], source=what)
 
     def table(self) -> list[dict[str, str]]:
@@ -499,6 +516,12 @@ def check_cells(cells: Sequence[Cell]) -> tuple[Cell, ...]:
 #: Test: San Francisco, Tampa, Golden CO × three public prototype buildings, July; their files
 #: are named relative to the ``buildings`` folder given to :meth:`CellSet.load`.
 DEFAULT_CELLS = """
+# the variants' plants sized from their own design-day loads, as an engineer would size them (the
+# small office's 4/6 ACH plant left the glazed and high-gain variants outside the comfort band
+# under G36); the portable recipe's g36 actions and portable observation are the same whatever
+# the plant
+variant_sizing = "loads"
+
 [variants]
 rotated-90 = { north_axis = 90.0 }
 light-envelope = { wall_u = 1.5, roof_u = 0.5, window_u = 4.5 }
