@@ -8,7 +8,7 @@ with a :class:`ControlObservation` and returns :class:`~vavlab.hvac.types.PlantC
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
+from abc import abstractmethod
 
 from vavlab.control.observation import ControlObservation
 from vavlab.control.schedule import StudySchedule
@@ -18,8 +18,16 @@ from vavlab.hvac.types import PlantCommands, PlantDesign, PlantState  # noqa: F4
 __all__ = ["ControlObservation", "Controller", "PlantCommands", "PlantDesign", "PlantState", "measured_sat"]
 
 
-class Controller(ABC):
-    """Supervisory controller: observations in, plant commands out, once per HVAC step."""
+class Controller:
+    """Supervisory controller: observations in, plant commands out, once per HVAC step.
+
+    A plain class, not an ``abc.ABC``: ``isinstance`` against an ABC goes through
+    ``ABCMeta.__instancecheck__`` and its per-class caches, and a class compiled by mypyc (the
+    A2006 and G36 controllers in the compiled build) gets no cache of its own: it shares its
+    ABC parent's, so ``isinstance(a2006, Guideline36Controller)`` being False once made
+    ``isinstance(a2006, Controller)`` False afterwards. Plain classes check the MRO. ``reset`` and
+    ``predict`` are still marked abstract for type checkers; a subclass must define both.
+    """
 
     #: Short name used in file names and tables (e.g. ``"a2006"``).
     name: str = "controller"
@@ -33,10 +41,12 @@ class Controller(ABC):
     @abstractmethod
     def reset(self, design: PlantDesign, dt: float) -> None:
         """Prepare for a new run of the plant ``design`` at HVAC step ``dt`` [s]."""
+        raise NotImplementedError(f"{type(self).__name__} does not define reset(design, dt)")
 
     @abstractmethod
     def predict(self, obs: ControlObservation) -> PlantCommands:
         """Return the commands for the HVAC step that starts at ``obs``."""
+        raise NotImplementedError(f"{type(self).__name__} does not define predict(obs)")
 
     def info(self) -> dict[str, float]:
         """Internal signals worth logging for the last step (setpoints, modes...)."""

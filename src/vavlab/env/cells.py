@@ -167,7 +167,7 @@ class Cell:
         if self.variant_sizing not in ("ach", "loads"):
             raise ConfigError(
                 f"cell '{self.name}': variant_sizing must be 'ach' or 'loads', got {self.variant_sizing!r}. "
-                "Fix: variant_sizing = \"loads\" (each variant from its own loads) or \"ach\" (the small office's)"
+                'Fix: variant_sizing = "loads" (each variant from its own loads) or "ach" (the small office\'s)'
             )
         if isinstance(self.building, Path):
             object.__setattr__(self, "building", str(self.building))
