@@ -65,6 +65,28 @@ class TrainPreset:
         return TrainConfig(**{**self.settings, **given, "preset": self.name})
 
 
+#: The settings of the ``vavlab`` recipe (the ``portable`` preset changes a few of them).
+_VAVLAB: dict[str, Any] = {
+    "observation": "vavlab",
+    "normalize_observations": True,
+    "demonstrations": "reference",
+    "reward_scale": 0.1,
+    "ent_coef": 0.003,
+    "gamma": 0.95,
+    "n_steps": 3,
+    "residual": True,
+    "demonstration_noise": (0.3,),
+    "learning_rate": 3e-4,
+    "batch_size": 256,
+    "gradient_steps": 2,
+    "learning_reward": "kpi",
+    "episodes": 4,
+    # no offline gradient steps before the first online episode: against a critic that has seen
+    # nothing yet they moved the actor off its prior (protocol, seed 1: ep_000 used 1154 kWh on
+    # June against the prior's 958, tdis 0.18)
+    "initial_gradient_steps": 0,
+}
+
 #: The training presets, by name.
 PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
     {
@@ -76,51 +98,18 @@ PRESETS: Mapping[str, TrainPreset] = MappingProxyType(
         "vavlab": TrainPreset(
             "vavlab",
             "residual SAC around a physics prior with a KPI-aligned learning reward",
-            MappingProxyType(
-                {
-                    "observation": "vavlab",
-                    "normalize_observations": True,
-                    "demonstrations": "reference",
-                    "reward_scale": 0.1,
-                    "ent_coef": 0.003,
-                    "gamma": 0.95,
-                    "n_steps": 3,
-                    "residual": True,
-                    "demonstration_noise": (0.3,),
-                    "learning_rate": 3e-4,
-                    "batch_size": 256,
-                    "gradient_steps": 2,
-                    "learning_reward": "kpi",
-                    "episodes": 4,
-                    # no offline gradient steps before the first online episode: against a critic
-                    # that has seen nothing yet they moved the actor off its prior (protocol, seed 1:
-                    # ep_000 used 1154 kWh on June against the prior's 958, tdis 0.18)
-                    "initial_gradient_steps": 0,
-                }
-            ),
+            MappingProxyType(dict(_VAVLAB)),
         ),
         "portable": TrainPreset(
             "portable",
             "residual SAC around Guideline 36 over climates, months and buildings (portable observation)",
             MappingProxyType(
                 {
+                    **_VAVLAB,
                     "observation": "portable",
                     "actions": "g36",
-                    "normalize_observations": True,
-                    "demonstrations": "reference",
-                    "reward_scale": 0.1,
-                    "ent_coef": 0.003,
-                    "gamma": 0.95,
-                    "n_steps": 3,
-                    "residual": True,
-                    "demonstration_noise": (0.3,),
-                    "learning_rate": 3e-4,
-                    "batch_size": 256,
-                    "gradient_steps": 2,
-                    "learning_reward": "kpi",
                     "comfort_weight": 100.0,
                     "episodes": 10,
-                    "initial_gradient_steps": 0,
                     "cells": "default",
                     "cell_days": (7, 10),
                 }
